@@ -1,0 +1,36 @@
+"""User-facing errors: each names the bad input and what would be valid."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class TampError(Exception):
+    """Base of every error caused by the user's input, printed without a traceback."""
+
+
+class CatalogueError(TampError):
+    """A domain file is malformed."""
+
+
+class SceneError(TampError):
+    """A scene file is malformed or physically inconsistent."""
+
+    def __init__(self, file: str, entry: str, reason: str):
+        self.file, self.entry, self.reason = file, entry, reason
+        super().__init__(f"{file}: entry '{entry}': {reason}")
+
+
+class GoalError(TampError):
+    """A goal names an unknown word, object or relation, or an absent object."""
+
+
+class NoPlanError(TampError):
+    """No plan exists (or none was found within the budget); the reason says why."""
+
+
+def suggest(word: str, valid: Iterable[str], n: int = 3) -> str:
+    """Return ' (did you mean: a, b?)' for the closest valid names, or ''."""
+    close = difflib.get_close_matches(word, list(valid), n=n, cutoff=0.5)
+    return f" (did you mean: {', '.join(close)}?)" if close else ""

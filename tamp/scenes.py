@@ -1,0 +1,376 @@
+"""Scene files: loading, metric placement of every object, validation, initial state.
+
+A scene names where each movable object is, by relation (`on: table_big`,
+`inside: cupboard`, `on: floor, at: [x, y]`); the domain layout fixes the
+furniture. Loading computes every object's pose and rejects files that name
+unknown objects, put things on non-surfaces or in non-containers, or overlap
+footprints.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tamp.catalogue import STATE_KEYS, Catalogue, ObjectType, data_dir, load_catalogue, _check_domain
+from tamp.errors import SceneError, TampError, suggest
+from tamp.footprint import Footprint
+from tamp.state import ABSENT, IN, NEAR, NEAR_GAP, ON, ROBOT_AT, ROBOT_ON, STATE_FACT, Fact, Pose, State
+from tamp.yaml_io import load_yaml
+
+# Shapes that lie flat or hang on a wall: they never block the floor.
+_FLAT = frozenset({"floor", "wall", "door", "patch", "switch"})
+_WALL_THICKNESS = 0.03   # inner clearance of containers
+_TRAY_BASE = 0.01
+_SLOT_MARGIN = 0.01
+_GRASP_GAP = 0.12
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A horizontal rectangle things can stand on, at height z."""
+
+    owner: str
+    kind: str          # "on" or "in"
+    level: int
+    rect: Footprint
+    z: float
+    unbounded: bool = False
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A loaded, validated scene: where every present object is."""
+
+    domain: str
+    number: int
+    path: str
+    description: str
+    catalogue: Catalogue = field(repr=False)
+    poses: dict[str, Pose] = field(repr=False)
+    supports: dict[str, tuple[str, str, int]] = field(repr=False)  # obj -> (rel, support, level)
+    states: dict[str, dict[str, bool]] = field(repr=False)
+    absent: tuple[str, ...] = ()
+    robot_start: tuple[float, float, float] = (0.0, 0.0, 0.0)   # x, y, yaw (rad)
+    heights: dict[str, float] = field(default_factory=dict, repr=False)
+
+    @property
+    def name(self) -> str:
+        return f"{self.domain}/{self.number}"
+
+    @property
+    def objects(self) -> tuple[str, ...]:
+        return tuple(n for n in self.catalogue.objects if n in self.poses)
+
+    def surface(self, support: str, kind: str = "on", level: int | None = None) -> Surface:
+        return _surface(self.catalogue, self.poses, self.states, support, kind, level)
+
+
+def scene_path(domain: str, number: int) -> Path:
+    return data_dir() / domain / "scenes" / f"scene_{number:02d}.yaml"
+
+
+def list_scenes(domain: str) -> list[int]:
+    """Scene numbers shipped for `domain`."""
+    _check_domain(domain)
+    out = []
+    for p in sorted((data_dir() / domain / "scenes").glob("scene_*.yaml")):
+        m = re.fullmatch(r"scene_(\d+)\.yaml", p.name)
+        if m:
+            out.append(int(m.group(1)))
+    return out
+
+
+@functools.cache
+def load_scene(domain: str, number: int) -> Scene:
+    """A shipped scene by domain and number (1-10)."""
+    _check_domain(domain)
+    path = scene_path(domain, number)
+    if not path.exists():
+        valid = list_scenes(domain)
+        raise TampError(f"no scene {number} in domain '{domain}'; valid scenes: "
+                        f"{', '.join(map(str, valid))}")
+    return load_scene_file(path)
+
+
+def load_scene_file(path: str | Path, catalogue: Catalogue | None = None) -> Scene:
+    """Load and validate a scene file; raises SceneError naming file, entry, reason."""
+    path = Path(path)
+    fname = str(path)
+    try:
+        raw = load_yaml(path.read_text())
+    except FileNotFoundError:
+        raise TampError(f"scene file not found: {fname}") from None
+    except Exception as e:  # yaml errors carry a line number
+        raise SceneError(fname, "(file)", f"not valid YAML: {e}") from None
+    if not isinstance(raw, dict):
+        raise SceneError(fname, "(file)", "a scene file must be a mapping with 'domain' and 'objects'")
+    domain = raw.get("domain")
+    if catalogue is None:
+        try:
+            catalogue = load_catalogue(domain)
+        except TampError as e:
+            raise SceneError(fname, "domain", str(e)) from None
+    return _build_scene(raw, catalogue, fname)
+
+
+def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
+    entries = raw.get("objects") or {}
+    if not isinstance(entries, dict):
+        raise SceneError(fname, "objects", "must be a mapping of object name -> placement")
+    for name in entries:
+        if name not in cat:
+            raise SceneError(fname, str(name), f"unknown object for domain '{cat.domain}'"
+                             + suggest(str(name), cat.objects))
+    absent = tuple(raw.get("absent") or [])
+    for name in absent:
+        if name not in cat:
+            raise SceneError(fname, f"absent: {name}", "unknown object" + suggest(name, cat.objects))
+        if cat[name].fixed:
+            raise SceneError(fname, f"absent: {name}", "furniture cannot be absent; only movable objects")
+        if name in entries:
+            raise SceneError(fname, name, "is both placed and listed as absent")
+
+    states: dict[str, dict[str, bool]] = {n: dict(o.states) for n, o in cat.objects.items()}
+    placement: dict[str, dict[str, Any]] = {n: {"_fixed": True} for n, o in cat.objects.items()
+                                            if o.shape == "floor"}
+    heights: dict[str, float] = {}
+    for name, lp in cat.layout.items():
+        placement[name] = {"on": lp.on, "at": list(lp.at), "yaw": lp.yaw, "_fixed": True}
+        if lp.height is not None:
+            heights[name] = float(lp.height)
+    for name, entry in entries.items():
+        obj = cat[name]
+        entry = entry or {}
+        if not isinstance(entry, dict):
+            raise SceneError(fname, name, "placement must be a mapping such as {on: table_big}")
+        for k, v in (entry.get("states") or {}).items():
+            if k not in STATE_KEYS:
+                raise SceneError(fname, name, f"unknown state '{k}'; valid: {', '.join(sorted(STATE_KEYS))}")
+            if k not in states[name]:
+                raise SceneError(fname, name, f"'{name}' has no state '{k}'; it has: "
+                                 f"{', '.join(sorted(states[name])) or 'none'}")
+            states[name][k] = bool(v)
+        keys = set(entry) - {"states"}
+        if obj.fixed:
+            allowed = {"at", "height"} if obj.shape == "switch" else set()
+            if keys - allowed:
+                raise SceneError(fname, name, "furniture is placed by the domain layout; a scene may "
+                                 "only change its states" + (" (a switch may set at/height)" if allowed else ""))
+            if "at" in entry:
+                placement[name]["at"] = list(entry["at"])
+            if "height" in entry:
+                heights[name] = float(entry["height"])
+            continue
+        bad = keys - {"on", "inside", "at", "yaw", "level"}
+        if bad:
+            raise SceneError(fname, name, f"unknown key '{sorted(bad)[0]}'; valid: on, inside, at, yaw, level, states")
+        if ("on" in entry) == ("inside" in entry):
+            raise SceneError(fname, name, "give exactly one of 'on: <surface>' or 'inside: <container>'")
+        placement[name] = dict(entry)
+
+    missing = [n for n, o in cat.objects.items()
+               if not o.fixed and n not in placement and n not in absent]
+    if missing:
+        raise SceneError(fname, missing[0], "movable object is neither placed nor listed under 'absent'")
+
+    poses: dict[str, Pose] = {}
+    supports: dict[str, tuple[str, str, int]] = {}
+    siblings: dict[tuple[str, str, int], list[str]] = {}
+
+    def place(name: str, stack: tuple[str, ...] = ()) -> None:
+        if name in poses:
+            return
+        if name in stack:
+            raise SceneError(fname, name, f"placement cycle: {' -> '.join(stack + (name,))}")
+        p = placement[name]
+        obj = cat[name]
+        if obj.shape == "floor":
+            poses[name] = Pose(cat.room["size"][0] / 2, cat.room["size"][1] / 2, 0.0)
+            return
+        rel = "in" if "inside" in p else "on"
+        sup = p.get("inside", p.get("on"))
+        if sup not in cat:
+            raise SceneError(fname, name, f"'{rel}: {sup}' names an unknown object" + suggest(str(sup), cat.objects))
+        if sup not in placement:
+            raise SceneError(fname, name, f"'{rel}: {sup}' but {sup} is absent from this scene")
+        sup_obj = cat[sup]
+        if rel == "on" and not sup_obj.has("surface"):
+            raise SceneError(fname, name, f"'on: {sup}' but {sup} is not a surface; surfaces: "
+                             + ", ".join(n for n, o in cat.objects.items() if o.has("surface")))
+        if rel == "in" and not sup_obj.has("container"):
+            raise SceneError(fname, name, f"'inside: {sup}' but {sup} is not a container; containers: "
+                             + ", ".join(n for n, o in cat.objects.items() if o.has("container")))
+        place(sup, stack + (name,))
+        level = p.get("level")
+        try:
+            surf = _surface(cat, poses, states, sup, rel, level)
+        except ValueError as e:
+            raise SceneError(fname, name, str(e)) from None
+        yaw = math.radians(float(p.get("yaw", 0.0)))
+        key = (rel, sup, surf.level)
+        sibs = siblings.setdefault(key, [])
+        fp_at = None
+        if obj.shape in ("switch",):
+            x, y = p["at"]
+            poses[name] = Pose(float(x), float(y), heights.get(name, 1.0), yaw)
+            return
+        if "at" in p:
+            at = p["at"]
+            if not (isinstance(at, list) and len(at) == 2):
+                raise SceneError(fname, name, "'at' must be [x, y]")
+            if surf.unbounded or p.get("_fixed"):
+                fp_at = (float(at[0]), float(at[1]))
+            else:  # an offset from the support surface's centre, in its frame
+                c, s = math.cos(surf.rect.yaw), math.sin(surf.rect.yaw)
+                fp_at = (surf.rect.x + c * at[0] - s * at[1], surf.rect.y + s * at[0] + c * at[1])
+                yaw += surf.rect.yaw
+        elif surf.unbounded:
+            raise SceneError(fname, name, f"an object {rel} {sup} needs 'at: [x, y]'")
+        fp = _fit(cat, obj, surf, yaw, fp_at, [_fp(cat, poses, s) for s in sibs if cat[s].shape not in _FLAT])
+        if fp is None:
+            where = f"at {fp_at}" if fp_at else "anywhere"
+            raise SceneError(fname, name, f"does not fit {rel} {sup} {where}: outside its surface "
+                             "or overlapping another object there")
+        poses[name] = Pose(fp.x, fp.y, surf.z, fp.yaw)
+        if obj.shape not in ("wall", "door"):
+            supports[name] = (rel, sup, surf.level)
+        if obj.shape not in _FLAT:
+            sibs.append(name)
+
+    for name in placement:
+        place(name)
+
+    _check_floor_overlaps(cat, poses, supports, fname)
+    rs = raw.get("robot") or cat.robot_start
+    robot_start = (float(rs["at"][0]), float(rs["at"][1]), math.radians(float(rs.get("yaw", 0.0))))
+    return Scene(domain=cat.domain, number=int(raw.get("scene", 0)), path=fname,
+                 description=str(raw.get("description", "")), catalogue=cat, poses=poses,
+                 supports=supports, states=states, absent=absent, robot_start=robot_start,
+                 heights=heights)
+
+
+def _fp(cat: Catalogue, poses: dict[str, Pose], name: str) -> Footprint:
+    p, o = poses[name], cat[name]
+    return Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw)
+
+
+def _surface(cat: Catalogue, poses: dict[str, Pose], states, support: str, kind: str,
+             level: int | None) -> Surface:
+    """The surface `kind` ('on'/'in') of `support` at `level`."""
+    o: ObjectType = cat[support]
+    p = poses[support]
+    if o.shape == "floor":
+        return Surface(support, kind, 0, Footprint(p.x, p.y, o.size[0], o.size[1]), 0.0, unbounded=True)
+    fp = Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw)
+    if kind == "in":
+        levels = o.levels or (_WALL_THICKNESS,)
+        idx = (1 if len(levels) > 1 else 0) if level is None else int(level)
+        if not 0 <= idx < len(levels):
+            raise ValueError(f"{support} has levels 0..{len(levels) - 1}, not {idx}")
+        inner = Footprint(fp.x, fp.y, o.size[0] - 2 * _WALL_THICKNESS, o.size[1] - 2 * _WALL_THICKNESS, fp.yaw)
+        return Surface(support, "in", idx, inner, p.z + levels[idx])
+    if o.shape == "shelf_unit" and level is not None:
+        if not 0 <= int(level) < len(o.levels):
+            raise ValueError(f"{support} has shelf levels 0..{len(o.levels) - 1} (or its top), not {level}")
+        return Surface(support, "on", int(level), fp, p.z + o.levels[int(level)])
+    if o.shape == "tray":
+        inner = Footprint(fp.x, fp.y, o.size[0] - 0.04, o.size[1] - 0.04, fp.yaw)
+        return Surface(support, "on", 0, inner, p.z + _TRAY_BASE)
+    top = p.z + o.size[2]
+    if o.shape == "lift" and states.get(support, {}).get("up"):
+        top += float(o.get("lift_height", 1.0))
+    return Surface(support, "on", len(o.levels), fp, top)
+
+
+def _fit(cat: Catalogue, obj: ObjectType, surf: Surface, yaw: float, at, others) -> Footprint | None:
+    """A footprint for `obj` on `surf`: at the given point, or the first free slot."""
+    l, w = obj.size[0], obj.size[1]
+
+    def ok(fp: Footprint) -> bool:
+        if not surf.unbounded and obj.shape != "patch" and not surf.rect.contains(fp, _SLOT_MARGIN):
+            # a flat patch (dirt) may cover the whole top; others must fit inside it
+            return False
+        if obj.shape == "patch" and not surf.unbounded:
+            return True
+        if obj.shape in _FLAT:
+            return True
+        if at is None:  # auto-placed objects keep room for the gripper's fingers
+            fp = Footprint(fp.x, fp.y, fp.l + _GRASP_GAP, fp.w + _GRASP_GAP, fp.yaw)
+        return not any(fp.overlaps(o) for o in others)
+
+    if at is not None:
+        fp = Footprint(at[0], at[1], l, w, yaw)
+        return fp if ok(fp) else None
+    r = surf.rect
+    c, s = math.cos(r.yaw), math.sin(r.yaw)
+    step = 0.02
+    nx, ny = int(r.l / 2 / step), int(r.w / 2 / step)
+    # Fill from the centre outwards, deterministically.
+    cands = sorted(itertools.product(range(-nx, nx + 1), range(-ny, ny + 1)),
+                   key=lambda ij: (abs(ij[0]) + abs(ij[1]), ij))
+    for turn in (0.0, math.pi / 2):  # a long object may fit only turned across the surface
+        for i, j in cands:
+            dx, dy = i * step, j * step
+            fp = Footprint(r.x + c * dx - s * dy, r.y + s * dx + c * dy, l, w, r.yaw + yaw + turn)
+            if ok(fp):
+                return fp
+    return None
+
+
+def _check_floor_overlaps(cat: Catalogue, poses: dict[str, Pose], supports, fname: str) -> None:
+    by_level: dict[str, list[str]] = {}
+    for n in poses:
+        o = cat[n]
+        if o.shape in _FLAT:
+            continue
+        sup = supports.get(n, ("on", "floor", 0))[1] if n in supports else None
+        if sup is None:
+            sup = "floor"
+        if sup in ("floor", "upper_floor") and (n in supports or o.fixed):
+            by_level.setdefault(sup, []).append(n)
+    for lvl, names in by_level.items():
+        for a, b in itertools.combinations(names, 2):
+            if _fp(cat, poses, a).overlaps(_fp(cat, poses, b), tol=1e-4):
+                raise SceneError(fname, b, f"footprint on the {lvl.replace('_', ' ')} overlaps {a}")
+
+
+def initial_state(scene: Scene) -> State:
+    """The symbolic state a scene starts in."""
+    cat = scene.catalogue
+    facts: set[Fact] = {(ROBOT_AT, "start"), (ROBOT_ON, "floor")}
+    for name, (rel, sup, _) in scene.supports.items():
+        facts.add((IN if rel == "in" else ON, name, sup))
+    for name in scene.poses:
+        for key, val in scene.states[name].items():
+            if val:
+                facts.add((STATE_FACT[key], name))
+    objects = list(scene.objects)
+    for name in scene.absent:
+        if cat[name].has("printable"):
+            facts.add((ABSENT, name))
+            objects.append(name)
+    facts |= near_facts(scene)
+    return State(facts=frozenset(facts), domain=scene.domain, scene=scene.name,
+                 objects=tuple(objects), poses=dict(scene.poses), catalogue=cat)
+
+
+def near_facts(scene: Scene) -> set[Fact]:
+    """Near(a, b) for objects standing on the same level whose footprints are within NEAR_GAP."""
+    cat = scene.catalogue
+    ground: dict[str, list[str]] = {}
+    for n, (rel, sup, _) in scene.supports.items():
+        if sup in ("floor", "upper_floor") and cat[n].shape not in ("wall", "door", "switch"):
+            ground.setdefault(sup, []).append(n)
+    out: set[Fact] = set()
+    for names in ground.values():
+        for a, b in itertools.combinations(sorted(names), 2):
+            if _fp(cat, scene.poses, a).gap(_fp(cat, scene.poses, b)) <= NEAR_GAP:
+                out.add((NEAR, a, b))
+                out.add((NEAR, b, a))
+    return out
