@@ -70,11 +70,12 @@ BASE_YAW_LIMIT = 4.0 * math.pi
 LEVEL_Z_LIMITS = (0.0, 2.5)
 ARM_JOINT_LIMIT = 2.0 * math.pi
 
-# Arm driving pose: upper arm raised and pointing back, forearm folded forward
-# over it, gripper pointing down; everything stays inside the base footprint.
-Q_TUCKED = np.array([0.0, -2.6, 2.5, -1.5, -math.pi / 2, 0.0])
-# Arm forward, gripper horizontal pointing ahead at about 0.8 m above the floor.
-Q_READY = np.array([0.0, -0.6, 1.2, -0.6, math.pi / 2, 0.0])
+# Arm driving pose: upper arm pointing back just above level, forearm folded forward
+# beside it, gripper lying back along them; all of it over the base, below 0.9 m.
+Q_TUCKED = np.array([0.0, -3.0, 2.8, -3.1, math.pi / 2, 0.0])
+# Arm forward: tool frame at (0.85, 0, 0.80) in the base frame, gripper pointing ahead,
+# fingers closing along the base's y axis (an IK solution, rounded to 1e-4).
+Q_READY = np.array([-0.2854, -1.5745, 1.8841, -0.3096, 1.2854, -math.pi / 2])
 
 _DUMMY_MASS = 1e-3
 _DUMMY_INERTIA = 1e-6
@@ -268,7 +269,7 @@ def robot_urdf() -> str:
     joint i's axis, so ``wrist_3_link`` is exactly DH frame 6 (the tool flange) and
     ``ur_base_link`` is DH frame 0, yawed by pi on the base so that q = 0 points forward.
     """
-    lines = [f'<?xml version="1.0"?>', f'<robot name="{ROBOT_URDF_NAME}" xmlns:drake="http://drake.mit.edu">']
+    lines = ['<?xml version="1.0"?>', f'<robot name="{ROBOT_URDF_NAME}" xmlns:drake="http://drake.mit.edu">']
     for name, rgba in _COLOURS.items():
         lines.append(f'  <material name="{name}"><color rgba="{_vec(rgba)}"/></material>')
 
@@ -314,7 +315,8 @@ def robot_urdf() -> str:
     lines.append(_filter_group("mount", (BASE_LINK, ARM_BASE_LINK, "shoulder_link")))
     lines.append(_filter_group("shoulder", (ARM_BASE_LINK, "shoulder_link", "upper_arm_link")))
     lines.append(_filter_group("elbow", ("upper_arm_link", "forearm_link")))
-    lines.append(_filter_group("wrist", ("forearm_link", "wrist_1_link")))
+    # wrist_2 circles the forearm's end at >= 13 mm whatever q4 is, so filtering it costs nothing.
+    lines.append(_filter_group("wrist", ("forearm_link", "wrist_1_link", "wrist_2_link")))
     lines.append(_filter_group("hand", ("wrist_1_link", "wrist_2_link", "wrist_3_link", GRIPPER_LINK)))
     lines.append("</robot>")
     return "\n".join(lines) + "\n"
