@@ -224,7 +224,8 @@ def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
             at = p["at"]
             if not (isinstance(at, list) and len(at) == 2):
                 raise SceneError(fname, name, "'at' must be [x, y]")
-            if surf.unbounded or p.get("_fixed"):
+            if surf.unbounded or p.get("_fixed") or sup_obj.has("level"):
+                # the floor and a floor level (upper_floor) take world coordinates
                 fp_at = (float(at[0]), float(at[1]))
             else:  # an offset from the support surface's centre, in its frame
                 c, s = math.cos(surf.rect.yaw), math.sin(surf.rect.yaw)
@@ -235,8 +236,12 @@ def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
         fp = _fit(cat, obj, surf, yaw, fp_at, [_fp(cat, poses, s) for s in sibs if cat[s].shape not in _FLAT])
         if fp is None:
             where = f"at {fp_at}" if fp_at else "anywhere"
-            raise SceneError(fname, name, f"does not fit {rel} {sup} {where}: outside its surface "
-                             "or overlapping another object there")
+            why = "outside its surface or overlapping another object there"
+            if fp_at is not None:  # name what is in the way
+                want = Footprint(fp_at[0], fp_at[1], obj.size[0], obj.size[1], yaw)
+                hits = [s for s in sibs if cat[s].shape not in _FLAT and want.overlaps(_fp(cat, poses, s))]
+                why = f"its footprint overlaps {', '.join(hits)}" if hits else "outside its surface"
+            raise SceneError(fname, name, f"does not fit {rel} {sup} {where}: {why}")
         poses[name] = Pose(fp.x, fp.y, surf.z, fp.yaw)
         if obj.shape not in ("wall", "door"):
             supports[name] = (rel, sup, surf.level)
@@ -291,9 +296,11 @@ def _surface(cat: Catalogue, poses: dict[str, Pose], states, support: str, kind:
 def _fit(cat: Catalogue, obj: ObjectType, surf: Surface, yaw: float, at, others) -> Footprint | None:
     """A footprint for `obj` on `surf`: at the given point, or the first free slot."""
     l, w = obj.size[0], obj.size[1]
+    # an object as large as its support (a crate stacked on a crate) sits flush
+    margin = _SLOT_MARGIN if min(surf.rect.l - l, surf.rect.w - w) >= 2 * _SLOT_MARGIN else 0.0
 
     def ok(fp: Footprint) -> bool:
-        if not surf.unbounded and obj.shape != "patch" and not surf.rect.contains(fp, _SLOT_MARGIN):
+        if not surf.unbounded and obj.shape != "patch" and not surf.rect.contains(fp, margin):
             # a flat patch (dirt) may cover the whole top; others must fit inside it
             return False
         if obj.shape == "patch" and not surf.unbounded:
