@@ -38,6 +38,9 @@ class Footprint:
 
     def overlaps(self, other: Footprint, tol: float = 1e-6) -> bool:
         """Separating-axis test; touching edges (within tol) do not overlap."""
+        reach = math.hypot(self.l, self.w) / 2 + math.hypot(other.l, other.w) / 2
+        if abs(self.x - other.x) > reach or abs(self.y - other.y) > reach:
+            return False
         for rect in (self, other):
             for ang in (rect.yaw, rect.yaw + math.pi / 2):
                 ax, ay = math.cos(ang), math.sin(ang)
