@@ -1,0 +1,406 @@
+"""Collision checking of robot configurations (q9 = x, y, yaw, 6 arm joints; plus level z).
+
+Two checkers over the same scene:
+
+- `FastChecker`: boolean `QueryObject.HasCollisions()` on a world whose
+  environment geometry is inflated by `DEFAULT_INFLATE` (2 cm), for planning.
+  Only robot-vs-environment, robot self-collision and carried-vs-environment
+  pairs count (the environment is filtered against itself).
+- `ValidationChecker`: Drake's `SceneGraphCollisionChecker` on the real
+  (uninflated) geometry, for validating motions and for clearance queries.
+
+Both carry objects the same way: `grasp(world, name)` records the object's
+pose in the gripper frame and what rests on it (a tray's fruits); while held,
+those objects move with the gripper and collide with the rest of the world.
+`set_ignored` names objects the robot may touch (the stool it stands on).
+Compute `Held` with `grasp` on a normal `build_world(scene)` World (free bodies),
+then pass it to either checker.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+import numpy as np
+from pydrake.geometry import CollisionFilterDeclaration, GeometryInstance, GeometrySet, ProximityProperties, Role
+from pydrake.math import RigidTransform
+from pydrake.multibody.tree import BodyIndex
+from pydrake.planning import RobotDiagramBuilder, SceneGraphCollisionChecker
+from pydrake.systems.framework import Context
+
+from drake_scenes.robot_model import FLANGE_LINK, GRIPPER_LINK, add_mobile_ur5
+from drake_scenes.shapes import object_geometry
+from drake_scenes.world import STAGE_BODY, World, finish, populate, scene_key
+from tamp.scenes import Scene
+
+DEFAULT_INFLATE = 0.02
+EDGE_STEP = 0.01          # validation resolution along an edge, in configuration-space units
+_PARK_Z = -100.0          # where the validation checker keeps the bodies of carried objects
+
+
+@dataclass(frozen=True)
+class Held:
+    """A carried object: its pose in the gripper body frame and its riders' poses in its frame."""
+
+    name: str
+    X_GO: RigidTransform
+    riders: tuple[tuple[str, RigidTransform], ...] = ()
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return (self.name,) + tuple(n for n, _ in self.riders)
+
+
+def grasp(world: World, name: str, context: Context | None = None,
+          riders: Sequence[str] | None = None) -> Held:
+    """Attach `name` to the gripper where both are now in `context`.
+
+    `riders` default to what rests on it in the scene (`World.riders`); they keep
+    their current pose relative to the held object.
+    """
+    if not world.is_movable(name):
+        raise ValueError(f"cannot grasp '{name}': it is fixed furniture")
+    X_WG = world.gripper_pose(context)
+    X_WO = world.object_pose(name, context)
+    rs = world.riders(name) if riders is None else list(riders)
+    for r in rs:
+        if not world.is_movable(r):
+            raise ValueError(f"rider '{r}' of '{name}' is fixed furniture")
+    X_OW = X_WO.inverse()
+    return Held(name, X_WG.inverse() @ X_WO, tuple((r, X_OW @ world.object_pose(r, context)) for r in rs))
+
+
+def _q9(q9: Sequence[float]) -> np.ndarray:
+    q = np.asarray(q9, dtype=float).reshape(-1)
+    if q.shape != (9,):
+        raise ValueError(f"q9 must have 9 entries (x, y, yaw, 6 arm joints), got {q.shape[0]}")
+    return q
+
+
+def interpolate(qa: Sequence[float], qb: Sequence[float], step: float) -> np.ndarray:
+    """Configurations from qa to qb (both included), at most `step` apart (max-norm)."""
+    qa, qb = _q9(qa), _q9(qb)
+    n = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / step)))
+    return qa + (qb - qa) * np.linspace(0.0, 1.0, n + 1)[:, None]
+
+
+_FAST_WORLDS: dict[tuple, World] = {}
+
+
+def fast_world(scene: Scene, inflate: float = DEFAULT_INFLATE) -> World:
+    """The fast checker's world: inflated geometry, every object anchored where it rests; cached."""
+    key = (scene_key(scene), round(float(inflate), 6))
+    w = _FAST_WORLDS.get(key)
+    if w is None:
+        builder, parts = populate(RobotDiagramBuilder(time_step=0.0), scene, inflate, anchor_movables=True)
+        # Nobody looks at this world: dropping its moving visual geometry halves the pose update.
+        plant, sg = builder.plant(), builder.scene_graph()
+        insp = sg.model_inspector()
+        for b in range(plant.num_bodies()):
+            body = plant.get_body(BodyIndex(b))
+            if body.index() != plant.world_body().index():
+                for g in plant.GetVisualGeometriesForBody(body):
+                    sg.RemoveGeometry(plant.get_source_id(), g)
+        w = _FAST_WORLDS[key] = finish(builder, parts)
+    return w
+
+
+class _SelfWorld:
+    """The robot alone: self-collision depends on the six arm joints only."""
+
+    def __init__(self):
+        builder = RobotDiagramBuilder(time_step=0.0)
+        self.robot = add_mobile_ur5(builder.plant())
+        builder.plant().Finalize()
+        self.diagram = builder.Build()
+        self.plant = self.diagram.plant()
+        sg = self.diagram.scene_graph()
+        self.context = self.diagram.CreateDefaultContext()
+        self._pc = self.plant.GetMyMutableContextFromRoot(self.context)
+        self._sgc = sg.GetMyContextFromRoot(self.context)
+        self._port = sg.get_query_output_port()
+        self._arm = list(self.robot.arm_q_indices)
+        self._q = np.array(self.plant.GetPositions(self._pc))
+
+    def _set(self, arm: np.ndarray):
+        self._q[self._arm] = arm
+        self.plant.SetPositions(self._pc, self._q)
+        return self._port.Eval(self._sgc)
+
+    def free(self, arm: np.ndarray) -> bool:
+        return not self._set(arm).HasCollisions()
+
+    def pairs(self, arm: np.ndarray) -> list[tuple[str, str]]:
+        qo = self._set(arm)
+        insp = qo.inspector()
+        return [(insp.GetName(p.id_A), insp.GetName(p.id_B)) for p in qo.ComputePointPairPenetration()]
+
+
+_SELF: list[_SelfWorld] = []
+_SELF_MEMO_MAX = 200_000
+
+
+class FastChecker:
+    """Boolean collision check against inflated environment geometry (for planning).
+
+    Two exact parts: robot self-collision, which depends on the arm joints only
+    and is memoised per arm configuration (driving with a tucked arm never
+    recomputes it), and one `HasCollisions()` query for robot-vs-environment and
+    carried-vs-environment. Every object is anchored where it rests, so forward
+    kinematics covers the robot alone; a carried object's geometry is attached to
+    the gripper frame, and a moved object's geometry to a world-welded stage,
+    inside this checker's own context.
+    """
+
+    def __init__(self, scene: Scene, inflate: float = DEFAULT_INFLATE):
+        self.world = fast_world(scene, inflate)
+        w = self.world
+        self.scene = scene
+        self.context = w.new_context()
+        self._pc = w.plant_context(self.context)
+        self._sgc_mut = w.sg_context(self.context)
+        self._sgc = w.scene_graph.GetMyContextFromRoot(self.context)
+        self._port = w.scene_graph.get_query_output_port()
+        self._fm = w.scene_graph.collision_filter_manager(self._sgc_mut)
+        self._filter = None
+        plant = w.plant
+        self._source = plant.get_source_id()
+        self._gripper_frame = plant.GetBodyFrameIdOrThrow(w.robot.gripper_body.index())
+        self._stage_frame = plant.GetBodyFrameIdOrThrow(plant.GetBodyByName(STAGE_BODY).index())
+        flange = plant.GetBodyByName(FLANGE_LINK, w.robot.model_instance)
+        self._hand_ids = list(plant.GetCollisionGeometriesForBody(flange))
+        self._base_ids = list(plant.GetCollisionGeometriesForBody(w.robot.base_body))
+        self.held: Held | None = None
+        self.ignored: tuple[str, ...] = ()
+        self.moved: dict[str, RigidTransform] = {}     # object -> where it now rests (off its scene pose)
+        self._resting = {n: list(ids) for n, ids in w.geometry_ids.items()}   # anchored ids still active
+        self._stage_ids: dict[str, list] = {}
+        self._held_ids: list = []
+        if not _SELF:
+            _SELF.append(_SelfWorld())
+        self._self = _SELF[0]
+        self._memo: dict[bytes, bool] = {}
+        self._last_X_WG: RigidTransform | None = None
+        self._apply_filters()
+
+    # --- world changes --------------------------------------------------------------
+    def _movable(self, name: str) -> None:
+        self.world.object_pose(name)  # unknown names raise a clear error
+        if self.scene.catalogue[name].fixed:
+            raise ValueError(f"'{name}' is fixed furniture and cannot be moved or carried")
+
+    def _inflated_parts(self, name: str):
+        return [p for p in object_geometry(self.scene.catalogue[name], self.world.inflate).all_parts() if p.collide]
+
+    def _register(self, frame, name: str, X_FO: RigidTransform) -> list:
+        ids = []
+        for k, part in enumerate(self._inflated_parts(name)):
+            gi = GeometryInstance(X_FO @ part.X, part.shape, f"{name}/{part.name}#{len(self._held_ids)}.{k}")
+            gi.set_proximity_properties(ProximityProperties())
+            ids.append(self.world.scene_graph.RegisterGeometry(self._sgc_mut, self._source, frame, gi))
+        return ids
+
+    def _unrest(self, name: str) -> None:
+        """Drop an object's geometry from where it rested (scene pose or stage)."""
+        sg = self.world.scene_graph
+        for g in self._resting.pop(name, []):
+            sg.RemoveRole(self._sgc_mut, self._source, g, Role.kProximity)
+        for g in self._stage_ids.pop(name, []):
+            sg.RemoveGeometry(self._sgc_mut, self._source, g)
+
+    def set_object_pose(self, name: str, X_WO: RigidTransform) -> None:
+        """Move a movable object to rest at X_WO (its scene-pose geometry is dropped)."""
+        self._movable(name)
+        if self.held and name in self.held.names:
+            raise ValueError(f"'{name}' is carried; call set_held(None) before putting it down")
+        self._drop_filters()
+        self._unrest(name)
+        self._stage_ids[name] = self._register(self._stage_frame, name, X_WO)
+        self.moved[name] = X_WO
+        self._apply_filters()
+
+    def set_state(self, name: str, key: str, value: bool) -> None:
+        self.world.set_state(name, key, value, self.context)
+
+    def set_held(self, held: Held | None) -> None:
+        """Carry `held`, or nothing (None). Put released objects down with `set_object_pose`;
+        until then they rest where the last checked configuration left them."""
+        for n in held.names if held else ():
+            self._movable(n)
+        self._drop_filters()
+        sg = self.world.scene_graph
+        for g in self._held_ids:
+            sg.RemoveGeometry(self._sgc_mut, self._source, g)
+        self._held_ids = []
+        if self.held is not None and self._last_X_WG is not None:
+            X_WO = self._last_X_WG @ self.held.X_GO
+            released = [(self.held.name, X_WO)] + [(r, X_WO @ X) for r, X in self.held.riders]
+            for n, X in released:
+                self._stage_ids[n] = self._register(self._stage_frame, n, X)
+                self.moved[n] = X
+        self.held = held
+        if held is not None:
+            for n, X_GN in [(held.name, held.X_GO)] + [(r, held.X_GO @ X) for r, X in held.riders]:
+                self._unrest(n)
+                self._held_ids += self._register(self._gripper_frame, n, X_GN)
+        self._apply_filters()
+
+    def set_ignored(self, names: Iterable[str]) -> None:
+        """Objects the robot may touch (e.g. the climbable it stands on)."""
+        names = tuple(names)
+        for n in names:
+            self.world.object_pose(n)
+        self._drop_filters()
+        self.ignored = names
+        self._apply_filters()
+
+    def _drop_filters(self) -> None:
+        if self._filter is not None:
+            self._fm.RemoveDeclaration(self._filter)
+            self._filter = None
+
+    def _apply_filters(self) -> None:
+        robot = list(self.world.robot_geometry_ids)
+        env = [g for ids in self._resting.values() for g in ids] + [g for ids in self._stage_ids.values() for g in ids]
+        decl = CollisionFilterDeclaration().ExcludeWithin(GeometrySet(robot))  # self-collision is checked apart
+        # The base only translates and yaws above z = 0 (wheels 5 mm up), so it can never
+        # reach into the floor: skipping that pair is exact and saves narrow-phase work.
+        floor = [g for n in self.world.geometry_ids if self.scene.catalogue[n].shape == "floor"
+                 for g in self.world.geometry_ids[n]]
+        if floor:
+            decl.ExcludeBetween(GeometrySet(self._base_ids), GeometrySet(floor))
+        decl.ExcludeWithin(GeometrySet(env))  # moved objects rest on furniture too
+        if self._held_ids:
+            decl.ExcludeBetween(GeometrySet(self._held_ids), GeometrySet(self._hand_ids))
+        ign = [g for n in self.ignored for g in self._resting.get(n, []) + self._stage_ids.get(n, [])]
+        if ign:
+            decl.ExcludeBetween(GeometrySet(robot + self._held_ids), GeometrySet(ign))
+        self._filter = self._fm.ApplyTransient(decl)
+
+    # --- queries --------------------------------------------------------------------
+    def _set(self, q9: np.ndarray, level: float) -> None:
+        self.world.set_robot(q9, level, self.context)
+        if self.held is not None:
+            self._last_X_WG = self.world.gripper_pose(self.context)
+
+    def self_free(self, arm: Sequence[float]) -> bool:
+        """Robot self-collision only (memoised by the exact arm configuration)."""
+        arm = np.asarray(arm, dtype=float)
+        key = arm.tobytes()
+        ok = self._memo.get(key)
+        if ok is None:
+            if len(self._memo) >= _SELF_MEMO_MAX:
+                self._memo.clear()
+            ok = self._memo[key] = self._self.free(arm)
+        return ok
+
+    def free(self, q9: Sequence[float], level: float = 0.0) -> bool:
+        """True if the robot (and what it carries) touches nothing at this configuration."""
+        q = _q9(q9)
+        if not self.self_free(q[3:]):
+            return False
+        self._set(q, level)
+        return not self._port.Eval(self._sgc).HasCollisions()
+
+    def free_many(self, qs: Iterable[Sequence[float]], level: float = 0.0) -> np.ndarray:
+        return np.array([self.free(q, level) for q in qs], dtype=bool)
+
+    def edge_free(self, qa: Sequence[float], qb: Sequence[float], level: float = 0.0,
+                  step: float = 0.05) -> bool:
+        """Straight-line edge check at `step` resolution (yaw is not wrapped: unwrap first)."""
+        qs = interpolate(qa, qb, step)
+        # Endpoints first: most failing edges fail there.
+        order = [len(qs) - 1] + list(range(1, len(qs) - 1))
+        return all(self.free(qs[i], level) for i in order)
+
+    def colliding_pairs(self, q9: Sequence[float], level: float = 0.0) -> list[tuple[str, str]]:
+        """Names of geometry pairs in contact (for diagnostics; slower than `free`)."""
+        q = _q9(q9)
+        out = set(tuple(sorted(p)) for p in self._self.pairs(q[3:]))
+        self._set(q, level)
+        qo = self._port.Eval(self._sgc)
+        insp = qo.inspector()
+        out |= {tuple(sorted((insp.GetName(p.id_A), insp.GetName(p.id_B))))
+                for p in qo.ComputePointPairPenetration()}
+        return sorted(out)
+
+
+class ValidationChecker:
+    """Drake's SceneGraphCollisionChecker on the real geometry (validation and clearance)."""
+
+    def __init__(self, scene: Scene, edge_step: float = EDGE_STEP, padding: float = 0.0):
+        # The checker owns its diagram, so this World is private to the checker.
+        builder, parts = populate(RobotDiagramBuilder(time_step=0.0), scene, 0.0)
+        self.world = finish(builder, parts)
+        w = self.world
+        self.checker = SceneGraphCollisionChecker(
+            model=w.diagram, robot_model_instances=[w.robot.model_instance],
+            edge_step_size=edge_step, env_collision_padding=padding, self_collision_padding=0.0)
+        self.plant = self.checker.plant()
+        self._q = np.array(w.plant.GetPositions(w.plant_context(w.context)), dtype=float)
+        self.held: Held | None = None
+
+    def _body_slice(self, name: str) -> slice:
+        b = self.world.bodies[name]
+        s = b.floating_positions_start()
+        return slice(s, s + 7)
+
+    def set_object_pose(self, name: str, X_WO: RigidTransform) -> None:
+        w = self.world
+        w.set_object_pose(name, X_WO, w.context)
+        self._q[self._body_slice(name)] = w.plant.GetPositions(w.plant_context(w.context))[self._body_slice(name)]
+
+    def set_state(self, name: str, key: str, value: bool) -> None:
+        w = self.world
+        w.set_state(name, key, value, w.context)
+        j = w.joints[name]
+        self._q[j.position_start()] = w.plant.GetPositions(w.plant_context(w.context))[j.position_start()]
+
+    def set_held(self, held: Held | None) -> None:
+        """Carry `held`: its shapes go onto the gripper body; its own bodies are parked out of the way."""
+        w = self.world
+        self.checker.RemoveAllAddedCollisionShapes("held")
+        if self.held is not None:  # put released objects back where the world context has them
+            q = w.plant.GetPositions(w.plant_context(w.context))
+            for n in self.held.names:
+                self._q[self._body_slice(n)] = q[self._body_slice(n)]
+        self.held = held
+        if held is None:
+            return
+        gripper = self.plant.GetBodyByName(GRIPPER_LINK, w.robot.model_instance)
+        for k, (n, X_GN) in enumerate([(held.name, held.X_GO)] + [(r, held.X_GO @ X) for r, X in held.riders]):
+            for part in w.geometry[n].all_parts():
+                if part.collide:
+                    self.checker.AddCollisionShapeToBody("held", gripper, part.shape, X_GN @ part.X)
+            sl = self._body_slice(n)
+            self._q[sl] = [1, 0, 0, 0, 0, 0, _PARK_Z - 3.0 * k]
+
+    def full_q(self, q9: Sequence[float], level: float = 0.0) -> np.ndarray:
+        return self.world.robot.full_q(_q9(q9), level, self._q)
+
+    def free(self, q9: Sequence[float], level: float = 0.0) -> bool:
+        return bool(self.checker.CheckConfigCollisionFree(self.full_q(q9, level)))
+
+    def edge_free(self, qa: Sequence[float], qb: Sequence[float], level: float = 0.0) -> bool:
+        """Dense straight-line check at the checker's edge step (yaw is not wrapped: unwrap first)."""
+        return bool(self.checker.CheckEdgeCollisionFree(self.full_q(qa, level), self.full_q(qb, level)))
+
+    def clearance(self, q9: Sequence[float], level: float = 0.0, influence: float = 0.5) -> float:
+        """Smallest signed distance from the robot (and what it carries) to anything; `influence` if none nearer."""
+        c = self.checker.CalcRobotClearance(self.full_q(q9, level), influence)
+        d = c.distances()
+        return float(np.min(d)) if len(d) else float(influence)
+
+
+_VALIDATION: dict[tuple, ValidationChecker] = {}
+
+
+def validation_checker(scene: Scene) -> ValidationChecker:
+    """The process-wide ValidationChecker of a scene (built once; holds no carried object on return)."""
+    key = scene_key(scene)
+    vc = _VALIDATION.get(key)
+    if vc is None:
+        vc = _VALIDATION[key] = ValidationChecker(scene)
+    vc.set_held(None)
+    return vc

@@ -1,0 +1,334 @@
+"""A scene as a Drake diagram: MultibodyPlant + SceneGraph with the robot and every object.
+
+Furniture (catalogue `fixed`) is anchored to the world; doors and the lift
+platform ride on their own joints (open / up state = joint value); movable
+objects are free bodies whose pose lives in a context. Collision filters make
+the environment ignore itself (things resting on furniture never count): only
+robot-vs-environment pairs, and what the robot carries, are checked.
+
+`build_world(scene, inflate)` builds once per process per (scene, inflate) and
+returns the cached World; change robot configuration, object poses and door
+states through contexts, never by rebuilding.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from pydrake.geometry import Box, CollisionFilterDeclaration, Cylinder, GeometryId, GeometrySet, SceneGraph, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    Joint,
+    PrismaticJoint,
+    RevoluteJoint,
+    RigidBody,
+    SpatialInertia,
+)
+from pydrake.planning import RobotDiagram, RobotDiagramBuilder
+from pydrake.systems.framework import Context
+
+from drake_scenes.robot_model import Q_TUCKED, RobotHandles, add_mobile_ur5
+from drake_scenes.shapes import ObjectGeometry, Part, object_geometry
+from tamp.scenes import Scene
+from tamp.state import Pose
+
+SCENE_INSTANCE = "scene"
+STAGE_BODY = "stage"   # fast world only: a world-welded frame for moved objects' geometry
+_FRICTION = CoulombFriction(0.5, 0.5)
+
+
+def pose_to_transform(p: Pose) -> RigidTransform:
+    """A tamp Pose (footprint centre, base height, yaw) as a Drake transform."""
+    return RigidTransform(RotationMatrix.MakeZRotation(p.yaw), [p.x, p.y, p.z])
+
+
+def start_q9(scene: Scene) -> np.ndarray:
+    """The robot's start: scene.robot_start with the arm tucked."""
+    x, y, yaw = scene.robot_start
+    return np.concatenate([[x, y, yaw], Q_TUCKED])
+
+
+@dataclass
+class World:
+    """A built scene. All methods take a diagram root context (default: `self.context`)."""
+
+    scene: Scene
+    inflate: float
+    diagram: RobotDiagram
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    robot: RobotHandles
+    bodies: dict[str, RigidBody]                       # object -> its body (world body if anchored)
+    geometry_ids: dict[str, tuple[GeometryId, ...]]    # object -> collision geometries (incl. door/platform)
+    roles: dict[GeometryId, tuple[str, str]]           # geometry -> (object, role "on" | "in" | "solid")
+    joints: dict[str, Joint]                           # openable / liftable object -> its joint
+    geometry: dict[str, ObjectGeometry]                # object -> uninflated parts (object frame)
+    anchored_poses: dict[str, RigidTransform]          # fixed object -> X_WO
+    robot_geometry_ids: tuple[GeometryId, ...]
+    build_seconds: float
+    context: Context = field(repr=False, default=None)
+    _robot_slots: np.ndarray = field(repr=False, default=None)
+
+    def __post_init__(self):
+        if self.context is None:
+            self.context = self.new_context()
+        # Map (x, y, yaw, 6 arm joints, level) onto the robot instance's own q order.
+        probe = np.arange(self.plant.num_positions(), dtype=float)
+        inst = self.plant.GetPositionsFromArray(self.robot.model_instance, probe).astype(int)
+        ours = list(self.robot.base_arm_q_indices) + [self.robot.level_q_index]
+        self._robot_slots = np.array([list(inst).index(i) for i in ours])
+        self._nq_robot = len(inst)
+
+    # --- contexts -----------------------------------------------------------------
+    def new_context(self) -> Context:
+        """A fresh root context with the scene's default poses and states."""
+        return self.diagram.CreateDefaultContext()
+
+    def plant_context(self, context: Context | None = None) -> Context:
+        return self.plant.GetMyMutableContextFromRoot(context or self.context)
+
+    def sg_context(self, context: Context | None = None) -> Context:
+        return self.scene_graph.GetMyMutableContextFromRoot(context or self.context)
+
+    def query_object(self, context: Context | None = None):
+        ctx = context or self.context
+        return self.scene_graph.get_query_output_port().Eval(self.scene_graph.GetMyContextFromRoot(ctx))
+
+    # --- robot --------------------------------------------------------------------
+    def set_robot(self, q9: Sequence[float], level: float = 0.0, context: Context | None = None) -> None:
+        """Set the robot's (x, y, yaw, 6 arm joints) and level height in a context."""
+        q = np.asarray(q9, dtype=float).reshape(-1)
+        if q.shape != (9,):
+            raise ValueError(f"q9 must have 9 entries (x, y, yaw, 6 arm joints), got {q.shape[0]}")
+        v = np.empty(self._nq_robot)
+        v[self._robot_slots[:9]] = q
+        v[self._robot_slots[9]] = level
+        self.plant.SetPositions(self.plant_context(context), self.robot.model_instance, v)
+
+    def robot_q(self, context: Context | None = None) -> tuple[np.ndarray, float]:
+        """The robot's (q9, level) in a context."""
+        v = self.plant.GetPositions(self.plant_context(context), self.robot.model_instance)
+        return v[self._robot_slots[:9]].copy(), float(v[self._robot_slots[9]])
+
+    def gripper_pose(self, context: Context | None = None) -> RigidTransform:
+        return self.plant.EvalBodyPoseInWorld(self.plant_context(context), self.robot.gripper_body)
+
+    def tool_pose(self, context: Context | None = None) -> RigidTransform:
+        return self.robot.tool_frame.CalcPoseInWorld(self.plant_context(context))
+
+    # --- objects ------------------------------------------------------------------
+    def is_movable(self, name: str) -> bool:
+        self._check(name)
+        return name not in self.anchored_poses
+
+    def object_pose(self, name: str, context: Context | None = None) -> RigidTransform:
+        """X_WO of an object (its footprint centre on its base)."""
+        self._check(name)
+        if name in self.anchored_poses:
+            return self.anchored_poses[name]
+        return self.plant.EvalBodyPoseInWorld(self.plant_context(context), self.bodies[name])
+
+    def set_object_pose(self, name: str, X_WO: RigidTransform, context: Context | None = None) -> None:
+        """Move a movable object (fixed furniture cannot move)."""
+        if not self.is_movable(name):
+            raise ValueError(f"'{name}' is fixed furniture and cannot be moved; movable objects: "
+                             + ", ".join(n for n in self.bodies if n not in self.anchored_poses))
+        self.plant.SetFloatingBaseBodyPoseInWorldFrame(self.plant_context(context), self.bodies[name], X_WO)
+
+    def set_state(self, name: str, key: str, value: bool, context: Context | None = None) -> None:
+        """Set an object's geometric state: 'open' for doors, 'up' for the lift."""
+        moving = self.geometry.get(name) and self.geometry[name].moving
+        if not moving or moving.state != key:
+            valid = ", ".join(f"{n}.{g.moving.state}" for n, g in self.geometry.items() if g.moving)
+            raise ValueError(f"'{name}' has no geometric state '{key}'; valid: {valid}")
+        joint = self.joints[name]
+        ctx = self.plant_context(context)
+        if isinstance(joint, RevoluteJoint):
+            joint.set_angle(ctx, moving.value(value))
+        else:
+            joint.set_translation(ctx, moving.value(value))
+
+    def riders(self, name: str) -> list[str]:
+        """Objects resting on or in `name` in the scene, transitively (they travel with it)."""
+        out, frontier = [], [name]
+        while frontier:
+            cur = frontier.pop()
+            for o, (_rel, sup, _lvl) in self.scene.supports.items():
+                if sup == cur and o not in out and o in self.bodies and self.is_movable(o):
+                    out.append(o)
+                    frontier.append(o)
+        return out
+
+    def environment_ids(self, exclude: Sequence[str] = ()) -> list[GeometryId]:
+        """Collision geometry of every object except `exclude`."""
+        skip = set(exclude)
+        return [g for n, ids in self.geometry_ids.items() if n not in skip for g in ids]
+
+    def _check(self, name: str) -> None:
+        if name not in self.bodies:
+            from tamp.errors import suggest
+            raise ValueError(f"no object '{name}' in scene {self.scene.name}" + suggest(name, self.bodies))
+
+
+def axis_aligned(X: RigidTransform, shape):
+    """The same solid with an identity rotation where one exists (boxes turned by k*90 deg about z,
+    upright cylinders, spheres).
+
+    FCL bounds a rotated object by a cube around its bounding sphere, so a wall at
+    yaw 90 deg would be a 10 m cube to the broad phase; axis-aligned shapes keep tight boxes.
+    """
+    R = X.rotation().matrix()
+    if isinstance(shape, Sphere):
+        return RigidTransform(X.translation()), shape
+    if abs(R[2, 2] - 1.0) > 1e-9:
+        return X, shape
+    if isinstance(shape, Cylinder):
+        return RigidTransform(X.translation()), shape
+    if isinstance(shape, Box):
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        k = round(yaw / (math.pi / 2))
+        if abs(yaw - k * math.pi / 2) < 1e-9:
+            size = (shape.width(), shape.depth(), shape.height())
+            if k % 2:
+                size = (size[1], size[0], size[2])
+            return RigidTransform(X.translation()), Box(*size)
+    return X, shape
+
+
+_CACHE: dict[tuple, World] = {}
+_LOCK = threading.Lock()
+
+
+def scene_key(scene: Scene) -> tuple:
+    """A key identifying a scene's content (path, number and every pose/state)."""
+    poses = tuple(sorted((n, p.as_list().__repr__()) for n, p in scene.poses.items()))
+    states = tuple(sorted((n, tuple(sorted(s.items()))) for n, s in scene.states.items()))
+    return (scene.domain, scene.number, scene.path, poses, states, scene.robot_start)
+
+
+def build_world(scene: Scene, inflate: float = 0.0) -> World:
+    """The scene's World with collision geometry grown by `inflate` metres (cached per process)."""
+    key = (scene_key(scene), round(float(inflate), 6))
+    with _LOCK:
+        w = _CACHE.get(key)
+        if w is None:
+            builder, parts = populate(RobotDiagramBuilder(time_step=0.0), scene, inflate)
+            w = finish(builder, parts)
+            _CACHE[key] = w
+        return w
+
+
+@dataclass
+class _Parts:
+    scene: Scene
+    inflate: float
+    robot: RobotHandles
+    bodies: dict
+    geometry_ids: dict
+    roles: dict
+    joints: dict
+    geometry: dict
+    anchored: dict
+    t0: float
+
+
+def populate(builder: RobotDiagramBuilder, scene: Scene, inflate: float,
+             anchor_movables: bool = False) -> tuple[RobotDiagramBuilder, _Parts]:
+    """Add the robot and every object of `scene` to the builder's plant and finalize it.
+
+    Exposed so that other diagrams (e.g. one with a Meshcat visualizer) reuse the
+    same construction; `finish` then builds the World. With `anchor_movables`
+    (the fast checker's world) movable objects are anchored at their scene poses
+    too, and a `stage` body welded to the world takes geometry of objects moved
+    later (see collision.FastChecker): no free bodies, so FK stays the robot's.
+    """
+    t0 = time.perf_counter()
+    plant = builder.plant()
+    sg = builder.scene_graph()
+    robot = add_mobile_ur5(plant)
+    inst = plant.AddModelInstance(SCENE_INSTANCE)
+    cat = scene.catalogue
+    world_body = plant.world_body()
+    bodies, gids, roles, joints, geoms, anchored = {}, {}, {}, {}, {}, {}
+
+    def register(body: RigidBody, name: str, X_BO: RigidTransform, vis: Sequence[Part], col: Sequence[Part],
+                 color) -> None:
+        for pv, pc in zip(vis, col):
+            plant.RegisterVisualGeometry(body, X_BO @ pv.X, pv.shape, f"{name}/{pv.name}", np.asarray(color))
+            if pc.collide:
+                X, shape = axis_aligned(X_BO @ pc.X, pc.shape)
+                g = plant.RegisterCollisionGeometry(body, X, shape, f"{name}/{pc.name}", _FRICTION)
+                gids.setdefault(name, []).append(g)
+                roles[g] = (name, pc.role)
+
+    for name in scene.objects:
+        obj = cat[name]
+        vis_geom = object_geometry(obj, 0.0)
+        col_geom = object_geometry(obj, inflate) if inflate > 0 else vis_geom
+        geoms[name] = vis_geom
+        gids.setdefault(name, [])
+        if obj.shape == "floor":  # spans [0, l] x [0, w]: the room and what lies outside it
+            X_WO = RigidTransform([obj.size[0] / 2, obj.size[1] / 2, 0.0])
+        else:
+            X_WO = pose_to_transform(scene.poses[name])
+        if obj.fixed or anchor_movables:
+            anchored[name] = X_WO
+            bodies[name] = world_body
+            register(world_body, name, X_WO, vis_geom.parts, col_geom.parts, obj.color)
+        else:
+            l, w, h = obj.size
+            body = plant.AddRigidBody(name, inst, SpatialInertia.SolidBoxWithMass(1.0, max(l, 1e-3),
+                                                                                    max(w, 1e-3), max(h, 1e-3)))
+            bodies[name] = body
+            register(body, name, RigidTransform(), vis_geom.parts, col_geom.parts, obj.color)
+            plant.SetDefaultFloatingBaseBodyPose(body, X_WO)
+        mv, mc = vis_geom.moving, col_geom.moving
+        if mv is not None:
+            if not obj.fixed:
+                raise ValueError(f"'{name}': moving parts are supported on fixed furniture only")
+            body = plant.AddRigidBody(f"{name}__{mv.state}", inst, SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.1, 0.1))
+            frame = plant.AddFrame(FixedOffsetFrame(f"{name}__joint_frame", plant.world_frame(), X_WO @ mv.X_OJ, inst))
+            jname = f"{name}__{'hinge' if mv.kind == 'revolute' else 'slide'}"
+            on = bool(scene.states.get(name, {}).get(mv.state, False))
+            if mv.kind == "revolute":
+                lo, hi = sorted((0.0, mv.active))
+                j = plant.AddJoint(RevoluteJoint(jname, frame, body.body_frame(), [0, 0, 1], lo, hi))
+                j.set_default_angle(mv.value(on))
+            else:
+                lo, hi = sorted((0.0, mv.active))
+                j = plant.AddJoint(PrismaticJoint(jname, frame, body.body_frame(), [0, 0, 1], lo, hi))
+                j.set_default_translation(mv.value(on))
+            joints[name] = j
+            register(body, name, RigidTransform(), mv.parts, mc.parts, obj.color)
+    if anchor_movables:
+        stage = plant.AddRigidBody(STAGE_BODY, inst, SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.1, 0.1))
+        plant.WeldFrames(plant.world_frame(), stage.body_frame())
+    plant.Finalize()
+    # Robot default: start pose, arm tucked, on the floor.
+    q = robot.full_q(start_q9(scene), 0.0, plant.GetDefaultPositions())
+    plant.SetDefaultPositions(q)
+
+    env = [g for ids in gids.values() for g in ids]
+    if env:
+        sg.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(env)))
+    return builder, _Parts(scene, inflate, robot, bodies, {k: tuple(v) for k, v in gids.items()}, roles,
+                           joints, geoms, anchored, t0)
+
+
+def finish(builder: RobotDiagramBuilder, p: _Parts) -> World:
+    """Build the diagram and wrap it as a World."""
+    diagram = builder.Build()
+    plant = diagram.plant()
+    robot_ids = tuple(g for b in plant.GetBodyIndices(p.robot.model_instance)
+                      for g in plant.GetCollisionGeometriesForBody(plant.get_body(b)))
+    return World(scene=p.scene, inflate=p.inflate, diagram=diagram, plant=plant, scene_graph=diagram.scene_graph(),
+                 robot=p.robot, bodies=p.bodies, geometry_ids=p.geometry_ids, roles=p.roles, joints=p.joints,
+                 geometry=p.geometry, anchored_poses=p.anchored, robot_geometry_ids=robot_ids,
+                 build_seconds=time.perf_counter() - p.t0)
