@@ -12,6 +12,7 @@ goal file):
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 
@@ -101,6 +102,7 @@ class GoalSpec:
     constraints: tuple[str, ...]
 
 
+@functools.cache
 def canonical_goals(domain: str) -> dict[str, GoalSpec]:
     """The 8 goals of `domain`, keyed by id, in file order."""
     from tamp.yaml_io import load_yaml

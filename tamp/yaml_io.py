@@ -8,7 +8,10 @@ from typing import Any
 import yaml
 
 
-class _Loader(yaml.SafeLoader):
+_Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # the C parser is ~5x faster
+
+
+class _Loader(_Base):
     pass
 
 
