@@ -27,7 +27,7 @@ objects:
   wall_east:    {shape: wall, size: [10.0, 0.1, 2.5], properties: [wall], fixed: true, words: [wall], color: [0.93, 0.93, 0.9]}
   wall_west:    {shape: wall, size: [10.0, 0.1, 2.5], properties: [wall], fixed: true, words: [wall], color: [0.93, 0.93, 0.9]}
   door:         {shape: door, size: [1.0, 0.1, 2.0], properties: [openable], fixed: true, states: {open: false}, color: [0.55, 0.35, 0.2]}
-  fridge:       {shape: cabinet, size: [0.75, 0.8, 1.8], levels: [0.06, 0.62, 1.2], properties: [container, surface, openable], fixed: true, states: {open: false}, words: [refrigerator, fridge], color: [0.85, 0.88, 0.9]}
+  fridge:       {shape: cabinet, size: [0.75, 0.8, 1.6], levels: [0.06, 0.62, 1.2], properties: [container, surface, openable], fixed: true, states: {open: false}, words: [refrigerator, fridge], color: [0.85, 0.88, 0.9]}
   cupboard:     {shape: cabinet, size: [0.5, 1.0, 1.6], levels: [0.06, 0.55, 1.05], properties: [container, surface, openable], fixed: true, states: {open: false}, words: [cupboard, cabinet, closet], color: [0.6, 0.42, 0.25]}
   table_big:    {shape: table, size: [1.2, 1.8, 0.72], properties: [surface], fixed: true, words: [big table, large table, dining table], color: [0.7, 0.5, 0.3]}
   table_small:  {shape: table, size: [1.0, 1.5, 0.7], properties: [surface], fixed: true, words: [small table, side table], color: [0.72, 0.55, 0.35]}

@@ -2,7 +2,7 @@ domain: home
 scene: 1
 description: The milk is on top of the fridge; the fruits are on the small table; the light switch is high.
 objects:
-  milk: {on: fridge}
+  milk: {on: fridge, at: [0.2, 0.0]}
   apple: {on: table_small, at: [-0.3, 0.2]}
   orange: {on: table_small, at: [-0.1, 0.2]}
   banana: {on: table_small, at: [0.15, 0.2]}

@@ -3,7 +3,7 @@ scene: 8
 description: The milk is on top of the fridge; the fruits are on the couch; the cubes are on the shelf; the dirt is on top of the cupboard; there is no chair (the stool remains).
 absent: [chair]
 objects:
-  milk: {on: fridge}
+  milk: {on: fridge, at: [0.2, 0.0]}
   apple: {on: couch, at: [0.1, 0.6]}
   orange: {on: couch, at: [0.1, 0.8]}
   banana: {on: couch, at: [-0.1, 0.7]}

@@ -1,0 +1,221 @@
+"""Tool-frame targets: grasps by object shape, place spots on supports, press poses, stick reach.
+
+Pure geometry (numpy only): a ToolTarget is a box the tool frame's point must lie in
+plus angle constraints between tool-frame and world vectors; ik.ArmIK turns it into
+Drake constraints. Tool frame (robot_model): z out of the gripper, fingers close along
+y, fingers span tool z in [-0.05, +0.03].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from tamp.catalogue import Catalogue, ObjectType
+from tamp.footprint import Footprint
+from tamp.state import Pose
+
+GRIPPER_OPENING = 0.13  # robot_model.GRIPPER_OPENING (kept import-free of pydrake)
+FINGERTIP = 0.03        # fingertips lie this far along tool z beyond the tool frame
+PALM = 0.05             # the palm's face lies this far behind the tool frame
+NARROW = GRIPPER_OPENING - 0.02  # widest part the fingers close around with clearance
+TALL = 0.15             # taller than this: side grasps as well as top grasps
+PLACE_LIFT = 0.015      # objects are released this far above their support
+STICK_GRIP = 0.10       # the stick is held this far from its end
+XY_TOL = 0.01
+ANGLE_TOL = 0.15
+
+_DOWN = (0.0, 0.0, -1.0)
+_UP = (0.0, 0.0, 1.0)
+_Z = (0.0, 0.0, 1.0)
+_Y = (0.0, 1.0, 0.0)
+_HALF_PI = math.pi / 2
+
+
+@dataclass(frozen=True)
+class ToolTarget:
+    """The tool frame's point ``point_in_tool`` must lie in [lower, upper] (world), and
+    each (v_tool, v_world, lo, hi) in ``align`` bounds the angle between two vectors."""
+
+    label: str
+    lower: tuple[float, float, float]
+    upper: tuple[float, float, float]
+    align: tuple[tuple[tuple[float, float, float], tuple[float, float, float], float, float], ...] = ()
+    point_in_tool: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def centre(self) -> np.ndarray:
+        return 0.5 * (np.array(self.lower) + np.array(self.upper))
+
+
+def _box_target(label: str, centre: Sequence[float], half: Sequence[float], align=(),
+                point=(0.0, 0.0, 0.0)) -> ToolTarget:
+    c, h = np.asarray(centre, float), np.abs(np.asarray(half, float))
+    return ToolTarget(label, tuple(c - h), tuple(c + h), tuple(align), tuple(point))
+
+
+def _axis(yaw: float, along: str) -> tuple[float, float, float]:
+    if along == "x":
+        return (math.cos(yaw), math.sin(yaw), 0.0)
+    return (-math.sin(yaw), math.cos(yaw), 0.0)
+
+
+def _slack(axis: Sequence[float], amount: float) -> np.ndarray:
+    """Half-extents of a box elongated by ``amount`` along a horizontal axis."""
+    a = np.abs(np.asarray(axis, float))
+    return np.array([XY_TOL + amount * a[0], XY_TOL + amount * a[1], 0.0])
+
+
+def _top_band(obj: ObjectType, pose: Pose) -> tuple[float, float]:
+    """Tool z range for a grasp from above: palm above the top, fingertips above the support."""
+    top = pose.z + obj.size[2]
+    lo = max(top - PALM + 0.01, pose.z + FINGERTIP + 0.005)
+    return lo, max(lo, top + 0.005)
+
+
+def grasp_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
+    """Grasp targets for ``obj`` standing at ``pose``, most natural first."""
+    l, w, h = obj.size
+    x, y, z, yaw = pose.x, pose.y, pose.z, pose.yaw
+    down = ((_Z, _DOWN, 0.0, ANGLE_TOL),)
+    horizontal = ((_Z, _Z, _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL),
+                  (_Y, _Z, _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL))
+    out: list[ToolTarget] = []
+    round_ = obj.shape in ("sphere", "cylinder")
+
+    if obj.shape == "stick" and h > max(l, w):  # standing pole (mop): grasp the handle
+        lo, hi = z + 0.45 * h, z + 0.7 * h
+        out.append(_box_target("handle", (x, y, 0.5 * (lo + hi)), (XY_TOL, XY_TOL, 0.5 * (hi - lo)), horizontal))
+        return out
+    if obj.shape == "stick":  # lying pole: near either end, fingers across it
+        ax = _axis(yaw, "x" if l >= w else "y")
+        length = max(l, w)
+        zl, zh = _top_band(obj, pose)
+        for sign, tag in ((1.0, "end_a"), (-1.0, "end_b")):
+            off = sign * (0.5 * length - 0.15)
+            c = (x + off * ax[0], y + off * ax[1], 0.5 * (zl + zh))
+            align = down + (((0.0, 1.0, 0.0), ax, _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL),)
+            out.append(_box_target(f"handle_{tag}", c, _slack(ax, 0.06) + [0, 0, 0.5 * (zh - zl)], align))
+        return out
+
+    narrow = min(l, w)
+    if narrow <= NARROW:
+        zl, zh = _top_band(obj, pose)
+        if h > TALL and max(l, w) <= NARROW + 0.02:
+            # Tall and slim (milk, bottles): from the side, fingers closing horizontally.
+            lo, hi = z + max(FINGERTIP, 0.015 + 0.02), z + h - 0.03
+            for along in (("x", "y") if not round_ else ("x",)):
+                align = horizontal
+                if not round_:
+                    # fingers along one face normal: tool y perpendicular to the other axis
+                    other = _axis(yaw, "y" if along == "x" else "x")
+                    align = align + (((0.0, 1.0, 0.0), other, _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL),)
+                out.append(_box_target(f"side_{along}", (x, y, 0.5 * (lo + hi)),
+                                       (XY_TOL, XY_TOL, 0.5 * (hi - lo)), align))
+        if round_:
+            out.append(_box_target("top", (x, y, 0.5 * (zl + zh)), (XY_TOL, XY_TOL, 0.5 * (zh - zl)), down))
+        else:
+            long_ax = _axis(yaw, "x" if l >= w else "y")
+            align = down + (((0.0, 1.0, 0.0), long_ax, _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL),)
+            slack = max(0.0, 0.5 * max(l, w) - 0.05)
+            out.append(_box_target("top", (x, y, 0.5 * (zl + zh)), _slack(long_ax, slack) + [0, 0, 0.5 * (zh - zl)],
+                                   align))
+        return out
+
+    if round_:  # a wide cylinder (vacuum, fuel can): the handle on its top
+        top = z + h
+        out.append(_box_target("top_handle", (x, y, top + 0.03), (0.03, 0.03, 0.015), down))
+        return out
+
+    # Wide objects (trays, boxes, paper, chairs, crates): the rim or edge, from above.
+    zl, zh = _top_band(obj, pose)
+    for along, half_len, half_other in (("x", l / 2, w / 2), ("y", w / 2, l / 2)):
+        normal = _axis(yaw, "y" if along == "x" else "x")
+        edge = _axis(yaw, along)
+        for sign in (1.0, -1.0):
+            inset = half_other - 0.03
+            c = (x + sign * inset * normal[0], y + sign * inset * normal[1], 0.5 * (zl + zh))
+            align = down + (((0.0, 1.0, 0.0), edge, _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL),)
+            slack = max(0.0, half_len - 0.08)
+            out.append(_box_target(f"edge_{along}{'+' if sign > 0 else '-'}", c,
+                                   _slack(edge, slack) + [0, 0, 0.5 * (zh - zl)], align))
+    return out
+
+
+def place_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
+    """Targets that put ``obj`` (held as it was grasped) at ``pose``, released just above it."""
+    lifted = Pose(pose.x, pose.y, pose.z + PLACE_LIFT, pose.yaw)
+    return [ToolTarget("place_" + t.label, t.lower, t.upper, t.align, t.point_in_tool)
+            for t in grasp_targets(obj, lifted)]
+
+
+def press_targets(switch: ObjectType, pose: Pose, room_centre: Sequence[float]) -> list[ToolTarget]:
+    """Fingertips on the switch's face, the gripper pointing into the wall."""
+    nx, ny, _ = _axis(pose.yaw, "x")
+    if nx * (room_centre[0] - pose.x) + ny * (room_centre[1] - pose.y) < 0.0:
+        nx, ny = -nx, -ny
+    face = 0.5 * switch.size[0]
+    c = (pose.x + (face + FINGERTIP) * nx, pose.y + (face + FINGERTIP) * ny, pose.z)
+    half = (0.02 + 0.01 * abs(nx), 0.02 + 0.01 * abs(ny), 0.02)
+    return [_box_target("press", c, half, ((_Z, (-nx, -ny, 0.0), 0.0, 0.3),))]
+
+
+def stick_tip(length: float) -> float:
+    """Tool-frame z of the tip of a stick held STICK_GRIP from its end along the tool axis."""
+    return length - STICK_GRIP
+
+
+def stick_targets(obj: ObjectType, pose: Pose, length: float) -> list[ToolTarget]:
+    """The held stick's tip touching ``obj`` (to drag it), the stick near horizontal."""
+    l, w, h = obj.size
+    half = (max(0.5 * min(l, w), XY_TOL), max(0.5 * min(l, w), XY_TOL), 0.5 * min(h, 0.1))
+    c = (pose.x, pose.y, pose.z + min(h, 0.1) * 0.5 + 0.01)
+    align = ((_Z, _Z, _HALF_PI - 0.2, _HALF_PI + 0.6),)
+    return [_box_target("stick_tip", c, half, align, point=(0.0, 0.0, stick_tip(length)))]
+
+
+def stick_press_targets(switch: ObjectType, pose: Pose, room_centre: Sequence[float],
+                        length: float) -> list[ToolTarget]:
+    """The held stick's tip on the switch, the stick pointing at the wall within 0.5 rad."""
+    (t,) = press_targets(switch, pose, room_centre)
+    nx, ny = -t.align[0][1][0], -t.align[0][1][1]
+    c = t.centre - np.array([FINGERTIP * nx, FINGERTIP * ny, 0.0])
+    return [_box_target("stick_press", c, (0.02, 0.02, 0.02), ((_Z, (-nx, -ny, 0.0), 0.0, 0.6),),
+                        point=(0.0, 0.0, stick_tip(length) + 0.01))]
+
+
+def free_spots(obj: ObjectType, rect: Footprint, z: float, others: Sequence[Footprint],
+               rng: np.random.Generator, count: int = 6, tries: int = 200, gap: float = 0.06) -> list[Pose]:
+    """Up to ``count`` seeded poses where ``obj`` fits on ``rect`` clear of ``others`` by ``gap``."""
+    out: list[Pose] = []
+    l, w = obj.size[0], obj.size[1]
+    c, s = math.cos(rect.yaw), math.sin(rect.yaw)
+    for _ in range(tries):
+        turn = rng.choice([0.0, _HALF_PI])
+        ol, ow = (l, w) if turn == 0.0 else (w, l)
+        hx, hy = 0.5 * rect.l - 0.5 * ol - 0.01, 0.5 * rect.w - 0.5 * ow - 0.01
+        if hx < 0.0 or hy < 0.0:
+            continue
+        dx, dy = rng.uniform(-hx, hx), rng.uniform(-hy, hy)
+        px, py = rect.x + c * dx - s * dy, rect.y + s * dx + c * dy
+        fp = Footprint(px, py, l + gap, w + gap, rect.yaw + turn)
+        if any(fp.overlaps(o) for o in others):
+            continue
+        out.append(Pose(px, py, z, rect.yaw + turn))
+        if len(out) >= count:
+            break
+    return out
+
+
+def fits_footprint(obj: ObjectType, rect: Footprint) -> bool:
+    """Whether the object's footprint fits the rectangle in either orientation."""
+    l, w = obj.size[0], obj.size[1]
+    return (l <= rect.l + 1e-9 and w <= rect.w + 1e-9) or (w <= rect.l + 1e-9 and l <= rect.w + 1e-9)
+
+
+def room_centre(cat: Catalogue) -> tuple[float, float]:
+    size = cat.room.get("size", [0.0, 0.0])
+    return 0.5 * float(size[0]), 0.5 * float(size[1])

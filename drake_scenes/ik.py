@@ -1,0 +1,302 @@
+"""Inverse kinematics for the mobile UR5: fixed-base IK in two stages, base poses on a ring.
+
+Stage 1 solves position + orientation constraints without collision and checks the
+result with a boolean collision query; only if that fails, stage 2 retries with a
+MinimumDistanceLowerBoundConstraint. The base (x, y, yaw) and the level z are fixed
+per solve; whole-body reach samples base poses around the target (collision free
+with the arm tucked) and runs fixed-base IK from each.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Iterator, Sequence
+
+import numpy as np
+from pydrake.geometry import (
+    Box,
+    CollisionFilterDeclaration,
+    Cylinder,
+    GeometryInstance,
+    GeometrySet,
+    ProximityProperties,
+    SceneGraph,
+)
+from pydrake.math import RigidTransform
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.solvers import SnoptSolver, SolverOptions
+from pydrake.systems.framework import Context, Diagram
+
+from drake_scenes import robot_model as rm
+from drake_scenes.grasps import ToolTarget
+
+MAX_MAJOR_ITERATIONS = 60
+MIN_DISTANCE = 0.01
+RING_RADII = (0.55, 0.7, 0.85, 0.45)  # arm mount to target, metres; nearest-to-ideal first
+# Seeds for fixed-base IK: ready pose, then elbow-up variants reaching high and low.
+ARM_SEEDS = (
+    rm.Q_READY,
+    np.array([0.0, -2.0, 1.6, -1.2, -math.pi / 2, 0.0]),
+    np.array([0.0, -1.2, 1.9, -2.3, -math.pi / 2, 0.0]),
+    np.array([0.0, -2.4, 1.2, 1.2, math.pi / 2, 0.0]),
+)
+
+
+def wrap_angles(q: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return (np.asarray(q, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class IKSolution:
+    """A whole-body configuration reaching one tool target."""
+
+    base: tuple[float, float, float]  # x, y, yaw (rad)
+    level_z: float
+    arm_q: tuple[float, ...]  # six joints, wrapped to +-pi
+    target: str  # ToolTarget.label
+    stage: int  # 1: no collision constraint was needed, 2: minimum-distance stage
+    seconds: float = field(default=0.0, compare=False)
+
+    @property
+    def q9(self) -> np.ndarray:
+        return np.r_[self.base, self.arm_q]
+
+    def as_dict(self) -> dict:
+        return {"base": list(self.base), "level_z": self.level_z, "arm_q": list(self.arm_q),
+                "target": self.target, "stage": self.stage}
+
+    @staticmethod
+    def from_dict(d: dict) -> "IKSolution":
+        return IKSolution(tuple(d["base"]), float(d["level_z"]), tuple(d["arm_q"]), d["target"], int(d["stage"]))
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """A shape carried in the gripper (held object, stick), in the tool frame."""
+
+    kind: str  # "box" | "cylinder"
+    size: tuple[float, ...]  # box (x, y, z); cylinder (radius, length)
+    X_TG: RigidTransform  # shape pose in the tool frame
+
+
+class ArmIK:
+    """IK and collision queries for the robot inside one built diagram.
+
+    Holds its own diagram context. Environment geometry never collides with itself
+    here (only robot-involving pairs matter), and geometries passed to ``ignore`` are
+    filtered against the robot for one call (the object being grasped).
+    """
+
+    def __init__(self, diagram: Diagram, plant: MultibodyPlant, scene_graph: SceneGraph,
+                 robot: rm.RobotHandles, max_iterations: int = MAX_MAJOR_ITERATIONS,
+                 min_distance: float = MIN_DISTANCE) -> None:
+        self.diagram, self.plant, self.scene_graph, self.robot = diagram, plant, scene_graph, robot
+        self.max_iterations = max_iterations
+        self.min_distance = min_distance
+        self.inspector = scene_graph.model_inspector()
+        self._solver = SnoptSolver()
+        if not self._solver.available():
+            raise RuntimeError("SNOPT is not available in this drake build; ArmIK needs it")
+        self._options = SolverOptions()
+        self._options.SetOption(self._solver.solver_id(), "Major iterations limit", int(max_iterations))
+        self._robot_ids = [g for i in plant.GetBodyIndices(robot.model_instance)
+                           for g in plant.GetCollisionGeometriesForBody(plant.get_body(i))]
+        base_ids = list(plant.GetCollisionGeometriesForBody(robot.base_body))
+        env_ids = list(set(self.inspector.GetAllGeometryIds()) - set(self._robot_ids))
+        self._env = GeometrySet(env_ids)
+        # Two contexts: IK (the base is fixed and was checked already, so base-vs-world
+        # pairs are filtered: wheels a few mm above the floor would fail any distance
+        # bound) and base checks (everything that involves the robot).
+        self.context = diagram.CreateDefaultContext()
+        self.check_context = diagram.CreateDefaultContext()
+        for ctx, base_too in ((self.context, True), (self.check_context, False)):
+            fm = scene_graph.collision_filter_manager(scene_graph.GetMyMutableContextFromRoot(ctx))
+            decl = CollisionFilterDeclaration().ExcludeWithin(self._env)
+            if base_too:
+                decl.ExcludeBetween(GeometrySet(base_ids), self._env)
+            fm.Apply(decl)
+        self.plant_context: Context = plant.GetMyMutableContextFromRoot(self.context)
+        self._check_plant_context: Context = plant.GetMyMutableContextFromRoot(self.check_context)
+        self.sg_context: Context = scene_graph.GetMyMutableContextFromRoot(self.context)
+        self._attached: list = []
+        self._q_world = np.array(plant.GetPositions(self.plant_context))
+        self._transient: list = []
+
+    def set_world_positions(self, q: Sequence[float]) -> None:
+        """Positions of every plant joint (robot entries are overwritten per solve)."""
+        self._q_world = np.asarray(q, dtype=float).copy()
+
+    def attach(self, shapes: Sequence[Attachment]) -> None:
+        """Replace the shapes carried in the gripper (collide with the world, not the gripper)."""
+        self.detach()
+        source = self.plant.get_source_id()
+        frame = self.plant.GetBodyFrameIdOrThrow(self.robot.gripper_body.index())
+        X_GT = self.robot.tool_frame.GetFixedPoseInBodyFrame()
+        new_ids = []
+        for k, a in enumerate(shapes):
+            shape = Box(*a.size) if a.kind == "box" else Cylinder(a.size[0], a.size[1])
+            inst = GeometryInstance(X_GT @ a.X_TG, shape, f"ik_attached_{k}")
+            inst.set_proximity_properties(ProximityProperties())
+            new_ids.append(self.scene_graph.RegisterGeometry(self.sg_context, source, frame, inst))
+        if new_ids:
+            fm = self.scene_graph.collision_filter_manager(self.sg_context)
+            hand = GeometrySet(new_ids)
+            for name in (rm.GRIPPER_LINK, rm.FLANGE_LINK, "wrist_2_link"):
+                body = self.plant.GetBodyByName(name, self.robot.model_instance)
+                hand.Add(list(self.plant.GetCollisionGeometriesForBody(body)))
+            fm.Apply(CollisionFilterDeclaration().ExcludeWithin(hand))
+        self._attached = new_ids
+
+    def detach(self) -> None:
+        source = self.plant.get_source_id()
+        for gid in self._attached:
+            self.scene_graph.RemoveGeometry(self.sg_context, source, gid)
+        self._attached = []
+
+    def ignore(self, geometry_ids: Iterable) -> None:
+        """Let the robot touch these geometries (the object being grasped) until the next call."""
+        for ctx, (fm, fid) in self._transient:
+            fm.RemoveDeclaration(fid)
+        self._transient = []
+        ids = list(geometry_ids)
+        if not ids:
+            return
+        for ctx in (self.context, self.check_context):
+            fm = self.scene_graph.collision_filter_manager(self.scene_graph.GetMyMutableContextFromRoot(ctx))
+            robot = GeometrySet(self._robot_ids + (list(self._attached) if ctx is self.context else []))
+            decl = CollisionFilterDeclaration().ExcludeBetween(robot, GeometrySet(ids))
+            self._transient.append((ctx, (fm, fm.ApplyTransient(decl))))
+
+    # ---- queries ------------------------------------------------------------------------
+    def full_q(self, q9: Sequence[float], level_z: float) -> np.ndarray:
+        return self.robot.full_q(q9, level_z, self._q_world)
+
+    def _hits(self, plant_context: Context, q9: Sequence[float], level_z: float) -> bool:
+        self.plant.SetPositions(plant_context, self.full_q(q9, level_z))
+        return bool(self.plant.get_geometry_query_input_port().Eval(plant_context).HasCollisions())
+
+    def colliding(self, q9: Sequence[float], level_z: float) -> bool:
+        """Whether the whole robot at q9 / level touches anything not ignored."""
+        return self._hits(self._check_plant_context, q9, level_z)
+
+    def base_free(self, base: Sequence[float], level_z: float) -> bool:
+        """Whether the base pose is collision free with the arm tucked."""
+        return not self.colliding(np.r_[base, rm.Q_TUCKED], level_z)
+
+    def solve_fixed_base(self, target: ToolTarget, base: Sequence[float], level_z: float,
+                         seeds: Sequence[np.ndarray] = ARM_SEEDS) -> IKSolution | None:
+        """Arm q reaching ``target`` from a fixed base, or None."""
+        t0 = time.perf_counter()
+        base = tuple(float(v) for v in base)
+        if True:
+            colliding: list[np.ndarray] = []
+            for stage in (1, 2):
+                # Stage 2 only runs when stage 1 reached the target but touched something;
+                # it starts from that solution.
+                stage_seeds = list(seeds) if stage == 1 else colliding[:1] + list(seeds[:1])
+                if stage == 2 and not colliding:
+                    break
+                for seed in stage_seeds:
+                    q_arm = self._solve_once(target, base, level_z, seed, with_distance=(stage == 2))
+                    if q_arm is None:
+                        continue
+                    if not self._hits(self.plant_context, np.r_[base, q_arm], level_z):
+                        return IKSolution(base, float(level_z), tuple(float(v) for v in q_arm), target.label,
+                                          stage, time.perf_counter() - t0)
+                    colliding.append(q_arm)
+        return None
+
+    def _solve_once(self, target: ToolTarget, base: tuple, level_z: float, seed: np.ndarray,
+                    with_distance: bool) -> np.ndarray | None:
+        plant, robot = self.plant, self.robot
+        ik = InverseKinematics(plant, self.plant_context, with_joint_limits=True)
+        q = ik.q()
+        prog = ik.get_mutable_prog()
+        q0 = self.full_q(np.r_[base, seed], level_z)
+        arm = set(robot.arm_q_indices)
+        for i in range(plant.num_positions()):
+            if i not in arm:
+                prog.AddBoundingBoxConstraint(q0[i], q0[i], q[i])
+        world = plant.world_frame()
+        ik.AddPositionConstraint(frameB=robot.tool_frame, p_BQ=np.array(target.point_in_tool),
+                                 frameA=world, p_AQ_lower=np.array(target.lower), p_AQ_upper=np.array(target.upper))
+        for v_tool, v_world, lo, hi in target.align:
+            ik.AddAngleBetweenVectorsConstraint(frameA=world, na_A=np.array(v_world), frameB=robot.tool_frame,
+                                                nb_B=np.array(v_tool), angle_lower=lo, angle_upper=hi)
+        if with_distance:
+            ik.AddMinimumDistanceLowerBoundConstraint(self.min_distance, 0.02)
+        result = self._solver.Solve(prog, q0, self._options)
+        if not result.is_success():
+            return None
+        q_sol = result.GetSolution(q)
+        return wrap_angles(q_sol[list(robot.arm_q_indices)])
+
+    def base_ring(self, xy: Sequence[float], level_z: float, rng: np.random.Generator, count: int = 8,
+                  radii: Sequence[float] = RING_RADII, yaw_jitter: float = 0.3,
+                  allowed: Callable[[float, float], bool] | None = None) -> Iterator[tuple[float, float, float]]:
+        """Collision-free base poses (arm tucked) whose arm mount lies on a ring around ``xy``,
+        facing it; the first ring first, angles spread from a seeded random start. Lazy:
+        each pose is checked only when the caller asks for it."""
+        found = 0
+        start = rng.uniform(0.0, 2.0 * math.pi)
+        n_ang = 16
+        # Bit-reversed angle order spreads consecutive candidates around the ring.
+        order = sorted(range(n_ang), key=lambda k: int(f"{k:04b}"[::-1], 2))
+        for r in radii:
+            for k in order:
+                a = start + 2.0 * math.pi * k / n_ang
+                mx, my = xy[0] + r * math.cos(a), xy[1] + r * math.sin(a)
+                yaw = a + math.pi + rng.uniform(-yaw_jitter, yaw_jitter)
+                bx, by = mx - rm.ARM_MOUNT_X * math.cos(yaw), my - rm.ARM_MOUNT_X * math.sin(yaw)
+                if allowed is not None and not allowed(bx, by):
+                    continue
+                base = (bx, by, float(wrap_angles(np.array([yaw]))[0]))
+                if self.base_free(base, level_z):
+                    yield base
+                    found += 1
+                    if found >= count:
+                        return
+
+    def reach(self, targets: Sequence[ToolTarget], level_z: float, seed: int = 0,
+              ignore: Sequence = (), bases: Iterable[tuple[float, float, float]] | None = None,
+              allowed: Callable[[float, float], bool] | None = None, max_bases: int = 8,
+              extension: float = 0.0) -> IKSolution | None:
+        """Whole-body reach: base poses on a ring around the targets, then fixed-base IK.
+
+        ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it)."""
+        if not targets:
+            return None
+        t0 = time.perf_counter()
+        self.ignore(ignore)
+        try:
+            centre = np.mean([t.centre for t in targets], axis=0)
+            if bases is None:
+                radii = tuple(r + 0.85 * extension for r in RING_RADII)
+                bases = self.base_ring(centre[:2], level_z, np.random.default_rng(seed), count=max_bases,
+                                       radii=radii, allowed=allowed)
+            for base in bases:
+                for target in targets:
+                    # Aim the shoulder at the target: a yawed seed converges in fewer iterations.
+                    seeds = [self._aimed_seed(s, base, target) for s in ARM_SEEDS]
+                    sol = self.solve_fixed_base(target, base, level_z, seeds)
+                    if sol is not None:
+                        return IKSolution(sol.base, sol.level_z, sol.arm_q, sol.target, sol.stage,
+                                          time.perf_counter() - t0)
+            return None
+        finally:
+            self.ignore(())
+
+    @staticmethod
+    def _aimed_seed(seed: np.ndarray, base: Sequence[float], target: ToolTarget) -> np.ndarray:
+        c = 0.5 * (np.array(target.lower) + np.array(target.upper))
+        x, y, yaw = base
+        mx, my = x + rm.ARM_MOUNT_X * math.cos(yaw), y + rm.ARM_MOUNT_X * math.sin(yaw)
+        bearing = math.atan2(c[1] - my, c[0] - mx) - yaw
+        s = np.array(seed, dtype=float).copy()
+        s[0] = float(wrap_angles(np.array([s[0] + bearing]))[0])
+        return s
+

@@ -1,0 +1,432 @@
+"""DrakeOracle: the symbolic layer's geometric facts answered by IK and collision checks.
+
+Each question (can the robot, standing on this level and holding this tool, grasp /
+place / press this) becomes tool-frame targets (grasps.py) solved by whole-body IK
+(ik.py) in an IK copy of the scene in which every object is anchored at the state's
+pose (so IK has only the robot's joints). Answers, with their concrete solution
+(base pose, arm q, grasp), are cached on disk per scene content and code version.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import tempfile
+from collections import OrderedDict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.planning import RobotDiagramBuilder
+
+from drake_scenes import grasps as gr
+from drake_scenes import robot_model as rm
+from drake_scenes.ik import ArmIK, Attachment, IKSolution
+from drake_scenes.world import World, finish, populate
+from tamp.catalogue import Catalogue, ObjectType
+from tamp.footprint import Footprint
+from tamp.scenes import Scene, _surface
+from tamp.geometry_oracle import MetricFactTable, placement_pose
+from tamp.state import OPEN, UP, Pose, State
+
+CODE_VERSION = "reach-1"
+_SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
+STICK_RADIUS = 0.015
+MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
+WALL_PLACE_HEIGHT = 1.0
+MAX_SPOTS = 4  # place spots tried per question (the action model's spot first)
+
+
+def cache_dir() -> Path:
+    """$TOOLNET_CACHE, else ~/.cache/toolnet-tamp."""
+    env = os.environ.get("TOOLNET_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "toolnet-tamp"
+
+
+@dataclass(frozen=True)
+class ReachAnswer:
+    """A geometric fact with the configuration that proves it (None when it does not hold)."""
+
+    ok: bool
+    solution: IKSolution | None = None
+    place_pose: Pose | None = None  # where the object ends up (place questions)
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    def as_dict(self) -> dict:
+        return {"ok": self.ok, "solution": self.solution.as_dict() if self.solution else None,
+                "place_pose": list(dataclasses.astuple(self.place_pose)) if self.place_pose else None}
+
+    @staticmethod
+    def from_dict(d: dict) -> "ReachAnswer":
+        sol = IKSolution.from_dict(d["solution"]) if d.get("solution") else None
+        pp = Pose(*d["place_pose"]) if d.get("place_pose") else None
+        return ReachAnswer(bool(d["ok"]), sol, pp)
+
+
+@dataclass(frozen=True)
+class Level:
+    """Where the robot stands: the base height and the region its base centre may occupy."""
+
+    name: str
+    z: float
+    region: Footprint | None  # None: anywhere on the floor
+    ignore: tuple[str, ...] = ()  # objects the robot stands on (not obstacles)
+
+
+def _anchored_scene(scene: Scene, poses: dict[str, Pose], states: dict[str, dict[str, bool]]) -> Scene:
+    """The scene with every object anchored at ``poses`` (IK then has only robot joints)."""
+    cat = scene.catalogue
+    objects = {n: (o if o.fixed else dataclasses.replace(o, fixed=True)) for n, o in cat.objects.items()}
+    cat2 = dataclasses.replace(cat, objects=objects)
+    return dataclasses.replace(scene, catalogue=cat2, poses=dict(poses), states=states)
+
+
+def _scene_hash(scene: Scene) -> str:
+    h = hashlib.sha256()
+    h.update(CODE_VERSION.encode())
+    for p in (scene.path, scene.catalogue.path):
+        try:
+            h.update(Path(p).read_bytes())
+        except OSError:
+            h.update(str(p).encode())
+    h.update(rm.robot_urdf().encode())
+    here = Path(__file__).parent
+    for name in _SOURCES:
+        try:
+            h.update((here / name).read_bytes())
+        except OSError:
+            pass
+    return h.hexdigest()[:20]
+
+
+class DrakeOracle:
+    """Geometric facts of one scene from Drake IK and collision checks, cached on disk.
+
+    ``level`` arguments name what the robot stands on ("floor", a climbable, "lift",
+    "upper_floor"), or give a base height in metres; None reads it from the state.
+    """
+
+    def __init__(self, scene: Scene, cache: bool | str | Path = True, seed: int = 0,
+                 max_bases: int = 8, worlds: int = 4) -> None:
+        self.scene = scene
+        self.catalogue: Catalogue = scene.catalogue
+        self.seed = seed
+        self.max_bases = max_bases
+        self._worlds: OrderedDict[str, tuple[World, ArmIK]] = OrderedDict()
+        self._max_worlds = worlds
+        self._answers: dict[str, dict] = {}
+        self.hits = 0
+        self._topology = MetricFactTable(scene.catalogue)
+        self.misses = 0
+        self.cache_path: Path | None = None
+        if cache:
+            root = cache_dir() if cache is True else Path(cache)
+            self.cache_path = root / f"reach_{scene.domain}_{scene.number:02d}_{_scene_hash(scene)}.json"
+            self._answers = self._load()
+
+    # ---- public interface -----------------------------------------------------------
+    def can_grasp(self, state: State, obj: str, level: str | float | None = None, tool: str | None = None) -> bool:
+        return self.grasp(state, obj, level, tool).ok
+
+    def can_place(self, state: State, obj: str, relation: str, support: str,
+                  level: str | float | None = None) -> bool:
+        return self.place(state, obj, relation, support, level).ok
+
+    def can_press(self, state: State, switch: str, level: str | float | None = None, tool: str | None = None) -> bool:
+        return self.press(state, switch, level, tool).ok
+
+    def can_hold(self, obj: str) -> bool:
+        """Whether the gripper can pick ``obj`` up at all: movable, with a grasp, not too wide."""
+        o = self.catalogue[obj]
+        return o.has("movable") and min(o.size[0], o.size[1]) <= MAX_GRIP and bool(gr.grasp_targets(o, Pose(0, 0, 0)))
+
+    def door_to(self, state: State, place: str) -> str | None:
+        """The door to open before driving to ``place`` (room topology, not geometry)."""
+        return self._topology.door_to(state, place)
+
+    def fits(self, obj: str, relation: str, support: str) -> bool:
+        """Whether ``obj`` fits on / inside ``support`` by size alone (free space aside)."""
+        cat = self.catalogue
+        o, s = cat[obj], cat[support]
+        if s.has("wall"):
+            return relation == "on" and min(o.size) <= 0.05
+        if relation == "on":
+            if not s.has("surface"):
+                return False
+            if s.shape == "floor":
+                return True
+            inner = 0.04 if s.shape == "tray" else 0.0
+            return gr.fits_footprint(o, Footprint(0, 0, s.size[0] - inner, s.size[1] - inner))
+        if relation == "in":
+            if not s.has("container"):
+                return False
+            rect = Footprint(0, 0, s.size[0] - 0.06, s.size[1] - 0.06)
+            if not gr.fits_footprint(o, rect):
+                return False
+            if s.shape == "cabinet":
+                return any(o.size[2] <= room - 0.02 for room in self._compartments(s))
+            return True
+        raise ValueError(f"relation must be 'on' or 'in', got '{relation}'")
+
+    def grasp(self, state: State, obj: str, level: str | float | None = None, tool: str | None = None) -> ReachAnswer:
+        """Grasp (or, holding a reach extender, touch with its tip) ``obj`` where the state has it."""
+        self._known(state, obj)
+        lvl = self.level(state, level)
+        stick = self._extender(tool)
+        key = self._key(state, "grasp", obj, lvl, tool)
+
+        def solve() -> ReachAnswer:
+            world, ik = self._ik(state)
+            pose = state.poses[obj]
+            o = self.catalogue[obj]
+            targets = gr.stick_targets(o, pose, stick) if stick else gr.grasp_targets(o, pose)
+            ignore = self._ids(world, (obj,) + lvl.ignore + ((tool,) if stick else ()))
+            return ReachAnswer(self._solve(ik, targets, lvl, ignore, stick) is not None,
+                               self._last)
+
+        return self._cached(key, solve)
+
+    def place(self, state: State, obj: str, relation: str, support: str,
+              level: str | float | None = None) -> ReachAnswer:
+        """Put the held ``obj`` on / inside ``support`` at a free spot that IK reaches."""
+        self._known(state, obj)
+        self._known(state, support)
+        if relation not in ("on", "in"):
+            raise ValueError(f"relation must be 'on' or 'in', got '{relation}'")
+        lvl = self.level(state, level)
+        key = self._key(state, "place", obj, lvl, None, relation, support)
+
+        def solve() -> ReachAnswer:
+            if not self.fits(obj, relation, support):
+                return ReachAnswer(False)
+            world, ik = self._ik(state)
+            o = self.catalogue[obj]
+            ignore = self._ids(world, (obj,) + tuple(state.carried_with(obj)) + lvl.ignore)
+            if self.catalogue[support].has("wall"):
+                targets = self._wall_targets(state, obj, support)
+                ok = self._solve(ik, targets, lvl, ignore + self._ids(world, (support,)), 0.0) is not None
+                return ReachAnswer(ok, self._last)
+            rng = np.random.default_rng(self.seed)
+            # The action model's own spot first, so the fact and the pose it leads to agree.
+            spots = []
+            try:
+                spots.append(placement_pose(state, obj, relation, support))
+            except (ValueError, KeyError, IndexError):
+                pass
+            for spot in (spots + self._spots(state, obj, relation, support, rng))[:MAX_SPOTS]:
+                if self._solve(ik, gr.place_targets(o, spot), lvl, ignore, 0.0, max_bases=3) is not None:
+                    return ReachAnswer(True, self._last, spot)
+            return ReachAnswer(False)
+
+        return self._cached(key, solve)
+
+    def press(self, state: State, switch: str, level: str | float | None = None, tool: str | None = None) -> ReachAnswer:
+        """Press ``switch`` with the fingertips (or a held reach extender's tip)."""
+        self._known(state, switch)
+        lvl = self.level(state, level)
+        stick = self._extender(tool)
+        key = self._key(state, "press", switch, lvl, tool)
+
+        def solve() -> ReachAnswer:
+            world, ik = self._ik(state)
+            o, pose = self.catalogue[switch], state.poses[switch]
+            centre = gr.room_centre(self.catalogue)
+            targets = (gr.stick_press_targets(o, pose, centre, stick) if stick
+                       else gr.press_targets(o, pose, centre))
+            ignore = self._ids(world, (switch,) + lvl.ignore + ((tool,) if stick else ()))
+            return ReachAnswer(self._solve(ik, targets, lvl, ignore, stick) is not None, self._last)
+
+        return self._cached(key, solve)
+
+    def level(self, state: State, level: str | float | None) -> Level:
+        """The robot's standing level: from a name, a height, or the state's robot_on."""
+        cat = self.catalogue
+        if level is None:
+            level = state.robot_on()
+        if isinstance(level, (int, float)):
+            return Level(f"z={float(level):g}", float(level), None)
+        if level == "floor" or cat[level].shape == "floor":
+            return Level("floor", 0.0, None)
+        o = cat[level]
+        if level not in state.poses:
+            raise ValueError(f"the robot cannot stand on '{level}': it is not in scene {self.scene.name}")
+        p = state.poses[level]
+        if o.has("climbable"):
+            # The robot climbs the climbable placed beside the target: any floor spot, raised.
+            return Level(level, p.z + float(o.get("climb_height", o.size[2])), None, (level,))
+        if o.shape == "lift":
+            up = state.holds(UP, level)
+            z = p.z + o.size[2] + (float(o.get("lift_height", 1.0)) if up else 0.0)
+            return Level(level, z, Footprint(p.x, p.y, max(o.size[0] - 0.9, 0.05), max(o.size[1] - 0.6, 0.05), p.yaw))
+        if o.has("level") or o.has("surface") or o.has("ramp"):
+            return Level(level, p.z + o.size[2], Footprint(p.x, p.y, o.size[0] - 0.6, o.size[1] - 0.6, p.yaw))
+        raise ValueError(f"the robot cannot stand on '{level}'; valid: floor, climbables, the lift, levels")
+
+    # ---- solving --------------------------------------------------------------------
+    def _solve(self, ik: ArmIK, targets: Sequence[gr.ToolTarget], lvl: Level, ignore: list,
+               stick: float, max_bases: int | None = None) -> IKSolution | None:
+        if stick:
+            X = RigidTransform([0.0, 0.0, 0.5 * stick - gr.STICK_GRIP])
+            ik.attach([Attachment("cylinder", (STICK_RADIUS, stick), X)])
+        try:
+            self._last = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore,
+                                  allowed=self._allowed(lvl), max_bases=max_bases or self.max_bases,
+                                  extension=max(0.0, stick - gr.STICK_GRIP))
+        finally:
+            if stick:
+                ik.detach()
+        return self._last
+
+    def _allowed(self, lvl: Level) -> Callable[[float, float], bool]:
+        if lvl.region is not None:
+            region = lvl.region
+            return lambda x, y: region.contains(Footprint(x, y, 1e-3, 1e-3))
+        floor = self._floor_rect()
+        return lambda x, y: floor.contains(Footprint(x, y, 1e-3, 1e-3))
+
+    def _floor_rect(self) -> Footprint:
+        cat = self.catalogue
+        for n, o in cat.objects.items():
+            if o.shape == "floor":
+                return Footprint(0.5 * o.size[0], 0.5 * o.size[1], o.size[0], o.size[1])
+        size = cat.room.get("size", [10.0, 10.0])
+        return Footprint(0.5 * size[0], 0.5 * size[1], size[0], size[1])
+
+    def _extender(self, tool: str | None) -> float:
+        if tool is None:
+            return 0.0
+        o = self.catalogue[tool]
+        return max(o.size) if o.has("reach_extender") else 0.0
+
+    def _spots(self, state: State, obj: str, relation: str, support: str, rng) -> list[Pose]:
+        cat = self.catalogue
+        o, s = cat[obj], cat[support]
+        states = {n: {"open": state.holds(OPEN, n), "up": state.holds(UP, n)} for n in state.poses}
+        levels: list[int | None] = [None]
+        if relation == "in" and len(s.levels) > 1:
+            levels = [i for i, room in enumerate(self._compartments(s)) if o.size[2] <= room - 0.02]
+        out: list[Pose] = []
+        for lv in levels:
+            if s.shape == "floor":
+                p = state.poses[obj]
+                rect, z = Footprint(p.x, p.y, 2.0, 2.0), 0.0
+            else:
+                surf = _surface(cat, state.poses, states, support, relation, lv)
+                rect, z = surf.rect, surf.z
+            others = [state.footprint(n) for n in state.supported_by(support)
+                      if n != obj and n in state.poses and cat[n].shape not in ("patch", "wall", "door", "switch")]
+            out.extend(gr.free_spots(o, rect, z, others, rng, count=3))
+        return out
+
+    def _wall_targets(self, state: State, obj: str, wall: str) -> list[gr.ToolTarget]:
+        """Press ``obj`` flat onto the wall's face nearest to where it is now, at a reachable height."""
+        w, p = self.catalogue[wall], state.poses[wall]
+        fp = Footprint(p.x, p.y, w.size[0], w.size[1], p.yaw)
+        o = state.poses[obj]
+        lx, _ = fp.to_local(o.x, o.y)
+        lx = max(-0.5 * w.size[0] + 0.5, min(0.5 * w.size[0] - 0.5, lx))
+        c, s_ = math.cos(p.yaw), math.sin(p.yaw)
+        x, y = p.x + c * lx, p.y + s_ * lx
+        thin = min(self.catalogue[obj].size)
+        face = Pose(x, y, WALL_PLACE_HEIGHT, p.yaw + math.pi / 2)
+        sw = dataclasses.replace(w, size=(w.size[1] + 2 * thin, 0.2, 0.2))
+        return gr.press_targets(sw, face, gr.room_centre(self.catalogue))
+
+    @staticmethod
+    def _compartments(s: ObjectType) -> list[float]:
+        """Free height above each inside level of a cabinet (to the next level or the top)."""
+        tops = list(s.levels[1:]) + [s.size[2] - 0.03]
+        return [t - lv - 0.02 for lv, t in zip(s.levels, tops)]
+
+    # ---- IK worlds ---------------------------------------------------------------------
+    def _ik(self, state: State) -> tuple[World, ArmIK]:
+        poses = {n: state.poses[n] for n in self.scene.poses if n in state.poses}
+        digest = self._digest(state)
+        hit = self._worlds.get(digest)
+        if hit is not None:
+            self._worlds.move_to_end(digest)
+            return hit
+        states = {n: dict(v) for n, v in self.scene.states.items()}
+        for n, v in states.items():
+            if "open" in v:
+                v["open"] = state.holds(OPEN, n)
+            if "up" in v:
+                v["up"] = state.holds(UP, n)
+        builder, parts = populate(RobotDiagramBuilder(time_step=0.0), _anchored_scene(self.scene, poses, states), 0.0)
+        world = finish(builder, parts)
+        ik = ArmIK(world.diagram, world.plant, world.scene_graph, world.robot)
+        self._worlds[digest] = (world, ik)
+        while len(self._worlds) > self._max_worlds:
+            self._worlds.popitem(last=False)
+        return world, ik
+
+    @staticmethod
+    def _ids(world: World, names: Sequence[str]) -> list:
+        return [g for n in names if n in world.geometry_ids for g in world.geometry_ids[n]]
+
+    def _known(self, state: State, name: str) -> None:
+        if name not in state.poses:
+            from tamp.errors import suggest
+            raise ValueError(f"no object '{name}' with a pose in scene {self.scene.name}"
+                             + suggest(name, list(state.poses)))
+
+    # ---- cache ------------------------------------------------------------------------
+    def _digest(self, state: State) -> str:
+        h = hashlib.sha256()
+        for n in sorted(state.poses):
+            h.update(f"{n}:{state.poses[n].as_list()};".encode())
+        for f in sorted(state.facts):
+            if f[0] in (OPEN, UP):
+                h.update(repr(f).encode())
+        return h.hexdigest()[:16]
+
+    def _key(self, state: State, kind: str, obj: str, lvl: Level, tool: str | None, *rest: str) -> str:
+        return json.dumps([kind, obj, lvl.name, round(lvl.z, 4), tool, *rest, self.seed, self.max_bases,
+                           self._digest(state)])
+
+    def _cached(self, key: str, solve: Callable[[], ReachAnswer]) -> ReachAnswer:
+        d = self._answers.get(key)
+        if d is not None:
+            self.hits += 1
+            return ReachAnswer.from_dict(d)
+        self.misses += 1
+        self._last = None
+        ans = solve()
+        self._answers[key] = ans.as_dict()
+        self._save()
+        return ans
+
+    def _load(self) -> dict[str, dict]:
+        if self.cache_path is None or not self.cache_path.exists():
+            return {}
+        try:
+            data = json.loads(self.cache_path.read_text())
+            return data.get("answers", {}) if isinstance(data, dict) else {}
+        except (OSError, ValueError):
+            return {}  # a corrupt cache is only lost time: start afresh
+
+    def _save(self) -> None:
+        if self.cache_path is None:
+            return
+        self.cache_path.parent.mkdir(parents=True, exist_ok=True)
+        merged = self._load()
+        merged.update(self._answers)
+        self._answers = merged
+        fd, tmp = tempfile.mkstemp(dir=self.cache_path.parent, prefix=".reach_", suffix=".json")
+        try:
+            with os.fdopen(fd, "w") as f:
+                json.dump({"scene": self.scene.name, "version": CODE_VERSION, "answers": merged}, f)
+            os.replace(tmp, self.cache_path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    _last: IKSolution | None = None
