@@ -219,3 +219,47 @@ def fits_footprint(obj: ObjectType, rect: Footprint) -> bool:
 def room_centre(cat: Catalogue) -> tuple[float, float]:
     size = cat.room.get("size", [0.0, 0.0])
     return 0.5 * float(size[0]), 0.5 * float(size[1])
+
+
+def held_tip(size: Sequence[float], X_TO: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The far end of a held object, in the tool frame: (tip point, unit axis from the grip to it).
+
+    ``size``: the object's (l, w, h) box, its frame at the bottom centre; ``X_TO``: its 4x4
+    pose in the tool frame. The tip is the end-face centre, along the longest side, farthest
+    from the tool frame's origin (a held mop's head, a glue stick's nozzle)."""
+    l, w, h = (float(v) for v in size)
+    X = np.asarray(X_TO, dtype=float).reshape(4, 4)
+    k = int(np.argmax([l, w, h]))
+    centre = np.array([0.0, 0.0, 0.5 * h])
+    half = 0.5 * np.array([l, w, h])[k]
+    ends = []
+    for sign in (1.0, -1.0):
+        p = centre.copy()
+        p[k] += sign * half
+        ends.append(X[:3, :3] @ p + X[:3, 3])
+    tip = max(ends, key=lambda p: float(np.linalg.norm(p)))
+    other = min(ends, key=lambda p: float(np.linalg.norm(p)))
+    axis = tip - other
+    n = float(np.linalg.norm(axis))
+    return tip, (axis / n if n > 1e-9 else np.array([0.0, 0.0, 1.0]))
+
+
+def tool_tip_targets(obj: ObjectType, pose: Pose, tip_in_tool: Sequence[float],
+                     axis_in_tool: Sequence[float] | None = None, clearance: float = 0.025,
+                     band: float = 0.04, max_tilt: float = 0.6) -> list[ToolTarget]:
+    """A held tool's far end just above the top of ``obj`` (a mop on a spill, glue on paper),
+    the tool pointing down within ``max_tilt`` rad; ``clearance`` keeps the tip clear of the
+    planner's inflated surfaces (it works from ``clearance`` to ``clearance + band`` above)."""
+    l, w, h = obj.size
+    if obj.shape == "patch":   # a spill: anywhere well inside it
+        hx, hy = max(0.5 * l - 0.15, XY_TOL), max(0.5 * w - 0.15, XY_TOL)
+    else:
+        hx = hy = max(0.5 * min(l, w) - 0.03, XY_TOL)
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    half = (abs(c) * hx + abs(s) * hy, abs(s) * hx + abs(c) * hy, 0.5 * band)
+    centre = (pose.x, pose.y, pose.z + h + clearance + 0.5 * band)
+    align = ()
+    if axis_in_tool is not None:
+        a = np.asarray(axis_in_tool, dtype=float)
+        align = ((tuple(a / np.linalg.norm(a)), _DOWN, 0.0, max_tilt),)
+    return [_box_target("tool_tip", centre, half, align, point=tuple(float(v) for v in tip_in_tool))]

@@ -346,6 +346,14 @@ class DrakeOracle:
         return [t - lv - 0.02 for lv, t in zip(s.levels, tops)]
 
     # ---- IK worlds ---------------------------------------------------------------------
+    def ik_world(self, state: State) -> tuple[World, ArmIK]:
+        """The IK copy of the scene with every object anchored at the state's poses (cached)."""
+        return self._ik(state)
+
+    def base_region(self, lvl: Level) -> Callable[[float, float], bool]:
+        """Whether a base centre (x, y) lies where the robot may stand on level ``lvl``."""
+        return self._allowed(lvl)
+
     def _ik(self, state: State) -> tuple[World, ArmIK]:
         poses = {n: state.poses[n] for n in self.scene.poses if n in state.poses}
         digest = self._digest(state)

@@ -1,0 +1,153 @@
+"""The geometric world state carried along a refined plan (no pydrake: plain numbers only).
+
+`GeoState` is immutable: robot q9 (x, y, yaw, 6 arm joints), what the robot
+stands on and its base height, the held object with its grasp (pose in the
+gripper frame, and its riders' poses in its frame, as 4x4 matrices), every
+object's resting pose (tamp Pose) and the geometric joint states (door open,
+lift up). Updates return new states; `key()` is a hashable digest for caches.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from tamp.state import Pose
+
+Matrix = tuple[float, ...]   # a 4x4 homogeneous transform, row-major, 16 numbers
+
+
+def as_matrix(m: Matrix) -> np.ndarray:
+    """A Matrix as a 4x4 numpy array."""
+    a = np.asarray(m, dtype=float)
+    if a.shape != (16,):
+        raise ValueError(f"a transform must have 16 numbers (row-major 4x4), got {a.shape}")
+    return a.reshape(4, 4)
+
+
+def to_matrix(a: np.ndarray) -> Matrix:
+    a = np.asarray(a, dtype=float)
+    if a.shape != (4, 4):
+        raise ValueError(f"a transform must be 4x4, got {a.shape}")
+    return tuple(float(v) for v in a.reshape(-1))
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A carried object: its pose in the gripper body frame, and its riders' poses in its frame."""
+
+    name: str
+    X_GO: Matrix
+    riders: tuple[tuple[str, Matrix], ...] = ()
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return (self.name,) + tuple(n for n, _ in self.riders)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "X_GO": list(self.X_GO), "riders": [[n, list(m)] for n, m in self.riders]}
+
+    @staticmethod
+    def from_dict(d: dict) -> "Grasp":
+        return Grasp(str(d["name"]), tuple(float(v) for v in d["X_GO"]),
+                     tuple((str(n), tuple(float(v) for v in m)) for n, m in d.get("riders", [])))
+
+
+@dataclass(frozen=True)
+class GeoState:
+    """Where everything is, geometrically, between two plan steps."""
+
+    q9: tuple[float, ...]
+    level: str = "floor"                       # what the robot stands on (floor, stool, lift, upper_floor)
+    level_z: float = 0.0                       # base height above the floor
+    grasp: Grasp | None = None                 # what the gripper holds
+    poses: Mapping[str, Pose] = field(default_factory=dict)        # resting objects (held ones excluded)
+    joints: Mapping[tuple[str, str], bool] = field(default_factory=dict)  # (object, 'open'|'up') -> value
+    ignored: tuple[str, ...] = ()              # objects the robot may touch (the climbable it stands on)
+
+    def __post_init__(self):
+        q = tuple(float(v) for v in self.q9)
+        if len(q) != 9 or not all(np.isfinite(q)):
+            raise ValueError(f"GeoState.q9 must be 9 finite numbers (x, y, yaw, 6 arm joints), got {self.q9!r}")
+        object.__setattr__(self, "q9", q)
+        if not isinstance(self.poses, MappingProxyType):
+            object.__setattr__(self, "poses", MappingProxyType(dict(self.poses)))
+        if not isinstance(self.joints, MappingProxyType):
+            object.__setattr__(self, "joints", MappingProxyType(dict(self.joints)))
+
+    @property
+    def held(self) -> str | None:
+        return self.grasp.name if self.grasp else None
+
+    @property
+    def q(self) -> np.ndarray:
+        return np.array(self.q9)
+
+    @property
+    def base(self) -> np.ndarray:
+        return np.array(self.q9[:3])
+
+    @property
+    def arm(self) -> np.ndarray:
+        return np.array(self.q9[3:])
+
+    def with_q(self, q9: Sequence[float]) -> "GeoState":
+        return replace(self, q9=tuple(float(v) for v in q9))
+
+    def with_level(self, level: str, level_z: float, ignored: Sequence[str] = ()) -> "GeoState":
+        return replace(self, level=level, level_z=float(level_z), ignored=tuple(ignored))
+
+    def picked(self, grasp: Grasp) -> "GeoState":
+        """The gripper now holds `grasp` (its objects leave their resting poses)."""
+        poses = {n: p for n, p in self.poses.items() if n not in grasp.names}
+        return replace(self, grasp=grasp, poses=poses)
+
+    def released(self, poses: Mapping[str, Pose]) -> "GeoState":
+        """The held objects rest at `poses` (one per held object and rider)."""
+        if self.grasp is None:
+            raise ValueError("nothing is held: cannot release")
+        missing = [n for n in self.grasp.names if n not in poses]
+        if missing:
+            raise ValueError(f"release needs a resting pose for {missing}")
+        return replace(self, grasp=None, poses={**self.poses, **poses})
+
+    def with_poses(self, poses: Mapping[str, Pose]) -> "GeoState":
+        return replace(self, poses={**self.poses, **poses})
+
+    def with_joint(self, name: str, key: str, value: bool) -> "GeoState":
+        return replace(self, joints={**self.joints, (name, key): bool(value)})
+
+    def env_key(self) -> str:
+        """Digest of everything the robot can collide with (poses, joint states, level, held)."""
+        h = hashlib.sha256()
+        for n in sorted(self.poses):
+            h.update(f"{n}:{self.poses[n].as_list()};".encode())
+        for k in sorted(self.joints):
+            h.update(f"{k}={self.joints[k]};".encode())
+        h.update(f"{self.level}:{round(self.level_z, 4)}:{self.ignored}".encode())
+        if self.grasp:
+            h.update(repr((self.grasp.name, tuple(round(v, 4) for v in self.grasp.X_GO),
+                           tuple((n, tuple(round(v, 4) for v in m)) for n, m in self.grasp.riders))).encode())
+        return h.hexdigest()[:20]
+
+    def key(self) -> str:
+        """env_key plus the robot configuration (rounded to 0.1 mm / 0.1 mrad)."""
+        return self.env_key() + ":" + ",".join(f"{v:.4f}" for v in self.q9)
+
+    def to_dict(self) -> dict:
+        return {"q9": list(self.q9), "level": self.level, "level_z": self.level_z,
+                "grasp": self.grasp.to_dict() if self.grasp else None,
+                "poses": {n: [p.x, p.y, p.z, p.yaw] for n, p in sorted(self.poses.items())},
+                "joints": [[n, k, v] for (n, k), v in sorted(self.joints.items())],
+                "ignored": list(self.ignored)}
+
+    @staticmethod
+    def from_dict(d: dict) -> "GeoState":
+        return GeoState(tuple(d["q9"]), str(d["level"]), float(d["level_z"]),
+                        Grasp.from_dict(d["grasp"]) if d.get("grasp") else None,
+                        {n: Pose(*map(float, p)) for n, p in d["poses"].items()},
+                        {(n, k): bool(v) for n, k, v in d["joints"]}, tuple(d.get("ignored", ())))

@@ -1,0 +1,281 @@
+"""Relaxed-plan heuristics (h_add, h_FF) over an action model's grounded operators.
+
+Deletes are ignored; a negative condition `not p` becomes a fact `~p` that holds
+when p is absent and is produced by any operator deleting p ('*' patterns alike).
+Fact costs are computed by vectorised Bellman-Ford sweeps (numpy), so one
+evaluation over ~10^4 operators takes a few milliseconds.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from tamp.actions.grounding import Operator, matches
+from tamp.goals import Goal
+
+Fact = tuple[str, ...]
+INF = float("inf")
+
+
+@dataclass(frozen=True)
+class GoalPart:
+    """One goal condition: some alternative must hold (or, negated, none may)."""
+
+    alternatives: tuple[Fact, ...]
+    negated: bool = False
+
+
+def compile_goal(goal: Goal, universe: Iterable[Fact], catalogue) -> tuple[GoalPart, ...]:
+    """Ground a Goal's constraints over the reachable facts (existential slots -> alternatives)."""
+    by_pred: dict[str, list[Fact]] = defaultdict(list)
+    for f in universe:
+        by_pred[f[0]].append(f)
+    parts = []
+    for c in goal.constraints:
+        alts = []
+        for f in by_pred.get(c.predicate, ()):
+            if len(f) - 1 != len(c.args):
+                continue
+            if all(_arg_ok(a, v, catalogue) for a, v in zip(c.args, f[1:])):
+                alts.append(f)
+        if not c.negated and not any("?" in a for a in c.args):
+            alts = [(c.predicate,) + c.args]
+        if c.negated and not any(a.startswith("?") for a in c.args):
+            alts = [(c.predicate,) + c.args]
+        parts.append(GoalPart(tuple(sorted(set(alts))), c.negated))
+    return tuple(parts)
+
+
+def _arg_ok(pattern: str, value: str, cat) -> bool:
+    if pattern == "?":
+        return True
+    if pattern.startswith("?"):
+        return cat is not None and value in cat.classes.get(pattern[1:], ())
+    return pattern == value
+
+
+def goal_holds(parts: Sequence[GoalPart], facts: frozenset) -> bool:
+    for p in parts:
+        hit = any(a in facts for a in p.alternatives)
+        if hit == p.negated:
+            return False
+    return True
+
+
+class RelaxedTask:
+    """Delete-relaxed view of operators and a goal, for h_add / h_FF."""
+
+    def __init__(self, ops: Sequence[Operator], goal: Sequence[GoalPart] = (), extra_neg: Iterable[Fact] = ()):
+        self.ops = list(ops)
+        self.goal = list(goal)
+        ids: dict[Fact, int] = {}
+
+        def fid(f: Fact) -> int:
+            i = ids.get(f)
+            if i is None:
+                i = ids[f] = len(ids)
+            return i
+
+        neg_facts: set[Fact] = set()
+        neg_pats: set[Fact] = set()
+        for op in self.ops:
+            neg_facts |= op.neg
+            neg_pats.update(op.neg_patterns)
+        for g in self.goal:
+            if g.negated:
+                neg_facts.update(g.alternatives)
+        neg_facts.update(extra_neg)
+        self.neg_facts = sorted(neg_facts)
+        self.neg_pats = sorted(neg_pats)
+        pats_by_pred: dict[str, list[Fact]] = defaultdict(list)
+        for p in self.neg_pats:
+            pats_by_pred[p[0]].append(p)
+        negs_by_pred: dict[str, list[Fact]] = defaultdict(list)
+        for n in self.neg_facts:
+            negs_by_pred[n[0]].append(n)
+        pre_flat, pre_op, add_flat, add_op = [], [], [], []
+        self.op_pre: list[list[int]] = []
+        for k, op in enumerate(self.ops):
+            pre = [fid(f) for f in op.pre] + [fid(("~",) + n) for n in op.neg] + \
+                  [fid(("~*",) + p) for p in op.neg_patterns]
+            adds = {fid(f) for f in op.add}
+            for d in op.delete:   # every explicit delete yields its complement (goals may negate it)
+                adds.add(fid(("~",) + d))
+                for p in pats_by_pred.get(d[0], ()):
+                    if matches(p, d):
+                        adds.add(fid(("~*",) + p))
+            for dp in op.del_patterns:
+                for n in negs_by_pred.get(dp[0], ()):
+                    if matches(dp, n):
+                        adds.add(fid(("~",) + n))
+                for p in pats_by_pred.get(dp[0], ()):
+                    if _unify(dp, p):
+                        adds.add(fid(("~*",) + p))
+            self.op_pre.append(pre)
+            pre_flat += pre
+            pre_op += [k] * len(pre)
+            for a in sorted(adds):
+                add_flat.append(a)
+                add_op.append(k)
+        for g in self.goal:
+            for a in g.alternatives:
+                fid(("~",) + a if g.negated else a)
+        self.ids = ids
+        self.n_facts = len(ids)
+        self.cost = np.array([op.cost for op in self.ops], dtype=float)
+        self.pre_flat = np.array(pre_flat, dtype=np.int64)
+        self.pre_op = np.array(pre_op, dtype=np.int64)
+        order = np.lexsort((np.array(add_op, dtype=np.int64), np.array(add_flat, dtype=np.int64))) if add_flat else np.array([], dtype=np.int64)
+        self.add_fact_sorted = np.array(add_flat, dtype=np.int64)[order]
+        self.add_op_sorted = np.array(add_op, dtype=np.int64)[order]
+        if len(self.add_fact_sorted):
+            change = np.flatnonzero(np.diff(self.add_fact_sorted)) + 1
+            self.add_starts = np.concatenate(([0], change))
+            self.add_targets = self.add_fact_sorted[self.add_starts]
+        else:
+            self.add_starts = self.add_targets = np.array([], dtype=np.int64)
+        self.achievers: dict[int, np.ndarray] = {}
+        for s, e in zip(self.add_starts, list(self.add_starts[1:]) + [len(self.add_fact_sorted)]):
+            self.achievers[int(self.add_fact_sorted[s])] = self.add_op_sorted[s:e]
+        tracked = [f[1:] for f in ids if f[0] == "~"]
+        self.neg_ids = np.array([ids[("~",) + n] for n in tracked], dtype=np.int64)
+        self._neg_index = {n: ids[("~",) + n] for n in tracked}
+        self.goal_ids = self.goal_ids_for(self.goal) or []
+        self._pat_index = [(p, ids[("~*",) + p]) for p in self.neg_pats if ("~*",) + p in ids]
+
+    def goal_ids_for(self, parts: Sequence[GoalPart]) -> list[list[int]] | None:
+        """Fact ids of each goal part's alternatives; None if a negated fact is not tracked."""
+        out = []
+        for g in parts:
+            ids = []
+            for a in g.alternatives:
+                key = ("~",) + a if g.negated else a
+                if key not in self.ids:
+                    return None
+
+                ids.append(self.ids[key])
+            out.append(ids)
+        return out
+
+    def with_goal(self, parts: Sequence[GoalPart]) -> RelaxedTask:
+        """A view of this task with another goal (operators shared); rebuilt if needed."""
+        gids = self.goal_ids_for(parts)
+        if gids is None:
+            return RelaxedTask(self.ops, parts)
+        view = object.__new__(RelaxedTask)
+        view.__dict__.update(self.__dict__)
+        view.goal, view.goal_ids = list(parts), gids
+        return view
+
+    # -- fact costs --------------------------------------------------------------------
+    def _init(self, facts: frozenset) -> np.ndarray:
+        c = np.full(self.n_facts, INF)
+        for f in facts:
+            i = self.ids.get(f)
+            if i is not None:
+                c[i] = 0.0
+        if len(self.neg_ids):
+            c[self.neg_ids] = 0.0
+            for f in facts:
+                j = self._neg_index.get(f)
+                if j is not None:
+                    c[j] = INF
+        if self._pat_index:
+            by_pred: dict[str, list[Fact]] = defaultdict(list)
+            for f in facts:
+                by_pred[f[0]].append(f)
+            for p, j in self._pat_index:
+                c[j] = INF if any(matches(p, f) for f in by_pred.get(p[0], ())) else 0.0
+        return c
+
+    def fact_costs(self, facts: frozenset) -> tuple[np.ndarray, np.ndarray]:
+        """h_add fact costs and operator costs (cost + summed precondition costs)."""
+        c = self._init(facts)
+        opc = self.cost.copy()
+        for _ in range(200):
+            opc = self.cost + np.bincount(self.pre_op, weights=c[self.pre_flat], minlength=len(self.ops)) \
+                if len(self.pre_flat) else self.cost.copy()
+            if len(self.add_starts) == 0:
+                break
+            best = np.minimum.reduceat(opc[self.add_op_sorted], self.add_starts)
+            cur = c[self.add_targets]
+            better = best < cur - 1e-9
+            if not better.any():
+                break
+            c[self.add_targets[better]] = best[better]
+        return c, opc
+
+    def h_add(self, facts: frozenset) -> float:
+        c, _ = self.fact_costs(facts)
+        return self._goal_cost(c)
+
+    def _goal_cost(self, c: np.ndarray) -> float:
+        total = 0.0
+        for alts in self.goal_ids:
+            v = min((c[a] for a in alts), default=INF)
+            if v == INF:
+                return INF
+            total += v
+        return total
+
+    def h_ff(self, facts: frozenset) -> tuple[float, set[int]]:
+        """(relaxed plan cost, indices of preferred operators: relaxed-plan ops applicable now)."""
+        c, opc = self.fact_costs(facts)
+        if self._goal_cost(c) == INF:
+            return INF, set()
+        chosen: set[int] = set()
+        todo = []
+        for alts in self.goal_ids:
+            a = min(alts, key=lambda x: c[x])
+            todo.append(a)
+        seen: set[int] = set()
+        while todo:
+            f = todo.pop()
+            if f in seen or c[f] == 0.0:
+                continue
+            seen.add(f)
+            ach = self.achievers.get(f)
+            if ach is None:
+                continue
+            k = int(ach[np.argmin(opc[ach])])
+            if k in chosen:
+                continue
+            chosen.add(k)
+            todo.extend(self.op_pre[k])
+        h = float(sum(self.cost[k] for k in chosen))
+        preferred = {k for k in chosen if all(c[p] == 0.0 for p in self.op_pre[k])}
+        return h, preferred
+
+
+def _unify(a: Fact, b: Fact) -> bool:
+    return len(a) == len(b) and all(x == "*" or y == "*" or x == y for x, y in zip(a, b))
+
+
+class HAdd:
+    """h_add as a callable on facts."""
+
+    name = "hadd"
+
+    def __init__(self, task: RelaxedTask):
+        self.task = task
+
+    def __call__(self, facts: frozenset) -> float:
+        return self.task.h_add(facts)
+
+
+class HFF:
+    """h_FF as a callable on facts; `preferred` keeps the last evaluation's helpful operators."""
+
+    name = "hff"
+
+    def __init__(self, task: RelaxedTask):
+        self.task = task
+        self.preferred: set[int] = set()
+
+    def __call__(self, facts: frozenset) -> float:
+        h, self.preferred = self.task.h_ff(facts)
+        return h

@@ -1,0 +1,293 @@
+"""Best-first search over symbolic states with a pluggable priority.
+
+Methods: 'ucs' (uniform cost, the uninformed baseline), 'gbfs' (greedy on a
+relaxed-plan heuristic) and 'wastar' (g + w*h). A custom `Priority` (e.g. a
+learned ToolNet score) replaces the built-in one; `objects` restricts the
+operators to a subset of objects (fixed furniture always stays). Plan cost is
+the summed nominal duration; every search returns `SearchStats`.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+from planners.heuristics import INF, HAdd, HFF, RelaxedTask, compile_goal, goal_holds
+from planners.search_stats import SearchStats
+from tamp.actions.grounding import Operator
+from tamp.actions.model import ActionModel, model_for
+from tamp.errors import TampError
+from tamp.goals import Goal
+from tamp.plan import Plan
+from tamp.state import State
+
+METHODS = ("ucs", "gbfs", "wastar")
+HEURISTICS = ("hff", "hadd")
+
+
+@runtime_checkable
+class Priority(Protocol):
+    """Orders the open list (smaller first). `needs_h`: whether the search must compute h."""
+
+    needs_h: bool
+
+    def __call__(self, g: float, h: float, depth: int, op: Operator | None, facts: frozenset) -> float: ...
+
+
+@dataclass(frozen=True)
+class UniformCost:
+    needs_h: bool = False
+
+    def __call__(self, g, h, depth, op, facts) -> float:
+        return g
+
+
+@dataclass(frozen=True)
+class Greedy:
+    needs_h: bool = True
+
+    def __call__(self, g, h, depth, op, facts) -> float:
+        return h
+
+
+@dataclass(frozen=True)
+class WeightedAStar:
+    weight: float = 2.0
+    needs_h: bool = True
+
+    def __call__(self, g, h, depth, op, facts) -> float:
+        return g + self.weight * h
+
+
+@dataclass
+class SearchResult:
+    """A plan (or None), the states it passes, and the statistics."""
+
+    plan: Plan | None
+    stats: SearchStats
+    final_state: State | None = None
+    operators: list[Operator] = field(default_factory=list)
+
+    @property
+    def solved(self) -> bool:
+        return self.plan is not None
+
+
+@dataclass
+class _Node:
+    facts: frozenset
+    g: float
+    depth: int
+    parent: _Node | None
+    op: Operator | None
+    h: float | None = None
+
+
+def relevant_operators(task: RelaxedTask) -> list[int]:
+    """Indices of operators that can contribute to the goal (backward relevance)."""
+    facts = [a for alts in task.goal_ids for a in alts]
+    seen_f, seen_o = set(facts), set()
+    while facts:
+        f = facts.pop()
+        ach = task.achievers.get(f)
+        if ach is None:
+            continue
+        for k in ach.tolist():
+            if k in seen_o:
+                continue
+            seen_o.add(k)
+            for p in task.op_pre[k]:
+                if p not in seen_f:
+                    seen_f.add(p)
+                    facts.append(p)
+    return sorted(seen_o)
+
+
+def relaxed_task(model: ActionModel) -> RelaxedTask:
+    """The delete-relaxed operators of a model, built once per model."""
+    t = getattr(model, "_relaxed", None)
+    if t is None:
+        t = RelaxedTask(model.operators)
+        model._relaxed = t
+    return t
+
+
+def _priority(method: str, weight: float) -> Priority:
+    if method == "ucs":
+        return UniformCost()
+    if method == "gbfs":
+        return Greedy()
+    if method == "wastar":
+        return WeightedAStar(weight)
+    raise TampError(f"unknown search method '{method}'; valid: {', '.join(METHODS)}")
+
+
+def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str = "hff", weight: float = 3.0,
+           node_budget: int = 200_000, time_budget: float = 30.0, priority: Priority | None = None,
+           objects: Iterable[str] | None = None, model: ActionModel | None = None,
+           prune: bool = True, lazy: bool = True, agenda: bool = True) -> SearchResult:
+    """Best-first search from `state` to `goal`; never raises for 'no plan' (see stats.reason).
+
+    With `agenda` (heuristic methods only), a goal of several conditions is first
+    tried one condition more at a time (cheapest first, earlier ones kept), each
+    stage a best-first search; if a stage fails, one search for the whole goal runs
+    with the budget left, so completeness is kept.
+    """
+    t0 = time.perf_counter()
+    kw = dict(heuristic=heuristic, weight=weight, priority=priority, prune=prune, lazy=lazy)
+    if model is None:
+        model = model_for(state, objects=objects)
+    elif objects is not None:
+        raise TampError("pass either a model or an object subset, not both")
+    parts = compile_goal(goal, model.reachable, model.cat)
+    if not agenda or method == "ucs" or len(parts) < 2 or priority is not None:
+        return _search(state, goal, method, model=model, parts=parts, node_budget=node_budget,
+                       time_budget=time_budget, t0=t0, **kw)
+    probe = relaxed_task(model).with_goal(parts)
+    c, _ = probe.fact_costs(state.facts)
+    order = sorted(range(len(parts)), key=lambda i: (min((c[a] for a in probe.goal_ids[i]), default=INF), i))
+    total = SearchStats(method=f"{method}+agenda")
+    cur, seq, done_parts = state, [], []
+    ok = True
+    for i in order:
+        done_parts.append(parts[i])
+        left_t = time_budget - (time.perf_counter() - t0)
+        r = _search(cur, goal, method, model=model, parts=tuple(done_parts), node_budget=node_budget - total.expanded,
+                    time_budget=max(left_t, 0.0) * 0.5, t0=time.perf_counter(), **kw)
+        for k in ("expanded", "generated", "evaluated"):
+            setattr(total, k, getattr(total, k) + getattr(r.stats, k))
+        if not r.solved:
+            ok = False
+            break
+        seq += r.operators
+        cur = r.final_state
+    if ok:
+        plan = model.plan(seq, goal.text)
+        total.depth, total.cost, total.reason = len(seq), plan.cost, "solved"
+        total.operators = len(model.operators)
+        total.time_s = round(time.perf_counter() - t0, 4)
+        return SearchResult(plan, total, cur, seq)
+    r = _search(state, goal, method, model=model, parts=parts, node_budget=max(node_budget - total.expanded, 1),
+                time_budget=time_budget, t0=t0, **kw)
+    for k in ("expanded", "generated", "evaluated"):
+        setattr(r.stats, k, getattr(r.stats, k) + getattr(total, k))
+    return r
+
+
+def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: float, node_budget: int,
+            time_budget: float, priority: Priority | None, model: ActionModel, parts, prune: bool, lazy: bool,
+            t0: float) -> SearchResult:
+    if heuristic not in HEURISTICS:
+        raise TampError(f"unknown heuristic '{heuristic}'; valid: {', '.join(HEURISTICS)}")
+    prio = priority or _priority(method, weight)
+    t_ground = time.perf_counter() - t0
+    stats = SearchStats(method=method if priority is None else f"{method}+custom", ground_time_s=round(t_ground, 4))
+    task = relaxed_task(model).with_goal(parts)
+    ops = model.operators
+    if prune:   # irrelevant operators never lower h, so the heuristic keeps the full task
+        ops = [task.ops[k] for k in relevant_operators(task)]
+    allowed = set(map(id, ops))
+    stats.operators = len(ops)
+    hf = (HFF(task) if heuristic == "hff" else HAdd(task)) if prio.needs_h else None
+    index = {id(o): k for k, o in enumerate(task.ops)}
+
+    def done(reason: str, node: _Node | None) -> SearchResult:
+        stats.time_s = round(time.perf_counter() - t0, 4)
+        stats.reason = reason
+        if node is None:
+            return SearchResult(None, stats)
+        seq = []
+        while node.op is not None:
+            seq.append(node.op)
+            node = node.parent
+        seq.reverse()
+        final = state
+        for op in seq:
+            final = model.apply(final, op)
+        stats.depth = len(seq)
+        stats.cost = round(sum(o.cost for o in seq), 6)
+        stats.time_s = round(time.perf_counter() - t0, 4)
+        return SearchResult(model.plan(seq, goal.text), stats, final, seq)
+
+    def evaluate(n: _Node) -> float:
+        if n.h is None:
+            n.h = hf(n.facts) if hf is not None else 0.0
+            stats.evaluated += 1
+        return n.h
+
+    root = _Node(state.facts, 0.0, 0, None, None)
+    if goal_holds(parts, root.facts):
+        return done("solved", root)
+    counter = itertools.count()
+    # Two open lists (FD-style): every successor, and those reached by a preferred
+    # (helpful) operator; the second is favoured for a while after each h improvement.
+    open_all: list = []
+    open_pref: list = []
+    use_pref = prio.needs_h and isinstance(hf, HFF) and priority is None and method != "ucs"
+    best_g: dict[frozenset, float] = {root.facts: 0.0}
+    closed: dict[frozenset, float] = {}
+    h0 = evaluate(root) if prio.needs_h else 0.0
+    if h0 == float("inf"):
+        return done("exhausted: the goal is unreachable even ignoring deletes", None)
+    heapq.heappush(open_all, (prio(0.0, h0, 0, None, root.facts), next(counter), root))
+    ucs = method == "ucs" and priority is None
+    best_h, boost, turn = h0, 0, 0
+    while open_all or open_pref:
+        if stats.expanded >= node_budget:
+            return done(f"node budget ({node_budget} expansions)", None)
+        if time.perf_counter() - t0 > time_budget:
+            return done(f"time budget ({time_budget:g} s)", None)
+        turn += 1
+        take_pref = open_pref and (boost > 0 or turn % 2 == 0 or not open_all)
+        _, _, node = heapq.heappop(open_pref if take_pref else open_all)
+        if boost > 0:
+            boost -= 1
+        if best_g.get(node.facts, float("inf")) < node.g - 1e-9 or closed.get(node.facts, float("inf")) <= node.g + 1e-9:
+            continue
+        closed[node.facts] = node.g
+        if ucs and goal_holds(parts, node.facts):
+            return done("solved", node)
+        h = evaluate(node) if prio.needs_h else 0.0
+        if h == float("inf"):
+            continue
+        if use_pref and h < best_h:
+            best_h, boost = h, 1000
+        preferred = hf.preferred if isinstance(hf, HFF) else set()
+        stats.expanded += 1
+        for op in model.applicable(node.facts):
+            if id(op) not in allowed:
+                continue
+            facts = model.successor(node.facts, op)
+            g = node.g + op.cost
+            if g >= best_g.get(facts, float("inf")) - 1e-9:
+                continue
+            best_g[facts] = g
+            stats.generated += 1
+            child = _Node(facts, g, node.depth + 1, node, op)
+            if not ucs and goal_holds(parts, facts):
+                return done("solved", child)
+            if prio.needs_h and not lazy:
+                hc = evaluate(child)
+                if hc == float("inf"):
+                    continue
+            else:
+                hc = h
+            key = prio(g, hc, child.depth, op, facts)
+            entry = (key, next(counter), child)
+            heapq.heappush(open_all, entry)
+            if use_pref and index.get(id(op)) in preferred:
+                heapq.heappush(open_pref, entry)
+    return done("exhausted: no plan exists (every reachable state was expanded)", None)
+
+
+def plan_symbolic(state: State, goal: Goal, **kw) -> SearchResult:
+    """`search` with the defaults of `tamp plan --symbolic` (weighted A*, h_FF)."""
+    return search(state, goal, **kw)
+
+
+__all__ = ["METHODS", "HEURISTICS", "Priority", "UniformCost", "Greedy", "WeightedAStar", "SearchResult",
+           "search", "plan_symbolic", "relevant_operators"]

@@ -1,0 +1,297 @@
+"""Independent validation of a refined plan on the real (uninflated) geometry.
+
+Replays every segment with Drake's SceneGraphCollisionChecker (ValidationChecker)
+at 1 cm steps, in the world state the plan claims for it; checks that a held
+object's pose follows the gripper (its grasp is where the gripper met it, and it
+is released where the gripper leaves it), that every resting object stands where
+the symbolic state says (Drake relations from the geometry), and that the goal's
+constraints hold on the final geometric state. Shares no code with refinement
+beyond the checker and the plan's data.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+from drake_scenes.collision import Held, ValidationChecker, validation_checker
+from drake_scenes.relations import relations, support_of
+from drake_scenes.world import World, build_world, pose_to_transform
+from planners.geo_state import GeoState, Grasp, as_matrix
+from planners.motion_plan import RefinedPlan
+from planners.paths import Path
+from tamp.actions.grounding import make_operator
+from tamp.actions.library import BY_NAME
+from tamp.actions.model import ActionModel, op_applicable
+from tamp.goals import Goal
+from tamp.plan import Plan
+from tamp.scenes import Scene, initial_state
+from tamp.state import IN, NEAR, ON, State
+
+GRASP_REACH = 0.12       # a grasped object's centre lies within this of the gripper body origin (plus half its size)
+RELEASE_TOL = 0.03       # a released object rests within this (m) of where the gripper let it go
+RELEASE_YAW_TOL = 0.2    # rad; and tilted / turned by at most this
+CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
+
+
+def held_of(g: Grasp) -> Held:
+    """A geo_state Grasp as the collision module's Held."""
+    return Held(g.name, RigidTransform(as_matrix(g.X_GO)),
+                tuple((n, RigidTransform(as_matrix(m))) for n, m in g.riders))
+
+
+class ValidationSync:
+    """A ValidationChecker kept in step with GeoStates (object poses, joints, held, ignored bodies)."""
+
+    def __init__(self, scene: Scene, checker: ValidationChecker | None = None):
+        self.scene = scene
+        self.vc = checker or ValidationChecker(scene)
+        self._poses: dict = {}
+        self._joints: dict = {}
+        self._held: Grasp | None = None
+        self._ignored: tuple[str, ...] = ()
+        self._robot_bodies = [self.vc.plant.get_body(b) for b in
+                              self.vc.plant.GetBodyIndices(self.vc.world.robot.model_instance)]
+
+    def _bodies(self, name: str) -> list:
+        plant = self.vc.plant
+        out = []
+        if name in self.vc.world.bodies and self.vc.world.is_movable(name):
+            out.append(plant.GetBodyByName(name))
+        for suffix in ("__up", "__open"):
+            if plant.HasBodyNamed(name + suffix):
+                out.append(plant.GetBodyByName(name + suffix))
+        return out
+
+    def sync(self, geo: GeoState, grasp: Grasp | None, ignored: Sequence[str] = ()) -> None:
+        """Load the resting poses and joints of `geo`, carrying `grasp`, ignoring geo's and `ignored`."""
+        if grasp != self._held and self._held is not None:
+            self.vc.set_held(None)
+            self._held = None
+        for n, p in geo.poses.items():
+            if self._poses.get(n) != p and (grasp is None or n not in grasp.names):
+                if self.vc.world.is_movable(n):
+                    self.vc.set_object_pose(n, pose_to_transform(p))
+                self._poses[n] = p
+        for (n, k), v in geo.joints.items():
+            if self._joints.get((n, k)) != v:
+                self.vc.set_state(n, k, v)
+                self._joints[(n, k)] = v
+        if grasp != self._held:
+            self.vc.set_held(held_of(grasp) if grasp else None)
+            if grasp:
+                for n in grasp.names:
+                    self._poses.pop(n, None)
+            self._held = grasp
+        ign = tuple(sorted(set(geo.ignored) | set(ignored)))
+        if ign != self._ignored:
+            self._filter(self._ignored, False)
+            self._filter(ign, True)
+            self._ignored = ign
+
+    def _filter(self, names: Sequence[str], on: bool) -> None:
+        for n in names:
+            for b in self._bodies(n):
+                for rb in self._robot_bodies:
+                    self.vc.checker.SetCollisionFilteredBetween(rb, b, on)
+
+    def free(self, q9, level_z: float) -> bool:
+        return self.vc.free(q9, level_z)
+
+    def edge_free(self, qa, qb, level_z: float) -> bool:
+        return self.vc.edge_free(qa, qb, level_z)
+
+    def first_collision(self, path: Path, level_z: float, contact: float = 0.0) -> int | None:
+        """Index of the first segment of `path` that is not free at 1 cm steps (N-1: the last waypoint).
+
+        `contact`: that fraction of the first segment is exempt (an object lifting off its support)."""
+        w = path.waypoints
+        if contact > 0.0 and len(w) > 1:
+            w = w.copy()
+            w[0] = w[0] + contact * (w[1] - w[0])
+        if not self.free(w[0], level_z):
+            return 0
+        for i in range(len(w) - 1):
+            if not self.edge_free(w[i], w[i + 1], level_z):
+                return i
+        return None
+
+
+@dataclass
+class ValidationReport:
+    """What the validator found: `ok` only when `failures` is empty."""
+
+    failures: list[str] = field(default_factory=list)
+    checked_segments: int = 0
+    checked_edges: int = 0
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+    def __str__(self) -> str:
+        return "valid" if self.ok else "invalid: " + "; ".join(self.failures)
+
+
+def _yaw(R: np.ndarray) -> float:
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: GeoState) -> list[str]:
+    """Compare each released object's resting pose with where the gripper let it go."""
+    out = []
+    world.set_robot(q9, level_z, ctx)
+    X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(grasp.X_GO))
+    for n, X in [(grasp.name, X_WO)] + [(r, X_WO @ RigidTransform(as_matrix(m))) for r, m in grasp.riders]:
+        p = after.poses.get(n)
+        if p is None:
+            out.append(f"released '{n}' has no resting pose")
+            continue
+        d = float(np.linalg.norm(X.translation() - np.array([p.x, p.y, p.z])))
+        R = X.rotation().matrix()
+        tilt = math.acos(max(-1.0, min(1.0, R[2, 2])))
+        dyaw = abs((_yaw(R) - p.yaw + math.pi) % (2 * math.pi) - math.pi)
+        if d > RELEASE_TOL or tilt > RELEASE_YAW_TOL or dyaw > RELEASE_YAW_TOL:
+            out.append(f"'{n}' released {d * 100:.1f} cm / tilt {tilt:.2f} / yaw {dyaw:.2f} rad from its resting pose")
+    return out
+
+
+def _grasp_error(world: World, ctx, q9, level_z: float, grasp: Grasp, before: GeoState, scene: Scene) -> list[str]:
+    """At the grasp, the object's recorded offset must match where it rested, within the gripper's reach."""
+    p = before.poses.get(grasp.name)
+    if p is None:
+        return [f"grasped '{grasp.name}' was not resting anywhere"]
+    world.set_robot(q9, level_z, ctx)
+    X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(grasp.X_GO))
+    d = float(np.linalg.norm(X_WO.translation() - np.array([p.x, p.y, p.z])))
+    if d > RELEASE_TOL:
+        return [f"'{grasp.name}' grasped {d * 100:.1f} cm away from where it rested"]
+    size = scene.catalogue[grasp.name].size
+    reach = GRASP_REACH + 0.5 * float(np.linalg.norm(size))
+    centre = X_WO.translation() + np.array([0.0, 0.0, 0.5 * size[2]])
+    gap = float(np.linalg.norm(centre - world.gripper_pose(ctx).translation()))
+    if gap > reach:
+        return [f"the gripper is {gap:.2f} m from '{grasp.name}' when grasping it (reach {reach:.2f} m)"]
+    return []
+
+
+def geometric_state(scene: Scene, geo: GeoState, symbolic: State) -> tuple[State, frozenset]:
+    """The symbolic state with its on/in/near facts replaced by the relations Drake finds in `geo`."""
+    world = build_world(scene)
+    ctx = world.new_context()
+    world.set_robot(geo.q9, geo.level_z, ctx)
+    for n, p in geo.poses.items():
+        if n in world.bodies and world.is_movable(n):
+            world.set_object_pose(n, pose_to_transform(p), ctx)
+    for (n, k), v in geo.joints.items():
+        world.set_state(n, k, v, ctx)
+    held = set(geo.grasp.names) if geo.grasp else set()
+    if held:  # park held objects far below, out of every relation
+        for k, n in enumerate(sorted(held)):
+            world.set_object_pose(n, RigidTransform([0.0, 0.0, -50.0 - 3 * k]), ctx)
+    geo_facts = frozenset(f for f in relations(world, ctx) if not (set(f[1:]) & held))
+    keep = frozenset(f for f in symbolic.facts if f[0] not in (ON, IN, NEAR))
+    return symbolic.replace(remove=symbolic.facts, add=keep | geo_facts), geo_facts
+
+
+def symbolic_states(scene: Scene, plan: Plan, start: State | None = None) -> list[State]:
+    """States before each step and after the last (facts from the action schemas; poses untouched)."""
+    state = start or initial_state(scene)
+    out = [state]
+    for k, s in enumerate(plan.steps):
+        schema = BY_NAME.get(s.action)
+        if schema is None:
+            from tamp.errors import TampError, suggest
+            raise TampError(f"plan step {k + 1}: unknown action '{s.action}'" + suggest(s.action, BY_NAME))
+        if len(s.args) != len(schema.params):
+            from tamp.errors import TampError
+            raise TampError(f"plan step {k + 1}: {s.action} takes {len(schema.params)} arguments, got {len(s.args)}")
+        op = make_operator(schema, dict(zip(schema.params, s.args)))
+        if op is None or not op_applicable(state.facts, op):
+            from tamp.errors import TampError
+            raise TampError(f"plan step {k + 1} {s} is not applicable in the symbolic state")
+        state = State(facts=ActionModel.successor(state.facts, op), domain=state.domain, scene=state.scene,
+                      objects=state.objects, poses=state.poses, catalogue=state.catalogue)
+        out.append(state)
+    return out
+
+
+def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
+                  symbolic_states: Sequence[State] | None = None, checker: ValidationChecker | None = None
+                  ) -> ValidationReport:
+    """Replay `refined` on the real geometry; a report listing every failure (empty: valid).
+
+    `symbolic_states`: the state after each step; by default replayed from the plan's
+    steps with the action schemas (the relation checks and the goal need them).
+    """
+    import time
+    t0 = time.perf_counter()
+    rep = ValidationReport()
+    if symbolic_states is None:
+        try:
+            symbolic_states = _replay(scene, refined.plan)[1:]
+        except Exception as e:  # noqa: BLE001 - an invalid plan is a failure to report, not a crash
+            rep.failures.append(f"the symbolic plan does not replay: {e}")
+            return rep
+    sync = ValidationSync(scene, checker or validation_checker(scene))
+    world = build_world(scene)
+    ctx = world.new_context()
+    before = refined.initial
+    q_prev = np.array(before.q9)
+    for i, rs in enumerate(refined.steps):
+        tag = f"step {i + 1} {rs.step}"
+        grasp_prev = before.grasp
+        for k, seg in enumerate(rs.segments):
+            w = seg.path.waypoints
+            if np.max(np.abs(w[0] - q_prev)) > CONTINUITY_TOL:
+                rep.failures.append(f"{tag}: segment {k + 1} ({seg.kind}) starts "
+                                    f"{np.max(np.abs(w[0] - q_prev)):.3g} away from where the robot is")
+            if seg.grasp != grasp_prev:
+                if seg.grasp is not None and (grasp_prev is None or grasp_prev.name != seg.grasp.name):
+                    rep.failures += [f"{tag}: {e}" for e in
+                                     _grasp_error(world, ctx, w[0], seg.level_z, seg.grasp, before, scene)]
+                grasp_prev = seg.grasp
+            mid = before if seg.grasp == before.grasp else rs.after
+            sync.sync(mid, seg.grasp, seg.ignored)
+            bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
+            rep.checked_segments += 1
+            rep.checked_edges += len(w) - 1
+            if bad is not None:
+                q = w[min(bad, len(w) - 1)]
+                rep.failures.append(f"{tag}: {seg.kind} segment {k + 1} collides on the real geometry near "
+                                    f"q=({', '.join(f'{v:.2f}' for v in q[:3])}, ...) at waypoint {bad}")
+            q_prev = w[-1]
+        if grasp_prev is not None and rs.after.grasp is None:
+            q_rel = next((s.path.waypoints[0] for s in rs.segments if s.grasp is None), q_prev)
+            z = next((s.level_z for s in rs.segments if s.grasp is None), before.level_z)
+            rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, grasp_prev, rs.after)]
+        if (rs.after.grasp is None) != (grasp_prev is None):
+            rep.failures.append(f"{tag}: the last segment's grasp disagrees with the state after the step")
+        if np.max(np.abs(np.array(rs.after.q9) - q_prev)) > CONTINUITY_TOL:
+            rep.failures.append(f"{tag}: the robot ends {np.max(np.abs(np.array(rs.after.q9) - q_prev)):.3g} "
+                                "away from the state after the step")
+        sync.sync(rs.after, rs.after.grasp)
+        if not sync.free(rs.after.q9, rs.after.level_z):
+            rep.failures.append(f"{tag}: the robot collides at the end of the step (real geometry)")
+        if symbolic_states is not None:
+            sym = symbolic_states[i]
+            geo_state, geo_facts = geometric_state(scene, rs.after, sym)
+            for f in sym.facts:
+                if f[0] in (ON, IN) and f[1] in rs.after.poses and f not in geo_facts:
+                    rep.failures.append(f"{tag}: the geometry does not show {f[0]}({f[1]}, {f[2]})")
+        before = rs.after
+    if goal is not None:
+        final_sym = symbolic_states[-1] if len(symbolic_states) else initial_state(scene)
+        geo_state, _ = geometric_state(scene, refined.final, final_sym)
+        for c in goal.unsatisfied(geo_state):
+            rep.failures.append(f"goal constraint {c} does not hold on the final geometric state")
+    rep.seconds = time.perf_counter() - t0
+    return rep
+
+
+_replay = symbolic_states

@@ -1,0 +1,181 @@
+"""Static facts of one scene: catalogue properties (enumerable) and geometric facts (asked lazily).
+
+Geometric facts (`g_*`) are answered by the oracle on a hypothetical state in which
+the object stands at the spot the action model would give it there: its scene pose
+when that is where the scene put it, otherwise `placement_pose`. They are cached, so
+a search asks each question once, and the PDDL export writes the ones that hold.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+from tamp.actions.library import HAND
+from tamp.geometry_oracle import FLOOR_LEVELS, GeometricOracle, placement_pose
+from tamp.state import IN, ON, Pose, State
+
+GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
+                       "g_place_c", "g_press", "g_stick"})
+
+
+class StaticFacts:
+    """Static facts of a scene; enumerable ones as sets, geometric ones computed on demand."""
+
+    def __init__(self, state: State, oracle: GeometricOracle):
+        self.state, self.oracle, self.cat = state, oracle, state.catalogue
+        self.table: dict[str, set[tuple[str, ...]]] = defaultdict(set)
+        self.geo: dict[tuple[str, ...], bool] = {}
+        self._home = {o: state.support_of(o) for o in state.objects}
+        self._build()
+
+    # -- enumerable facts ------------------------------------------------------------
+    def _add(self, pred: str, *args: str) -> None:
+        self.table[pred].add(tuple(args))
+
+    def _build(self) -> None:
+        cat, st = self.cat, self.state
+        present = list(st.objects)
+        levels = [f for f in FLOOR_LEVELS if f in st.poses]
+        for f in levels:
+            self._add("floorlevel", f)
+            self._add("lowerlevel" if f == "floor" else "upperlevel", f)
+        for n in present:
+            o = cat[n]
+            P = o.properties
+            if o.fixed:
+                lvl = cat.layout[n].on if n in cat.layout else "floor"
+                lvl = lvl if lvl in FLOOR_LEVELS else "floor"
+                if n not in FLOOR_LEVELS and o.shape != "floor":
+                    self._add("level_of", n, lvl)
+                    if "liftable" in P:
+                        for u in levels:
+                            if u != "floor":
+                                self._add("upper_of", n, u)
+                    else:
+                        self._add("place", n)
+                        door = self.oracle.door_to(st, n)
+                        self._add("outside" if door else "inside", n)
+                        if not door:
+                            self._add("drop_spot", n)
+                    if ("surface" in P or "container" in P) and "level" not in P:
+                        if "surface" in P:
+                            self._add("furniture", n)
+                        if "container" in P:
+                            self._add("lidded" if "openable" in P else "open_container", n)
+                if o.shape == "door":
+                    self._add("door", n)
+                if "switchable" in P and "fuelable" not in P:
+                    self._add("wall_switch", n)
+            else:
+                if "movable" in P:
+                    self._add("movable", n)
+                    self._add("heavy" if "heavy" in P else "light", n)
+                    if self.oracle.can_hold(n):
+                        self._add("holdable", n)
+                    if "surface" in P and "climbable" not in P:
+                        self._add("surface_carrier", n)
+                    if "container" in P:
+                        self._add("container_carrier", n)
+                    if "pushable" in P and "ramp" not in P:
+                        self._add("cart", n)
+                if n in st.poses:
+                    self._add("target_obj", n)
+                    self._add("drop_spot", n)
+                elif "printable" in P:
+                    self._add("drop_spot", n)
+                    self._add("target_obj", n)
+            for prop, pred in (("openable", "openable"), ("climbable", "climbable"), ("reach_extender", "reach_extender"),
+                               ("pushable", "pushable"), ("ramp", "ramp"), ("liftable", "liftable"),
+                               ("applicable", "applicable"), ("stickable", "stickable"), ("wall", "wall"),
+                               ("drillable", "board"), ("needs_hole", "needs_hole"), ("driller", "driller"),
+                               ("welder", "welder"), ("painter", "painter"), ("cutter", "cutter"),
+                               ("cuttable", "cuttable"), ("fuel", "fuel"), ("fuelable", "fuelable"),
+                               ("printer", "printer"), ("printable", "printable"), ("assembly", "assembly"),
+                               ("weldable", "weldable"), ("paintable", "paintable"), ("cleaner", "cleaner")):
+                if prop in P:
+                    self._add(pred, n)
+            if "drivable" in P and "needs_hole" not in P:
+                self._add("nail", n)
+        self.table["fixed_support"] = {(n,) for n in present if cat[n].fixed}
+        for t in present:
+            ot = cat[t]
+            if ot.has("cleaner"):
+                for d in present:
+                    od = cat[d]
+                    if od.has("cleanable") and not (ot.has("not_oil") and od.has("oily")):
+                        self._add("cleans", t, d)
+            for x in present:
+                ox = cat[x]
+                if not ox.has("drivable"):
+                    continue
+                if (ox.has("needs_hole") and ot.has("screw_driver")) or (not ox.has("needs_hole") and ot.has("nail_driver")):
+                    self._add("drives", t, x)
+
+    # -- access ----------------------------------------------------------------------
+    def holds(self, atom: tuple[str, ...]) -> bool:
+        pred = atom[0]
+        if pred in GEOMETRIC:
+            v = self.geo.get(atom)
+            if v is None:
+                v = self.geo[atom] = self._geometric(atom)
+            return v
+        return atom[1:] in self.table.get(pred, ())
+
+    def tuples(self, pred: str) -> set[tuple[str, ...]]:
+        return self.table.get(pred, set())
+
+    def true_facts(self) -> list[tuple[str, ...]]:
+        """Every static fact that holds (enumerable ones, and geometric ones asked so far)."""
+        out = [(p,) + t for p, ts in self.table.items() for t in ts]
+        out += [a for a, v in self.geo.items() if v]
+        return sorted(out)
+
+    # -- geometric facts on hypothetical states -----------------------------------------
+    def _spot(self, st: State, obj: str, rel: str, support: str) -> Pose:
+        if self._home.get(obj) == (rel, support) and obj in self.state.poses:
+            return self.state.poses[obj]
+        return placement_pose(st, obj, rel, support)
+
+    def _put(self, st: State, obj: str, rel: str, support: str) -> State:
+        old = st.support_of(obj)
+        remove = [(old[0], obj, old[1])] if old else []
+        tmp = st.replace(add=[(rel, obj, support)], remove=remove)
+        return tmp.replace(poses={obj: self._spot(tmp, obj, rel, support)})
+
+    def _geometric(self, atom: tuple[str, ...]) -> bool:
+        p, a = atom[0], atom[1:]
+        st, orc = self.state, self.oracle
+        tool = lambda t: None if t == HAND else t  # noqa: E731
+        if p in ("g_reach_on", "g_reach_in"):
+            obj, s, lvl, t = a
+            h = self._put(st, obj, ON if p == "g_reach_on" else IN, s)
+            return orc.can_grasp(h, obj, lvl, tool(t))
+        if p == "g_reach_c":
+            obj, c, s, lvl, t = a
+            rel = IN if self.cat[c].has("container") else ON
+            h = self._put(self._put(st, c, ON, s), obj, rel, c)
+            return orc.can_grasp(h, obj, lvl, tool(t))
+        if p == "g_reach_c2":
+            obj, c, b, f = a
+            h = self._put(self._put(self._put(st, b, ON, f), c, ON, b), obj, ON, c)
+            return orc.can_grasp(h, obj, f, None)
+        if p in ("g_place_on", "g_place_in"):
+            obj, s, lvl = a
+            rel = ON if p == "g_place_on" else IN
+            h = st.replace(remove=[f for f in st.facts if f[0] in (ON, IN) and f[1] == obj])
+            return orc.can_place(h, obj, rel, s, lvl)
+        if p == "g_place_c":
+            obj, c, s, lvl = a
+            if obj == c:
+                return False
+            rel = IN if self.cat[c].has("container") else ON
+            h = self._put(st, c, ON, s)
+            h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
+            return orc.can_place(h, obj, rel, c, lvl)
+        if p == "g_press":
+            x, lvl, t = a
+            return orc.can_press(st, x, lvl, tool(t))
+        if p == "g_stick":
+            obj, w, lvl = a
+            return orc.can_place(st, obj, ON, w, lvl)
+        raise KeyError(p)

@@ -1,0 +1,36 @@
+"""Helpers for refinement tests: symbolic plans found by a small breadth-first search over the action model."""
+
+from __future__ import annotations
+
+from collections import deque
+
+from drake_scenes.reach import DrakeOracle
+from tamp.actions import ActionModel
+from tamp.goals import canonical_goals, ground_goal
+from tamp.plan import Plan
+from tamp.scenes import initial_state, load_scene
+
+
+def bfs_plan(domain: str, number: int, goal_name: str, objects: list[str], depth: int = 8):
+    """(scene, plan, goal): the shortest plan over `objects` (plus furniture) from the action model."""
+    scene = load_scene(domain, number)
+    state = initial_state(scene)
+    model = ActionModel(state, DrakeOracle(scene), objects=objects)
+    goal = ground_goal(canonical_goals(domain)[goal_name], state)
+    todo, seen = deque([(state.facts, [])]), {state.facts}
+    while todo:
+        facts, ops = todo.popleft()
+        if goal.satisfied(state.replace(remove=state.facts, add=facts)):
+            return scene, model.plan(ops, goal_name), goal
+        if len(ops) >= depth:
+            continue
+        for op in model.applicable(facts):
+            nxt = model.successor(facts, op)
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append((nxt, ops + [op]))
+    raise AssertionError(f"no symbolic plan for {domain}/{number} {goal_name} over {objects}")
+
+
+def as_plan(scene, steps) -> Plan:
+    return Plan(tuple(steps), scene.domain, scene.name, "")

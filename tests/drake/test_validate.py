@@ -1,0 +1,84 @@
+"""Independent validation of refined plans on the real geometry (issue 5)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake")
+
+from drake_scenes.world import build_world, pose_to_transform
+from planners.geo_state import Grasp, to_matrix
+from planners.motion_plan import RefinedPlan
+from planners.paths import Path
+from planners.refine import initial_geo, refine_plan, symbolic_states
+from planners.validate import ValidationSync, validate_plan
+from tamp.scenes import load_scene
+
+from _plans import bfs_plan  # tests/drake is on sys.path (rootdir-relative import mode)
+
+pytestmark = pytest.mark.drake
+
+
+@pytest.fixture(scope="module")
+def refined():
+    scene, plan, goal = bfs_plan("home", 1, "light_off", ["light_switch"])
+    r = refine_plan(scene, plan, goal, seed=0, time_limit=60)
+    assert isinstance(r, RefinedPlan), str(r)
+    return scene, plan, goal, r
+
+
+@pytest.mark.slow
+def test_an_edge_through_the_shelf_is_rejected(refined):
+    scene, plan, goal, r = refined
+    assert validate_plan(scene, r, goal).ok
+    step0 = r.steps[0]
+    k, seg = next((k, s) for k, s in enumerate(step0.segments) if s.kind == "base")
+    shelf = scene.poses["shelf"]
+    w = seg.path.waypoints
+    mid = w[0].copy()
+    mid[:2] = (shelf.x, shelf.y)
+    broken = dataclasses.replace(seg, path=Path(np.array([w[0], mid, w[-1]])))
+    segs = step0.segments[:k] + (broken,) + step0.segments[k + 1:]
+    bad = dataclasses.replace(r, steps=(dataclasses.replace(step0, segments=segs),) + r.steps[1:])
+    rep = validate_plan(scene, bad, goal)
+    assert not rep.ok
+    assert any("collides on the real geometry" in f for f in rep.failures), rep.failures
+
+
+@pytest.mark.slow
+def test_unmet_goal_is_rejected(refined):
+    scene, plan, goal, r = refined
+    # stop before the switch is pressed: the motions are fine, the goal is not met
+    partial = dataclasses.replace(r, steps=r.steps[:1])
+    rep = validate_plan(scene, partial, goal, symbolic_states(scene, plan)[1:2])
+    assert not rep.ok and any("goal constraint" in f for f in rep.failures)
+
+
+def test_a_held_tray_with_fruits_is_checked_against_the_world():
+    scene = load_scene("home", 1)
+    sync = ValidationSync(scene)
+    world = build_world(scene)
+    ctx = world.new_context()
+    geo = initial_geo(scene)
+    table = scene.poses["table_big"]
+    top = scene.catalogue["table_big"].size[2]
+    # robot beside the table; the tray held 0.5 m above the table top (clear of the bottles), the apple rider 0.55 m below the tray
+    q = np.array([table.x - 1.4, table.y, 0.0, *geo.q9[3:]])
+    world.set_robot(q, 0.0, ctx)
+    X_WG = world.gripper_pose(ctx)
+    X_WT = pose_to_transform(dataclasses.replace(table, z=table.z + top + 0.5))
+    tray_only = Grasp("tray", to_matrix((X_WG.inverse() @ X_WT).GetAsMatrix4()))
+    X_TA = np.eye(4)
+    X_TA[2, 3] = -0.55
+    with_apple = dataclasses.replace(tray_only, riders=(("apple", to_matrix(X_TA)),))
+    held = dataclasses.replace(geo.with_q(q), poses={n: p for n, p in geo.poses.items() if n not in ("tray", "apple")})
+    sync.sync(held, None)
+    assert sync.free(q, 0.0)
+    sync.sync(held, tray_only)
+    assert sync.free(q, 0.0)
+    sync.sync(held, with_apple)
+    assert not sync.free(q, 0.0), "the apple riding on the tray must collide with the table"
+    sync.sync(held, None)

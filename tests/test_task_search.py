@@ -1,0 +1,100 @@
+"""Best-first task search: methods, budgets, statistics, priority and object hooks, plans."""
+
+from __future__ import annotations
+
+import pytest
+
+from planners.search_stats import effective_branching_factor
+from planners.task_search import Priority, WeightedAStar, search
+from tamp.errors import TampError
+from tamp.goals import canonical_goals, ground_goal
+from tamp.plan import Plan
+from tamp.scenes import initial_state, load_scene
+
+
+@pytest.fixture(scope="module")
+def home1():
+    return initial_state(load_scene("home", 1))
+
+
+def goal(state, key):
+    return ground_goal(canonical_goals(state.domain)[key], state)
+
+
+def test_branching_factor_solves_the_series():
+    b = effective_branching_factor(14, 3)          # 2 + 4 + 8
+    assert abs(b - 2.0) < 1e-3
+    assert effective_branching_factor(5, 1) == 5.0
+    assert effective_branching_factor(0, 3) == 0.0
+
+
+@pytest.mark.parametrize("method", ["ucs", "gbfs", "wastar"])
+def test_methods_solve_light_off_and_plan_replays(home1, method):
+    g = goal(home1, "light_off")
+    r = search(home1, g, method)
+    assert r.solved and g.satisfied(r.final_state)
+    s = r.stats
+    assert s.reason == "solved" and s.depth == len(r.plan) and s.expanded >= 1 and s.generated >= s.depth
+    assert s.branching_factor > 0 and s.successors_per_expansion > 0
+    assert abs(r.plan.cost - sum(x.duration for x in r.plan.steps)) < 1e-9
+
+
+def test_ucs_is_no_worse_than_wastar(home1):
+    g = goal(home1, "weight_on_paper")
+    assert search(home1, g, "ucs").plan.cost <= search(home1, g, "wastar").plan.cost + 1e-9
+
+
+def test_node_budget_is_reported(home1):
+    r = search(home1, goal(home1, "fruits_in_cupboard"), "ucs", node_budget=5)
+    assert not r.solved and r.stats.reason.startswith("node budget") and r.stats.expanded == 5
+
+
+def test_time_budget_is_reported(home1):
+    r = search(home1, goal(home1, "fruits_in_cupboard"), "ucs", time_budget=0.05)
+    assert not r.solved and r.stats.reason.startswith("time budget")
+
+
+def test_object_filter_restricts_the_plan(home1):
+    g = goal(home1, "clean_dirt")
+    r = search(home1, g, objects=["dirt", "vacuum"])
+    assert r.solved and {a for s in r.plan.steps for a in s.args} & {"mop", "sponge"} == set()
+    assert not search(home1, g, objects=["dirt"]).solved
+
+
+def test_custom_priority_is_used(home1):
+    calls = []
+
+    class Counting(WeightedAStar):
+        def __call__(self, g, h, depth, op, facts):
+            calls.append(depth)
+            return super().__call__(g, h, depth, op, facts)
+
+    p = Counting(2.0)
+    assert isinstance(p, Priority)
+    r = search(home1, goal(home1, "light_off"), priority=p)
+    assert r.solved and calls and r.stats.method.endswith("custom")
+
+
+def test_bad_options_are_named(home1):
+    with pytest.raises(TampError, match="unknown search method"):
+        search(home1, goal(home1, "light_off"), "dfs")
+    with pytest.raises(TampError, match="unknown heuristic"):
+        search(home1, goal(home1, "light_off"), heuristic="lmcut")
+
+
+def test_plan_json_round_trip(home1):
+    r = search(home1, goal(home1, "stick_paper"))
+    back = Plan.from_json(r.plan.to_json())
+    assert back == r.plan and back.cost == r.plan.cost
+    with pytest.raises(TampError):
+        Plan.from_json("{not json")
+
+
+@pytest.mark.slow
+def test_a_few_benchmark_problems():
+    for dom, sc, key in (("home", 2, "bottles_in_dumpster"), ("factory", 1, "generator_on"),
+                         ("factory", 3, "fix_board")):
+        st = initial_state(load_scene(dom, sc))
+        g = ground_goal(canonical_goals(dom)[key], st)
+        r = search(st, g, time_budget=60)
+        assert r.solved and g.satisfied(r.final_state), (dom, sc, key, r.stats.reason)
