@@ -12,6 +12,13 @@ One refiner per action family, dispatched by schema name (`FAMILIES`):
   R^6 straight line then RRTConnect (whole body as a fallback), a straight approach
   and retreat checked on the real geometry, the grasp attached to the gripper
   (with what rests on the object), then the arm back to its travel posture.
+  A held tool (clean, apply, cut, weld, paint) works with its far end: whole-body IK for the
+  tool tip just above the target, from the grasp actually used (grasps.tool_tip_targets).
+  Places re-solve IK from the real held grasp on more bases; picks / presses whose oracle
+  base the inflated world rejects are re-solved on more bases; an arm motion whose start or
+  goal only the real geometry admits is planned on the real geometry (re-checked at 1 cm).
+- push_to / push_to_object: the gripper takes the object by its rim, the base drives with it
+  held (colliding), and it is set down on the floor beside the target.
 - open / close: the door swings with the robot clear of it; climb / lift / ramp:
   the base height changes (the climbable or platform ignored under the robot).
 

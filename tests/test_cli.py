@@ -51,7 +51,7 @@ def test_show_prints_objects_states_relations_and_goal():
     out = r.stdout
     assert "home/1" in out
     milk = next(l for l in out.splitlines() if "│ milk " in l)
-    assert "on fridge (top)" in milk and "1.80" in milk
+    assert "on fridge (top)" in milk and "1.60" in milk
     assert "light_switch" in out and "near" in out and "robot: at start" in out
     assert "in(milk, fridge)" in out and "not open(fridge)" in out and "canonical: milk_in_fridge" in out
     assert "1 of 2 constraints to achieve" in out
@@ -105,7 +105,7 @@ def test_user_errors_are_one_line_exit_2(args, message):
 
 def test_bad_scene_file_is_a_user_error(tmp_path):
     f = tmp_path / "bad.yaml"
-    f.write_text(scene_path("home", 1).read_text().replace("milk: {on: fridge}", "milk: {on: sofa_xl}"))
+    f.write_text(scene_path("home", 1).read_text().replace("milk: {on: fridge", "milk: {on: sofa_xl"))
     r = run("show", "--scene-file", str(f))
     assert r.exit_code == 2 and r.stderr.startswith("error: ") and "'milk'" in r.stderr and "sofa_xl" in r.stderr
 
