@@ -12,7 +12,7 @@ from collections import defaultdict
 
 from tamp.actions.library import HAND
 from tamp.geometry_oracle import FLOOR_LEVELS, GeometricOracle, placement_pose
-from tamp.state import IN, ON, Pose, State
+from tamp.state import IN, ON, OPEN, Pose, State
 
 GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
                        "g_place_c", "g_press", "g_stick"})
@@ -142,6 +142,13 @@ class StaticFacts:
         tmp = st.replace(add=[(rel, obj, support)], remove=remove)
         return tmp.replace(poses={obj: self._spot(tmp, obj, rel, support)})
 
+    def _opened(self, st: State, container: str) -> State:
+        # Reaching inside a lidded container is only ever asked with its door open
+        # (the actions require it), so the geometry must see the door open too.
+        if self.cat[container].has("openable") and not st.holds(OPEN, container):
+            return st.replace(add=[(OPEN, container)])
+        return st
+
     def _geometric(self, atom: tuple[str, ...]) -> bool:
         p, a = atom[0], atom[1:]
         st, orc = self.state, self.oracle
@@ -149,11 +156,13 @@ class StaticFacts:
         if p in ("g_reach_on", "g_reach_in"):
             obj, s, lvl, t = a
             h = self._put(st, obj, ON if p == "g_reach_on" else IN, s)
+            if p == "g_reach_in":
+                h = self._opened(h, s)
             return orc.can_grasp(h, obj, lvl, tool(t))
         if p == "g_reach_c":
             obj, c, s, lvl, t = a
             rel = IN if self.cat[c].has("container") else ON
-            h = self._put(self._put(st, c, ON, s), obj, rel, c)
+            h = self._opened(self._put(self._put(st, c, ON, s), obj, rel, c), c)
             return orc.can_grasp(h, obj, lvl, tool(t))
         if p == "g_reach_c2":
             obj, c, b, f = a
@@ -163,6 +172,8 @@ class StaticFacts:
             obj, s, lvl = a
             rel = ON if p == "g_place_on" else IN
             h = st.replace(remove=[f for f in st.facts if f[0] in (ON, IN) and f[1] == obj])
+            if rel == IN:
+                h = self._opened(h, s)
             return orc.can_place(h, obj, rel, s, lvl)
         if p == "g_place_c":
             obj, c, s, lvl = a
@@ -171,7 +182,7 @@ class StaticFacts:
             rel = IN if self.cat[c].has("container") else ON
             h = self._put(st, c, ON, s)
             h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
-            return orc.can_place(h, obj, rel, c, lvl)
+            return orc.can_place(self._opened(h, c), obj, rel, c, lvl)
         if p == "g_press":
             x, lvl, t = a
             return orc.can_press(st, x, lvl, tool(t))
