@@ -14,7 +14,6 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
@@ -128,7 +127,7 @@ class DrakeOracle:
         self.cache_path: Path | None = None
         if cache:
             root = cache_dir() if cache is True else Path(cache)
-            self.cache_path = root / f"reach_{scene.domain}_{scene.number:02d}_{_scene_hash(scene)}.json"
+            self.cache_path = root / f"reach_{scene.domain}_{scene.number:02d}_{_scene_hash(scene)}.jsonl"
             self._answers = self._load()
 
     # ---- public interface -----------------------------------------------------------
@@ -408,33 +407,34 @@ class DrakeOracle:
         self._last = None
         ans = solve()
         self._answers[key] = ans.as_dict()
-        self._save()
+        self._save(key)
         return ans
 
     def _load(self) -> dict[str, dict]:
+        """Answers from the scene's append-only cache log; a torn or corrupt line is skipped."""
         if self.cache_path is None or not self.cache_path.exists():
             return {}
+        out: dict[str, dict] = {}
         try:
-            data = json.loads(self.cache_path.read_text())
-            return data.get("answers", {}) if isinstance(data, dict) else {}
-        except (OSError, ValueError):
-            return {}  # a corrupt cache is only lost time: start afresh
+            with open(self.cache_path) as f:
+                for line in f:
+                    try:
+                        rec = json.loads(line)
+                        out[rec["k"]] = rec["v"]
+                    except (ValueError, KeyError, TypeError):
+                        continue  # a corrupt record is only lost time
+        except OSError:
+            return {}
+        return out
 
-    def _save(self) -> None:
+    def _save(self, key: str) -> None:
+        # One appended line per new answer: O(1) per answer, and an interrupted run
+        # keeps everything it computed (the old whole-file rewrite cost ~0.2 s each).
         if self.cache_path is None:
             return
         self.cache_path.parent.mkdir(parents=True, exist_ok=True)
-        merged = self._load()
-        merged.update(self._answers)
-        self._answers = merged
-        fd, tmp = tempfile.mkstemp(dir=self.cache_path.parent, prefix=".reach_", suffix=".json")
-        try:
-            with os.fdopen(fd, "w") as f:
-                json.dump({"scene": self.scene.name, "version": CODE_VERSION, "answers": merged}, f)
-            os.replace(tmp, self.cache_path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        line = json.dumps({"k": key, "v": self._answers[key]}) + "\n"
+        with open(self.cache_path, "a") as f:
+            f.write(line)
 
     _last: IKSolution | None = None

@@ -1,0 +1,610 @@
+"""The combined task-and-motion search: symbolic proposals, lazy motion refinement, backtracking.
+
+`plan_tamp(scene, goal)` runs the symbolic best-first search (planners.task_search)
+over an action model whose geometric facts come from the DrakeOracle (or, with
+`fast_facts`, the metric stand-in), refines the proposed plan step by step with
+OMPL (planners.refine, steps cached across proposals), and on a RefinementFailure
+forbids the failed grounded action in the state it failed in (everywhere once IK
+has failed it in two states, or when no refiner exists for it) and searches again. It returns only plans that pass the
+independent validator (planners.validate). `save_plan_file` / `load_plan_file`
+write and read the plan file documented in docs/plan_schema.md.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+from planners.motion_plan import SCHEMA_VERSION as REFINED_VERSION
+from planners.motion_plan import RefinedPlan, RefinementFailure
+from tamp.errors import TampError
+from tamp.goals import Goal
+from tamp.plan import Plan
+from tamp.scenes import Scene
+
+PLAN_FORMAT = "toolnet-tamp-plan"
+PLAN_VERSION = 1
+SEARCH_METHODS = ("wastar", "gbfs", "ucs")
+GLOBAL_BAN_AFTER = 2      # a grounded action that failed refinement in this many states is dropped everywhere
+MIN_FINAL_SIMPLIFY_S = 3.0   # seconds left needed to attempt the fully simplified final refinement
+
+
+# ------------------------------------------------------------------------------- statistics
+
+
+@dataclass
+class TampStats:
+    """What one combined search did; times in seconds (ik: oracle questions, in search and refinement)."""
+
+    mode: str = "drake"              # "drake" (IK facts) or "fast-facts" (metric stand-in facts)
+    method: str = "wastar"
+    nodes_expanded: int = 0
+    nodes_generated: int = 0
+    searches: int = 0
+    replans: int = 0
+    refinements_tried: int = 0
+    refinements_failed: int = 0
+    validations_failed: int = 0
+    steps_refined: int = 0
+    step_cache_hits: int = 0
+    motions: int = 0
+    operators: int = 0
+    blocked_in_state: int = 0
+    blocked_everywhere: int = 0
+    ground_s: float = 0.0
+    search_s: float = 0.0
+    ik_s: float = 0.0
+    motion_s: float = 0.0
+    refine_other_s: float = 0.0
+    refine_failed_s: float = 0.0     # wall time of refinements that failed (their split is not reported)
+    validation_s: float = 0.0
+    total_s: float = 0.0
+    simplified: bool = False
+    failures: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in d.items()}
+
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> "TampStats":
+        known = {k: v for k, v in d.items() if k in TampStats.__dataclass_fields__}
+        return TampStats(**known)
+
+
+@dataclass
+class TampResult:
+    """A validated refined plan (or None) with the reason and the statistics."""
+
+    refined: RefinedPlan | None
+    stats: TampStats
+    reason: str
+    scene: Scene
+    goal: Goal
+    seed: int = 0
+
+    @property
+    def solved(self) -> bool:
+        return self.refined is not None
+
+    @property
+    def plan(self) -> Plan | None:
+        return self.refined.plan if self.refined is not None else None
+
+
+# ------------------------------------------------------------------------------- timed oracle
+
+
+class OutOfTime(Exception):
+    """Raised by a TimedOracle asked a question after its deadline (grounding cannot stop otherwise)."""
+
+
+class TimedOracle:
+    """Wraps a GeometricOracle, adding up the seconds its answers take (the IK time in search);
+    past `deadline` (perf_counter seconds) every question raises OutOfTime."""
+
+    def __init__(self, inner, deadline: float = math.inf):
+        self.inner = inner
+        self.deadline = deadline
+        self.seconds = 0.0
+        self.calls = 0
+
+    def _timed(self, fn, *args):
+        t0 = time.perf_counter()
+        if t0 > self.deadline:
+            raise OutOfTime()
+        try:
+            return fn(*args)
+        finally:
+            self.seconds += time.perf_counter() - t0
+            self.calls += 1
+
+    def can_grasp(self, state, obj, level, tool):
+        return self._timed(self.inner.can_grasp, state, obj, level, tool)
+
+    def can_place(self, state, obj, relation, support, level):
+        return self._timed(self.inner.can_place, state, obj, relation, support, level)
+
+    def can_press(self, state, switch, level, tool):
+        return self._timed(self.inner.can_press, state, switch, level, tool)
+
+    def fits(self, obj, relation, support):
+        return self._timed(self.inner.fits, obj, relation, support)
+
+    def can_hold(self, obj):
+        return self._timed(self.inner.can_hold, obj)
+
+    def door_to(self, state, place):
+        return self._timed(self.inner.door_to, state, place)
+
+
+# ------------------------------------------------------------------------------- blocking
+
+
+class BlockedModel:
+    """An ActionModel view without blocked groundings: some forbidden in one state, some everywhere.
+
+    The search asks it for operators and successors like the model it wraps; the
+    relaxed task (heuristic) is rebuilt only when the everywhere-set changes.
+    """
+
+    def __init__(self, base, banned: frozenset = frozenset(), pairs: frozenset = frozenset(),
+                 schemas: frozenset = frozenset()):
+        self._base = base
+        self.banned = banned          # {(name, args)}: everywhere
+        self.pairs = pairs            # {(name, args, facts)}: in that state only
+        self.schemas = schemas        # {name}: every grounding of the schema (no refiner for it)
+        self.operators = [o for o in base.operators if not self._out(o)]
+        self._relaxed = None          # the heuristic's task over these operators (task_search builds it)
+
+    def _out(self, o) -> bool:
+        return o.name in self.schemas or (o.name, o.args) in self.banned
+
+    def __getattr__(self, name):       # everything else (apply, plan, cat, reachable...) is the base model's
+        return getattr(self._base, name)
+
+    def applicable(self, facts):
+        out = self._base.applicable(facts)
+        if not self.banned and not self.pairs and not self.schemas:
+            return out
+        return [o for o in out if not self._out(o) and (o.name, o.args, facts) not in self.pairs]
+
+
+# Failures that say a geometric fact of the grounded action does not hold (IK found no
+# solution); after GLOBAL_BAN_AFTER states the grounding is dropped everywhere. Motion
+# failures (no path, a colliding approach) depend on where everything is: blocked per state.
+FACT_FAILURES = ("cannot_grasp", "cannot_place", "cannot_press", "cannot_reach", "cannot_drop")
+
+
+@dataclass
+class _Blocker:
+    """The blocked groundings collected from refinement failures."""
+
+    banned: set = field(default_factory=set)
+    pairs: set = field(default_factory=set)
+    schemas: set = field(default_factory=set)
+    strikes: dict = field(default_factory=dict)
+    _view: BlockedModel | None = None
+
+    def block(self, op, facts: frozenset, why: tuple[str, ...]) -> str:
+        """Block `op` for the failure `why` (RefinementFailure.blocked); says where it is blocked."""
+        kind = why[0] if why else ""
+        key = (op.name, op.args)
+        if kind == "unrefinable" and len(why) == 2 and why[1] == op.name:
+            self.schemas.add(op.name)
+            return f"everywhere (every {op.name} action)"
+        if kind == "unrefinable":
+            self.banned.add(key)
+            return "everywhere"
+        self.pairs.add((op.name, op.args, facts))
+        if kind in FACT_FAILURES:
+            self.strikes[key] = self.strikes.get(key, 0) + 1
+            if self.strikes[key] >= GLOBAL_BAN_AFTER:
+                self.banned.add(key)
+                return "everywhere"
+        return "in that state"
+
+    def view(self, base) -> BlockedModel:
+        v = self._view
+        if v is None or v.banned != frozenset(self.banned) or v.schemas != frozenset(self.schemas):
+            self._view = BlockedModel(base, frozenset(self.banned), frozenset(self.pairs), frozenset(self.schemas))
+        else:   # same operator set: keep the relaxed task, refresh the state-specific blocks
+            v.pairs = frozenset(self.pairs)
+        return self._view
+
+
+def _failed_index(f: RefinementFailure, n_steps: int) -> int:
+    """The step a failure is about; validation failures name it in their text ('step 3 ...')."""
+    if f.blocked[:1] == ("invalid_plan",):
+        m = re.search(r"step (\d+) ", f.reason)
+        if m:
+            return max(0, min(n_steps - 1, int(m.group(1)) - 1))
+    return max(0, min(n_steps - 1, f.step_index))
+
+
+# ------------------------------------------------------------------------------- the search
+
+
+def _unreachable_reason(model, goal: Goal, state) -> str:
+    """Which goal constraints no action sequence can reach, even ignoring deletes."""
+    from planners.heuristics import compile_goal
+    from planners.task_search import relaxed_task
+
+    parts = compile_goal(goal, model.reachable, model.cat)
+    task = relaxed_task(model).with_goal(parts)
+    costs, _ = task.fact_costs(state.facts)
+    bad = []
+    for c, ids in zip(goal.constraints, task.goal_ids):
+        if not ids or all(costs[i] == math.inf for i in ids):
+            bad.append(str(c))
+    return ", ".join(bad)
+
+
+def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60.0, method: str = "wastar",
+              fast_facts: bool = False, max_replans: int = 60, node_budget: int = 200_000,
+              oracle=None, cache=None, final_simplify: bool = True) -> TampResult:
+    """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
+
+    Deterministic for a seed. The oracle's IK facts use its own fixed seed so that its
+    disk cache serves every run; `seed` drives motion planning.
+    """
+    if method not in SEARCH_METHODS:
+        raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
+    if not (time_limit > 0):
+        raise TampError(f"the time limit must be a positive number of seconds, got {time_limit!r}")
+    from drake_scenes.reach import DrakeOracle
+    from planners.refine import RefinementCache, refine_plan
+    from planners.task_search import search
+    from planners.validate import symbolic_states, validate_plan
+    from tamp.actions import ActionModel
+    from tamp.geometry_oracle import MetricFactTable
+    from tamp.scenes import initial_state
+
+    t0 = time.perf_counter()
+    deadline = t0 + time_limit
+    stats = TampStats(mode="fast-facts" if fast_facts else "drake", method=method)
+    drake = oracle or DrakeOracle(scene)
+    cache = cache if cache is not None else RefinementCache()
+    state = initial_state(scene)
+
+    def finish(refined: RefinedPlan | None, reason: str) -> TampResult:
+        stats.total_s = time.perf_counter() - t0
+        return TampResult(refined, stats, reason, scene, goal, seed)
+
+    if goal.satisfied(state):
+        empty = Plan((), scene.domain, scene.name, goal.text)
+        from planners.refine import initial_geo
+        return finish(RefinedPlan(empty, (), initial_geo(scene), seed, {}), "the goal holds already")
+
+    timed = TimedOracle(MetricFactTable(scene.catalogue) if fast_facts else drake, deadline)
+    tg = time.perf_counter()
+    try:
+        base = ActionModel(state, timed)
+    except OutOfTime:
+        stats.ground_s = time.perf_counter() - tg - timed.seconds
+        return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while grounding the "
+                        f"actions ({timed.calls} geometric questions answered; IK answers are cached on disk, "
+                        "so a second run gets further; --fast-facts grounds without IK)")
+    timed.deadline = math.inf
+    stats.operators = len(base.operators)
+    stats.ground_s = time.perf_counter() - tg - timed.seconds
+    blocker = _Blocker()
+    seen_plans: set = set()
+    best_unsimplified: RefinedPlan | None = None
+    while True:
+        left = deadline - time.perf_counter()
+        if left <= 0.05:
+            return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached after "
+                            f"{stats.refinements_tried} refinement(s)")
+        if stats.replans > max_replans:
+            return _done_ik(finish, stats, timed, None, f"gave up after {max_replans} replans: no proposed plan "
+                            "refined; " + "; ".join(stats.failures[-3:]))
+        model = blocker.view(base)
+        ik_before = timed.seconds
+        ts = time.perf_counter()
+        res = search(state, goal, method, model=model, node_budget=node_budget, time_budget=left)
+        stats.searches += 1
+        stats.search_s += time.perf_counter() - ts - (timed.seconds - ik_before)
+        stats.nodes_expanded += res.stats.expanded
+        stats.nodes_generated += res.stats.generated
+        if not res.solved:
+            why = res.stats.reason
+            if stats.refinements_tried == 0:
+                if why.startswith("exhausted: the goal is unreachable"):
+                    bad = _unreachable_reason(model, goal, state)
+                    why = ("no action sequence in this scene reaches " + (bad or "the goal")
+                           + " (no object present makes it reachable)")
+                return _done_ik(finish, stats, timed, None, f"no symbolic plan: {why}")
+            if why.startswith("time budget"):
+                return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached in the search "
+                                f"after {stats.refinements_tried} failed refinement(s); last failures: "
+                                + "; ".join(stats.failures[-3:]))
+            return _done_ik(finish, stats, timed, None, f"no plan: every proposal failed refinement and the search "
+                            f"found no other ({why}); last failures: " + "; ".join(stats.failures[-3:]))
+        plan, ops = res.plan, res.operators
+        sig = tuple((s.action, s.args) for s in plan.steps)
+        if sig in seen_plans:    # cannot happen while every failure blocks a grounding; guards a loop anyway
+            return _done_ik(finish, stats, timed, None, "the search proposed a plan that already failed")
+        seen_plans.add(sig)
+        stats.refinements_tried += 1
+        left = deadline - time.perf_counter()
+        tr = time.perf_counter()
+        ref = refine_plan(scene, plan, goal, seed=seed, time_limit=max(left, 0.01), cache=cache, oracle=drake,
+                          simplify=False, validate=False)
+        _add_refine_stats(stats, ref, time.perf_counter() - tr)
+        if isinstance(ref, RefinedPlan):
+            tv = time.perf_counter()
+            rep = validate_plan(scene, ref, goal, symbolic_states(scene, plan)[1:])
+            stats.validation_s += time.perf_counter() - tv
+            if rep.ok:
+                best_unsimplified = ref
+                break
+            stats.validations_failed += 1
+            ref = RefinementFailure(len(plan.steps) - 1, plan.steps[-1], "validation failed: "
+                                    + "; ".join(rep.failures[:3]), ("invalid_plan",), ())
+        stats.refinements_failed += 1
+        if ref.blocked[:1] == ("timeout",):
+            return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while refining "
+                            f"step {ref.step_index + 1} {ref.step}")
+        i = _failed_index(ref, len(ops))
+        facts = state.facts
+        for op in ops[:i]:
+            facts = base.successor(facts, op)
+        where = blocker.block(ops[i], facts, tuple(ref.blocked))
+        stats.blocked_in_state = len(blocker.pairs)
+        stats.blocked_everywhere = len(blocker.banned) + len(blocker.schemas)
+        stats.failures.append(f"step {i + 1} {ops[i]}: {ref.reason} (blocked {where})")
+        stats.replans += 1
+    result = best_unsimplified
+    left = deadline - time.perf_counter()
+    if final_simplify and left > MIN_FINAL_SIMPLIFY_S:
+        tr = time.perf_counter()
+        final = refine_plan(scene, result.plan, goal, seed=seed, time_limit=left, cache=cache, oracle=drake,
+                            simplify=True, validate=False)
+        _add_refine_stats(stats, final, time.perf_counter() - tr)
+        if isinstance(final, RefinedPlan):
+            tv = time.perf_counter()
+            rep = validate_plan(scene, final, goal, symbolic_states(scene, result.plan)[1:])
+            stats.validation_s += time.perf_counter() - tv
+            if rep.ok and final.duration <= result.duration + 1e-9:
+                result, stats.simplified = final, True
+    return _done_ik(finish, stats, timed, result, "solved")
+
+
+def _add_refine_stats(stats: TampStats, ref, wall: float) -> None:
+    st = getattr(ref, "stats", None) or {}
+    if not st:
+        stats.refine_failed_s += wall
+    else:
+        stats.steps_refined += int(st.get("steps", 0))
+        stats.step_cache_hits += int(st.get("cache_hits", 0))
+        stats.motions += int(st.get("motions", 0))
+        motion, ik = float(st.get("motion_s", 0.0)), float(st.get("ik_s", 0.0)) + float(st.get("oracle_s", 0.0))
+        stats.motion_s += motion
+        stats.ik_s += ik
+        stats.refine_other_s += max(0.0, float(st.get("refine_s", 0.0)) - motion - ik)
+
+
+def _done_ik(finish, stats: TampStats, timed: TimedOracle, refined, reason: str) -> TampResult:
+    stats.ik_s += timed.seconds
+    timed.seconds = 0.0
+    return finish(refined, reason)
+
+
+# ------------------------------------------------------------------------------- the plan file
+
+
+def scene_digest(scene: Scene) -> str:
+    """A digest of the scene file's content (a plan belongs to one version of its scene)."""
+    try:
+        data = Path(scene.path).read_bytes()
+    except OSError:
+        data = repr(sorted((n, p.as_list()) for n, p in scene.poses.items())).encode()
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def plan_record(result: TampResult) -> dict[str, Any]:
+    """The plan file's content for a solved result (docs/plan_schema.md)."""
+    if result.refined is None:
+        raise TampError("no plan to write: the planner found none")
+    r, sc = result.refined, result.scene
+    steps = []
+    for rs in r.steps:
+        segs = rs.segments
+        steps.append({"action": rs.step.action, "verb": rs.step.verb, "args": list(rs.step.args),
+                      "start_time": round(rs.start_time, 6), "duration": round(rs.duration, 6),
+                      "segments": len(segs),
+                      "path_length": round(sum(s.path.length for s in segs), 6),
+                      "planners": sorted({s.method for s in segs if s.method})})
+    return {"format": PLAN_FORMAT, "version": PLAN_VERSION,
+            "domain": sc.domain, "scene": sc.number, "scene_file": str(sc.path), "scene_digest": scene_digest(sc),
+            "goal": {"text": result.goal.text, "key": result.goal.key,
+                     "constraints": [str(c) for c in result.goal.constraints]},
+            "seed": result.seed, "duration": round(r.duration, 6), "actions": len(r.steps),
+            "tools": tools_used(result.scene, r.plan, result.goal),
+            "stats": result.stats.to_dict(), "steps": steps, "refined": r.to_dict()}
+
+
+def save_plan_file(result: TampResult, path: str | Path) -> Path:
+    """Write the plan file atomically (a temporary file renamed over `path`)."""
+    path = Path(path)
+    if path.is_dir():
+        raise TampError(f"--json {path} is a folder; give a file name such as {path / 'plan.json'}")
+    text = json.dumps(plan_record(result), indent=1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+@dataclass(frozen=True)
+class PlanFile:
+    """A plan file read back: the scene it was made for, the goal, the refined plan and its stats."""
+
+    path: Path
+    scene: Scene
+    goal_text: str
+    goal_key: str | None
+    constraints: tuple[str, ...]
+    seed: int
+    refined: RefinedPlan
+    stats: dict[str, Any]
+    record: dict[str, Any]
+
+
+def _need(d: dict, key: str, kind, where: str, fname: str):
+    if key not in d:
+        raise TampError(f"{fname}: {where} has no '{key}'")
+    v = d[key]
+    if not isinstance(v, kind) or (kind is int and isinstance(v, bool)):
+        names = kind.__name__ if isinstance(kind, type) else "/".join(k.__name__ for k in kind)
+        raise TampError(f"{fname}: {where}.{key} must be {names}, got {type(v).__name__}")
+    return v
+
+
+def load_plan_file(path: str | Path, scene_file: str | Path | None = None) -> PlanFile:
+    """Read and check a plan file; raises TampError naming the file and what is wrong.
+
+    Checks the format and version, that the scene exists and is the version the plan
+    was made for (its digest), and that every step's motions are well formed and add
+    up to the recorded durations. `scene_file` overrides where the scene is read from.
+    """
+    from tamp.scenes import load_scene, load_scene_file
+
+    path = Path(path)
+    fname = str(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise TampError(f"plan file not found: {fname}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise TampError(f"cannot read plan file {fname}: {e}") from None
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise TampError(f"{fname} is not valid JSON ({e}); was it cut short or edited?") from None
+    if not isinstance(d, dict) or d.get("format") != PLAN_FORMAT:
+        raise TampError(f"{fname} is not a toolnet-tamp plan file (expected \"format\": \"{PLAN_FORMAT}\"; "
+                        "write one with `tamp plan ... --json FILE`)")
+    if d.get("version") != PLAN_VERSION:
+        raise TampError(f"{fname}: plan file version {d.get('version')!r} is not supported (this build reads "
+                        f"version {PLAN_VERSION})")
+    domain = _need(d, "domain", str, "the file", fname)
+    number = _need(d, "scene", int, "the file", fname)
+    goal = _need(d, "goal", dict, "the file", fname)
+    gtext = _need(goal, "text", str, "goal", fname)
+    cons = _need(goal, "constraints", list, "goal", fname)
+    seed = _need(d, "seed", int, "the file", fname)
+    raw = _need(d, "refined", dict, "the file", fname)
+    if raw.get("version") != REFINED_VERSION:
+        raise TampError(f"{fname}: refined-plan version {raw.get('version')!r}; this build reads {REFINED_VERSION}")
+    digest = d.get("scene_digest")
+    try:
+        if scene_file is not None:
+            scene = load_scene_file(scene_file)
+        else:
+            candidates = []
+            sf = d.get("scene_file")
+            if isinstance(sf, str) and sf and Path(sf).exists():
+                candidates.append(lambda: load_scene_file(sf))
+            candidates.append(lambda: load_scene(domain, number))
+            found = []
+            for make in candidates:
+                try:
+                    found.append(make())
+                except TampError:
+                    continue
+            if not found:
+                raise TampError(f"the scene {domain}/{number} is neither shipped nor at {sf!r}")
+            scene = next((c for c in found if scene_digest(c) == digest), found[0])
+    except TampError as e:
+        raise TampError(f"{fname}: cannot load the plan's scene: {e}") from None
+    if scene.domain != domain:
+        raise TampError(f"{fname}: the plan is for a {domain} scene, the scene given is {scene.domain}")
+    if digest is not None and scene_digest(scene) != digest:
+        raise TampError(f"{fname}: the plan was made for another version of scene {domain}/{number} "
+                        f"({scene.path} has changed since); plan again")
+    try:
+        refined = RefinedPlan.from_dict(raw)
+    except TampError as e:
+        raise TampError(f"{fname}: {e}") from None
+    except (KeyError, TypeError, ValueError, IndexError) as e:
+        raise TampError(f"{fname}: malformed refined plan ({type(e).__name__}: {e})") from None
+    _check_refined(refined, scene, fname, d)
+    return PlanFile(path, scene, gtext, goal.get("key"), tuple(map(str, cons)), seed, refined,
+                    dict(d.get("stats", {})), d)
+
+
+def _check_refined(r: RefinedPlan, scene: Scene, fname: str, d: dict) -> None:
+    """Structural checks of a refined plan against its scene (motions, times, names)."""
+    import numpy as np
+
+    known = set(scene.catalogue.objects)
+    for k, rs in enumerate(r.steps, 1):
+        bad = [a for a in rs.step.args if a not in known and a not in ("hand", "floor", "upper_floor", "start")]
+        if bad:
+            raise TampError(f"{fname}: step {k} {rs.step} names {bad}, not objects of {scene.domain}")
+        for j, s in enumerate(rs.segments, 1):
+            w = s.path.waypoints
+            where = f"step {k} segment {j}"
+            if w.ndim != 2 or w.shape[1] != 9 or len(w) < 1:
+                raise TampError(f"{fname}: {where}: waypoints must be rows of 9 numbers, got shape {w.shape}")
+            if not np.all(np.isfinite(w)):
+                raise TampError(f"{fname}: {where}: waypoints hold non-finite numbers")
+            if s.times and (len(s.times) != len(w) or any(b < a - 1e-9 for a, b in zip(s.times, s.times[1:]))):
+                raise TampError(f"{fname}: {where}: 'times' must be non-decreasing, one per waypoint "
+                                f"({len(s.times)} times for {len(w)} waypoints)")
+            if s.duration < 0 or (s.times and abs(s.times[-1] - s.duration) > 1e-3):
+                raise TampError(f"{fname}: {where}: duration {s.duration} disagrees with its times")
+        for n in rs.after.poses:
+            if n not in known:
+                raise TampError(f"{fname}: step {k} rests '{n}', which is not an object of {scene.domain}")
+    if "duration" in d and abs(float(d["duration"]) - r.duration) > 1e-3:
+        raise TampError(f"{fname}: duration {d['duration']} disagrees with its steps ({r.duration:.3f} s)")
+    if len(r.plan.steps) != len(r.steps):
+        raise TampError(f"{fname}: the plan has {len(r.plan.steps)} steps but {len(r.steps)} refined steps")
+
+
+# ------------------------------------------------------------------------------- summaries
+
+
+def tools_used(scene: Scene, plan: Plan, goal: Goal) -> list[str]:
+    """Catalogue tools the plan acts on that the goal does not name (in order of first use)."""
+    cat = scene.catalogue
+    goal_objs = set()
+    for c in goal.constraints:
+        goal_objs.update(a for a in c.args if not a.startswith("?") and a != "*")
+    out: list[str] = []
+    for s in plan.steps:
+        for a in s.args:
+            if a in cat.objects and cat[a].tool and a not in goal_objs and a not in out:
+                out.append(a)
+    return out
+
+
+def step_summary(rs) -> tuple[int, float, str]:
+    """(segments, path length in configuration space, planners used) of a refined step."""
+    segs = rs.segments
+    methods = sorted({s.method for s in segs if s.method})
+    return len(segs), float(sum(s.path.length for s in segs)), ", ".join(methods)
+
+
+__all__ = ["PLAN_FORMAT", "PLAN_VERSION", "SEARCH_METHODS", "TampStats", "TampResult", "TimedOracle",
+           "BlockedModel", "plan_tamp", "plan_record", "save_plan_file", "load_plan_file", "PlanFile",
+           "scene_digest", "tools_used", "step_summary"]
+_ = Iterable

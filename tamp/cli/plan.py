@@ -1,0 +1,298 @@
+"""`tamp plan` (goal text in, a validated executable plan out) and `tamp replay` (a plan file read back).
+
+`tamp plan --symbolic` runs the symbolic search only (tamp/cli/symbolic.py); without it the
+combined search (planners/tamp_search.py) plans every motion and validates the plan.
+The plan file (--json) is documented in docs/plan_schema.md.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+import typer
+
+from tamp.cli import symbolic as _symbolic
+from tamp.cli.app import app, fail
+from tamp.errors import TampError
+
+# One `tamp plan`: this module's. The symbolic variant stays reachable as `--symbolic`.
+app.registered_commands[:] = [c for c in app.registered_commands if c.callback is not _symbolic.plan]
+
+NO_PLAN = 1
+INTERNAL = 3
+FPS = 10.0
+
+
+def _guarded(fn):
+    """Run a command body; an unexpected error ends in one stderr line (TAMP_DEBUG=1 re-raises it)."""
+    import functools
+    import os
+
+    @functools.wraps(fn)
+    def run(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except (TampError, typer.Exit, typer.Abort, SystemExit, KeyboardInterrupt):
+            raise
+        except Exception as e:  # noqa: BLE001 - the CLI never prints a traceback
+            if os.environ.get("TAMP_DEBUG"):
+                raise
+            fail(f"internal error: {type(e).__name__}: {e} (set TAMP_DEBUG=1 for the traceback)", INTERNAL)
+    return run
+
+
+def _quiet_drake() -> None:
+    """Drake's INFO lines (context allocation, Meshcat's port) are noise on a command's output."""
+    import pydrake.common  # noqa: F401  (its logger level hook keeps Drake's C++ log in step)
+
+    logging.getLogger("drake").setLevel(logging.WARNING)
+
+
+def _load(domain: str | None, scene: int | None, scene_file: Path | None, goal: str | None):
+    """(scene, initial state, goal) from the options; every mistake a TampError naming the input."""
+    from tamp.catalogue import load_catalogue
+    from tamp.goal_parser import parse_goal
+    from tamp.scenes import initial_state, load_scene, load_scene_file
+
+    if goal is None or not goal.strip():
+        raise TampError("give --goal, e.g. --goal 'put the milk in the fridge' or a goal id such as milk_in_fridge")
+    if scene_file is not None:
+        if scene is not None:
+            raise TampError("give either --scene N or --scene-file PATH, not both")
+        sc = load_scene_file(scene_file)
+        if domain is not None and domain != sc.domain:
+            raise TampError(f"--domain {domain} but {scene_file} is a {sc.domain} scene")
+    else:
+        if domain is None or scene is None:
+            raise TampError("give --domain and --scene (e.g. --domain home --scene 1), or --scene-file PATH")
+        load_catalogue(domain)
+        sc = load_scene(domain, scene)
+    state = initial_state(sc)
+    return sc, state, parse_goal(goal, state)
+
+
+def _check_out(path: Path | None, option: str, example: str) -> None:
+    if path is None:
+        return
+    if path.is_dir():
+        raise TampError(f"{option} {path} is a folder; give a file name such as {path / example}")
+    if path.parent != Path("") and path.parent.exists() and not path.parent.is_dir():
+        raise TampError(f"{option} {path}: {path.parent} is not a folder")
+
+
+def _motion(rs) -> tuple[str, str, str]:
+    """(segments, path length, planners) of a refined step, for the table."""
+    import numpy as np
+
+    base = arm = 0.0
+    for s in rs.segments:
+        w = s.path.waypoints
+        if len(w) > 1:
+            d = np.diff(w, axis=0)
+            base += float(np.linalg.norm(d[:, :2], axis=1).sum())
+            arm += float(np.linalg.norm(d[:, 3:], axis=1).sum())
+    methods = sorted({s.method for s in rs.segments if s.method})
+    length = ", ".join(p for p in (f"base {base:.2f} m" if base > 1e-6 else "",
+                                   f"arm {arm:.2f} rad" if arm > 1e-6 else "") if p) or "-"
+    return str(len(rs.segments)), length, ", ".join(methods) or "-"
+
+
+def print_refined(out, refined, title: str) -> None:
+    """The plan as a table (step, action, objects, duration, motion summary) and its execution time."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    t = Table(title=escape(title))
+    for col in ("step", "action", "objects", "duration (s)", "segments", "path length", "planner"):
+        t.add_column(col, justify="right" if col in ("step", "duration (s)", "segments") else "left")
+    for i, rs in enumerate(refined.steps, 1):
+        segs, length, methods = _motion(rs)
+        t.add_row(str(i), rs.step.verb or rs.step.action, ", ".join(rs.step.args), f"{rs.duration:.2f}",
+                  segs, length, escape(methods))
+    out.print(t)
+    out.print(f"execution time {refined.duration:.2f} s over {len(refined.steps)} actions")
+
+
+def print_stats(out, s) -> None:
+    """The combined search's statistics and time split."""
+    out.print(f"search ({s.method}, {s.mode}): {s.nodes_expanded} nodes expanded, {s.nodes_generated} generated, "
+              f"{s.searches} search(es), {s.replans} replan(s), {s.operators} grounded actions")
+    out.print(f"refinement: {s.refinements_tried} tried, {s.refinements_failed} failed "
+              f"({s.validations_failed} by validation), {s.motions} motions planned, "
+              f"{s.step_cache_hits} steps from the cache" + (", final paths simplified" if s.simplified else ""))
+    out.print(f"time {s.total_s:.2f} s: grounding {s.ground_s:.2f}, search {s.search_s:.2f}, IK {s.ik_s:.2f}, "
+              f"motion planning {s.motion_s:.2f}, other refinement {s.refine_other_s:.2f}, failed refinements "
+              f"{s.refine_failed_s:.2f}, validation {s.validation_s:.2f}")
+    for f in s.failures[-5:]:
+        out.print(f"  backtracked: {f}")
+
+
+def _validity(value: float, option: str) -> None:
+    if not (value > 0) or not math.isfinite(value):
+        raise TampError(f"{option} must be a positive number of seconds, got {value}")
+
+
+@app.command()
+@_guarded
+def plan(
+    domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
+    scene: int = typer.Option(None, "--scene", "-s", help="scene number (see `tamp scenes`)"),
+    goal: str = typer.Option(None, "--goal", "-g", help="goal text, a goal id, or constraints"),
+    scene_file: Path = typer.Option(None, "--scene-file", help="a scene YAML file instead of --scene"),
+    seed: int = typer.Option(0, "--seed", help="seed of every random choice (same seed, same plan)"),
+    time_limit: float = typer.Option(60.0, "--time-limit", "-t", help="most seconds of planning"),
+    json_out: Path = typer.Option(None, "--json", help="write the plan (steps, trajectories, stats) here"),
+    html_out: Path = typer.Option(None, "--html", help="write an animated 3-D replay (Meshcat HTML) here"),
+    search_method: str = typer.Option("wastar", "--search", help="wastar | gbfs | ucs"),
+    fast_facts: bool = typer.Option(False, "--fast-facts",
+                                    help="FAST MODE: ground with the metric stand-in instead of Drake IK "
+                                         "(motions are still planned and validated in Drake)"),
+    symbolic: bool = typer.Option(False, "--symbolic", help="symbolic task search only (no motion planning)"),
+    heuristic: str = typer.Option("hff", "--heuristic", help="hff | hadd (with --symbolic)"),
+    weight: float = typer.Option(3.0, "--weight", help="w in g + w*h (with --symbolic)"),
+    node_budget: int = typer.Option(200_000, "--node-budget", help="most node expansions per search"),
+) -> None:
+    """Plan a goal: symbolic search, every motion planned by OMPL in Drake, the plan validated."""
+    _validity(time_limit, "--time-limit")
+    if symbolic:
+        if scene_file is not None or html_out is not None or fast_facts:
+            raise TampError("--symbolic plans symbolically only: drop --scene-file, --html and --fast-facts")
+        _symbolic.plan(domain=domain, scene=scene, goal=goal, symbolic=True, search_method=search_method,
+                       heuristic=heuristic, weight=weight, node_budget=node_budget, time_budget=time_limit,
+                       json_out=json_out)
+        return
+    from planners.tamp_search import SEARCH_METHODS
+
+    if search_method not in SEARCH_METHODS:
+        raise TampError(f"unknown --search '{search_method}'; valid: {', '.join(SEARCH_METHODS)}")
+    if node_budget < 1:
+        raise TampError(f"--node-budget must be at least 1, got {node_budget}")
+    _check_out(json_out, "--json", "plan.json")
+    _check_out(html_out, "--html", "plan.html")
+    sc, state, g = _load(domain, scene, scene_file, goal)
+    _quiet_drake()
+    from planners.tamp_search import plan_tamp, save_plan_file
+    from tamp.cli.console import console
+
+    res = plan_tamp(sc, g, seed=seed, time_limit=time_limit, method=search_method, fast_facts=fast_facts,
+                    node_budget=node_budget)
+    out = console()
+    mode = " [fast mode: stand-in facts]" if fast_facts else ""
+    if not res.solved:
+        print_stats(out, res.stats)
+        fail(f"no plan for '{g.text}' in {sc.name}{mode}: {res.reason}", NO_PLAN)
+    title = f"{sc.name}: {g.text}{mode}"
+    print_refined(out, res.refined, title)
+    print_stats(out, res.stats)
+    out.print("validated on the real geometry: every motion collision free at 1 cm steps, goal holds")
+    if json_out is not None:
+        p = save_plan_file(res, json_out)
+        out.print(f"wrote {p}")
+    if html_out is not None:
+        p = write_replay_html(sc, res.refined, html_out)
+        out.print(f"wrote {p} ({p.stat().st_size / 1e6:.1f} MB, {FPS:g} fps)")
+
+
+@app.command()
+@_guarded
+def replay(
+    plan_file: Path = typer.Argument(..., help="a plan file written by `tamp plan --json`"),
+    html_out: Path = typer.Option(None, "--html", help="write an animated 3-D replay (Meshcat HTML) here"),
+    scene_file: Path = typer.Option(None, "--scene-file", help="the scene file, when it is not the shipped one"),
+    check: bool = typer.Option(False, "--check", help="re-validate every motion on the real geometry"),
+) -> None:
+    """Read a plan file back (checked on load), print it and optionally write its animated replay."""
+    from planners.tamp_search import load_plan_file
+    from tamp.cli.console import console
+
+    _check_out(html_out, "--html", "replay.html")
+    pf = load_plan_file(plan_file, scene_file)
+    out = console()
+    print_refined(out, pf.refined, f"{pf.scene.name}: {pf.goal_text} (seed {pf.seed})")
+    if check:
+        _quiet_drake()
+        from planners.validate import validate_plan
+        from tamp.goal_parser import parse_goal
+        from tamp.scenes import initial_state
+
+        goal = parse_goal(pf.goal_key or pf.goal_text, initial_state(pf.scene))
+        rep = validate_plan(pf.scene, pf.refined, goal)
+        if not rep.ok:
+            fail(f"{plan_file} does not validate: " + "; ".join(rep.failures[:3]), NO_PLAN)
+        out.print(f"validated: {rep.checked_segments} segments, {rep.checked_edges} edges, {rep.seconds:.1f} s")
+    if html_out is not None:
+        _quiet_drake()
+        p = write_replay_html(pf.scene, pf.refined, html_out)
+        out.print(f"wrote {p} ({p.stat().st_size / 1e6:.1f} MB, {FPS:g} fps)")
+
+
+# ------------------------------------------------------------------------------- replay frames
+
+
+def replay_frames(scene, refined, fps: float = FPS) -> list:
+    """Frames sampled from the trajectories at `fps`: held objects ride the gripper, placed ones stay put,
+    doors and the lift take each step's state."""
+    import numpy as np
+    from pydrake.math import RigidTransform
+
+    from drake_scenes.viz import Frame
+    from drake_scenes.world import build_world, pose_to_transform
+    from planners.geo_state import as_matrix
+
+    world = build_world(scene)
+    ctx = world.new_context()
+    movable = [n for n in scene.poses if n in world.bodies and world.is_movable(n)]
+    park = {n: RigidTransform([-50.0 - 3.0 * k, -50.0, -50.0]) for k, n in enumerate(movable)}
+    dt = 1.0 / fps
+    frames = []
+
+    def resting(geo, held) -> dict:
+        objs = {}
+        for n in movable:
+            if n in held:
+                continue
+            p = geo.poses.get(n)
+            objs[n] = pose_to_transform(p) if p is not None else park[n]
+        return objs
+
+    def joints(geo) -> dict:
+        return {(n, k): bool(v) for (n, k), v in geo.joints.items()}
+
+    first = refined.initial
+    frames.append(Frame(first.q9, first.level_z, resting(first, ()), joints(first)))
+    before = refined.initial
+    for rs in refined.steps:
+        changes_joints = dict(before.joints) != dict(rs.after.joints)
+        for seg in rs.segments:
+            w = seg.path.waypoints
+            times = np.asarray(seg.times if len(seg.times) == len(w) else np.linspace(0, seg.duration, len(w)))
+            n = max(1, int(round(seg.duration * fps)))
+            geo = before if seg.grasp == before.grasp else rs.after
+            held = seg.grasp.names if seg.grasp else ()
+            rest = resting(geo, held)
+            st = joints(rs.after if changes_joints and seg.kind in ("hold", "lift", "climb") else geo)
+            z0 = before.level_z if seg.kind in ("climb", "lift") else seg.level_z
+            for k in range(1, n + 1):
+                t = min(seg.duration, k * dt) if n > 1 else seg.duration
+                q = np.array([np.interp(t, times, w[:, j]) for j in range(9)]) if len(w) > 1 else w[0]
+                frac = t / seg.duration if seg.duration > 0 else 1.0
+                z = z0 + frac * (seg.level_z - z0)
+                objs = dict(rest)
+                if seg.grasp is not None:
+                    world.set_robot(q, z, ctx)
+                    X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(seg.grasp.X_GO))
+                    objs[seg.grasp.name] = X_WO
+                    for r, m in seg.grasp.riders:
+                        objs[r] = X_WO @ RigidTransform(as_matrix(m))
+                frames.append(Frame(tuple(q), z, objs, st))
+        before = rs.after
+    return frames
+
+
+def write_replay_html(scene, refined, out: Path, fps: float = FPS) -> Path:
+    """Write the animated replay of `refined` as one self-contained HTML page."""
+    from drake_scenes.viz import write_html
+
+    return write_html(scene, out, replay_frames(scene, refined, fps), fps)

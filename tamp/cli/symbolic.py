@@ -1,0 +1,98 @@
+"""`tamp pddl` (export a problem) and `tamp plan --symbolic` (task search, table of steps + statistics)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from tamp.cli.app import app
+from tamp.errors import TampError
+
+
+def _state_and_goal(domain: str | None, scene: int | None, goal: str | None):
+    from tamp.catalogue import load_catalogue
+    from tamp.goal_parser import parse_goal
+    from tamp.scenes import initial_state, load_scene
+
+    if domain is None or scene is None:
+        raise TampError("give --domain and --scene (e.g. --domain home --scene 1)")
+    if goal is None:
+        raise TampError("give --goal, e.g. --goal 'put the milk in the fridge' or a goal id such as milk_in_fridge")
+    load_catalogue(domain)
+    state = initial_state(load_scene(domain, scene))
+    return state, parse_goal(goal, state)
+
+
+@app.command()
+def pddl(
+    domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
+    scene: int = typer.Option(None, "--scene", "-s", help="scene number"),
+    goal: str = typer.Option(None, "--goal", "-g", help="goal text, a goal id, or constraints"),
+    out: Path = typer.Option(Path("pddl_out"), "--out", "-o", help="folder for domain.pddl and problem.pddl"),
+    grounded: bool = typer.Option(False, "--grounded", help="also write a grounded STRIPS pair (for pyperplan)"),
+) -> None:
+    """Write the PDDL domain and problem (same actions, grounded geometric facts) for a scene and goal."""
+    from tamp.actions import model_for
+    from tamp.pddl import grounded_strips, write_pddl
+
+    state, g = _state_and_goal(domain, scene, goal)
+    model = model_for(state)
+    d, p = write_pddl(model, g, out)
+    typer.echo(f"wrote {d} and {p} ({len(model.operators)} grounded operators)")
+    if grounded:
+        gx = grounded_strips(model, g)
+        (out / "grounded_domain.pddl").write_text(gx.domain)
+        (out / "grounded_problem.pddl").write_text(gx.problem)
+        typer.echo(f"wrote {out / 'grounded_domain.pddl'} and {out / 'grounded_problem.pddl'}")
+
+
+@app.command()
+def plan(
+    domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
+    scene: int = typer.Option(None, "--scene", "-s", help="scene number"),
+    goal: str = typer.Option(None, "--goal", "-g", help="goal text, a goal id, or constraints"),
+    symbolic: bool = typer.Option(False, "--symbolic", help="symbolic task search only (no motion planning)"),
+    search_method: str = typer.Option("wastar", "--search", help="ucs | gbfs | wastar"),
+    heuristic: str = typer.Option("hff", "--heuristic", help="hff | hadd"),
+    weight: float = typer.Option(3.0, "--weight", help="w in g + w*h (wastar)"),
+    node_budget: int = typer.Option(200_000, "--node-budget", help="most node expansions"),
+    time_budget: float = typer.Option(30.0, "--time-budget", help="most seconds of search"),
+    json_out: Path = typer.Option(None, "--json", help="also write the plan as JSON to this file"),
+) -> None:
+    """Plan for a goal; with --symbolic, print the symbolic plan (step, action, arguments, duration) and search stats."""
+    if not symbolic:
+        raise TampError("only symbolic planning is available in this command so far: add --symbolic")
+    from planners.task_search import HEURISTICS, METHODS, search
+    from rich.table import Table
+
+    from tamp.cli.console import console
+
+    if search_method not in METHODS:
+        raise TampError(f"unknown --search '{search_method}'; valid: {', '.join(METHODS)}")
+    if heuristic not in HEURISTICS:
+        raise TampError(f"unknown --heuristic '{heuristic}'; valid: {', '.join(HEURISTICS)}")
+    if node_budget < 1 or time_budget <= 0:
+        raise TampError("--node-budget must be >= 1 and --time-budget > 0")
+    state, g = _state_and_goal(domain, scene, goal)
+    res = search(state, g, search_method, heuristic=heuristic, weight=weight, node_budget=node_budget,
+                 time_budget=time_budget)
+    out = console()
+    s = res.stats
+    if res.plan is not None:
+        t = Table(title=f"{state.scene}: {g.text}")
+        for col in ("step", "action", "arguments", "duration (s)"):
+            t.add_column(col)
+        for i, st in enumerate(res.plan.steps, 1):
+            t.add_row(str(i), st.verb or st.action, ", ".join(st.args), f"{st.duration:g}")
+        out.print(t)
+        out.print(f"plan: {len(res.plan)} steps, cost {res.plan.cost:g} s")
+        if json_out is not None:
+            json_out.write_text(res.plan.to_json())
+    else:
+        out.print(f"no plan for '{g.text}' in {state.scene}: {s.reason}")
+    out.print(f"search {s.method}: expanded {s.expanded}, generated {s.generated}, "
+              f"successors/expansion {s.successors_per_expansion}, depth {s.depth}, "
+              f"b* {s.branching_factor}, time {s.time_s:.3f} s, operators {s.operators}, reason: {s.reason}")
+    if res.plan is None:
+        raise typer.Exit(1)

@@ -1,0 +1,188 @@
+"""`tamp plan` end to end (issue 5): validated plans per domain, determinism, and every bad input ends cleanly."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+pytest.importorskip("pydrake")
+
+from planners.motion_plan import RefinedPlan
+from planners.tamp_search import BlockedModel, load_plan_file, plan_tamp
+from planners.validate import symbolic_states, validate_plan
+from tamp.actions import ActionModel
+from tamp.goal_parser import goal_from_key
+from tamp.scenes import initial_state, load_scene, scene_path
+
+pytestmark = pytest.mark.drake
+
+# Script entry with the plan commands loaded (tamp/cli/main.py imports them once the lead adds the line).
+ENTRY = "import sys, tamp.cli.main as m, tamp.cli.plan; sys.argv[0] = 'tamp'; m.app()"
+
+
+def tamp(*args: str, timeout: float = 300.0) -> tuple[subprocess.CompletedProcess, float]:
+    t0 = time.perf_counter()
+    env = {**os.environ, "COLUMNS": "160"}
+    env.pop("TAMP_DEBUG", None)
+    r = subprocess.run([sys.executable, "-c", ENTRY, *args], capture_output=True, text=True, timeout=timeout, env=env)
+    return r, time.perf_counter() - t0
+
+
+def _plan(domain: str, number: int, goal_id: str, seed: int = 0, limit: float = 120.0):
+    scene = load_scene(domain, number)
+    goal = goal_from_key(domain, goal_id, initial_state(scene))
+    return scene, goal, plan_tamp(scene, goal, seed=seed, time_limit=limit, fast_facts=True)
+
+
+def _independently_valid(scene, goal, refined: RefinedPlan) -> None:
+    rep = validate_plan(scene, refined, goal, symbolic_states(scene, refined.plan)[1:])
+    assert rep.ok, str(rep)
+    assert goal.satisfied(symbolic_states(scene, refined.plan)[-1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("domain, number, goal_id", [("home", 1, "light_off"), ("factory", 1, "clean_water")])
+def test_plan_per_domain_passes_independent_validation(domain, number, goal_id):
+    scene, goal, res = _plan(domain, number, goal_id)
+    assert res.solved, res.reason
+    r = res.refined
+    assert len(r.steps) >= 2 and r.duration > 0
+    assert all(seg.duration >= 0 for seg in r.segments())
+    assert {"base"} <= {seg.kind for seg in r.segments()}
+    _independently_valid(scene, goal, r)
+    s = res.stats
+    assert s.refinements_tried >= 1 and s.nodes_expanded >= 1 and s.total_s > 0
+    assert s.motion_s > 0 and s.validation_s > 0
+
+
+@pytest.mark.slow
+def test_same_seed_same_plan():
+    _, _, a = _plan("home", 1, "light_off", seed=3)
+    _, _, b = _plan("home", 1, "light_off", seed=3)
+    assert a.solved and b.solved
+    da, db = a.refined.to_dict(), b.refined.to_dict()
+    da.pop("stats"), db.pop("stats")
+    assert da == db
+
+
+@pytest.mark.slow
+def test_cli_plan_writes_json_and_html_that_replay(tmp_path):
+    js, html = tmp_path / "p.json", tmp_path / "p.html"
+    r, _ = tamp("plan", "-d", "home", "-s", "1", "-g", "switch off the light", "--fast-facts", "--seed", "1",
+                "--json", str(js), "--html", str(html))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "Traceback" not in r.stdout + r.stderr
+    for word in ("switch off", "execution time", "nodes expanded", "refinement:", "motion planning"):
+        assert word in r.stdout
+    pf = load_plan_file(js)
+    assert pf.seed == 1 and pf.goal_key == "light_off" and pf.refined.steps
+    assert html.stat().st_size > 10_000 and "<html" in html.read_text()[:2000].lower()
+    out = tmp_path / "again.html"
+    r, _ = tamp("replay", str(js), "--check", "--html", str(out))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "validated" in r.stdout and out.exists()
+
+
+def test_blocked_model_drops_groundings():
+    scene = load_scene("home", 1)
+    state = initial_state(scene)
+    base = ActionModel(state)    # the metric stand-in: no IK needed to check the view's bookkeeping
+    ops = base.applicable(state.facts)
+    first, second = ops[0], ops[1]
+    view = BlockedModel(base, banned=frozenset({(first.name, first.args)}),
+                        pairs=frozenset({(second.name, second.args, state.facts)}))
+    names = {(o.name, o.args) for o in view.applicable(state.facts)}
+    assert (first.name, first.args) not in names and (second.name, second.args) not in names
+    assert len(view.operators) == len(base.operators) - 1
+    assert view.reachable is base.reachable
+
+
+# ------------------------------------------------------------------------------- bad and impossible input
+
+
+def _scene_without(tmp_path, drop: list[str]):
+    lines = [ln for ln in scene_path("home", 1).read_text().splitlines()
+             if not any(ln.startswith(f"  {d}:") for d in drop)]
+    lines.append("absent: [" + ", ".join(drop) + "]")
+    p = tmp_path / "scene.yaml"
+    p.write_text("\n".join(lines) + "\n")
+    return p
+
+
+def _clean_failure(r, elapsed: float, limit: float, *words: str) -> None:
+    text = r.stdout + r.stderr
+    assert r.returncode != 0, text
+    assert "Traceback" not in text, text
+    assert elapsed < limit + 20, f"took {elapsed:.1f} s for a {limit} s limit"
+    assert r.stderr.strip().splitlines()[-1].startswith("error: "), r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+
+
+def test_unknown_goal_word():
+    r, dt = tamp("plan", "-d", "home", "-s", "1", "-g", "put the unicorn in the fridge", "-t", "20")
+    _clean_failure(r, dt, 20, "unknown word 'unicorn'")
+
+
+def test_scene_file_that_does_not_validate(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(scene_path("home", 1).read_text().replace("milk: {on: fridge,", "milk: {on: fridge_top_shelf,"))
+    r, dt = tamp("plan", "--scene-file", str(bad), "-g", "milk_in_fridge", "-t", "20")
+    _clean_failure(r, dt, 20, str(bad), "milk")
+
+
+def test_goal_whose_objects_are_absent(tmp_path):
+    r, dt = tamp("plan", "--scene-file", str(_scene_without(tmp_path, ["milk"])), "-g",
+                 "put the milk in the fridge", "-t", "20")
+    _clean_failure(r, dt, 20, "milk", "absent")
+
+
+def test_goal_no_tool_makes_reachable(tmp_path):
+    """The milk is on top of the fridge in home/1; without anything to climb or to reach with, no plan."""
+    sf = _scene_without(tmp_path, ["stool", "chair", "stick"])
+    r, dt = tamp("plan", "--scene-file", str(sf), "-g", "milk_in_fridge", "--fast-facts", "-t", "30")
+    _clean_failure(r, dt, 30, "no plan", "in(milk, fridge)")
+
+
+@pytest.mark.slow
+def test_default_mode_respects_the_time_limit_on_a_cold_scene(tmp_path):
+    """Grounding with IK on a scene never seen (no disk cache) stops at the limit with the reason."""
+    sf = _scene_without(tmp_path, ["stool", "chair", "stick"])
+    env_cache = tmp_path / "cache"
+    os.environ["TOOLNET_CACHE"] = str(env_cache)
+    try:
+        r, dt = tamp("plan", "--scene-file", str(sf), "-g", "milk_in_fridge", "-t", "8")
+    finally:
+        os.environ.pop("TOOLNET_CACHE")
+    _clean_failure(r, dt, 8, "no plan", "time limit")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["-d", "home", "-s", "1", "-g", "light_off", "--search", "dfs"], ["--search 'dfs'", "wastar"]),
+    (["-d", "home", "-s", "1", "-g", "light_off", "-t", "-3"], ["--time-limit"]),
+    (["-d", "home", "-s", "42", "-g", "light_off"], ["no scene 42"]),
+    (["-d", "kitchen", "-s", "1", "-g", "light_off"], ["kitchen"]),
+    (["-d", "home", "-s", "1"], ["--goal"]),
+])
+def test_bad_options(args, words):
+    r, dt = tamp("plan", *args)
+    _clean_failure(r, dt, 20, *words)
+
+
+def test_replay_of_a_corrupt_file(tmp_path):
+    p = tmp_path / "p.json"
+    p.write_text('{"format": "toolnet-tamp-plan", "version": 1, "domain": "home"')
+    r, dt = tamp("replay", str(p))
+    _clean_failure(r, dt, 20, "not valid JSON")
+
+
+def test_one_plan_command_with_the_symbolic_path():
+    r, _ = tamp("--help")
+    assert [ln for ln in r.stdout.splitlines() if ln.strip("│ ").startswith("plan ")].__len__() == 1
+    r, _ = tamp("plan", "-d", "home", "-s", "1", "-g", "light_off", "--symbolic")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "steps" in r.stdout and "switch off" in r.stdout
