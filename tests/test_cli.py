@@ -138,3 +138,17 @@ def test_cli_import_stays_light():
     code = "import sys, tamp.cli.main; print(any(m in sys.modules for m in ('pydrake', 'torch')))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_symbolic_plan_in_fast_mode_says_which_facts_it_used():
+    r = run("plan", "--symbolic", "--fast-facts", "-d", "home", "-s", "1", "-g", "switch off the light")
+    assert r.exit_code == 0, r.stderr
+    assert "switch off" in r.stdout and "metric stand-in" in r.stdout
+
+
+def test_pddl_export_writes_domain_and_problem(tmp_path):
+    r = run("pddl", "-d", "home", "-s", "1", "-g", "light_off", "--out", str(tmp_path))
+    assert r.exit_code == 0, r.stderr
+    domain, problem = (tmp_path / "domain.pddl").read_text(), (tmp_path / "problem.pddl").read_text()
+    assert "(define (domain" in domain and ":action" in domain
+    assert "light_switch" in problem and "(:goal" in problem

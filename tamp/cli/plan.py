@@ -157,11 +157,11 @@ def plan(
     """Plan a goal: symbolic search, every motion planned by OMPL in Drake, the plan validated."""
     _validity(time_limit, "--time-limit")
     if symbolic:
-        if scene_file is not None or html_out is not None or fast_facts:
-            raise TampError("--symbolic plans symbolically only: drop --scene-file, --html and --fast-facts")
+        if scene_file is not None or html_out is not None:
+            raise TampError("--symbolic plans symbolically only: drop --scene-file and --html")
         _symbolic.plan(domain=domain, scene=scene, goal=goal, symbolic=True, search_method=search_method,
                        heuristic=heuristic, weight=weight, node_budget=node_budget, time_budget=time_limit,
-                       json_out=json_out)
+                       json_out=json_out, drake_facts=not fast_facts)
         return
     from planners.tamp_search import SEARCH_METHODS
 

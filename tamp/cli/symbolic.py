@@ -24,6 +24,27 @@ def _state_and_goal(domain: str | None, scene: int | None, goal: str | None):
     return state, parse_goal(goal, state)
 
 
+DRAKE_FACTS_HELP = ("ground the geometric facts with Drake IK and collision checks (cached on disk; a cold "
+                    "scene takes minutes) instead of the metric stand-in")
+
+
+def _model(state, drake_facts: bool):
+    """The action model, with Drake's geometric facts or the metric stand-in (fast mode)."""
+    from tamp.actions import ActionModel, model_for
+
+    if not drake_facts:
+        return model_for(state)
+    from drake_scenes.reach import DrakeOracle
+    from tamp.scenes import load_scene
+
+    domain, number = state.scene.split("/")
+    return ActionModel(state, DrakeOracle(load_scene(domain, int(number))))
+
+
+def _facts_label(drake_facts: bool) -> str:
+    return "Drake IK and collision checks" if drake_facts else "metric stand-in (fast mode; --drake-facts for Drake)"
+
+
 @app.command()
 def pddl(
     domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
@@ -31,15 +52,15 @@ def pddl(
     goal: str = typer.Option(None, "--goal", "-g", help="goal text, a goal id, or constraints"),
     out: Path = typer.Option(Path("pddl_out"), "--out", "-o", help="folder for domain.pddl and problem.pddl"),
     grounded: bool = typer.Option(False, "--grounded", help="also write a grounded STRIPS pair (for pyperplan)"),
+    drake_facts: bool = typer.Option(False, "--drake-facts", help=DRAKE_FACTS_HELP),
 ) -> None:
     """Write the PDDL domain and problem (same actions, grounded geometric facts) for a scene and goal."""
-    from tamp.actions import model_for
     from tamp.pddl import grounded_strips, write_pddl
 
     state, g = _state_and_goal(domain, scene, goal)
-    model = model_for(state)
+    model = _model(state, drake_facts)
     d, p = write_pddl(model, g, out)
-    typer.echo(f"wrote {d} and {p} ({len(model.operators)} grounded operators)")
+    typer.echo(f"wrote {d} and {p} ({len(model.operators)} grounded operators; {_facts_label(drake_facts)})")
     if grounded:
         gx = grounded_strips(model, g)
         (out / "grounded_domain.pddl").write_text(gx.domain)
@@ -59,6 +80,7 @@ def plan(
     node_budget: int = typer.Option(200_000, "--node-budget", help="most node expansions"),
     time_budget: float = typer.Option(30.0, "--time-budget", help="most seconds of search"),
     json_out: Path = typer.Option(None, "--json", help="also write the plan as JSON to this file"),
+    drake_facts: bool = typer.Option(False, "--drake-facts", help=DRAKE_FACTS_HELP),
 ) -> None:
     """Plan for a goal; with --symbolic, print the symbolic plan (step, action, arguments, duration) and search stats."""
     if not symbolic:
@@ -76,7 +98,7 @@ def plan(
         raise TampError("--node-budget must be >= 1 and --time-budget > 0")
     state, g = _state_and_goal(domain, scene, goal)
     res = search(state, g, search_method, heuristic=heuristic, weight=weight, node_budget=node_budget,
-                 time_budget=time_budget)
+                 time_budget=time_budget, model=_model(state, drake_facts))
     out = console()
     s = res.stats
     if res.plan is not None:
@@ -94,5 +116,6 @@ def plan(
     out.print(f"search {s.method}: expanded {s.expanded}, generated {s.generated}, "
               f"successors/expansion {s.successors_per_expansion}, depth {s.depth}, "
               f"b* {s.branching_factor}, time {s.time_s:.3f} s, operators {s.operators}, reason: {s.reason}")
+    out.print(f"geometric facts: {_facts_label(drake_facts)}")
     if res.plan is None:
         raise typer.Exit(1)
