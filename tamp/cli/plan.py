@@ -52,25 +52,14 @@ def _quiet_drake() -> None:
 
 def _load(domain: str | None, scene: int | None, scene_file: Path | None, goal: str | None):
     """(scene, initial state, goal) from the options; every mistake a TampError naming the input."""
-    from tamp.catalogue import load_catalogue
-    from tamp.goal_parser import parse_goal
-    from tamp.scenes import initial_state, load_scene, load_scene_file
+    from tamp.cli.scene_args import resolve_goal, resolve_scene
+    from tamp.scenes import initial_state
 
     if goal is None or not goal.strip():
-        raise TampError("give --goal, e.g. --goal 'put the milk in the fridge' or a goal id such as milk_in_fridge")
-    if scene_file is not None:
-        if scene is not None:
-            raise TampError("give either --scene N or --scene-file PATH, not both")
-        sc = load_scene_file(scene_file)
-        if domain is not None and domain != sc.domain:
-            raise TampError(f"--domain {domain} but {scene_file} is a {sc.domain} scene")
-    else:
-        if domain is None or scene is None:
-            raise TampError("give --domain and --scene (e.g. --domain home --scene 1), or --scene-file PATH")
-        load_catalogue(domain)
-        sc = load_scene(domain, scene)
+        resolve_goal(goal, None)  # raises the hint before any slow loading
+    sc = resolve_scene(domain, scene, scene_file)
     state = initial_state(sc)
-    return sc, state, parse_goal(goal, state)
+    return sc, state, resolve_goal(goal, state)
 
 
 def _check_out(path: Path | None, option: str, example: str) -> None:

@@ -15,21 +15,12 @@ DEMO = {"domain": "home", "scene": 1, "goal": "put the milk in the fridge"}
 
 def show_scene(domain: str | None, scene: int | None, goal: str | None, scene_file: Path | None) -> None:
     """Load a scene (shipped or from a file), print its state and, if given, the parsed goal."""
-    from tamp.catalogue import load_catalogue
-    from tamp.goal_parser import parse_goal
-    from tamp.scenes import initial_state, load_scene, load_scene_file
+    from tamp.cli.scene_args import resolve_goal, resolve_scene
+    from tamp.scenes import initial_state
 
-    if scene_file is not None:
-        sc = load_scene_file(scene_file)
-        if domain is not None and domain != sc.domain:
-            raise TampError(f"--domain {domain} but {scene_file} is a {sc.domain} scene")
-    else:
-        if domain is None or scene is None:
-            raise TampError("give --domain and --scene (e.g. --domain home --scene 1), or --scene-file PATH")
-        load_catalogue(domain)
-        sc = load_scene(domain, scene)
+    sc = resolve_scene(domain, scene, scene_file)
     state = initial_state(sc)
-    parsed = parse_goal(goal, state) if goal is not None else None   # a bad goal fails before any output
+    parsed = resolve_goal(goal, state) if goal is not None else None   # a bad goal fails before any output
     from tamp.cli.render import print_goal, print_state
 
     out = console()

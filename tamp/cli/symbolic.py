@@ -11,17 +11,13 @@ from tamp.errors import TampError
 
 
 def _state_and_goal(domain: str | None, scene: int | None, goal: str | None):
-    from tamp.catalogue import load_catalogue
-    from tamp.goal_parser import parse_goal
-    from tamp.scenes import initial_state, load_scene
+    from tamp.cli.scene_args import GOAL_HINT, resolve_goal, resolve_scene
+    from tamp.scenes import initial_state
 
-    if domain is None or scene is None:
-        raise TampError("give --domain and --scene (e.g. --domain home --scene 1)")
     if goal is None:
-        raise TampError("give --goal, e.g. --goal 'put the milk in the fridge' or a goal id such as milk_in_fridge")
-    load_catalogue(domain)
-    state = initial_state(load_scene(domain, scene))
-    return state, parse_goal(goal, state)
+        raise TampError(GOAL_HINT)
+    state = initial_state(resolve_scene(domain, scene))
+    return state, resolve_goal(goal, state)
 
 
 DRAKE_FACTS_HELP = ("ground the geometric facts with Drake IK and collision checks (cached on disk; a cold "

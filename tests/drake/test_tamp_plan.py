@@ -183,6 +183,6 @@ def test_replay_of_a_corrupt_file(tmp_path):
 def test_one_plan_command_with_the_symbolic_path():
     r, _ = tamp("--help")
     assert [ln for ln in r.stdout.splitlines() if ln.strip("│ ").startswith("plan ")].__len__() == 1
-    r, _ = tamp("plan", "-d", "home", "-s", "1", "-g", "light_off", "--symbolic")
+    r, _ = tamp("plan", "-d", "home", "-s", "1", "-g", "light_off", "--symbolic", "--fast-facts")
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "steps" in r.stdout and "switch off" in r.stdout
+    assert "steps" in r.stdout and "switch off" in r.stdout and "metric stand-in" in r.stdout
