@@ -253,6 +253,7 @@ class Refiner:
         self._base_queries: dict[str, int] = {}
         self._roadmaps: dict[str, BaseRoadmap] = {}
         self._tips: dict = {}
+        self._solutions: dict = {}
 
     # ---- helpers ------------------------------------------------------------------
     def _seed(self) -> int:
@@ -332,6 +333,10 @@ class Refiner:
             s, geo = self.arm_to(geo, rm.Q_TUCKED)
             segs += s
         b = np.asarray(base, dtype=float)
+        if not self.bounds.contains_base(b):
+            # an IK base outside the room (behind a wall): a clean failure the search can replan around
+            raise _Fail(f"the base pose ({b[0]:.2f}, {b[1]:.2f}) by {place} lies outside the room "
+                        f"x={self.bounds.x}, y={self.bounds.y}", ("no_base_pose", place))
         if np.hypot(*(geo.base[:2] - b[:2])) < 1e-4 and abs(math.remainder(geo.base[2] - b[2], 2 * math.pi)) < 1e-4:
             return segs, geo
         valid = self._valid(geo, geo.grasp, ignored)
@@ -452,6 +457,24 @@ class Refiner:
             raise _Fail(*why)
         return ans
 
+    @staticmethod
+    def _blocked(step: Step, sym: State) -> tuple[str, ...]:
+        """The fact a manipulation's IK failure blocks (as `solution` names it)."""
+        a, name, level = step.args, step.action, sym.robot_on()
+        fam = family(name)
+        if fam == "pick":
+            return ("cannot_grasp", a[0], level)
+        if name in PLACES:
+            return ("cannot_place", a[0], PLACES[name], a[1], level)
+        if name in WALL_PLACES:
+            return ("cannot_place", a[0], ON, a[1], level)
+        if name == "drop":
+            return ("cannot_drop", a[0], a[1])
+        if fam == "press" or name in FUELS:
+            return ("cannot_press", a[0], level, a[2] if len(a) > 2 and fam == "press" else "hand")
+        tool = a[1] if name not in ("weld", "paint", "pull_with") else a[3]
+        return ("cannot_reach", a[0], level, tool)
+
     def _held_in_tool(self, g: Grasp) -> np.ndarray:
         """The held object's pose in the tool frame (4x4)."""
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
@@ -537,17 +560,33 @@ class Refiner:
             if sol is None:
                 continue
             drivable = self._valid(geo, g)(np.r_[sol.base, geo.arm])
-            if drivable and self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
+            if not drivable:
+                continue
+            # IK ignores the held object: it must not pass through the robot (a wide box by the chassis)
+            if self._held_hits_robot(geo, g, np.r_[sol.base, sol.arm_q], lvl.z):
+                continue
+            if self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
                 found = sol
                 break
-            if fallback is None and drivable:
+            if fallback is None:
                 fallback = sol
         self.stats.ik_s += time.perf_counter() - t0
         return found or fallback
 
+    def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
+        """Whether an object held with `g` overlaps the robot's own links at q9 (planner's world)."""
+        self.fast.sync(geo, g)
+        names = tuple(n + "/" for n in g.names)
+        for a, b in self.fast.fc.colliding_pairs(q9, z):
+            if (a.startswith(names) and b.startswith("mobile_ur5::")) or (
+                    b.startswith(names) and a.startswith("mobile_ur5::")):
+                return True
+        return False
+
     def _fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
         """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
-        in a straight approach checked on the real geometry: fingers near a table top are fine)."""
+        in a straight approach checked on the real geometry: fingers near a table top are fine);
+        `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
 
@@ -576,7 +615,7 @@ class Refiner:
             if time.perf_counter() > self.deadline:
                 break
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
-            if sol is not None and self._fits(geo, sol, (obj,)):
+            if sol is not None and self._fits(geo, sol, ()):
                 found = sol
                 break
         self.stats.ik_s += time.perf_counter() - t0
@@ -598,17 +637,32 @@ class Refiner:
         if np_ is None:
             return ReachAnswer(False)
         ext = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1]) + 0.15
+        region = self.oracle.base_region(lvl)
+        allowed = lambda x, y: region(x, y) and self.bounds.contains_base((x, y))
         for k in range(8):
             a = rng.uniform(0, 2 * math.pi)
             spot = Pose(np_.x + ext * math.cos(a), np_.y + ext * math.sin(a), base_z, np_.yaw)
-            sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.seed + k, ignore=ignore, max_bases=3)
+            if not allowed(spot.x, spot.y):
+                continue   # a spot behind the wall
+            sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.seed + k, ignore=ignore, max_bases=3,
+                           allowed=allowed)
             if sol is not None:   # a reachable spot; the held pose is solved by _place_ik
                 return ReachAnswer(True, sol, spot)
         return ReachAnswer(False)
 
     # ---- the families -----------------------------------------------------------------
-    def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
-                   answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
+    def manip_solution(self, step: Step, sym: State, geo: GeoState,
+                       answer: ReachAnswer | None = None) -> tuple[ReachAnswer, object]:
+        """The oracle's answer and the IK solution a manipulation really starts from in `geo`
+        (placed as actually held, refitted where the inflated world rejects the oracle's base);
+        memoised so that the move before it drives to the very same base."""
+        key = None
+        if answer is None:
+            arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
+            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on())
+            hit = self._solutions.get(key)
+            if hit is not None:
+                return hit
         fam, name, a = family(step.action), step.action, step.args
         tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
         if tip:
@@ -628,14 +682,27 @@ class Refiner:
             if sol is None:
                 raise _Fail(f"IK cannot set {a[0]} down at its spot as it is held",
                             ("cannot_place", a[0], PLACES.get(name, ON), a[1], sym.robot_on()))
-        if fam in ("pick", "press") and not tip and not self._fits(geo, sol, (a[0],)):
+        if fam in ("pick", "press") and not tip and not self._fits(geo, sol, ()):
             # the oracle's base is fine on the real geometry but not on the planner's inflated copy
             sol = self._refit(step, sym, geo) or sol
+        out = (ans, sol)
+        if key is not None:
+            self._solutions[key] = out
+        return out
+
+    def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
+                   answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
+        fam, name, a = family(step.action), step.action, step.args
+        tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
+        ans, sol = self.manip_solution(step, sym, geo, answer)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise _Fail(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         ("level_mismatch", sym.robot_on()))
         q_sol = np.r_[sol.base, sol.arm_q]
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        if not tip and not self._fits(geo, sol, ()):
+            raise _Fail(f"the base pose IK found for {name}({', '.join(a)}) collides as the robot drives there "
+                        "(arm in its travel posture)", self._blocked(step, sym))
         segs, geo = self.drive(geo, q_sol[:3], step.args[0])
         obj = a[0]
         touch: tuple[str, ...] = (obj,)
@@ -646,15 +713,23 @@ class Refiner:
         back = -APPROACH * X.rotation().matrix()[:, 2]
         up = np.array([0.0, 0.0, LIFT])
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        pre = None
+        pre = real_pre = None
         for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
             off = frac * (up if fam == "place" or tip else back)
-            pre = self.offset_config(st_ik, q_sol, geo.level_z, off, touch + (held.names if held else ()))
-            if pre is not None and self._valid(geo, geo.grasp)(pre):
+            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, touch + (held.names if held else ()))
+            if cand is None:
+                continue
+            if self._valid(geo, geo.grasp)(cand):
+                pre = cand
                 break
-            pre = None
+            if real_pre is None:
+                self.val.sync(geo, geo.grasp)
+                if self.val.free(cand, geo.level_z):
+                    real_pre = cand   # only the real geometry admits it (a held box just above the floor)
         if pre is None:
-            pre = q_sol   # no separate approach: the arm motion itself ends at the solution
+            # else no separate approach: the arm motion itself ends at the solution; arm_to plans
+            # a motion to a pose only the real geometry admits on the real geometry
+            pre = real_pre if real_pre is not None else q_sol
         s, geo = self.arm_to(geo, pre[3:])
         segs += s
         if np.max(np.abs(pre - q_sol)) > 1e-9:
@@ -784,13 +859,17 @@ class Refiner:
         for g2 in also:
             checks.append(self._valid(g2, g2.grasp, ignored))
             self.fast.sync(geo, geo.grasp, ignored)
+        # the posture the base drives in: drive() tucks an empty hand first
+        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         start = rng.uniform(0, 2 * math.pi)
         for r in (0.75, 0.95, 1.2, 1.5):
-            for k in range(16):
-                a = start + 2 * math.pi * ((k * 7) % 16) / 16
+            angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
+            # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
+            angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
+            for a in angles:
                 x, y = p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a)
                 yaw = a + math.pi
-                q = np.r_[x, y, yaw, geo.arm]
+                q = np.r_[x, y, yaw, arm]
                 if not (self.bounds.contains_base(q)):
                     continue
                 ok = True
@@ -811,17 +890,9 @@ class Refiner:
         doors = []
         for j in range(i + 1, len(steps)):
             fam = family(steps[j].action)
-            if fam in ("pick", "place", "press", "operate"):
-                try:
-                    if fam == "operate" and geo.grasp is not None and steps[j].action != "pull_with":
-                        sol = self._tip_ik(syms[j], geo, steps[j].args[0])
-                        if sol is None:
-                            raise _Fail("no tip IK", ())
-                    else:
-                        sol = self.solution(steps[j], syms[j], geo).solution
-                    target = np.array(sol.base)
-                except _Fail:
-                    target = None
+            if fam in ("pick", "place", "press", "operate", "push"):
+                nxt = Step("pick_up", (steps[j].args[0], steps[j].args[2]), 0.0) if fam == "push" else steps[j]
+                target = self._lookahead_base(nxt, syms[j], geo, doors)
                 break
             if fam == "door":
                 doors.append(steps[j].args[0])
@@ -834,6 +905,26 @@ class Refiner:
                          if (d, "open") in geo.joints)
             target = np.array(self._free_base(geo, place, also=also))
         return self.drive(geo, target, place)
+
+    def _lookahead_base(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]) -> np.ndarray | None:
+        """The base the next manipulation starts from (as `manipulate` will solve it, after the
+        doors in between swing), or None when there is none the robot can drive to and stand at."""
+        after = geo
+        for d in doors:
+            if (d, "open") in after.joints:
+                after = after.with_joint(d, "open", not after.joints[(d, "open")])
+        try:
+            _, sol = self.manip_solution(step, sym, after)
+        except _Fail:
+            return None
+        if sol is None or abs(sol.level_z - geo.level_z) > 1e-6:
+            return None
+        tip = family(step.action) == "operate" and geo.grasp is not None and step.action != "pull_with"
+        # the robot must fit there with the doors as they are now and as they will be (a held
+        # tool's tip solution is checked with its own posture by _solve_tip)
+        if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
+            return None
+        return np.array(sol.base)
 
     # ---- dispatch ------------------------------------------------------------------
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:

@@ -98,3 +98,28 @@ def test_tool_tip_target_without_axis_has_no_angle_constraint():
     (t,) = gr.tool_tip_targets(cat["paper"], Pose(1.0, 1.0, 0.7, 0.3), (0.0, 0.0, 0.2))
     assert t.align == ()
     assert np.all(np.array(t.lower) < np.array(t.upper))
+
+
+# ---------------------------------------------------------------------- failures stay clean
+
+
+def test_a_base_goal_outside_the_room_is_a_refinement_failure_not_a_crash():
+    import time
+    from planners.refine import Refiner, _Fail, initial_geo
+    scene = load_scene("home", 1)
+    ref = Refiner(scene, DrakeOracle(scene), 0, time.perf_counter() + 10.0, False, None)
+    with pytest.raises(_Fail) as e:   # behind the west wall, where IK once put the base for a drop by the cupboard
+        ref.drive(initial_geo(scene), (-0.757, 5.458, 0.72), "cupboard")
+    assert e.value.blocked == ("no_base_pose", "cupboard") and "outside the room" in e.value.reason
+
+
+@pytest.mark.slow
+def test_fruits_in_cupboard_fast_facts_ends_cleanly_within_its_limit():
+    import time
+    from planners.tamp_search import plan_tamp
+    scene = load_scene("home", 1)
+    goal = ground_goal(canonical_goals("home")["fruits_in_cupboard"], initial_state(scene))
+    t0 = time.perf_counter()
+    r = plan_tamp(scene, goal, seed=0, time_limit=15, fast_facts=True)   # raised ValueError before
+    assert time.perf_counter() - t0 < 40
+    assert r.solved or r.stats.refinements_failed > 0 and r.reason
