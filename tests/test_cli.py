@@ -147,7 +147,7 @@ def test_symbolic_plan_in_fast_mode_says_which_facts_it_used():
 
 
 def test_pddl_export_writes_domain_and_problem(tmp_path):
-    r = run("pddl", "-d", "home", "-s", "1", "-g", "light_off", "--out", str(tmp_path))
+    r = run("pddl", "-d", "home", "-s", "1", "-g", "light_off", "--fast-facts", "--out", str(tmp_path))
     assert r.exit_code == 0, r.stderr
     domain, problem = (tmp_path / "domain.pddl").read_text(), (tmp_path / "problem.pddl").read_text()
     assert "(define (domain" in domain and ":action" in domain

@@ -22,6 +22,8 @@ def _state_and_goal(domain: str | None, scene: int | None, goal: str | None):
 
 DRAKE_FACTS_HELP = ("ground the geometric facts with Drake IK and collision checks (cached on disk; a cold "
                     "scene takes minutes) instead of the metric stand-in")
+FAST_FACTS_HELP = ("FAST MODE: ground the geometric facts with the metric stand-in instead of Drake IK "
+                   "(a cold scene takes minutes with Drake)")
 
 
 def _model(state, drake_facts: bool):
@@ -38,7 +40,7 @@ def _model(state, drake_facts: bool):
 
 
 def _facts_label(drake_facts: bool) -> str:
-    return "Drake IK and collision checks" if drake_facts else "metric stand-in (fast mode; --drake-facts for Drake)"
+    return "Drake IK and collision checks" if drake_facts else "metric stand-in (fast mode)"
 
 
 @app.command()
@@ -48,15 +50,15 @@ def pddl(
     goal: str = typer.Option(None, "--goal", "-g", help="goal text, a goal id, or constraints"),
     out: Path = typer.Option(Path("pddl_out"), "--out", "-o", help="folder for domain.pddl and problem.pddl"),
     grounded: bool = typer.Option(False, "--grounded", help="also write a grounded STRIPS pair (for pyperplan)"),
-    drake_facts: bool = typer.Option(False, "--drake-facts", help=DRAKE_FACTS_HELP),
+    fast_facts: bool = typer.Option(False, "--fast-facts", help=FAST_FACTS_HELP),
 ) -> None:
     """Write the PDDL domain and problem (same actions, grounded geometric facts) for a scene and goal."""
     from tamp.pddl import grounded_strips, write_pddl
 
     state, g = _state_and_goal(domain, scene, goal)
-    model = _model(state, drake_facts)
+    model = _model(state, not fast_facts)
     d, p = write_pddl(model, g, out)
-    typer.echo(f"wrote {d} and {p} ({len(model.operators)} grounded operators; {_facts_label(drake_facts)})")
+    typer.echo(f"wrote {d} and {p} ({len(model.operators)} grounded operators; {_facts_label(not fast_facts)})")
     if grounded:
         gx = grounded_strips(model, g)
         (out / "grounded_domain.pddl").write_text(gx.domain)
