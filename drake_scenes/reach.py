@@ -29,7 +29,7 @@ from drake_scenes.ik import ArmIK, Attachment, IKSolution
 from drake_scenes.world import World, finish, populate
 from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
-from tamp.scenes import Scene, _surface
+from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose
 from tamp.state import OPEN, UP, Pose, State
 
@@ -317,7 +317,7 @@ class DrakeOracle:
                 p = state.poses[obj]
                 rect, z = Footprint(p.x, p.y, 2.0, 2.0), 0.0
             else:
-                surf = _surface(cat, state.poses, states, support, relation, lv)
+                surf = support_surface(cat, state.poses, states, support, relation, lv)
                 rect, z = surf.rect, surf.z
             others = [state.footprint(n) for n in state.supported_by(support)
                       if n != obj and n in state.poses and cat[n].shape not in ("patch", "wall", "door", "switch")]

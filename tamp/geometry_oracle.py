@@ -20,7 +20,7 @@ from typing import Protocol, runtime_checkable
 
 from tamp.catalogue import Catalogue
 from tamp.footprint import Footprint
-from tamp.scenes import _surface
+from tamp.scenes import support_surface
 from tamp.state import IN, ON, UP, Pose, State
 
 FLOOR_LEVELS = ("floor", "upper_floor")
@@ -86,7 +86,7 @@ def placement_pose(state: State, obj: str, relation: str, support: str, near: st
     sp = cat[support]
     kind = "in" if relation == IN else "on"
     states = {support: {"up": state.holds(UP, support)}}
-    surf = _surface(cat, dict(state.poses), states, support, kind, None)
+    surf = support_surface(cat, dict(state.poses), states, support, kind, None)
     r = surf.rect
     if sp.fixed:
         edges = _edges_for(cat, support, kind)

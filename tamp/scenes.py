@@ -68,7 +68,7 @@ class Scene:
         return tuple(n for n in self.catalogue.objects if n in self.poses)
 
     def surface(self, support: str, kind: str = "on", level: int | None = None) -> Surface:
-        return _surface(self.catalogue, self.poses, self.states, support, kind, level)
+        return support_surface(self.catalogue, self.poses, self.states, support, kind, level)
 
 
 def scene_path(domain: str, number: int) -> Path:
@@ -209,7 +209,7 @@ def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
         place(sup, stack + (name,))
         level = p.get("level")
         try:
-            surf = _surface(cat, poses, states, sup, rel, level)
+            surf = support_surface(cat, poses, states, sup, rel, level)
         except ValueError as e:
             raise SceneError(fname, name, str(e)) from None
         yaw = math.radians(float(p.get("yaw", 0.0)))
@@ -265,8 +265,8 @@ def _fp(cat: Catalogue, poses: dict[str, Pose], name: str) -> Footprint:
     return Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw)
 
 
-def _surface(cat: Catalogue, poses: dict[str, Pose], states, support: str, kind: str,
-             level: int | None) -> Surface:
+def support_surface(cat: Catalogue, poses: dict[str, Pose], states, support: str, kind: str,
+                    level: int | None) -> Surface:
     """The surface `kind` ('on'/'in') of `support` at `level`."""
     o: ObjectType = cat[support]
     p = poses[support]
