@@ -328,6 +328,18 @@ def _finish_path(raw: np.ndarray, start: np.ndarray, goal: np.ndarray, has_yaw: 
     return w
 
 
+def _endpoints_or_straight(stats: PlanStats, checker: EdgeChecker, t0: float,
+                           start: np.ndarray, goal: np.ndarray) -> tuple[bool, Path | None]:
+    """(done, result): an invalid start or goal ends the query, and so does a free straight line."""
+    if not checker.state(start):
+        return True, _result(stats, checker, t0, None, reason="start configuration is invalid")
+    if not checker.state(goal):
+        return True, _result(stats, checker, t0, None, reason="goal configuration is invalid")
+    if checker.edge(start, goal):
+        return True, _result(stats, checker, t0, Path(np.array([start, goal])), method="straight")
+    return False, None
+
+
 def _result(stats: PlanStats, checker: EdgeChecker, t0: float, path: Path | None,
             method: str = "", reason: str = "") -> Path | None:
     stats.checks = checker.checks
@@ -352,12 +364,9 @@ def _plan(kind: str, sp: _Space, start: np.ndarray, goal: np.ndarray, is_valid: 
     stats.kind = kind
     t0 = time.perf_counter()
     checker = EdgeChecker(is_valid, resolution)
-    if not checker.state(start):
-        return _result(stats, checker, t0, None, reason="start configuration is invalid")
-    if not checker.state(goal):
-        return _result(stats, checker, t0, None, reason="goal configuration is invalid")
-    if checker.edge(start, goal):
-        return _result(stats, checker, t0, Path(np.array([start, goal])), method="straight")
+    done, early = _endpoints_or_straight(stats, checker, t0, start, goal)
+    if done:
+        return early
     raw = _rrt_connect(sp, checker, start, goal, seed, time_limit, extend)
     if raw is None:
         return _result(stats, checker, t0, None, reason=f"RRTConnect found no path in {time_limit:g} s")
@@ -610,12 +619,9 @@ class BaseRoadmap:
         g = _q("goal_xyyaw", goal_xyyaw, 3)
         goal = np.concatenate([g[:2], [_nearest_angle(g[2], start[YAW])], self.arm])
         checker = EdgeChecker(self.is_valid, self.resolution)
-        if not checker.state(start):
-            return _result(stats, checker, t0, None, reason="start configuration is invalid")
-        if not checker.state(goal):
-            return _result(stats, checker, t0, None, reason="goal configuration is invalid")
-        if checker.edge(start, goal):
-            return _result(stats, checker, t0, Path(np.array([start, goal])), method="straight")
+        done, early = _endpoints_or_straight(stats, checker, t0, start, goal)
+        if done:
+            return early
         route = self._route(start, goal, checker, t0 + time_limit / 2)
         if route is None:
             remaining = max(time_limit - (time.perf_counter() - t0), 0.05)
