@@ -105,10 +105,10 @@ def test_tool_tip_target_without_axis_has_no_angle_constraint():
 
 def test_a_base_goal_outside_the_room_is_a_refinement_failure_not_a_crash():
     import time
-    from planners.refine import Refiner, _Fail, initial_geo
+    from planners.refine import Refiner, StepFailure, initial_geo
     scene = load_scene("home", 1)
     ref = Refiner(scene, DrakeOracle(scene), 0, time.perf_counter() + 10.0, False, None)
-    with pytest.raises(_Fail) as e:   # behind the west wall, where IK once put the base for a drop by the cupboard
+    with pytest.raises(StepFailure) as e:   # behind the west wall, where IK once put the base for a drop by the cupboard
         ref.drive(initial_geo(scene), (-0.757, 5.458, 0.72), "cupboard")
     assert e.value.blocked == ("no_base_pose", "cupboard") and "outside the room" in e.value.reason
 

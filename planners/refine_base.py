@@ -1,0 +1,218 @@
+"""The refiner's core: seeds, time limits, validity checks and the motions every family uses (arm, drive, straight, hold)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Callable, Sequence
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from drake_scenes import robot_model as rm
+from drake_scenes.grasps import ToolTarget
+from drake_scenes.reach import DrakeOracle
+from drake_scenes.world import build_world
+from planners.geo_state import GeoState, Grasp
+from planners.motion import BaseRoadmap, PlanStats, plan_arm, plan_base, plan_whole_body
+from planners.motion_plan import Segment
+from planners.paths import Path
+from planners.refine_common import (
+    PER_MOTION_LIMIT,
+    ROADMAP_AFTER,
+    SPEEDS,
+    RefinementCache,
+    RefineStats,
+    StepFailure,
+)
+from planners.refine_worlds import fast_sync, room_bounds, val_sync
+from tamp.scenes import Scene
+from tamp.state import State
+
+
+class RefinerBase:
+    """Refines the steps of one plan in one scene (state carried in GeoStates)."""
+
+    def __init__(self, scene: Scene, oracle: DrakeOracle, seed: int, deadline: float, simplify: bool,
+                 cache: RefinementCache | None):
+        self.scene, self.oracle, self.seed, self.deadline, self.simplify = scene, oracle, seed, deadline, simplify
+        self.cache = cache
+        self.fast = fast_sync(scene)
+        self.val = val_sync(scene)
+        self.world = build_world(scene)
+        self.ctx = self.world.new_context()
+        self.bounds = room_bounds(scene)
+        self.stats = RefineStats()
+        self._n = 0
+        self._base_queries: dict[str, int] = {}
+        self._roadmaps: dict[str, BaseRoadmap] = {}
+        self._tips: dict = {}
+        self._solutions: dict = {}
+
+    # ---- helpers ------------------------------------------------------------------
+    def _seed(self) -> int:
+        self._n += 1
+        return (self.seed * 7919 + self._n) % (2**31 - 2)
+
+    def _limit(self) -> float:
+        left = self.deadline - time.perf_counter()
+        if left <= 0.01:
+            raise StepFailure("no time left within the refinement time limit", ("timeout",))
+        return min(PER_MOTION_LIMIT, left)
+
+    def _valid(self, geo: GeoState, grasp: Grasp | None, ignored: Sequence[str] = ()) -> Callable:
+        self.fast.sync(geo, grasp, ignored)
+        fc, z = self.fast.fc, geo.level_z
+        return lambda q: fc.free(q, z)
+
+    def _tool_pose(self, q9, z: float) -> RigidTransform:
+        self.world.set_robot(q9, z, self.ctx)
+        return self.world.tool_pose(self.ctx)
+
+    def _gripper_pose(self, q9, z: float) -> RigidTransform:
+        self.world.set_robot(q9, z, self.ctx)
+        return self.world.gripper_pose(self.ctx)
+
+    def _segment(self, kind: str, path: Path, geo: GeoState, grasp: Grasp | None, ignored=(), method="") -> Segment:
+        times = path.timestamps(*SPEEDS)
+        return Segment(kind, path, float(times[-1]), geo.level_z, grasp, tuple(sorted(set(geo.ignored) | set(ignored))),
+                       method, tuple(float(t) for t in times))
+
+    def _plan_stats(self, st: PlanStats, t0: float) -> None:
+        self.stats.motions += 1
+        self.stats.motion_s += time.perf_counter() - t0
+
+    # ---- motions ------------------------------------------------------------------
+    def arm_to(self, geo: GeoState, arm_goal: Sequence[float], kind: str = "arm", ignored=()) -> tuple[list, GeoState]:
+        """Arm motion with the base fixed (straight, RRTConnect), whole body as the fallback."""
+        goal = np.asarray(arm_goal, dtype=float)
+        if np.max(np.abs(geo.arm - goal)) < 1e-9:
+            return [], geo
+        valid = self._valid(geo, geo.grasp, ignored)
+        t0, st = time.perf_counter(), PlanStats("arm")
+        path = plan_arm(geo.base, geo.arm, goal, valid, seed=self._seed(), time_limit=self._limit(),
+                        simplify_path=self.simplify, stats=st, wrap_goal=False)
+        method = st.method
+        if path is None and "invalid" in st.reason:
+            # the inflated copy rejects a start or goal that the real geometry allows (close
+            # to a shelf board): plan this arm motion on the real geometry, densely re-checked
+            path, method = self._arm_real(geo, goal, ignored)
+        if path is None:
+            st = PlanStats("whole_body")
+            path = plan_whole_body(geo.q, np.r_[geo.base, goal], valid, self.bounds, seed=self._seed(),
+                                   time_limit=self._limit(), simplify_path=self.simplify, stats=st)
+            method, kind = "whole_body:" + st.method, "whole_body"
+        self._plan_stats(st, t0)
+        if path is None:
+            raise StepFailure(f"no arm path within the time limit ({st.reason})", ("no_arm_path",))
+        return [self._segment(kind, path, geo, geo.grasp, ignored, method)], geo.with_q(path.goal)
+
+    def _arm_real(self, geo: GeoState, goal: np.ndarray, ignored=()) -> tuple[Path | None, str]:
+        """An arm path planned against the real (uninflated) geometry, kept only if it passes at 1 cm."""
+        val, z = self.val, geo.level_z
+        val.sync(geo, geo.grasp, ignored)
+        st = PlanStats("arm")
+        t0 = time.perf_counter()
+        path = plan_arm(geo.base, geo.arm, goal, lambda q: val.free(q, z), seed=self._seed(),
+                        time_limit=self._limit(), simplify_path=self.simplify, stats=st, wrap_goal=False)
+        self._plan_stats(st, t0)
+        if path is None or val.first_collision(path, z) is not None:
+            return None, ""
+        return path, "real:" + st.method
+
+    def drive(self, geo: GeoState, base: Sequence[float], place: str, ignored=()) -> tuple[list, GeoState]:
+        """Base motion with the arm as it is (tucked first when the hand is empty)."""
+        segs = []
+        if geo.grasp is None and np.max(np.abs(geo.arm - rm.Q_TUCKED)) > 1e-9:
+            s, geo = self.arm_to(geo, rm.Q_TUCKED)
+            segs += s
+        b = np.asarray(base, dtype=float)
+        if not self.bounds.contains_base(b):
+            # an IK base outside the room (behind a wall): a clean failure the search can replan around
+            raise StepFailure(f"the base pose ({b[0]:.2f}, {b[1]:.2f}) by {place} lies outside the room "
+                        f"x={self.bounds.x}, y={self.bounds.y}", ("no_base_pose", place))
+        if np.hypot(*(geo.base[:2] - b[:2])) < 1e-4 and abs(math.remainder(geo.base[2] - b[2], 2 * math.pi)) < 1e-4:
+            return segs, geo
+        valid = self._valid(geo, geo.grasp, ignored)
+        key = geo.env_key() + repr(tuple(np.round(geo.arm, 6))) + repr(tuple(ignored))
+        t0, st = time.perf_counter(), PlanStats("base")
+        n = self._base_queries[key] = self._base_queries.get(key, 0) + 1
+        rmap = self._roadmaps.get(key)
+        if rmap is None and n >= ROADMAP_AFTER and geo.grasp is None:
+            rmap = self._roadmaps[key] = BaseRoadmap(valid, self.bounds, arm=geo.arm, seed=self.seed,
+                                                     grow_time_limit=self._limit())
+            self.stats.roadmaps += 1
+        if rmap is not None:
+            rmap.is_valid = valid
+            path = rmap.query(geo.q, b, time_limit=self._limit(), seed=self._seed(),
+                              simplify_path=self.simplify, stats=st)
+        else:
+            path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(), time_limit=self._limit(),
+                             simplify_path=self.simplify, stats=st)
+        self._plan_stats(st, t0)
+        if path is None:
+            raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
+        return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
+
+    def straight(self, geo: GeoState, q_goal, kind: str, grasp: Grasp | None, ignored,
+                 contact: float = 0.0) -> tuple[list, GeoState]:
+        """A straight approach / retreat, checked on the real geometry (it passes close to things);
+        `contact`: the fraction at its start where a lifted object still touches its support."""
+        q_goal = np.asarray(q_goal, dtype=float)
+        self.val.sync(geo, grasp, ignored)
+        qa = geo.q + contact * (q_goal - geo.q)
+        if not self.val.edge_free(qa, q_goal, geo.level_z):
+            raise StepFailure(f"the {kind} motion collides", (f"no_{kind}",))
+        seg = self._segment(kind, Path(np.array([geo.q, q_goal])), geo, grasp, ignored, "straight")
+        return [dataclasses.replace(seg, contact=contact)], geo.with_q(q_goal)
+
+    def offset_config(self, sym: State, q9, z: float, offset: Sequence[float], ignore: Sequence[str]) -> np.ndarray | None:
+        """Arm IK (base fixed) for the tool frame at q9 moved by `offset` (world), same orientation."""
+        t0 = time.perf_counter()
+        X = self._tool_pose(q9, z)
+        p = X.translation() + np.asarray(offset, dtype=float)
+        R = X.rotation().matrix()
+        tol = 0.01
+        target = ToolTarget("offset", tuple(p - tol), tuple(p + tol),
+                            (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.05), ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.05)))
+        world, ik = self.oracle.ik_world(sym)
+        ik.ignore([g for n in ignore if n in world.geometry_ids for g in world.geometry_ids[n]])
+        try:
+            sol = ik.solve_fixed_base(target, tuple(q9[:3]), z, seeds=[np.asarray(q9[3:], dtype=float)])
+        finally:
+            ik.ignore(())
+        self.stats.ik_s += time.perf_counter() - t0
+        if sol is None:
+            return None
+        arm = np.array(sol.arm_q)
+        # the IK wraps to +-pi: take the equivalent nearest the solution it was seeded with
+        arm = np.asarray(q9[3:]) + np.remainder(arm - np.asarray(q9[3:]) + math.pi, 2 * math.pi) - math.pi
+        return np.r_[q9[:3], arm]
+
+    def travel_arm(self, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
+        """Back to the travel posture: tucked if the robot and what it holds fit, else stay."""
+        goal = np.r_[geo.base, rm.Q_TUCKED]
+        if self._valid(geo, geo.grasp)(goal):
+            try:
+                return self.arm_to(geo, rm.Q_TUCKED)
+            except StepFailure:
+                pass
+        if sym is not None and geo.grasp is not None and not self._valid(geo, geo.grasp)(geo.q):
+            # a wide held object (paper, tray) just above its support: raise it clear of the
+            # planner's inflated furniture before the base drives
+            st = sym
+            for dz in (0.12, 0.25):
+                q = self.offset_config(st, geo.q, geo.level_z, (0.0, 0.0, dz), geo.grasp.names)
+                if q is not None and self._valid(geo, geo.grasp)(q):
+                    try:
+                        return self.arm_to(geo, q[3:])
+                    except StepFailure:
+                        continue
+        return [], geo
+
+
+    def _hold(self, geo: GeoState, seconds: float) -> Segment:
+        return Segment("hold", Path(np.array([geo.q, geo.q])), float(seconds), geo.level_z, geo.grasp, geo.ignored,
+                       "", (0.0, float(seconds)))
+

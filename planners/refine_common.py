@@ -1,0 +1,97 @@
+"""Shared pieces of motion refinement: action families, constants, the step failure, cache and statistics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from drake_scenes import robot_model as rm
+from tamp.state import IN, ON, Pose
+
+APPROACH = 0.08          # m: pre-grasp / pre-press back-off along the tool axis
+LIFT = 0.06              # m: lift after a grasp, descent before a release
+LIFT_CONTACT = 0.2       # the first 20 % (1.2 cm) of a lift-off touches the support
+CLIMB_SPEED = 0.2        # m/s of base height change (climbing, lift, ramp)
+DOOR_SECONDS = 1.5       # a door swing
+OPERATE_SECONDS = 1.0    # a tool at work on its target (scrub, glue, weld...) with the arm still
+PER_MOTION_LIMIT = 4.0   # s cap of one OMPL query
+ROADMAP_AFTER = 2        # grow a roadmap for a world state from its second base query on
+PARK = Pose(-50.0, -50.0, -50.0, 0.0)  # consumed objects (fuel) leave the world
+SPEEDS = (rm.BASE_MAX_SPEED, rm.BASE_MAX_YAW_RATE, rm.ARM_MAX_JOINT_SPEED)
+
+MOVES = {"move_to", "move_out", "move_to_object", "move_to_lift", "move_to_raised_lift", "move_to_ramp_top"}
+PLACES = {"place_on": ON, "place_inside": IN, "place_in_bin": IN, "place_on_carrier": ON, "place_in_carrier": IN,
+          "place_on_carrier_on_floor": ON, "place_in_carrier_on_floor": IN, "place_heavy_on_carrier": ON}
+WALL_PLACES = {"stick", "hold_against"}
+PRESSES = {"switch_off", "switch_on", "switch_off_with", "switch_on_with", "switch_on_engine", "switch_off_engine"}
+OPERATES = {"clean", "clean_on_floor", "apply", "apply_on_floor", "cut", "cut_on_floor", "weld", "paint", "pull_with"}
+FUELS = {"fuel", "fuel_wood"}
+DOORS = {"open", "close"}
+PUSHES = {"push_to", "push_to_object"}
+LEVELS = {"climb_up", "climb_down", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
+          "drive_up", "drive_down", "drive_up_holding", "drive_down_holding", "lift_up", "lift_down"}
+
+
+def family(action: str) -> str:
+    """The refiner family of a schema name ('unsupported' for actions without a refiner yet)."""
+    if action in MOVES:
+        return "move"
+    if action.startswith("pick"):
+        return "pick"
+    if action in PLACES or action == "drop" or action in WALL_PLACES or action in FUELS:
+        return "place"
+    if action in PRESSES:
+        return "press"
+    if action in OPERATES:
+        return "operate"
+    if action in DOORS:
+        return "door"
+    if action in PUSHES:
+        return "push"
+    if action in LEVELS:
+        return "level"
+    return "unsupported"
+
+
+# ------------------------------------------------------------------------------- caching
+
+
+@dataclass
+class RefinementCache:
+    """Refined steps keyed by (step, geometric state before it, look-ahead, seed, simplify)."""
+
+    entries: dict = field(default_factory=dict)
+    hits: int = 0
+    misses: int = 0
+
+    def get(self, key):
+        v = self.entries.get(key)
+        if v is None:
+            self.misses += 1
+        else:
+            self.hits += 1
+        return v
+
+    def put(self, key, value) -> None:
+        self.entries[key] = value
+
+
+class StepFailure(Exception):
+    def __init__(self, reason: str, blocked: tuple[str, ...] = ()):
+        super().__init__(reason)
+        self.reason, self.blocked = reason, blocked
+
+
+@dataclass
+class RefineStats:
+    steps: int = 0
+    motions: int = 0
+    motion_s: float = 0.0
+    ik_s: float = 0.0
+    oracle_s: float = 0.0
+    validation_s: float = 0.0
+    cache_hits: int = 0
+    roadmaps: int = 0
+
+    def as_dict(self) -> dict:
+        return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
+

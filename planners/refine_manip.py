@@ -1,0 +1,420 @@
+"""Manipulation refiners: pick, place, press, operate (held tools), fetch, push; their IK solutions."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Sequence
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from drake_scenes import robot_model as rm
+from drake_scenes.grasps import ToolTarget
+from drake_scenes.reach import ReachAnswer
+from drake_scenes.world import pose_to_transform
+from planners.geo_state import GeoState, Grasp, to_matrix
+from planners.refine_common import (
+    APPROACH,
+    FUELS,
+    LIFT,
+    LIFT_CONTACT,
+    OPERATE_SECONDS,
+    PARK,
+    PLACES,
+    WALL_PLACES,
+    StepFailure,
+    family,
+)
+from planners.refine_worlds import pose_of
+from tamp.plan import Step
+from tamp.state import ON, Pose, State
+
+
+class ManipMixin:
+    """Pick / place / press / operate / push steps (mixed into the Refiner)."""
+
+    # ---- oracle ---------------------------------------------------------------------
+    def solution(self, step: Step, sym: State, geo: GeoState) -> ReachAnswer:
+        """The oracle's concrete answer (IK solution) for a manipulation step in state `sym`."""
+        t0 = time.perf_counter()
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        a, name = step.args, step.action
+        level = sym.robot_on()
+        fam = family(name)
+        if fam == "pick":
+            ans = self.oracle.grasp(st, a[0], level, None)
+            why = (f"IK found no grasp for {a[0]} from level {level}", ("cannot_grasp", a[0], level))
+        elif name in PLACES:
+            rel, support = PLACES[name], (a[1])
+            ans = self.oracle.place(st, a[0], rel, support, level)
+            why = (f"IK found no place pose for {a[0]} {rel} {support} from level {level}",
+                   ("cannot_place", a[0], rel, support, level))
+        elif name in WALL_PLACES:
+            ans = self.oracle.place(st, a[0], ON, a[1], level)
+            why = (f"IK cannot put {a[0]} on {a[1]} from level {level}", ("cannot_place", a[0], ON, a[1], level))
+        elif name in FUELS:
+            ans = self.oracle.press(st, a[0], level, None)
+            why = (f"IK cannot reach {a[0]} to fuel it from level {level}", ("cannot_press", a[0], level))
+        elif name == "drop":
+            ans = self._drop_answer(st, a[0], a[1], level)
+            why = (f"no free spot by {a[1]} to put {a[0]} down", ("cannot_drop", a[0], a[1]))
+        elif fam == "press":
+            tool = a[2] if len(a) > 2 else None
+            ans = self.oracle.press(st, a[0], level, tool)
+            why = (f"IK cannot reach {a[0]} from level {level}" + (f" with {tool}" if tool else ""),
+                   ("cannot_press", a[0], level, tool or "hand"))
+        elif fam == "operate":
+            obj, tool = a[0], (a[1] if name not in ("weld", "paint", "pull_with") else a[3])
+            ans = self.oracle.grasp(st, obj, level, tool)
+            why = (f"IK cannot reach {obj} with {tool} from level {level}", ("cannot_reach", obj, level, tool))
+        else:
+            raise StepFailure(f"no manipulation refiner for {name}", ("unrefinable", name))
+        self.stats.oracle_s += time.perf_counter() - t0
+        if not ans.ok or ans.solution is None:
+            raise StepFailure(*why)
+        return ans
+
+    @staticmethod
+    def _blocked(step: Step, sym: State) -> tuple[str, ...]:
+        """The fact a manipulation's IK failure blocks (as `solution` names it)."""
+        a, name, level = step.args, step.action, sym.robot_on()
+        fam = family(name)
+        if fam == "pick":
+            return ("cannot_grasp", a[0], level)
+        if name in PLACES:
+            return ("cannot_place", a[0], PLACES[name], a[1], level)
+        if name in WALL_PLACES:
+            return ("cannot_place", a[0], ON, a[1], level)
+        if name == "drop":
+            return ("cannot_drop", a[0], a[1])
+        if fam == "press" or name in FUELS:
+            return ("cannot_press", a[0], level, a[2] if len(a) > 2 and fam == "press" else "hand")
+        tool = a[1] if name not in ("weld", "paint", "pull_with") else a[3]
+        return ("cannot_reach", a[0], level, tool)
+
+    def _held_in_tool(self, g: Grasp) -> np.ndarray:
+        """The held object's pose in the tool frame (4x4)."""
+        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        return (X_GT.inverse() @ RigidTransform(np.reshape(g.X_GO, (4, 4)))).GetAsMatrix4()
+
+    def _tip_ik(self, sym: State, geo: GeoState, obj: str):
+        """Whole-body IK putting the far end of the held tool just above `obj` (base ring, seeded)."""
+        key = (geo.env_key(), obj, sym.robot_on())
+        if key not in self._tips:
+            self._tips[key] = self._solve_tip(sym, geo, obj)
+        return self._tips[key]
+
+    def _solve_tip(self, sym: State, geo: GeoState, obj: str):
+        from drake_scenes import grasps as gr
+        from drake_scenes.ik import Attachment
+        t0 = time.perf_counter()
+        g = geo.grasp
+        cat = self.scene.catalogue
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        X_TO = self._held_in_tool(g)
+        size = cat[g.name].size
+        tip, axis = gr.held_tip(size, X_TO)
+        pose = geo.poses.get(obj) or st.poses[obj]
+        targets = gr.tool_tip_targets(cat[obj], pose, tip, axis, clearance=0.035, max_tilt=0.35)
+        lvl = self.oracle.level(st, sym.robot_on())
+        ignore = [gid for n in (obj,) + g.names + lvl.ignore if n in world.geometry_ids
+                  for gid in world.geometry_ids[n]]
+        # the held tool collides in IK too (as a box in the gripper)
+        box = RigidTransform(X_TO) @ RigidTransform([0.0, 0.0, 0.5 * size[2]])
+        ik.attach([Attachment("box", tuple(float(v) for v in size), box)])
+        valid = self._valid(geo, g, (obj,))
+        rng = np.random.default_rng(self.seed)
+        found = None
+        try:
+            reach = float(np.linalg.norm(tip))
+            radii = tuple(r + 0.6 * reach for r in (0.45, 0.6, 0.75))
+            bases = ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=12, radii=radii,
+                                 allowed=self.oracle.base_region(lvl))
+            for base in bases:
+                if time.perf_counter() > self.deadline:
+                    break
+                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+                if sol is not None and valid(np.r_[sol.base, sol.arm_q]):
+                    found = sol
+                    break
+        finally:
+            ik.detach()
+        self.stats.ik_s += time.perf_counter() - t0
+        return found
+
+    def _place_ik(self, sym: State, geo: GeoState, spot: Pose):
+        """Whole-body IK putting the held object at `spot` (yaw or yaw + pi), released just above it."""
+        from drake_scenes import grasps as gr
+        t0 = time.perf_counter()
+        g = geo.grasp
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
+        targets = []
+        for turn in (0.0, math.pi):
+            X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT, spot.yaw + turn))
+            X_WT = X_WO @ X_OG @ X_GT
+            p, R = X_WT.translation(), X_WT.rotation().matrix()
+            targets.append(ToolTarget(f"place_held{'_turned' if turn else ''}", tuple(p - 0.004), tuple(p + 0.004),
+                                      (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.02),
+                                       ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.02))))
+        ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
+        lvl = self.oracle.level(st, sym.robot_on())
+        centre = np.mean([t.centre for t in targets], axis=0)
+        rng = np.random.default_rng(self.seed)
+        found = fallback = None
+        # IK checks the real geometry, planning the inflated one: take a base whose solution fits
+        # both; more bases on wider rings than the oracle tries, and as the last resort a solution
+        # that only the real geometry accepts (its arm motion is then planned on the real geometry)
+        for base in ik.base_ring(centre[:2], lvl.z, rng, count=20, allowed=self.oracle.base_region(lvl),
+                                 radii=(0.45, 0.55, 0.65, 0.75, 0.85)):
+            if time.perf_counter() > self.deadline:
+                break
+            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+            if sol is None:
+                continue
+            drivable = self._valid(geo, g)(np.r_[sol.base, geo.arm])
+            if not drivable:
+                continue
+            # IK ignores the held object: it must not pass through the robot (a wide box by the chassis)
+            if self._held_hits_robot(geo, g, np.r_[sol.base, sol.arm_q], lvl.z):
+                continue
+            if self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
+                found = sol
+                break
+            if fallback is None:
+                fallback = sol
+        self.stats.ik_s += time.perf_counter() - t0
+        return found or fallback
+
+    def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
+        """Whether an object held with `g` overlaps the robot's own links at q9 (planner's world)."""
+        self.fast.sync(geo, g)
+        names = tuple(n + "/" for n in g.names)
+        for a, b in self.fast.fc.colliding_pairs(q9, z):
+            if (a.startswith(names) and b.startswith("mobile_ur5::")) or (
+                    b.startswith(names) and a.startswith("mobile_ur5::")):
+                return True
+        return False
+
+    def _fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
+        """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
+        in a straight approach checked on the real geometry: fingers near a table top are fine);
+        `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
+        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
+        return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
+
+    def _refit(self, step: Step, sym: State, geo: GeoState):
+        """Whole-body IK for a pick / press on more bases, keeping one the inflated world admits."""
+        from drake_scenes import grasps as gr
+        t0 = time.perf_counter()
+        cat, obj = self.scene.catalogue, step.args[0]
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        pose = st.poses[obj]
+        if family(step.action) == "pick":
+            targets = gr.grasp_targets(cat[obj], pose)
+        elif len(step.args) < 3:
+            targets = gr.press_targets(cat[obj], pose, gr.room_centre(cat))
+        else:
+            return None
+        world, ik = self.oracle.ik_world(st)
+        lvl = self.oracle.level(st, sym.robot_on())
+        ignore = [gid for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
+                  for gid in world.geometry_ids[n]]
+        rng = np.random.default_rng(self.seed + 1)
+        found = None
+        centre = np.mean([t.centre for t in targets], axis=0)
+        for base in ik.base_ring(centre[:2], lvl.z, rng, count=20, allowed=self.oracle.base_region(lvl),
+                                 radii=(0.45, 0.55, 0.65, 0.75, 0.85)):
+            if time.perf_counter() > self.deadline:
+                break
+            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+            if sol is not None and self._fits(geo, sol, ()):
+                found = sol
+                break
+        self.stats.ik_s += time.perf_counter() - t0
+        return found
+
+    def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
+        """A floor spot beside `near` that IK reaches (the oracle's floor placement, spot given)."""
+        from drake_scenes import grasps as gr
+        cat = self.scene.catalogue
+        lvl = self.oracle.level(st, level)
+        world, ik = self.oracle.ik_world(st)
+        np_ = st.poses[near] if near in st.poses else None
+        o = cat[obj]
+        rng = np.random.default_rng(self.seed)
+        ignore = [g for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
+                  for g in world.geometry_ids[n]]
+        base_z = st.poses["upper_floor"].z + cat["upper_floor"].size[2] if (
+            level != "floor" and "upper_floor" in st.poses and level == "upper_floor") else 0.0
+        if np_ is None:
+            return ReachAnswer(False)
+        ext = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1]) + 0.15
+        region = self.oracle.base_region(lvl)
+        allowed = lambda x, y: region(x, y) and self.bounds.contains_base((x, y))
+        for k in range(8):
+            a = rng.uniform(0, 2 * math.pi)
+            spot = Pose(np_.x + ext * math.cos(a), np_.y + ext * math.sin(a), base_z, np_.yaw)
+            if not allowed(spot.x, spot.y):
+                continue   # a spot behind the wall
+            sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.seed + k, ignore=ignore, max_bases=3,
+                           allowed=allowed)
+            if sol is not None:   # a reachable spot; the held pose is solved by _place_ik
+                return ReachAnswer(True, sol, spot)
+        return ReachAnswer(False)
+
+    # ---- the families -----------------------------------------------------------------
+    def manip_solution(self, step: Step, sym: State, geo: GeoState,
+                       answer: ReachAnswer | None = None) -> tuple[ReachAnswer, object]:
+        """The oracle's answer and the IK solution a manipulation really starts from in `geo`
+        (placed as actually held, refitted where the inflated world rejects the oracle's base);
+        memoised so that the move before it drives to the very same base."""
+        key = None
+        if answer is None:
+            arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
+            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on())
+            hit = self._solutions.get(key)
+            if hit is not None:
+                return hit
+        fam, name, a = family(step.action), step.action, step.args
+        tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
+        if tip:
+            # a held tool works with its far end (the mop's head on the spill), as it is really held
+            sol = self._tip_ik(sym, geo, a[0])
+            if sol is None:
+                tool = geo.grasp.name
+                raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a[0]} from level {sym.robot_on()}",
+                            ("cannot_reach", a[0], sym.robot_on(), tool))
+            ans = ReachAnswer(True, sol)
+        else:
+            ans = answer if answer is not None else self.solution(step, sym, geo)
+        sol = ans.solution
+        if fam == "place" and ans.place_pose is not None and geo.grasp is not None:
+            # the oracle's IK may grasp differently: put the object down as it is actually held
+            sol = self._place_ik(sym, geo, ans.place_pose)
+            if sol is None:
+                raise StepFailure(f"IK cannot set {a[0]} down at its spot as it is held",
+                            ("cannot_place", a[0], PLACES.get(name, ON), a[1], sym.robot_on()))
+        if fam in ("pick", "press") and not tip and not self._fits(geo, sol, ()):
+            # the oracle's base is fine on the real geometry but not on the planner's inflated copy
+            sol = self._refit(step, sym, geo) or sol
+        out = (ans, sol)
+        if key is not None:
+            self._solutions[key] = out
+        return out
+
+    def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
+                   answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
+        fam, name, a = family(step.action), step.action, step.args
+        tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
+        ans, sol = self.manip_solution(step, sym, geo, answer)
+        if abs(sol.level_z - geo.level_z) > 1e-6:
+            raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
+                        ("level_mismatch", sym.robot_on()))
+        q_sol = np.r_[sol.base, sol.arm_q]
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        if not tip and not self._fits(geo, sol, ()):
+            raise StepFailure(f"the base pose IK found for {name}({', '.join(a)}) collides as the robot drives there "
+                        "(arm in its travel posture)", self._blocked(step, sym))
+        segs, geo = self.drive(geo, q_sol[:3], step.args[0])
+        obj = a[0]
+        touch: tuple[str, ...] = (obj,)
+        held = geo.grasp
+        if held is not None and fam in ("press", "operate"):
+            touch = touch + held.names
+        X = self._tool_pose(q_sol, geo.level_z)
+        back = -APPROACH * X.rotation().matrix()[:, 2]
+        up = np.array([0.0, 0.0, LIFT])
+        st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        pre = real_pre = None
+        for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
+            off = frac * (up if fam == "place" or tip else back)
+            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, touch + (held.names if held else ()))
+            if cand is None:
+                continue
+            if self._valid(geo, geo.grasp)(cand):
+                pre = cand
+                break
+            if real_pre is None:
+                self.val.sync(geo, geo.grasp)
+                if self.val.free(cand, geo.level_z):
+                    real_pre = cand   # only the real geometry admits it (a held box just above the floor)
+        if pre is None:
+            # else no separate approach: the arm motion itself ends at the solution; arm_to plans
+            # a motion to a pose only the real geometry admits on the real geometry
+            pre = real_pre if real_pre is not None else q_sol
+        s, geo = self.arm_to(geo, pre[3:])
+        segs += s
+        if np.max(np.abs(pre - q_sol)) > 1e-9:
+            s, geo = self.straight(geo, q_sol, "approach", geo.grasp, touch)
+            segs += s
+        if fam == "pick":
+            grasp = self._grasp(geo, obj, sym)
+            lift = self.offset_config(st_ik, q_sol, geo.level_z, up, grasp.names + touch)
+            if lift is None:
+                lift = self.offset_config(st_ik, q_sol, geo.level_z, 0.5 * up, grasp.names + touch)
+            if lift is None:
+                raise StepFailure(f"IK found no lift pose for {obj}", ("no_retreat", obj))
+            geo = geo.picked(grasp)
+            s, geo = self.straight(geo, lift, "retreat", grasp, grasp.names, contact=LIFT_CONTACT)
+            segs += s
+        elif fam == "place":
+            g = geo.grasp
+            if g is None:
+                raise StepFailure(f"{step} needs {obj} in the hand", ("not_holding", obj))
+            X_WO = self._gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
+            rest = self._rest_poses(g, X_WO, ans.place_pose, consumed=name in FUELS)
+            geo = geo.released(rest)
+            back_q = self.offset_config(st_ik, q_sol, geo.level_z, back, g.names)
+            if back_q is None:
+                back_q = self.offset_config(st_ik, q_sol, geo.level_z, up, g.names)
+            if back_q is None:
+                raise StepFailure(f"IK found no retreat pose after {step}", ("no_retreat", obj))
+            s, geo = self.straight(geo, back_q, "retreat", None, g.names)
+            segs += s
+        else:
+            s, geo = self.straight(geo, pre, "retreat", geo.grasp, touch)
+            segs += s
+            if fam == "operate":
+                segs.append(self._hold(geo, OPERATE_SECONDS))
+        s, geo = self.travel_arm(geo, st_ik)
+        return segs + s, geo
+
+    def push(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """Push `o` next to `y`: the gripper takes `o` by its rim, the base drives with it held
+        (it collides on the way) and sets it down on the floor beside `y`."""
+        o, y, f = step.args
+        segs, geo = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        ans = self._drop_answer(st, o, y, f)
+        if not ans.ok:
+            raise StepFailure(f"no free floor spot by {y} to push {o} to", ("cannot_drop", o, y))
+        s, geo = self.manipulate(i, Step("drop", (o, y, f), 0.0), sym, sym_after, geo,
+                                 answer=ReachAnswer(True, ans.solution, ans.place_pose))
+        return segs + s, geo
+
+
+    def _grasp(self, geo: GeoState, obj: str, sym: State) -> Grasp:
+        X_WG = self._gripper_pose(geo.q, geo.level_z)
+        X_WO = pose_to_transform(geo.poses[obj])
+        riders = [r for r in sym.carried_with(obj) if r in geo.poses]
+        X_OW = X_WO.inverse()
+        return Grasp(obj, to_matrix((X_WG.inverse() @ X_WO).GetAsMatrix4()),
+                     tuple((r, to_matrix((X_OW @ pose_to_transform(geo.poses[r])).GetAsMatrix4())) for r in riders))
+
+    def _rest_poses(self, g: Grasp, X_WO: RigidTransform, place_pose: Pose | None, consumed: bool) -> dict:
+        """Where the released objects settle: upright at the oracle's spot (or under the gripper)."""
+        if consumed:
+            return {n: Pose(PARK.x, PARK.y, PARK.z - 2.0 * k, 0.0) for k, n in enumerate(g.names)}
+        p = pose_of(X_WO)
+        rest = place_pose if place_pose is not None else p
+        X_new = pose_to_transform(rest)
+        out = {g.name: rest}
+        for r, m in g.riders:
+            out[r] = pose_of(X_new @ RigidTransform(np.reshape(m, (4, 4))))
+        return out
+

@@ -1,0 +1,100 @@
+"""Move refiners: drive to the base of the next manipulation, else to a free pose near the place."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from drake_scenes import robot_model as rm
+from planners.geo_state import GeoState
+from planners.refine_common import StepFailure, family
+from tamp.plan import Step
+from tamp.state import State
+
+
+class MoveMixin:
+    """move_* steps (mixed into the Refiner)."""
+
+    def _free_base(self, geo: GeoState, place: str, ignored=(), also=()) -> tuple[float, float, float]:
+        """A collision-free base pose facing `place`, on a ring around it (seeded order)."""
+        cat = self.scene.catalogue
+        p = geo.poses.get(place) or self.scene.poses.get(place)
+        if p is None:
+            raise StepFailure(f"{place} has no pose to drive to", ("no_path", place))
+        o = cat[place]
+        half = 0.5 * math.hypot(o.size[0], o.size[1]) if o.shape != "switch" else 0.0
+        rng = np.random.default_rng(self.seed)
+        valid = self._valid(geo, geo.grasp, ignored)
+        checks = [valid]
+        for g2 in also:
+            checks.append(self._valid(g2, g2.grasp, ignored))
+            self.fast.sync(geo, geo.grasp, ignored)
+        # the posture the base drives in: drive() tucks an empty hand first
+        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
+        start = rng.uniform(0, 2 * math.pi)
+        for r in (0.75, 0.95, 1.2, 1.5):
+            angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
+            # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
+            angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
+            for a in angles:
+                x, y = p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a)
+                yaw = a + math.pi
+                q = np.r_[x, y, yaw, arm]
+                if not (self.bounds.contains_base(q)):
+                    continue
+                ok = True
+                for g2 in (geo,) + tuple(also):
+                    self.fast.sync(g2, g2.grasp, ignored)
+                    if not self.fast.fc.free(q, g2.level_z):
+                        ok = False
+                        break
+                if ok:
+                    return (x, y, yaw)
+        raise StepFailure(f"no collision-free base pose near {place}", ("no_base_pose", place))
+
+    def move(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
+        """Drive to the base of the next manipulation here, else to a free pose near the place."""
+        step = steps[i]
+        place = step.args[0]
+        target = None
+        doors = []
+        for j in range(i + 1, len(steps)):
+            fam = family(steps[j].action)
+            if fam in ("pick", "place", "press", "operate", "push"):
+                nxt = Step("pick_up", (steps[j].args[0], steps[j].args[2]), 0.0) if fam == "push" else steps[j]
+                target = self._lookahead_base(nxt, syms[j], geo, doors)
+                break
+            if fam == "door":
+                doors.append(steps[j].args[0])
+                continue
+            if steps[j].action == "climb_up":
+                continue
+            break
+        if target is None:
+            also = tuple(geo.with_joint(d, "open", not geo.joints.get((d, "open"), False)) for d in doors
+                         if (d, "open") in geo.joints)
+            target = np.array(self._free_base(geo, place, also=also))
+        return self.drive(geo, target, place)
+
+    def _lookahead_base(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]) -> np.ndarray | None:
+        """The base the next manipulation starts from (as `manipulate` will solve it, after the
+        doors in between swing), or None when there is none the robot can drive to and stand at."""
+        after = geo
+        for d in doors:
+            if (d, "open") in after.joints:
+                after = after.with_joint(d, "open", not after.joints[(d, "open")])
+        try:
+            _, sol = self.manip_solution(step, sym, after)
+        except StepFailure:
+            return None
+        if sol is None or abs(sol.level_z - geo.level_z) > 1e-6:
+            return None
+        tip = family(step.action) == "operate" and geo.grasp is not None and step.action != "pull_with"
+        # the robot must fit there with the doors as they are now and as they will be (a held
+        # tool's tip solution is checked with its own posture by _solve_tip)
+        if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
+            return None
+        return np.array(sol.base)
+

@@ -1,0 +1,110 @@
+"""The collision worlds a refinement plans in, kept in step with GeoStates, and the scene's start and bounds."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from pydrake.math import RigidTransform
+
+from drake_scenes import robot_model as rm
+from drake_scenes.collision import FastChecker
+from drake_scenes.world import pose_to_transform
+from planners.geo_state import GeoState, Grasp
+from planners.motion import Bounds
+from planners.refine_common import PARK
+from planners.validate import ValidationSync, held_of
+from tamp.scenes import Scene
+from tamp.state import Pose
+
+
+class FastSync:
+    """A FastChecker kept in step with GeoStates (only what changed is moved)."""
+
+    def __init__(self, scene: Scene):
+        self.fc = FastChecker(scene)
+        cat = scene.catalogue
+        self.poses = {n: p for n, p in scene.poses.items() if n in self.fc.world.bodies and not cat[n].fixed}
+        self.joints: dict = {}
+        self.held: Grasp | None = None
+        self.ignored: tuple[str, ...] = ()
+
+    def sync(self, geo: GeoState, grasp: Grasp | None, ignored: Sequence[str] = ()) -> None:
+        fc = self.fc
+        if grasp != self.held and self.held is not None:
+            fc.set_held(None)
+            for k, n in enumerate(self.held.names):
+                # left on the stage where the gripper was: park it unless geo rests it somewhere
+                if n not in geo.poses:
+                    park = Pose(PARK.x - 3.0 * k, PARK.y, PARK.z, 0.0)
+                    fc.set_object_pose(n, pose_to_transform(park))
+                    self.poses[n] = park
+                else:
+                    self.poses.pop(n, None)
+            self.held = None
+        for n, p in geo.poses.items():
+            if self.poses.get(n) != p and (grasp is None or n not in grasp.names):
+                fc.set_object_pose(n, pose_to_transform(p))
+                self.poses[n] = p
+        for (n, k), v in geo.joints.items():
+            if self.joints.get((n, k)) != v:
+                fc.set_state(n, k, v)
+                self.joints[(n, k)] = v
+        if grasp != self.held:
+            fc.set_held(held_of(grasp) if grasp else None)
+            for n in (grasp.names if grasp else ()):
+                self.poses.pop(n, None)
+            self.held = grasp
+        ign = tuple(sorted(set(geo.ignored) | set(ignored)))
+        if ign != self.ignored:
+            fc.set_ignored(ign)
+            self.ignored = ign
+
+
+_FAST: dict = {}
+_VAL: dict = {}
+
+
+def fast_sync(scene: Scene) -> FastSync:
+    from drake_scenes.world import scene_key
+    k = scene_key(scene)
+    if k not in _FAST:
+        _FAST[k] = FastSync(scene)
+    return _FAST[k]
+
+
+def val_sync(scene: Scene) -> ValidationSync:
+    from drake_scenes.world import scene_key
+    k = scene_key(scene)
+    if k not in _VAL:
+        _VAL[k] = ValidationSync(scene)
+    return _VAL[k]
+
+
+def initial_geo(scene: Scene) -> GeoState:
+    """The scene's start: robot at robot_start with the arm tucked, on the floor, objects at scene poses."""
+    x, y, yaw = scene.robot_start
+    cat = scene.catalogue
+    poses = {n: p for n, p in scene.poses.items() if not cat[n].fixed and cat[n].shape != "floor"}
+    joints = {}
+    for n, st in scene.states.items():
+        for k in ("open", "up"):
+            if k in st and cat[n].fixed:
+                joints[(n, k)] = bool(st[k])
+    return GeoState(tuple([x, y, yaw] + list(rm.Q_TUCKED)), "floor", 0.0, None, poses, joints)
+
+
+def room_bounds(scene: Scene) -> Bounds:
+    cat = scene.catalogue
+    floor = next((o for o in cat.objects.values() if o.shape == "floor"), None)
+    size = floor.size if floor is not None else cat.room.get("size", [10.0, 10.0])
+    return Bounds(x=(0.0, float(size[0])), y=(0.0, float(size[1])))
+
+
+def pose_of(X: RigidTransform) -> Pose:
+    t, R = X.translation(), X.rotation().matrix()
+    return Pose(float(t[0]), float(t[1]), float(t[2]), math.atan2(R[1, 0], R[0, 0]))
+
+
+# ------------------------------------------------------------------------------- the refiner
+
