@@ -165,7 +165,9 @@ class RelaxedTask:
         """A view of this task with another goal (operators shared); rebuilt if needed."""
         gids = self.goal_ids_for(parts)
         if gids is None:
-            return RelaxedTask(self.ops, parts)
+            new = RelaxedTask(self.ops, parts)
+            new.cost[np.isinf(self.cost)] = INF      # keep the disabled operators out
+            return new
         view = object.__new__(RelaxedTask)
         view.__dict__.update(self.__dict__)
         view.goal, view.goal_ids = list(parts), gids
@@ -222,11 +224,20 @@ class RelaxedTask:
             total += v
         return total
 
+    def disable(self, k: int) -> None:
+        """Leave operator k out of every relaxed plan (its geometric facts failed); shared by views."""
+        self.cost[k] = INF
+
     def h_ff(self, facts: frozenset) -> tuple[float, set[int]]:
         """(relaxed plan cost, indices of preferred operators: relaxed-plan ops applicable now)."""
+        h, preferred, _ = self.relaxed_plan(facts)
+        return h, preferred
+
+    def relaxed_plan(self, facts: frozenset) -> tuple[float, set[int], set[int]]:
+        """(relaxed plan cost, preferred operators, every operator of the relaxed plan)."""
         c, opc = self.fact_costs(facts)
         if self._goal_cost(c) == INF:
-            return INF, set()
+            return INF, set(), set()
         chosen: set[int] = set()
         todo = []
         for alts in self.goal_ids:
@@ -248,7 +259,7 @@ class RelaxedTask:
             todo.extend(self.op_pre[k])
         h = float(sum(self.cost[k] for k in chosen))
         preferred = {k for k in chosen if all(c[p] == 0.0 for p in self.op_pre[k])}
-        return h, preferred
+        return h, preferred, chosen
 
 
 def _unify(a: Fact, b: Fact) -> bool:
@@ -275,7 +286,8 @@ class HFF:
     def __init__(self, task: RelaxedTask):
         self.task = task
         self.preferred: set[int] = set()
+        self.plan: set[int] = set()
 
     def __call__(self, facts: frozenset) -> float:
-        h, self.preferred = self.task.h_ff(facts)
+        h, self.preferred, self.plan = self.task.relaxed_plan(facts)
         return h

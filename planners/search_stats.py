@@ -45,6 +45,7 @@ class SearchStats:
     time_s: float = 0.0
     ground_time_s: float = 0.0
     operators: int = 0
+    geo_failed: int = 0          # operators dropped because their geometric facts failed (lazy geometry)
     reason: str = ""
 
     @property

@@ -59,6 +59,7 @@ class TampStats:
     operators: int = 0
     blocked_in_state: int = 0
     blocked_everywhere: int = 0
+    geometric_questions: int = 0     # facts asked of the oracle (grounding and lazily in search)
     ground_s: float = 0.0
     search_s: float = 0.0
     ik_s: float = 0.0
@@ -250,11 +251,12 @@ def _unreachable_reason(model, goal: Goal, state) -> str:
 
 def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60.0, method: str = "wastar",
               fast_facts: bool = False, max_replans: int = 60, node_budget: int = 200_000,
-              oracle=None, cache=None, final_simplify: bool = True) -> TampResult:
+              oracle=None, cache=None, final_simplify: bool = True, lazy_geometry: bool = True) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
 
     Deterministic for a seed. The oracle's IK facts use its own fixed seed so that its
-    disk cache serves every run; `seed` drives motion planning.
+    disk cache serves every run; `seed` drives motion planning. With `lazy_geometry` (the
+    default) a geometric fact is asked only when the search reaches an operator needing it.
     """
     if method not in SEARCH_METHODS:
         raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
@@ -287,7 +289,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     timed = TimedOracle(MetricFactTable(scene.catalogue) if fast_facts else drake, deadline)
     tg = time.perf_counter()
     try:
-        base = ActionModel(state, timed)
+        base = ActionModel(state, timed, lazy_geometry=lazy_geometry)
     except OutOfTime:
         stats.ground_s = time.perf_counter() - tg - timed.seconds
         return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while grounding the "
@@ -395,6 +397,7 @@ def _add_refine_stats(stats: TampStats, ref, wall: float) -> None:
 
 def _done_ik(finish, stats: TampStats, timed: TimedOracle, refined, reason: str) -> TampResult:
     stats.ik_s += timed.seconds
+    stats.geometric_questions = timed.calls
     timed.seconds = 0.0
     return finish(refined, reason)
 

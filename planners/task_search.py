@@ -108,12 +108,20 @@ def relevant_operators(task: RelaxedTask) -> list[int]:
 
 
 def relaxed_task(model: ActionModel) -> RelaxedTask:
-    """The delete-relaxed operators of a model, built once per model."""
+    """The delete-relaxed operators of a model, built once per model (operators whose geometry
+    already failed are disabled)."""
     t = getattr(model, "_relaxed", None)
     if t is None:
         t = RelaxedTask(model.operators)
+        dead = getattr(model, "dead", ())
+        for k, op in enumerate(t.ops):
+            if id(op) in dead:
+                t.disable(k)
         model._relaxed = t
     return t
+
+
+GEO_REPAIRS = 100    # relaxed plans re-extracted per evaluation after geometric facts fail
 
 
 def _priority(method: str, weight: float) -> Priority:
@@ -158,7 +166,7 @@ def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str =
         left_t = time_budget - (time.perf_counter() - t0)
         r = _search(cur, goal, method, model=model, parts=tuple(done_parts), node_budget=node_budget - total.expanded,
                     time_budget=max(left_t, 0.0) * 0.5, t0=time.perf_counter(), **kw)
-        for k in ("expanded", "generated", "evaluated"):
+        for k in ("expanded", "generated", "evaluated", "geo_failed"):
             setattr(total, k, getattr(total, k) + getattr(r.stats, k))
         if not r.solved:
             ok = False
@@ -173,7 +181,7 @@ def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str =
         return SearchResult(plan, total, cur, seq)
     r = _search(state, goal, method, model=model, parts=parts, node_budget=max(node_budget - total.expanded, 1),
                 time_budget=time_budget, t0=t0, **kw)
-    for k in ("expanded", "generated", "evaluated"):
+    for k in ("expanded", "generated", "evaluated", "geo_failed"):
         setattr(r.stats, k, getattr(r.stats, k) + getattr(total, k))
     return r
 
@@ -213,10 +221,29 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
         stats.time_s = round(time.perf_counter() - t0, 4)
         return SearchResult(model.plan(seq, goal.text), stats, final, seq)
 
+    geo_ok = getattr(model, "geo_ok", None)
+
+    def usable(op: Operator | None) -> bool:
+        """Lazy geometry: ask an operator's geometric facts; a failed one leaves the relaxed task."""
+        if op is None or geo_ok is None or not op.geo or geo_ok(op):
+            return True
+        k = index.get(id(op))
+        if k is not None:
+            task.disable(k)
+        stats.geo_failed += 1
+        return False
+
     def evaluate(n: _Node) -> float:
         if n.h is None:
             n.h = hf(n.facts) if hf is not None else 0.0
             stats.evaluated += 1
+            # the relaxed plan may rest on geometric facts not asked yet: ask them, and
+            # re-extract the plan without the operators that fail (h stays informed)
+            for _ in range(GEO_REPAIRS if isinstance(hf, HFF) and geo_ok is not None else 0):
+                bad = [k for k in hf.plan if task.ops[k].geo and not usable(task.ops[k])]
+                if not bad or n.h == INF:
+                    break
+                n.h = hf(n.facts)
         return n.h
 
     root = _Node(state.facts, 0.0, 0, None, None)
@@ -248,6 +275,10 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
             boost -= 1
         if best_g.get(node.facts, float("inf")) < node.g - 1e-9 or closed.get(node.facts, float("inf")) <= node.g + 1e-9:
             continue
+        if not usable(node.op):     # reached by an operator whose geometry fails: never was
+            if best_g.get(node.facts) == node.g:
+                del best_g[node.facts]
+            continue
         closed[node.facts] = node.g
         if ucs and goal_holds(parts, node.facts):
             return done("solved", node)
@@ -269,7 +300,10 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
             stats.generated += 1
             child = _Node(facts, g, node.depth + 1, node, op)
             if not ucs and goal_holds(parts, facts):
-                return done("solved", child)
+                if usable(op):
+                    return done("solved", child)
+                del best_g[facts]
+                continue
             if prio.needs_h and not lazy:
                 hc = evaluate(child)
                 if hc == float("inf"):

@@ -8,7 +8,7 @@ from planners.task_search import search
 from tamp.actions import SCHEMAS, ActionModel
 from tamp.errors import TampError
 from tamp.geometry_oracle import GeometricOracle, MetricFactTable
-from tamp.goals import ground_goal
+from tamp.goals import canonical_goals, ground_goal
 from tamp.scenes import initial_state, load_scene
 from tamp.state import IN, ON, State
 
@@ -114,3 +114,58 @@ def test_high_shelf_coal_needs_a_raise():
     orc = MetricFactTable(st.catalogue)
     assert st.holds(ON, "coal", "long_shelf")
     assert not orc.can_grasp(st, "coal", "floor", None)
+
+
+# ---------------------------------------------------------------------- lazy geometric facts
+
+
+class CountingOracle(MetricFactTable):
+    """The stand-in, counting the geometric questions it is asked."""
+
+    def __init__(self, cat):
+        super().__init__(cat)
+        self.asked = 0
+
+    def can_grasp(self, *a):
+        self.asked += 1
+        return super().can_grasp(*a)
+
+    def can_place(self, *a):
+        self.asked += 1
+        return super().can_place(*a)
+
+    def can_press(self, *a):
+        self.asked += 1
+        return super().can_press(*a)
+
+
+@pytest.mark.parametrize("key", ["milk_in_fridge", "stick_paper", "bottles_in_dumpster"])
+def test_lazy_geometry_finds_the_eager_plan_asking_a_few_questions(home1, key):
+    eager_orc, lazy_orc = CountingOracle(home1.catalogue), CountingOracle(home1.catalogue)
+    eager = ActionModel(home1, eager_orc)
+    lazy = ActionModel(home1, lazy_orc, lazy_geometry=True)
+    g = ground_goal(canonical_goals("home")[key], home1)
+    re_, rl = search(home1, g, model=eager), search(home1, g, model=lazy)
+    assert re_.solved and rl.solved
+    assert rl.plan.cost == pytest.approx(re_.plan.cost)
+    assert lazy.replay(home1, rl.plan.steps).facts == rl.final_state.facts
+    assert lazy_orc.asked < eager_orc.asked / 20       # thousands eager, a handful lazily
+
+
+def test_lazy_geometry_climbs_for_the_milk_and_says_no_plan_without_a_climbable(home1):
+    m = ActionModel(home1, lazy_geometry=True)
+    r = search(home1, ground_goal(["in(milk, fridge)", "not open(fridge)"], home1), model=m)
+    assert r.solved and "climb up" in [s.verb for s in r.plan.steps]
+    assert r.stats.geo_failed >= 1           # picking the milk from the floor was asked and failed
+    st = without(home1, "stool", "chair", "stick")
+    m2 = ActionModel(st, lazy_geometry=True)
+    r2 = search(st, ground_goal(["in(milk, fridge)"], st), model=m2)
+    assert not r2.solved and r2.stats.reason.startswith("exhausted")
+
+
+def test_an_operator_whose_geometry_fails_is_refused_on_replay(home1):
+    m = ActionModel(home1, lazy_geometry=True)
+    pick = m.find("pick_from", ("milk", "fridge", "floor"))
+    assert pick.geo and not m.geo_ok(pick)
+    with pytest.raises(TampError, match="geometric condition fails"):
+        m.replay(home1, [("move_to", ("fridge", "floor")), ("pick_from", ("milk", "fridge", "floor"))])

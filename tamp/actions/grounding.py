@@ -4,6 +4,10 @@ Parameters are bound by joining fluent preconditions against the reached facts
 and static facts against the scene's tables; geometric statics are asked only once
 all their arguments are bound. The fixpoint over reached facts gives a finite
 operator set that covers every state the search can reach.
+
+With `lazy_geometry`, a geometric static not answered yet is not asked: the operator
+keeps it in `geo` (assumed to hold) and the search asks it only when the operator
+matters (ActionModel.geo_ok), so a scene grounds without thousands of IK questions.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ class Operator:
     cost: float
     binding: dict[str, str] = field(repr=False, default_factory=dict)
     del_preds: frozenset[str] = frozenset()
+    geo: frozenset[Fact] = frozenset()   # geometric statics not asked yet (lazy grounding)
 
     @property
     def name(self) -> str:
@@ -99,8 +104,9 @@ class _Statics:
 
 
 def _bindings(schema: Schema, full: _Facts, delta: _Facts | None, statics: _Statics, st: StaticFacts,
-              allowed: Callable[[str], bool] | None) -> Iterator[dict[str, str]]:
-    """Parameter bindings; with `delta`, only those using at least one fact from it."""
+              allowed: Callable[[str], bool] | None, lazy: bool = False) -> Iterator[dict[str, str]]:
+    """Parameter bindings; with `delta`, only those using at least one fact from it. With `lazy`,
+    geometric statics not answered yet are left to the caller (see `pending_geometry`)."""
     conds = [(True, a[0], a[1:]) for a in schema.pre] + [(False, a[0], a[1:]) for a in schema.static
                                                          if a[0] not in GEOMETRIC]
     geo = [a for a in schema.static if a[0] in GEOMETRIC]
@@ -110,7 +116,8 @@ def _bindings(schema: Schema, full: _Facts, delta: _Facts | None, statics: _Stat
     def rec(todo: list[int], b: dict[str, str], seed: int | None) -> Iterator[dict[str, str]]:
         if not todo:
             for g in geo:
-                if not st.holds(_subst(g, b)):
+                atom = _subst(g, b)
+                if (st.known(atom) is False) if lazy else not st.holds(atom):
                     return
             yield b
             return
@@ -160,7 +167,12 @@ def make_operator(schema: Schema, binding: dict[str, str]) -> Operator | None:
     return _make(schema, binding)
 
 
-def _make(schema: Schema, b: dict[str, str]) -> Operator | None:
+def pending_geometry(schema: Schema, b: dict[str, str], st: StaticFacts) -> frozenset[Fact]:
+    """The geometric statics of `schema` under `b` that `st` has not answered yet."""
+    return frozenset(a for a in (_subst(g, b) for g in schema.static if g[0] in GEOMETRIC) if st.known(a) is None)
+
+
+def _make(schema: Schema, b: dict[str, str], geo: frozenset[Fact] = frozenset()) -> Operator | None:
     args = tuple(b[p] for p in schema.params)
     pre = frozenset(_subst(a, b) for a in schema.pre)
     negs = [_subst(a, b) for a in schema.neg]
@@ -171,12 +183,15 @@ def _make(schema: Schema, b: dict[str, str]) -> Operator | None:
         return None
     return Operator(schema, args, pre, neg, tuple(n for n in negs if "*" in n), add,
                     frozenset(d for d in dels if "*" not in d), tuple(d for d in dels if "*" in d),
-                    schema.duration, b, frozenset(d[0] for d in dels if "*" in d))
+                    schema.duration, b, frozenset(d[0] for d in dels if "*" in d), geo)
 
 
 def ground(facts: Iterable[Fact], schemas: Iterable[Schema], st: StaticFacts,
-           allowed: Callable[[str], bool] | None = None) -> tuple[list[Operator], set[Fact]]:
-    """All operators reachable from `facts` ignoring deletes, and the reachable facts (semi-naive)."""
+           allowed: Callable[[str], bool] | None = None,
+           lazy_geometry: bool = False) -> tuple[list[Operator], set[Fact]]:
+    """All operators reachable from `facts` ignoring deletes, and the reachable facts (semi-naive).
+    With `lazy_geometry` the geometric statics not yet answered are assumed to hold (kept in
+    each operator's `geo`), so the operators and facts are a superset of the eager ones."""
     full = _Facts(facts)
     statics = _Statics(st)
     schemas = list(schemas)
@@ -188,12 +203,12 @@ def ground(facts: Iterable[Fact], schemas: Iterable[Schema], st: StaticFacts,
         for sc in schemas:
             if delta is not None and not any(a[0] in delta.by_pred for a in sc.pre):
                 continue
-            for b in _bindings(sc, full, delta, statics, st, allowed):
+            for b in _bindings(sc, full, delta, statics, st, allowed, lazy_geometry):
                 key = (sc.name, tuple(b[p] for p in sc.params))
                 if key in seen:
                     continue
                 seen.add(key)
-                op = _make(sc, b)
+                op = _make(sc, b, pending_geometry(sc, b, st) if lazy_geometry else frozenset())
                 if op is None:
                     continue
                 ops.append(op)
@@ -208,4 +223,4 @@ def ground(facts: Iterable[Fact], schemas: Iterable[Schema], st: StaticFacts,
     return ops, full.all
 
 
-__all__ = ["Operator", "ground", "matches", "HAND"]
+__all__ = ["Operator", "ground", "matches", "pending_geometry", "HAND"]

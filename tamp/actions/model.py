@@ -5,6 +5,10 @@ with geometric facts from the oracle (default: the metric stand-in). Successors
 are looked up by where the robot is and what it stands on. Applying an operator
 updates the facts and the approximate metric poses (the moved object and
 everything on or in it).
+
+With `lazy_geometry` the scene grounds without asking its geometric facts; `geo_ok(op)`
+asks an operator's facts the first time the search needs it (the answers are cached by
+the StaticFacts, so each fact is asked once), and operators found infeasible are dead.
 """
 
 from __future__ import annotations
@@ -28,7 +32,8 @@ class ActionModel:
     """Grounded operators of one scene from one initial state, with successor lookup."""
 
     def __init__(self, state: State, oracle: GeometricOracle | None = None,
-                 objects: Iterable[str] | None = None, schemas: Sequence[Schema] = SCHEMAS):
+                 objects: Iterable[str] | None = None, schemas: Sequence[Schema] = SCHEMAS,
+                 lazy_geometry: bool = False):
         if state.catalogue is None:
             raise TampError("the action model needs a state with its catalogue (use tamp.scenes.initial_state)")
         self.initial = state
@@ -41,7 +46,11 @@ class ActionModel:
             fixed = {n for n in state.objects if self.cat[n].fixed}
             keep = lambda v: v in wanted or v in fixed or v not in self.cat  # noqa: E731  (levels, constants)
         self.allowed = keep
-        self.operators, self.reachable = ground(state.facts, schemas, self.statics, keep)
+        self.lazy_geometry = lazy_geometry
+        self.operators, self.reachable = ground(state.facts, schemas, self.statics, keep, lazy_geometry)
+        self.dead: set[int] = set()        # ids of operators whose geometric facts failed
+        self._geo_checked: set[int] = set()
+        self.geo_questions = 0
         self._by_key: dict[tuple[str | None, str | None], list[Operator]] = defaultdict(list)
         for op in self.operators:
             at = next((f[1] for f in op.pre if f[0] == ROBOT_AT), None)
@@ -49,9 +58,31 @@ class ActionModel:
             self._by_key[(at, on)].append(op)
         self._by_name: dict[tuple[str, tuple[str, ...]], Operator] = {(o.name, o.args): o for o in self.operators}
 
+    # -- lazy geometry --------------------------------------------------------------------
+    def geo_ok(self, op: Operator) -> bool:
+        """Whether `op`'s geometric facts hold (asked now if never asked; always True when eager)."""
+        if not op.geo:
+            return True
+        k = id(op)
+        if k in self._geo_checked:
+            return k not in self.dead
+        self._geo_checked.add(k)
+        for atom in sorted(op.geo):
+            if self.statics.known(atom) is None:
+                self.geo_questions += 1
+            if not self.statics.holds(atom):
+                self.dead.add(k)
+                return False
+        return True
+
+    def failed_geometry(self, op: Operator) -> list[Fact]:
+        """The geometric facts of `op` known to fail."""
+        return [a for a in sorted(op.geo) if self.statics.known(a) is False]
+
     # -- successors ---------------------------------------------------------------------
     def applicable(self, facts: Facts) -> list[Operator]:
-        """Operators whose conditions hold in `facts`."""
+        """Operators whose symbolic conditions hold in `facts` (geometric facts not asked yet are
+        assumed to hold; operators whose geometry failed are left out)."""
         at = on = None
         preds: dict[str, list[Fact]] = defaultdict(list)
         for f in facts:
@@ -65,6 +96,8 @@ class ActionModel:
             for op in self._by_key.get(key, ()):
                 if op.pre <= facts and op.neg.isdisjoint(facts) and _no_match(op.neg_patterns, preds):
                     out.append(op)
+        if self.dead:
+            out = [o for o in out if id(o) not in self.dead]
         return out
 
     def is_applicable(self, facts: Facts, op: Operator) -> bool:
@@ -84,6 +117,9 @@ class ActionModel:
         """The state after `op`, with the moved objects' approximate poses; raises if inapplicable."""
         if not self.is_applicable(state.facts, op):
             raise TampError(f"action {op} is not applicable: " + self.why_not(state.facts, op))
+        if not self.geo_ok(op):
+            raise TampError(f"action {op} is not possible: its geometric condition fails ("
+                            + ", ".join(_fmt(a) for a in self.failed_geometry(op)) + ")")
         facts = self.successor(state.facts, op)
         new = State(facts=facts, domain=state.domain, scene=state.scene, objects=state.objects,
                     poses=state.poses, catalogue=state.catalogue)

@@ -121,6 +121,12 @@ class StaticFacts:
             return v
         return atom[1:] in self.table.get(pred, ())
 
+    def known(self, atom: tuple[str, ...]) -> bool | None:
+        """A geometric fact's answer if it was asked already, else None (enumerable facts: their truth)."""
+        if atom[0] in GEOMETRIC:
+            return self.geo.get(atom)
+        return atom[1:] in self.table.get(atom[0], ())
+
     def tuples(self, pred: str) -> set[tuple[str, ...]]:
         return self.table.get(pred, set())
 
