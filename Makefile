@@ -17,7 +17,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 demo: $(STAMP)
 	$(BIN)/tamp demo
 	mkdir -p out
-	$(BIN)/tamp plan --domain home --scene 1 --goal "switch off the light" --fast-facts \
+	$(BIN)/tamp plan --domain home --scene 1 --goal "switch off the light" \
 		--json out/demo.json --html out/demo.html
 
 test: $(STAMP)

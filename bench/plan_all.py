@@ -21,7 +21,7 @@ import statistics
 import sys
 import time
 from collections import Counter, defaultdict
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+import multiprocessing as mp
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,6 +88,11 @@ def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: flo
     rec["peak_mb"] = round(_peak_mb(), 1)
     rec["pid"] = os.getpid()
     return rec
+
+
+def _plan_args(args: tuple) -> dict:
+    """plan_pair on a tuple of its arguments (for Pool.imap_unordered)."""
+    return plan_pair(*args)
 
 
 # ------------------------------------------------------------------------------- results file
@@ -241,20 +246,12 @@ def main(argv: list[str] | None = None) -> int:
                     prog.update(task, description=f"{p[0]}/{p[1]} {p[2]}")
                     record(plan_pair(*args(p)))
             else:
-                with ProcessPoolExecutor(max_workers=a.workers, max_tasks_per_child=a.per_process) as ex:
-                    pending = {ex.submit(plan_pair, *args(p)): p for p in todo}
-                    while pending:
-                        fin, _ = wait(pending, return_when=FIRST_COMPLETED)
-                        for f in fin:
-                            p = pending.pop(f)
-                            try:
-                                rec = f.result()
-                            except Exception as e:  # noqa: BLE001 - a dead worker is a recorded failure
-                                rec = {"domain": p[0], "scene": p[1], "goal": p[2], "seed": a.seed,
-                                       "time_limit": a.time_limit, "mode": mode, "solved": False,
-                                       "reason": f"worker died: {type(e).__name__}: {e}", "stats": {},
-                                       "planning_s": a.time_limit, "peak_mb": 0.0}
-                            record(rec)
+                # multiprocessing.Pool replaces a worker after `per_process` pairs (the
+                # ProcessPoolExecutor of Python 3.11 can hang doing so with max_tasks_per_child)
+                ctx = mp.get_context("spawn")
+                with ctx.Pool(processes=a.workers, maxtasksperchild=a.per_process) as pool:
+                    for rec in pool.imap_unordered(_plan_args, [args(p) for p in todo]):
+                        record(rec)
     recs = [done[p] for p in todo_all if p in done]
     s = summarise(recs)
     print_summary(s, console)

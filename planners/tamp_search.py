@@ -33,7 +33,8 @@ from tamp.scenes import Scene
 PLAN_FORMAT = "toolnet-tamp-plan"
 PLAN_VERSION = 1
 SEARCH_METHODS = ("wastar", "gbfs", "ucs")
-GLOBAL_BAN_AFTER = 2      # a grounded action that failed refinement in this many states is dropped everywhere
+GLOBAL_BAN_AFTER = 2      # a grounded action whose IK failed in this many states is dropped everywhere
+MOTION_BAN_AFTER = 3      # ... a manipulation whose motions failed in this many states
 MIN_FINAL_SIMPLIFY_S = 3.0   # seconds left needed to attempt the fully simplified final refinement
 
 
@@ -206,9 +207,15 @@ class _Blocker:
             self.banned.add(key)
             return "everywhere"
         self.pairs.add((op.name, op.args, facts))
-        if kind in FACT_FAILURES:
+        from planners.refine_common import family
+        # an IK failure is about the action's geometry; a manipulation whose motions keep failing
+        # (its goal posture collides, no approach) is too, once seen in several states; a move's
+        # failure depends on what the robot carries, so moves stay blocked state by state
+        limit = GLOBAL_BAN_AFTER if kind in FACT_FAILURES else (
+            MOTION_BAN_AFTER if family(op.name) not in ("move", "level", "door") and kind != "invalid_plan" else 0)
+        if limit:
             self.strikes[key] = self.strikes.get(key, 0) + 1
-            if self.strikes[key] >= GLOBAL_BAN_AFTER:
+            if self.strikes[key] >= limit:
                 self.banned.add(key)
                 return "everywhere"
         return "in that state"
@@ -300,7 +307,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     stats.ground_s = time.perf_counter() - tg - timed.seconds
     blocker = _Blocker()
     seen_plans: set = set()
-    best_unsimplified: RefinedPlan | None = None
+    accepted: RefinedPlan | None = None
     while True:
         left = deadline - time.perf_counter()
         if left <= 0.05:
@@ -343,11 +350,28 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                           simplify=False, validate=False)
         _add_refine_stats(stats, ref, time.perf_counter() - tr)
         if isinstance(ref, RefinedPlan):
-            tv = time.perf_counter()
-            rep = validate_plan(scene, ref, goal, symbolic_states(scene, plan)[1:])
-            stats.validation_s += time.perf_counter() - tv
+            syms = symbolic_states(scene, plan)[1:]
+
+            def valid(r: RefinedPlan):
+                tv = time.perf_counter()
+                rep = validate_plan(scene, r, goal, syms)
+                stats.validation_s += time.perf_counter() - tv
+                return rep
+
+            # the fully simplified plan first: when it validates, one validation is enough
+            left = deadline - time.perf_counter()
+            if final_simplify and left > MIN_FINAL_SIMPLIFY_S:
+                tr = time.perf_counter()
+                final = refine_plan(scene, plan, goal, seed=seed, time_limit=left, cache=cache, oracle=drake,
+                                    simplify=True, validate=False)
+                _add_refine_stats(stats, final, time.perf_counter() - tr)
+                if isinstance(final, RefinedPlan) and final.duration <= ref.duration + 1e-9 and valid(final).ok:
+                    stats.simplified = True
+                    accepted = final
+                    break
+            rep = valid(ref)
             if rep.ok:
-                best_unsimplified = ref
+                accepted = ref
                 break
             stats.validations_failed += 1
             ref = RefinementFailure(len(plan.steps) - 1, plan.steps[-1], "validation failed: "
@@ -365,19 +389,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         stats.blocked_everywhere = len(blocker.banned) + len(blocker.schemas)
         stats.failures.append(f"step {i + 1} {ops[i]}: {ref.reason} (blocked {where})")
         stats.replans += 1
-    result = best_unsimplified
-    left = deadline - time.perf_counter()
-    if final_simplify and left > MIN_FINAL_SIMPLIFY_S:
-        tr = time.perf_counter()
-        final = refine_plan(scene, result.plan, goal, seed=seed, time_limit=left, cache=cache, oracle=drake,
-                            simplify=True, validate=False)
-        _add_refine_stats(stats, final, time.perf_counter() - tr)
-        if isinstance(final, RefinedPlan):
-            tv = time.perf_counter()
-            rep = validate_plan(scene, final, goal, symbolic_states(scene, result.plan)[1:])
-            stats.validation_s += time.perf_counter() - tv
-            if rep.ok and final.duration <= result.duration + 1e-9:
-                result, stats.simplified = final, True
+    result = accepted
     return _done_ik(finish, stats, timed, result, "solved")
 
 

@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
 from tamp.actions.library import HAND
-from tamp.actions.schema import Atom, Schema, is_var
+from tamp.actions.schema import Atom, Schema
 from tamp.actions.statics import GEOMETRIC, StaticFacts
 
 Fact = tuple[str, ...]
@@ -53,7 +53,9 @@ def matches(pattern: Fact, fact: Fact) -> bool:
 
 
 def _subst(atom: Atom, b: dict[str, str]) -> Fact:
-    return tuple(b.get(a, a) if is_var(a) else a for a in atom)
+    # a binding's keys are variables only, so constants map to themselves
+    get = b.get
+    return tuple([get(a, a) for a in atom])
 
 
 class _Facts:
@@ -125,7 +127,7 @@ def _bindings(schema: Schema, full: _Facts, delta: _Facts | None, statics: _Stat
         best, best_c, best_ground = None, None, None
         for i in todo:
             fl, pred, args = conds[i]
-            ground = [b.get(a) if a[0] == "?" else a for a in args]
+            ground = [b.get(a) if a[0] == "?" else a for a in args]  # noqa: (hot loop)
             if all(g is not None for g in ground):
                 if fl:
                     ok = (pred,) + tuple(ground) in (delta.all if i == seed else full.all)

@@ -20,14 +20,15 @@ def _state_and_goal(domain: str | None, scene: int | None, goal: str | None):
     return state, resolve_goal(goal, state)
 
 
-DRAKE_FACTS_HELP = ("ground the geometric facts with Drake IK and collision checks (cached on disk; a cold "
-                    "scene takes minutes) instead of the metric stand-in")
-FAST_FACTS_HELP = ("FAST MODE: ground the geometric facts with the metric stand-in instead of Drake IK "
-                   "(a cold scene takes minutes with Drake)")
+DRAKE_FACTS_HELP = ("ask the geometric facts of Drake IK and collision checks (cached on disk) instead of "
+                    "the metric stand-in")
+FAST_FACTS_HELP = ("FAST MODE: geometric facts from the metric stand-in instead of Drake IK "
+                   "(a PDDL export asks every fact of the scene: minutes with Drake on a cold cache)")
 
 
-def _model(state, drake_facts: bool):
-    """The action model, with Drake's geometric facts or the metric stand-in (fast mode)."""
+def _model(state, drake_facts: bool, lazy: bool = True):
+    """The action model, with Drake's geometric facts or the metric stand-in (fast mode); `lazy`:
+    facts asked only when the search needs them (a PDDL export needs them all)."""
     from tamp.actions import ActionModel, model_for
 
     if not drake_facts:
@@ -36,7 +37,7 @@ def _model(state, drake_facts: bool):
     from tamp.scenes import load_scene
 
     domain, number = state.scene.split("/")
-    return ActionModel(state, DrakeOracle(load_scene(domain, int(number))))
+    return ActionModel(state, DrakeOracle(load_scene(domain, int(number))), lazy_geometry=lazy)
 
 
 def _facts_label(drake_facts: bool) -> str:
@@ -56,7 +57,7 @@ def pddl(
     from tamp.pddl import grounded_strips, write_pddl
 
     state, g = _state_and_goal(domain, scene, goal)
-    model = _model(state, not fast_facts)
+    model = _model(state, not fast_facts, lazy=False)
     d, p = write_pddl(model, g, out)
     typer.echo(f"wrote {d} and {p} ({len(model.operators)} grounded operators; {_facts_label(not fast_facts)})")
     if grounded:

@@ -149,16 +149,17 @@ def test_goal_no_tool_makes_reachable(tmp_path):
 
 
 @pytest.mark.slow
-def test_default_mode_respects_the_time_limit_on_a_cold_scene(tmp_path):
-    """Grounding with IK on a scene never seen (no disk cache) stops at the limit with the reason."""
+def test_default_mode_on_a_cold_scene_says_no_plan_within_the_limit(tmp_path):
+    """Drake facts (the default) on a scene never seen (empty disk cache): the facts are asked
+    lazily, so the missing climbable is found by IK and reported, well within the limit."""
     sf = _scene_without(tmp_path, ["stool", "chair", "stick"])
     env_cache = tmp_path / "cache"
     os.environ["TOOLNET_CACHE"] = str(env_cache)
     try:
-        r, dt = tamp("plan", "--scene-file", str(sf), "-g", "milk_in_fridge", "-t", "8")
+        r, dt = tamp("plan", "--scene-file", str(sf), "-g", "milk_in_fridge", "-t", "30")
     finally:
         os.environ.pop("TOOLNET_CACHE")
-    _clean_failure(r, dt, 8, "no plan", "time limit")
+    _clean_failure(r, dt, 30, "no plan", "in(milk, fridge)")
 
 
 @pytest.mark.parametrize("args, words", [
