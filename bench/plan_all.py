@@ -31,7 +31,8 @@ if str(ROOT) not in sys.path:
 # The paper's human demonstrations (DOMAIN_FACTS.md): actions per plan, per domain.
 PAPER_ACTIONS = {"home": (2.0, 7.5), "factory": (5.0, 23.0)}
 TARGETS = {"median_s": 5.0, "max_s": 60.0, "peak_mb": 2048.0}
-SPLIT = ("ground_s", "search_s", "ik_s", "motion_s", "refine_other_s", "refine_failed_s", "validation_s")
+SPLIT = ("ground_s", "search_s", "ik_s", "motion_s", "refine_other_s", "validation_s")
+# refine_failed_s: the part of ik / motion / refine_other spent in refinements that failed
 
 
 def pairs(domains, scenes, goals) -> list[tuple[str, int, str]]:
@@ -135,6 +136,7 @@ def summarise(recs: list[dict]) -> dict:
     times = [r["planning_s"] for r in recs]
     solved = [r for r in recs if r.get("solved")]
     split = {k: round(sum(float(r.get("stats", {}).get(k, 0.0)) for r in recs), 2) for k in SPLIT}
+    failed_refine = round(sum(float(r.get("stats", {}).get("refine_failed_s", 0.0)) for r in recs), 2)
     goals = defaultdict(list)
     for r in recs:
         goals[(r["domain"], r["goal"])].append(r)
@@ -154,7 +156,7 @@ def summarise(recs: list[dict]) -> dict:
             "median_planning_s": round(statistics.median(times), 3) if times else None,
             "max_planning_s": round(max(times), 3) if times else None,
             "peak_mb": round(max((r.get("peak_mb", 0.0) for r in recs), default=0.0), 1),
-            "time_split_s": split, "per_goal": per_goal, "failed": failed,
+            "time_split_s": split, "in_failed_refinements_s": failed_refine, "per_goal": per_goal, "failed": failed,
             "modes": sorted({r.get("mode", "") for r in recs}), "targets": TARGETS}
 
 
@@ -169,7 +171,9 @@ def print_summary(s: dict, console) -> None:
                       f"peak memory of a planning process {s['peak_mb']:.0f} MB (target <= {TARGETS['peak_mb']:.0f})")
         tot = sum(s["time_split_s"].values()) or 1.0
         console.print("time split: " + ", ".join(f"{k[:-2]} {v:.1f} s ({100 * v / tot:.0f}%)"
-                                                 for k, v in s["time_split_s"].items()))
+                                                 for k, v in s["time_split_s"].items())
+                      + f"; of the refinement time, {s['in_failed_refinements_s']:.1f} s "
+                        f"({100 * s['in_failed_refinements_s'] / tot:.0f}% of all) went to refinements that failed")
     t = Table(title="per goal (solved pairs) beside the paper's human demonstrations")
     for col in ("domain", "goal", "solved", "mean actions", "paper actions (domain range)", "mean execution (s)",
                 "median planning (s)", "tools used (pairs)"):

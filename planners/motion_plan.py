@@ -151,6 +151,7 @@ class RefinementFailure:
     reason: str
     blocked: tuple[str, ...] = ()        # e.g. ("cannot_grasp", obj, level), ("no_path", place)
     partial: tuple[RefinedStep, ...] = ()  # the steps refined before it
+    stats: dict = field(default_factory=dict)   # the refiner's time split up to the failure
 
     def __bool__(self) -> bool:       # a failure is falsy, a RefinedPlan truthy
         return False

@@ -120,7 +120,9 @@ def refine_plan(scene: Scene, plan: Plan, goal: Goal | None = None, seed: int = 
             try:
                 segs, after = ref.refine_step(i, plan.steps, syms, geo)
             except StepFailure as f:
-                return RefinementFailure(i, step, f.reason, f.blocked, tuple(done))
+                stats = ref.stats.as_dict()
+                stats["refine_s"] = round(time.perf_counter() - t0, 4)
+                return RefinementFailure(i, step, f.reason, f.blocked, tuple(done), stats)
             if cache is not None:
                 cache.put(key, (tuple(segs), after))
         rs = RefinedStep(step, tuple(segs), after, clock)
@@ -137,5 +139,6 @@ def refine_plan(scene: Scene, plan: Plan, goal: Goal | None = None, seed: int = 
         if not rep.ok:
             last = len(plan.steps) - 1
             return RefinementFailure(max(last, 0), plan.steps[last] if plan.steps else Step("none", (), 0.0),
-                                     "validation failed: " + "; ".join(rep.failures[:5]), ("invalid_plan",), tuple(done))
+                                     "validation failed: " + "; ".join(rep.failures[:5]), ("invalid_plan",), tuple(done),
+                                     stats)
     return out

@@ -66,7 +66,7 @@ class TampStats:
     ik_s: float = 0.0
     motion_s: float = 0.0
     refine_other_s: float = 0.0
-    refine_failed_s: float = 0.0     # wall time of refinements that failed (their split is not reported)
+    refine_failed_s: float = 0.0     # wall time of refinements that failed (also split into ik/motion/other)
     validation_s: float = 0.0
     total_s: float = 0.0
     simplified: bool = False
@@ -394,17 +394,20 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
 
 
 def _add_refine_stats(stats: TampStats, ref, wall: float) -> None:
+    """Add one refinement's time split; a failed one's time is also summed in refine_failed_s."""
     st = getattr(ref, "stats", None) or {}
-    if not st:
+    if not isinstance(ref, RefinedPlan):
         stats.refine_failed_s += wall
-    else:
-        stats.steps_refined += int(st.get("steps", 0))
-        stats.step_cache_hits += int(st.get("cache_hits", 0))
-        stats.motions += int(st.get("motions", 0))
-        motion, ik = float(st.get("motion_s", 0.0)), float(st.get("ik_s", 0.0)) + float(st.get("oracle_s", 0.0))
-        stats.motion_s += motion
-        stats.ik_s += ik
-        stats.refine_other_s += max(0.0, float(st.get("refine_s", 0.0)) - motion - ik)
+    if not st:
+        stats.refine_other_s += wall
+        return
+    stats.steps_refined += int(st.get("steps", 0))
+    stats.step_cache_hits += int(st.get("cache_hits", 0))
+    stats.motions += int(st.get("motions", 0))
+    motion, ik = float(st.get("motion_s", 0.0)), float(st.get("ik_s", 0.0)) + float(st.get("oracle_s", 0.0))
+    stats.motion_s += motion
+    stats.ik_s += ik
+    stats.refine_other_s += max(0.0, wall - motion - ik)
 
 
 def _done_ik(finish, stats: TampStats, timed: TimedOracle, refined, reason: str) -> TampResult:
