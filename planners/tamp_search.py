@@ -29,6 +29,7 @@ from tamp.errors import TampError
 from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.scenes import Scene
+from tamp.state import HOLDING, OPEN, ROBOT_ON
 
 PLAN_FORMAT = "toolnet-tamp-plan"
 PLAN_VERSION = 1
@@ -159,11 +160,12 @@ class BlockedModel:
     """
 
     def __init__(self, base, banned: frozenset = frozenset(), pairs: frozenset = frozenset(),
-                 schemas: frozenset = frozenset()):
+                 schemas: frozenset = frozenset(), contexts: frozenset = frozenset()):
         self._base = base
         self.banned = banned          # {(name, args)}: everywhere
         self.pairs = pairs            # {(name, args, facts)}: in that state only
         self.schemas = schemas        # {name}: every grounding of the schema (no refiner for it)
+        self.contexts = contexts      # {(name, args, move_context(facts))}: wherever that context holds
         self.operators = [o for o in base.operators if not self._out(o)]
         self._relaxed = None          # the heuristic's task over these operators (task_search builds it)
 
@@ -175,15 +177,26 @@ class BlockedModel:
 
     def applicable(self, facts):
         out = self._base.applicable(facts)
-        if not self.banned and not self.pairs and not self.schemas:
+        if not self.banned and not self.pairs and not self.schemas and not self.contexts:
             return out
-        return [o for o in out if not self._out(o) and (o.name, o.args, facts) not in self.pairs]
+        ctx = move_context(facts) if self.contexts else None
+        return [o for o in out if not self._out(o) and (o.name, o.args, facts) not in self.pairs
+                and (ctx is None or (o.name, o.args, ctx) not in self.contexts)]
+
+
+def move_context(facts: frozenset) -> frozenset:
+    """What a drive's feasibility depends on symbolically: what the robot holds and stands on,
+    and which doors are open (a base pose by the fridge with the stool in the hand fails in
+    every state that agrees on these)."""
+    return frozenset(f for f in facts if f[0] in (HOLDING, ROBOT_ON, OPEN))
 
 
 # Failures that say a geometric fact of the grounded action does not hold (IK found no
 # solution); after GLOBAL_BAN_AFTER states the grounding is dropped everywhere. Motion
 # failures (no path, a colliding approach) depend on where everything is: blocked per state.
 FACT_FAILURES = ("cannot_grasp", "cannot_place", "cannot_press", "cannot_reach", "cannot_drop")
+# A move that finds no base pose / no path is blocked wherever its move_context holds.
+MOVE_FAILURES = ("no_base_pose", "no_path")
 
 
 @dataclass
@@ -193,6 +206,7 @@ class _Blocker:
     banned: set = field(default_factory=set)
     pairs: set = field(default_factory=set)
     schemas: set = field(default_factory=set)
+    contexts: set = field(default_factory=set)
     strikes: dict = field(default_factory=dict)
     _view: BlockedModel | None = None
 
@@ -206,8 +220,11 @@ class _Blocker:
         if kind == "unrefinable":
             self.banned.add(key)
             return "everywhere"
-        self.pairs.add((op.name, op.args, facts))
         from planners.refine_common import family
+        if family(op.name) == "move" and kind in MOVE_FAILURES:
+            self.contexts.add((op.name, op.args, move_context(facts)))
+            return "wherever the robot holds and stands on the same and the same doors are open"
+        self.pairs.add((op.name, op.args, facts))
         # an IK failure is about the action's geometry; a manipulation whose motions keep failing
         # (its goal posture collides, no approach) is too, once seen in several states; a move's
         # failure depends on what the robot carries, so moves stay blocked state by state
@@ -223,9 +240,10 @@ class _Blocker:
     def view(self, base) -> BlockedModel:
         v = self._view
         if v is None or v.banned != frozenset(self.banned) or v.schemas != frozenset(self.schemas):
-            self._view = BlockedModel(base, frozenset(self.banned), frozenset(self.pairs), frozenset(self.schemas))
+            self._view = BlockedModel(base, frozenset(self.banned), frozenset(self.pairs), frozenset(self.schemas),
+                                      frozenset(self.contexts))
         else:   # same operator set: keep the relaxed task, refresh the state-specific blocks
-            v.pairs = frozenset(self.pairs)
+            v.pairs, v.contexts = frozenset(self.pairs), frozenset(self.contexts)
         return self._view
 
 

@@ -187,3 +187,23 @@ def test_one_plan_command_with_the_symbolic_path():
     r, _ = tamp("plan", "-d", "home", "-s", "1", "-g", "light_off", "--symbolic", "--fast-facts")
     assert r.returncode == 0, r.stdout + r.stderr
     assert "steps" in r.stdout and "switch off" in r.stdout and "metric stand-in" in r.stdout
+
+
+def test_a_failed_move_is_blocked_wherever_the_robot_carries_the_same():
+    from planners.tamp_search import _Blocker
+    scene = load_scene("home", 1)
+    state = initial_state(scene)
+    base = m = ActionModel(state)
+    s1 = m.replay(state, [("move_to_object", ("stool", "floor")), ("pick_up", ("stool", "floor"))]).facts
+    move = m.find("move_to", ("fridge", "floor"))
+    assert move in m.applicable(s1)
+    b = _Blocker()
+    where = b.block(move, s1, ("no_base_pose", "fridge"))
+    assert "holds" in where
+    view = b.view(base)
+    # another state holding the stool (the light switched off meanwhile): still blocked
+    s2 = (s1 - {("switched_on", "light_switch")}) if ("switched_on", "light_switch") in s1 else s1 | {("dirty", "x")}
+    assert move not in view.applicable(s1) and move not in view.applicable(frozenset(s2))
+    # with the hand empty the move to the fridge is allowed again
+    s0 = m.replay(state, [("move_to_object", ("stool", "floor"))]).facts
+    assert any(o.name == "move_to" and o.args == ("fridge", "floor") for o in view.applicable(s0))
