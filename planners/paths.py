@@ -261,8 +261,8 @@ def shorten(path: Path, checker: Checker, seed: int = 0, resolution: float = 0.0
     return reduce_vertices(shortcut(reduce_vertices(path, ec), ec, seed=seed, iterations=20), ec)
 
 
-def simplify(path: Path, checker: Checker, seed: int = 0, iterations: int = 400,
-             patience: int = 100, resolution: float = 0.02) -> Path:
+def simplify(path: Path, checker: Checker, seed: int = 0, iterations: int = 120,
+             patience: int = 30, resolution: float = 0.02) -> Path:
     """Full simplification for a final plan: shortcut until `patience` tries in a row gain nothing."""
     ec = _as_checker(checker, resolution)
     rng = np.random.default_rng(seed)

@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 
 from drake_scenes.collision import Held, ValidationChecker, validation_checker
-from drake_scenes.relations import relations, support_of
+from drake_scenes.relations import relations
 from drake_scenes.world import World, build_world, pose_to_transform
 from planners.geo_state import GeoState, Grasp, as_matrix
 from planners.motion_plan import RefinedPlan
@@ -56,6 +56,12 @@ class ValidationSync:
         self._ignored: tuple[str, ...] = ()
         self._robot_bodies = [self.vc.plant.get_body(b) for b in
                               self.vc.plant.GetBodyIndices(self.vc.world.robot.model_instance)]
+        # the checker's own filters; ignoring bodies sets one whole matrix (one call: each
+        # SetCollisionFilteredBetween costs ~20 ms as every context is updated)
+        # (the nominal matrix: a shared checker may still hold an earlier sync's filters, so a
+        # new sync starts from the nominal one)
+        self._base_filter = np.array(self.vc.checker.GetNominalFilteredCollisionMatrix(), dtype=np.int32)
+        self.vc.checker.SetCollisionFilterMatrix(self._base_filter)
 
     def _bodies(self, name: str) -> list:
         plant = self.vc.plant
@@ -89,15 +95,19 @@ class ValidationSync:
             self._held = grasp
         ign = tuple(sorted(set(geo.ignored) | set(ignored)))
         if ign != self._ignored:
-            self._filter(self._ignored, False)
-            self._filter(ign, True)
+            self._filter(ign)
             self._ignored = ign
 
-    def _filter(self, names: Sequence[str], on: bool) -> None:
+    def _filter(self, names: Sequence[str]) -> None:
+        """Filter the robot against the bodies of `names` (and only those) on top of the base filters."""
+        m = self._base_filter.copy()
         for n in names:
             for b in self._bodies(n):
                 for rb in self._robot_bodies:
-                    self.vc.checker.SetCollisionFilteredBetween(rb, b, on)
+                    i, j = int(rb.index()), int(b.index())
+                    if m[i, j] == 0:
+                        m[i, j] = m[j, i] = 1
+        self.vc.checker.SetCollisionFilterMatrix(m)
 
     def free(self, q9, level_z: float) -> bool:
         return self.vc.free(q9, level_z)

@@ -82,3 +82,20 @@ def test_a_held_tray_with_fruits_is_checked_against_the_world():
     sync.sync(held, with_apple)
     assert not sync.free(q, 0.0), "the apple riding on the tray must collide with the table"
     sync.sync(held, None)
+
+
+def test_a_new_validation_sync_forgets_the_bodies_an_earlier_one_ignored():
+    """The checker is shared per scene: bodies one validation ignored (the stool under the robot)
+    must collide again for the next one."""
+    from drake_scenes.collision import validation_checker
+    scene = load_scene("home", 1)
+    vc = validation_checker(scene)
+    geo = initial_geo(scene)
+    p = scene.poses["stool"]
+    q = np.r_[p.x, p.y, 0.0, geo.arm]          # the base standing on the stool's spot
+    first = ValidationSync(scene, vc)
+    first.sync(geo, None, ("stool",))
+    assert first.free(q, 0.0)                  # only the stool is in the way there
+    second = ValidationSync(scene, vc)
+    second.sync(geo, None)
+    assert not second.free(q, 0.0)
