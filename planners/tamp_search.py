@@ -248,12 +248,16 @@ class _Blocker:
 
 
 def _failed_index(f: RefinementFailure, n_steps: int) -> int:
-    """The step a failure is about; validation failures name it in their text ('step 3 ...')."""
+    """The step a failure is about; validation failures name it in their text ('step 3 ...'); a
+    motion that cannot start because the robot stands in collision blames the step that left it so."""
     if f.blocked[:1] == ("invalid_plan",):
         m = re.search(r"step (\d+) ", f.reason)
         if m:
             return max(0, min(n_steps - 1, int(m.group(1)) - 1))
-    return max(0, min(n_steps - 1, f.step_index))
+    i = f.step_index
+    if "start configuration is invalid" in f.reason and i > 0:
+        i -= 1
+    return max(0, min(n_steps - 1, i))
 
 
 # ------------------------------------------------------------------------------- the search
@@ -320,7 +324,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while grounding the "
                         f"actions ({timed.calls} geometric questions answered; IK answers are cached on disk, "
                         "so a second run gets further; --fast-facts grounds without IK)")
-    timed.deadline = math.inf
+    # from here on, a geometric question asked lazily by the search after the deadline raises
+    # OutOfTime (one IK question cannot be interrupted, the next is not started)
     stats.operators = len(base.operators)
     stats.ground_s = time.perf_counter() - tg - timed.seconds
     blocker = _Blocker()
@@ -337,7 +342,13 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         model = blocker.view(base)
         ik_before = timed.seconds
         ts = time.perf_counter()
-        res = search(state, goal, method, model=model, node_budget=node_budget, time_budget=left)
+        try:
+            res = search(state, goal, method, model=model, node_budget=node_budget, time_budget=left)
+        except OutOfTime:
+            stats.search_s += time.perf_counter() - ts - (timed.seconds - ik_before)
+            return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached in the search "
+                            f"(asking geometric facts) after {stats.refinements_tried} refinement(s); last failures: "
+                            + ("; ".join(stats.failures[-3:]) or "none"))
         stats.searches += 1
         stats.search_s += time.perf_counter() - ts - (timed.seconds - ik_before)
         stats.nodes_expanded += res.stats.expanded

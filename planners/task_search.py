@@ -240,6 +240,8 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
             # the relaxed plan may rest on geometric facts not asked yet: ask them, and
             # re-extract the plan without the operators that fail (h stays informed)
             for _ in range(GEO_REPAIRS if isinstance(hf, HFF) and geo_ok is not None else 0):
+                if time.perf_counter() - t0 > time_budget:
+                    break
                 bad = [k for k in hf.plan if task.ops[k].geo and not usable(task.ops[k])]
                 if not bad or n.h == INF:
                     break

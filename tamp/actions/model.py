@@ -66,13 +66,14 @@ class ActionModel:
         k = id(op)
         if k in self._geo_checked:
             return k not in self.dead
-        self._geo_checked.add(k)
         for atom in sorted(op.geo):
             if self.statics.known(atom) is None:
                 self.geo_questions += 1
-            if not self.statics.holds(atom):
+            if not self.statics.holds(atom):     # (an oracle that raises leaves op unchecked)
                 self.dead.add(k)
+                self._geo_checked.add(k)
                 return False
+        self._geo_checked.add(k)
         return True
 
     def failed_geometry(self, op: Operator) -> list[Fact]:
