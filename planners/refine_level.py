@@ -21,9 +21,16 @@ class LevelMixin:
         if (x, "open") not in geo.joints:
             raise StepFailure(f"{x} has no door to {step.action}", ("unrefinable", step.action, x))
         new = geo.with_joint(x, "open", value)
+        segs: list = []
         if not self._valid(new, new.grasp)(new.q):
-            raise StepFailure(f"the door of {x} hits the robot when it swings", ("door_blocked", x))
-        return [self._hold(new, DOOR_SECONDS)], new
+            # the robot stands in the door's sweep (it just put something inside): it backs off to
+            # a base pose clear of the door in both positions, then swings it
+            base = self._free_base(geo, x, also=(new,))
+            segs, geo = self.drive(geo, base, x)
+            new = geo.with_joint(x, "open", value)
+            if not self._valid(new, new.grasp)(new.q):
+                raise StepFailure(f"the door of {x} hits the robot when it swings", ("door_blocked", x))
+        return segs + [self._hold(new, DOOR_SECONDS)], new
 
     def level(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         name = step.action

@@ -123,3 +123,24 @@ def test_fruits_in_cupboard_fast_facts_ends_cleanly_within_its_limit():
     r = plan_tamp(scene, goal, seed=0, time_limit=15, fast_facts=True)   # raised ValueError before
     assert time.perf_counter() - t0 < 40
     assert r.solved or r.stats.refinements_failed > 0 and r.reason
+
+
+def test_closing_a_door_the_robot_stands_in_backs_off_first():
+    """The robot left in the fridge door's sweep (it just put the milk in): close() drives it clear
+    of the door in both positions, then swings the door; the end state is collision free."""
+    import time
+    from planners.refine import Refiner, initial_geo
+    from tamp.plan import Step
+    scene = load_scene("home", 1)
+    ref = Refiner(scene, DrakeOracle(scene), 0, time.perf_counter() + 30.0, False, None)
+    g0 = initial_geo(scene)
+    p = scene.poses["fridge"]
+    q = np.r_[p.x + 0.8, p.y, 0.0, g0.arm]        # backed against the fridge front
+    standing = g0.with_joint("fridge", "open", True).with_q(q)
+    assert ref._valid(standing, None)(q) and not ref._valid(g0, None)(q)   # the closing door would hit it
+    segs, after = ref.door(Step("close", ("fridge", "floor"), 0.0), None, standing)
+    assert [s.kind for s in segs][-1] == "hold" and any(s.kind == "base" for s in segs)
+    assert after.joints[("fridge", "open")] is False
+    assert ref._valid(after, None)(after.q)
+    ref.val.sync(after, None)
+    assert ref.val.free(after.q, 0.0)
