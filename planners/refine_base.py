@@ -49,6 +49,7 @@ class RefinerBase:
         self._roadmaps: dict[str, BaseRoadmap] = {}
         self._tips: dict = {}
         self._solutions: dict = {}
+        self._carry: dict = {}
 
     # ---- helpers ------------------------------------------------------------------
     def _seed(self) -> int:
@@ -125,7 +126,7 @@ class RefinerBase:
         """Base motion with the arm as it is (tucked first when the hand is empty)."""
         segs = []
         if geo.grasp is None and np.max(np.abs(geo.arm - rm.Q_TUCKED)) > 1e-9:
-            s, geo = self.arm_to(geo, rm.Q_TUCKED)
+            s, geo = self.arm_to(geo, rm.Q_TUCKED, ignored=ignored)
             segs += s
         b = np.asarray(base, dtype=float)
         if not self.bounds.contains_base(b):
@@ -202,8 +203,8 @@ class RefinerBase:
             # a wide held object (paper, tray) just above its support: raise it clear of the
             # planner's inflated furniture before the base drives
             st = sym
-            for dz in (0.12, 0.25):
-                q = self.offset_config(st, geo.q, geo.level_z, (0.0, 0.0, dz), geo.grasp.names)
+            for off in self._clear_offsets(geo):
+                q = self.offset_config(st, geo.q, geo.level_z, off, geo.grasp.names)
                 if q is not None and self._valid(geo, geo.grasp)(q):
                     try:
                         return self.arm_to(geo, q[3:])
@@ -211,6 +212,23 @@ class RefinerBase:
                         continue
         return [], geo
 
+
+    def _clear_offsets(self, geo: GeoState) -> list[np.ndarray]:
+        """Moves of the held object that may clear it from the furniture it was just lifted off:
+        straight up, then back towards the robot and up (an object taken from a high top or a
+        shelf cannot rise much further)."""
+        X = self._tool_pose(geo.q, geo.level_z)
+        p = X.translation()
+        mount = np.array([geo.base[0] + rm.ARM_MOUNT_X * math.cos(geo.base[2]),
+                          geo.base[1] + rm.ARM_MOUNT_X * math.sin(geo.base[2])])
+        back = mount - p[:2]
+        n = float(np.linalg.norm(back))
+        back = back / n if n > 1e-6 else np.zeros(2)
+        out = [np.array([0.0, 0.0, dz]) for dz in (0.12, 0.25)]
+        for d in (0.12, 0.25):
+            for dz in (0.04, 0.12):
+                out.append(np.array([d * back[0], d * back[1], dz]))
+        return out
 
     def _hold(self, geo: GeoState, seconds: float) -> Segment:
         return Segment("hold", Path(np.array([geo.q, geo.q])), float(seconds), geo.level_z, geo.grasp, geo.ignored,

@@ -21,9 +21,19 @@ class LevelMixin:
         if (x, "open") not in geo.joints:
             raise StepFailure(f"{x} has no door to {step.action}", ("unrefinable", step.action, x))
         new = geo.with_joint(x, "open", value)
+        segs = []
         if not self._valid(new, new.grasp)(new.q):
-            raise StepFailure(f"the door of {x} hits the robot when it swings", ("door_blocked", x))
-        return [self._hold(new, DOOR_SECONDS)], new
+            # the robot stands in the door's swing (it took something from inside): step aside
+            # to a base clear of the door both ways first
+            try:
+                base = self._free_base(geo, x, also=(new,))
+                segs, geo = self.drive(geo, base, x)
+            except StepFailure:
+                segs = []
+            new = geo.with_joint(x, "open", value)
+            if not self._valid(new, new.grasp)(new.q):
+                raise StepFailure(f"the door of {x} hits the robot when it swings", ("door_blocked", x))
+        return segs + [self._hold(new, DOOR_SECONDS)], new
 
     def level(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         name = step.action
@@ -50,8 +60,11 @@ class LevelMixin:
                       new.level_z, new.grasp, tuple(sorted(set(ignored))), "", (0.0, dz / CLIMB_SPEED))
         segs.append(seg)
         geo = new
-        if name.startswith("leave"):
-            s, geo = self.drive(geo, self._free_base(geo, step.args[0], ignored), step.args[0], ignored=ignored)
+        stuck = name == "climb_down" and not self._valid(geo, geo.grasp)(geo.q)
+        if name.startswith("leave") or stuck:
+            # off the lift / the climbable it stood on (the robot's base overlaps it): drive clear
+            clear = self._free_base(geo, step.args[0], () if stuck else ignored)
+            s, geo = self.drive(geo, clear, step.args[0], ignored=ignored)
             segs += s
             geo = geo.with_level(new_level, lvl.z, ())
         return segs, geo

@@ -14,6 +14,7 @@ from drake_scenes.grasps import ToolTarget
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState, Grasp, to_matrix
+from planners.motion import PlanStats, plan_whole_body
 from planners.refine_common import (
     APPROACH,
     FUELS,
@@ -28,7 +29,11 @@ from planners.refine_common import (
 )
 from planners.refine_worlds import pose_of
 from tamp.plan import Step
+from tamp.footprint import Footprint
 from tamp.state import ON, Pose, State
+
+
+MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object is really held
 
 
 class ManipMixin:
@@ -176,13 +181,18 @@ class ManipMixin:
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
             if sol is None:
                 continue
-            drivable = self._valid(geo, g)(np.r_[sol.base, geo.arm])
-            if not drivable:
-                continue
+            q = np.r_[sol.base, sol.arm_q]
             # IK ignores the held object: it must not pass through the robot (a wide box by the chassis)
-            if self._held_hits_robot(geo, g, np.r_[sol.base, sol.arm_q], lvl.z):
+            if self._held_hits_robot(geo, g, q, lvl.z):
                 continue
-            if self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
+            # nor overlap anything at its spot (a chair against the wall): the approach that ends
+            # there is checked on the real geometry with the object held
+            self.val.sync(geo, g)
+            if not self.val.free(q, lvl.z):
+                continue
+            if self._carry_arm(geo, sol, st) is None:
+                continue
+            if self._valid(geo, None)(q):
                 found = sol
                 break
             if fallback is None:
@@ -200,10 +210,59 @@ class ManipMixin:
                 return True
         return False
 
+    def _carry_arm(self, geo: GeoState, sol, sym: State | None = None) -> np.ndarray | None:
+        """The arm posture the robot drives to `sol`'s base in, holding what it holds: the carry
+        posture it has, else (a wide object held far out would hit what the spot stands by) the
+        pre-place posture, the object lifted LIFT above its spot; None when neither fits there.
+        Memoised per solution, so the move before a place drives in the same posture."""
+        g = geo.grasp
+        if g is None:
+            return np.asarray(rm.Q_TUCKED)
+        key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
+        if key in self._carry:
+            return self._carry[key]
+        out = None
+        if self._valid(geo, g)(np.r_[sol.base, geo.arm]):
+            out = np.asarray(geo.arm, dtype=float)
+        elif sym is not None:
+            q = np.r_[sol.base, sol.arm_q]
+            for dz in (LIFT, 2.0 * LIFT):
+                pre = self.offset_config(sym, q, sol.level_z, (0.0, 0.0, dz), g.names)
+                if pre is not None and self._valid(geo, g)(pre) and not self._held_hits_robot(geo, g, pre, sol.level_z):
+                    out = pre[3:]
+                    break
+        self._carry[key] = out
+        return out
+
+    def to_carry(self, geo: GeoState, arm: np.ndarray, base: Sequence[float]) -> tuple[list, GeoState]:
+        """Change the carry posture to `arm` before driving to `base`: here when it fits here,
+        else one whole-body motion straight to (base, arm)."""
+        if np.max(np.abs(geo.arm - arm)) < 1e-9:
+            return [], geo
+        if self._valid(geo, geo.grasp)(np.r_[geo.base, arm]):
+            try:
+                return self.arm_to(geo, arm)
+            except StepFailure:
+                pass
+        valid = self._valid(geo, geo.grasp)
+        goal = np.r_[np.asarray(base, dtype=float), arm]
+        goal[2] = geo.base[2] + math.remainder(goal[2] - geo.base[2], 2 * math.pi)
+        t0, st = time.perf_counter(), PlanStats("whole_body")
+        path = plan_whole_body(geo.q, goal, valid, self.bounds, seed=self._seed(), time_limit=self._limit(),
+                               simplify_path=self.simplify, stats=st)
+        self._plan_stats(st, t0)
+        if path is None:
+            return [], geo   # drive in the posture it has (the drive then names what fails)
+        return [self._segment("whole_body", path, geo, geo.grasp, (), "whole_body:" + st.method)], geo.with_q(path.goal)
+
     def _fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
         """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
         in a straight approach checked on the real geometry: fingers near a table top are fine);
         `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
+        if geo.grasp is not None and not touch:
+            key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
+            if key in self._carry:
+                return self._carry[key] is not None
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
 
@@ -239,7 +298,12 @@ class ManipMixin:
         return found
 
     def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
-        """A floor spot beside `near` that IK reaches (the oracle's floor placement, spot given)."""
+        """The first floor spot beside `near` that IK reaches (see `_drop_answers`)."""
+        return next(self._drop_answers(st, obj, near, level), ReachAnswer(False))
+
+    def _drop_answers(self, st: State, obj: str, near: str, level: str, tries: int = 24):
+        """Floor spots beside `near` that IK reaches (the oracle's floor placement, spot given),
+        seeded; each spot keeps the object inside the room and off the furniture's footprints."""
         from drake_scenes import grasps as gr
         cat = self.scene.catalogue
         lvl = self.oracle.level(st, level)
@@ -252,20 +316,30 @@ class ManipMixin:
         base_z = st.poses["upper_floor"].z + cat["upper_floor"].size[2] if (
             level != "floor" and "upper_floor" in st.poses and level == "upper_floor") else 0.0
         if np_ is None:
-            return ReachAnswer(False)
-        ext = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1]) + 0.15
+            return
         region = self.oracle.base_region(lvl)
         allowed = lambda x, y: region(x, y) and self.bounds.contains_base((x, y))
-        for k in range(8):
+        riders = set(st.carried_with(obj))
+        others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n not in (obj, near)
+                  and cat[n].shape not in ("floor", "patch", "switch") and n != level
+                  and abs(st.poses[n].z - base_z) < 0.05]
+        (x0, x1), (y0, y1) = self.bounds.x, self.bounds.y
+        room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
+        base = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1])
+        # yaw offsets first try the target's axes: an object squared to it sits closest
+        for k in range(tries):
+            ext = base + (0.15, 0.25, 0.4)[min(k // 8, 2)]
             a = rng.uniform(0, 2 * math.pi)
             spot = Pose(np_.x + ext * math.cos(a), np_.y + ext * math.sin(a), base_z, np_.yaw)
             if not allowed(spot.x, spot.y):
                 continue   # a spot behind the wall
+            fp = Footprint(spot.x, spot.y, o.size[0] + 0.04, o.size[1] + 0.04, spot.yaw)
+            if not room.contains(fp, margin=0.12) or any(fp.overlaps(f) for f in others):
+                continue   # the object itself would stand in a wall or on furniture
             sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.seed + k, ignore=ignore, max_bases=3,
                            allowed=allowed)
             if sol is not None:   # a reachable spot; the held pose is solved by _place_ik
-                return ReachAnswer(True, sol, spot)
-        return ReachAnswer(False)
+                yield ReachAnswer(True, sol, spot)
 
     # ---- the families -----------------------------------------------------------------
     def manip_solution(self, step: Step, sym: State, geo: GeoState,
@@ -296,6 +370,18 @@ class ManipMixin:
         if fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
             sol = self._place_ik(sym, geo, ans.place_pose)
+            if sol is None and name == "drop":
+                # the floor has other spots: try a few more as the object is really held
+                st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+                for k, alt in enumerate(self._drop_answers(st, a[0], a[1], sym.robot_on())):
+                    if k == 0:
+                        continue   # the spot just tried
+                    if k > MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+                        break
+                    sol = self._place_ik(sym, geo, alt.place_pose)
+                    if sol is not None:
+                        ans = alt
+                        break
             if sol is None:
                 raise StepFailure(f"IK cannot set {a[0]} down at its spot as it is held",
                             ("cannot_place", a[0], PLACES.get(name, ON), a[1], sym.robot_on()))
@@ -320,7 +406,13 @@ class ManipMixin:
         if not tip and not self._fits(geo, sol, ()):
             raise StepFailure(f"the base pose IK found for {name}({', '.join(a)}) collides as the robot drives there "
                         "(arm in its travel posture)", self._blocked(step, sym))
-        segs, geo = self.drive(geo, q_sol[:3], step.args[0])
+        segs = []
+        if geo.grasp is not None and not tip:
+            arm = self._carry_arm(geo, sol)
+            if arm is not None:
+                segs, geo = self.to_carry(geo, arm, q_sol[:3])
+        s, geo = self.drive(geo, q_sol[:3], step.args[0])
+        segs += s
         obj = a[0]
         touch: tuple[str, ...] = (obj,)
         held = geo.grasp
@@ -389,12 +481,7 @@ class ManipMixin:
         (it collides on the way) and sets it down on the floor beside `y`."""
         o, y, f = step.args
         segs, geo = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        ans = self._drop_answer(st, o, y, f)
-        if not ans.ok:
-            raise StepFailure(f"no free floor spot by {y} to push {o} to", ("cannot_drop", o, y))
-        s, geo = self.manipulate(i, Step("drop", (o, y, f), 0.0), sym, sym_after, geo,
-                                 answer=ReachAnswer(True, ans.solution, ans.place_pose))
+        s, geo = self.manipulate(i, Step("drop", (o, y, f), 0.0), sym, sym_after, geo)
         return segs + s, geo
 
 
