@@ -297,6 +297,48 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
+    def _resting_footprints(self, st: State, geo: GeoState, obj: str, z: float) -> list[Footprint]:
+        """Footprints of the objects (bar `obj` and what it carries) resting at height z."""
+        cat = self.scene.catalogue
+        skip = {obj, *st.carried_with(obj)} | (set(geo.grasp.names) if geo.grasp else set())
+        return [Footprint(p.x, p.y, cat[n].size[0], cat[n].size[1], p.yaw) for n, p in geo.poses.items()
+                if n not in skip and n in cat and abs(p.z - z) < 0.03 and cat[n].shape not in ("patch", "switch")]
+
+    def _spot_taken(self, st: State, geo: GeoState, obj: str, spot: Pose | None) -> bool:
+        """Whether another object already stands where the oracle would put `obj`."""
+        if spot is None:
+            return False
+        o = self.scene.catalogue[obj]
+        fp = Footprint(spot.x, spot.y, o.size[0] + 0.02, o.size[1] + 0.02, spot.yaw)
+        return any(fp.overlaps(f) for f in self._resting_footprints(st, geo, obj, spot.z))
+
+    def _free_place_spots(self, st: State, geo: GeoState, obj: str, relation: str, support: str,
+                          near: Pose | None) -> list[Pose]:
+        """Free spots for `obj` on / inside `support` at the height of `near` (the oracle's spot),
+        clear of what already rests there, nearest to `near` first (it lies by the open side)."""
+        from drake_scenes import grasps as gr
+        from tamp.scenes import support_surface
+        cat = self.scene.catalogue
+        s = cat[support]
+        states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
+                  for n in st.poses}
+        kind = "in" if relation != ON else "on"
+        levels = list(range(len(s.levels))) if kind == "in" and len(s.levels) > 1 else [None]
+        rng = np.random.default_rng(self.seed + 11)
+        out: list[Pose] = []
+        for lv in levels:
+            try:
+                surf = support_surface(cat, dict(st.poses), states, support, kind, lv)
+            except (ValueError, KeyError, IndexError):
+                continue
+            if near is not None and abs(surf.z - near.z) > 0.03:
+                continue
+            others = self._resting_footprints(st, geo, obj, surf.z)
+            out += gr.free_spots(cat[obj], surf.rect, surf.z, others, rng, count=12, gap=0.04)
+        if near is not None:
+            out.sort(key=lambda p: math.hypot(p.x - near.x, p.y - near.y))
+        return out
+
     def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
         """The first floor spot beside `near` that IK reaches (see `_drop_answers`)."""
         return next(self._drop_answers(st, obj, near, level), ReachAnswer(False))
@@ -369,7 +411,22 @@ class ManipMixin:
         sol = ans.solution
         if fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
-            sol = self._place_ik(sym, geo, ans.place_pose)
+            st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+            sol = None
+            if name in PLACES and not self._spot_taken(st, geo, a[0], ans.place_pose):
+                sol = self._place_ik(sym, geo, ans.place_pose)
+            elif name not in PLACES:
+                sol = self._place_ik(sym, geo, ans.place_pose)
+            if sol is None and name in PLACES and name != "drop" and not self.scene.catalogue[a[1]].has("wall"):
+                # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
+                # the object is really held: other free spots on / in the support, nearest first
+                for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], ans.place_pose)):
+                    if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+                        break
+                    sol = self._place_ik(sym, geo, spot)
+                    if sol is not None:
+                        ans = ReachAnswer(True, ans.solution, spot)
+                        break
             if sol is None and name == "drop":
                 # the floor has other spots: try a few more as the object is really held
                 st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})

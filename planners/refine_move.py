@@ -58,13 +58,14 @@ class MoveMixin:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""
         step = steps[i]
         place = step.args[0]
-        target = None
+        target = sol = None
         doors = []
         for j in range(i + 1, len(steps)):
             fam = family(steps[j].action)
             if fam in ("pick", "place", "press", "operate", "push"):
                 nxt = Step("pick_up", (steps[j].args[0], steps[j].args[2]), 0.0) if fam == "push" else steps[j]
-                target = self._lookahead_base(nxt, syms[j], geo, doors)
+                sol = self._lookahead_solution(nxt, syms[j], geo, doors)
+                target = None if sol is None else np.array(sol.base)
                 break
             if fam == "door":
                 doors.append(steps[j].args[0])
@@ -76,11 +77,19 @@ class MoveMixin:
             also = tuple(geo.with_joint(d, "open", not geo.joints.get((d, "open"), False)) for d in doors
                          if (d, "open") in geo.joints)
             target = np.array(self._free_base(geo, place, also=also))
-        return self.drive(geo, target, place)
+        segs = []
+        if sol is not None and geo.grasp is not None:
+            # a wide held object may have to come in low, in its pre-place posture
+            arm = self._carry_arm(geo, sol)
+            if arm is not None:
+                segs, geo = self.to_carry(geo, arm, target)
+        s, geo = self.drive(geo, target, place)
+        return segs + s, geo
 
-    def _lookahead_base(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]) -> np.ndarray | None:
-        """The base the next manipulation starts from (as `manipulate` will solve it, after the
-        doors in between swing), or None when there is none the robot can drive to and stand at."""
+    def _lookahead_solution(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]):
+        """The IK solution the next manipulation starts from (as `manipulate` will solve it, after
+        the doors in between swing), or None when its base is not one the robot can drive to and
+        stand at."""
         after = geo
         for d in doors:
             if (d, "open") in after.joints:
@@ -96,5 +105,5 @@ class MoveMixin:
         # tool's tip solution is checked with its own posture by _solve_tip)
         if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
             return None
-        return np.array(sol.base)
+        return sol
 
