@@ -34,6 +34,13 @@ from tamp.state import ON, Pose, State
 
 
 MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object is really held
+MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
+
+
+def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
+    """Whether `base` is (within 5 cm) one of the bases already tried."""
+    return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
+               for b in exclude)
 
 
 class ManipMixin:
@@ -149,7 +156,7 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
-    def _place_ik(self, sym: State, geo: GeoState, spot: Pose):
+    def _place_ik(self, sym: State, geo: GeoState, spot: Pose, exclude: Sequence = ()):
         """Whole-body IK putting the held object at `spot` (yaw or yaw + pi), released just above it."""
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
@@ -174,10 +181,13 @@ class ManipMixin:
         # IK checks the real geometry, planning the inflated one: take a base whose solution fits
         # both; more bases on wider rings than the oracle tries, and as the last resort a solution
         # that only the real geometry accepts (its arm motion is then planned on the real geometry)
-        for base in ik.base_ring(centre[:2], lvl.z, rng, count=20, allowed=self.oracle.base_region(lvl),
-                                 radii=(0.45, 0.55, 0.65, 0.75, 0.85)):
+        for base in self._near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
+                                                       allowed=self.oracle.base_region(lvl),
+                                                       radii=(0.45, 0.55, 0.65, 0.75, 0.85))):
             if time.perf_counter() > self.deadline:
                 break
+            if _excluded(base, exclude):
+                continue
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
             if sol is None:
                 continue
@@ -199,6 +209,12 @@ class ManipMixin:
                 fallback = sol
         self.stats.ik_s += time.perf_counter() - t0
         return found or fallback
+
+    @staticmethod
+    def _near_first(geo: GeoState, bases) -> list:
+        """Candidate bases nearest the robot first: a short drive, and seldom one into a pocket
+        between furniture that the robot cannot drive into."""
+        return sorted(bases, key=lambda b: math.hypot(b[0] - geo.base[0], b[1] - geo.base[1]))
 
     def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
         """Whether an object held with `g` overlaps the robot's own links at q9 (planner's world)."""
@@ -266,7 +282,7 @@ class ManipMixin:
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
 
-    def _refit(self, step: Step, sym: State, geo: GeoState):
+    def _refit(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()):
         """Whole-body IK for a pick / press on more bases, keeping one the inflated world admits."""
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
@@ -286,10 +302,13 @@ class ManipMixin:
         rng = np.random.default_rng(self.seed + 1)
         found = None
         centre = np.mean([t.centre for t in targets], axis=0)
-        for base in ik.base_ring(centre[:2], lvl.z, rng, count=20, allowed=self.oracle.base_region(lvl),
-                                 radii=(0.45, 0.55, 0.65, 0.75, 0.85)):
+        for base in self._near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
+                                                       allowed=self.oracle.base_region(lvl),
+                                                       radii=(0.45, 0.55, 0.65, 0.75, 0.85))):
             if time.perf_counter() > self.deadline:
                 break
+            if _excluded(base, exclude):
+                continue
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
             if sol is not None and self._fits(geo, sol, ()):
                 found = sol
@@ -297,20 +316,20 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
-    def _resting_footprints(self, st: State, geo: GeoState, obj: str, z: float) -> list[Footprint]:
-        """Footprints of the objects (bar `obj` and what it carries) resting at height z."""
+    def _resting_footprints(self, st: State, geo: GeoState, obj: str, z: float, support: str) -> list[Footprint]:
+        """Footprints of the objects (bar `obj`, what it carries and the support) resting at height z."""
         cat = self.scene.catalogue
-        skip = {obj, *st.carried_with(obj)} | (set(geo.grasp.names) if geo.grasp else set())
+        skip = {obj, support, *st.carried_with(obj)} | (set(geo.grasp.names) if geo.grasp else set())
         return [Footprint(p.x, p.y, cat[n].size[0], cat[n].size[1], p.yaw) for n, p in geo.poses.items()
                 if n not in skip and n in cat and abs(p.z - z) < 0.03 and cat[n].shape not in ("patch", "switch")]
 
-    def _spot_taken(self, st: State, geo: GeoState, obj: str, spot: Pose | None) -> bool:
+    def _spot_taken(self, st: State, geo: GeoState, obj: str, spot: Pose | None, support: str) -> bool:
         """Whether another object already stands where the oracle would put `obj`."""
         if spot is None:
             return False
         o = self.scene.catalogue[obj]
         fp = Footprint(spot.x, spot.y, o.size[0] + 0.02, o.size[1] + 0.02, spot.yaw)
-        return any(fp.overlaps(f) for f in self._resting_footprints(st, geo, obj, spot.z))
+        return any(fp.overlaps(f) for f in self._resting_footprints(st, geo, obj, spot.z, support))
 
     def _free_place_spots(self, st: State, geo: GeoState, obj: str, relation: str, support: str,
                           near: Pose | None) -> list[Pose]:
@@ -333,10 +352,14 @@ class ManipMixin:
                 continue
             if near is not None and abs(surf.z - near.z) > 0.03:
                 continue
-            others = self._resting_footprints(st, geo, obj, surf.z)
-            out += gr.free_spots(cat[obj], surf.rect, surf.z, others, rng, count=12, gap=0.04)
-        if near is not None:
-            out.sort(key=lambda p: math.hypot(p.x - near.x, p.y - near.y))
+            others = self._resting_footprints(st, geo, obj, surf.z, support)
+            # wide gaps first: the fingers open beside the object and the planner's copy of
+            # every object is inflated (2 cm each), so a snug spot is seldom reachable
+            for gap in (0.14, 0.04):
+                found = gr.free_spots(cat[obj], surf.rect, surf.z, others, rng, count=12, gap=gap)
+                if near is not None:
+                    found.sort(key=lambda p: math.hypot(p.x - near.x, p.y - near.y))
+                out += found
         return out
 
     def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
@@ -385,14 +408,14 @@ class ManipMixin:
 
     # ---- the families -----------------------------------------------------------------
     def manip_solution(self, step: Step, sym: State, geo: GeoState,
-                       answer: ReachAnswer | None = None) -> tuple[ReachAnswer, object]:
+                       answer: ReachAnswer | None = None, exclude: Sequence = ()) -> tuple[ReachAnswer, object]:
         """The oracle's answer and the IK solution a manipulation really starts from in `geo`
         (placed as actually held, refitted where the inflated world rejects the oracle's base);
         memoised so that the move before it drives to the very same base."""
         key = None
         if answer is None:
             arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
-            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on())
+            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on(), tuple(exclude))
             hit = self._solutions.get(key)
             if hit is not None:
                 return hit
@@ -413,17 +436,17 @@ class ManipMixin:
             # the oracle's IK may grasp differently: put the object down as it is actually held
             st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
             sol = None
-            if name in PLACES and not self._spot_taken(st, geo, a[0], ans.place_pose):
-                sol = self._place_ik(sym, geo, ans.place_pose)
+            if name in PLACES and not self._spot_taken(st, geo, a[0], ans.place_pose, a[1]):
+                sol = self._place_ik(sym, geo, ans.place_pose, exclude)
             elif name not in PLACES:
-                sol = self._place_ik(sym, geo, ans.place_pose)
+                sol = self._place_ik(sym, geo, ans.place_pose, exclude)
             if sol is None and name in PLACES and name != "drop" and not self.scene.catalogue[a[1]].has("wall"):
                 # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
                 # the object is really held: other free spots on / in the support, nearest first
                 for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], ans.place_pose)):
                     if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
                         break
-                    sol = self._place_ik(sym, geo, spot)
+                    sol = self._place_ik(sym, geo, spot, exclude)
                     if sol is not None:
                         ans = ReachAnswer(True, ans.solution, spot)
                         break
@@ -435,16 +458,20 @@ class ManipMixin:
                         continue   # the spot just tried
                     if k > MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
                         break
-                    sol = self._place_ik(sym, geo, alt.place_pose)
+                    sol = self._place_ik(sym, geo, alt.place_pose, exclude)
                     if sol is not None:
                         ans = alt
                         break
             if sol is None:
                 raise StepFailure(f"IK cannot set {a[0]} down at its spot as it is held",
                             ("cannot_place", a[0], PLACES.get(name, ON), a[1], sym.robot_on()))
-        if fam in ("pick", "press") and not tip and not self._fits(geo, sol, ()):
-            # the oracle's base is fine on the real geometry but not on the planner's inflated copy
-            sol = self._refit(step, sym, geo) or sol
+        if fam in ("pick", "press") and not tip and (exclude or not self._fits(geo, sol, ())):
+            # the oracle's base is fine on the real geometry but not on the planner's inflated
+            # copy, or its approach / retreat failed (exclude): another base
+            sol = self._refit(step, sym, geo, exclude) or (None if exclude else sol)
+            if sol is None:
+                raise StepFailure(f"IK found no other grasp base for {a[0]} from level {sym.robot_on()}",
+                                  self._blocked(step, sym))
         out = (ans, sol)
         if key is not None:
             self._solutions[key] = out
@@ -452,9 +479,24 @@ class ManipMixin:
 
     def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
                    answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
+        """A pick / place / press / operate from the base of its IK solution; a pick or place
+        whose approach, retreat or arm motion fails there is retried from other bases."""
+        exclude: list = []
+        for attempt in range(MAX_BASE_RETRIES + 1):
+            ans, sol = self.manip_solution(step, sym, geo, answer, tuple(exclude))
+            try:
+                return self._manipulate_at(step, sym, geo, ans, sol)
+            except StepFailure as f:
+                retry = f.blocked[:1] in (("no_approach",), ("no_retreat",), ("no_arm_path",))
+                if (not retry or attempt == MAX_BASE_RETRIES or family(step.action) not in ("pick", "place")
+                        or answer is not None or time.perf_counter() > self.deadline):
+                    raise
+                exclude.append(tuple(sol.base))
+        raise AssertionError("unreachable")
+
+    def _manipulate_at(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, sol) -> tuple[list, GeoState]:
         fam, name, a = family(step.action), step.action, step.args
         tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
-        ans, sol = self.manip_solution(step, sym, geo, answer)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         ("level_mismatch", sym.robot_on()))
