@@ -50,6 +50,7 @@ class RefinerBase:
         self._tips: dict = {}
         self._solutions: dict = {}
         self._carry: dict = {}
+        self._unreachable: dict = {}   # env key -> bases no base path reached (pockets between furniture)
 
     # ---- helpers ------------------------------------------------------------------
     def _seed(self) -> int:

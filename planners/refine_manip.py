@@ -181,9 +181,9 @@ class ManipMixin:
         # IK checks the real geometry, planning the inflated one: take a base whose solution fits
         # both; more bases on wider rings than the oracle tries, and as the last resort a solution
         # that only the real geometry accepts (its arm motion is then planned on the real geometry)
-        for base in self._near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
-                                                       allowed=self.oracle.base_region(lvl),
-                                                       radii=(0.45, 0.55, 0.65, 0.75, 0.85))):
+        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
+                                                            allowed=self.oracle.base_region(lvl),
+                                                            radii=(0.45, 0.55, 0.65, 0.75, 0.85)), centre):
             if time.perf_counter() > self.deadline:
                 break
             if _excluded(base, exclude):
@@ -215,6 +215,14 @@ class ManipMixin:
         """Candidate bases nearest the robot first: a short drive, and seldom one into a pocket
         between furniture that the robot cannot drive into."""
         return sorted(bases, key=lambda b: math.hypot(b[0] - geo.base[0], b[1] - geo.base[1]))
+
+    @staticmethod
+    def _ring_near_first(geo: GeoState, bases, centre) -> list:
+        """Ring bases ring by ring (the inner rings reach best), the robot's side first on each."""
+        def key(b):
+            ring = round(math.hypot(b[0] - centre[0], b[1] - centre[1]) / 0.1)
+            return ring, math.hypot(b[0] - geo.base[0], b[1] - geo.base[1])
+        return sorted(bases, key=key)
 
     def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
         """Whether an object held with `g` overlaps the robot's own links at q9 (planner's world)."""
@@ -302,9 +310,9 @@ class ManipMixin:
         rng = np.random.default_rng(self.seed + 1)
         found = None
         centre = np.mean([t.centre for t in targets], axis=0)
-        for base in self._near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
-                                                       allowed=self.oracle.base_region(lvl),
-                                                       radii=(0.45, 0.55, 0.65, 0.75, 0.85))):
+        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
+                                                            allowed=self.oracle.base_region(lvl),
+                                                            radii=(0.45, 0.55, 0.65, 0.75, 0.85)), centre):
             if time.perf_counter() > self.deadline:
                 break
             if _excluded(base, exclude):
@@ -413,6 +421,7 @@ class ManipMixin:
         (placed as actually held, refitted where the inflated world rejects the oracle's base);
         memoised so that the move before it drives to the very same base."""
         key = None
+        exclude = tuple(exclude) + tuple(self._unreachable.get(geo.env_key(), ()))
         if answer is None:
             arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
             key = (step.action, step.args, geo.env_key(), arm, sym.robot_on(), tuple(exclude))
@@ -487,7 +496,7 @@ class ManipMixin:
             try:
                 return self._manipulate_at(step, sym, geo, ans, sol)
             except StepFailure as f:
-                retry = f.blocked[:1] in (("no_approach",), ("no_retreat",), ("no_arm_path",))
+                retry = f.blocked[:1] in (("no_approach",), ("no_retreat",), ("no_arm_path",), ("no_path",))
                 if (not retry or attempt == MAX_BASE_RETRIES or family(step.action) not in ("pick", "place")
                         or answer is not None or time.perf_counter() > self.deadline):
                     raise

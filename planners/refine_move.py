@@ -58,6 +58,21 @@ class MoveMixin:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""
         step = steps[i]
         place = step.args[0]
+        for attempt in range(3):
+            target, sol = self._move_target(i, steps, syms, geo)
+            try:
+                return self._move_to(geo, place, target, sol)
+            except StepFailure as f:
+                if sol is None or f.blocked[:1] != ("no_path",) or attempt == 2:
+                    raise
+                # a base in a pocket the robot cannot drive into: the next manipulation from another
+                self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+        raise AssertionError("unreachable")
+
+    def _move_target(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState):
+        """The base a move drives to (that of the manipulation it leads to, if any) and that IK solution."""
+        step = steps[i]
+        place = step.args[0]
         target = sol = None
         doors = []
         for j in range(i + 1, len(steps)):
@@ -77,6 +92,9 @@ class MoveMixin:
             also = tuple(geo.with_joint(d, "open", not geo.joints.get((d, "open"), False)) for d in doors
                          if (d, "open") in geo.joints)
             target = np.array(self._free_base(geo, place, also=also))
+        return target, sol
+
+    def _move_to(self, geo: GeoState, place: str, target: np.ndarray, sol) -> tuple[list, GeoState]:
         segs = []
         if sol is not None and geo.grasp is not None:
             # a wide held object may have to come in low, in its pre-place posture
