@@ -156,8 +156,9 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
-    def _place_ik(self, sym: State, geo: GeoState, spot: Pose, exclude: Sequence = ()):
-        """Whole-body IK putting the held object at `spot` (yaw or yaw + pi), released just above it."""
+    def _place_ik(self, sym: State, geo: GeoState, spot: Pose, exclude: Sequence = (), drop: float = 0.0):
+        """Whole-body IK putting the held object at `spot` (yaw or yaw + pi), released just above it
+        (`drop` m higher for a bin: let go above the rim, it falls to the spot)."""
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
         g = geo.grasp
@@ -167,7 +168,7 @@ class ManipMixin:
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
         targets = []
         for turn in (0.0, math.pi):
-            X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT, spot.yaw + turn))
+            X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT + drop, spot.yaw + turn))
             X_WT = X_WO @ X_OG @ X_GT
             p, R = X_WT.translation(), X_WT.rotation().matrix()
             targets.append(ToolTarget(f"place_held{'_turned' if turn else ''}", tuple(p - 0.004), tuple(p + 0.004),
@@ -324,6 +325,14 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
+    def _bin_drop(self, obj: str, bin_: str, spot: Pose) -> float:
+        """How far above its spot an object is let go into a bin: its bottom 5 cm above the rim
+        (an arm cannot reach down into a deep dumpster; the object falls to the spot)."""
+        cat = self.scene.catalogue
+        p = self.scene.poses.get(bin_)
+        rim = (p.z if p is not None else 0.0) + cat[bin_].size[2]
+        return max(0.0, rim + 0.05 - spot.z)
+
     def _resting_footprints(self, st: State, geo: GeoState, obj: str, z: float, support: str) -> list[Footprint]:
         """Footprints of the objects (bar `obj`, what it carries and the support) resting at height z."""
         cat = self.scene.catalogue
@@ -444,18 +453,19 @@ class ManipMixin:
         if fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
             st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+            drop = self._bin_drop(a[0], a[1], ans.place_pose) if name == "place_in_bin" else 0.0
             sol = None
             if name in PLACES and not self._spot_taken(st, geo, a[0], ans.place_pose, a[1]):
-                sol = self._place_ik(sym, geo, ans.place_pose, exclude)
+                sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
             elif name not in PLACES:
-                sol = self._place_ik(sym, geo, ans.place_pose, exclude)
+                sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
             if sol is None and name in PLACES and name != "drop" and not self.scene.catalogue[a[1]].has("wall"):
                 # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
                 # the object is really held: other free spots on / in the support, nearest first
                 for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], ans.place_pose)):
                     if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
                         break
-                    sol = self._place_ik(sym, geo, spot, exclude)
+                    sol = self._place_ik(sym, geo, spot, exclude, drop)
                     if sol is not None:
                         ans = ReachAnswer(True, ans.solution, spot)
                         break
@@ -467,7 +477,7 @@ class ManipMixin:
                         continue   # the spot just tried
                     if k > MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
                         break
-                    sol = self._place_ik(sym, geo, alt.place_pose, exclude)
+                    sol = self._place_ik(sym, geo, alt.place_pose, exclude, drop)
                     if sol is not None:
                         ans = alt
                         break
