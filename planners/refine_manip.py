@@ -7,7 +7,7 @@ import time
 from typing import Sequence
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 
 from drake_scenes import robot_model as rm
 from drake_scenes.grasps import ToolTarget
@@ -225,6 +225,86 @@ class ManipMixin:
             return ring, math.hypot(b[0] - geo.base[0], b[1] - geo.base[1])
         return sorted(bases, key=key)
 
+    def wall_normal(self, wall: str) -> np.ndarray:
+        """The horizontal unit normal of a wall's face towards the room's centre."""
+        from drake_scenes import grasps as gr
+        p = self.scene.poses[wall]
+        n = np.array([-math.sin(p.yaw), math.cos(p.yaw), 0.0])   # the wall's local y: its thickness
+        cx, cy = gr.room_centre(self.scene.catalogue)
+        return n if n[0] * (cx - p.x) + n[1] * (cy - p.y) >= 0.0 else -n
+
+    def _wall_place_ik(self, sym: State, geo: GeoState, wall: str, point: np.ndarray, exclude: Sequence = ()):
+        """Whole-body IK laying the held object flat against `wall` (its thinnest axis along the
+        wall's normal) as it is really held, centred at the height and place along the wall of
+        `point` (the oracle's press point), let go 1.5 cm off the face."""
+        t0 = time.perf_counter()
+        g = geo.grasp
+        cat = self.scene.catalogue
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        size = np.asarray(cat[g.name].size, dtype=float)
+        n = self.wall_normal(wall)
+        wp, w = self.scene.poses[wall], cat[wall]
+        t = np.array([math.cos(wp.yaw), math.sin(wp.yaw), 0.0])
+        u = np.array([0.0, 0.0, 1.0])
+        # the point on the face nearest the oracle's press point
+        face = np.array([wp.x, wp.y, 0.0]) + n * (0.5 * w.size[1])
+        along = float(np.dot(np.asarray(point[:3]) - face, t))
+        k = int(np.argmin(size))
+        i, j = [a for a in range(3) if a != k]
+        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
+        targets = []
+        for sk in (1.0, -1.0):
+            for ai in (t, -t, u, -u):
+                R = np.zeros((3, 3))
+                R[:, k], R[:, i] = sk * n, ai
+                R[:, j] = np.cross(R[:, k], R[:, i]) if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else np.cross(R[:, i], R[:, k])
+                if np.linalg.det(R) < 0:
+                    R[:, j] = -R[:, j]
+                vertical = abs(np.dot(R[:, i], u)) * size[i] + abs(np.dot(R[:, j], u)) * size[j]
+                h = max(float(point[2]), 0.5 * vertical + 0.15)
+                c = face + t * along + n * (0.5 * size[k] + 0.015)
+                c[2] = h
+                X_WO = RigidTransform(RotationMatrix(R), c)
+                X_WT = X_WO @ X_OG @ X_GT
+                Rt, pt = X_WT.rotation().matrix(), X_WT.translation()
+                # the gripper faces the wall (the robot stands in the room), never up
+                if np.dot(Rt[:, 2], -n) < -0.2 or Rt[2, 2] > 0.5:
+                    continue
+                targets.append(ToolTarget("wall_held", tuple(pt - 0.004), tuple(pt + 0.004),
+                                          (((0.0, 0.0, 1.0), tuple(Rt[:, 2]), 0.0, 0.02),
+                                           ((0.0, 1.0, 0.0), tuple(Rt[:, 1]), 0.0, 0.02))))
+        if not targets:
+            return None
+        ignore = [gid for n_ in g.names if n_ in world.geometry_ids for gid in world.geometry_ids[n_]]
+        lvl = self.oracle.level(st, sym.robot_on())
+        centre = np.mean([tt.centre for tt in targets], axis=0)
+        rng = np.random.default_rng(self.seed)
+        found = None
+        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=16,
+                                                            allowed=self.oracle.base_region(lvl),
+                                                            radii=(0.5, 0.6, 0.7, 0.8)), centre):
+            if time.perf_counter() > self.deadline:
+                break
+            if _excluded(base, exclude):
+                continue
+            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+            if sol is None:
+                continue
+            q = np.r_[sol.base, sol.arm_q]
+            if self._held_hits_robot(geo, g, q, lvl.z):
+                continue
+            self.val.sync(geo, g)
+            if not self.val.free(q, lvl.z):
+                continue
+            if self._carry_arm(geo, sol, st, away=n) is None:
+                continue
+            found = sol
+            break
+        self.stats.ik_s += time.perf_counter() - t0
+        return found
+
     def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
         """Whether an object held with `g` overlaps the robot's own links at q9 (planner's world)."""
         self.fast.sync(geo, g)
@@ -235,10 +315,11 @@ class ManipMixin:
                 return True
         return False
 
-    def _carry_arm(self, geo: GeoState, sol, sym: State | None = None) -> np.ndarray | None:
+    def _carry_arm(self, geo: GeoState, sol, sym: State | None = None, away=None) -> np.ndarray | None:
         """The arm posture the robot drives to `sol`'s base in, holding what it holds: the carry
         posture it has, else (a wide object held far out would hit what the spot stands by) the
-        pre-place posture, the object lifted LIFT above its spot; None when neither fits there.
+        pre-place posture, the object lifted LIFT above its spot (moved `away` from a wall);
+        None when neither fits there.
         Memoised per solution, so the move before a place drives in the same posture."""
         g = geo.grasp
         if g is None:
@@ -251,8 +332,9 @@ class ManipMixin:
             out = np.asarray(geo.arm, dtype=float)
         elif sym is not None:
             q = np.r_[sol.base, sol.arm_q]
+            d = np.array([0.0, 0.0, 1.0]) if away is None else np.asarray(away, dtype=float)
             for dz in (LIFT, 2.0 * LIFT):
-                pre = self.offset_config(sym, q, sol.level_z, (0.0, 0.0, dz), g.names)
+                pre = self.offset_config(sym, q, sol.level_z, dz * d, g.names)
                 if pre is not None and self._valid(geo, g)(pre) and not self._held_hits_robot(geo, g, pre, sol.level_z):
                     out = pre[3:]
                     break
@@ -450,7 +532,14 @@ class ManipMixin:
         else:
             ans = answer if answer is not None else self.solution(step, sym, geo)
         sol = ans.solution
-        if fam == "place" and ans.place_pose is not None and geo.grasp is not None:
+        if name in WALL_PLACES and geo.grasp is not None:
+            # the oracle presses the fingertips to the wall: lay the object itself flat on it
+            X = self._tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
+            sol = self._wall_place_ik(sym, geo, a[1], X.translation(), exclude)
+            if sol is None:
+                raise StepFailure(f"IK cannot lay {a[0]} flat on {a[1]} as it is held",
+                                  ("cannot_place", a[0], ON, a[1], sym.robot_on()))
+        elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
             st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
             drop = self._bin_drop(a[0], a[1], ans.place_pose) if name == "place_in_bin" else 0.0
@@ -539,6 +628,10 @@ class ManipMixin:
         X = self._tool_pose(q_sol, geo.level_z)
         back = -APPROACH * X.rotation().matrix()[:, 2]
         up = np.array([0.0, 0.0, LIFT])
+        if name in WALL_PLACES:
+            # onto the wall and off it again along its normal
+            back = APPROACH * self.wall_normal(a[1])
+            up = LIFT * self.wall_normal(a[1])
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
         pre = real_pre = None
         for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
