@@ -7,13 +7,14 @@ import time
 from typing import Sequence
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 
 from drake_scenes import robot_model as rm
 from drake_scenes.grasps import ToolTarget
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState, Grasp, to_matrix
+from planners.motion import PlanStats, plan_whole_body
 from planners.refine_common import (
     APPROACH,
     FUELS,
@@ -28,7 +29,18 @@ from planners.refine_common import (
 )
 from planners.refine_worlds import pose_of
 from tamp.plan import Step
+from tamp.footprint import Footprint
 from tamp.state import ON, Pose, State
+
+
+MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object is really held
+MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
+
+
+def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
+    """Whether `base` is (within 5 cm) one of the bases already tried."""
+    return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
+               for b in exclude)
 
 
 class ManipMixin:
@@ -144,8 +156,9 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
-    def _place_ik(self, sym: State, geo: GeoState, spot: Pose):
-        """Whole-body IK putting the held object at `spot` (yaw or yaw + pi), released just above it."""
+    def _place_ik(self, sym: State, geo: GeoState, spot: Pose, exclude: Sequence = (), drop: float = 0.0):
+        """Whole-body IK putting the held object at `spot` (yaw or yaw + pi), released just above it
+        (`drop` m higher for a bin: let go above the rim, it falls to the spot)."""
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
         g = geo.grasp
@@ -155,7 +168,7 @@ class ManipMixin:
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
         targets = []
         for turn in (0.0, math.pi):
-            X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT, spot.yaw + turn))
+            X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT + drop, spot.yaw + turn))
             X_WT = X_WO @ X_OG @ X_GT
             p, R = X_WT.translation(), X_WT.rotation().matrix()
             targets.append(ToolTarget(f"place_held{'_turned' if turn else ''}", tuple(p - 0.004), tuple(p + 0.004),
@@ -169,26 +182,128 @@ class ManipMixin:
         # IK checks the real geometry, planning the inflated one: take a base whose solution fits
         # both; more bases on wider rings than the oracle tries, and as the last resort a solution
         # that only the real geometry accepts (its arm motion is then planned on the real geometry)
-        for base in ik.base_ring(centre[:2], lvl.z, rng, count=20, allowed=self.oracle.base_region(lvl),
-                                 radii=(0.45, 0.55, 0.65, 0.75, 0.85)):
+        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
+                                                            allowed=self.oracle.base_region(lvl),
+                                                            radii=(0.45, 0.55, 0.65, 0.75, 0.85)), centre):
             if time.perf_counter() > self.deadline:
                 break
+            if _excluded(base, exclude):
+                continue
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
             if sol is None:
                 continue
-            drivable = self._valid(geo, g)(np.r_[sol.base, geo.arm])
-            if not drivable:
-                continue
+            q = np.r_[sol.base, sol.arm_q]
             # IK ignores the held object: it must not pass through the robot (a wide box by the chassis)
-            if self._held_hits_robot(geo, g, np.r_[sol.base, sol.arm_q], lvl.z):
+            if self._held_hits_robot(geo, g, q, lvl.z):
                 continue
-            if self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
+            # nor overlap anything at its spot (a chair against the wall): the approach that ends
+            # there is checked on the real geometry with the object held
+            self.val.sync(geo, g)
+            if not self.val.free(q, lvl.z):
+                continue
+            if self._carry_arm(geo, sol, st) is None:
+                continue
+            if self._valid(geo, None)(q):
                 found = sol
                 break
             if fallback is None:
                 fallback = sol
         self.stats.ik_s += time.perf_counter() - t0
         return found or fallback
+
+    @staticmethod
+    def _near_first(geo: GeoState, bases) -> list:
+        """Candidate bases nearest the robot first: a short drive, and seldom one into a pocket
+        between furniture that the robot cannot drive into."""
+        return sorted(bases, key=lambda b: math.hypot(b[0] - geo.base[0], b[1] - geo.base[1]))
+
+    @staticmethod
+    def _ring_near_first(geo: GeoState, bases, centre) -> list:
+        """Ring bases ring by ring (the inner rings reach best), the robot's side first on each."""
+        def key(b):
+            ring = round(math.hypot(b[0] - centre[0], b[1] - centre[1]) / 0.1)
+            return ring, math.hypot(b[0] - geo.base[0], b[1] - geo.base[1])
+        return sorted(bases, key=key)
+
+    def wall_normal(self, wall: str) -> np.ndarray:
+        """The horizontal unit normal of a wall's face towards the room's centre."""
+        from drake_scenes import grasps as gr
+        p = self.scene.poses[wall]
+        n = np.array([-math.sin(p.yaw), math.cos(p.yaw), 0.0])   # the wall's local y: its thickness
+        cx, cy = gr.room_centre(self.scene.catalogue)
+        return n if n[0] * (cx - p.x) + n[1] * (cy - p.y) >= 0.0 else -n
+
+    def _wall_place_ik(self, sym: State, geo: GeoState, wall: str, point: np.ndarray, exclude: Sequence = ()):
+        """Whole-body IK laying the held object flat against `wall` (its thinnest axis along the
+        wall's normal) as it is really held, centred at the height and place along the wall of
+        `point` (the oracle's press point), let go 1.5 cm off the face."""
+        t0 = time.perf_counter()
+        g = geo.grasp
+        cat = self.scene.catalogue
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        size = np.asarray(cat[g.name].size, dtype=float)
+        n = self.wall_normal(wall)
+        wp, w = self.scene.poses[wall], cat[wall]
+        t = np.array([math.cos(wp.yaw), math.sin(wp.yaw), 0.0])
+        u = np.array([0.0, 0.0, 1.0])
+        # the point on the face nearest the oracle's press point
+        face = np.array([wp.x, wp.y, 0.0]) + n * (0.5 * w.size[1])
+        along = float(np.dot(np.asarray(point[:3]) - face, t))
+        k = int(np.argmin(size))
+        i, j = [a for a in range(3) if a != k]
+        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
+        targets = []
+        for sk in (1.0, -1.0):
+            for ai in (t, -t, u, -u):
+                R = np.zeros((3, 3))
+                R[:, k], R[:, i] = sk * n, ai
+                R[:, j] = np.cross(R[:, k], R[:, i]) if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else np.cross(R[:, i], R[:, k])
+                if np.linalg.det(R) < 0:
+                    R[:, j] = -R[:, j]
+                vertical = abs(np.dot(R[:, i], u)) * size[i] + abs(np.dot(R[:, j], u)) * size[j]
+                h = max(float(point[2]), 0.5 * vertical + 0.15)
+                c = face + t * along + n * (0.5 * size[k] + 0.015)
+                c[2] = h
+                X_WO = RigidTransform(RotationMatrix(R), c)
+                X_WT = X_WO @ X_OG @ X_GT
+                Rt, pt = X_WT.rotation().matrix(), X_WT.translation()
+                # the gripper faces the wall (the robot stands in the room), never up
+                if np.dot(Rt[:, 2], -n) < -0.2 or Rt[2, 2] > 0.5:
+                    continue
+                targets.append(ToolTarget("wall_held", tuple(pt - 0.004), tuple(pt + 0.004),
+                                          (((0.0, 0.0, 1.0), tuple(Rt[:, 2]), 0.0, 0.02),
+                                           ((0.0, 1.0, 0.0), tuple(Rt[:, 1]), 0.0, 0.02))))
+        if not targets:
+            return None
+        ignore = [gid for n_ in g.names if n_ in world.geometry_ids for gid in world.geometry_ids[n_]]
+        lvl = self.oracle.level(st, sym.robot_on())
+        centre = np.mean([tt.centre for tt in targets], axis=0)
+        rng = np.random.default_rng(self.seed)
+        found = None
+        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=16,
+                                                            allowed=self.oracle.base_region(lvl),
+                                                            radii=(0.5, 0.6, 0.7, 0.8)), centre):
+            if time.perf_counter() > self.deadline:
+                break
+            if _excluded(base, exclude):
+                continue
+            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+            if sol is None:
+                continue
+            q = np.r_[sol.base, sol.arm_q]
+            if self._held_hits_robot(geo, g, q, lvl.z):
+                continue
+            self.val.sync(geo, g)
+            if not self.val.free(q, lvl.z):
+                continue
+            if self._carry_arm(geo, sol, st, away=n) is None:
+                continue
+            found = sol
+            break
+        self.stats.ik_s += time.perf_counter() - t0
+        return found
 
     def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
         """Whether an object held with `g` overlaps the robot's own links at q9 (planner's world)."""
@@ -200,14 +315,65 @@ class ManipMixin:
                 return True
         return False
 
+    def _carry_arm(self, geo: GeoState, sol, sym: State | None = None, away=None) -> np.ndarray | None:
+        """The arm posture the robot drives to `sol`'s base in, holding what it holds: the carry
+        posture it has, else (a wide object held far out would hit what the spot stands by) the
+        pre-place posture, the object lifted LIFT above its spot (moved `away` from a wall);
+        None when neither fits there.
+        Memoised per solution, so the move before a place drives in the same posture."""
+        g = geo.grasp
+        if g is None:
+            return np.asarray(rm.Q_TUCKED)
+        key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
+        if key in self._carry:
+            return self._carry[key]
+        out = None
+        if self._valid(geo, g)(np.r_[sol.base, geo.arm]):
+            out = np.asarray(geo.arm, dtype=float)
+        elif sym is not None:
+            q = np.r_[sol.base, sol.arm_q]
+            d = np.array([0.0, 0.0, 1.0]) if away is None else np.asarray(away, dtype=float)
+            for dz in (LIFT, 2.0 * LIFT):
+                pre = self.offset_config(sym, q, sol.level_z, dz * d, g.names)
+                if pre is not None and self._valid(geo, g)(pre) and not self._held_hits_robot(geo, g, pre, sol.level_z):
+                    out = pre[3:]
+                    break
+        self._carry[key] = out
+        return out
+
+    def to_carry(self, geo: GeoState, arm: np.ndarray, base: Sequence[float]) -> tuple[list, GeoState]:
+        """Change the carry posture to `arm` before driving to `base`: here when it fits here,
+        else one whole-body motion straight to (base, arm)."""
+        if np.max(np.abs(geo.arm - arm)) < 1e-9:
+            return [], geo
+        if self._valid(geo, geo.grasp)(np.r_[geo.base, arm]):
+            try:
+                return self.arm_to(geo, arm)
+            except StepFailure:
+                pass
+        valid = self._valid(geo, geo.grasp)
+        goal = np.r_[np.asarray(base, dtype=float), arm]
+        goal[2] = geo.base[2] + math.remainder(goal[2] - geo.base[2], 2 * math.pi)
+        t0, st = time.perf_counter(), PlanStats("whole_body")
+        path = plan_whole_body(geo.q, goal, valid, self.bounds, seed=self._seed(), time_limit=self._limit(),
+                               simplify_path=self.simplify, stats=st)
+        self._plan_stats(st, t0)
+        if path is None:
+            return [], geo   # drive in the posture it has (the drive then names what fails)
+        return [self._segment("whole_body", path, geo, geo.grasp, (), "whole_body:" + st.method)], geo.with_q(path.goal)
+
     def _fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
         """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
         in a straight approach checked on the real geometry: fingers near a table top are fine);
         `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
+        if geo.grasp is not None and not touch:
+            key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
+            if key in self._carry:
+                return self._carry[key] is not None
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
 
-    def _refit(self, step: Step, sym: State, geo: GeoState):
+    def _refit(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()):
         """Whole-body IK for a pick / press on more bases, keeping one the inflated world admits."""
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
@@ -227,10 +393,13 @@ class ManipMixin:
         rng = np.random.default_rng(self.seed + 1)
         found = None
         centre = np.mean([t.centre for t in targets], axis=0)
-        for base in ik.base_ring(centre[:2], lvl.z, rng, count=20, allowed=self.oracle.base_region(lvl),
-                                 radii=(0.45, 0.55, 0.65, 0.75, 0.85)):
+        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
+                                                            allowed=self.oracle.base_region(lvl),
+                                                            radii=(0.45, 0.55, 0.65, 0.75, 0.85)), centre):
             if time.perf_counter() > self.deadline:
                 break
+            if _excluded(base, exclude):
+                continue
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
             if sol is not None and self._fits(geo, sol, ()):
                 found = sol
@@ -238,8 +407,67 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
+    def _bin_drop(self, obj: str, bin_: str, spot: Pose) -> float:
+        """How far above its spot an object is let go into a bin: its bottom 5 cm above the rim
+        (an arm cannot reach down into a deep dumpster; the object falls to the spot)."""
+        cat = self.scene.catalogue
+        p = self.scene.poses.get(bin_)
+        rim = (p.z if p is not None else 0.0) + cat[bin_].size[2]
+        return max(0.0, rim + 0.05 - spot.z)
+
+    def _resting_footprints(self, st: State, geo: GeoState, obj: str, z: float, support: str) -> list[Footprint]:
+        """Footprints of the objects (bar `obj`, what it carries and the support) resting at height z."""
+        cat = self.scene.catalogue
+        skip = {obj, support, *st.carried_with(obj)} | (set(geo.grasp.names) if geo.grasp else set())
+        return [Footprint(p.x, p.y, cat[n].size[0], cat[n].size[1], p.yaw) for n, p in geo.poses.items()
+                if n not in skip and n in cat and abs(p.z - z) < 0.03 and cat[n].shape not in ("patch", "switch")]
+
+    def _spot_taken(self, st: State, geo: GeoState, obj: str, spot: Pose | None, support: str) -> bool:
+        """Whether another object already stands where the oracle would put `obj`."""
+        if spot is None:
+            return False
+        o = self.scene.catalogue[obj]
+        fp = Footprint(spot.x, spot.y, o.size[0] + 0.02, o.size[1] + 0.02, spot.yaw)
+        return any(fp.overlaps(f) for f in self._resting_footprints(st, geo, obj, spot.z, support))
+
+    def _free_place_spots(self, st: State, geo: GeoState, obj: str, relation: str, support: str,
+                          near: Pose | None) -> list[Pose]:
+        """Free spots for `obj` on / inside `support` at the height of `near` (the oracle's spot),
+        clear of what already rests there, nearest to `near` first (it lies by the open side)."""
+        from drake_scenes import grasps as gr
+        from tamp.scenes import support_surface
+        cat = self.scene.catalogue
+        s = cat[support]
+        states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
+                  for n in st.poses}
+        kind = "in" if relation != ON else "on"
+        levels = list(range(len(s.levels))) if kind == "in" and len(s.levels) > 1 else [None]
+        rng = np.random.default_rng(self.seed + 11)
+        out: list[Pose] = []
+        for lv in levels:
+            try:
+                surf = support_surface(cat, dict(st.poses), states, support, kind, lv)
+            except (ValueError, KeyError, IndexError):
+                continue
+            if near is not None and abs(surf.z - near.z) > 0.03:
+                continue
+            others = self._resting_footprints(st, geo, obj, surf.z, support)
+            # wide gaps first: the fingers open beside the object and the planner's copy of
+            # every object is inflated (2 cm each), so a snug spot is seldom reachable
+            for gap in (0.14, 0.04):
+                found = gr.free_spots(cat[obj], surf.rect, surf.z, others, rng, count=12, gap=gap)
+                if near is not None:
+                    found.sort(key=lambda p: math.hypot(p.x - near.x, p.y - near.y))
+                out += found
+        return out
+
     def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
-        """A floor spot beside `near` that IK reaches (the oracle's floor placement, spot given)."""
+        """The first floor spot beside `near` that IK reaches (see `_drop_answers`)."""
+        return next(self._drop_answers(st, obj, near, level), ReachAnswer(False))
+
+    def _drop_answers(self, st: State, obj: str, near: str, level: str, tries: int = 24):
+        """Floor spots beside `near` that IK reaches (the oracle's floor placement, spot given),
+        seeded; each spot keeps the object inside the room and off the furniture's footprints."""
         from drake_scenes import grasps as gr
         cat = self.scene.catalogue
         lvl = self.oracle.level(st, level)
@@ -252,31 +480,42 @@ class ManipMixin:
         base_z = st.poses["upper_floor"].z + cat["upper_floor"].size[2] if (
             level != "floor" and "upper_floor" in st.poses and level == "upper_floor") else 0.0
         if np_ is None:
-            return ReachAnswer(False)
-        ext = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1]) + 0.15
+            return
         region = self.oracle.base_region(lvl)
         allowed = lambda x, y: region(x, y) and self.bounds.contains_base((x, y))
-        for k in range(8):
+        riders = set(st.carried_with(obj))
+        others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n not in (obj, near)
+                  and cat[n].shape not in ("floor", "patch", "switch") and n != level
+                  and abs(st.poses[n].z - base_z) < 0.05]
+        (x0, x1), (y0, y1) = self.bounds.x, self.bounds.y
+        room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
+        base = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1])
+        # yaw offsets first try the target's axes: an object squared to it sits closest
+        for k in range(tries):
+            ext = base + (0.15, 0.25, 0.4)[min(k // 8, 2)]
             a = rng.uniform(0, 2 * math.pi)
             spot = Pose(np_.x + ext * math.cos(a), np_.y + ext * math.sin(a), base_z, np_.yaw)
             if not allowed(spot.x, spot.y):
                 continue   # a spot behind the wall
+            fp = Footprint(spot.x, spot.y, o.size[0] + 0.04, o.size[1] + 0.04, spot.yaw)
+            if not room.contains(fp, margin=0.12) or any(fp.overlaps(f) for f in others):
+                continue   # the object itself would stand in a wall or on furniture
             sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.seed + k, ignore=ignore, max_bases=3,
                            allowed=allowed)
             if sol is not None:   # a reachable spot; the held pose is solved by _place_ik
-                return ReachAnswer(True, sol, spot)
-        return ReachAnswer(False)
+                yield ReachAnswer(True, sol, spot)
 
     # ---- the families -----------------------------------------------------------------
     def manip_solution(self, step: Step, sym: State, geo: GeoState,
-                       answer: ReachAnswer | None = None) -> tuple[ReachAnswer, object]:
+                       answer: ReachAnswer | None = None, exclude: Sequence = ()) -> tuple[ReachAnswer, object]:
         """The oracle's answer and the IK solution a manipulation really starts from in `geo`
         (placed as actually held, refitted where the inflated world rejects the oracle's base);
         memoised so that the move before it drives to the very same base."""
         key = None
+        exclude = tuple(exclude) + tuple(self._unreachable.get(geo.env_key(), ()))
         if answer is None:
             arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
-            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on())
+            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on(), tuple(exclude))
             hit = self._solutions.get(key)
             if hit is not None:
                 return hit
@@ -293,15 +532,54 @@ class ManipMixin:
         else:
             ans = answer if answer is not None else self.solution(step, sym, geo)
         sol = ans.solution
-        if fam == "place" and ans.place_pose is not None and geo.grasp is not None:
+        if name in WALL_PLACES and geo.grasp is not None:
+            # the oracle presses the fingertips to the wall: lay the object itself flat on it
+            X = self._tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
+            sol = self._wall_place_ik(sym, geo, a[1], X.translation(), exclude)
+            if sol is None:
+                raise StepFailure(f"IK cannot lay {a[0]} flat on {a[1]} as it is held",
+                                  ("cannot_place", a[0], ON, a[1], sym.robot_on()))
+        elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
-            sol = self._place_ik(sym, geo, ans.place_pose)
+            st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+            drop = self._bin_drop(a[0], a[1], ans.place_pose) if name == "place_in_bin" else 0.0
+            sol = None
+            if name in PLACES and not self._spot_taken(st, geo, a[0], ans.place_pose, a[1]):
+                sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
+            elif name not in PLACES:
+                sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
+            if sol is None and name in PLACES and name != "drop" and not self.scene.catalogue[a[1]].has("wall"):
+                # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
+                # the object is really held: other free spots on / in the support, nearest first
+                for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], ans.place_pose)):
+                    if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+                        break
+                    sol = self._place_ik(sym, geo, spot, exclude, drop)
+                    if sol is not None:
+                        ans = ReachAnswer(True, ans.solution, spot)
+                        break
+            if sol is None and name == "drop":
+                # the floor has other spots: try a few more as the object is really held
+                st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+                for k, alt in enumerate(self._drop_answers(st, a[0], a[1], sym.robot_on())):
+                    if k == 0:
+                        continue   # the spot just tried
+                    if k > MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+                        break
+                    sol = self._place_ik(sym, geo, alt.place_pose, exclude, drop)
+                    if sol is not None:
+                        ans = alt
+                        break
             if sol is None:
                 raise StepFailure(f"IK cannot set {a[0]} down at its spot as it is held",
                             ("cannot_place", a[0], PLACES.get(name, ON), a[1], sym.robot_on()))
-        if fam in ("pick", "press") and not tip and not self._fits(geo, sol, ()):
-            # the oracle's base is fine on the real geometry but not on the planner's inflated copy
-            sol = self._refit(step, sym, geo) or sol
+        if fam in ("pick", "press") and not tip and (exclude or not self._fits(geo, sol, ())):
+            # the oracle's base is fine on the real geometry but not on the planner's inflated
+            # copy, or its approach / retreat failed (exclude): another base
+            sol = self._refit(step, sym, geo, exclude) or (None if exclude else sol)
+            if sol is None:
+                raise StepFailure(f"IK found no other grasp base for {a[0]} from level {sym.robot_on()}",
+                                  self._blocked(step, sym))
         out = (ans, sol)
         if key is not None:
             self._solutions[key] = out
@@ -309,9 +587,24 @@ class ManipMixin:
 
     def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
                    answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
+        """A pick / place / press / operate from the base of its IK solution; a pick or place
+        whose approach, retreat or arm motion fails there is retried from other bases."""
+        exclude: list = []
+        for attempt in range(MAX_BASE_RETRIES + 1):
+            ans, sol = self.manip_solution(step, sym, geo, answer, tuple(exclude))
+            try:
+                return self._manipulate_at(step, sym, geo, ans, sol)
+            except StepFailure as f:
+                retry = f.blocked[:1] in (("no_approach",), ("no_retreat",), ("no_arm_path",), ("no_path",))
+                if (not retry or attempt == MAX_BASE_RETRIES or family(step.action) not in ("pick", "place")
+                        or answer is not None or time.perf_counter() > self.deadline):
+                    raise
+                exclude.append(tuple(sol.base))
+        raise AssertionError("unreachable")
+
+    def _manipulate_at(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, sol) -> tuple[list, GeoState]:
         fam, name, a = family(step.action), step.action, step.args
         tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
-        ans, sol = self.manip_solution(step, sym, geo, answer)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         ("level_mismatch", sym.robot_on()))
@@ -320,7 +613,13 @@ class ManipMixin:
         if not tip and not self._fits(geo, sol, ()):
             raise StepFailure(f"the base pose IK found for {name}({', '.join(a)}) collides as the robot drives there "
                         "(arm in its travel posture)", self._blocked(step, sym))
-        segs, geo = self.drive(geo, q_sol[:3], step.args[0])
+        segs = []
+        if geo.grasp is not None and not tip:
+            arm = self._carry_arm(geo, sol)
+            if arm is not None:
+                segs, geo = self.to_carry(geo, arm, q_sol[:3])
+        s, geo = self.drive(geo, q_sol[:3], step.args[0])
+        segs += s
         obj = a[0]
         touch: tuple[str, ...] = (obj,)
         held = geo.grasp
@@ -329,6 +628,10 @@ class ManipMixin:
         X = self._tool_pose(q_sol, geo.level_z)
         back = -APPROACH * X.rotation().matrix()[:, 2]
         up = np.array([0.0, 0.0, LIFT])
+        if name in WALL_PLACES:
+            # onto the wall and off it again along its normal
+            back = APPROACH * self.wall_normal(a[1])
+            up = LIFT * self.wall_normal(a[1])
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
         pre = real_pre = None
         for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
@@ -389,12 +692,7 @@ class ManipMixin:
         (it collides on the way) and sets it down on the floor beside `y`."""
         o, y, f = step.args
         segs, geo = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        ans = self._drop_answer(st, o, y, f)
-        if not ans.ok:
-            raise StepFailure(f"no free floor spot by {y} to push {o} to", ("cannot_drop", o, y))
-        s, geo = self.manipulate(i, Step("drop", (o, y, f), 0.0), sym, sym_after, geo,
-                                 answer=ReachAnswer(True, ans.solution, ans.place_pose))
+        s, geo = self.manipulate(i, Step("drop", (o, y, f), 0.0), sym, sym_after, geo)
         return segs + s, geo
 
 
