@@ -45,6 +45,7 @@ from planners.refine_common import RefinementCache, StepFailure, family
 from planners.refine_level import LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
+from planners.refine_tools import TOOL_ACTIONS, ToolMixin
 from planners.refine_worlds import initial_geo
 from planners.validate import symbolic_states, validate_plan
 from tamp.goals import Goal
@@ -55,13 +56,15 @@ from tamp.state import State
 __all__ = ["Refiner", "RefinementCache", "StepFailure", "family", "initial_geo", "refine_plan", "symbolic_states"]
 
 
-class Refiner(MoveMixin, ManipMixin, LevelMixin, RefinerBase):
+class Refiner(ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
     """Refines the steps of one plan in one scene: one method per action family."""
 
     # ---- dispatch ------------------------------------------------------------------
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         step = steps[i]
         fam = family(step.action)
+        if step.action in TOOL_ACTIONS:
+            return self.tool_step(i, steps, syms, geo)
         if fam == "move":
             return self.move(i, steps, syms, geo)
         if fam in ("pick", "place", "press", "operate"):

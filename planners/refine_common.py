@@ -25,6 +25,8 @@ WALL_PLACES = {"stick", "hold_against"}
 PRESSES = {"switch_off", "switch_on", "switch_off_with", "switch_on_with", "switch_on_engine", "switch_off_engine"}
 OPERATES = {"clean", "clean_on_floor", "apply", "apply_on_floor", "cut", "cut_on_floor", "weld", "paint", "pull_with"}
 FUELS = {"fuel", "fuel_wood"}
+INSERTS = {"insert_nail", "insert_screw"}      # a fastener placed at the board (refine_tools)
+TOOL_WORK = {"drive", "drill"}                 # a held tool's far end at the target (refine_tools)
 DOORS = {"open", "close"}
 PUSHES = {"push_to", "push_to_object"}
 LEVELS = {"climb_up", "climb_down", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
@@ -37,11 +39,11 @@ def family(action: str) -> str:
         return "move"
     if action.startswith("pick"):
         return "pick"
-    if action in PLACES or action == "drop" or action in WALL_PLACES or action in FUELS:
+    if action in PLACES or action == "drop" or action in WALL_PLACES or action in FUELS or action in INSERTS:
         return "place"
     if action in PRESSES:
         return "press"
-    if action in OPERATES:
+    if action in OPERATES or action in TOOL_WORK:
         return "operate"
     if action in DOORS:
         return "door"

@@ -1,0 +1,219 @@
+"""Factory tool refiners: a board held against a wall, fasteners inserted and driven, drilling.
+
+Each is built from the manipulation motions (`ManipMixin.manipulate`): a wall place and an
+insert are places whose spot this module chooses (the board flat against the wall's face,
+the nail / screw against the board's face at its middle); drive / drill are a held tool's
+far end brought to the target (`_tip_ik`) and held there. Object poses carry only a yaw, so a
+fastener stands upright against the board rather than lying in a hole.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import time
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from drake_scenes.grasps import ToolTarget
+from drake_scenes.world import pose_to_transform
+
+from drake_scenes.reach import ReachAnswer
+from planners.geo_state import GeoState
+from planners.refine_common import StepFailure
+from tamp.plan import Step
+from tamp.state import Pose, State
+
+# m: a board set against a wall stops this short of its face: the gripper's fingers are fixed
+# 0.13 m apart, so the one on the wall side stays between them (its outer face lies 0.085 m
+# from the grip's middle); the smallest gap IK finds clear of the wall wins
+WALL_GAPS = (0.07, 0.085, 0.1)
+STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
+TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill"}
+
+
+def _face_normal(yaw: float, towards: Sequence[float], at: Sequence[float]) -> np.ndarray:
+    """The unit horizontal normal of a slab (local y at `yaw`... its thin local axis) facing `towards`."""
+    n = np.array([-math.sin(yaw), math.cos(yaw)])
+    if float(np.dot(n, np.asarray(towards[:2]) - np.asarray(at[:2]))) < 0.0:
+        n = -n
+    return n
+
+
+class ToolMixin:
+    """hold_against, insert_*, drive and drill steps (mixed into the Refiner)."""
+
+    def tool_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
+        step = steps[i]
+        name = step.action
+        if name == "hold_against":
+            return self._place_by_approach(step, syms[i], geo, self._wall_spots(step, syms[i], geo),
+                                           ("cannot_place", step.args[0], "on", step.args[1], syms[i].robot_on()))
+        if name.startswith("insert_"):
+            return self._place_at_spots(i, step, syms[i], syms[i + 1], geo, self._insert_spots(step, geo),
+                                        ("cannot_insert", step.args[0], step.args[1]))
+        if name in ("drive", "drill"):
+            return self._tool_at(i, step, syms[i], syms[i + 1], geo)
+        raise StepFailure(f"no tool refiner for {name}", ("unrefinable", name))
+
+    # ---- places at chosen spots ----------------------------------------------------
+    def _place_at_spots(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
+                        spots: Sequence[Pose], blocked: tuple) -> tuple[list, GeoState]:
+        """A place of the held object at the first spot whose whole motion refines."""
+        if geo.grasp is None or geo.grasp.name != step.args[0]:
+            raise StepFailure(f"{step} needs {step.args[0]} in the hand", ("not_holding", step.args[0]))
+        why = "no spot"
+        for spot in spots:
+            try:
+                return self.manipulate(i, step, sym, sym_after, geo, answer=ReachAnswer(True, None, spot))
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+                why = f.reason
+        raise StepFailure(f"{step}: no spot refines ({why})", blocked)
+
+    def _place_by_approach(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose],
+                           blocked: tuple) -> tuple[list, GeoState]:
+        """Put a wide held object (a board) at a spot by a wall: IK for the release pose, the arm
+        raised into that posture at a stand-off behind its base, the base straight in, release,
+        straight back out. (The travel posture cannot reach a wall base with a 1 m board held out.)"""
+        from drake_scenes import grasps as gr
+        g = geo.grasp
+        if g is None or g.name != step.args[0]:
+            raise StepFailure(f"{step} needs {step.args[0]} in the hand", ("not_holding", step.args[0]))
+        t0 = time.perf_counter()
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        lvl = self.oracle.level(st, sym.robot_on())
+        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
+        ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
+        # the release pose holds the board just above the floor: only the real geometry admits it
+        self.val.sync(geo, g)
+        z_lvl = geo.level_z
+        held_valid = lambda q: self.val.free(q, z_lvl)
+        rng = np.random.default_rng(self.seed)
+        why = "IK found no release pose"
+        for spot in spots:
+            targets = []
+            for turn in (0.0, math.pi):
+                X_WT = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT, spot.yaw + turn)) @ X_OG @ X_GT
+                p, R = X_WT.translation(), X_WT.rotation().matrix()
+                targets.append(ToolTarget("place_held", tuple(p - 0.004), tuple(p + 0.004),
+                                          (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.02),
+                                           ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.02))))
+            for base in ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=8, allowed=self.oracle.base_region(lvl),
+                                     radii=(0.45, 0.55, 0.65, 0.75)):
+                if time.perf_counter() > self.deadline:
+                    raise StepFailure("no time left within the refinement time limit", ("timeout",))
+                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+                if sol is None:
+                    continue
+                q_sol = np.r_[sol.base, sol.arm_q]
+                q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+                self.val.sync(geo, g)
+                if not held_valid(q_sol) or self._held_hits_robot(geo, g, q_sol, lvl.z):
+                    why = "the release pose collides"
+                    continue
+                head = np.array([math.cos(q_sol[2]), math.sin(q_sol[2])])
+                for d in STANDOFFS:
+                    q_off = q_sol.copy()
+                    q_off[:2] -= d * head
+                    self.val.sync(geo, g)
+                    if not held_valid(q_off) or not self.bounds.contains_base(q_off):
+                        continue
+                    self.stats.ik_s += time.perf_counter() - t0
+                    try:
+                        return self._approach_release(step, sym, geo, q_off, q_sol, spot)
+                    except StepFailure as f:
+                        if f.blocked[:1] == ("timeout",):
+                            raise
+                        why = f.reason
+                    t0 = time.perf_counter()
+        self.stats.ik_s += time.perf_counter() - t0
+        raise StepFailure(f"{step}: no spot refines ({why})", blocked)
+
+    def _approach_release(self, step: Step, sym: State, geo: GeoState, q_off: np.ndarray, q_sol: np.ndarray,
+                          spot: Pose) -> tuple[list, GeoState]:
+        g = geo.grasp
+        segs, geo = self.drive(geo, q_off[:3], step.args[1])
+        s, geo = self.arm_to(geo, q_off[3:])
+        segs += s
+        s, geo = self.straight(geo, q_sol, "approach", g, ())
+        segs += s
+        rest = self._rest_poses(g, RigidTransform(), spot, consumed=False)
+        geo = geo.released(rest)
+        s, geo = self.straight(geo, q_off, "retreat", None, g.names)
+        segs += s
+        s, geo = self.travel_arm(geo, sym)
+        return segs + s, geo
+
+    def _wall_spots(self, step: Step, sym: State, geo: GeoState) -> list[Pose]:
+        """Poses of the held board upright on the floor level, flat against the wall's room face."""
+        obj, wall = step.args[0], step.args[1]
+        cat = self.scene.catalogue
+        w, wp = cat[wall], geo.poses.get(wall) or self.scene.poses[wall]
+        o = cat[obj]
+        room = (0.5 * self.bounds.x[0] + 0.5 * self.bounds.x[1], 0.5 * self.bounds.y[0] + 0.5 * self.bounds.y[1])
+        n = _face_normal(wp.yaw, room, (wp.x, wp.y))
+        t = np.array([math.cos(wp.yaw), math.sin(wp.yaw)])
+        thin = int(np.argmin(o.size[:2]))
+        # the board's thin side along the wall's normal
+        yaw = math.atan2(n[1], n[0]) - (0.0 if thin == 0 else 0.5 * math.pi)
+        half_len = 0.5 * w.size[0] - 0.5 * max(o.size[:2]) - 0.3
+        # along the wall: where the board was, where the robot is, then spread out
+        cands = []
+        src = sym.poses.get(obj) or self.scene.poses.get(obj)
+        for p in ([src.x, src.y] if src else [], list(geo.base[:2])):
+            if p:
+                cands.append(float(np.dot(np.asarray(p) - (wp.x, wp.y), t)))
+        cands += [c + d for c in cands[:1] for d in (0.8, -0.8, 1.6, -1.6)]
+        z = geo.level_z if sym.robot_on() in ("floor",) else 0.0
+        out = []
+        for gap in WALL_GAPS:
+            off = 0.5 * w.size[1] + 0.5 * o.size[thin] + gap
+            for s in cands:
+                s = max(-half_len, min(half_len, s))
+                c = np.array([wp.x, wp.y]) + s * t + off * n
+                out.append(Pose(float(c[0]), float(c[1]), float(z), yaw))
+        return out
+
+    def _insert_spots(self, step: Step, geo: GeoState) -> list[Pose]:
+        """Upright poses of the held fastener standing in the board's top edge (its hole there,
+        along the board's length): object poses carry only a yaw, and a fastener against the
+        board's face would put the palm into the board."""
+        x, board = step.args[0], step.args[1]
+        cat = self.scene.catalogue
+        bp = geo.poses.get(board)
+        if bp is None:
+            raise StepFailure(f"{board} has no resting pose to insert {x} into", ("cannot_insert", x, board))
+        b = cat[board]
+        thin = int(np.argmin(b.size[:2]))
+        along = np.array([-math.sin(bp.yaw), math.cos(bp.yaw)]) if thin == 0 else np.array([math.cos(bp.yaw), math.sin(bp.yaw)])
+        half = 0.5 * max(b.size[:2])
+        # nearest the robot first
+        offs = sorted((0.0, 0.25 * half, -0.25 * half, 0.6 * half, -0.6 * half),
+                      key=lambda d: float(np.linalg.norm(np.array([bp.x, bp.y]) + d * along - geo.base[:2])))
+        out = []
+        for d in offs:
+            c = np.array([bp.x, bp.y]) + d * along
+            out.append(Pose(float(c[0]), float(c[1]), float(bp.z + b.size[2]), bp.yaw))
+        return out
+
+    # ---- a held tool at work ------------------------------------------------------
+    def _tool_at(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """drive(x, b, w, t): the hammer / brick / screwdriver's far end at the fastener's head, held;
+        drill(b, w, t): the drill's far end at the board, held."""
+        target, tool = (step.args[0], step.args[3]) if step.action == "drive" else (step.args[0], step.args[2])
+        if geo.grasp is None or geo.grasp.name != tool:
+            raise StepFailure(f"{step} needs {tool} in the hand", ("not_holding", tool))
+        if target not in geo.poses:
+            raise StepFailure(f"{target} has no resting pose to {step.action}", ("cannot_reach", target, tool))
+        try:
+            return self.manipulate(i, step, sym, sym_after, geo)
+        except StepFailure as f:
+            if f.blocked[:1] in (("timeout",), ("no_path",)):
+                raise
+            raise StepFailure(f.reason, ("cannot_reach", target, sym.robot_on(), tool)) from None
