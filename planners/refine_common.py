@@ -27,6 +27,7 @@ OPERATES = {"clean", "clean_on_floor", "apply", "apply_on_floor", "cut", "cut_on
 FUELS = {"fuel", "fuel_wood"}
 INSERTS = {"insert_nail", "insert_screw"}      # a fastener placed at the board (refine_tools)
 TOOL_WORK = {"drive", "drill"}                 # a held tool's far end at the target (refine_tools)
+RAMP_PLACES = {"place_ramp"}                   # the ramp pushed against the upper level (refine_tools)
 DOORS = {"open", "close"}
 PUSHES = {"push_to", "push_to_object"}
 LEVELS = {"climb_up", "climb_down", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
@@ -51,6 +52,8 @@ def family(action: str) -> str:
         return "push"
     if action in LEVELS:
         return "level"
+    if action in RAMP_PLACES:
+        return "ramp"
     return "unsupported"
 
 

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from drake_scenes import robot_model as rm
 
 from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path
 from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure
+
+RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
+RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
+RAMP_ACTIONS = {"drive_up", "drive_down", "drive_up_holding", "drive_down_holding", "move_to_ramp_top"}
 from tamp.plan import Step
 from tamp.state import State
 
@@ -56,3 +64,60 @@ class LevelMixin:
             geo = geo.with_level(new_level, lvl.z, ())
         return segs, geo
 
+
+    # ---- the ramp ------------------------------------------------------------------
+    def ramp_ends(self, ramp: str, geo: GeoState) -> tuple[np.ndarray, np.ndarray, float]:
+        """(foot, top, ramp length): base poses facing up the slope just before its low end and on the
+        upper level just beyond its high end (refine_tools.RAMP_GAP from the level's side)."""
+        from planners.refine_tools import RAMP_GAP
+        r = self.scene.catalogue[ramp]
+        rp = geo.poses[ramp]
+        l = r.size[0]
+        u = np.array([math.cos(rp.yaw), math.sin(rp.yaw)])
+        half_base = 0.5 * rm.BASE_FOOTPRINT[0]
+        foot = np.r_[np.array([rp.x, rp.y]) - (0.5 * l + half_base + RAMP_CLEAR) * u, rp.yaw]
+        top = np.r_[np.array([rp.x, rp.y]) + (0.5 * l + RAMP_GAP + half_base + RAMP_CLEAR) * u, rp.yaw]
+        return foot, top, l
+
+    def ramp_step(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """drive_up / drive_down (holding or not): the base drives along the placed ramp between its foot
+        and the upper level, its height following the slope (the ramp ignored: the robot stands on it);
+        move_to_ramp_top: to the top of the ramp on the upper level, facing down it."""
+        ramp = step.args[0]
+        if ramp not in geo.poses:
+            raise StepFailure(f"{ramp} has no resting pose", ("no_path", ramp))
+        foot, top, l = self.ramp_ends(ramp, geo)
+        down_yaw = foot[2] + math.pi
+        if step.action == "move_to_ramp_top":
+            return self.drive(geo, (top[0], top[1], down_yaw), ramp)
+        upper = step.args[2]
+        z_up = self.oracle.level(sym_after if step.action.startswith("drive_up") else sym, upper).z
+        r = self.scene.catalogue[ramp]
+        rp = geo.poses[ramp]
+        h = r.size[2]
+        u = np.array([math.cos(rp.yaw), math.sin(rp.yaw)])
+        half_base = 0.5 * rm.BASE_FOOTPRINT[0]
+
+        def height(xy) -> float:
+            # the highest support under the base: the slope under its front end, the level beyond
+            s = float(np.dot(np.asarray(xy) - (rp.x, rp.y), u)) + half_base
+            return float(min(z_up, max(0.0, h * (s + 0.5 * l) / l)) if s <= 0.5 * l else z_up)
+
+        going_up = step.action.startswith("drive_up")
+        if going_up:
+            start, end, yaw, new_level, new_z = foot, top, foot[2], upper, z_up
+        else:
+            start, end, yaw, new_level, new_z = top, foot, down_yaw, step.args[1], 0.0
+        segs, geo = self.drive(geo, (start[0], start[1], yaw), ramp)
+        arm = geo.arm
+        pts = [start[:2] + k / RAMP_PIECES * (end[:2] - start[:2]) for k in range(RAMP_PIECES + 1)]
+        for a, b in zip(pts[:-1], pts[1:]):
+            z = max(height(a), height(b))
+            g = geo.with_level(ramp, z, (ramp,))
+            s, g = self.straight(g, np.r_[b, yaw, arm], "climb", g.grasp, (ramp,))
+            segs += s
+            geo = g
+        geo = geo.with_level(new_level, new_z, ())
+        if not self._valid(geo, geo.grasp)(geo.q):
+            raise StepFailure(f"the robot does not fit at the end of {ramp} on {new_level}", ("cannot_stand", new_level))
+        return segs, geo

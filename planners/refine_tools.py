@@ -31,7 +31,12 @@ from tamp.state import Pose, State
 # from the grip's middle); the smallest gap IK finds clear of the wall wins
 WALL_GAPS = (0.07, 0.085, 0.1)
 STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
-TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill"}
+TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "place_ramp"}
+# m: a placed ramp's high end stops this short of the upper level's side (the planner's copy
+# grows both by 2 cm, and the carried ramp lands a few mm off its spot)
+RAMP_GAP = 0.07
+RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from its low end
+BEHIND = 0.12         # m: clearance between the base and the ramp's low end when it pushes
 
 
 def _face_normal(yaw: float, towards: Sequence[float], at: Sequence[float]) -> np.ndarray:
@@ -54,6 +59,8 @@ class ToolMixin:
         if name.startswith("insert_"):
             return self._place_at_spots(i, step, syms[i], syms[i + 1], geo, self._insert_spots(step, geo),
                                         ("cannot_insert", step.args[0], step.args[1]))
+        if name == "place_ramp":
+            return self.place_ramp(step, syms[i], geo)
         if name in ("drive", "drill"):
             return self._tool_at(i, step, syms[i], syms[i + 1], geo)
         raise StepFailure(f"no tool refiner for {name}", ("unrefinable", name))
@@ -217,3 +224,128 @@ class ToolMixin:
             if f.blocked[:1] in (("timeout",), ("no_path",)):
                 raise
             raise StepFailure(f.reason, ("cannot_reach", target, sym.robot_on(), tool)) from None
+
+    # ---- the ramp --------------------------------------------------------------------
+    def ramp_spots(self, ramp: str, upper: str, geo: GeoState) -> list[Pose]:
+        """Poses of `ramp` on the floor with its high end against a side of `upper` that faces the
+        room, rising toward it: the side nearest the ramp first, near the ramp's own position."""
+        cat = self.scene.catalogue
+        r, u = cat[ramp], cat[upper]
+        rp, up = geo.poses[ramp], geo.poses.get(upper) or self.scene.poses[upper]
+        hx, hy = 0.5 * r.size[0], 0.5 * r.size[1]
+        c, s_ = math.cos(up.yaw), math.sin(up.yaw)
+        sides = []
+        for lx, ly, half_len in ((1, 0, 0.5 * u.size[1]), (-1, 0, 0.5 * u.size[1]),
+                                 (0, 1, 0.5 * u.size[0]), (0, -1, 0.5 * u.size[0])):
+            n = np.array([c * lx - s_ * ly, s_ * lx + c * ly])
+            d = 0.5 * (u.size[0] if lx else u.size[1])
+            mid = np.array([up.x, up.y]) + d * n
+            sides.append((float(np.dot(np.array([rp.x, rp.y]) - mid, n)), mid, n, half_len))
+        out = []
+        for dist, mid, n, half_len in sorted(sides, key=lambda t: abs(t[0]) if t[0] > 0 else math.inf):
+            if dist <= 0:
+                continue
+            t = np.array([-n[1], n[0]])
+            along = float(np.dot(np.array([rp.x, rp.y]) - mid, t))
+            for d in (0.0, 0.8, -0.8, 1.6, -1.6):
+                a = max(-half_len + hy + 0.05, min(half_len - hy - 0.05, along + d))
+                cxy = mid + a * t + (hx + RAMP_GAP) * n
+                if not (self.bounds.x[0] + hy < cxy[0] < self.bounds.x[1] - hy
+                        and self.bounds.y[0] + hy < cxy[1] < self.bounds.y[1] - hy):
+                    continue
+                pose = Pose(float(cxy[0]), float(cxy[1]), 0.0, math.atan2(-n[1], -n[0]))
+                if pose not in out:
+                    out.append(pose)
+        return out
+
+    def place_ramp(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
+        """place_ramp(r, f, u): the robot stands behind the ramp's low end, takes its slope with the
+        gripper, lifts it just clear of the floor, drives it (base path, the ramp carried rigidly)
+        until its high end meets a side of the upper level, and sets it down there."""
+        from drake_scenes import robot_model as rm
+        from planners.refine_common import APPROACH, LIFT, LIFT_CONTACT
+        from drake_scenes import grasps as gr
+        ramp, _, upper = step.args
+        blocked = ("cannot_place", ramp, "on", "floor", upper)
+        if geo.grasp is not None:
+            raise StepFailure(f"{step} needs an empty hand", ("not_empty", ramp))
+        cat = self.scene.catalogue
+        r = cat[ramp]
+        rp = geo.poses[ramp]
+        l, h = r.size[0], r.size[2]
+        ux, uy = math.cos(rp.yaw), math.sin(rp.yaw)
+        # the base behind the low end, facing up the slope
+        back = 0.5 * l + 0.5 * rm.BASE_FOOTPRINT[0] + BEHIND
+        q_b = np.r_[rp.x - back * ux, rp.y - back * uy, rp.yaw, rm.Q_TUCKED]
+        if not self.bounds.contains_base(q_b) or not self._valid(geo, None)(q_b):
+            raise StepFailure(f"no room behind {ramp} to push it", blocked)
+        spots = self.ramp_spots(ramp, upper, geo)
+        if not spots:
+            raise StepFailure(f"no side of {upper} facing the room takes {ramp}", blocked)
+        # the gripper on the slope near the low end, pointing down
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        t0 = time.perf_counter()
+        px, pz = -0.5 * l + RAMP_HOLD, h * RAMP_HOLD / l
+        centre = (rp.x + px * ux, rp.y + px * uy, pz + gr.FINGERTIP + 0.015)
+        target = ToolTarget("ramp_hold", (centre[0] - 0.04, centre[1] - 0.04, centre[2]),
+                            (centre[0] + 0.04, centre[1] + 0.04, centre[2] + 0.02),
+                            (((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), 0.0, 0.3),))
+        ignore = [g for g in world.geometry_ids.get(ramp, ())]
+        sol = ik.reach([target], geo.level_z, seed=self.seed, ignore=ignore, bases=[tuple(q_b[:3])])
+        self.stats.ik_s += time.perf_counter() - t0
+        if sol is None:
+            raise StepFailure(f"IK cannot reach the slope of {ramp} from behind it", blocked)
+        segs, geo = self.drive(geo, q_b[:3], ramp)
+        q_hold = np.r_[geo.base, sol.arm_q]
+        pre = self.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, APPROACH), (ramp,))
+        if pre is None or not self._valid(geo, None)(pre):
+            raise StepFailure(f"no pre-pose above the slope of {ramp}", blocked)
+        s, geo = self.arm_to(geo, pre[3:])
+        segs += s
+        s, geo = self.straight(geo, q_hold, "approach", None, (ramp,))
+        segs += s
+        grasp = self._grasp(geo, ramp, sym)
+        lift = self.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, LIFT), (ramp,) + grasp.names)
+        if lift is None:
+            raise StepFailure(f"IK found no lift pose for {ramp}", blocked)
+        geo = geo.picked(grasp)
+        s, geo = self.straight(geo, lift, "retreat", grasp, grasp.names, contact=LIFT_CONTACT)
+        segs += s
+        # the base pose that puts the ramp at a spot: the ramp-to-base offset stays as it is
+        X_RB = np.linalg.inv(_se2(rp.x, rp.y, rp.yaw)) @ _se2(*geo.base)
+        why = "no spot"
+        for spot in spots:
+            X_B = _se2(spot.x, spot.y, spot.yaw) @ X_RB
+            base = (float(X_B[0, 2]), float(X_B[1, 2]), math.atan2(X_B[1, 0], X_B[0, 0]))
+            q_goal = np.r_[base, geo.arm]
+            if not self.bounds.contains_base(q_goal) or not self._valid(geo, grasp)(q_goal):
+                pairs = sorted({tuple(sorted((a.split("/")[0], b.split("/")[0])))
+                                for a, b in self.fast.fc.colliding_pairs(q_goal, geo.level_z)})
+                why = f"the ramp collides at {spot.x:.2f}, {spot.y:.2f} ({pairs[:3]})"
+                continue
+            try:
+                s1, g1 = self.drive(geo, base, upper)
+                down = self.offset_config(st.replace(poses={**dict(st.poses), ramp: spot}), g1.q, g1.level_z,
+                                          (0.0, 0.0, -(LIFT - gr.PLACE_LIFT)), (ramp,))
+                if down is None:
+                    raise StepFailure(f"IK found no pose to set {ramp} down", blocked)
+                s2, g1 = self.straight(g1, down, "approach", grasp, grasp.names)
+                X_WO = self._gripper_pose(g1.q, g1.level_z) @ RigidTransform(np.reshape(grasp.X_GO, (4, 4)))
+                g1 = g1.released(self._rest_poses(grasp, X_WO, spot, consumed=False))
+                up = self.offset_config(st, g1.q, g1.level_z, (0.0, 0.0, APPROACH), (ramp,))
+                if up is None:
+                    raise StepFailure(f"IK found no retreat pose above {ramp}", blocked)
+                s3, g1 = self.straight(g1, up, "retreat", None, (ramp,))
+                s4, g1 = self.travel_arm(g1, sym)
+                return segs + s1 + s2 + s3 + s4, g1
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+                why = f.reason
+        raise StepFailure(f"{step}: the ramp reaches no spot against {upper} ({why})", blocked)
+
+
+def _se2(x: float, y: float, yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]])

@@ -246,6 +246,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
     for i, rs in enumerate(refined.steps):
         tag = f"step {i + 1} {rs.step}"
         grasp_prev = before.grasp
+        changed = False
         for k, seg in enumerate(rs.segments):
             w = seg.path.waypoints
             if np.max(np.abs(w[0] - q_prev)) > CONTINUITY_TOL:
@@ -256,7 +257,10 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                     rep.failures += [f"{tag}: {e}" for e in
                                      _grasp_error(world, ctx, w[0], seg.level_z, seg.grasp, before, scene)]
                 grasp_prev = seg.grasp
-            mid = before if seg.grasp == before.grasp else rs.after
+            # the world before the step until the hand changes, after it from then on (a push or a
+            # ramp placed: taken, moved and released within one step)
+            changed = changed or seg.grasp != before.grasp
+            mid = rs.after if changed else before
             sync.sync(mid, seg.grasp, seg.ignored)
             bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
             rep.checked_segments += 1
