@@ -158,9 +158,16 @@ def press_targets(switch: ObjectType, pose: Pose, room_centre: Sequence[float]) 
     if nx * (room_centre[0] - pose.x) + ny * (room_centre[1] - pose.y) < 0.0:
         nx, ny = -nx, -ny
     face = 0.5 * switch.size[0]
-    c = (pose.x + (face + FINGERTIP) * nx, pose.y + (face + FINGERTIP) * ny, pose.z)
-    half = (0.02 + 0.01 * abs(nx), 0.02 + 0.01 * abs(ny), 0.02)
-    return [_box_target("press", c, half, ((_Z, (-nx, -ny, 0.0), 0.0, 0.3),))]
+    # a switch's pose is its centre; a device's (a box: its bottom centre) has its controls on
+    # its side at 60 % of its height
+    if switch.shape == "switch":
+        z, gap, depth, tilt = pose.z, FINGERTIP, 0.01, 0.3
+    else:
+        # fixed furniture cannot be filtered from the real geometry: the fingertips stop just short
+        z, gap, depth, tilt = pose.z + 0.6 * switch.size[2], FINGERTIP + 0.02, -0.016, 0.12
+    c = (pose.x + (face + gap) * nx, pose.y + (face + gap) * ny, z)
+    half = (0.02 + depth * abs(nx), 0.02 + depth * abs(ny), 0.02)
+    return [_box_target("press", c, half, ((_Z, (-nx, -ny, 0.0), 0.0, tilt),))]
 
 
 def stick_tip(length: float) -> float:

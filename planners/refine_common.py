@@ -24,7 +24,7 @@ PLACES = {"place_on": ON, "place_inside": IN, "place_in_bin": IN, "place_on_carr
 WALL_PLACES = {"stick", "hold_against"}
 PRESSES = {"switch_off", "switch_on", "switch_off_with", "switch_on_with", "switch_on_engine", "switch_off_engine"}
 OPERATES = {"clean", "clean_on_floor", "apply", "apply_on_floor", "cut", "cut_on_floor", "weld", "paint", "pull_with"}
-FUELS = {"fuel", "fuel_wood"}
+FUELS = {"fuel", "fuel_wood"}   # the held fuel's far end over the generator, then consumed (refine_tools)
 INSERTS = {"insert_nail", "insert_screw"}      # a fastener placed at the board (refine_tools)
 TOOL_WORK = {"drive", "drill"}                 # a held tool's far end at the target (refine_tools)
 RAMP_PLACES = {"place_ramp"}                   # the ramp pushed against the upper level (refine_tools)
@@ -40,7 +40,7 @@ def family(action: str) -> str:
         return "move"
     if action.startswith("pick"):
         return "pick"
-    if action in PLACES or action == "drop" or action in WALL_PLACES or action in FUELS or action in INSERTS:
+    if action in PLACES or action == "drop" or action in WALL_PLACES or action in INSERTS:
         return "place"
     if action in PRESSES:
         return "press"
@@ -54,6 +54,8 @@ def family(action: str) -> str:
         return "level"
     if action in RAMP_PLACES:
         return "ramp"
+    if action in FUELS:
+        return "fuel"
     return "unsupported"
 
 

@@ -31,7 +31,7 @@ from tamp.state import Pose, State
 # from the grip's middle); the smallest gap IK finds clear of the wall wins
 WALL_GAPS = (0.07, 0.085, 0.1)
 STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
-TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "place_ramp"}
+TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "place_ramp", "fuel", "fuel_wood"}
 # m: a placed ramp's high end stops this short of the upper level's side (the planner's copy
 # grows both by 2 cm, and the carried ramp lands a few mm off its spot)
 RAMP_GAP = 0.07
@@ -61,6 +61,8 @@ class ToolMixin:
                                         ("cannot_insert", step.args[0], step.args[1]))
         if name == "place_ramp":
             return self.place_ramp(step, syms[i], geo)
+        if name in ("fuel", "fuel_wood"):
+            return self.fuel(step, syms[i], geo)
         if name in ("drive", "drill"):
             return self._tool_at(i, step, syms[i], syms[i + 1], geo)
         raise StepFailure(f"no tool refiner for {name}", ("unrefinable", name))
@@ -224,6 +226,67 @@ class ToolMixin:
             if f.blocked[:1] in (("timeout",), ("no_path",)):
                 raise
             raise StepFailure(f.reason, ("cannot_reach", target, sym.robot_on(), tool)) from None
+
+    # ---- fuel ---------------------------------------------------------------------------
+    def fuel(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
+        """fuel(g, x): the held fuel's far end brought over the generator's top (whole-body IK from
+        the grasp actually used), poured for a while, and the fuel is consumed (it leaves the
+        world: PARK); the arm backs off and returns to its travel posture."""
+        from planners.refine_common import OPERATE_SECONDS
+        gen, x = step.args
+        blocked = ("cannot_reach", gen, sym.robot_on(), x)
+        if geo.grasp is None or geo.grasp.name != x:
+            raise StepFailure(f"{step} needs {x} in the hand", ("not_holding", x))
+        sol = self._tip_ik(sym, geo, gen)
+        if sol is None:
+            raise StepFailure(f"IK cannot bring the held {x} over {gen} from level {sym.robot_on()}", blocked)
+        q_sol = np.r_[sol.base, sol.arm_q]
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        g = geo.grasp
+        valid = self._valid(geo, g)
+        pre = None
+        for dz in (0.06, 0.03):
+            cand = self.offset_config(st, q_sol, geo.level_z, (0.0, 0.0, dz), (gen,) + g.names)
+            if cand is not None and valid(cand):
+                pre = cand
+                break
+        if pre is None:
+            raise StepFailure(f"no pose just above {gen} to pour {x} from", blocked)
+        # the pour posture is raised at a stand-off behind the base (the travel posture may not fit
+        # by the generator), then the base drives straight in
+        head = np.array([math.cos(q_sol[2]), math.sin(q_sol[2])])
+        why = "no stand-off"
+        for d in (0.0,) + STANDOFFS:
+            q_off = pre.copy()
+            q_off[:2] -= d * head
+            if d > 0 and (not valid(q_off) or not self.bounds.contains_base(q_off)):
+                continue
+            if d == 0 and not self._fits(geo, sol, ()):
+                continue
+            try:
+                segs, g1 = self.drive(geo, q_off[:3], gen)
+                s, g1 = self.arm_to(g1, q_off[3:])
+                segs += s
+                if d > 0:
+                    s, g1 = self.straight(g1, pre, "approach", g, (gen,))
+                    segs += s
+                s, g1 = self.straight(g1, q_sol, "approach", g, (gen,))
+                segs += s
+                geo = g1
+                break
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+                why = f.reason
+        else:
+            raise StepFailure(f"{step}: the robot cannot bring {x} over {gen} ({why})", blocked)
+        segs.append(self._hold(geo, OPERATE_SECONDS))
+        geo = geo.released(self._rest_poses(g, RigidTransform(), None, consumed=True))
+        s, geo = self.straight(geo, pre, "retreat", None, (gen,))
+        segs += s
+        s, geo = self.travel_arm(geo, sym)
+        return segs + s, geo
 
     # ---- the ramp --------------------------------------------------------------------
     def ramp_spots(self, ramp: str, upper: str, geo: GeoState) -> list[Pose]:

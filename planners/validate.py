@@ -161,6 +161,36 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
     return out
 
 
+CONSUME_REACH = 0.25     # m: a consumed object (fuel) is let go within this of the thing it goes into
+
+
+def _consume_error(world: World, ctx, q9, level_z: float, grasp: Grasp, rs, scene: Scene, consumed: set) -> list[str]:
+    """A consumed object (fuel poured into the generator) leaves the world where it is let go: it
+    must be let go at the consumer (another argument of the step), not anywhere."""
+    world.set_robot(q9, level_z, ctx)
+    X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(grasp.X_GO))
+    size = scene.catalogue[grasp.name].size
+    points = [X_WO.multiply(np.array([sx * 0.5 * size[0], sy * 0.5 * size[1], sz * size[2]]))
+              for sx in (-1, 1) for sy in (-1, 1) for sz in (0, 1)]
+    cat = scene.catalogue
+    best = math.inf
+    for n in rs.step.args:
+        if n in consumed or n not in scene.poses:
+            continue
+        p, o = rs.after.poses.get(n) or scene.poses[n], cat[n]
+        c, s_ = math.cos(p.yaw), math.sin(p.yaw)
+        for pt in points:
+            dx, dy = pt[0] - p.x, pt[1] - p.y
+            lx, ly = c * dx + s_ * dy, -s_ * dx + c * dy
+            gx = max(0.0, abs(lx) - 0.5 * o.size[0])
+            gy = max(0.0, abs(ly) - 0.5 * o.size[1])
+            gz = max(0.0, p.z - pt[2], pt[2] - (p.z + o.size[2]))
+            best = min(best, math.sqrt(gx * gx + gy * gy + gz * gz))
+    if best > CONSUME_REACH:
+        return [f"consumed {sorted(consumed)} let go {best:.2f} m from what consumes it (reach {CONSUME_REACH} m)"]
+    return []
+
+
 def _grasp_error(world: World, ctx, q9, level_z: float, grasp: Grasp, before: GeoState, scene: Scene) -> list[str]:
     """At the grasp, the object's recorded offset must match where it rested, within the gripper's reach."""
     p = before.poses.get(grasp.name)
@@ -273,7 +303,13 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
         if grasp_prev is not None and rs.after.grasp is None:
             q_rel = next((s.path.waypoints[0] for s in rs.segments if s.grasp is None), q_prev)
             z = next((s.level_z for s in rs.segments if s.grasp is None), before.level_z)
-            rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, grasp_prev, rs.after)]
+            sym_after = symbolic_states[i] if symbolic_states is not None else None
+            consumed = {n for n in grasp_prev.names if sym_after is not None and sym_after.holds("consumed", n)}
+            if consumed:
+                rep.failures += [f"{tag}: {e}" for e in
+                                 _consume_error(world, ctx, q_rel, z, grasp_prev, rs, scene, consumed)]
+            else:
+                rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, grasp_prev, rs.after)]
         if (rs.after.grasp is None) != (grasp_prev is None):
             rep.failures.append(f"{tag}: the last segment's grasp disagrees with the state after the step")
         if np.max(np.abs(np.array(rs.after.q9) - q_prev)) > CONTINUITY_TOL:
