@@ -216,7 +216,13 @@ class DrakeOracle:
             # The action model's own spot first, so the fact and the pose it leads to agree.
             spots = []
             try:
-                spots.append(placement_pose(state, obj, relation, support))
+                spot = placement_pose(state, obj, relation, support)
+                # not onto what already stands there (IK does not see the held object itself)
+                fp = Footprint(spot.x, spot.y, o.size[0] + 0.02, o.size[1] + 0.02, spot.yaw)
+                if not any(fp.overlaps(state.footprint(n)) for n in state.supported_by(support)
+                           if n != obj and n in state.poses
+                           and self.catalogue[n].shape not in ("patch", "wall", "door", "switch")):
+                    spots.append(spot)
             except (ValueError, KeyError, IndexError):
                 pass
             for spot in (spots + self._spots(state, obj, relation, support, rng))[:MAX_SPOTS]:

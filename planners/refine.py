@@ -42,7 +42,7 @@ from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine_base import RefinerBase
 from planners.refine_common import RefinementCache, StepFailure, family
-from planners.refine_level import RAMP_ACTIONS, LevelMixin
+from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS, LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
 from planners.refine_tools import TOOL_ACTIONS, ToolMixin
@@ -67,6 +67,8 @@ class Refiner(ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
             return self.tool_step(i, steps, syms, geo)
         if step.action in RAMP_ACTIONS:
             return self.ramp_step(step, syms[i], syms[i + 1], geo)
+        if step.action in LIFT_ACTIONS:
+            return self.lift_step(step, syms[i], syms[i + 1], geo)
         if fam == "move":
             return self.move(i, steps, syms, geo)
         if fam in ("pick", "place", "press", "operate"):

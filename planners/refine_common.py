@@ -18,7 +18,8 @@ ROADMAP_AFTER = 2        # grow a roadmap for a world state from its second base
 PARK = Pose(-50.0, -50.0, -50.0, 0.0)  # consumed objects (fuel) leave the world
 SPEEDS = (rm.BASE_MAX_SPEED, rm.BASE_MAX_YAW_RATE, rm.ARM_MAX_JOINT_SPEED)
 
-MOVES = {"move_to", "move_out", "move_to_object", "move_to_lift", "move_to_raised_lift", "move_to_ramp_top"}
+MOVES = {"move_to", "move_out", "move_to_object", "move_to_lift", "move_to_raised_lift", "move_to_ramp_top",
+         "move_to_lift_gate"}
 PLACES = {"place_on": ON, "place_inside": IN, "place_in_bin": IN, "place_on_carrier": ON, "place_in_carrier": IN,
           "place_on_carrier_on_floor": ON, "place_in_carrier_on_floor": IN, "place_heavy_on_carrier": ON}
 WALL_PLACES = {"stick", "hold_against"}

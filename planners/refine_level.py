@@ -15,6 +15,9 @@ from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
+LIFT_STAGES = 5      # a lift's travel is checked at this many heights
+LIFT_ACTIONS = {"board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift", "lift_up", "lift_down",
+                "move_to_lift_gate"}
 RAMP_ACTIONS = {"drive_up", "drive_down", "drive_up_holding", "drive_down_holding", "move_to_ramp_top"}
 from tamp.plan import Step
 from tamp.state import State
@@ -121,3 +124,103 @@ class LevelMixin:
         if not self._valid(geo, geo.grasp)(geo.q):
             raise StepFailure(f"the robot does not fit at the end of {ramp} on {new_level}", ("cannot_stand", new_level))
         return segs, geo
+
+    # ---- the lift ------------------------------------------------------------------
+    def lift_frame(self, lift: str, upper: str | None, geo: GeoState) -> tuple[np.ndarray, np.ndarray, float]:
+        """(centre xy, unit axis of the lift toward the upper level, half length along it)."""
+        cat = self.scene.catalogue
+        o, p = cat[lift], geo.poses.get(lift) or self.scene.poses[lift]
+        if upper is None:
+            upper = next((n for n, x in cat.objects.items() if x.has("level") and n in self.scene.poses), None)
+        c = np.array([p.x, p.y])
+        axes = [(np.array([math.cos(p.yaw), math.sin(p.yaw)]), 0.5 * o.size[0]),
+                (np.array([-math.sin(p.yaw), math.cos(p.yaw)]), 0.5 * o.size[1])]
+        up = self.scene.poses[upper] if upper else None
+        to = (np.array([up.x, up.y]) - c) if up is not None else axes[0][0]
+        ax, half = max(((a * (1.0 if float(np.dot(a, to)) >= 0 else -1.0), h) for a, h in axes),
+                       key=lambda t: float(np.dot(t[0], to)))
+        return c, ax, half
+
+    def _lift_z(self, lift: str, up: bool) -> float:
+        cat = self.scene.catalogue
+        o, p = cat[lift], self.scene.poses[lift]
+        return p.z + o.size[2] + (float(o.get("lift_height", 1.0)) if up else 0.0)
+
+    def _stand(self, geo: GeoState, level: str, z: float, ignored) -> GeoState:
+        return geo.with_level(level, z, tuple(ignored))
+
+    def _rise(self, geo: GeoState, z: float, kind: str, ignored) -> tuple[list, GeoState]:
+        """The base height changing in place, checked at LIFT_STAGES heights."""
+        segs = []
+        z0 = geo.level_z
+        if abs(z - z0) < 1e-9:
+            return segs, geo
+        stage = abs(z - z0) / LIFT_STAGES / CLIMB_SPEED
+        for k in range(1, LIFT_STAGES + 1):
+            g = geo.with_level(geo.level, z0 + (z - z0) * k / LIFT_STAGES, tuple(ignored))
+            if not self.val_free(g):
+                raise StepFailure(f"the robot collides at height {g.level_z:.2f} on {geo.level}", ("cannot_stand", geo.level))
+            segs.append(Segment(kind, Path(np.array([g.q, g.q])), stage, g.level_z, g.grasp,
+                                tuple(sorted(set(g.ignored))), "", (0.0, stage)))
+            geo = g
+        return segs, geo
+
+    def val_free(self, geo: GeoState) -> bool:
+        self.val.sync(geo, geo.grasp)
+        return self.val.free(geo.q, geo.level_z)
+
+    def lift_step(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """The lift: board (drive onto its platform, aligned with it), raise / lower (the base height
+        follows the platform, checked at several heights), leave (drive off: onto the upper level
+        beyond the gate side when raised, else to a free floor pose), and the gate on the upper level."""
+        name, lift = step.action, step.args[0]
+        upper = step.args[1] if name in ("move_to_lift_gate", "board_raised_lift", "leave_raised_lift") else None
+        c, ax, half = self.lift_frame(lift, upper, geo)
+        half_base = 0.5 * rm.BASE_FOOTPRINT[0]
+        gate_xy = c + (half + half_base + RAMP_CLEAR) * ax
+        toward = math.atan2(-ax[1], -ax[0])      # facing the lift from the gate
+        ign = (lift,)
+        if name == "move_to_lift_gate":
+            return self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
+        if name in ("lift_up", "lift_down"):
+            up = name == "lift_up"
+            z = self._lift_z(lift, up)
+            segs, g = self._rise(geo, z, "lift", ign)
+            return segs, g.with_joint(lift, "up", up)
+        if name == "board_lift":
+            # aligned with the platform, the way nearer the current heading
+            yaw = math.atan2(ax[1], ax[0])
+            if math.cos(yaw - geo.base[2]) < 0:
+                yaw += math.pi
+            segs, geo = self.drive(geo, (c[0], c[1], yaw), lift, ignored=ign)
+            g = self._stand(geo, lift, geo.level_z, ign)
+            s, g = self._rise(g, self._lift_z(lift, False), "climb", ign)
+            return segs + s, g
+        if name == "board_raised_lift":
+            z = self._lift_z(lift, True)
+            segs, geo = self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
+            g = self._stand(geo, geo.level, geo.level_z, ign)
+            s, g = self._rise(g, z, "climb", ign)
+            segs += s
+            s, g = self.straight(g, np.r_[c, toward, g.arm], "climb", g.grasp, ign)
+            return segs + s, self._stand(g, lift, z, ign)
+        if name == "leave_raised_lift":
+            z_up = self.oracle.level(sym_after, upper).z
+            yaw = math.atan2(ax[1], ax[0])
+            g = geo
+            segs = []
+            if math.cos(yaw - g.base[2]) < 0.99 or np.linalg.norm(g.base[:2] - c) > 1e-6:
+                # turn on the platform to face the gate (checked: the lift is ignored under the robot)
+                s, g = self.straight(self._stand(g, lift, g.level_z, ign), np.r_[c, yaw, g.arm], "climb", g.grasp, ign)
+                segs += s
+            s, g = self.straight(g, np.r_[gate_xy, yaw, g.arm], "climb", g.grasp, ign)
+            segs += s
+            s, g = self._rise(g, z_up, "climb", ign)
+            return segs + s, self._stand(g, upper, z_up, ())
+        if name == "leave_lift":
+            s0, g = self._rise(self._stand(geo, lift, geo.level_z, ign), 0.0, "climb", ign)
+            g = self._stand(g, "floor", 0.0, ign)
+            target = self._free_base(g, lift, ign)
+            s, g = self.drive(g, target, lift, ignored=ign)
+            return s0 + s, self._stand(g, "floor", 0.0, ())
+        raise StepFailure(f"no lift refiner for {name}", ("unrefinable", name))
