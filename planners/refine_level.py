@@ -184,14 +184,28 @@ class LevelMixin:
             return self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
         if name in ("lift_up", "lift_down"):
             up = name == "lift_up"
+            if sym.robot_on() != lift:
+                # called from beside it: the platform moves on its own, clear of the robot
+                g = geo.with_joint(lift, "up", up)
+                segs = []
+                if not self.val_free(g) or not self._valid(g, g.grasp)(g.q):
+                    # step back to a pose clear of the platform both up and down first
+                    target = self._free_base(geo, lift, also=(g,))
+                    segs, geo = self.drive(geo, target, lift)
+                    g = geo.with_joint(lift, "up", up)
+                    if not self.val_free(g):
+                        raise StepFailure(f"the {lift} platform hits the robot as it moves", ("door_blocked", lift))
+                return segs + [self._hold(g, abs(self._lift_z(lift, True) - self._lift_z(lift, False)) / CLIMB_SPEED)], g
             z = self._lift_z(lift, up)
             segs, g = self._rise(geo, z, "lift", ign)
             return segs, g.with_joint(lift, "up", up)
         if name == "board_lift":
             # aligned with the platform, the way nearer the current heading
-            yaw = math.atan2(ax[1], ax[0])
-            if math.cos(yaw - geo.base[2]) < 0:
-                yaw += math.pi
+            yaws = [math.atan2(ax[1], ax[0]), math.atan2(-ax[1], -ax[0])]
+            yaws.sort(key=lambda y: -math.cos(y - geo.base[2]))
+            valid = self._valid(geo, geo.grasp, ign)
+            # what the robot carries must fit too (a crate held ahead faces away from the upper level)
+            yaw = next((y for y in yaws if valid(np.r_[c, y, geo.arm])), yaws[0])
             segs, geo = self.drive(geo, (c[0], c[1], yaw), lift, ignored=ign)
             g = self._stand(geo, lift, geo.level_z, ign)
             s, g = self._rise(g, self._lift_z(lift, False), "climb", ign)
