@@ -41,7 +41,7 @@ from drake_scenes.reach import DrakeOracle
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine_base import RefinerBase
-from planners.refine_common import RefinementCache, StepFailure, family
+from planners.refine_common import PLACES, RefinementCache, StepFailure, family
 from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS, LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
@@ -65,6 +65,8 @@ class Refiner(ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
         fam = family(step.action)
         if step.action in TOOL_ACTIONS:
             return self.tool_step(i, steps, syms, geo)
+        if step.action in PLACES and self.scene.catalogue[step.args[0]].has("heavy"):
+            return self.heavy_place(i, step, syms[i], syms[i + 1], geo)
         if step.action in RAMP_ACTIONS:
             return self.ramp_step(step, syms[i], syms[i + 1], geo)
         if step.action in LIFT_ACTIONS:

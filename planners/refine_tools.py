@@ -67,6 +67,48 @@ class ToolMixin:
             return self._tool_at(i, step, syms[i], syms[i + 1], geo)
         raise StepFailure(f"no tool refiner for {name}", ("unrefinable", name))
 
+    def heavy_place(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """A heavy object (a crate) put on / in its support: the plain place first; where the travel
+        posture cannot reach the place base with the crate held out, the arm is raised into the
+        release posture at a stand-off and the base drives straight in (`_place_by_approach`)."""
+        try:
+            return self.manipulate(i, step, sym, sym_after, geo)
+        except StepFailure as f:
+            if f.blocked[:1] == ("timeout",):
+                raise
+            first = f
+        try:
+            ans = self.solution(step, sym, geo)
+        except StepFailure:
+            raise first from None
+        if ans.place_pose is None:
+            raise first
+        try:
+            return self._place_by_approach(step, sym, geo, [ans.place_pose] + self._free_spots(step, sym, geo),
+                                           first.blocked)
+        except StepFailure as f:
+            if f.blocked[:1] == ("timeout",):
+                raise
+            sp = ans.place_pose
+            raise StepFailure(f"{first.reason}; from a stand-off to ({sp.x:.2f}, {sp.y:.2f}, {sp.z:.2f}): {f.reason}",
+                              first.blocked) from None
+
+    def _free_spots(self, step: Step, sym: State, geo: GeoState, count: int = 6) -> list[Pose]:
+        """Seeded free spots for the held object on its support, nearest the robot first."""
+        from drake_scenes import grasps as gr
+        from planners.refine_common import PLACES
+        from tamp.scenes import support_surface
+        obj, support = step.args[0], step.args[1]
+        cat = self.scene.catalogue
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
+                  for n in st.poses}
+        rel = "in" if PLACES[step.action] == "in" else "on"
+        surf = support_surface(cat, st.poses, states, support, rel, None)
+        others = [st.footprint(n) for n in st.supported_by(support) if n != obj and n in geo.poses]
+        spots = gr.free_spots(cat[obj], surf.rect, surf.z, others, np.random.default_rng(self.seed), count=count)
+        return sorted(spots, key=lambda p: float(np.hypot(p.x - geo.base[0], p.y - geo.base[1])))
+
     # ---- places at chosen spots ----------------------------------------------------
     def _place_at_spots(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
                         spots: Sequence[Pose], blocked: tuple) -> tuple[list, GeoState]:
@@ -113,8 +155,8 @@ class ToolMixin:
                 targets.append(ToolTarget("place_held", tuple(p - 0.004), tuple(p + 0.004),
                                           (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.02),
                                            ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.02))))
-            for base in ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=8, allowed=self.oracle.base_region(lvl),
-                                     radii=(0.45, 0.55, 0.65, 0.75)):
+            for base in ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=14, allowed=self.oracle.base_region(lvl),
+                                     radii=(0.45, 0.55, 0.65, 0.75, 0.9)):
                 if time.perf_counter() > self.deadline:
                     raise StepFailure("no time left within the refinement time limit", ("timeout",))
                 sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])

@@ -1,0 +1,152 @@
+"""Refinement of the factory's own actions: the ramp, the lift, the board, fasteners, fuel.
+
+Each refiner's motions are refined and validated on the real geometry of factory scene 1
+(planners/validate.py); the slow tests refine whole goals from the symbolic search.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake")
+
+from drake_scenes.reach import DrakeOracle
+from planners.motion_plan import RefinedPlan
+from planners.refine import Refiner, family, initial_geo, refine_plan, symbolic_states
+from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS
+from planners.refine_tools import RAMP_GAP, TOOL_ACTIONS
+from planners.task_search import search
+from planners.validate import validate_plan
+from tamp.actions import ActionModel
+from tamp.actions.library import BY_NAME
+from tamp.goals import canonical_goals, ground_goal
+from tamp.plan import Plan, Step
+from tamp.scenes import initial_state, load_scene
+
+pytestmark = pytest.mark.drake
+
+# actions of the factory with a refiner of their own here (the rest: move / manipulation families)
+FACTORY_ACTIONS = ("place_ramp", "drive_up", "drive_down", "drive_up_holding", "drive_down_holding",
+                   "move_to_ramp_top", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
+                   "lift_up", "lift_down", "move_to_lift_gate", "hold_against", "insert_nail", "insert_screw",
+                   "drive", "drill", "fuel", "fuel_wood")
+
+
+def _steps(*specs: tuple) -> tuple[Step, ...]:
+    return tuple(Step(s[0], tuple(s[1:]), 0.0) for s in specs)
+
+
+def _refine(scene, steps, oracle=None):
+    plan = Plan(steps, scene.domain, scene.name, "")
+    return refine_plan(scene, plan, None, seed=0, time_limit=120, oracle=oracle or DrakeOracle(scene),
+                       simplify=False, validate=True)
+
+
+@pytest.fixture(scope="module")
+def factory1():
+    scene = load_scene("factory", 1)
+    return scene, DrakeOracle(scene)
+
+
+# ---------------------------------------------------------------------- the dispatch
+
+
+def test_every_factory_action_reaches_a_refiner():
+    handled = TOOL_ACTIONS | RAMP_ACTIONS | LIFT_ACTIONS
+    for name in FACTORY_ACTIONS:
+        assert name in BY_NAME, name
+        assert name in handled or family(name) != "unsupported", name
+    # the tool-at-work and insert steps share the manipulation motions' families
+    assert family("drive") == family("drill") == "operate"
+    assert family("insert_nail") == family("insert_screw") == "place"
+
+
+# ---------------------------------------------------------------------- the ramp
+
+
+def test_ramp_spot_puts_its_high_end_against_the_upper_level(factory1):
+    scene, oracle = factory1
+    ref = Refiner(scene, oracle, 0, time.perf_counter() + 30, False, None)
+    geo = initial_geo(scene)
+    spots = ref.ramp_spots("ramp", "upper_floor", geo)
+    assert spots
+    s = spots[0]
+    up, ramp = scene.poses["upper_floor"], scene.catalogue["ramp"]
+    edge = up.x - 0.5 * scene.catalogue["upper_floor"].size[0]        # the side facing the room
+    assert s.x + 0.5 * ramp.size[0] == pytest.approx(edge - RAMP_GAP)
+    assert math.cos(s.yaw) == pytest.approx(1.0)                        # rising toward the level
+    assert s.y == pytest.approx(scene.poses["ramp"].y)                  # where the ramp already is along it
+
+
+def test_ramp_placed_then_driven_up_and_down_validates(factory1):
+    scene, oracle = factory1
+    r = _refine(scene, _steps(("move_to_object", "ramp", "floor"), ("place_ramp", "ramp", "floor", "upper_floor"),
+                              ("drive_up", "ramp", "floor", "upper_floor"), ("move_to", "worktable", "upper_floor"),
+                              ("move_to_ramp_top", "ramp", "upper_floor"), ("drive_down", "ramp", "floor", "upper_floor")),
+                oracle)
+    assert isinstance(r, RefinedPlan), str(r)
+    placed = r.steps[1].after.poses["ramp"]
+    assert placed.x > scene.poses["ramp"].x + 0.5          # pushed toward the upper level
+    up = r.steps[2]
+    assert up.after.level == "upper_floor" and up.after.level_z == pytest.approx(1.0)
+    zs = [s.level_z for s in up.segments if s.kind == "climb"]
+    assert zs == sorted(zs) and zs[0] < 0.2 and len(set(np.round(zs, 3))) > 4   # the height follows the slope
+    assert all("ramp" in s.ignored for s in up.segments if s.kind == "climb")
+    down = r.steps[5]
+    assert down.after.level == "floor" and down.after.level_z == 0.0
+
+
+# ---------------------------------------------------------------------- the lift
+
+
+def test_lift_round_trip_validates(factory1):
+    scene, oracle = factory1
+    r = _refine(scene, _steps(("move_to_lift", "lift", "floor"), ("board_lift", "lift", "floor"), ("lift_up", "lift"),
+                              ("leave_raised_lift", "lift", "upper_floor"), ("move_to", "worktable", "upper_floor"),
+                              ("move_to_lift_gate", "lift", "upper_floor"), ("board_raised_lift", "lift", "upper_floor"),
+                              ("lift_down", "lift"), ("leave_lift", "lift", "floor")), oracle)
+    assert isinstance(r, RefinedPlan), str(r)
+    on, raised, off = r.steps[1].after, r.steps[2].after, r.steps[3].after
+    assert on.level == "lift" and on.level_z == pytest.approx(0.1)
+    assert raised.level_z == pytest.approx(1.1) and raised.joints[("lift", "up")]
+    assert off.level == "upper_floor" and off.base[0] > 8.5            # on the upper level past its side
+    assert len([s for s in r.steps[2].segments if s.kind == "lift"]) > 1   # checked on the way up
+    assert r.final.level == "floor" and not r.final.joints[("lift", "up")]
+
+
+def test_lift_called_from_beside_it_leaves_the_robot_on_the_floor(factory1):
+    scene, oracle = factory1
+    r = _refine(scene, _steps(("move_to_lift", "lift", "floor"), ("lift_up", "lift")), oracle)
+    assert isinstance(r, RefinedPlan), str(r)
+    assert r.final.level == "floor" and r.final.level_z == 0.0 and r.final.joints[("lift", "up")]
+
+
+# ---------------------------------------------------------------------- goals (slow)
+
+
+def _goal(goal_name: str, objects: list[str]):
+    scene = load_scene("factory", 1)
+    state = initial_state(scene)
+    oracle = DrakeOracle(scene)
+    goal = ground_goal(canonical_goals("factory")[goal_name], state)
+    res = search(state, goal, model=ActionModel(state, oracle, objects=objects), time_budget=120)
+    assert res.solved, res.stats.reason
+    return scene, res.plan, goal, oracle
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("goal_name,objects,uses", [
+    ("fix_board", ["board", "nail", "brick", "toolbox", "wall_north"], {"hold_against", "insert_nail", "drive"}),
+    ("generator_on", ["ramp", "gasoline", "generator"], {"place_ramp", "drive_up", "fuel"}),
+])
+def test_factory_goal_refines_and_validates_on_scene_1(goal_name, objects, uses):
+    scene, plan, goal, oracle = _goal(goal_name, objects)
+    assert uses <= {s.action for s in plan.steps}, [s.action for s in plan.steps]
+    r = refine_plan(scene, plan, goal, seed=0, time_limit=120, oracle=oracle)
+    assert isinstance(r, RefinedPlan), str(r)
+    rep = validate_plan(scene, r, goal, symbolic_states(scene, plan)[1:])
+    assert rep.ok, str(rep)
