@@ -161,6 +161,37 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
     return out
 
 
+SUPPORT_TOL = 0.12       # m: a raised robot stands within this of the top of something under its base
+
+
+def _support_error(scene: Scene, seg, geo: GeoState) -> str | None:
+    """A robot above the floor must stand on something: its base over a thing whose top is at its
+    height, or over a thing it stands on (ignored: the ramp it drives up, the lift). Robots raised
+    by a climbable (stool, ladder: any spot beside it) are not checked."""
+    from drake_scenes.robot_model import BASE_FOOTPRINT
+    from tamp.footprint import Footprint
+    cat = scene.catalogue
+    if seg.level_z <= SUPPORT_TOL or any(n in cat.objects and cat[n].has("climbable") for n in seg.ignored):
+        return None
+    for q in (seg.path.waypoints[0], seg.path.waypoints[-1]):
+        base = Footprint(float(q[0]), float(q[1]), BASE_FOOTPRINT[0], BASE_FOOTPRINT[1], float(q[2]))
+        ok = False
+        for n, o in cat.objects.items():
+            p = geo.poses.get(n) or (scene.poses.get(n) if o.fixed else None)
+            if p is None or o.shape in ("floor", "wall", "patch", "switch", "door"):
+                continue
+            if not Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw).overlaps(base):
+                continue
+            top = p.z + o.size[2] + (float(o.get("lift_height", 1.0)) if geo.joints.get((n, "up")) else 0.0)
+            if n in seg.ignored or abs(top - seg.level_z) <= SUPPORT_TOL:
+                ok = True
+                break
+        if not ok:
+            return (f"{seg.kind} segment: the robot stands at z={seg.level_z:.2f} over nothing at that height near "
+                    f"({q[0]:.2f}, {q[1]:.2f})")
+    return None
+
+
 CONSUME_REACH = 0.25     # m: a consumed object (fuel) is let go within this of the thing it goes into
 
 
@@ -293,6 +324,9 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             mid = rs.after if changed else before
             sync.sync(mid, seg.grasp, seg.ignored)
             bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
+            why = _support_error(scene, seg, mid)
+            if why:
+                rep.failures.append(f"{tag}: {why}")
             rep.checked_segments += 1
             rep.checked_edges += len(w) - 1
             if bad is not None:

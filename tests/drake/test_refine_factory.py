@@ -150,3 +150,42 @@ def test_factory_goal_refines_and_validates_on_scene_1(goal_name, objects, uses)
     assert isinstance(r, RefinedPlan), str(r)
     rep = validate_plan(scene, r, goal, symbolic_states(scene, plan)[1:])
     assert rep.ok, str(rep)
+
+
+# ---------------------------------------------------------------------- the validator
+
+
+def test_fuel_let_go_far_from_the_generator_is_reported(factory1):
+    from types import SimpleNamespace
+
+    from drake_scenes import robot_model as rm
+    from drake_scenes.world import build_world
+    from planners.geo_state import Grasp
+    from planners.validate import _consume_error
+    scene, _ = factory1
+    world = build_world(scene)
+    ctx = world.new_context()
+    grasp = Grasp("gasoline", tuple(np.eye(4).reshape(-1)))
+    rs = SimpleNamespace(step=Step("fuel", ("generator", "gasoline"), 0.0), after=initial_geo(scene))
+    q = np.r_[4.0, 5.0, 0.0, rm.Q_TUCKED]          # the robot's start, 7 m from the generator
+    errs = _consume_error(world, ctx, q, 0.0, grasp, rs, scene, {"gasoline"})
+    assert errs and "from what consumes it" in errs[0]
+
+
+def test_a_robot_raised_over_nothing_is_reported_and_on_the_upper_level_is_not(factory1):
+    from types import SimpleNamespace
+
+    from drake_scenes import robot_model as rm
+    from planners.paths import Path
+    from planners.validate import _support_error
+    scene, _ = factory1
+    geo = initial_geo(scene)
+
+    def seg(x, y, z, ignored=()):
+        q = np.r_[x, y, 0.0, rm.Q_TUCKED]
+        return SimpleNamespace(kind="base", level_z=z, ignored=ignored, path=Path(np.array([q, q])))
+
+    assert _support_error(scene, seg(5.0, 5.0, 1.0), geo)            # 1 m above the lower floor
+    assert _support_error(scene, seg(10.5, 5.0, 1.0), geo) is None   # on the upper level
+    assert _support_error(scene, seg(7.7, 2.5, 0.6, ("lift",)), geo) is None   # riding the lift
+    assert _support_error(scene, seg(5.0, 5.0, 0.05), geo) is None   # on the floor
