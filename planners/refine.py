@@ -41,10 +41,11 @@ from drake_scenes.reach import DrakeOracle
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine_base import RefinerBase
-from planners.refine_common import RefinementCache, StepFailure, family
-from planners.refine_level import LevelMixin
+from planners.refine_common import PLACES, RefinementCache, StepFailure, family
+from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS, LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
+from planners.refine_tools import TOOL_ACTIONS, ToolMixin
 from planners.refine_worlds import initial_geo
 from planners.validate import symbolic_states, validate_plan
 from tamp.goals import Goal
@@ -55,13 +56,21 @@ from tamp.state import State
 __all__ = ["Refiner", "RefinementCache", "StepFailure", "family", "initial_geo", "refine_plan", "symbolic_states"]
 
 
-class Refiner(MoveMixin, ManipMixin, LevelMixin, RefinerBase):
+class Refiner(ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
     """Refines the steps of one plan in one scene: one method per action family."""
 
     # ---- dispatch ------------------------------------------------------------------
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         step = steps[i]
         fam = family(step.action)
+        if step.action in TOOL_ACTIONS:
+            return self.tool_step(i, steps, syms, geo)
+        if step.action in PLACES and self.scene.catalogue[step.args[0]].has("heavy"):
+            return self.heavy_place(i, step, syms[i], syms[i + 1], geo)
+        if step.action in RAMP_ACTIONS:
+            return self.ramp_step(step, syms[i], syms[i + 1], geo)
+        if step.action in LIFT_ACTIONS:
+            return self.lift_step(step, syms[i], syms[i + 1], geo)
         if fam == "move":
             return self.move(i, steps, syms, geo)
         if fam in ("pick", "place", "press", "operate"):

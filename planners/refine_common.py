@@ -18,13 +18,17 @@ ROADMAP_AFTER = 2        # grow a roadmap for a world state from its second base
 PARK = Pose(-50.0, -50.0, -50.0, 0.0)  # consumed objects (fuel) leave the world
 SPEEDS = (rm.BASE_MAX_SPEED, rm.BASE_MAX_YAW_RATE, rm.ARM_MAX_JOINT_SPEED)
 
-MOVES = {"move_to", "move_out", "move_to_object", "move_to_lift", "move_to_raised_lift", "move_to_ramp_top"}
+MOVES = {"move_to", "move_out", "move_to_object", "move_to_lift", "move_to_raised_lift", "move_to_ramp_top",
+         "move_to_lift_gate"}
 PLACES = {"place_on": ON, "place_inside": IN, "place_in_bin": IN, "place_on_carrier": ON, "place_in_carrier": IN,
           "place_on_carrier_on_floor": ON, "place_in_carrier_on_floor": IN, "place_heavy_on_carrier": ON}
 WALL_PLACES = {"stick", "hold_against"}
 PRESSES = {"switch_off", "switch_on", "switch_off_with", "switch_on_with", "switch_on_engine", "switch_off_engine"}
 OPERATES = {"clean", "clean_on_floor", "apply", "apply_on_floor", "cut", "cut_on_floor", "weld", "paint", "pull_with"}
-FUELS = {"fuel", "fuel_wood"}
+FUELS = {"fuel", "fuel_wood"}   # the held fuel's far end over the generator, then consumed (refine_tools)
+INSERTS = {"insert_nail", "insert_screw"}      # a fastener placed at the board (refine_tools)
+TOOL_WORK = {"drive", "drill"}                 # a held tool's far end at the target (refine_tools)
+RAMP_PLACES = {"place_ramp"}                   # the ramp pushed against the upper level (refine_tools)
 DOORS = {"open", "close"}
 PUSHES = {"push_to", "push_to_object"}
 LEVELS = {"climb_up", "climb_down", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
@@ -37,11 +41,11 @@ def family(action: str) -> str:
         return "move"
     if action.startswith("pick"):
         return "pick"
-    if action in PLACES or action == "drop" or action in WALL_PLACES or action in FUELS:
+    if action in PLACES or action == "drop" or action in WALL_PLACES or action in INSERTS:
         return "place"
     if action in PRESSES:
         return "press"
-    if action in OPERATES:
+    if action in OPERATES or action in TOOL_WORK:
         return "operate"
     if action in DOORS:
         return "door"
@@ -49,6 +53,10 @@ def family(action: str) -> str:
         return "push"
     if action in LEVELS:
         return "level"
+    if action in RAMP_PLACES:
+        return "ramp"
+    if action in FUELS:
+        return "fuel"
     return "unsupported"
 
 

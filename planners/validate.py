@@ -171,6 +171,67 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
     return out
 
 
+SUPPORT_TOL = 0.12       # m: a raised robot stands within this of the top of something under its base
+
+
+def _support_error(scene: Scene, seg, geo: GeoState) -> str | None:
+    """A robot above the floor must stand on something: its base over a thing whose top is at its
+    height, or over a thing it stands on (ignored: the ramp it drives up, the lift). Robots raised
+    by a climbable (stool, ladder: any spot beside it) are not checked."""
+    from drake_scenes.robot_model import BASE_FOOTPRINT
+    from tamp.footprint import Footprint
+    cat = scene.catalogue
+    if seg.level_z <= SUPPORT_TOL or any(n in cat.objects and cat[n].has("climbable") for n in seg.ignored):
+        return None
+    for q in (seg.path.waypoints[0], seg.path.waypoints[-1]):
+        base = Footprint(float(q[0]), float(q[1]), BASE_FOOTPRINT[0], BASE_FOOTPRINT[1], float(q[2]))
+        ok = False
+        for n, o in cat.objects.items():
+            p = geo.poses.get(n) or (scene.poses.get(n) if o.fixed else None)
+            if p is None or o.shape in ("floor", "wall", "patch", "switch", "door"):
+                continue
+            if not Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw).overlaps(base):
+                continue
+            top = p.z + o.size[2] + (float(o.get("lift_height", 1.0)) if geo.joints.get((n, "up")) else 0.0)
+            if n in seg.ignored or abs(top - seg.level_z) <= SUPPORT_TOL:
+                ok = True
+                break
+        if not ok:
+            return (f"{seg.kind} segment: the robot stands at z={seg.level_z:.2f} over nothing at that height near "
+                    f"({q[0]:.2f}, {q[1]:.2f})")
+    return None
+
+
+CONSUME_REACH = 0.25     # m: a consumed object (fuel) is let go within this of the thing it goes into
+
+
+def _consume_error(world: World, ctx, q9, level_z: float, grasp: Grasp, rs, scene: Scene, consumed: set) -> list[str]:
+    """A consumed object (fuel poured into the generator) leaves the world where it is let go: it
+    must be let go at the consumer (another argument of the step), not anywhere."""
+    world.set_robot(q9, level_z, ctx)
+    X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(grasp.X_GO))
+    size = scene.catalogue[grasp.name].size
+    points = [X_WO.multiply(np.array([sx * 0.5 * size[0], sy * 0.5 * size[1], sz * size[2]]))
+              for sx in (-1, 1) for sy in (-1, 1) for sz in (0, 1)]
+    cat = scene.catalogue
+    best = math.inf
+    for n in rs.step.args:
+        if n in consumed or n not in scene.poses:
+            continue
+        p, o = rs.after.poses.get(n) or scene.poses[n], cat[n]
+        c, s_ = math.cos(p.yaw), math.sin(p.yaw)
+        for pt in points:
+            dx, dy = pt[0] - p.x, pt[1] - p.y
+            lx, ly = c * dx + s_ * dy, -s_ * dx + c * dy
+            gx = max(0.0, abs(lx) - 0.5 * o.size[0])
+            gy = max(0.0, abs(ly) - 0.5 * o.size[1])
+            gz = max(0.0, p.z - pt[2], pt[2] - (p.z + o.size[2]))
+            best = min(best, math.sqrt(gx * gx + gy * gy + gz * gz))
+    if best > CONSUME_REACH:
+        return [f"consumed {sorted(consumed)} let go {best:.2f} m from what consumes it (reach {CONSUME_REACH} m)"]
+    return []
+
+
 def _grasp_error(world: World, ctx, q9, level_z: float, grasp: Grasp, before: GeoState, scene: Scene) -> list[str]:
     """At the grasp, the object's recorded offset must match where it rested, within the gripper's reach."""
     p = before.poses.get(grasp.name)
@@ -256,6 +317,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
     for i, rs in enumerate(refined.steps):
         tag = f"step {i + 1} {rs.step}"
         grasp_prev = before.grasp
+        changed = False
         for k, seg in enumerate(rs.segments):
             w = seg.path.waypoints
             if np.max(np.abs(w[0] - q_prev)) > CONTINUITY_TOL:
@@ -266,9 +328,15 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                     rep.failures += [f"{tag}: {e}" for e in
                                      _grasp_error(world, ctx, w[0], seg.level_z, seg.grasp, before, scene)]
                 grasp_prev = seg.grasp
-            mid = before if seg.grasp == before.grasp else rs.after
+            # the world before the step until the hand changes, after it from then on (a push or a
+            # ramp placed: taken, moved and released within one step)
+            changed = changed or seg.grasp != before.grasp
+            mid = rs.after if changed else before
             sync.sync(mid, seg.grasp, seg.ignored)
             bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
+            why = _support_error(scene, seg, mid)
+            if why:
+                rep.failures.append(f"{tag}: {why}")
             rep.checked_segments += 1
             rep.checked_edges += len(w) - 1
             if bad is not None:
@@ -279,7 +347,13 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
         if grasp_prev is not None and rs.after.grasp is None:
             q_rel = next((s.path.waypoints[0] for s in rs.segments if s.grasp is None), q_prev)
             z = next((s.level_z for s in rs.segments if s.grasp is None), before.level_z)
-            rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, grasp_prev, rs.after)]
+            sym_after = symbolic_states[i] if symbolic_states is not None else None
+            consumed = {n for n in grasp_prev.names if sym_after is not None and sym_after.holds("consumed", n)}
+            if consumed:
+                rep.failures += [f"{tag}: {e}" for e in
+                                 _consume_error(world, ctx, q_rel, z, grasp_prev, rs, scene, consumed)]
+            else:
+                rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, grasp_prev, rs.after)]
         if (rs.after.grasp is None) != (grasp_prev is None):
             rep.failures.append(f"{tag}: the last segment's grasp disagrees with the state after the step")
         if np.max(np.abs(np.array(rs.after.q9) - q_prev)) > CONTINUITY_TOL:

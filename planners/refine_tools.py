@@ -1,0 +1,456 @@
+"""Factory tool refiners: a board held against a wall, fasteners inserted and driven, drilling.
+
+Each is built from the manipulation motions (`ManipMixin.manipulate`): a wall place and an
+insert are places whose spot this module chooses (the board flat against the wall's face,
+the nail / screw against the board's face at its middle); drive / drill are a held tool's
+far end brought to the target (`_tip_ik`) and held there. Object poses carry only a yaw, so a
+fastener stands upright against the board rather than lying in a hole.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import time
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from drake_scenes.grasps import ToolTarget
+from drake_scenes.world import pose_to_transform
+
+from drake_scenes.reach import ReachAnswer
+from planners.geo_state import GeoState
+from planners.refine_common import StepFailure
+from tamp.plan import Step
+from tamp.state import Pose, State
+
+# m: a board set against a wall stops this short of its face: the gripper's fingers are fixed
+# 0.13 m apart, so the one on the wall side stays between them (its outer face lies 0.085 m
+# from the grip's middle); the smallest gap IK finds clear of the wall wins
+WALL_GAPS = (0.07, 0.085, 0.1)
+STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
+TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "place_ramp", "fuel", "fuel_wood"}
+# m: a placed ramp's high end stops this short of the upper level's side (the planner's copy
+# grows both by 2 cm, and the carried ramp lands a few mm off its spot)
+RAMP_GAP = 0.07
+RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from its low end
+BEHIND = 0.12         # m: clearance between the base and the ramp's low end when it pushes
+
+
+def _face_normal(yaw: float, towards: Sequence[float], at: Sequence[float]) -> np.ndarray:
+    """The unit horizontal normal of a slab (local y at `yaw`... its thin local axis) facing `towards`."""
+    n = np.array([-math.sin(yaw), math.cos(yaw)])
+    if float(np.dot(n, np.asarray(towards[:2]) - np.asarray(at[:2]))) < 0.0:
+        n = -n
+    return n
+
+
+class ToolMixin:
+    """hold_against, insert_*, drive and drill steps (mixed into the Refiner)."""
+
+    def tool_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
+        step = steps[i]
+        name = step.action
+        if name == "hold_against":
+            return self._place_by_approach(step, syms[i], geo, self._wall_spots(step, syms[i], geo),
+                                           ("cannot_place", step.args[0], "on", step.args[1], syms[i].robot_on()))
+        if name.startswith("insert_"):
+            return self._place_at_spots(i, step, syms[i], syms[i + 1], geo, self._insert_spots(step, geo),
+                                        ("cannot_insert", step.args[0], step.args[1]))
+        if name == "place_ramp":
+            return self.place_ramp(step, syms[i], geo)
+        if name in ("fuel", "fuel_wood"):
+            return self.fuel(step, syms[i], geo)
+        if name in ("drive", "drill"):
+            return self._tool_at(i, step, syms[i], syms[i + 1], geo)
+        raise StepFailure(f"no tool refiner for {name}", ("unrefinable", name))
+
+    def heavy_place(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """A heavy object (a crate) put on / in its support: the plain place first; where the travel
+        posture cannot reach the place base with the crate held out, the arm is raised into the
+        release posture at a stand-off and the base drives straight in (`_place_by_approach`)."""
+        try:
+            return self.manipulate(i, step, sym, sym_after, geo)
+        except StepFailure as f:
+            if f.blocked[:1] == ("timeout",):
+                raise
+            first = f
+        try:
+            ans = self.solution(step, sym, geo)
+        except StepFailure:
+            raise first from None
+        if ans.place_pose is None:
+            raise first
+        try:
+            return self._place_by_approach(step, sym, geo, [ans.place_pose] + self._free_spots(step, sym, geo),
+                                           first.blocked)
+        except StepFailure as f:
+            if f.blocked[:1] == ("timeout",):
+                raise
+            sp = ans.place_pose
+            raise StepFailure(f"{first.reason}; from a stand-off to ({sp.x:.2f}, {sp.y:.2f}, {sp.z:.2f}): {f.reason}",
+                              first.blocked) from None
+
+    def _free_spots(self, step: Step, sym: State, geo: GeoState, count: int = 6) -> list[Pose]:
+        """Seeded free spots for the held object on its support, nearest the robot first."""
+        from drake_scenes import grasps as gr
+        from planners.refine_common import PLACES
+        from tamp.scenes import support_surface
+        obj, support = step.args[0], step.args[1]
+        cat = self.scene.catalogue
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
+                  for n in st.poses}
+        rel = "in" if PLACES[step.action] == "in" else "on"
+        surf = support_surface(cat, st.poses, states, support, rel, None)
+        others = [st.footprint(n) for n in st.supported_by(support) if n != obj and n in geo.poses]
+        spots = gr.free_spots(cat[obj], surf.rect, surf.z, others, np.random.default_rng(self.seed), count=count)
+        return sorted(spots, key=lambda p: float(np.hypot(p.x - geo.base[0], p.y - geo.base[1])))
+
+    # ---- places at chosen spots ----------------------------------------------------
+    def _place_at_spots(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
+                        spots: Sequence[Pose], blocked: tuple) -> tuple[list, GeoState]:
+        """A place of the held object at the first spot whose whole motion refines."""
+        if geo.grasp is None or geo.grasp.name != step.args[0]:
+            raise StepFailure(f"{step} needs {step.args[0]} in the hand", ("not_holding", step.args[0]))
+        why = "no spot"
+        for spot in spots:
+            try:
+                return self.manipulate(i, step, sym, sym_after, geo, answer=ReachAnswer(True, None, spot))
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+                why = f.reason
+        raise StepFailure(f"{step}: no spot refines ({why})", blocked)
+
+    def _place_by_approach(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose],
+                           blocked: tuple) -> tuple[list, GeoState]:
+        """Put a wide held object (a board) at a spot by a wall: IK for the release pose, the arm
+        raised into that posture at a stand-off behind its base, the base straight in, release,
+        straight back out. (The travel posture cannot reach a wall base with a 1 m board held out.)"""
+        from drake_scenes import grasps as gr
+        g = geo.grasp
+        if g is None or g.name != step.args[0]:
+            raise StepFailure(f"{step} needs {step.args[0]} in the hand", ("not_holding", step.args[0]))
+        t0 = time.perf_counter()
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        lvl = self.oracle.level(st, sym.robot_on())
+        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
+        ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
+        # the release pose holds the board just above the floor: only the real geometry admits it
+        self.val.sync(geo, g)
+        z_lvl = geo.level_z
+        held_valid = lambda q: self.val.free(q, z_lvl)
+        rng = np.random.default_rng(self.seed)
+        why = "IK found no release pose"
+        for spot in spots:
+            targets = []
+            for turn in (0.0, math.pi):
+                X_WT = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT, spot.yaw + turn)) @ X_OG @ X_GT
+                p, R = X_WT.translation(), X_WT.rotation().matrix()
+                targets.append(ToolTarget("place_held", tuple(p - 0.004), tuple(p + 0.004),
+                                          (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.02),
+                                           ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.02))))
+            for base in ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=14, allowed=self.oracle.base_region(lvl),
+                                     radii=(0.45, 0.55, 0.65, 0.75, 0.9)):
+                if time.perf_counter() > self.deadline:
+                    raise StepFailure("no time left within the refinement time limit", ("timeout",))
+                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+                if sol is None:
+                    continue
+                q_sol = np.r_[sol.base, sol.arm_q]
+                q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+                self.val.sync(geo, g)
+                if not held_valid(q_sol) or self._held_hits_robot(geo, g, q_sol, lvl.z):
+                    why = "the release pose collides"
+                    continue
+                head = np.array([math.cos(q_sol[2]), math.sin(q_sol[2])])
+                for d in STANDOFFS:
+                    q_off = q_sol.copy()
+                    q_off[:2] -= d * head
+                    self.val.sync(geo, g)
+                    if not held_valid(q_off) or not self.bounds.contains_base(q_off):
+                        continue
+                    self.stats.ik_s += time.perf_counter() - t0
+                    try:
+                        return self._approach_release(step, sym, geo, q_off, q_sol, spot)
+                    except StepFailure as f:
+                        if f.blocked[:1] == ("timeout",):
+                            raise
+                        why = f.reason
+                    t0 = time.perf_counter()
+        self.stats.ik_s += time.perf_counter() - t0
+        raise StepFailure(f"{step}: no spot refines ({why})", blocked)
+
+    def _approach_release(self, step: Step, sym: State, geo: GeoState, q_off: np.ndarray, q_sol: np.ndarray,
+                          spot: Pose) -> tuple[list, GeoState]:
+        g = geo.grasp
+        segs, geo = self.drive(geo, q_off[:3], step.args[1])
+        s, geo = self.arm_to(geo, q_off[3:])
+        segs += s
+        s, geo = self.straight(geo, q_sol, "approach", g, ())
+        segs += s
+        rest = self._rest_poses(g, RigidTransform(), spot, consumed=False)
+        geo = geo.released(rest)
+        s, geo = self.straight(geo, q_off, "retreat", None, g.names)
+        segs += s
+        s, geo = self.travel_arm(geo, sym)
+        return segs + s, geo
+
+    def _wall_spots(self, step: Step, sym: State, geo: GeoState) -> list[Pose]:
+        """Poses of the held board upright on the floor level, flat against the wall's room face."""
+        obj, wall = step.args[0], step.args[1]
+        cat = self.scene.catalogue
+        w, wp = cat[wall], geo.poses.get(wall) or self.scene.poses[wall]
+        o = cat[obj]
+        room = (0.5 * self.bounds.x[0] + 0.5 * self.bounds.x[1], 0.5 * self.bounds.y[0] + 0.5 * self.bounds.y[1])
+        n = _face_normal(wp.yaw, room, (wp.x, wp.y))
+        t = np.array([math.cos(wp.yaw), math.sin(wp.yaw)])
+        thin = int(np.argmin(o.size[:2]))
+        # the board's thin side along the wall's normal
+        yaw = math.atan2(n[1], n[0]) - (0.0 if thin == 0 else 0.5 * math.pi)
+        half_len = 0.5 * w.size[0] - 0.5 * max(o.size[:2]) - 0.3
+        # along the wall: where the board was, where the robot is, then spread out
+        cands = []
+        src = sym.poses.get(obj) or self.scene.poses.get(obj)
+        for p in ([src.x, src.y] if src else [], list(geo.base[:2])):
+            if p:
+                cands.append(float(np.dot(np.asarray(p) - (wp.x, wp.y), t)))
+        cands += [c + d for c in cands[:1] for d in (0.8, -0.8, 1.6, -1.6)]
+        z = geo.level_z if sym.robot_on() in ("floor",) else 0.0
+        out = []
+        for gap in WALL_GAPS:
+            off = 0.5 * w.size[1] + 0.5 * o.size[thin] + gap
+            for s in cands:
+                s = max(-half_len, min(half_len, s))
+                c = np.array([wp.x, wp.y]) + s * t + off * n
+                out.append(Pose(float(c[0]), float(c[1]), float(z), yaw))
+        return out
+
+    def _insert_spots(self, step: Step, geo: GeoState) -> list[Pose]:
+        """Upright poses of the held fastener standing in the board's top edge (its hole there,
+        along the board's length): object poses carry only a yaw, and a fastener against the
+        board's face would put the palm into the board."""
+        x, board = step.args[0], step.args[1]
+        cat = self.scene.catalogue
+        bp = geo.poses.get(board)
+        if bp is None:
+            raise StepFailure(f"{board} has no resting pose to insert {x} into", ("cannot_insert", x, board))
+        b = cat[board]
+        thin = int(np.argmin(b.size[:2]))
+        along = np.array([-math.sin(bp.yaw), math.cos(bp.yaw)]) if thin == 0 else np.array([math.cos(bp.yaw), math.sin(bp.yaw)])
+        half = 0.5 * max(b.size[:2])
+        # nearest the robot first
+        offs = sorted((0.0, 0.25 * half, -0.25 * half, 0.6 * half, -0.6 * half),
+                      key=lambda d: float(np.linalg.norm(np.array([bp.x, bp.y]) + d * along - geo.base[:2])))
+        out = []
+        for d in offs:
+            c = np.array([bp.x, bp.y]) + d * along
+            out.append(Pose(float(c[0]), float(c[1]), float(bp.z + b.size[2]), bp.yaw))
+        return out
+
+    # ---- a held tool at work ------------------------------------------------------
+    def _tool_at(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """drive(x, b, w, t): the hammer / brick / screwdriver's far end at the fastener's head, held;
+        drill(b, w, t): the drill's far end at the board, held."""
+        target, tool = (step.args[0], step.args[3]) if step.action == "drive" else (step.args[0], step.args[2])
+        if geo.grasp is None or geo.grasp.name != tool:
+            raise StepFailure(f"{step} needs {tool} in the hand", ("not_holding", tool))
+        if target not in geo.poses:
+            raise StepFailure(f"{target} has no resting pose to {step.action}", ("cannot_reach", target, tool))
+        try:
+            return self.manipulate(i, step, sym, sym_after, geo)
+        except StepFailure as f:
+            if f.blocked[:1] in (("timeout",), ("no_path",)):
+                raise
+            raise StepFailure(f.reason, ("cannot_reach", target, sym.robot_on(), tool)) from None
+
+    # ---- fuel ---------------------------------------------------------------------------
+    def fuel(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
+        """fuel(g, x): the held fuel's far end brought over the generator's top (whole-body IK from
+        the grasp actually used), poured for a while, and the fuel is consumed (it leaves the
+        world: PARK); the arm backs off and returns to its travel posture."""
+        from planners.refine_common import OPERATE_SECONDS
+        gen, x = step.args
+        blocked = ("cannot_reach", gen, sym.robot_on(), x)
+        if geo.grasp is None or geo.grasp.name != x:
+            raise StepFailure(f"{step} needs {x} in the hand", ("not_holding", x))
+        sol = self._tip_ik(sym, geo, gen)
+        if sol is None:
+            raise StepFailure(f"IK cannot bring the held {x} over {gen} from level {sym.robot_on()}", blocked)
+        q_sol = np.r_[sol.base, sol.arm_q]
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        g = geo.grasp
+        valid = self._valid(geo, g)
+        pre = None
+        for dz in (0.06, 0.03):
+            cand = self.offset_config(st, q_sol, geo.level_z, (0.0, 0.0, dz), (gen,) + g.names)
+            if cand is not None and valid(cand):
+                pre = cand
+                break
+        if pre is None:
+            raise StepFailure(f"no pose just above {gen} to pour {x} from", blocked)
+        # the pour posture is raised at a stand-off behind the base (the travel posture may not fit
+        # by the generator), then the base drives straight in
+        head = np.array([math.cos(q_sol[2]), math.sin(q_sol[2])])
+        why = "no stand-off"
+        for d in (0.0,) + STANDOFFS:
+            q_off = pre.copy()
+            q_off[:2] -= d * head
+            if d > 0 and (not valid(q_off) or not self.bounds.contains_base(q_off)):
+                continue
+            if d == 0 and not self._fits(geo, sol, ()):
+                continue
+            try:
+                segs, g1 = self.drive(geo, q_off[:3], gen)
+                s, g1 = self.arm_to(g1, q_off[3:])
+                segs += s
+                if d > 0:
+                    s, g1 = self.straight(g1, pre, "approach", g, (gen,))
+                    segs += s
+                s, g1 = self.straight(g1, q_sol, "approach", g, (gen,))
+                segs += s
+                geo = g1
+                break
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+                why = f.reason
+        else:
+            raise StepFailure(f"{step}: the robot cannot bring {x} over {gen} ({why})", blocked)
+        segs.append(self._hold(geo, OPERATE_SECONDS))
+        geo = geo.released(self._rest_poses(g, RigidTransform(), None, consumed=True))
+        s, geo = self.straight(geo, pre, "retreat", None, (gen,))
+        segs += s
+        s, geo = self.travel_arm(geo, sym)
+        return segs + s, geo
+
+    # ---- the ramp --------------------------------------------------------------------
+    def ramp_spots(self, ramp: str, upper: str, geo: GeoState) -> list[Pose]:
+        """Poses of `ramp` on the floor with its high end against a side of `upper` that faces the
+        room, rising toward it: the side nearest the ramp first, near the ramp's own position."""
+        cat = self.scene.catalogue
+        r, u = cat[ramp], cat[upper]
+        rp, up = geo.poses[ramp], geo.poses.get(upper) or self.scene.poses[upper]
+        hx, hy = 0.5 * r.size[0], 0.5 * r.size[1]
+        c, s_ = math.cos(up.yaw), math.sin(up.yaw)
+        sides = []
+        for lx, ly, half_len in ((1, 0, 0.5 * u.size[1]), (-1, 0, 0.5 * u.size[1]),
+                                 (0, 1, 0.5 * u.size[0]), (0, -1, 0.5 * u.size[0])):
+            n = np.array([c * lx - s_ * ly, s_ * lx + c * ly])
+            d = 0.5 * (u.size[0] if lx else u.size[1])
+            mid = np.array([up.x, up.y]) + d * n
+            sides.append((float(np.dot(np.array([rp.x, rp.y]) - mid, n)), mid, n, half_len))
+        out = []
+        for dist, mid, n, half_len in sorted(sides, key=lambda t: abs(t[0]) if t[0] > 0 else math.inf):
+            if dist <= 0:
+                continue
+            t = np.array([-n[1], n[0]])
+            along = float(np.dot(np.array([rp.x, rp.y]) - mid, t))
+            for d in (0.0, 0.8, -0.8, 1.6, -1.6):
+                a = max(-half_len + hy + 0.05, min(half_len - hy - 0.05, along + d))
+                cxy = mid + a * t + (hx + RAMP_GAP) * n
+                if not (self.bounds.x[0] + hy < cxy[0] < self.bounds.x[1] - hy
+                        and self.bounds.y[0] + hy < cxy[1] < self.bounds.y[1] - hy):
+                    continue
+                pose = Pose(float(cxy[0]), float(cxy[1]), 0.0, math.atan2(-n[1], -n[0]))
+                if pose not in out:
+                    out.append(pose)
+        return out
+
+    def place_ramp(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
+        """place_ramp(r, f, u): the robot stands behind the ramp's low end, takes its slope with the
+        gripper, lifts it just clear of the floor, drives it (base path, the ramp carried rigidly)
+        until its high end meets a side of the upper level, and sets it down there."""
+        from drake_scenes import robot_model as rm
+        from planners.refine_common import APPROACH, LIFT, LIFT_CONTACT
+        from drake_scenes import grasps as gr
+        ramp, _, upper = step.args
+        blocked = ("cannot_place", ramp, "on", "floor", upper)
+        if geo.grasp is not None:
+            raise StepFailure(f"{step} needs an empty hand", ("not_empty", ramp))
+        cat = self.scene.catalogue
+        r = cat[ramp]
+        rp = geo.poses[ramp]
+        l, h = r.size[0], r.size[2]
+        ux, uy = math.cos(rp.yaw), math.sin(rp.yaw)
+        # the base behind the low end, facing up the slope
+        back = 0.5 * l + 0.5 * rm.BASE_FOOTPRINT[0] + BEHIND
+        q_b = np.r_[rp.x - back * ux, rp.y - back * uy, rp.yaw, rm.Q_TUCKED]
+        if not self.bounds.contains_base(q_b) or not self._valid(geo, None)(q_b):
+            raise StepFailure(f"no room behind {ramp} to push it", blocked)
+        spots = self.ramp_spots(ramp, upper, geo)
+        if not spots:
+            raise StepFailure(f"no side of {upper} facing the room takes {ramp}", blocked)
+        # the gripper on the slope near the low end, pointing down
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        world, ik = self.oracle.ik_world(st)
+        t0 = time.perf_counter()
+        px, pz = -0.5 * l + RAMP_HOLD, h * RAMP_HOLD / l
+        centre = (rp.x + px * ux, rp.y + px * uy, pz + gr.FINGERTIP + 0.015)
+        target = ToolTarget("ramp_hold", (centre[0] - 0.04, centre[1] - 0.04, centre[2]),
+                            (centre[0] + 0.04, centre[1] + 0.04, centre[2] + 0.02),
+                            (((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), 0.0, 0.3),))
+        ignore = [g for g in world.geometry_ids.get(ramp, ())]
+        sol = ik.reach([target], geo.level_z, seed=self.seed, ignore=ignore, bases=[tuple(q_b[:3])])
+        self.stats.ik_s += time.perf_counter() - t0
+        if sol is None:
+            raise StepFailure(f"IK cannot reach the slope of {ramp} from behind it", blocked)
+        segs, geo = self.drive(geo, q_b[:3], ramp)
+        q_hold = np.r_[geo.base, sol.arm_q]
+        pre = self.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, APPROACH), (ramp,))
+        if pre is None or not self._valid(geo, None)(pre):
+            raise StepFailure(f"no pre-pose above the slope of {ramp}", blocked)
+        s, geo = self.arm_to(geo, pre[3:])
+        segs += s
+        s, geo = self.straight(geo, q_hold, "approach", None, (ramp,))
+        segs += s
+        grasp = self._grasp(geo, ramp, sym)
+        lift = self.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, LIFT), (ramp,) + grasp.names)
+        if lift is None:
+            raise StepFailure(f"IK found no lift pose for {ramp}", blocked)
+        geo = geo.picked(grasp)
+        s, geo = self.straight(geo, lift, "retreat", grasp, grasp.names, contact=LIFT_CONTACT)
+        segs += s
+        # the base pose that puts the ramp at a spot: the ramp-to-base offset stays as it is
+        X_RB = np.linalg.inv(_se2(rp.x, rp.y, rp.yaw)) @ _se2(*geo.base)
+        why = "no spot"
+        for spot in spots:
+            X_B = _se2(spot.x, spot.y, spot.yaw) @ X_RB
+            base = (float(X_B[0, 2]), float(X_B[1, 2]), math.atan2(X_B[1, 0], X_B[0, 0]))
+            q_goal = np.r_[base, geo.arm]
+            if not self.bounds.contains_base(q_goal) or not self._valid(geo, grasp)(q_goal):
+                pairs = sorted({tuple(sorted((a.split("/")[0], b.split("/")[0])))
+                                for a, b in self.fast.fc.colliding_pairs(q_goal, geo.level_z)})
+                why = f"the ramp collides at {spot.x:.2f}, {spot.y:.2f} ({pairs[:3]})"
+                continue
+            try:
+                s1, g1 = self.drive(geo, base, upper)
+                down = self.offset_config(st.replace(poses={**dict(st.poses), ramp: spot}), g1.q, g1.level_z,
+                                          (0.0, 0.0, -(LIFT - gr.PLACE_LIFT)), (ramp,))
+                if down is None:
+                    raise StepFailure(f"IK found no pose to set {ramp} down", blocked)
+                s2, g1 = self.straight(g1, down, "approach", grasp, grasp.names)
+                X_WO = self._gripper_pose(g1.q, g1.level_z) @ RigidTransform(np.reshape(grasp.X_GO, (4, 4)))
+                g1 = g1.released(self._rest_poses(grasp, X_WO, spot, consumed=False))
+                up = self.offset_config(st, g1.q, g1.level_z, (0.0, 0.0, APPROACH), (ramp,))
+                if up is None:
+                    raise StepFailure(f"IK found no retreat pose above {ramp}", blocked)
+                s3, g1 = self.straight(g1, up, "retreat", None, (ramp,))
+                s4, g1 = self.travel_arm(g1, sym)
+                return segs + s1 + s2 + s3 + s4, g1
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+                why = f.reason
+        raise StepFailure(f"{step}: the ramp reaches no spot against {upper} ({why})", blocked)
+
+
+def _se2(x: float, y: float, yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]])
