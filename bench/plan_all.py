@@ -36,20 +36,20 @@ SPLIT = ("ground_s", "search_s", "ik_s", "motion_s", "refine_other_s", "validati
 
 
 def pairs(domains, scenes, goals) -> list[tuple[str, int, str]]:
-    """Every (domain, scene, goal id) selected, in a stable order (scene-major, so caches are reused)."""
+    """Every (domain, scene, goal id) selected, in a stable order: scene-major with the domains
+    interleaved (home 1, factory 1, home 2, ...), so caches are reused and a run stopped early
+    still covers both domains."""
     from tamp.goals import canonical_goals
     from tamp.scenes import list_scenes
 
+    per_domain = {d: [(n, list(canonical_goals(d))) for n in list_scenes(d) if not scenes or n in scenes]
+                  for d in domains}
     out = []
-    for d in domains:
-        keys = list(canonical_goals(d))
-        for n in list_scenes(d):
-            if scenes and n not in scenes:
-                continue
-            for g in keys:
-                if goals and g not in goals:
-                    continue
-                out.append((d, n, g))
+    for k in range(max((len(v) for v in per_domain.values()), default=0)):
+        for d in domains:
+            if k < len(per_domain[d]):
+                n, keys = per_domain[d][k]
+                out += [(d, n, g) for g in keys if not goals or g in goals]
     return out
 
 
