@@ -57,7 +57,8 @@ def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # Linux: KiB
 
 
-def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: float, fast_facts: bool) -> dict:
+def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: float, fast_facts: bool,
+              guided: bool = False) -> dict:
     """Plan one pair in this process; a record of the outcome (never raises for a planning failure)."""
     import logging
 
@@ -71,11 +72,11 @@ def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: flo
 
     t0 = time.perf_counter()
     rec = {"domain": domain, "scene": number, "goal": goal_id, "seed": seed, "time_limit": time_limit,
-           "mode": "fast-facts" if fast_facts else "drake"}
+           "mode": "fast-facts" if fast_facts else ("drake-guided" if guided else "drake")}
     try:
         sc = load_scene(domain, number)
         goal = goal_from_key(domain, goal_id, initial_state(sc))
-        res = plan_tamp(sc, goal, seed=seed, time_limit=time_limit, fast_facts=fast_facts)
+        res = plan_tamp(sc, goal, seed=seed, time_limit=time_limit, fast_facts=fast_facts, guided=guided)
         rec.update(solved=res.solved, reason=res.reason, stats=res.stats.to_dict())
         if res.solved:
             r = res.refined
@@ -200,6 +201,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--time-limit", type=float, default=60.0, help="seconds per pair (default 60)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--fast-facts", action="store_true", help="FAST MODE: stand-in facts for the symbolic search")
+    ap.add_argument("--guided", action="store_true",
+                    help="Drake facts, the search proposing over the stand-in's operators first")
     ap.add_argument("--workers", type=int, default=1, help="planning processes in parallel (0: in this process)")
     ap.add_argument("--per-process", type=int, default=8, help="pairs planned by one process before a fresh one")
     ap.add_argument("--domain", choices=("home", "factory"), action="append")
@@ -225,7 +228,7 @@ def main(argv: list[str] | None = None) -> int:
         console.print(f"error: no pair matches --goals {a.goals}")
         return 2
     done = load_results(a.out)
-    mode = "fast-facts" if a.fast_facts else "drake"
+    mode = "fast-facts" if a.fast_facts else ("drake-guided" if a.guided else "drake")
     todo = [p for p in todo_all if p not in done or done[p].get("mode") != mode
             or done[p].get("time_limit") != a.time_limit or done[p].get("seed") != a.seed]
     if not a.summary_only:
@@ -234,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
         cols = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
         with Progress(*cols, console=console) as prog:
             task = prog.add_task("planning", total=len(todo))
-            args = lambda p: (p[0], p[1], p[2], a.seed, a.time_limit, a.fast_facts)  # noqa: E731
+            args = lambda p: (p[0], p[1], p[2], a.seed, a.time_limit, a.fast_facts, a.guided)  # noqa: E731
 
             def record(rec: dict) -> None:
                 append_result(a.out, rec)

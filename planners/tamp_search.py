@@ -62,6 +62,9 @@ class TampStats:
     blocked_in_state: int = 0
     blocked_everywhere: int = 0
     geometric_questions: int = 0     # facts asked of the oracle (grounding and lazily in search)
+    guided: bool = False             # the search proposed over the stand-in's operators first
+    guide_fallback: bool = False     # ... found nothing, and went on over every operator
+    facts_rejected: int = 0          # proposals whose geometric facts Drake rejected (no motion planned)
     ground_s: float = 0.0
     search_s: float = 0.0
     ik_s: float = 0.0
@@ -239,7 +242,8 @@ class _Blocker:
 
     def view(self, base) -> BlockedModel:
         v = self._view
-        if v is None or v.banned != frozenset(self.banned) or v.schemas != frozenset(self.schemas):
+        if v is None or v._base is not base or v.banned != frozenset(self.banned) \
+                or v.schemas != frozenset(self.schemas):
             self._view = BlockedModel(base, frozenset(self.banned), frozenset(self.pairs), frozenset(self.schemas),
                                       frozenset(self.contexts))
         else:   # same operator set: keep the relaxed task, refresh the state-specific blocks
@@ -280,12 +284,15 @@ def _unreachable_reason(model, goal: Goal, state) -> str:
 
 def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60.0, method: str = "wastar",
               fast_facts: bool = False, max_replans: int = 60, node_budget: int = 200_000,
-              oracle=None, cache=None, final_simplify: bool = True, lazy_geometry: bool = True) -> TampResult:
+              oracle=None, cache=None, final_simplify: bool = True, lazy_geometry: bool = True,
+              guided: bool = False) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
 
     Deterministic for a seed. The oracle's IK facts use its own fixed seed so that its
     disk cache serves every run; `seed` drives motion planning. With `lazy_geometry` (the
-    default) a geometric fact is asked only when the search reaches an operator needing it.
+    default) a geometric fact is asked only when the search reaches an operator needing it;
+    with `guided` (Drake facts only) the search first proposes over the metric
+    stand-in's operators and Drake checks each proposal's facts (falling back to every operator).
     """
     if method not in SEARCH_METHODS:
         raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
@@ -317,8 +324,20 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
 
     timed = TimedOracle(MetricFactTable(scene.catalogue) if fast_facts else drake, deadline)
     tg = time.perf_counter()
+    # Drake facts, guided: the search first runs over the metric stand-in's operators (a third
+    # of the lazily grounded set, and a better-informed heuristic), and Drake checks every
+    # geometric fact of each proposed plan before any motion is planned; if that search finds
+    # nothing, the search goes on over every operator with the facts asked of Drake lazily.
+    guide = guided and not fast_facts and lazy_geometry
+    stats.guided = guide
+    drake_facts = None
     try:
-        base = ActionModel(state, timed, lazy_geometry=lazy_geometry)
+        if guide:
+            from tamp.actions.statics import StaticFacts
+            drake_facts = StaticFacts(state, timed)
+            base = ActionModel(state, MetricFactTable(scene.catalogue))
+        else:
+            base = ActionModel(state, timed, lazy_geometry=lazy_geometry)
     except OutOfTime:
         stats.ground_s = time.perf_counter() - tg - timed.seconds
         return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while grounding the "
@@ -353,6 +372,16 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         stats.search_s += time.perf_counter() - ts - (timed.seconds - ik_before)
         stats.nodes_expanded += res.stats.expanded
         stats.nodes_generated += res.stats.generated
+        if not res.solved and guide and not res.stats.reason.startswith("time budget"):
+            # the stand-in's operators hold no (more) plan: search every operator, Drake's facts lazily
+            guide = False
+            stats.guide_fallback = True
+            tg = time.perf_counter()
+            q0 = timed.seconds
+            base = ActionModel(state, timed, lazy_geometry=True, statics=drake_facts)
+            stats.ground_s += time.perf_counter() - tg - (timed.seconds - q0)
+            stats.operators = len(base.operators)
+            continue
         if not res.solved:
             why = res.stats.reason
             if stats.refinements_tried == 0:
@@ -368,6 +397,16 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             return _done_ik(finish, stats, timed, None, f"no plan: every proposal failed refinement and the search "
                             f"found no other ({why}); last failures: " + "; ".join(stats.failures[-3:]))
         plan, ops = res.plan, res.operators
+        if guide:
+            bad = _drake_check(ops, drake_facts)
+            if bad is not None:
+                k, atom = bad
+                blocker.banned.add((ops[k].name, ops[k].args))
+                stats.facts_rejected += 1
+                stats.failures.append(f"step {k + 1} {ops[k]}: Drake says {atom[0]}({', '.join(atom[1:])}) "
+                                      "does not hold (blocked everywhere)")
+                stats.replans += 1
+                continue
         sig = tuple((s.action, s.args) for s in plan.steps)
         if sig in seen_plans:    # cannot happen while every failure blocks a grounding; guards a loop anyway
             return _done_ik(finish, stats, timed, None, "the search proposed a plan that already failed")
@@ -420,6 +459,16 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         stats.replans += 1
     result = accepted
     return _done_ik(finish, stats, timed, result, "solved")
+
+
+def _drake_check(ops, facts) -> tuple[int, tuple] | None:
+    """The first step of a proposed plan whose geometric facts Drake rejects, with the fact (or None)."""
+    from tamp.actions.grounding import geometric_atoms
+    for k, op in enumerate(ops):
+        for atom in sorted(geometric_atoms(op)):
+            if not facts.holds(atom):
+                return k, atom
+    return None
 
 
 def _add_refine_stats(stats: TampStats, ref, wall: float) -> None:

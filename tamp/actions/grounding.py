@@ -174,6 +174,11 @@ def pending_geometry(schema: Schema, b: dict[str, str], st: StaticFacts) -> froz
     return frozenset(a for a in (_subst(g, b) for g in schema.static if g[0] in GEOMETRIC) if st.known(a) is None)
 
 
+def geometric_atoms(op: Operator) -> frozenset[Fact]:
+    """Every geometric static of a grounded operator (asked or not)."""
+    return frozenset(_subst(g, op.binding) for g in op.schema.static if g[0] in GEOMETRIC)
+
+
 def _make(schema: Schema, b: dict[str, str], geo: frozenset[Fact] = frozenset()) -> Operator | None:
     args = tuple(b[p] for p in schema.params)
     pre = frozenset(_subst(a, b) for a in schema.pre)
@@ -225,4 +230,4 @@ def ground(facts: Iterable[Fact], schemas: Iterable[Schema], st: StaticFacts,
     return ops, full.all
 
 
-__all__ = ["Operator", "ground", "matches", "pending_geometry", "HAND"]
+__all__ = ["Operator", "ground", "matches", "pending_geometry", "geometric_atoms", "HAND"]

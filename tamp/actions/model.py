@@ -33,13 +33,14 @@ class ActionModel:
 
     def __init__(self, state: State, oracle: GeometricOracle | None = None,
                  objects: Iterable[str] | None = None, schemas: Sequence[Schema] = SCHEMAS,
-                 lazy_geometry: bool = False):
+                 lazy_geometry: bool = False, statics: StaticFacts | None = None):
         if state.catalogue is None:
             raise TampError("the action model needs a state with its catalogue (use tamp.scenes.initial_state)")
         self.initial = state
         self.cat = state.catalogue
         self.oracle = oracle or MetricFactTable(self.cat)
-        self.statics = StaticFacts(state, self.oracle)
+        # `statics`: answers already asked of the same oracle (shared, so each fact is asked once)
+        self.statics = statics if statics is not None else StaticFacts(state, self.oracle)
         keep = None
         if objects is not None:
             wanted = set(objects)

@@ -11,6 +11,7 @@ import pytest
 
 pytest.importorskip("pydrake")
 
+from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
 from planners.tamp_search import BlockedModel, load_plan_file, plan_tamp
 from planners.validate import symbolic_states, validate_plan
@@ -207,3 +208,26 @@ def test_a_failed_move_is_blocked_wherever_the_robot_carries_the_same():
     # with the hand empty the move to the fridge is allowed again
     s0 = m.replay(state, [("move_to_object", ("stool", "floor"))]).facts
     assert any(o.name == "move_to" and o.args == ("fridge", "floor") for o in view.applicable(s0))
+
+
+def test_drake_rejects_a_stand_in_proposal_before_any_motion_is_planned():
+    """Guided search: the stand-in believes the blue bottle at the big table's far side is in reach
+    from the floor; Drake's IK says no, so the proposal is refused by its fact, not by a motion."""
+    from planners.tamp_search import _drake_check
+    from tamp.actions.statics import StaticFacts
+    scene = load_scene("home", 1)
+    state = initial_state(scene)
+    m = ActionModel(state)
+    ops = [m.find("move_to", ("table_big", "floor")), m.find("pick_from", ("bottle_blue", "table_big", "floor"))]
+    bad = _drake_check(ops, StaticFacts(state, DrakeOracle(scene)))
+    assert bad == (1, ("g_reach_on", "bottle_blue", "table_big", "floor", "hand"))
+
+
+@pytest.mark.slow
+def test_guided_search_plans_and_validates():
+    scene = load_scene("home", 1)
+    goal = goal_from_key("home", "light_off", initial_state(scene))
+    r = plan_tamp(scene, goal, seed=0, time_limit=60, guided=True)
+    assert r.solved and r.stats.guided, r.reason
+    rep = validate_plan(scene, r.refined, goal, symbolic_states(scene, r.plan)[1:])
+    assert rep.ok, str(rep)
