@@ -31,6 +31,12 @@ from tamp.scenes import Scene
 from tamp.state import State
 
 
+# A held bottle or fruit hits the forearm in the tucked posture: these fold the arm a little
+# less (the hand above the chassis, 0.95 m up), compact enough to drive through a doorway.
+CARRY_TUCKS = (np.array([0.0, -2.6, 2.5, -3.0, math.pi / 2, 0.0]),
+               np.array([0.0, -2.6, 2.5, -3.0, math.pi / 2, math.pi / 2]))
+
+
 class RefinerBase:
     """Refines the steps of one plan in one scene (state carried in GeoStates)."""
 
@@ -152,6 +158,12 @@ class RefinerBase:
         else:
             path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(), time_limit=self._limit(),
                              simplify_path=self.simplify, stats=st)
+            if path is None and geo.grasp is not None and "found no path" in st.reason:
+                # carrying (no roadmap): a doorway is a narrow passage that one RRTConnect run
+                # of PER_MOTION_LIMIT misses now and then; one more run with a fresh seed
+                st = PlanStats("base")
+                path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(),
+                                 time_limit=self._limit(), simplify_path=self.simplify, stats=st)
         self._plan_stats(st, t0)
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
@@ -193,13 +205,15 @@ class RefinerBase:
         return np.r_[q9[:3], arm]
 
     def travel_arm(self, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
-        """Back to the travel posture: tucked if the robot and what it holds fit, else stay."""
-        goal = np.r_[geo.base, rm.Q_TUCKED]
-        if self._valid(geo, geo.grasp)(goal):
-            try:
-                return self.arm_to(geo, rm.Q_TUCKED)
-            except StepFailure:
-                pass
+        """Back to the travel posture: tucked (holding something: tucked, else a carry tuck) if
+        the robot and what it holds fit, else stay."""
+        postures = (rm.Q_TUCKED,) if geo.grasp is None else (rm.Q_TUCKED,) + CARRY_TUCKS
+        for arm in postures:
+            if self._valid(geo, geo.grasp)(np.r_[geo.base, arm]):
+                try:
+                    return self.arm_to(geo, arm)
+                except StepFailure:
+                    pass
         if sym is not None and geo.grasp is not None and not self._valid(geo, geo.grasp)(geo.q):
             # a wide held object (paper, tray) just above its support: raise it clear of the
             # planner's inflated furniture before the base drives
@@ -226,8 +240,8 @@ class RefinerBase:
         n = float(np.linalg.norm(back))
         back = back / n if n > 1e-6 else np.zeros(2)
         out = [np.array([0.0, 0.0, dz]) for dz in (0.12, 0.25)]
-        for d in (0.12, 0.25):
-            for dz in (0.04, 0.12):
+        for d in (0.12, 0.25, 0.4):
+            for dz in (0.0, 0.04, 0.12):
                 out.append(np.array([d * back[0], d * back[1], dz]))
         return out
 

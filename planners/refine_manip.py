@@ -212,14 +212,9 @@ class ManipMixin:
         return found or fallback
 
     @staticmethod
-    def _near_first(geo: GeoState, bases) -> list:
-        """Candidate bases nearest the robot first: a short drive, and seldom one into a pocket
-        between furniture that the robot cannot drive into."""
-        return sorted(bases, key=lambda b: math.hypot(b[0] - geo.base[0], b[1] - geo.base[1]))
-
-    @staticmethod
     def _ring_near_first(geo: GeoState, bases, centre) -> list:
-        """Ring bases ring by ring (the inner rings reach best), the robot's side first on each."""
+        """Ring bases ring by ring (the inner rings reach best), the robot's side first on each: a
+        short drive, and seldom one into a pocket between furniture the robot cannot drive into."""
         def key(b):
             ring = round(math.hypot(b[0] - centre[0], b[1] - centre[1]) / 0.1)
             return ring, math.hypot(b[0] - geo.base[0], b[1] - geo.base[1])
@@ -373,6 +368,14 @@ class ManipMixin:
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
 
+    def _pick_clips_arm(self, geo: GeoState, obj: str, sym: State, sol) -> bool:
+        """Whether the object, taken as `sol` grasps it, overlaps the arm beyond the fingers
+        (IK lets the robot touch the object it grasps: a forearm through a carton on a shelf)."""
+        if obj not in geo.poses:
+            return False
+        q = np.r_[sol.base, sol.arm_q]
+        return self._held_hits_robot(geo, self._grasp(geo, obj, sym, q), q, sol.level_z)
+
     def _refit(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()):
         """Whole-body IK for a pick / press on more bases, keeping one the inflated world admits."""
         from drake_scenes import grasps as gr
@@ -401,7 +404,8 @@ class ManipMixin:
             if _excluded(base, exclude):
                 continue
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
-            if sol is not None and self._fits(geo, sol, ()):
+            if sol is not None and self._fits(geo, sol, ()) and not (
+                    family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
                 found = sol
                 break
         self.stats.ik_s += time.perf_counter() - t0
@@ -573,10 +577,11 @@ class ManipMixin:
             if sol is None:
                 raise StepFailure(f"IK cannot set {a[0]} down at its spot as it is held",
                             ("cannot_place", a[0], PLACES.get(name, ON), a[1], sym.robot_on()))
-        if fam in ("pick", "press") and not tip and (exclude or not self._fits(geo, sol, ())):
+        clips = fam == "pick" and not tip and self._pick_clips_arm(geo, a[0], sym, sol)
+        if fam in ("pick", "press") and not tip and (exclude or clips or not self._fits(geo, sol, ())):
             # the oracle's base is fine on the real geometry but not on the planner's inflated
             # copy, or its approach / retreat failed (exclude): another base
-            sol = self._refit(step, sym, geo, exclude) or (None if exclude else sol)
+            sol = self._refit(step, sym, geo, exclude) or (None if exclude or clips else sol)
             if sol is None:
                 raise StepFailure(f"IK found no other grasp base for {a[0]} from level {sym.robot_on()}",
                                   self._blocked(step, sym))
@@ -657,13 +662,8 @@ class ManipMixin:
             segs += s
         if fam == "pick":
             grasp = self._grasp(geo, obj, sym)
-            lift = self.offset_config(st_ik, q_sol, geo.level_z, up, grasp.names + touch)
-            if lift is None:
-                lift = self.offset_config(st_ik, q_sol, geo.level_z, 0.5 * up, grasp.names + touch)
-            if lift is None:
-                raise StepFailure(f"IK found no lift pose for {obj}", ("no_retreat", obj))
             geo = geo.picked(grasp)
-            s, geo = self.straight(geo, lift, "retreat", grasp, grasp.names, contact=LIFT_CONTACT)
+            s, geo = self._lift_off(geo, st_ik, q_sol, up, back, grasp, touch, obj)
             segs += s
         elif fam == "place":
             g = geo.grasp
@@ -687,6 +687,45 @@ class ManipMixin:
         s, geo = self.travel_arm(geo, st_ik)
         return segs + s, geo
 
+    def _lift_off(self, geo: GeoState, st_ik: State, q_sol: np.ndarray, up: np.ndarray, back: np.ndarray,
+                  grasp: Grasp, touch: Sequence[str], obj: str) -> tuple[list, GeoState]:
+        """Lift a just-grasped object off its support: straight up, else (a tall carton under
+        the next shelf board) a little up and then back out along the approach."""
+        names = grasp.names + tuple(touch)
+        failure = StepFailure(f"IK found no lift pose for {obj}", ("no_retreat", obj))
+        # out of a shelf compartment: horizontally towards the arm's mount (checked on the real
+        # geometry; the planner's inflated copy seldom admits a carton between two boards)
+        p = self._tool_pose(q_sol, geo.level_z).translation()
+        mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2]), p[2]])
+        out = mount - p
+        out = out / max(float(np.linalg.norm(out)), 1e-6)
+        candidates = [(up,), (0.5 * up,), (0.3 * up, 0.3 * up + back)]
+        candidates += [(0.3 * up, 0.3 * up + d * out) for d in (0.3, 0.2)]
+        fallback = None
+        for moves in candidates:
+            start, out, ok = geo, [], True
+            for k, off in enumerate(moves):
+                q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
+                if q is None:
+                    ok = False
+                    break
+                try:
+                    s, start = self.straight(start, q, "retreat", grasp, grasp.names,
+                                             contact=LIFT_CONTACT if k == 0 else 0.0)
+                except StepFailure as f:
+                    failure, ok = f, False
+                    break
+                out += s
+            if ok:
+                # the drive that follows plans on the inflated copy: prefer an end it admits
+                if self._valid(start, grasp)(start.q):
+                    return out, start
+                if fallback is None:
+                    fallback = (out, start)
+        if fallback is not None:
+            return fallback
+        raise failure
+
     def push(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """Push `o` next to `y`: the gripper takes `o` by its rim, the base drives with it held
         (it collides on the way) and sets it down on the floor beside `y`."""
@@ -696,8 +735,8 @@ class ManipMixin:
         return segs + s, geo
 
 
-    def _grasp(self, geo: GeoState, obj: str, sym: State) -> Grasp:
-        X_WG = self._gripper_pose(geo.q, geo.level_z)
+    def _grasp(self, geo: GeoState, obj: str, sym: State, q9=None) -> Grasp:
+        X_WG = self._gripper_pose(geo.q if q9 is None else q9, geo.level_z)
         X_WO = pose_to_transform(geo.poses[obj])
         riders = [r for r in sym.carried_with(obj) if r in geo.poses]
         X_OW = X_WO.inverse()
