@@ -494,7 +494,7 @@ class ManipMixin:
         (x0, x1), (y0, y1) = self.bounds.x, self.bounds.y
         room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
         base = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1])
-        # yaw offsets first try the target's axes: an object squared to it sits closest
+        # seeded angles around the target, a little farther out after every 8 tries
         for k in range(tries):
             ext = base + (0.15, 0.25, 0.4)[min(k // 8, 2)]
             a = rng.uniform(0, 2 * math.pi)
