@@ -14,6 +14,7 @@ from planners.paths import Path
 from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
+RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
 LIFT_ACTIONS = {"board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift", "lift_up", "lift_down",
@@ -111,7 +112,13 @@ class LevelMixin:
             start, end, yaw, new_level, new_z = foot, top, foot[2], upper, z_up
         else:
             start, end, yaw, new_level, new_z = top, foot, down_yaw, step.args[1], 0.0
-        segs, geo = self.drive(geo, (start[0], start[1], yaw), ramp)
+        segs = []
+        if geo.grasp is not None:
+            # what the robot carries ahead of it must clear the slope: raise it first
+            s, geo = self._raise_held(geo, sym, np.r_[start[:2], yaw])
+            segs += s
+        s, geo = self.drive(geo, (start[0], start[1], yaw), ramp)
+        segs += s
         arm = geo.arm
         pts = [start[:2] + k / RAMP_PIECES * (end[:2] - start[:2]) for k in range(RAMP_PIECES + 1)]
         for a, b in zip(pts[:-1], pts[1:]):
@@ -124,6 +131,22 @@ class LevelMixin:
         if not self._valid(geo, geo.grasp)(geo.q):
             raise StepFailure(f"the robot does not fit at the end of {ramp} on {new_level}", ("cannot_stand", new_level))
         return segs, geo
+
+    def _raise_held(self, geo: GeoState, sym: State, start) -> tuple[list, GeoState]:
+        """The arm raised (held object and all) so that it fits at the ramp's start pose, if it does not."""
+        q_start = np.r_[start, geo.arm]
+        if self._valid(geo, geo.grasp)(q_start):
+            return [], geo
+        for dz in RAISE_HELD:
+            q = self.offset_config(sym, geo.q, geo.level_z, (0.0, 0.0, dz), geo.grasp.names)
+            if q is None or not self._valid(geo, geo.grasp)(q) or not self._valid(geo, geo.grasp)(np.r_[start, q[3:]]):
+                continue
+            try:
+                return self.arm_to(geo, q[3:])
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+        return [], geo
 
     # ---- the lift ------------------------------------------------------------------
     def lift_frame(self, lift: str, upper: str | None, geo: GeoState) -> tuple[np.ndarray, np.ndarray, float]:
