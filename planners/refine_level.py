@@ -7,7 +7,6 @@ import math
 import numpy as np
 
 from drake_scenes import robot_model as rm
-
 from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path

@@ -1,26 +1,28 @@
-"""Factory tool refiners: a board held against a wall, fasteners inserted and driven, drilling.
+"""Factory refiners for tools and heavy things: a board against a wall, fasteners, drive / drill,
+fuel, the ramp set against the upper level, crates placed from a stand-off.
 
-Each is built from the manipulation motions (`ManipMixin.manipulate`): a wall place and an
-insert are places whose spot this module chooses (the board flat against the wall's face,
-the nail / screw against the board's face at its middle); drive / drill are a held tool's
-far end brought to the target (`_tip_ik`) and held there. Object poses carry only a yaw, so a
-fastener stands upright against the board rather than lying in a hole.
+Built from the shared motions (drive, arm_to, straight, offset_config) and the manipulation
+refiners (`ManipMixin.manipulate`, `_tip_ik`, `_grasp`): an insert is a place at a spot chosen
+here (the fastener standing in the board's top edge: object poses carry only a yaw, so a
+fastener cannot lie horizontal in the board's face); drive / drill are operate steps (the held
+tool's far end at the target, held); a board, a crate and the fuel reach their spot with the
+arm raised at a stand-off and the base driving straight in (the travel posture does not fit
+beside a wall with a 1 m board held out); the ramp is taken by its slope, lifted just clear,
+carried by the base against a side of the upper level and set down.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Sequence
-
 import time
+from typing import Sequence
 
 import numpy as np
 from pydrake.math import RigidTransform
 
 from drake_scenes.grasps import ToolTarget
-from drake_scenes.world import pose_to_transform
-
 from drake_scenes.reach import ReachAnswer
+from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState
 from planners.refine_common import StepFailure
 from tamp.plan import Step
@@ -367,9 +369,9 @@ class ToolMixin:
         """place_ramp(r, f, u): the robot stands behind the ramp's low end, takes its slope with the
         gripper, lifts it just clear of the floor, drives it (base path, the ramp carried rigidly)
         until its high end meets a side of the upper level, and sets it down there."""
+        from drake_scenes import grasps as gr
         from drake_scenes import robot_model as rm
         from planners.refine_common import APPROACH, LIFT, LIFT_CONTACT
-        from drake_scenes import grasps as gr
         ramp, _, upper = step.args
         blocked = ("cannot_place", ramp, "on", "floor", upper)
         if geo.grasp is not None:
