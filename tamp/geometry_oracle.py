@@ -183,7 +183,7 @@ def _wall_window(cat: Catalogue, wall: str) -> bool:
     """Whether some 1 m stretch of the wall has free floor in front of it (to stick things on)."""
     key = (id(cat), wall, "window")
     if key in _EDGE_CACHE:
-        return bool(_EDGE_CACHE[key])
+        return bool(_EDGE_CACHE[key][0])
     poses = _layout_poses(cat)
     fp = _fp(cat, poses, wall)
     room = cat.room.get("size", [100.0, 100.0])

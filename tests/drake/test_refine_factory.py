@@ -189,3 +189,13 @@ def test_a_robot_raised_over_nothing_is_reported_and_on_the_upper_level_is_not(f
     assert _support_error(scene, seg(10.5, 5.0, 1.0), geo) is None   # on the upper level
     assert _support_error(scene, seg(7.7, 2.5, 0.6, ("lift",)), geo) is None   # riding the lift
     assert _support_error(scene, seg(5.0, 5.0, 0.05), geo) is None   # on the floor
+
+
+def test_wall_window_answer_is_the_same_when_cached():
+    # the cached answer was a one-element list whose truth value is always True: a second
+    # ActionModel in one process grounded boards held against wall_east (behind the upper level)
+    from tamp.catalogue import load_catalogue
+    from tamp.geometry_oracle import _wall_window
+    cat = load_catalogue("factory")
+    first = _wall_window(cat, "wall_east")
+    assert _wall_window(cat, "wall_east") == first is False
