@@ -65,6 +65,8 @@ class Refiner(ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
         fam = family(step.action)
         if step.action in TOOL_ACTIONS:
             return self.tool_step(i, steps, syms, geo)
+        if fam == "push" and self.scene.catalogue[step.args[0]].has("ramp"):
+            return self.push_ramp(step, syms[i], syms[i + 1], geo)
         if step.action in PLACES and self.scene.catalogue[step.args[0]].has("heavy"):
             return self.heavy_place(i, step, syms[i], syms[i + 1], geo)
         if step.action in RAMP_ACTIONS:

@@ -135,6 +135,10 @@ class RefinerBase:
         if np.hypot(*(geo.base[:2] - b[:2])) < 1e-4 and abs(math.remainder(geo.base[2] - b[2], 2 * math.pi)) < 1e-4:
             return segs, geo
         valid = self._valid(geo, geo.grasp, ignored)
+        if not valid(geo.q):
+            # a start only the real geometry admits (just after a place by a wall): back out straight first
+            s, geo = self._escape(geo, valid, ignored)
+            segs += s
         key = geo.env_key() + repr(tuple(np.round(geo.arm, 6))) + repr(tuple(ignored))
         t0, st = time.perf_counter(), PlanStats("base")
         n = self._base_queries[key] = self._base_queries.get(key, 0) + 1
@@ -154,6 +158,20 @@ class RefinerBase:
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
         return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
+
+    def _escape(self, geo: GeoState, valid: Callable, ignored=()) -> tuple[list, GeoState]:
+        """A short straight base move (back, else ahead) to a pose the planner's inflated world admits."""
+        head = np.array([math.cos(geo.base[2]), math.sin(geo.base[2]), 0.0])
+        for d in (0.1, 0.2, 0.3, 0.45):
+            for sign in (-1.0, 1.0):
+                q = geo.q.copy()
+                q[:3] += sign * d * head
+                if valid(q) and self.bounds.contains_base(q):
+                    try:
+                        return self.straight(geo, q, "base", geo.grasp, ignored)
+                    except StepFailure:
+                        continue
+        return [], geo
 
     def straight(self, geo: GeoState, q_goal, kind: str, grasp: Grasp | None, ignored,
                  contact: float = 0.0) -> tuple[list, GeoState]:

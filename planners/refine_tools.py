@@ -369,11 +369,41 @@ class ToolMixin:
         """place_ramp(r, f, u): the robot stands behind the ramp's low end, takes its slope with the
         gripper, lifts it just clear of the floor, drives it (base path, the ramp carried rigidly)
         until its high end meets a side of the upper level, and sets it down there."""
+        ramp, _, upper = step.args
+        blocked = ("cannot_place", ramp, "on", "floor", upper)
+        spots = self.ramp_spots(ramp, upper, geo)
+        if not spots:
+            raise StepFailure(f"no side of {upper} facing the room takes {ramp}", blocked)
+        return self.carry_ramp(step, sym, geo, spots, blocked, upper)
+
+    def push_ramp(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """push_to(ramp, y, f): the ramp carried as for place_ramp, set down on the floor beside `y`
+        (the action model's spot there first, then others around it)."""
+        from tamp.geometry_oracle import placement_pose
+        ramp, y, f = step.args
+        blocked = ("cannot_drop", ramp, y)
+        st = sym_after.replace(poses={**dict(sym_after.poses), **dict(geo.poses)})
+        try:
+            first = placement_pose(st, ramp, "on", f, near=y)
+        except (ValueError, KeyError, IndexError):
+            raise StepFailure(f"no floor spot by {y} for {ramp}", blocked) from None
+        rp = geo.poses[ramp]
+        spots = [Pose(first.x, first.y, first.z, rp.yaw)]
+        yp = geo.poses.get(y) or self.scene.poses[y]
+        r = math.hypot(first.x - yp.x, first.y - yp.y)
+        for k in range(1, 8):
+            a = math.atan2(first.y - yp.y, first.x - yp.x) + k * math.pi / 4
+            spots.append(Pose(yp.x + r * math.cos(a), yp.y + r * math.sin(a), first.z, rp.yaw))
+        return self.carry_ramp(step, sym, geo, spots, blocked, y)
+
+    def carry_ramp(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose], blocked: tuple,
+                   toward: str) -> tuple[list, GeoState]:
+        """Take the ramp by its slope from behind its low end, lift it just clear of the floor, carry it
+        with the base to the first spot that refines and set it down there."""
         from drake_scenes import grasps as gr
         from drake_scenes import robot_model as rm
         from planners.refine_common import APPROACH, LIFT, LIFT_CONTACT
-        ramp, _, upper = step.args
-        blocked = ("cannot_place", ramp, "on", "floor", upper)
+        ramp = step.args[0]
         if geo.grasp is not None:
             raise StepFailure(f"{step} needs an empty hand", ("not_empty", ramp))
         cat = self.scene.catalogue
@@ -386,9 +416,6 @@ class ToolMixin:
         q_b = np.r_[rp.x - back * ux, rp.y - back * uy, rp.yaw, rm.Q_TUCKED]
         if not self.bounds.contains_base(q_b) or not self._valid(geo, None)(q_b):
             raise StepFailure(f"no room behind {ramp} to push it", blocked)
-        spots = self.ramp_spots(ramp, upper, geo)
-        if not spots:
-            raise StepFailure(f"no side of {upper} facing the room takes {ramp}", blocked)
         # the gripper on the slope near the low end, pointing down
         st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
         world, ik = self.oracle.ik_world(st)
@@ -432,7 +459,7 @@ class ToolMixin:
                 why = f"the ramp collides at {spot.x:.2f}, {spot.y:.2f} ({pairs[:3]})"
                 continue
             try:
-                s1, g1 = self.drive(geo, base, upper)
+                s1, g1 = self.drive(geo, base, toward)
                 down = self.offset_config(st.replace(poses={**dict(st.poses), ramp: spot}), g1.q, g1.level_z,
                                           (0.0, 0.0, -(LIFT - gr.PLACE_LIFT)), (ramp,))
                 if down is None:
@@ -450,7 +477,7 @@ class ToolMixin:
                 if f.blocked[:1] == ("timeout",):
                     raise
                 why = f.reason
-        raise StepFailure(f"{step}: the ramp reaches no spot against {upper} ({why})", blocked)
+        raise StepFailure(f"{step}: the ramp reaches no spot by {toward} ({why})", blocked)
 
 
 def _se2(x: float, y: float, yaw: float) -> np.ndarray:

@@ -199,3 +199,11 @@ def test_wall_window_answer_is_the_same_when_cached():
     cat = load_catalogue("factory")
     first = _wall_window(cat, "wall_east")
     assert _wall_window(cat, "wall_east") == first is False
+
+
+def test_ramp_pushed_beside_an_object_validates(factory1):
+    scene, oracle = factory1
+    r = _refine(scene, _steps(("move_to_object", "ramp", "floor"), ("push_to_object", "ramp", "trolley", "floor")),
+                oracle)
+    assert isinstance(r, RefinedPlan), str(r)
+    assert r.final.poses["ramp"] != scene.poses["ramp"] and r.final.grasp is None
