@@ -219,9 +219,11 @@ class DrakeOracle:
                 spot = placement_pose(state, obj, relation, support)
                 # not onto what already stands there (IK does not see the held object itself)
                 fp = Footprint(spot.x, spot.y, o.size[0] + 0.02, o.size[1] + 0.02, spot.yaw)
-                if not any(fp.overlaps(state.footprint(n)) for n in state.supported_by(support)
-                           if n != obj and n in state.poses
-                           and self.catalogue[n].shape not in ("patch", "wall", "door", "switch")):
+                # (on a surface only: inside a cabinet the other shelves' objects share the footprint)
+                if relation == "in" or not any(
+                        fp.overlaps(state.footprint(n)) for n in state.supported_by(support)
+                        if n != obj and n in state.poses
+                        and self.catalogue[n].shape not in ("patch", "wall", "door", "switch")):
                     spots.append(spot)
             except (ValueError, KeyError, IndexError):
                 pass
