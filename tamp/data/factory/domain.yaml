@@ -42,7 +42,7 @@ objects:
   mop:              {shape: stick, size: [0.06, 0.06, 1.7], properties: [movable, cleaner], tool: true, color: [0.3, 0.5, 0.8]}
   blow_dryer:       {shape: box, size: [0.25, 0.1, 0.2], properties: [movable, switchable, cleaner, not_oil], tool: true, states: {switched_on: false}, words: [blow dryer, dryer, hair dryer, blower], color: [0.9, 0.4, 0.7]}
   drill:            {shape: box, size: [0.25, 0.08, 0.22], properties: [movable, switchable, driller], tool: true, states: {switched_on: false}, class: tool, color: [0.1, 0.3, 0.8]}
-  welder:           {shape: box, size: [0.3, 0.15, 0.2], properties: [movable, switchable, welder], tool: true, states: {switched_on: false}, class: tool, words: [welder, welding torch, welding machine], color: [0.2, 0.2, 0.2]}
+  welder:           {shape: box, size: [0.3, 0.1, 0.2], properties: [movable, switchable, welder], tool: true, states: {switched_on: false}, class: tool, words: [welder, welding torch, welding machine], color: [0.2, 0.2, 0.2]}
   spray_paint:      {shape: cylinder, size: [0.07, 0.07, 0.2], properties: [movable, switchable, painter], tool: true, states: {switched_on: false}, words: [spray paint, paint, spray can, paint can], color: [0.1, 0.8, 0.3]}
   hammer:           {shape: box, size: [0.3, 0.1, 0.04], properties: [movable, printable, nail_driver], tool: true, color: [0.4, 0.2, 0.1]}
   screwdriver:      {shape: box, size: [0.2, 0.04, 0.04], properties: [movable, printable, screw_driver], tool: true, class: tool, color: [0.9, 0.5, 0.1]}
