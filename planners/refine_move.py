@@ -123,5 +123,7 @@ class MoveMixin:
         # tool's tip solution is checked with its own posture by _solve_tip)
         if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
             return None
+        if tip and self._carry_arm(geo, sol, sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})) is None:
+            return None   # the held tool fits there neither as carried nor raised above its spot
         return sol
 
