@@ -267,11 +267,18 @@ class ManipMixin:
                 # the gripper faces the wall (the robot stands in the room), never up
                 if np.dot(Rt[:, 2], -n) < -0.2 or Rt[2, 2] > 0.5:
                     continue
-                targets.append(ToolTarget("wall_held", tuple(pt - 0.004), tuple(pt + 0.004),
-                                          (((0.0, 0.0, 1.0), tuple(Rt[:, 2]), 0.0, 0.02),
-                                           ((0.0, 1.0, 0.0), tuple(Rt[:, 1]), 0.0, 0.02))))
+                target = ToolTarget("wall_held", tuple(pt - 0.004), tuple(pt + 0.004),
+                                    (((0.0, 0.0, 1.0), tuple(Rt[:, 2]), 0.0, 0.02),
+                                     ((0.0, 1.0, 0.0), tuple(Rt[:, 1]), 0.0, 0.02)))
+                # a resting pose keeps only the yaw (of the object's x axis): with x along the wall
+                # the stuck object rests as a slab at its centre's height, and a hand at its lower
+                # edge stays clear of that slab as it backs off
+                low = pt[2] < c[2] - 0.1 and abs(float(np.dot(R[:, 0], t))) > 0.99
+                targets.append((0 if low else 1, len(targets), target))
         if not targets:
             return None
+        best = min(t_[0] for t_ in targets)
+        targets = [t_[2] for t_ in sorted(targets) if t_[0] == best]
         ignore = [gid for n_ in g.names if n_ in world.geometry_ids for gid in world.geometry_ids[n_]]
         lvl = self.oracle.level(st, sym.robot_on())
         centre = np.mean([tt.centre for tt in targets], axis=0)
@@ -411,6 +418,23 @@ class ManipMixin:
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
+    def _held_place_answer(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()) -> ReachAnswer | None:
+        """A place on / in a support at a free spot that IK reaches as the object is held, or None."""
+        name, a = step.action, step.args
+        if name not in PLACES or name == "drop" or geo.grasp is None or self.scene.catalogue[a[1]].has("wall"):
+            return None
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        drop = 0.0
+        for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], None)):
+            if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+                break
+            if name == "place_in_bin":
+                drop = self._bin_drop(a[0], a[1], spot)
+            sol = self._place_ik(sym, geo, spot, exclude, drop)
+            if sol is not None:
+                return ReachAnswer(True, sol, spot)
+        return None
+
     def _bin_drop(self, obj: str, bin_: str, spot: Pose) -> float:
         """How far above its spot an object is let go into a bin: its bottom 5 cm above the rim
         (an arm cannot reach down into a deep dumpster; the object falls to the spot)."""
@@ -533,8 +557,17 @@ class ManipMixin:
                 raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a[0]} from level {sym.robot_on()}",
                             ("cannot_reach", a[0], sym.robot_on(), tool))
             ans = ReachAnswer(True, sol)
+        elif answer is not None:
+            ans = answer
         else:
-            ans = answer if answer is not None else self.solution(step, sym, geo)
+            try:
+                ans = self.solution(step, sym, geo)
+            except StepFailure:
+                # the oracle reaches no spot with its own grasp (the spots it tries are taken):
+                # free spots on / in the support, as the object is really held
+                ans = self._held_place_answer(step, sym, geo, exclude)
+                if ans is None:
+                    raise
         sol = ans.solution
         if name in WALL_PLACES and geo.grasp is not None:
             # the oracle presses the fingertips to the wall: lay the object itself flat on it
