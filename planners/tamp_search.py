@@ -231,7 +231,8 @@ class _Blocker:
         # an IK failure is about the action's geometry; a manipulation whose motions keep failing
         # (its goal posture collides, no approach) is too, once seen in several states; a move's
         # failure depends on what the robot carries, so moves stay blocked state by state
-        limit = GLOBAL_BAN_AFTER if kind in FACT_FAILURES else (
+        # (a grasp also depends on the neighbours on the same support: three states for it)
+        limit = (GLOBAL_BAN_AFTER + (kind == "cannot_grasp")) if kind in FACT_FAILURES else (
             MOTION_BAN_AFTER if family(op.name) not in ("move", "level", "door") and kind != "invalid_plan" else 0)
         if limit:
             self.strikes[key] = self.strikes.get(key, 0) + 1
