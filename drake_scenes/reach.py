@@ -176,6 +176,8 @@ class DrakeOracle:
 
     def grasp(self, state: State, obj: str, level: str | float | None = None, tool: str | None = None) -> ReachAnswer:
         """Grasp (or, holding a reach extender, touch with its tip) ``obj`` where the state has it."""
+        if self._bodiless(obj, tool):
+            return ReachAnswer(False)
         self._known(state, obj)
         lvl = self.level(state, level)
         stick = self._extender(tool)
@@ -195,6 +197,8 @@ class DrakeOracle:
     def place(self, state: State, obj: str, relation: str, support: str,
               level: str | float | None = None) -> ReachAnswer:
         """Put the held ``obj`` on / inside ``support`` at a free spot that IK reaches."""
+        if self._bodiless(obj, support):
+            return ReachAnswer(False)
         self._known(state, obj)
         self._known(state, support)
         if relation not in ("on", "in"):
@@ -236,6 +240,8 @@ class DrakeOracle:
 
     def press(self, state: State, switch: str, level: str | float | None = None, tool: str | None = None) -> ReachAnswer:
         """Press ``switch`` with the fingertips (or a held reach extender's tip)."""
+        if self._bodiless(switch, tool):
+            return ReachAnswer(False)
         self._known(state, switch)
         lvl = self.level(state, level)
         stick = self._extender(tool)
@@ -385,6 +391,11 @@ class DrakeOracle:
     @staticmethod
     def _ids(world: World, names: Sequence[str]) -> list:
         return [g for n in names if n in world.geometry_ids for g in world.geometry_ids[n]]
+
+    def _bodiless(self, *names: str | None) -> bool:
+        """Whether one of `names` is absent from the scene: it has no body in any Drake world (a
+        3-D printed object the symbolic model makes), so the geometry cannot answer for it."""
+        return any(n is not None and n in self.scene.absent for n in names)
 
     def _known(self, state: State, name: str) -> None:
         if name not in state.poses:

@@ -87,3 +87,14 @@ def test_placing_inside_the_open_fridge(home):
     oracle, state = home
     ans = oracle.place(state.replace(add=[("open", "fridge")]), "milk", "in", "fridge", "floor")
     assert ans.ok and ans.place_pose is not None
+
+
+def test_an_absent_printable_object_is_answered_not_raised():
+    """factory/3 has no screwdriver (the 3-D printer would make it): no Drake body, so every
+    question about it is a plain 'no' (the planner then says no plan), never an exception."""
+    sc = load_scene("factory", 3)
+    st = initial_state(sc)
+    orc = DrakeOracle(sc)
+    assert "screwdriver" in sc.absent
+    assert orc.can_place(st, "screwdriver", ON, "worktable", "upper_floor") is False
+    assert orc.can_grasp(st, "screwdriver", "floor", None) is False

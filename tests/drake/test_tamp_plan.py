@@ -79,6 +79,9 @@ def test_cli_plan_writes_json_and_html_that_replay(tmp_path):
     assert "Traceback" not in r.stdout + r.stderr
     for word in ("switch off", "execution time", "nodes expanded", "refinement:", "motion planning"):
         assert word in r.stdout
+    umask = os.umask(0)
+    os.umask(umask)
+    assert js.stat().st_mode & 0o777 == 0o666 & ~umask      # readable like any file written here
     pf = load_plan_file(js)
     assert pf.seed == 1 and pf.goal_key == "light_off" and pf.refined.steps
     assert html.stat().st_size > 10_000 and "<html" in html.read_text()[:2000].lower()
