@@ -37,6 +37,13 @@ MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object 
 MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
 
 
+def _tool_pose_target(name: str, X_WT: RigidTransform, tol: float = 0.004, angle: float = 0.02) -> ToolTarget:
+    """The tool frame at X_WT: its origin within `tol`, its z and y axes within `angle` rad."""
+    p, R = X_WT.translation(), X_WT.rotation().matrix()
+    return ToolTarget(name, tuple(p - tol), tuple(p + tol),
+                      (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, angle), ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, angle)))
+
+
 def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
     """Whether `base` is (within 5 cm) one of the bases already tried."""
     return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
@@ -169,11 +176,7 @@ class ManipMixin:
         targets = []
         for turn in (0.0, math.pi):
             X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT + drop, spot.yaw + turn))
-            X_WT = X_WO @ X_OG @ X_GT
-            p, R = X_WT.translation(), X_WT.rotation().matrix()
-            targets.append(ToolTarget(f"place_held{'_turned' if turn else ''}", tuple(p - 0.004), tuple(p + 0.004),
-                                      (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.02),
-                                       ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.02))))
+            targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT))
         ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
         lvl = self.oracle.level(st, sym.robot_on())
         centre = np.mean([t.centre for t in targets], axis=0)
@@ -182,34 +185,46 @@ class ManipMixin:
         # IK checks the real geometry, planning the inflated one: take a base whose solution fits
         # both; more bases on wider rings than the oracle tries, and as the last resort a solution
         # that only the real geometry accepts (its arm motion is then planned on the real geometry)
-        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
-                                                            allowed=self.oracle.base_region(lvl),
-                                                            radii=(0.45, 0.55, 0.65, 0.75, 0.85)), centre):
-            if time.perf_counter() > self.deadline:
-                break
-            if _excluded(base, exclude):
-                continue
-            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
-            if sol is None:
-                continue
-            q = np.r_[sol.base, sol.arm_q]
-            # IK ignores the held object: it must not pass through the robot (a wide box by the chassis)
-            if self._held_hits_robot(geo, g, q, lvl.z):
-                continue
-            # nor overlap anything at its spot (a chair against the wall): the approach that ends
-            # there is checked on the real geometry with the object held
-            self.val.sync(geo, g)
-            if not self.val.free(q, lvl.z):
-                continue
-            if self._carry_arm(geo, sol, st) is None:
-                continue
-            if self._valid(geo, None)(q):
+        for sol in self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 20,
+                                        (0.45, 0.55, 0.65, 0.75, 0.85), exclude, rng):
+            if self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
                 found = sol
                 break
             if fallback is None:
                 fallback = sol
         self.stats.ik_s += time.perf_counter() - t0
         return found or fallback
+
+    def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng):
+        """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
+        robot's side first), skipping the bases in `exclude`, until the refinement's deadline."""
+        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
+                                                            allowed=self.oracle.base_region(lvl),
+                                                            radii=radii), centre):
+            if time.perf_counter() > self.deadline:
+                return
+            if _excluded(base, exclude):
+                continue
+            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+            if sol is not None:
+                yield sol
+
+    def _held_solutions(self, geo: GeoState, st: State, ik, targets, lvl, ignore, centre, count: int, radii,
+                        exclude, rng, away=None):
+        """Ring IK solutions for setting the held object down that the robot can use: the object
+        clear of the robot's links (IK ignores it: a wide box by the chassis) and of everything at
+        its spot on the real geometry (a chair against the wall), with a posture to drive in."""
+        g = geo.grasp
+        for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, count, radii, exclude, rng):
+            q = np.r_[sol.base, sol.arm_q]
+            if self._held_hits_robot(geo, g, q, lvl.z):
+                continue
+            self.val.sync(geo, g)
+            if not self.val.free(q, lvl.z):
+                continue
+            if self._carry_arm(geo, sol, st, away=away) is None:
+                continue
+            yield sol
 
     @staticmethod
     def _ring_near_first(geo: GeoState, bases, centre) -> list:
@@ -267,9 +282,7 @@ class ManipMixin:
                 # the gripper faces the wall (the robot stands in the room), never up
                 if np.dot(Rt[:, 2], -n) < -0.2 or Rt[2, 2] > 0.5:
                     continue
-                target = ToolTarget("wall_held", tuple(pt - 0.004), tuple(pt + 0.004),
-                                    (((0.0, 0.0, 1.0), tuple(Rt[:, 2]), 0.0, 0.02),
-                                     ((0.0, 1.0, 0.0), tuple(Rt[:, 1]), 0.0, 0.02)))
+                target = _tool_pose_target("wall_held", X_WT)
                 # a resting pose keeps only the yaw (of the object's x axis): with x along the wall
                 # the stuck object rests as a slab at its centre's height, and a hand at its lower
                 # edge stays clear of that slab as it backs off
@@ -283,27 +296,8 @@ class ManipMixin:
         lvl = self.oracle.level(st, sym.robot_on())
         centre = np.mean([tt.centre for tt in targets], axis=0)
         rng = np.random.default_rng(self.seed)
-        found = None
-        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=16,
-                                                            allowed=self.oracle.base_region(lvl),
-                                                            radii=(0.5, 0.6, 0.7, 0.8)), centre):
-            if time.perf_counter() > self.deadline:
-                break
-            if _excluded(base, exclude):
-                continue
-            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
-            if sol is None:
-                continue
-            q = np.r_[sol.base, sol.arm_q]
-            if self._held_hits_robot(geo, g, q, lvl.z):
-                continue
-            self.val.sync(geo, g)
-            if not self.val.free(q, lvl.z):
-                continue
-            if self._carry_arm(geo, sol, st, away=n) is None:
-                continue
-            found = sol
-            break
+        found = next(self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 16, (0.5, 0.6, 0.7, 0.8),
+                                          exclude, rng, away=n), None)
         self.stats.ik_s += time.perf_counter() - t0
         return found
 
@@ -403,15 +397,9 @@ class ManipMixin:
         rng = np.random.default_rng(self.seed + 1)
         found = None
         centre = np.mean([t.centre for t in targets], axis=0)
-        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=20,
-                                                            allowed=self.oracle.base_region(lvl),
-                                                            radii=(0.45, 0.55, 0.65, 0.75, 0.85)), centre):
-            if time.perf_counter() > self.deadline:
-                break
-            if _excluded(base, exclude):
-                continue
-            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
-            if sol is not None and self._fits(geo, sol, ()) and not (
+        for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20, (0.45, 0.55, 0.65, 0.75, 0.85),
+                                        exclude, rng):
+            if self._fits(geo, sol, ()) and not (
                     family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
                 found = sol
                 break

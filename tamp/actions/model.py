@@ -47,11 +47,8 @@ class ActionModel:
             fixed = {n for n in state.objects if self.cat[n].fixed}
             keep = lambda v: v in wanted or v in fixed or v not in self.cat  # noqa: E731  (levels, constants)
         self.allowed = keep
-        self.lazy_geometry = lazy_geometry
         self.operators, self.reachable = ground(state.facts, schemas, self.statics, keep, lazy_geometry)
         self.dead: set[int] = set()        # ids of operators whose geometric facts failed
-        self._geo_checked: set[int] = set()
-        self.geo_questions = 0
         self._by_key: dict[tuple[str | None, str | None], list[Operator]] = defaultdict(list)
         for op in self.operators:
             at = next((f[1] for f in op.pre if f[0] == ROBOT_AT), None)
@@ -64,18 +61,13 @@ class ActionModel:
         """Whether `op`'s geometric facts hold (asked now if never asked; always True when eager)."""
         if not op.geo:
             return True
-        k = id(op)
-        if k in self._geo_checked:
-            return k not in self.dead
-        for atom in sorted(op.geo):
-            if self.statics.known(atom) is None:
-                self.geo_questions += 1
-            if not self.statics.holds(atom):     # (an oracle that raises leaves op unchecked)
-                self.dead.add(k)
-                self._geo_checked.add(k)
-                return False
-        self._geo_checked.add(k)
-        return True
+        if id(op) in self.dead:
+            return False
+        # StaticFacts caches every answer, so asking again costs a lookup
+        if all(self.statics.holds(atom) for atom in sorted(op.geo)):
+            return True
+        self.dead.add(id(op))
+        return False
 
     def failed_geometry(self, op: Operator) -> list[Fact]:
         """The geometric facts of `op` known to fail."""
