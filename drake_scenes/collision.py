@@ -339,7 +339,15 @@ class ValidationChecker:
             edge_step_size=edge_step, env_collision_padding=padding, self_collision_padding=0.0)
         self.plant = self.checker.plant()
         self._q = np.array(w.plant.GetPositions(w.plant_context(w.context)), dtype=float)
+        self._q0 = self._q.copy()
         self.held: Held | None = None
+
+    def reset(self) -> None:
+        """Back to the scene as built: nothing carried, every object and joint where the scene has it."""
+        self.set_held(None)
+        self._q = self._q0.copy()
+        w = self.world
+        w.plant.SetPositions(w.plant_context(w.context), self._q0)
 
     def _body_slice(self, name: str) -> slice:
         b = self.world.bodies[name]
@@ -397,10 +405,11 @@ _VALIDATION: dict[tuple, ValidationChecker] = {}
 
 
 def validation_checker(scene: Scene) -> ValidationChecker:
-    """The process-wide ValidationChecker of a scene (built once; holds no carried object on return)."""
+    """The process-wide ValidationChecker of a scene (built once), returned as the scene was built:
+    an earlier validation's carried object and moved objects are put back."""
     key = scene_key(scene)
     vc = _VALIDATION.get(key)
     if vc is None:
         vc = _VALIDATION[key] = ValidationChecker(scene)
-    vc.set_held(None)
+    vc.reset()
     return vc
