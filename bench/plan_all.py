@@ -31,7 +31,7 @@ if str(ROOT) not in sys.path:
 # The paper's human demonstrations (DOMAIN_FACTS.md): actions per plan, per domain.
 PAPER_ACTIONS = {"home": (2.0, 7.5), "factory": (5.0, 23.0)}
 TARGETS = {"median_s": 5.0, "max_s": 60.0, "peak_mb": 2048.0}
-SPLIT = ("ground_s", "search_s", "ik_s", "motion_s", "refine_other_s", "validation_s")
+SPLIT = ("ground_s", "search_s", "ik_s", "motion_s", "refine_other_s", "simplify_s", "validation_s")
 # refine_failed_s: the part of ik / motion / refine_other spent in refinements that failed
 
 

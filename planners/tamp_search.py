@@ -36,7 +36,7 @@ PLAN_VERSION = 1
 SEARCH_METHODS = ("wastar", "gbfs", "ucs")
 GLOBAL_BAN_AFTER = 2      # a grounded action whose IK failed in this many states is dropped everywhere
 MOTION_BAN_AFTER = 3      # ... a manipulation whose motions failed in this many states
-MIN_FINAL_SIMPLIFY_S = 3.0   # seconds left needed to attempt the fully simplified final refinement
+VALIDATION_RESERVE_S = 1.0   # seconds kept for validating a plan: refinement and simplification stop earlier
 
 
 # ------------------------------------------------------------------------------- statistics
@@ -72,6 +72,7 @@ class TampStats:
     refine_other_s: float = 0.0
     refine_failed_s: float = 0.0     # wall time of refinements that failed (also split into ik/motion/other)
     validation_s: float = 0.0
+    simplify_s: float = 0.0          # the accepted plan's paths shortcut in place
     total_s: float = 0.0
     simplified: bool = False
     failures: list[str] = field(default_factory=list)
@@ -301,6 +302,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         raise TampError(f"the time limit must be a positive number of seconds, got {time_limit!r}")
     from drake_scenes.reach import DrakeOracle
     from planners.refine import RefinementCache, refine_plan
+    from planners.simplify_plan import simplify_refined
     from planners.task_search import search
     from planners.validate import symbolic_states, validate_plan
     from tamp.actions import ActionModel
@@ -415,8 +417,9 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         stats.refinements_tried += 1
         left = deadline - time.perf_counter()
         tr = time.perf_counter()
-        ref = refine_plan(scene, plan, goal, seed=seed, time_limit=max(left, 0.01), cache=cache, oracle=drake,
-                          simplify=False, validate=False)
+        # the refinement stops early enough for the accepted plan's validation to fit the limit
+        ref = refine_plan(scene, plan, goal, seed=seed, time_limit=max(left - VALIDATION_RESERVE_S, 0.01),
+                          cache=cache, oracle=drake, simplify=False, validate=False)
         _add_refine_stats(stats, ref, time.perf_counter() - tr)
         if isinstance(ref, RefinedPlan):
             syms = symbolic_states(scene, plan)[1:]
@@ -427,14 +430,13 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                 stats.validation_s += time.perf_counter() - tv
                 return rep
 
-            # the fully simplified plan first: when it validates, one validation is enough
-            left = deadline - time.perf_counter()
-            if final_simplify and left > MIN_FINAL_SIMPLIFY_S:
-                tr = time.perf_counter()
-                final = refine_plan(scene, plan, goal, seed=seed, time_limit=left, cache=cache, oracle=drake,
-                                    simplify=True, validate=False)
-                _add_refine_stats(stats, final, time.perf_counter() - tr)
-                if isinstance(final, RefinedPlan) and final.duration <= ref.duration + 1e-9 and valid(final).ok:
+            # the fully simplified plan first (its paths shortcut in place, nothing re-planned):
+            # when it validates, one validation is enough
+            if final_simplify:
+                ts = time.perf_counter()
+                final, srep = simplify_refined(scene, ref, seed, deadline - VALIDATION_RESERVE_S)
+                stats.simplify_s += time.perf_counter() - ts
+                if srep.shortened and valid(final).ok:
                     stats.simplified = True
                     accepted = final
                     break

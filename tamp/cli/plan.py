@@ -112,7 +112,8 @@ def print_stats(out, s) -> None:
               f"({s.validations_failed} by validation), {s.motions} motions planned, "
               f"{s.step_cache_hits} steps from the cache" + (", final paths simplified" if s.simplified else ""))
     out.print(f"time {s.total_s:.2f} s: grounding {s.ground_s:.2f}, search {s.search_s:.2f}, IK {s.ik_s:.2f}, "
-              f"motion planning {s.motion_s:.2f}, other refinement {s.refine_other_s:.2f}, validation "
+              f"motion planning {s.motion_s:.2f}, other refinement {s.refine_other_s:.2f}, "
+              f"simplification {s.simplify_s:.2f}, validation "
               f"{s.validation_s:.2f} (of which in refinements that failed: {s.refine_failed_s:.2f}); "
               f"{s.geometric_questions} geometric facts asked")
     for f in s.failures[-5:]:

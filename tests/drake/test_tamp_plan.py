@@ -234,3 +234,33 @@ def test_guided_search_plans_and_validates():
     assert r.solved and r.stats.guided, r.reason
     rep = validate_plan(scene, r.refined, goal, symbolic_states(scene, r.plan)[1:])
     assert rep.ok, str(rep)
+
+
+def test_final_simplification_shortens_in_place_and_still_validates():
+    """The accepted plan's free-space paths are shortcut without re-planning: same ends, same
+    symbolic steps, never longer, deterministic, and the result passes the validator."""
+    import numpy as np
+
+    from planners.simplify_plan import simplify_refined
+
+    scene = load_scene("home", 1)
+    goal = goal_from_key("home", "clean_dirt", initial_state(scene))
+    res = plan_tamp(scene, goal, seed=0, time_limit=120, fast_facts=True, final_simplify=False)
+    assert res.solved, res.reason
+    assert not res.stats.simplified
+    ref = res.refined
+    out, rep = simplify_refined(scene, ref, seed=0)
+    again, _ = simplify_refined(scene, ref, seed=0)
+    assert out.to_dict() == again.to_dict()
+    assert rep.complete and rep.segments >= 1
+    assert out.duration <= ref.duration + 1e-9
+    assert [s.step for s in out.steps] == [s.step for s in ref.steps]
+    for a, b in zip(ref.steps, out.steps):
+        assert a.after == b.after and abs(b.start_time - sum(s.duration for s in out.steps[:out.steps.index(b)])) < 1e-9
+        for sa, sb in zip(a.segments, b.segments):
+            assert np.allclose(sa.path.waypoints[[0, -1]], sb.path.waypoints[[0, -1]])
+            assert sb.duration <= sa.duration + 1e-9 and len(sb.times) == len(sb.path.waypoints)
+    _independently_valid(scene, goal, out)
+    # past its deadline it keeps every path as planned
+    late, rep2 = simplify_refined(scene, ref, seed=0, deadline=0.0)
+    assert not rep2.complete and late.to_dict()["steps"] == ref.to_dict()["steps"]
