@@ -188,26 +188,29 @@ class ArmIK:
         return not self.colliding(np.r_[base, rm.Q_TUCKED], level_z)
 
     def solve_fixed_base(self, target: ToolTarget, base: Sequence[float], level_z: float,
-                         seeds: Sequence[np.ndarray] = ARM_SEEDS) -> IKSolution | None:
-        """Arm q reaching ``target`` from a fixed base, or None."""
+                         seeds: Sequence[np.ndarray] = ARM_SEEDS, repair: bool = True) -> IKSolution | None:
+        """Arm q reaching ``target`` from a fixed base, or None.
+
+        ``repair``: when every seed reaches the target but touches something, solve again from
+        that posture with a minimum-distance constraint (stage 2: ~70 ms a solve against ~5 ms,
+        and it seldom succeeds; callers that try many bases leave it for a last pass)."""
         t0 = time.perf_counter()
         base = tuple(float(v) for v in base)
-        if True:
-            colliding: list[np.ndarray] = []
-            for stage in (1, 2):
-                # Stage 2 only runs when stage 1 reached the target but touched something;
-                # it starts from that solution.
-                stage_seeds = list(seeds) if stage == 1 else colliding[:1] + list(seeds[:1])
-                if stage == 2 and not colliding:
-                    break
-                for seed in stage_seeds:
-                    q_arm = self._solve_once(target, base, level_z, seed, with_distance=(stage == 2))
-                    if q_arm is None:
-                        continue
-                    if not self._hits(self.plant_context, np.r_[base, q_arm], level_z):
-                        return IKSolution(base, float(level_z), tuple(float(v) for v in q_arm), target.label,
-                                          stage, time.perf_counter() - t0)
-                    colliding.append(q_arm)
+        colliding: list[np.ndarray] = []
+        for stage in ((1, 2) if repair else (1,)):
+            # Stage 2 only runs when stage 1 reached the target but touched something;
+            # it starts from that solution.
+            stage_seeds = list(seeds) if stage == 1 else colliding[:1] + list(seeds[:1])
+            if stage == 2 and not colliding:
+                break
+            for seed in stage_seeds:
+                q_arm = self._solve_once(target, base, level_z, seed, with_distance=(stage == 2))
+                if q_arm is None:
+                    continue
+                if not self._hits(self.plant_context, np.r_[base, q_arm], level_z):
+                    return IKSolution(base, float(level_z), tuple(float(v) for v in q_arm), target.label,
+                                      stage, time.perf_counter() - t0)
+                colliding.append(q_arm)
         return None
 
     def _solve_once(self, target: ToolTarget, base: tuple, level_z: float, seed: np.ndarray,
@@ -264,10 +267,11 @@ class ArmIK:
     def reach(self, targets: Sequence[ToolTarget], level_z: float, seed: int = 0,
               ignore: Sequence = (), bases: Iterable[tuple[float, float, float]] | None = None,
               allowed: Callable[[float, float], bool] | None = None, max_bases: int = 8,
-              extension: float = 0.0) -> IKSolution | None:
+              extension: float = 0.0, repair: bool = True) -> IKSolution | None:
         """Whole-body reach: base poses on a ring around the targets, then fixed-base IK.
 
-        ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it)."""
+        ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it);
+        ``repair``: see solve_fixed_base."""
         if not targets:
             return None
         t0 = time.perf_counter()
@@ -282,7 +286,7 @@ class ArmIK:
                 for target in targets:
                     # Aim the shoulder at the target: a yawed seed converges in fewer iterations.
                     seeds = [self._aimed_seed(s, base, target) for s in ARM_SEEDS]
-                    sol = self.solve_fixed_base(target, base, level_z, seeds)
+                    sol = self.solve_fixed_base(target, base, level_z, seeds, repair)
                     if sol is not None:
                         return IKSolution(sol.base, sol.level_z, sol.arm_q, sol.target, sol.stage,
                                           time.perf_counter() - t0)

@@ -154,7 +154,8 @@ class ManipMixin:
             for base in bases:
                 if time.perf_counter() > self.deadline:
                     break
-                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base],
+                               repair=False)   # (a ring: its other bases are the second chance)
                 if sol is not None and valid(np.r_[sol.base, sol.arm_q]):
                     found = sol
                     break
@@ -198,14 +199,17 @@ class ManipMixin:
     def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng):
         """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
         robot's side first), skipping the bases in `exclude`, until the refinement's deadline."""
-        for base in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
-                                                            allowed=self.oracle.base_region(lvl),
-                                                            radii=radii), centre):
+        bases = [b for b in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
+                                                                    allowed=self.oracle.base_region(lvl),
+                                                                    radii=radii), centre)
+                 if not _excluded(b, exclude)]
+        # without IK's collision repair (a second solve under a minimum-distance constraint:
+        # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
+        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s)
+        for base in bases:
             if time.perf_counter() > self.deadline:
                 return
-            if _excluded(base, exclude):
-                continue
-            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False)
             if sol is not None:
                 yield sol
 

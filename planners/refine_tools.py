@@ -161,7 +161,7 @@ class ToolMixin:
                                      radii=(0.45, 0.55, 0.65, 0.75, 0.9)):
                 if time.perf_counter() > self.deadline:
                     raise StepFailure("no time left within the refinement time limit", ("timeout",))
-                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base])
+                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False)
                 if sol is None:
                     continue
                 q_sol = np.r_[sol.base, sol.arm_q]
