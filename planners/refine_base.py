@@ -57,6 +57,7 @@ class RefinerBase:
         self._solutions: dict = {}
         self._carry: dict = {}
         self._unreachable: dict = {}   # env key -> bases no base path reached (pockets between furniture)
+        self._spans: list[tuple[float, float]] = []   # timed spans already counted (_account)
 
     # ---- helpers ------------------------------------------------------------------
     def _seed(self) -> int:
@@ -87,9 +88,18 @@ class RefinerBase:
         return Segment(kind, path, float(times[-1]), geo.level_z, grasp, tuple(sorted(set(geo.ignored) | set(ignored))),
                        method, tuple(float(t) for t in times))
 
+    def _account(self, kind: str, t0: float) -> None:
+        """Add the time since `t0` to the statistic `kind` (ik_s, oracle_s, motion_s), less what
+        calls within it already counted: a place's IK loop checks carry postures with IK of
+        their own, an arm motion falls back to one on the real geometry (each second counted once)."""
+        now = time.perf_counter()
+        inner = sum(e - s for s, e in self._spans if s >= t0)
+        self._spans = [sp for sp in self._spans if sp[0] < t0] + [(t0, now)]
+        setattr(self.stats, kind, getattr(self.stats, kind) + max(0.0, now - t0 - inner))
+
     def _plan_stats(self, st: PlanStats, t0: float) -> None:
         self.stats.motions += 1
-        self.stats.motion_s += time.perf_counter() - t0
+        self._account("motion_s", t0)
 
     # ---- motions ------------------------------------------------------------------
     def arm_to(self, geo: GeoState, arm_goal: Sequence[float], kind: str = "arm", ignored=()) -> tuple[list, GeoState]:
@@ -121,10 +131,9 @@ class RefinerBase:
         val, z = self.val, geo.level_z
         val.sync(geo, geo.grasp, ignored)
         st = PlanStats("arm")
-        t0 = time.perf_counter()
         path = plan_arm(geo.base, geo.arm, goal, lambda q: val.free(q, z), seed=self._seed(),
                         time_limit=self._limit(), simplify_path=self.simplify, stats=st, wrap_goal=False)
-        self._plan_stats(st, t0)
+        self.stats.motions += 1     # (its time is in the calling arm_to's motion time)
         if path is None or val.first_collision(path, z) is not None:
             return None, ""
         return path, "real:" + st.method
@@ -214,7 +223,7 @@ class RefinerBase:
             sol = ik.solve_fixed_base(target, tuple(q9[:3]), z, seeds=[np.asarray(q9[3:], dtype=float)])
         finally:
             ik.ignore(())
-        self.stats.ik_s += time.perf_counter() - t0
+        self._account("ik_s", t0)
         if sol is None:
             return None
         arm = np.array(sol.arm_q)
@@ -244,7 +253,6 @@ class RefinerBase:
                     except StepFailure:
                         continue
         return [], geo
-
 
     def _clear_offsets(self, geo: GeoState) -> list[np.ndarray]:
         """Moves of the held object that may clear it from the furniture it was just lifted off:

@@ -89,7 +89,7 @@ class ManipMixin:
             why = (f"IK cannot reach {obj} with {tool} from level {level}", ("cannot_reach", obj, level, tool))
         else:
             raise StepFailure(f"no manipulation refiner for {name}", ("unrefinable", name))
-        self.stats.oracle_s += time.perf_counter() - t0
+        self._account("oracle_s", t0)
         if not ans.ok or ans.solution is None:
             raise StepFailure(*why)
         return ans
@@ -161,7 +161,7 @@ class ManipMixin:
                     break
         finally:
             ik.detach()
-        self.stats.ik_s += time.perf_counter() - t0
+        self._account("ik_s", t0)
         return found
 
     def _place_ik(self, sym: State, geo: GeoState, spot: Pose, exclude: Sequence = (), drop: float = 0.0):
@@ -193,7 +193,7 @@ class ManipMixin:
                 break
             if fallback is None:
                 fallback = sol
-        self.stats.ik_s += time.perf_counter() - t0
+        self._account("ik_s", t0)
         return found or fallback
 
     def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng):
@@ -302,7 +302,7 @@ class ManipMixin:
         rng = np.random.default_rng(self.seed)
         found = next(self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 16, (0.5, 0.6, 0.7, 0.8),
                                           exclude, rng, away=n), None)
-        self.stats.ik_s += time.perf_counter() - t0
+        self._account("ik_s", t0)
         return found
 
     def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
@@ -407,7 +407,7 @@ class ManipMixin:
                     family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
                 found = sol
                 break
-        self.stats.ik_s += time.perf_counter() - t0
+        self._account("ik_s", t0)
         return found
 
     def _held_place_answer(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()) -> ReachAnswer | None:

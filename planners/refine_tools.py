@@ -177,7 +177,7 @@ class ToolMixin:
                     self.val.sync(geo, g)
                     if not held_valid(q_off) or not self.bounds.contains_base(q_off):
                         continue
-                    self.stats.ik_s += time.perf_counter() - t0
+                    self._account("ik_s", t0)
                     try:
                         return self._approach_release(step, sym, geo, q_off, q_sol, spot)
                     except StepFailure as f:
@@ -185,7 +185,7 @@ class ToolMixin:
                             raise
                         why = f.reason
                     t0 = time.perf_counter()
-        self.stats.ik_s += time.perf_counter() - t0
+        self._account("ik_s", t0)
         raise StepFailure(f"{step}: no spot refines ({why})", blocked)
 
     def _approach_release(self, step: Step, sym: State, geo: GeoState, q_off: np.ndarray, q_sol: np.ndarray,
@@ -427,7 +427,7 @@ class ToolMixin:
                             (((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), 0.0, 0.3),))
         ignore = [g for g in world.geometry_ids.get(ramp, ())]
         sol = ik.reach([target], geo.level_z, seed=self.seed, ignore=ignore, bases=[tuple(q_b[:3])])
-        self.stats.ik_s += time.perf_counter() - t0
+        self._account("ik_s", t0)
         if sol is None:
             raise StepFailure(f"IK cannot reach the slope of {ramp} from behind it", blocked)
         segs, geo = self.drive(geo, q_b[:3], ramp)

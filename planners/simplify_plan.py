@@ -5,7 +5,7 @@ geometry of the world it runs in (the one the validator replays it in: the state
 the step until the hand changes, the state after it from then on, with the segment's own
 held object and ignored bodies). Endpoints never move, so every step still joins the next;
 approach / retreat / climb / lift / hold segments are kept as planned (straight or
-contact motions), and so are motions planned on the real geometry (no margin to cut into). Durations follow the shorter paths; the result still has to pass the
+contact motions), and so are motions whose ends the inflated copy rejects (no margin to cut into). Durations follow the shorter paths; the result still has to pass the
 validator like any plan.
 """
 
@@ -53,9 +53,7 @@ def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0,
         for k, seg in enumerate(rs.segments):
             changed = changed or seg.grasp != before.grasp
             w = seg.path.waypoints
-            # a motion planned on the real geometry (the inflated copy rejects its ends: close
-            # to a shelf board) has no margin to shortcut into; it is kept as planned
-            if seg.kind not in SIMPLIFIED_KINDS or len(w) < 3 or seg.method.startswith("real:"):
+            if seg.kind not in SIMPLIFIED_KINDS or len(w) < 3:
                 segs.append(seg)
                 continue
             if time.perf_counter() > deadline:
@@ -66,6 +64,11 @@ def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0,
             sync.sync(rs.after if changed else before, seg.grasp, seg.ignored)
             z = seg.level_z
             ec = EdgeChecker(lambda q, z=z: fc.free(q, z), RESOLUTION)
+            if not (ec.state(w[0]) and ec.state(w[-1])):
+                # a motion whose ends only the real geometry admits (planned there: close to a
+                # shelf board) has no margin to shortcut into; it is kept as planned
+                segs.append(seg)
+                continue
             path = simplify(seg.path, ec, seed=(seed * 7919 + 101 * i + k) % (2**31 - 2))
             times = path.timestamps(*SPEEDS)
             if float(times[-1]) < seg.duration - 1e-9:
