@@ -146,6 +146,13 @@ class RelaxedTask:
         self._neg_index = {n: ids[("~",) + n] for n in tracked}
         self.goal_ids = self.goal_ids_for(self.goal) or []
         self._pat_index = [(p, ids[("~*",) + p]) for p in self.neg_pats if ("~*",) + p in ids]
+        self._c0 = np.full(self.n_facts, INF)     # initial costs before a state's facts
+        if len(self.neg_ids):
+            self._c0[self.neg_ids] = 0.0
+        for _, j in self._pat_index:
+            self._c0[j] = 0.0
+        self._fact_memo: dict[Fact, tuple[int, list[int]]] = {}
+        self._sweep = _Sweep.of(self)
 
     def goal_ids_for(self, parts: Sequence[GoalPart]) -> list[list[int]] | None:
         """Fact ids of each goal part's alternatives; None if a negated fact is not tracked."""
@@ -174,7 +181,42 @@ class RelaxedTask:
         return view
 
     # -- fact costs --------------------------------------------------------------------
+    # Two sweeps give the same costs. `_costs_full` (the reference, and the bench's baseline)
+    # recomputes every operator and every fact each Bellman-Ford round. `_costs_fast` sums
+    # preconditions with one reduceat (same order as the full sweep's bincount, so the same
+    # floats) and, in the rounds, updates only facts that some operator needs; the other facts
+    # (goal-only ones and deletes nothing asks about, a third of the effects) get their best
+    # achiever once at the end. That equals the rounds' result because costs only fall and, with
+    # costs in multiples of 1/1024 (durations: of 0.5 s), every change exceeds the 1e-9 tolerance.
+    fast: bool = True
+
     def _init(self, facts: frozenset) -> np.ndarray:
+        if not self.fast:
+            return self._init_full(facts)
+        c = self._c0.copy()
+        memo = self._fact_memo
+        for f in facts:
+            hit = memo.get(f)
+            if hit is None:
+                hit = memo[f] = self._fact_effect(f)
+            zero, inf = hit
+            if zero >= 0:
+                c[zero] = 0.0
+            if inf:
+                c[inf] = INF
+        return c
+
+    def _fact_effect(self, f: Fact) -> tuple[int, list[int]]:
+        """What a state fact does to the initial costs: its own id (cost 0, -1 if untracked) and
+        the negated facts / patterns it falsifies (cost inf)."""
+        inf = []
+        j = self._neg_index.get(f)
+        if j is not None:
+            inf.append(j)
+        inf += [j for p, j in self._pat_index if matches(p, f)]
+        return self.ids.get(f, -1), inf
+
+    def _init_full(self, facts: frozenset) -> np.ndarray:
         c = np.full(self.n_facts, INF)
         for f in facts:
             i = self.ids.get(f)
@@ -197,6 +239,9 @@ class RelaxedTask:
     def fact_costs(self, facts: frozenset) -> tuple[np.ndarray, np.ndarray]:
         """h_add fact costs and operator costs (cost + summed precondition costs)."""
         c = self._init(facts)
+        return self._costs_fast(c) if self.fast and self._sweep is not None else self._costs_full(c)
+
+    def _costs_full(self, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         opc = self.cost.copy()
         for _ in range(200):
             opc = self.cost + np.bincount(self.pre_op, weights=c[self.pre_flat], minlength=len(self.ops)) \
@@ -210,6 +255,27 @@ class RelaxedTask:
                 break
             c[self.add_targets[better]] = best[better]
         return c, opc
+
+    def _costs_fast(self, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        sw = self._sweep
+        cost = self.cost[sw.perm]          # operators by descending precondition count
+        acc = cost.copy()
+        for _ in range(200):
+            acc[:] = cost
+            for col in sw.cols:     # the j-th precondition of the operators having one
+                acc[:len(col)] += c[col]
+            if not len(sw.need_targets):
+                break
+            best = np.minimum.reduceat(acc[sw.need_op], sw.need_starts)
+            better = best < c[sw.need_targets] - 1e-9
+            if not better.any():
+                break
+            c[sw.need_targets[better]] = best[better]
+        if len(sw.rest_targets):
+            best = np.minimum.reduceat(acc[sw.rest_op], sw.rest_starts)
+            better = best < c[sw.rest_targets] - 1e-9
+            c[sw.rest_targets[better]] = best[better]
+        return c, acc[sw.inv]
 
     def h_add(self, facts: frozenset) -> float:
         c, _ = self.fact_costs(facts)
@@ -260,6 +326,48 @@ class RelaxedTask:
         h = float(sum(self.cost[k] for k in chosen))
         preferred = {k for k in chosen if all(c[p] == 0.0 for p in self.op_pre[k])}
         return h, preferred, chosen
+
+
+@dataclass(frozen=True)
+class _Sweep:
+    """Index arrays of a RelaxedTask for the fast sweep. Operators are ordered by descending
+    precondition count, so the operators with a j-th precondition are a prefix (`cols[j]` holds
+    those preconditions' fact ids) and a round sums them by slices; the achiever segments are
+    split into facts that some operator needs and the rest (operator positions in that order)."""
+
+    perm: np.ndarray          # position -> operator
+    inv: np.ndarray           # operator -> position
+    cols: tuple[np.ndarray, ...]
+    need_op: np.ndarray
+    need_starts: np.ndarray
+    need_targets: np.ndarray
+    rest_op: np.ndarray
+    rest_starts: np.ndarray
+    rest_targets: np.ndarray
+
+    @staticmethod
+    def of(t: RelaxedTask) -> _Sweep | None:
+        """None where the fast sweep does not give the full sweep's floats (costs not multiples
+        of 1/1024: sums in another order could round differently), or where nothing is to sweep."""
+        fin = t.cost[np.isfinite(t.cost)] * 1024.0
+        if not len(t.pre_flat) or not len(t.add_starts) or not np.all(fin == np.round(fin)) \
+                or float(fin.sum()) >= 2.0 ** 50:
+            return None
+        n_pre = np.array([len(p) for p in t.op_pre], dtype=np.int64)
+        perm = np.argsort(-n_pre, kind="stable")
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(len(perm))
+        cols = tuple(np.array([t.op_pre[k][j] for k in perm[:int((n_pre > j).sum())]], dtype=np.int64)
+                     for j in range(int(n_pre.max(initial=0))))
+        seg_len = np.diff(np.append(t.add_starts, len(t.add_fact_sorted)))
+        needed = np.bincount(t.pre_flat, minlength=t.n_facts)[t.add_targets] > 0
+        entry_needed = np.repeat(needed, seg_len)
+
+        def part(seg_mask, entry_mask):
+            lens = seg_len[seg_mask]
+            return inv[t.add_op_sorted[entry_mask]], np.cumsum(lens) - lens, t.add_targets[seg_mask]
+
+        return _Sweep(perm, inv, cols, *part(needed, entry_needed), *part(~needed, ~entry_needed))
 
 
 def _unify(a: Fact, b: Fact) -> bool:

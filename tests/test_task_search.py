@@ -98,3 +98,45 @@ def test_a_few_benchmark_problems():
         g = ground_goal(canonical_goals(dom)[key], st)
         r = search(st, g, time_budget=60)
         assert r.solved and g.satisfied(r.final_state), (dom, sc, key, r.stats.reason)
+
+
+def _walk(model, facts, n, seed):
+    """States along a seeded random walk of applicable operators."""
+    import random
+
+    rng = random.Random(seed)
+    out = [facts]
+    for _ in range(n):
+        ops = model.applicable(facts)
+        if not ops:
+            break
+        facts = model.successor(facts, rng.choice(ops))
+        out.append(facts)
+    return out
+
+
+@pytest.mark.parametrize("dom,sc,key", [("home", 1, "cubes_in_box"), ("factory", 1, "crates_on_platform"),
+                                        ("factory", 1, "clean_water")])
+def test_fast_sweep_gives_the_full_sweeps_costs_and_relaxed_plans(dom, sc, key):
+    import random
+
+    import numpy as np
+
+    from planners.heuristics import compile_goal
+    from planners.task_search import relaxed_task
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene(dom, sc))
+    model = ActionModel(st)
+    task = relaxed_task(model).with_goal(compile_goal(goal(st, key), model.reachable, model.cat))
+    assert task._sweep is not None      # durations are multiples of 0.5 s: the fast sweep applies
+    for k in random.Random(1).sample(range(len(task.ops)), 30):
+        task.disable(k)
+    for facts in _walk(model, st.facts, 40, seed=2):
+        task.fast = False
+        c1, o1 = task.fact_costs(facts)
+        r1 = task.relaxed_plan(facts)
+        task.fast = True
+        c2, o2 = task.fact_costs(facts)
+        r2 = task.relaxed_plan(facts)
+        assert np.array_equal(c1, c2) and np.array_equal(o1, o2) and r1 == r2
