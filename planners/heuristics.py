@@ -152,6 +152,8 @@ class RelaxedTask:
         for _, j in self._pat_index:
             self._c0[j] = 0.0
         self._fact_memo: dict[Fact, tuple[int, list[int]]] = {}
+        self.excluded: set[int] = set()          # operators taken out of the task (see exclude)
+        self._index: dict[int, int] | None = None
         self._sweep = _Sweep.of(self)
 
     def goal_ids_for(self, parts: Sequence[GoalPart]) -> list[list[int]] | None:
@@ -174,6 +176,7 @@ class RelaxedTask:
         if gids is None:
             new = RelaxedTask(self.ops, parts)
             new.cost[np.isinf(self.cost)] = INF      # keep the disabled operators out
+            new.excluded = set(self.excluded)
             return new
         view = object.__new__(RelaxedTask)
         view.__dict__.update(self.__dict__)
@@ -293,6 +296,19 @@ class RelaxedTask:
     def disable(self, k: int) -> None:
         """Leave operator k out of every relaxed plan (its geometric facts failed); shared by views."""
         self.cost[k] = INF
+
+    def exclude(self, k: int) -> None:
+        """Take operator k out of the task, as if it had never been grounded: disabled, and left
+        out of relevance too (a grounding blocked everywhere), so that the task equals one
+        rebuilt without it; shared by views."""
+        self.cost[k] = INF
+        self.excluded.add(k)
+
+    def index_of(self, op: Operator) -> int | None:
+        """The index of an operator (by identity) in this task, None if not in it."""
+        if self._index is None:
+            self._index = {id(o): k for k, o in enumerate(self.ops)}
+        return self._index.get(id(op))
 
     def h_ff(self, facts: frozenset) -> tuple[float, set[int]]:
         """(relaxed plan cost, indices of preferred operators: relaxed-plan ops applicable now)."""

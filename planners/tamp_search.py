@@ -163,7 +163,7 @@ class BlockedModel:
     """
 
     def __init__(self, base, banned: frozenset = frozenset(), pairs: frozenset = frozenset(),
-                 schemas: frozenset = frozenset(), contexts: frozenset = frozenset()):
+                 schemas: frozenset = frozenset(), contexts: frozenset = frozenset(), prev: BlockedModel | None = None):
         self._base = base
         self.banned = banned          # {(name, args)}: everywhere
         self.pairs = pairs            # {(name, args, facts)}: in that state only
@@ -171,6 +171,21 @@ class BlockedModel:
         self.contexts = contexts      # {(name, args, move_context(facts))}: wherever that context holds
         self.operators = [o for o in base.operators if not self._out(o)]
         self._relaxed = None          # the heuristic's task over these operators (task_search builds it)
+        if prev is not None and prev._base is base and prev._relaxed is not None \
+                and prev.banned <= banned and prev.schemas <= schemas:
+            # more blocked than the previous view: take the newly blocked operators out of its
+            # task (the same heuristic as a task rebuilt without them, without the rebuild)
+            task = prev._relaxed
+            dead = getattr(base, "dead", ())
+            for o in base.operators:
+                k = task.index_of(o)
+                if k is None:             # blocked before the task was built: not in it
+                    continue
+                if self._out(o) and not prev._out(o):
+                    task.exclude(k)
+                elif id(o) in dead:       # geometry found infeasible since (a rebuilt task disables these)
+                    task.disable(k)
+            self._relaxed = task
 
     def _out(self, o) -> bool:
         return o.name in self.schemas or (o.name, o.args) in self.banned
@@ -246,7 +261,7 @@ class _Blocker:
         if v is None or v._base is not base or v.banned != frozenset(self.banned) \
                 or v.schemas != frozenset(self.schemas):
             self._view = BlockedModel(base, frozenset(self.banned), frozenset(self.pairs), frozenset(self.schemas),
-                                      frozenset(self.contexts))
+                                      frozenset(self.contexts), prev=v)
         else:   # same operator set: keep the relaxed task, refresh the state-specific blocks
             v.pairs, v.contexts = frozenset(self.pairs), frozenset(self.contexts)
         return self._view

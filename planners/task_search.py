@@ -88,9 +88,10 @@ class _Node:
 
 
 def relevant_operators(task: RelaxedTask) -> list[int]:
-    """Indices of operators that can contribute to the goal (backward relevance)."""
+    """Indices of operators that can contribute to the goal (backward relevance); operators
+    excluded from the task (blocked everywhere) are not in it."""
     facts = [a for alts in task.goal_ids for a in alts]
-    seen_f, seen_o = set(facts), set()
+    seen_f, seen_o = set(facts), set(task.excluded)
     while facts:
         f = facts.pop()
         ach = task.achievers.get(f)
@@ -104,7 +105,7 @@ def relevant_operators(task: RelaxedTask) -> list[int]:
                 if p not in seen_f:
                     seen_f.add(p)
                     facts.append(p)
-    return sorted(seen_o)
+    return sorted(seen_o - task.excluded)
 
 
 def relaxed_task(model: ActionModel) -> RelaxedTask:

@@ -140,3 +140,44 @@ def test_fast_sweep_gives_the_full_sweeps_costs_and_relaxed_plans(dom, sc, key):
         c2, o2 = task.fact_costs(facts)
         r2 = task.relaxed_plan(facts)
         assert np.array_equal(c1, c2) and np.array_equal(o1, o2) and r1 == r2
+
+
+def test_blocking_disables_in_the_existing_task_like_a_rebuild():
+    """A view that bans more groundings reuses the previous view's relaxed task with them taken
+    out: same h, same relaxed plan (as operators) and same relevant operators as a rebuilt task."""
+    from planners.heuristics import compile_goal
+    from planners.tamp_search import BlockedModel, _Blocker
+    from planners.task_search import relaxed_task, relevant_operators
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 1))
+    base = ActionModel(st)
+    g = goal(st, "cubes_in_box")
+    parts = compile_goal(g, base.reachable, base.cat)
+    blocker = _Blocker()
+    first = blocker.view(base)
+    t_first = relaxed_task(first)
+    plan_ops = [t_first.ops[k] for k in sorted(t_first.with_goal(parts).relaxed_plan(st.facts)[2])]
+    assert len(plan_ops) >= 3
+    for op in plan_ops:                 # ban three operators of the relaxed plan that leave a plan
+        trial = frozenset(blocker.banned | {(op.name, op.args)})
+        if relaxed_task(BlockedModel(base, trial)).with_goal(parts).h_add(st.facts) < float("inf"):
+            blocker.banned.add((op.name, op.args))
+        if len(blocker.banned) == 3:
+            break
+    assert len(blocker.banned) == 3
+    reused = blocker.view(base)
+    assert reused is not first and relaxed_task(reused) is t_first
+    rebuilt = relaxed_task(BlockedModel(base, frozenset(blocker.banned)))
+    assert rebuilt is not t_first
+    a, b = t_first.with_goal(parts), rebuilt.with_goal(parts)
+    assert {id(a.ops[k]) for k in relevant_operators(a)} == {id(b.ops[k]) for k in relevant_operators(b)}
+    for facts in _walk(base, st.facts, 25, seed=3):
+        ha, pa, ra = a.relaxed_plan(facts)
+        hb, pb, rb = b.relaxed_plan(facts)
+        assert ha == hb
+        assert {id(a.ops[k]) for k in ra} == {id(b.ops[k]) for k in rb}
+        assert {id(a.ops[k]) for k in pa} == {id(b.ops[k]) for k in pb}
+    r1, r2 = search(st, g, model=reused), search(st, g, model=BlockedModel(base, frozenset(blocker.banned)))
+    assert (r1.stats.reason, r1.stats.expanded, r1.stats.cost) == (r2.stats.reason, r2.stats.expanded, r2.stats.cost)
+    assert r1.solved and r1.plan == r2.plan
