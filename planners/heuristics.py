@@ -153,6 +153,12 @@ class RelaxedTask:
             self._c0[j] = 0.0
         self._fact_memo: dict[Fact, tuple[int, list[int]]] = {}
         self.excluded: set[int] = set()          # operators taken out of the task (see exclude)
+        # relaxed plans by (goal, state), shared by the views; an entry goes when an operator of its
+        # plan is disabled (see relaxed_plan for why no other entry changes)
+        self._goal_key = tuple(tuple(a) for a in self.goal_ids)
+        self._memo: dict[tuple, tuple[float, frozenset, frozenset]] = {}
+        self._memo_by_op: dict[int, list[tuple]] = defaultdict(list)
+        self.memo_stats = {"hits": 0, "misses": 0}
         self._index: dict[int, int] | None = None
         self._sweep = _Sweep.of(self)
 
@@ -181,6 +187,7 @@ class RelaxedTask:
         view = object.__new__(RelaxedTask)
         view.__dict__.update(self.__dict__)
         view.goal, view.goal_ids = list(parts), gids
+        view._goal_key = tuple(tuple(a) for a in gids)
         return view
 
     # -- fact costs --------------------------------------------------------------------
@@ -295,13 +302,16 @@ class RelaxedTask:
 
     def disable(self, k: int) -> None:
         """Leave operator k out of every relaxed plan (its geometric facts failed); shared by views."""
-        self.cost[k] = INF
+        if self.cost[k] != INF:
+            self.cost[k] = INF
+            for key in self._memo_by_op.pop(k, ()):
+                self._memo.pop(key, None)
 
     def exclude(self, k: int) -> None:
         """Take operator k out of the task, as if it had never been grounded: disabled, and left
         out of relevance too (a grounding blocked everywhere), so that the task equals one
         rebuilt without it; shared by views."""
-        self.cost[k] = INF
+        self.disable(k)
         self.excluded.add(k)
 
     def index_of(self, op: Operator) -> int | None:
@@ -315,8 +325,35 @@ class RelaxedTask:
         h, preferred, _ = self.relaxed_plan(facts)
         return h, preferred
 
+    # Relaxed plans are remembered across searches (the agenda's stages, the replans after a
+    # refinement failure restart from the root). Disabling an operator k that is not in a state's
+    # relaxed plan leaves that plan as it was: costs only rise, the chosen achievers' costs rest on
+    # chosen achievers only (by induction on cost), so each stays the first cheapest and every
+    # visited fact keeps its cost. That needs exact sums (the `_sweep` condition), so the memo is
+    # used only then; `memo = False` turns it off (the bench's baseline).
+    memo: bool = True
+    MEMO_LIMIT = 200_000
+
     def relaxed_plan(self, facts: frozenset) -> tuple[float, set[int], set[int]]:
         """(relaxed plan cost, preferred operators, every operator of the relaxed plan)."""
+        if not (self.memo and self._sweep is not None):
+            return self._relaxed_plan(facts)
+        key = (self._goal_key, facts)
+        hit = self._memo.get(key)
+        if hit is not None:
+            self.memo_stats["hits"] += 1
+            return hit[0], set(hit[1]), set(hit[2])
+        self.memo_stats["misses"] += 1
+        h, preferred, chosen = self._relaxed_plan(facts)
+        if len(self._memo) >= self.MEMO_LIMIT:
+            self._memo.clear()
+            self._memo_by_op.clear()
+        self._memo[key] = (h, frozenset(preferred), frozenset(chosen))
+        for k in chosen:
+            self._memo_by_op[k].append(key)
+        return h, preferred, chosen
+
+    def _relaxed_plan(self, facts: frozenset) -> tuple[float, set[int], set[int]]:
         c, opc = self.fact_costs(facts)
         if self._goal_cost(c) == INF:
             return INF, set(), set()
@@ -369,12 +406,15 @@ class _Sweep:
         if not len(t.pre_flat) or not len(t.add_starts) or not np.all(fin == np.round(fin)) \
                 or float(fin.sum()) >= 2.0 ** 50:
             return None
-        n_pre = np.array([len(p) for p in t.op_pre], dtype=np.int64)
+        n_pre = np.bincount(t.pre_op, minlength=len(t.ops))
         perm = np.argsort(-n_pre, kind="stable")
         inv = np.empty_like(perm)
         inv[perm] = np.arange(len(perm))
-        cols = tuple(np.array([t.op_pre[k][j] for k in perm[:int((n_pre > j).sum())]], dtype=np.int64)
-                     for j in range(int(n_pre.max(initial=0))))
+        # pre_flat is grouped by operator: an entry's rank within its operator is its column
+        rank = np.arange(len(t.pre_flat)) - (np.cumsum(n_pre) - n_pre)[t.pre_op]
+        mat = np.zeros((len(t.ops), int(n_pre.max())), dtype=np.int64)
+        mat[inv[t.pre_op], rank] = t.pre_flat
+        cols = tuple(np.ascontiguousarray(mat[:int((n_pre > j).sum()), j]) for j in range(mat.shape[1]))
         seg_len = np.diff(np.append(t.add_starts, len(t.add_fact_sorted)))
         needed = np.bincount(t.pre_flat, minlength=t.n_facts)[t.add_targets] > 0
         entry_needed = np.repeat(needed, seg_len)

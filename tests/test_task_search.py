@@ -181,3 +181,48 @@ def test_blocking_disables_in_the_existing_task_like_a_rebuild():
     r1, r2 = search(st, g, model=reused), search(st, g, model=BlockedModel(base, frozenset(blocker.banned)))
     assert (r1.stats.reason, r1.stats.expanded, r1.stats.cost) == (r2.stats.reason, r2.stats.expanded, r2.stats.cost)
     assert r1.solved and r1.plan == r2.plan
+
+
+def test_successor_deletes_what_the_patterns_match():
+    """The fast pattern test in successors deletes exactly the facts `matches` says."""
+    from tamp.actions import ActionModel
+    from tamp.actions.grounding import matches
+
+    st = initial_state(load_scene("factory", 1))
+    model = ActionModel(st)
+    n_patterned = 0
+    for facts in _walk(model, st.facts, 60, seed=4):
+        for op in model.applicable(facts):
+            if not op.del_patterns:
+                continue
+            n_patterned += 1
+            gone = {f for f in facts if any(matches(p, f) for p in op.del_patterns)}
+            assert model.successor(facts, op) == (facts - op.delete - gone) | op.add
+    assert n_patterned > 100
+
+
+def test_remembered_relaxed_plans_equal_fresh_ones_after_disabling():
+    """The relaxed-plan memo drops exactly the plans a disabled operator could change."""
+    import random
+
+    from planners.heuristics import compile_goal
+    from planners.task_search import relaxed_task
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 1))
+    model = ActionModel(st)
+    task = relaxed_task(model).with_goal(compile_goal(goal(st, "cubes_in_box"), model.reachable, model.cat))
+    states = _walk(model, st.facts, 40, seed=5)
+    rng = random.Random(6)
+    for rnd in range(3):
+        plans = [task.relaxed_plan(f) for f in states]
+        in_plans = sorted({k for _, _, ch in plans for k in ch})
+        assert len(in_plans) >= 3 or rnd > 0
+        if not in_plans:
+            break
+        for k in rng.sample(in_plans, 1) + rng.sample(range(len(task.ops)), 20):
+            task.disable(k)
+        hits = task.memo_stats["hits"]
+        for f in states:
+            assert task.relaxed_plan(f) == task._relaxed_plan(f)
+        assert task.memo_stats["hits"] > hits          # some plans survived the disabling

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections import OrderedDict, defaultdict
 from collections.abc import Iterable, Sequence
+from operator import itemgetter
 
 from tamp.actions.grounding import Operator, ground, matches
 from tamp.actions.library import SCHEMAS
@@ -102,7 +103,8 @@ class ActionModel:
         """The facts after `op` (its conditions are assumed to hold)."""
         if op.del_patterns:
             dp = op.del_preds
-            gone = {f for f in facts if f[0] in dp and any(matches(p, f) for p in op.del_patterns)}
+            tests = [_matcher(p) for p in op.del_patterns]
+            gone = {f for f in facts if f[0] in dp and any(len(f) == n and get(f) == v for n, get, v in tests)}
             return (facts - op.delete - gone) | op.add
         return (facts - op.delete) | op.add
 
@@ -199,6 +201,24 @@ def op_applicable(facts: Facts, op: Operator) -> bool:
     for f in facts:
         preds[f[0]].append(f)
     return op.pre <= facts and op.neg.isdisjoint(facts) and _no_match(op.neg_patterns, preds)
+
+
+_MATCHERS: dict[Fact, tuple] = {}
+
+
+def _matcher(pattern: Fact) -> tuple:
+    """(length, getter of the fixed positions, their values): `matches(pattern, f)` is
+    `len(f) == length and getter(f) == values` (itemgetter runs in C; successors test many facts)."""
+    m = _MATCHERS.get(pattern)
+    if m is None:
+        idx = [i for i, p in enumerate(pattern) if p != "*"]
+        vals = tuple(pattern[i] for i in idx)
+        if not idx:
+            m = (len(pattern), lambda f: (), ())
+        else:
+            m = (len(pattern), itemgetter(*idx), vals if len(idx) > 1 else vals[0])
+        _MATCHERS[pattern] = m
+    return m
 
 
 def _no_match(patterns: tuple[Fact, ...], preds: dict[str, list[Fact]]) -> bool:

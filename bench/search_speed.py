@@ -1,0 +1,134 @@
+"""Symbolic search speed: the old and new heuristic sweeps, and the replan view, as ratios in one run.
+
+For each (domain, scene, goal) given, the same search (weighted A*, h_FF, goal agenda) runs
+over a lazily grounded scene (Drake facts, asked lazily; IK answers come from the disk cache
+after a first run) twice: with the full Bellman-Ford sweep (`RelaxedTask.fast = False`, the
+old code path) and with the fast sweep. It prints, per path, the search time, expansions,
+evaluations and milliseconds per h evaluation, the ratios, and whether both found the same
+plan. A second line times what a replan costs after one grounding is banned everywhere:
+rebuilding the relaxed task (old) against taking the operator out of the existing one (new).
+
+    PYTHONPATH=$PWD python bench/search_speed.py factory/1/crates_on_platform home/1/cubes_in_box
+    PYTHONPATH=$PWD python bench/search_speed.py --fast-facts --time-budget 10 factory/1/stick_paper
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass
+
+from planners.heuristics import RelaxedTask, compile_goal
+from planners.task_search import relaxed_task, search
+from tamp.actions import ActionModel
+from tamp.cli.scene_args import resolve_goal
+from tamp.scenes import initial_state, load_scene
+
+
+@dataclass
+class Run:
+    """One search: what it did and how long the heuristic took."""
+
+    time_s: float
+    expanded: int
+    evaluated: int
+    h_calls: int
+    h_s: float
+    reason: str
+    plan: tuple | None
+    cost: float
+
+    @property
+    def ms_per_eval(self) -> float:
+        return 1000.0 * self.h_s / self.h_calls if self.h_calls else 0.0
+
+
+def _timed_relaxed_plan(counter: list[float]):
+    inner = RelaxedTask.relaxed_plan
+
+    def wrapped(self, facts):
+        t = time.perf_counter()
+        try:
+            return inner(self, facts)
+        finally:
+            counter[0] += time.perf_counter() - t
+            counter[1] += 1
+    return inner, wrapped
+
+
+def _model(scene, state, oracle):
+    return ActionModel(state, oracle, lazy_geometry=True) if oracle is not None else ActionModel(state)
+
+
+def run_once(scene, state, goal, oracle, fast: bool, time_budget: float) -> Run:
+    model = _model(scene, state, oracle)
+    counter = [0.0, 0]
+    inner, wrapped = _timed_relaxed_plan(counter)
+    RelaxedTask.fast, RelaxedTask.relaxed_plan = fast, wrapped
+    try:
+        t = time.perf_counter()
+        r = search(state, goal, "wastar", model=model, time_budget=time_budget)
+        dt = time.perf_counter() - t
+    finally:
+        RelaxedTask.fast, RelaxedTask.relaxed_plan = True, inner
+    plan = tuple((s.action, s.args) for s in r.plan.steps) if r.plan is not None else None
+    return Run(dt, r.stats.expanded, r.stats.evaluated, int(counter[1]), counter[0], r.stats.reason, plan,
+               r.plan.cost if r.plan is not None else float("nan"))
+
+
+def replan_view(scene, state, goal, oracle, repeats: int = 3) -> tuple[float, float]:
+    """(ms to rebuild the relaxed task after a ban, ms to exclude it from the existing task)."""
+    from planners.tamp_search import BlockedModel, _Blocker
+
+    base = _model(scene, state, oracle)
+    parts = compile_goal(goal, base.reachable, base.cat)
+    rebuild = reuse = 0.0
+    blocker = _Blocker()
+    task = relaxed_task(blocker.view(base)).with_goal(parts)
+    victims = [task.ops[k] for k in sorted(task.relaxed_plan(state.facts)[2])][:repeats]
+    for op in victims:
+        blocker.banned.add((op.name, op.args))
+        t = time.perf_counter()
+        relaxed_task(BlockedModel(base, frozenset(blocker.banned)))
+        rebuild += time.perf_counter() - t
+        t = time.perf_counter()
+        relaxed_task(blocker.view(base))
+        reuse += time.perf_counter() - t
+    n = max(len(victims), 1)
+    return 1000 * rebuild / n, 1000 * reuse / n
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("problems", nargs="+", help="domain/scene/goal, e.g. factory/1/crates_on_platform")
+    ap.add_argument("--time-budget", type=float, default=30.0, help="seconds per search")
+    ap.add_argument("--fast-facts", action="store_true", help="metric stand-in facts (eager) instead of Drake")
+    a = ap.parse_args(argv)
+    print(f"{'problem':34} {'path':5} {'time s':>7} {'exp':>6} {'eval':>6} {'ms/eval':>8}  result")
+    for spec in a.problems:
+        dom, sc, key = spec.split("/", 2)
+        scene = load_scene(dom, int(sc))
+        state = initial_state(scene)
+        goal = resolve_goal(key, state)
+        oracle = None
+        if not a.fast_facts:
+            from drake_scenes.reach import DrakeOracle
+            oracle = DrakeOracle(scene)
+            run_once(scene, state, goal, oracle, True, min(a.time_budget, 5.0))   # warm the IK caches
+        old = run_once(scene, state, goal, oracle, False, a.time_budget)
+        new = run_once(scene, state, goal, oracle, True, a.time_budget)
+        for name, r in (("old", old), ("new", new)):
+            res = f"cost {r.cost:g}, {len(r.plan)} steps" if r.plan is not None else r.reason
+            print(f"{spec:34} {name:5} {r.time_s:7.2f} {r.expanded:6d} {r.evaluated:6d} {r.ms_per_eval:8.2f}  {res}")
+        same = "same plan" if old.plan == new.plan else ("different plans" if old.plan and new.plan else "n/a")
+        ratio_eval = old.ms_per_eval / new.ms_per_eval if new.ms_per_eval else float("nan")
+        ratio_exp = (new.expanded / new.time_s) / (old.expanded / old.time_s) if old.expanded and new.time_s else 0
+        print(f"{spec:34} ratio old/new: ms per eval {ratio_eval:.2f}x, expansions per second {ratio_exp:.2f}x, "
+              f"{same}")
+        rb, ru = replan_view(scene, state, goal, oracle)
+        print(f"{spec:34} replan view after a ban: rebuild {rb:.1f} ms, exclude in place {ru:.1f} ms "
+              f"({rb / ru if ru else float('nan'):.0f}x)")
+
+
+if __name__ == "__main__":
+    main()
