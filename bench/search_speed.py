@@ -64,13 +64,13 @@ def run_once(scene, state, goal, oracle, fast: bool, time_budget: float) -> Run:
     model = _model(scene, state, oracle)
     counter = [0.0, 0]
     inner, wrapped = _timed_relaxed_plan(counter)
-    RelaxedTask.fast, RelaxedTask.relaxed_plan = fast, wrapped
+    RelaxedTask.fast, RelaxedTask.memo, RelaxedTask.relaxed_plan = fast, fast, wrapped
     try:
         t = time.perf_counter()
         r = search(state, goal, "wastar", model=model, time_budget=time_budget)
         dt = time.perf_counter() - t
     finally:
-        RelaxedTask.fast, RelaxedTask.relaxed_plan = True, inner
+        RelaxedTask.fast, RelaxedTask.memo, RelaxedTask.relaxed_plan = True, True, inner
     plan = tuple((s.action, s.args) for s in r.plan.steps) if r.plan is not None else None
     return Run(dt, r.stats.expanded, r.stats.evaluated, int(counter[1]), counter[0], r.stats.reason, plan,
                r.plan.cost if r.plan is not None else float("nan"))
@@ -98,10 +98,39 @@ def replan_view(scene, state, goal, oracle, repeats: int = 3) -> tuple[float, fl
     return 1000 * rebuild / n, 1000 * reuse / n
 
 
+def replans(scene, state, goal, oracle, fast: bool, n: int, time_budget: float) -> tuple[float, int, list]:
+    """A refinement-failure loop as plan_tamp runs it: search, ban the plan's last step everywhere,
+    search again from the root (n searches). Old path: full sweep, no memo, the relaxed task
+    rebuilt after each ban; new: fast sweep, memo, the ban excluded in the existing task.
+    Returns (seconds, expansions, the plans' step lists)."""
+    from planners.tamp_search import BlockedModel, _Blocker
+
+    base = _model(scene, state, oracle)
+    blocker = _Blocker()
+    plans, expanded, total = [], 0, 0.0
+    RelaxedTask.fast = RelaxedTask.memo = fast
+    try:
+        for _ in range(n):
+            t = time.perf_counter()
+            model = blocker.view(base) if fast else BlockedModel(base, frozenset(blocker.banned))
+            r = search(state, goal, "wastar", model=model, time_budget=time_budget)
+            total += time.perf_counter() - t
+            expanded += r.stats.expanded
+            if r.plan is None:
+                plans.append(None)
+                break
+            plans.append(tuple((s.action, s.args) for s in r.plan.steps))
+            blocker.banned.add((r.operators[-1].name, r.operators[-1].args))
+    finally:
+        RelaxedTask.fast = RelaxedTask.memo = True
+    return total, expanded, plans
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("problems", nargs="+", help="domain/scene/goal, e.g. factory/1/crates_on_platform")
     ap.add_argument("--time-budget", type=float, default=30.0, help="seconds per search")
+    ap.add_argument("--replans", type=int, default=3, help="searches in the ban-and-replan loop (0: none)")
     ap.add_argument("--fast-facts", action="store_true", help="metric stand-in facts (eager) instead of Drake")
     a = ap.parse_args(argv)
     print(f"{'problem':34} {'path':5} {'time s':>7} {'exp':>6} {'eval':>6} {'ms/eval':>8}  result")
@@ -120,11 +149,18 @@ def main(argv: list[str] | None = None) -> None:
         for name, r in (("old", old), ("new", new)):
             res = f"cost {r.cost:g}, {len(r.plan)} steps" if r.plan is not None else r.reason
             print(f"{spec:34} {name:5} {r.time_s:7.2f} {r.expanded:6d} {r.evaluated:6d} {r.ms_per_eval:8.2f}  {res}")
-        same = "same plan" if old.plan == new.plan else ("different plans" if old.plan and new.plan else "n/a")
+        same = ("same plan" if old.plan == new.plan else "different plans") if old.plan and new.plan else \
+            "plans: " + ("both none" if old.plan is None and new.plan is None else "only one path found one")
         ratio_eval = old.ms_per_eval / new.ms_per_eval if new.ms_per_eval else float("nan")
         ratio_exp = (new.expanded / new.time_s) / (old.expanded / old.time_s) if old.expanded and new.time_s else 0
         print(f"{spec:34} ratio old/new: ms per eval {ratio_eval:.2f}x, expansions per second {ratio_exp:.2f}x, "
               f"{same}")
+        if a.replans and new.plan is not None:
+            (to, eo, po), (tn, en, pn) = (replans(scene, state, goal, oracle, f, a.replans, a.time_budget)
+                                          for f in (False, True))
+            print(f"{spec:34} {a.replans} searches, each after banning the last plan's last step: old {to:.2f} s "
+                  f"({eo} exp), new {tn:.2f} s ({en} exp), {to / tn if tn else float('nan'):.2f}x, "
+                  + ("same plans" if po == pn else f"plans differ ({len(po)} vs {len(pn)} searches)"))
         rb, ru = replan_view(scene, state, goal, oracle)
         print(f"{spec:34} replan view after a ban: rebuild {rb:.1f} ms, exclude in place {ru:.1f} ms "
               f"({rb / ru if ru else float('nan'):.0f}x)")
