@@ -98,23 +98,25 @@ class RelaxedTask:
         for n in self.neg_facts:
             negs_by_pred[n[0]].append(n)
         pre_flat, pre_op, add_flat, add_op = [], [], [], []
+        by_delete: dict[Fact, list[int]] = {}
+        by_pattern: dict[Fact, list[int]] = {}
         self.op_pre: list[list[int]] = []
         for k, op in enumerate(self.ops):
             pre = [fid(f) for f in op.pre] + [fid(("~",) + n) for n in op.neg] + \
                   [fid(("~*",) + p) for p in op.neg_patterns]
             adds = {fid(f) for f in op.add}
             for d in op.delete:   # every explicit delete yields its complement (goals may negate it)
-                adds.add(fid(("~",) + d))
-                for p in pats_by_pred.get(d[0], ()):
-                    if matches(p, d):
-                        adds.add(fid(("~*",) + p))
+                hit = by_delete.get(d)
+                if hit is None:    # many operators delete the same facts: match each once
+                    hit = by_delete[d] = [fid(("~",) + d)] + [fid(("~*",) + p) for p in pats_by_pred.get(d[0], ())
+                                                              if matches(p, d)]
+                adds.update(hit)
             for dp in op.del_patterns:
-                for n in negs_by_pred.get(dp[0], ()):
-                    if matches(dp, n):
-                        adds.add(fid(("~",) + n))
-                for p in pats_by_pred.get(dp[0], ()):
-                    if _unify(dp, p):
-                        adds.add(fid(("~*",) + p))
+                hit = by_pattern.get(dp)
+                if hit is None:
+                    hit = by_pattern[dp] = [fid(("~",) + n) for n in negs_by_pred.get(dp[0], ()) if matches(dp, n)] \
+                        + [fid(("~*",) + p) for p in pats_by_pred.get(dp[0], ()) if _unify(dp, p)]
+                adds.update(hit)
             self.op_pre.append(pre)
             pre_flat += pre
             pre_op += [k] * len(pre)

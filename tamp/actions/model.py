@@ -223,8 +223,9 @@ def _matcher(pattern: Fact) -> tuple:
 
 def _no_match(patterns: tuple[Fact, ...], preds: dict[str, list[Fact]]) -> bool:
     for p in patterns:
+        n, get, v = _matcher(p)
         for f in preds.get(p[0], ()):
-            if matches(p, f):
+            if len(f) == n and get(f) == v:
                 return False
     return True
 
