@@ -98,16 +98,16 @@ def replan_view(scene, state, goal, oracle, repeats: int = 3) -> tuple[float, fl
     return 1000 * rebuild / n, 1000 * reuse / n
 
 
-def replans(scene, state, goal, oracle, fast: bool, n: int, time_budget: float) -> tuple[float, int, list]:
+def replans(scene, state, goal, oracle, fast: bool, n: int, time_budget: float) -> tuple[float, list, list]:
     """A refinement-failure loop as plan_tamp runs it: search, ban the plan's last step everywhere,
     search again from the root (n searches). Old path: full sweep, no memo, the relaxed task
     rebuilt after each ban; new: fast sweep, memo, the ban excluded in the existing task.
-    Returns (seconds, expansions, the plans' step lists)."""
+    Returns (seconds, per search (reason, expansions), the plans' step lists)."""
     from planners.tamp_search import BlockedModel, _Blocker
 
     base = _model(scene, state, oracle)
     blocker = _Blocker()
-    plans, expanded, total = [], 0, 0.0
+    plans, runs, total = [], [], 0.0
     RelaxedTask.fast = RelaxedTask.memo = fast
     try:
         for _ in range(n):
@@ -115,7 +115,7 @@ def replans(scene, state, goal, oracle, fast: bool, n: int, time_budget: float) 
             model = blocker.view(base) if fast else BlockedModel(base, frozenset(blocker.banned))
             r = search(state, goal, "wastar", model=model, time_budget=time_budget)
             total += time.perf_counter() - t
-            expanded += r.stats.expanded
+            runs.append((r.stats.reason, r.stats.expanded))
             if r.plan is None:
                 plans.append(None)
                 break
@@ -123,7 +123,7 @@ def replans(scene, state, goal, oracle, fast: bool, n: int, time_budget: float) 
             blocker.banned.add((r.operators[-1].name, r.operators[-1].args))
     finally:
         RelaxedTask.fast = RelaxedTask.memo = True
-    return total, expanded, plans
+    return total, runs, plans
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -156,11 +156,15 @@ def main(argv: list[str] | None = None) -> None:
         print(f"{spec:34} ratio old/new: ms per eval {ratio_eval:.2f}x, expansions per second {ratio_exp:.2f}x, "
               f"{same}")
         if a.replans and new.plan is not None:
-            (to, eo, po), (tn, en, pn) = (replans(scene, state, goal, oracle, f, a.replans, a.time_budget)
+            if oracle is not None:     # the bans lead to new geometric questions: ask them before timing
+                replans(scene, state, goal, oracle, True, a.replans, a.time_budget)
+            (to, ro, po), (tn, rn, pn) = (replans(scene, state, goal, oracle, f, a.replans, a.time_budget)
                                           for f in (False, True))
-            print(f"{spec:34} {a.replans} searches, each after banning the last plan's last step: old {to:.2f} s "
-                  f"({eo} exp), new {tn:.2f} s ({en} exp), {to / tn if tn else float('nan'):.2f}x, "
-                  + ("same plans" if po == pn else f"plans differ ({len(po)} vs {len(pn)} searches)"))
+            same = "same plans" if po == pn else "plans differ"
+            print(f"{spec:34} {a.replans} searches, each after banning the last plan's last step: old {to:.2f} s, "
+                  f"new {tn:.2f} s, {to / tn if tn else float('nan'):.2f}x, {same}")
+            for name, runs in (("old", ro), ("new", rn)):
+                print(f"{spec:34}   {name}: " + "; ".join(f"{why} ({e} exp)" for why, e in runs))
         rb, ru = replan_view(scene, state, goal, oracle)
         print(f"{spec:34} replan view after a ban: rebuild {rb:.1f} ms, exclude in place {ru:.1f} ms "
               f"({rb / ru if ru else float('nan'):.0f}x)")

@@ -163,6 +163,7 @@ class RelaxedTask:
         self.memo_stats = {"hits": 0, "misses": 0}
         self._index: dict[int, int] | None = None
         self._sweep = _Sweep.of(self)
+        self._exact_last = False      # whether the last fact_costs summed exactly (the memo needs it)
 
     def goal_ids_for(self, parts: Sequence[GoalPart]) -> list[list[int]] | None:
         """Fact ids of each goal part's alternatives; None if a negated fact is not tracked."""
@@ -194,12 +195,15 @@ class RelaxedTask:
 
     # -- fact costs --------------------------------------------------------------------
     # Two sweeps give the same costs. `_costs_full` (the reference, and the bench's baseline)
-    # recomputes every operator and every fact each Bellman-Ford round. `_costs_fast` sums
-    # preconditions with one reduceat (same order as the full sweep's bincount, so the same
-    # floats) and, in the rounds, updates only facts that some operator needs; the other facts
-    # (goal-only ones and deletes nothing asks about, a third of the effects) get their best
-    # achiever once at the end. That equals the rounds' result because costs only fall and, with
-    # costs in multiples of 1/1024 (durations: of 0.5 s), every change exceeds the 1e-9 tolerance.
+    # recomputes every operator and every fact each Bellman-Ford round with a bincount.
+    # `_costs_fast` keeps the operators ordered by descending precondition count and sums the
+    # j-th preconditions of all operators as one slice (`_Sweep.cols`), and in the rounds updates
+    # only the facts that some operator needs; the others (goal-only facts, deletes nothing asks
+    # about: a third of the effects) get their best achiever once at the end. Both give the same
+    # floats because every sum is exact: costs are multiples of 1/1024 (durations: of 0.5 s; else
+    # `_sweep` is None and the full sweep runs) and stay below EXACT_BELOW (checked per call), so
+    # summation order does not matter and every change exceeds the 1e-9 tolerance.
+    EXACT_BELOW = 2.0 ** 40
     fast: bool = True
 
     def _init(self, facts: frozenset) -> np.ndarray:
@@ -251,7 +255,13 @@ class RelaxedTask:
     def fact_costs(self, facts: frozenset) -> tuple[np.ndarray, np.ndarray]:
         """h_add fact costs and operator costs (cost + summed precondition costs)."""
         c = self._init(facts)
-        return self._costs_fast(c) if self.fast and self._sweep is not None else self._costs_full(c)
+        self._exact_last = False
+        if self.fast and self._sweep is not None:
+            c2, opc = self._costs_fast(c.copy())
+            if float(np.max(c2, initial=0.0, where=c2 < INF)) < self.EXACT_BELOW:
+                self._exact_last = True
+                return c2, opc
+        return self._costs_full(c)
 
     def _costs_full(self, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         opc = self.cost.copy()
@@ -347,6 +357,8 @@ class RelaxedTask:
             return hit[0], set(hit[1]), set(hit[2])
         self.memo_stats["misses"] += 1
         h, preferred, chosen = self._relaxed_plan(facts)
+        if not self._exact_last:
+            return h, preferred, chosen
         if len(self._memo) >= self.MEMO_LIMIT:
             self._memo.clear()
             self._memo_by_op.clear()

@@ -226,3 +226,16 @@ def test_remembered_relaxed_plans_equal_fresh_ones_after_disabling():
         for f in states:
             assert task.relaxed_plan(f) == task._relaxed_plan(f)
         assert task.memo_stats["hits"] > hits          # some plans survived the disabling
+
+
+def test_fast_sweep_and_memo_only_where_sums_are_exact():
+    """Costs that are not multiples of 1/1024 could round differently in another summation
+    order: no fast sweep (nor memo) for them."""
+    from planners.heuristics import RelaxedTask, _Sweep
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 1))
+    task = RelaxedTask(ActionModel(st).operators)
+    assert _Sweep.of(task) is not None
+    task.cost[0] = 0.1
+    assert _Sweep.of(task) is None
