@@ -98,23 +98,25 @@ class RelaxedTask:
         for n in self.neg_facts:
             negs_by_pred[n[0]].append(n)
         pre_flat, pre_op, add_flat, add_op = [], [], [], []
+        by_delete: dict[Fact, list[int]] = {}
+        by_pattern: dict[Fact, list[int]] = {}
         self.op_pre: list[list[int]] = []
         for k, op in enumerate(self.ops):
             pre = [fid(f) for f in op.pre] + [fid(("~",) + n) for n in op.neg] + \
                   [fid(("~*",) + p) for p in op.neg_patterns]
             adds = {fid(f) for f in op.add}
             for d in op.delete:   # every explicit delete yields its complement (goals may negate it)
-                adds.add(fid(("~",) + d))
-                for p in pats_by_pred.get(d[0], ()):
-                    if matches(p, d):
-                        adds.add(fid(("~*",) + p))
+                hit = by_delete.get(d)
+                if hit is None:    # many operators delete the same facts: match each once
+                    hit = by_delete[d] = [fid(("~",) + d)] + [fid(("~*",) + p) for p in pats_by_pred.get(d[0], ())
+                                                              if matches(p, d)]
+                adds.update(hit)
             for dp in op.del_patterns:
-                for n in negs_by_pred.get(dp[0], ()):
-                    if matches(dp, n):
-                        adds.add(fid(("~",) + n))
-                for p in pats_by_pred.get(dp[0], ()):
-                    if _unify(dp, p):
-                        adds.add(fid(("~*",) + p))
+                hit = by_pattern.get(dp)
+                if hit is None:
+                    hit = by_pattern[dp] = [fid(("~",) + n) for n in negs_by_pred.get(dp[0], ()) if matches(dp, n)] \
+                        + [fid(("~*",) + p) for p in pats_by_pred.get(dp[0], ()) if _unify(dp, p)]
+                adds.update(hit)
             self.op_pre.append(pre)
             pre_flat += pre
             pre_op += [k] * len(pre)
@@ -146,6 +148,22 @@ class RelaxedTask:
         self._neg_index = {n: ids[("~",) + n] for n in tracked}
         self.goal_ids = self.goal_ids_for(self.goal) or []
         self._pat_index = [(p, ids[("~*",) + p]) for p in self.neg_pats if ("~*",) + p in ids]
+        self._c0 = np.full(self.n_facts, INF)     # initial costs before a state's facts
+        if len(self.neg_ids):
+            self._c0[self.neg_ids] = 0.0
+        for _, j in self._pat_index:
+            self._c0[j] = 0.0
+        self._fact_memo: dict[Fact, tuple[int, list[int]]] = {}
+        self.excluded: set[int] = set()          # operators taken out of the task (see exclude)
+        # relaxed plans by (goal, state), shared by the views; an entry goes when an operator of its
+        # plan is disabled (see relaxed_plan for why no other entry changes)
+        self._goal_key = tuple(tuple(a) for a in self.goal_ids)
+        self._memo: dict[tuple, tuple[float, frozenset, frozenset]] = {}
+        self._memo_by_op: dict[int, list[tuple]] = defaultdict(list)
+        self.memo_stats = {"hits": 0, "misses": 0}
+        self._index: dict[int, int] | None = None
+        self._sweep = _Sweep.of(self)
+        self._exact_last = False      # whether the last fact_costs summed exactly (the memo needs it)
 
     def goal_ids_for(self, parts: Sequence[GoalPart]) -> list[list[int]] | None:
         """Fact ids of each goal part's alternatives; None if a negated fact is not tracked."""
@@ -167,14 +185,54 @@ class RelaxedTask:
         if gids is None:
             new = RelaxedTask(self.ops, parts)
             new.cost[np.isinf(self.cost)] = INF      # keep the disabled operators out
+            new.excluded = set(self.excluded)
             return new
         view = object.__new__(RelaxedTask)
         view.__dict__.update(self.__dict__)
         view.goal, view.goal_ids = list(parts), gids
+        view._goal_key = tuple(tuple(a) for a in gids)
         return view
 
     # -- fact costs --------------------------------------------------------------------
+    # Two sweeps give the same costs. `_costs_full` (the reference, and the bench's baseline)
+    # recomputes every operator and every fact each Bellman-Ford round with a bincount.
+    # `_costs_fast` keeps the operators ordered by descending precondition count and sums the
+    # j-th preconditions of all operators as one slice (`_Sweep.cols`), and in the rounds updates
+    # only the facts that some operator needs; the others (goal-only facts, deletes nothing asks
+    # about: a third of the effects) get their best achiever once at the end. Both give the same
+    # floats because every sum is exact: costs are multiples of 1/1024 (durations: of 0.5 s; else
+    # `_sweep` is None and the full sweep runs) and stay below EXACT_BELOW (checked per call), so
+    # summation order does not matter and every change exceeds the 1e-9 tolerance.
+    EXACT_BELOW = 2.0 ** 40
+    fast: bool = True
+
     def _init(self, facts: frozenset) -> np.ndarray:
+        if not self.fast:
+            return self._init_full(facts)
+        c = self._c0.copy()
+        memo = self._fact_memo
+        for f in facts:
+            hit = memo.get(f)
+            if hit is None:
+                hit = memo[f] = self._fact_effect(f)
+            zero, inf = hit
+            if zero >= 0:
+                c[zero] = 0.0
+            if inf:
+                c[inf] = INF
+        return c
+
+    def _fact_effect(self, f: Fact) -> tuple[int, list[int]]:
+        """What a state fact does to the initial costs: its own id (cost 0, -1 if untracked) and
+        the negated facts / patterns it falsifies (cost inf)."""
+        inf = []
+        j = self._neg_index.get(f)
+        if j is not None:
+            inf.append(j)
+        inf += [j for p, j in self._pat_index if matches(p, f)]
+        return self.ids.get(f, -1), inf
+
+    def _init_full(self, facts: frozenset) -> np.ndarray:
         c = np.full(self.n_facts, INF)
         for f in facts:
             i = self.ids.get(f)
@@ -197,6 +255,15 @@ class RelaxedTask:
     def fact_costs(self, facts: frozenset) -> tuple[np.ndarray, np.ndarray]:
         """h_add fact costs and operator costs (cost + summed precondition costs)."""
         c = self._init(facts)
+        self._exact_last = False
+        if self.fast and self._sweep is not None:
+            c2, opc = self._costs_fast(c.copy())
+            if float(np.max(c2, initial=0.0, where=c2 < INF)) < self.EXACT_BELOW:
+                self._exact_last = True
+                return c2, opc
+        return self._costs_full(c)
+
+    def _costs_full(self, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         opc = self.cost.copy()
         for _ in range(200):
             opc = self.cost + np.bincount(self.pre_op, weights=c[self.pre_flat], minlength=len(self.ops)) \
@@ -210,6 +277,27 @@ class RelaxedTask:
                 break
             c[self.add_targets[better]] = best[better]
         return c, opc
+
+    def _costs_fast(self, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        sw = self._sweep
+        cost = self.cost[sw.perm]          # operators by descending precondition count
+        acc = cost.copy()
+        for _ in range(200):
+            acc[:] = cost
+            for col in sw.cols:     # the j-th precondition of the operators having one
+                acc[:len(col)] += c[col]
+            if not len(sw.need_targets):
+                break
+            best = np.minimum.reduceat(acc[sw.need_op], sw.need_starts)
+            better = best < c[sw.need_targets] - 1e-9
+            if not better.any():
+                break
+            c[sw.need_targets[better]] = best[better]
+        if len(sw.rest_targets):
+            best = np.minimum.reduceat(acc[sw.rest_op], sw.rest_starts)
+            better = best < c[sw.rest_targets] - 1e-9
+            c[sw.rest_targets[better]] = best[better]
+        return c, acc[sw.inv]
 
     def h_add(self, facts: frozenset) -> float:
         c, _ = self.fact_costs(facts)
@@ -226,15 +314,60 @@ class RelaxedTask:
 
     def disable(self, k: int) -> None:
         """Leave operator k out of every relaxed plan (its geometric facts failed); shared by views."""
-        self.cost[k] = INF
+        if self.cost[k] != INF:
+            self.cost[k] = INF
+            for key in self._memo_by_op.pop(k, ()):
+                self._memo.pop(key, None)
+
+    def exclude(self, k: int) -> None:
+        """Take operator k out of the task, as if it had never been grounded: disabled, and left
+        out of relevance too (a grounding blocked everywhere), so that the task equals one
+        rebuilt without it; shared by views."""
+        self.disable(k)
+        self.excluded.add(k)
+
+    def index_of(self, op: Operator) -> int | None:
+        """The index of an operator (by identity) in this task, None if not in it."""
+        if self._index is None:
+            self._index = {id(o): k for k, o in enumerate(self.ops)}
+        return self._index.get(id(op))
 
     def h_ff(self, facts: frozenset) -> tuple[float, set[int]]:
         """(relaxed plan cost, indices of preferred operators: relaxed-plan ops applicable now)."""
         h, preferred, _ = self.relaxed_plan(facts)
         return h, preferred
 
+    # Relaxed plans are remembered across searches (the agenda's stages, the replans after a
+    # refinement failure restart from the root). Disabling an operator k that is not in a state's
+    # relaxed plan leaves that plan as it was: costs only rise, the chosen achievers' costs rest on
+    # chosen achievers only (by induction on cost), so each stays the first cheapest and every
+    # visited fact keeps its cost. That needs exact sums (the `_sweep` condition), so the memo is
+    # used only then; `memo = False` turns it off (the bench's baseline).
+    memo: bool = True
+    MEMO_LIMIT = 200_000
+
     def relaxed_plan(self, facts: frozenset) -> tuple[float, set[int], set[int]]:
         """(relaxed plan cost, preferred operators, every operator of the relaxed plan)."""
+        if not (self.memo and self._sweep is not None):
+            return self._relaxed_plan(facts)
+        key = (self._goal_key, facts)
+        hit = self._memo.get(key)
+        if hit is not None:
+            self.memo_stats["hits"] += 1
+            return hit[0], set(hit[1]), set(hit[2])
+        self.memo_stats["misses"] += 1
+        h, preferred, chosen = self._relaxed_plan(facts)
+        if not self._exact_last:
+            return h, preferred, chosen
+        if len(self._memo) >= self.MEMO_LIMIT:
+            self._memo.clear()
+            self._memo_by_op.clear()
+        self._memo[key] = (h, frozenset(preferred), frozenset(chosen))
+        for k in chosen:
+            self._memo_by_op[k].append(key)
+        return h, preferred, chosen
+
+    def _relaxed_plan(self, facts: frozenset) -> tuple[float, set[int], set[int]]:
         c, opc = self.fact_costs(facts)
         if self._goal_cost(c) == INF:
             return INF, set(), set()
@@ -260,6 +393,51 @@ class RelaxedTask:
         h = float(sum(self.cost[k] for k in chosen))
         preferred = {k for k in chosen if all(c[p] == 0.0 for p in self.op_pre[k])}
         return h, preferred, chosen
+
+
+@dataclass(frozen=True)
+class _Sweep:
+    """Index arrays of a RelaxedTask for the fast sweep. Operators are ordered by descending
+    precondition count, so the operators with a j-th precondition are a prefix (`cols[j]` holds
+    those preconditions' fact ids) and a round sums them by slices; the achiever segments are
+    split into facts that some operator needs and the rest (operator positions in that order)."""
+
+    perm: np.ndarray          # position -> operator
+    inv: np.ndarray           # operator -> position
+    cols: tuple[np.ndarray, ...]
+    need_op: np.ndarray
+    need_starts: np.ndarray
+    need_targets: np.ndarray
+    rest_op: np.ndarray
+    rest_starts: np.ndarray
+    rest_targets: np.ndarray
+
+    @staticmethod
+    def of(t: RelaxedTask) -> _Sweep | None:
+        """None where the fast sweep does not give the full sweep's floats (costs not multiples
+        of 1/1024: sums in another order could round differently), or where nothing is to sweep."""
+        fin = t.cost[np.isfinite(t.cost)] * 1024.0
+        if not len(t.pre_flat) or not len(t.add_starts) or not np.all(fin == np.round(fin)) \
+                or float(fin.sum()) >= 2.0 ** 50:
+            return None
+        n_pre = np.bincount(t.pre_op, minlength=len(t.ops))
+        perm = np.argsort(-n_pre, kind="stable")
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(len(perm))
+        # pre_flat is grouped by operator: an entry's rank within its operator is its column
+        rank = np.arange(len(t.pre_flat)) - (np.cumsum(n_pre) - n_pre)[t.pre_op]
+        mat = np.zeros((len(t.ops), int(n_pre.max())), dtype=np.int64)
+        mat[inv[t.pre_op], rank] = t.pre_flat
+        cols = tuple(np.ascontiguousarray(mat[:int((n_pre > j).sum()), j]) for j in range(mat.shape[1]))
+        seg_len = np.diff(np.append(t.add_starts, len(t.add_fact_sorted)))
+        needed = np.bincount(t.pre_flat, minlength=t.n_facts)[t.add_targets] > 0
+        entry_needed = np.repeat(needed, seg_len)
+
+        def part(seg_mask, entry_mask):
+            lens = seg_len[seg_mask]
+            return inv[t.add_op_sorted[entry_mask]], np.cumsum(lens) - lens, t.add_targets[seg_mask]
+
+        return _Sweep(perm, inv, cols, *part(needed, entry_needed), *part(~needed, ~entry_needed))
 
 
 def _unify(a: Fact, b: Fact) -> bool:

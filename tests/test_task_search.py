@@ -98,3 +98,144 @@ def test_a_few_benchmark_problems():
         g = ground_goal(canonical_goals(dom)[key], st)
         r = search(st, g, time_budget=60)
         assert r.solved and g.satisfied(r.final_state), (dom, sc, key, r.stats.reason)
+
+
+def _walk(model, facts, n, seed):
+    """States along a seeded random walk of applicable operators."""
+    import random
+
+    rng = random.Random(seed)
+    out = [facts]
+    for _ in range(n):
+        ops = model.applicable(facts)
+        if not ops:
+            break
+        facts = model.successor(facts, rng.choice(ops))
+        out.append(facts)
+    return out
+
+
+@pytest.mark.parametrize("dom,sc,key", [("home", 1, "cubes_in_box"), ("factory", 1, "crates_on_platform"),
+                                        ("factory", 1, "clean_water")])
+def test_fast_sweep_gives_the_full_sweeps_costs_and_relaxed_plans(dom, sc, key):
+    import random
+
+    import numpy as np
+
+    from planners.heuristics import compile_goal
+    from planners.task_search import relaxed_task
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene(dom, sc))
+    model = ActionModel(st)
+    task = relaxed_task(model).with_goal(compile_goal(goal(st, key), model.reachable, model.cat))
+    assert task._sweep is not None      # durations are multiples of 0.5 s: the fast sweep applies
+    for k in random.Random(1).sample(range(len(task.ops)), 30):
+        task.disable(k)
+    for facts in _walk(model, st.facts, 40, seed=2):
+        task.fast = False
+        c1, o1 = task.fact_costs(facts)
+        r1 = task.relaxed_plan(facts)
+        task.fast = True
+        c2, o2 = task.fact_costs(facts)
+        r2 = task.relaxed_plan(facts)
+        assert np.array_equal(c1, c2) and np.array_equal(o1, o2) and r1 == r2
+
+
+def test_blocking_disables_in_the_existing_task_like_a_rebuild():
+    """A view that bans more groundings reuses the previous view's relaxed task with them taken
+    out: same h, same relaxed plan (as operators) and same relevant operators as a rebuilt task."""
+    from planners.heuristics import compile_goal
+    from planners.tamp_search import BlockedModel, _Blocker
+    from planners.task_search import relaxed_task, relevant_operators
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 1))
+    base = ActionModel(st)
+    g = goal(st, "cubes_in_box")
+    parts = compile_goal(g, base.reachable, base.cat)
+    blocker = _Blocker()
+    first = blocker.view(base)
+    t_first = relaxed_task(first)
+    plan_ops = [t_first.ops[k] for k in sorted(t_first.with_goal(parts).relaxed_plan(st.facts)[2])]
+    assert len(plan_ops) >= 3
+    for op in plan_ops:                 # ban three operators of the relaxed plan that leave a plan
+        trial = frozenset(blocker.banned | {(op.name, op.args)})
+        if relaxed_task(BlockedModel(base, trial)).with_goal(parts).h_add(st.facts) < float("inf"):
+            blocker.banned.add((op.name, op.args))
+        if len(blocker.banned) == 3:
+            break
+    assert len(blocker.banned) == 3
+    reused = blocker.view(base)
+    assert reused is not first and relaxed_task(reused) is t_first
+    rebuilt = relaxed_task(BlockedModel(base, frozenset(blocker.banned)))
+    assert rebuilt is not t_first
+    a, b = t_first.with_goal(parts), rebuilt.with_goal(parts)
+    assert {id(a.ops[k]) for k in relevant_operators(a)} == {id(b.ops[k]) for k in relevant_operators(b)}
+    for facts in _walk(base, st.facts, 25, seed=3):
+        ha, pa, ra = a.relaxed_plan(facts)
+        hb, pb, rb = b.relaxed_plan(facts)
+        assert ha == hb
+        assert {id(a.ops[k]) for k in ra} == {id(b.ops[k]) for k in rb}
+        assert {id(a.ops[k]) for k in pa} == {id(b.ops[k]) for k in pb}
+    r1, r2 = search(st, g, model=reused), search(st, g, model=BlockedModel(base, frozenset(blocker.banned)))
+    assert (r1.stats.reason, r1.stats.expanded, r1.stats.cost) == (r2.stats.reason, r2.stats.expanded, r2.stats.cost)
+    assert r1.solved and r1.plan == r2.plan
+
+
+def test_successor_deletes_what_the_patterns_match():
+    """The fast pattern test in successors deletes exactly the facts `matches` says."""
+    from tamp.actions import ActionModel
+    from tamp.actions.grounding import matches
+
+    st = initial_state(load_scene("factory", 1))
+    model = ActionModel(st)
+    n_patterned = 0
+    for facts in _walk(model, st.facts, 60, seed=4):
+        for op in model.applicable(facts):
+            if not op.del_patterns:
+                continue
+            n_patterned += 1
+            gone = {f for f in facts if any(matches(p, f) for p in op.del_patterns)}
+            assert model.successor(facts, op) == (facts - op.delete - gone) | op.add
+    assert n_patterned > 100
+
+
+def test_remembered_relaxed_plans_equal_fresh_ones_after_disabling():
+    """The relaxed-plan memo drops exactly the plans a disabled operator could change."""
+    import random
+
+    from planners.heuristics import compile_goal
+    from planners.task_search import relaxed_task
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 1))
+    model = ActionModel(st)
+    task = relaxed_task(model).with_goal(compile_goal(goal(st, "cubes_in_box"), model.reachable, model.cat))
+    states = _walk(model, st.facts, 40, seed=5)
+    rng = random.Random(6)
+    for rnd in range(3):
+        plans = [task.relaxed_plan(f) for f in states]
+        in_plans = sorted({k for _, _, ch in plans for k in ch})
+        assert len(in_plans) >= 3 or rnd > 0
+        if not in_plans:
+            break
+        for k in rng.sample(in_plans, 1) + rng.sample(range(len(task.ops)), 20):
+            task.disable(k)
+        hits = task.memo_stats["hits"]
+        for f in states:
+            assert task.relaxed_plan(f) == task._relaxed_plan(f)
+        assert task.memo_stats["hits"] > hits          # some plans survived the disabling
+
+
+def test_fast_sweep_and_memo_only_where_sums_are_exact():
+    """Costs that are not multiples of 1/1024 could round differently in another summation
+    order: no fast sweep (nor memo) for them."""
+    from planners.heuristics import RelaxedTask, _Sweep
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 1))
+    task = RelaxedTask(ActionModel(st).operators)
+    assert _Sweep.of(task) is not None
+    task.cost[0] = 0.1
+    assert _Sweep.of(task) is None
