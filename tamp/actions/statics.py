@@ -4,10 +4,16 @@ Geometric facts (`g_*`) are answered by the oracle on a hypothetical state in wh
 the object stands at the spot the action model would give it there: its scene pose
 when that is where the scene put it, otherwise `placement_pose`. They are cached, so
 a search asks each question once, and the PDDL export writes the ones that hold.
+
+A grasp fact is optimistic about the neighbours: one asked once for every state cannot
+know which of the movable things beside the object are still there, so a grasp that
+fails with them in place holds when it succeeds with them taken away (the refiner, which
+plans in the real state, then decides, and the search blocks it where it fails).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections import defaultdict
 
 from tamp.actions.library import HAND
@@ -155,6 +161,34 @@ class StaticFacts:
             return st.replace(add=[(OPEN, container)])
         return st
 
+    def neighbours(self, st: State, obj: str, support: str, keep: tuple[str | None, ...] = ()) -> list[str]:
+        """The movable, holdable things resting on / in `support` beside `obj` (and what they carry):
+        the ones a plan may take away before it grasps `obj`; `keep` (what the robot stands on or
+        holds) stays."""
+        movable, holdable = self.table.get("movable", set()), self.table.get("holdable", set())
+        out: set[str] = set()
+        for n in st.supported_by(support):
+            if n not in (obj, support) + keep and (n,) in movable and (n,) in holdable:
+                out.add(n)
+                out.update(st.carried_with(n))
+        out.difference_update((obj,) + keep)
+        return sorted(out)
+
+    def without(self, st: State, names: list[str]) -> State:
+        """`st` with `names` taken out of the world: no pose (so no body in the oracle's world,
+        and a different state digest for its cache) and no facts about them."""
+        gone = set(names)
+        facts = frozenset(f for f in st.facts if not gone.intersection(f[1:]))
+        poses = {n: p for n, p in st.poses.items() if n not in gone}
+        return dataclasses.replace(st, facts=facts, poses=poses, objects=tuple(o for o in st.objects if o not in gone))
+
+    def _grasp(self, h: State, obj: str, support: str, lvl: str, tool: str | None) -> bool:
+        if self.oracle.can_grasp(h, obj, lvl, tool):
+            return True
+        # only when the neighbours are in the way is the second (costlier) question asked
+        near = self.neighbours(h, obj, support, (lvl, tool))
+        return bool(near) and self.oracle.can_grasp(self.without(h, near), obj, lvl, tool)
+
     def _geometric(self, atom: tuple[str, ...]) -> bool:
         p, a = atom[0], atom[1:]
         st, orc = self.state, self.oracle
@@ -164,12 +198,12 @@ class StaticFacts:
             h = self._put(st, obj, ON if p == "g_reach_on" else IN, s)
             if p == "g_reach_in":
                 h = self._opened(h, s)
-            return orc.can_grasp(h, obj, lvl, tool(t))
+            return self._grasp(h, obj, s, lvl, tool(t))
         if p == "g_reach_c":
             obj, c, s, lvl, t = a
             rel = IN if self.cat[c].has("container") else ON
             h = self._opened(self._put(self._put(st, c, ON, s), obj, rel, c), c)
-            return orc.can_grasp(h, obj, lvl, tool(t))
+            return self._grasp(h, obj, c, lvl, tool(t))
         if p == "g_reach_c2":
             obj, c, b, f = a
             h = self._put(self._put(self._put(st, b, ON, f), c, ON, b), obj, ON, c)
