@@ -26,10 +26,11 @@ from typing import Any, Iterable
 from planners.motion_plan import SCHEMA_VERSION as REFINED_VERSION
 from planners.motion_plan import RefinedPlan, RefinementFailure
 from tamp.errors import TampError
+from tamp.geometry_oracle import FLOOR_LEVELS
 from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.scenes import Scene
-from tamp.state import HOLDING, OPEN, ROBOT_ON
+from tamp.state import HOLDING, IN, ON, OPEN, ROBOT_ON
 
 PLAN_FORMAT = "toolnet-tamp-plan"
 PLAN_VERSION = 1
@@ -163,12 +164,14 @@ class BlockedModel:
     """
 
     def __init__(self, base, banned: frozenset = frozenset(), pairs: frozenset = frozenset(),
-                 schemas: frozenset = frozenset(), contexts: frozenset = frozenset()):
+                 schemas: frozenset = frozenset(), contexts: frozenset = frozenset(),
+                 grasps: frozenset = frozenset()):
         self._base = base
         self.banned = banned          # {(name, args)}: everywhere
         self.pairs = pairs            # {(name, args, facts)}: in that state only
         self.schemas = schemas        # {name}: every grounding of the schema (no refiner for it)
         self.contexts = contexts      # {(name, args, move_context(facts))}: wherever that context holds
+        self.grasps = grasps          # {(name, args, grasp_context(facts, obj))}: likewise, for picks
         self.operators = [o for o in base.operators if not self._out(o)]
         self._relaxed = None          # the heuristic's task over these operators (task_search builds it)
 
@@ -180,11 +183,18 @@ class BlockedModel:
 
     def applicable(self, facts):
         out = self._base.applicable(facts)
-        if not self.banned and not self.pairs and not self.schemas and not self.contexts:
+        if not self.banned and not self.pairs and not self.schemas and not self.contexts and not self.grasps:
             return out
         ctx = move_context(facts) if self.contexts else None
         return [o for o in out if not self._out(o) and (o.name, o.args, facts) not in self.pairs
-                and (ctx is None or (o.name, o.args, ctx) not in self.contexts)]
+                and (ctx is None or (o.name, o.args, ctx) not in self.contexts)
+                and not (self.grasps and _grasp_blocked(self.grasps, o, facts))]
+
+
+def _grasp_blocked(grasps: frozenset, o, facts: frozenset) -> bool:
+    # the context is computed only for the few picks that failed somewhere
+    return any(g[0] == o.name and g[1] == o.args for g in grasps) and \
+        (o.name, o.args, grasp_context(facts, o.args[0])) in grasps
 
 
 def move_context(facts: frozenset) -> frozenset:
@@ -192,6 +202,20 @@ def move_context(facts: frozenset) -> frozenset:
     and which doors are open (a base pose by the fridge with the stool in the hand fails in
     every state that agrees on these)."""
     return frozenset(f for f in facts if f[0] in (HOLDING, ROBOT_ON, OPEN))
+
+
+def grasp_context(facts: frozenset, obj: str) -> frozenset:
+    """What a grasp's IK depends on symbolically: the objects resting on / in the grasped object's
+    support (its neighbours, which may stand in the way), whether that support is open, and what
+    the robot holds and stands on (a grasp that fails beside the red and grey bottles fails in
+    every state that has them there, and may hold once one is gone)."""
+    sup = _support(facts, obj)
+    return frozenset(f for f in facts if f[0] in (HOLDING, ROBOT_ON)
+                     or (f[0] in (ON, IN) and f[2] == sup) or (f[0] == OPEN and f[1] == sup))
+
+
+def _support(facts: frozenset, obj: str) -> str | None:
+    return next((f[2] for f in facts if f[0] in (ON, IN) and f[1] == obj), None)
 
 
 # Failures that say a geometric fact of the grounded action does not hold (IK found no
@@ -210,6 +234,7 @@ class _Blocker:
     pairs: set = field(default_factory=set)
     schemas: set = field(default_factory=set)
     contexts: set = field(default_factory=set)
+    grasps: set = field(default_factory=set)
     strikes: dict = field(default_factory=dict)
     _view: BlockedModel | None = None
 
@@ -227,11 +252,15 @@ class _Blocker:
         if family(op.name) == "move" and kind in MOVE_FAILURES:
             self.contexts.add((op.name, op.args, move_context(facts)))
             return "wherever the robot holds and stands on the same and the same doors are open"
+        if family(op.name) == "pick" and kind == "cannot_grasp" and _support(facts, op.args[0]) not in FLOOR_LEVELS:
+            # a grasp's IK depends on the neighbours on the same support: never banned everywhere
+            self.grasps.add((op.name, op.args, grasp_context(facts, op.args[0])))
+            return "wherever the same objects rest on its support"
         self.pairs.add((op.name, op.args, facts))
         # an IK failure is about the action's geometry; a manipulation whose motions keep failing
         # (its goal posture collides, no approach) is too, once seen in several states; a move's
         # failure depends on what the robot carries, so moves stay blocked state by state
-        # (a grasp also depends on the neighbours on the same support: three states for it)
+        # (a grasp from the floor, where everything else rests too, is banned after three states)
         limit = (GLOBAL_BAN_AFTER + (kind == "cannot_grasp")) if kind in FACT_FAILURES else (
             MOTION_BAN_AFTER if family(op.name) not in ("move", "level", "door") and kind != "invalid_plan" else 0)
         if limit:
@@ -246,9 +275,9 @@ class _Blocker:
         if v is None or v._base is not base or v.banned != frozenset(self.banned) \
                 or v.schemas != frozenset(self.schemas):
             self._view = BlockedModel(base, frozenset(self.banned), frozenset(self.pairs), frozenset(self.schemas),
-                                      frozenset(self.contexts))
+                                      frozenset(self.contexts), frozenset(self.grasps))
         else:   # same operator set: keep the relaxed task, refresh the state-specific blocks
-            v.pairs, v.contexts = frozenset(self.pairs), frozenset(self.contexts)
+            v.pairs, v.contexts, v.grasps = frozenset(self.pairs), frozenset(self.contexts), frozenset(self.grasps)
         return self._view
 
 
