@@ -214,16 +214,17 @@ def test_a_failed_move_is_blocked_wherever_the_robot_carries_the_same():
 
 
 def test_drake_rejects_a_stand_in_proposal_before_any_motion_is_planned():
-    """Guided search: the stand-in believes the blue bottle at the big table's far side is in reach
-    from the floor; Drake's IK says no, so the proposal is refused by its fact, not by a motion."""
+    """Guided search: the stand-in believes an apple set on the fridge top is in reach from the
+    stool; Drake's IK says no, so the proposal is refused by its fact, not by a motion. (The blue
+    bottle behind the red and grey ones is no example: its grasp fact holds optimistically.)"""
     from planners.tamp_search import _drake_check
     from tamp.actions.statics import StaticFacts
     scene = load_scene("home", 1)
     state = initial_state(scene)
     m = ActionModel(state)
-    ops = [m.find("move_to", ("table_big", "floor")), m.find("pick_from", ("bottle_blue", "table_big", "floor"))]
+    ops = [m.find("move_to", ("fridge", "floor")), m.find("pick_from", ("apple", "fridge", "stool"))]
     bad = _drake_check(ops, StaticFacts(state, DrakeOracle(scene)))
-    assert bad == (1, ("g_reach_on", "bottle_blue", "table_big", "floor", "hand"))
+    assert bad == (1, ("g_reach_on", "apple", "fridge", "stool", "hand"))
 
 
 @pytest.mark.slow
