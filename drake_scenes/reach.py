@@ -301,8 +301,21 @@ class DrakeOracle:
         if lvl.region is not None:
             region = lvl.region
             return lambda x, y: region.contains(Footprint(x, y, 1e-3, 1e-3))
-        floor = self._floor_rect()
-        return lambda x, y: floor.contains(Footprint(x, y, 1e-3, 1e-3))
+        return self.on_floor
+
+    def on_floor(self, x: float, y: float) -> bool:
+        """Whether (x, y) lies on the floor the robot can drive to: inside the room, or in its
+        'outside' area beyond the door (the floor's rectangle also covers the void beside that
+        area, behind the walls, where no base pose can be reached)."""
+        pt = Footprint(x, y, 1e-3, 1e-3)
+        if not self._floor_rect().contains(pt):
+            return False
+        room = self.catalogue.room
+        if "outside" not in room or "size" not in room:
+            return True
+        w, h = room["size"]
+        (x0, y0), (x1, y1) = room["outside"]
+        return (0.0 <= x <= w and 0.0 <= y <= h) or (x0 <= x <= x1 and y0 <= y <= y1)
 
     def _floor_rect(self) -> Footprint:
         cat = self.catalogue

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -17,7 +17,7 @@ from drake_scenes.world import build_world
 from planners.geo_state import GeoState, Grasp
 from planners.motion import BaseRoadmap, PlanStats, plan_arm, plan_base, plan_whole_body
 from planners.motion_plan import Segment
-from planners.paths import Path
+from planners.paths import EdgeChecker, Path
 from planners.refine_common import (
     PER_MOTION_LIMIT,
     ROADMAP_AFTER,
@@ -30,6 +30,9 @@ from planners.refine_worlds import fast_sync, room_bounds, val_sync
 from tamp.scenes import Scene
 from tamp.state import State
 
+DOCK_LINES = (0.6, 1.0)   # m of straight approach / departure tried when a base query fails (_docked)
+DOCK_TRIES = 3            # at most this many extra RRTConnect queries, each at most DOCK_SECONDS
+DOCK_SECONDS = 1.0
 
 # A held bottle or fruit hits the forearm in the tucked posture: these fold the arm a little
 # less (the hand above the chassis, 0.95 m up), compact enough to drive through a doorway.
@@ -177,10 +180,50 @@ class RefinerBase:
                 st = PlanStats("base")
                 path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(),
                                  time_limit=self._limit(), simplify_path=self.simplify, stats=st)
+        if path is None and "found no path" in st.reason:
+            path = self._docked(geo.q, b, valid)
+            if path is not None:
+                st.method = "docked:RRTConnect"
         self._plan_stats(st, t0)
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
         return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
+
+    def _docked(self, start: np.ndarray, goal_base: np.ndarray, valid: Callable) -> Path | None:
+        """A base path whose last (or first) stretch is straight along the goal's (start's) heading:
+        a base pose in a narrow place (straddling a doorway, by the dumpster outside it) is left
+        by reversing and reached by driving in head first, where one RRTConnect run of
+        PER_MOTION_LIMIT seldom threads the gap. Tries the goal's approach line, then the start's."""
+        ec = EdgeChecker(valid, 0.02)
+        goal = np.r_[goal_base, start[3:]]
+        goal[2] = start[2] + math.remainder(goal[2] - start[2], 2 * math.pi)
+
+        def line(q: np.ndarray, d: float) -> np.ndarray | None:
+            """The pose `d` m behind q along its heading, if the straight line to it is free."""
+            p = q.copy()
+            p[:2] -= d * np.array([math.cos(q[2]), math.sin(q[2])])
+            return p if self.bounds.contains_base(p) and ec.state(p) and ec.edge(q, p) else None
+
+        tries = 0
+        for d in DOCK_LINES:
+            for end in ("goal", "start"):
+                pivot = line(goal if end == "goal" else start, d)
+                if pivot is None or tries >= DOCK_TRIES:
+                    continue
+                tries += 1
+                a, z = (start, pivot) if end == "goal" else (pivot, goal)
+                mid = plan_base(a, z[:3], valid, self.bounds, arm=start[3:], seed=self._seed(),
+                                time_limit=min(DOCK_SECONDS, self._limit()), simplify_path=self.simplify)
+                if mid is None:
+                    continue
+                w = mid.waypoints.copy()
+                if end == "goal":      # drive in head first along the goal's heading
+                    last = goal.copy()
+                    last[2] = w[-1, 2]
+                    return Path(np.vstack([w, last[None, :]]))
+                first = start.copy()   # reverse out along the start's heading, then on
+                return Path(np.vstack([first[None, :], w]))
+        return None
 
     def _escape(self, geo: GeoState, valid: Callable, ignored=()) -> tuple[list, GeoState]:
         """A short straight base move (back, else ahead) to a pose the planner's inflated world admits."""

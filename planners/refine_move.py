@@ -42,7 +42,7 @@ class MoveMixin:
                 x, y = p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a)
                 yaw = a + math.pi
                 q = np.r_[x, y, yaw, arm]
-                if not (self.bounds.contains_base(q)):
+                if not self.bounds.contains_base(q) or (geo.level == "floor" and not self.oracle.on_floor(x, y)):
                     continue
                 ok = True
                 for g2 in (geo,) + tuple(also):

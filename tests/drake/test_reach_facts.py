@@ -98,3 +98,11 @@ def test_an_absent_printable_object_is_answered_not_raised():
     assert "screwdriver" in sc.absent
     assert orc.can_place(st, "screwdriver", ON, "worktable", "upper_floor") is False
     assert orc.can_grasp(st, "screwdriver", "floor", None) is False
+
+
+def test_bases_stand_in_the_room_or_its_outside_area_not_behind_the_walls(home):
+    orc, _ = home
+    assert orc.on_floor(3.0, 5.0)                # in the room
+    assert orc.on_floor(6.0, 10.6)               # in the area outside the door, by the dumpster
+    assert not orc.on_floor(4.8, 11.5)           # beside that area, behind the north wall
+    assert not orc.on_floor(8.0, 5.0)            # off the floor
