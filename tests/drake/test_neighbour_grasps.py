@@ -116,10 +116,10 @@ def test_a_failed_grasp_is_blocked_where_the_same_objects_rest_on_its_support(ho
 def test_home1_bottles_plan_and_validate(home1):
     scene, state = home1
     goal = goal_from_key("home", "bottles_in_dumpster", state)
-    # Planned in 39-41 s on the shared 2-core machine; on a loaded machine the carrying drive out
-    # through the doorway can miss its 2 s OMPL cap (refine_common.PER_MOTION_LIMIT), that move is
-    # then blocked while holding that bottle, and the search may not recover in time.
-    r = plan_tamp(scene, goal, seed=0, time_limit=120)
+    # Planned in 26-41 s on the shared 2-core machine; on a loaded machine a drive through the
+    # doorway can miss its 2 s OMPL cap (refine_common.PER_MOTION_LIMIT), that move is then
+    # blocked while holding that bottle, and the search needs longer to recover: a generous limit.
+    r = plan_tamp(scene, goal, seed=0, time_limit=240)
     assert r.solved, r.reason
     picks = [s.args[0] for s in r.plan.steps if s.action.startswith("pick")]
     assert set(picks) >= {"bottle_blue", "bottle_red", "bottle_grey"}
