@@ -80,7 +80,7 @@ def relations(world: World, context: Context | None = None) -> frozenset[Fact]:
     cat = world.scene.catalogue
     facts: set[Fact] = set()
     grounded: dict[str, list[str]] = {}
-    for name in world.scene.objects:
+    for name in world.objects_in(context):   # a parked (not yet printed) object stands nowhere
         if cat[name].shape in _NO_SUPPORT:
             continue
         sup = support_of(world, name, context)

@@ -40,6 +40,13 @@ from tamp.scenes import Scene
 from tamp.state import Pose
 
 SCENE_INSTANCE = "scene"
+# A printable object absent from a scene (the 3-D printer makes it) has a body in every world,
+# parked here until it is printed: far below the floor and away from every other park spot
+# (refine_common.PARK, validation's held-object parking), so no relation probe, collision or
+# camera ever meets it. Parked objects are spaced PARK_SPACING apart along x.
+PARK_ORIGIN = (-200.0, -200.0, -200.0)
+PARK_SPACING = 3.0
+PARK_BELOW = -20.0   # an object whose base lies below this z is parked (out of the scene)
 STAGE_BODY = "stage"   # fast world only: a world-welded frame for moved objects' geometry
 _FRICTION = CoulombFriction(0.5, 0.5)
 
@@ -47,6 +54,23 @@ _FRICTION = CoulombFriction(0.5, 0.5)
 def pose_to_transform(p: Pose) -> RigidTransform:
     """A tamp Pose (footprint centre, base height, yaw) as a Drake transform."""
     return RigidTransform(RotationMatrix.MakeZRotation(p.yaw), [p.x, p.y, p.z])
+
+
+def printable_absent(scene: Scene) -> tuple[str, ...]:
+    """The scene's absent objects that the 3-D printer can make (they get parked bodies)."""
+    return tuple(n for n in scene.absent if scene.catalogue[n].has("printable"))
+
+
+def parked_poses(scene: Scene) -> dict[str, Pose]:
+    """Where each not-yet-printed object waits: its park spot (printable absent objects without a pose)."""
+    names = [n for n in printable_absent(scene) if n not in scene.poses]
+    x0, y0, z0 = PARK_ORIGIN
+    return {n: Pose(x0 - PARK_SPACING * k, y0, z0, 0.0) for k, n in enumerate(names)}
+
+
+def is_parked(z: float) -> bool:
+    """Whether an object whose base is at height `z` is parked out of the scene."""
+    return z < PARK_BELOW
 
 
 def start_q9(scene: Scene) -> np.ndarray:
@@ -155,6 +179,14 @@ class World:
         else:
             joint.set_translation(ctx, moving.value(value))
 
+    def objects_in(self, context: Context | None = None) -> list[str]:
+        """The objects present in a context: the scene's, plus printed ones (not parked)."""
+        out = list(self.scene.objects)
+        for n in printable_absent(self.scene):
+            if n in self.bodies and n not in out and not is_parked(self.object_pose(n, context).translation()[2]):
+                out.append(n)
+        return out
+
     def riders(self, name: str) -> list[str]:
         """Objects resting on or in `name` in the scene, transitively (they travel with it)."""
         out, frontier = [], [name]
@@ -243,7 +275,8 @@ def populate(builder: RobotDiagramBuilder, scene: Scene, inflate: float,
              anchor_movables: bool = False) -> tuple[RobotDiagramBuilder, _Parts]:
     """Add the robot and every object of `scene` to the builder's plant and finalize it.
 
-    Exposed so that other diagrams (e.g. one with a Meshcat visualizer) reuse the
+    Printable absent objects without a pose get a body too, parked (`parked_poses`) until
+    they are printed. Exposed so that other diagrams (e.g. one with a Meshcat visualizer) reuse the
     same construction; `finish` then builds the World. With `anchor_movables`
     (the fast checker's world) movable objects are anchored at their scene poses
     too, and a `stage` body welded to the world takes geometry of objects moved
@@ -268,13 +301,16 @@ def populate(builder: RobotDiagramBuilder, scene: Scene, inflate: float,
                 gids.setdefault(name, []).append(g)
                 roles[g] = (name, pc.role)
 
-    for name in scene.objects:
+    parked = parked_poses(scene)
+    for name in list(scene.objects) + list(parked):
         obj = cat[name]
         vis_geom = object_geometry(obj, 0.0)
         col_geom = object_geometry(obj, inflate) if inflate > 0 else vis_geom
         geoms[name] = vis_geom
         gids.setdefault(name, [])
-        if obj.shape == "floor":  # spans [0, l] x [0, w]: the room and what lies outside it
+        if name in parked:
+            X_WO = pose_to_transform(parked[name])
+        elif obj.shape == "floor":  # spans [0, l] x [0, w]: the room and what lies outside it
             X_WO = RigidTransform([obj.size[0] / 2, obj.size[1] / 2, 0.0])
         else:
             X_WO = pose_to_transform(scene.poses[name])

@@ -9,7 +9,7 @@ from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
 from drake_scenes.collision import FastChecker
-from drake_scenes.world import pose_to_transform
+from drake_scenes.world import parked_poses, pose_to_transform
 from planners.geo_state import GeoState, Grasp
 from planners.motion import Bounds
 from planners.refine_common import PARK
@@ -25,6 +25,7 @@ class FastSync:
         self.fc = FastChecker(scene)
         cat = scene.catalogue
         self.poses = {n: p for n, p in scene.poses.items() if n in self.fc.world.bodies and not cat[n].fixed}
+        self.poses.update(parked_poses(scene))   # the fast world anchors them at their park spots
         self.joints: dict = {}
         self.held: Grasp | None = None
         self.ignored: tuple[str, ...] = ()
@@ -82,10 +83,12 @@ def val_sync(scene: Scene) -> ValidationSync:
 
 
 def initial_geo(scene: Scene) -> GeoState:
-    """The scene's start: robot at robot_start with the arm tucked, on the floor, objects at scene poses."""
+    """The scene's start: robot at robot_start with the arm tucked, on the floor, objects at scene poses
+    (a printable absent object at its park spot, until a print step puts it on the printer)."""
     x, y, yaw = scene.robot_start
     cat = scene.catalogue
     poses = {n: p for n, p in scene.poses.items() if not cat[n].fixed and cat[n].shape != "floor"}
+    poses.update(parked_poses(scene))
     joints = {}
     for n, st in scene.states.items():
         for k in ("open", "up"):
