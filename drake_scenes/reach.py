@@ -31,7 +31,7 @@ from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
 from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose
-from tamp.state import OPEN, UP, Pose, State
+from tamp.state import ABSENT, OPEN, UP, Pose, State
 
 CODE_VERSION = "reach-1"
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
@@ -176,7 +176,7 @@ class DrakeOracle:
 
     def grasp(self, state: State, obj: str, level: str | float | None = None, tool: str | None = None) -> ReachAnswer:
         """Grasp (or, holding a reach extender, touch with its tip) ``obj`` where the state has it."""
-        if self._bodiless(obj, tool):
+        if self._bodiless(state, obj, tool):
             return ReachAnswer(False)
         self._known(state, obj)
         lvl = self.level(state, level)
@@ -197,8 +197,9 @@ class DrakeOracle:
     def place(self, state: State, obj: str, relation: str, support: str,
               level: str | float | None = None) -> ReachAnswer:
         """Put the held ``obj`` on / inside ``support`` at a free spot that IK reaches."""
-        if self._bodiless(obj, support):
+        if self._bodiless(state, obj, support):
             return ReachAnswer(False)
+        state = self._print_posed(state, obj)
         self._known(state, obj)
         self._known(state, support)
         if relation not in ("on", "in"):
@@ -240,7 +241,7 @@ class DrakeOracle:
 
     def press(self, state: State, switch: str, level: str | float | None = None, tool: str | None = None) -> ReachAnswer:
         """Press ``switch`` with the fingertips (or a held reach extender's tip)."""
-        if self._bodiless(switch, tool):
+        if self._bodiless(state, switch, tool):
             return ReachAnswer(False)
         self._known(state, switch)
         lvl = self.level(state, level)
@@ -368,7 +369,7 @@ class DrakeOracle:
         return self._allowed(lvl)
 
     def _ik(self, state: State) -> tuple[World, ArmIK]:
-        poses = {n: state.poses[n] for n in self.scene.poses if n in state.poses}
+        poses = {n: state.poses[n] for n in self._present(state) if n in state.poses}
         digest = self._digest(state)
         hit = self._worlds.get(digest)
         if hit is not None:
@@ -392,10 +393,30 @@ class DrakeOracle:
     def _ids(world: World, names: Sequence[str]) -> list:
         return [g for n in names if n in world.geometry_ids for g in world.geometry_ids[n]]
 
-    def _bodiless(self, *names: str | None) -> bool:
-        """Whether one of `names` is absent from the scene: it has no body in any Drake world (a
-        3-D printed object the symbolic model makes), so the geometry cannot answer for it."""
-        return any(n is not None and n in self.scene.absent for n in names)
+    def _bodiless(self, state: State, *names: str | None) -> bool:
+        """Whether one of `names` is not in the world of `state`: absent from the scene and either
+        not printable (no body anywhere) or not printed yet (absent(x) holds: its body is parked),
+        so the geometry cannot answer for it. A printed object is answered like any other."""
+        cat = self.catalogue
+        return any(n is not None and n in self.scene.absent
+                   and (state.holds(ABSENT, n) or not cat[n].has("printable")) for n in names)
+
+    def _print_posed(self, state: State, obj: str) -> State:
+        """`state` with a printed object that has no pose in it (held since it was printed) where
+        the printer made it, as a scene object without one keeps its scene pose."""
+        if obj in state.poses or obj not in self.scene.absent or state.holds(ABSENT, obj):
+            return state
+        printer = next((n for n in self.scene.poses if self.catalogue[n].has("printer")), None)
+        if printer is None:
+            return state
+        return state.replace(poses={obj: placement_pose(state.replace(add=[("on", obj, printer)]), obj, "on", printer)})
+
+    def _present(self, state: State) -> list[str]:
+        """The objects standing in `state`'s world: the scene's, plus those printed in it (an
+        unprinted one stays parked in the IK world)."""
+        cat = self.catalogue
+        return list(self.scene.poses) + [n for n in self.scene.absent if cat[n].has("printable")
+                                         and not state.holds(ABSENT, n) and n in state.poses]
 
     def _known(self, state: State, name: str) -> None:
         if name not in state.poses:
@@ -409,7 +430,7 @@ class DrakeOracle:
         for n in sorted(state.poses):
             h.update(f"{n}:{state.poses[n].as_list()};".encode())
         for f in sorted(state.facts):
-            if f[0] in (OPEN, UP):
+            if f[0] in (OPEN, UP, ABSENT):   # absent: the object is parked whatever its pose says
                 h.update(repr(f).encode())
         return h.hexdigest()[:16]
 

@@ -12,7 +12,7 @@ from collections import defaultdict
 
 from tamp.actions.library import HAND
 from tamp.geometry_oracle import FLOOR_LEVELS, GeometricOracle, placement_pose
-from tamp.state import IN, ON, OPEN, Pose, State
+from tamp.state import ABSENT, IN, ON, OPEN, Pose, State
 
 GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
                        "g_place_c", "g_press", "g_stick"})
@@ -142,7 +142,20 @@ class StaticFacts:
             return self.state.poses[obj]
         return placement_pose(st, obj, rel, support)
 
+    def _exists(self, st: State, obj: str) -> State:
+        """`st` with `obj` in the world: a printable absent object printed first (on the printer),
+        since a question about it (grasp it there, place it held) is one about it once printed."""
+        if not st.holds(ABSENT, obj):
+            return st
+        st = st.replace(remove=[(ABSENT, obj)])
+        printer = next((n for n in st.objects if self.cat[n].has("printer")), None)
+        if printer is None or obj in st.poses:
+            return st
+        st = st.replace(add=[(ON, obj, printer)])
+        return st.replace(poses={obj: placement_pose(st, obj, ON, printer)})
+
     def _put(self, st: State, obj: str, rel: str, support: str) -> State:
+        st = self._exists(st, obj)
         old = st.support_of(obj)
         remove = [(old[0], obj, old[1])] if old else []
         tmp = st.replace(add=[(rel, obj, support)], remove=remove)
@@ -177,7 +190,8 @@ class StaticFacts:
         if p in ("g_place_on", "g_place_in"):
             obj, s, lvl = a
             rel = ON if p == "g_place_on" else IN
-            h = st.replace(remove=[f for f in st.facts if f[0] in (ON, IN) and f[1] == obj])
+            h = self._exists(st, obj)
+            h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
             if rel == IN:
                 h = self._opened(h, s)
             return orc.can_place(h, obj, rel, s, lvl)
@@ -186,7 +200,7 @@ class StaticFacts:
             if obj == c:
                 return False
             rel = IN if self.cat[c].has("container") else ON
-            h = self._put(st, c, ON, s)
+            h = self._exists(self._put(st, c, ON, s), obj)
             h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
             return orc.can_place(self._opened(h, c), obj, rel, c, lvl)
         if p == "g_press":
@@ -194,5 +208,5 @@ class StaticFacts:
             return orc.can_press(st, x, lvl, tool(t))
         if p == "g_stick":
             obj, w, lvl = a
-            return orc.can_place(st, obj, ON, w, lvl)
+            return orc.can_place(self._exists(st, obj), obj, ON, w, lvl)
         raise KeyError(p)
