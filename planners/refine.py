@@ -45,6 +45,7 @@ from planners.refine_common import PLACES, RefinementCache, StepFailure, family
 from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS, LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
+from planners.refine_print import PrintMixin
 from planners.refine_tools import TOOL_ACTIONS, ToolMixin
 from planners.refine_worlds import initial_geo
 from planners.validate import symbolic_states, validate_plan
@@ -56,7 +57,7 @@ from tamp.state import State
 __all__ = ["Refiner", "RefinementCache", "StepFailure", "family", "initial_geo", "refine_plan", "symbolic_states"]
 
 
-class Refiner(ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
+class Refiner(PrintMixin, ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
     """Refines the steps of one plan in one scene: one method per action family."""
 
     # ---- dispatch ------------------------------------------------------------------
@@ -83,6 +84,8 @@ class Refiner(ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
             return self.push(i, step, syms[i], syms[i + 1], geo)
         if fam == "level":
             return self.level(step, syms[i], syms[i + 1], geo)
+        if fam == "print":
+            return self.print_step(step, syms[i], syms[i + 1], geo)
         raise StepFailure(f"no motion refiner for action {step.action} yet", ("unrefinable", step.action))
 
 

@@ -57,6 +57,8 @@ def family(action: str) -> str:
         return "ramp"
     if action in FUELS:
         return "fuel"
+    if action == "print":
+        return "print"     # the printer makes an absent object (refine_print)
     return "unsupported"
 
 
