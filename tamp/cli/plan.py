@@ -229,12 +229,13 @@ def replay_frames(scene, refined, fps: float = FPS) -> list:
     from pydrake.math import RigidTransform
 
     from drake_scenes.viz import Frame
-    from drake_scenes.world import build_world, pose_to_transform
+    from drake_scenes.world import build_world, parked_poses, pose_to_transform
     from planners.geo_state import as_matrix
 
     world = build_world(scene)
     ctx = world.new_context()
-    movable = [n for n in scene.poses if n in world.bodies and world.is_movable(n)]
+    # (printable absent objects too: parked, out of view, until a print step makes them)
+    movable = [n for n in list(scene.poses) + list(parked_poses(scene)) if n in world.bodies and world.is_movable(n)]
     park = {n: RigidTransform([-50.0 - 3.0 * k, -50.0, -50.0]) for k, n in enumerate(movable)}
     dt = 1.0 / fps
     frames = []

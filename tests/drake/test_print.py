@@ -171,3 +171,10 @@ def test_tools_on_worktable_with_the_screwdriver_printed_plans_and_validates():
     assert rep.ok, str(rep)
     _, facts = geometric_state(sc, r.refined.final, symbolic_states(sc, r.plan)[-1])
     assert (ON, "screwdriver", "worktable") in facts
+    # the animation shows it only once printed: parked out of view at first, on the worktable at the end
+    from tamp.cli.plan import replay_frames
+    frames = replay_frames(sc, r.refined, fps=1.0)
+    assert is_parked(frames[0].objects["screwdriver"].translation()[2])
+    end = frames[-1].objects["screwdriver"].translation()
+    fin = r.refined.final.poses["screwdriver"]
+    assert math.dist(end, (fin.x, fin.y, fin.z)) < 1e-6
