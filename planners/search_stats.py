@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 
 def effective_branching_factor(n: int, depth: int, tol: float = 1e-6) -> float:
@@ -47,6 +47,7 @@ class SearchStats:
     operators: int = 0
     geo_failed: int = 0          # operators dropped because their geometric facts failed (lazy geometry)
     reason: str = ""
+    stages: list[str] = field(default_factory=list)   # the goal agenda's stages, in order
 
     @property
     def successors_per_expansion(self) -> float:

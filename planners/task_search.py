@@ -135,16 +135,47 @@ def _priority(method: str, weight: float) -> Priority:
     raise TampError(f"unknown search method '{method}'; valid: {', '.join(METHODS)}")
 
 
+@dataclass(frozen=True)
+class Agenda:
+    """How a goal of several conditions is reached one condition more at a time.
+
+    Each stage searches for the conditions taken so far (earlier ones kept) from the
+    previous stage's end. `share`: a stage's time is 'half' of what is left, or
+    'even' (what is left / (stages left + 1), so the final complete search keeps a
+    share too). `order`: 'cost' (cheapest h_add first) or 'overlap' (conditions whose
+    relaxed plans share the fewest operators with the others first). `stage_method`:
+    the stages' search ('gbfs' or None: the caller's method); with `fallback`, a stage
+    that this search cannot finish in its share (a budget, not an exhausted space) is
+    searched again with the caller's method in a fresh share; `stage_nodes` caps that
+    first try's expansions (deterministic: a greedy search that solves a stage does so
+    quickly, one that wanders does not recover). `soft`: a failed stage is retried
+    once from where it started with all conditions left as one stage before the
+    agenda gives up. `cap`: a stage never runs longer than this many seconds.
+    """
+
+    share: str = "even"
+    order: str = "cost"
+    stage_method: str | None = None
+    fallback: bool = True
+    stage_nodes: int | None = 1000
+    soft: bool = False
+    cap: float | None = None
+
+
+OLD_AGENDA = Agenda(share="half", fallback=False, stage_nodes=None)
+DEFAULT_AGENDA = Agenda(stage_method="gbfs")
+
+
 def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str = "hff", weight: float = 3.0,
            node_budget: int = 200_000, time_budget: float = 30.0, priority: Priority | None = None,
            objects: Iterable[str] | None = None, model: ActionModel | None = None,
-           prune: bool = True, lazy: bool = True, agenda: bool = True) -> SearchResult:
+           prune: bool = True, lazy: bool = True, agenda: bool | Agenda = True) -> SearchResult:
     """Best-first search from `state` to `goal`; never raises for 'no plan' (see stats.reason).
 
-    With `agenda` (heuristic methods only), a goal of several conditions is first
-    tried one condition more at a time (cheapest first, earlier ones kept), each
-    stage a best-first search; if a stage fails, one search for the whole goal runs
-    with the budget left, so completeness is kept.
+    With `agenda` (heuristic methods only; True: `DEFAULT_AGENDA`), a goal of several
+    conditions is first tried one condition more at a time (see `Agenda`); if the
+    agenda fails, one search for the whole goal runs with the budget left, so
+    completeness is kept.
     """
     t0 = time.perf_counter()
     kw = dict(heuristic=heuristic, weight=weight, priority=priority, prune=prune, lazy=lazy)
@@ -156,25 +187,10 @@ def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str =
     if not agenda or method == "ucs" or len(parts) < 2 or priority is not None:
         return _search(state, goal, method, model=model, parts=parts, node_budget=node_budget,
                        time_budget=time_budget, t0=t0, **kw)
-    probe = relaxed_task(model).with_goal(parts)
-    c, _ = probe.fact_costs(state.facts)
-    order = sorted(range(len(parts)), key=lambda i: (min((c[a] for a in probe.goal_ids[i]), default=INF), i))
+    policy = DEFAULT_AGENDA if agenda is True else agenda
     total = SearchStats(method=f"{method}+agenda")
-    cur, seq, done_parts = state, [], []
-    ok = True
-    for i in order:
-        done_parts.append(parts[i])
-        left_t = time_budget - (time.perf_counter() - t0)
-        r = _search(cur, goal, method, model=model, parts=tuple(done_parts), node_budget=node_budget - total.expanded,
-                    time_budget=max(left_t, 0.0) * 0.5, t0=time.perf_counter(), **kw)
-        for k in ("expanded", "generated", "evaluated", "geo_failed"):
-            setattr(total, k, getattr(total, k) + getattr(r.stats, k))
-        if not r.solved:
-            ok = False
-            break
-        seq += r.operators
-        cur = r.final_state
-    if ok:
+    seq, cur = _run_agenda(state, goal, method, model, parts, policy, node_budget, time_budget, t0, total, kw)
+    if seq is not None:
         plan = model.plan(seq, goal.text)
         total.depth, total.cost, total.reason = len(seq), plan.cost, "solved"
         total.operators = len(model.operators)
@@ -182,9 +198,84 @@ def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str =
         return SearchResult(plan, total, cur, seq)
     r = _search(state, goal, method, model=model, parts=parts, node_budget=max(node_budget - total.expanded, 1),
                 time_budget=time_budget, t0=t0, **kw)
-    for k in ("expanded", "generated", "evaluated", "geo_failed"):
-        setattr(r.stats, k, getattr(r.stats, k) + getattr(total, k))
+    _add_counts(r.stats, total)
+    r.stats.stages = total.stages + [f"full: {r.stats.reason} ({r.stats.expanded - total.expanded} exp)"]
     return r
+
+
+def _add_counts(into: SearchStats, other: SearchStats) -> None:
+    for k in ("expanded", "generated", "evaluated", "geo_failed"):
+        setattr(into, k, getattr(into, k) + getattr(other, k))
+
+
+def _condition_order(state: State, model: ActionModel, parts, policy: Agenda) -> list[int]:
+    """The agenda's order of the goal conditions (ties: the goal's own order)."""
+    probe = relaxed_task(model).with_goal(parts)
+    c, _ = probe.fact_costs(state.facts)
+    cost = [min((c[a] for a in probe.goal_ids[i]), default=INF) for i in range(len(parts))]
+    if policy.order == "cost":
+        return sorted(range(len(parts)), key=lambda i: (cost[i], i))
+    if policy.order == "overlap":
+        plans = []
+        for p in parts:
+            t = relaxed_task(model).with_goal((p,))
+            plans.append(t.relaxed_plan(state.facts)[1] if t.h_add(state.facts) < INF else set())
+        shared = [sum(len(plans[i] & plans[j]) for j in range(len(parts)) if j != i) for i in range(len(parts))]
+        return sorted(range(len(parts)), key=lambda i: (shared[i], cost[i], i))
+    raise TampError(f"unknown agenda order '{policy.order}'; valid: cost, overlap")
+
+
+def stage_share(policy: Agenda, left: float, stages_left: int) -> float:
+    """Seconds one agenda stage may search, given the time left and the stages left (this one included)."""
+    if policy.share not in ("half", "even"):
+        raise TampError(f"unknown agenda share '{policy.share}'; valid: half, even")
+    left = max(left, 0.0)
+    share = left * 0.5 if policy.share == "half" else left / (stages_left + 1)
+    return share if policy.cap is None else min(share, policy.cap)
+
+
+def _run_agenda(state, goal, method, model, parts, policy: Agenda, node_budget, time_budget, t0, total, kw):
+    """The agenda's stages; (operators, final state), or (None, None) when it gives up."""
+    order = _condition_order(state, model, parts, policy)
+    stage_method = policy.stage_method or method
+    cur, seq, done_parts = state, [], []
+    k = 0
+    while k < len(order):
+        stages_left = len(order) - k
+        share = stage_share(policy, time_budget - (time.perf_counter() - t0), stages_left)
+        trial = done_parts + [parts[order[k]]]
+        methods = [stage_method] + ([method] if policy.fallback and stage_method != method else [])
+        for j, m in enumerate(methods):
+            if j:
+                share = stage_share(policy, time_budget - (time.perf_counter() - t0), stages_left)
+            ts = time.perf_counter()
+            nodes = node_budget - total.expanded
+            if j == 0 and len(methods) > 1 and policy.stage_nodes is not None:
+                nodes = min(nodes, policy.stage_nodes)
+            r = _search(cur, goal, m, model=model, parts=tuple(trial), node_budget=nodes,
+                        time_budget=share, t0=ts, **kw)
+            _add_counts(total, r.stats)
+            total.stages.append(f"{len(trial)}/{len(parts)}{'' if m == method else ' ' + m}: {r.stats.reason} "
+                                f"({r.stats.expanded} exp, {time.perf_counter() - ts:.2f} s)")
+            if r.solved or r.stats.reason.startswith("exhausted"):
+                break
+        if r.solved:
+            seq += r.operators
+            cur, done_parts = r.final_state, trial
+            k += 1
+            continue
+        if not policy.soft or stages_left == 1:
+            return None, None
+        # the condition could not be added alone: try every condition left as one stage
+        ts = time.perf_counter()
+        r = _search(cur, goal, stage_method, model=model, parts=parts, node_budget=node_budget - total.expanded,
+                    time_budget=stage_share(policy, time_budget - (ts - t0), 1), t0=ts, **kw)
+        _add_counts(total, r.stats)
+        total.stages.append(f"rest: {r.stats.reason} ({r.stats.expanded} exp, {time.perf_counter() - ts:.2f} s)")
+        if not r.solved:
+            return None, None
+        return seq + r.operators, r.final_state
+    return seq, cur
 
 
 def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: float, node_budget: int,
@@ -326,5 +417,5 @@ def plan_symbolic(state: State, goal: Goal, **kw) -> SearchResult:
     return search(state, goal, **kw)
 
 
-__all__ = ["METHODS", "HEURISTICS", "Priority", "UniformCost", "Greedy", "WeightedAStar", "SearchResult",
-           "search", "plan_symbolic", "relevant_operators"]
+__all__ = ["METHODS", "HEURISTICS", "Agenda", "DEFAULT_AGENDA", "OLD_AGENDA", "stage_share", "Priority",
+           "UniformCost", "Greedy", "WeightedAStar", "SearchResult", "search", "plan_symbolic", "relevant_operators"]

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from planners.search_stats import effective_branching_factor
-from planners.task_search import Priority, WeightedAStar, search
+from planners.task_search import DEFAULT_AGENDA, OLD_AGENDA, Agenda, Priority, WeightedAStar, search, stage_share
+from tamp.actions.model import model_for
 from tamp.errors import TampError
 from tamp.goals import canonical_goals, ground_goal
 from tamp.plan import Plan
@@ -88,6 +89,47 @@ def test_plan_json_round_trip(home1):
     assert back == r.plan and back.cost == r.plan.cost
     with pytest.raises(TampError):
         Plan.from_json("{not json")
+
+
+@pytest.mark.parametrize("agenda", [DEFAULT_AGENDA, OLD_AGENDA, Agenda(order="overlap"), Agenda(soft=True)],
+                         ids=["default", "old", "overlap", "soft"])
+def test_agenda_stages_reach_the_goal_and_repeat(home1, agenda):
+    g = goal(home1, "cubes_in_box")
+    r = search(home1, g, agenda=agenda)
+    assert r.solved and g.satisfied(r.final_state) and r.stats.reason == "solved"
+    n = len(g.constraints)
+    assert [s.split(":")[0].split()[0] for s in r.stats.stages] == [f"{k}/{n}" for k in range(1, n + 1)]
+    assert g.satisfied(model_for(home1).replay(home1, r.plan.steps))     # one plan of the model
+    assert r.plan.cost == pytest.approx(sum(o.cost for o in r.operators))
+    again = search(home1, g, agenda=agenda)
+    assert again.plan == r.plan and len(again.stats.stages) == n
+
+
+def test_a_failed_agenda_leaves_the_whole_goal_to_a_complete_search(home1):
+    g = goal(home1, "cubes_in_box")
+    for agenda in (Agenda(cap=1e-9), Agenda(cap=1e-9, soft=True)):
+        r = search(home1, g, agenda=agenda)
+        assert r.solved and g.satisfied(r.final_state)
+        assert r.stats.stages[0].startswith("1/") and "time budget" in r.stats.stages[0]
+        assert r.stats.stages[-1].startswith("full: solved")
+    soft = search(home1, g, agenda=Agenda(cap=1e-9, soft=True)).stats.stages
+    assert soft[1].startswith("rest: time budget")
+    # a gbfs stage out of time is searched again with the caller's method before the agenda gives up
+    tried = search(home1, g, agenda=Agenda(stage_method="gbfs", cap=1e-9)).stats.stages
+    assert tried[0].startswith("1/4 gbfs: time budget") and tried[1].startswith("1/4: time budget")
+    plain = search(home1, g, agenda=False)
+    assert search(home1, g, agenda=Agenda(cap=1e-9)).plan == plain.plan   # the full search is the plain one
+
+
+def test_even_share_leaves_time_for_the_stages_after():
+    assert stage_share(OLD_AGENDA, 30.0, 3) == 15.0
+    assert stage_share(Agenda(), 30.0, 3) == 7.5 and stage_share(Agenda(), 30.0, 1) == 15.0
+    assert stage_share(Agenda(cap=5.0), 30.0, 1) == 5.0 and stage_share(Agenda(), -1.0, 2) == 0.0
+
+
+def test_unknown_agenda_order_is_named(home1):
+    with pytest.raises(TampError, match="unknown agenda order"):
+        search(home1, goal(home1, "cubes_in_box"), agenda=Agenda(order="random"))
 
 
 @pytest.mark.slow
