@@ -10,6 +10,12 @@ rebuilding the relaxed task (old) against taking the operator out of the existin
 
     PYTHONPATH=$PWD python bench/search_speed.py factory/1/crates_on_platform home/1/cubes_in_box
     PYTHONPATH=$PWD python bench/search_speed.py --fast-facts --time-budget 10 factory/1/stick_paper
+
+With --agenda, the goal agenda's strategies are compared instead (old: each stage gets half of
+the time left, stages weighted A*; new: `DEFAULT_AGENDA`), same process, caches warmed by a
+short run of every strategy first: first-proposal time (search only), solved count, plan cost.
+
+    PYTHONPATH=$PWD python bench/search_speed.py --agenda --time-budget 30 factory/1/crates_on_platform
 """
 
 from __future__ import annotations
@@ -19,7 +25,13 @@ import time
 from dataclasses import dataclass
 
 from planners.heuristics import RelaxedTask, compile_goal
-from planners.task_search import relaxed_task, search
+from planners.task_search import (
+    DEFAULT_AGENDA,
+    OLD_AGENDA,
+    Agenda,
+    relaxed_task,
+    search,
+)
 from tamp.actions import ActionModel
 from tamp.cli.scene_args import resolve_goal
 from tamp.scenes import initial_state, load_scene
@@ -126,13 +138,79 @@ def replans(scene, state, goal, oracle, fast: bool, n: int, time_budget: float) 
     return total, runs, plans
 
 
+STRATEGIES: dict[str, Agenda | bool] = {
+    "old": OLD_AGENDA,
+    "new": DEFAULT_AGENDA,
+    "even": Agenda(share="even"),
+    "gbfs-half": Agenda(share="half", stage_method="gbfs"),
+    "gbfs-overlap": Agenda(stage_method="gbfs", order="overlap"),
+    "gbfs-soft": Agenda(stage_method="gbfs", soft=True),
+    "gbfs-cap": Agenda(stage_method="gbfs", cap=5.0),
+    "gbfs-nofb": Agenda(stage_method="gbfs", fallback=False, stage_nodes=None),
+    "gbfs-fb-time": Agenda(stage_method="gbfs", stage_nodes=None),
+    "none": False,
+}
+
+
+def agenda_once(state, goal, oracle, agenda, time_budget: float) -> tuple[float, object]:
+    """(seconds, SearchResult) of one search from the root with the given agenda."""
+    model = ActionModel(state, oracle, lazy_geometry=True) if oracle is not None else ActionModel(state)
+    t = time.perf_counter()
+    r = search(state, goal, "wastar", model=model, time_budget=time_budget, agenda=agenda)
+    return time.perf_counter() - t, r
+
+
+def compare_agendas(problems: list[str], names: list[str], time_budget: float, fast_facts: bool,
+                    warm_budget: float) -> None:
+    """The agenda table: per problem and strategy, result, time, expansions, cost; then totals."""
+    from drake_scenes.reach import DrakeOracle
+
+    print(f"{'problem':34} {'strategy':12} {'time s':>7} {'exp':>6} {'cost':>7}  result / stages")
+    tot = {n: [0, 0.0, 0.0] for n in names}     # solved, seconds, cost over the problems all solve
+    rows = []
+    for spec in problems:
+        dom, sc, key = spec.split("/", 2)
+        scene = load_scene(dom, int(sc))
+        state = initial_state(scene)
+        goal = resolve_goal(key, state)
+        oracle = None if fast_facts else DrakeOracle(scene)
+        if oracle is not None:     # each strategy asks its own geometric questions: ask them all first
+            for n in names:
+                agenda_once(state, goal, oracle, STRATEGIES[n], warm_budget)
+        res = {}
+        for n in names:
+            dt, r = agenda_once(state, goal, oracle, STRATEGIES[n], time_budget)
+            res[n] = (dt, r)
+            cost = f"{r.plan.cost:7g}" if r.plan is not None else "      -"
+            why = r.stats.reason if r.stats.reason != "solved" else f"solved, {len(r.plan)} steps"
+            print(f"{spec:34} {n:12} {dt:7.2f} {r.stats.expanded:6d} {cost}  {why}; "
+                  + " | ".join(r.stats.stages), flush=True)
+            tot[n][0] += r.solved
+            tot[n][1] += dt
+        if all(res[n][1].solved for n in names):
+            for n in names:
+                tot[n][2] += res[n][1].plan.cost
+        rows.append(res)
+    both = sum(all(res[n][1].solved for n in names) for res in rows)
+    print(f"summary over {len(problems)} problems ({time_budget:g} s each; cost summed over the {both} all solve):")
+    for n in names:
+        s, t, c = tot[n]
+        print(f"  {n:12} solved {s:2d}/{len(problems)}  time {t:8.2f} s  cost {c:g}")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("problems", nargs="+", help="domain/scene/goal, e.g. factory/1/crates_on_platform")
     ap.add_argument("--time-budget", type=float, default=30.0, help="seconds per search")
     ap.add_argument("--replans", type=int, default=3, help="searches in the ban-and-replan loop (0: none)")
     ap.add_argument("--fast-facts", action="store_true", help="metric stand-in facts (eager) instead of Drake")
+    ap.add_argument("--agenda", action="store_true", help="compare the goal agenda's strategies instead")
+    ap.add_argument("--strategies", default="old,new", help=f"with --agenda: some of {','.join(STRATEGIES)}")
+    ap.add_argument("--warm-budget", type=float, default=10.0, help="with --agenda: seconds of each warm-up run")
     a = ap.parse_args(argv)
+    if a.agenda:
+        compare_agendas(a.problems, a.strategies.split(","), a.time_budget, a.fast_facts, a.warm_budget)
+        return
     print(f"{'problem':34} {'path':5} {'time s':>7} {'exp':>6} {'eval':>6} {'ms/eval':>8}  result")
     for spec in a.problems:
         dom, sc, key = spec.split("/", 2)

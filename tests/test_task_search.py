@@ -5,7 +5,15 @@ from __future__ import annotations
 import pytest
 
 from planners.search_stats import effective_branching_factor
-from planners.task_search import DEFAULT_AGENDA, OLD_AGENDA, Agenda, Priority, WeightedAStar, search, stage_share
+from planners.task_search import (
+    DEFAULT_AGENDA,
+    OLD_AGENDA,
+    Agenda,
+    Priority,
+    WeightedAStar,
+    search,
+    stage_share,
+)
 from tamp.actions.model import model_for
 from tamp.errors import TampError
 from tamp.goals import canonical_goals, ground_goal
