@@ -219,7 +219,7 @@ def _condition_order(state: State, model: ActionModel, parts, policy: Agenda) ->
         plans = []
         for p in parts:
             t = relaxed_task(model).with_goal((p,))
-            plans.append(t.relaxed_plan(state.facts)[1] if t.h_add(state.facts) < INF else set())
+            plans.append(t.relaxed_plan(state.facts)[2] if t.h_add(state.facts) < INF else set())
         shared = [sum(len(plans[i] & plans[j]) for j in range(len(parts)) if j != i) for i in range(len(parts))]
         return sorted(range(len(parts)), key=lambda i: (shared[i], cost[i], i))
     raise TampError(f"unknown agenda order '{policy.order}'; valid: cost, overlap")
