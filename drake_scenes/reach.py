@@ -26,11 +26,11 @@ from pydrake.planning import RobotDiagramBuilder
 from drake_scenes import grasps as gr
 from drake_scenes import robot_model as rm
 from drake_scenes.ik import ArmIK, Attachment, IKSolution
-from drake_scenes.world import World, finish, populate
+from drake_scenes.world import World, finish, populate, printable_absent
 from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
 from tamp.scenes import Scene, support_surface
-from tamp.geometry_oracle import MetricFactTable, placement_pose
+from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
 CODE_VERSION = "reach-1"
@@ -419,17 +419,14 @@ class DrakeOracle:
         the printer made it, as a scene object without one keeps its scene pose."""
         if obj in state.poses or obj not in self.scene.absent or state.holds(ABSENT, obj):
             return state
-        printer = next((n for n in self.scene.poses if self.catalogue[n].has("printer")), None)
-        if printer is None:
-            return state
-        return state.replace(poses={obj: placement_pose(state.replace(add=[("on", obj, printer)]), obj, "on", printer)})
+        pose = printed_pose(state, obj)
+        return state if pose is None else state.replace(poses={obj: pose})
 
     def _present(self, state: State) -> list[str]:
         """The objects standing in `state`'s world: the scene's, plus those printed in it (an
         unprinted one stays parked in the IK world)."""
-        cat = self.catalogue
-        return list(self.scene.poses) + [n for n in self.scene.absent if cat[n].has("printable")
-                                         and not state.holds(ABSENT, n) and n in state.poses]
+        return list(self.scene.poses) + [n for n in printable_absent(self.scene)
+                                         if not state.holds(ABSENT, n) and n in state.poses]
 
     def _known(self, state: State, name: str) -> None:
         if name not in state.poses:

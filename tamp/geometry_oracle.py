@@ -63,6 +63,17 @@ class ReachParams:
     grasp_dz: float = 0.1       # grasp point above an object's base (at most half its height)
 
 
+def printed_pose(state: State, obj: str) -> Pose | None:
+    """Where the 3-D printer makes `obj`: the action model's spot on the printer of `state`
+    (None without a printer). Shared by the static facts' hypotheticals and the Drake oracle,
+    so a question about a printed object and the print step see it at the same spot."""
+    cat = state.catalogue
+    printer = next((n for n in state.objects if cat[n].has("printer")), None)
+    if printer is None:
+        return None
+    return placement_pose(state.replace(add=[(ON, obj, printer)]), obj, ON, printer)
+
+
 def placement_pose(state: State, obj: str, relation: str, support: str, near: str | None = None) -> Pose:
     """The deterministic spot an object takes when set on/in `support` (on a floor: beside `near`).
 

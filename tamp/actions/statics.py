@@ -17,7 +17,7 @@ import dataclasses
 from collections import defaultdict
 
 from tamp.actions.library import HAND
-from tamp.geometry_oracle import FLOOR_LEVELS, GeometricOracle, placement_pose
+from tamp.geometry_oracle import FLOOR_LEVELS, GeometricOracle, placement_pose, printed_pose
 from tamp.state import ABSENT, IN, ON, OPEN, Pose, State
 
 GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
@@ -154,11 +154,11 @@ class StaticFacts:
         if not st.holds(ABSENT, obj):
             return st
         st = st.replace(remove=[(ABSENT, obj)])
-        printer = next((n for n in st.objects if self.cat[n].has("printer")), None)
-        if printer is None or obj in st.poses:
+        pose = None if obj in st.poses else printed_pose(st, obj)
+        if pose is None:
             return st
-        st = st.replace(add=[(ON, obj, printer)])
-        return st.replace(poses={obj: placement_pose(st, obj, ON, printer)})
+        printer = next(n for n in st.objects if self.cat[n].has("printer"))
+        return st.replace(add=[(ON, obj, printer)], poses={obj: pose})
 
     def _put(self, st: State, obj: str, rel: str, support: str) -> State:
         st = self._exists(st, obj)
