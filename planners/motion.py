@@ -48,11 +48,13 @@ from planners.paths import (
 Q_TUCKED = np.array([0.0, -3.0, 2.8, -3.1, math.pi / 2, 0.0])
 ARM_LIMIT = TWO_PI
 DEFAULT_RESOLUTION = 0.02  # planning edge step: m in xy, rad per angle
-# RRTConnect extension lengths (OMPL's default, 0.2 x the space's extent, is ~7.7 on
-# SE(2) x R^6 with +-2 pi joints and made whole-body planning ~25x slower in the 2-D
-# test worlds; None keeps OMPL's default, which measured best for the arm).
-BASE_EXTEND = 1.0
-ARM_EXTEND = None
+# RRTConnect extension lengths. OMPL's default, 0.2 x the space's extent, is ~7.7 on
+# SE(2) x R^6 with +-2 pi joints (whole-body planning ~25x slower in the 2-D test worlds)
+# and ~6.2 rad on the arm: on the queries of real plans (bench/rrt_range.py) 0.5 rad
+# solved 75/76 arm queries against 55/76 in a quarter of the time, and 0.5 m solved
+# 61/79 base queries against 59/79 for 1.0 m, in 15 % less time.
+BASE_EXTEND = 0.5
+ARM_EXTEND = 0.5
 WHOLE_BODY_EXTEND = 1.0
 
 

@@ -249,8 +249,10 @@ def shortcut(path: Path, checker: Checker, seed: int = 0, iterations: int = 50,
         p2 = w[i2] + (w[i2 + 1] - w[i2]) * ((t2 - cum[i2]) / seg[i2])
         if (t2 - t1) - float(np.linalg.norm(p2 - p1)) < 1e-6:
             continue
-        # p1 and p2 lie between checked samples, so check them too.
-        if ec.edge(p1, p2, include_start=True):
+        # p1 and p2 lie between checked samples, so check them too, and the two pieces of the
+        # old edges they cut: a piece is sampled at other points than its whole was, and every
+        # edge of the result must have been checked at the resolution itself.
+        if (ec.edge(p1, p2, include_start=True) and ec.edge(w[i1], p1) and ec.edge(p2, w[i2 + 1])):
             w = _dedupe(np.vstack([w[: i1 + 1], p1, p2, w[i2 + 1:]]))
     return Path(w, stats=path.stats)
 
