@@ -210,16 +210,32 @@ def _dedupe(w: np.ndarray, tol: float = 1e-9) -> np.ndarray:
 
 
 def reduce_vertices(path: Path, checker: Checker, resolution: float = 0.02) -> Path:
-    """Greedy vertex reduction: drop waypoint i+1 whenever i -> i+2 is a valid edge."""
+    """Vertex reduction: from each kept waypoint, jump to the farthest later one it sees by a valid edge.
+
+    The skip is found by doubling, then bisecting (a few edge checks per kept waypoint). The
+    greedy drop-one-at-a-time form checked one ever longer edge per dropped waypoint, which
+    is quadratic in the states checked on the long, finely stepped paths of RRTConnect.
+    """
     ec = _as_checker(checker, resolution)
-    w = list(_dedupe(path.waypoints))
-    i = 0
-    while i < len(w) - 2:
-        if ec.edge(w[i], w[i + 2]):
-            del w[i + 1]
-        else:
-            i += 1
-    return Path(np.array(w), stats=path.stats)
+    w = _dedupe(path.waypoints)
+    n, i, keep = len(w), 0, [0]
+    while i < n - 1:
+        good, bad, step = i + 1, None, 2      # i -> i+1 is an edge of the input path
+        while bad is None and good < n - 1:
+            j = min(i + step, n - 1)
+            if ec.edge(w[i], w[j]):
+                good, step = j, step * 2
+            else:
+                bad = j
+        while bad is not None and bad - good > 1:
+            m = (good + bad) // 2
+            if ec.edge(w[i], w[m]):
+                good = m
+            else:
+                bad = m
+        keep.append(good)
+        i = good
+    return Path(w[keep], stats=path.stats)
 
 
 def shortcut(path: Path, checker: Checker, seed: int = 0, iterations: int = 50,

@@ -33,6 +33,9 @@ from tamp.state import State
 DOCK_LINES = (0.6, 1.0)   # m of straight approach / departure tried when a base query fails (_docked)
 DOCK_TRIES = 3            # at most this many extra RRTConnect queries, each at most DOCK_SECONDS
 DOCK_SECONDS = 1.0
+# The first RRTConnect run of a base query: 1 s solves nearly every base query of real plans that
+# 2 s solves (bench/rrt_range.py logs); a miss tries the docked lines first, then one more run.
+FIRST_BASE_SECONDS = 1.0
 
 # A held bottle or fruit hits the forearm in the tucked posture: these fold the arm a little
 # less (the hand above the chassis, 0.95 m up), compact enough to drive through a doorway.
@@ -172,18 +175,18 @@ class RefinerBase:
             path = rmap.query(geo.q, b, time_limit=self._limit(), seed=self._seed(),
                               simplify_path=self.simplify, stats=st)
         else:
-            path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(), time_limit=self._limit(),
-                             simplify_path=self.simplify, stats=st)
-            if path is None and geo.grasp is not None and "found no path" in st.reason:
-                # carrying (no roadmap): a doorway is a narrow passage that one RRTConnect run
-                # of PER_MOTION_LIMIT misses now and then; one more run with a fresh seed
-                st = PlanStats("base")
-                path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(),
-                                 time_limit=self._limit(), simplify_path=self.simplify, stats=st)
+            path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(),
+                             time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify, stats=st)
         if path is None and "found no path" in st.reason:
             path = self._docked(geo.q, b, valid)
             if path is not None:
                 st.method = "docked:RRTConnect"
+            elif rmap is None:
+                # a doorway is a narrow passage that one short run misses now and then
+                st = PlanStats("base")
+                path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(),
+                                 time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify,
+                                 stats=st)
         self._plan_stats(st, t0)
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
