@@ -500,12 +500,38 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         for op in ops[:i]:
             facts = base.successor(facts, op)
         where = blocker.block(ops[i], facts, tuple(ref.blocked))
+        if where == "in that state" and _never_from_floor(base, state, ops, i, ref):
+            blocker.banned.add((ops[i].name, ops[i].args))
+            where = "everywhere (Drake finds no grasp from the floor even with the neighbours taken away)"
         stats.blocked_in_state = len(blocker.pairs)
         stats.blocked_everywhere = len(blocker.banned) + len(blocker.schemas)
         stats.failures.append(f"step {i + 1} {ops[i]}: {ref.reason} (blocked {where})")
         stats.replans += 1
     result = accepted
     return _done_ik(finish, stats, timed, result, "solved")
+
+
+FLOOR_PICKS = ("pick_up", "pick_up_heavy")
+
+
+def _never_from_floor(base, state, ops, i: int, ref) -> bool:
+    """Whether a floor pick whose grasp IK failed fails wherever its neighbours are: the object
+    still rests where the scene put it (no earlier step touched it) and the oracle finds no grasp
+    there even with every movable thing on that level taken away (the factory's 1.5 m ladder).
+    Such a pick is banned at its first failure instead of after one failure per state."""
+    op = ops[i]
+    if op.name not in FLOOR_PICKS or tuple(ref.blocked[:1]) != ("cannot_grasp",):
+        return False
+    obj, level = op.args[0], op.args[1]
+    # every move of an object ends in a fact about it (held, on / in / near something)
+    moved = any(f[1] == obj and f[0] in (HOLDING, ON, IN, "near") for o in ops[:i] for f in o.add)
+    if state.support_of(obj) != (ON, level) or moved:
+        return False
+    st = base.statics
+    try:
+        return not st.oracle.can_grasp(st.without(state, st.neighbours(state, obj, level, (level,))), obj, level, None)
+    except OutOfTime:
+        return False
 
 
 def _drake_check(ops, facts) -> tuple[int, tuple] | None:

@@ -125,3 +125,30 @@ def test_home1_bottles_plan_and_validate(home1):
     assert set(picks) >= {"bottle_blue", "bottle_red", "bottle_grey"}
     rep = validate_plan(scene, r.refined, goal, symbolic_states(scene, r.plan)[1:])
     assert rep.ok, str(rep)
+
+
+def test_a_floor_pick_no_base_reaches_is_banned_at_its_first_failure(tmp_path):
+    """factory/2: the 1.5 m ladder is out of reach from the floor even alone, so its failed pick is
+    banned everywhere at once; the stool's failure (reachable once alone) stays a per-state one,
+    and so does the ladder's after an earlier step moved it."""
+    from planners.motion_plan import RefinementFailure
+    from planners.tamp_search import _never_from_floor
+    from tamp.plan import Step
+
+    scene = load_scene("factory", 2)
+    state = initial_state(scene)
+    base = ActionModel(state, DrakeOracle(scene, cache=tmp_path), lazy_geometry=True)
+    ops = {(o.name, o.args): o for o in base.operators}
+
+    def failed(obj: str) -> RefinementFailure:
+        return RefinementFailure(0, Step("pick_up", (obj, "floor"), 2.0), f"IK found no grasp for {obj}",
+                                 ["cannot_grasp", obj, "floor"])
+
+    ladder, stool = ops[("pick_up", ("ladder", "floor"))], ops[("pick_up", ("stool", "floor"))]
+    assert _never_from_floor(base, state, [ladder], 0, failed("ladder"))
+    assert not _never_from_floor(base, state, [stool], 0, failed("stool"))
+    pushed = next(o for o in base.operators if o.args[:1] == ("ladder",) and any(
+        f[0] == ON and f[1] == "ladder" for f in o.add))
+    assert not _never_from_floor(base, state, [pushed, ladder], 1, failed("ladder"))
+    motion = RefinementFailure(0, Step("pick_up", ("ladder", "floor"), 2.0), "no arm path", ["no_arm_path"])
+    assert not _never_from_floor(base, state, [ladder], 0, motion)
