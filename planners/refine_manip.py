@@ -710,7 +710,18 @@ class ManipMixin:
             if fam == "operate":
                 segs.append(self._hold(geo, OPERATE_SECONDS))
         s, geo = self.travel_arm(geo, st_ik)
+        self._clear_at_end(step, geo)
         return segs + s, geo
+
+    def _clear_at_end(self, step: Step, geo: GeoState) -> None:
+        """The robot must end a manipulation touching nothing on the real geometry (what the
+        validator checks after every step): a retreat that ends inside what was just put down
+        (a paper stuck on the wall, modelled as a slab) fails here, and `manipulate` tries
+        another base, instead of the whole plan failing validation after it was refined."""
+        self.val.sync(geo, geo.grasp)
+        if not self.val.free(geo.q, geo.level_z):
+            raise StepFailure(f"the robot still touches something at the end of {step} (real geometry)",
+                              ("no_retreat", step.args[0]))
 
     def _lift_off(self, geo: GeoState, st_ik: State, q_sol: np.ndarray, up: np.ndarray, back: np.ndarray,
                   grasp: Grasp, touch: Sequence[str], obj: str) -> tuple[list, GeoState]:
