@@ -181,7 +181,10 @@ class FastChecker:
             _SELF.append(_SelfWorld())
         self._self = _SELF[0]
         self._memo: dict[bytes, bool] = {}
-        self._last_X_WG: RigidTransform | None = None
+        self._last_set: tuple[np.ndarray, float] | None = None
+        self._plant, self._instance = w.plant, w.robot.model_instance
+        self._slots9, self._slot_level = w._robot_slots[:9], w._robot_slots[9]
+        self._robot_v = np.array(w.plant.GetPositions(self._pc, self._instance))
         self._apply_filters()
 
     # --- world changes --------------------------------------------------------------
@@ -233,8 +236,10 @@ class FastChecker:
         for g in self._held_ids:
             sg.RemoveGeometry(self._sgc_mut, self._source, g)
         self._held_ids = []
-        if self.held is not None and self._last_X_WG is not None:
-            X_WO = self._last_X_WG @ self.held.X_GO
+        if self.held is not None and self._last_set is not None:
+            # released where the last checked configuration left it
+            self.world.set_robot(self._last_set[0], self._last_set[1], self.context)
+            X_WO = self.world.gripper_pose(self.context) @ self.held.X_GO
             released = [(self.held.name, X_WO)] + [(r, X_WO @ X) for r, X in self.held.riders]
             for n, X in released:
                 self._stage_ids[n] = self._register(self._stage_frame, n, X)
@@ -280,9 +285,13 @@ class FastChecker:
 
     # --- queries --------------------------------------------------------------------
     def _set(self, q9: np.ndarray, level: float) -> None:
-        self.world.set_robot(q9, level, self.context)
+        # world.set_robot without its checks and allocations (this runs for every state checked)
+        v = self._robot_v
+        v[self._slots9] = q9
+        v[self._slot_level] = level
+        self._plant.SetPositions(self._pc, self._instance, v)
         if self.held is not None:
-            self._last_X_WG = self.world.gripper_pose(self.context)
+            self._last_set = (q9.copy(), level)
 
     def self_free(self, arm: Sequence[float]) -> bool:
         """Robot self-collision only (memoised by the exact arm configuration)."""

@@ -96,3 +96,25 @@ def test_refinement_validates_or_names_what_to_block(domain, goal_name, objects)
         assert 0 <= r.step_index < len(plan.steps) and r.step == plan.steps[r.step_index]
         assert r.reason and r.blocked, str(r)
         assert len(r.partial) == r.step_index
+
+
+def test_a_manipulation_ending_in_contact_fails_where_it_ends():
+    """The validator checks the robot after every step on the real geometry with nothing ignored;
+    the refiner checks the same at the end of a manipulation (so another base is tried there,
+    not the whole plan refined, simplified and then rejected)."""
+    import time
+
+    from drake_scenes.reach import DrakeOracle
+    from planners.refine import Refiner
+    from planners.refine_common import StepFailure
+    from planners.refine_worlds import initial_geo
+
+    scene = load_scene("home", 1)
+    ref = Refiner(scene, DrakeOracle(scene, cache=False), 0, time.perf_counter() + 30.0, False, None)
+    geo = initial_geo(scene)
+    step = Step("pick_up", ("chair", "floor"), 2.0)
+    ref._clear_at_end(step, geo)          # the start pose touches nothing
+    chair = geo.poses["chair"]
+    inside = geo.with_q((chair.x, chair.y) + tuple(geo.q[2:]))
+    with pytest.raises(StepFailure, match="touches something at the end"):
+        ref._clear_at_end(step, inside)
