@@ -9,6 +9,7 @@ with the arm tucked) and runs fixed-base IK from each.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -35,6 +36,7 @@ from drake_scenes.grasps import ToolTarget
 
 MAX_MAJOR_ITERATIONS = 60
 MIN_DISTANCE = 0.01
+MAX_REPAIRS = 4  # stage-2 repairs per whole-body reach (see ArmIK.reach)
 RING_RADII = (0.55, 0.7, 0.85, 0.45)  # arm mount to target, metres; nearest-to-ideal first
 # Seeds for fixed-base IK: ready pose, then elbow-up variants reaching high and low.
 ARM_SEEDS = (
@@ -196,22 +198,11 @@ class ArmIK:
         and it seldom succeeds; callers that try many bases leave it for a last pass)."""
         t0 = time.perf_counter()
         base = tuple(float(v) for v in base)
-        colliding: list[np.ndarray] = []
-        for stage in ((1, 2) if repair else (1,)):
-            # Stage 2 only runs when stage 1 reached the target but touched something;
-            # it starts from that solution.
-            stage_seeds = list(seeds) if stage == 1 else colliding[:1] + list(seeds[:1])
-            if stage == 2 and not colliding:
-                break
-            for seed in stage_seeds:
-                q_arm = self._solve_once(target, base, level_z, seed, with_distance=(stage == 2))
-                if q_arm is None:
-                    continue
-                if not self._hits(self.plant_context, np.r_[base, q_arm], level_z):
-                    return IKSolution(base, float(level_z), tuple(float(v) for v in q_arm), target.label,
-                                      stage, time.perf_counter() - t0)
-                colliding.append(q_arm)
-        return None
+        sol, hit = self._stage1(target, base, level_z, seeds)
+        if sol is None and repair and hit is not None:
+            # Stage 2 starts from the posture that reached the target touching something.
+            sol = self._repair(target, base, level_z, (hit, seeds[0]))
+        return None if sol is None else dataclasses.replace(sol, seconds=time.perf_counter() - t0)
 
     def _solve_once(self, target: ToolTarget, base: tuple, level_z: float, seed: np.ndarray,
                     with_distance: bool) -> np.ndarray | None:
@@ -267,11 +258,17 @@ class ArmIK:
     def reach(self, targets: Sequence[ToolTarget], level_z: float, seed: int = 0,
               ignore: Sequence = (), bases: Iterable[tuple[float, float, float]] | None = None,
               allowed: Callable[[float, float], bool] | None = None, max_bases: int = 8,
-              extension: float = 0.0, repair: bool = True) -> IKSolution | None:
+              extension: float = 0.0, repair: bool = True, repairs: int = MAX_REPAIRS) -> IKSolution | None:
         """Whole-body reach: base poses on a ring around the targets, then fixed-base IK.
 
+        Every (base, target) pair gets the cheap stage 1; the minimum-distance repair (stage 2,
+        ~15x the cost) runs for the first ``repairs`` pairs whose stage 1 reached the target
+        but touched something, as they come (the same order as repairing every one). A "no"
+        is thus budgeted: no base of the ring reached without contact, and the first
+        ``repairs`` contacts could not be repaired (in cramped spots, a sheet deep inside a
+        toolbox, every posture touches, and repairing each was ~80 % of the time).
         ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it);
-        ``repair``: see solve_fixed_base."""
+        ``repair``: False runs stage 1 only."""
         if not targets:
             return None
         t0 = time.perf_counter()
@@ -282,17 +279,49 @@ class ArmIK:
                 radii = tuple(r + 0.85 * extension for r in RING_RADII)
                 bases = self.base_ring(centre[:2], level_z, np.random.default_rng(seed), count=max_bases,
                                        radii=radii, allowed=allowed)
+            repairs_left = max(0, repairs) if repair else 0
             for base in bases:
+                base = tuple(float(v) for v in base)
                 for target in targets:
                     # Aim the shoulder at the target: a yawed seed converges in fewer iterations.
                     seeds = [self._aimed_seed(s, base, target) for s in ARM_SEEDS]
-                    sol = self.solve_fixed_base(target, base, level_z, seeds, repair)
+                    sol, hit = self._stage1(target, base, level_z, seeds)
+                    if sol is None and hit is not None and repairs_left > 0:
+                        repairs_left -= 1
+                        sol = self._repair(target, base, level_z, (hit, seeds[0]))
                     if sol is not None:
-                        return IKSolution(sol.base, sol.level_z, sol.arm_q, sol.target, sol.stage,
-                                          time.perf_counter() - t0)
+                        return dataclasses.replace(sol, seconds=time.perf_counter() - t0)
             return None
         finally:
             self.ignore(())
+
+    def _repair(self, target: ToolTarget, base: tuple, level_z: float,
+                seeds: Sequence[np.ndarray]) -> IKSolution | None:
+        """Stage 2: IK under a minimum-distance constraint from each seed (a touching posture first)."""
+        t0 = time.perf_counter()
+        for seed in seeds:
+            q_arm = self._solve_once(target, base, level_z, seed, with_distance=True)
+            if q_arm is not None and not self._hits(self.plant_context, np.r_[base, q_arm], level_z):
+                return IKSolution(base, float(level_z), tuple(float(v) for v in q_arm), target.label,
+                                  2, time.perf_counter() - t0)
+        return None
+
+    def _stage1(self, target: ToolTarget, base: tuple, level_z: float,
+                seeds: Sequence[np.ndarray]) -> tuple[IKSolution | None, np.ndarray | None]:
+        """Stage 1 from each seed: a collision-free solution, else the first posture that
+        reached the target touching something (None when no seed reached it)."""
+        t0 = time.perf_counter()
+        hit = None
+        for seed in seeds:
+            q_arm = self._solve_once(target, base, level_z, seed, with_distance=False)
+            if q_arm is None:
+                continue
+            if not self._hits(self.plant_context, np.r_[base, q_arm], level_z):
+                return IKSolution(base, float(level_z), tuple(float(v) for v in q_arm), target.label,
+                                  1, time.perf_counter() - t0), None
+            if hit is None:
+                hit = q_arm
+        return None, hit
 
     @staticmethod
     def _aimed_seed(seed: np.ndarray, base: Sequence[float], target: ToolTarget) -> np.ndarray:
