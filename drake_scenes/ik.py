@@ -103,8 +103,9 @@ class ArmIK:
         self._solver = SnoptSolver()
         if not self._solver.available():
             raise RuntimeError("SNOPT is not available in this drake build; ArmIK needs it")
-        self._options = SolverOptions()
-        self._options.SetOption(self._solver.solver_id(), "Major iterations limit", int(max_iterations))
+        self._options_by_cap: dict[int, SolverOptions] = {}
+        self._options = self._solver_options(max_iterations)
+        self._active = self._options  # the options of the solve in progress (reach may cap lower)
         self._robot_ids = [g for i in plant.GetBodyIndices(robot.model_instance)
                            for g in plant.GetCollisionGeometriesForBody(plant.get_body(i))]
         base_ids = list(plant.GetCollisionGeometriesForBody(robot.base_body))
@@ -127,6 +128,15 @@ class ArmIK:
         self._attached: list = []
         self._q_world = np.array(plant.GetPositions(self.plant_context))
         self._transient: list = []
+
+    def _solver_options(self, iterations: int) -> SolverOptions:
+        """SNOPT options capping the major iterations at ``iterations`` (one per cap, reused)."""
+        opts = self._options_by_cap.get(int(iterations))
+        if opts is None:
+            opts = SolverOptions()
+            opts.SetOption(self._solver.solver_id(), "Major iterations limit", int(iterations))
+            self._options_by_cap[int(iterations)] = opts
+        return opts
 
     def set_world_positions(self, q: Sequence[float]) -> None:
         """Positions of every plant joint (robot entries are overwritten per solve)."""
@@ -223,7 +233,7 @@ class ArmIK:
                                                 nb_B=np.array(v_tool), angle_lower=lo, angle_upper=hi)
         if with_distance:
             ik.AddMinimumDistanceLowerBoundConstraint(self.min_distance, 0.02)
-        result = self._solver.Solve(prog, q0, self._options)
+        result = self._solver.Solve(prog, q0, self._active)
         if not result.is_success():
             return None
         q_sol = result.GetSolution(q)
@@ -258,7 +268,8 @@ class ArmIK:
     def reach(self, targets: Sequence[ToolTarget], level_z: float, seed: int = 0,
               ignore: Sequence = (), bases: Iterable[tuple[float, float, float]] | None = None,
               allowed: Callable[[float, float], bool] | None = None, max_bases: int = 8,
-              extension: float = 0.0, repair: bool = True, repairs: int = MAX_REPAIRS) -> IKSolution | None:
+              extension: float = 0.0, repair: bool = True, repairs: int = MAX_REPAIRS,
+              iterations: int | None = None) -> IKSolution | None:
         """Whole-body reach: base poses on a ring around the targets, then fixed-base IK.
 
         Every (base, target) pair gets the cheap stage 1; the minimum-distance repair (stage 2,
@@ -268,11 +279,13 @@ class ArmIK:
         ``repairs`` contacts could not be repaired (in cramped spots, a sheet deep inside a
         toolbox, every posture touches, and repairing each was ~80 % of the time).
         ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it);
-        ``repair``: False runs stage 1 only."""
+        ``repair``: False runs stage 1 only; ``iterations``: SNOPT's major-iteration cap for
+        this call (None: the instance's)."""
         if not targets:
             return None
         t0 = time.perf_counter()
         self.ignore(ignore)
+        self._active = self._solver_options(iterations) if iterations else self._options
         try:
             centre = np.mean([t.centre for t in targets], axis=0)
             if bases is None:
@@ -294,6 +307,7 @@ class ArmIK:
             return None
         finally:
             self.ignore(())
+            self._active = self._options
 
     def _repair(self, target: ToolTarget, base: tuple, level_z: float,
                 seeds: Sequence[np.ndarray]) -> IKSolution | None:

@@ -33,12 +33,16 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-2"  # 2: a budget of stage-2 repairs per reach (ik.MAX_REPAIRS)
+CODE_VERSION = "reach-3"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
 WALL_PLACE_HEIGHT = 1.0
 MAX_SPOTS = 4  # place spots tried per question (the action model's spot first)
+# SNOPT major iterations per fact solve: a solve that converges does so in a few (~1.7 ms
+# against ~17 ms for one that fails at the refiners' 60), and on the 364 facts of factory 6, 7,
+# 8 and 10 a cap of 20 gave the same answers as 60 in 70 % of the time.
+FACT_ITERATIONS = 20
 
 
 def cache_dir() -> Path:
@@ -292,7 +296,7 @@ class DrakeOracle:
         try:
             self._last = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore,
                                   allowed=self._allowed(lvl), max_bases=max_bases or self.max_bases,
-                                  extension=max(0.0, stick - gr.STICK_GRIP))
+                                  extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS)
         finally:
             if stick:
                 ik.detach()
