@@ -144,7 +144,10 @@ class StaticFacts:
 
     # -- geometric facts on hypothetical states -----------------------------------------
     def _spot(self, st: State, obj: str, rel: str, support: str) -> Pose:
-        if self._home.get(obj) == (rel, support) and obj in self.state.poses:
+        # The scene pose only while the support stands where the scene put it: a nail at home
+        # in a toolbox moved onto the floor is in the toolbox there, not floating where it was.
+        if (self._home.get(obj) == (rel, support) and obj in self.state.poses
+                and st.poses.get(support) == self.state.poses.get(support)):
             return self.state.poses[obj]
         return placement_pose(st, obj, rel, support)
 
