@@ -43,6 +43,10 @@ MAX_SPOTS = 4  # place spots tried per question (the action model's spot first)
 # against ~17 ms for one that fails at the refiners' 60), and on the 364 facts of factory 6, 7,
 # 8 and 10 a cap of 20 gave the same answers as 60 in 70 % of the time.
 FACT_ITERATIONS = 20
+# IK worlds kept per oracle (one per state digest, ~7 MB and ~0.1 s to build each): factory/8's
+# search asks about ~46 hypothetical states in turn, and with 4 kept it built 131 worlds (13 s
+# of its 39 s of facts).
+IK_WORLDS = 32
 
 
 def cache_dir() -> Path:
@@ -117,7 +121,7 @@ class DrakeOracle:
     """
 
     def __init__(self, scene: Scene, cache: bool | str | Path = True, seed: int = 0,
-                 max_bases: int = 8, worlds: int = 4) -> None:
+                 max_bases: int = 8, worlds: int = IK_WORLDS) -> None:
         self.scene = scene
         self.catalogue: Catalogue = scene.catalogue
         self.seed = seed
