@@ -36,7 +36,7 @@ from drake_scenes.grasps import ToolTarget
 
 MAX_MAJOR_ITERATIONS = 60
 MIN_DISTANCE = 0.01
-MAX_REPAIRS = 4  # stage-2 repairs per whole-body reach (see ArmIK.reach)
+MAX_REPAIRS = 8  # stage-2 repairs per whole-body reach (see ArmIK.reach; home/1's blue bottle needs 7)
 RING_RADII = (0.55, 0.7, 0.85, 0.45)  # arm mount to target, metres; nearest-to-ideal first
 # Seeds for fixed-base IK: ready pose, then elbow-up variants reaching high and low.
 ARM_SEEDS = (
@@ -269,7 +269,7 @@ class ArmIK:
               ignore: Sequence = (), bases: Iterable[tuple[float, float, float]] | None = None,
               allowed: Callable[[float, float], bool] | None = None, max_bases: int = 8,
               extension: float = 0.0, repair: bool = True, repairs: int = MAX_REPAIRS,
-              iterations: int | None = None) -> IKSolution | None:
+              iterations: int | None = None, arm_seeds: Sequence[np.ndarray] = ARM_SEEDS) -> IKSolution | None:
         """Whole-body reach: base poses on a ring around the targets, then fixed-base IK.
 
         Every (base, target) pair gets the cheap stage 1; the minimum-distance repair (stage 2,
@@ -280,7 +280,7 @@ class ArmIK:
         toolbox, every posture touches, and repairing each was ~80 % of the time).
         ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it);
         ``repair``: False runs stage 1 only; ``iterations``: SNOPT's major-iteration cap for
-        this call (None: the instance's)."""
+        this call (None: the instance's); ``arm_seeds``: the arm postures stage 1 starts from."""
         if not targets:
             return None
         t0 = time.perf_counter()
@@ -297,7 +297,7 @@ class ArmIK:
                 base = tuple(float(v) for v in base)
                 for target in targets:
                     # Aim the shoulder at the target: a yawed seed converges in fewer iterations.
-                    seeds = [self._aimed_seed(s, base, target) for s in ARM_SEEDS]
+                    seeds = [self._aimed_seed(s, base, target) for s in arm_seeds]
                     sol, hit = self._stage1(target, base, level_z, seeds)
                     if sol is None and hit is not None and repairs_left > 0:
                         repairs_left -= 1
