@@ -25,7 +25,7 @@ from pydrake.planning import RobotDiagramBuilder
 
 from drake_scenes import grasps as gr
 from drake_scenes import robot_model as rm
-from drake_scenes.ik import ARM_SEEDS, ArmIK, Attachment, IKSolution
+from drake_scenes.ik import ArmIK, Attachment, IKSolution
 from drake_scenes.world import World, finish, populate, printable_absent
 from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
@@ -33,7 +33,7 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-5"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 4: FACT_SEEDS; 5: 8 repairs
+CODE_VERSION = "reach-6"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
@@ -43,10 +43,6 @@ MAX_SPOTS = 4  # place spots tried per question (the action model's spot first)
 # against ~17 ms for one that fails at the refiners' 60), and on the 364 facts of factory 6, 7,
 # 8 and 10 a cap of 20 gave the same answers as 60 in 70 % of the time.
 FACT_ITERATIONS = 20
-# Arm seeds per fact solve (ik.ARM_SEEDS' first three): on the 223 facts of factory 7 and 10 the
-# fourth seed never gave the first collision-free solution (0 of 93; the first three: 63, 25, 5)
-# and was tried 965 times.
-FACT_SEEDS = 3
 # IK worlds kept per oracle (one per state digest, ~7 MB and ~0.1 s to build each): factory/8's
 # search asks about ~46 hypothetical states in turn, and with 4 kept it built 131 worlds (13 s
 # of its 39 s of facts).
@@ -304,8 +300,7 @@ class DrakeOracle:
         try:
             self._last = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore,
                                   allowed=self._allowed(lvl), max_bases=max_bases or self.max_bases,
-                                  extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS,
-                                  arm_seeds=ARM_SEEDS[:FACT_SEEDS])
+                                  extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS)
         finally:
             if stick:
                 ik.detach()
