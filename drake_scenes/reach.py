@@ -33,12 +33,20 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-1"
+CODE_VERSION = "reach-6"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
 WALL_PLACE_HEIGHT = 1.0
 MAX_SPOTS = 4  # place spots tried per question (the action model's spot first)
+# SNOPT major iterations per fact solve: a solve that converges does so in a few (~1.7 ms
+# against ~17 ms for one that fails at the refiners' 60), and on the 364 facts of factory 6, 7,
+# 8 and 10 a cap of 20 gave the same answers as 60 in 70 % of the time.
+FACT_ITERATIONS = 20
+# IK worlds kept per oracle (one per state digest, ~7 MB and ~0.1 s to build each): factory/8's
+# search asks about ~46 hypothetical states in turn, and with 4 kept it built 131 worlds (13 s
+# of its 39 s of facts).
+IK_WORLDS = 32
 
 
 def cache_dir() -> Path:
@@ -113,7 +121,7 @@ class DrakeOracle:
     """
 
     def __init__(self, scene: Scene, cache: bool | str | Path = True, seed: int = 0,
-                 max_bases: int = 8, worlds: int = 4) -> None:
+                 max_bases: int = 8, worlds: int = IK_WORLDS) -> None:
         self.scene = scene
         self.catalogue: Catalogue = scene.catalogue
         self.seed = seed
@@ -292,7 +300,7 @@ class DrakeOracle:
         try:
             self._last = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore,
                                   allowed=self._allowed(lvl), max_bases=max_bases or self.max_bases,
-                                  extension=max(0.0, stick - gr.STICK_GRIP))
+                                  extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS)
         finally:
             if stick:
                 ik.detach()
