@@ -182,9 +182,6 @@ class FastChecker:
         self._self = _SELF[0]
         self._memo: dict[bytes, bool] = {}
         self._last_set: tuple[np.ndarray, float] | None = None
-        self._plant, self._instance = w.plant, w.robot.model_instance
-        self._slots9, self._slot_level = w._robot_slots[:9], w._robot_slots[9]
-        self._robot_v = np.array(w.plant.GetPositions(self._pc, self._instance))
         self._apply_filters()
 
     # --- world changes --------------------------------------------------------------
@@ -285,11 +282,7 @@ class FastChecker:
 
     # --- queries --------------------------------------------------------------------
     def _set(self, q9: np.ndarray, level: float) -> None:
-        # world.set_robot without its checks and allocations (this runs for every state checked)
-        v = self._robot_v
-        v[self._slots9] = q9
-        v[self._slot_level] = level
-        self._plant.SetPositions(self._pc, self._instance, v)
+        self.world.set_robot(q9, level, plant_context=self._pc)
         if self.held is not None:
             self._last_set = (q9.copy(), level)
 

@@ -105,7 +105,6 @@ class ArmIK:
             raise RuntimeError("SNOPT is not available in this drake build; ArmIK needs it")
         self._options_by_cap: dict[int, SolverOptions] = {}
         self._options = self._solver_options(max_iterations)
-        self._active = self._options  # the options of the solve in progress (reach may cap lower)
         self._robot_ids = [g for i in plant.GetBodyIndices(robot.model_instance)
                            for g in plant.GetCollisionGeometriesForBody(plant.get_body(i))]
         base_ids = list(plant.GetCollisionGeometriesForBody(robot.base_body))
@@ -208,14 +207,14 @@ class ArmIK:
         and it seldom succeeds; callers that try many bases leave it for a last pass)."""
         t0 = time.perf_counter()
         base = tuple(float(v) for v in base)
-        sol, hit = self._stage1(target, base, level_z, seeds)
+        sol, hit = self._stage1(target, base, level_z, seeds, self._options)
         if sol is None and repair and hit is not None:
             # Stage 2 starts from the posture that reached the target touching something.
-            sol = self._repair(target, base, level_z, (hit, seeds[0]))
+            sol = self._repair(target, base, level_z, (hit, seeds[0]), self._options)
         return None if sol is None else dataclasses.replace(sol, seconds=time.perf_counter() - t0)
 
     def _solve_once(self, target: ToolTarget, base: tuple, level_z: float, seed: np.ndarray,
-                    with_distance: bool) -> np.ndarray | None:
+                    with_distance: bool, options: SolverOptions) -> np.ndarray | None:
         plant, robot = self.plant, self.robot
         ik = InverseKinematics(plant, self.plant_context, with_joint_limits=True)
         q = ik.q()
@@ -233,7 +232,7 @@ class ArmIK:
                                                 nb_B=np.array(v_tool), angle_lower=lo, angle_upper=hi)
         if with_distance:
             ik.AddMinimumDistanceLowerBoundConstraint(self.min_distance, 0.02)
-        result = self._solver.Solve(prog, q0, self._active)
+        result = self._solver.Solve(prog, q0, options)
         if not result.is_success():
             return None
         q_sol = result.GetSolution(q)
@@ -285,7 +284,7 @@ class ArmIK:
             return None
         t0 = time.perf_counter()
         self.ignore(ignore)
-        self._active = self._solver_options(iterations) if iterations else self._options
+        options = self._solver_options(iterations) if iterations else self._options
         try:
             centre = np.mean([t.centre for t in targets], axis=0)
             if bases is None:
@@ -298,36 +297,35 @@ class ArmIK:
                 for target in targets:
                     # Aim the shoulder at the target: a yawed seed converges in fewer iterations.
                     seeds = [self._aimed_seed(s, base, target) for s in ARM_SEEDS]
-                    sol, hit = self._stage1(target, base, level_z, seeds)
+                    sol, hit = self._stage1(target, base, level_z, seeds, options)
                     if sol is None and hit is not None and repairs_left > 0:
                         repairs_left -= 1
-                        sol = self._repair(target, base, level_z, (hit, seeds[0]))
+                        sol = self._repair(target, base, level_z, (hit, seeds[0]), options)
                     if sol is not None:
                         return dataclasses.replace(sol, seconds=time.perf_counter() - t0)
             return None
         finally:
             self.ignore(())
-            self._active = self._options
 
     def _repair(self, target: ToolTarget, base: tuple, level_z: float,
-                seeds: Sequence[np.ndarray]) -> IKSolution | None:
+                seeds: Sequence[np.ndarray], options: SolverOptions) -> IKSolution | None:
         """Stage 2: IK under a minimum-distance constraint from each seed (a touching posture first)."""
         t0 = time.perf_counter()
         for seed in seeds:
-            q_arm = self._solve_once(target, base, level_z, seed, with_distance=True)
+            q_arm = self._solve_once(target, base, level_z, seed, True, options)
             if q_arm is not None and not self._hits(self.plant_context, np.r_[base, q_arm], level_z):
                 return IKSolution(base, float(level_z), tuple(float(v) for v in q_arm), target.label,
                                   2, time.perf_counter() - t0)
         return None
 
-    def _stage1(self, target: ToolTarget, base: tuple, level_z: float,
-                seeds: Sequence[np.ndarray]) -> tuple[IKSolution | None, np.ndarray | None]:
+    def _stage1(self, target: ToolTarget, base: tuple, level_z: float, seeds: Sequence[np.ndarray],
+                options: SolverOptions) -> tuple[IKSolution | None, np.ndarray | None]:
         """Stage 1 from each seed: a collision-free solution, else the first posture that
         reached the target touching something (None when no seed reached it)."""
         t0 = time.perf_counter()
         hit = None
         for seed in seeds:
-            q_arm = self._solve_once(target, base, level_z, seed, with_distance=False)
+            q_arm = self._solve_once(target, base, level_z, seed, False, options)
             if q_arm is None:
                 continue
             if not self._hits(self.plant_context, np.r_[base, q_arm], level_z):

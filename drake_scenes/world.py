@@ -109,6 +109,8 @@ class World:
         ours = list(self.robot.base_arm_q_indices) + [self.robot.level_q_index]
         self._robot_slots = np.array([list(inst).index(i) for i in ours])
         self._nq_robot = len(inst)
+        self._slots9, self._slot_level = self._robot_slots[:9], int(self._robot_slots[9])
+        self._robot_v = np.zeros(self._nq_robot)
 
     # --- contexts -----------------------------------------------------------------
     def new_context(self) -> Context:
@@ -126,15 +128,17 @@ class World:
         return self.scene_graph.get_query_output_port().Eval(self.scene_graph.GetMyContextFromRoot(ctx))
 
     # --- robot --------------------------------------------------------------------
-    def set_robot(self, q9: Sequence[float], level: float = 0.0, context: Context | None = None) -> None:
-        """Set the robot's (x, y, yaw, 6 arm joints) and level height in a context."""
+    def set_robot(self, q9: Sequence[float], level: float = 0.0, context: Context | None = None,
+                  plant_context: Context | None = None) -> None:
+        """Set the robot's (x, y, yaw, 6 arm joints) and level height in a context (or straight in
+        its plant context, which a caller checking many configurations keeps at hand)."""
         q = np.asarray(q9, dtype=float).reshape(-1)
         if q.shape != (9,):
             raise ValueError(f"q9 must have 9 entries (x, y, yaw, 6 arm joints), got {q.shape[0]}")
-        v = np.empty(self._nq_robot)
-        v[self._robot_slots[:9]] = q
-        v[self._robot_slots[9]] = level
-        self.plant.SetPositions(self.plant_context(context), self.robot.model_instance, v)
+        v = self._robot_v        # SetPositions copies it
+        v[self._slots9] = q
+        v[self._slot_level] = level
+        self.plant.SetPositions(plant_context or self.plant_context(context), self.robot.model_instance, v)
 
     def robot_q(self, context: Context | None = None) -> tuple[np.ndarray, float]:
         """The robot's (q9, level) in a context."""

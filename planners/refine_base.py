@@ -175,8 +175,7 @@ class RefinerBase:
             path = rmap.query(geo.q, b, time_limit=self._limit(), seed=self._seed(),
                               simplify_path=self.simplify, stats=st)
         else:
-            path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(),
-                             time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify, stats=st)
+            path = self._short_base_run(geo, b, valid, st)
         if path is None and "found no path" in st.reason:
             path = self._docked(geo.q, b, valid)
             if path is not None:
@@ -184,13 +183,16 @@ class RefinerBase:
             elif rmap is None:
                 # a doorway is a narrow passage that one short run misses now and then
                 st = PlanStats("base")
-                path = plan_base(geo.q, b, valid, self.bounds, arm=geo.arm, seed=self._seed(),
-                                 time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify,
-                                 stats=st)
+                path = self._short_base_run(geo, b, valid, st)
         self._plan_stats(st, t0)
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
         return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
+
+    def _short_base_run(self, geo: GeoState, base: np.ndarray, valid: Callable, st: PlanStats) -> Path | None:
+        """One RRTConnect base query of at most FIRST_BASE_SECONDS, with a fresh seed."""
+        return plan_base(geo.q, base, valid, self.bounds, arm=geo.arm, seed=self._seed(),
+                         time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify, stats=st)
 
     def _docked(self, start: np.ndarray, goal_base: np.ndarray, valid: Callable) -> Path | None:
         """A base path whose last (or first) stretch is straight along the goal's (start's) heading:

@@ -12,6 +12,7 @@ write and read the plan file documented in docs/plan_schema.md.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -30,7 +31,7 @@ from tamp.geometry_oracle import FLOOR_LEVELS
 from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.scenes import Scene
-from tamp.state import HOLDING, IN, ON, OPEN, ROBOT_ON
+from tamp.state import HOLDING, IN, NEAR, ON, OPEN, ROBOT_ON
 
 PLAN_FORMAT = "toolnet-tamp-plan"
 PLAN_VERSION = 1
@@ -254,8 +255,10 @@ class _Blocker:
     strikes: dict = field(default_factory=dict)
     _view: BlockedModel | None = None
 
-    def block(self, op, facts: frozenset, why: tuple[str, ...]) -> str:
-        """Block `op` for the failure `why` (RefinementFailure.blocked); says where it is blocked."""
+    def block(self, op, facts: frozenset, why: tuple[str, ...], out_of_reach=None) -> str:
+        """Block `op` for the failure `why` (RefinementFailure.blocked); says where it is blocked.
+        `out_of_reach` (a callable, asked only for a failure that would be blocked state by state):
+        whether no state can make this grounding refine (`_never_from_floor`)."""
         kind = why[0] if why else ""
         key = (op.name, op.args)
         if kind == "unrefinable" and len(why) == 2 and why[1] == op.name:
@@ -284,6 +287,9 @@ class _Blocker:
             if self.strikes[key] >= limit:
                 self.banned.add(key)
                 return "everywhere"
+        if out_of_reach is not None and out_of_reach():
+            self.banned.add(key)
+            return "everywhere (Drake finds no grasp from the floor even with the neighbours taken away)"
         return "in that state"
 
     def view(self, base) -> BlockedModel:
@@ -499,10 +505,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         facts = state.facts
         for op in ops[:i]:
             facts = base.successor(facts, op)
-        where = blocker.block(ops[i], facts, tuple(ref.blocked))
-        if where == "in that state" and _never_from_floor(base, state, ops, i, ref):
-            blocker.banned.add((ops[i].name, ops[i].args))
-            where = "everywhere (Drake finds no grasp from the floor even with the neighbours taken away)"
+        where = blocker.block(ops[i], facts, tuple(ref.blocked),
+                              out_of_reach=functools.partial(_never_from_floor, base, state, ops, i, ref))
         stats.blocked_in_state = len(blocker.pairs)
         stats.blocked_everywhere = len(blocker.banned) + len(blocker.schemas)
         stats.failures.append(f"step {i + 1} {ops[i]}: {ref.reason} (blocked {where})")
@@ -524,7 +528,7 @@ def _never_from_floor(base, state, ops, i: int, ref) -> bool:
         return False
     obj, level = op.args[0], op.args[1]
     # every move of an object ends in a fact about it (held, on / in / near something)
-    moved = any(f[1] == obj and f[0] in (HOLDING, ON, IN, "near") for o in ops[:i] for f in o.add)
+    moved = any(f[1] == obj and f[0] in (HOLDING, ON, IN, NEAR) for o in ops[:i] for f in o.add)
     if state.support_of(obj) != (ON, level) or moved:
         return False
     st = base.statics

@@ -24,9 +24,9 @@ def solves(monkeypatch):
     counts = {"stage1": 0, "stage2": 0}
     real = ikm.ArmIK._solve_once
 
-    def counted(self, target, base, level_z, seed, with_distance):
+    def counted(self, target, base, level_z, seed, with_distance, options):
         counts["stage2" if with_distance else "stage1"] += 1
-        return real(self, target, base, level_z, seed, with_distance)
+        return real(self, target, base, level_z, seed, with_distance, options)
 
     monkeypatch.setattr(ikm.ArmIK, "_solve_once", counted)
     return counts
