@@ -76,7 +76,8 @@ def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: flo
     try:
         sc = load_scene(domain, number)
         goal = goal_from_key(domain, goal_id, initial_state(sc))
-        res = plan_tamp(sc, goal, seed=seed, time_limit=time_limit, fast_facts=fast_facts, guided=guided)
+        res = plan_tamp(sc, goal, seed=seed, time_limit=time_limit, fast_facts=fast_facts, guided=guided,
+                        started=t0)   # the limit covers loading too: planning_s is what it bounds
         rec.update(solved=res.solved, reason=res.reason, stats=res.stats.to_dict())
         if res.solved:
             r = res.refined

@@ -38,7 +38,12 @@ PLAN_VERSION = 1
 SEARCH_METHODS = ("wastar", "gbfs", "ucs")
 GLOBAL_BAN_AFTER = 2      # a grounded action whose IK failed in this many states is dropped everywhere
 MOTION_BAN_AFTER = 3      # ... a manipulation whose motions failed in this many states
-VALIDATION_RESERVE_S = 1.0   # seconds kept for validating a plan: refinement and simplification stop earlier
+# seconds kept for validating a proposed plan (refinement and simplification stop this much
+# earlier): a base plus a share per step, since validation replays every step's motions at 1 cm
+# (0.1-0.3 s per step in the benchmark, up to 0.7 s on long factory drives)
+VALIDATION_RESERVE_S = 0.5
+VALIDATION_PER_STEP_S = 0.25
+FINISH_MARGIN_S = 0.25      # kept at the end of the limit for returning the result (nothing is cut short by it)
 
 
 # ------------------------------------------------------------------------------- statistics
@@ -337,8 +342,12 @@ def _unreachable_reason(model, goal: Goal, state) -> str:
 def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60.0, method: str = "wastar",
               fast_facts: bool = False, max_replans: int = 60, node_budget: int = 200_000,
               oracle=None, cache=None, final_simplify: bool = True, lazy_geometry: bool = True,
-              guided: bool = False) -> TampResult:
+              guided: bool = False, started: float | None = None) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
+
+    The limit counts from `started` (a `time.perf_counter()` reading: a caller that loads the scene
+    first passes when it began) or else from this call, so the whole call, imports included, ends
+    within it; only one IK question or motion query in progress at the limit can run past it.
 
     Deterministic for a seed. The oracle's IK facts use its own fixed seed so that its
     disk cache serves every run; `seed` drives motion planning. With `lazy_geometry` (the
@@ -350,6 +359,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
     if not (time_limit > 0):
         raise TampError(f"the time limit must be a positive number of seconds, got {time_limit!r}")
+    t0 = time.perf_counter() if started is None else started
+    deadline = t0 + time_limit - FINISH_MARGIN_S
     from drake_scenes.reach import DrakeOracle
     from planners.refine import RefinementCache, refine_plan
     from planners.simplify_plan import simplify_refined
@@ -359,8 +370,6 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     from tamp.geometry_oracle import MetricFactTable
     from tamp.scenes import initial_state
 
-    t0 = time.perf_counter()
-    deadline = t0 + time_limit
     stats = TampStats(mode="fast-facts" if fast_facts else "drake", method=method)
     drake = oracle or DrakeOracle(scene)
     cache = cache if cache is not None else RefinementCache()
@@ -468,7 +477,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         left = deadline - time.perf_counter()
         tr = time.perf_counter()
         # the refinement stops early enough for the accepted plan's validation to fit the limit
-        ref = refine_plan(scene, plan, goal, seed=seed, time_limit=max(left - VALIDATION_RESERVE_S, 0.01),
+        reserve = validation_reserve(len(plan.steps))
+        ref = refine_plan(scene, plan, goal, seed=seed, time_limit=max(left - reserve, 0.01),
                           cache=cache, oracle=drake, simplify=False, validate=False)
         _add_refine_stats(stats, ref, time.perf_counter() - tr)
         if isinstance(ref, RefinedPlan):
@@ -476,7 +486,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
 
             def valid(r: RefinedPlan):
                 tv = time.perf_counter()
-                rep = validate_plan(scene, r, goal, syms)
+                rep = validate_plan(scene, r, goal, syms, deadline=deadline)
                 stats.validation_s += time.perf_counter() - tv
                 return rep
 
@@ -484,16 +494,25 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             # when it validates, one validation is enough
             if final_simplify:
                 ts = time.perf_counter()
-                final, srep = simplify_refined(scene, ref, seed, deadline - VALIDATION_RESERVE_S)
+                # a failed validation of the simplified plan is followed by the plan as refined: both fit
+                final, srep = simplify_refined(scene, ref, seed, deadline - 2 * reserve)
                 stats.simplify_s += time.perf_counter() - ts
-                if srep.shortened and valid(final).ok:
-                    stats.simplified = True
-                    accepted = final
-                    break
+                if srep.shortened:
+                    rep = valid(final)
+                    if rep.ok:
+                        stats.simplified = True
+                        accepted = final
+                        break
+                    if rep.timed_out:
+                        return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while "
+                                        f"validating a refined plan of {len(plan.steps)} steps")
             rep = valid(ref)
             if rep.ok:
                 accepted = ref
                 break
+            if rep.timed_out:
+                return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while "
+                                f"validating a refined plan of {len(plan.steps)} steps")
             stats.validations_failed += 1
             ref = RefinementFailure(len(plan.steps) - 1, plan.steps[-1], "validation failed: "
                                     + "; ".join(rep.failures[:3]), ("invalid_plan",), ())
@@ -513,6 +532,11 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         stats.replans += 1
     result = accepted
     return _done_ik(finish, stats, timed, result, "solved")
+
+
+def validation_reserve(steps: int) -> float:
+    """Seconds kept for validating a plan of `steps` steps."""
+    return VALIDATION_RESERVE_S + VALIDATION_PER_STEP_S * steps
 
 
 FLOOR_PICKS = ("pick_up", "pick_up_heavy")

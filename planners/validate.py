@@ -136,6 +136,7 @@ class ValidationReport:
     """What the validator found: `ok` only when `failures` is empty."""
 
     failures: list[str] = field(default_factory=list)
+    timed_out: bool = False     # the deadline stopped it before every step was replayed (never ok)
     checked_segments: int = 0
     checked_edges: int = 0
     seconds: float = 0.0
@@ -293,9 +294,12 @@ def symbolic_states(scene: Scene, plan: Plan, start: State | None = None) -> lis
 
 
 def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
-                  symbolic_states: Sequence[State] | None = None, checker: ValidationChecker | None = None
-                  ) -> ValidationReport:
+                  symbolic_states: Sequence[State] | None = None, checker: ValidationChecker | None = None,
+                  deadline: float = float("inf")) -> ValidationReport:
     """Replay `refined` on the real geometry; a report listing every failure (empty: valid).
+
+    Past `deadline` (a `time.perf_counter()` reading) it stops before the next step, and the
+    report is a failure with `timed_out` set: a plan is valid only when every step was replayed.
 
     `symbolic_states`: the state after each step; by default replayed from the plan's
     steps with the action schemas (the relation checks and the goal need them).
@@ -316,6 +320,10 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
     q_prev = np.array(before.q9)
     for i, rs in enumerate(refined.steps):
         tag = f"step {i + 1} {rs.step}"
+        if time.perf_counter() > deadline:
+            rep.timed_out = True
+            rep.failures.append(f"validation stopped at the time limit before {tag}")
+            break
         grasp_prev = before.grasp
         changed = False
         for k, seg in enumerate(rs.segments):
@@ -369,7 +377,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                 if f[0] in (ON, IN) and f[1] in rs.after.poses and f not in geo_facts:
                     rep.failures.append(f"{tag}: the geometry does not show {f[0]}({f[1]}, {f[2]})")
         before = rs.after
-    if goal is not None:
+    if goal is not None and not rep.timed_out:
         final_sym = symbolic_states[-1] if len(symbolic_states) else initial_state(scene)
         geo_state, _ = geometric_state(scene, refined.final, final_sym)
         for c in goal.unsatisfied(geo_state):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from pathlib import Path
 
 import typer
@@ -162,13 +163,14 @@ def plan(
         raise TampError(f"--node-budget must be at least 1, got {node_budget}")
     _check_out(json_out, "--json", "plan.json")
     _check_out(html_out, "--html", "plan.html")
+    started = time.perf_counter()     # --time-limit covers loading the scene and Drake too
     sc, state, g = _load(domain, scene, scene_file, goal)
     _quiet_drake()
     from planners.tamp_search import plan_tamp, save_plan_file
     from tamp.cli.console import console
 
     res = plan_tamp(sc, g, seed=seed, time_limit=time_limit, method=search_method, fast_facts=fast_facts,
-                    node_budget=node_budget)
+                    node_budget=node_budget, started=started)
     out = console()
     mode = " [fast mode: stand-in facts]" if fast_facts else ""
     if not res.solved:

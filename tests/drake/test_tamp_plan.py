@@ -166,6 +166,21 @@ def test_default_mode_on_a_cold_scene_says_no_plan_within_the_limit(tmp_path):
     _clean_failure(r, dt, 30, "no plan", "in(milk, fridge)")
 
 
+def test_the_limit_counts_from_when_the_caller_started():
+    """A caller that spent its limit loading (started long ago) gets a time-limit answer at once."""
+    import time
+
+    from planners.tamp_search import plan_tamp
+    from tamp.goal_parser import goal_from_key
+    from tamp.scenes import initial_state, load_scene
+    sc = load_scene("home", 1)
+    goal = goal_from_key("home", "light_off", initial_state(sc))
+    t = time.perf_counter()
+    res = plan_tamp(sc, goal, time_limit=5.0, fast_facts=True, started=t - 5.0)
+    assert not res.solved and "time limit (5 s)" in res.reason, res.reason
+    assert time.perf_counter() - t < 2.0
+
+
 @pytest.mark.parametrize("args, words", [
     (["-d", "home", "-s", "1", "-g", "light_off", "--search", "dfs"], ["--search 'dfs'", "wastar"]),
     (["-d", "home", "-s", "1", "-g", "light_off", "-t", "-3"], ["--time-limit"]),

@@ -57,6 +57,17 @@ def test_unmet_goal_is_rejected(refined):
     assert not rep.ok and any("goal constraint" in f for f in rep.failures)
 
 
+@pytest.mark.slow
+def test_validation_stopped_by_its_deadline_is_never_valid(refined):
+    import time
+    scene, plan, goal, r = refined
+    rep = validate_plan(scene, r, goal, deadline=time.perf_counter() - 1.0)
+    assert rep.timed_out and not rep.ok
+    assert rep.checked_segments == 0 and "time limit" in rep.failures[0]
+    rep = validate_plan(scene, r, goal, deadline=time.perf_counter() + 600.0)
+    assert rep.ok and not rep.timed_out
+
+
 def test_a_held_tray_with_fruits_is_checked_against_the_world():
     scene = load_scene("home", 1)
     sync = ValidationSync(scene)
