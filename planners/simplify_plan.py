@@ -22,6 +22,11 @@ from tamp.scenes import Scene
 
 SIMPLIFIED_KINDS = ("base", "arm", "whole_body")
 RESOLUTION = 0.02   # the edge check of in-search planning (the validator re-checks at 1 cm on the real geometry)
+# shortcut budget per segment (bench/simplify_budget.py): the paths were already shortened in
+# search, and 120 tries with a patience of 30 cost about 1.8 s on a 4-step plan to save 0.2-0.6 s
+# of execution; 40 tries, patience 10, cost a quarter of that and keep about half the saving
+ITERATIONS = 40
+PATIENCE = 10
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,9 +40,10 @@ class SimplifyReport:
     complete: bool = True       # False: the deadline stopped it part way (the rest kept as planned)
 
 
-def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0,
-                     deadline: float = float("inf")) -> tuple[RefinedPlan, SimplifyReport]:
-    """`refined` with its free-space segments shortcut in place; stops (keeping the rest) at `deadline`."""
+def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0, deadline: float = float("inf"),
+                     iterations: int = ITERATIONS, patience: int = PATIENCE) -> tuple[RefinedPlan, SimplifyReport]:
+    """`refined` with its free-space segments shortcut in place (at most `iterations` shortcut tries
+    per segment, stopping after `patience` tries without gain); stops (keeping the rest) at `deadline`."""
     t0 = time.perf_counter()
     sync = fast_sync(scene)
     fc = sync.fc
@@ -69,7 +75,8 @@ def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0,
                 # shelf board) has no margin to shortcut into; it is kept as planned
                 segs.append(seg)
                 continue
-            path = simplify(seg.path, ec, seed=(seed * 7919 + 101 * i + k) % (2**31 - 2))
+            path = simplify(seg.path, ec, seed=(seed * 7919 + 101 * i + k) % (2**31 - 2), iterations=iterations,
+                            patience=patience)
             times = path.timestamps(*SPEEDS)
             if float(times[-1]) < seg.duration - 1e-9:
                 shortened += 1
