@@ -6,7 +6,8 @@ are looked up by where the robot is and what it stands on. Applying an operator
 updates the facts and the approximate metric poses (the moved object and
 everything on or in it).
 
-With `lazy_geometry` the scene grounds without asking its geometric facts; `geo_ok(op)`
+With `lazy_geometry` the scene grounds without asking its geometric facts (and the
+operators are kept in a disk cache, tamp.actions.ground_cache); `geo_ok(op)`
 asks an operator's facts the first time the search needs it (the answers are cached by
 the StaticFacts, so each fact is asked once), and operators found infeasible are dead.
 """
@@ -17,6 +18,7 @@ from collections import OrderedDict, defaultdict
 from collections.abc import Iterable, Sequence
 from operator import itemgetter
 
+from tamp.actions.ground_cache import ground_lazily_cached
 from tamp.actions.grounding import Operator, ground, matches
 from tamp.actions.library import SCHEMAS
 from tamp.actions.schema import Schema
@@ -34,7 +36,7 @@ class ActionModel:
 
     def __init__(self, state: State, oracle: GeometricOracle | None = None,
                  objects: Iterable[str] | None = None, schemas: Sequence[Schema] = SCHEMAS,
-                 lazy_geometry: bool = False, statics: StaticFacts | None = None):
+                 lazy_geometry: bool = False, statics: StaticFacts | None = None, cache_grounding: bool = True):
         if state.catalogue is None:
             raise TampError("the action model needs a state with its catalogue (use tamp.scenes.initial_state)")
         self.initial = state
@@ -48,7 +50,11 @@ class ActionModel:
             fixed = {n for n in state.objects if self.cat[n].fixed}
             keep = lambda v: v in wanted or v in fixed or v not in self.cat  # noqa: E731  (levels, constants)
         self.allowed = keep
-        self.operators, self.reachable = ground(state.facts, schemas, self.statics, keep, lazy_geometry)
+        if lazy_geometry and keep is None and cache_grounding:
+            # lazy grounding asks nothing of the oracle: the same scene grounds the same for every goal
+            self.operators, self.reachable = ground_lazily_cached(state.facts, schemas, self.statics)
+        else:
+            self.operators, self.reachable = ground(state.facts, schemas, self.statics, keep, lazy_geometry)
         self.dead: set[int] = set()        # ids of operators whose geometric facts failed
         self._by_key: dict[tuple[str | None, str | None], list[Operator]] = defaultdict(list)
         for op in self.operators:
