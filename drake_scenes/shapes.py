@@ -17,7 +17,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
 from pydrake.common import MemoryFile
 from pydrake.geometry import Box, Convex, Cylinder, InMemoryMesh, Shape, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
@@ -266,6 +265,8 @@ def _wedge_obj(l: float, w: float, h: float, inflate: float) -> str:
     if inflate > 0:
         offs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float) * inflate
         pts = (pts[:, None, :] + offs[None, :, :]).reshape(-1, 3)
+    import trimesh   # here, not at the top: it costs ~1.7 s to import, and only ramps need it
+
     hull = trimesh.convex.convex_hull(pts)
     return hull.export(file_type="obj")
 
