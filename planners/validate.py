@@ -30,11 +30,12 @@ from tamp.actions.model import ActionModel, op_applicable
 from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.scenes import Scene, initial_state
-from tamp.state import IN, NEAR, ON, State
+from tamp.state import IN, NEAR, ON, STUCK, State
 
 GRASP_REACH = 0.12       # a grasped object's centre lies within this of the gripper body origin (plus half its size)
 RELEASE_TOL = 0.03       # a released object rests within this (m) of where the gripper let it go
 RELEASE_YAW_TOL = 0.2    # rad; and tilted / turned by at most this
+BIN_DROP_MAX = 1.0       # m: a thing let go above a bin may fall this far to its rest in it
 CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
 
 
@@ -153,8 +154,28 @@ def _yaw(R: np.ndarray) -> float:
     return math.atan2(R[1, 0], R[0, 0])
 
 
-def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: GeoState) -> list[str]:
-    """Compare each released object's resting pose with where the gripper let it go."""
+def _yaw_period(scene: Scene, name: str) -> float:
+    """The turn that maps an object's shape onto itself (0: any): round things any, a square
+    footprint a quarter turn, a rectangular one (boxes, crates, trays, sticks) a half turn; a
+    ramp's wedge rises one way only."""
+    o = scene.catalogue[name]
+    if o.shape in ("cylinder", "sphere"):
+        return 0.0
+    if o.shape == "ramp":
+        return 2 * math.pi
+    l, w = o.size[0], o.size[1]
+    return math.pi / 2 if abs(l - w) < 1e-6 else math.pi
+
+
+def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: GeoState, scene: Scene,
+                   on_walls: frozenset[str] = frozenset(), drop: float = 0.0) -> list[str]:
+    """Compare each released object's resting pose with where the gripper let it go.
+
+    `on_walls`: objects stuck flat on a wall by the step. Resting poses keep only a yaw, so such
+    an object rests as a slab at the same centre and heading; its tilt is not compared (the
+    slab reaches further into the room than the sheet does, so collisions stay conservative).
+    `drop`: how far the step may let things fall (into a bin) straight down to their rest.
+    The yaw is compared up to the shape's own symmetry (a crate turned half round is the same crate)."""
     out = []
     world.set_robot(q9, level_z, ctx)
     X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(grasp.X_GO))
@@ -163,10 +184,16 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
         if p is None:
             out.append(f"released '{n}' has no resting pose")
             continue
-        d = float(np.linalg.norm(X.translation() - np.array([p.x, p.y, p.z])))
+        off = X.translation() - np.array([p.x, p.y, p.z])
+        if 0.0 < off[2] <= drop:
+            off[2] = 0.0        # let go above a bin: it falls straight down to where it rests
+        d = float(np.linalg.norm(off))
         R = X.rotation().matrix()
         tilt = math.acos(max(-1.0, min(1.0, R[2, 2])))
-        dyaw = abs((_yaw(R) - p.yaw + math.pi) % (2 * math.pi) - math.pi)
+        period = _yaw_period(scene, n)
+        dyaw = abs((_yaw(R) - p.yaw + period / 2) % period - period / 2) if period > 0 else 0.0
+        if n in on_walls:
+            tilt = 0.0
         if d > RELEASE_TOL or tilt > RELEASE_YAW_TOL or dyaw > RELEASE_YAW_TOL:
             out.append(f"'{n}' released {d * 100:.1f} cm / tilt {tilt:.2f} / yaw {dyaw:.2f} rad from its resting pose")
     return out
@@ -325,6 +352,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             rep.failures.append(f"validation stopped at the time limit before {tag}")
             break
         grasp_prev = before.grasp
+        let_go = None       # (grasp, configuration, level) where the hand last opened in this step
         changed = False
         for k, seg in enumerate(rs.segments):
             w = seg.path.waypoints
@@ -335,6 +363,8 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                 if seg.grasp is not None and (grasp_prev is None or grasp_prev.name != seg.grasp.name):
                     rep.failures += [f"{tag}: {e}" for e in
                                      _grasp_error(world, ctx, w[0], seg.level_z, seg.grasp, before, scene)]
+                if grasp_prev is not None and seg.grasp is None:
+                    let_go = (grasp_prev, w[0], seg.level_z)
                 grasp_prev = seg.grasp
             # the world before the step until the hand changes, after it from then on (a push or a
             # ramp placed: taken, moved and released within one step)
@@ -352,16 +382,20 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                 rep.failures.append(f"{tag}: {seg.kind} segment {k + 1} collides on the real geometry near "
                                     f"q=({', '.join(f'{v:.2f}' for v in q[:3])}, ...) at waypoint {bad}")
             q_prev = w[-1]
-        if grasp_prev is not None and rs.after.grasp is None:
-            q_rel = next((s.path.waypoints[0] for s in rs.segments if s.grasp is None), q_prev)
-            z = next((s.level_z for s in rs.segments if s.grasp is None), before.level_z)
+        if let_go is not None and rs.after.grasp is None:
+            # (the check of where released objects rest: the hand opened at let_go)
+            released, q_rel, z = let_go
             sym_after = symbolic_states[i] if symbolic_states is not None else None
-            consumed = {n for n in grasp_prev.names if sym_after is not None and sym_after.holds("consumed", n)}
+            consumed = {n for n in released.names if sym_after is not None and sym_after.holds("consumed", n)}
             if consumed:
                 rep.failures += [f"{tag}: {e}" for e in
-                                 _consume_error(world, ctx, q_rel, z, grasp_prev, rs, scene, consumed)]
+                                 _consume_error(world, ctx, q_rel, z, released, rs, scene, consumed)]
             else:
-                rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, grasp_prev, rs.after)]
+                stuck = frozenset(n for n in released.names if sym_after is not None
+                                  and any(f[0] == STUCK and f[1] == n for f in sym_after.facts))
+                drop = BIN_DROP_MAX if rs.step.action == "place_in_bin" else 0.0
+                rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, released, rs.after,
+                                                                       scene, stuck, drop)]
         if (rs.after.grasp is None) != (grasp_prev is None):
             rep.failures.append(f"{tag}: the last segment's grasp disagrees with the state after the step")
         if np.max(np.abs(np.array(rs.after.q9) - q_prev)) > CONTINUITY_TOL:

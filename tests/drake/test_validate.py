@@ -110,3 +110,32 @@ def test_a_new_validation_sync_forgets_the_bodies_an_earlier_one_ignored():
     second = ValidationSync(scene, vc)
     second.sync(geo, None)
     assert not second.free(q, 0.0)
+
+
+@pytest.mark.slow
+def test_a_released_object_must_rest_where_the_hand_let_it_go():
+    """Every place is checked: an object whose resting pose lies 10 cm from where the gripper
+    opened is rejected (a turn by its own symmetry, a crate half round, is not)."""
+    from planners.tamp_search import plan_tamp
+    from tamp.goal_parser import goal_from_key
+    from tamp.scenes import initial_state
+    scene = load_scene("home", 1)
+    goal = goal_from_key("home", "weight_on_paper", initial_state(scene))
+    res = plan_tamp(scene, goal, seed=0, time_limit=60, fast_facts=True)
+    assert res.solved, res.reason
+    r = res.refined
+    k = next(k for k in range(1, len(r.steps)) if r.steps[k - 1].after.grasp is not None
+             and r.steps[k].after.grasp is None)       # the step that puts the held object down
+    step = r.steps[k]
+    name = r.steps[k - 1].after.grasp.name
+    p = step.after.poses[name]
+
+    def with_pose(pose):
+        after = dataclasses.replace(step.after, poses={**dict(step.after.poses), name: pose})
+        return dataclasses.replace(r, steps=r.steps[:k] + (dataclasses.replace(step, after=after),) + r.steps[k + 1:])
+
+    assert validate_plan(scene, r, goal).ok
+    rep = validate_plan(scene, with_pose(dataclasses.replace(p, x=p.x + 0.1)), goal)
+    assert any(f"'{name}' released" in f for f in rep.failures), rep.failures
+    half = validate_plan(scene, with_pose(dataclasses.replace(p, yaw=p.yaw + np.pi)), goal)
+    assert not any("released" in f for f in half.failures), half.failures
