@@ -709,9 +709,59 @@ class ManipMixin:
             segs += s
             if fam == "operate":
                 segs.append(self._hold(geo, OPERATE_SECONDS))
+            if name == "pull_with":
+                # the retreat drags the object off its support: it now rests on the floor below
+                geo = self._pulled(step, sym, geo, q_sol)
         s, geo = self.travel_arm(geo, st_ik)
         self._clear_at_end(step, geo)
         return segs + s, geo
+
+    def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> GeoState:
+        """The state after a stick pulled `obj` off support `s` towards the robot (at `q_sol`):
+        `obj` (and what rests on it) lies on floor level `f` beyond the support's edge where the
+        pull crosses it, else beside that spot along the edge; each spot must be free of the
+        floor's other objects and furniture, and of the robot where it stands (real geometry)."""
+        obj, support, floor = step.args[0], step.args[1], step.args[4]
+        cat = self.scene.catalogue
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        p, o = st.poses[obj], cat[obj]
+        fp = st.footprint(support)
+        z = st.poses[floor].z + (cat[floor].size[2] if floor != "floor" else 0.0)
+        mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2])])
+        d = mount - np.array([p.x, p.y])
+        d = d / max(float(np.linalg.norm(d)), 1e-9)
+        # where the ray from the object along the pull leaves the support's rectangle
+        lx, ly = fp.to_local(p.x, p.y)
+        c, s_ = math.cos(fp.yaw), math.sin(fp.yaw)
+        dl = (c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1])
+        exits = [(math.copysign(0.5 * half, v) - u) / v for u, v, half in ((lx, dl[0], fp.l), (ly, dl[1], fp.w))
+                 if abs(v) > 1e-9]
+        t_exit = max(0.0, min(exits)) if exits else 0.0
+        radius = 0.5 * math.hypot(o.size[0], o.size[1])
+        side = np.array([-d[1], d[0]])
+        riders = [r for r in st.carried_with(obj) if r in geo.poses]
+        skip = {obj, floor, *riders} | (set(geo.grasp.names) if geo.grasp else set())
+        others = [st.footprint(n) for n in st.poses if n in cat and n not in skip
+                  and cat[n].shape not in ("floor", "patch", "switch")
+                  and st.poses[n].z < z + 0.05 and (cat[n].fixed or abs(st.poses[n].z - z) < 0.03)]
+        for out in (0.04, 0.12):
+            for shift in (0.0, 0.12, -0.12, 0.24, -0.24):
+                xy = np.array([p.x, p.y]) + d * (t_exit + radius + out) + side * shift
+                spot = Pose(float(xy[0]), float(xy[1]), z, p.yaw)
+                if not self.bounds.contains_base((spot.x, spot.y)):
+                    continue
+                if any(Footprint(spot.x, spot.y, o.size[0] + 0.03, o.size[1] + 0.03, spot.yaw).overlaps(f)
+                       for f in others):
+                    continue
+                X_old_inv = pose_to_transform(p).inverse()
+                moved = {obj: spot}
+                for r in riders:
+                    moved[r] = pose_of(pose_to_transform(spot) @ X_old_inv @ pose_to_transform(geo.poses[r]))
+                after = geo.with_poses(moved)
+                self.val.sync(after, after.grasp)
+                if self.val.free(after.q, after.level_z):
+                    return after
+        raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", self._blocked(step, sym))
 
     def _clear_at_end(self, step: Step, geo: GeoState) -> None:
         """The robot must end a manipulation touching nothing on the real geometry (what the
