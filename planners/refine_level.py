@@ -14,6 +14,7 @@ from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
+CLIMB_SHIFTS = (0.05, 0.1, 0.2, 0.3, 0.45)   # m: how far a climb may first move the base to fit
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
 LIFT_ACTIONS = {"board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift", "lift_up", "lift_down",
@@ -64,6 +65,15 @@ class LevelMixin:
             geo = geo.with_joint(step.args[0], "up", name == "lift_up")
         stand = tuple(n for n in ignored if n == new_level or n in ramp) if not name.startswith("lift_") else ignored
         new = geo.with_level(new_level, lvl.z, stand)
+        if not self._valid(new, new.grasp, ignored)(new.q) and name.startswith("climb"):
+            # a climbable raises the robot at any spot beside it: where it stands, the chassis or
+            # the carried tool would be inside the furniture's top at the new height, so it first
+            # drives to a base nearby that fits at both heights
+            base = self._climb_base(geo, new, ignored)
+            if base is not None:
+                s, geo = self.drive(geo, base, step.args[0], ignored=ignored)
+                segs += s
+                new = geo.with_level(new_level, lvl.z, stand)
         if not self._valid(new, new.grasp, ignored)(new.q):
             raise StepFailure(f"the robot does not fit at level {new_level} (z={lvl.z:.2f})", ("cannot_stand", new_level))
         dz = abs(lvl.z - geo.level_z)
@@ -80,6 +90,23 @@ class LevelMixin:
             geo = geo.with_level(new_level, lvl.z, ())
         return segs, geo
 
+
+    def _climb_base(self, geo: GeoState, new: GeoState, ignored) -> np.ndarray | None:
+        """A base near the robot's (within CLIMB_SHIFTS, nearest first) where it fits both at its
+        height now and at the climb's (`new`), arm as it is; None when none does."""
+        # (one checker behind every _valid: synced to each world before its query)
+        def fits(q) -> bool:
+            return self._valid(new, new.grasp, ignored)(q) and self._valid(geo, geo.grasp, ignored)(q)
+        x, y, yaw = geo.base
+        arm = geo.arm
+        for r in CLIMB_SHIFTS:
+            for k in range(8):
+                a = yaw + math.pi + k * math.pi / 4   # backing away first: what it hits is ahead
+                for dyaw in (0.0, 0.3, -0.3):
+                    q = np.r_[x + r * math.cos(a), y + r * math.sin(a), yaw + dyaw, arm]
+                    if self.bounds.contains_base(q) and fits(q):
+                        return q[:3]
+        return None
 
     # ---- the ramp ------------------------------------------------------------------
     def ramp_ends(self, ramp: str, geo: GeoState) -> tuple[np.ndarray, np.ndarray, float]:

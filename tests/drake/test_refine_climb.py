@@ -1,0 +1,83 @@
+"""Climbing a stool beside furniture: the raised robot must not end inside the furniture's top,
+and a held tool's broad side must clear the next part in a row (factory/6 assemble_parts)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake")
+
+from drake_scenes import grasps as gr
+from drake_scenes import robot_model as rm
+from drake_scenes.reach import DrakeOracle
+from planners.refine import Refiner, StepFailure, initial_geo
+from tamp.plan import Step
+from tamp.scenes import initial_state, load_scene
+from tamp.state import Pose
+
+pytestmark = pytest.mark.drake
+
+# facing the assembly station (x 4.9..6.1, y 0.1..0.9, top 0.8 m) from its north-east: on the
+# floor the chassis clears it; 0.4 m higher, on the planner's inflated copy, it touches its top
+BY_STATION = (6.58, 1.119, 3.882)
+
+
+@pytest.fixture(scope="module")
+def factory6():
+    scene = load_scene("factory", 6)
+    return scene, DrakeOracle(scene, cache=False), initial_state(scene)
+
+
+def _refiner(scene, oracle):
+    return Refiner(scene, oracle, 0, time.perf_counter() + 60.0, False, None)
+
+
+def _climb(scene, state):
+    geo = initial_geo(scene).with_q(np.r_[BY_STATION, rm.Q_TUCKED])
+    geo = geo.with_poses({"stool": Pose(5.39, 1.38, 0.0, 0.0)})
+    sym_after = state.replace(remove=[("robot_on", "floor")], add=[("robot_on", "stool")])
+    return geo, Step("climb_up", ("stool", "assembly_station", "floor"), 3.0), sym_after
+
+
+def test_robot_by_the_station_does_not_fit_raised_where_it_stands(factory6):
+    scene, oracle, state = factory6
+    ref = _refiner(scene, oracle)
+    geo, _, _ = _climb(scene, state)
+    assert ref._valid(geo, None)(geo.q)                       # fits on the floor
+    raised = geo.with_level("stool", 0.4, ("stool",))
+    assert not ref._valid(raised, None, ("stool",))(raised.q)  # not 0.4 m higher
+
+
+def test_climb_moves_the_base_to_where_the_raised_robot_fits(factory6):
+    scene, oracle, state = factory6
+    ref = _refiner(scene, oracle)
+    geo, step, sym_after = _climb(scene, state)
+    segs, after = ref.level(step, state, sym_after, geo)
+    assert after.level == "stool" and after.level_z == pytest.approx(0.4)
+    assert np.hypot(*(after.base[:2] - geo.base[:2])) > 1e-3     # it drove first
+    assert np.hypot(*(after.base[:2] - geo.base[:2])) <= 0.45 + 1e-9
+    assert ref._valid(after, None, ("stool",))(after.q)
+    ref.val.sync(after, None, ("stool",))
+    assert ref.val.free(after.q, after.level_z)               # and on the real geometry
+    assert [s.kind for s in segs][-1] == "climb"
+
+
+def test_held_wide_axis_is_the_broader_cross_section_side():
+    X = np.eye(4)
+    a = gr.held_wide_axis((0.3, 0.1, 0.2), X)     # a welder: tip along x, broad along z
+    assert a is not None and np.allclose(np.abs(a), (0.0, 0.0, 1.0))
+    assert gr.held_wide_axis((0.06, 0.06, 1.7), X) is None   # a mop handle: square section
+
+
+def test_wide_tool_gets_turned_tip_targets(factory6):
+    scene, _, state = factory6
+    part = scene.catalogue["part_3"]
+    pose = state.poses["part_3"]
+    free = gr.tool_tip_targets(part, pose, (0.0, 0.0, 0.3), (0.0, 0.0, 1.0))
+    turned = gr.tool_tip_targets(part, pose, (0.0, 0.0, 0.3), (0.0, 0.0, 1.0), wide_in_tool=(0.0, 1.0, 0.0))
+    assert len(free) == 1 and [t.label for t in turned] == ["tool_tip", "tool_tip_wide_x", "tool_tip_wide_y"]
+    assert all(t.lower == free[0].lower and t.upper == free[0].upper for t in turned)
+    assert all(len(t.align) == 2 for t in turned[1:])
