@@ -251,12 +251,32 @@ def held_tip(size: Sequence[float], X_TO: np.ndarray) -> tuple[np.ndarray, np.nd
     return tip, (axis / n if n > 1e-9 else np.array([0.0, 0.0, 1.0]))
 
 
+def held_wide_axis(size: Sequence[float], X_TO: np.ndarray, ratio: float = 1.5) -> np.ndarray | None:
+    """The held box's wider cross-section axis (unit, tool frame), None for a squarish section.
+
+    Of the two sides other than the longest (which points at the tip, see ``held_tip``), the
+    wider one, when it is at least ``ratio`` times the narrower (a welder's 0.2 m against 0.1 m)."""
+    dims = [float(v) for v in size]
+    k = int(np.argmax(dims))
+    i, j = [a for a in range(3) if a != k]
+    if max(dims[i], dims[j]) < ratio * min(dims[i], dims[j]):
+        return None
+    wide = i if dims[i] >= dims[j] else j
+    R = np.asarray(X_TO, dtype=float).reshape(4, 4)[:3, :3]
+    return R[:, wide] / np.linalg.norm(R[:, wide])
+
+
 def tool_tip_targets(obj: ObjectType, pose: Pose, tip_in_tool: Sequence[float],
                      axis_in_tool: Sequence[float] | None = None, clearance: float = 0.025,
-                     band: float = 0.04, max_tilt: float = 0.6) -> list[ToolTarget]:
+                     band: float = 0.04, max_tilt: float = 0.6,
+                     wide_in_tool: Sequence[float] | None = None) -> list[ToolTarget]:
     """A held tool's far end just above the top of ``obj`` (a mop on a spill, glue on paper),
     the tool pointing down within ``max_tilt`` rad; ``clearance`` keeps the tip clear of the
-    planner's inflated surfaces (it works from ``clearance`` to ``clearance + band`` above)."""
+    planner's inflated surfaces (it works from ``clearance`` to ``clearance + band`` above).
+
+    ``wide_in_tool``: the held tool's wider cross-section axis (``held_wide_axis``); then two
+    more targets follow the free one, that axis along the object's x, then along its y (a
+    welder's broad side turned away from the next part in a row, which it would touch)."""
     l, w, h = obj.size
     if obj.shape == "patch":   # a spill: anywhere well inside it
         hx, hy = max(0.5 * l - 0.15, XY_TOL), max(0.5 * w - 0.15, XY_TOL)
@@ -269,4 +289,13 @@ def tool_tip_targets(obj: ObjectType, pose: Pose, tip_in_tool: Sequence[float],
     if axis_in_tool is not None:
         a = np.asarray(axis_in_tool, dtype=float)
         align = ((tuple(a / np.linalg.norm(a)), _DOWN, 0.0, max_tilt),)
-    return [_box_target("tool_tip", centre, half, align, point=tuple(float(v) for v in tip_in_tool))]
+    point = tuple(float(v) for v in tip_in_tool)
+    out = [_box_target("tool_tip", centre, half, align, point=point)]
+    if wide_in_tool is not None:
+        wide = np.asarray(wide_in_tool, dtype=float)
+        wide = tuple(wide / np.linalg.norm(wide))
+        for along, across in (("x", "y"), ("y", "x")):
+            # perpendicular to the object's other horizontal axis: (near) along this one
+            turn = ((wide, _axis(pose.yaw, across), _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL),)
+            out.append(_box_target(f"tool_tip_wide_{along}", centre, half, align + turn, point=point))
+    return out

@@ -136,7 +136,8 @@ class ManipMixin:
         size = cat[g.name].size
         tip, axis = gr.held_tip(size, X_TO)
         pose = geo.poses.get(obj) or st.poses[obj]
-        targets = gr.tool_tip_targets(cat[obj], pose, tip, axis, clearance=0.035, max_tilt=0.35)
+        targets = gr.tool_tip_targets(cat[obj], pose, tip, axis, clearance=0.035, max_tilt=0.35,
+                                      wide_in_tool=gr.held_wide_axis(size, X_TO))
         lvl = self.oracle.level(st, sym.robot_on())
         ignore = [gid for n in (obj,) + g.names + lvl.ignore if n in world.geometry_ids
                   for gid in world.geometry_ids[n]]
@@ -152,13 +153,19 @@ class ManipMixin:
             bases = ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=12, radii=radii,
                                  allowed=self.oracle.base_region(lvl))
             for base in bases:
-                if time.perf_counter() > self.deadline:
+                if time.perf_counter() > self.deadline or found is not None:
                     break
-                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base],
-                               repair=False)   # (a ring: its other bases are the second chance)
-                if sol is not None and valid(np.r_[sol.base, sol.arm_q]):
-                    found = sol
-                    break
+                # one target at a time: IK accepts a posture on the real geometry that the
+                # planner's inflated copy rejects (a welder's broad side by the next part), and
+                # the turned targets are the second chance from the same base
+                for target in targets:
+                    sol = ik.reach([target], lvl.z, seed=self.seed, ignore=ignore, bases=[base],
+                                   repair=False)   # (a ring: its other bases are the second chance)
+                    # the robot drives to the base with the arm as it is, then works there
+                    if (sol is not None and valid(np.r_[sol.base, sol.arm_q])
+                            and valid(np.r_[sol.base, geo.arm])):
+                        found = sol
+                        break
         finally:
             ik.detach()
         self._account("ik_s", t0)
