@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -15,6 +16,8 @@ from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
 CLIMB_SHIFTS = (0.05, 0.1, 0.2, 0.3, 0.45)   # m: how far a climb may first move the base to fit
+RAMP_LANES = (0.0, 0.35, -0.35, 0.65, -0.65)   # m: lateral offsets tried for the drive along a ramp
+RAMP_EDGE = 0.05      # m: the base's side stays this far inside the ramp's side
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
 LIFT_ACTIONS = {"board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift", "lift_up", "lift_down",
@@ -109,18 +112,27 @@ class LevelMixin:
         return None
 
     # ---- the ramp ------------------------------------------------------------------
-    def ramp_ends(self, ramp: str, geo: GeoState) -> tuple[np.ndarray, np.ndarray, float]:
+    def ramp_ends(self, ramp: str, geo: GeoState, lane: float = 0.0) -> tuple[np.ndarray, np.ndarray, float]:
         """(foot, top, ramp length): base poses facing up the slope just before its low end and on the
-        upper level just beyond its high end (refine_tools.RAMP_GAP from the level's side)."""
+        upper level just beyond its high end (refine_tools.RAMP_GAP from the level's side), `lane` m
+        to the left of the ramp's centre line."""
         from planners.refine_tools import RAMP_GAP
         r = self.scene.catalogue[ramp]
         rp = geo.poses[ramp]
         l = r.size[0]
         u = np.array([math.cos(rp.yaw), math.sin(rp.yaw)])
+        c = np.array([rp.x, rp.y]) + lane * np.array([-u[1], u[0]])
         half_base = 0.5 * rm.BASE_FOOTPRINT[0]
-        foot = np.r_[np.array([rp.x, rp.y]) - (0.5 * l + half_base + RAMP_CLEAR) * u, rp.yaw]
-        top = np.r_[np.array([rp.x, rp.y]) + (0.5 * l + RAMP_GAP + half_base + RAMP_CLEAR) * u, rp.yaw]
+        foot = np.r_[c - (0.5 * l + half_base + RAMP_CLEAR) * u, rp.yaw]
+        top = np.r_[c + (0.5 * l + RAMP_GAP + half_base + RAMP_CLEAR) * u, rp.yaw]
         return foot, top, l
+
+    def ramp_lanes(self, ramp: str) -> list[float]:
+        """Lateral offsets of the drive along a ramp, its centre line first: the ramp is wider than
+        the base, and what stands on the upper level by its high end (a drill) may block one lane."""
+        width = self.scene.catalogue[ramp].size[1]
+        room = 0.5 * width - 0.5 * rm.BASE_FOOTPRINT[1] - RAMP_EDGE
+        return [d for d in RAMP_LANES if abs(d) <= room + 1e-9]
 
     def ramp_step(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """drive_up / drive_down (holding or not): the base drives along the placed ramp between its foot
@@ -129,10 +141,30 @@ class LevelMixin:
         ramp = step.args[0]
         if ramp not in geo.poses:
             raise StepFailure(f"{ramp} has no resting pose", ("no_path", ramp))
-        foot, top, l = self.ramp_ends(ramp, geo)
-        down_yaw = foot[2] + math.pi
         if step.action == "move_to_ramp_top":
-            return self.drive(geo, (top[0], top[1], down_yaw), ramp)
+            # the first lane whose top the robot fits at, facing down (the drive down starts there)
+            ends = [self.ramp_ends(ramp, geo, lane) for lane in self.ramp_lanes(ramp)]
+            tops = [np.r_[top[:2], foot[2] + math.pi] for foot, top, _ in ends]
+            fits = self._valid(geo, geo.grasp)
+            top = next((t for t in tops if fits(np.r_[t, geo.arm])), tops[0])
+            return self.drive(geo, tuple(top), ramp)
+        failure = None
+        for lane in self.ramp_lanes(ramp):
+            if failure is not None and time.perf_counter() > self.deadline:
+                break
+            try:
+                return self._ramp_lane(step, sym, sym_after, geo, lane)
+            except StepFailure as f:
+                if f.blocked[:1] == ("timeout",):
+                    raise
+                failure = failure or f   # the centre line's reason, if no lane works
+        raise failure
+
+    def _ramp_lane(self, step: Step, sym: State, sym_after: State, geo: GeoState, lane: float) -> tuple[list, GeoState]:
+        """drive_up / drive_down along one lane of the ramp (see `ramp_step`)."""
+        ramp = step.args[0]
+        foot, top, l = self.ramp_ends(ramp, geo, lane)
+        down_yaw = foot[2] + math.pi
         upper = step.args[2]
         z_up = self.oracle.level(sym_after if step.action.startswith("drive_up") else sym, upper).z
         r = self.scene.catalogue[ramp]

@@ -81,3 +81,48 @@ def test_wide_tool_gets_turned_tip_targets(factory6):
     assert len(free) == 1 and [t.label for t in turned] == ["tool_tip", "tool_tip_wide_x", "tool_tip_wide_y"]
     assert all(t.lower == free[0].lower and t.upper == free[0].upper for t in turned)
     assert all(len(t.align) == 2 for t in turned[1:])
+
+
+# ---- the ramp: factory/7's drill stands on the upper level right by the ramp's high end
+
+@pytest.fixture(scope="module")
+def factory7():
+    scene = load_scene("factory", 7)
+    return scene, DrakeOracle(scene, cache=False), initial_state(scene)
+
+
+def _drive_up(state):
+    sym_after = state.replace(remove=[("robot_on", "floor")], add=[("robot_on", "upper_floor")])
+    return Step("drive_up", ("ramp", "floor", "upper_floor"), 5.0), sym_after
+
+
+def test_ramp_centre_line_is_blocked_by_the_drill(factory7):
+    scene, oracle, state = factory7
+    ref = _refiner(scene, oracle)
+    step, sym_after = _drive_up(state)
+    with pytest.raises(StepFailure, match="climb motion collides"):
+        ref._ramp_lane(step, state, sym_after, initial_geo(scene), 0.0)
+
+
+def test_drive_up_takes_another_lane_of_the_ramp(factory7):
+    scene, oracle, state = factory7
+    ref = _refiner(scene, oracle)
+    step, sym_after = _drive_up(state)
+    segs, after = ref.ramp_step(step, state, sym_after, initial_geo(scene))
+    assert after.level == "upper_floor" and after.level_z == pytest.approx(1.0)
+    ramp = scene.poses["ramp"]
+    assert abs(after.base[1] - ramp.y) > 0.3        # off the centre line
+    climbs = [s for s in segs if s.kind == "climb"]
+    assert climbs
+    for s in climbs:    # every piece is free on the real geometry
+        ref.val.sync(after.with_level(s.ignored[0], s.level_z, s.ignored), None, s.ignored)
+        assert ref.val.first_collision(s.path, s.level_z) is None
+
+
+def test_ramp_lanes_keep_the_base_on_the_ramp(factory7):
+    scene, oracle, _ = factory7
+    ref = _refiner(scene, oracle)
+    lanes = ref.ramp_lanes("ramp")
+    width = scene.catalogue["ramp"].size[1]
+    assert lanes[0] == 0.0 and len(lanes) > 1
+    assert all(abs(d) + 0.5 * rm.BASE_FOOTPRINT[1] <= 0.5 * width for d in lanes)
