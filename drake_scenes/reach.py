@@ -33,7 +33,8 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-6"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again
+CODE_VERSION = "reach-7"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
+#                            7: a climbable's base stays on the floor the climbable stands on
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
@@ -85,6 +86,7 @@ class Level:
     z: float
     region: Footprint | None  # None: anywhere on the floor
     ignore: tuple[str, ...] = ()  # objects the robot stands on (not obstacles)
+    off: tuple[Footprint, ...] = ()  # where the base centre may not be (a raised level beside a climbable's floor)
 
 
 def _anchored_scene(scene: Scene, poses: dict[str, Pose], states: dict[str, dict[str, bool]]) -> Scene:
@@ -281,15 +283,40 @@ class DrakeOracle:
             raise ValueError(f"the robot cannot stand on '{level}': it is not in scene {self.scene.name}")
         p = state.poses[level]
         if o.has("climbable"):
-            # The robot climbs the climbable placed beside the target: any floor spot, raised.
-            return Level(level, p.z + float(o.get("climb_height", o.size[2])), None, (level,))
+            # The robot climbs the climbable placed beside the target: any spot of the floor it
+            # stands on, raised. On the lower floor it stays off the raised levels (the upper
+            # floor's top is below a ladder's step there, so IK alone would let the base hover
+            # above it, as if the ladder stood up there at its lower-floor height).
+            z = p.z + float(o.get("climb_height", o.size[2]))
+            under = state.support_of(level)
+            sup = under[1] if under else "floor"
+            if sup in state.poses and cat[sup].has("level"):
+                return Level(level, z, self._level_region(state, sup), (level,))
+            if sup == "floor" or cat[sup].shape == "floor":
+                half = 0.5 * min(o.size[0], o.size[1])
+                return Level(level, z, None, (level,), self._raised(state, half))
+            return Level(level, z, None, (level,))
         if o.shape == "lift":
             up = state.holds(UP, level)
             z = p.z + o.size[2] + (float(o.get("lift_height", 1.0)) if up else 0.0)
             return Level(level, z, Footprint(p.x, p.y, max(o.size[0] - 0.9, 0.05), max(o.size[1] - 0.6, 0.05), p.yaw))
         if o.has("level") or o.has("surface") or o.has("ramp"):
-            return Level(level, p.z + o.size[2], Footprint(p.x, p.y, o.size[0] - 0.6, o.size[1] - 0.6, p.yaw))
+            return Level(level, p.z + o.size[2], self._level_region(state, level))
         raise ValueError(f"the robot cannot stand on '{level}'; valid: floor, climbables, the lift, levels")
+
+    def _level_region(self, state: State, name: str) -> Footprint:
+        """Where the base centre may stand on the raised level (or surface) ``name``."""
+        p, o = state.poses[name], self.catalogue[name]
+        return Footprint(p.x, p.y, o.size[0] - 0.6, o.size[1] - 0.6, p.yaw)
+
+    def _raised(self, state: State, margin: float) -> tuple[Footprint, ...]:
+        """The raised levels' footprints grown by ``margin`` (a climbable's half width)."""
+        out = []
+        for n, o in self.catalogue.objects.items():
+            if o.has("level") and n in state.poses:
+                p = state.poses[n]
+                out.append(Footprint(p.x, p.y, o.size[0] + 2 * margin, o.size[1] + 2 * margin, p.yaw))
+        return tuple(out)
 
     # ---- solving --------------------------------------------------------------------
     def _solve(self, ik: ArmIK, targets: Sequence[gr.ToolTarget], lvl: Level, ignore: list,
@@ -310,6 +337,10 @@ class DrakeOracle:
         if lvl.region is not None:
             region = lvl.region
             return lambda x, y: region.contains(Footprint(x, y, 1e-3, 1e-3))
+        if lvl.off:
+            off = lvl.off
+            return lambda x, y: self.on_floor(x, y) and not any(
+                r.contains(Footprint(x, y, 1e-3, 1e-3)) for r in off)
         return self.on_floor
 
     def on_floor(self, x: float, y: float) -> bool:
