@@ -8,7 +8,14 @@ a search asks each question once, and the PDDL export writes the ones that hold.
 A grasp fact is optimistic about the neighbours: one asked once for every state cannot
 know which of the movable things beside the object are still there, so a grasp that
 fails with them in place holds when it succeeds with them taken away (the refiner, which
-plans in the real state, then decides, and the search blocks it where it fails).
+plans in the real state, then decides, and the search blocks it where it fails). A place
+fact is optimistic about them in the same way: a spot taken by movable things on the support
+holds once they are gone.
+
+A fact about a heavy object stands for states in which nothing rests on it: every heavy pick
+requires it clear (`("on", "*", "?o")` negated) and a heavy object goes only onto a bare
+carrier, so what is stacked on it in the scene is taken away before the question is asked
+(the search must first take it off, as its preconditions require).
 """
 
 from __future__ import annotations
@@ -198,12 +205,58 @@ class StaticFacts:
         poses = {n: p for n, p in st.poses.items() if n not in gone}
         return dataclasses.replace(st, facts=facts, poses=poses, objects=tuple(o for o in st.objects if o not in gone))
 
+    def _heavy(self, obj: str) -> bool:
+        return (obj,) in self.table.get("heavy", set())
+
+    def cleared(self, st: State, obj: str) -> State:
+        """`st` with what rests on / in `obj` (recursively) taken away: the state a fact about
+        picking a heavy `obj`, or putting a heavy object onto it, stands for (those actions
+        require it clear)."""
+        on_top = st.carried_with(obj)
+        return self.without(st, on_top) if on_top else st
+
     def _grasp(self, h: State, obj: str, support: str, lvl: str, tool: str | None) -> bool:
+        if tool is None and self._heavy(obj):
+            h = self.cleared(h, obj)
         if self.oracle.can_grasp(h, obj, lvl, tool):
             return True
         # only when the neighbours are in the way is the second (costlier) question asked
         near = self.neighbours(h, obj, support, (lvl, tool))
         return bool(near) and self.oracle.can_grasp(self.without(h, near), obj, lvl, tool)
+
+    def _place(self, h: State, obj: str, rel: str, support: str, lvl: str) -> bool:
+        """Whether the held `obj` can be set on / in `support` from `lvl`; optimistic about the
+        movable things already there (the spot they take is free once a plan moves them)."""
+        if self._heavy(obj) and not self.cat[support].fixed:
+            h = self.cleared(h, support)     # only onto a bare carrier (place_heavy_on_carrier)
+        if self.oracle.can_place(h, obj, rel, support, lvl):
+            return True
+        near = [n for n in self.neighbours(h, obj, support, (lvl,))
+                if n not in h.carried_with(obj) and self.removable(n, lvl)]
+        return bool(near) and self.oracle.can_place(self.without(h, near), obj, rel, support, lvl)
+
+    def standing_levels(self) -> list[str]:
+        """Everything the robot can stand on: the floor levels, the climbables, the lift."""
+        out = [f for (f,) in sorted(self.table.get("floorlevel", ()))]
+        for pred in ("climbable", "liftable"):
+            out += [n for (n,) in sorted(self.table.get(pred, ())) if n in self.state.poses]
+        return out
+
+    def removable(self, n: str, first: str | None = None) -> bool:
+        """Whether some pick can take `n` off the fixed furniture it rests on in the scene (its own
+        grasp fact from some level, with the hand or, for a light thing, a reach extender's
+        fetch): a place fact may count the spot `n` takes as free only then. Things on a floor
+        level or a carrier count as removable (picked from where the robot stands at them).
+        The level `first` is tried first (the place's own: the robot is already there)."""
+        home = self._home.get(n)
+        if home is None or home[1] in FLOOR_LEVELS or not self.cat[home[1]].fixed:
+            return True
+        rel, sup = home
+        pred = "g_reach_in" if rel == IN else "g_reach_on"
+        tools = [HAND] + ([t for (t,) in sorted(self.table.get("reach_extender", ()))]
+                          if (n,) in self.table.get("light", set()) and rel == ON else [])
+        levels = sorted(self.standing_levels(), key=lambda lv: lv != first)
+        return any(self.holds((pred, n, sup, lv, t)) for t in tools for lv in levels)
 
     def _geometric(self, atom: tuple[str, ...]) -> bool:
         p, a = atom[0], atom[1:]
@@ -223,7 +276,7 @@ class StaticFacts:
         if p == "g_reach_c2":
             obj, c, b, f = a
             h = self._put(self._put(self._put(st, b, ON, f), c, ON, b), obj, ON, c)
-            return orc.can_grasp(h, obj, f, None)
+            return orc.can_grasp(self.cleared(h, obj) if self._heavy(obj) else h, obj, f, None)
         if p in ("g_place_on", "g_place_in"):
             obj, s, lvl = a
             rel = ON if p == "g_place_on" else IN
@@ -231,7 +284,7 @@ class StaticFacts:
             h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
             if rel == IN:
                 h = self._opened(h, s)
-            return orc.can_place(h, obj, rel, s, lvl)
+            return self._place(h, obj, rel, s, lvl)
         if p == "g_place_c":
             obj, c, s, lvl = a
             if obj == c:
@@ -239,7 +292,7 @@ class StaticFacts:
             rel = IN if self.cat[c].has("container") else ON
             h = self._exists(self._put(st, c, ON, s), obj)
             h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
-            return orc.can_place(self._opened(h, c), obj, rel, c, lvl)
+            return self._place(self._opened(h, c), obj, rel, c, lvl)
         if p == "g_press":
             x, lvl, t = a
             return orc.can_press(st, x, lvl, tool(t))
