@@ -17,7 +17,7 @@ from collections import OrderedDict, defaultdict
 from collections.abc import Iterable, Sequence
 from operator import itemgetter
 
-from tamp.actions.grounding import Operator, ground, matches
+from tamp.actions.grounding import Operator, geometric_atoms, ground, matches
 from tamp.actions.library import SCHEMAS
 from tamp.actions.schema import Schema
 from tamp.actions.statics import StaticFacts
@@ -56,6 +56,11 @@ class ActionModel:
             on = next((f[1] for f in op.pre if f[0] == ROBOT_ON), None)
             self._by_key[(at, on)].append(op)
         self._by_name: dict[tuple[str, tuple[str, ...]], Operator] = {(o.name, o.args): o for o in self.operators}
+        # places whose spot is free only once things are taken off the support (statics.clear_first):
+        # id(op) -> the facts that must not hold; indexed as the answers come
+        self._clear: dict[int, frozenset[Fact]] = {}
+        self._clear_seen = 0
+        self._by_place_fact: dict[Fact, list[Operator]] | None = None
 
     # -- lazy geometry --------------------------------------------------------------------
     def geo_ok(self, op: Operator) -> bool:
@@ -93,7 +98,27 @@ class ActionModel:
                     out.append(op)
         if self.dead:
             out = [o for o in out if id(o) not in self.dead]
+        if self.statics.clear_first:
+            need = self._clear_needs()
+            out = [o for o in out if id(o) not in need or need[id(o)].isdisjoint(facts)]
         return out
+
+    def _clear_needs(self) -> dict[int, frozenset[Fact]]:
+        """id(op) -> the facts that must be gone before `op` (its place fact holds only then)."""
+        cf = self.statics.clear_first
+        if len(cf) != self._clear_seen:
+            if self._by_place_fact is None:
+                idx: dict[Fact, list[Operator]] = defaultdict(list)
+                for op in self.operators:
+                    for a in geometric_atoms(op):
+                        if a[0].startswith("g_place"):
+                            idx[a].append(op)
+                self._by_place_fact = idx
+            for atom in list(cf)[self._clear_seen:]:       # answers in the order they came
+                for op in self._by_place_fact.get(atom, ()):
+                    self._clear[id(op)] = self._clear.get(id(op), frozenset()) | cf[atom]
+            self._clear_seen = len(cf)
+        return self._clear
 
     def is_applicable(self, facts: Facts, op: Operator) -> bool:
         return op_applicable(facts, op)

@@ -9,8 +9,10 @@ A grasp fact is optimistic about the neighbours: one asked once for every state 
 know which of the movable things beside the object are still there, so a grasp that
 fails with them in place holds when it succeeds with them taken away (the refiner, which
 plans in the real state, then decides, and the search blocks it where it fails). A place
-fact is optimistic about them in the same way: a spot taken by movable things on the support
-holds once they are gone.
+fact is answered in the same way, but what it learns is kept: when the spot is free only once
+some movable things on the support are gone (the fewest found: one alone, else all), the fact
+holds with the condition that they are not there (`clear_first`), and the action model offers
+the place only in states where they have been taken away.
 
 A fact about a heavy object stands for states in which nothing rests on it: every heavy pick
 requires it clear (`("on", "*", "?o")` negated) and a heavy object goes only onto a bare
@@ -27,6 +29,9 @@ from tamp.actions.library import HAND
 from tamp.geometry_oracle import FLOOR_LEVELS, GeometricOracle, placement_pose, printed_pose
 from tamp.state import ABSENT, IN, ON, OPEN, Pose, State
 
+# a place refused beside this many movable neighbours or fewer asks once per neighbour taken away
+MAX_SINGLE_CLEARS = 3
+
 GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
                        "g_place_c", "g_press", "g_stick"})
 
@@ -38,6 +43,8 @@ class StaticFacts:
         self.state, self.oracle, self.cat = state, oracle, state.catalogue
         self.table: dict[str, set[tuple[str, ...]]] = defaultdict(set)
         self.geo: dict[tuple[str, ...], bool] = {}
+        # a place fact that holds only once these facts are gone (things taken off its support)
+        self.clear_first: dict[tuple[str, ...], frozenset[tuple[str, ...]]] = {}
         self._home = {o: state.support_of(o) for o in state.objects}
         self._build()
 
@@ -224,16 +231,27 @@ class StaticFacts:
         near = self.neighbours(h, obj, support, (lvl, tool))
         return bool(near) and self.oracle.can_grasp(self.without(h, near), obj, lvl, tool)
 
-    def _place(self, h: State, obj: str, rel: str, support: str, lvl: str) -> bool:
-        """Whether the held `obj` can be set on / in `support` from `lvl`; optimistic about the
-        movable things already there (the spot they take is free once a plan moves them)."""
+    def _place(self, atom: tuple[str, ...], h: State, obj: str, rel: str, support: str, lvl: str) -> bool:
+        """Whether the held `obj` can be set on / in `support` from `lvl`, perhaps only once some
+        movable things already there are taken away (then recorded in `clear_first[atom]`)."""
         if self._heavy(obj) and not self.cat[support].fixed:
             h = self.cleared(h, support)     # only onto a bare carrier (place_heavy_on_carrier)
         if self.oracle.can_place(h, obj, rel, support, lvl):
             return True
-        near = [n for n in self.neighbours(h, obj, support, (lvl,))
-                if n not in h.carried_with(obj) and self.removable(n, lvl)]
-        return bool(near) and self.oracle.can_place(self.without(h, near), obj, rel, support, lvl)
+        near = [n for n in self.neighbours(h, obj, support, (lvl,)) if n not in h.carried_with(obj)]
+        # with every movable neighbour gone first: a place out of reach anyway costs one question
+        # (and no grasp questions about the neighbours)
+        if not near or not self.oracle.can_place(self.without(h, near), obj, rel, support, lvl):
+            return False
+        gone = [n for n in near if self.removable(n, lvl)]
+        if not gone or (gone != near and not self.oracle.can_place(self.without(h, gone), obj, rel, support, lvl)):
+            return False
+        # one thing taken away is the shorter plan
+        if 1 < len(gone) <= MAX_SINGLE_CLEARS:
+            gone = next(([n] for n in gone if self.oracle.can_place(self.without(h, [n]), obj, rel, support, lvl)),
+                        gone)
+        self.clear_first[atom] = frozenset(f for f in h.facts if f[0] in (ON, IN) and f[1] in gone and f[2] == support)
+        return True
 
     def standing_levels(self) -> list[str]:
         """Everything the robot can stand on: the floor levels, the climbables, the lift."""
@@ -284,7 +302,7 @@ class StaticFacts:
             h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
             if rel == IN:
                 h = self._opened(h, s)
-            return self._place(h, obj, rel, s, lvl)
+            return self._place(atom, h, obj, rel, s, lvl)
         if p == "g_place_c":
             obj, c, s, lvl = a
             if obj == c:
@@ -292,7 +310,7 @@ class StaticFacts:
             rel = IN if self.cat[c].has("container") else ON
             h = self._exists(self._put(st, c, ON, s), obj)
             h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
-            return self._place(self._opened(h, c), obj, rel, c, lvl)
+            return self._place(atom, self._opened(h, c), obj, rel, c, lvl)
         if p == "g_press":
             x, lvl, t = a
             return orc.can_press(st, x, lvl, tool(t))
