@@ -26,6 +26,10 @@ TALL = 0.15             # taller than this: side grasps as well as top grasps
 PLACE_LIFT = 0.015      # objects are released this far above their support
 STICK_GRIP = 0.10       # the stick is held this far from its end
 XY_TOL = 0.01
+RAIL_MIN_HEIGHT = 1.2    # a wide object this tall (a ladder) is held by a side rail, not its top
+RAIL_BAND = (0.65, 1.05)  # tool height above such an object's bottom: about the arm's shoulder
+RAIL_DEPTH = 0.05        # how far the fingertips reach past the face the gripper points into
+RAIL_SLACK = 0.02        # the fingers may straddle the edge this far off centre
 ANGLE_TOL = 0.15
 
 _DOWN = (0.0, 0.0, -1.0)
@@ -130,6 +134,9 @@ def grasp_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
         out.append(_box_target("top_handle", (x, y, top + 0.03), (0.03, 0.03, 0.015), down))
         return out
 
+    if h >= RAIL_MIN_HEIGHT:  # a ladder: its top is out of reach, so a side rail at arm height
+        return rail_grasp_targets(obj, pose)
+
     # Wide objects (trays, boxes, paper, chairs, crates): the rim or edge, from above.
     zl, zh = _top_band(obj, pose)
     for along, half_len, half_other in (("x", l / 2, w / 2), ("y", w / 2, l / 2)):
@@ -142,6 +149,40 @@ def grasp_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
             slack = max(0.0, half_len - 0.08)
             out.append(_box_target(f"edge_{along}{'+' if sign > 0 else '-'}", c,
                                    _slack(edge, slack) + [0, 0, 0.5 * (zh - zl)], align))
+    return out
+
+
+def rail_grasp_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
+    """Side grasps of a tall, wide object (the factory's 1.5 m ladder) by a vertical corner rail.
+
+    Its top is beyond the arm's reach from the floor, and a real ladder is carried by a side
+    rail at about the height of the arm's shoulder: the gripper points horizontally into one
+    face, its fingers closing across the face's edge (one finger outside the side, one inside
+    the footprint, where the rail is), the palm just clear of the face. Each of the four
+    vertical edges is offered from each of its two faces: eight targets, the narrower faces
+    (a ladder's sides, by which one carries it) first."""
+    l, w, h = obj.size
+    lo = pose.z + RAIL_BAND[0]
+    hi = pose.z + min(RAIL_BAND[1], h - 0.1)
+    zc, zh = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    # the fingers reach RAIL_DEPTH past the face, the palm's face PALM - RAIL_DEPTH outside it
+    inset = RAIL_DEPTH - FINGERTIP
+    out: list[ToolTarget] = []
+    faces = [("x", 0.5 * l, 0.5 * w), ("y", 0.5 * w, 0.5 * l)]
+    faces.sort(key=lambda f: f[2])
+    for normal_ax, half_n, half_t in faces:
+        n = _axis(pose.yaw, normal_ax)
+        t = _axis(pose.yaw, "y" if normal_ax == "x" else "x")
+        for sn in (1.0, -1.0):
+            for st in (1.0, -1.0):
+                px = pose.x + sn * (half_n - inset) * n[0] + st * half_t * t[0]
+                py = pose.y + sn * (half_n - inset) * n[1] + st * half_t * t[1]
+                # tool z into the face, tool y (the fingers' closing axis) level, so along the face
+                align = ((_Z, (-sn * n[0], -sn * n[1], 0.0), 0.0, ANGLE_TOL),
+                         (_Y, _Z, _HALF_PI - ANGLE_TOL, _HALF_PI + ANGLE_TOL))
+                half = (XY_TOL + RAIL_SLACK * abs(t[0]), XY_TOL + RAIL_SLACK * abs(t[1]), zh)
+                tag = f"rail_{normal_ax}{'+' if sn > 0 else '-'}{'a' if st > 0 else 'b'}"
+                out.append(_box_target(tag, (px, py, zc), half, align))
     return out
 
 
