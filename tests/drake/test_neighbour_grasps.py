@@ -15,7 +15,7 @@ from tamp.actions import ActionModel
 from tamp.actions.statics import StaticFacts
 from tamp.goal_parser import goal_from_key
 from tamp.scenes import initial_state, load_scene
-from tamp.state import ON
+from tamp.state import ON, Pose
 
 pytestmark = pytest.mark.drake
 
@@ -128,9 +128,10 @@ def test_home1_bottles_plan_and_validate(home1):
 
 
 def test_a_floor_pick_no_base_reaches_is_banned_at_its_first_failure(tmp_path):
-    """factory/2: the 1.5 m ladder is out of reach from the floor even alone, so its failed pick is
-    banned everywhere at once; the stool's failure (reachable once alone) stays a per-state one,
-    and so does the ladder's after an earlier step moved it."""
+    """factory/2: a ladder out of reach from the floor even alone (stood behind the north wall) has
+    its failed pick banned everywhere at once; where the scene stands it (held by a side rail,
+    reachable once alone), and the stool, a failure stays a per-state one, and so does the
+    unreachable ladder's after an earlier step moved it."""
     from planners.motion_plan import RefinementFailure
     from planners.tamp_search import _never_from_floor
     from tamp.plan import Step
@@ -145,10 +146,12 @@ def test_a_floor_pick_no_base_reaches_is_banned_at_its_first_failure(tmp_path):
                                  ["cannot_grasp", obj, "floor"])
 
     ladder, stool = ops[("pick_up", ("ladder", "floor"))], ops[("pick_up", ("stool", "floor"))]
-    assert _never_from_floor(base, state, [ladder], 0, failed("ladder"))
+    walled = state.replace(poses={"ladder": Pose(6.0, 10.7, 0.0, 0.0)})   # past the wall at y 10.0-10.1
+    assert _never_from_floor(base, walled, [ladder], 0, failed("ladder"))
+    assert not _never_from_floor(base, state, [ladder], 0, failed("ladder"))
     assert not _never_from_floor(base, state, [stool], 0, failed("stool"))
     pushed = next(o for o in base.operators if o.args[:1] == ("ladder",) and any(
         f[0] == ON and f[1] == "ladder" for f in o.add))
-    assert not _never_from_floor(base, state, [pushed, ladder], 1, failed("ladder"))
+    assert not _never_from_floor(base, walled, [pushed, ladder], 1, failed("ladder"))
     motion = RefinementFailure(0, Step("pick_up", ("ladder", "floor"), 2.0), "no arm path", ["no_arm_path"])
     assert not _never_from_floor(base, state, [ladder], 0, motion)
