@@ -165,7 +165,8 @@ def rail_grasp_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
     lo = pose.z + RAIL_BAND[0]
     hi = pose.z + min(RAIL_BAND[1], h - 0.1)
     zc, zh = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    # the fingers reach RAIL_DEPTH past the face, the palm's face PALM - RAIL_DEPTH outside it
+    # the tool frame this far inside the face: the fingertips RAIL_DEPTH past it, the palm's
+    # face PALM - inset (3 cm) outside it, so only the fingers overlap the rail
     inset = RAIL_DEPTH - FINGERTIP
     out: list[ToolTarget] = []
     faces = [("x", 0.5 * l, 0.5 * w), ("y", 0.5 * w, 0.5 * l)]
