@@ -35,6 +35,7 @@ from tamp.state import ON, Pose, State
 
 MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object is really held
 MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
+PLACE_RADII = (0.45, 0.55, 0.65, 0.75, 0.85)   # m: rings of bases for setting a held thing down
 
 
 def _tool_pose_target(name: str, X_WT: RigidTransform, tol: float = 0.004, angle: float = 0.02) -> ToolTarget:
@@ -48,6 +49,7 @@ def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
     """Whether `base` is (within 5 cm) one of the bases already tried."""
     return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
                for b in exclude)
+
 
 
 class ManipMixin:
@@ -193,8 +195,11 @@ class ManipMixin:
         # IK checks the real geometry, planning the inflated one: take a base whose solution fits
         # both; more bases on wider rings than the oracle tries, and as the last resort a solution
         # that only the real geometry accepts (its arm motion is then planned on the real geometry)
-        for sol in self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 20,
-                                        (0.45, 0.55, 0.65, 0.75, 0.85), exclude, rng):
+        # a wide held thing (the 0.7 x 0.9 m ladder) overlaps the chassis from the inner rings:
+        # its bases start a hand's width beyond its half-diagonal
+        half = 0.5 * math.hypot(*self.scene.catalogue[g.name].size[:2])
+        radii = tuple(r for r in PLACE_RADII if half <= PLACE_RADII[0] or r >= half + 0.15) or PLACE_RADII[-1:]
+        for sol in self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 20, radii, exclude, rng):
             if self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
                 found = sol
                 break

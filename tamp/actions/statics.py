@@ -45,6 +45,8 @@ class StaticFacts:
         self.geo: dict[tuple[str, ...], bool] = {}
         # a place fact that holds only once these facts are gone (things taken off its support)
         self.clear_first: dict[tuple[str, ...], frozenset[tuple[str, ...]]] = {}
+        self._bare: dict[str, bool] = {}
+        self._carried: dict[str, list[str]] = {}
         self._home = {o: state.support_of(o) for o in state.objects}
         self._build()
 
@@ -215,6 +217,24 @@ class StaticFacts:
     def _heavy(self, obj: str) -> bool:
         return (obj,) in self.table.get("heavy", set())
 
+    def _bare0(self, obj: str) -> bool:
+        """Whether nothing rests on / in `obj` in the scene's state. The states facts are asked in
+        are that state with some things put elsewhere, none of them onto `obj` (what a fact puts
+        goes onto its support), so then nothing rests on `obj` there either, and `cleared` (a scan
+        of the state's facts per level of stacking) can be skipped: eager grounding asks it for
+        every grasp and place fact of a heavy object."""
+        v = self._bare.get(obj)
+        if v is None:
+            v = self._bare[obj] = not self.state.supported_by(obj)
+        return v
+
+    def _carried0(self, obj: str) -> list[str]:
+        """What moves with `obj` in the scene's state (memoised: it never changes)."""
+        v = self._carried.get(obj)
+        if v is None:
+            v = self._carried[obj] = self.state.carried_with(obj)
+        return v
+
     def cleared(self, st: State, obj: str) -> State:
         """`st` with what rests on / in `obj` (recursively) taken away: the state a fact about
         picking a heavy `obj`, or putting a heavy object onto it, stands for (those actions
@@ -223,7 +243,7 @@ class StaticFacts:
         return self.without(st, on_top) if on_top else st
 
     def _grasp(self, h: State, obj: str, support: str, lvl: str, tool: str | None) -> bool:
-        if tool is None and self._heavy(obj):
+        if tool is None and self._heavy(obj) and not self._bare0(obj):
             h = self.cleared(h, obj)
         if self.oracle.can_grasp(h, obj, lvl, tool):
             return True
@@ -234,11 +254,12 @@ class StaticFacts:
     def _place(self, atom: tuple[str, ...], h: State, obj: str, rel: str, support: str, lvl: str) -> bool:
         """Whether the held `obj` can be set on / in `support` from `lvl`, perhaps only once some
         movable things already there are taken away (then recorded in `clear_first[atom]`)."""
-        if self._heavy(obj) and not self.cat[support].fixed:
+        if self._heavy(obj) and not self.cat[support].fixed and not self._bare0(support):
             h = self.cleared(h, support)     # only onto a bare carrier (place_heavy_on_carrier)
         if self.oracle.can_place(h, obj, rel, support, lvl):
             return True
-        near = [n for n in self.neighbours(h, obj, support, (lvl,)) if n not in h.carried_with(obj)]
+        riders = () if self._bare0(obj) else h.carried_with(obj)
+        near = [n for n in self.neighbours(h, obj, support, (lvl,)) if n not in riders]
         # with every movable neighbour gone first: a place out of reach anyway costs one question
         # (and no grasp questions about the neighbours)
         if not near or not self.oracle.can_place(self.without(h, near), obj, rel, support, lvl):
@@ -294,7 +315,12 @@ class StaticFacts:
         if p == "g_reach_c2":
             obj, c, b, f = a
             h = self._put(self._put(self._put(st, b, ON, f), c, ON, b), obj, ON, c)
-            return orc.can_grasp(self.cleared(h, obj) if self._heavy(obj) else h, obj, f, None)
+            if self._heavy(obj) and obj not in (f, b, c) and not self._bare0(obj):
+                # what rests on obj in h: what rested on it in the scene, less b and c (put
+                # elsewhere, with what they carry); found from the scene's state, not by scanning h
+                moved = {b, c, *self._carried0(b), *self._carried0(c)}
+                h = self.without(h, [n for n in self._carried0(obj) if n not in moved])
+            return orc.can_grasp(h, obj, f, None)
         if p in ("g_place_on", "g_place_in"):
             obj, s, lvl = a
             rel = ON if p == "g_place_on" else IN
