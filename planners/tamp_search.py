@@ -43,7 +43,10 @@ MOTION_BAN_AFTER = 3      # ... a manipulation whose motions failed in this many
 # (0.1-0.3 s per step in the benchmark, up to 0.7 s on long factory drives)
 VALIDATION_RESERVE_S = 0.5
 VALIDATION_PER_STEP_S = 0.25
-FINISH_MARGIN_S = 0.25      # kept at the end of the limit for returning the result (nothing is cut short by it)
+FINISH_MARGIN_S = 0.5       # kept at the end for returning: freeing a large search takes ~0.2-0.3 s after it ends
+# an IK fact question takes up to ~0.75 s on a cold factory scene; the searches that ended past the limit
+# had started one just before it (bench/plan_all.py: 7 pairs 0.03-0.50 s over)
+QUESTION_MARGIN_S = 0.75
 
 
 # ------------------------------------------------------------------------------- statistics
@@ -384,7 +387,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         from planners.refine import initial_geo
         return finish(RefinedPlan(empty, (), initial_geo(scene), seed, {}), "the goal holds already")
 
-    timed = TimedOracle(MetricFactTable(scene.catalogue) if fast_facts else drake, deadline)
+    # no geometric question starts in the last QUESTION_MARGIN_S: one cannot be interrupted
+    timed = TimedOracle(MetricFactTable(scene.catalogue) if fast_facts else drake, deadline - QUESTION_MARGIN_S)
     tg = time.perf_counter()
     # Drake facts, guided: the search first runs over the metric stand-in's operators (a third
     # of the lazily grounded set, and a better-informed heuristic), and Drake checks every
