@@ -13,7 +13,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import os
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +26,7 @@ from drake_scenes import grasps as gr
 from drake_scenes import robot_model as rm
 from drake_scenes.ik import ArmIK, Attachment, IKSolution
 from drake_scenes.world import World, finish, populate, printable_absent
+from tamp.actions.ground_cache import cache_dir
 from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
 from tamp.scenes import Scene, support_surface
@@ -48,12 +48,6 @@ FACT_ITERATIONS = 20
 # search asks about ~46 hypothetical states in turn, and with 4 kept it built 131 worlds (13 s
 # of its 39 s of facts).
 IK_WORLDS = 32
-
-
-def cache_dir() -> Path:
-    """$TOOLNET_CACHE, else ~/.cache/toolnet-tamp."""
-    env = os.environ.get("TOOLNET_CACHE")
-    return Path(env) if env else Path.home() / ".cache" / "toolnet-tamp"
 
 
 @dataclass(frozen=True)

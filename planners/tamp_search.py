@@ -496,21 +496,19 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
 
             # the fully simplified plan first (its paths shortcut in place, nothing re-planned):
             # when it validates, one validation is enough
+            rep = None
             if final_simplify:
                 ts = time.perf_counter()
                 # a failed validation of the simplified plan is followed by the plan as refined: both fit
                 final, srep = simplify_refined(scene, ref, seed, deadline - 2 * reserve)
                 stats.simplify_s += time.perf_counter() - ts
-                if srep.shortened:
-                    rep = valid(final)
-                    if rep.ok:
-                        stats.simplified = True
-                        accepted = final
-                        break
-                    if rep.timed_out:
-                        return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while "
-                                        f"validating a refined plan of {len(plan.steps)} steps")
-            rep = valid(ref)
+                rep = valid(final) if srep.shortened else None
+                if rep is not None and rep.ok:
+                    stats.simplified = True
+                    accepted = final
+                    break
+            if rep is None or not rep.timed_out:
+                rep = valid(ref)
             if rep.ok:
                 accepted = ref
                 break

@@ -45,7 +45,6 @@ class StaticFacts:
         self.geo: dict[tuple[str, ...], bool] = {}
         # a place fact that holds only once these facts are gone (things taken off its support)
         self.clear_first: dict[tuple[str, ...], frozenset[tuple[str, ...]]] = {}
-        self._bare: dict[str, bool] = {}
         self._carried: dict[str, list[str]] = {}
         self._home = {o: state.support_of(o) for o in state.objects}
         self._build()
@@ -223,10 +222,7 @@ class StaticFacts:
         goes onto its support), so then nothing rests on `obj` there either, and `cleared` (a scan
         of the state's facts per level of stacking) can be skipped: eager grounding asks it for
         every grasp and place fact of a heavy object."""
-        v = self._bare.get(obj)
-        if v is None:
-            v = self._bare[obj] = not self.state.supported_by(obj)
-        return v
+        return not self._carried0(obj)
 
     def _carried0(self, obj: str) -> list[str]:
         """What moves with `obj` in the scene's state (memoised: it never changes)."""
