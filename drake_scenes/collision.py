@@ -29,7 +29,7 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.planning import RobotDiagramBuilder, SceneGraphCollisionChecker
 from pydrake.systems.framework import Context
 
-from drake_scenes.robot_model import FLANGE_LINK, GRIPPER_LINK, add_mobile_ur5
+from drake_scenes.robot_model import FLANGE_LINK, GRIPPER_LINK
 from drake_scenes.shapes import object_geometry
 from drake_scenes.world import STAGE_BODY, World, finish, populate, scene_key
 from tamp.scenes import Scene
@@ -96,7 +96,6 @@ def fast_world(scene: Scene, inflate: float = DEFAULT_INFLATE) -> World:
         builder, parts = populate(RobotDiagramBuilder(time_step=0.0), scene, inflate, anchor_movables=True)
         # Nobody looks at this world: dropping its moving visual geometry halves the pose update.
         plant, sg = builder.plant(), builder.scene_graph()
-        insp = sg.model_inspector()
         for b in range(plant.num_bodies()):
             body = plant.get_body(BodyIndex(b))
             if body.index() != plant.world_body().index():
@@ -106,47 +105,15 @@ def fast_world(scene: Scene, inflate: float = DEFAULT_INFLATE) -> World:
     return w
 
 
-class _SelfWorld:
-    """The robot alone: self-collision depends on the six arm joints only."""
-
-    def __init__(self):
-        builder = RobotDiagramBuilder(time_step=0.0)
-        self.robot = add_mobile_ur5(builder.plant())
-        builder.plant().Finalize()
-        self.diagram = builder.Build()
-        self.plant = self.diagram.plant()
-        sg = self.diagram.scene_graph()
-        self.context = self.diagram.CreateDefaultContext()
-        self._pc = self.plant.GetMyMutableContextFromRoot(self.context)
-        self._sgc = sg.GetMyContextFromRoot(self.context)
-        self._port = sg.get_query_output_port()
-        self._arm = list(self.robot.arm_q_indices)
-        self._q = np.array(self.plant.GetPositions(self._pc))
-
-    def _set(self, arm: np.ndarray):
-        self._q[self._arm] = arm
-        self.plant.SetPositions(self._pc, self._q)
-        return self._port.Eval(self._sgc)
-
-    def free(self, arm: np.ndarray) -> bool:
-        return not self._set(arm).HasCollisions()
-
-    def pairs(self, arm: np.ndarray) -> list[tuple[str, str]]:
-        qo = self._set(arm)
-        insp = qo.inspector()
-        return [(insp.GetName(p.id_A), insp.GetName(p.id_B)) for p in qo.ComputePointPairPenetration()]
-
-
-_SELF: list[_SelfWorld] = []
-_SELF_MEMO_MAX = 200_000
+_SELF_OK_MAX = 50_000
+SELF_SKIP_AFTER = 300
 
 
 class FastChecker:
     """Boolean collision check against inflated environment geometry (for planning).
 
-    Two exact parts: robot self-collision, which depends on the arm joints only
-    and is memoised per arm configuration (driving with a tucked arm never
-    recomputes it), and one `HasCollisions()` query for robot-vs-environment and
+    One `HasCollisions()` query covers robot self-collision (the robot model's own
+    filters skip adjacent and built-in-contact links), robot-vs-environment and
     carried-vs-environment. Every object is anchored where it rests, so forward
     kinematics covers the robot alone; a carried object's geometry is attached to
     the gripper frame, and a moved object's geometry to a world-welded stage,
@@ -164,6 +131,9 @@ class FastChecker:
         self._port = w.scene_graph.get_query_output_port()
         self._fm = w.scene_graph.collision_filter_manager(self._sgc_mut)
         self._filter = None
+        self._self_off = None            # the transient "skip robot self pairs" declaration, while on
+        self._self_ok: set[bytes] = set()   # arm configurations known free of self-collision
+        self._known_run = 0                  # consecutive checks of such configurations
         plant = w.plant
         self._source = plant.get_source_id()
         self._gripper_frame = plant.GetBodyFrameIdOrThrow(w.robot.gripper_body.index())
@@ -177,10 +147,6 @@ class FastChecker:
         self._resting = {n: list(ids) for n, ids in w.geometry_ids.items()}   # anchored ids still active
         self._stage_ids: dict[str, list] = {}
         self._held_ids: list = []
-        if not _SELF:
-            _SELF.append(_SelfWorld())
-        self._self = _SELF[0]
-        self._memo: dict[bytes, bool] = {}
         self._last_set: tuple[np.ndarray, float] | None = None
         self._apply_filters()
 
@@ -258,14 +224,26 @@ class FastChecker:
         self._apply_filters()
 
     def _drop_filters(self) -> None:
+        self._self_pairs(True)
         if self._filter is not None:
             self._fm.RemoveDeclaration(self._filter)
             self._filter = None
 
+    def _self_pairs(self, on: bool) -> None:
+        """Check the robot's self pairs in the query (on) or skip them (off: the arm is known free)."""
+        if on and self._self_off is not None:
+            self._fm.RemoveDeclaration(self._self_off)
+            self._self_off = None
+        elif not on and self._self_off is None:
+            robot = GeometrySet(list(self.world.robot_geometry_ids))
+            self._self_off = self._fm.ApplyTransient(CollisionFilterDeclaration().ExcludeWithin(robot))
+
     def _apply_filters(self) -> None:
         robot = list(self.world.robot_geometry_ids)
         env = [g for ids in self._resting.values() for g in ids] + [g for ids in self._stage_ids.values() for g in ids]
-        decl = CollisionFilterDeclaration().ExcludeWithin(GeometrySet(robot))  # self-collision is checked apart
+        # Robot self-collision stays in the one query (the model's own filters apply): a second
+        # query on a robot-only world cost 42 us of a 79 us arm check (/tmp/s11/micro.py).
+        decl = CollisionFilterDeclaration()
         # The base only translates and yaws above z = 0 (wheels 5 mm up), so it can never
         # reach into the floor: skipping that pair is exact and saves narrow-phase work.
         floor = [g for n in self.world.geometry_ids if self.scene.catalogue[n].shape == "floor"
@@ -286,24 +264,26 @@ class FastChecker:
         if self.held is not None:
             self._last_set = (q9.copy(), level)
 
-    def self_free(self, arm: Sequence[float]) -> bool:
-        """Robot self-collision only (memoised by the exact arm configuration)."""
-        arm = np.asarray(arm, dtype=float)
-        key = arm.tobytes()
-        ok = self._memo.get(key)
-        if ok is None:
-            if len(self._memo) >= _SELF_MEMO_MAX:
-                self._memo.clear()
-            ok = self._memo[key] = self._self.free(arm)
-        return ok
-
     def free(self, q9: Sequence[float], level: float = 0.0) -> bool:
         """True if the robot (and what it carries) touches nothing at this configuration."""
         q = _q9(q9)
-        if not self.self_free(q[3:]):
-            return False
+        # Self pairs depend on the arm alone: a long drive with a fixed arm skips them (they add
+        # ~6 us to a 60 us check), an arm motion keeps them in the one query. Switching the
+        # filter costs ~0.7 ms, hence only after SELF_SKIP_AFTER known arms in a row.
+        key = q[3:].tobytes()
+        known = key in self._self_ok
+        self._known_run = self._known_run + 1 if known else 0
+        if not known:
+            self._self_pairs(True)
+        elif self._known_run >= SELF_SKIP_AFTER:
+            self._self_pairs(False)
         self._set(q, level)
-        return not self._port.Eval(self._sgc).HasCollisions()
+        ok = not self._port.Eval(self._sgc).HasCollisions()
+        if ok and not known:
+            if len(self._self_ok) >= _SELF_OK_MAX:
+                self._self_ok.clear()
+            self._self_ok.add(key)
+        return ok
 
     def free_many(self, qs: Iterable[Sequence[float]], level: float = 0.0) -> np.ndarray:
         return np.array([self.free(q, level) for q in qs], dtype=bool)
@@ -318,12 +298,10 @@ class FastChecker:
 
     def colliding_pairs(self, q9: Sequence[float], level: float = 0.0) -> list[tuple[str, str]]:
         """Names of geometry pairs in contact (for diagnostics; slower than `free`)."""
-        q = _q9(q9)
-        out = set(tuple(sorted(p)) for p in self._self.pairs(q[3:]))
-        self._set(q, level)
+        self._set(_q9(q9), level)
         qo = self._port.Eval(self._sgc)
         insp = qo.inspector()
-        out |= {tuple(sorted((insp.GetName(p.id_A), insp.GetName(p.id_B))))
+        out = {tuple(sorted((insp.GetName(p.id_A), insp.GetName(p.id_B))))
                 for p in qo.ComputePointPairPenetration()}
         return sorted(out)
 

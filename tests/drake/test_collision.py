@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform
 
-from drake_scenes.collision import FastChecker, ValidationChecker, grasp, validation_checker
+from drake_scenes.collision import SELF_SKIP_AFTER, FastChecker, ValidationChecker, grasp, validation_checker
 from drake_scenes.robot_model import Q_READY
 from drake_scenes.world import build_world, start_q9
 from tamp.scenes import load_scene
@@ -143,6 +143,28 @@ def test_fast_and_validation_agree_on_random_configs(home):
         # Inflation only adds collisions: a config free with 2 cm to spare is free for real.
         assert v or not f, q
     assert n_fast_free > 10 and n_both == n_fast_free
+
+
+def test_self_collision_is_caught_after_a_long_drive(home):
+    """Self pairs are skipped while the arm stays at a known free posture; a new posture is checked again."""
+    rng = np.random.default_rng(3)
+    fc = FastChecker(home)
+    q0 = start_q9(home)
+    selfish = []
+    for _ in range(400):
+        q = np.concatenate([q0[:3], rng.uniform(-np.pi, np.pi, 6)])
+        pairs = fc.colliding_pairs(q)
+        if pairs and all(a.startswith("mobile_ur5") and b.startswith("mobile_ur5") for a, b in pairs):
+            selfish.append(q)
+    assert len(selfish) >= 5
+    assert not any(fc.free(q) for q in selfish)
+    for k in range(SELF_SKIP_AFTER + 20):      # a drive: the same arm, the base creeping along
+        q = q0.copy()
+        q[0] += 1e-4 * k
+        assert fc.free(q)
+    assert not any(fc.free(q) for q in selfish)
+    vc = validation_checker(home)
+    assert all(not vc.free(q) for q in selfish[:3])
 
 
 def test_bad_input_is_named(home):
