@@ -51,6 +51,7 @@ class RefinerBase:
         self.scene, self.oracle, self.seed, self.deadline, self.simplify = scene, oracle, seed, deadline, simplify
         self.cache = cache
         self.fast = fast_sync(scene)
+        self.real = fast_sync(scene, 0.0)   # boolean checks on the real geometry, 4-5x faster than `val`
         self.val = val_sync(scene)
         self.world = build_world(scene)
         self.ctx = self.world.new_context()
@@ -133,14 +134,18 @@ class RefinerBase:
         return [self._segment(kind, path, geo, geo.grasp, ignored, method)], geo.with_q(path.goal)
 
     def _arm_real(self, geo: GeoState, goal: np.ndarray, ignored=()) -> tuple[Path | None, str]:
-        """An arm path planned against the real (uninflated) geometry, kept only if it passes at 1 cm."""
-        val, z = self.val, geo.level_z
-        val.sync(geo, geo.grasp, ignored)
+        """An arm path planned against the real (uninflated) geometry, kept only if the validator's
+        checker passes it at 1 cm."""
+        z = geo.level_z
+        self.real.sync(geo, geo.grasp, ignored)
+        fc = self.real.fc
         st = PlanStats("arm")
-        path = plan_arm(geo.base, geo.arm, goal, lambda q: val.free(q, z), seed=self._seed(),
+        path = plan_arm(geo.base, geo.arm, goal, lambda q: fc.free(q, z), seed=self._seed(),
                         time_limit=self._limit(), simplify_path=self.simplify, stats=st, wrap_goal=False)
         self.stats.motions += 1     # (its time is in the calling arm_to's motion time)
-        if path is None or val.first_collision(path, z) is not None:
+        if path is not None:
+            self.val.sync(geo, geo.grasp, ignored)
+        if path is None or self.val.first_collision(path, z) is not None:
             return None, ""
         return path, "real:" + st.method
 

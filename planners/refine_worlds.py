@@ -8,7 +8,7 @@ from typing import Sequence
 from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
-from drake_scenes.collision import FastChecker
+from drake_scenes.collision import DEFAULT_INFLATE, FastChecker
 from drake_scenes.world import parked_poses, pose_to_transform
 from planners.geo_state import GeoState, Grasp
 from planners.motion import Bounds
@@ -21,8 +21,8 @@ from tamp.state import Pose
 class FastSync:
     """A FastChecker kept in step with GeoStates (only what changed is moved)."""
 
-    def __init__(self, scene: Scene):
-        self.fc = FastChecker(scene)
+    def __init__(self, scene: Scene, inflate: float = DEFAULT_INFLATE):
+        self.fc = FastChecker(scene, inflate)
         cat = scene.catalogue
         self.poses = {n: p for n, p in scene.poses.items() if n in self.fc.world.bodies and not cat[n].fixed}
         self.poses.update(parked_poses(scene))   # the fast world anchors them at their park spots
@@ -66,11 +66,12 @@ _FAST: dict = {}
 _VAL: dict = {}
 
 
-def fast_sync(scene: Scene) -> FastSync:
+def fast_sync(scene: Scene, inflate: float = DEFAULT_INFLATE) -> FastSync:
+    """The process-wide FastSync of a scene at an inflation (0: the real geometry, boolean and fast)."""
     from drake_scenes.world import scene_key
-    k = scene_key(scene)
+    k = (scene_key(scene), round(float(inflate), 6))
     if k not in _FAST:
-        _FAST[k] = FastSync(scene)
+        _FAST[k] = FastSync(scene, inflate)
     return _FAST[k]
 
 

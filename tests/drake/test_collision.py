@@ -145,6 +145,19 @@ def test_fast_and_validation_agree_on_random_configs(home):
     assert n_fast_free > 10 and n_both == n_fast_free
 
 
+def test_uninflated_fast_checker_agrees_with_validation(home):
+    """The refiner plans on the real geometry with FastChecker(inflate=0): it must say what the validator says."""
+    rng = np.random.default_rng(11)
+    fc, vc = FastChecker(home, 0.0), validation_checker(home)
+    verdicts = []
+    for _ in range(300):
+        q = np.concatenate([[rng.uniform(0.5, 6.5), rng.uniform(0.5, 9.5), rng.uniform(-np.pi, np.pi)],
+                            rng.uniform(-np.pi, np.pi, 6)])
+        verdicts.append((fc.free(q), vc.free(q)))
+    assert all(f == v for f, v in verdicts)
+    assert 20 < sum(f for f, _ in verdicts) < 280
+
+
 def test_self_collision_is_caught_after_a_long_drive(home):
     """Self pairs are skipped while the arm stays at a known free posture; a new posture is checked again."""
     rng = np.random.default_rng(3)
