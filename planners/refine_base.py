@@ -36,6 +36,7 @@ DOCK_SECONDS = 1.0
 # The first RRTConnect run of a base query: 1 s solves nearly every base query of real plans that
 # 2 s solves (bench/rrt_range.py logs); a miss tries the docked lines first, then one more run.
 FIRST_BASE_SECONDS = 1.0
+DOCK_STANDOFFS = (0.15, 0.3, 0.45)   # m straight behind a base only the real geometry admits (dock_real)
 
 # A held bottle or fruit hits the forearm in the tucked posture: these fold the arm a little
 # less (the hand above the chassis, 0.95 m up), compact enough to drive through a doorway.
@@ -233,6 +234,39 @@ class RefinerBase:
                     return Path(np.vstack([w, last[None, :]]))
                 first = start.copy()   # reverse out along the start's heading, then on
                 return Path(np.vstack([first[None, :], w]))
+        return None
+
+    def dock_real(self, geo: GeoState, base: Sequence[float], place: str, ignored=()) -> tuple[list, GeoState] | None:
+        """Drive to a base only the real geometry admits (the chassis 1-2 cm from a table leg, under
+        the planner's 2 cm inflation): on the inflated world to a standoff straight behind (else
+        ahead of) it, then straight in, checked on the real geometry at 1 cm; None if no standoff works."""
+        b = np.asarray(base, dtype=float)
+        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
+        goal = np.r_[b, arm]
+        self.val.sync(geo, geo.grasp, ignored)
+        if not self.val.free(goal, geo.level_z):
+            return None
+        valid = self._valid(geo, geo.grasp, ignored)
+        head = np.array([math.cos(b[2]), math.sin(b[2])])
+        for d in DOCK_STANDOFFS:
+            for sign in (1.0, -1.0):
+                off = goal.copy()
+                off[:2] -= sign * d * head
+                if not self.bounds.contains_base(off) or not valid(off):
+                    continue
+                self.val.sync(geo, geo.grasp, ignored)
+                if not self.val.edge_free(off, goal, geo.level_z):
+                    continue
+                try:
+                    segs, g = self.drive(geo, off[:3], place, ignored)
+                except StepFailure as f:
+                    if f.blocked[:1] == ("timeout",):
+                        raise
+                    continue
+                end = goal.copy()
+                end[2] = g.base[2] + math.remainder(b[2] - g.base[2], 2 * math.pi)
+                s, g = self.straight(g, end, "base", g.grasp, ignored)
+                return segs + s, g
         return None
 
     def _escape(self, geo: GeoState, valid: Callable, ignored=()) -> tuple[list, GeoState]:

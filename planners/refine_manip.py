@@ -652,15 +652,22 @@ class ManipMixin:
                         ("level_mismatch", sym.robot_on()))
         q_sol = np.r_[sol.base, sol.arm_q]
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-        if not tip and not self._fits(geo, sol, ()):
-            raise StepFailure(f"the base pose IK found for {name}({', '.join(a)}) collides as the robot drives there "
-                        "(arm in its travel posture)", self._blocked(step, sym))
+        fits = tip or self._fits(geo, sol, ())
         segs = []
         if geo.grasp is not None and not tip:
             arm = self._carry_arm(geo, sol)
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, q_sol[:3])
-        s, geo = self.drive(geo, q_sol[:3], step.args[0])
+        if fits:
+            s, geo = self.drive(geo, q_sol[:3], step.args[0])
+        else:
+            # the planner's inflated world rejects the base the real geometry admits: dock on the real one
+            docked = self.dock_real(geo, q_sol[:3], step.args[0])
+            if docked is None:
+                raise StepFailure(f"the base pose IK found for {name}({', '.join(a)}) collides as the robot drives "
+                                  "there (arm in its travel posture)", self._blocked(step, sym))
+            s, geo = docked
+            q_sol[:3] = geo.base
         segs += s
         obj = a[0]
         touch: tuple[str, ...] = (obj,)
