@@ -268,7 +268,7 @@ class ArmIK:
               ignore: Sequence = (), bases: Iterable[tuple[float, float, float]] | None = None,
               allowed: Callable[[float, float], bool] | None = None, max_bases: int = 8,
               extension: float = 0.0, repair: bool = True, repairs: int = MAX_REPAIRS,
-              iterations: int | None = None) -> IKSolution | None:
+              iterations: int | None = None, seeds: int | None = None) -> IKSolution | None:
         """Whole-body reach: base poses on a ring around the targets, then fixed-base IK.
 
         Every (base, target) pair gets the cheap stage 1; the minimum-distance repair (stage 2,
@@ -279,7 +279,8 @@ class ArmIK:
         toolbox, every posture touches, and repairing each was ~80 % of the time).
         ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it);
         ``repair``: False runs stage 1 only; ``iterations``: SNOPT's major-iteration cap for
-        this call (None: the instance's)."""
+        this call (None: the instance's); ``seeds``: how many of ARM_SEEDS stage 1 starts from
+        (None: all; a caller with many bases of its own gives up on a base sooner)."""
         if not targets:
             return None
         t0 = time.perf_counter()
@@ -296,11 +297,11 @@ class ArmIK:
                 base = tuple(float(v) for v in base)
                 for target in targets:
                     # Aim the shoulder at the target: a yawed seed converges in fewer iterations.
-                    seeds = [self._aimed_seed(s, base, target) for s in ARM_SEEDS]
-                    sol, hit = self._stage1(target, base, level_z, seeds, options)
+                    aimed = [self._aimed_seed(s, base, target) for s in ARM_SEEDS[:seeds]]
+                    sol, hit = self._stage1(target, base, level_z, aimed, options)
                     if sol is None and hit is not None and repairs_left > 0:
                         repairs_left -= 1
-                        sol = self._repair(target, base, level_z, (hit, seeds[0]), options)
+                        sol = self._repair(target, base, level_z, (hit, aimed[0]), options)
                     if sol is not None:
                         return dataclasses.replace(sol, seconds=time.perf_counter() - t0)
             return None

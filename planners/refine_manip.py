@@ -52,6 +52,9 @@ def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
 
 
 
+RING_SEEDS = 2   # arm seeds per ring base in the refiner's own IK (see _ring_solutions)
+
+
 class ManipMixin:
     """Pick / place / press / operate / push steps (mixed into the Refiner)."""
 
@@ -217,11 +220,14 @@ class ManipMixin:
                  if not _excluded(b, exclude)]
         # without IK's collision repair (a second solve under a minimum-distance constraint:
         # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
-        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s)
+        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). For the
+        # same reason only the first RING_SEEDS arm seeds: in home/1 cubes the third and fourth
+        # seeds solved 2 of 47 (base, target) pairs for half of the ~440 solves
         for base in bases:
             if time.perf_counter() > self.deadline:
                 return
-            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False)
+            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False,
+                           seeds=RING_SEEDS)
             if sol is not None:
                 yield sol
 
