@@ -19,11 +19,13 @@ then pass it to either checker.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 import numpy as np
-from pydrake.geometry import CollisionFilterDeclaration, GeometryInstance, GeometrySet, ProximityProperties, Role
+from pydrake.geometry import (Box, Capsule, CollisionFilterDeclaration, Cylinder, GeometryInstance, GeometrySet,
+                             ProximityProperties, Role, Sphere)
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import BodyIndex
 from pydrake.planning import RobotDiagramBuilder, SceneGraphCollisionChecker
@@ -103,6 +105,22 @@ def fast_world(scene: Scene, inflate: float = DEFAULT_INFLATE) -> World:
                     sg.RemoveGeometry(plant.get_source_id(), g)
         w = _FAST_WORLDS[key] = finish(builder, parts)
     return w
+
+
+BIG_REACH = 3.0
+
+
+def _bounding_radius(shape) -> float | None:
+    """Radius of a ball around the shape's frame origin that holds the shape (None: not known here)."""
+    if isinstance(shape, Box):
+        return 0.5 * math.sqrt(shape.width() ** 2 + shape.depth() ** 2 + shape.height() ** 2)
+    if isinstance(shape, Cylinder):
+        return math.hypot(shape.radius(), 0.5 * shape.length())
+    if isinstance(shape, Sphere):
+        return shape.radius()
+    if isinstance(shape, Capsule):
+        return shape.radius() + 0.5 * shape.length()
+    return None
 
 
 _SELF_OK_MAX = 50_000
@@ -284,6 +302,23 @@ class FastChecker:
                 self._self_ok.clear()
             self._self_ok.add(key)
         return ok
+
+    def reach_radius(self, q9: Sequence[float], level: float = 0.0) -> float:
+        """The farthest any part of the robot (and what it carries) reaches from the base's centre
+        in the plane at q9: how far a base turn of 1 rad can sweep a point. A shape whose extent
+        is not known here counts as BIG_REACH (the caller's metric then stays conservative)."""
+        q = _q9(q9)
+        self._set(q, level)
+        qo = self._port.Eval(self._sgc)
+        insp = qo.inspector()
+        far = 0.0
+        for g in list(self.world.robot_geometry_ids) + list(self._held_ids):
+            r = _bounding_radius(insp.GetShape(g))
+            if r is None:
+                return BIG_REACH
+            p = qo.GetPoseInWorld(g).translation()
+            far = max(far, math.hypot(p[0] - q[0], p[1] - q[1]) + r)
+        return far
 
     def free_many(self, qs: Iterable[Sequence[float]], level: float = 0.0) -> np.ndarray:
         return np.array([self.free(q, level) for q in qs], dtype=bool)

@@ -357,7 +357,7 @@ def _result(stats: PlanStats, checker: EdgeChecker, t0: float, path: Path | None
 
 def _plan(kind: str, sp: _Space, start: np.ndarray, goal: np.ndarray, is_valid: Validity,
           seed: int, time_limit: float, resolution: float, do_simplify: bool,
-          stats: PlanStats | None, extend: float | None) -> Path | None:
+          stats: PlanStats | None, extend: float | None, base_reach: float | None = None) -> Path | None:
     """Endpoint checks, straight line, RRTConnect, shortening: shared by the three planners."""
     time_limit = _time_limit(time_limit)
     if extend is not None and not (extend > 0 and math.isfinite(extend)):
@@ -365,7 +365,7 @@ def _plan(kind: str, sp: _Space, start: np.ndarray, goal: np.ndarray, is_valid: 
     stats = stats if stats is not None else PlanStats(kind)
     stats.kind = kind
     t0 = time.perf_counter()
-    checker = EdgeChecker(is_valid, resolution)
+    checker = EdgeChecker(is_valid, resolution, base_reach)
     done, early = _endpoints_or_straight(stats, checker, t0, start, goal)
     if done:
         return early
@@ -386,8 +386,11 @@ def plan_base(start_q: Sequence[float], goal_xyyaw: Sequence[float], is_valid: V
               bounds: Bounds, arm: Sequence[float] = Q_TUCKED, seed: int = 0,
               time_limit: float = 5.0, resolution: float = DEFAULT_RESOLUTION,
               simplify_path: bool = False, stats: PlanStats | None = None,
-              extend: float | None = BASE_EXTEND) -> Path | None:
+              extend: float | None = BASE_EXTEND, base_reach: float | None = None) -> Path | None:
     """SE(2) navigation with the arm fixed: straight line first, then RRTConnect; None if no path.
+
+    `base_reach` (m, the robot's reach from its base's centre): edges are stepped by the distance
+    they sweep the robot (paths.sweep_steps) instead of `resolution` per axis.
 
     start_q is (x, y, yaw) or a 9-vector whose arm equals `arm`. The path starts at the
     exact start yaw and ends at the goal yaw + 2*pi*k nearest the arriving heading.
@@ -405,7 +408,7 @@ def plan_base(start_q: Sequence[float], goal_xyyaw: Sequence[float], is_valid: V
         if not bounds.contains_base(q):
             raise ValueError(f"{name} ({q[0]:.3f}, {q[1]:.3f}) lies outside the base bounds x={bounds.x}, y={bounds.y}")
     return _plan("base", _base_space(bounds, arm), start, goal, is_valid, seed, time_limit,
-                 resolution, simplify_path, stats, extend)
+                 resolution, simplify_path, stats, extend, base_reach)
 
 
 def plan_arm(base_xyyaw: Sequence[float], q_arm_start: Sequence[float], q_arm_goal: Sequence[float],

@@ -44,6 +44,19 @@ def segment_steps(a: np.ndarray, b: np.ndarray, resolution: float) -> int:
     return max(1, int(math.ceil(span / resolution - 1e-9)))
 
 
+# A drive (arm fixed) is stepped by how far it sweeps the robot: twice the planner's 2 cm
+# inflation, so a point between two free samples is within 2 cm of where one of them put it.
+BASE_SWEEP_STEP = 0.04
+
+
+def sweep_steps(a: np.ndarray, b: np.ndarray, step: float, reach: float) -> int:
+    """Sub-steps of a base-only edge (arm fixed) so that no point of the robot, whose parts lie within
+    `reach` m of the base's centre, moves more than `step` m in one (translation plus reach * turn)."""
+    d = b - a
+    span = float(np.hypot(d[0], d[1])) + reach * abs(float(d[YAW]))
+    return max(1, int(math.ceil(span / step - 1e-9)))
+
+
 def _check_q(name: str, q: np.ndarray) -> np.ndarray:
     arr = np.asarray(q, dtype=float)
     if arr.shape != (Q_DIM,) or not np.all(np.isfinite(arr)):
@@ -150,13 +163,26 @@ class EdgeChecker:
     over it never refer back to OMPL objects (no nanobind reference cycles).
     """
 
-    def __init__(self, is_valid: Validity, resolution: float = 0.02) -> None:
+    def __init__(self, is_valid: Validity, resolution: float = 0.02, base_reach: float | None = None,
+                 sweep_step: float = BASE_SWEEP_STEP) -> None:
+        """`base_reach`: how far the robot reaches from its base's centre; given, an edge that keeps
+        the arm fixed is stepped by the distance it sweeps (sweep_steps) instead of `resolution`."""
         if not callable(is_valid):
             raise ValueError(f"is_valid must be a callable q -> bool, got {is_valid!r}")
+        if base_reach is not None and not (base_reach >= 0 and math.isfinite(base_reach)):
+            raise ValueError(f"base_reach must be a non-negative distance (m), got {base_reach!r}")
         self.is_valid = is_valid
         self.resolution = _check_resolution(resolution)
+        self.base_reach = base_reach
+        self.sweep_step = _check_resolution(sweep_step)
         self.checks = 0
         self.error: BaseException | None = None  # raised inside an OMPL callback, re-raised after
+
+    def steps(self, a: np.ndarray, b: np.ndarray) -> int:
+        """How many sub-steps the edge a->b is checked at."""
+        if self.base_reach is not None and float(np.max(np.abs(b[ARM] - a[ARM]))) <= 1e-12:
+            return sweep_steps(a, b, self.sweep_step, self.base_reach)
+        return segment_steps(a, b, self.resolution)
 
     def state(self, q: np.ndarray) -> bool:
         self.checks += 1
@@ -166,7 +192,7 @@ class EdgeChecker:
         """True when every step of a->b (b included, a only if asked) is valid."""
         if include_start and not self.state(a):
             return False
-        n = segment_steps(a, b, self.resolution)
+        n = self.steps(a, b)
         d = b - a
         for k in _bisection_order(n):
             if not self.state(a + d * (k / n)):

@@ -168,6 +168,7 @@ class RefinerBase:
             # a start only the real geometry admits (just after a place by a wall): back out straight first
             s, geo = self._escape(geo, valid, ignored)
             segs += s
+        reach = self.fast.fc.reach_radius(geo.q, geo.level_z)
         key = geo.env_key() + repr(tuple(np.round(geo.arm, 6))) + repr(tuple(ignored))
         t0, st = time.perf_counter(), PlanStats("base")
         n = self._base_queries[key] = self._base_queries.get(key, 0) + 1
@@ -181,31 +182,35 @@ class RefinerBase:
             path = rmap.query(geo.q, b, time_limit=self._limit(), seed=self._seed(),
                               simplify_path=self.simplify, stats=st)
         else:
-            path = self._short_base_run(geo, b, valid, st)
+            path = self._short_base_run(geo, b, valid, st, reach)
         if path is None and "found no path" in st.reason:
-            path = self._docked(geo.q, b, valid)
+            path = self._docked(geo.q, b, valid, reach)
             if path is not None:
                 st.method = "docked:RRTConnect"
             elif rmap is None:
                 # a doorway is a narrow passage that one short run misses now and then
                 st = PlanStats("base")
-                path = self._short_base_run(geo, b, valid, st)
+                path = self._short_base_run(geo, b, valid, st, reach)
         self._plan_stats(st, t0)
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
         return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
 
-    def _short_base_run(self, geo: GeoState, base: np.ndarray, valid: Callable, st: PlanStats) -> Path | None:
-        """One RRTConnect base query of at most FIRST_BASE_SECONDS, with a fresh seed."""
+    def _short_base_run(self, geo: GeoState, base: np.ndarray, valid: Callable, st: PlanStats,
+                        reach: float | None = None) -> Path | None:
+        """One RRTConnect base query of at most FIRST_BASE_SECONDS, with a fresh seed; `reach`: the
+        robot's reach from its base's centre (edges stepped by how far they sweep it)."""
         return plan_base(geo.q, base, valid, self.bounds, arm=geo.arm, seed=self._seed(),
-                         time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify, stats=st)
+                         time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify, stats=st,
+                         base_reach=reach)
 
-    def _docked(self, start: np.ndarray, goal_base: np.ndarray, valid: Callable) -> Path | None:
+    def _docked(self, start: np.ndarray, goal_base: np.ndarray, valid: Callable,
+                reach: float | None = None) -> Path | None:
         """A base path whose last (or first) stretch is straight along the goal's (start's) heading:
         a base pose in a narrow place (straddling a doorway, by the dumpster outside it) is left
         by reversing and reached by driving in head first, where one RRTConnect run of
         PER_MOTION_LIMIT seldom threads the gap. Tries the goal's approach line, then the start's."""
-        ec = EdgeChecker(valid, 0.02)
+        ec = EdgeChecker(valid, 0.02, reach)
         goal = np.r_[goal_base, start[3:]]
         goal[2] = start[2] + math.remainder(goal[2] - start[2], 2 * math.pi)
 
@@ -224,7 +229,8 @@ class RefinerBase:
                 tries += 1
                 a, z = (start, pivot) if end == "goal" else (pivot, goal)
                 mid = plan_base(a, z[:3], valid, self.bounds, arm=start[3:], seed=self._seed(),
-                                time_limit=min(DOCK_SECONDS, self._limit()), simplify_path=self.simplify)
+                                time_limit=min(DOCK_SECONDS, self._limit()), simplify_path=self.simplify,
+                                base_reach=reach)
                 if mid is None:
                     continue
                 w = mid.waypoints.copy()

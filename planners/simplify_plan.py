@@ -69,7 +69,9 @@ def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0, deadline
             segments += 1
             sync.sync(rs.after if changed else before, seg.grasp, seg.ignored)
             z = seg.level_z
-            ec = EdgeChecker(lambda q, z=z: fc.free(q, z), RESOLUTION)
+            # a drive is stepped by how far it sweeps the robot, as it was planned (refine_base.drive)
+            reach = fc.reach_radius(w[0], z) if seg.kind == "base" else None
+            ec = EdgeChecker(lambda q, z=z: fc.free(q, z), RESOLUTION, reach)
             if not (ec.state(w[0]) and ec.state(w[-1])):
                 # a motion whose ends only the real geometry admits (planned there: close to a
                 # shelf board) has no margin to shortcut into; it is kept as planned

@@ -270,3 +270,25 @@ def test_no_nanobind_leaks_at_exit():
 def test_tucked_pose_matches_robot_model():
     robot_model = pytest.importorskip("drake_scenes.robot_model")
     assert np.array_equal(Q_TUCKED, robot_model.Q_TUCKED)
+
+
+def test_drive_edges_are_stepped_by_the_distance_they_sweep():
+    """With the robot's reach known, a base-only edge is checked at most BASE_SWEEP_STEP of sweep apart;
+    an edge that moves the arm keeps the per-axis resolution."""
+    from planners.paths import BASE_SWEEP_STEP, EdgeChecker
+
+    seen = []
+    ec = EdgeChecker(lambda q: seen.append(np.array(q)) or True, 0.02, base_reach=0.7)
+    a = np.zeros(9)
+    b = a.copy()
+    b[:3] = (1.0, 0.0, 0.5)                       # 1 m ahead while turning 0.5 rad
+    assert ec.edge(a, b)
+    pts = sorted(seen, key=lambda q: q[0])
+    sweeps = [np.hypot(*(q2[:2] - q1[:2])) + 0.7 * abs(q2[2] - q1[2]) for q1, q2 in zip([a] + pts, pts)]
+    assert max(sweeps) <= BASE_SWEEP_STEP + 1e-9
+    assert len(seen) == int(np.ceil((1.0 + 0.7 * 0.5) / BASE_SWEEP_STEP))   # 34, against 50 per axis
+    seen.clear()
+    c = b.copy()
+    c[4] += 0.5                                   # the arm moves too: 0.02 rad / m per axis
+    assert ec.edge(a, c)
+    assert len(seen) == 50

@@ -5,7 +5,7 @@ import pytest
 from pydrake.math import RigidTransform
 
 from drake_scenes.collision import SELF_SKIP_AFTER, FastChecker, ValidationChecker, grasp, validation_checker
-from drake_scenes.robot_model import Q_READY
+from drake_scenes.robot_model import Q_READY, Q_TUCKED
 from drake_scenes.world import build_world, start_q9
 from tamp.scenes import load_scene
 
@@ -188,3 +188,17 @@ def test_bad_input_is_named(home):
         fc.set_object_pose("fridge", RigidTransform())
     with pytest.raises(ValueError, match="no object"):
         fc.set_ignored(["stoool"])
+
+
+def test_reach_radius_covers_the_robot_and_what_it_carries(home):
+    """The drive metric's reach: every robot part within it of the base's centre; a carried tray adds to it."""
+    world = build_world(home)
+    ctx = world.new_context()
+    fc = FastChecker(home)
+    q = _facing_minus_x(3.0, 5.0)
+    tucked = np.r_[q[:3], Q_TUCKED]
+    r_tucked, r_ready = fc.reach_radius(tucked), fc.reach_radius(q)
+    assert 0.55 < r_tucked < r_ready     # the chassis' half-diagonal is 0.6 m in the plane
+    _, alone = _tray_with_fruits(world, ctx, q, 0.8)
+    fc.set_held(alone)
+    assert fc.reach_radius(q) > r_ready
