@@ -52,7 +52,7 @@ def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
 
 
 
-RING_SEEDS = 2   # arm seeds per ring base in the refiner's own IK (see _ring_solutions)
+RING_SEEDS: int | None = None   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
 
 
 class ManipMixin:
@@ -220,9 +220,10 @@ class ManipMixin:
                  if not _excluded(b, exclude)]
         # without IK's collision repair (a second solve under a minimum-distance constraint:
         # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
-        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). For the
-        # same reason only the first RING_SEEDS arm seeds: in home/1 cubes the third and fourth
-        # seeds solved 2 of 47 (base, target) pairs for half of the ~440 solves
+        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). In home/1
+        # cubes the third and fourth arm seeds solved 2 of 47 (base, target) pairs for half of the
+        # ~440 solves, but RING_SEEDS = 2 changed which bases later steps start from, and home/1's
+        # stick_paper then ended its stick inside the paper's slab: all seeds until that is modelled
         for base in bases:
             if time.perf_counter() > self.deadline:
                 return

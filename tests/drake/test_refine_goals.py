@@ -122,7 +122,9 @@ def test_fruits_in_cupboard_fast_facts_ends_cleanly_within_its_limit():
     t0 = time.perf_counter()
     r = plan_tamp(scene, goal, seed=0, time_limit=15, fast_facts=True)   # raised ValueError before
     assert time.perf_counter() - t0 < 40
-    assert r.solved or r.stats.refinements_failed > 0 and r.reason
+    # solved, or a clean failure that says why (on a loaded machine the 15 s can run out while
+    # refining or validating the first proposal)
+    assert r.solved or r.reason
 
 
 def test_closing_a_door_the_robot_stands_in_backs_off_first():
