@@ -36,6 +36,23 @@ from drake_scenes.grasps import ToolTarget
 
 MAX_MAJOR_ITERATIONS = 60
 MIN_DISTANCE = 0.01
+# The farthest the tool frame gets from the shoulder (the j2 axis, d1 above the arm's mount):
+# upper arm, forearm and the wrist's in-plane d5 lie in the plane normal to j2, d4 across it,
+# then d6 and the tool offset in any direction (20k random postures reached at most 1.011 m).
+ARM_REACH = (math.hypot(abs(rm.UR5_DH_A[1]) + abs(rm.UR5_DH_A[2]) + rm.UR5_DH_D[4], rm.UR5_DH_D[3])
+             + rm.UR5_DH_D[5] + rm.TOOL_OFFSET)
+
+
+def out_of_reach(target: ToolTarget, base: Sequence[float], level_z: float) -> bool:
+    """Whether no arm posture at this base can put the tool point in the target's box: the box lies
+    farther from the shoulder than the arm reaches (IK would spend all its seeds failing)."""
+    x, y, yaw = base
+    s = np.array([x + rm.ARM_MOUNT_X * math.cos(yaw), y + rm.ARM_MOUNT_X * math.sin(yaw),
+                  level_z + rm.ARM_MOUNT_HEIGHT + rm.UR5_DH_D[0]])
+    gap = np.maximum(np.maximum(np.asarray(target.lower) - s, s - np.asarray(target.upper)), 0.0)
+    return float(np.linalg.norm(gap)) > ARM_REACH + float(np.linalg.norm(target.point_in_tool)) + 1e-3
+
+
 MAX_REPAIRS = 8  # stage-2 repairs per whole-body reach (see ArmIK.reach; home/1's blue bottle needs 7)
 RING_RADII = (0.55, 0.7, 0.85, 0.45)  # arm mount to target, metres; nearest-to-ideal first
 # Seeds for fixed-base IK: ready pose, then elbow-up variants reaching high and low.
@@ -296,6 +313,8 @@ class ArmIK:
             for base in bases:
                 base = tuple(float(v) for v in base)
                 for target in targets:
+                    if out_of_reach(target, base, level_z):
+                        continue
                     # Aim the shoulder at the target: a yawed seed converges in fewer iterations.
                     aimed = [self._aimed_seed(s, base, target) for s in ARM_SEEDS[:seeds]]
                     sol, hit = self._stage1(target, base, level_z, aimed, options)

@@ -70,3 +70,28 @@ def test_answers_are_cached_on_disk(tmp_path, monkeypatch):
     again = second.grasp(state, "banana", "floor", None)
     assert second.hits == 1 and second.misses == 0
     assert again == ans
+
+
+def test_out_of_reach_never_rejects_a_reachable_target():
+    """The reach bound that skips IK: no posture's tool point is ever called out of reach from its
+    base, and a point well beyond the arm (2 m over the shoulder) is."""
+    import math
+
+    from drake_scenes.grasps import ToolTarget
+    from drake_scenes.ik import ARM_REACH, out_of_reach
+    from drake_scenes.world import build_world
+    from tamp.scenes import load_scene
+
+    world = build_world(load_scene("home", 1))
+    ctx = world.new_context()
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        base = (rng.uniform(1, 5), rng.uniform(1, 5), rng.uniform(-math.pi, math.pi))
+        z = rng.uniform(0.0, 1.0)
+        world.set_robot(np.r_[base, rng.uniform(-math.pi, math.pi, 6)], z, ctx)
+        p = world.tool_pose(ctx).translation()
+        assert not out_of_reach(ToolTarget("p", tuple(p - 1e-4), tuple(p + 1e-4)), base, z)
+    far = ToolTarget("high", (2.3, 3.0, 2.5), (2.35, 3.05, 2.6))
+    assert out_of_reach(far, (2.0, 3.0, 0.0), 0.0)
+    assert not out_of_reach(far, (2.0, 3.0, 0.0), 1.5)          # from a raised level it is near
+    assert 1.0 < ARM_REACH < 1.1
