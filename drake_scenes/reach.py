@@ -33,12 +33,22 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-8"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
-#                            7: a climbable's base stays on the floor the climbable stands on; 8: rail grasps (ladder)
+CODE_VERSION = "reach-9"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
+#                            7: a climbable's base stays on the floor the climbable stands on; 8: rail grasps (ladder);
+#                            9: a wall place tries spots along the whole wall (nearest the object first)
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
 WALL_PLACE_HEIGHT = 1.0
+# A wall place (stick the paper, hold a board against it) tries press points along the whole wall,
+# the one nearest the object first: a fact asked with the object where the scene has it (the paper
+# on the upper level's worktable) is about a stick from anywhere on that level, and the stretch of
+# wall nearest the worktable is behind the upper level from the floor (factory/4, 6, 8 stick_paper).
+# Spots every WALL_SPOT_STEP m (at most MAX_WALL_SPOTS, spread over the wall); one IK world serves
+# them all (the object is not moved): a spot that fails costs ~0.01-0.2 s (factory/4).
+WALL_SPOT_STEP = 1.5
+MAX_WALL_SPOTS = 8
+WALL_END_MARGIN = 0.5    # press points stay this far from a wall's ends (the corners)
 MAX_SPOTS = 4  # place spots tried per question (the action model's spot first)
 # SNOPT major iterations per fact solve: a solve that converges does so in a few (~1.7 ms
 # against ~17 ms for one that fails at the refiners' 60), and on the 364 facts of factory 6, 7,
@@ -107,6 +117,35 @@ def _scene_hash(scene: Scene) -> str:
         except OSError:
             pass
     return h.hexdigest()[:20]
+
+
+def wall_offsets(length: float, near: float, opening: tuple[float, float] | None = None,
+                 step: float = WALL_SPOT_STEP, most: int = MAX_WALL_SPOTS) -> list[float]:
+    """Offsets along a wall of ``length`` m (from its centre) to press things onto: the one
+    nearest ``near`` (kept off the ends) first, then points spread evenly over the wall, nearest
+    to it first, none closer than half a step to one taken before. ``opening`` (its centre offset
+    and width: a doorway) holds no press point."""
+    half = max(0.0, 0.5 * length - WALL_END_MARGIN)
+    first = max(-half, min(half, near))
+    n = min(most, int(math.ceil(2 * half / step)) + 1) if half > 0 else 1
+    cands = [first] + ([-half + 2 * half * k / (n - 1) for k in range(n)] if n > 1 else [0.0])
+    if opening is not None:
+        c, gap = opening[0], 0.5 * opening[1] + WALL_END_MARGIN
+        cands += [a for a in (c - gap, c + gap) if -half <= a <= half]
+        cands = [a for a in cands if abs(a - c) >= gap - 1e-9]
+    out: list[float] = []
+    for a in sorted(cands, key=lambda v: (abs(v - first), v)):
+        if len(out) >= most:
+            break
+        if all(abs(a - b) >= 0.5 * step for b in out):
+            out.append(a)
+    return out
+
+
+def _opening(wall: ObjectType) -> tuple[float, float] | None:
+    """A wall's doorway (centre offset along it, width), as drake_scenes.shapes cuts it, or None."""
+    op = wall.get("opening")
+    return (float(op["offset"]), float(op["width"])) if op else None
 
 
 class DrakeOracle:
@@ -218,9 +257,11 @@ class DrakeOracle:
             o = self.catalogue[obj]
             ignore = self._ids(world, (obj,) + tuple(state.carried_with(obj)) + lvl.ignore)
             if self.catalogue[support].has("wall"):
-                targets = self._wall_targets(state, obj, support)
-                ok = self._solve(ik, targets, lvl, ignore + self._ids(world, (support,)), 0.0) is not None
-                return ReachAnswer(ok, self._last)
+                wall_ignore = ignore + self._ids(world, (support,))
+                for targets in self._wall_targets(state, obj, support):
+                    if self._solve(ik, targets, lvl, wall_ignore, 0.0) is not None:
+                        return ReachAnswer(True, self._last)
+                return ReachAnswer(False)
             rng = np.random.default_rng(self.seed)
             # The action model's own spot first, so the fact and the pose it leads to agree.
             spots = []
@@ -385,19 +426,18 @@ class DrakeOracle:
             out.extend(gr.free_spots(o, rect, z, others, rng, count=3))
         return out
 
-    def _wall_targets(self, state: State, obj: str, wall: str) -> list[gr.ToolTarget]:
-        """Press ``obj`` flat onto the wall's face nearest to where it is now, at a reachable height."""
+    def _wall_targets(self, state: State, obj: str, wall: str) -> list[list[gr.ToolTarget]]:
+        """Press ``obj`` flat onto the wall's face at a reachable height: one target list per press
+        point along the wall (``wall_offsets``), the point nearest to where the object is now first."""
         w, p = self.catalogue[wall], state.poses[wall]
-        fp = Footprint(p.x, p.y, w.size[0], w.size[1], p.yaw)
-        o = state.poses[obj]
-        lx, _ = fp.to_local(o.x, o.y)
-        lx = max(-0.5 * w.size[0] + 0.5, min(0.5 * w.size[0] - 0.5, lx))
         c, s_ = math.cos(p.yaw), math.sin(p.yaw)
-        x, y = p.x + c * lx, p.y + s_ * lx
         thin = min(self.catalogue[obj].size)
-        face = Pose(x, y, WALL_PLACE_HEIGHT, p.yaw + math.pi / 2)
         sw = dataclasses.replace(w, size=(w.size[1] + 2 * thin, 0.2, 0.2))
-        return gr.press_targets(sw, face, gr.room_centre(self.catalogue))
+        centre = gr.room_centre(self.catalogue)
+        o = state.poses[obj]
+        lx, _ = Footprint(p.x, p.y, w.size[0], w.size[1], p.yaw).to_local(o.x, o.y)
+        return [gr.press_targets(sw, Pose(p.x + c * a, p.y + s_ * a, WALL_PLACE_HEIGHT, p.yaw + math.pi / 2), centre)
+                for a in wall_offsets(w.size[0], lx, _opening(w))]
 
     @staticmethod
     def _compartments(s: ObjectType) -> list[float]:
