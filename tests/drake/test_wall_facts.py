@@ -60,3 +60,19 @@ def test_a_held_papers_nearest_stretch_of_wall_is_tried_first(factory4):
     assert ans.ok
     # the base stands in front of the point nearest the paper (x 3), not at another spot
     assert abs(ans.solution.base[0] - 3.0) < 1.0
+
+
+def test_factory4_stick_paper_has_a_symbolic_plan_with_drakes_facts(factory4):
+    """The search over Drake's facts (asked lazily) finds the plan the stand-in finds: the glue
+    carried up the ramp, the paper brought down it and stuck from the floor (before: no plan in 240 s)."""
+    from planners.task_search import search
+    from tamp.actions import ActionModel
+    from tamp.goal_parser import parse_goal
+
+    oracle, state = factory4
+    model = ActionModel(state, oracle, lazy_geometry=True)
+    res = search(state, parse_goal("stick_paper", state), "wastar", model=model, node_budget=2000, time_budget=120)
+    assert res.solved, res.stats.reason
+    last = res.operators[-1]
+    assert last.name == "stick" and last.args[0] == "paper" and last.args[2] == "floor"
+    assert res.stats.expanded < 500
