@@ -3,8 +3,10 @@
 `GeoState` is immutable: robot q9 (x, y, yaw, 6 arm joints), what the robot
 stands on and its base height, the held object with its grasp (pose in the
 gripper frame, and its riders' poses in its frame, as 4x4 matrices), every
-object's resting pose (tamp Pose) and the geometric joint states (door open,
-lift up). Updates return new states; `key()` is a hashable digest for caches.
+object's resting pose (tamp Pose: centre, base height, yaw), the full rest
+transform of the objects that do not rest upright (`tilted`: a sheet stuck flat
+on a wall), and the geometric joint states (door open, lift up). Updates return
+new states; `key()` is a hashable digest for caches.
 """
 
 from __future__ import annotations
@@ -68,6 +70,9 @@ class GeoState:
     poses: Mapping[str, Pose] = field(default_factory=dict)        # resting objects (held ones excluded)
     joints: Mapping[tuple[str, str], bool] = field(default_factory=dict)  # (object, 'open'|'up') -> value
     ignored: tuple[str, ...] = ()              # objects the robot may touch (the climbable it stands on)
+    # full rest transforms (row-major 4x4) of resting objects that are not upright, sorted by
+    # name; their geometry rests there, their Pose keeps the same origin and heading
+    tilted: tuple[tuple[str, Matrix], ...] = ()
 
     def __post_init__(self):
         q = tuple(float(v) for v in self.q9)
@@ -78,6 +83,12 @@ class GeoState:
             object.__setattr__(self, "poses", MappingProxyType(dict(self.poses)))
         if not isinstance(self.joints, MappingProxyType):
             object.__setattr__(self, "joints", MappingProxyType(dict(self.joints)))
+        items = self.tilted.items() if isinstance(self.tilted, Mapping) else self.tilted
+        tilted = tuple(sorted((str(n), to_matrix(as_matrix(m))) for n, m in items))
+        stray = [n for n, _ in tilted if n not in self.poses]
+        if stray:
+            raise ValueError(f"GeoState.tilted names objects with no resting pose: {stray}")
+        object.__setattr__(self, "tilted", tilted)
 
     @property
     def held(self) -> str | None:
@@ -95,6 +106,17 @@ class GeoState:
     def arm(self) -> np.ndarray:
         return np.array(self.q9[3:])
 
+    def tilt(self, name: str) -> np.ndarray | None:
+        """The full rest transform (4x4) of `name` when it does not rest upright, else None."""
+        for n, m in self.tilted:
+            if n == name:
+                return as_matrix(m)
+        return None
+
+    def rest_key(self, name: str) -> tuple:
+        """What places `name`'s resting geometry: its Pose and its tilted transform (or None)."""
+        return self.poses.get(name), dict(self.tilted).get(name)
+
     def with_q(self, q9: Sequence[float]) -> "GeoState":
         return replace(self, q9=tuple(float(v) for v in q9))
 
@@ -104,19 +126,28 @@ class GeoState:
     def picked(self, grasp: Grasp) -> "GeoState":
         """The gripper now holds `grasp` (its objects leave their resting poses)."""
         poses = {n: p for n, p in self.poses.items() if n not in grasp.names}
-        return replace(self, grasp=grasp, poses=poses)
+        tilted = tuple((n, m) for n, m in self.tilted if n not in grasp.names)
+        return replace(self, grasp=grasp, poses=poses, tilted=tilted)
 
-    def released(self, poses: Mapping[str, Pose]) -> "GeoState":
-        """The held objects rest at `poses` (one per held object and rider)."""
+    def released(self, poses: Mapping[str, Pose], tilted: Mapping[str, Matrix] | None = None) -> "GeoState":
+        """The held objects rest at `poses` (one per held object and rider); those in `tilted`
+        rest at that full transform (its origin and heading are their Pose)."""
         if self.grasp is None:
             raise ValueError("nothing is held: cannot release")
         missing = [n for n in self.grasp.names if n not in poses]
         if missing:
             raise ValueError(f"release needs a resting pose for {missing}")
-        return replace(self, grasp=None, poses={**self.poses, **poses})
+        return replace(self, grasp=None, poses={**self.poses, **poses},
+                       tilted=self._retilted(poses, tilted or {}))
 
     def with_poses(self, poses: Mapping[str, Pose]) -> "GeoState":
-        return replace(self, poses={**self.poses, **poses})
+        """`poses` moved (upright: a moved object loses its tilt)."""
+        return replace(self, poses={**self.poses, **poses}, tilted=self._retilted(poses, {}))
+
+    def _retilted(self, moved: Mapping[str, Pose], tilted: Mapping[str, Matrix]) -> tuple:
+        """The tilted entries after `moved` objects came to rest, tilted as `tilted` says."""
+        keep = [(n, m) for n, m in self.tilted if n not in moved]
+        return tuple(keep) + tuple((n, tuple(m)) for n, m in tilted.items())
 
     def with_joint(self, name: str, key: str, value: bool) -> "GeoState":
         return replace(self, joints={**self.joints, (name, key): bool(value)})
@@ -128,6 +159,8 @@ class GeoState:
             h.update(f"{n}:{self.poses[n].as_list()};".encode())
         for k in sorted(self.joints):
             h.update(f"{k}={self.joints[k]};".encode())
+        for n, m in self.tilted:
+            h.update(f"{n}~{tuple(round(v, 4) for v in m)};".encode())
         h.update(f"{self.level}:{round(self.level_z, 4)}:{self.ignored}".encode())
         if self.grasp:
             h.update(repr((self.grasp.name, tuple(round(v, 4) for v in self.grasp.X_GO),
@@ -143,11 +176,12 @@ class GeoState:
                 "grasp": self.grasp.to_dict() if self.grasp else None,
                 "poses": {n: [p.x, p.y, p.z, p.yaw] for n, p in sorted(self.poses.items())},
                 "joints": [[n, k, v] for (n, k), v in sorted(self.joints.items())],
-                "ignored": list(self.ignored)}
+                "ignored": list(self.ignored), "tilted": [[n, list(m)] for n, m in self.tilted]}
 
     @staticmethod
     def from_dict(d: dict) -> "GeoState":
         return GeoState(tuple(d["q9"]), str(d["level"]), float(d["level_z"]),
                         Grasp.from_dict(d["grasp"]) if d.get("grasp") else None,
                         {n: Pose(*map(float, p)) for n, p in d["poses"].items()},
-                        {(n, k): bool(v) for n, k, v in d["joints"]}, tuple(d.get("ignored", ())))
+                        {(n, k): bool(v) for n, k, v in d["joints"]}, tuple(d.get("ignored", ())),
+                        tuple((str(n), tuple(float(v) for v in m)) for n, m in d.get("tilted", ())))

@@ -14,7 +14,8 @@ JSON schema (`RefinedPlan.to_dict`), read back by `RefinedPlan.from_dict`:
                               "contact": fraction of a lift-off's start that touches the support}]}]}
 
 GeoState dicts: see planners.geo_state.GeoState.to_dict (q9, level, level_z, grasp,
-poses {name: [x, y, z, yaw]}, joints [[name, key, value]], ignored).
+poses {name: [x, y, z, yaw]}, joints [[name, key, value]], ignored, tilted [[name, 16 numbers]]
+(optional: full rest transforms of objects not resting upright)).
 """
 
 from __future__ import annotations

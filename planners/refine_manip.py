@@ -7,6 +7,7 @@ import time
 from typing import Sequence
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
 from drake_scenes import robot_model as rm
@@ -36,6 +37,7 @@ from tamp.state import ON, Pose, State
 MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object is really held
 MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
 PLACE_RADII = (0.45, 0.55, 0.65, 0.75, 0.85)   # m: rings of bases for setting a held thing down
+STUCK_GAP = 0.001   # m: a stuck sheet's back rests this far off the wall's face (touching, not inside it)
 
 
 def _tool_pose_target(name: str, X_WT: RigidTransform, tol: float = 0.004, angle: float = 0.02) -> ToolTarget:
@@ -305,9 +307,9 @@ class ManipMixin:
                 if np.dot(Rt[:, 2], -n) < -0.2 or Rt[2, 2] > 0.5:
                     continue
                 target = _tool_pose_target("wall_held", X_WT)
-                # a resting pose keeps only the yaw (of the object's x axis): with x along the wall
-                # the stuck object rests as a slab at its centre's height, and a hand at its lower
-                # edge stays clear of that slab as it backs off
+                # x along the wall and the hand at the lower edge first: the hand backs off the
+                # wall below the stuck sheet (chosen when the sheet still rested as a horizontal
+                # slab; it now rests flat on the face, see _stuck_rest, and the order is kept)
                 low = pt[2] < c[2] - 0.1 and abs(float(np.dot(R[:, 0], t))) > 0.99
                 targets.append((0 if low else 1, len(targets), target))
         if not targets:
@@ -720,8 +722,11 @@ class ManipMixin:
             if g is None:
                 raise StepFailure(f"{step} needs {obj} in the hand", ("not_holding", obj))
             X_WO = self._gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
-            rest = self._rest_poses(g, X_WO, ans.place_pose, consumed=name in FUELS)
-            geo = geo.released(rest)
+            if name == "stick":
+                # glued flat on the wall where the hand lets go: its geometry rests tilted there
+                geo = geo.released(*self._stuck_rest(g, X_WO, a[1]))
+            else:
+                geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=name in FUELS))
             back_q = self.offset_config(st_ik, q_sol, geo.level_z, back, g.names)
             if back_q is None:
                 back_q = self.offset_config(st_ik, q_sol, geo.level_z, up, g.names)
@@ -791,8 +796,8 @@ class ManipMixin:
     def _clear_at_end(self, step: Step, geo: GeoState) -> None:
         """The robot must end a manipulation touching nothing on the real geometry (what the
         validator checks after every step): a retreat that ends inside what was just put down
-        (a paper stuck on the wall, modelled as a slab) fails here, and `manipulate` tries
-        another base, instead of the whole plan failing validation after it was refined."""
+        fails here, and `manipulate` tries another base, instead of the whole plan failing
+        validation after it was refined."""
         self.val.sync(geo, geo.grasp)
         if not self.val.free(geo.q, geo.level_z):
             raise StepFailure(f"the robot still touches something at the end of {step} (real geometry)",
@@ -854,8 +859,38 @@ class ManipMixin:
         return Grasp(obj, to_matrix((X_WG.inverse() @ X_WO).GetAsMatrix4()),
                      tuple((r, to_matrix((X_OW @ pose_to_transform(geo.poses[r])).GetAsMatrix4())) for r in riders))
 
+    def _stuck_rest(self, g: Grasp, X_WO: RigidTransform, wall: str) -> tuple[dict, dict]:
+        """Where a sheet let go at X_WO (about flat against `wall`, a little off it) stays stuck:
+        turned about its centre until its thinnest axis lies along the wall's normal (IK leaves
+        it ~1 degree off, 1 cm over a sheet's width), then pressed along the normal until its
+        back lies STUCK_GAP off the face. The resting Poses (origin and heading) and the full
+        transforms of it and its riders."""
+        cat = self.scene.catalogue
+        n = self.wall_normal(wall)
+        wp, w = self.scene.poses[wall], cat[wall]
+        face = np.array([wp.x, wp.y, 0.0]) + n * (0.5 * w.size[1])
+        size = np.asarray(cat[g.name].size, dtype=float)
+        a = X_WO.rotation().matrix()[:, int(np.argmin(size))]
+        # the smallest turn taking the thin axis onto the normal (about a x n), about the centre
+        axis = np.cross(a, np.sign(a @ n) * n)
+        angle = math.asin(min(1.0, float(np.linalg.norm(axis))))
+        turn = RotationMatrix(AngleAxis(angle, axis / np.linalg.norm(axis))) if angle > 1e-9 else RotationMatrix()
+        mid = np.array([0.0, 0.0, 0.5 * size[2]])       # the box's centre in its own frame
+        R = (turn @ X_WO.rotation()).matrix()
+        p = X_WO.multiply(mid) - R @ mid
+        l, wd, h = size
+        corners = np.array([[sx * 0.5 * l, sy * 0.5 * wd, z] for sx in (-1, 1) for sy in (-1, 1) for z in (0.0, h)])
+        gap = float(np.min((corners @ R.T + p - face) @ n))
+        X_rest = RigidTransform(RotationMatrix(R), p - (gap - STUCK_GAP) * n)
+        out = {g.name: X_rest}
+        for r, m in g.riders:
+            out[r] = X_rest @ RigidTransform(np.reshape(m, (4, 4)))
+        return ({k: pose_of(X_k) for k, X_k in out.items()},
+                {k: to_matrix(X_k.GetAsMatrix4()) for k, X_k in out.items()})
+
     def _rest_poses(self, g: Grasp, X_WO: RigidTransform, place_pose: Pose | None, consumed: bool) -> dict:
-        """Where the released objects settle: upright at the oracle's spot (or under the gripper)."""
+        """Where the released objects settle: upright at the oracle's spot (or under the gripper);
+        a stuck sheet settles by `_stuck_rest` instead."""
         if consumed:
             return {n: Pose(PARK.x, PARK.y, PARK.z - 2.0 * k, 0.0) for k, n in enumerate(g.names)}
         p = pose_of(X_WO)

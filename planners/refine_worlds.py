@@ -13,7 +13,7 @@ from drake_scenes.world import parked_poses, pose_to_transform
 from planners.geo_state import GeoState, Grasp
 from planners.motion import Bounds
 from planners.refine_common import PARK
-from planners.validate import ValidationSync, held_of
+from planners.validate import ValidationSync, held_of, rest_transform
 from tamp.scenes import Scene
 from tamp.state import Pose
 
@@ -24,8 +24,10 @@ class FastSync:
     def __init__(self, scene: Scene, inflate: float = DEFAULT_INFLATE):
         self.fc = FastChecker(scene, inflate)
         cat = scene.catalogue
-        self.poses = {n: p for n, p in scene.poses.items() if n in self.fc.world.bodies and not cat[n].fixed}
-        self.poses.update(parked_poses(scene))   # the fast world anchors them at their park spots
+        # what places each object's geometry now: (Pose, tilted transform or None), as GeoState.rest_key
+        self.poses = {n: (p, None) for n, p in scene.poses.items() if n in self.fc.world.bodies and not cat[n].fixed}
+        # the fast world anchors them at their park spots
+        self.poses.update({n: (p, None) for n, p in parked_poses(scene).items()})
         self.joints: dict = {}
         self.held: Grasp | None = None
         self.ignored: tuple[str, ...] = ()
@@ -39,14 +41,15 @@ class FastSync:
                 if n not in geo.poses:
                     park = Pose(PARK.x - 3.0 * k, PARK.y, PARK.z, 0.0)
                     fc.set_object_pose(n, pose_to_transform(park))
-                    self.poses[n] = park
+                    self.poses[n] = (park, None)
                 else:
                     self.poses.pop(n, None)
             self.held = None
-        for n, p in geo.poses.items():
-            if self.poses.get(n) != p and (grasp is None or n not in grasp.names):
-                fc.set_object_pose(n, pose_to_transform(p))
-                self.poses[n] = p
+        for n in geo.poses:
+            rest = geo.rest_key(n)
+            if self.poses.get(n) != rest and (grasp is None or n not in grasp.names):
+                fc.set_object_pose(n, rest_transform(geo, n))
+                self.poses[n] = rest
         for (n, k), v in geo.joints.items():
             if self.joints.get((n, k)) != v:
                 fc.set_state(n, k, v)

@@ -30,7 +30,7 @@ from tamp.actions.model import ActionModel, op_applicable
 from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.scenes import Scene, initial_state
-from tamp.state import IN, NEAR, ON, STUCK, State
+from tamp.state import IN, NEAR, ON, State
 
 GRASP_REACH = 0.12       # a grasped object's centre lies within this of the gripper body origin (plus half its size)
 RELEASE_TOL = 0.03       # a released object rests within this (m) of where the gripper let it go
@@ -43,6 +43,12 @@ def held_of(g: Grasp) -> Held:
     """A geo_state Grasp as the collision module's Held."""
     return Held(g.name, RigidTransform(as_matrix(g.X_GO)),
                 tuple((n, RigidTransform(as_matrix(m))) for n, m in g.riders))
+
+
+def rest_transform(geo: GeoState, name: str) -> RigidTransform:
+    """Where `name`'s geometry rests in `geo`: its full tilted transform, else its upright Pose."""
+    m = geo.tilt(name)
+    return RigidTransform(m) if m is not None else pose_to_transform(geo.poses[name])
 
 
 class ValidationSync:
@@ -79,11 +85,12 @@ class ValidationSync:
         if grasp != self._held and self._held is not None:
             self.vc.set_held(None)
             self._held = None
-        for n, p in geo.poses.items():
-            if self._poses.get(n) != p and (grasp is None or n not in grasp.names):
+        for n in geo.poses:
+            rest = geo.rest_key(n)
+            if self._poses.get(n) != rest and (grasp is None or n not in grasp.names):
                 if self.vc.world.is_movable(n):
-                    self.vc.set_object_pose(n, pose_to_transform(p))
-                self._poses[n] = p
+                    self.vc.set_object_pose(n, rest_transform(geo, n))
+                self._poses[n] = rest
         for (n, k), v in geo.joints.items():
             if self._joints.get((n, k)) != v:
                 self.vc.set_state(n, k, v)
@@ -168,14 +175,13 @@ def _yaw_period(scene: Scene, name: str) -> float:
 
 
 def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: GeoState, scene: Scene,
-                   on_walls: frozenset[str] = frozenset(), drop: float = 0.0) -> list[str]:
+                   drop: float = 0.0) -> list[str]:
     """Compare each released object's resting pose with where the gripper let it go.
 
-    `on_walls`: objects stuck flat on a wall by the step. Resting poses keep only a yaw, so such
-    an object rests as a slab at the same centre and heading; its tilt is not compared (the
-    slab reaches further into the room than the sheet does, so collisions stay conservative).
-    `drop`: how far the step may let things fall (into a bin) straight down to their rest.
-    The yaw is compared up to the shape's own symmetry (a crate turned half round is the same crate)."""
+    An upright rest (a Pose) is compared by position, tilt and yaw; a tilted one (a sheet stuck
+    flat on a wall: `after.tilted`) by position and full rotation. Either turn is compared up to
+    the shape's own symmetry about its z axis (a crate turned half round is the same crate).
+    `drop`: how far the step may let things fall (into a bin) straight down to their rest."""
     out = []
     world.set_robot(q9, level_z, ctx)
     X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(grasp.X_GO))
@@ -184,16 +190,23 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
         if p is None:
             out.append(f"released '{n}' has no resting pose")
             continue
-        off = X.translation() - np.array([p.x, p.y, p.z])
+        tilted = after.tilt(n)
+        rest = np.array([p.x, p.y, p.z]) if tilted is None else tilted[:3, 3]
+        off = X.translation() - rest
         if 0.0 < off[2] <= drop:
             off[2] = 0.0        # let go above a bin: it falls straight down to where it rests
         d = float(np.linalg.norm(off))
         R = X.rotation().matrix()
-        tilt = math.acos(max(-1.0, min(1.0, R[2, 2])))
         period = _yaw_period(scene, n)
-        dyaw = abs((_yaw(R) - p.yaw + period / 2) % period - period / 2) if period > 0 else 0.0
-        if n in on_walls:
-            tilt = 0.0
+        if tilted is None:
+            tilt = math.acos(max(-1.0, min(1.0, R[2, 2])))
+            dyaw = abs((_yaw(R) - p.yaw + period / 2) % period - period / 2) if period > 0 else 0.0
+        else:
+            # the rotation from the rest to the release, in the rest's frame: its tilt moves the
+            # object's z axis, its yaw turns the object about it
+            D = tilted[:3, :3].T @ R
+            tilt = math.acos(max(-1.0, min(1.0, D[2, 2])))
+            dyaw = abs((_yaw(D) + period / 2) % period - period / 2) if period > 0 else 0.0
         if d > RELEASE_TOL or tilt > RELEASE_YAW_TOL or dyaw > RELEASE_YAW_TOL:
             out.append(f"'{n}' released {d * 100:.1f} cm / tilt {tilt:.2f} / yaw {dyaw:.2f} rad from its resting pose")
     return out
@@ -284,9 +297,9 @@ def geometric_state(scene: Scene, geo: GeoState, symbolic: State) -> tuple[State
     world = build_world(scene)
     ctx = world.new_context()
     world.set_robot(geo.q9, geo.level_z, ctx)
-    for n, p in geo.poses.items():
+    for n in geo.poses:
         if n in world.bodies and world.is_movable(n):
-            world.set_object_pose(n, pose_to_transform(p), ctx)
+            world.set_object_pose(n, rest_transform(geo, n), ctx)
     for (n, k), v in geo.joints.items():
         world.set_state(n, k, v, ctx)
     held = set(geo.grasp.names) if geo.grasp else set()
@@ -391,11 +404,9 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                 rep.failures += [f"{tag}: {e}" for e in
                                  _consume_error(world, ctx, q_rel, z, released, rs, scene, consumed)]
             else:
-                stuck = frozenset(n for n in released.names if sym_after is not None
-                                  and any(f[0] == STUCK and f[1] == n for f in sym_after.facts))
                 drop = BIN_DROP_MAX if rs.step.action == "place_in_bin" else 0.0
                 rep.failures += [f"{tag}: {e}" for e in _release_error(world, ctx, q_rel, z, released, rs.after,
-                                                                       scene, stuck, drop)]
+                                                                       scene, drop)]
         if (rs.after.grasp is None) != (grasp_prev is None):
             rep.failures.append(f"{tag}: the last segment's grasp disagrees with the state after the step")
         if np.max(np.abs(np.array(rs.after.q9) - q_prev)) > CONTINUITY_TOL:

@@ -232,8 +232,9 @@ def replay_frames(scene, refined, fps: float = FPS) -> list:
     from pydrake.math import RigidTransform
 
     from drake_scenes.viz import Frame
-    from drake_scenes.world import build_world, parked_poses, pose_to_transform
+    from drake_scenes.world import build_world, parked_poses
     from planners.geo_state import as_matrix
+    from planners.validate import rest_transform
 
     world = build_world(scene)
     ctx = world.new_context()
@@ -248,8 +249,7 @@ def replay_frames(scene, refined, fps: float = FPS) -> list:
         for n in movable:
             if n in held:
                 continue
-            p = geo.poses.get(n)
-            objs[n] = pose_to_transform(p) if p is not None else park[n]
+            objs[n] = rest_transform(geo, n) if n in geo.poses else park[n]
         return objs
 
     def joints(geo) -> dict:
