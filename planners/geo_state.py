@@ -89,6 +89,7 @@ class GeoState:
         if stray:
             raise ValueError(f"GeoState.tilted names objects with no resting pose: {stray}")
         object.__setattr__(self, "tilted", tilted)
+        object.__setattr__(self, "_tilts", dict(tilted))   # (not a field: a look-up for the syncs)
 
     @property
     def held(self) -> str | None:
@@ -108,14 +109,12 @@ class GeoState:
 
     def tilt(self, name: str) -> np.ndarray | None:
         """The full rest transform (4x4) of `name` when it does not rest upright, else None."""
-        for n, m in self.tilted:
-            if n == name:
-                return as_matrix(m)
-        return None
+        m = self._tilts.get(name)
+        return None if m is None else as_matrix(m)
 
     def rest_key(self, name: str) -> tuple:
         """What places `name`'s resting geometry: its Pose and its tilted transform (or None)."""
-        return self.poses.get(name), dict(self.tilted).get(name)
+        return self.poses.get(name), self._tilts.get(name)
 
     def with_q(self, q9: Sequence[float]) -> "GeoState":
         return replace(self, q9=tuple(float(v) for v in q9))

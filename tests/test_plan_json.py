@@ -107,6 +107,8 @@ def test_no_plan_cannot_be_written():
     (lambda d: d.update(duration=10.0), "disagrees with its steps"),
     (lambda d: d["refined"]["steps"][0]["step"].update(args=["unicorn", "floor"]), "unicorn"),
     (lambda d: d["refined"]["steps"][0].pop("after"), "malformed refined plan"),
+    (lambda d: d["refined"]["steps"][0]["after"].update(tilted=[["milk", [1.0, 0.0]]]), "16 numbers"),
+    (lambda d: d["refined"]["steps"][0]["after"].update(tilted=[["fridge", [0.0] * 16]]), "no resting pose"),
     (lambda d: d.update(domain="kitchen"), "for a kitchen scene"),
     (lambda d: d.update(domain="kitchen", scene_file="/nowhere.yaml"), "cannot load the plan's scene"),
 ])

@@ -105,3 +105,10 @@ def test_the_refined_plan_validates_and_a_moved_sheet_does_not(stuck):
                                 + refined.steps[k + 1:])
     bad = validate_plan(scene, moved, goal, syms)
     assert any("'paper' released" in f for f in bad.failures), bad.failures
+
+
+def test_the_replay_shows_the_sheet_flat_on_the_wall(stuck):
+    from tamp.cli.plan import replay_frames
+    scene, plan, goal, refined, k = stuck
+    last = replay_frames(scene, refined, fps=2.0)[-1]
+    assert np.allclose(last.objects["paper"].GetAsMatrix4(), refined.steps[k].after.tilt("paper"))
