@@ -31,8 +31,7 @@ from tamp.scenes import Scene
 from tamp.state import State
 
 DOCK_LINES = (0.6, 1.0)   # m of straight approach / departure tried when a base query fails (_docked)
-DOCK_TRIES = 1            # extra RRTConnect queries (each at most DOCK_SECONDS): of 145 base queries in 9
-                          # pairs (an audit log), 34 missed, costing 3.4 s each, and docking rescued one
+DOCK_TRIES = 3            # at most this many extra RRTConnect queries, each at most DOCK_SECONDS
 DOCK_SECONDS = 1.0
 # The first RRTConnect run of a base query: 1 s solves nearly every base query of real plans that
 # 2 s solves (bench/rrt_range.py logs); a miss tries the docked lines first, then one more run.
