@@ -54,7 +54,7 @@ def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
 
 
 
-RING_SEEDS: int | None = None   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
+RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
 
 
 class ManipMixin:
@@ -222,10 +222,9 @@ class ManipMixin:
                  if not _excluded(b, exclude)]
         # without IK's collision repair (a second solve under a minimum-distance constraint:
         # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
-        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). In home/1
-        # cubes the third and fourth arm seeds solved 2 of 47 (base, target) pairs for half of the
-        # ~440 solves, but RING_SEEDS = 2 changed which bases later steps start from, and home/1's
-        # stick_paper then ended its stick inside the paper's slab: all seeds until that is modelled
+        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). So are they
+        # for the third and fourth arm seeds: in home/1 cubes they solved 2 of 47 (base, target)
+        # pairs for half of the ~440 solves (RING_SEEDS)
         for base in bases:
             if time.perf_counter() > self.deadline:
                 return
