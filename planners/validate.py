@@ -36,6 +36,7 @@ GRASP_REACH = 0.12       # a grasped object's centre lies within this of the gri
 RELEASE_TOL = 0.03       # a released object rests within this (m) of where the gripper let it go
 RELEASE_YAW_TOL = 0.2    # rad; and tilted / turned by at most this
 BIN_DROP_MAX = 1.0       # m: a thing let go above a bin may fall this far to its rest in it
+STUCK_PRESS_MAX = 0.045  # m: a sheet let go flat just off a wall is pressed this far onto it, along its normal
 CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
 
 
@@ -195,6 +196,13 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
         off = X.translation() - rest
         if 0.0 < off[2] <= drop:
             off[2] = 0.0        # let go above a bin: it falls straight down to where it rests
+        if tilted is not None:
+            # a stuck sheet is let go flat a little off the wall (2-3 cm: the gripper must not
+            # touch the wall) and pressed onto it along its thinnest axis, the wall's normal
+            normal = tilted[:3, int(np.argmin(scene.catalogue[n].size))]
+            along = float(off @ normal)
+            if abs(along) <= STUCK_PRESS_MAX:
+                off = off - along * normal
         d = float(np.linalg.norm(off))
         R = X.rotation().matrix()
         period = _yaw_period(scene, n)

@@ -107,6 +107,35 @@ def test_the_refined_plan_validates_and_a_moved_sheet_does_not(stuck):
     assert any("'paper' released" in f for f in bad.failures), bad.failures
 
 
+def _shifted(refined, k, d):
+    """`refined` with step k's stuck paper resting `d` (m, world) away from where it rests."""
+    rs = refined.steps[k]
+    X = rs.after.tilt("paper").copy()
+    X[:3, 3] += d
+    p = rs.after.poses["paper"]
+    after = dataclasses.replace(rs.after, poses={**dict(rs.after.poses), "paper": dataclasses.replace(
+        p, x=p.x + d[0], y=p.y + d[1], z=p.z + d[2])}, tilted={"paper": tuple(X.reshape(-1))})
+    return dataclasses.replace(refined, steps=refined.steps[:k] + (dataclasses.replace(rs, after=after),)
+                               + refined.steps[k + 1:])
+
+
+def test_a_sheet_pressed_onto_the_wall_along_its_normal_is_where_it_was_let_go(stuck):
+    """The release check lets a stuck sheet travel up to STUCK_PRESS_MAX along the wall's normal
+    (pressed onto it), not across it."""
+    from planners.validate import RELEASE_TOL, STUCK_PRESS_MAX
+
+    scene, plan, goal, refined, k = stuck
+    syms = symbolic_states(scene, plan)[1:]
+    normal = refined.steps[k].after.tilt("paper")[:3, int(np.argmin(scene.catalogue["paper"].size))]
+    across = np.cross(normal, [0.0, 0.0, 1.0])
+    # 1.5 cm further along the normal than it rests now: still within the press, so still valid
+    rep = validate_plan(scene, _shifted(refined, k, 0.015 * normal), goal, syms)
+    assert not any("'paper' released" in f for f in rep.failures), rep.failures
+    for d in ((STUCK_PRESS_MAX + 0.03) * normal, (RELEASE_TOL + 0.01) * across):
+        bad = validate_plan(scene, _shifted(refined, k, d), goal, syms)
+        assert any("'paper' released" in f for f in bad.failures), (d, bad.failures)
+
+
 def test_the_replay_shows_the_sheet_flat_on_the_wall(stuck):
     from tamp.cli.plan import replay_frames
     scene, plan, goal, refined, k = stuck
