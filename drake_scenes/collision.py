@@ -260,7 +260,7 @@ class FastChecker:
         robot = list(self.world.robot_geometry_ids)
         env = [g for ids in self._resting.values() for g in ids] + [g for ids in self._stage_ids.values() for g in ids]
         # Robot self-collision stays in the one query (the model's own filters apply): a second
-        # query on a robot-only world cost 42 us of a 79 us arm check (/tmp/s11/micro.py).
+        # query on a robot-only world cost 42 us of a 79 us arm check (measured in-process, old against new).
         decl = CollisionFilterDeclaration()
         # The base only translates and yaws above z = 0 (wheels 5 mm up), so it can never
         # reach into the floor: skipping that pair is exact and saves narrow-phase work.

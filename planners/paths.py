@@ -163,8 +163,7 @@ class EdgeChecker:
     over it never refer back to OMPL objects (no nanobind reference cycles).
     """
 
-    def __init__(self, is_valid: Validity, resolution: float = 0.02, base_reach: float | None = None,
-                 sweep_step: float = BASE_SWEEP_STEP) -> None:
+    def __init__(self, is_valid: Validity, resolution: float = 0.02, base_reach: float | None = None) -> None:
         """`base_reach`: how far the robot reaches from its base's centre; given, an edge that keeps
         the arm fixed is stepped by the distance it sweeps (sweep_steps) instead of `resolution`."""
         if not callable(is_valid):
@@ -174,14 +173,13 @@ class EdgeChecker:
         self.is_valid = is_valid
         self.resolution = _check_resolution(resolution)
         self.base_reach = base_reach
-        self.sweep_step = _check_resolution(sweep_step)
         self.checks = 0
         self.error: BaseException | None = None  # raised inside an OMPL callback, re-raised after
 
     def steps(self, a: np.ndarray, b: np.ndarray) -> int:
         """How many sub-steps the edge a->b is checked at."""
         if self.base_reach is not None and float(np.max(np.abs(b[ARM] - a[ARM]))) <= 1e-12:
-            return sweep_steps(a, b, self.sweep_step, self.base_reach)
+            return sweep_steps(a, b, BASE_SWEEP_STEP, self.base_reach)
         return segment_steps(a, b, self.resolution)
 
     def state(self, q: np.ndarray) -> bool:
