@@ -236,6 +236,21 @@ def stick_press_targets(switch: ObjectType, pose: Pose, room_centre: Sequence[fl
                         point=(0.0, 0.0, stick_tip(length) + 0.01))]
 
 
+def held_press_targets(switch: ObjectType, pose: Pose, room_centre: Sequence[float],
+                       tip_in_tool: Sequence[float], axis_in_tool: Sequence[float]) -> list[ToolTarget]:
+    """A held tool's far end (``held_tip``, as it is really held) on the switch, the tool's axis
+    pointing at the wall within 0.6 rad (a stick picked up crosswise presses as well as one held
+    along the gripper)."""
+    (t,) = press_targets(switch, pose, room_centre)
+    nx, ny = -t.align[0][1][0], -t.align[0][1][1]
+    c = t.centre - np.array([FINGERTIP * nx, FINGERTIP * ny, 0.0])
+    a = np.asarray(axis_in_tool, dtype=float)
+    a = a / np.linalg.norm(a)
+    point = np.asarray(tip_in_tool, dtype=float) + 0.01 * a   # the tip stops 1 cm short of the face
+    return [_box_target("held_press", c, (0.02, 0.02, 0.02), ((tuple(a), (-nx, -ny, 0.0), 0.0, 0.6),),
+                        point=tuple(float(v) for v in point))]
+
+
 def free_spots(obj: ObjectType, rect: Footprint, z: float, others: Sequence[Footprint],
                rng: np.random.Generator, count: int = 6, tries: int = 200, gap: float = 0.06) -> list[Pose]:
     """Up to ``count`` seeded poses where ``obj`` fits on ``rect`` clear of ``others`` by ``gap``."""

@@ -54,6 +54,14 @@ def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
 
 
 
+def _works_with_tip(fam: str, name: str, args: Sequence[str], geo: GeoState) -> bool:
+    """Whether the step works with the far end of the held tool (an operate, or a press with a
+    reach extender) rather than with the fingertips."""
+    if geo.grasp is None:
+        return False
+    return (fam == "operate" and name != "pull_with") or (fam == "press" and len(args) > 2)
+
+
 RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
 
 
@@ -124,14 +132,15 @@ class ManipMixin:
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         return (X_GT.inverse() @ RigidTransform(np.reshape(g.X_GO, (4, 4)))).GetAsMatrix4()
 
-    def _tip_ik(self, sym: State, geo: GeoState, obj: str):
-        """Whole-body IK putting the far end of the held tool just above `obj` (base ring, seeded)."""
-        key = (geo.env_key(), obj, sym.robot_on())
+    def _tip_ik(self, sym: State, geo: GeoState, obj: str, press: bool = False):
+        """Whole-body IK putting the far end of the held tool just above `obj` (or, `press`, on the
+        switch `obj`), as the tool is really held (base ring, seeded)."""
+        key = (geo.env_key(), obj, sym.robot_on(), press)
         if key not in self._tips:
-            self._tips[key] = self._solve_tip(sym, geo, obj)
+            self._tips[key] = self._solve_tip(sym, geo, obj, press)
         return self._tips[key]
 
-    def _solve_tip(self, sym: State, geo: GeoState, obj: str):
+    def _solve_tip(self, sym: State, geo: GeoState, obj: str, press: bool = False):
         from drake_scenes import grasps as gr
         from drake_scenes.ik import Attachment
         t0 = time.perf_counter()
@@ -143,8 +152,11 @@ class ManipMixin:
         size = cat[g.name].size
         tip, axis = gr.held_tip(size, X_TO)
         pose = geo.poses.get(obj) or st.poses[obj]
-        targets = gr.tool_tip_targets(cat[obj], pose, tip, axis, clearance=0.035, max_tilt=0.35,
-                                      wide_in_tool=gr.held_wide_axis(size, X_TO))
+        if press:
+            targets = gr.held_press_targets(cat[obj], pose, gr.room_centre(cat), tip, axis)
+        else:
+            targets = gr.tool_tip_targets(cat[obj], pose, tip, axis, clearance=0.035, max_tilt=0.35,
+                                          wide_in_tool=gr.held_wide_axis(size, X_TO))
         lvl = self.oracle.level(st, sym.robot_on())
         ignore = [gid for n in (obj,) + g.names + lvl.ignore if n in world.geometry_ids
                   for gid in world.geometry_ids[n]]
@@ -156,7 +168,9 @@ class ManipMixin:
         found = None
         try:
             reach = float(np.linalg.norm(tip))
-            radii = tuple(r + 0.6 * reach for r in (0.45, 0.6, 0.75))
+            # a wall switch has furniture before it more often than a spill has: farther rings too
+            rings = (0.45, 0.6, 0.75, 0.9, 1.05) if press else (0.45, 0.6, 0.75)
+            radii = tuple(r + 0.6 * reach for r in rings)
             bases = ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=12, radii=radii,
                                  allowed=self.oracle.base_region(lvl))
             for base in bases:
@@ -168,8 +182,10 @@ class ManipMixin:
                 for target in targets:
                     sol = ik.reach([target], lvl.z, seed=self.seed, ignore=ignore, bases=[base],
                                    repair=False)   # (a ring: its other bases are the second chance)
-                    # the robot drives to the base with the arm as it is, then works there
-                    if (sol is not None and valid(np.r_[sol.base, sol.arm_q])
+                    # the robot drives to the base with the arm as it is, then works there (a
+                    # tip on a wall switch is inside the planner's inflated wall: IK's real
+                    # geometry answers for the posture, its arm motion is planned on the real one)
+                    if (sol is not None and (press or valid(np.r_[sol.base, sol.arm_q]))
                             and valid(np.r_[sol.base, geo.arm])):
                         found = sol
                         break
@@ -560,14 +576,15 @@ class ManipMixin:
             if hit is not None:
                 return hit
         fam, name, a = family(step.action), step.action, step.args
-        tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
+        tip = _works_with_tip(fam, name, a, geo)
         if tip:
-            # a held tool works with its far end (the mop's head on the spill), as it is really held
-            sol = self._tip_ik(sym, geo, a[0])
+            # a held tool works with its far end (the mop's head on the spill, a stick picked up
+            # crosswise on the switch), as it is really held
+            sol = self._tip_ik(sym, geo, a[0], press=fam == "press")
             if sol is None:
                 tool = geo.grasp.name
                 raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a[0]} from level {sym.robot_on()}",
-                            ("cannot_reach", a[0], sym.robot_on(), tool))
+                                  self._blocked(step, sym))
             ans = ReachAnswer(True, sol)
         elif answer is not None:
             ans = answer
@@ -654,7 +671,7 @@ class ManipMixin:
 
     def _manipulate_at(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, sol) -> tuple[list, GeoState]:
         fam, name, a = family(step.action), step.action, step.args
-        tip = fam == "operate" and geo.grasp is not None and name != "pull_with"
+        tip = _works_with_tip(fam, name, a, geo)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         ("level_mismatch", sym.robot_on()))
@@ -684,6 +701,11 @@ class ManipMixin:
             touch = touch + held.names
         X = self._tool_pose(q_sol, geo.level_z)
         back = -APPROACH * X.rotation().matrix()[:, 2]
+        if tip and fam == "press":
+            # off the switch along the held tool's axis
+            from drake_scenes import grasps as gr
+            _, axis = gr.held_tip(self.scene.catalogue[held.name].size, self._held_in_tool(held))
+            back = -APPROACH * (X.rotation().matrix() @ axis)
         up = np.array([0.0, 0.0, LIFT])
         if name in WALL_PLACES:
             # onto the wall and off it again along its normal
@@ -692,7 +714,7 @@ class ManipMixin:
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
         pre = real_pre = None
         for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
-            off = frac * (up if fam == "place" or tip else back)
+            off = frac * (up if fam == "place" or (tip and fam != "press") else back)
             cand = self.offset_config(st_ik, q_sol, geo.level_z, off, touch + (held.names if held else ()))
             if cand is None:
                 continue
