@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Sequence
 
 from drake_scenes import robot_model as rm
 from tamp.state import IN, ON, Pose
@@ -60,6 +61,14 @@ def family(action: str) -> str:
     if action == "print":
         return "print"     # the printer makes an absent object (refine_print)
     return "unsupported"
+
+
+def works_with_tip(fam: str, name: str, args: Sequence[str], holding: bool) -> bool:
+    """Whether a step of family `fam` works with the far end of the held tool (an operate, or a
+    press with a reach extender) rather than with the fingertips."""
+    if not holding:
+        return False
+    return (fam == "operate" and name != "pull_with") or (fam == "press" and len(args) > 2)
 
 
 # ------------------------------------------------------------------------------- caching

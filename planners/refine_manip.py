@@ -27,6 +27,7 @@ from planners.refine_common import (
     WALL_PLACES,
     StepFailure,
     family,
+    works_with_tip,
 )
 from planners.refine_worlds import pose_of
 from tamp.plan import Step
@@ -37,6 +38,7 @@ from tamp.state import ON, Pose, State
 MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object is really held
 MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
 PLACE_RADII = (0.45, 0.55, 0.65, 0.75, 0.85)   # m: rings of bases for setting a held thing down
+STANDOFFS = (0.3, 0.45, 0.6)   # m straight behind a base where a held object's carry posture may change
 STUCK_GAP = 0.001   # m: a stuck sheet's back rests this far off the wall's face (touching, not inside it)
 
 
@@ -52,14 +54,6 @@ def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
     return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
                for b in exclude)
 
-
-
-def _works_with_tip(fam: str, name: str, args: Sequence[str], geo: GeoState) -> bool:
-    """Whether the step works with the far end of the held tool (an operate, or a press with a
-    reach extender) rather than with the fingertips."""
-    if geo.grasp is None:
-        return False
-    return (fam == "operate" and name != "pull_with") or (fam == "press" and len(args) > 2)
 
 
 RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
@@ -379,7 +373,7 @@ class ManipMixin:
 
     def to_carry(self, geo: GeoState, arm: np.ndarray, base: Sequence[float]) -> tuple[list, GeoState]:
         """Change the carry posture to `arm` before driving to `base`: here when it fits here,
-        else one whole-body motion straight to (base, arm)."""
+        else one whole-body motion straight to (base, arm), else at a standoff behind `base`."""
         if np.max(np.abs(geo.arm - arm)) < 1e-9:
             return [], geo
         if self._valid(geo, geo.grasp)(np.r_[geo.base, arm]):
@@ -395,8 +389,29 @@ class ManipMixin:
                                simplify_path=self.simplify, stats=st)
         self._plan_stats(st, t0)
         if path is None:
-            return [], geo   # drive in the posture it has (the drive then names what fails)
+            return self._carry_at_standoff(geo, arm, base)
         return [self._segment("whole_body", path, geo, geo.grasp, (), "whole_body:" + st.method)], geo.with_q(path.goal)
+
+    def _carry_at_standoff(self, geo: GeoState, arm: np.ndarray, base: Sequence[float]) -> tuple[list, GeoState]:
+        """Drive in the posture the robot has to a standoff straight behind `base` where both
+        postures fit, and change to `arm` there (the milk held for the pick posture would hit the
+        fridge's shelf at the place base; raised for the place it fits nowhere on the way).
+        Nothing when no standoff works: the robot drives in the posture it has (the drive then
+        names what fails)."""
+        valid = self._valid(geo, geo.grasp)
+        b = np.asarray(base, dtype=float)
+        u = np.array([math.cos(b[2]), math.sin(b[2])])
+        for back in STANDOFFS:
+            stand = np.r_[b[:2] - back * u, b[2]]
+            if not (self.bounds.contains_base(stand) and valid(np.r_[stand, geo.arm]) and valid(np.r_[stand, arm])):
+                continue
+            try:
+                s1, g1 = self.drive(geo, stand, "a standoff")
+                s2, g2 = self.arm_to(g1, arm)
+            except StepFailure:
+                continue
+            return s1 + s2, g2
+        return [], geo
 
     def _fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
         """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
@@ -576,7 +591,7 @@ class ManipMixin:
             if hit is not None:
                 return hit
         fam, name, a = family(step.action), step.action, step.args
-        tip = _works_with_tip(fam, name, a, geo)
+        tip = works_with_tip(fam, name, a, geo.grasp is not None)
         if tip:
             # a held tool works with its far end (the mop's head on the spill, a stick picked up
             # crosswise on the switch), as it is really held
@@ -671,7 +686,7 @@ class ManipMixin:
 
     def _manipulate_at(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, sol) -> tuple[list, GeoState]:
         fam, name, a = family(step.action), step.action, step.args
-        tip = _works_with_tip(fam, name, a, geo)
+        tip = works_with_tip(fam, name, a, geo.grasp is not None)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         ("level_mismatch", sym.robot_on()))

@@ -9,7 +9,7 @@ import numpy as np
 
 from drake_scenes import robot_model as rm
 from planners.geo_state import GeoState
-from planners.refine_common import StepFailure, family
+from planners.refine_common import StepFailure, family, works_with_tip
 from tamp.plan import Step
 from tamp.state import State
 
@@ -118,7 +118,7 @@ class MoveMixin:
             return None
         if sol is None or abs(sol.level_z - geo.level_z) > 1e-6:
             return None
-        tip = family(step.action) == "operate" and geo.grasp is not None and step.action != "pull_with"
+        tip = works_with_tip(family(step.action), step.action, step.args, geo.grasp is not None)
         # the robot must fit there with the doors as they are now and as they will be (a held
         # tool's tip solution is checked with its own posture by _solve_tip)
         if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
