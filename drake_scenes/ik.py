@@ -236,7 +236,10 @@ class ArmIK:
         ik = InverseKinematics(plant, self.plant_context, with_joint_limits=True)
         q = ik.q()
         prog = ik.get_mutable_prog()
-        q0 = self.full_q(np.r_[base, seed], level_z)
+        # the base yaw within +-pi: a refined plan's yaw is unwrapped along its drives and may pass
+        # the base joint's +-4 pi limit, which the program would take as a bound the fixed base breaks
+        heading = float(wrap_angles(np.array([base[2]]))[0])
+        q0 = self.full_q(np.r_[base[:2], heading, seed], level_z)
         arm = set(robot.arm_q_indices)
         for i in range(plant.num_positions()):
             if i not in arm:

@@ -95,3 +95,27 @@ def test_out_of_reach_never_rejects_a_reachable_target():
     assert out_of_reach(far, (2.0, 3.0, 0.0), 0.0)
     assert not out_of_reach(far, (2.0, 3.0, 0.0), 1.5)          # from a raised level it is near
     assert 1.0 < ARM_REACH < 1.1
+
+
+def test_fixed_base_ik_does_not_depend_on_how_many_turns_the_base_has_made(oracle):
+    """A refined plan's base yaw is unwrapped along its drives (home/1 bottles_in_dumpster reached
+    the grey bottle's base at 0.12 + 4 pi rad after a dozen drives): fixed-base IK at that base
+    answers as at the same heading within +-pi, beyond the base joint's +-4 pi limit too."""
+    o, state = oracle
+    world, ik = o._ik(state)
+    sol = o.grasp(state, "cube_red", "floor", None).solution
+    assert sol is not None
+    target = next(t for t in gr.grasp_targets(state.catalogue["cube_red"], state.poses["cube_red"])
+                  if t.label == sol.target)
+    ik.ignore(o._ids(world, ("cube_red",)))
+    try:
+        for turns in (0, 1, 2, 3, -3):
+            base = (sol.base[0], sol.base[1], sol.base[2] + 2 * math.pi * turns)
+            again = ik.solve_fixed_base(target, base, sol.level_z, seeds=[np.asarray(sol.arm_q)])
+            assert again is not None, f"no IK at the same base turned {turns} times"
+            assert again.base == pytest.approx(base)
+            world.set_robot(np.r_[sol.base, again.arm_q], sol.level_z, ik.context)
+            p = world.tool_pose(ik.context).translation()
+            assert np.all(p >= np.array(target.lower) - 1e-4) and np.all(p <= np.array(target.upper) + 1e-4)
+    finally:
+        ik.ignore(())
