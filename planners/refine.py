@@ -10,7 +10,8 @@ One refiner per action family, dispatched by schema name (`FAMILIES`):
 - move: base SE(2) path (arm tucked when the hand is empty, else the carry posture
   it has) to the base pose of the next manipulation at that place (look-ahead to
   the oracle's IK solution), or a free pose on a ring around the place; a
-  BaseRoadmap is grown for a world state that is queried again.
+  BaseRoadmap is grown for a world state that is queried again, and a drive that
+  one short search misses follows a route driven before (planners.routes).
 - pick / place / press / operate (clean, apply, cut, weld, paint, fetch): the base
   at the oracle's IK solution (a short drive if it is elsewhere), arm to a
   pre-pose (the tool frame backed off along its axis: IK seeded from the solution),

@@ -17,7 +17,7 @@ from drake_scenes.world import build_world
 from planners.geo_state import GeoState, Grasp
 from planners.motion import BaseRoadmap, PlanStats, plan_arm, plan_base, plan_whole_body
 from planners.motion_plan import Segment
-from planners.paths import EdgeChecker, Path
+from planners.paths import EdgeChecker, Path, shorten
 from planners.refine_common import (
     PER_MOTION_LIMIT,
     ROADMAP_AFTER,
@@ -27,6 +27,7 @@ from planners.refine_common import (
     StepFailure,
 )
 from planners.refine_worlds import fast_sync, room_bounds, val_sync
+from planners.routes import RouteBook
 from tamp.scenes import Scene
 from tamp.state import State
 
@@ -37,6 +38,9 @@ DOCK_SECONDS = 1.0
 # 2 s solves (bench/rrt_range.py logs); a miss tries the docked lines first, then one more run.
 FIRST_BASE_SECONDS = 1.0
 DOCK_STANDOFFS = (0.15, 0.3, 0.45)   # m straight behind a base only the real geometry admits (dock_real)
+ROUTE_TRIES = 3          # earlier routes tried when a base query fails (_via_route)
+ROUTE_LEG_SECONDS = 0.5  # an RRTConnect run joining a route's end to the query's start or goal
+ROUTE_SECONDS = 1.0      # all of one query's route tries (a goal in a pocket no route reaches)
 
 # A held bottle or fruit hits the forearm in the tucked posture: these fold the arm a little
 # less (the hand above the chassis, 0.95 m up), compact enough to drive through a doorway.
@@ -65,6 +69,7 @@ class RefinerBase:
         self._solutions: dict = {}
         self._carry: dict = {}
         self._unreachable: dict = {}   # env key -> bases no base path reached (pockets between furniture)
+        self.routes = cache.routes if cache is not None else RouteBook()
         self._spans: list[tuple[float, float]] = []   # timed spans already counted (_account)
 
     # ---- helpers ------------------------------------------------------------------
@@ -184,6 +189,10 @@ class RefinerBase:
         else:
             path = self._short_base_run(geo, b, valid, st, reach)
         if path is None and "found no path" in st.reason:
+            path = self._via_route(geo, b, valid, reach)
+            if path is not None:
+                st.method = "route"
+        if path is None and "found no path" in st.reason:
             path = self._docked(geo.q, b, valid, reach)
             if path is not None:
                 st.method = "docked:RRTConnect"
@@ -194,6 +203,8 @@ class RefinerBase:
         self._plan_stats(st, t0)
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
+        if st.method != "straight":
+            self.routes.record(path.waypoints, geo.level_z)
         return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
 
     def _short_base_run(self, geo: GeoState, base: np.ndarray, valid: Callable, st: PlanStats,
@@ -203,6 +214,46 @@ class RefinerBase:
         return plan_base(geo.q, base, valid, self.bounds, arm=geo.arm, seed=self._seed(),
                          time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify, stats=st,
                          base_reach=reach)
+
+    def _via_route(self, geo: GeoState, goal_base: np.ndarray, valid: Callable,
+                   reach: float | None = None) -> Path | None:
+        """A base path along a stretch of a route driven earlier (`RouteBook`), joined to the start
+        and the goal by a straight line, else a short RRTConnect run; every edge checked for the
+        robot as it is now (what it holds included). None when no stretch of ROUTE_TRIES routes fits."""
+        ec = EdgeChecker(valid, 0.02, reach)
+        arm = geo.arm
+        start, goal = geo.q, np.r_[goal_base, arm]
+        until = time.perf_counter() + ROUTE_SECONDS
+        for k, seg in enumerate(self.routes.stretches(start, goal, geo.level_z)):
+            if k >= ROUTE_TRIES or time.perf_counter() > until:
+                break
+            mid = np.hstack([seg, np.tile(arm, (len(seg), 1))])
+            mid[:, 2] += 2 * math.pi * round((start[2] - mid[0, 2]) / (2 * math.pi))
+            if not ec.state(mid[0]) or not all(ec.edge(a, z) for a, z in zip(mid, mid[1:])):
+                continue
+            end = goal.copy()   # the goal's heading nearest the stretch's end: the turn checked is the one driven
+            end[2] = mid[-1, 2] + math.remainder(goal[2] - mid[-1, 2], 2 * math.pi)
+            head = self._route_leg(start, mid[0], ec, valid, arm, reach, until)
+            tail = None if head is None else self._route_leg(mid[-1], end, ec, valid, arm, reach, until)
+            if tail is None:
+                continue
+            w = np.vstack([head[:-1], mid, tail[1:]])
+            for i in range(1, len(w)):   # each edge the shortest turn, as it was checked
+                w[i, 2] = w[i - 1, 2] + math.remainder(w[i, 2] - w[i - 1, 2], 2 * math.pi)
+            return shorten(Path(w), ec, seed=self._seed())
+        return None
+
+    def _route_leg(self, a: np.ndarray, z: np.ndarray, ec: EdgeChecker, valid: Callable, arm: np.ndarray,
+                   reach: float | None, until: float) -> np.ndarray | None:
+        """Waypoints from a to z: the straight line, else one short RRTConnect run ending by `until`
+        (None if neither)."""
+        if ec.edge(a, z):
+            return np.array([a, z])
+        left = min(ROUTE_LEG_SECONDS, until - time.perf_counter(), self._limit())
+        if left <= 0.01:
+            return None
+        p = plan_base(a, z[:3], valid, self.bounds, arm=arm, seed=self._seed(), time_limit=left, base_reach=reach)
+        return None if p is None else p.waypoints
 
     def _docked(self, start: np.ndarray, goal_base: np.ndarray, valid: Callable,
                 reach: float | None = None) -> Path | None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from drake_scenes import robot_model as rm
+from planners.routes import RouteBook
 from tamp.state import IN, ON, Pose
 
 APPROACH = 0.08          # m: pre-grasp / pre-press back-off along the tool axis
@@ -67,11 +68,13 @@ def family(action: str) -> str:
 
 @dataclass
 class RefinementCache:
-    """Refined steps keyed by (step, geometric state before it, look-ahead, seed, simplify)."""
+    """Refined steps keyed by (step, geometric state before it, look-ahead, seed, simplify), and the
+    base routes driven so far (shared by the refinements of one search's proposals)."""
 
     entries: dict = field(default_factory=dict)
     hits: int = 0
     misses: int = 0
+    routes: RouteBook = field(default_factory=RouteBook)
 
     def get(self, key):
         v = self.entries.get(key)
