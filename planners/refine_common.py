@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 from drake_scenes import robot_model as rm
+from planners.routes import RouteBook
 from tamp.state import IN, ON, Pose
 
 APPROACH = 0.08          # m: pre-grasp / pre-press back-off along the tool axis
@@ -76,11 +77,13 @@ def works_with_tip(fam: str, name: str, args: Sequence[str], holding: bool) -> b
 
 @dataclass
 class RefinementCache:
-    """Refined steps keyed by (step, geometric state before it, look-ahead, seed, simplify)."""
+    """Refined steps keyed by (step, geometric state before it, look-ahead, seed, simplify), and the
+    base routes driven so far (shared by the refinements of one search's proposals)."""
 
     entries: dict = field(default_factory=dict)
     hits: int = 0
     misses: int = 0
+    routes: RouteBook = field(default_factory=RouteBook)
 
     def get(self, key):
         v = self.entries.get(key)
