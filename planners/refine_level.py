@@ -114,9 +114,9 @@ class LevelMixin:
     # ---- the ramp ------------------------------------------------------------------
     def ramp_ends(self, ramp: str, geo: GeoState, lane: float = 0.0) -> tuple[np.ndarray, np.ndarray, float]:
         """(foot, top, ramp length): base poses facing up the slope just before its low end and on the
-        upper level just beyond its high end (refine_tools.RAMP_GAP from the level's side), `lane` m
+        upper level just beyond its high end (tamp.ramps.RAMP_GAP from the level's side), `lane` m
         to the left of the ramp's centre line."""
-        from planners.refine_tools import RAMP_GAP
+        from tamp.ramps import RAMP_GAP
         r = self.scene.catalogue[ramp]
         rp = geo.poses[ramp]
         l = r.size[0]

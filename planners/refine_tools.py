@@ -24,21 +24,25 @@ from drake_scenes.grasps import ToolTarget
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState
-from planners.refine_common import StepFailure
+from planners.refine_common import RAMP_PLACES, StepFailure
 from tamp.plan import Step
+from tamp.ramps import RAMP_BEHIND, RAMP_GAP, ramp_spots
 from tamp.state import Pose, State
+
+__all__ = ["ToolMixin", "RAMP_GAP", "TOOL_ACTIONS"]   # RAMP_GAP lives in tamp.ramps; the tests read it here
 
 # m: a board set against a wall stops this short of its face: the gripper's fingers are fixed
 # 0.13 m apart, so the one on the wall side stays between them (its outer face lies 0.085 m
 # from the grip's middle); the smallest gap IK finds clear of the wall wins
 WALL_GAPS = (0.07, 0.085, 0.1)
 STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
-TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "place_ramp", "fuel", "fuel_wood"}
-# m: a placed ramp's high end stops this short of the upper level's side (the planner's copy
-# grows both by 2 cm, and the carried ramp lands a few mm off its spot)
-RAMP_GAP = 0.07
+TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "fuel", "fuel_wood"} | RAMP_PLACES
 RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from its low end
-BEHIND = 0.12         # m: clearance between the base and the ramp's low end when it pushes
+# a ramp placed against the upper level drives to at most this many of its free spots, none within
+# RAMP_RETRY_GAP of one whose drive failed (a side has ~30 spots; a path that fails to one fails to
+# its neighbours too, at up to PER_MOTION_LIMIT s each)
+RAMP_DRIVES = 4
+RAMP_RETRY_GAP = 0.6  # m
 
 
 def _face_normal(yaw: float, towards: Sequence[float], at: Sequence[float]) -> np.ndarray:
@@ -61,7 +65,7 @@ class ToolMixin:
         if name.startswith("insert_"):
             return self._place_at_spots(i, step, syms[i], syms[i + 1], geo, self._insert_spots(step, geo),
                                         ("cannot_insert", step.args[0], step.args[1]))
-        if name == "place_ramp":
+        if name in RAMP_PLACES:
             return self.place_ramp(step, syms[i], geo)
         if name in ("fuel", "fuel_wood"):
             return self.fuel(step, syms[i], geo)
@@ -335,46 +339,21 @@ class ToolMixin:
     # ---- the ramp --------------------------------------------------------------------
     def ramp_spots(self, ramp: str, upper: str, geo: GeoState) -> list[Pose]:
         """Poses of `ramp` on the floor with its high end against a side of `upper` that faces the
-        room, rising toward it: the side nearest the ramp first, near the ramp's own position."""
-        cat = self.scene.catalogue
-        r, u = cat[ramp], cat[upper]
-        rp, up = geo.poses[ramp], geo.poses.get(upper) or self.scene.poses[upper]
-        hx, hy = 0.5 * r.size[0], 0.5 * r.size[1]
-        c, s_ = math.cos(up.yaw), math.sin(up.yaw)
-        sides = []
-        for lx, ly, half_len in ((1, 0, 0.5 * u.size[1]), (-1, 0, 0.5 * u.size[1]),
-                                 (0, 1, 0.5 * u.size[0]), (0, -1, 0.5 * u.size[0])):
-            n = np.array([c * lx - s_ * ly, s_ * lx + c * ly])
-            d = 0.5 * (u.size[0] if lx else u.size[1])
-            mid = np.array([up.x, up.y]) + d * n
-            sides.append((float(np.dot(np.array([rp.x, rp.y]) - mid, n)), mid, n, half_len))
-        out = []
-        for dist, mid, n, half_len in sorted(sides, key=lambda t: abs(t[0]) if t[0] > 0 else math.inf):
-            if dist <= 0:
-                continue
-            t = np.array([-n[1], n[0]])
-            along = float(np.dot(np.array([rp.x, rp.y]) - mid, t))
-            for d in (0.0, 0.8, -0.8, 1.6, -1.6):
-                a = max(-half_len + hy + 0.05, min(half_len - hy - 0.05, along + d))
-                cxy = mid + a * t + (hx + RAMP_GAP) * n
-                if not (self.bounds.x[0] + hy < cxy[0] < self.bounds.x[1] - hy
-                        and self.bounds.y[0] + hy < cxy[1] < self.bounds.y[1] - hy):
-                    continue
-                pose = Pose(float(cxy[0]), float(cxy[1]), 0.0, math.atan2(-n[1], -n[0]))
-                if pose not in out:
-                    out.append(pose)
-        return out
+        room (tamp.ramps: the side nearest the ramp first, along it where the ramp already is first)."""
+        poses = {**dict(self.scene.poses), **dict(geo.poses)}
+        return ramp_spots(self.scene.catalogue, poses, ramp, upper, (tuple(self.bounds.x), tuple(self.bounds.y)))
 
     def place_ramp(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
         """place_ramp(r, f, u): the robot stands behind the ramp's low end, takes its slope with the
         gripper, lifts it just clear of the floor, drives it (base path, the ramp carried rigidly)
-        until its high end meets a side of the upper level, and sets it down there."""
-        ramp, _, upper = step.args
+        until its high end meets a side of the upper level, and sets it down there: at the first
+        spot along that side that the real geometry finds free."""
+        ramp, _, upper = step.args[:3]
         blocked = ("cannot_place", ramp, "on", "floor", upper)
         spots = self.ramp_spots(ramp, upper, geo)
         if not spots:
             raise StepFailure(f"no side of {upper} facing the room takes {ramp}", blocked)
-        return self.carry_ramp(step, sym, geo, spots, blocked, upper)
+        return self.carry_ramp(step, sym, geo, spots, blocked, upper, drives=RAMP_DRIVES)
 
     def push_ramp(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """push_to(ramp, y, f): the ramp carried as for place_ramp, set down on the floor beside `y`
@@ -397,9 +376,10 @@ class ToolMixin:
         return self.carry_ramp(step, sym, geo, spots, blocked, y)
 
     def carry_ramp(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose], blocked: tuple,
-                   toward: str) -> tuple[list, GeoState]:
+                   toward: str, drives: int | None = None) -> tuple[list, GeoState]:
         """Take the ramp by its slope from behind its low end, lift it just clear of the floor, carry it
-        with the base to the first spot that refines and set it down there."""
+        with the base to the first spot that refines and set it down there (driving to at most
+        `drives` free spots, none near one whose drive failed)."""
         from drake_scenes import grasps as gr
         from drake_scenes import robot_model as rm
         from planners.refine_common import APPROACH, LIFT, LIFT_CONTACT
@@ -412,7 +392,7 @@ class ToolMixin:
         l, h = r.size[0], r.size[2]
         ux, uy = math.cos(rp.yaw), math.sin(rp.yaw)
         # the base behind the low end, facing up the slope
-        back = 0.5 * l + 0.5 * rm.BASE_FOOTPRINT[0] + BEHIND
+        back = 0.5 * l + 0.5 * rm.BASE_FOOTPRINT[0] + RAMP_BEHIND
         q_b = np.r_[rp.x - back * ux, rp.y - back * uy, rp.yaw, rm.Q_TUCKED]
         if not self.bounds.contains_base(q_b) or not self._valid(geo, None)(q_b):
             raise StepFailure(f"no room behind {ramp} to push it", blocked)
@@ -449,7 +429,11 @@ class ToolMixin:
         # the base pose that puts the ramp at a spot: the ramp-to-base offset stays as it is
         X_RB = np.linalg.inv(_se2(rp.x, rp.y, rp.yaw)) @ _se2(*geo.base)
         why = "no spot"
+        failed: list[Pose] = []
         for spot in spots:
+            if drives is not None and (len(failed) >= drives or any(
+                    math.hypot(spot.x - f.x, spot.y - f.y) < RAMP_RETRY_GAP for f in failed)):
+                continue
             X_B = _se2(spot.x, spot.y, spot.yaw) @ X_RB
             base = (float(X_B[0, 2]), float(X_B[1, 2]), math.atan2(X_B[1, 0], X_B[0, 0]))
             q_goal = np.r_[base, geo.arm]
@@ -477,6 +461,7 @@ class ToolMixin:
                 if f.blocked[:1] == ("timeout",):
                     raise
                 why = f.reason
+                failed.append(spot)
         raise StepFailure(f"{step}: the ramp reaches no spot by {toward} ({why})", blocked)
 
 
