@@ -24,6 +24,7 @@ from pydrake.geometry import (
     GeometrySet,
     ProximityProperties,
     SceneGraph,
+    Shape,
 )
 from pydrake.math import RigidTransform
 from pydrake.multibody.inverse_kinematics import InverseKinematics
@@ -97,9 +98,10 @@ class IKSolution:
 class Attachment:
     """A shape carried in the gripper (held object, stick), in the tool frame."""
 
-    kind: str  # "box" | "cylinder"
-    size: tuple[float, ...]  # box (x, y, z); cylinder (radius, length)
+    kind: str  # "box" | "cylinder" | "shape"
+    size: tuple[float, ...]  # box (x, y, z); cylinder (radius, length); shape: unused
     X_TG: RigidTransform  # shape pose in the tool frame
+    shape: Shape | None = None  # kind "shape": a Drake shape as it is (a ramp's wedge)
 
 
 class ArmIK:
@@ -166,7 +168,8 @@ class ArmIK:
         X_GT = self.robot.tool_frame.GetFixedPoseInBodyFrame()
         new_ids = []
         for k, a in enumerate(shapes):
-            shape = Box(*a.size) if a.kind == "box" else Cylinder(a.size[0], a.size[1])
+            shape = a.shape if a.kind == "shape" else (
+                Box(*a.size) if a.kind == "box" else Cylinder(a.size[0], a.size[1]))
             inst = GeometryInstance(X_GT @ a.X_TG, shape, f"ik_attached_{k}")
             inst.set_proximity_properties(ProximityProperties())
             new_ids.append(self.scene_graph.RegisterGeometry(self.sg_context, source, frame, inst))
@@ -210,6 +213,16 @@ class ArmIK:
     def colliding(self, q9: Sequence[float], level_z: float) -> bool:
         """Whether the whole robot at q9 / level touches anything not ignored."""
         return self._hits(self._check_plant_context, q9, level_z)
+
+    def held_colliding(self, q9: Sequence[float], level_z: float) -> bool:
+        """Whether the arm or the attached shapes at q9 touch anything not ignored (the base is not
+        checked here: `colliding` checks it, without the attached shapes)."""
+        return self._hits(self.plant_context, q9, level_z)
+
+    def tool_pose(self, q9: Sequence[float], level_z: float) -> RigidTransform:
+        """The tool frame's pose in the world with the robot at q9 on level z."""
+        self.plant.SetPositions(self._check_plant_context, self.full_q(q9, level_z))
+        return self.robot.tool_frame.CalcPoseInWorld(self._check_plant_context)
 
     def base_free(self, base: Sequence[float], level_z: float) -> bool:
         """Whether the base pose is collision free with the arm tucked."""

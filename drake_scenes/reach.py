@@ -33,9 +33,10 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-9"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
+CODE_VERSION = "reach-10"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
 #                            7: a climbable's base stays on the floor the climbable stands on; 8: rail grasps (ladder);
-#                            9: a wall place tries spots along the whole wall (nearest the object first)
+#                            9: a wall place tries spots along the whole wall (nearest the object first);
+#                            10: ramp spots (ramp_spot)
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
@@ -50,6 +51,9 @@ WALL_SPOT_STEP = 1.5
 MAX_WALL_SPOTS = 8
 WALL_END_MARGIN = 0.5    # press points stay this far from a wall's ends (the corners)
 MAX_SPOTS = 4  # place spots tried per question (the action model's spot first)
+# m: a ramp spot is checked with the ramp this far above the floor (flat patches, 5 mm, pass under
+# it as it is carried; its set-down is the refiner's to check)
+RAMP_CLEARANCE = 0.02
 # SNOPT major iterations per fact solve: a solve that converges does so in a few (~1.7 ms
 # against ~17 ms for one that fails at the refiners' 60), and on the 364 facts of factory 6, 7,
 # 8 and 10 a cap of 20 gave the same answers as 60 in 70 % of the time.
@@ -111,9 +115,10 @@ def _scene_hash(scene: Scene) -> str:
             h.update(str(p).encode())
     h.update(rm.robot_urdf().encode())
     here = Path(__file__).parent
-    for name in _SOURCES:
+    # the ramp spots come from tamp.ramps (the refiner's spots too)
+    for path in [here / name for name in _SOURCES] + [here.parent / "tamp" / "ramps.py"]:
         try:
-            h.update((here / name).read_bytes())
+            h.update(path.read_bytes())
         except OSError:
             pass
     return h.hexdigest()[:20]
@@ -192,6 +197,9 @@ class DrakeOracle:
     def door_to(self, state: State, place: str) -> str | None:
         """The door to open before driving to ``place`` (room topology, not geometry)."""
         return self._topology.door_to(state, place)
+
+    def can_set_ramp(self, state: State, ramp: str, upper: str) -> bool:
+        return self.ramp_spot(state, ramp, upper).ok
 
     def fits(self, obj: str, relation: str, support: str) -> bool:
         """Whether ``obj`` fits on / inside ``support`` by size alone (free space aside)."""
@@ -301,6 +309,47 @@ class DrakeOracle:
                        else gr.press_targets(o, pose, centre))
             ignore = self._ids(world, (switch,) + lvl.ignore + ((tool,) if stick else ()))
             return ReachAnswer(self._solve(ik, targets, lvl, ignore, stick) is not None, self._last)
+
+        return self._cached(key, solve)
+
+    def ramp_spot(self, state: State, ramp: str, upper: str) -> ReachAnswer:
+        """The first spot for ``ramp`` against ``upper`` (tamp.ramps) at which the ramp, held just
+        clear of the floor, and the robot behind its low end with the arm tucked touch nothing
+        (the ramp as the robot carries it there: attached to the tool frame of an IK world without
+        its own body)."""
+        if self._bodiless(state, ramp):
+            return ReachAnswer(False)
+        self._known(state, ramp)
+        self._known(state, upper)
+        lvl = self.level(state, "floor")
+        key = self._key(state, "ramp", ramp, lvl, None, upper)
+
+        def solve() -> ReachAnswer:
+            from drake_scenes.shapes import object_geometry
+            from drake_scenes.world import pose_to_transform
+            from tamp.ramps import behind, ramp_spots
+            cat = self.catalogue
+            world, ik = self._ik(dataclasses.replace(state, poses={n: p for n, p in state.poses.items() if n != ramp}))
+            fl = self._floor_rect()
+            bounds = ((fl.x - 0.5 * fl.l, fl.x + 0.5 * fl.l), (fl.y - 0.5 * fl.w, fl.y + 0.5 * fl.w))
+            parts = [p for p in object_geometry(cat[ramp]).all_parts() if p.collide]
+            for spot in ramp_spots(cat, state.poses, ramp, upper, bounds):
+                base = behind(cat, ramp, spot, rm.BASE_FOOTPRINT[0])
+                if not self.on_floor(base[0], base[1]):
+                    continue
+                q9 = np.r_[base, rm.Q_TUCKED]
+                if ik.colliding(q9, lvl.z):
+                    continue
+                X_TW = ik.tool_pose(q9, lvl.z).inverse()
+                X_WO = pose_to_transform(Pose(spot.x, spot.y, RAMP_CLEARANCE, spot.yaw))
+                ik.attach([Attachment("shape", (), X_TW @ X_WO @ p.X, p.shape) for p in parts])
+                try:
+                    hit = ik.held_colliding(q9, lvl.z)
+                finally:
+                    ik.detach()
+                if not hit:
+                    return ReachAnswer(True, None, spot)
+            return ReachAnswer(False)
 
         return self._cached(key, solve)
 

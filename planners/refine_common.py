@@ -28,9 +28,9 @@ OPERATES = {"clean", "clean_on_floor", "apply", "apply_on_floor", "cut", "cut_on
 FUELS = {"fuel", "fuel_wood"}   # the held fuel's far end over the generator, then consumed (refine_tools)
 INSERTS = {"insert_nail", "insert_screw"}      # a fastener placed at the board (refine_tools)
 TOOL_WORK = {"drive", "drill"}                 # a held tool's far end at the target (refine_tools)
-RAMP_PLACES = {"place_ramp"}                   # the ramp pushed against the upper level (refine_tools)
+RAMP_PLACES = {"place_ramp", "place_ramp_clear"}   # the ramp pushed against the upper level (refine_tools)
 DOORS = {"open", "close"}
-PUSHES = {"push_to", "push_to_object"}
+PUSHES = {"push_to", "push_to_object", "move_aside"}   # move_aside: off a ramp's spot (refine_tools)
 LEVELS = {"climb_up", "climb_down", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
           "drive_up", "drive_down", "drive_up_holding", "drive_down_holding", "lift_up", "lift_down"}
 

@@ -13,6 +13,7 @@ carried by the base against a side of the upper level and set down.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Sequence
@@ -26,7 +27,8 @@ from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState
 from planners.refine_common import RAMP_PLACES, StepFailure
 from tamp.plan import Step
-from tamp.ramps import RAMP_BEHIND, RAMP_GAP, ramp_spots
+from tamp.footprint import Footprint
+from tamp.ramps import RAMP_BEHIND, RAMP_GAP, behind, ramp_spots
 from tamp.state import Pose, State
 
 __all__ = ["ToolMixin", "RAMP_GAP", "TOOL_ACTIONS"]   # RAMP_GAP lives in tamp.ramps; the tests read it here
@@ -36,13 +38,20 @@ __all__ = ["ToolMixin", "RAMP_GAP", "TOOL_ACTIONS"]   # RAMP_GAP lives in tamp.r
 # from the grip's middle); the smallest gap IK finds clear of the wall wins
 WALL_GAPS = (0.07, 0.085, 0.1)
 STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
-TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "fuel", "fuel_wood"} | RAMP_PLACES
+TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "fuel", "fuel_wood",
+                "move_aside"} | RAMP_PLACES
 RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from its low end
 # a ramp placed against the upper level drives to at most this many of its free spots, none within
 # RAMP_RETRY_GAP of one whose drive failed (a side has ~30 spots; a path that fails to one fails to
 # its neighbours too, at up to PER_MOTION_LIMIT s each)
 RAMP_DRIVES = 4
 RAMP_RETRY_GAP = 0.6  # m
+# a thing moved aside off a ramp's spot: floor spots this far from where it stood, MAX_ASIDE_SPOTS
+# tried, each clear of that spot (and the robot's stand behind it) by ASIDE_MARGIN
+ASIDE_RADII = (0.9, 1.3, 1.8)
+ASIDE_ANGLES = 12
+MAX_ASIDE_SPOTS = 6
+ASIDE_MARGIN = 0.15
 
 
 def _face_normal(yaw: float, towards: Sequence[float], at: Sequence[float]) -> np.ndarray:
@@ -67,6 +76,8 @@ class ToolMixin:
                                         ("cannot_insert", step.args[0], step.args[1]))
         if name in RAMP_PLACES:
             return self.place_ramp(step, syms[i], geo)
+        if name == "move_aside":
+            return self.move_aside(i, step, syms[i], syms[i + 1], geo)
         if name in ("fuel", "fuel_wood"):
             return self.fuel(step, syms[i], geo)
         if name in ("drive", "drill"):
@@ -344,10 +355,11 @@ class ToolMixin:
         return ramp_spots(self.scene.catalogue, poses, ramp, upper, (tuple(self.bounds.x), tuple(self.bounds.y)))
 
     def place_ramp(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
-        """place_ramp(r, f, u): the robot stands behind the ramp's low end, takes its slope with the
-        gripper, lifts it just clear of the floor, drives it (base path, the ramp carried rigidly)
-        until its high end meets a side of the upper level, and sets it down there: at the first
-        spot along that side that the real geometry finds free."""
+        """place_ramp(r, f, u) / place_ramp_clear(r, f, u, b): the robot stands behind the ramp's low
+        end, takes its slope with the gripper, lifts it just clear of the floor, drives it (base path,
+        the ramp carried rigidly) until its high end meets a side of the upper level, and sets it down
+        there: at the first spot along that side that the real geometry finds free (for the second,
+        the one `b` stood on before an earlier step moved it)."""
         ramp, _, upper = step.args[:3]
         blocked = ("cannot_place", ramp, "on", "floor", upper)
         spots = self.ramp_spots(ramp, upper, geo)
@@ -463,6 +475,72 @@ class ToolMixin:
                 why = f.reason
                 failed.append(spot)
         raise StepFailure(f"{step}: the ramp reaches no spot by {toward} ({why})", blocked)
+
+
+    def move_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """move_aside(o, r, f, u): `o`, standing on the spots of ramp `r` against `u`, is taken as a
+        push takes it and set down on the floor nearby, clear of the spot that the oracle finds for
+        `r` with `o` gone (in the world as it is now) and of the robot's stand behind that spot."""
+        o, ramp, f, upper = step.args
+        blocked = ("cannot_drop", o, ramp)
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        gone = {o, *sym.carried_with(o)}
+        ans = self.oracle.ramp_spot(dataclasses.replace(st, poses={n: p for n, p in st.poses.items() if n not in gone}),
+                                    ramp, upper)
+        if not ans.ok:
+            raise StepFailure(f"no spot for {ramp} by {upper} even with {o} away", blocked)
+        zone = self._ramp_zone(ramp, ans.place_pose)
+        spots = self._aside_spots(st, o, zone, ans.place_pose)
+        segs, g1 = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
+        cat = self.scene.catalogue
+        why = "no free floor spot nearby"
+        for spot in spots[:MAX_ASIDE_SPOTS]:
+            try:
+                s, g2 = self.manipulate(i, Step("drop", (o, ramp, f), 0.0), sym, sym_after, g1,
+                                        answer=ReachAnswer(True, None, spot))
+            except StepFailure as e:
+                if e.blocked[:1] == ("timeout",):
+                    raise
+                why = e.reason
+                continue
+            p = g2.poses[o]
+            if any(z.overlaps(Footprint(p.x, p.y, cat[o].size[0], cat[o].size[1], p.yaw)) for z in zone):
+                why = f"{o} came to rest on the ramp's spot"   # the drop's own fallback spot
+                continue
+            return segs + s, g2
+        raise StepFailure(f"{step}: {o} cannot be set down clear of the ramp's spot ({why})", blocked)
+
+    def _ramp_zone(self, ramp: str, spot: Pose) -> list[Footprint]:
+        """The footprints that must stay free for `ramp` at `spot`: the ramp's and the base's behind it
+        (each grown by ASIDE_MARGIN)."""
+        from drake_scenes import robot_model as rm
+        r = self.scene.catalogue[ramp]
+        bx, by, yaw = behind(self.scene.catalogue, ramp, spot, rm.BASE_FOOTPRINT[0])
+        g = 2 * ASIDE_MARGIN
+        return [Footprint(spot.x, spot.y, r.size[0] + g, r.size[1] + g, spot.yaw),
+                Footprint(bx, by, rm.BASE_FOOTPRINT[0] + g, rm.BASE_FOOTPRINT[1] + g, yaw)]
+
+    def _aside_spots(self, st: State, o: str, zone: Sequence[Footprint], spot: Pose) -> list[Pose]:
+        """Floor spots around `o` inside the room, off `zone` and off what stands on the floor:
+        nearest first, then farthest from the ramp's spot."""
+        cat = self.scene.catalogue
+        op, ob = st.poses[o], cat[o]
+        riders = set(st.carried_with(o))
+        others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n != o
+                  and cat[n].shape not in ("floor", "patch", "switch") and abs(st.poses[n].z - op.z) < 0.05]
+        (x0, x1), (y0, y1) = self.bounds.x, self.bounds.y
+        room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
+        out = []
+        for r in ASIDE_RADII:
+            ring = []
+            for k in range(ASIDE_ANGLES):
+                a = 2 * math.pi * k / ASIDE_ANGLES
+                p = Pose(op.x + r * math.cos(a), op.y + r * math.sin(a), op.z, op.yaw)
+                fp = Footprint(p.x, p.y, ob.size[0] + 0.04, ob.size[1] + 0.04, p.yaw)
+                if room.contains(fp, margin=0.12) and not any(fp.overlaps(z) for z in list(zone) + others):
+                    ring.append(p)
+            out += sorted(ring, key=lambda p: -math.hypot(p.x - spot.x, p.y - spot.y))
+        return out
 
 
 def _se2(x: float, y: float, yaw: float) -> np.ndarray:

@@ -20,6 +20,7 @@ from typing import Protocol, runtime_checkable
 
 from tamp.catalogue import Catalogue
 from tamp.footprint import Footprint
+from tamp.ramps import behind, ramp_spots
 from tamp.scenes import support_surface
 from tamp.state import IN, ON, UP, Pose, State
 
@@ -48,6 +49,10 @@ class GeometricOracle(Protocol):
     def door_to(self, state: State, place: str) -> str | None:
         """The door that must be open to drive to `place`, or None when it is inside the room."""
 
+    def can_set_ramp(self, state: State, ramp: str, upper: str) -> bool:
+        """Whether `ramp` fits on the floor at one of its spots against `upper` (tamp.ramps), clear of
+        everything where the state has it, with room for the robot behind its low end."""
+
 
 @dataclass(frozen=True)
 class ReachParams:
@@ -61,6 +66,7 @@ class ReachParams:
     strip: float = 0.55         # free depth in front of an edge for the base to stand there
     max_grip: float = 0.75      # widest object the gripper (with both hands of a tray) holds
     grasp_dz: float = 0.1       # grasp point above an object's base (at most half its height)
+    base: tuple[float, float] = (1.0, 0.7)   # the robot base's footprint (length, width)
 
 
 def printed_pose(state: State, obj: str) -> Pose | None:
@@ -398,6 +404,24 @@ class MetricFactTable:
     def can_hold(self, obj: str) -> bool:
         o = self.cat[obj]
         return min(o.size[0], o.size[1]) <= self.p.max_grip and o.has("movable")
+
+    def can_set_ramp(self, state: State, ramp: str, upper: str) -> bool:
+        """Some ramp spot whose footprint, and the base's behind it, overlap nothing standing on the
+        floor and stay inside the room."""
+        if ramp not in state.poses or upper not in state.poses:
+            return False
+        w, h = self.cat.room.get("size", [100.0, 100.0])
+        room = Footprint(w / 2, h / 2, w, h)
+        others = [state.footprint(n) for n in state.poses if n not in (ramp, upper)
+                  and self.cat[n].shape not in ("floor", "patch", "wall", "door", "switch")
+                  and self.floor_of(state, n) == "floor"]
+        r, (bl, bw) = self.cat[ramp], self.p.base
+        for s in ramp_spots(self.cat, state.poses, ramp, upper, ((0.0, w), (0.0, h))):
+            bx, by, _ = behind(self.cat, ramp, s, bl)
+            fps = (Footprint(s.x, s.y, r.size[0], r.size[1], s.yaw), Footprint(bx, by, bl, bw, s.yaw))
+            if all(room.contains(f) for f in fps) and not any(f.overlaps(o) for f in fps for o in others):
+                return True
+        return False
 
     def door_to(self, state: State, place: str) -> str | None:
         out = self.cat.room.get("outside")

@@ -21,6 +21,7 @@ EMPTY = ("holding", "*")
 AGAINST = "against"      # against(board, wall): the board is held up against the wall
 INSERTED = "inserted"    # inserted(screw|nail, board)
 CONSUMED = "consumed"    # consumed(fuel): burnt in the generator
+MOVED = "moved"          # moved(o): o, standing on a ramp's only spots, was moved out of its way
 
 
 def _moves() -> list[Schema]:
@@ -150,11 +151,24 @@ def _body() -> list[Schema]:
     out.append(S("push_to_object", "push", "o y f",
                  pre=[("robot_at", "?o"), ("robot_on", "?f"), ("on", "?o", "?f"), ("on", "?y", "?f")],
                  static=[("pushable", "?o"), ("target_obj", "?y")], **push))
-    # the ramp: pushed against the upper level, then driven up and down
+    # the ramp: pushed against the upper level, then driven up and down; where every spot along the
+    # level is taken as the scene stands, at one that is free once `b` standing there is moved aside
+    # (taken and set down on the floor off that spot: only for such a `b`, so that no other pick or
+    # push tells states apart by what was moved)
+    out.append(S("move_aside", "push", "o r f u",
+                 pre=[("robot_at", "?o"), ("robot_on", "?f"), ("on", "?o", "?f"), ("on", "?r", "?f")],
+                 static=[("lowerlevel", "?f"), ("upperlevel", "?u"), ("ramp", "?r"), ("movable", "?o"),
+                         ("g_ramp_clear", "?r", "?u", "?o")],
+                 neg=[EMPTY, (MOVED, "?o")], delete=[("near", "?o", "*"), ("near", "*", "?o")], add=[(MOVED, "?o")],
+                 duration=5, pose=("drop", "?o", "on", "?f")))
+    ramp = dict(neg=[EMPTY, ("near", "?r", "?u")], delete=[("near", "?r", "*"), ("near", "*", "?r")],
+                add=[("near", "?r", "?u"), ("near", "?u", "?r")], duration=8, pose=("ramp", "?r", "on", "?f", "?u"))
     out.append(S("place_ramp", "place ramp", "r f u", pre=[("robot_at", "?r"), ("robot_on", "?f"), ("on", "?r", "?f")],
-                 static=[("ramp", "?r"), ("lowerlevel", "?f"), ("upperlevel", "?u")],
-                 neg=[EMPTY, ("near", "?r", "?u")], delete=[("near", "?r", "*"), ("near", "*", "?r")],
-                 add=[("near", "?r", "?u"), ("near", "?u", "?r")], duration=8, pose=("ramp", "?r", "on", "?f", "?u")))
+                 static=[("ramp", "?r"), ("lowerlevel", "?f"), ("upperlevel", "?u"), ("g_ramp", "?r", "?u")], **ramp))
+    out.append(S("place_ramp_clear", "place ramp", "r f u b",
+                 pre=[("robot_at", "?r"), ("robot_on", "?f"), ("on", "?r", "?f"), (MOVED, "?b")],
+                 static=[("ramp", "?r"), ("lowerlevel", "?f"), ("upperlevel", "?u"), ("movable", "?b"),
+                         ("g_ramp_clear", "?r", "?u", "?b")], **ramp))
     for sfx, extra_pre, extra_static, extra_neg in (("", [], [], [EMPTY]),
                                                     ("_holding", [("holding", "?o")], [("light", "?o")], [])):
         ps = " o" if sfx else ""

@@ -14,6 +14,12 @@ some movable things on the support are gone (the fewest found: one alone, else a
 holds with the condition that they are not there (`clear_first`), and the action model offers
 the place only in states where they have been taken away.
 
+A ramp fact (`g_ramp`: some spot against the raised level is free as the scene stands) has a
+companion for each movable thing `b` on a floor level (`g_ramp_clear`: none is, but one is once
+`b` is gone): then `move_aside(b)` sets `b` down off that spot (it stays on the floor, so the
+condition is the fact `moved(b)` that this step adds), and `place_ramp_clear` requires it; the
+refiner finds the spot free on the real geometry.
+
 A fact about a heavy object stands for states in which nothing rests on it: every heavy pick
 requires it clear (`("on", "*", "?o")` negated) and a heavy object goes only onto a bare
 carrier, so what is stacked on it in the scene is taken away before the question is asked
@@ -33,7 +39,7 @@ from tamp.state import ABSENT, IN, ON, OPEN, Pose, State
 MAX_SINGLE_CLEARS = 3
 
 GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
-                       "g_place_c", "g_press", "g_stick"})
+                       "g_place_c", "g_press", "g_stick", "g_ramp", "g_ramp_clear"})
 
 
 class StaticFacts:
@@ -339,4 +345,19 @@ class StaticFacts:
         if p == "g_stick":
             obj, w, lvl = a
             return orc.can_place(self._exists(st, obj), obj, ON, w, lvl)
+        if p == "g_ramp":
+            r, u = a
+            return orc.can_set_ramp(st, r, u)
+        if p == "g_ramp_clear":
+            return self._ramp_clear(*a)
         raise KeyError(p)
+
+    def _ramp_clear(self, ramp: str, upper: str, b: str) -> bool:
+        """Whether every spot for `ramp` against `upper` is taken as the scene stands, but one is
+        free once `b` (a movable thing standing on a floor level, with what it carries) is gone."""
+        home = self._home.get(b)
+        takeable = (b,) in self.table.get("holdable", set()) or (b,) in self.table.get("pushable", set())
+        if b == ramp or not takeable or home is None or home[1] not in FLOOR_LEVELS \
+                or self.holds(("g_ramp", ramp, upper)):
+            return False
+        return self.oracle.can_set_ramp(self.without(self.state, [b] + self._carried0(b)), ramp, upper)
