@@ -48,6 +48,13 @@ from planners.paths import (
 Q_TUCKED = np.array([0.0, -3.0, 2.8, -3.1, math.pi / 2, 0.0])
 ARM_LIMIT = TWO_PI
 DEFAULT_RESOLUTION = 0.02  # planning edge step: m in xy, rad per angle
+# An RRTConnect run stops after time_limit x RRT_CHECKS_PER_S state checks rather than after
+# time_limit seconds, so that a run's outcome (and every later seed) does not depend on how busy
+# the machine is; 25k checks is about a second's work on one core here (12-19k/s measured with
+# the machine over-loaded, 2.7 on 2 cores, where one check took 89 us against ~45 us on an idle
+# core). The wall clock still stops a run at RRT_WALL_FACTOR x.
+RRT_CHECKS_PER_S = 25000
+RRT_WALL_FACTOR = 2.5
 # RRTConnect extension lengths. OMPL's default, 0.2 x the space's extent, is ~7.7 on
 # SE(2) x R^6 with +-2 pi joints (whole-body planning ~25x slower in the 2-D test worlds)
 # and ~6.2 rad on the arm: on the queries of real plans (bench/rrt_range.py) 0.5 rad
@@ -271,9 +278,10 @@ def _rrt_connect(sp: _Space, checker: EdgeChecker, start: np.ndarray, goal: np.n
         if extend is not None:
             planner.setRange(extend)
         ss.setPlanner(planner)
-        deadline = time.perf_counter() + time_limit
+        deadline = time.perf_counter() + RRT_WALL_FACTOR * time_limit
+        last = checker.checks + max(1, int(time_limit * RRT_CHECKS_PER_S))
         ptc = ob.PlannerTerminationCondition(
-            lambda: checker.error is not None or time.perf_counter() > deadline)
+            lambda: checker.error is not None or checker.checks >= last or time.perf_counter() > deadline)
         with _ompl_log(ou.LOG_ERROR):
             ss.solve(ptc)
         _reraise(checker)
@@ -371,7 +379,7 @@ def _plan(kind: str, sp: _Space, start: np.ndarray, goal: np.ndarray, is_valid: 
         return early
     raw = _rrt_connect(sp, checker, start, goal, seed, time_limit, extend)
     if raw is None:
-        return _result(stats, checker, t0, None, reason=f"RRTConnect found no path in {time_limit:g} s")
+        return _result(stats, checker, t0, None, reason=f"RRTConnect found no path in {time_limit:g} s of checks")
     path = Path(_finish_path(raw, start, goal, sp.has_yaw))
     t1 = time.perf_counter()
     path = simplify(path, checker, seed=seed) if do_simplify else shorten(path, checker, seed=seed)

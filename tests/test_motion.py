@@ -13,6 +13,7 @@ import pytest
 
 from planners.motion import (
     Q_TUCKED,
+    RRT_CHECKS_PER_S,
     BaseRoadmap,
     Bounds,
     PlanStats,
@@ -86,6 +87,35 @@ def test_impossible_base_problem_returns_none_within_limit():
     elapsed = time.perf_counter() - t0
     assert path is None and not stats.success and "no path" in stats.reason
     assert elapsed < 1.5
+
+
+def test_rrt_outcome_does_not_depend_on_machine_speed(padded):
+    # RRTConnect stops after a budget of state checks, not of seconds: a checker made slower (a
+    # busy machine) gives the same path for the same seed, and a hopeless query the same "no"
+    def slow(q):
+        t = time.perf_counter()
+        while time.perf_counter() - t < 2e-5:
+            pass
+        return padded.is_valid(q)
+
+    fast = plan_base(START, GOAL, padded.is_valid, padded.bounds, seed=5, time_limit=2.0)
+    slowed = plan_base(START, GOAL, slow, padded.bounds, seed=5, time_limit=2.0)
+    assert fast is not None and slowed is not None
+    assert np.array_equal(fast.waypoints, slowed.waypoints)
+    closed = doorway_world(closed=True)
+
+    def slow_closed(q):
+        t = time.perf_counter()
+        while time.perf_counter() - t < 2e-5:
+            pass
+        return closed.is_valid(q)
+
+    counts = []
+    for check in (closed.is_valid, slow_closed):
+        st = PlanStats("base")
+        assert plan_base(START, GOAL, check, closed.bounds, seed=5, time_limit=0.2, stats=st) is None
+        counts.append(st.checks)
+    assert counts[0] == counts[1] >= 0.2 * RRT_CHECKS_PER_S
 
 
 def test_invalid_start_is_reported(door):
