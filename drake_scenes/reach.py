@@ -147,7 +147,7 @@ def wall_offsets(length: float, near: float, opening: tuple[float, float] | None
     return out
 
 
-def _opening(wall: ObjectType) -> tuple[float, float] | None:
+def wall_opening(wall: ObjectType) -> tuple[float, float] | None:
     """A wall's doorway (centre offset along it, width), as drake_scenes.shapes cuts it, or None."""
     op = wall.get("opening")
     return (float(op["offset"]), float(op["width"])) if op else None
@@ -486,7 +486,7 @@ class DrakeOracle:
         o = state.poses[obj]
         lx, _ = Footprint(p.x, p.y, w.size[0], w.size[1], p.yaw).to_local(o.x, o.y)
         return [gr.press_targets(sw, Pose(p.x + c * a, p.y + s_ * a, WALL_PLACE_HEIGHT, p.yaw + math.pi / 2), centre)
-                for a in wall_offsets(w.size[0], lx, _opening(w))]
+                for a in wall_offsets(w.size[0], lx, wall_opening(w))]
 
     @staticmethod
     def _compartments(s: ObjectType) -> list[float]:

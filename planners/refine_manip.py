@@ -39,6 +39,7 @@ MAX_DROP_SPOTS = 6   # floor spots a drop tries beyond the first, as the object 
 MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
 PLACE_RADII = (0.45, 0.55, 0.65, 0.75, 0.85)   # m: rings of bases for setting a held thing down
 STANDOFFS = (0.3, 0.45, 0.6)   # m straight behind a base where a held object's carry posture may change
+WALL_POINTS = 3     # places along a wall a held sheet is tried at (the oracle's press point first)
 STUCK_GAP = 0.001   # m: a stuck sheet's back rests this far off the wall's face (touching, not inside it)
 
 
@@ -276,6 +277,18 @@ class ManipMixin:
         n = np.array([-math.sin(p.yaw), math.cos(p.yaw), 0.0])   # the wall's local y: its thickness
         cx, cy = gr.room_centre(self.scene.catalogue)
         return n if n[0] * (cx - p.x) + n[1] * (cy - p.y) >= 0.0 else -n
+
+    def _wall_points(self, wall: str, point: np.ndarray) -> list[np.ndarray]:
+        """Where along `wall` to lay a held sheet: the oracle's press point, then up to
+        WALL_POINTS - 1 others about a metre apart, nearest first, off the ends and the doorway
+        (the sheet as really held may not fit by the furniture where the fingertips did)."""
+        from drake_scenes.reach import wall_offsets, wall_opening
+        wp, w = self.scene.poses[wall], self.scene.catalogue[wall]
+        t = np.array([math.cos(wp.yaw), math.sin(wp.yaw), 0.0])
+        p = np.asarray(point, dtype=float)
+        along = float(np.dot(p[:3] - np.array([wp.x, wp.y, 0.0]), t))
+        offsets = wall_offsets(w.size[0], along, wall_opening(w), step=1.0, most=WALL_POINTS)
+        return [p] + [p + (a - along) * t for a in offsets if abs(a - along) > 0.25]
 
     def _wall_place_ik(self, sym: State, geo: GeoState, wall: str, point: np.ndarray, exclude: Sequence = ()):
         """Whole-body IK laying the held object flat against `wall` (its thinnest axis along the
@@ -616,7 +629,11 @@ class ManipMixin:
         if name in WALL_PLACES and geo.grasp is not None:
             # the oracle presses the fingertips to the wall: lay the object itself flat on it
             X = self._tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
-            sol = self._wall_place_ik(sym, geo, a[1], X.translation(), exclude)
+            sol = None
+            for point in self._wall_points(a[1], X.translation()):
+                sol = self._wall_place_ik(sym, geo, a[1], point, exclude)
+                if sol is not None or time.perf_counter() > self.deadline:
+                    break
             if sol is None:
                 raise StepFailure(f"IK cannot lay {a[0]} flat on {a[1]} as it is held",
                                   ("cannot_place", a[0], ON, a[1], sym.robot_on()))
