@@ -32,7 +32,8 @@ INSERTS = {"insert_nail", "insert_screw"}      # a fastener placed at the board 
 TOOL_WORK = {"drive", "drill"}                 # a held tool's far end at the target (refine_tools)
 RAMP_PLACES = {"place_ramp", "place_ramp_clear"}   # the ramp pushed against the upper level (refine_tools)
 DOORS = {"open", "close"}
-PUSHES = {"push_to", "push_to_object", "move_aside"}   # move_aside: off a ramp's spot (refine_tools)
+# move_aside: off a ramp's spot, push_aside: off a floor grasp's stand (refine_tools)
+PUSHES = {"push_to", "push_to_object", "move_aside", "push_aside"}
 LEVELS = {"climb_up", "climb_down", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
           "drive_up", "drive_down", "drive_up_holding", "drive_down_holding", "lift_up", "lift_down"}
 

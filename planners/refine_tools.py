@@ -39,15 +39,15 @@ __all__ = ["ToolMixin", "RAMP_GAP", "TOOL_ACTIONS"]   # RAMP_GAP lives in tamp.r
 WALL_GAPS = (0.07, 0.085, 0.1)
 STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
 TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "fuel", "fuel_wood",
-                "move_aside"} | RAMP_PLACES
+                "move_aside", "push_aside"} | RAMP_PLACES
 RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from its low end
 # a ramp placed against the upper level drives to at most this many of its free spots, none within
 # RAMP_RETRY_GAP of one whose drive failed (a side has ~30 spots; a path that fails to one fails to
 # its neighbours too, at up to PER_MOTION_LIMIT s each)
 RAMP_DRIVES = 4
 RAMP_RETRY_GAP = 0.6  # m
-# a thing moved aside off a ramp's spot: floor spots this far from where it stood, MAX_ASIDE_SPOTS
-# tried, each clear of that spot (and the robot's stand behind it) by ASIDE_MARGIN
+# a thing moved aside off a ramp's spot (or a grasp's stand): floor spots this far from where it
+# stood, MAX_ASIDE_SPOTS tried, each clear of that spot (and the robot's stand behind it) by ASIDE_MARGIN
 ASIDE_RADII = (0.9, 1.3, 1.8)
 ASIDE_ANGLES = 12
 MAX_ASIDE_SPOTS = 6
@@ -78,6 +78,8 @@ class ToolMixin:
             return self.place_ramp(step, syms[i], geo)
         if name == "move_aside":
             return self.move_aside(i, step, syms[i], syms[i + 1], geo)
+        if name == "push_aside":
+            return self.push_aside(i, step, syms[i], syms[i + 1], geo)
         if name in ("fuel", "fuel_wood"):
             return self.fuel(step, syms[i], geo)
         if name in ("drive", "drill"):
@@ -489,14 +491,41 @@ class ToolMixin:
                                     ramp, upper)
         if not ans.ok:
             raise StepFailure(f"no spot for {ramp} by {upper} even with {o} away", blocked)
-        zone = self._ramp_zone(ramp, ans.place_pose)
-        spots = self._aside_spots(st, o, zone, ans.place_pose)
+        return self._set_aside(i, step, sym, sym_after, geo, self._ramp_zone(ramp, ans.place_pose),
+                               ans.place_pose, ramp, "the ramp's spot", blocked)
+
+    def push_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """push_aside(b, o, f): `b`, standing where the robot must stand to grasp `o` off the floor, is
+        taken as a push takes it and set down nearby, clear of the base of the grasp that the oracle
+        finds for `o` with `b` gone (in the world as it is now)."""
+        from drake_scenes import robot_model as rm
+        b, o, f = step.args
+        blocked = ("cannot_drop", b, o)
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        gone = {b, *sym.carried_with(b)}
+        ans = self.oracle.grasp(dataclasses.replace(st, poses={n: p for n, p in st.poses.items() if n not in gone}),
+                                o, f, None)
+        if not ans.ok or ans.solution is None:
+            raise StepFailure(f"no grasp for {o} from {f} even with {b} away", blocked)
+        x, y, yaw = (float(v) for v in ans.solution.base[:3])
+        g = 2 * ASIDE_MARGIN
+        zone = [Footprint(x, y, rm.BASE_FOOTPRINT[0] + g, rm.BASE_FOOTPRINT[1] + g, yaw)]
+        return self._set_aside(i, step, sym, sym_after, geo, zone, Pose(x, y, 0.0, yaw), o,
+                               f"the stand for grasping {o}", blocked)
+
+    def _set_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState, zone: Sequence[Footprint],
+                   away: Pose, near: str, what: str, blocked: tuple[str, ...]) -> tuple[list, GeoState]:
+        """Take `step`'s first argument (standing on floor `step.args[2]`) as a push takes it and set it
+        down at the first floor spot around it (`_aside_spots`) where it comes to rest off `zone`."""
+        o, f = step.args[0], step.args[2]
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        spots = self._aside_spots(st, o, zone, away)
         segs, g1 = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
         cat = self.scene.catalogue
         why = "no free floor spot nearby"
         for spot in spots[:MAX_ASIDE_SPOTS]:
             try:
-                s, g2 = self.manipulate(i, Step("drop", (o, ramp, f), 0.0), sym, sym_after, g1,
+                s, g2 = self.manipulate(i, Step("drop", (o, near, f), 0.0), sym, sym_after, g1,
                                         answer=ReachAnswer(True, None, spot))
             except StepFailure as e:
                 if e.blocked[:1] == ("timeout",):
@@ -505,10 +534,10 @@ class ToolMixin:
                 continue
             p = g2.poses[o]
             if any(z.overlaps(Footprint(p.x, p.y, cat[o].size[0], cat[o].size[1], p.yaw)) for z in zone):
-                why = f"{o} came to rest on the ramp's spot"   # the drop's own fallback spot
+                why = f"{o} came to rest on {what}"   # the drop's own fallback spot
                 continue
             return segs + s, g2
-        raise StepFailure(f"{step}: {o} cannot be set down clear of the ramp's spot ({why})", blocked)
+        raise StepFailure(f"{step}: {o} cannot be set down clear of {what} ({why})", blocked)
 
     def _ramp_zone(self, ramp: str, spot: Pose) -> list[Footprint]:
         """The footprints that must stay free for `ramp` at `spot`: the ramp's and the base's behind it

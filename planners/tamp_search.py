@@ -550,8 +550,10 @@ FLOOR_PICKS = ("pick_up", "pick_up_heavy")
 def _never_from_floor(base, state, ops, i: int, ref) -> bool:
     """Whether a floor pick whose grasp IK failed fails wherever its neighbours are: the object
     still rests where the scene put it (no earlier step touched it) and the oracle finds no grasp
-    there even with every movable thing on that level taken away (the factory's 1.5 m ladder).
-    Such a pick is banned at its first failure instead of after one failure per state."""
+    there even with every holdable thing on that level taken away (the factory's 1.5 m ladder).
+    Such a pick is banned at its first failure instead of after one failure per state; where a
+    pushed thing alone is in the way (the trolley), pick_up_cleared picks it once push_aside has
+    moved that thing (g_grasp_clear)."""
     op = ops[i]
     if op.name not in FLOOR_PICKS or tuple(ref.blocked[:1]) != ("cannot_grasp",):
         return False

@@ -22,6 +22,7 @@ AGAINST = "against"      # against(board, wall): the board is held up against th
 INSERTED = "inserted"    # inserted(screw|nail, board)
 CONSUMED = "consumed"    # consumed(fuel): burnt in the generator
 MOVED = "moved"          # moved(o): o, standing on a ramp's only spots, was moved out of its way
+CLEARED = "cleared_for"  # cleared_for(b, o): b, standing where the robot must to grasp o, was moved away
 
 
 def _moves() -> list[Schema]:
@@ -76,6 +77,12 @@ def _picks() -> list[Schema]:
                  static=[("floorlevel", "?f"), ("holdable", "?o"), ("heavy", "?o")],
                  delete=[("on", "?o", "?f"), ("near", "?o", "*"), ("near", "*", "?o")],
                  **{**take, "neg": [EMPTY, ("on", "*", "?o")]}))
+    # from a floor level once `b`, the only thing in the way of every grasp, was moved away (push_aside)
+    out.append(S("pick_up_cleared", "pick", "o f b",
+                 pre=[("robot_at", "?o"), ("robot_on", "?f"), ("on", "?o", "?f"), (CLEARED, "?b", "?o")],
+                 static=[("floorlevel", "?f"), ("holdable", "?o"), ("light", "?o"), ("may_block", "?b", "?o"),
+                         ("g_grasp_clear", "?o", "?f", "?b")],
+                 delete=[("on", "?o", "?f"), ("near", "?o", "*"), ("near", "*", "?o")], **take))
     # from a carrier on furniture, and from a carrier on a floor level
     for rel, cls in (("on", "surface_carrier"), ("in", "container_carrier")):
         sfx = "" if rel == "on" else "_inside"
@@ -161,6 +168,13 @@ def _body() -> list[Schema]:
                          ("g_ramp_clear", "?r", "?u", "?o")],
                  neg=[EMPTY, (MOVED, "?o")], delete=[("near", "?o", "*"), ("near", "*", "?o")], add=[(MOVED, "?o")],
                  duration=5, pose=("drop", "?o", "on", "?f")))
+    # a thing standing where the robot must stand to grasp `o` off the floor (a trolley too wide to
+    # hold is pushed like any cart): taken and set down off that stand, for the pick_up_cleared after
+    out.append(S("push_aside", "push", "b o f",
+                 pre=[("robot_at", "?b"), ("robot_on", "?f"), ("on", "?b", "?f"), ("on", "?o", "?f")],
+                 static=[("floorlevel", "?f"), ("may_block", "?b", "?o"), ("g_grasp_clear", "?o", "?f", "?b")],
+                 neg=[EMPTY, (CLEARED, "?b", "?o")], delete=[("near", "?b", "*"), ("near", "*", "?b")],
+                 add=[(CLEARED, "?b", "?o")], duration=5, pose=("drop", "?b", "on", "?f")))
     ramp = dict(neg=[EMPTY, ("near", "?r", "?u")], delete=[("near", "?r", "*"), ("near", "*", "?r")],
                 add=[("near", "?r", "?u"), ("near", "?u", "?r")], duration=8, pose=("ramp", "?r", "on", "?f", "?u"))
     out.append(S("place_ramp", "place ramp", "r f u", pre=[("robot_at", "?r"), ("robot_on", "?f"), ("on", "?r", "?f")],

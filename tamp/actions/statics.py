@@ -20,6 +20,12 @@ companion for each movable thing `b` on a floor level (`g_ramp_clear`: none is, 
 condition is the fact `moved(b)` that this step adds), and `place_ramp_clear` requires it; the
 refiner finds the spot free on the real geometry.
 
+A floor grasp has its companion too (`g_grasp_clear(o, f, b)`: no grasp of `o` from floor level `f`
+as the scene stands, one once `b` is gone), for a `b` that can be taken away (held, or pushed like
+the trolley, too wide to hold) and stands near `o` (`may_block`, from the scene's footprints): then
+`push_aside(b, o)` sets `b` down off the robot's stand, adding `cleared_for(b, o)`, which
+`pick_up_cleared` requires; the refiner finds the stand free on the real geometry.
+
 A fact about a heavy object stands for states in which nothing rests on it: every heavy pick
 requires it clear (`("on", "*", "?o")` negated) and a heavy object goes only onto a bare
 carrier, so what is stacked on it in the scene is taken away before the question is asked
@@ -37,9 +43,12 @@ from tamp.state import ABSENT, IN, ON, OPEN, Pose, State
 
 # a place refused beside this many movable neighbours or fewer asks once per neighbour taken away
 MAX_SINGLE_CLEARS = 3
+# m: a thing farther than this from a floor object's footprint leaves the grasp bases nearer the
+# object free (the robot's base is 0.99 x 0.67 m), so it is never all that stands in the way
+BLOCK_GAP = 1.2
 
 GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
-                       "g_place_c", "g_press", "g_stick", "g_ramp", "g_ramp_clear"})
+                       "g_place_c", "g_press", "g_stick", "g_ramp", "g_ramp_clear", "g_grasp_clear"})
 
 
 class StaticFacts:
@@ -124,6 +133,7 @@ class StaticFacts:
             if "drivable" in P and "needs_hole" not in P:
                 self._add("nail", n)
         self.table["fixed_support"] = {(n,) for n in present if cat[n].fixed}
+        self._blockers(present)
         for t in present:
             ot = cat[t]
             if ot.has("cleaner"):
@@ -137,6 +147,28 @@ class StaticFacts:
                     continue
                 if (ox.has("needs_hole") and ot.has("screw_driver")) or (not ox.has("needs_hole") and ot.has("nail_driver")):
                     self._add("drives", t, x)
+
+    def _takeable(self, n: str) -> bool:
+        """Whether a plan can take `n` away from where it stands: held, or pushed (not the ramp)."""
+        t = self.table
+        return (n,) in t.get("holdable", ()) or (n,) in t.get("cart", ())
+
+    def _blockers(self, present: list[str]) -> None:
+        """may_block(b, o): `b`, takeable, stands on the floor level of the light, holdable `o` within
+        BLOCK_GAP of it (both where the scene put them): the pairs a floor grasp may need cleared."""
+        st, t = self.state, self.table
+        floor = {}
+        for n in present:
+            home = self._home.get(n)
+            if home is not None and home[0] == ON and home[1] in FLOOR_LEVELS and n in st.poses:
+                floor[n] = home[1]
+        for o, f in floor.items():
+            if (o,) not in t.get("holdable", ()) or (o,) not in t.get("light", ()):
+                continue
+            fo = st.footprint(o)
+            for b, fb in floor.items():
+                if b != o and fb == f and self._takeable(b) and fo.gap(st.footprint(b)) <= BLOCK_GAP:
+                    self._add("may_block", b, o)
 
     # -- access ----------------------------------------------------------------------
     def holds(self, atom: tuple[str, ...]) -> bool:
@@ -350,7 +382,19 @@ class StaticFacts:
             return orc.can_set_ramp(st, r, u)
         if p == "g_ramp_clear":
             return self._ramp_clear(*a)
+        if p == "g_grasp_clear":
+            return self._grasp_clear(*a)
         raise KeyError(p)
+
+    def _grasp_clear(self, obj: str, level: str, b: str) -> bool:
+        """Whether `obj`, where the scene put it on floor level `level`, has no grasp from there as
+        the scene stands but one once `b` (with what it carries) is gone."""
+        if (b, obj) not in self.table.get("may_block", ()) or self._home.get(obj) != (ON, level):
+            return False
+        st, orc = self.state, self.oracle
+        if orc.can_grasp(st, obj, level, None):
+            return False
+        return orc.can_grasp(self.without(st, [b] + self._carried0(b)), obj, level, None)
 
     def _ramp_clear(self, ramp: str, upper: str, b: str) -> bool:
         """Whether every spot for `ramp` against `upper` is taken as the scene stands, but one is

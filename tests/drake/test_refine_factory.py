@@ -30,7 +30,7 @@ from tamp.scenes import initial_state, load_scene
 pytestmark = pytest.mark.drake
 
 # actions of the factory with a refiner of their own here (the rest: move / manipulation families)
-FACTORY_ACTIONS = ("place_ramp", "place_ramp_clear", "move_aside", "drive_up", "drive_down", "drive_up_holding", "drive_down_holding",
+FACTORY_ACTIONS = ("place_ramp", "place_ramp_clear", "move_aside", "push_aside", "drive_up", "drive_down", "drive_up_holding", "drive_down_holding",
                    "move_to_ramp_top", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
                    "lift_up", "lift_down", "move_to_lift_gate", "hold_against", "insert_nail", "insert_screw",
                    "drive", "drill", "fuel", "fuel_wood")
