@@ -198,8 +198,20 @@ class DrakeOracle:
         """The door to open before driving to ``place`` (room topology, not geometry)."""
         return self._topology.door_to(state, place)
 
-    def can_set_ramp(self, state: State, ramp: str, upper: str) -> bool:
-        return self.ramp_spot(state, ramp, upper).ok
+    def can_set_ramp(self, state: State, ramp: str, upper: str, aside: str | None = None) -> bool:
+        if aside is None:
+            return self.ramp_spot(state, ramp, upper).ok
+        # the spot free with `aside` gone, and floor room for `aside` off it (where move_aside sets it)
+        from tamp.ramps import aside_spots, ramp_zone
+        gone = {aside, *state.carried_with(aside)}
+        ans = self.ramp_spot(dataclasses.replace(state, poses={n: p for n, p in state.poses.items() if n not in gone}),
+                             ramp, upper)
+        if not ans.ok or ans.place_pose is None:
+            return False
+        fl = self._floor_rect()
+        bounds = ((fl.x - 0.5 * fl.l, fl.x + 0.5 * fl.l), (fl.y - 0.5 * fl.w, fl.y + 0.5 * fl.w))
+        zone = ramp_zone(self.catalogue, ramp, ans.place_pose, rm.BASE_FOOTPRINT)
+        return bool(aside_spots(state, aside, zone, ans.place_pose, bounds))
 
     def fits(self, obj: str, relation: str, support: str) -> bool:
         """Whether ``obj`` fits on / inside ``support`` by size alone (free space aside)."""

@@ -28,7 +28,7 @@ from planners.geo_state import GeoState
 from planners.refine_common import RAMP_PLACES, StepFailure
 from tamp.plan import Step
 from tamp.footprint import Footprint
-from tamp.ramps import RAMP_BEHIND, RAMP_GAP, behind, ramp_spots
+from tamp.ramps import ASIDE_MARGIN, RAMP_BEHIND, RAMP_GAP, aside_spots, ramp_spots, ramp_zone
 from tamp.state import Pose, State
 
 __all__ = ["ToolMixin", "RAMP_GAP", "TOOL_ACTIONS"]   # RAMP_GAP lives in tamp.ramps; the tests read it here
@@ -46,12 +46,7 @@ RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from i
 # its neighbours too, at up to PER_MOTION_LIMIT s each)
 RAMP_DRIVES = 4
 RAMP_RETRY_GAP = 0.6  # m
-# a thing moved aside off a ramp's spot (or a grasp's stand): floor spots this far from where it
-# stood, MAX_ASIDE_SPOTS tried, each clear of that spot (and the robot's stand behind it) by ASIDE_MARGIN
-ASIDE_RADII = (0.9, 1.3, 1.8)
-ASIDE_ANGLES = 12
-MAX_ASIDE_SPOTS = 6
-ASIDE_MARGIN = 0.15
+MAX_ASIDE_SPOTS = 6   # floor spots tried for a thing moved aside (tamp.ramps.aside_spots)
 
 
 def _face_normal(yaw: float, towards: Sequence[float], at: Sequence[float]) -> np.ndarray:
@@ -540,36 +535,11 @@ class ToolMixin:
         raise StepFailure(f"{step}: {o} cannot be set down clear of {what} ({why})", blocked)
 
     def _ramp_zone(self, ramp: str, spot: Pose) -> list[Footprint]:
-        """The footprints that must stay free for `ramp` at `spot`: the ramp's and the base's behind it
-        (each grown by ASIDE_MARGIN)."""
         from drake_scenes import robot_model as rm
-        r = self.scene.catalogue[ramp]
-        bx, by, yaw = behind(self.scene.catalogue, ramp, spot, rm.BASE_FOOTPRINT[0])
-        g = 2 * ASIDE_MARGIN
-        return [Footprint(spot.x, spot.y, r.size[0] + g, r.size[1] + g, spot.yaw),
-                Footprint(bx, by, rm.BASE_FOOTPRINT[0] + g, rm.BASE_FOOTPRINT[1] + g, yaw)]
+        return ramp_zone(self.scene.catalogue, ramp, spot, rm.BASE_FOOTPRINT)
 
     def _aside_spots(self, st: State, o: str, zone: Sequence[Footprint], spot: Pose) -> list[Pose]:
-        """Floor spots around `o` inside the room, off `zone` and off what stands on the floor:
-        nearest first, then farthest from the ramp's spot."""
-        cat = self.scene.catalogue
-        op, ob = st.poses[o], cat[o]
-        riders = set(st.carried_with(o))
-        others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n != o
-                  and cat[n].shape not in ("floor", "patch", "switch") and abs(st.poses[n].z - op.z) < 0.05]
-        (x0, x1), (y0, y1) = self.bounds.x, self.bounds.y
-        room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
-        out = []
-        for r in ASIDE_RADII:
-            ring = []
-            for k in range(ASIDE_ANGLES):
-                a = 2 * math.pi * k / ASIDE_ANGLES
-                p = Pose(op.x + r * math.cos(a), op.y + r * math.sin(a), op.z, op.yaw)
-                fp = Footprint(p.x, p.y, ob.size[0] + 0.04, ob.size[1] + 0.04, p.yaw)
-                if room.contains(fp, margin=0.12) and not any(fp.overlaps(z) for z in list(zone) + others):
-                    ring.append(p)
-            out += sorted(ring, key=lambda p: -math.hypot(p.x - spot.x, p.y - spot.y))
-        return out
+        return aside_spots(st, o, list(zone), spot, (tuple(self.bounds.x), tuple(self.bounds.y)))
 
 
 def _se2(x: float, y: float, yaw: float) -> np.ndarray:

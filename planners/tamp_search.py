@@ -162,8 +162,8 @@ class TimedOracle:
     def door_to(self, state, place):
         return self._timed(self.inner.door_to, state, place)
 
-    def can_set_ramp(self, state, ramp, upper):
-        return self._timed(self.inner.can_set_ramp, state, ramp, upper)
+    def can_set_ramp(self, state, ramp, upper, aside=None):
+        return self._timed(self.inner.can_set_ramp, state, ramp, upper, aside)
 
 
 # ------------------------------------------------------------------------------- blocking

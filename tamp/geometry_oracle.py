@@ -20,7 +20,7 @@ from typing import Protocol, runtime_checkable
 
 from tamp.catalogue import Catalogue
 from tamp.footprint import Footprint
-from tamp.ramps import behind, ramp_spots
+from tamp.ramps import aside_spots, behind, ramp_spots, ramp_zone
 from tamp.scenes import support_surface
 from tamp.state import IN, ON, UP, Pose, State
 
@@ -49,9 +49,10 @@ class GeometricOracle(Protocol):
     def door_to(self, state: State, place: str) -> str | None:
         """The door that must be open to drive to `place`, or None when it is inside the room."""
 
-    def can_set_ramp(self, state: State, ramp: str, upper: str) -> bool:
+    def can_set_ramp(self, state: State, ramp: str, upper: str, aside: str | None = None) -> bool:
         """Whether `ramp` fits on the floor at one of its spots against `upper` (tamp.ramps), clear of
-        everything where the state has it, with room for the robot behind its low end."""
+        everything where the state has it, with room for the robot behind its low end; with `aside`,
+        at a spot free once `aside` is gone, `aside` having floor room off it (tamp.ramps.aside_spots)."""
 
 
 @dataclass(frozen=True)
@@ -405,14 +406,22 @@ class MetricFactTable:
         o = self.cat[obj]
         return min(o.size[0], o.size[1]) <= self.p.max_grip and o.has("movable")
 
-    def can_set_ramp(self, state: State, ramp: str, upper: str) -> bool:
+    def can_set_ramp(self, state: State, ramp: str, upper: str, aside: str | None = None) -> bool:
         """Some ramp spot whose footprint, and the base's behind it, overlap nothing standing on the
-        floor and stay inside the room."""
+        floor and stay inside the room (with `aside`: once it is gone, with floor room for it off them)."""
         if ramp not in state.poses or upper not in state.poses:
             return False
         w, h = self.cat.room.get("size", [100.0, 100.0])
+        gone = {ramp, upper} | ({aside, *state.carried_with(aside)} if aside else set())
+        spot = self._ramp_spot(state, ramp, upper, gone, w, h)
+        if spot is None or aside is None:
+            return spot is not None
+        zone = ramp_zone(self.cat, ramp, spot, self.p.base)
+        return bool(aside_spots(state, aside, zone, spot, ((0.0, w), (0.0, h))))
+
+    def _ramp_spot(self, state: State, ramp: str, upper: str, gone: set, w: float, h: float) -> Pose | None:
         room = Footprint(w / 2, h / 2, w, h)
-        others = [state.footprint(n) for n in state.poses if n not in (ramp, upper)
+        others = [state.footprint(n) for n in state.poses if n not in gone
                   and self.cat[n].shape not in ("floor", "patch", "wall", "door", "switch")
                   and self.floor_of(state, n) == "floor"]
         r, (bl, bw) = self.cat[ramp], self.p.base
@@ -420,8 +429,8 @@ class MetricFactTable:
             bx, by, _ = behind(self.cat, ramp, s, bl)
             fps = (Footprint(s.x, s.y, r.size[0], r.size[1], s.yaw), Footprint(bx, by, bl, bw, s.yaw))
             if all(room.contains(f) for f in fps) and not any(f.overlaps(o) for f in fps for o in others):
-                return True
-        return False
+                return s
+        return None
 
     def door_to(self, state: State, place: str) -> str | None:
         out = self.cat.room.get("outside")

@@ -11,7 +11,8 @@ import math
 from collections.abc import Mapping
 
 from tamp.catalogue import Catalogue
-from tamp.state import Pose
+from tamp.footprint import Footprint
+from tamp.state import Pose, State
 
 # m: a placed ramp's high end stops this short of the upper level's side (the planner's copy
 # grows both by 2 cm, and the carried ramp lands a few mm off its spot)
@@ -19,6 +20,11 @@ RAMP_GAP = 0.07
 RAMP_BEHIND = 0.12    # m: clearance between the robot's base and the ramp's low end when it carries it
 SPOT_STEP = 0.25      # m between spots along a side (the ramp is 2.3 m wide: a free stretch is never missed)
 END_MARGIN = 0.05     # m: a ramp's side stays this far inside the side's ends
+# a thing moved aside off a ramp's spot (or a grasp's stand): floor spots this far from where it
+# stood, each clear of that spot (and the robot's stand behind it) by ASIDE_MARGIN
+ASIDE_RADII = (0.9, 1.3, 1.8)
+ASIDE_ANGLES = 12
+ASIDE_MARGIN = 0.15
 
 
 def ramp_spots(cat: Catalogue, poses: Mapping[str, Pose], ramp: str, upper: str,
@@ -64,3 +70,38 @@ def behind(cat: Catalogue, ramp: str, spot: Pose, base_length: float) -> tuple[f
     base `base_length` m long: where the robot stands while it carries the ramp there."""
     back = 0.5 * cat[ramp].size[0] + 0.5 * base_length + RAMP_BEHIND
     return spot.x - back * math.cos(spot.yaw), spot.y - back * math.sin(spot.yaw), spot.yaw
+
+
+def ramp_zone(cat: Catalogue, ramp: str, spot: Pose, base: tuple[float, float]) -> list[Footprint]:
+    """The footprints that must stay free for `ramp` at `spot`: the ramp's and that of the base
+    (`base`: length, width) behind it, each grown by ASIDE_MARGIN."""
+    r = cat[ramp]
+    bx, by, yaw = behind(cat, ramp, spot, base[0])
+    g = 2 * ASIDE_MARGIN
+    return [Footprint(spot.x, spot.y, r.size[0] + g, r.size[1] + g, spot.yaw),
+            Footprint(bx, by, base[0] + g, base[1] + g, yaw)]
+
+
+def aside_spots(st: State, obj: str, zone: list[Footprint], away: Pose,
+                bounds: tuple[tuple[float, float], tuple[float, float]]) -> list[Pose]:
+    """Floor spots around `obj` inside `bounds`, off `zone` and off what stands at its height: the
+    nearer ring first, within a ring the farthest from `away` first (the refiner tries them in this
+    order; a ramp fact holds only where the list is not empty)."""
+    cat = st.catalogue
+    op, ob = st.poses[obj], cat[obj]
+    riders = set(st.carried_with(obj))
+    others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n != obj
+              and cat[n].shape not in ("floor", "patch", "switch") and abs(st.poses[n].z - op.z) < 0.05]
+    (x0, x1), (y0, y1) = bounds
+    room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
+    out = []
+    for r in ASIDE_RADII:
+        ring = []
+        for k in range(ASIDE_ANGLES):
+            a = 2 * math.pi * k / ASIDE_ANGLES
+            p = Pose(op.x + r * math.cos(a), op.y + r * math.sin(a), op.z, op.yaw)
+            fp = Footprint(p.x, p.y, ob.size[0] + 0.04, ob.size[1] + 0.04, p.yaw)
+            if room.contains(fp, margin=0.12) and not any(fp.overlaps(z) for z in list(zone) + others):
+                ring.append(p)
+        out += sorted(ring, key=lambda p: -math.hypot(p.x - away.x, p.y - away.y))
+    return out

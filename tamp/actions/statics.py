@@ -398,10 +398,12 @@ class StaticFacts:
 
     def _ramp_clear(self, ramp: str, upper: str, b: str) -> bool:
         """Whether every spot for `ramp` against `upper` is taken as the scene stands, but one is
-        free once `b` (a movable thing standing on a floor level, with what it carries) is gone."""
+        free once `b` (a movable thing standing on a floor level, with what it carries) is gone and
+        `b` has floor room off that spot (the refiner's list, tamp.ramps.aside_spots)."""
         home = self._home.get(b)
         takeable = (b,) in self.table.get("holdable", set()) or (b,) in self.table.get("pushable", set())
         if b == ramp or not takeable or home is None or home[1] not in FLOOR_LEVELS \
                 or self.holds(("g_ramp", ramp, upper)):
             return False
-        return self.oracle.can_set_ramp(self.without(self.state, [b] + self._carried0(b)), ramp, upper)
+        # asked with `b` in place: the oracle also needs the floor room where move_aside sets it down
+        return self.oracle.can_set_ramp(self.state, ramp, upper, aside=b)

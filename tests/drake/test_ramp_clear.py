@@ -74,3 +74,17 @@ def test_the_gasoline_moved_aside_then_the_ramp_placed_and_driven_up_validates(f
     # where the gasoline stood: the ramp covers its old place along the side
     assert abs(placed.y - gas0.y) < 0.5 * scene.catalogue["ramp"].size[1]
     assert r.steps[4].after.level == "upper_floor"
+
+
+def test_a_blocker_with_no_floor_room_off_the_ramps_spot_is_not_offered(factory2):
+    # the trolley (1.1 x 0.9 m) frees the spot at y 8.25 once gone, but every floor spot around it
+    # (tamp.ramps.aside_spots, where move_aside would set it down) covers that spot or its stand
+    from tamp.geometry_oracle import MetricFactTable
+    from tamp.actions.statics import StaticFacts
+    scene, oracle = factory2
+    state = initial_state(scene)
+    for orc in (oracle, MetricFactTable(scene.catalogue)):
+        facts = StaticFacts(state, orc)
+        assert orc.can_set_ramp(facts.without(state, ["trolley"]), "ramp", "upper_floor")
+        assert not facts.holds(("g_ramp_clear", "ramp", "upper_floor", "trolley"))
+        assert facts.holds(("g_ramp_clear", "ramp", "upper_floor", "gasoline"))
