@@ -490,9 +490,8 @@ class ToolMixin:
                                ans.place_pose, ramp, "the ramp's spot", blocked)
 
     def push_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
-        """push_aside(b, o, f): `b`, standing where the robot must stand to grasp `o` off the floor, is
-        taken as a push takes it and set down nearby, clear of the base of the grasp that the oracle
-        finds for `o` with `b` gone (in the world as it is now)."""
+        """push_aside(b, o, f): `b` taken as a push takes it and set down nearby, clear of the base of
+        the grasp of `o` that the oracle finds with `b` gone (in the world as it is now)."""
         from drake_scenes import robot_model as rm
         b, o, f = step.args
         blocked = ("cannot_drop", b, o)
@@ -535,10 +534,12 @@ class ToolMixin:
         raise StepFailure(f"{step}: {o} cannot be set down clear of {what} ({why})", blocked)
 
     def _ramp_zone(self, ramp: str, spot: Pose) -> list[Footprint]:
+        """tamp.ramps.ramp_zone for this robot's base."""
         from drake_scenes import robot_model as rm
         return ramp_zone(self.scene.catalogue, ramp, spot, rm.BASE_FOOTPRINT)
 
     def _aside_spots(self, st: State, o: str, zone: Sequence[Footprint], spot: Pose) -> list[Pose]:
+        """tamp.ramps.aside_spots inside this room."""
         return aside_spots(st, o, list(zone), spot, (tuple(self.bounds.x), tuple(self.bounds.y)))
 
 

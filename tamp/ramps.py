@@ -84,9 +84,8 @@ def ramp_zone(cat: Catalogue, ramp: str, spot: Pose, base: tuple[float, float]) 
 
 def aside_spots(st: State, obj: str, zone: list[Footprint], away: Pose,
                 bounds: tuple[tuple[float, float], tuple[float, float]]) -> list[Pose]:
-    """Floor spots around `obj` inside `bounds`, off `zone` and off what stands at its height: the
-    nearer ring first, within a ring the farthest from `away` first (the refiner tries them in this
-    order; a ramp fact holds only where the list is not empty)."""
+    """Floor spots around `obj` inside `bounds`, off `zone` and off what stands at its height, in the
+    refiner's order: the nearer ring first, in a ring the farthest from `away` first."""
     cat = st.catalogue
     op, ob = st.poses[obj], cat[obj]
     riders = set(st.carried_with(obj))

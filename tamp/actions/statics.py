@@ -397,9 +397,8 @@ class StaticFacts:
         return orc.can_grasp(self.without(st, [b] + self._carried0(b)), obj, level, None)
 
     def _ramp_clear(self, ramp: str, upper: str, b: str) -> bool:
-        """Whether every spot for `ramp` against `upper` is taken as the scene stands, but one is
-        free once `b` (a movable thing standing on a floor level, with what it carries) is gone and
-        `b` has floor room off that spot (the refiner's list, tamp.ramps.aside_spots)."""
+        """Whether every spot for `ramp` against `upper` is taken as the scene stands, but one is free
+        once `b` (on a floor level, with what it carries) is gone, `b` having floor room off it."""
         home = self._home.get(b)
         takeable = (b,) in self.table.get("holdable", set()) or (b,) in self.table.get("pushable", set())
         if b == ramp or not takeable or home is None or home[1] not in FLOOR_LEVELS \
