@@ -31,6 +31,7 @@ RAIL_BAND = (0.65, 1.05)  # tool height above such an object's bottom: about the
 RAIL_DEPTH = 0.05        # how far the fingertips reach past the face the gripper points into
 RAIL_SLACK = 0.02        # the fingers may straddle the edge this far off centre
 ANGLE_TOL = 0.15
+APPROACH = 0.08          # m: a grasp's pre-grasp posture backs the tool off this far along its axis
 
 _DOWN = (0.0, 0.0, -1.0)
 _UP = (0.0, 0.0, 1.0)

@@ -54,6 +54,9 @@ def out_of_reach(target: ToolTarget, base: Sequence[float], level_z: float) -> b
     return float(np.linalg.norm(gap)) > ARM_REACH + float(np.linalg.norm(target.point_in_tool)) + 1e-3
 
 
+# Fractions of a grasp's approach back-off tried for its pre-grasp posture (the refiner's
+# approach: planners.refine_manip tries the same, longest first).
+APPROACH_FRACTIONS = (1.0, 0.5, 0.25)
 MAX_REPAIRS = 8  # stage-2 repairs per whole-body reach (see ArmIK.reach; home/1's blue bottle needs 7)
 RING_RADII = (0.55, 0.7, 0.85, 0.45)  # arm mount to target, metres; nearest-to-ideal first
 # Seeds for fixed-base IK: ready pose, then elbow-up variants reaching high and low.
@@ -63,6 +66,10 @@ ARM_SEEDS = (
     np.array([0.0, -1.2, 1.9, -2.3, -math.pi / 2, 0.0]),
     np.array([0.0, -2.4, 1.2, 1.2, math.pi / 2, 0.0]),
 )
+
+
+_TOOL_Z = (0.0, 0.0, 1.0)
+_TOOL_Y = (0.0, 1.0, 0.0)
 
 
 def wrap_angles(q: np.ndarray) -> np.ndarray:
@@ -301,7 +308,8 @@ class ArmIK:
               ignore: Sequence = (), bases: Iterable[tuple[float, float, float]] | None = None,
               allowed: Callable[[float, float], bool] | None = None, max_bases: int = 8,
               extension: float = 0.0, repair: bool = True, repairs: int = MAX_REPAIRS,
-              iterations: int | None = None, seeds: int | None = None) -> IKSolution | None:
+              iterations: int | None = None, seeds: int | None = None,
+              approach: float = 0.0, approach_ignore: Sequence = ()) -> IKSolution | None:
         """Whole-body reach: base poses on a ring around the targets, then fixed-base IK.
 
         Every (base, target) pair gets the cheap stage 1; the minimum-distance repair (stage 2,
@@ -313,7 +321,9 @@ class ArmIK:
         ``extension``: how far a held tool reaches beyond the tool frame (rings grow by it);
         ``repair``: False runs stage 1 only; ``iterations``: SNOPT's major-iteration cap for
         this call (None: the instance's); ``seeds``: how many of ARM_SEEDS stage 1 starts from
-        (None: all; a caller with many bases of its own gives up on a base sooner)."""
+        (None: all; a caller with many bases of its own gives up on a base sooner); ``approach``:
+        a solution counts only if the tool can back off this far along its axis clear of
+        everything but ``approach_ignore`` (`approachable`)."""
         if not targets:
             return None
         t0 = time.perf_counter()
@@ -337,9 +347,35 @@ class ArmIK:
                     if sol is None and hit is not None and repairs_left > 0:
                         repairs_left -= 1
                         sol = self._repair(target, base, level_z, (hit, aimed[0]), options)
+                    if sol is not None and approach > 0 and not self.approachable(sol, approach, approach_ignore):
+                        self.ignore(ignore)
+                        continue
                     if sol is not None:
                         return dataclasses.replace(sol, seconds=time.perf_counter() - t0)
             return None
+        finally:
+            self.ignore(())
+
+    def approachable(self, sol: IKSolution, approach: float, ignore: Sequence = ()) -> bool:
+        """Whether the grasp `sol` can be approached: from its base, the tool backed off along its
+        axis (APPROACH_FRACTIONS of `approach`) in the same orientation, clear of everything but
+        `ignore` (the grasped object counts: the fingers start outside it), or `sol` itself clear.
+        A rim taken with the arm fully stretched has no room to come down onto it."""
+        self.ignore(ignore)
+        try:
+            q9 = np.r_[sol.base, sol.arm_q]
+            if not self._hits(self.plant_context, q9, sol.level_z):
+                return True
+            X = self.tool_pose(q9, sol.level_z)
+            R = X.rotation().matrix()
+            tol = 0.01
+            for frac in APPROACH_FRACTIONS:
+                p = X.translation() - frac * approach * R[:, 2]
+                target = ToolTarget("approach", tuple(p - tol), tuple(p + tol),
+                                    ((_TOOL_Z, tuple(R[:, 2]), 0.0, 0.05), (_TOOL_Y, tuple(R[:, 1]), 0.0, 0.05)))
+                if self.solve_fixed_base(target, sol.base, sol.level_z, seeds=[np.asarray(sol.arm_q)]) is not None:
+                    return True
+            return False
         finally:
             self.ignore(())
 

@@ -33,10 +33,10 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-10"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
+CODE_VERSION = "reach-11"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
 #                            7: a climbable's base stays on the floor the climbable stands on; 8: rail grasps (ladder);
 #                            9: a wall place tries spots along the whole wall (nearest the object first);
-#                            10: ramp spots (ramp_spot)
+#                            10: ramp spots (ramp_spot); 11: a hand grasp must admit its approach
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
@@ -240,7 +240,10 @@ class DrakeOracle:
             o = self.catalogue[obj]
             targets = gr.stick_targets(o, pose, stick) if stick else gr.grasp_targets(o, pose)
             ignore = self._ids(world, (obj,) + lvl.ignore + ((tool,) if stick else ()))
-            return ReachAnswer(self._solve(ik, targets, lvl, ignore, stick) is not None,
+            # a hand grasp holds only if the fingers can come onto it from outside the object
+            approach = 0.0 if tool else gr.APPROACH
+            return ReachAnswer(self._solve(ik, targets, lvl, ignore, stick, approach=approach,
+                                           approach_ignore=self._ids(world, lvl.ignore)) is not None,
                                self._last)
 
         return self._cached(key, solve)
@@ -404,14 +407,16 @@ class DrakeOracle:
 
     # ---- solving --------------------------------------------------------------------
     def _solve(self, ik: ArmIK, targets: Sequence[gr.ToolTarget], lvl: Level, ignore: list,
-               stick: float, max_bases: int | None = None) -> IKSolution | None:
+               stick: float, max_bases: int | None = None, approach: float = 0.0,
+               approach_ignore: Sequence = ()) -> IKSolution | None:
         if stick:
             X = RigidTransform([0.0, 0.0, 0.5 * stick - gr.STICK_GRIP])
             ik.attach([Attachment("cylinder", (STICK_RADIUS, stick), X)])
         try:
             self._last = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore,
                                   allowed=self._allowed(lvl), max_bases=max_bases or self.max_bases,
-                                  extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS)
+                                  extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS,
+                                  approach=approach, approach_ignore=approach_ignore)
         finally:
             if stick:
                 ik.detach()

@@ -6,10 +6,10 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 from drake_scenes import robot_model as rm
+from drake_scenes.grasps import APPROACH  # noqa: F401  (m: pre-grasp / pre-press back-off along the tool axis)
 from planners.routes import RouteBook
 from tamp.state import IN, ON, Pose
 
-APPROACH = 0.08          # m: pre-grasp / pre-press back-off along the tool axis
 LIFT = 0.06              # m: lift after a grasp, descent before a release
 LIFT_CONTACT = 0.2       # the first 20 % (1.2 cm) of a lift-off touches the support
 CLIMB_SPEED = 0.2        # m/s of base height change (climbing, lift, ramp)

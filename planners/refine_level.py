@@ -15,7 +15,9 @@ from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
-CLIMB_SHIFTS = (0.05, 0.1, 0.2, 0.3, 0.45)   # m: how far a climb may first move the base to fit
+# m: how far a climb may first move the base to fit; a crate just lifted off a shelf board from the
+# stool clears that board at the floor's height only 0.6 m out (factory/4's green crate)
+CLIMB_SHIFTS = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8)
 RAMP_LANES = (0.0, 0.35, -0.35, 0.65, -0.65)   # m: lateral offsets tried for the drive along a ramp
 RAMP_EDGE = 0.05      # m: the base's side stays this far inside the ramp's side
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end

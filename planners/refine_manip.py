@@ -223,9 +223,11 @@ class ManipMixin:
         self._account("ik_s", t0)
         return found or fallback
 
-    def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng):
+    def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng,
+                        approach: float = 0.0, approach_ignore: Sequence = ()):
         """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
-        robot's side first), skipping the bases in `exclude`, until the refinement's deadline."""
+        robot's side first), skipping the bases in `exclude`, until the refinement's deadline;
+        `approach`: only grasps the tool can back off from by that much (ArmIK.approachable)."""
         bases = [b for b in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
                                                                     allowed=self.oracle.base_region(lvl),
                                                                     radii=radii), centre)
@@ -239,7 +241,7 @@ class ManipMixin:
             if time.perf_counter() > self.deadline:
                 return
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False,
-                           seeds=RING_SEEDS)
+                           seeds=RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
             if sol is not None:
                 yield sol
 
@@ -452,8 +454,11 @@ class ManipMixin:
         rng = np.random.default_rng(self.seed + 1)
         found = None
         centre = np.mean([t.centre for t in targets], axis=0)
+        # a pick's fingers must come onto the object from outside it, as the oracle's grasp does
+        approach = APPROACH if family(step.action) == "pick" else 0.0
+        keep = [gid for n in lvl.ignore if n in world.geometry_ids for gid in world.geometry_ids[n]]
         for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20, (0.45, 0.55, 0.65, 0.75, 0.85),
-                                        exclude, rng):
+                                        exclude, rng, approach, keep):
             if self._fits(geo, sol, ()) and not (
                     family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
                 found = sol

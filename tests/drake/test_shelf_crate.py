@@ -1,0 +1,63 @@
+"""A crate on a shelf board with another board above it (factory/4's green crate on long_shelf level 1).
+
+From the floor the arm reaches the crate's near rim only fully stretched, the gripper pointing
+down: no posture backs the fingers off the rim, so the grasp cannot be approached and is no fact
+(ArmIK.approachable). From the stool it can; holding the crate, the robot backs 0.6 m away before
+it climbs down, so that the crate clears the shelf board it is lowered past (CLIMB_SHIFTS).
+"""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+pytest.importorskip("pydrake")
+
+from drake_scenes import grasps as gr
+from drake_scenes.reach import DrakeOracle
+from planners.refine import Refiner, initial_geo, symbolic_states
+from planners.refine_common import RefinementCache
+from tamp.plan import Plan, Step
+from tamp.scenes import initial_state, load_scene
+
+pytestmark = pytest.mark.drake
+
+
+def _crate_world():
+    scene = load_scene("factory", 4)
+    state = initial_state(scene)
+    oracle = DrakeOracle(scene, cache=False)
+    return scene, state, oracle
+
+
+def test_rim_reached_fully_stretched_is_no_grasp():
+    scene, state, oracle = _crate_world()
+    world, ik = oracle.ik_world(state)
+    lvl = oracle.level(state, "floor")
+    ids = lambda names: [g for n in names if n in world.geometry_ids for g in world.geometry_ids[n]]  # noqa: E731
+    targets = gr.grasp_targets(scene.catalogue["crate_green"], state.poses["crate_green"])
+    # IK alone reaches the rim (the old fact) ...
+    sol = ik.reach(targets, lvl.z, ignore=ids(("crate_green",) + lvl.ignore), allowed=oracle._allowed(lvl))
+    assert sol is not None
+    # ... with the arm at full stretch: the fingers cannot back off the rim
+    assert not ik.approachable(sol, gr.APPROACH, ids(lvl.ignore))
+    assert not oracle.can_grasp(state, "crate_green", "floor", None)
+
+
+def test_grasp_from_the_stool_and_climb_down_holding_the_crate():
+    scene, _, oracle = _crate_world()
+    S = lambda a, *args: Step(a, tuple(args), 0.0)  # noqa: E731
+    steps = [S("move_to_object", "stool", "floor"), S("pick_up", "stool", "floor"), S("move_to", "long_shelf", "floor"),
+             S("drop", "stool", "long_shelf", "floor"), S("climb_up", "stool", "long_shelf", "floor"),
+             S("pick_heavy_from", "crate_green", "long_shelf", "stool"), S("climb_down", "stool", "floor")]
+    plan = Plan(tuple(steps), "factory", scene.name, "")
+    syms = symbolic_states(scene, plan)
+    ref = Refiner(scene, oracle, 0, time.perf_counter() + 120, False, RefinementCache())
+    geo = initial_geo(scene)
+    for i in range(len(steps)):
+        _, geo = ref.refine_step(i, plan.steps, syms, geo)
+    # before: "the robot does not fit at level floor" (the crate lowered into the shelf board)
+    assert geo.grasp is not None and geo.grasp.name == "crate_green"
+    assert abs(geo.level_z) < 1e-9
+    assert ref._valid(geo, geo.grasp, ("stool",))(geo.q)
