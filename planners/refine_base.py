@@ -38,6 +38,9 @@ DOCK_SECONDS = 1.0
 # 2 s solves (bench/rrt_range.py logs); a miss tries the docked lines first, then one more run.
 FIRST_BASE_SECONDS = 1.0
 DOCK_STANDOFFS = (0.15, 0.3, 0.45)   # m straight behind a base only the real geometry admits (dock_real)
+# m of the straight base move out of a start only the real geometry admits (_escape): a crate
+# just lifted off a shelf board at arm's length clears the board's inflated front only 0.6-0.8 m out
+ESCAPES = (0.1, 0.2, 0.3, 0.45, 0.6, 0.8)
 ROUTE_TRIES = 3          # earlier routes tried when a base query fails (_via_route)
 ROUTE_LEG_SECONDS = 0.5  # an RRTConnect run joining a route's end to the query's start or goal
 ROUTE_SECONDS = 1.0      # all of one query's route tries (a goal in a pocket no route reaches)
@@ -329,7 +332,7 @@ class RefinerBase:
     def _escape(self, geo: GeoState, valid: Callable, ignored=()) -> tuple[list, GeoState]:
         """A short straight base move (back, else ahead) to a pose the planner's inflated world admits."""
         head = np.array([math.cos(geo.base[2]), math.sin(geo.base[2]), 0.0])
-        for d in (0.1, 0.2, 0.3, 0.45):
+        for d in ESCAPES:
             for sign in (-1.0, 1.0):
                 q = geo.q.copy()
                 q[:3] += sign * d * head

@@ -75,6 +75,7 @@ class TampStats:
     guided: bool = False             # the search proposed over the stand-in's operators first
     guide_fallback: bool = False     # ... found nothing, and went on over every operator
     facts_rejected: int = 0          # proposals whose geometric facts Drake rejected (no motion planned)
+    steps_eliminated: int = 0        # steps dropped from proposals as the goal does not need them (plan_prune)
     ground_s: float = 0.0
     search_s: float = 0.0
     ik_s: float = 0.0
@@ -368,6 +369,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     t0 = time.perf_counter() if started is None else started
     deadline = t0 + time_limit - FINISH_MARGIN_S
     from drake_scenes.reach import DrakeOracle
+    from planners.plan_prune import eliminate
     from planners.refine import RefinementCache, refine_plan
     from planners.simplify_plan import simplify_refined
     from planners.task_search import search
@@ -476,6 +478,13 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                                       "does not hold (blocked everywhere)")
                 stats.replans += 1
                 continue
+        # detours the search carried in (an object picked up and set down unused) cost refinements
+        short = eliminate(model, state, ops, goal)
+        if len(short) < len(ops):
+            splan = model.plan(short, goal.text)
+            if tuple((s.action, s.args) for s in splan.steps) not in seen_plans:
+                stats.steps_eliminated += len(ops) - len(short)
+                plan, ops = splan, short
         sig = tuple((s.action, s.args) for s in plan.steps)
         if sig in seen_plans:    # cannot happen while every failure blocks a grounding; guards a loop anyway
             return _done_ik(finish, stats, timed, None, "the search proposed a plan that already failed")

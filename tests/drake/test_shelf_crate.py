@@ -61,3 +61,24 @@ def test_grasp_from_the_stool_and_climb_down_holding_the_crate():
     assert geo.grasp is not None and geo.grasp.name == "crate_green"
     assert abs(geo.level_z) < 1e-9
     assert ref._valid(geo, geo.grasp, ("stool",))(geo.q)
+
+
+def test_climb_down_the_ladder_holding_the_top_crate():
+    scene, _, oracle = _crate_world()
+    S = lambda a, *args: Step(a, tuple(args), 0.0)  # noqa: E731
+    steps = [S("move_to_object", "ladder", "floor"), S("pick_up", "ladder", "floor"), S("move_to", "long_shelf", "floor"),
+             S("drop", "ladder", "long_shelf", "floor"), S("climb_up", "ladder", "long_shelf", "floor"),
+             S("pick_heavy_from", "crate_peach", "long_shelf", "ladder"), S("climb_down", "ladder", "floor")]
+    plan = Plan(tuple(steps), "factory", scene.name, "")
+    syms = symbolic_states(scene, plan)
+    ref = Refiner(scene, oracle, 0, time.perf_counter() + 120, False, RefinementCache())
+    geo = initial_geo(scene)
+    for i in range(len(steps)):
+        _, geo = ref.refine_step(i, plan.steps, syms, geo)
+        if i == 5:
+            # the crate just lifted off the top board: the inflated world rejects where the robot stands
+            assert not ref._valid(geo, geo.grasp, geo.ignored)(geo.q)
+    # before: "no base path to ladder (start configuration is invalid)": the straight escape
+    # backed out at most 0.45 m, the held crate still over the shelf board
+    assert geo.grasp is not None and geo.grasp.name == "crate_peach"
+    assert abs(geo.level_z) < 1e-9
