@@ -41,6 +41,7 @@ DOCK_STANDOFFS = (0.15, 0.3, 0.45)   # m straight behind a base only the real ge
 # m of the straight base move out of a start only the real geometry admits (_escape): a crate
 # just lifted off a shelf board at arm's length clears the board's inflated front only 0.6-0.8 m out
 ESCAPES = (0.1, 0.2, 0.3, 0.45, 0.6, 0.8)
+ESCAPE_TURNS = (math.pi - 0.3, math.pi + 0.3, math.pi - 0.6, math.pi + 0.6)   # rad from the heading
 ROUTE_TRIES = 3          # earlier routes tried when a base query fails (_via_route)
 ROUTE_LEG_SECONDS = 0.5  # an RRTConnect run joining a route's end to the query's start or goal
 ROUTE_SECONDS = 1.0      # all of one query's route tries (a goal in a pocket no route reaches)
@@ -330,12 +331,16 @@ class RefinerBase:
         return None
 
     def _escape(self, geo: GeoState, valid: Callable, ignored=()) -> tuple[list, GeoState]:
-        """A short straight base move (back, else ahead) to a pose the planner's inflated world admits."""
-        head = np.array([math.cos(geo.base[2]), math.sin(geo.base[2]), 0.0])
+        """A short straight base move (back, ahead, back at an angle) to a pose the planner's inflated
+        world admits."""
+        yaw = geo.base[2]
+        # back, ahead, then back at an angle: a robot that took a crate turned to its shelf pulls it
+        # out along the shelf's normal, not its own heading (straight back drags it along a side)
+        dirs = [np.array([math.cos(yaw + a), math.sin(yaw + a), 0.0]) for a in (math.pi, 0.0) + ESCAPE_TURNS]
         for d in ESCAPES:
-            for sign in (-1.0, 1.0):
+            for u in dirs:
                 q = geo.q.copy()
-                q[:3] += sign * d * head
+                q[:3] += d * u
                 if valid(q) and self.bounds.contains_base(q):
                     try:
                         return self.straight(geo, q, "base", geo.grasp, ignored)
