@@ -30,6 +30,7 @@ from planners.refine_common import (
     works_with_tip,
 )
 from planners.refine_worlds import pose_of
+from planners.validate import RELEASE_TOL
 from tamp.plan import Step
 from tamp.footprint import Footprint
 from tamp.state import ON, Pose, State
@@ -198,10 +199,15 @@ class ManipMixin:
         world, ik = self.oracle.ik_world(st)
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
+        # the tool's tilt swings the object's origin by its lever: a ladder held by its rail 1 m from
+        # its foot, tilted 0.03 rad, is let go 3.5 cm off its spot (the validator allows RELEASE_TOL)
+        lever = float(np.linalg.norm((X_OG @ X_GT).translation()))
+        angle = min(0.02, 0.5 * RELEASE_TOL / (math.sqrt(2.0) * max(lever, 1e-6)))
         targets = []
         for turn in (0.0, math.pi):
             X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT + drop, spot.yaw + turn))
-            targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT))
+            targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT,
+                                             angle=angle))
         ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
         lvl = self.oracle.level(st, sym.robot_on())
         centre = np.mean([t.centre for t in targets], axis=0)

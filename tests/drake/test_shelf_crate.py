@@ -82,3 +82,19 @@ def test_climb_down_the_ladder_holding_the_top_crate():
     # backed out at most 0.45 m, the held crate still over the shelf board
     assert geo.grasp is not None and geo.grasp.name == "crate_peach"
     assert abs(geo.level_z) < 1e-9
+
+
+def test_the_ladder_is_let_go_on_its_spot():
+    # held by its rail ~1 m from its foot, a 0.02 rad tilt of the tool let it go 3.5 cm off the
+    # spot (seed 4: 'ladder released 3.5 cm ... from its resting pose'); the place IK now bounds
+    # the tilt by the lever
+    from planners.motion_plan import RefinedPlan
+    from planners.refine import refine_plan
+
+    scene, _, oracle = _crate_world()
+    S = lambda a, *args: Step(a, tuple(args), 0.0)  # noqa: E731
+    plan = Plan((S("move_to_object", "ladder", "floor"), S("pick_up", "ladder", "floor"),
+                 S("move_to", "long_shelf", "floor"), S("drop", "ladder", "long_shelf", "floor")),
+                "factory", scene.name, "")
+    out = refine_plan(scene, plan, None, seed=4, time_limit=120, oracle=oracle, simplify=False, validate=True)
+    assert isinstance(out, RefinedPlan), out.reason
