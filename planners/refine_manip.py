@@ -30,6 +30,7 @@ from planners.refine_common import (
     works_with_tip,
 )
 from planners.refine_worlds import pose_of
+from planners.validate import RELEASE_TOL
 from tamp.plan import Step
 from tamp.footprint import Footprint
 from tamp.state import ON, Pose, State
@@ -199,10 +200,15 @@ class ManipMixin:
         world, ik = self.oracle.ik_world(st)
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
+        # the tool's tilt swings the object's origin by its lever: a ladder held by its rail 1 m from
+        # its foot, tilted 0.03 rad, is let go 3.5 cm off its spot (the validator allows RELEASE_TOL)
+        lever = float(np.linalg.norm((X_OG @ X_GT).translation()))
+        angle = min(0.02, 0.5 * RELEASE_TOL / (math.sqrt(2.0) * max(lever, 1e-6)))
         targets = []
         for turn in (0.0, math.pi):
             X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT + drop, spot.yaw + turn))
-            targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT))
+            targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT,
+                                             angle=angle))
         ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
         lvl = self.oracle.level(st, sym.robot_on())
         centre = np.mean([t.centre for t in targets], axis=0)
@@ -224,9 +230,11 @@ class ManipMixin:
         self._account("ik_s", t0)
         return found or fallback
 
-    def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng):
+    def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng,
+                        approach: float = 0.0, approach_ignore: Sequence = ()):
         """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
-        robot's side first), skipping the bases in `exclude`, until the refinement's deadline."""
+        robot's side first), skipping the bases in `exclude`, until the refinement's deadline;
+        `approach`: only grasps the tool can back off from by that much (ArmIK.approachable)."""
         bases = [b for b in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
                                                                     allowed=self.oracle.base_region(lvl),
                                                                     radii=radii), centre)
@@ -240,7 +248,7 @@ class ManipMixin:
             if time.perf_counter() > self.deadline:
                 return
             sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False,
-                           seeds=RING_SEEDS)
+                           seeds=RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
             if sol is not None:
                 yield sol
 
@@ -465,8 +473,11 @@ class ManipMixin:
         rng = np.random.default_rng(self.seed + 1)
         found = None
         centre = np.mean([t.centre for t in targets], axis=0)
+        # a pick's fingers must come onto the object from outside it, as the oracle's grasp does
+        approach = APPROACH if family(step.action) == "pick" else 0.0
+        keep = [gid for n in lvl.ignore if n in world.geometry_ids for gid in world.geometry_ids[n]]
         for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20, (0.45, 0.55, 0.65, 0.75, 0.85),
-                                        exclude, rng):
+                                        exclude, rng, approach, keep):
             if self._fits(geo, sol, ()) and not (
                     family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
                 found = sol
