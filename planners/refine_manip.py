@@ -726,6 +726,9 @@ class ManipMixin:
             s, geo = docked
             q_sol[:3] = geo.base
         segs += s
+        # a drive may end a turn away from the target's yaw (an unwrapped path); the approach and
+        # the back-off poses keep the base still, not spinning it a full turn with the arm out
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
         obj = a[0]
         touch: tuple[str, ...] = (obj,)
         held = geo.grasp
