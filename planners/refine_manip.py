@@ -952,7 +952,9 @@ class ManipMixin:
             return {n: Pose(PARK.x, PARK.y, PARK.z - 2.0 * k, 0.0) for k, n in enumerate(g.names)}
         p = pose_of(X_WO)
         rest = place_pose if place_pose is not None else p
-        X_new = pose_to_transform(rest)
+        # the riders go where the hand really turned the carrier (a box set down a half turn from
+        # the oracle's spot is the same box, but the brick inside it is across it)
+        X_new = pose_to_transform(Pose(rest.x, rest.y, rest.z, p.yaw))
         out = {g.name: rest}
         for r, m in g.riders:
             out[r] = pose_of(X_new @ RigidTransform(np.reshape(m, (4, 4))))
