@@ -200,7 +200,9 @@ class ManipMixin:
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
         targets = []
-        for turn in (0.0, math.pi):
+        # a carrier with things in it only as the oracle turns it: turned, its riders would rest
+        # across it from where the facts about them were asked (the nail by the toolbox's near side)
+        for turn in ((0.0,) if g.riders else (0.0, math.pi)):
             X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT + drop, spot.yaw + turn))
             targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT))
         ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
