@@ -205,7 +205,9 @@ class ManipMixin:
         lever = float(np.linalg.norm((X_OG @ X_GT).translation()))
         angle = min(0.02, 0.5 * RELEASE_TOL / (math.sqrt(2.0) * max(lever, 1e-6)))
         targets = []
-        for turn in (0.0, math.pi):
+        # a carrier with things in it only as the oracle turns it: turned, its riders would rest
+        # across it from where the facts about them were asked (the nail by the toolbox's near side)
+        for turn in ((0.0,) if g.riders else (0.0, math.pi)):
             X_WO = pose_to_transform(Pose(spot.x, spot.y, spot.z + gr.PLACE_LIFT + drop, spot.yaw + turn))
             targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT,
                                              angle=angle))
@@ -737,6 +739,9 @@ class ManipMixin:
             s, geo = docked
             q_sol[:3] = geo.base
         segs += s
+        # a drive may end a turn away from the target's yaw (an unwrapped path); the approach and
+        # the back-off poses keep the base still, not spinning it a full turn with the arm out
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
         obj = a[0]
         touch: tuple[str, ...] = (obj,)
         held = geo.grasp
@@ -960,7 +965,9 @@ class ManipMixin:
             return {n: Pose(PARK.x, PARK.y, PARK.z - 2.0 * k, 0.0) for k, n in enumerate(g.names)}
         p = pose_of(X_WO)
         rest = place_pose if place_pose is not None else p
-        X_new = pose_to_transform(rest)
+        # the riders go where the hand really turned the carrier (a box set down a half turn from
+        # the oracle's spot is the same box, but the brick inside it is across it)
+        X_new = pose_to_transform(Pose(rest.x, rest.y, rest.z, p.yaw))
         out = {g.name: rest}
         for r, m in g.riders:
             out[r] = pose_of(X_new @ RigidTransform(np.reshape(m, (4, 4))))
