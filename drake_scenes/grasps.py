@@ -32,6 +32,8 @@ RAIL_DEPTH = 0.05        # how far the fingertips reach past the face the grippe
 RAIL_SLACK = 0.02        # the fingers may straddle the edge this far off centre
 ANGLE_TOL = 0.15
 APPROACH = 0.08          # m: a grasp's pre-grasp posture backs the tool off this far along its axis
+OFFSET_TOL = 0.01        # m and rad: a tool pose backed off or lifted (frame_target) holds to these
+OFFSET_ANGLE = 0.05
 
 _DOWN = (0.0, 0.0, -1.0)
 _UP = (0.0, 0.0, 1.0)
@@ -54,6 +56,14 @@ class ToolTarget:
     @property
     def centre(self) -> np.ndarray:
         return 0.5 * (np.array(self.lower) + np.array(self.upper))
+
+
+def frame_target(label: str, position: Sequence[float], R: np.ndarray, tol: float, angle: float) -> ToolTarget:
+    """The tool frame at a pose: its origin within `tol` of `position`, its z and y axes within
+    `angle` rad of the columns 2 and 1 of the rotation matrix `R`."""
+    p, R = np.asarray(position, dtype=float), np.asarray(R, dtype=float)
+    return ToolTarget(label, tuple(p - tol), tuple(p + tol),
+                      ((_Z, tuple(R[:, 2]), 0.0, angle), ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, angle)))
 
 
 def _box_target(label: str, centre: Sequence[float], half: Sequence[float], align=(),

@@ -33,7 +33,7 @@ from pydrake.solvers import SnoptSolver, SolverOptions
 from pydrake.systems.framework import Context, Diagram
 
 from drake_scenes import robot_model as rm
-from drake_scenes.grasps import ToolTarget
+from drake_scenes.grasps import OFFSET_ANGLE, OFFSET_TOL, ToolTarget, frame_target
 
 MAX_MAJOR_ITERATIONS = 60
 MIN_DISTANCE = 0.01
@@ -66,10 +66,6 @@ ARM_SEEDS = (
     np.array([0.0, -1.2, 1.9, -2.3, -math.pi / 2, 0.0]),
     np.array([0.0, -2.4, 1.2, 1.2, math.pi / 2, 0.0]),
 )
-
-
-_TOOL_Z = (0.0, 0.0, 1.0)
-_TOOL_Y = (0.0, 1.0, 0.0)
 
 
 def wrap_angles(q: np.ndarray) -> np.ndarray:
@@ -368,11 +364,10 @@ class ArmIK:
                 return True
             X = self.tool_pose(q9, sol.level_z)
             R = X.rotation().matrix()
-            tol = 0.01
             for frac in APPROACH_FRACTIONS:
-                p = X.translation() - frac * approach * R[:, 2]
-                target = ToolTarget("approach", tuple(p - tol), tuple(p + tol),
-                                    ((_TOOL_Z, tuple(R[:, 2]), 0.0, 0.05), (_TOOL_Y, tuple(R[:, 1]), 0.0, 0.05)))
+                # the refiner's offset_config asks the same of its pre-grasp pose
+                target = frame_target("approach", X.translation() - frac * approach * R[:, 2], R, OFFSET_TOL,
+                                      OFFSET_ANGLE)
                 if self.solve_fixed_base(target, sol.base, sol.level_z, seeds=[np.asarray(sol.arm_q)]) is not None:
                     return True
             return False

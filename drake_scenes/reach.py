@@ -203,15 +203,11 @@ class DrakeOracle:
             return self.ramp_spot(state, ramp, upper).ok
         # the spot free with `aside` gone, and floor room for `aside` off it (where move_aside sets it)
         from tamp.ramps import aside_spots, ramp_zone
-        gone = {aside, *state.carried_with(aside)}
-        ans = self.ramp_spot(dataclasses.replace(state, poses={n: p for n, p in state.poses.items() if n not in gone}),
-                             ramp, upper)
+        ans = self.ramp_spot(state.without_bodies(aside, riders=True), ramp, upper)
         if not ans.ok or ans.place_pose is None:
             return False
-        fl = self._floor_rect()
-        bounds = ((fl.x - 0.5 * fl.l, fl.x + 0.5 * fl.l), (fl.y - 0.5 * fl.w, fl.y + 0.5 * fl.w))
         zone = ramp_zone(self.catalogue, ramp, ans.place_pose, rm.BASE_FOOTPRINT)
-        return bool(aside_spots(state, aside, zone, ans.place_pose, bounds))
+        return bool(aside_spots(state, aside, zone, ans.place_pose, self._floor_bounds()))
 
     def fits(self, obj: str, relation: str, support: str) -> bool:
         """Whether ``obj`` fits on / inside ``support`` by size alone (free space aside)."""
@@ -344,11 +340,9 @@ class DrakeOracle:
             from drake_scenes.world import pose_to_transform
             from tamp.ramps import behind, ramp_spots
             cat = self.catalogue
-            world, ik = self._ik(dataclasses.replace(state, poses={n: p for n, p in state.poses.items() if n != ramp}))
-            fl = self._floor_rect()
-            bounds = ((fl.x - 0.5 * fl.l, fl.x + 0.5 * fl.l), (fl.y - 0.5 * fl.w, fl.y + 0.5 * fl.w))
+            world, ik = self._ik(state.without_bodies(ramp))
             parts = [p for p in object_geometry(cat[ramp]).all_parts() if p.collide]
-            for spot in ramp_spots(cat, state.poses, ramp, upper, bounds):
+            for spot in ramp_spots(cat, state.poses, ramp, upper, self._floor_bounds()):
                 base = behind(cat, ramp, spot, rm.BASE_FOOTPRINT[0])
                 if not self.on_floor(base[0], base[1]):
                     continue
@@ -457,6 +451,11 @@ class DrakeOracle:
         w, h = room["size"]
         (x0, y0), (x1, y1) = room["outside"]
         return (0.0 <= x <= w and 0.0 <= y <= h) or (x0 <= x <= x1 and y0 <= y <= y1)
+
+    def _floor_bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The floor's rectangle as ((x0, x1), (y0, y1)) (tamp.ramps' bounds)."""
+        fl = self._floor_rect()
+        return (fl.x - 0.5 * fl.l, fl.x + 0.5 * fl.l), (fl.y - 0.5 * fl.w, fl.y + 0.5 * fl.w)
 
     def _floor_rect(self) -> Footprint:
         cat = self.catalogue

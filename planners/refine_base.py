@@ -11,7 +11,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
-from drake_scenes.grasps import ToolTarget
+from drake_scenes.grasps import OFFSET_ANGLE, OFFSET_TOL, frame_target
 from drake_scenes.reach import DrakeOracle
 from drake_scenes.world import build_world
 from planners.geo_state import GeoState, Grasp
@@ -364,11 +364,8 @@ class RefinerBase:
         """Arm IK (base fixed) for the tool frame at q9 moved by `offset` (world), same orientation."""
         t0 = time.perf_counter()
         X = self._tool_pose(q9, z)
-        p = X.translation() + np.asarray(offset, dtype=float)
-        R = X.rotation().matrix()
-        tol = 0.01
-        target = ToolTarget("offset", tuple(p - tol), tuple(p + tol),
-                            (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.05), ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.05)))
+        target = frame_target("offset", X.translation() + np.asarray(offset, dtype=float), X.rotation().matrix(),
+                              OFFSET_TOL, OFFSET_ANGLE)
         world, ik = self.oracle.ik_world(sym)
         ik.ignore([g for n in ignore if n in world.geometry_ids for g in world.geometry_ids[n]])
         try:

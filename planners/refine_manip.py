@@ -11,7 +11,7 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
 from drake_scenes import robot_model as rm
-from drake_scenes.grasps import ToolTarget
+from drake_scenes.grasps import ToolTarget, frame_target
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState, Grasp, to_matrix
@@ -46,9 +46,7 @@ STUCK_GAP = 0.001   # m: a stuck sheet's back rests this far off the wall's face
 
 def _tool_pose_target(name: str, X_WT: RigidTransform, tol: float = 0.004, angle: float = 0.02) -> ToolTarget:
     """The tool frame at X_WT: its origin within `tol`, its z and y axes within `angle` rad."""
-    p, R = X_WT.translation(), X_WT.rotation().matrix()
-    return ToolTarget(name, tuple(p - tol), tuple(p + tol),
-                      (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, angle), ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, angle)))
+    return frame_target(name, X_WT.translation(), X_WT.rotation().matrix(), tol, angle)
 
 
 def _excluded(base: Sequence[float], exclude: Sequence) -> bool:

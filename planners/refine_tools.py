@@ -13,7 +13,6 @@ carried by the base against a side of the upper level and set down.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from typing import Sequence
@@ -481,9 +480,7 @@ class ToolMixin:
         o, ramp, f, upper = step.args
         blocked = ("cannot_drop", o, ramp)
         st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        gone = {o, *sym.carried_with(o)}
-        ans = self.oracle.ramp_spot(dataclasses.replace(st, poses={n: p for n, p in st.poses.items() if n not in gone}),
-                                    ramp, upper)
+        ans = self.oracle.ramp_spot(st.without_bodies(o, riders=True), ramp, upper)
         if not ans.ok:
             raise StepFailure(f"no spot for {ramp} by {upper} even with {o} away", blocked)
         return self._set_aside(i, step, sym, sym_after, geo, self._ramp_zone(ramp, ans.place_pose),
@@ -496,9 +493,7 @@ class ToolMixin:
         b, o, f = step.args
         blocked = ("cannot_drop", b, o)
         st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        gone = {b, *sym.carried_with(b)}
-        ans = self.oracle.grasp(dataclasses.replace(st, poses={n: p for n, p in st.poses.items() if n not in gone}),
-                                o, f, None)
+        ans = self.oracle.grasp(st.without_bodies(b, riders=True), o, f, None)
         if not ans.ok or ans.solution is None:
             raise StepFailure(f"no grasp for {o} from {f} even with {b} away", blocked)
         x, y, yaw = (float(v) for v in ans.solution.base[:3])

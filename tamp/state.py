@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 from tamp.catalogue import Catalogue
@@ -128,6 +128,14 @@ class State:
 
     def pose(self, name: str) -> Pose:
         return self.poses[name]
+
+    def without_bodies(self, *names: str, riders: bool = False) -> State:
+        """This state with `names` (and, `riders`, what they carry) out of the geometric world: no
+        pose, so no body in an oracle's world (the facts stay: a "what if it were gone" question)."""
+        gone = set(names)
+        if riders:
+            gone.update(r for n in names for r in self.carried_with(n))
+        return replace(self, poses={n: p for n, p in self.poses.items() if n not in gone})
 
     def footprint(self, name: str) -> Footprint:
         assert self.catalogue is not None

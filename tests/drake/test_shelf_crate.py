@@ -45,17 +45,22 @@ def test_rim_reached_fully_stretched_is_no_grasp():
     assert not oracle.can_grasp(state, "crate_green", "floor", None)
 
 
-def test_grasp_from_the_stool_and_climb_down_holding_the_crate():
-    scene, _, oracle = _crate_world()
+def _fetch_from(climbable: str, crate: str):
+    """A plan taking `crate` off the long shelf from `climbable`, and its symbolic states."""
     S = lambda a, *args: Step(a, tuple(args), 0.0)  # noqa: E731
-    steps = [S("move_to_object", "stool", "floor"), S("pick_up", "stool", "floor"), S("move_to", "long_shelf", "floor"),
-             S("drop", "stool", "long_shelf", "floor"), S("climb_up", "stool", "long_shelf", "floor"),
-             S("pick_heavy_from", "crate_green", "long_shelf", "stool"), S("climb_down", "stool", "floor")]
+    scene, _, oracle = _crate_world()
+    steps = [S("move_to_object", climbable, "floor"), S("pick_up", climbable, "floor"),
+             S("move_to", "long_shelf", "floor"), S("drop", climbable, "long_shelf", "floor"),
+             S("climb_up", climbable, "long_shelf", "floor"), S("pick_heavy_from", crate, "long_shelf", climbable),
+             S("climb_down", climbable, "floor")]
     plan = Plan(tuple(steps), "factory", scene.name, "")
-    syms = symbolic_states(scene, plan)
     ref = Refiner(scene, oracle, 0, time.perf_counter() + 120, False, RefinementCache())
-    geo = initial_geo(scene)
-    for i in range(len(steps)):
+    return ref, plan, symbolic_states(scene, plan), initial_geo(scene)
+
+
+def test_grasp_from_the_stool_and_climb_down_holding_the_crate():
+    ref, plan, syms, geo = _fetch_from("stool", "crate_green")
+    for i in range(len(plan.steps)):
         _, geo = ref.refine_step(i, plan.steps, syms, geo)
     # before: "the robot does not fit at level floor" (the crate lowered into the shelf board)
     assert geo.grasp is not None and geo.grasp.name == "crate_green"
@@ -64,16 +69,8 @@ def test_grasp_from_the_stool_and_climb_down_holding_the_crate():
 
 
 def test_climb_down_the_ladder_holding_the_top_crate():
-    scene, _, oracle = _crate_world()
-    S = lambda a, *args: Step(a, tuple(args), 0.0)  # noqa: E731
-    steps = [S("move_to_object", "ladder", "floor"), S("pick_up", "ladder", "floor"), S("move_to", "long_shelf", "floor"),
-             S("drop", "ladder", "long_shelf", "floor"), S("climb_up", "ladder", "long_shelf", "floor"),
-             S("pick_heavy_from", "crate_peach", "long_shelf", "ladder"), S("climb_down", "ladder", "floor")]
-    plan = Plan(tuple(steps), "factory", scene.name, "")
-    syms = symbolic_states(scene, plan)
-    ref = Refiner(scene, oracle, 0, time.perf_counter() + 120, False, RefinementCache())
-    geo = initial_geo(scene)
-    for i in range(len(steps)):
+    ref, plan, syms, geo = _fetch_from("ladder", "crate_peach")
+    for i in range(len(plan.steps)):
         _, geo = ref.refine_step(i, plan.steps, syms, geo)
         if i == 5:
             # the crate just lifted off the top board: the inflated world rejects where the robot stands
