@@ -259,16 +259,23 @@ def _switch(o: ObjectType, inflate: float) -> list[Part]:
 
 @functools.lru_cache(maxsize=None)
 def _wedge_obj(l: float, w: float, h: float, inflate: float) -> str:
-    """OBJ text of a wedge (rising along +x), Minkowski-grown by `inflate` (convex hull via trimesh)."""
+    """OBJ text of a wedge (rising along +x), Minkowski-grown by `inflate`: the convex hull of its
+    corners (grown: each corner moved to the 8 corners of a cube of half side `inflate`), by
+    Drake's own hull (trimesh's import alone took 1.1-1.7 s of the first ramp scene's planning)."""
     hx, hy = l / 2, w / 2
     pts = np.array([[-hx, -hy, 0], [-hx, hy, 0], [hx, -hy, 0], [hx, hy, 0], [hx, -hy, h], [hx, hy, h]], float)
     if inflate > 0:
         offs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float) * inflate
         pts = (pts[:, None, :] + offs[None, :, :]).reshape(-1, 3)
-    import trimesh   # here, not at the top: it costs ~1.7 s to import, and only ramps need it
-
-    hull = trimesh.convex.convex_hull(pts)
-    return hull.export(file_type="obj")
+    # the points as a mesh of one face: Drake's Convex takes the hull of every vertex
+    cloud = "".join(f"v {float(x)!r} {float(y)!r} {float(z)!r}\n" for x, y, z in pts) + "f 1 2 3\n"
+    hull = Convex(InMemoryMesh(mesh_file=MemoryFile(cloud, ".obj", "wedge_points.obj"))).GetConvexHull()
+    lines = [f"v {float(c[0])!r} {float(c[1])!r} {float(c[2])!r}" for c in
+             (hull.vertex(i) for i in range(hull.num_vertices()))]
+    for f in range(hull.num_faces()):
+        e = hull.element(f)
+        lines.append("f " + " ".join(str(e.vertex(k) + 1) for k in range(e.num_vertices())))
+    return "\n".join(lines) + "\n"
 
 
 def _ramp(o: ObjectType, inflate: float) -> list[Part]:
