@@ -9,6 +9,7 @@ with the arm tucked) and runs fixed-base IK from each.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import time
@@ -23,6 +24,7 @@ from pydrake.geometry import (
     GeometryInstance,
     GeometrySet,
     ProximityProperties,
+    Role,
     SceneGraph,
     Shape,
 )
@@ -131,6 +133,7 @@ class ArmIK:
                            for g in plant.GetCollisionGeometriesForBody(plant.get_body(i))]
         base_ids = list(plant.GetCollisionGeometriesForBody(robot.base_body))
         env_ids = list(set(self.inspector.GetAllGeometryIds()) - set(self._robot_ids))
+        self._env_ids = env_ids
         self._env = GeometrySet(env_ids)
         # Two contexts: IK (the base is fixed and was checked already, so base-vs-world
         # pairs are filtered: wheels a few mm above the floor would fail any distance
@@ -184,6 +187,35 @@ class ArmIK:
                 hand.Add(list(self.plant.GetCollisionGeometriesForBody(body)))
             fm.Apply(CollisionFilterDeclaration().ExcludeWithin(hand))
         self._attached = new_ids
+
+    def edit_world(self, drop: Iterable, add: Sequence[tuple[str, Shape, RigidTransform]], frame) -> list:
+        """Change this instance's copy of the world (both contexts; the diagram is shared): the
+        geometries `drop` stop colliding, and shapes `add` (name, shape, X_FG) rest on `frame` (a
+        body welded to the world), filtered like the rest of the world (never against each other
+        or the world; not against the base in the IK context). Returns the new geometry ids."""
+        source = self.plant.get_source_id()
+        drop = list(drop)
+        insts = []
+        for name, shape, X in add:
+            gi = GeometryInstance(X, shape, name)
+            gi.set_proximity_properties(ProximityProperties())
+            insts.append(gi)
+        new = [gi.id() for gi in insts]
+        world = GeometrySet(list(self._env_ids) + new)
+        base = GeometrySet(list(self.plant.GetCollisionGeometriesForBody(self.robot.base_body)))
+        for ctx, base_too in ((self.context, True), (self.check_context, False)):
+            sgc = self.scene_graph.GetMyMutableContextFromRoot(ctx)
+            for g in drop:
+                self.scene_graph.RemoveRole(sgc, source, g, Role.kProximity)
+            for gi in insts:
+                # a copy keeps the instance's id: both contexts then name the shape alike
+                self.scene_graph.RegisterGeometry(sgc, source, frame, copy.copy(gi))
+            if new:
+                decl = CollisionFilterDeclaration().ExcludeBetween(GeometrySet(new), world)
+                if base_too:
+                    decl.ExcludeBetween(base, GeometrySet(new))
+                self.scene_graph.collision_filter_manager(sgc).Apply(decl)
+        return new
 
     def detach(self) -> None:
         source = self.plant.get_source_id()

@@ -25,7 +25,9 @@ from pydrake.planning import RobotDiagramBuilder
 from drake_scenes import grasps as gr
 from drake_scenes import robot_model as rm
 from drake_scenes.ik import ArmIK, Attachment, IKSolution
-from drake_scenes.world import World, finish, populate, printable_absent
+from drake_scenes.shapes import object_geometry
+from drake_scenes.world import (STAGE_BODY, World, axis_aligned, finish, parked_poses, populate, pose_to_transform,
+                                 printable_absent)
 from tamp.actions.ground_cache import cache_dir
 from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
@@ -168,6 +170,7 @@ class DrakeOracle:
         self.max_bases = max_bases
         self._worlds: OrderedDict[str, tuple[World, ArmIK]] = OrderedDict()
         self._max_worlds = worlds
+        self._base: tuple[World, dict[str, Pose]] | None = None
         self._answers: dict[str, dict] = {}
         self.hits = 0
         self._topology = MetricFactTable(scene.catalogue)
@@ -336,8 +339,6 @@ class DrakeOracle:
         key = self._key(state, "ramp", ramp, lvl, None, upper)
 
         def solve() -> ReachAnswer:
-            from drake_scenes.shapes import object_geometry
-            from drake_scenes.world import pose_to_transform
             from tamp.ramps import behind, ramp_spots
             cat = self.catalogue
             world, ik = self._ik(state.without_bodies(ramp))
@@ -520,25 +521,62 @@ class DrakeOracle:
         return self._allowed(lvl)
 
     def _ik(self, state: State) -> tuple[World, ArmIK]:
-        poses = {n: state.poses[n] for n in self._present(state) if n in state.poses}
+        """The state's IK world: the scene's anchored world (built once), in a new ArmIK whose
+        contexts move, add or drop the objects that differ from the scene and set the doors and
+        lift as the state has them (~20 ms, against ~150 ms to build a world per state)."""
         digest = self._digest(state)
         hit = self._worlds.get(digest)
         if hit is not None:
             self._worlds.move_to_end(digest)
             return hit
-        states = {n: dict(v) for n, v in self.scene.states.items()}
-        for n, v in states.items():
-            if "open" in v:
-                v["open"] = state.holds(OPEN, n)
-            if "up" in v:
-                v["up"] = state.holds(UP, n)
-        builder, parts = populate(RobotDiagramBuilder(time_step=0.0), _anchored_scene(self.scene, poses, states), 0.0)
-        world = finish(builder, parts)
-        ik = ArmIK(world.diagram, world.plant, world.scene_graph, world.robot)
+        base, homes = self._base_world()
+        ik = ArmIK(base.diagram, base.plant, base.scene_graph, base.robot)
+        want = {n: state.poses[n] for n in self._present(state) if n in state.poses}
+        ids = dict(base.geometry_ids)
+        drop, add, owners = [], [], []
+        stage = base.plant.GetBodyFrameIdOrThrow(base.plant.GetBodyByName(STAGE_BODY).index())
+        for n, gids in base.geometry_ids.items():
+            pose, home = want.get(n), homes.get(n)
+            if pose is None and home is not None and n not in self.scene.poses:
+                continue                      # not printed: stays parked
+            if pose is not None and home is not None and pose.as_list() == home.as_list():
+                continue
+            drop += gids
+            ids[n] = ()
+            if pose is None:
+                continue
+            X_WO = pose_to_transform(pose)
+            for k, part in enumerate(p for p in object_geometry(self.catalogue[n]).all_parts() if p.collide):
+                X, shape = axis_aligned(X_WO @ part.X, part.shape)
+                add.append((f"{n}/{part.name}@{digest}.{k}", shape, X))
+                owners.append(n)
+        new = ik.edit_world(drop, add, stage)
+        for n, g in zip(owners, new):
+            ids[n] = ids[n] + (g,)
+        ctx = ik.check_context
+        for n, v in self.scene.states.items():
+            for key, fact in (("open", OPEN), ("up", UP)):
+                if key in v and n in base.joints:
+                    base.set_state(n, key, state.holds(fact, n), ctx)
+        ik.set_world_positions(base.plant.GetPositions(base.plant_context(ctx)))
+        world = dataclasses.replace(base, geometry_ids=ids, context=base.context)
         self._worlds[digest] = (world, ik)
         while len(self._worlds) > self._max_worlds:
             self._worlds.popitem(last=False)
         return world, ik
+
+    def _base_world(self) -> tuple[World, dict[str, Pose]]:
+        """The scene with every object anchored where the scene has it (unprinted ones parked) and a
+        stage body for moved ones; with each object's pose there."""
+        if self._base is None:
+            homes = dict(self.scene.poses)
+            homes.update(parked_poses(self.scene))
+            states = {n: dict(v) for n, v in self.scene.states.items()}
+            builder, parts = populate(RobotDiagramBuilder(time_step=0.0),
+                                      _anchored_scene(self.scene, dict(self.scene.poses), states), 0.0,
+                                      anchor_movables=True)
+            self._base = (finish(builder, parts), homes)
+        return self._base
 
     @staticmethod
     def _ids(world: World, names: Sequence[str]) -> list:
