@@ -34,6 +34,12 @@ ANGLE_TOL = 0.15
 APPROACH = 0.08          # m: a grasp's pre-grasp posture backs the tool off this far along its axis
 OFFSET_TOL = 0.01        # m and rad: a tool pose backed off or lifted (frame_target) holds to these
 OFFSET_ANGLE = 0.05
+# A slab pinched against one finger (pinch_targets): its face this far from that finger, the tool
+# within PINCH_TOL of there across the slab and PINCH_ANGLE of upright, so that the other finger
+# (2 cm thick) keeps ~5 mm off both faces of a gap 3 cm wide
+PINCH_GAP = 0.005
+PINCH_TOL = 0.004
+PINCH_ANGLE = 0.05
 
 _DOWN = (0.0, 0.0, -1.0)
 _UP = (0.0, 0.0, 1.0)
@@ -161,6 +167,42 @@ def grasp_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
             out.append(_box_target(f"edge_{along}{'+' if sign > 0 else '-'}", c,
                                    _slack(edge, slack) + [0, 0, 0.5 * (zh - zl)], align))
     return out
+
+
+def pinch_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:
+    """Top grasps of an upright slab (a board) resting against one finger, one per side: stood a
+    finger's width from a wall, it is taken with the wall-side finger down the gap."""
+    # The centred top grasp puts each finger 6.5 cm off the middle: inside the upper level's side
+    # 3 cm behind factory/7's 4 cm board. Only slabs as thin as half the fingers' gap (the pinch is
+    # then 4 cm off centre), tall, and too long to take from the side (their one grasp is the top).
+    l, w, h = obj.size
+    thin, long_ = min(l, w), max(l, w)
+    if (obj.shape in ("sphere", "cylinder", "stick") or thin > 0.5 * GRIPPER_OPENING or h <= TALL
+            or long_ <= NARROW + 0.02):
+        return []
+    across = _axis(pose.yaw, "x" if l <= w else "y")
+    along = _axis(pose.yaw, "y" if l <= w else "x")
+    shift = 0.5 * GRIPPER_OPENING - 0.5 * thin - PINCH_GAP
+    zl, zh = _top_band(obj, pose)
+    # anywhere along the top edge, as the centred grasp; the box is the world's, so a slab turned
+    # off the axes gets no slack along it (it would be slack across it too)
+    skew = min(abs(across[0]), abs(across[1])) > 1e-6
+    slack = 0.0 if skew else max(0.0, 0.5 * long_ - 0.05)
+    half = (PINCH_TOL + slack * abs(along[0]), PINCH_TOL + slack * abs(along[1]), 0.5 * (zh - zl))
+    align = ((_Z, _DOWN, 0.0, PINCH_ANGLE),
+             ((0.0, 1.0, 0.0), along, _HALF_PI - PINCH_ANGLE, _HALF_PI + PINCH_ANGLE))
+    out = []
+    for sign, tag in ((1.0, "+"), (-1.0, "-")):
+        c = (pose.x + sign * shift * across[0], pose.y + sign * shift * across[1], 0.5 * (zl + zh))
+        out.append(_box_target(f"pinch{tag}", c, half, align))
+    return out
+
+
+def grasp_target_sets(obj: ObjectType, pose: Pose) -> list[list[ToolTarget]]:
+    """The grasp targets, then the pinches (`pinch_targets`) if any: a caller tries a set only
+    when the ones before it found no grasp, so every grasp found without pinches stays as it was."""
+    pinch = pinch_targets(obj, pose)
+    return [grasp_targets(obj, pose)] + ([pinch] if pinch else [])
 
 
 def rail_grasp_targets(obj: ObjectType, pose: Pose) -> list[ToolTarget]:

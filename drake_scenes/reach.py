@@ -33,10 +33,11 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-11"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
+CODE_VERSION = "reach-12"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
 #                            7: a climbable's base stays on the floor the climbable stands on; 8: rail grasps (ladder);
 #                            9: a wall place tries spots along the whole wall (nearest the object first);
-#                            10: ramp spots (ramp_spot); 11: a hand grasp must admit its approach
+#                            10: ramp spots (ramp_spot); 11: a hand grasp must admit its approach;
+#                            12: a slab no centred grasp takes is pinched against one finger (board by a wall)
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)
@@ -246,13 +247,15 @@ class DrakeOracle:
             world, ik = self._ik(state)
             pose = state.poses[obj]
             o = self.catalogue[obj]
-            targets = gr.stick_targets(o, pose, stick) if stick else gr.grasp_targets(o, pose)
+            sets = [gr.stick_targets(o, pose, stick)] if stick else gr.grasp_target_sets(o, pose)
             ignore = self._ids(world, (obj,) + lvl.ignore + ((tool,) if stick else ()))
             # a hand grasp holds only if the fingers can come onto it from outside the object
             approach = 0.0 if tool else gr.APPROACH
-            return ReachAnswer(self._solve(ik, targets, lvl, ignore, stick, approach=approach,
-                                           approach_ignore=self._ids(world, lvl.ignore)) is not None,
-                               self._last)
+            for targets in sets:   # a board's pinch only where no centred grasp is found
+                if self._solve(ik, targets, lvl, ignore, stick, approach=approach,
+                               approach_ignore=self._ids(world, lvl.ignore)) is not None:
+                    return ReachAnswer(True, self._last)
+            return ReachAnswer(False)
 
         return self._cached(key, solve)
 

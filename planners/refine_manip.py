@@ -461,26 +461,30 @@ class ManipMixin:
         st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
         pose = st.poses[obj]
         if family(step.action) == "pick":
-            targets = gr.grasp_targets(cat[obj], pose)
+            # the pinches of a slab (a board by a wall) only where no centred grasp is found
+            sets = gr.grasp_target_sets(cat[obj], pose)
         elif len(step.args) < 3:
-            targets = gr.press_targets(cat[obj], pose, gr.room_centre(cat))
+            sets = [gr.press_targets(cat[obj], pose, gr.room_centre(cat))]
         else:
             return None
         world, ik = self.oracle.ik_world(st)
         lvl = self.oracle.level(st, sym.robot_on())
         ignore = [gid for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
                   for gid in world.geometry_ids[n]]
-        rng = np.random.default_rng(self.seed + 1)
         found = None
-        centre = np.mean([t.centre for t in targets], axis=0)
         # a pick's fingers must come onto the object from outside it, as the oracle's grasp does
         approach = APPROACH if family(step.action) == "pick" else 0.0
         keep = [gid for n in lvl.ignore if n in world.geometry_ids for gid in world.geometry_ids[n]]
-        for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20, (0.45, 0.55, 0.65, 0.75, 0.85),
-                                        exclude, rng, approach, keep):
-            if self._fits(geo, sol, ()) and not (
-                    family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
-                found = sol
+        for targets in sets:
+            rng = np.random.default_rng(self.seed + 1)
+            centre = np.mean([t.centre for t in targets], axis=0)
+            for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20,
+                                            (0.45, 0.55, 0.65, 0.75, 0.85), exclude, rng, approach, keep):
+                if self._fits(geo, sol, ()) and not (
+                        family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
+                    found = sol
+                    break
+            if found is not None:
                 break
         self._account("ik_s", t0)
         return found
