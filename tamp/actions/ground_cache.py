@@ -16,6 +16,7 @@ import os
 import pickle
 import tempfile
 import zlib
+from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -100,12 +101,24 @@ def ground_lazily_cached(facts: frozenset[Fact], schemas: Sequence[Schema], st: 
     if st.geo:
         return ground(facts, schemas, st, None, True)
     path = (directory or cache_dir()) / "grounding" / f"{grounding_key(facts, schemas, st)}.pkl.z"
-    got = _read(path, schemas) if path.exists() else None
-    if got is not None:
-        return got
-    ops, reach = ground(facts, schemas, st, None, True)
-    _write(path, ops, reach)
-    return ops, reach
+    # operators are frozen and compared by identity, so the pairs of one scene in a process
+    # share them (reading them back cost ~0.3 s a pair); keyed by the schema objects they hold
+    key = (str(path), tuple(id(s) for s in schemas))
+    got = _MEMO.get(key)
+    if got is None:
+        got = _read(path, schemas) if path.exists() else None
+        if got is None:
+            got = ground(facts, schemas, st, None, True)
+            _write(path, *got)
+        _MEMO[key] = got
+        while len(_MEMO) > MEMO_SCENES:
+            _MEMO.popitem(last=False)
+    _MEMO.move_to_end(key)
+    return list(got[0]), set(got[1])
+
+
+MEMO_SCENES = 2      # operator sets kept in memory (one scene's is ~20k objects)
+_MEMO: OrderedDict = OrderedDict()
 
 
 __all__ = ["GROUNDING_VERSION", "cache_dir", "ground_lazily_cached", "grounding_key"]
