@@ -356,9 +356,23 @@ class ValidationChecker:
         self._q = np.array(w.plant.GetPositions(w.plant_context(w.context)), dtype=float)
         self._q0 = self._q.copy()
         self.held: Held | None = None
+        self.owner: object | None = None     # who set the state now loaded (planners' ValidationSync)
+        self.nominal_filter = np.array(self.checker.GetNominalFilteredCollisionMatrix(), dtype=np.int32)
+        self._filtered = False
+
+    def set_filter(self, matrix: np.ndarray | None) -> None:
+        """The checker's collision filter matrix (None: the nominal one); one call, since each
+        costs ~7 ms (every context is updated)."""
+        if matrix is None and not self._filtered:
+            return
+        self.checker.SetCollisionFilterMatrix(self.nominal_filter if matrix is None else matrix)
+        self._filtered = matrix is not None
 
     def reset(self) -> None:
-        """Back to the scene as built: nothing carried, every object and joint where the scene has it."""
+        """Back to the scene as built: nothing carried, every object and joint where the scene has it,
+        the nominal collision filters."""
+        self.owner = None
+        self.set_filter(None)
         self.set_held(None)
         self._q = self._q0.copy()
         w = self.world

@@ -79,10 +79,12 @@ def fast_sync(scene: Scene, inflate: float = DEFAULT_INFLATE) -> FastSync:
 
 
 def val_sync(scene: Scene) -> ValidationSync:
+    """The refiner's sync of the scene's real-geometry checker (the validator's checker, shared)."""
+    from drake_scenes.collision import validation_checker
     from drake_scenes.world import scene_key
     k = scene_key(scene)
     if k not in _VAL:
-        _VAL[k] = ValidationSync(scene)
+        _VAL[k] = ValidationSync(scene, validation_checker(scene))
     return _VAL[k]
 
 

@@ -64,12 +64,23 @@ class ValidationSync:
         self._ignored: tuple[str, ...] = ()
         self._robot_bodies = [self.vc.plant.get_body(b) for b in
                               self.vc.plant.GetBodyIndices(self.vc.world.robot.model_instance)]
-        # the checker's own filters; ignoring bodies sets one whole matrix (one call: each
-        # SetCollisionFilteredBetween costs ~20 ms as every context is updated)
-        # (the nominal matrix: a shared checker may still hold an earlier sync's filters, so a
-        # new sync starts from the nominal one)
-        self._base_filter = np.array(self.vc.checker.GetNominalFilteredCollisionMatrix(), dtype=np.int32)
-        self.vc.checker.SetCollisionFilterMatrix(self._base_filter)
+        # ignoring bodies sets one whole matrix on top of the checker's nominal one (one call:
+        # each SetCollisionFilteredBetween costs ~20 ms as every context is updated)
+        self._base_filter = self.vc.nominal_filter
+        self._claim()
+
+    def _claim(self) -> None:
+        """Take the (possibly shared) checker over: as built, with this sync's record emptied
+        (the refiner's sync and the validator's share one checker per scene)."""
+        if self.vc.owner is not None:
+            self.vc.reset()
+        self.vc.set_filter(None)
+        self._poses, self._joints, self._held, self._ignored = {}, {}, None, ()
+        self.vc.owner = self
+
+    def _owned(self) -> None:
+        if self.vc.owner is not self:
+            raise RuntimeError("ValidationSync queried before its sync(): another sync has changed the shared checker")
 
     def _bodies(self, name: str) -> list:
         plant = self.vc.plant
@@ -83,6 +94,8 @@ class ValidationSync:
 
     def sync(self, geo: GeoState, grasp: Grasp | None, ignored: Sequence[str] = ()) -> None:
         """Load the resting poses and joints of `geo`, carrying `grasp`, ignoring geo's and `ignored`."""
+        if self.vc.owner is not self:
+            self._claim()
         if grasp != self._held and self._held is not None:
             self.vc.set_held(None)
             self._held = None
@@ -116,12 +129,14 @@ class ValidationSync:
                     i, j = int(rb.index()), int(b.index())
                     if m[i, j] == 0:
                         m[i, j] = m[j, i] = 1
-        self.vc.checker.SetCollisionFilterMatrix(m)
+        self.vc.set_filter(m if len(names) else None)
 
     def free(self, q9, level_z: float) -> bool:
+        self._owned()
         return self.vc.free(q9, level_z)
 
     def edge_free(self, qa, qb, level_z: float) -> bool:
+        self._owned()
         return self.vc.edge_free(qa, qb, level_z)
 
     def first_collision(self, path: Path, level_z: float, contact: float = 0.0) -> int | None:

@@ -139,3 +139,23 @@ def test_a_released_object_must_rest_where_the_hand_let_it_go():
     assert any(f"'{name}' released" in f for f in rep.failures), rep.failures
     half = validate_plan(scene, with_pose(dataclasses.replace(p, yaw=p.yaw + np.pi)), goal)
     assert not any("released" in f for f in half.failures), half.failures
+
+
+def test_two_syncs_of_one_shared_checker_each_see_their_own_world():
+    """The refiner's sync and the validator's share the scene's checker: a sync whose state another
+    has overwritten loads its own again, and a query before that is refused, never answered wrong."""
+    from drake_scenes.collision import validation_checker
+    scene = load_scene("home", 1)
+    vc = validation_checker(scene)
+    geo = initial_geo(scene)
+    p = scene.poses["stool"]
+    q = np.r_[p.x, p.y, 0.0, geo.arm]
+    refiner, validator = ValidationSync(scene, vc), ValidationSync(scene, vc)
+    refiner.sync(geo, None, ("stool",))
+    assert refiner.free(q, 0.0)
+    validator.sync(geo, None)
+    assert not validator.free(q, 0.0)
+    with pytest.raises(RuntimeError, match="before its sync"):
+        refiner.free(q, 0.0)
+    refiner.sync(geo, None, ("stool",))       # its record was of a world no longer loaded
+    assert refiner.free(q, 0.0)
