@@ -388,6 +388,12 @@ class ValidationChecker:
         w.set_object_pose(name, X_WO, w.context)
         self._q[self._body_slice(name)] = w.plant.GetPositions(w.plant_context(w.context))[self._body_slice(name)]
 
+    def park(self, name: str) -> None:
+        """Put a movable object out of everything's reach, far below the scene (until its next
+        `set_object_pose`): an ignored object the robot may touch."""
+        k = int(self.world.bodies[name].index())
+        self._q[self._body_slice(name)] = [1, 0, 0, 0, 4.0 * k, 0, _PARK_Z - 20.0]
+
     def set_state(self, name: str, key: str, value: bool) -> None:
         w = self.world
         w.set_state(name, key, value, w.context)

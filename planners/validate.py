@@ -38,6 +38,7 @@ RELEASE_YAW_TOL = 0.2    # rad; and tilted / turned by at most this
 BIN_DROP_MAX = 1.0       # m: a thing let go above a bin may fall this far to its rest in it
 STUCK_PRESS_MAX = 0.045  # m: a sheet let go flat just off a wall is pressed this far onto it, along its normal
 CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
+_PARKED = ("parked",)    # a ValidationSync's record of an ignored object it parked
 
 
 def held_of(g: Grasp) -> Held:
@@ -99,10 +100,17 @@ class ValidationSync:
         if grasp != self._held and self._held is not None:
             self.vc.set_held(None)
             self._held = None
+        held = set(grasp.names) if grasp else set()
+        ign = (set(geo.ignored) | set(ignored)) - held
+        # an ignored movable is parked out of reach (a position change) rather than filtered (a
+        # new filter matrix: ~7 ms, every context updated): only robot pairs are ever checked
+        park = {n for n in ign if n in geo.poses and self.vc.world.is_movable(n)}
         for n in geo.poses:
-            rest = geo.rest_key(n)
-            if self._poses.get(n) != rest and (grasp is None or n not in grasp.names):
-                if self.vc.world.is_movable(n):
+            rest = _PARKED if n in park else geo.rest_key(n)
+            if self._poses.get(n) != rest and n not in held:
+                if n in park:
+                    self.vc.park(n)
+                elif self.vc.world.is_movable(n):
                     self.vc.set_object_pose(n, rest_transform(geo, n))
                 self._poses[n] = rest
         for (n, k), v in geo.joints.items():
@@ -111,14 +119,13 @@ class ValidationSync:
                 self._joints[(n, k)] = v
         if grasp != self._held:
             self.vc.set_held(held_of(grasp) if grasp else None)
-            if grasp:
-                for n in grasp.names:
-                    self._poses.pop(n, None)
+            for n in held:
+                self._poses.pop(n, None)
             self._held = grasp
-        ign = tuple(sorted(set(geo.ignored) | set(ignored)))
-        if ign != self._ignored:
-            self._filter(ign)
-            self._ignored = ign
+        filtered = tuple(sorted(n for n in ign - park if self._bodies(n)))
+        if filtered != self._ignored:
+            self._filter(filtered)
+            self._ignored = filtered
 
     def _filter(self, names: Sequence[str]) -> None:
         """Filter the robot against the bodies of `names` (and only those) on top of the base filters."""

@@ -159,3 +159,19 @@ def test_two_syncs_of_one_shared_checker_each_see_their_own_world():
         refiner.free(q, 0.0)
     refiner.sync(geo, None, ("stool",))       # its record was of a world no longer loaded
     assert refiner.free(q, 0.0)
+
+
+def test_an_ignored_movable_is_parked_and_collides_again_when_no_longer_ignored():
+    """Ignoring the stool the robot stands on parks it out of reach (no new filter matrix);
+    the same sync's next world without it ignored has the stool back where it rests."""
+    from drake_scenes.collision import validation_checker
+    scene = load_scene("home", 1)
+    vc = validation_checker(scene)
+    geo = initial_geo(scene)
+    p = scene.poses["stool"]
+    q = np.r_[p.x, p.y, 0.0, geo.arm]
+    sync = ValidationSync(scene, vc)
+    sync.sync(geo, None, ("stool",))
+    assert sync.free(q, 0.0) and not vc._filtered
+    sync.sync(geo, None)
+    assert not sync.free(q, 0.0)
