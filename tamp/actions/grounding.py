@@ -53,9 +53,9 @@ def matches(pattern: Fact, fact: Fact) -> bool:
 
 
 def _subst(atom: Atom, b: dict[str, str]) -> Fact:
-    # a binding's keys are variables only, so constants map to themselves
-    get = b.get
-    return tuple([get(a, a) for a in atom])
+    # a binding's keys are variables only, so constants map to themselves (map: the hot path
+    # of grounding, twice the speed of a comprehension)
+    return tuple(map(b.get, atom, atom))
 
 
 class _Facts:
@@ -106,9 +106,11 @@ class _Statics:
 
 
 def _bindings(schema: Schema, full: _Facts, delta: _Facts | None, statics: _Statics, st: StaticFacts,
-              allowed: Callable[[str], bool] | None, lazy: bool = False) -> Iterator[dict[str, str]]:
+              allowed: Callable[[str], bool] | None,
+              lazy: bool = False) -> Iterator[tuple[dict[str, str], frozenset[Fact]]]:
     """Parameter bindings; with `delta`, only those using at least one fact from it. With `lazy`,
-    geometric statics not answered yet are left to the caller (see `pending_geometry`)."""
+    geometric statics not answered yet are assumed to hold: each binding comes with those it
+    assumed (`pending_geometry`; empty without `lazy`)."""
     conds = [(True, a[0], a[1:]) for a in schema.pre] + [(False, a[0], a[1:]) for a in schema.static
                                                          if a[0] not in GEOMETRIC]
     geo = [a for a in schema.static if a[0] in GEOMETRIC]
@@ -117,11 +119,18 @@ def _bindings(schema: Schema, full: _Facts, delta: _Facts | None, statics: _Stat
 
     def rec(todo: list[int], b: dict[str, str], seed: int | None) -> Iterator[dict[str, str]]:
         if not todo:
+            pending = []
             for g in geo:
                 atom = _subst(g, b)
-                if (st.known(atom) is False) if lazy else not st.holds(atom):
+                if lazy:
+                    k = st.known(atom)
+                    if k is False:
+                        return
+                    if k is None:
+                        pending.append(atom)
+                elif not st.holds(atom):
                     return
-            yield b
+            yield b, frozenset(pending)
             return
         # the most constrained condition next: the seed first, then most bound arguments
         best, best_c, best_ground = None, None, None
@@ -210,12 +219,12 @@ def ground(facts: Iterable[Fact], schemas: Iterable[Schema], st: StaticFacts,
         for sc in schemas:
             if delta is not None and not any(a[0] in delta.by_pred for a in sc.pre):
                 continue
-            for b in _bindings(sc, full, delta, statics, st, allowed, lazy_geometry):
+            for b, pending in _bindings(sc, full, delta, statics, st, allowed, lazy_geometry):
                 key = (sc.name, tuple(b[p] for p in sc.params))
                 if key in seen:
                     continue
                 seen.add(key)
-                op = _make(sc, b, pending_geometry(sc, b, st) if lazy_geometry else frozenset())
+                op = _make(sc, b, pending)
                 if op is None:
                     continue
                 ops.append(op)
