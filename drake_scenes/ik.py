@@ -152,6 +152,7 @@ class ArmIK:
         self._attached: list = []
         self._q_world = np.array(plant.GetPositions(self.plant_context))
         self._transient: list = []
+        self._ignoring: tuple = ((), ())      # (ids, attached ids) the transient filters were made for
 
     def _solver_options(self, iterations: int) -> SolverOptions:
         """SNOPT options capping the major iterations at ``iterations`` (one per cap, reused)."""
@@ -225,10 +226,14 @@ class ArmIK:
 
     def ignore(self, geometry_ids: Iterable) -> None:
         """Let the robot touch these geometries (the object being grasped) until the next call."""
+        ids = list(geometry_ids)
+        key = (tuple(ids), tuple(self._attached))
+        if key == self._ignoring:
+            return          # (each declaration changed costs ~1 ms a context)
+        self._ignoring = key
         for ctx, (fm, fid) in self._transient:
             fm.RemoveDeclaration(fid)
         self._transient = []
-        ids = list(geometry_ids)
         if not ids:
             return
         for ctx in (self.context, self.check_context):
