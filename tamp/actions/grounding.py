@@ -13,7 +13,7 @@ matters (ActionModel.geo_ok), so a scene grounds without thousands of IK questio
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 from tamp.actions.library import HAND
@@ -79,7 +79,10 @@ class _Facts:
             self.by_pos[(f[0], i, v)].append(args)
         return True
 
-    def candidates(self, pred: str, ground: list[str | None]) -> list[tuple[str, ...]]:
+    def candidates(self, pred: str, ground: list[str | None]) -> Sequence[tuple[str, ...]]:
+        """The argument tuples of `pred` agreeing with the bound positions of `ground` (a superset:
+        the shortest index list). The index's own list, not a copy: grounding adds facts only
+        between rounds, never while a round's joins iterate."""
         best = None
         for i, g in enumerate(ground):
             if g is not None:
@@ -87,8 +90,8 @@ class _Facts:
                 if best is None or len(c) < len(best):
                     best = c
                     if not c:
-                        return []
-        return list(self.by_pred.get(pred, ())) if best is None else list(best)
+                        return ()
+        return self.by_pred.get(pred, ()) if best is None else best
 
 
 class _Statics:
@@ -98,7 +101,7 @@ class _Statics:
         self.st = st
         self._idx: dict[str, _Facts] = {}
 
-    def candidates(self, pred: str, ground: list[str | None]) -> list[tuple[str, ...]]:
+    def candidates(self, pred: str, ground: list[str | None]) -> Sequence[tuple[str, ...]]:
         idx = self._idx.get(pred)
         if idx is None:
             idx = self._idx[pred] = _Facts((pred,) + t for t in self.st.tuples(pred))
