@@ -9,9 +9,14 @@ import numpy as np
 
 from drake_scenes import robot_model as rm
 from planners.geo_state import GeoState
+from planners.motion import PlanStats
 from planners.refine_common import StepFailure, family, works_with_tip
 from tamp.plan import Step
 from tamp.state import State
+
+# m backed straight off a drive's goal, for a base that the goal's pocket shares with the
+# way in (_reaches_pocket); the robot's own length is ~0.6 m
+SEAL_BACKOFFS = (0.2, 0.35, 0.5)
 
 
 class MoveMixin:
@@ -64,7 +69,7 @@ class MoveMixin:
                 return self._move_to(geo, place, target, sol)
             except StepFailure as f:
                 if sol is None or f.blocked[:1] != ("no_path",) or attempt == 2:
-                    raise
+                    raise self._with_sealing_doors(f) from None
                 # a base in a pocket the robot cannot drive into: the next manipulation from another
                 self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
         raise AssertionError("unreachable")
@@ -101,8 +106,64 @@ class MoveMixin:
             arm = self._carry_arm(geo, sol)
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, target)
-        s, geo = self.drive(geo, target, place)
+        try:
+            s, geo = self.drive(geo, target, place)
+        except StepFailure as f:
+            f.drive = (geo, target)     # for _with_sealing_doors, asked only of the move's last try
+            raise
         return segs + s, geo
+
+    def _with_sealing_doors(self, f: StepFailure) -> StepFailure:
+        """`f`, a drive's 'no path', naming the open doors that alone seal its goal off (blocked
+        ('no_path', place, 'sealed', door...)): the search then keys the block on those doors."""
+        geo, target = getattr(f, "drive", (None, None))
+        if geo is None or f.blocked[:1] != ("no_path",):
+            return f
+        doors = self._sealing_doors(geo, target)
+        if not doors:
+            return f
+        return StepFailure(f"{f.reason}; the open door of {', '.join(doors)} seals it off (with it shut a path "
+                           "is found)", tuple(f.blocked[:2]) + ("sealed",) + doors)
+
+    def _sealing_doors(self, geo: GeoState, target: np.ndarray) -> tuple[str, ...]:
+        """The open doors that alone seal the drive's goal off (the fridge's door with the box and the
+        couch beside it): with the door shut one RRTConnect run reaches a base backed off the goal
+        (valid with the door open and shut, its straight line to the goal free with it open)."""
+        if geo.grasp is None:   # drive() tucks an empty hand first
+            geo = geo.with_q(np.r_[geo.base, rm.Q_TUCKED])
+        out = []
+        for (name, key), value in sorted(geo.joints.items()):
+            if key != "open" or not value:
+                continue
+            shut = geo.with_joint(name, "open", False)
+            try:
+                if self._reaches_pocket(geo, shut, np.asarray(target, dtype=float)[:3]):
+                    out.append(name)
+            except StepFailure:     # out of time: what was found so far
+                break
+        return tuple(out)
+
+    def _reaches_pocket(self, geo: GeoState, shut: GeoState, goal: np.ndarray) -> bool:
+        """Whether with `shut`'s door shut the robot reaches a base that, with it open as in `geo`,
+        drives straight back to `goal` (the goal itself may lie in the shut door's way: a place's
+        pre-pose reaches into the fridge)."""
+        arm = geo.arm
+        fwd = np.array([math.cos(goal[2]), math.sin(goal[2]), 0.0])
+        valid = self._valid(geo, geo.grasp)
+        backs = []
+        for d in SEAL_BACKOFFS:
+            b = goal - d * fwd
+            if self.bounds.contains_base(b) and valid(np.r_[b, arm]) and all(
+                    valid(np.r_[goal + t * (b - goal), arm]) for t in np.linspace(0.0, 1.0, int(d / 0.02) + 1)):
+                backs.append(b)
+        if not backs:
+            return False
+        valid = self._valid(shut, shut.grasp)
+        backs = [b for b in backs if valid(np.r_[b, arm])]
+        if not backs or not valid(shut.q):
+            return False
+        reach = self.fast.fc.reach_radius(shut.q, shut.level_z)
+        return self._short_base_run(shut, backs[0], valid, PlanStats("base"), reach) is not None
 
     def _lookahead_solution(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]):
         """The IK solution the next manipulation starts from (as `manipulate` will solve it, after

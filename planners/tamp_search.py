@@ -31,7 +31,7 @@ from tamp.geometry_oracle import FLOOR_LEVELS
 from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.scenes import Scene
-from tamp.state import HOLDING, IN, NEAR, ON, OPEN, ROBOT_ON
+from tamp.state import HOLDING, IN, NEAR, ON, OPEN, ROBOT_AT, ROBOT_ON
 
 PLAN_FORMAT = "toolnet-tamp-plan"
 PLAN_VERSION = 1
@@ -179,13 +179,15 @@ class BlockedModel:
 
     def __init__(self, base, banned: frozenset = frozenset(), pairs: frozenset = frozenset(),
                  schemas: frozenset = frozenset(), contexts: frozenset = frozenset(),
-                 grasps: frozenset = frozenset(), prev: BlockedModel | None = None):
+                 grasps: frozenset = frozenset(), prev: BlockedModel | None = None,
+                 sealed: frozenset = frozenset()):
         self._base = base
         self.banned = banned          # {(name, args)}: everywhere
         self.pairs = pairs            # {(name, args, facts)}: in that state only
         self.schemas = schemas        # {name}: every grounding of the schema (no refiner for it)
         self.contexts = contexts      # {(name, args, move_context(facts))}: wherever that context holds
         self.grasps = grasps          # {(name, args, grasp_context(facts, obj))}: likewise, for picks
+        self.sealed = sealed          # {(name, args, hold_context(facts), doors)}: moves sealed off by doors
         self.operators = [o for o in base.operators if not self._out(o)]
         self._relaxed = None          # the heuristic's task over these operators (task_search builds it)
         if prev is not None and prev._base is base and prev._relaxed is not None \
@@ -212,18 +214,52 @@ class BlockedModel:
 
     def applicable(self, facts):
         out = self._base.applicable(facts)
-        if not self.banned and not self.pairs and not self.schemas and not self.contexts and not self.grasps:
+        if not self.banned and not self.pairs and not self.schemas and not self.contexts and not self.grasps \
+                and not self.sealed:
             return out
         ctx = move_context(facts) if self.contexts else None
         return [o for o in out if not self._out(o) and (o.name, o.args, facts) not in self.pairs
                 and (ctx is None or (o.name, o.args, ctx) not in self.contexts)
-                and not (self.grasps and _grasp_blocked(self.grasps, o, facts))]
+                and not (self.grasps and _grasp_blocked(self.grasps, o, facts))
+                and not (self.sealed and _sealed_off(self.sealed, o, facts))]
 
 
 def _grasp_blocked(grasps: frozenset, o, facts: frozenset) -> bool:
     # the context is computed only for the few picks that failed somewhere
     return any(g[0] == o.name and g[1] == o.args for g in grasps) and \
         (o.name, o.args, grasp_context(facts, o.args[0])) in grasps
+
+
+def _sealed_off(sealed: frozenset, o, facts: frozenset) -> bool:
+    # computed only for the few moves whose drive an open door sealed off somewhere
+    hold = None
+    for name, args, ctx, doors in sealed:
+        if name != o.name or args != o.args:
+            continue
+        hold = hold_context(facts) if hold is None else hold
+        if ctx == hold and outside_doors(facts, doors):
+            return True
+    return False
+
+
+def hold_context(facts: frozenset) -> frozenset:
+    """What the robot holds and stands on (the width and height it drives with)."""
+    return frozenset(f for f in facts if f[0] in (HOLDING, ROBOT_ON))
+
+
+def outside_doors(facts: frozenset, doors: Iterable[str]) -> bool:
+    """Whether every door in `doors` is open and the robot stands away from it: at something that is
+    neither that door's furniture, nor a thing near it, nor a thing it holds (picked up where it
+    stands, which the facts do not say). A drive that such a door sealed off from where the robot was
+    fails from every such start; from beside the door the robot is already in front of it."""
+    doors = tuple(doors)
+    if not all((OPEN, d) in facts for d in doors):
+        return False
+    at = [f[1] for f in facts if f[0] == ROBOT_AT]
+    if not at:
+        return False
+    x = at[0]
+    return x not in doors and (HOLDING, x) not in facts and not any((NEAR, x, d) in facts for d in doors)
 
 
 def move_context(facts: frozenset) -> frozenset:
@@ -264,6 +300,7 @@ class _Blocker:
     schemas: set = field(default_factory=set)
     contexts: set = field(default_factory=set)
     grasps: set = field(default_factory=set)
+    sealed: set = field(default_factory=set)
     strikes: dict = field(default_factory=dict)
     _view: BlockedModel | None = None
 
@@ -280,6 +317,13 @@ class _Blocker:
             self.banned.add(key)
             return "everywhere"
         from planners.refine_common import family
+        if family(op.name) == "move" and kind == "no_path" and len(why) > 3 and why[2] == "sealed":
+            # the open doors alone seal the goal off (the refiner found a path with them shut): the
+            # other doors do not matter, and from beside those doors the drive may hold
+            doors = tuple(why[3:])
+            self.sealed.add((op.name, op.args, hold_context(facts), doors))
+            return (f"wherever the robot holds and stands on the same and stands away from the open "
+                    f"{', '.join(doors)}")
         if family(op.name) == "move" and kind in MOVE_FAILURES:
             self.contexts.add((op.name, op.args, move_context(facts)))
             return "wherever the robot holds and stands on the same and the same doors are open"
@@ -309,9 +353,11 @@ class _Blocker:
         if v is None or v._base is not base or v.banned != frozenset(self.banned) \
                 or v.schemas != frozenset(self.schemas):
             self._view = BlockedModel(base, frozenset(self.banned), frozenset(self.pairs), frozenset(self.schemas),
-                                      frozenset(self.contexts), frozenset(self.grasps), prev=v)
+                                      frozenset(self.contexts), frozenset(self.grasps), prev=v,
+                                      sealed=frozenset(self.sealed))
         else:   # same operator set: keep the relaxed task, refresh the state-specific blocks
             v.pairs, v.contexts, v.grasps = frozenset(self.pairs), frozenset(self.contexts), frozenset(self.grasps)
+            v.sealed = frozenset(self.sealed)
         return self._view
 
 
