@@ -10,6 +10,7 @@ import numpy as np
 from drake_scenes import robot_model as rm
 from planners.geo_state import GeoState
 from planners.motion import PlanStats
+from planners.paths import EdgeChecker
 from planners.refine_common import StepFailure, family, works_with_tip
 from tamp.plan import Step
 from tamp.state import State
@@ -149,12 +150,12 @@ class MoveMixin:
         pre-pose reaches into the fridge)."""
         arm = geo.arm
         fwd = np.array([math.cos(goal[2]), math.sin(goal[2]), 0.0])
-        valid = self._valid(geo, geo.grasp)
+        ec = EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        q_goal = np.r_[goal, arm]
         backs = []
         for d in SEAL_BACKOFFS:
             b = goal - d * fwd
-            if self.bounds.contains_base(b) and valid(np.r_[b, arm]) and all(
-                    valid(np.r_[goal + t * (b - goal), arm]) for t in np.linspace(0.0, 1.0, int(d / 0.02) + 1)):
+            if self.bounds.contains_base(b) and ec.state(np.r_[b, arm]) and ec.edge(q_goal, np.r_[b, arm]):
                 backs.append(b)
         if not backs:
             return False

@@ -289,3 +289,32 @@ def test_fast_sweep_and_memo_only_where_sums_are_exact():
     assert _Sweep.of(task) is not None
     task.cost[0] = 0.1
     assert _Sweep.of(task) is None
+
+
+def test_a_move_an_open_door_seals_off_is_blocked_on_that_door_away_from_it():
+    """The drive back to the fridge, sealed off by its open door (home/4), is blocked whichever other
+    doors are open, and not once the fridge is shut or from beside it (the milk set down by it)."""
+    from planners.tamp_search import _Blocker
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 4))
+    base = ActionModel(st)
+    move = next(o for o in base.operators if o.name == "move_to" and o.args == ("fridge", "floor"))
+    # the milk fetched from the cupboard's top, the fridge opened before
+    away = frozenset(f for f in st.facts if f[0] != "robot_at" and f[:2] != ("on", "milk")) \
+        | {("robot_at", "cupboard"), ("holding", "milk"), ("open", "fridge")}
+    blocker = _Blocker()
+    where = blocker.block(move, away, ("no_path", "fridge", "sealed", "fridge"))
+    assert "fridge" in where
+    view = blocker.view(base)
+
+    def blocked(facts):
+        assert move in base.applicable(facts)
+        return move not in view.applicable(facts)
+
+    assert blocked(away)
+    assert blocked(away | {("open", "cupboard")})          # the cupboard's door does not matter
+    assert not blocked(away - {("open", "fridge")})          # shut, the way in is free
+    beside = away - {("robot_at", "cupboard")} | {("robot_at", "milk")}
+    assert not blocked(beside)                                # picked up again where it was set down
+    assert not blocked(away - {("holding", "milk")})          # another width to drive with
