@@ -64,16 +64,34 @@ class MoveMixin:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""
         step = steps[i]
         place = step.args[0]
+        sealed = None     # a try's failure whose goal open doors seal off
         for attempt in range(3):
             target, sol = self._move_target(i, steps, syms, geo)
+            if sealed is not None and sol is not None and self._same_pocket(sealed, target):
+                # the sealed goal drives straight there: the same doors seal it off (each such
+                # failed drive took 9-14 s of RRTConnect, routes and docked lines on home/4)
+                self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+                continue
             try:
                 return self._move_to(geo, place, target, sol)
             except StepFailure as f:
+                if sealed is None and f.blocked[:1] == ("no_path",):
+                    g = self._with_sealing_doors(f)
+                    sealed = g if g is not f else None
                 if sol is None or f.blocked[:1] != ("no_path",) or attempt == 2:
-                    raise self._with_sealing_doors(f) from None
+                    raise (sealed or f) from None
                 # a base in a pocket the robot cannot drive into: the next manipulation from another
                 self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+        if sealed is not None:
+            raise sealed
         raise AssertionError("unreachable")
+
+    def _same_pocket(self, sealed: StepFailure, target: np.ndarray) -> bool:
+        """Whether `target` lies a straight drive from the goal of the sealed-off drive `sealed`."""
+        geo, goal = sealed.drive
+        ec = EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        q = np.r_[np.asarray(target, dtype=float)[:3], geo.arm]
+        return ec.state(q) and ec.edge(np.r_[np.asarray(goal, dtype=float)[:3], geo.arm], q)
 
     def _move_target(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState):
         """The base a move drives to (that of the manipulation it leads to, if any) and that IK solution."""
@@ -123,8 +141,10 @@ class MoveMixin:
         doors = self._sealing_doors(geo, target)
         if not doors:
             return f
-        return StepFailure(f"{f.reason}; the open door of {', '.join(doors)} seals it off (with it shut a path "
-                           "is found)", tuple(f.blocked[:2]) + ("sealed",) + doors)
+        out = StepFailure(f"{f.reason}; the open door of {', '.join(doors)} seals it off (with it shut a path "
+                          "is found)", tuple(f.blocked[:2]) + ("sealed",) + doors)
+        out.drive = f.drive
+        return out
 
     def _sealing_doors(self, geo: GeoState, target: np.ndarray) -> tuple[str, ...]:
         """The open doors that alone seal the drive's goal off (the fridge's door with the box and the
