@@ -322,8 +322,13 @@ class _Blocker:
             # other doors do not matter, and from beside those doors the drive may hold
             doors = tuple(why[3:])
             self.sealed.add((op.name, op.args, hold_context(facts), doors))
-            return (f"wherever the robot holds and stands on the same and stands away from the open "
-                    f"{', '.join(doors)}")
+            where = f"wherever the robot holds and stands on the same and stands away from the open {', '.join(doors)}"
+            if not outside_doors(facts, doors):
+                # the facts say it stood beside the door (it stepped out of the door's swing to the
+                # far side): this state too, or the search proposes the same plan again
+                self.pairs.add((op.name, op.args, facts))
+                where += ", and in that state"
+            return where
         if family(op.name) == "move" and kind in MOVE_FAILURES:
             self.contexts.add((op.name, op.args, move_context(facts)))
             return "wherever the robot holds and stands on the same and the same doors are open"

@@ -318,3 +318,8 @@ def test_a_move_an_open_door_seals_off_is_blocked_on_that_door_away_from_it():
     beside = away - {("robot_at", "cupboard")} | {("robot_at", "milk")}
     assert not blocked(beside)                                # picked up again where it was set down
     assert not blocked(away - {("holding", "milk")})          # another width to drive with
+    # sealed off though the facts say beside the door (it stepped out of the swing to the far
+    # side): that state is blocked too, or the search proposes the same plan again
+    blocker.block(move, beside, ("no_path", "fridge", "sealed", "fridge"))
+    view = blocker.view(base)
+    assert blocked(beside) and not blocked(beside | {("open", "cupboard")})
