@@ -43,7 +43,7 @@ class LevelMixin:
             # the robot stands in the door's swing (it took something from inside): step aside
             # to a base clear of the door both ways first
             try:
-                base = self._free_base(geo, x, also=(new,))
+                base = self._free_base(geo, x, also=(new,), prefer=self._before_leaf(geo, x) if value else None)
                 segs, geo = self.drive(geo, base, x)
             except StepFailure:
                 segs = []
@@ -51,6 +51,17 @@ class LevelMixin:
             if not self._valid(new, new.grasp)(new.q):
                 raise StepFailure(f"the door of {x} hits the robot when it swings", ("door_blocked", x))
         return segs + [self._hold(new, DOOR_SECONDS)], new
+
+    def _before_leaf(self, geo: GeoState, x: str):
+        """For a cabinet being opened: whether a base (x, y) lies on the opening's side of its open
+        door, which stands out from the front's right edge (shapes._cabinet); behind the leaf the
+        robot may be sealed off from the inside (home/4: the fridge's door, a box and the couch)."""
+        o = self.scene.catalogue[x]
+        p = geo.poses.get(x) or self.scene.poses.get(x)
+        if o.shape != "cabinet" or p is None:
+            return None
+        c, s, hy = math.cos(p.yaw), math.sin(p.yaw), 0.5 * o.size[1]
+        return lambda bx, by: -s * (bx - p.x) + c * (by - p.y) > -hy
 
     def level(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         name = step.action

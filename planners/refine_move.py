@@ -23,8 +23,9 @@ SEAL_BACKOFFS = (0.2, 0.35, 0.5)
 class MoveMixin:
     """move_* steps (mixed into the Refiner)."""
 
-    def _free_base(self, geo: GeoState, place: str, ignored=(), also=()) -> tuple[float, float, float]:
-        """A collision-free base pose facing `place`, on a ring around it (seeded order)."""
+    def _free_base(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None) -> tuple[float, float, float]:
+        """A collision-free base pose facing `place`, on a ring around it (seeded order; those where
+        `prefer(x, y)` holds first)."""
         cat = self.scene.catalogue
         p = geo.poses.get(place) or self.scene.poses.get(place)
         if p is None:
@@ -40,24 +41,27 @@ class MoveMixin:
         # the posture the base drives in: drive() tucks an empty hand first
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         start = rng.uniform(0, 2 * math.pi)
+        ring = []
         for r in (0.75, 0.95, 1.2, 1.5):
             angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
             # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
             angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
-            for a in angles:
-                x, y = p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a)
-                yaw = a + math.pi
-                q = np.r_[x, y, yaw, arm]
-                if not self.bounds.contains_base(q) or (geo.level == "floor" and not self.oracle.on_floor(x, y)):
-                    continue
-                ok = True
-                for g2 in (geo,) + tuple(also):
-                    self.fast.sync(g2, g2.grasp, ignored)
-                    if not self.fast.fc.free(q, g2.level_z):
-                        ok = False
-                        break
-                if ok:
-                    return (x, y, yaw)
+            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
+                     for a in angles]
+        if prefer is not None:
+            ring.sort(key=lambda b: not prefer(b[0], b[1]))
+        for x, y, yaw in ring:
+            q = np.r_[x, y, yaw, arm]
+            if not self.bounds.contains_base(q) or (geo.level == "floor" and not self.oracle.on_floor(x, y)):
+                continue
+            ok = True
+            for g2 in (geo,) + tuple(also):
+                self.fast.sync(g2, g2.grasp, ignored)
+                if not self.fast.fc.free(q, g2.level_z):
+                    ok = False
+                    break
+            if ok:
+                return (x, y, yaw)
         raise StepFailure(f"no collision-free base pose near {place}", ("no_base_pose", place))
 
     def move(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:

@@ -1,4 +1,5 @@
-"""A drive into the fridge's front that its open door seals off names the door (home/4)."""
+"""home/4's fridge front, which its open door seals off with the box and the couch beside it: the
+drive in names the door, and the robot opening it steps aside to the front's side of the leaf."""
 
 from __future__ import annotations
 
@@ -6,10 +7,11 @@ import pytest
 
 pytest.importorskip("pydrake")
 
-from planners.motion_plan import RefinementFailure
+from planners.motion_plan import RefinedPlan, RefinementFailure
 from planners.refine import RefinementCache, refine_plan
 from tamp.plan import Plan, Step
-from tamp.scenes import load_scene
+from tamp.goal_parser import goal_from_key
+from tamp.scenes import initial_state, load_scene
 
 pytestmark = pytest.mark.drake
 
@@ -28,3 +30,27 @@ def test_the_drive_back_names_the_open_fridge_door_that_seals_it_off():
     assert isinstance(r, RefinementFailure), "the robot drove into the sealed front of the fridge"
     assert r.step_index == 4
     assert tuple(r.blocked) == ("no_path", "fridge", "sealed", "fridge"), r.reason
+
+
+# the plan the search proposes once that drive is blocked: the milk set down by the fridge, the
+# fridge opened, the milk picked up again and put in (seed 1 sets it down from south of the door)
+SET_DOWN_FIRST = [("move_to_object", ("chair", "floor")), ("pick_up", ("chair", "floor")),
+                  ("move_to", ("cupboard", "floor")), ("drop", ("chair", "cupboard", "floor")),
+                  ("climb_up", ("chair", "cupboard", "floor")), ("pick_from", ("milk", "cupboard", "chair")),
+                  ("climb_down", ("chair", "floor")), ("move_to", ("fridge", "floor")),
+                  ("drop", ("milk", "fridge", "floor")), ("open", ("fridge", "floor")),
+                  ("move_to_object", ("milk", "floor")), ("pick_up", ("milk", "floor")),
+                  ("move_to", ("fridge", "floor")), ("place_inside", ("milk", "fridge", "floor")),
+                  ("close", ("fridge", "floor"))]
+
+
+def test_opening_the_fridge_steps_aside_on_the_front_side_of_its_door():
+    scene = load_scene("home", 4)
+    goal = goal_from_key("home", "milk_in_fridge", initial_state(scene))
+    plan = Plan(tuple(Step(a, args, 1.0) for a, args in SET_DOWN_FIRST), scene.domain, scene.name, goal.text)
+    r = refine_plan(scene, plan, goal, seed=1, time_limit=240, cache=RefinementCache(), simplify=False)
+    # stepped aside behind the leaf, the robot cannot drive back to the milk (step 11)
+    assert isinstance(r, RefinedPlan), r.reason
+    opened = r.steps[9].after
+    leaf_y = scene.poses["fridge"].y - 0.5 * scene.catalogue["fridge"].size[1]   # the open leaf's line (yaw 0)
+    assert opened.joints[("fridge", "open")] and opened.base[1] > leaf_y
