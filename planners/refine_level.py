@@ -41,7 +41,7 @@ class LevelMixin:
         segs = []
         if not self._valid(new, new.grasp)(new.q):
             # the robot stands in the door's swing (it took something from inside): step aside
-            # to a base clear of the door both ways first
+            # to a base clear of the door both ways first (opening, on the opening's side of it)
             try:
                 base = self._free_base(geo, x, also=(new,), prefer=self._before_leaf(geo, x) if value else None)
                 segs, geo = self.drive(geo, base, x)
@@ -53,9 +53,10 @@ class LevelMixin:
         return segs + [self._hold(new, DOOR_SECONDS)], new
 
     def _before_leaf(self, geo: GeoState, x: str):
-        """For a cabinet being opened: whether a base (x, y) lies on the opening's side of its open
-        door, which stands out from the front's right edge (shapes._cabinet); behind the leaf the
-        robot may be sealed off from the inside (home/4: the fridge's door, a box and the couch)."""
+        """For a cabinet being opened: whether a base (x, y) lies on the opening's side of its open door
+        (which stands out from the front's right edge, shapes._cabinet), else None."""
+        # behind the leaf the robot may be sealed off from the inside (home/4: the fridge's door,
+        # the box and the couch)
         o = self.scene.catalogue[x]
         p = geo.poses.get(x) or self.scene.poses.get(x)
         if o.shape != "cabinet" or p is None:

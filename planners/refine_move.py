@@ -132,7 +132,7 @@ class MoveMixin:
         try:
             s, geo = self.drive(geo, target, place)
         except StepFailure as f:
-            f.drive = (geo, target)     # for _with_sealing_doors, asked only of the move's last try
+            f.drive = (geo, target)     # for _with_sealing_doors (which open doors seal the goal off)
             raise
         return segs + s, geo
 
@@ -151,9 +151,8 @@ class MoveMixin:
         return out
 
     def _sealing_doors(self, geo: GeoState, target: np.ndarray) -> tuple[str, ...]:
-        """The open doors that alone seal the drive's goal off (the fridge's door with the box and the
-        couch beside it): with the door shut one RRTConnect run reaches a base backed off the goal
-        (valid with the door open and shut, its straight line to the goal free with it open)."""
+        """The open doors that alone seal the drive's goal off: with each shut, _reaches_pocket (home/4:
+        the fridge's door, with the box and the couch beside it)."""
         if geo.grasp is None:   # drive() tucks an empty hand first
             geo = geo.with_q(np.r_[geo.base, rm.Q_TUCKED])
         out = []
@@ -169,9 +168,9 @@ class MoveMixin:
         return tuple(out)
 
     def _reaches_pocket(self, geo: GeoState, shut: GeoState, goal: np.ndarray) -> bool:
-        """Whether with `shut`'s door shut the robot reaches a base that, with it open as in `geo`,
-        drives straight back to `goal` (the goal itself may lie in the shut door's way: a place's
-        pre-pose reaches into the fridge)."""
+        """Whether, the door shut, one RRTConnect run reaches a base backed straight off `goal` that
+        drives straight to it with the door open (`geo`)."""
+        # not the goal itself: a place's pre-pose reaches into the fridge, where the shut door is
         arm = geo.arm
         fwd = np.array([math.cos(goal[2]), math.sin(goal[2]), 0.0])
         ec = EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))

@@ -248,10 +248,10 @@ def hold_context(facts: frozenset) -> frozenset:
 
 
 def outside_doors(facts: frozenset, doors: Iterable[str]) -> bool:
-    """Whether every door in `doors` is open and the robot stands away from it: at something that is
-    neither that door's furniture, nor a thing near it, nor a thing it holds (picked up where it
-    stands, which the facts do not say). A drive that such a door sealed off from where the robot was
-    fails from every such start; from beside the door the robot is already in front of it."""
+    """Whether every door in `doors` is open and the robot stands away from them: at neither a door's
+    furniture, nor a thing near one, nor a thing it holds (picked up where it stands, unknown here)."""
+    # a drive an open door sealed off fails from every such start; from beside the door the robot
+    # may already stand in front of it (the milk set down by the fridge, picked up again)
     doors = tuple(doors)
     if not all((OPEN, d) in facts for d in doors):
         return False
