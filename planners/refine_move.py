@@ -9,16 +9,23 @@ import numpy as np
 
 from drake_scenes import robot_model as rm
 from planners.geo_state import GeoState
+from planners.motion import PlanStats
+from planners.paths import EdgeChecker
 from planners.refine_common import StepFailure, family, works_with_tip
 from tamp.plan import Step
 from tamp.state import State
+
+# m backed straight off a drive's goal, for a base that the goal's pocket shares with the
+# way in (_reaches_pocket); the robot's own length is ~0.6 m
+SEAL_BACKOFFS = (0.2, 0.35, 0.5)
 
 
 class MoveMixin:
     """move_* steps (mixed into the Refiner)."""
 
-    def _free_base(self, geo: GeoState, place: str, ignored=(), also=()) -> tuple[float, float, float]:
-        """A collision-free base pose facing `place`, on a ring around it (seeded order)."""
+    def _free_base(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None) -> tuple[float, float, float]:
+        """A collision-free base pose facing `place`, on a ring around it (seeded order; those where
+        `prefer(x, y)` holds first)."""
         cat = self.scene.catalogue
         p = geo.poses.get(place) or self.scene.poses.get(place)
         if p is None:
@@ -34,40 +41,61 @@ class MoveMixin:
         # the posture the base drives in: drive() tucks an empty hand first
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         start = rng.uniform(0, 2 * math.pi)
+        ring = []
         for r in (0.75, 0.95, 1.2, 1.5):
             angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
             # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
             angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
-            for a in angles:
-                x, y = p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a)
-                yaw = a + math.pi
-                q = np.r_[x, y, yaw, arm]
-                if not self.bounds.contains_base(q) or (geo.level == "floor" and not self.oracle.on_floor(x, y)):
-                    continue
-                ok = True
-                for g2 in (geo,) + tuple(also):
-                    self.fast.sync(g2, g2.grasp, ignored)
-                    if not self.fast.fc.free(q, g2.level_z):
-                        ok = False
-                        break
-                if ok:
-                    return (x, y, yaw)
+            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
+                     for a in angles]
+        if prefer is not None:
+            ring.sort(key=lambda b: not prefer(b[0], b[1]))
+        for x, y, yaw in ring:
+            q = np.r_[x, y, yaw, arm]
+            if not self.bounds.contains_base(q) or (geo.level == "floor" and not self.oracle.on_floor(x, y)):
+                continue
+            ok = True
+            for g2 in (geo,) + tuple(also):
+                self.fast.sync(g2, g2.grasp, ignored)
+                if not self.fast.fc.free(q, g2.level_z):
+                    ok = False
+                    break
+            if ok:
+                return (x, y, yaw)
         raise StepFailure(f"no collision-free base pose near {place}", ("no_base_pose", place))
 
     def move(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""
         step = steps[i]
         place = step.args[0]
+        sealed = None     # a try's failure whose goal open doors seal off
         for attempt in range(3):
             target, sol = self._move_target(i, steps, syms, geo)
+            if sealed is not None and sol is not None and self._same_pocket(sealed, target):
+                # the sealed goal drives straight there: the same doors seal it off (each such
+                # failed drive took 9-14 s of RRTConnect, routes and docked lines on home/4)
+                self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+                continue
             try:
                 return self._move_to(geo, place, target, sol)
             except StepFailure as f:
+                if sealed is None and f.blocked[:1] == ("no_path",):
+                    g = self._with_sealing_doors(f)
+                    sealed = g if g is not f else None
                 if sol is None or f.blocked[:1] != ("no_path",) or attempt == 2:
-                    raise
+                    raise (sealed or f) from None
                 # a base in a pocket the robot cannot drive into: the next manipulation from another
                 self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+        if sealed is not None:
+            raise sealed
         raise AssertionError("unreachable")
+
+    def _same_pocket(self, sealed: StepFailure, target: np.ndarray) -> bool:
+        """Whether `target` lies a straight drive from the goal of the sealed-off drive `sealed`."""
+        geo, goal = sealed.drive
+        ec = EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        q = np.r_[np.asarray(target, dtype=float)[:3], geo.arm]
+        return ec.state(q) and ec.edge(np.r_[np.asarray(goal, dtype=float)[:3], geo.arm], q)
 
     def _move_target(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState):
         """The base a move drives to (that of the manipulation it leads to, if any) and that IK solution."""
@@ -101,8 +129,65 @@ class MoveMixin:
             arm = self._carry_arm(geo, sol)
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, target)
-        s, geo = self.drive(geo, target, place)
+        try:
+            s, geo = self.drive(geo, target, place)
+        except StepFailure as f:
+            f.drive = (geo, target)     # for _with_sealing_doors (which open doors seal the goal off)
+            raise
         return segs + s, geo
+
+    def _with_sealing_doors(self, f: StepFailure) -> StepFailure:
+        """`f`, a drive's 'no path', naming the open doors that alone seal its goal off (blocked
+        ('no_path', place, 'sealed', door...)): the search then keys the block on those doors."""
+        geo, target = getattr(f, "drive", (None, None))
+        if geo is None or f.blocked[:1] != ("no_path",):
+            return f
+        doors = self._sealing_doors(geo, target)
+        if not doors:
+            return f
+        out = StepFailure(f"{f.reason}; the open door of {', '.join(doors)} seals it off (with it shut a path "
+                          "is found)", tuple(f.blocked[:2]) + ("sealed",) + doors)
+        out.drive = f.drive
+        return out
+
+    def _sealing_doors(self, geo: GeoState, target: np.ndarray) -> tuple[str, ...]:
+        """The open doors that alone seal the drive's goal off: with each shut, _reaches_pocket (home/4:
+        the fridge's door, with the box and the couch beside it)."""
+        if geo.grasp is None:   # drive() tucks an empty hand first
+            geo = geo.with_q(np.r_[geo.base, rm.Q_TUCKED])
+        out = []
+        for (name, key), value in sorted(geo.joints.items()):
+            if key != "open" or not value:
+                continue
+            shut = geo.with_joint(name, "open", False)
+            try:
+                if self._reaches_pocket(geo, shut, np.asarray(target, dtype=float)[:3]):
+                    out.append(name)
+            except StepFailure:     # out of time: what was found so far
+                break
+        return tuple(out)
+
+    def _reaches_pocket(self, geo: GeoState, shut: GeoState, goal: np.ndarray) -> bool:
+        """Whether, the door shut, one RRTConnect run reaches a base backed straight off `goal` that
+        drives straight to it with the door open (`geo`)."""
+        # not the goal itself: a place's pre-pose reaches into the fridge, where the shut door is
+        arm = geo.arm
+        fwd = np.array([math.cos(goal[2]), math.sin(goal[2]), 0.0])
+        ec = EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        q_goal = np.r_[goal, arm]
+        backs = []
+        for d in SEAL_BACKOFFS:
+            b = goal - d * fwd
+            if self.bounds.contains_base(b) and ec.state(np.r_[b, arm]) and ec.edge(q_goal, np.r_[b, arm]):
+                backs.append(b)
+        if not backs:
+            return False
+        valid = self._valid(shut, shut.grasp)
+        backs = [b for b in backs if valid(np.r_[b, arm])]
+        if not backs or not valid(shut.q):
+            return False
+        reach = self.fast.fc.reach_radius(shut.q, shut.level_z)
+        return self._short_base_run(shut, backs[0], valid, PlanStats("base"), reach) is not None
 
     def _lookahead_solution(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]):
         """The IK solution the next manipulation starts from (as `manipulate` will solve it, after
