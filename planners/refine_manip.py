@@ -157,7 +157,8 @@ class ManipMixin:
         # the held tool collides in IK too (as a box in the gripper)
         box = RigidTransform(X_TO) @ RigidTransform([0.0, 0.0, 0.5 * size[2]])
         ik.attach([Attachment("box", tuple(float(v) for v in size), box)])
-        valid = self._valid(geo, g, (obj,))
+        # re-synced for each check: _carry_arm syncs the shared checker without `obj` ignored
+        valid = lambda q: self._valid(geo, g, (obj,))(q)  # noqa: E731
         rng = np.random.default_rng(self.seed)
         found = None
         try:
@@ -176,11 +177,13 @@ class ManipMixin:
                 for target in targets:
                     sol = ik.reach([target], lvl.z, seed=self.seed, ignore=ignore, bases=[base],
                                    repair=False)   # (a ring: its other bases are the second chance)
-                    # the robot drives to the base with the arm as it is, then works there (a
-                    # tip on a wall switch is inside the planner's inflated wall: IK's real
-                    # geometry answers for the posture, its arm motion is planned on the real one)
+                    # the robot drives to the base with the arm as it is or, where that arm hits
+                    # what the target stands on, with the tool raised above its tip pose
+                    # (_carry_arm); then works there (a tip on a wall switch is inside the
+                    # planner's inflated wall: IK's real geometry answers for the posture, its arm
+                    # motion is planned on the real one)
                     if (sol is not None and (press or valid(np.r_[sol.base, sol.arm_q]))
-                            and valid(np.r_[sol.base, geo.arm])):
+                            and self._carry_arm(geo, sol, st) is not None):
                         found = sol
                         break
         finally:
@@ -722,8 +725,9 @@ class ManipMixin:
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
         fits = tip or self._fits(geo, sol, ())
         segs = []
-        if geo.grasp is not None and not tip:
-            arm = self._carry_arm(geo, sol)
+        if geo.grasp is not None:
+            # a held tool's tip pose may need the tool raised to drive in (as _solve_tip found it)
+            arm = self._carry_arm(geo, sol, sym.replace(poses={**dict(sym.poses), **dict(geo.poses)}) if tip else None)
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, q_sol[:3])
         if fits:
