@@ -157,8 +157,14 @@ class ManipMixin:
         # the held tool collides in IK too (as a box in the gripper)
         box = RigidTransform(X_TO) @ RigidTransform([0.0, 0.0, 0.5 * size[2]])
         ik.attach([Attachment("box", tuple(float(v) for v in size), box)])
-        # re-synced for each check: _carry_arm syncs the shared checker without `obj` ignored
-        valid = lambda q: self._valid(geo, g, (obj,))(q)  # noqa: E731
+
+        def real_free(q9: np.ndarray) -> bool:
+            # the posture on the real geometry, `obj` ignored: it is reached by the straight
+            # approach, checked there (as a pick's grasp); the planner's 2 cm inflation of the
+            # next part in a row rejected every welder posture over the middle one
+            self.real.sync(geo, g, (obj,))
+            return self.real.fc.free(q9, geo.level_z)
+
         rng = np.random.default_rng(self.seed)
         found = None
         try:
@@ -171,9 +177,8 @@ class ManipMixin:
             for base in bases:
                 if time.perf_counter() > self.deadline or found is not None:
                     break
-                # one target at a time: IK accepts a posture on the real geometry that the
-                # planner's inflated copy rejects (a welder's broad side by the next part), and
-                # the turned targets are the second chance from the same base
+                # one target at a time: the turned targets are the second chance from the same
+                # base (a welder's broad side by the next part)
                 for target in targets:
                     sol = ik.reach([target], lvl.z, seed=self.seed, ignore=ignore, bases=[base],
                                    repair=False)   # (a ring: its other bases are the second chance)
@@ -182,7 +187,7 @@ class ManipMixin:
                     # (_carry_arm); then works there (a tip on a wall switch is inside the
                     # planner's inflated wall: IK's real geometry answers for the posture, its arm
                     # motion is planned on the real one)
-                    if (sol is not None and (press or valid(np.r_[sol.base, sol.arm_q]))
+                    if (sol is not None and (press or real_free(np.r_[sol.base, sol.arm_q]))
                             and self._carry_arm(geo, sol, st) is not None):
                         found = sol
                         break
