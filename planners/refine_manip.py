@@ -768,9 +768,13 @@ class ManipMixin:
             up = LIFT * self.wall_normal(a[1])
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
         pre = real_pre = None
+        # a pick's fingers start outside the object, as the oracle's approach check has them: its
+        # back-off IK counts the object (ignored, a part's edge grasp backed off with a finger still
+        # in the part, and no pre-grasp posture was free)
+        pre_ignore = (held.names if held else ()) + (() if fam == "pick" else touch)
         for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
             off = frac * (up if fam == "place" or (tip and fam != "press") else back)
-            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, touch + (held.names if held else ()))
+            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, pre_ignore)
             if cand is None:
                 continue
             if self._valid(geo, geo.grasp)(cand):
