@@ -732,7 +732,8 @@ class ManipMixin:
         segs = []
         if geo.grasp is not None:
             # a held tool's tip pose may need the tool raised to drive in (as _solve_tip found it)
-            arm = self._carry_arm(geo, sol, sym.replace(poses={**dict(sym.poses), **dict(geo.poses)}) if tip else None)
+            st_tip = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)}) if tip else None
+            arm = self._carry_arm(geo, sol, st_tip)
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, q_sol[:3])
         if fits:
@@ -767,23 +768,15 @@ class ManipMixin:
             back = APPROACH * self.wall_normal(a[1])
             up = LIFT * self.wall_normal(a[1])
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        pre = real_pre = None
-        # a pick's fingers start outside the object, as the oracle's approach check has them: its
-        # back-off IK counts the object (ignored, a part's edge grasp backed off with a finger still
-        # in the part, and no pre-grasp posture was free)
-        pre_ignore = (held.names if held else ()) + (() if fam == "pick" else touch)
-        for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
-            off = frac * (up if fam == "place" or (tip and fam != "press") else back)
-            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, pre_ignore)
-            if cand is None:
-                continue
-            if self._valid(geo, geo.grasp)(cand):
-                pre = cand
-                break
-            if real_pre is None:
-                self.val.sync(geo, geo.grasp)
-                if self.val.free(cand, geo.level_z):
-                    real_pre = cand   # only the real geometry admits it (a held box just above the floor)
+        held_names = held.names if held else ()
+        # a shorter back-off when the full one finds no IK
+        offs = [frac * (up if fam == "place" or (tip and fam != "press") else back) for frac in (1.0, 0.5, 0.25)]
+        pre, real_pre = self._back_off(geo, st_ik, q_sol, offs, touch + held_names)
+        if pre is None and real_pre is None and fam == "pick":
+            # a pick's fingers start outside the object, as the oracle's approach check has them:
+            # solved again counting it (ignored, a part's edge grasp backed off with a fingertip
+            # still in the part's top, and no pre-grasp posture was free)
+            pre, real_pre = self._back_off(geo, st_ik, q_sol, offs, held_names)
         if pre is None:
             # else no separate approach: the arm motion itself ends at the solution; arm_to plans
             # a motion to a pose only the real geometry admits on the real geometry
@@ -826,6 +819,22 @@ class ManipMixin:
         s, geo = self.travel_arm(geo, st_ik)
         self._clear_at_end(step, geo)
         return segs + s, geo
+
+    def _back_off(self, geo: GeoState, st_ik: State, q_sol: np.ndarray, offsets, ignore: Sequence[str]):
+        """(pre, real): the first tool move of `offsets` from q_sol whose posture the planner's world
+        admits, and the first only the real geometry admits (a held box just above the floor)."""
+        real = None
+        for off in offsets:
+            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, ignore)
+            if cand is None:
+                continue
+            if self._valid(geo, geo.grasp)(cand):
+                return cand, real
+            if real is None:
+                self.val.sync(geo, geo.grasp)
+                if self.val.free(cand, geo.level_z):
+                    real = cand
+        return None, real
 
     def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> GeoState:
         """The state after a stick pulled `obj` off support `s` towards the robot (at `q_sol`):
