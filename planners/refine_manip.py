@@ -801,9 +801,7 @@ class ManipMixin:
                 geo = geo.released(*self._stuck_rest(g, X_WO, a[1]))
             else:
                 geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=name in FUELS))
-            back_q = self.offset_config(st_ik, q_sol, geo.level_z, back, g.names)
-            if back_q is None:
-                back_q = self.offset_config(st_ik, q_sol, geo.level_z, up, g.names)
+            back_q = self._retreat_pose(sym, st_ik, geo, q_sol, (back, up), g.names)
             if back_q is None:
                 raise StepFailure(f"IK found no retreat pose after {step}", ("no_retreat", obj))
             s, geo = self.straight(geo, back_q, "retreat", None, g.names)
@@ -819,6 +817,28 @@ class ManipMixin:
         s, geo = self.travel_arm(geo, st_ik)
         self._clear_at_end(step, geo)
         return segs + s, geo
+
+    def _retreat_pose(self, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray, offsets,
+                      names: Sequence[str]) -> np.ndarray | None:
+        """The hand backed off what it just let go (`names`, resting in `geo`): the first of `offsets`
+        IK reaches with it ignored; where that pose still touches something on the real geometry,
+        solved again counting it where it now rests (a part let go from an edge grasp)."""
+        first = None
+        for off in offsets:
+            q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
+            if q is None:
+                continue
+            if first is None:
+                first = q
+            self.val.sync(geo, None)
+            if self.val.free(q, geo.level_z):
+                return q
+            st_rest = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+            q = self.offset_config(st_rest, q_sol, geo.level_z, off, ())
+            self.val.sync(geo, None)
+            if q is not None and self.val.free(q, geo.level_z):
+                return q
+        return first
 
     def _back_off(self, geo: GeoState, st_ik: State, q_sol: np.ndarray, offsets, ignore: Sequence[str]):
         """(pre, real): the first tool move of `offsets` from q_sol whose posture the planner's world

@@ -1,0 +1,75 @@
+"""A factory part's edge grasp: the pre-grasp and the retreat count the part (refine_manip).
+
+A part (0.15 m square, wider than the fingers close around) is taken by an edge grasp, one finger in
+its body. factory/6: backed off 8 cm with the part ignored by IK, the tilted hand kept a fingertip in
+the part's top, no pre-grasp posture was free and the arm motion aimed at the grasp itself ('goal
+configuration is invalid'); the oracle's approach check counts the object, the refiner now does too
+(`_back_off`, a second pass). factory/4: the retreat after setting part_3 down ended with a finger
+in it ('the robot still touches something at the end'), at every base (`_retreat_pose`).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("pydrake")
+
+from drake_scenes.reach import DrakeOracle
+from planners.motion_plan import RefinedPlan
+from planners.refine import refine_plan
+from tamp.plan import Plan, Step
+from tamp.scenes import load_scene
+
+pytestmark = pytest.mark.drake
+
+
+def _refine(number: int, steps):
+    scene = load_scene("factory", number)
+    plan = Plan(tuple(Step(s[0], tuple(s[1:]), 0.0) for s in steps), scene.domain, scene.name, "")
+    return refine_plan(scene, plan, None, seed=0, time_limit=150, oracle=DrakeOracle(scene), simplify=False,
+                       validate=True)
+
+
+def test_middle_part_is_picked_from_the_row_factory_6():
+    r = _refine(6, (("move_to", "assembly_station", "floor"), ("pick_from", "part_2", "assembly_station", "floor")))
+    # before: "no arm path within the time limit (goal configuration is invalid)"
+    assert isinstance(r, RefinedPlan), str(r)
+    pick = r.steps[1]
+    assert [s.kind for s in pick.segments][:2] == ["arm", "approach"]   # a pre-grasp, then straight in
+
+
+# the first 25 steps of the search's first proposal for factory/4 assemble_parts
+FACTORY_4_PARTS = (
+    ("move_to", "table", "floor"),
+    ("pick_from", "part_1", "table", "floor"),
+    ("move_to", "assembly_station", "floor"),
+    ("place_on", "part_1", "assembly_station", "floor"),
+    ("move_to_object", "ramp", "floor"),
+    ("place_ramp", "ramp", "floor", "upper_floor"),
+    ("drive_up", "ramp", "floor", "upper_floor"),
+    ("move_to_object", "welder", "upper_floor"),
+    ("pick_up", "welder", "upper_floor"),
+    ("move_to_ramp_top", "ramp", "upper_floor"),
+    ("drive_down_holding", "ramp", "floor", "upper_floor", "welder"),
+    ("move_to", "assembly_station", "floor"),
+    ("weld", "part_1", "assembly_station", "floor", "welder"),
+    ("place_on", "welder", "assembly_station", "floor"),
+    ("move_to", "table", "floor"),
+    ("pick_from", "part_2", "table", "floor"),
+    ("move_to", "assembly_station", "floor"),
+    ("place_on", "part_2", "assembly_station", "floor"),
+    ("pick_from", "welder", "assembly_station", "floor"),
+    ("weld", "part_2", "assembly_station", "floor", "welder"),
+    ("place_on", "welder", "assembly_station", "floor"),
+    ("move_to", "table", "floor"),
+    ("pick_from", "part_3", "table", "floor"),
+    ("move_to", "assembly_station", "floor"),
+    ("place_on", "part_3", "assembly_station", "floor"),
+)
+
+
+@pytest.mark.slow
+def test_part_set_down_by_the_welder_is_let_go_cleanly_factory_4():
+    r = _refine(4, FACTORY_4_PARTS)
+    # before: "the robot still touches something at the end of place_on(part_3, assembly_station, floor)"
+    assert isinstance(r, RefinedPlan), str(r)
