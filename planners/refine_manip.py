@@ -820,9 +820,8 @@ class ManipMixin:
 
     def _retreat_pose(self, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray, offsets,
                       names: Sequence[str]) -> np.ndarray | None:
-        """The hand backed off what it just let go (`names`, resting in `geo`): the first of `offsets`
-        IK reaches with it ignored; where that pose still touches something on the real geometry,
-        solved again counting it where it now rests (a part let go from an edge grasp)."""
+        """The hand backed off what it let go (`names`) by the first of `offsets` IK reaches, solved
+        again counting it where it rests when that pose touches something on the real geometry."""
         first = None
         for off in offsets:
             q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
