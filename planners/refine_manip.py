@@ -157,7 +157,14 @@ class ManipMixin:
         # the held tool collides in IK too (as a box in the gripper)
         box = RigidTransform(X_TO) @ RigidTransform([0.0, 0.0, 0.5 * size[2]])
         ik.attach([Attachment("box", tuple(float(v) for v in size), box)])
-        valid = self._valid(geo, g, (obj,))
+
+        def real_free(q9: np.ndarray) -> bool:
+            # the posture on the real geometry, `obj` ignored: it is reached by the straight
+            # approach, checked there (as a pick's grasp); the planner's 2 cm inflation of the
+            # next part in a row rejected every welder posture over the middle one
+            self.real.sync(geo, g, (obj,))
+            return self.real.fc.free(q9, geo.level_z)
+
         rng = np.random.default_rng(self.seed)
         found = None
         try:
@@ -170,17 +177,18 @@ class ManipMixin:
             for base in bases:
                 if time.perf_counter() > self.deadline or found is not None:
                     break
-                # one target at a time: IK accepts a posture on the real geometry that the
-                # planner's inflated copy rejects (a welder's broad side by the next part), and
-                # the turned targets are the second chance from the same base
+                # one target at a time: the turned targets are the second chance from the same
+                # base (a welder's broad side by the next part)
                 for target in targets:
                     sol = ik.reach([target], lvl.z, seed=self.seed, ignore=ignore, bases=[base],
                                    repair=False)   # (a ring: its other bases are the second chance)
-                    # the robot drives to the base with the arm as it is, then works there (a
-                    # tip on a wall switch is inside the planner's inflated wall: IK's real
-                    # geometry answers for the posture, its arm motion is planned on the real one)
-                    if (sol is not None and (press or valid(np.r_[sol.base, sol.arm_q]))
-                            and valid(np.r_[sol.base, geo.arm])):
+                    # the robot drives to the base with the arm as it is or, where that arm hits
+                    # what the target stands on, with the tool raised above its tip pose
+                    # (_carry_arm); then works there (a tip on a wall switch is inside the
+                    # planner's inflated wall: IK's real geometry answers for the posture, its arm
+                    # motion is planned on the real one)
+                    if (sol is not None and (press or real_free(np.r_[sol.base, sol.arm_q]))
+                            and self._carry_arm(geo, sol, st) is not None):
                         found = sol
                         break
         finally:
@@ -726,8 +734,10 @@ class ManipMixin:
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
         fits = tip or self._fits(geo, sol, ())
         segs = []
-        if geo.grasp is not None and not tip:
-            arm = self._carry_arm(geo, sol)
+        if geo.grasp is not None:
+            # a held tool's tip pose may need the tool raised to drive in (as _solve_tip found it)
+            st_tip = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)}) if tip else None
+            arm = self._carry_arm(geo, sol, st_tip)
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, q_sol[:3])
         if fits:
@@ -762,19 +772,15 @@ class ManipMixin:
             back = APPROACH * self.wall_normal(a[1])
             up = LIFT * self.wall_normal(a[1])
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        pre = real_pre = None
-        for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
-            off = frac * (up if fam == "place" or (tip and fam != "press") else back)
-            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, touch + (held.names if held else ()))
-            if cand is None:
-                continue
-            if self._valid(geo, geo.grasp)(cand):
-                pre = cand
-                break
-            if real_pre is None:
-                self.val.sync(geo, geo.grasp)
-                if self.val.free(cand, geo.level_z):
-                    real_pre = cand   # only the real geometry admits it (a held box just above the floor)
+        held_names = held.names if held else ()
+        # a shorter back-off when the full one finds no IK
+        offs = [frac * (up if fam == "place" or (tip and fam != "press") else back) for frac in (1.0, 0.5, 0.25)]
+        pre, real_pre = self._back_off(geo, st_ik, q_sol, offs, touch + held_names)
+        if pre is None and real_pre is None and fam == "pick":
+            # a pick's fingers start outside the object, as the oracle's approach check has them:
+            # solved again counting it (ignored, a part's edge grasp backed off with a fingertip
+            # still in the part's top, and no pre-grasp posture was free)
+            pre, real_pre = self._back_off(geo, st_ik, q_sol, offs, held_names)
         if pre is None:
             # else no separate approach: the arm motion itself ends at the solution; arm_to plans
             # a motion to a pose only the real geometry admits on the real geometry
@@ -799,9 +805,7 @@ class ManipMixin:
                 geo = geo.released(*self._stuck_rest(g, X_WO, a[1]))
             else:
                 geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=name in FUELS))
-            back_q = self.offset_config(st_ik, q_sol, geo.level_z, back, g.names)
-            if back_q is None:
-                back_q = self.offset_config(st_ik, q_sol, geo.level_z, up, g.names)
+            back_q = self._retreat_pose(sym, st_ik, geo, q_sol, (back, up), g.names)
             if back_q is None:
                 raise StepFailure(f"IK found no retreat pose after {step}", ("no_retreat", obj))
             s, geo = self.straight(geo, back_q, "retreat", None, g.names)
@@ -817,6 +821,43 @@ class ManipMixin:
         s, geo = self.travel_arm(geo, st_ik)
         self._clear_at_end(step, geo)
         return segs + s, geo
+
+    def _retreat_pose(self, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray, offsets,
+                      names: Sequence[str]) -> np.ndarray | None:
+        """The hand backed off what it let go (`names`) by the first of `offsets` IK reaches, solved
+        again counting it where it rests when that pose touches something on the real geometry."""
+        first = None
+        for off in offsets:
+            q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
+            if q is None:
+                continue
+            if first is None:
+                first = q
+            self.val.sync(geo, None)
+            if self.val.free(q, geo.level_z):
+                return q
+            st_rest = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+            q = self.offset_config(st_rest, q_sol, geo.level_z, off, ())
+            self.val.sync(geo, None)
+            if q is not None and self.val.free(q, geo.level_z):
+                return q
+        return first
+
+    def _back_off(self, geo: GeoState, st_ik: State, q_sol: np.ndarray, offsets, ignore: Sequence[str]):
+        """(pre, real): the first tool move of `offsets` from q_sol whose posture the planner's world
+        admits, and the first only the real geometry admits (a held box just above the floor)."""
+        real = None
+        for off in offsets:
+            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, ignore)
+            if cand is None:
+                continue
+            if self._valid(geo, geo.grasp)(cand):
+                return cand, real
+            if real is None:
+                self.val.sync(geo, geo.grasp)
+                if self.val.free(cand, geo.level_z):
+                    real = cand
+        return None, real
 
     def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> GeoState:
         """The state after a stick pulled `obj` off support `s` towards the robot (at `q_sol`):
