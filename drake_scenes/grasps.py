@@ -262,6 +262,26 @@ def held_press_targets(switch: ObjectType, pose: Pose, room_centre: Sequence[flo
                         point=tuple(float(v) for v in point))]
 
 
+def held_pull_targets(obj: ObjectType, pose: Pose, tip_in_tool: Sequence[float], axis_in_tool: Sequence[float],
+                      radius: float, approach: float, clearance: float = 0.01,
+                      band: float = 0.03) -> list[ToolTarget]:
+    """A held stick's far end (``held_tip``, as it is really held) on ``obj`` to drag it, the
+    stick within 0.35 rad of level (up over a high top's edge, down onto a table): the tip as
+    low as the object's middle, but its underside (``radius`` below the axis) ``clearance``
+    above the support (a thin sheet is dragged by the tip pressed into it) and less than
+    ``approach`` below the object's top (the tip comes down onto it from that far above and
+    leaves it so: a drill is taller)."""
+    l, w, h = obj.size
+    half = max(0.5 * min(l, w) - 0.03, XY_TOL)   # on the thing, 3 cm inside its narrow sides
+    lo = pose.z + max(0.5 * min(h, 0.1), radius + clearance, h + radius - approach + 0.005)
+    c = (pose.x, pose.y, lo + 0.5 * band)
+    a = np.asarray(axis_in_tool, dtype=float)
+    a = tuple(float(v) for v in a / np.linalg.norm(a))
+    align = ((a, _Z, _HALF_PI - 0.35, _HALF_PI + 0.35),)
+    return [_box_target("held_pull", c, (half, half, 0.5 * band), align,
+                        point=tuple(float(v) for v in tip_in_tool))]
+
+
 def free_spots(obj: ObjectType, rect: Footprint, z: float, others: Sequence[Footprint],
                rng: np.random.Generator, count: int = 6, tries: int = 200, gap: float = 0.06) -> list[Pose]:
     """Up to ``count`` seeded poses where ``obj`` fits on ``rect`` clear of ``others`` by ``gap``."""

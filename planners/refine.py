@@ -47,6 +47,7 @@ from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS, LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
 from planners.refine_print import PrintMixin
+from planners.refine_pull import PullMixin
 from planners.refine_tools import TOOL_ACTIONS, ToolMixin
 from planners.refine_worlds import initial_geo
 from planners.validate import symbolic_states, validate_plan
@@ -58,7 +59,7 @@ from tamp.state import State
 __all__ = ["Refiner", "RefinementCache", "StepFailure", "family", "initial_geo", "refine_plan", "symbolic_states"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, ManipMixin, LevelMixin, RefinerBase):
+class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, LevelMixin, RefinerBase):
     """Refines the steps of one plan in one scene: one method per action family."""
 
     # ---- dispatch ------------------------------------------------------------------

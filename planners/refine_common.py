@@ -66,11 +66,11 @@ def family(action: str) -> str:
 
 
 def works_with_tip(fam: str, name: str, args: Sequence[str], holding: bool) -> bool:
-    """Whether a step of family `fam` works with the far end of the held tool (an operate, or a
-    press with a reach extender) rather than with the fingertips."""
+    """Whether a step of family `fam` works with the far end of the held tool (an operate, a
+    stick's pull, or a press with a reach extender) rather than with the fingertips."""
     if not holding:
         return False
-    return (fam == "operate" and name != "pull_with") or (fam == "press" and len(args) > 2)
+    return fam == "operate" or (fam == "press" and len(args) > 2)
 
 
 # ------------------------------------------------------------------------------- caching

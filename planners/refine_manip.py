@@ -126,15 +126,17 @@ class ManipMixin:
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         return (X_GT.inverse() @ RigidTransform(np.reshape(g.X_GO, (4, 4)))).GetAsMatrix4()
 
-    def _tip_ik(self, sym: State, geo: GeoState, obj: str, press: bool = False):
-        """Whole-body IK putting the far end of the held tool just above `obj` (or, `press`, on the
-        switch `obj`), as the tool is really held (base ring, seeded)."""
-        key = (geo.env_key(), obj, sym.robot_on(), press)
+    def _tip_ik(self, sym: State, geo: GeoState, obj: str, mode: str = "over", accept=None):
+        """Whole-body IK putting the far end of the held tool just above `obj` (mode "over"), on
+        the switch `obj` ("press") or level over `obj` to drag it ("pull"), as the tool is really
+        held (base ring, seeded); `accept`: a further test of a posture q9 (a pull's landing
+        spot, which the state and `obj` decide, so the memo's key leaves it out)."""
+        key = (geo.env_key(), obj, sym.robot_on(), mode)
         if key not in self._tips:
-            self._tips[key] = self._solve_tip(sym, geo, obj, press)
+            self._tips[key] = self._solve_tip(sym, geo, obj, mode, accept)
         return self._tips[key]
 
-    def _solve_tip(self, sym: State, geo: GeoState, obj: str, press: bool = False):
+    def _solve_tip(self, sym: State, geo: GeoState, obj: str, mode: str = "over", accept=None):
         from drake_scenes import grasps as gr
         from drake_scenes.ik import Attachment
         t0 = time.perf_counter()
@@ -146,8 +148,10 @@ class ManipMixin:
         size = cat[g.name].size
         tip, axis = gr.held_tip(size, X_TO)
         pose = geo.poses.get(obj) or st.poses[obj]
-        if press:
+        if mode == "press":
             targets = gr.held_press_targets(cat[obj], pose, gr.room_centre(cat), tip, axis)
+        elif mode == "pull":
+            targets = gr.held_pull_targets(cat[obj], pose, tip, axis, radius=0.5 * sorted(size)[1], approach=LIFT)
         else:
             targets = gr.tool_tip_targets(cat[obj], pose, tip, axis, clearance=0.035, max_tilt=0.35,
                                           wide_in_tool=gr.held_wide_axis(size, X_TO))
@@ -162,8 +166,9 @@ class ManipMixin:
         found = None
         try:
             reach = float(np.linalg.norm(tip))
-            # a wall switch has furniture before it more often than a spill has: farther rings too
-            rings = (0.45, 0.6, 0.75, 0.9, 1.05) if press else (0.45, 0.6, 0.75)
+            # a wall switch has furniture before it more often than a spill has, and a pulled thing
+            # lies far across its support (the stick reaches over it): farther rings too
+            rings = (0.45, 0.6, 0.75, 0.9, 1.05) if mode != "over" else (0.45, 0.6, 0.75)
             radii = tuple(r + 0.6 * reach for r in rings)
             bases = ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=12, radii=radii,
                                  allowed=self.oracle.base_region(lvl))
@@ -174,13 +179,17 @@ class ManipMixin:
                 # planner's inflated copy rejects (a welder's broad side by the next part), and
                 # the turned targets are the second chance from the same base
                 for target in targets:
+                    # (a ring: its other bases are the second chance; but a stick reaching up over
+                    # a high top's edge touches it from every base, and the repair lifts it clear)
                     sol = ik.reach([target], lvl.z, seed=self.seed, ignore=ignore, bases=[base],
-                                   repair=False)   # (a ring: its other bases are the second chance)
+                                   repair=mode == "pull", repairs=1)
                     # the robot drives to the base with the arm as it is, then works there (a
-                    # tip on a wall switch is inside the planner's inflated wall: IK's real
-                    # geometry answers for the posture, its arm motion is planned on the real one)
-                    if (sol is not None and (press or valid(np.r_[sol.base, sol.arm_q]))
-                            and valid(np.r_[sol.base, geo.arm])):
+                    # tip on a wall switch is inside the planner's inflated wall, a pulling stick
+                    # lies on its inflated support: IK's real geometry answers for the posture,
+                    # its arm motion is planned on the real one)
+                    if (sol is not None and (mode != "over" or valid(np.r_[sol.base, sol.arm_q]))
+                            and valid(np.r_[sol.base, geo.arm])
+                            and (accept is None or accept(np.r_[sol.base, sol.arm_q]))):
                         found = sol
                         break
         finally:
@@ -619,7 +628,10 @@ class ManipMixin:
         if tip:
             # a held tool works with its far end (the mop's head on the spill, a stick picked up
             # crosswise on the switch), as it is really held
-            sol = self._tip_ik(sym, geo, a[0], press=fam == "press")
+            if name == "pull_with":
+                sol = self._tip_ik(sym, geo, a[0], "pull", self.pull_lands(step, sym, geo))
+            else:
+                sol = self._tip_ik(sym, geo, a[0], "press" if fam == "press" else "over")
             if sol is None:
                 tool = geo.grasp.name
                 raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a[0]} from level {sym.robot_on()}",
@@ -759,8 +771,13 @@ class ManipMixin:
             up = LIFT * self.wall_normal(a[1])
         st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
         pre = real_pre = None
-        for frac in (1.0, 0.5, 0.25):   # a shorter back-off when the full one finds no IK
-            off = frac * (up if fam == "place" or (tip and fam != "press") else back)
+        # a shorter back-off when the full one finds no IK
+        offsets = [frac * (up if fam == "place" or (tip and fam != "press") else back) for frac in (1.0, 0.5, 0.25)]
+        if tip and name == "pull_with":
+            # at the top of its reach (a high top) the arm cannot lower the stick's tip onto the
+            # object: it slides the tip onto it along the stick
+            offsets = offsets[:1] + [self.pull_back(geo, q_sol, obj)]
+        for off in offsets:
             cand = self.offset_config(st_ik, q_sol, geo.level_z, off, touch + (held.names if held else ()))
             if cand is None:
                 continue
@@ -802,64 +819,18 @@ class ManipMixin:
                 raise StepFailure(f"IK found no retreat pose after {step}", ("no_retreat", obj))
             s, geo = self.straight(geo, back_q, "retreat", None, g.names)
             segs += s
+        elif name == "pull_with" and tip:
+            # the stick's tip drags the object off its support: it now rests on the floor below
+            s, geo = self.pull(step, sym, st_ik, geo, q_sol, touch)
+            segs += s
         else:
             s, geo = self.straight(geo, pre, "retreat", geo.grasp, touch)
             segs += s
             if fam == "operate":
                 segs.append(self._hold(geo, OPERATE_SECONDS))
-            if name == "pull_with":
-                # the retreat drags the object off its support: it now rests on the floor below
-                geo = self._pulled(step, sym, geo, q_sol)
         s, geo = self.travel_arm(geo, st_ik)
         self._clear_at_end(step, geo)
         return segs + s, geo
-
-    def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> GeoState:
-        """The state after a stick pulled `obj` off support `s` towards the robot (at `q_sol`):
-        `obj` (and what rests on it) lies on floor level `f` beyond the support's edge where the
-        pull crosses it, else beside that spot along the edge; each spot must be free of the
-        floor's other objects and furniture, and of the robot where it stands (real geometry)."""
-        obj, support, floor = step.args[0], step.args[1], step.args[4]
-        cat = self.scene.catalogue
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
-        p, o = st.poses[obj], cat[obj]
-        fp = st.footprint(support)
-        z = st.poses[floor].z + (cat[floor].size[2] if floor != "floor" else 0.0)
-        mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2])])
-        d = mount - np.array([p.x, p.y])
-        d = d / max(float(np.linalg.norm(d)), 1e-9)
-        # where the ray from the object along the pull leaves the support's rectangle
-        lx, ly = fp.to_local(p.x, p.y)
-        c, s_ = math.cos(fp.yaw), math.sin(fp.yaw)
-        dl = (c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1])
-        exits = [(math.copysign(0.5 * half, v) - u) / v for u, v, half in ((lx, dl[0], fp.l), (ly, dl[1], fp.w))
-                 if abs(v) > 1e-9]
-        t_exit = max(0.0, min(exits)) if exits else 0.0
-        radius = 0.5 * math.hypot(o.size[0], o.size[1])
-        side = np.array([-d[1], d[0]])
-        riders = [r for r in st.carried_with(obj) if r in geo.poses]
-        skip = {obj, floor, *riders} | (set(geo.grasp.names) if geo.grasp else set())
-        others = [st.footprint(n) for n in st.poses if n in cat and n not in skip
-                  and cat[n].shape not in ("floor", "patch", "switch")
-                  and st.poses[n].z < z + 0.05 and (cat[n].fixed or abs(st.poses[n].z - z) < 0.03)]
-        for out in (0.04, 0.12):
-            for shift in (0.0, 0.12, -0.12, 0.24, -0.24):
-                xy = np.array([p.x, p.y]) + d * (t_exit + radius + out) + side * shift
-                spot = Pose(float(xy[0]), float(xy[1]), z, p.yaw)
-                if not self.bounds.contains_base((spot.x, spot.y)):
-                    continue
-                if any(Footprint(spot.x, spot.y, o.size[0] + 0.03, o.size[1] + 0.03, spot.yaw).overlaps(f)
-                       for f in others):
-                    continue
-                X_old_inv = pose_to_transform(p).inverse()
-                moved = {obj: spot}
-                for r in riders:
-                    moved[r] = pose_of(pose_to_transform(spot) @ X_old_inv @ pose_to_transform(geo.poses[r]))
-                after = geo.with_poses(moved)
-                self.val.sync(after, after.grasp)
-                if self.val.free(after.q, after.level_z):
-                    return after
-        raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", self._blocked(step, sym))
 
     def _clear_at_end(self, step: Step, geo: GeoState) -> None:
         """The robot must end a manipulation touching nothing on the real geometry (what the

@@ -1,0 +1,172 @@
+"""The stick's pull (pull_with): where the pulled object lands on the floor, and the drag itself.
+
+The held stick's far end is brought level over the object as the stick is really held
+(`ManipMixin._tip_ik`, mode "pull"), from a base where the object, dragged off its support
+towards the robot, has a free floor spot to land on; the tip then drags it towards that spot.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from drake_scenes import robot_model as rm
+from drake_scenes.collision import DEFAULT_INFLATE
+from drake_scenes.world import pose_to_transform
+from planners.geo_state import GeoState
+from planners.refine_common import APPROACH, LIFT, OPERATE_SECONDS, StepFailure
+from planners.refine_worlds import pose_of
+from tamp.footprint import Footprint
+from tamp.plan import Step
+from tamp.state import Pose, State
+
+# m: landing spots beside the pull's line along the edge (the far ones clear of the chassis)
+SIDE_SHIFTS = (0.0, 0.12, -0.12, 0.24, -0.24, 0.4, -0.4, 0.55, -0.55, 0.7, -0.7)
+# m: a landed object keeps this far off the robot's chassis: the planner's copy of it is inflated
+# by DEFAULT_INFLATE, and the robot must drive off afterwards (a sheet by the wheel blocked it)
+CHASSIS_GAP = DEFAULT_INFLATE + 0.02
+
+
+class PullMixin:
+    """Landing spots and the drag of a stick's pull (mixed into the Refiner)."""
+
+    def pull_landing(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose] | None:
+        """Where a stick pulling `obj` off support `s` towards the robot (at `q_sol`) leaves it and
+        what rests on it, the robot as in `geo`: on floor level `f` beyond the support's edge where
+        the pull crosses it, else beside that spot along the edge (the robot drags it aslant);
+        each spot must be free of the floor's other objects and furniture, CHASSIS_GAP off the
+        robot's chassis and free of the rest of the robot (real geometry). None when no spot is."""
+        obj, support, floor = step.args[0], step.args[1], step.args[4]
+        cat = self.scene.catalogue
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        p, o = st.poses[obj], cat[obj]
+        fp = st.footprint(support)
+        z = st.poses[floor].z + (cat[floor].size[2] if floor != "floor" else 0.0)
+        d = self.pull_direction(st, obj, q_sol)
+        # where the ray from the object along the pull leaves the support's rectangle
+        lx, ly = fp.to_local(p.x, p.y)
+        c, s_ = math.cos(fp.yaw), math.sin(fp.yaw)
+        dl = (c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1])
+        exits = [(math.copysign(0.5 * half, v) - u) / v for u, v, half in ((lx, dl[0], fp.l), (ly, dl[1], fp.w))
+                 if abs(v) > 1e-9]
+        t_exit = max(0.0, min(exits)) if exits else 0.0
+        radius = 0.5 * math.hypot(o.size[0], o.size[1])
+        side = np.array([-d[1], d[0]])
+        riders = [r for r in st.carried_with(obj) if r in geo.poses]
+        skip = {obj, floor, *riders} | (set(geo.grasp.names) if geo.grasp else set())
+        others = [st.footprint(n) for n in st.poses if n in cat and n not in skip
+                  and cat[n].shape not in ("floor", "patch", "switch")
+                  and st.poses[n].z < z + 0.05 and (cat[n].fixed or abs(st.poses[n].z - z) < 0.03)]
+        b = geo.base
+        others.append(Footprint(b[0], b[1], rm.BASE_FOOTPRINT[0] + 2.0 * CHASSIS_GAP,
+                                rm.BASE_FOOTPRINT[1] + 2.0 * CHASSIS_GAP, b[2]))
+        for out in (0.04, 0.12):
+            for shift in SIDE_SHIFTS:
+                xy = np.array([p.x, p.y]) + d * (t_exit + radius + out) + side * shift
+                spot = Pose(float(xy[0]), float(xy[1]), z, p.yaw)
+                if not self.bounds.contains_base((spot.x, spot.y)):
+                    continue
+                if any(Footprint(spot.x, spot.y, o.size[0] + 0.03, o.size[1] + 0.03, spot.yaw).overlaps(f)
+                       for f in others):
+                    continue
+                X_old_inv = pose_to_transform(p).inverse()
+                moved = {obj: spot}
+                for r in riders:
+                    moved[r] = pose_of(pose_to_transform(spot) @ X_old_inv @ pose_to_transform(geo.poses[r]))
+                after = geo.with_poses(moved)
+                self.val.sync(after, after.grasp)
+                if self.val.free(after.q, after.level_z):
+                    return moved
+        return None
+
+    @staticmethod
+    def pull_direction(st: State, obj: str, q_sol: np.ndarray) -> np.ndarray:
+        """The horizontal unit vector from `obj` towards the arm's mount at `q_sol` (the pull)."""
+        p = st.poses[obj]
+        mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2])])
+        d = mount - np.array([p.x, p.y])
+        return d / max(float(np.linalg.norm(d)), 1e-9)
+
+    def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose]:
+        """Where the pull leaves the object (`pull_landing`, the robot as in `geo`), else a failure."""
+        moved = self.pull_landing(step, sym, geo, q_sol)
+        if moved is None:
+            obj, support = step.args[0], step.args[1]
+            raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", self._blocked(step, sym))
+        return moved
+
+    def pull_lands(self, step: Step, sym: State, geo: GeoState):
+        """A predicate on a pull posture q9: the pulled object finds a floor spot with the robot
+        standing there (from the tip IK's bases in front of the support the straight pull would
+        drop it under the chassis), and the tip can come onto the object (`pull_starts`)."""
+        def accept(q9) -> bool:
+            q9 = np.asarray(q9, dtype=float)
+            at = geo.with_q(q9)
+            return self.pull_landing(step, sym, at, q9) is not None and self.pull_starts(sym, at, step.args[0])
+        return accept
+
+    def pull_starts(self, sym: State, geo: GeoState, obj: str) -> bool:
+        """Whether the held stick at geo.q can start LIFT above its posture or back along the stick
+        (`pull_back`), touching nothing on the real geometry (the arm stretched out full from a
+        chair can do neither)."""
+        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        names = (obj,) + geo.grasp.names
+        self.val.sync(geo, geo.grasp)
+        for off in (np.array([0.0, 0.0, LIFT]), self.pull_back(geo, geo.q, obj)):
+            q = self.offset_config(st, geo.q, geo.level_z, off, names)
+            if q is not None and self.val.free(q, geo.level_z):
+                return True
+        return False
+
+    def pull_back(self, geo: GeoState, q9: np.ndarray, obj: str) -> np.ndarray:
+        """The held stick's tip at `q9` moved back along the stick, towards the hand, APPROACH
+        beyond the half length of `obj` (off a banana lying along the stick; world)."""
+        from drake_scenes import grasps as gr
+        _, axis = gr.held_tip(self.scene.catalogue[geo.grasp.name].size, self._held_in_tool(geo.grasp))
+        away = APPROACH + 0.5 * max(self.scene.catalogue[obj].size[:2])
+        return -away * (self._tool_pose(q9, geo.level_z).rotation().matrix() @ axis)
+
+    def pull(self, step: Step, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray,
+             touch) -> tuple[list, GeoState]:
+        """At `q_sol` (the held stick's tip on the object): drag the object APPROACH towards where
+        it will land, lift LIFT off it, else back along the stick (each straight on the real
+        geometry, left out when the arm cannot), until the robot touches nothing; hold, and leave
+        the object (and what rests on it) on the floor there."""
+        obj = step.args[0]
+        moved = self._pulled(step, sym, geo, q_sol)
+        p, spot = st_ik.poses[obj], moved[obj]
+        d = np.array([spot.x - p.x, spot.y - p.y])
+        d = d / max(float(np.linalg.norm(d)), 1e-9)
+        names = tuple(touch) + geo.grasp.names
+        drag = self.offset_config(st_ik, q_sol, geo.level_z, np.r_[APPROACH * d, 0.0], names)
+        segs: list = []
+        if drag is not None:
+            try:
+                segs, geo = self.straight(geo, drag, "retreat", geo.grasp, touch)
+            except StepFailure:
+                pass
+        # off the object (the tip worked no deeper than LIFT below its top): the hold and the arm's
+        # motion back to its travel posture touch nothing, the object still where it lay
+        up = self.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
+        if up is not None:
+            try:
+                s, geo = self.straight(geo, up, "retreat", geo.grasp, touch)
+                segs += s
+            except StepFailure:
+                pass
+        self.val.sync(geo, geo.grasp)
+        if not self.val.free(geo.q, geo.level_z):
+            # (no lift at the top of the arm's reach, or not clear yet): back along the stick
+            back = self.offset_config(st_ik, geo.q, geo.level_z, self.pull_back(geo, geo.q, obj), names)
+            if back is not None:
+                try:
+                    s, geo = self.straight(geo, back, "retreat", geo.grasp, touch)
+                    segs += s
+                except StepFailure:
+                    pass
+        self.val.sync(geo, geo.grasp)
+        if not self.val.free(geo.q, geo.level_z):
+            raise StepFailure(f"the held {geo.grasp.name} cannot lift off {obj} after {step}", ("no_retreat", obj))
+        segs.append(self._hold(geo, OPERATE_SECONDS))
+        return segs, geo.with_poses(moved)
