@@ -91,8 +91,14 @@ def relations(world: World, context: Context | None = None) -> frozenset[Fact]:
             grounded.setdefault(sup[1], []).append(name)
     for names in grounded.values():
         fps = {n: footprint(world, n, context) for n in names}
+        radius = {n: 0.5 * math.hypot(f.l, f.w) for n, f in fps.items()}
         for a, b in itertools.combinations(sorted(names), 2):
-            if fps[a].gap(fps[b]) <= NEAR_GAP:
+            fa, fb = fps[a], fps[b]
+            # two rectangles are at least their centres' distance less both circumradii apart
+            # (a cheap bound: most pairs on a floor are far apart)
+            if math.hypot(fa.x - fb.x, fa.y - fb.y) - radius[a] - radius[b] > NEAR_GAP:
+                continue
+            if fa.gap(fb) <= NEAR_GAP:
                 facts.add((NEAR, a, b))
                 facts.add((NEAR, b, a))
     return frozenset(facts)
