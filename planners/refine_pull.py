@@ -8,6 +8,7 @@ towards the robot, has a free floor spot to land on; the tip then drags it towar
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 
@@ -140,33 +141,29 @@ class PullMixin:
         d = d / max(float(np.linalg.norm(d)), 1e-9)
         names = tuple(touch) + geo.grasp.names
         drag = self.offset_config(st_ik, q_sol, geo.level_z, np.r_[APPROACH * d, 0.0], names)
-        segs: list = []
-        if drag is not None:
-            try:
-                segs, geo = self.straight(geo, drag, "retreat", geo.grasp, touch)
-            except StepFailure:
-                pass
+        segs, geo = self._try_straight(geo, drag, touch)
         # off the object (the tip worked no deeper than LIFT below its top): the hold and the arm's
         # motion back to its travel posture touch nothing, the object still where it lay
         up = self.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
-        if up is not None:
-            try:
-                s, geo = self.straight(geo, up, "retreat", geo.grasp, touch)
-                segs += s
-            except StepFailure:
-                pass
+        s, geo = self._try_straight(geo, up, touch)
+        segs += s
         self.val.sync(geo, geo.grasp)
         if not self.val.free(geo.q, geo.level_z):
             # (no lift at the top of the arm's reach, or not clear yet): back along the stick
             back = self.offset_config(st_ik, geo.q, geo.level_z, self.pull_back(geo, geo.q, obj), names)
-            if back is not None:
-                try:
-                    s, geo = self.straight(geo, back, "retreat", geo.grasp, touch)
-                    segs += s
-                except StepFailure:
-                    pass
+            s, geo = self._try_straight(geo, back, touch)
+            segs += s
         self.val.sync(geo, geo.grasp)
         if not self.val.free(geo.q, geo.level_z):
             raise StepFailure(f"the held {geo.grasp.name} cannot lift off {obj} after {step}", ("no_retreat", obj))
         segs.append(self._hold(geo, OPERATE_SECONDS))
         return segs, geo.with_poses(moved)
+
+    def _try_straight(self, geo: GeoState, q: np.ndarray | None, touch: Sequence[str]) -> tuple[list, GeoState]:
+        """A straight move of the held stick to `q` when there is one and it is free, else nothing."""
+        if q is None:
+            return [], geo
+        try:
+            return self.straight(geo, q, "retreat", geo.grasp, touch)
+        except StepFailure:
+            return [], geo
