@@ -152,6 +152,7 @@ class ArmIK:
         self._attached: list = []
         self._q_world = np.array(plant.GetPositions(self.plant_context))
         self._transient: list = []
+        self._wanted: tuple = ()              # the geometries ignore() asked for
         self._ignoring: tuple = ((), ())      # (ids, attached ids) the transient filters were made for
 
     def _solver_options(self, iterations: int) -> SolverOptions:
@@ -169,6 +170,7 @@ class ArmIK:
 
     def attach(self, shapes: Sequence[Attachment]) -> None:
         """Replace the shapes carried in the gripper (collide with the world, not the gripper)."""
+        self._drop_transient()
         self.detach()
         source = self.plant.get_source_id()
         frame = self.plant.GetBodyFrameIdOrThrow(self.robot.gripper_body.index())
@@ -194,6 +196,7 @@ class ArmIK:
         geometries `drop` stop colliding, and shapes `add` (name, shape, X_FG) rest on `frame` (a
         body welded to the world), filtered like the rest of the world (never against each other
         or the world; not against the base in the IK context). Returns the new geometry ids."""
+        self._drop_transient()
         source = self.plant.get_source_id()
         drop = list(drop)
         insts = []
@@ -225,21 +228,31 @@ class ArmIK:
         self._attached = []
 
     def ignore(self, geometry_ids: Iterable) -> None:
-        """Let the robot touch these geometries (the object being grasped) until the next call."""
-        ids = list(geometry_ids)
-        key = (tuple(ids), tuple(self._attached))
-        if key == self._ignoring:
-            return          # (each declaration changed costs ~1 ms a context)
-        self._ignoring = key
+        """Let the robot touch these geometries (the object being grasped) until the next call.
+        Applied at the next collision query: each declaration changed costs ~1 ms a context, and
+        reach() and its callers set and clear the same set again and again."""
+        self._wanted = tuple(geometry_ids)
+
+    def _drop_transient(self) -> None:
+        """Remove the transient filters (Drake allows no persistent filter change while any is
+        active); the next query applies what ignore() asked for again."""
         for ctx, (fm, fid) in self._transient:
             fm.RemoveDeclaration(fid)
         self._transient = []
-        if not ids:
+        self._ignoring = ((), ())
+
+    def _apply_ignore(self) -> None:
+        key = (self._wanted, tuple(self._attached))
+        if key == self._ignoring:
+            return
+        self._drop_transient()
+        self._ignoring = key
+        if not self._wanted:
             return
         for ctx in (self.context, self.check_context):
             fm = self.scene_graph.collision_filter_manager(self.scene_graph.GetMyMutableContextFromRoot(ctx))
             robot = GeometrySet(self._robot_ids + (list(self._attached) if ctx is self.context else []))
-            decl = CollisionFilterDeclaration().ExcludeBetween(robot, GeometrySet(ids))
+            decl = CollisionFilterDeclaration().ExcludeBetween(robot, GeometrySet(list(self._wanted)))
             self._transient.append((ctx, (fm, fm.ApplyTransient(decl))))
 
     # ---- queries ------------------------------------------------------------------------
@@ -247,6 +260,7 @@ class ArmIK:
         return self.robot.full_q(q9, level_z, self._q_world)
 
     def _hits(self, plant_context: Context, q9: Sequence[float], level_z: float) -> bool:
+        self._apply_ignore()
         self.plant.SetPositions(plant_context, self.full_q(q9, level_z))
         return bool(self.plant.get_geometry_query_input_port().Eval(plant_context).HasCollisions())
 
@@ -304,6 +318,7 @@ class ArmIK:
             ik.AddAngleBetweenVectorsConstraint(frameA=world, na_A=np.array(v_world), frameB=robot.tool_frame,
                                                 nb_B=np.array(v_tool), angle_lower=lo, angle_upper=hi)
         if with_distance:
+            self._apply_ignore()
             ik.AddMinimumDistanceLowerBoundConstraint(self.min_distance, 0.02)
         result = self._solver.Solve(prog, q0, options)
         if not result.is_success():
