@@ -8,7 +8,7 @@ from typing import Sequence
 from drake_scenes import robot_model as rm
 from drake_scenes.grasps import APPROACH  # noqa: F401  (m: pre-grasp / pre-press back-off along the tool axis)
 from planners.routes import RouteBook
-from tamp.state import IN, ON, Pose
+from tamp.state import IN, ON, Pose, State
 
 LIFT = 0.06              # m: lift after a grasp, descent before a release
 LIFT_CONTACT = 0.2       # the first 20 % (1.2 cm) of a lift-off touches the support
@@ -36,6 +36,11 @@ DOORS = {"open", "close"}
 PUSHES = {"push_to", "push_to_object", "move_aside", "push_aside"}
 LEVELS = {"climb_up", "climb_down", "board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift",
           "drive_up", "drive_down", "drive_up_holding", "drive_down_holding", "lift_up", "lift_down"}
+
+
+def posed(sym: State, geo) -> State:
+    """The symbolic state with every pose the geometric state `geo` has (where things now rest)."""
+    return sym.replace(poses=geo.poses)
 
 
 def family(action: str) -> str:
@@ -99,9 +104,12 @@ class RefinementCache:
 
 
 class StepFailure(Exception):
+    """A step that cannot be refined: why, and what the search should block (`blocked`)."""
+
     def __init__(self, reason: str, blocked: tuple[str, ...] = ()):
         super().__init__(reason)
         self.reason, self.blocked = reason, blocked
+        self.drive = None       # a failed drive's (geo, goal base), for the sealed-door check (refine_move)
 
 
 @dataclass

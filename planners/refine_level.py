@@ -11,7 +11,7 @@ from drake_scenes import robot_model as rm
 from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path
-from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure
+from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure, posed
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
@@ -67,7 +67,7 @@ class LevelMixin:
     def level(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         name = step.action
         new_level = sym_after.robot_on()
-        lvl = self.oracle.level(sym_after.replace(poses={**dict(sym_after.poses), **dict(geo.poses)}), new_level)
+        lvl = self.oracle.level(posed(sym_after, geo), new_level)
         cat = self.scene.catalogue
         carrier = [n for n in (new_level, sym.robot_on()) if n in cat and (cat[n].has("climbable") or cat[n].has("liftable"))]
         ramp = [a for a in step.args if a in cat and cat[a].has("ramp")]

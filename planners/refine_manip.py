@@ -27,6 +27,7 @@ from planners.refine_common import (
     WALL_PLACES,
     StepFailure,
     family,
+    posed,
     works_with_tip,
 )
 from planners.refine_worlds import pose_of
@@ -66,7 +67,7 @@ class ManipMixin:
     def solution(self, step: Step, sym: State, geo: GeoState) -> ReachAnswer:
         """The oracle's concrete answer (IK solution) for a manipulation step in state `sym`."""
         t0 = time.perf_counter()
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         a, name = step.args, step.action
         level = sym.robot_on()
         fam = family(name)
@@ -142,7 +143,7 @@ class ManipMixin:
         t0 = time.perf_counter()
         g = geo.grasp
         cat = self.scene.catalogue
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         world, ik = self.oracle.ik_world(st)
         X_TO = self._held_in_tool(g)
         size = cat[g.name].size
@@ -213,7 +214,7 @@ class ManipMixin:
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
         g = geo.grasp
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         world, ik = self.oracle.ik_world(st)
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
@@ -324,7 +325,7 @@ class ManipMixin:
         t0 = time.perf_counter()
         g = geo.grasp
         cat = self.scene.catalogue
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         world, ik = self.oracle.ik_world(st)
         size = np.asarray(cat[g.name].size, dtype=float)
         n = self.wall_normal(wall)
@@ -477,7 +478,7 @@ class ManipMixin:
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
         cat, obj = self.scene.catalogue, step.args[0]
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         pose = st.poses[obj]
         if family(step.action) == "pick":
             # the pinches of a slab (a board by a wall) only where no centred grasp is found
@@ -513,7 +514,7 @@ class ManipMixin:
         name, a = step.action, step.args
         if name not in PLACES or name == "drop" or geo.grasp is None or self.scene.catalogue[a[1]].has("wall"):
             return None
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         drop = 0.0
         for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], None)):
             if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
@@ -676,7 +677,7 @@ class ManipMixin:
                                   ("cannot_place", a[0], ON, a[1], sym.robot_on()))
         elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
-            st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+            st = posed(sym, geo)
             drop = self._bin_drop(a[0], a[1], ans.place_pose) if name == "place_in_bin" else 0.0
             sol = None
             if name in PLACES and not self._spot_taken(st, geo, a[0], ans.place_pose, a[1]):
@@ -695,7 +696,7 @@ class ManipMixin:
                         break
             if sol is None and name == "drop":
                 # the floor has other spots: try a few more as the object is really held
-                st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+                st = posed(sym, geo)
                 for k, alt in enumerate(self._drop_answers(st, a[0], a[1], sym.robot_on())):
                     if k == 0:
                         continue   # the spot just tried
@@ -750,7 +751,7 @@ class ManipMixin:
         segs = []
         if geo.grasp is not None:
             # a held tool's tip pose may need the tool raised to drive in (as _solve_tip found it)
-            st_tip = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)}) if tip else None
+            st_tip = posed(sym, geo) if tip else None
             arm = self._carry_arm(geo, sol, st_tip)
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, q_sol[:3])
@@ -785,7 +786,7 @@ class ManipMixin:
             # onto the wall and off it again along its normal
             back = APPROACH * self.wall_normal(a[1])
             up = LIFT * self.wall_normal(a[1])
-        st_ik = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st_ik = posed(sym, geo)
         held_names = held.names if held else ()
         # a shorter back-off when the full one finds no IK
         offs = [frac * (up if fam == "place" or (tip and fam != "press") else back) for frac in (1.0, 0.5, 0.25)]
@@ -855,7 +856,7 @@ class ManipMixin:
             self.val.sync(geo, None)
             if self.val.free(q, geo.level_z):
                 return q
-            st_rest = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+            st_rest = posed(sym, geo)
             q = self.offset_config(st_rest, q_sol, geo.level_z, off, ())
             self.val.sync(geo, None)
             if q is not None and self.val.free(q, geo.level_z):

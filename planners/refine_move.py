@@ -11,7 +11,7 @@ from drake_scenes import robot_model as rm
 from planners.geo_state import GeoState
 from planners.motion import PlanStats
 from planners.paths import EdgeChecker
-from planners.refine_common import StepFailure, family, works_with_tip
+from planners.refine_common import StepFailure, family, works_with_tip, posed
 from tamp.plan import Step
 from tamp.state import State
 
@@ -93,9 +93,13 @@ class MoveMixin:
     def _same_pocket(self, sealed: StepFailure, target: np.ndarray) -> bool:
         """Whether `target` lies a straight drive from the goal of the sealed-off drive `sealed`."""
         geo, goal = sealed.drive
-        ec = EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        ec = self._drive_checker(geo)
         q = np.r_[np.asarray(target, dtype=float)[:3], geo.arm]
         return ec.state(q) and ec.edge(np.r_[np.asarray(goal, dtype=float)[:3], geo.arm], q)
+
+    def _drive_checker(self, geo: GeoState) -> EdgeChecker:
+        """Straight drives of the robot as it is in `geo` on the planner's world (2 cm steps)."""
+        return EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
 
     def _move_target(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState):
         """The base a move drives to (that of the manipulation it leads to, if any) and that IK solution."""
@@ -139,7 +143,7 @@ class MoveMixin:
     def _with_sealing_doors(self, f: StepFailure) -> StepFailure:
         """`f`, a drive's 'no path', naming the open doors that alone seal its goal off (blocked
         ('no_path', place, 'sealed', door...)): the search then keys the block on those doors."""
-        geo, target = getattr(f, "drive", (None, None))
+        geo, target = f.drive or (None, None)
         if geo is None or f.blocked[:1] != ("no_path",):
             return f
         doors = self._sealing_doors(geo, target)
@@ -173,7 +177,7 @@ class MoveMixin:
         # not the goal itself: a place's pre-pose reaches into the fridge, where the shut door is
         arm = geo.arm
         fwd = np.array([math.cos(goal[2]), math.sin(goal[2]), 0.0])
-        ec = EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        ec = self._drive_checker(geo)
         q_goal = np.r_[goal, arm]
         backs = []
         for d in SEAL_BACKOFFS:
@@ -208,7 +212,7 @@ class MoveMixin:
         # tool's tip solution is checked with its own posture by _solve_tip)
         if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
             return None
-        if tip and self._carry_arm(geo, sol, sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})) is None:
+        if tip and self._carry_arm(geo, sol, posed(sym, geo)) is None:
             return None   # the held tool fits there neither as carried nor raised above its spot
         return sol
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from drake_scenes.world import is_parked
 from planners.geo_state import GeoState
-from planners.refine_common import StepFailure
+from planners.refine_common import StepFailure, posed
 from tamp.actions.library import BY_NAME
 from tamp.footprint import Footprint
 from tamp.geometry_oracle import placement_pose
@@ -44,7 +44,7 @@ class PrintMixin:
             raise StepFailure(f"{step}: the robot stands {gap:.2f} m from {printer} (at most {PRINT_REACH} m)",
                               ("not_at", printer))
         # the action model's spot, from the state after the print (what stands on the printer now)
-        st = sym_after.replace(poses={**dict(sym_after.poses), **dict(geo.poses)})
+        st = posed(sym_after, geo)
         spot = placement_pose(st, obj, ON, printer)
         o = cat[obj]
         fp = Footprint(spot.x, spot.y, o.size[0] + PRINT_GAP, o.size[1] + PRINT_GAP, spot.yaw)

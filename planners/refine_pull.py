@@ -16,7 +16,7 @@ from drake_scenes import robot_model as rm
 from drake_scenes.collision import DEFAULT_INFLATE
 from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState
-from planners.refine_common import APPROACH, LIFT, OPERATE_SECONDS, StepFailure
+from planners.refine_common import APPROACH, LIFT, OPERATE_SECONDS, StepFailure, posed
 from planners.refine_worlds import pose_of
 from tamp.footprint import Footprint
 from tamp.plan import Step
@@ -40,7 +40,7 @@ class PullMixin:
         robot's chassis and free of the rest of the robot (real geometry). None when no spot is."""
         obj, support, floor = step.args[0], step.args[1], step.args[4]
         cat = self.scene.catalogue
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         p, o = st.poses[obj], cat[obj]
         fp = st.footprint(support)
         z = st.poses[floor].z + (cat[floor].size[2] if floor != "floor" else 0.0)
@@ -111,7 +111,7 @@ class PullMixin:
         """Whether the held stick at geo.q can start LIFT above its posture or back along the stick
         (`pull_back`), touching nothing on the real geometry (the arm stretched out full from a
         chair can do neither)."""
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         names = (obj,) + geo.grasp.names
         self.val.sync(geo, geo.grasp)
         for off in (np.array([0.0, 0.0, LIFT]), self.pull_back(geo, geo.q, obj)):

@@ -24,7 +24,7 @@ from drake_scenes.grasps import ToolTarget
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState
-from planners.refine_common import RAMP_PLACES, StepFailure
+from planners.refine_common import RAMP_PLACES, StepFailure, posed
 from tamp.plan import Step
 from tamp.footprint import Footprint
 from tamp.ramps import ASIDE_MARGIN, RAMP_BEHIND, RAMP_GAP, aside_spots, ramp_spots, ramp_zone
@@ -113,7 +113,7 @@ class ToolMixin:
         from tamp.scenes import support_surface
         obj, support = step.args[0], step.args[1]
         cat = self.scene.catalogue
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
                   for n in st.poses}
         rel = "in" if PLACES[step.action] == "in" else "on"
@@ -148,7 +148,7 @@ class ToolMixin:
         if g is None or g.name != step.args[0]:
             raise StepFailure(f"{step} needs {step.args[0]} in the hand", ("not_holding", step.args[0]))
         t0 = time.perf_counter()
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         world, ik = self.oracle.ik_world(st)
         lvl = self.oracle.level(st, sym.robot_on())
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
@@ -297,7 +297,7 @@ class ToolMixin:
             raise StepFailure(f"IK cannot bring the held {x} over {gen} from level {sym.robot_on()}", blocked)
         q_sol = np.r_[sol.base, sol.arm_q]
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         g = geo.grasp
         valid = self._valid(geo, g)
         pre = None
@@ -369,7 +369,7 @@ class ToolMixin:
         from tamp.geometry_oracle import placement_pose
         ramp, y, f = step.args
         blocked = ("cannot_drop", ramp, y)
-        st = sym_after.replace(poses={**dict(sym_after.poses), **dict(geo.poses)})
+        st = posed(sym_after, geo)
         try:
             first = placement_pose(st, ramp, "on", f, near=y)
         except (ValueError, KeyError, IndexError):
@@ -405,7 +405,7 @@ class ToolMixin:
         if not self.bounds.contains_base(q_b) or not self._valid(geo, None)(q_b):
             raise StepFailure(f"no room behind {ramp} to push it", blocked)
         # the gripper on the slope near the low end, pointing down
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         world, ik = self.oracle.ik_world(st)
         t0 = time.perf_counter()
         px, pz = -0.5 * l + RAMP_HOLD, h * RAMP_HOLD / l
@@ -452,7 +452,7 @@ class ToolMixin:
                 continue
             try:
                 s1, g1 = self.drive(geo, base, toward)
-                down = self.offset_config(st.replace(poses={**dict(st.poses), ramp: spot}), g1.q, g1.level_z,
+                down = self.offset_config(st.replace(poses={ramp: spot}), g1.q, g1.level_z,
                                           (0.0, 0.0, -(LIFT - gr.PLACE_LIFT)), (ramp,))
                 if down is None:
                     raise StepFailure(f"IK found no pose to set {ramp} down", blocked)
@@ -479,7 +479,7 @@ class ToolMixin:
         `r` with `o` gone (in the world as it is now) and of the robot's stand behind that spot."""
         o, ramp, f, upper = step.args
         blocked = ("cannot_drop", o, ramp)
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         ans = self.oracle.ramp_spot(st.without_bodies(o, riders=True), ramp, upper)
         if not ans.ok:
             raise StepFailure(f"no spot for {ramp} by {upper} even with {o} away", blocked)
@@ -492,7 +492,7 @@ class ToolMixin:
         from drake_scenes import robot_model as rm
         b, o, f = step.args
         blocked = ("cannot_drop", b, o)
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         ans = self.oracle.grasp(st.without_bodies(b, riders=True), o, f, None)
         if not ans.ok or ans.solution is None:
             raise StepFailure(f"no grasp for {o} from {f} even with {b} away", blocked)
@@ -507,7 +507,7 @@ class ToolMixin:
         """Take `step`'s first argument (standing on floor `step.args[2]`) as a push takes it and set it
         down at the first floor spot around it (`_aside_spots`) where it comes to rest off `zone`."""
         o, f = step.args[0], step.args[2]
-        st = sym.replace(poses={**dict(sym.poses), **dict(geo.poses)})
+        st = posed(sym, geo)
         spots = self._aside_spots(st, o, zone, away)
         segs, g1 = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
         cat = self.scene.catalogue
