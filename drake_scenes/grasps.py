@@ -347,6 +347,32 @@ def free_spots(obj: ObjectType, rect: Footprint, z: float, others: Sequence[Foot
     return out
 
 
+# m: a snug spot stands this far inside its support's edge and this far clear of its neighbours (the
+# planner inflates every object by 2 cm; the validator checks the real, uninflated geometry)
+SNUG_EDGE, SNUG_CLEARANCE = 0.005, 0.015
+
+
+def corner_spots(obj: ObjectType, rect: Footprint, z: float, others: Sequence[Footprint],
+                 edge: float = SNUG_EDGE, clearance: float = SNUG_CLEARANCE) -> list[Pose]:
+    """Poses with ``obj`` packed into a corner of ``rect`` (both turns), clear of ``others`` by
+    ``clearance``: where the free room is a strip barely wider than the object (a crate beside one in
+    the middle of the platform), a random spot almost never lands in it, a corner does."""
+    out: list[Pose] = []
+    l, w = obj.size[0], obj.size[1]
+    c, s = math.cos(rect.yaw), math.sin(rect.yaw)
+    for turn in (0.0, _HALF_PI):
+        ol, ow = (l, w) if turn == 0.0 else (w, l)
+        hx, hy = 0.5 * rect.l - 0.5 * ol - edge, 0.5 * rect.w - 0.5 * ow - edge
+        if hx < 0.0 or hy < 0.0:
+            continue
+        for dx, dy in ((-hx, -hy), (hx, -hy), (-hx, hy), (hx, hy)):
+            px, py = rect.x + c * dx - s * dy, rect.y + s * dx + c * dy
+            fp = Footprint(px, py, l + 2 * clearance, w + 2 * clearance, rect.yaw + turn)
+            if not any(fp.overlaps(o) for o in others):
+                out.append(Pose(px, py, z, rect.yaw + turn))
+    return out
+
+
 def fits_footprint(obj: ObjectType, rect: Footprint) -> bool:
     """Whether the object's footprint fits the rectangle in either orientation."""
     l, w = obj.size[0], obj.size[1]

@@ -35,7 +35,7 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-12"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
+CODE_VERSION = "reach-13"  # 13: snug corner spots where no spot has the usual room; 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
 #                            7: a climbable's base stays on the floor the climbable stands on; 8: rail grasps (ladder);
 #                            9: a wall place tries spots along the whole wall (nearest the object first);
 #                            10: ramp spots (ramp_spot); 11: a hand grasp must admit its approach;
@@ -492,7 +492,10 @@ class DrakeOracle:
                 rect, z = surf.rect, surf.z
             others = [state.footprint(n) for n in state.supported_by(support)
                       if n != obj and n in state.poses and cat[n].shape not in ("patch", "wall", "door", "switch")]
-            out.extend(gr.free_spots(o, rect, z, others, rng, count=3))
+            found = gr.free_spots(o, rect, z, others, rng, count=3)
+            # no room at the usual clearance: the snug corners (only then, so a fact that held
+            # before is answered as before)
+            out.extend(found or gr.corner_spots(o, rect, z, others))
         return out
 
     def _wall_targets(self, state: State, obj: str, wall: str) -> list[list[gr.ToolTarget]]:

@@ -2,8 +2,8 @@
 
 A heavy crate's pick requires nothing on it, so its grasp fact is asked with what is stacked on
 it taken away; a place onto furniture crowded by movable things holds once the robot can take
-them away, on the condition that it has (clear_first); a ladder on the lower floor does not
-lift the robot over the upper level.
+them away, on the condition that it has (clear_first), or at a snug corner beside a thing no pick
+can move; a ladder on the lower floor does not lift the robot over the upper level.
 """
 
 from __future__ import annotations
@@ -68,9 +68,12 @@ def test_a_ladder_on_the_lower_floor_does_not_raise_the_base_over_the_upper_leve
     assert not oracle.can_grasp(state, "crate_peach", "ladder", None)
 
 
-def test_a_place_beside_a_thing_no_pick_can_move_stays_false():
+def test_a_place_beside_a_thing_no_pick_can_move_stays_false(monkeypatch):
     # factory/8: peach fills the platform's middle (0.475 m strips left for a 0.45 m crate) and no
-    # level's IK grasps it there, so the spot it takes is never free
+    # level's IK grasps it there, so the spot it takes is never free. Without the snug corners
+    # (grasps.corner_spots, the last resort) no spot is free beside it:
+    from drake_scenes import grasps as gr
+    monkeypatch.setattr(gr, "corner_spots", lambda *a, **k: [])
     state, oracle, facts = _facts("factory", 8)
     atom = ("g_place_on", "crate_green", "platform", "upper_floor")
     assert not facts.holds(atom)
@@ -80,6 +83,13 @@ def test_a_place_beside_a_thing_no_pick_can_move_stays_false():
     assert oracle.inner.can_place(facts.without(state, ["crate_peach"]).replace(
         remove=[f for f in state.facts if f[0] == ON and f[1] == "crate_green"]),
         "crate_green", "on", "platform", "upper_floor")
+
+
+def test_a_snug_corner_beside_a_thing_no_pick_can_move_makes_the_place_hold():
+    # the same place with the corners: it holds as the scene stands (nothing to take away first)
+    state, oracle, facts = _facts("factory", 8)
+    atom = ("g_place_on", "crate_green", "platform", "upper_floor")
+    assert facts.holds(atom) and atom not in facts.clear_first
 
 
 def test_a_crowded_place_holds_once_a_movable_neighbour_is_gone_and_only_there():
