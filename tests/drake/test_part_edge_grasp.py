@@ -1,11 +1,14 @@
-"""A factory part's edge grasp: the pre-grasp and the retreat count the part (refine_manip).
+"""A factory part's grasp, and the pre-grasp and the retreat that count the part (refine_manip).
 
-A part (0.15 m square, wider than the fingers close around) is taken by an edge grasp, one finger in
-its body. factory/6: backed off 8 cm with the part ignored by IK, the tilted hand kept a fingertip in
-the part's top, no pre-grasp posture was free and the arm motion aimed at the grasp itself ('goal
-configuration is invalid'); the oracle's approach check counts the object, the refiner now does too
-(`_back_off`, a second pass). factory/4: the retreat after setting part_3 down ended with a finger
-in it ('the robot still touches something at the end'), at every base (`_retreat_pose`).
+The parts are 0.1 m cubes, taken between the fingers (13 cm apart) with 1.5 cm to spare on each side.
+They were 0.15 m square: wider than the fingers close around, taken by an edge grasp with one finger
+6 cm inside the part, which the validator let pass (it does not check the gripper against what it
+holds). The tests below come from then and still hold. factory/6: backed off 8 cm with the part ignored by IK, the
+tilted hand kept a fingertip in the part's top, no pre-grasp posture was free and the arm motion
+aimed at the grasp itself ('goal configuration is invalid'); the oracle's approach check counts the
+object, the refiner now does too (`_back_off`, a second pass). factory/4: the retreat after setting
+part_3 down ended with a finger in it ('the robot still touches something at the end'), at every
+base (`_retreat_pose`).
 """
 
 from __future__ import annotations
@@ -28,6 +31,28 @@ def _refine(number: int, steps):
     plan = Plan(tuple(Step(s[0], tuple(s[1:]), 0.0) for s in steps), scene.domain, scene.name, "")
     return refine_plan(scene, plan, None, seed=0, time_limit=150, oracle=DrakeOracle(scene), simplify=False,
                        validate=True)
+
+
+def test_a_part_is_held_between_the_fingers_not_through_it():
+    from drake_scenes.world import build_world
+    from tamp.scenes import initial_state
+
+    scene = load_scene("factory", 6)
+    state = initial_state(scene)
+    world = build_world(scene)
+    ctx = world.new_context()
+    insp = world.query_object(ctx).inspector()
+    for part in ("part_1", "part_2", "part_3"):
+        ans = DrakeOracle(scene).grasp(state, part, "floor")
+        assert ans.ok and ans.solution.target == "top", part
+        world.set_robot(ans.solution.q9, ans.solution.level_z, ctx)
+        ids = set(world.geometry_ids[part])
+        robot = set(world.robot_geometry_ids)
+        # a finger may rest against the part (the target's slack), not go into it (was 6 cm)
+        deep = [(insp.GetName(p.id_A), insp.GetName(p.id_B), p.depth)
+                for p in world.query_object(ctx).ComputePointPairPenetration()
+                if {p.id_A, p.id_B} & ids and {p.id_A, p.id_B} & robot and p.depth > 0.005]
+        assert deep == [], (part, deep)
 
 
 def test_middle_part_is_picked_from_the_row_factory_6():

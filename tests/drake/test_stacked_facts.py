@@ -93,18 +93,18 @@ def test_a_snug_corner_beside_a_thing_no_pick_can_move_makes_the_place_hold():
 
 
 def test_a_crowded_place_holds_once_a_movable_neighbour_is_gone_and_only_there():
-    # factory/5: the paper and the toolbox leave no 0.15 m spot on the assembly station
+    # factory/5: the paper and the toolbox leave no spot for the 0.49 x 0.38 m tray on the assembly station
     state, oracle, facts = _facts("factory", 5)
-    atom = ("g_place_on", "part_1", "assembly_station", "floor")
-    h = state.replace(remove=[f for f in state.facts if f[0] == ON and f[1] == "part_1"])
-    assert not oracle.inner.can_place(h, "part_1", "on", "assembly_station", "floor")
+    atom = ("g_place_on", "tray", "assembly_station", "floor")
+    h = state.replace(remove=[f for f in state.facts if f[0] == ON and f[1] == "tray"])
+    assert not oracle.inner.can_place(h, "tray", "on", "assembly_station", "floor")
     assert facts.holds(atom)
     need = facts.clear_first[atom]
     assert len(need) == 1 and next(iter(need)) in {(ON, "paper", "assembly_station"), (ON, "toolbox", "assembly_station")}
     model = ActionModel(state, oracle, lazy_geometry=True, statics=facts)
-    op = next(o for o in model.operators if o.name == "place_on" and o.args == ("part_1", "assembly_station", "floor"))
-    holding = frozenset(f for f in state.facts if f[0] not in (ROBOT_AT, ROBOT_ON) and f[1] != "part_1") | {
-        (HOLDING, "part_1"), (ROBOT_AT, "assembly_station"), (ROBOT_ON, "floor")}
+    op = next(o for o in model.operators if o.name == "place_on" and o.args == ("tray", "assembly_station", "floor"))
+    holding = frozenset(f for f in state.facts if f[0] not in (ROBOT_AT, ROBOT_ON) and f[1] != "tray") | {
+        (HOLDING, "tray"), (ROBOT_AT, "assembly_station"), (ROBOT_ON, "floor")}
     assert op not in model.applicable(holding)
     assert op in model.applicable(holding - need)
 

@@ -55,9 +55,9 @@ objects:
   nail:             {shape: cylinder, size: [0.02, 0.02, 0.06], properties: [movable, printable, drivable], words: [nail], color: [0.6, 0.6, 0.6]}
   board:            {shape: box, size: [0.04, 1.0, 0.7], properties: [movable, stickable, drillable], words: [board, panel, sign], color: [0.8, 0.7, 0.5]}
   paper:            {shape: box, size: [0.37, 0.51, 0.02], properties: [movable, surface, stickable], words: [paper, sheet of paper, poster], color: [0.98, 0.98, 0.95]}
-  part_1:           {shape: box, size: [0.15, 0.15, 0.1], properties: [movable, weldable, paintable], class: part, words: [first part], color: [0.6, 0.6, 0.7]}
-  part_2:           {shape: box, size: [0.15, 0.15, 0.1], properties: [movable, weldable, paintable], class: part, words: [second part], color: [0.6, 0.6, 0.7]}
-  part_3:           {shape: box, size: [0.15, 0.15, 0.1], properties: [movable, weldable, paintable], class: part, words: [third part], color: [0.6, 0.6, 0.7]}
+  part_1:           {shape: box, size: [0.1, 0.1, 0.1], properties: [movable, weldable, paintable], class: part, words: [first part], color: [0.6, 0.6, 0.7]}
+  part_2:           {shape: box, size: [0.1, 0.1, 0.1], properties: [movable, weldable, paintable], class: part, words: [second part], color: [0.6, 0.6, 0.7]}
+  part_3:           {shape: box, size: [0.1, 0.1, 0.1], properties: [movable, weldable, paintable], class: part, words: [third part], color: [0.6, 0.6, 0.7]}
   water:            {shape: patch, size: [1.0, 1.0, 0.005], properties: [cleanable], states: {dirty: true}, words: [water, spilled water, puddle], color: [0.4, 0.6, 0.95]}
   oil:              {shape: patch, size: [1.0, 1.0, 0.005], properties: [cleanable, oily], states: {dirty: true}, words: [oil, spilled oil, oil spill], color: [0.15, 0.12, 0.05]}
 
