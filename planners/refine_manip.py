@@ -579,9 +579,10 @@ class ManipMixin:
                 if near is not None:
                     found.sort(key=lambda p: math.hypot(p.x - near.x, p.y - near.y))
                 level_spots += found
-            # no room even at 2 cm: the snug corners (the oracle's last resort too)
-            out += level_spots or sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others),
-                                         key=lambda p: 0.0 if near is None else math.hypot(p.x - near.x, p.y - near.y))
+            # then the snug corners (the oracle's last resort too): on a crowded top the random
+            # spots are few, and where none is reached a corner may be
+            out += level_spots + sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others),
+                                        key=lambda p: 0.0 if near is None else math.hypot(p.x - near.x, p.y - near.y))
         return out
 
     def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:

@@ -4,6 +4,8 @@ factory/8: crate_peach stands in the middle of the 1.4 x 1.5 m platform, out of 
 every level, so it cannot be moved aside. The strips beside it are 0.475 m wide for 0.45 m crates:
 no spot has the usual clearance (3 cm to the oracle, 2 cm to the refiner), and a random spot almost
 never lands in the 5 mm of room there is. The corners (grasps.corner_spots) take both other crates.
+The refiner also tries the corners after the random free spots (factory/5: a part onto a crowded
+assembly station, where the fingers reach neither of the two random spots).
 """
 
 from __future__ import annotations
@@ -100,3 +102,41 @@ def test_all_crates_end_on_the_platform_in_a_validated_plan():
         assert rect.contains(fp) and final[c].z == pytest.approx(z), c
     names = sorted(fps)
     assert all(not fps[a].overlaps(fps[b]) for i, a in enumerate(names) for b in names[i + 1:])
+
+
+# the first 25 steps of the search's first proposal for factory/5 assemble_parts: part_2 goes onto the
+# assembly station beside the paper, the toolbox, part_1 and the welder
+FACTORY_5_PARTS = (
+    ("move_to", "table", "floor"), ("pick_from", "welder", "table", "floor"), ("move_to_object", "ramp", "floor"),
+    ("drop", "welder", "ramp", "floor"), ("place_ramp", "ramp", "floor", "upper_floor"),
+    ("drive_up", "ramp", "floor", "upper_floor"), ("move_to", "worktable", "upper_floor"),
+    ("pick_from", "part_1", "worktable", "upper_floor"), ("move_to_ramp_top", "ramp", "upper_floor"),
+    ("drive_down_holding", "ramp", "floor", "upper_floor", "part_1"), ("move_to", "assembly_station", "floor"),
+    ("place_on", "part_1", "assembly_station", "floor"), ("move_to_object", "welder", "floor"),
+    ("pick_up", "welder", "floor"), ("move_to", "assembly_station", "floor"),
+    ("weld", "part_1", "assembly_station", "floor", "welder"), ("place_on", "welder", "assembly_station", "floor"),
+    ("move_to_object", "ramp", "floor"), ("drive_up", "ramp", "floor", "upper_floor"),
+    ("move_to", "worktable", "upper_floor"), ("pick_from", "part_2", "worktable", "upper_floor"),
+    ("move_to_ramp_top", "ramp", "upper_floor"), ("drive_down_holding", "ramp", "floor", "upper_floor", "part_2"),
+    ("move_to", "assembly_station", "floor"), ("place_on", "part_2", "assembly_station", "floor"),
+)
+
+
+@pytest.mark.slow
+def test_on_a_crowded_station_a_part_goes_into_a_corner_where_no_random_spot_is_reached():
+    # the random sampler finds two free spots there, and the fingers (1.5 cm beside the part on two
+    # sides) reach neither; before the corners this proposal failed at step 25 and the search took
+    # five more (66 actions instead of 50)
+    from planners.motion_plan import RefinedPlan
+    from planners.refine import refine_plan
+    from tamp.plan import Plan, Step
+
+    scene = load_scene("factory", 5)
+    plan = Plan(tuple(Step(s[0], tuple(s[1:]), 0.0) for s in FACTORY_5_PARTS), scene.domain, scene.name, "")
+    r = refine_plan(scene, plan, None, seed=0, time_limit=150, oracle=DrakeOracle(scene), simplify=False,
+                    validate=True)
+    assert isinstance(r, RefinedPlan), str(r)
+    p, st = r.steps[-1].after.poses["part_2"], initial_state(scene).poses["assembly_station"]
+    station, part = scene.catalogue["assembly_station"], scene.catalogue["part_2"]
+    corner = (0.5 * (station.size[0] - part.size[0]) - gr.SNUG_EDGE, 0.5 * (station.size[1] - part.size[1]) - gr.SNUG_EDGE)
+    assert abs(abs(p.x - st.x) - corner[0]) < 1e-6 and abs(abs(p.y - st.y) - corner[1]) < 1e-6
