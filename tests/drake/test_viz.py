@@ -70,3 +70,25 @@ def test_page_renders_the_scene(tmp_path):
     blank = _screenshot(empty, tmp_path / "empty.png", tmp_path)
     by = (blank[..., 0] > 180) & (blank[..., 1] > 120) & (blank[..., 2] < 90)
     assert by.sum() < yellow.sum() / 3
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium)")
+def test_the_plan_replay_page_of_make_demo_renders(tmp_path):
+    """`make demo`'s plan (home/1, switch off the light) written as an animated replay: Chromium draws
+    the robot and the room, not a blank page."""
+    from planners.tamp_search import plan_tamp
+    from tamp.cli.plan import write_replay_html
+    from tamp.goal_parser import goal_from_key
+    from tamp.scenes import initial_state
+
+    scene = load_scene("home", 1)
+    res = plan_tamp(scene, goal_from_key("home", "light_off", initial_state(scene)), seed=0, time_limit=120,
+                    fast_facts=True)
+    assert res.solved, res.reason
+    page = write_replay_html(scene, res.refined, tmp_path / "demo.html")
+    img = _screenshot(page, tmp_path / "demo.png", tmp_path)
+    assert img.std() > 20.0
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    assert ((r > 180) & (g > 120) & (b < 90)).sum() > 50          # the robot's chassis
+    assert ((b > 90) & (r < 90) & (g < 100)).sum() > 200          # the couch
