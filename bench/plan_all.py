@@ -70,7 +70,7 @@ def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: flo
     from tamp.goal_parser import goal_from_key
     from tamp.scenes import initial_state, load_scene
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rec = {"domain": domain, "scene": number, "goal": goal_id, "seed": seed, "time_limit": time_limit,
            "mode": "fast-facts" if fast_facts else ("drake-guided" if guided else "drake")}
     try:
@@ -88,9 +88,31 @@ def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: flo
     except Exception as e:  # noqa: BLE001 - one pair's crash is a recorded failure, not the end of the run
         rec.update(solved=False, reason=f"crash: {type(e).__name__}: {e}", stats={})
     rec["planning_s"] = round(time.perf_counter() - t0, 3)
+    # CPU time of this process: wall time less the time it waited for a CPU (another process or the
+    # host), so runs on a loaded machine can be compared on it
+    rec["cpu_s"] = round(time.process_time() - c0, 3)
     rec["peak_mb"] = round(_peak_mb(), 1)
     rec["pid"] = os.getpid()
     return rec
+
+
+def _cpu_ticks() -> list[int] | None:
+    """The machine's CPU time counters (Linux /proc/stat: user, nice, system, idle, iowait, irq,
+    softirq, steal), or None where there is none."""
+    try:
+        with open("/proc/stat") as f:
+            return [int(v) for v in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+
+
+def _steal(before: list[int] | None, after: list[int] | None) -> float | None:
+    """The share of this machine's CPU time that its host gave to others between two readings
+    (a virtual machine's steal time: it slows every planner alike, so runs differ by it)."""
+    if before is None or after is None or len(before) < 8 or len(after) < 8:
+        return None
+    d = [b - a for a, b in zip(before, after)]
+    return round(d[7] / sum(d), 4) if sum(d) > 0 else None
 
 
 def _plan_args(args: tuple) -> dict:
@@ -154,8 +176,12 @@ def summarise(recs: list[dict]) -> dict:
                          "paper_actions": PAPER_ACTIONS.get(d)})
     failed = [{"pair": f"{r['domain']}/{r['scene']} {r['goal']}", "reason": r.get("reason", "")}
               for r in recs if not r.get("solved")]
+    cpu = [r["cpu_s"] for r in recs if "cpu_s" in r]
     return {"pairs": len(recs), "solved": len(solved),
             "median_planning_s": round(statistics.median(times), 3) if times else None,
+            "median_cpu_s": round(statistics.median(cpu), 3) if cpu else None,
+            "cpu_share": round(sum(cpu) / max(sum(r["planning_s"] for r in recs if "cpu_s" in r), 1e-9), 3)
+            if cpu else None,
             "max_planning_s": round(max(times), 3) if times else None,
             "peak_mb": round(max((r.get("peak_mb", 0.0) for r in recs), default=0.0), 1),
             "time_split_s": split, "in_failed_refinements_s": failed_refine, "per_goal": per_goal, "failed": failed,
@@ -171,6 +197,11 @@ def print_summary(s: dict, console) -> None:
         console.print(f"planning time: median {s['median_planning_s']:.2f} s (target <= {TARGETS['median_s']:g}), "
                       f"max {s['max_planning_s']:.2f} s (target <= {TARGETS['max_s']:g}); "
                       f"peak memory of a planning process {s['peak_mb']:.0f} MB (target <= {TARGETS['peak_mb']:.0f})")
+        if s.get("median_cpu_s") is not None:
+            console.print(f"CPU time: median {s['median_cpu_s']:.2f} s per pair; the planners were on a CPU "
+                          f"{100 * s['cpu_share']:.0f}% of their wall time"
+                          + (f"; the host took {100 * s['steal']:.1f}% of this machine's CPU time (steal)"
+                             if s.get("steal") is not None else ""))
         tot = sum(s["time_split_s"].values()) or 1.0
         console.print("time split: " + ", ".join(f"{k[:-2]} {v:.1f} s ({100 * v / tot:.0f}%)"
                                                  for k, v in s["time_split_s"].items())
@@ -236,6 +267,7 @@ def main(argv: list[str] | None = None) -> int:
         console.print(f"{len(todo_all)} pairs selected, {len(todo_all) - len(todo)} already in {a.out}, "
                       f"{len(todo)} to plan ({mode}, {a.time_limit:g} s each, {a.workers} worker(s))")
         cols = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+        cpu0 = _cpu_ticks()
         with Progress(*cols, console=console) as prog:
             task = prog.add_task("planning", total=len(todo))
             args = lambda p: (p[0], p[1], p[2], a.seed, a.time_limit, a.fast_facts, a.guided)  # noqa: E731
@@ -262,6 +294,8 @@ def main(argv: list[str] | None = None) -> int:
                         record(rec)
     recs = [done[p] for p in todo_all if p in done]
     s = summarise(recs)
+    if not a.summary_only and todo:
+        s["steal"] = _steal(cpu0, _cpu_ticks())
     print_summary(s, console)
     summary_path = a.out.with_suffix(".summary.json")
     tmp = summary_path.with_name(summary_path.name + ".tmp")

@@ -35,11 +35,12 @@ from tamp.scenes import Scene, support_surface
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
-CODE_VERSION = "reach-13"  # 13: snug corner spots where no spot has the usual room; 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
+CODE_VERSION = "reach-13"  # 2: stage-2 repairs budgeted (ik.MAX_REPAIRS); 3: FACT_ITERATIONS; 5: 8 repairs; 6: all arm seeds again;
 #                            7: a climbable's base stays on the floor the climbable stands on; 8: rail grasps (ladder);
 #                            9: a wall place tries spots along the whole wall (nearest the object first);
 #                            10: ramp spots (ramp_spot); 11: a hand grasp must admit its approach;
 #                            12: a slab no centred grasp takes is pinched against one finger (board by a wall)
+#                            13: snug corner spots where no spot has the usual room (a crate beside one mid-platform)
 _SOURCES = ("grasps.py", "ik.py", "reach.py", "robot_model.py", "world.py", "shapes.py")
 STICK_RADIUS = 0.015
 MAX_GRIP = 0.75  # widest footprint side held (a tray by its rim, with the fingers across it)

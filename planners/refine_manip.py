@@ -573,16 +573,15 @@ class ManipMixin:
             others = self._resting_footprints(st, geo, obj, surf.z, support)
             # wide gaps first: the fingers open beside the object and the planner's copy of
             # every object is inflated (2 cm each), so a snug spot is seldom reachable
-            level_spots = []
             for gap in (0.14, 0.04):
                 found = gr.free_spots(cat[obj], surf.rect, surf.z, others, rng, count=12, gap=gap)
                 if near is not None:
                     found.sort(key=lambda p: math.hypot(p.x - near.x, p.y - near.y))
-                level_spots += found
+                out += found
             # then the snug corners (the oracle's last resort too): on a crowded top the random
             # spots are few, and where none is reached a corner may be
-            out += level_spots + sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others),
-                                        key=lambda p: 0.0 if near is None else math.hypot(p.x - near.x, p.y - near.y))
+            out += sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others),
+                          key=lambda p: 0.0 if near is None else math.hypot(p.x - near.x, p.y - near.y))
         return out
 
     def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
