@@ -562,6 +562,7 @@ class ManipMixin:
         kind = "in" if relation != ON else "on"
         levels = list(range(len(s.levels))) if kind == "in" and len(s.levels) > 1 else [None]
         rng = np.random.default_rng(self.seed + 11)
+        nearest = lambda p: 0.0 if near is None else math.hypot(p.x - near.x, p.y - near.y)  # noqa: E731
         out: list[Pose] = []
         for lv in levels:
             try:
@@ -574,14 +575,10 @@ class ManipMixin:
             # wide gaps first: the fingers open beside the object and the planner's copy of
             # every object is inflated (2 cm each), so a snug spot is seldom reachable
             for gap in (0.14, 0.04):
-                found = gr.free_spots(cat[obj], surf.rect, surf.z, others, rng, count=12, gap=gap)
-                if near is not None:
-                    found.sort(key=lambda p: math.hypot(p.x - near.x, p.y - near.y))
-                out += found
+                out += sorted(gr.free_spots(cat[obj], surf.rect, surf.z, others, rng, count=12, gap=gap), key=nearest)
             # then the snug corners (the oracle's last resort too): on a crowded top the random
             # spots are few, and where none is reached a corner may be
-            out += sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others),
-                          key=lambda p: 0.0 if near is None else math.hypot(p.x - near.x, p.y - near.y))
+            out += sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others), key=nearest)
         return out
 
     def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
@@ -851,18 +848,17 @@ class ManipMixin:
         """The hand backed off what it let go (`names`) by the first of `offsets` IK reaches, solved
         again counting it where it rests when that pose touches something on the real geometry."""
         first = None
+        st_rest = posed(sym, geo)
+        self.val.sync(geo, None)      # (offset IK leaves the real-geometry checker as it is)
         for off in offsets:
             q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
             if q is None:
                 continue
             if first is None:
                 first = q
-            self.val.sync(geo, None)
             if self.val.free(q, geo.level_z):
                 return q
-            st_rest = posed(sym, geo)
             q = self.offset_config(st_rest, q_sol, geo.level_z, off, ())
-            self.val.sync(geo, None)
             if q is not None and self.val.free(q, geo.level_z):
                 return q
         return first

@@ -59,6 +59,7 @@ class PullMixin:
         others = [st.footprint(n) for n in st.poses if n in cat and n not in skip
                   and cat[n].shape not in ("floor", "patch", "switch")
                   and st.poses[n].z < z + 0.05 and (cat[n].fixed or abs(st.poses[n].z - z) < 0.03)]
+        X_old_inv = pose_to_transform(p).inverse()
         b = geo.base
         others.append(Footprint(b[0], b[1], rm.BASE_FOOTPRINT[0] + 2.0 * CHASSIS_GAP,
                                 rm.BASE_FOOTPRINT[1] + 2.0 * CHASSIS_GAP, b[2]))
@@ -71,7 +72,6 @@ class PullMixin:
                 if any(Footprint(spot.x, spot.y, o.size[0] + 0.03, o.size[1] + 0.03, spot.yaw).overlaps(f)
                        for f in others):
                     continue
-                X_old_inv = pose_to_transform(p).inverse()
                 moved = {obj: spot}
                 for r in riders:
                     moved[r] = pose_of(pose_to_transform(spot) @ X_old_inv @ pose_to_transform(geo.poses[r]))

@@ -65,9 +65,6 @@ class ValidationSync:
         self._ignored: tuple[str, ...] = ()
         self._robot_bodies = [self.vc.plant.get_body(b) for b in
                               self.vc.plant.GetBodyIndices(self.vc.world.robot.model_instance)]
-        # ignoring bodies sets one whole matrix on top of the checker's nominal one (one call:
-        # each SetCollisionFilteredBetween costs ~20 ms as every context is updated)
-        self._base_filter = self.vc.nominal_filter
         self._claim()
 
     def _claim(self) -> None:
@@ -128,8 +125,10 @@ class ValidationSync:
             self._ignored = filtered
 
     def _filter(self, names: Sequence[str]) -> None:
-        """Filter the robot against the bodies of `names` (and only those) on top of the base filters."""
-        m = self._base_filter.copy()
+        """Filter the robot against the bodies of `names` (and only those) on top of the checker's
+        nominal filters: one whole matrix in one call (each SetCollisionFilteredBetween costs ~20 ms,
+        as every context is updated)."""
+        m = self.vc.nominal_filter.copy()
         for n in names:
             for b in self._bodies(n):
                 for rb in self._robot_bodies:

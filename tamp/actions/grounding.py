@@ -113,7 +113,7 @@ def _bindings(schema: Schema, full: _Facts, delta: _Facts | None, statics: _Stat
               lazy: bool = False) -> Iterator[tuple[dict[str, str], frozenset[Fact]]]:
     """Parameter bindings; with `delta`, only those using at least one fact from it. With `lazy`,
     geometric statics not answered yet are assumed to hold: each binding comes with those it
-    assumed (`pending_geometry`; empty without `lazy`)."""
+    assumed (the operator's pending geometry; empty without `lazy`)."""
     conds = [(True, a[0], a[1:]) for a in schema.pre] + [(False, a[0], a[1:]) for a in schema.static
                                                          if a[0] not in GEOMETRIC]
     geo = [a for a in schema.static if a[0] in GEOMETRIC]
@@ -181,11 +181,6 @@ def make_operator(schema: Schema, binding: dict[str, str]) -> Operator | None:
     return _make(schema, binding)
 
 
-def pending_geometry(schema: Schema, b: dict[str, str], st: StaticFacts) -> frozenset[Fact]:
-    """The geometric statics of `schema` under `b` that `st` has not answered yet."""
-    return frozenset(a for a in (_subst(g, b) for g in schema.static if g[0] in GEOMETRIC) if st.known(a) is None)
-
-
 def geometric_atoms(op: Operator) -> frozenset[Fact]:
     """Every geometric static of a grounded operator (asked or not)."""
     return frozenset(_subst(g, op.binding) for g in op.schema.static if g[0] in GEOMETRIC)
@@ -242,4 +237,4 @@ def ground(facts: Iterable[Fact], schemas: Iterable[Schema], st: StaticFacts,
     return ops, full.all
 
 
-__all__ = ["Operator", "ground", "matches", "pending_geometry", "geometric_atoms", "HAND"]
+__all__ = ["Operator", "ground", "matches", "geometric_atoms", "HAND"]

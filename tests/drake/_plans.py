@@ -34,3 +34,14 @@ def bfs_plan(domain: str, number: int, goal_name: str, objects: list[str], depth
 
 def as_plan(scene, steps) -> Plan:
     return Plan(tuple(steps), scene.domain, scene.name, "")
+
+
+def refine_steps(scene, steps, time_limit: float = 150.0):
+    """`steps` ((action, *args) tuples) refined in `scene` at seed 0 against the Drake oracle and
+    validated, not simplified: the RefinedPlan, or the failure the refiner returns."""
+    from planners.refine import refine_plan
+    from tamp.plan import Step
+
+    plan = as_plan(scene, [Step(s[0], tuple(s[1:]), 0.0) for s in steps])
+    return refine_plan(scene, plan, None, seed=0, time_limit=time_limit, oracle=DrakeOracle(scene), simplify=False,
+                       validate=True)

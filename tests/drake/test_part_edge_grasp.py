@@ -17,20 +17,16 @@ import pytest
 
 pytest.importorskip("pydrake")
 
+from _plans import refine_steps  # tests/drake is on sys.path (rootdir-relative import mode)
 from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
-from planners.refine import refine_plan
-from tamp.plan import Plan, Step
 from tamp.scenes import load_scene
 
 pytestmark = pytest.mark.drake
 
 
 def _refine(number: int, steps):
-    scene = load_scene("factory", number)
-    plan = Plan(tuple(Step(s[0], tuple(s[1:]), 0.0) for s in steps), scene.domain, scene.name, "")
-    return refine_plan(scene, plan, None, seed=0, time_limit=150, oracle=DrakeOracle(scene), simplify=False,
-                       validate=True)
+    return refine_steps(load_scene("factory", number), steps)
 
 
 def test_a_part_is_held_between_the_fingers_not_through_it():

@@ -127,14 +127,11 @@ def test_on_a_crowded_station_a_part_goes_into_a_corner_where_no_random_spot_is_
     # the random sampler finds two free spots there, and the fingers (1.5 cm beside the part on two
     # sides) reach neither; before the corners this proposal failed at step 25 and the search took
     # five more (66 actions instead of 50)
+    from _plans import refine_steps  # tests/drake is on sys.path (rootdir-relative import mode)
     from planners.motion_plan import RefinedPlan
-    from planners.refine import refine_plan
-    from tamp.plan import Plan, Step
 
     scene = load_scene("factory", 5)
-    plan = Plan(tuple(Step(s[0], tuple(s[1:]), 0.0) for s in FACTORY_5_PARTS), scene.domain, scene.name, "")
-    r = refine_plan(scene, plan, None, seed=0, time_limit=150, oracle=DrakeOracle(scene), simplify=False,
-                    validate=True)
+    r = refine_steps(scene, FACTORY_5_PARTS)
     assert isinstance(r, RefinedPlan), str(r)
     p, st = r.steps[-1].after.poses["part_2"], initial_state(scene).poses["assembly_station"]
     station, part = scene.catalogue["assembly_station"], scene.catalogue["part_2"]
