@@ -347,6 +347,34 @@ def _check_floor_overlaps(cat: Catalogue, poses: dict[str, Pose], supports, fnam
                 raise SceneError(fname, b, f"footprint on the {lvl.replace('_', ' ')} overlaps {a}")
 
 
+def without_objects(scene: Scene, names) -> Scene:
+    """The scene with the movable objects `names` taken out (listed as absent), for augmentation and
+    GenTest: nothing may rest on or in a removed object, and fixed furniture cannot be removed."""
+    import dataclasses
+
+    names = tuple(dict.fromkeys(names))
+    if not names:
+        return scene
+    cat = scene.catalogue
+    for n in names:
+        if n not in scene.poses:
+            raise SceneError(scene.path, n, "cannot be removed: not in this scene"
+                             + suggest(n, list(scene.poses)))
+        if cat[n].fixed:
+            raise SceneError(scene.path, n, "cannot be removed: fixed furniture; only movable objects")
+        on_it = sorted(o for o, (_, sup, _) in scene.supports.items() if sup == n and o not in names)
+        if on_it:
+            raise SceneError(scene.path, n, f"cannot be removed: {', '.join(on_it)} rest(s) on or in it")
+    gone = set(names)
+    return dataclasses.replace(
+        scene,
+        poses={k: v for k, v in scene.poses.items() if k not in gone},
+        supports={k: v for k, v in scene.supports.items() if k not in gone},
+        states={k: v for k, v in scene.states.items() if k not in gone},
+        absent=tuple(scene.absent) + tuple(n for n in names if n not in scene.absent),
+        heights={k: v for k, v in scene.heights.items() if k not in gone})
+
+
 def initial_state(scene: Scene) -> State:
     """The symbolic state a scene starts in."""
     cat = scene.catalogue
