@@ -400,7 +400,8 @@ def _unreachable_reason(model, goal: Goal, state) -> str:
 def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60.0, method: str = "wastar",
               fast_facts: bool = False, max_replans: int = 60, node_budget: int = 200_000,
               oracle=None, cache=None, final_simplify: bool = True, lazy_geometry: bool = True,
-              guided: bool = False, started: float | None = None) -> TampResult:
+              guided: bool = False, started: float | None = None,
+              exclude: Iterable[str] = ()) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
 
     The limit counts from `started` (a `time.perf_counter()` reading: a caller that loads the scene
@@ -412,6 +413,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     default) a geometric fact is asked only when the search reaches an operator needing it;
     with `guided` (Drake facts only) the search first proposes over the metric
     stand-in's operators and Drake checks each proposal's facts (falling back to every operator).
+    `exclude`: objects the plan may not act on (tools kept out of a tool-table cell or a guided
+    object set); they stay in the world as obstacles.
     """
     if method not in SEARCH_METHODS:
         raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
@@ -457,9 +460,9 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         if guide:
             from tamp.actions.statics import StaticFacts
             drake_facts = StaticFacts(state, timed)
-            base = ActionModel(state, MetricFactTable(scene.catalogue))
+            base = ActionModel(state, MetricFactTable(scene.catalogue), exclude=exclude)
         else:
-            base = ActionModel(state, timed, lazy_geometry=lazy_geometry)
+            base = ActionModel(state, timed, lazy_geometry=lazy_geometry, exclude=exclude)
     except OutOfTime:
         stats.ground_s = time.perf_counter() - tg - timed.seconds
         return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while grounding the "
@@ -500,7 +503,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             stats.guide_fallback = True
             tg = time.perf_counter()
             q0 = timed.seconds
-            base = ActionModel(state, timed, lazy_geometry=True, statics=drake_facts)
+            base = ActionModel(state, timed, lazy_geometry=True, statics=drake_facts, exclude=exclude)
             stats.ground_s += time.perf_counter() - tg - (timed.seconds - q0)
             stats.operators = len(base.operators)
             continue

@@ -36,7 +36,8 @@ class ActionModel:
 
     def __init__(self, state: State, oracle: GeometricOracle | None = None,
                  objects: Iterable[str] | None = None, schemas: Sequence[Schema] = SCHEMAS,
-                 lazy_geometry: bool = False, statics: StaticFacts | None = None, cache_grounding: bool = True):
+                 lazy_geometry: bool = False, statics: StaticFacts | None = None, cache_grounding: bool = True,
+                 exclude: Iterable[str] = ()):
         if state.catalogue is None:
             raise TampError("the action model needs a state with its catalogue (use tamp.scenes.initial_state)")
         self.initial = state
@@ -55,6 +56,12 @@ class ActionModel:
             self.operators, self.reachable = ground_lazily_cached(state.facts, schemas, self.statics)
         else:
             self.operators, self.reachable = ground(state.facts, schemas, self.statics, keep, lazy_geometry)
+        # objects kept out (tools a plan may not use) stay in the world as obstacles and are never
+        # acted on: no operator names them. Filtering the full grounding keeps its disk cache; an
+        # operator left in whose conditions only an excluded object could make true is never applicable.
+        self.excluded = frozenset(exclude)
+        if self.excluded:
+            self.operators = [o for o in self.operators if self.excluded.isdisjoint(o.args)]
         self.dead: set[int] = set()        # ids of operators whose geometric facts failed
         self._by_key: dict[tuple[str | None, str | None], list[Operator]] = defaultdict(list)
         for op in self.operators:

@@ -9,6 +9,7 @@ from tamp.cli import info  # noqa: F401  (domains, scenes, goals)
 from tamp.cli import show  # noqa: F401  (show, demo)
 from tamp.cli import viz  # noqa: F401  (viz)
 from tamp.cli import plan  # noqa: F401  (plan, replay; loads symbolic: pddl, plan --symbolic)
+from tamp.cli import collect  # noqa: F401  (collect, data summary)
 
 __all__ = ["app"]
 

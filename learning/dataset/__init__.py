@@ -1,0 +1,1 @@
+"""Plan collection in Drake: tool tables, the data set's records, labels and augmentation."""

@@ -1,0 +1,100 @@
+"""`tamp collect` (tool tables and plans collected in Drake) and `tamp data summary`.
+
+The data set's files are documented in docs/dataset_schema.md; the work is done by
+learning/dataset (imported inside the commands, so `tamp --help` stays fast).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from tamp.cli.app import app
+from tamp.cli.console import console
+from tamp.errors import TampError
+
+data_app = typer.Typer(help="Inspect collected data sets.", no_args_is_help=True)
+app.add_typer(data_app, name="data")
+
+
+def _ints(text: str | None, option: str) -> list[int] | None:
+    if not text:
+        return None
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise TampError(f"{option} takes scene numbers separated by commas, e.g. {option} 1,2,5; got {text!r}") from None
+
+
+@app.command()
+def collect(
+    domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
+    out: Path = typer.Option(None, "--out", help="data folder (default data/plans/<domain>)"),
+    workers: int = typer.Option(1, "--workers", "-w", min=1, help="worker processes (a dask LocalCluster on loopback)"),
+    scheduler: str = typer.Option(None, "--scheduler", help="address of an existing dask scheduler, e.g. tcp://HOST:8786"),
+    resume: bool = typer.Option(False, "--resume", help="continue an interrupted run in the same folder"),
+    scenes: str = typer.Option(None, "--scenes", help="scene numbers, e.g. 1,2 (default: all)"),
+    goals: str = typer.Option(None, "--goals", help="goal ids separated by commas (default: all 8)"),
+    scene_file: Path = typer.Option(None, "--scene-file", help="one scene of your own (with --goal)"),
+    goal: str = typer.Option(None, "--goal", "-g", help="with --scene-file: a goal id or text"),
+    time_limit: float = typer.Option(40.0, "--time-limit", min=1.0, help="seconds per tool-table cell"),
+    seed: int = typer.Option(0, "--seed", help="motion-planning seed"),
+) -> None:
+    """Plan the tool table of (goal, scene) pairs in Drake and store every validated plan."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from learning.dataset.collect import Job, check_resume, jobs_for, run
+    from learning.dataset.table import CollectSettings
+
+    if scene_file is not None:
+        from tamp.scenes import load_scene_file
+
+        if not goal:
+            raise TampError("--scene-file needs --goal (a goal id such as milk_in_fridge, or a goal text)")
+        if scenes or goals:
+            raise TampError("give either --scene-file with --goal, or --scenes/--goals, not both")
+        sc = load_scene_file(scene_file)
+        if domain is not None and domain != sc.domain:
+            raise TampError(f"--domain {domain} but {scene_file} is a {sc.domain} scene")
+        domain = sc.domain
+        jobs = [Job(domain, sc.number, goal, str(scene_file.resolve()))]
+    else:
+        if goal:
+            raise TampError("--goal goes with --scene-file; for shipped scenes use --goals id,id")
+        if domain is None:
+            raise TampError("give --domain home or --domain factory (or --scene-file PATH --goal ...)")
+        jobs = jobs_for(domain, _ints(scenes, "--scenes"), goals.split(",") if goals else None)
+    folder = out if out is not None else Path("data/plans") / domain
+    settings = CollectSettings(time_limit=time_limit, seed=seed)
+    check_resume(folder, jobs, resume)       # bad folders fail before any work or progress bar
+    found = {"plans": 0, "planned": 0}
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TextColumn("{task.fields[plans]} plans"), TextColumn("{task.fields[rate]}"),
+                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                  console=console(), transient=False) as bar:
+        task = bar.add_task(f"{domain} pairs", total=len(jobs), plans=0, rate="")
+
+        def on_pair(job, recs, done, total):
+            found["plans"] += sum(r["kind"] == "plan" for r in recs)
+            el = bar.tasks[0].elapsed or 0.0
+            rate = f"{found['plans'] / el * 3600:.0f} plans/h" if el > 1 and found["plans"] else ""
+            bar.update(task, completed=done, plans=found["plans"], rate=rate)
+            if job is not None:
+                bar.console.print(f"{job.id}: " + ", ".join(
+                    f"{r['cell']} {r['execution_time']:.1f} s" if r["status"] == "planned" else f"{r['cell']} ({r['failure']})"
+                    for r in recs if r["kind"] == "cell"))
+
+        ds = run(folder, jobs, settings, resume=resume, workers=workers, scheduler=scheduler, on_pair=on_pair)
+    console().print(f"{folder}: {len(ds.pairs)} pairs, {len(ds.cells)} tool-table cells, {len(ds.plans)} plans")
+
+
+@data_app.command("summary")
+def summary(
+    folder: Path = typer.Argument(Path("data/plans"), help="a data folder, or a folder of domain folders"),
+    plot: Path = typer.Option(None, "--plot", help="write a PNG of execution times per goal and tool"),
+) -> None:
+    """Counts, tools per goal and execution times of collected data sets."""
+    from learning.dataset.summary import summarise
+
+    summarise(folder, console(), plot)
