@@ -47,6 +47,11 @@ FINISH_MARGIN_S = 0.5       # kept at the end for returning: freeing a large sea
 # an IK fact question takes up to ~0.75 s on a cold factory scene; the searches that ended past the limit
 # had started one just before it (bench/plan_all.py: 7 pairs 0.03-0.50 s over)
 QUESTION_MARGIN_S = 0.75
+ANYTIME_WEIGHTS = (3.0, 2.0, 1.5, 1.0)   # LAMA-like: the first search's weight, then lower ones
+# expansions an improving search may take: the bound prunes on g only (h_FF is not admissible), so
+# a low-weight search under a tight bound can expand tens of thousands of states at ~2 ms each
+# (home/1 milk_in_fridge with the stool: 22k in 42 s at weight 1.5); past this the best plan stands
+ANYTIME_NODES = 2000
 
 
 # ------------------------------------------------------------------------------- statistics
@@ -86,6 +91,11 @@ class TampStats:
     simplify_s: float = 0.0          # the accepted plan's paths shortcut in place
     total_s: float = 0.0
     simplified: bool = False
+    anytime: bool = False            # searched on after the first validated plan (lower weights, a cost bound)
+    plans_accepted: int = 0          # validated plans found (the best one is returned)
+    anytime_searches: int = 0        # searches after the first validated plan
+    first_s: float = 0.0             # wall time to the first validated plan
+    first_duration: float = 0.0      # its execution time (s); the returned plan's is the RefinedPlan's
     failures: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
@@ -401,7 +411,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
               fast_facts: bool = False, max_replans: int = 60, node_budget: int = 200_000,
               oracle=None, cache=None, final_simplify: bool = True, lazy_geometry: bool = True,
               guided: bool = False, started: float | None = None,
-              exclude: Iterable[str] = ()) -> TampResult:
+              exclude: Iterable[str] = (), anytime: bool = False, travel_costs: bool = False,
+              weights: tuple[float, ...] = ANYTIME_WEIGHTS) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
 
     The limit counts from `started` (a `time.perf_counter()` reading: a caller that loads the scene
@@ -414,7 +425,12 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     with `guided` (Drake facts only) the search first proposes over the metric
     stand-in's operators and Drake checks each proposal's facts (falling back to every operator).
     `exclude`: objects the plan may not act on (tools kept out of a tool-table cell or a guided
-    object set); they stay in the world as obstacles.
+    object set); they stay in the world as obstacles. `travel_costs`: the search costs a move by
+    the base's travel distance (planners.move_costs) instead of a flat duration. `anytime`: after
+    the first validated plan, search again with the next lower weight of `weights` (the first
+    is the initial search's) and a bound below the best plan's symbolic cost, refining and
+    validating each new plan, until the weight-1 search finds none under the bound or time is
+    up; the plan with the lowest execution time is returned.
     """
     if method not in SEARCH_METHODS:
         raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
@@ -441,6 +457,14 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         stats.total_s = time.perf_counter() - t0
         return TampResult(refined, stats, reason, scene, goal, seed)
 
+    best: list = []           # anytime: the validated plan with the lowest execution time so far
+
+    def stop(reason: str) -> TampResult:
+        """End the search: the best validated plan if there is one, else no plan for `reason`."""
+        if best:
+            return _done_ik(finish, stats, timed, best[0], "solved")
+        return _done_ik(finish, stats, timed, None, reason)
+
     if goal.satisfied(state):
         empty = Plan((), scene.domain, scene.name, goal.text)
         from planners.refine import initial_geo
@@ -465,7 +489,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             base = ActionModel(state, timed, lazy_geometry=lazy_geometry, exclude=exclude)
     except OutOfTime:
         stats.ground_s = time.perf_counter() - tg - timed.seconds
-        return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while grounding the "
+        return stop(f"time limit ({time_limit:g} s) reached while grounding the "
                         f"actions ({timed.calls} geometric questions answered; IK answers are cached on disk, "
                         "so a second run gets further; --fast-facts grounds without IK)")
     # from here on, a geometric question asked lazily by the search after the deadline raises
@@ -475,22 +499,30 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     blocker = _Blocker()
     seen_plans: set = set()
     accepted: RefinedPlan | None = None
+    from planners.move_costs import TravelCosts
+
+    step_cost = TravelCosts.of(state, scene.robot_start) if travel_costs else None
+    stats.anytime = anytime
+    wi, bound = 0, math.inf          # anytime: the weight in use and the bound on a plan's symbolic cost
     while True:
         left = deadline - time.perf_counter()
         if left <= 0.05:
-            return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached after "
+            return stop(f"time limit ({time_limit:g} s) reached after "
                             f"{stats.refinements_tried} refinement(s)")
         if stats.replans > max_replans:
-            return _done_ik(finish, stats, timed, None, f"gave up after {max_replans} replans: no proposed plan "
+            return stop(f"gave up after {max_replans} replans: no proposed plan "
                             "refined; " + "; ".join(stats.failures[-3:]))
         model = blocker.view(base)
         ik_before = timed.seconds
         ts = time.perf_counter()
         try:
-            res = search(state, goal, method, model=model, node_budget=node_budget, time_budget=left)
+            res = search(state, goal, method, model=model, time_budget=left,
+                         node_budget=node_budget if not best else min(node_budget, ANYTIME_NODES),
+                         weight=weights[wi] if weights else 3.0, cost_bound=bound, step_cost=step_cost,
+                         agenda=not best)
         except OutOfTime:
             stats.search_s += time.perf_counter() - ts - (timed.seconds - ik_before)
-            return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached in the search "
+            return stop(f"time limit ({time_limit:g} s) reached in the search "
                             f"(asking geometric facts) after {stats.refinements_tried} refinement(s); last failures: "
                             + ("; ".join(stats.failures[-3:]) or "none"))
         stats.searches += 1
@@ -507,19 +539,25 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             stats.ground_s += time.perf_counter() - tg - (timed.seconds - q0)
             stats.operators = len(base.operators)
             continue
+        if not res.solved and best and res.stats.reason.startswith("exhausted") and wi + 1 < len(weights):
+            wi += 1              # no better plan at this weight under the bound: a lower weight next
+            continue
+        stats.anytime_searches += bool(best)
         if not res.solved:
             why = res.stats.reason
+            if best:             # the weight-1 search under the bound found nothing better, or time ran out
+                return stop("solved")
             if stats.refinements_tried == 0:
                 if why.startswith("exhausted: the goal is unreachable"):
                     bad = _unreachable_reason(model, goal, state)
                     why = ("no action sequence in this scene reaches " + (bad or "the goal")
                            + " (no object present makes it reachable)")
-                return _done_ik(finish, stats, timed, None, f"no symbolic plan: {why}")
+                return stop(f"no symbolic plan: {why}")
             if why.startswith("time budget"):
-                return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached in the search "
+                return stop(f"time limit ({time_limit:g} s) reached in the search "
                                 f"after {stats.refinements_tried} failed refinement(s); last failures: "
                                 + "; ".join(stats.failures[-3:]))
-            return _done_ik(finish, stats, timed, None, f"no plan: every proposal failed refinement and the search "
+            return stop(f"no plan: every proposal failed refinement and the search "
                             f"found no other ({why}); last failures: " + "; ".join(stats.failures[-3:]))
         plan, ops = res.plan, res.operators
         if guide:
@@ -541,7 +579,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                 plan, ops = splan, short
         sig = tuple((s.action, s.args) for s in plan.steps)
         if sig in seen_plans:    # cannot happen while every failure blocks a grounding; guards a loop anyway
-            return _done_ik(finish, stats, timed, None, "the search proposed a plan that already failed")
+            return stop("the search proposed a plan that already failed")
         seen_plans.add(sig)
         stats.refinements_tried += 1
         left = deadline - time.perf_counter()
@@ -572,21 +610,34 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                 if rep is not None and rep.ok:
                     stats.simplified = True
                     accepted = final
-                    break
-            if rep is None or not rep.timed_out:
+            if accepted is None and (rep is None or not rep.timed_out):
                 rep = valid(ref)
-            if rep.ok:
-                accepted = ref
-                break
+                if rep.ok:
+                    accepted = ref
+            if accepted is not None:
+                stats.plans_accepted += 1
+                if not best:
+                    stats.first_s = time.perf_counter() - t0
+                    stats.first_duration = round(accepted.duration, 6)
+                if not best or accepted.duration < best[0].duration - 1e-9:
+                    best[:] = [accepted]
+                if not anytime:
+                    break
+                # search on below this plan's symbolic cost, at the next lower weight
+                bound = _symbolic_cost(state, ops, step_cost)
+                wi = min(wi + 1, len(weights) - 1)
+                accepted = None
+                stats.replans += 1
+                continue
             if rep.timed_out:
-                return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while "
+                return stop(f"time limit ({time_limit:g} s) reached while "
                                 f"validating a refined plan of {len(plan.steps)} steps")
             stats.validations_failed += 1
             ref = RefinementFailure(len(plan.steps) - 1, plan.steps[-1], "validation failed: "
                                     + "; ".join(rep.failures[:3]), ("invalid_plan",), ())
         stats.refinements_failed += 1
         if ref.blocked[:1] == ("timeout",):
-            return _done_ik(finish, stats, timed, None, f"time limit ({time_limit:g} s) reached while refining "
+            return stop(f"time limit ({time_limit:g} s) reached while refining "
                             f"step {ref.step_index + 1} {ref.step}")
         i = _failed_index(ref, len(ops))
         facts = state.facts
@@ -598,8 +649,20 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         stats.blocked_everywhere = len(blocker.banned) + len(blocker.schemas)
         stats.failures.append(f"step {i + 1} {ops[i]}: {ref.reason} (blocked {where})")
         stats.replans += 1
-    result = accepted
-    return _done_ik(finish, stats, timed, result, "solved")
+    return stop("solved")
+
+
+def _symbolic_cost(state, ops, step_cost) -> float:
+    """A plan's cost as the search counts it (the step costs in use along its states)."""
+    if step_cost is None:
+        return sum(o.cost for o in ops)
+    from tamp.actions.model import ActionModel
+
+    facts, total = state.facts, 0.0
+    for o in ops:
+        total += step_cost(facts, o)
+        facts = ActionModel.successor(facts, o)
+    return total
 
 
 def validation_reserve(steps: int) -> float:

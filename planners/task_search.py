@@ -38,6 +38,12 @@ class Priority(Protocol):
     def __call__(self, g: float, h: float, depth: int, op: Operator | None, facts: frozenset) -> float: ...
 
 
+class StepCost(Protocol):
+    """The cost of applying `op` in `facts` (seconds), in place of its nominal duration."""
+
+    def __call__(self, facts: frozenset, op: Operator) -> float: ...
+
+
 @dataclass(frozen=True)
 class UniformCost:
     needs_h: bool = False
@@ -169,8 +175,13 @@ DEFAULT_AGENDA = Agenda(stage_method="gbfs")
 def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str = "hff", weight: float = 3.0,
            node_budget: int = 200_000, time_budget: float = 30.0, priority: Priority | None = None,
            objects: Iterable[str] | None = None, model: ActionModel | None = None,
-           prune: bool = True, lazy: bool = True, agenda: bool | Agenda = True) -> SearchResult:
+           prune: bool = True, lazy: bool = True, agenda: bool | Agenda = True,
+           cost_bound: float = float("inf"), step_cost: StepCost | None = None) -> SearchResult:
     """Best-first search from `state` to `goal`; never raises for 'no plan' (see stats.reason).
+
+    `step_cost(facts, op)` replaces the operators' nominal costs in g (e.g. a move's cost from the
+    base's travel distance); `cost_bound` prunes every node whose g reaches it (an anytime search's
+    bound from its best plan so far), as LAMA does.
 
     With `agenda` (heuristic methods only; True: `DEFAULT_AGENDA`), a goal of several
     conditions is first tried one condition more at a time (see `Agenda`); if the
@@ -178,7 +189,8 @@ def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str =
     completeness is kept.
     """
     t0 = time.perf_counter()
-    kw = dict(heuristic=heuristic, weight=weight, priority=priority, prune=prune, lazy=lazy)
+    kw = dict(heuristic=heuristic, weight=weight, priority=priority, prune=prune, lazy=lazy,
+              cost_bound=cost_bound, step_cost=step_cost)
     if model is None:
         model = model_for(state, objects=objects)
     elif objects is not None:
@@ -280,7 +292,7 @@ def _run_agenda(state, goal, method, model, parts, policy: Agenda, node_budget, 
 
 def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: float, node_budget: int,
             time_budget: float, priority: Priority | None, model: ActionModel, parts, prune: bool, lazy: bool,
-            t0: float) -> SearchResult:
+            t0: float, cost_bound: float = float("inf"), step_cost: StepCost | None = None) -> SearchResult:
     if heuristic not in HEURISTICS:
         raise TampError(f"unknown heuristic '{heuristic}'; valid: {', '.join(HEURISTICS)}")
     prio = priority or _priority(method, weight)
@@ -300,6 +312,7 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
         stats.reason = reason
         if node is None:
             return SearchResult(None, stats)
+        node_g = node.g
         seq = []
         while node.op is not None:
             seq.append(node.op)
@@ -309,7 +322,7 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
         for op in seq:
             final = model.apply(final, op)
         stats.depth = len(seq)
-        stats.cost = round(sum(o.cost for o in seq), 6)
+        stats.cost = round(node_g, 6)
         stats.time_s = round(time.perf_counter() - t0, 4)
         return SearchResult(model.plan(seq, goal.text), stats, final, seq)
 
@@ -387,8 +400,8 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
             if id(op) not in allowed:
                 continue
             facts = model.successor(node.facts, op)
-            g = node.g + op.cost
-            if g >= best_g.get(facts, float("inf")) - 1e-9:
+            g = node.g + (op.cost if step_cost is None else step_cost(node.facts, op))
+            if g >= best_g.get(facts, float("inf")) - 1e-9 or g >= cost_bound - 1e-9:
                 continue
             best_g[facts] = g
             stats.generated += 1
@@ -418,4 +431,4 @@ def plan_symbolic(state: State, goal: Goal, **kw) -> SearchResult:
 
 
 __all__ = ["METHODS", "HEURISTICS", "Agenda", "DEFAULT_AGENDA", "OLD_AGENDA", "stage_share", "Priority",
-           "UniformCost", "Greedy", "WeightedAStar", "SearchResult", "search", "plan_symbolic", "relevant_operators"]
+           "StepCost", "UniformCost", "Greedy", "WeightedAStar", "SearchResult", "search", "plan_symbolic", "relevant_operators"]

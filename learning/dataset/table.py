@@ -21,12 +21,15 @@ MAX_CELLS = 8        # cells per pair: no tool, the single tools, then the small
 class CollectSettings:
     """How each cell is planned (the same for every pair of a run, recorded in each plan)."""
 
-    time_limit: float = 40.0
+    time_limit: float = 45.0
     seed: int = 0
     max_cells: int = MAX_CELLS
+    anytime: bool = True          # search on after the first plan for better ones (plan_tamp)
+    travel_costs: bool = True     # moves cost by the base's travel distance in the search
 
     def to_dict(self) -> dict[str, Any]:
-        return {"time_limit": self.time_limit, "seed": self.seed, "max_cells": self.max_cells}
+        return {"time_limit": self.time_limit, "seed": self.seed, "max_cells": self.max_cells,
+                "anytime": self.anytime, "travel_costs": self.travel_costs}
 
 
 def cell_name(tools: tuple[str, ...]) -> str:
@@ -95,7 +98,7 @@ def _collect(domain, scene, goal_key, settings, scene_file, base, pid) -> list[d
         exclude = sorted(present - set(cell))
         tc = time.perf_counter()
         res = plan_tamp(sc, goal, seed=settings.seed, time_limit=settings.time_limit, oracle=oracle,
-                        exclude=exclude)
+                        exclude=exclude, anytime=settings.anytime, travel_costs=settings.travel_costs)
         row = dict(base, kind="cell", id=f"{pid}/{name}", scene_digest=digest, goal=goal_key, cell=name,
                    allowed=list(cell), planning_s=round(time.perf_counter() - tc, 3), reason=res.reason)
         if not res.solved:

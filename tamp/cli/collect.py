@@ -38,8 +38,9 @@ def collect(
     goals: str = typer.Option(None, "--goals", help="goal ids separated by commas (default: all 8)"),
     scene_file: Path = typer.Option(None, "--scene-file", help="one scene of your own (with --goal)"),
     goal: str = typer.Option(None, "--goal", "-g", help="with --scene-file: a goal id or text"),
-    time_limit: float = typer.Option(40.0, "--time-limit", min=1.0, help="seconds per tool-table cell"),
+    time_limit: float = typer.Option(45.0, "--time-limit", min=1.0, help="seconds per tool-table cell"),
     seed: int = typer.Option(0, "--seed", help="motion-planning seed"),
+    anytime: bool = typer.Option(True, "--anytime/--first-plan", help="search on for better plans after the first"),
 ) -> None:
     """Plan the tool table of (goal, scene) pairs in Drake and store every validated plan."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -66,7 +67,7 @@ def collect(
             raise TampError("give --domain home or --domain factory (or --scene-file PATH --goal ...)")
         jobs = jobs_for(domain, _ints(scenes, "--scenes"), goals.split(",") if goals else None)
     folder = out if out is not None else Path("data/plans") / domain
-    settings = CollectSettings(time_limit=time_limit, seed=seed)
+    settings = CollectSettings(time_limit=time_limit, seed=seed, anytime=anytime)
     check_resume(folder, jobs, resume)       # bad folders fail before any work or progress bar
     found = {"plans": 0, "planned": 0}
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
