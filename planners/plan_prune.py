@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from tamp.actions.uses import USED
 from tamp.goals import Goal
 from tamp.state import State
 
@@ -24,6 +25,8 @@ def _applicable(model, facts: frozenset, op) -> bool:
 def eliminate(model, state: State, ops: Sequence, goal: Goal) -> list:
     """`ops` without the steps the goal does not need (greedy: each step once, first to last)."""
     ops = list(ops)
+    # a step on an object the plan must use (ActionModel(require=...)) is never a detour
+    need = {(USED, x) for x in getattr(model, "required", ())}
     prefix = [state.facts]
     for op in ops:
         prefix.append(model.successor(prefix[-1], op))
@@ -34,7 +37,7 @@ def eliminate(model, state: State, ops: Sequence, goal: Goal) -> list:
             if _applicable(model, facts, op):
                 kept.append(op)
                 facts = model.successor(facts, op)
-        if len(kept) < len(ops) and goal.satisfied(state.replace(remove=state.facts, add=facts)):
+        if len(kept) < len(ops) and need <= facts and goal.satisfied(state.replace(remove=state.facts, add=facts)):
             ops = kept
             prefix = prefix[:i + 1]
             for op in ops[i:]:

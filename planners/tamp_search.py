@@ -397,11 +397,14 @@ def _unreachable_reason(model, goal: Goal, state) -> str:
     from planners.heuristics import compile_goal
     from planners.task_search import relaxed_task
 
-    parts = compile_goal(goal, model.reachable, model.cat)
+    from planners.task_search import required_parts
+
+    parts = compile_goal(goal, model.reachable, model.cat) + required_parts(model)
     task = relaxed_task(model).with_goal(parts)
     costs, _ = task.fact_costs(state.facts)
     bad = []
-    for c, ids in zip(goal.constraints, task.goal_ids):
+    names = [str(c) for c in goal.constraints] + [f"a step acting on {x}" for x in getattr(model, "required", ())]
+    for c, ids in zip(names, task.goal_ids):
         if not ids or all(costs[i] == math.inf for i in ids):
             bad.append(str(c))
     return ", ".join(bad)
@@ -411,7 +414,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
               fast_facts: bool = False, max_replans: int = 60, node_budget: int = 200_000,
               oracle=None, cache=None, final_simplify: bool = True, lazy_geometry: bool = True,
               guided: bool = False, started: float | None = None,
-              exclude: Iterable[str] = (), anytime: bool = False, travel_costs: bool = False,
+              exclude: Iterable[str] = (), require: Iterable[str] = (), anytime: bool = False,
+              travel_costs: bool = False,
               weights: tuple[float, ...] = ANYTIME_WEIGHTS) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
 
@@ -425,7 +429,9 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     with `guided` (Drake facts only) the search first proposes over the metric
     stand-in's operators and Drake checks each proposal's facts (falling back to every operator).
     `exclude`: objects the plan may not act on (tools kept out of a tool-table cell or a guided
-    object set); they stay in the world as obstacles. `travel_costs`: the search costs a move by
+    object set); they stay in the world as obstacles. `require`: objects the plan must act on
+    (tamp.actions.uses: grasp, climb, operate, apply, carry on/in), as in "the best plan with the
+    tray"; the search asks for a step on each beside the goal. `travel_costs`: the search costs a move by
     the base's travel distance (planners.move_costs) instead of a flat duration. `anytime`: after
     the first validated plan, search again with the next lower weight of `weights` (the first
     is the initial search's) and a bound below the best plan's symbolic cost, refining and
@@ -465,7 +471,13 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             return _done_ik(finish, stats, timed, best[0], "solved")
         return _done_ik(finish, stats, timed, None, reason)
 
-    if goal.satisfied(state):
+    require = tuple(dict.fromkeys(require))
+    for x in require:
+        if x not in state.objects or x in set(exclude):
+            raise TampError(f"the plan cannot be required to use '{x}': "
+                            + ("it is kept out (exclude)" if x in state.objects else
+                               f"no such object in {scene.name}; present: {', '.join(sorted(state.objects))}"))
+    if goal.satisfied(state) and not require:
         empty = Plan((), scene.domain, scene.name, goal.text)
         from planners.refine import initial_geo
         return finish(RefinedPlan(empty, (), initial_geo(scene), seed, {}), "the goal holds already")
@@ -484,9 +496,9 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         if guide:
             from tamp.actions.statics import StaticFacts
             drake_facts = StaticFacts(state, timed)
-            base = ActionModel(state, MetricFactTable(scene.catalogue), exclude=exclude)
+            base = ActionModel(state, MetricFactTable(scene.catalogue), exclude=exclude, require=require)
         else:
-            base = ActionModel(state, timed, lazy_geometry=lazy_geometry, exclude=exclude)
+            base = ActionModel(state, timed, lazy_geometry=lazy_geometry, exclude=exclude, require=require)
     except OutOfTime:
         stats.ground_s = time.perf_counter() - tg - timed.seconds
         return stop(f"time limit ({time_limit:g} s) reached while grounding the "
@@ -535,7 +547,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             stats.guide_fallback = True
             tg = time.perf_counter()
             q0 = timed.seconds
-            base = ActionModel(state, timed, lazy_geometry=True, statics=drake_facts, exclude=exclude)
+            base = ActionModel(state, timed, lazy_geometry=True, statics=drake_facts, exclude=exclude,
+                               require=require)
             stats.ground_s += time.perf_counter() - tg - (timed.seconds - q0)
             stats.operators = len(base.operators)
             continue

@@ -16,10 +16,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-from planners.heuristics import INF, HAdd, HFF, RelaxedTask, compile_goal, goal_holds
+from planners.heuristics import INF, GoalPart, HAdd, HFF, RelaxedTask, compile_goal, goal_holds
 from planners.search_stats import SearchStats
 from tamp.actions.grounding import Operator
 from tamp.actions.model import ActionModel, model_for
+from tamp.actions.uses import USED
 from tamp.errors import TampError
 from tamp.goals import Goal
 from tamp.plan import Plan
@@ -114,6 +115,11 @@ def relevant_operators(task: RelaxedTask) -> list[int]:
     return sorted(seen_o - task.excluded)
 
 
+def required_parts(model: ActionModel) -> tuple[GoalPart, ...]:
+    """Goal parts for the objects the model requires a plan to act on (ActionModel(require=...))."""
+    return tuple(GoalPart(((USED, x),), False) for x in getattr(model, "required", ()))
+
+
 def relaxed_task(model: ActionModel) -> RelaxedTask:
     """The delete-relaxed operators of a model, built once per model (operators whose geometry
     already failed are disabled)."""
@@ -195,7 +201,7 @@ def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str =
         model = model_for(state, objects=objects)
     elif objects is not None:
         raise TampError("pass either a model or an object subset, not both")
-    parts = compile_goal(goal, model.reachable, model.cat)
+    parts = compile_goal(goal, model.reachable, model.cat) + required_parts(model)
     if not agenda or method == "ucs" or len(parts) < 2 or priority is not None:
         return _search(state, goal, method, model=model, parts=parts, node_budget=node_budget,
                        time_budget=time_budget, t0=t0, **kw)

@@ -1,7 +1,8 @@
 """Which objects a plan uses as tools, and which tools can matter for a goal.
 
-A tool is *used* by a plan when a step grasps, climbs, operates, applies or carries things
-on/in it and it is not a goal object; a plain move to or near it is no use. The *candidates* of
+A tool is *used* by a plan when a step climbs, operates, applies, drives up or carries things
+on/in it and it is not a goal object (tamp.actions.uses); a plain move to or near it, or picking
+it up and setting it down, is no use. The *candidates* of
 a (goal, scene) are the tools present that the symbolic model finds relevant to the goal: an
 argument of an operator (other than a move) that backward relevance from the goal reaches.
 """
@@ -12,16 +13,10 @@ from collections import defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from tamp.actions.uses import MOVE_SCHEMAS, step_uses  # noqa: F401  (re-exported)
 from tamp.catalogue import Catalogue
 from tamp.goals import Goal
 from tamp.plan import Plan
-
-# Driving to a place names it, but does not use it.
-MOVE_SCHEMAS = frozenset({"move_to", "move_out", "move_to_object", "move_to_lift", "move_to_lift_gate",
-                          "move_to_ramp_top"})
-# drop(o, x, f) sets o down where the robot stands, at x: only o is acted on
-ONLY_FIRST = frozenset({"drop"})
-
 
 def goal_objects(goal: Goal) -> frozenset[str]:
     """The objects a goal's constraints name (patterns such as ?wall and * left out)."""
@@ -34,16 +29,6 @@ def goal_objects(goal: Goal) -> frozenset[str]:
 def tool_names(cat: Catalogue) -> frozenset[str]:
     """The catalogue's tools (objects marked `tool: true`)."""
     return frozenset(n for n, o in cat.objects.items() if o.tool)
-
-
-def step_uses(action: str, args: Iterable[str]) -> tuple[str, ...]:
-    """The arguments a step acts on (grasps, climbs, operates, applies, carries on/in)."""
-    args = tuple(args)
-    if action in MOVE_SCHEMAS:
-        return ()
-    if action in ONLY_FIRST:
-        return args[:1]
-    return args
 
 
 def tools_in_plan(plan: Plan, goal: Goal, cat: Catalogue) -> list[str]:

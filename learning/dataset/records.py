@@ -19,7 +19,7 @@ from tamp.errors import TampError
 
 FORMAT = "toolnet-tamp-dataset"
 SCHEMA = 1
-CODE_VERSION = "collect-1"
+CODE_VERSION = "collect-2"
 MANIFEST, JOURNAL, PLANS, TABLE = "manifest.json", "journal.jsonl", "plans.jsonl.gz", "table.jsonl.gz"
 KINDS = ("plan", "cell", "pair")
 

@@ -98,7 +98,7 @@ def _collect(domain, scene, goal_key, settings, scene_file, base, pid) -> list[d
         exclude = sorted(present - set(cell))
         tc = time.perf_counter()
         res = plan_tamp(sc, goal, seed=settings.seed, time_limit=settings.time_limit, oracle=oracle,
-                        exclude=exclude, anytime=settings.anytime, travel_costs=settings.travel_costs)
+                        exclude=exclude, require=cell, anytime=settings.anytime, travel_costs=settings.travel_costs)
         row = dict(base, kind="cell", id=f"{pid}/{name}", scene_digest=digest, goal=goal_key, cell=name,
                    allowed=list(cell), planning_s=round(time.perf_counter() - tc, 3), reason=res.reason)
         if not res.solved:

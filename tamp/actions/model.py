@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections import OrderedDict, defaultdict
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
 from operator import itemgetter
 
 from tamp.actions.ground_cache import ground_lazily_cached
@@ -23,6 +24,7 @@ from tamp.actions.grounding import Operator, geometric_atoms, ground, matches
 from tamp.actions.library import SCHEMAS
 from tamp.actions.schema import Schema
 from tamp.actions.statics import StaticFacts
+from tamp.actions.uses import USED, step_uses
 from tamp.errors import TampError
 from tamp.geometry_oracle import GeometricOracle, MetricFactTable, placement_pose
 from tamp.plan import Plan, Step
@@ -37,7 +39,7 @@ class ActionModel:
     def __init__(self, state: State, oracle: GeometricOracle | None = None,
                  objects: Iterable[str] | None = None, schemas: Sequence[Schema] = SCHEMAS,
                  lazy_geometry: bool = False, statics: StaticFacts | None = None, cache_grounding: bool = True,
-                 exclude: Iterable[str] = ()):
+                 exclude: Iterable[str] = (), require: Iterable[str] = ()):
         if state.catalogue is None:
             raise TampError("the action model needs a state with its catalogue (use tamp.scenes.initial_state)")
         self.initial = state
@@ -62,6 +64,12 @@ class ActionModel:
         self.excluded = frozenset(exclude)
         if self.excluded:
             self.operators = [o for o in self.operators if self.excluded.isdisjoint(o.args)]
+        # objects a plan must act on: each operator that acts on one (tamp.actions.uses) also adds
+        # the mark ("used", x), which the search then asks for beside the goal
+        self.required = tuple(dict.fromkeys(require))
+        if self.required:
+            need = set(self.required)
+            self.operators = [_marked(o, need) for o in self.operators]
         self.dead: set[int] = set()        # ids of operators whose geometric facts failed
         self._by_key: dict[tuple[str | None, str | None], list[Operator]] = defaultdict(list)
         for op in self.operators:
@@ -291,3 +299,9 @@ def model_for(state: State, oracle: GeometricOracle | None = None,
     else:
         _CACHE.move_to_end(key)
     return m
+
+
+def _marked(op: Operator, need: set[str]) -> Operator:
+    """`op`, adding ("used", x) for each required object x it acts on (itself where it acts on none)."""
+    hit = need.intersection(step_uses(op.schema.name, op.args))
+    return replace(op, add=op.add | {(USED, x) for x in hit}) if hit else op
