@@ -53,41 +53,89 @@ def _run_job(job: Job, settings: CollectSettings) -> list[dict[str, Any]]:
 
 
 def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resume: bool = False,
-        workers: int = 1, scheduler: str | None = None,
-        on_pair: Callable[[Job, list[dict[str, Any]], int, int], None] | None = None) -> records.DataSet:
-    """Collect `jobs` into `folder` (serially for one worker without a scheduler, else on dask).
+        workers: int = 1, scheduler: str | None = None, replays: int = 0,
+        on_pair: Callable[[Job, list[dict[str, Any]], int, int], None] | None = None,
+        on_attempt: Callable[[str, Any, list[dict[str, Any]], int, int], None] | None = None) -> records.DataSet:
+    """Collect `jobs` into `folder` (serially for one worker without a scheduler, else on dask),
+    then augment what is there: removal copies of every plan, and `replays` cross-scene replay
+    attempts drawn with the seed (learning.dataset.augment). Packs the folder once every pair of
+    the domain is in.
 
     Without `resume` the folder must not hold records of these jobs already. `on_pair(job, recs,
-    done, total)` is called as each pair is written (the progress bar)."""
+    done, total)` is called as each pair is written (the progress bar), `on_attempt(phase, key, recs,
+    done, total)` likewise for each augmentation unit (phase `replay` or `removal`)."""
     folder = Path(folder)
     domain = jobs[0].domain if jobs else ""
     m, done = check_resume(folder, jobs, resume)
     if m is None:
         records.write_manifest(folder, domain, complete=False, settings=settings.to_dict())
     todo = [j for j in jobs if j.id not in done]
-    total, count = len(jobs), len(jobs) - len(todo)
-    if on_pair:
-        on_pair(None, [], count, total)
-
-    def write(job: Job, recs: list[dict[str, Any]]) -> None:
-        nonlocal count
-        records.append_pair(folder, recs)
-        count += 1
-        if on_pair:
-            on_pair(job, recs, count, total)
-
-    if workers <= 1 and scheduler is None:
-        for job in todo:
-            write(job, _run_job(job, settings))
-    else:
-        _run_dask(todo, settings, workers, scheduler, write)
+    _execute(folder, [(j, _run_job, (j, settings)) for j in todo], len(jobs), workers, scheduler, on_pair, _crashed)
+    augment(folder, settings, replays=replays, workers=workers, scheduler=scheduler, on_attempt=on_attempt)
     ds = records.load(folder, domain)
     finished = all(records.pair_id(domain, s, g) in ds.done for s, g in _domain_pairs(domain))
     if finished:
         ds = records.pack(folder)
     records.write_manifest(folder, domain, complete=finished, settings=settings.to_dict(),
-                           counts={"pairs": len(ds.pairs), "plans": len(ds.plans), "cells": len(ds.cells)})
+                           counts=_counts(ds))
     return ds
+
+
+def augment(folder: Path, settings: CollectSettings, *, replays: int = 0, workers: int = 1,
+            scheduler: str | None = None, on_attempt=None) -> None:
+    """Removal copies of each plan that has none yet, and up to `replays` replay attempts in all
+    (those already made count); each unit is journaled, so an interrupted run resumes."""
+    from learning.dataset.augment import removal_unit, replay, replay_jobs
+    from tamp.scenes import list_scenes
+
+    ds = records.load(folder)
+    scenes = list_scenes(ds.domain)
+    tries = replay_jobs(ds.plans, scenes, replays, settings.seed, ds.attempted)
+    if tries:
+        prog = (lambda k, r, d, t: on_attempt("replay", k, r, d, t)) if on_attempt else None
+        _execute(folder, [(r, replay, (r, settings.seed, settings.time_limit)) for r in tries], len(tries),
+                 workers, scheduler, prog, _failed_attempt)
+    ds = records.load(folder)
+    bare = [p for p in ds.plans if p["source"] in ("table", "diverse", "replay")
+            and f"{p['id']}/removal" not in ds.attempted]
+    # removal needs no planning (see augment): done here, in this process
+    for k, p in enumerate(bare, 1):
+        recs = removal_unit(p, settings.seed)
+        records.append_pair(folder, recs)
+        if on_attempt:
+            on_attempt("removal", p["id"], recs, k, len(bare))
+
+
+def _counts(ds: records.DataSet) -> dict[str, Any]:
+    from collections import Counter
+
+    src = Counter(p["source"] for p in ds.plans)
+    rep = [a for a in ds.attempts if a.get("method") == "replay"]
+    return {"pairs": len(ds.pairs), "cells": len(ds.cells), "plans": len(ds.plans), "by_source": dict(src),
+            "replays_tried": len(rep), "replays_kept": sum(a["kept"] for a in rep)}
+
+
+def _execute(folder: Path, tasks: list[tuple[Any, Callable, tuple]], total: int, workers: int,
+             scheduler: str | None, progress, crashed) -> None:
+    """Run `tasks` ((key, fn, args) each) serially or on dask; journal each result as it comes."""
+    count = total - len(tasks)
+    if progress:
+        progress(None, [], count, total)
+
+    def write(key: Any, recs: list[dict[str, Any]]) -> None:
+        nonlocal count
+        records.append_pair(folder, recs)
+        count += 1
+        if progress:
+            progress(key, recs, count, total)
+
+    if not tasks:
+        return
+    if workers <= 1 and scheduler is None:
+        for key, fn, args in tasks:
+            write(key, fn(*args))
+    else:
+        _run_dask(tasks, workers, scheduler, write, crashed)
 
 
 def check_resume(folder: Path, jobs: list[Job], resume: bool) -> tuple[dict[str, Any] | None, set[str]]:
@@ -116,8 +164,9 @@ def _domain_pairs(domain: str) -> list[tuple[int, str]]:
     return [(n, g) for n in list_scenes(domain) for g in canonical_goals(domain)]
 
 
-def _run_dask(todo: list[Job], settings: CollectSettings, workers: int, scheduler: str | None, write) -> None:
-    """The jobs on a dask cluster: a LocalCluster on the loopback interface, or `scheduler`."""
+def _run_dask(tasks: list[tuple[Any, Callable, tuple]], workers: int, scheduler: str | None, write,
+              crashed) -> None:
+    """The tasks on a dask cluster: a LocalCluster on the loopback interface, or `scheduler`."""
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
@@ -128,19 +177,26 @@ def _run_dask(todo: list[Job], settings: CollectSettings, workers: int, schedule
                                dashboard_address=None, silence_logs=50)
     client = Client(cluster if cluster is not None else scheduler)
     try:
-        futures = {client.submit(_run_job, job, settings, key=f"pair-{job.id}-{time.time_ns()}", pure=False): job
-                   for job in todo}
+        futures = {client.submit(fn, *args, key=f"{fn.__name__}-{getattr(key, 'id', key)}-{time.time_ns()}",
+                                 pure=False): key for key, fn, args in tasks}
         for fut in as_completed(futures):
-            job = futures[fut]
+            key = futures[fut]
             try:
                 recs = fut.result()
-            except Exception as e:  # noqa: BLE001 - a killed worker: the pair is recorded as failed
-                recs = _crashed(job, e)
-            write(job, recs)
+            except Exception as e:  # noqa: BLE001 - a killed worker: the unit is recorded as failed
+                recs = crashed(key, e)
+            write(key, recs)
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _failed_attempt(job, e: BaseException) -> list[dict[str, Any]]:
+    o = job.origin
+    return [{"schema": records.SCHEMA, "kind": "attempt", "id": job.id, "method": "replay", "domain": o["domain"],
+             "scene": job.target, "origin": o["id"], "kept": False, "reason": f"worker lost: {type(e).__name__}: {e}",
+             "plans": 0, "wall_s": 0.0, "code_version": records.CODE_VERSION}]
 
 
 def _crashed(job: Job, e: BaseException) -> list[dict[str, Any]]:
@@ -152,4 +208,4 @@ def _crashed(job: Job, e: BaseException) -> list[dict[str, Any]]:
             dict(base, kind="pair", id=job.id, cells=1, planned=0, plans=0, wall_s=0.0, settings={})]
 
 
-__all__ = ["Job", "jobs_for", "run", "check_resume"]
+__all__ = ["Job", "jobs_for", "run", "augment", "check_resume"]

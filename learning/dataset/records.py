@@ -1,7 +1,7 @@
 """The collected data set's files (docs/dataset_schema.md): manifest, journal, packed JSON Lines.
 
 A run appends each finished pair's records to `journal.jsonl` in one write, closed by a `pair`
-line, flushed and fsynced; a torn or unclosed tail is dropped on reading, so an interrupted run
+line (an augmentation attempt's by its `attempt` line), flushed and fsynced; a torn or unclosed tail is dropped on reading, so an interrupted run
 resumes with whole pairs only. `pack` writes `plans.jsonl.gz` and `table.jsonl.gz` atomically.
 """
 
@@ -21,7 +21,8 @@ FORMAT = "toolnet-tamp-dataset"
 SCHEMA = 1
 CODE_VERSION = "collect-2"
 MANIFEST, JOURNAL, PLANS, TABLE = "manifest.json", "journal.jsonl", "plans.jsonl.gz", "table.jsonl.gz"
-KINDS = ("plan", "cell", "pair")
+KINDS = ("plan", "cell", "pair", "attempt")
+CLOSERS = ("pair", "attempt")     # the record that closes a unit of the journal (a pair, an augmentation attempt)
 
 
 class DataError(TampError):
@@ -80,7 +81,7 @@ def write_manifest(folder: Path, domain: str, **extra: Any) -> None:
     _atomic_write(Path(folder) / MANIFEST, (json.dumps(m, indent=1, sort_keys=True) + "\n").encode())
 
 
-def _parse(lines: Iterable[str], where: str, strict: bool) -> Iterator[dict[str, Any]]:
+def _parse(lines: Iterable[str], where: str, strict: bool) -> Iterator[dict[str, Any] | None]:
     for k, line in enumerate(lines, 1):
         if not line.strip():
             continue
@@ -90,14 +91,17 @@ def _parse(lines: Iterable[str], where: str, strict: bool) -> Iterator[dict[str,
             if strict:
                 raise DataError(f"{where}: line {k} is not valid JSON (a corrupt data file; "
                                 "regenerate it with `tamp collect`)") from None
-            return                      # a torn journal tail: the pair it belongs to is redone
+            # a torn line (a killed run): the unit it belongs to is redone; a resumed run's
+            # units follow it on fresh lines
+            yield None
+            continue
         if not isinstance(r, dict) or r.get("kind") not in KINDS or r.get("schema") != SCHEMA:
             raise DataError(f"{where}: line {k} is not a schema-{SCHEMA} record (kind one of {', '.join(KINDS)})")
         yield r
 
 
 def read_journal(folder: Path) -> list[dict[str, Any]]:
-    """The journal's records of whole pairs (each closed by its `pair` line), in order."""
+    """The journal's records of whole units (each closed by its `pair` or `attempt` line), in order."""
     p = Path(folder) / JOURNAL
     if not p.exists():
         return []
@@ -105,17 +109,24 @@ def read_journal(folder: Path) -> list[dict[str, Any]]:
         pending: list[dict[str, Any]] = []
         out: list[dict[str, Any]] = []
         for r in _parse(f, str(p), strict=False):
+            if r is None:            # a torn line ends the unit it was in: drop what came of it
+                pending = []
+                continue
             pending.append(r)
-            if r["kind"] == "pair":
-                out += pending
+            if r["kind"] in CLOSERS:
+                # the closer counts its unit's lines: lines left over from a unit whose write was
+                # cut at a line's end (no torn line to mark it) are not taken in with the next one
+                n = r.get("lines", len(pending))
+                out += pending[-n:]
                 pending = []
     return out
 
 
 def append_pair(folder: Path, records: list[dict[str, Any]]) -> None:
-    """Append one pair's records (its `pair` line last) in one write, flushed and fsynced."""
-    if not records or records[-1].get("kind") != "pair":
-        raise ValueError("a pair's records end with its 'pair' line")
+    """Append one unit's records (its `pair` or `attempt` line last) in one write, flushed and fsynced."""
+    if not records or records[-1].get("kind") not in CLOSERS:
+        raise ValueError("a unit's records end with its 'pair' or 'attempt' line")
+    records = records[:-1] + [dict(records[-1], lines=len(records))]
     p = Path(folder) / JOURNAL
     p.parent.mkdir(parents=True, exist_ok=True)
     text = "".join(json.dumps(r, sort_keys=True) + "\n" for r in records)
@@ -146,10 +157,15 @@ class DataSet:
     plans: list[dict[str, Any]] = field(default_factory=list)
     cells: list[dict[str, Any]] = field(default_factory=list)
     pairs: list[dict[str, Any]] = field(default_factory=list)
+    attempts: list[dict[str, Any]] = field(default_factory=list)   # augmentation: replays tried, removals made
 
     @property
     def done(self) -> set[str]:
         return {r["id"] for r in self.pairs}
+
+    @property
+    def attempted(self) -> set[str]:
+        return {r["id"] for r in self.attempts}
 
 
 def load(folder: str | Path, domain: str | None = None) -> DataSet:
@@ -172,22 +188,34 @@ def load(folder: str | Path, domain: str | None = None) -> DataSet:
         if key in seen:
             continue
         seen.add(key)
-        {"plan": ds.plans, "cell": ds.cells, "pair": ds.pairs}[r["kind"]].append(r)
+        {"plan": ds.plans, "cell": ds.cells, "pair": ds.pairs, "attempt": ds.attempts}[r["kind"]].append(r)
     return ds
 
 
+def portable_path(path: str | None) -> str | None:
+    """A shipped scene's path relative to the project (tamp/data/...), so the committed data set does
+    not name the folder it was collected in; any other path as it is."""
+    if not path:
+        return path
+    k = path.replace("\\", "/").rfind("/tamp/data/")
+    return path[k + 1:] if k >= 0 else path
+
+
 def pack(folder: str | Path) -> DataSet:
-    """Write the data set's plans and cells (pair lines go with the cells) as sorted .jsonl.gz files,
-    atomically, and drop the journal."""
+    """Write the data set's plans and cells (pair and attempt lines go with the cells) as sorted
+    .jsonl.gz files, atomically, and drop the journal."""
     folder = Path(folder)
     ds = load(folder)
+
+    for p in ds.plans:
+        p["scene_file"] = portable_path(p.get("scene_file"))
 
     def gz(rows: list[dict[str, Any]]) -> bytes:
         text = "".join(json.dumps(r, sort_keys=True) + "\n" for r in sorted(rows, key=lambda r: (r["kind"], r["id"])))
         return gzip.compress(text.encode(), mtime=0)
 
     _atomic_write(folder / PLANS, gz(ds.plans))
-    _atomic_write(folder / TABLE, gz(ds.cells + ds.pairs))
+    _atomic_write(folder / TABLE, gz(ds.cells + ds.pairs + ds.attempts))
     j = folder / JOURNAL
     if j.exists():
         j.unlink()
@@ -195,4 +223,4 @@ def pack(folder: str | Path) -> DataSet:
 
 
 __all__ = ["FORMAT", "SCHEMA", "CODE_VERSION", "DataError", "DataSet", "pair_id", "load", "pack",
-           "append_pair", "read_journal", "read_packed", "read_manifest", "check_folder", "write_manifest"]
+           "append_pair", "portable_path", "read_journal", "read_packed", "read_manifest", "check_folder", "write_manifest"]

@@ -39,6 +39,30 @@ def distinct_tool_sets(ds: records.DataSet) -> int:
     return sum(len(v) >= 2 for v in sets.values())
 
 
+def anytime_gain(ds: records.DataSet) -> dict[str, float] | None:
+    """Over the table plans planned anytime: the execution-time gain of the returned plan over the
+    first validated one (1 - best/first), and the planning time spent after the first plan."""
+    rows = [p for p in ds.plans if p["source"] == "table" and p.get("stats", {}).get("anytime")
+            and p["stats"].get("first_duration")]
+    if not rows:
+        return None
+    gains = [1.0 - p["execution_time"] / p["stats"]["first_duration"] for p in rows]
+    extra = [max(0.0, p["stats"]["total_s"] - p["stats"]["first_s"]) for p in rows]
+    first = [p["stats"]["first_s"] for p in rows]
+    # execution times are stored to the millisecond: a gain under 0.1 % is none
+    return {"plans": len(rows), "improved": sum(g > 1e-3 for g in gains),
+            "median_gain": statistics.median(gains), "best_gain": max(gains), "worst_gain": min(gains), "mean_gain": statistics.fmean(gains),
+            "median_extra_s": statistics.median(extra), "max_extra_s": max(extra),
+            "median_first_s": statistics.median(first),
+            "extra_share": sum(extra) / max(1e-9, sum(p["stats"]["total_s"] for p in rows))}
+
+
+def replays(ds: records.DataSet) -> tuple[int, int]:
+    """(replay attempts tried, kept)."""
+    rep = [a for a in ds.attempts if a.get("method") == "replay"]
+    return len(rep), sum(bool(a["kept"]) for a in rep)
+
+
 def summarise(folder: Path, console, plot: Path | None = None) -> None:
     from rich.table import Table
 
@@ -60,6 +84,15 @@ def summarise(folder: Path, console, plot: Path | None = None) -> None:
         for goal, cnt in tool_table(ds).items():
             t.add_row(goal, ", ".join(f"{k or 'no tool'} {v}" for k, v in cnt.most_common()))
         console.print(t)
+        tried, kept = replays(ds)
+        console.print(f"datapoints {len(ds.plans)}; cross-scene replays kept {kept} of {tried} tried")
+        g = anytime_gain(ds)
+        if g:
+            console.print(f"anytime: {g['improved']} of {g['plans']} table plans improved on their first plan; "
+                          f"execution-time gain median {100 * g['median_gain']:.1f} %, mean {100 * g['mean_gain']:.1f} %, "
+                          f"largest {100 * g['best_gain']:.1f} %, smallest {100 * g['worst_gain']:.1f} %; planning after the first plan median "
+                          f"{g['median_extra_s']:.1f} s, max {g['max_extra_s']:.1f} s "
+                          f"({100 * g['extra_share']:.0f} % of all planning time; first plan median {g['median_first_s']:.1f} s)")
         rows.append(ds)
     if plot is not None:
         _plot(rows, plot)

@@ -50,14 +50,15 @@ def failure_kind(reason: str, failures: list[str]) -> str:
 
 
 def collect_pair(domain: str, scene: int, goal_key: str, settings: CollectSettings = CollectSettings(),
-                 scene_file: str | None = None) -> list[dict[str, Any]]:
+                 scene_file: str | None = None, removed: tuple[str, ...] = ()) -> list[dict[str, Any]]:
     """The records of one pair: a plan record per validated plan, a cell record per cell, and the
-    closing `pair` record. A crash is recorded as a failed cell, never raised."""
+    closing `pair` record. `removed`: objects taken out of the scene first (tamp.scenes.without_objects;
+    a modified scene such as a GenTest case). A crash is recorded as a failed cell, never raised."""
     t0 = time.perf_counter()
     pid = pair_id(domain, scene, goal_key)
     base = {"schema": SCHEMA, "domain": domain, "scene": scene, "code_version": CODE_VERSION}
     try:
-        out = _collect(domain, scene, goal_key, settings, scene_file, base, pid)
+        out = _collect(domain, scene, goal_key, settings, scene_file, base, pid, tuple(removed))
     except Exception as e:  # noqa: BLE001 - one pair's crash is a recorded failure; the run goes on
         out = [dict(base, kind="cell", id=f"{pid}/error", goal=goal_key, cell="error", allowed=[],
                     status="failed", failure="error", reason=f"{type(e).__name__}: {e}", tools=[],
@@ -70,7 +71,7 @@ def collect_pair(domain: str, scene: int, goal_key: str, settings: CollectSettin
     return out
 
 
-def _collect(domain, scene, goal_key, settings, scene_file, base, pid) -> list[dict[str, Any]]:
+def _collect(domain, scene, goal_key, settings, scene_file, base, pid, removed=()) -> list[dict[str, Any]]:
     import logging
 
     import pydrake.common  # noqa: F401  (its logger hook carries the level to Drake's C++ log)
@@ -80,9 +81,9 @@ def _collect(domain, scene, goal_key, settings, scene_file, base, pid) -> list[d
     from planners.tamp_search import plan_tamp, scene_digest
     from planners.tool_use import analyse_tools, goal_objects, tool_names, tools_in_plan
     from tamp.actions import ActionModel
-    from tamp.scenes import initial_state, load_scene, load_scene_file
+    from tamp.scenes import initial_state, load_scene, load_scene_file, without_objects
 
-    sc = load_scene_file(scene_file) if scene_file else load_scene(domain, scene)
+    sc = without_objects(load_scene_file(scene_file) if scene_file else load_scene(domain, scene), removed)
     state = initial_state(sc)
     goal = _goal(domain, goal_key, state)
     oracle = DrakeOracle(sc)
@@ -109,7 +110,7 @@ def _collect(domain, scene, goal_key, settings, scene_file, base, pid) -> list[d
         plan_id = f"{pid}/{name}/s{settings.seed}"
         unused = [t for t in cell if t not in tools]
         out.append(dict(base, kind="plan", id=plan_id, scene_file=str(sc.path), scene_digest=digest,
-                        removed=[], source="table" if not unused else "diverse", origin=None, goal=gdict,
+                        removed=list(removed), source="table" if not unused else "diverse", origin=None, goal=gdict,
                         allowed=list(cell), tools=tools,
                         plan=[[s.action, *s.args] for s in res.plan.steps],
                         execution_time=round(res.refined.duration, 3), seed=settings.seed,

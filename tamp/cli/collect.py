@@ -41,6 +41,8 @@ def collect(
     time_limit: float = typer.Option(45.0, "--time-limit", min=1.0, help="seconds per tool-table cell"),
     seed: int = typer.Option(0, "--seed", help="motion-planning seed"),
     anytime: bool = typer.Option(True, "--anytime/--first-plan", help="search on for better plans after the first"),
+    replays: int = typer.Option(0, "--replays", min=0,
+                                help="cross-scene replay attempts in all (augmentation; drawn with --seed)"),
 ) -> None:
     """Plan the tool table of (goal, scene) pairs in Drake and store every validated plan."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -86,8 +88,24 @@ def collect(
                     f"{r['cell']} {r['execution_time']:.1f} s" if r["status"] == "planned" else f"{r['cell']} ({r['failure']})"
                     for r in recs if r["kind"] == "cell"))
 
-        ds = run(folder, jobs, settings, resume=resume, workers=workers, scheduler=scheduler, on_pair=on_pair)
-    console().print(f"{folder}: {len(ds.pairs)} pairs, {len(ds.cells)} tool-table cells, {len(ds.plans)} plans")
+        aug: dict = {}
+
+        def on_attempt(phase, key, recs, done, total):
+            # two phases, one bar each: the replays (refinement), then the removal copies
+            if phase not in aug:
+                aug[phase] = bar.add_task(f"{phase}s", total=total, plans=0, rate="")
+                aug[phase + "_plans"] = 0
+            aug[phase + "_plans"] += sum(r["kind"] == "plan" for r in recs)
+            bar.update(aug[phase], completed=done, total=total, plans=aug[phase + "_plans"])
+
+        ds = run(folder, jobs, settings, resume=resume, workers=workers, scheduler=scheduler, replays=replays,
+                 on_pair=on_pair, on_attempt=on_attempt)
+    from collections import Counter
+
+    rep = [a for a in ds.attempts if a.get("method") == "replay"]
+    console().print(f"{folder}: {len(ds.pairs)} pairs, {len(ds.cells)} tool-table cells, {len(ds.plans)} plans ("
+                    + ", ".join(f"{k} {v}" for k, v in sorted(Counter(p["source"] for p in ds.plans).items()))
+                    + f"); replays kept {sum(a['kept'] for a in rep)} of {len(rep)} tried")
 
 
 @data_app.command("summary")
