@@ -153,9 +153,73 @@ def _replay(job: Replay, seed: int, time_limit: float, base: dict[str, Any]) -> 
     return [rec], "validated"
 
 
+@dataclass(frozen=True)
+class Diverse:
+    """One diversity attempt: the cell of table plan `origin` planned again with another seed and
+    the plain search (first plan, flat move costs)."""
+
+    origin: dict[str, Any]
+    seed: int
+
+    @property
+    def id(self) -> str:
+        return f"{self.origin['id']}/div{self.seed}"
+
+
+def diverse_jobs(plans: list[dict[str, Any]], n: int, seed: int = 0, done: set[str] = frozenset()) -> list[Diverse]:
+    """`n` table plans drawn with `seed` (fewer if there are fewer), each to be planned with seed + 1."""
+    table = sorted((p for p in plans if p.get("source") == "table" and not p.get("removed")), key=lambda p: p["id"])
+    random.Random(f"diverse/{seed}").shuffle(table)
+    return [d for d in (Diverse(p, seed + 1) for p in table[:n]) if d.id not in done]
+
+
+def diverse(job: Diverse, time_limit: float = 45.0) -> list[dict[str, Any]]:
+    """The records of one attempt: the new plan if it differs from its origin in tools or in
+    execution time (by more than 1 %), and the closing `attempt` record. Never raises."""
+    t0 = time.perf_counter()
+    o = job.origin
+    base = {"schema": SCHEMA, "domain": o["domain"], "scene": o["scene"], "code_version": CODE_VERSION}
+    try:
+        out, reason = _diverse(job, time_limit, base)
+    except Exception as e:  # noqa: BLE001 - one attempt's crash is a recorded outcome
+        out, reason = [], f"error: {type(e).__name__}: {e}"
+    out.append(dict(base, kind="attempt", id=job.id, method="diverse", origin=o["id"], kept=bool(out),
+                    reason=reason, plans=len(out), wall_s=round(time.perf_counter() - t0, 3)))
+    return out
+
+
+def _diverse(job: Diverse, time_limit: float, base: dict[str, Any]) -> tuple[list[dict[str, Any]], str]:
+    from planners.tamp_search import plan_tamp
+    from planners.tool_use import goal_objects, tool_names, tools_in_plan
+    from tamp.goal_parser import goal_from_key
+    from tamp.scenes import initial_state, load_scene
+
+    o = job.origin
+    sc = load_scene(o["domain"], o["scene"])
+    state = initial_state(sc)
+    goal = goal_from_key(o["domain"], o["goal"]["key"], state)
+    present = (tool_names(sc.catalogue) & set(state.objects)) - goal_objects(goal)
+    t0 = time.perf_counter()
+    res = plan_tamp(sc, goal, seed=job.seed, time_limit=time_limit, exclude=sorted(present - set(o["allowed"])),
+                    require=o["allowed"])
+    if not res.solved:
+        return [], f"no plan: {res.reason}"
+    tools = tools_in_plan(res.plan, goal, sc.catalogue)
+    t = round(res.refined.duration, 3)
+    if tools == o["tools"] and abs(t - o["execution_time"]) <= 0.01 * o["execution_time"]:
+        return [], f"the same tools and execution time ({t:.1f} s)"
+    rec = dict(base, kind="plan", id=job.id, scene_file=o["scene_file"], scene_digest=o["scene_digest"], removed=[],
+               source="diverse", origin=o["id"], goal=o["goal"], allowed=o["allowed"], tools=tools,
+               plan=[[s.action, *s.args] for s in res.plan.steps], execution_time=t, seed=job.seed,
+               settings={"time_limit": time_limit, "anytime": False, "travel_costs": False},
+               stats=dict(res.stats.to_dict(), wall_s=round(time.perf_counter() - t0, 3)))
+    return [rec], f"kept: {t:.1f} s vs {o['execution_time']:.1f} s"
+
+
 def _places(state) -> set[str]:
     """Names a step may take that are not objects of the scene (levels, the robot's start)."""
     return {a for f in state.facts for a in f[1:]} - set(state.objects)
 
 
-__all__ = ["REMOVAL_COPIES", "MAX_REMOVED", "removable", "removal_copies", "removal_unit", "Replay", "replay_jobs", "replay"]
+__all__ = ["REMOVAL_COPIES", "MAX_REMOVED", "removable", "removal_copies", "removal_unit", "Replay", "replay_jobs", "replay", "Diverse",
+           "diverse_jobs", "diverse"]

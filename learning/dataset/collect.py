@@ -53,7 +53,7 @@ def _run_job(job: Job, settings: CollectSettings) -> list[dict[str, Any]]:
 
 
 def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resume: bool = False,
-        workers: int = 1, scheduler: str | None = None, replays: int = 0,
+        workers: int = 1, scheduler: str | None = None, replays: int = 0, diverse: int = 0,
         on_pair: Callable[[Job, list[dict[str, Any]], int, int], None] | None = None,
         on_attempt: Callable[[str, Any, list[dict[str, Any]], int, int], None] | None = None) -> records.DataSet:
     """Collect `jobs` into `folder` (serially for one worker without a scheduler, else on dask),
@@ -71,7 +71,8 @@ def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resum
         records.write_manifest(folder, domain, complete=False, settings=settings.to_dict())
     todo = [j for j in jobs if j.id not in done]
     _execute(folder, [(j, _run_job, (j, settings)) for j in todo], len(jobs), workers, scheduler, on_pair, _crashed)
-    augment(folder, settings, replays=replays, workers=workers, scheduler=scheduler, on_attempt=on_attempt)
+    augment(folder, settings, replays=replays, diverse=diverse, workers=workers, scheduler=scheduler,
+            on_attempt=on_attempt)
     ds = records.load(folder, domain)
     finished = all(records.pair_id(domain, s, g) in ds.done for s, g in _domain_pairs(domain))
     if finished:
@@ -81,26 +82,30 @@ def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resum
     return ds
 
 
-def augment(folder: Path, settings: CollectSettings, *, replays: int = 0, workers: int = 1,
+def augment(folder: Path, settings: CollectSettings, *, replays: int = 0, diverse: int = 0, workers: int = 1,
             scheduler: str | None = None, on_attempt=None) -> None:
-    """Removal copies of each plan that has none yet, and up to `replays` replay attempts in all
-    (those already made count); each unit is journaled, so an interrupted run resumes."""
-    from learning.dataset.augment import removal_unit, replay, replay_jobs
+    """Up to `diverse` diversity attempts (table plans planned again with another seed and the plain
+    search) and `replays` cross-scene replay attempts in all (those already made count), then removal
+    copies of each plan that has none yet; each unit is journaled, so an interrupted run resumes."""
+    from learning.dataset import augment as aug
     from tamp.scenes import list_scenes
 
     ds = records.load(folder)
-    scenes = list_scenes(ds.domain)
-    tries = replay_jobs(ds.plans, scenes, replays, settings.seed, ds.attempted)
-    if tries:
-        prog = (lambda k, r, d, t: on_attempt("replay", k, r, d, t)) if on_attempt else None
-        _execute(folder, [(r, replay, (r, settings.seed, settings.time_limit)) for r in tries], len(tries),
-                 workers, scheduler, prog, _failed_attempt)
+    phases = [("diverse", [(d, aug.diverse, (d, settings.time_limit))
+                           for d in aug.diverse_jobs(ds.plans, diverse, settings.seed, ds.attempted)]),
+              ("replay", [(r, aug.replay, (r, settings.seed, settings.time_limit))
+                          for r in aug.replay_jobs(ds.plans, list_scenes(ds.domain), replays, settings.seed,
+                                                   ds.attempted)])]
+    for phase, tasks in phases:
+        if tasks:
+            prog = (lambda k, r, d, t, ph=phase: on_attempt(ph, k, r, d, t)) if on_attempt else None
+            _execute(folder, tasks, len(tasks), workers, scheduler, prog, _failed_attempt)
     ds = records.load(folder)
     bare = [p for p in ds.plans if p["source"] in ("table", "diverse", "replay")
             and f"{p['id']}/removal" not in ds.attempted]
     # removal needs no planning (see augment): done here, in this process
     for k, p in enumerate(bare, 1):
-        recs = removal_unit(p, settings.seed)
+        recs = aug.removal_unit(p, settings.seed)
         records.append_pair(folder, recs)
         if on_attempt:
             on_attempt("removal", p["id"], recs, k, len(bare))
@@ -110,9 +115,11 @@ def _counts(ds: records.DataSet) -> dict[str, Any]:
     from collections import Counter
 
     src = Counter(p["source"] for p in ds.plans)
-    rep = [a for a in ds.attempts if a.get("method") == "replay"]
-    return {"pairs": len(ds.pairs), "cells": len(ds.cells), "plans": len(ds.plans), "by_source": dict(src),
-            "replays_tried": len(rep), "replays_kept": sum(a["kept"] for a in rep)}
+    out = {"pairs": len(ds.pairs), "cells": len(ds.cells), "plans": len(ds.plans), "by_source": dict(src)}
+    for m in ("replay", "diverse"):
+        tried = [a for a in ds.attempts if a.get("method") == m]
+        out[f"{m}_tried"], out[f"{m}_kept"] = len(tried), sum(bool(a["kept"]) for a in tried)
+    return out
 
 
 def _execute(folder: Path, tasks: list[tuple[Any, Callable, tuple]], total: int, workers: int,
@@ -194,8 +201,9 @@ def _run_dask(tasks: list[tuple[Any, Callable, tuple]], workers: int, scheduler:
 
 def _failed_attempt(job, e: BaseException) -> list[dict[str, Any]]:
     o = job.origin
-    return [{"schema": records.SCHEMA, "kind": "attempt", "id": job.id, "method": "replay", "domain": o["domain"],
-             "scene": job.target, "origin": o["id"], "kept": False, "reason": f"worker lost: {type(e).__name__}: {e}",
+    method = "replay" if hasattr(job, "target") else "diverse"
+    return [{"schema": records.SCHEMA, "kind": "attempt", "id": job.id, "method": method, "domain": o["domain"],
+             "scene": getattr(job, "target", o["scene"]), "origin": o["id"], "kept": False, "reason": f"worker lost: {type(e).__name__}: {e}",
              "plans": 0, "wall_s": 0.0, "code_version": records.CODE_VERSION}]
 
 

@@ -35,8 +35,10 @@ def _names(tools: Iterable[str]) -> frozenset[str]:
 
 def pair_labels(cells: Iterable[dict[str, Any]], plans: Iterable[dict[str, Any]] = (),
                 ratio: float = ACCEPT_RATIO) -> dict[tuple[int, str], PairLabels]:
-    """Labels per (scene, goal) from the planned tool-table cells (and, for the lenient set, every
-    plan of the pair, removal and replay records excluded: they belong to other scenes' states)."""
+    """Labels per (scene, goal) from the planned tool-table cells and the pair's diverse plans (the
+    same tools planned with another seed or search: the best plan with a tool set is the faster of
+    the two), and, for the lenient set, every plan of the pair; removal and replay records are left
+    out (they belong to other scenes' states)."""
     by_pair: dict[tuple[int, str], list[tuple[float, frozenset[str]]]] = defaultdict(list)
     for c in cells:
         if c.get("status") == "planned":
@@ -45,6 +47,8 @@ def pair_labels(cells: Iterable[dict[str, Any]], plans: Iterable[dict[str, Any]]
     for p in plans:
         if not p.get("removed") and p.get("source") in ("table", "diverse"):
             lenient[(p["scene"], p["goal"]["key"])].update(_names(p["tools"]))
+            if p["source"] == "diverse" and (p["scene"], p["goal"]["key"]) in by_pair:
+                by_pair[(p["scene"], p["goal"]["key"])].append((float(p["execution_time"]), _names(p["tools"])))
     out = {}
     for key, rows in by_pair.items():
         best = min(t for t, _ in rows)

@@ -57,10 +57,10 @@ def anytime_gain(ds: records.DataSet) -> dict[str, float] | None:
             "extra_share": sum(extra) / max(1e-9, sum(p["stats"]["total_s"] for p in rows))}
 
 
-def replays(ds: records.DataSet) -> tuple[int, int]:
-    """(replay attempts tried, kept)."""
-    rep = [a for a in ds.attempts if a.get("method") == "replay"]
-    return len(rep), sum(bool(a["kept"]) for a in rep)
+def attempts(ds: records.DataSet, method: str) -> tuple[int, int]:
+    """(attempts of `method` tried, kept): replay or diverse."""
+    rows = [a for a in ds.attempts if a.get("method") == method]
+    return len(rows), sum(bool(a["kept"]) for a in rows)
 
 
 def summarise(folder: Path, console, plot: Path | None = None) -> None:
@@ -84,8 +84,9 @@ def summarise(folder: Path, console, plot: Path | None = None) -> None:
         for goal, cnt in tool_table(ds).items():
             t.add_row(goal, ", ".join(f"{k or 'no tool'} {v}" for k, v in cnt.most_common()))
         console.print(t)
-        tried, kept = replays(ds)
-        console.print(f"datapoints {len(ds.plans)}; cross-scene replays kept {kept} of {tried} tried")
+        (rt, rk), (dt, dk) = attempts(ds, "replay"), attempts(ds, "diverse")
+        console.print(f"datapoints {len(ds.plans)}; cross-scene replays kept {rk} of {rt} tried; "
+                      f"diverse plans kept {dk} of {dt} tried")
         g = anytime_gain(ds)
         if g:
             console.print(f"anytime: {g['improved']} of {g['plans']} table plans improved on their first plan; "

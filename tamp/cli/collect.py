@@ -43,6 +43,8 @@ def collect(
     anytime: bool = typer.Option(True, "--anytime/--first-plan", help="search on for better plans after the first"),
     replays: int = typer.Option(0, "--replays", min=0,
                                 help="cross-scene replay attempts in all (augmentation; drawn with --seed)"),
+    diverse: int = typer.Option(0, "--diverse", min=0,
+                                help="table plans planned again with seed+1 and the plain search, kept where they differ"),
 ) -> None:
     """Plan the tool table of (goal, scene) pairs in Drake and store every validated plan."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -93,19 +95,21 @@ def collect(
         def on_attempt(phase, key, recs, done, total):
             # two phases, one bar each: the replays (refinement), then the removal copies
             if phase not in aug:
-                aug[phase] = bar.add_task(f"{phase}s", total=total, plans=0, rate="")
+                aug[phase] = bar.add_task({"diverse": "diversity", "replay": "replays"}.get(phase, "removals"), total=total, plans=0, rate="")
                 aug[phase + "_plans"] = 0
             aug[phase + "_plans"] += sum(r["kind"] == "plan" for r in recs)
             bar.update(aug[phase], completed=done, total=total, plans=aug[phase + "_plans"])
 
         ds = run(folder, jobs, settings, resume=resume, workers=workers, scheduler=scheduler, replays=replays,
-                 on_pair=on_pair, on_attempt=on_attempt)
+                 diverse=diverse, on_pair=on_pair, on_attempt=on_attempt)
     from collections import Counter
 
-    rep = [a for a in ds.attempts if a.get("method") == "replay"]
+    tried = Counter(a.get("method") for a in ds.attempts)
+    kept = Counter(a.get("method") for a in ds.attempts if a["kept"])
     console().print(f"{folder}: {len(ds.pairs)} pairs, {len(ds.cells)} tool-table cells, {len(ds.plans)} plans ("
                     + ", ".join(f"{k} {v}" for k, v in sorted(Counter(p["source"] for p in ds.plans).items()))
-                    + f"); replays kept {sum(a['kept'] for a in rep)} of {len(rep)} tried")
+                    + f"); replays kept {kept['replay']} of {tried['replay']}, diverse kept {kept['diverse']} "
+                    f"of {tried['diverse']}")
 
 
 @data_app.command("summary")

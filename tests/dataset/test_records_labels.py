@@ -110,6 +110,9 @@ def test_labels_fastest_acceptable_and_no_tool_as_a_candidate():
     assert one.correct("chair") and not one.strict("chair") and not one.correct("stick")
     assert two.fastest == {NO_TOOL} and two.acceptable == {NO_TOOL, "tray"}
     assert not pair_labels([_cell(1, "g", "tray", ["tray"], 12.6), _cell(1, "g", "none", [], 10.0)])[(1, "g")].correct("tray")
+    # a diverse plan (another seed) with the tray at 12.4 s makes the tray acceptable after all
+    div = dict(_plan("home/1/g/tray/s0/div1", goal="g", tools=["tray"], t=12.4), source="diverse")
+    assert pair_labels([_cell(1, "g", "tray", ["tray"], 12.6), _cell(1, "g", "none", [], 10.0)], [div])[(1, "g")].correct("tray")
 
 
 def test_tool_use_picking_and_dropping_is_no_use():
