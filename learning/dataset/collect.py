@@ -64,11 +64,13 @@ def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resum
     Without `resume` the folder must not hold records of these jobs already. `on_pair(job, recs,
     done, total)` is called as each pair is written (the progress bar), `on_attempt(phase, key, recs,
     done, total)` likewise for each augmentation unit (phase `replay` or `removal`)."""
+    t0 = time.perf_counter()
     folder = Path(folder)
     domain = jobs[0].domain if jobs else ""
     m, done = check_resume(folder, jobs, resume)
     if m is None:
         records.write_manifest(folder, domain, complete=False, settings=settings.to_dict())
+    before = float((m or {}).get("elapsed_s", 0.0))       # earlier runs of a resumed collection
     todo = [j for j in jobs if j.id not in done]
     _execute(folder, [(j, _run_job, (j, settings)) for j in todo], len(jobs), workers, scheduler, on_pair, _crashed)
     augment(folder, settings, replays=replays, diverse=diverse, workers=workers, scheduler=scheduler,
@@ -77,8 +79,9 @@ def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resum
     finished = all(records.pair_id(domain, s, g) in ds.done for s, g in _domain_pairs(domain))
     if finished:
         ds = records.pack(folder)
-    records.write_manifest(folder, domain, complete=finished, settings=settings.to_dict(),
-                           counts=_counts(ds))
+    records.write_manifest(folder, domain, complete=finished, settings=settings.to_dict(), counts=_counts(ds),
+                           workers=workers if scheduler is None else scheduler,
+                           elapsed_s=round(before + time.perf_counter() - t0, 1))
     return ds
 
 
