@@ -126,6 +126,18 @@ def _validity(value: float, option: str) -> None:
         raise TampError(f"{option} must be a positive number of seconds, got {value}")
 
 
+def _names(text: str | None, option: str, state) -> tuple[str, ...]:
+    """Object names separated by commas, each present in the scene."""
+    from tamp.errors import suggest
+
+    names = tuple(dict.fromkeys(n.strip() for n in (text or "").split(",") if n.strip()))
+    for n in names:
+        if n not in state.objects:
+            raise TampError(f"{option} {n}: no such object in this scene" + suggest(n, list(state.objects))
+                            + f"; objects: {', '.join(sorted(state.objects))}")
+    return names
+
+
 @app.command()
 @_guarded
 def plan(
@@ -146,6 +158,13 @@ def plan(
     heuristic: str = typer.Option("hff", "--heuristic", help="hff | hadd (with --symbolic)"),
     weight: float = typer.Option(3.0, "--weight", help="w in g + w*h (with --symbolic)"),
     node_budget: int = typer.Option(200_000, "--node-budget", help="most node expansions per search"),
+    anytime: bool = typer.Option(False, "--anytime",
+                                 help="after the first validated plan, search on for faster ones until --time-limit"),
+    travel_costs: bool = typer.Option(False, "--travel-costs",
+                                      help="the search costs a move by the base's travel distance, not a flat 8 s"),
+    use: str = typer.Option(None, "--use", help="tools the plan must use, e.g. stool or stool,tray"),
+    without: str = typer.Option(None, "--without",
+                                help="objects the plan may not act on (they stay in the world as obstacles)"),
 ) -> None:
     """Plan a goal: symbolic search, every motion planned by OMPL in Drake, the plan validated."""
     _validity(time_limit, "--time-limit")
@@ -170,8 +189,13 @@ def plan(
     from planners.tamp_search import plan_tamp, save_plan_file
     from tamp.cli.console import console
 
+    require, exclude = _names(use, "--use", state), _names(without, "--without", state)
+    both = sorted(set(require) & set(exclude))
+    if both:
+        raise TampError(f"{', '.join(both)}: in both --use and --without")
     res = plan_tamp(sc, g, seed=seed, time_limit=time_limit, method=search_method, fast_facts=fast_facts,
-                    node_budget=node_budget, started=started)
+                    node_budget=node_budget, started=started, anytime=anytime, travel_costs=travel_costs,
+                    require=require, exclude=exclude)
     out = console()
     mode = " [fast mode: stand-in facts]" if fast_facts else ""
     if not res.solved:

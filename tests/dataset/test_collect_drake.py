@@ -148,3 +148,19 @@ def _without(refined, names):
 
     steps = tuple(dataclasses.replace(s, after=geo(s.after)) for s in refined.steps)
     return dataclasses.replace(refined, initial=geo(refined.initial), steps=steps)
+
+
+@pytest.mark.slow
+def test_plan_cli_with_a_required_tool_and_anytime(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from tamp.cli.main import app
+
+    out = tmp_path / "p.json"
+    r = CliRunner().invoke(app, ["plan", "-d", "home", "-s", "1", "-g", "milk_in_fridge", "--use", "chair",
+                                 "--anytime", "--travel-costs", "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    steps = json.loads(out.read_text())["plan"]["steps"]
+    assert any(s["action"] == "climb_up" and s["args"][0] == "chair" for s in steps)

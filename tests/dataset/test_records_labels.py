@@ -156,3 +156,12 @@ def test_replay_draw_is_seeded_skips_own_scene_and_done_attempts():
 def test_portable_scene_paths():
     assert records.portable_path("/work/x/tamp/data/home/scenes/scene_01.yaml") == "tamp/data/home/scenes/scene_01.yaml"
     assert records.portable_path("/home/me/mine.yaml") == "/home/me/mine.yaml"
+
+
+def test_plan_use_and_without_name_objects_of_the_scene():
+    runner = CliRunner()
+    r = runner.invoke(app, ["plan", "-d", "home", "-s", "1", "-g", "milk_in_fridge", "--use", "chari"])
+    assert r.exit_code == 2 and "did you mean: chair" in r.output
+    r = runner.invoke(app, ["plan", "-d", "home", "-s", "1", "-g", "milk_in_fridge", "--use", "chair",
+                            "--without", "chair"])
+    assert r.exit_code == 2 and "in both --use and --without" in r.output
