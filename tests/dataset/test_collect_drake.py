@@ -162,5 +162,5 @@ def test_plan_cli_with_a_required_tool_and_anytime(tmp_path):
     r = CliRunner().invoke(app, ["plan", "-d", "home", "-s", "1", "-g", "milk_in_fridge", "--use", "chair",
                                  "--anytime", "--travel-costs", "--json", str(out)])
     assert r.exit_code == 0, r.output
-    steps = json.loads(out.read_text())["plan"]["steps"]
+    steps = json.loads(out.read_text())["refined"]["plan"]["steps"]
     assert any(s["action"] == "climb_up" and s["args"][0] == "chair" for s in steps)
