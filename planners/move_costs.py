@@ -15,8 +15,13 @@ from tamp.actions.grounding import Operator
 from tamp.state import ROBOT_AT, State
 
 BASE_SPEED = 1.0      # m/s, drake_scenes.robot_model.BASE_MAX_SPEED (tamp cannot import drake_scenes)
-FIXED_S = 3.0         # turning, the approach and the arm's tuck: an estimate (see bench/move_cost_fit.py)
-DETOUR = 1.3          # planned base paths vs the straight distance: an estimate (see bench/move_cost_fit.py)
+# First estimates, used by the first collection (data/plans): turning, the approach and the arm's tuck,
+# and planned base paths against the straight distance. bench/move_cost_fit.py on 3 home pairs (12
+# drives) fits 5.0 s + 0.11 s/m instead (a drive ends at a stand-off short of the place's centre,
+# and tucking dominates): the distance term here is too steep. Recalibrate on more pairs before
+# the next collection.
+FIXED_S = 3.0
+DETOUR = 1.3
 
 
 @dataclass
