@@ -21,6 +21,7 @@ from tamp.catalogue import STATE_KEYS, Catalogue, ObjectType, data_dir, load_cat
 from tamp.errors import SceneError, TampError, suggest
 from tamp.footprint import Footprint
 from tamp.state import ABSENT, IN, NEAR, NEAR_GAP, ON, ROBOT_AT, ROBOT_ON, STATE_FACT, Fact, Pose, State
+from tamp.scene_schema import check_scene_dict, show
 from tamp.yaml_io import load_yaml
 
 # Shapes that lie flat or hang on a wall: they never block the floor.
@@ -99,23 +100,28 @@ def load_scene(domain: str, number: int) -> Scene:
 
 
 def load_scene_file(path: str | Path, catalogue: Catalogue | None = None) -> Scene:
-    """Load and validate a scene file; raises SceneError naming file, entry, reason."""
+    """Load and validate a scene file; raises SceneError naming file, entry, field, value and what is valid."""
     path = Path(path)
     fname = str(path)
     try:
-        raw = load_yaml(path.read_text())
+        text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise TampError(f"scene file not found: {fname}") from None
+    except IsADirectoryError:
+        raise TampError(f"scene file {fname} is a folder; give a .yaml file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SceneError(fname, "(file)", f"cannot be read as UTF-8 text: {type(e).__name__}") from None
+    try:
+        raw = load_yaml(text)
+    except RecursionError:
+        raise SceneError(fname, "(file)", "not valid YAML: nested too deeply") from None
     except Exception as e:  # yaml errors carry a line number
-        raise SceneError(fname, "(file)", f"not valid YAML: {e}") from None
-    if not isinstance(raw, dict):
-        raise SceneError(fname, "(file)", "a scene file must be a mapping with 'domain' and 'objects'")
-    domain = raw.get("domain")
+        raise SceneError(fname, "(file)", "not valid YAML: " + " ".join(str(e).split())) from None
+    raw = check_scene_dict(raw, fname)
     if catalogue is None:
-        try:
-            catalogue = load_catalogue(domain)
-        except TampError as e:
-            raise SceneError(fname, "domain", str(e)) from None
+        catalogue = load_catalogue(raw["domain"])
+    elif catalogue.domain != raw["domain"]:
+        raise SceneError(fname, "domain", f"got {raw['domain']!r}; this catalogue is {catalogue.domain!r}")
     return _build_scene(raw, catalogue, fname)
 
 
@@ -179,9 +185,86 @@ def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
     if missing:
         raise SceneError(fname, missing[0], "movable object is neither placed nor listed under 'absent'")
 
+    poses, supports = _place_with_search(cat, placement, states, heights, fname, int(raw.get("scene", 0)))
+    _check_floor_overlaps(cat, poses, supports, fname)
+    _check_in_room(cat, poses, supports, fname)
+    _check_clearance(cat, poses, supports, fname)
+    rs = raw.get("robot") or cat.robot_start
+    robot_start = (float(rs["at"][0]), float(rs["at"][1]), math.radians(float(rs.get("yaw", 0.0))))
+    return Scene(domain=cat.domain, number=int(raw.get("scene", 0)), path=fname,
+                 description=str(raw.get("description", "")), catalogue=cat, poses=poses,
+                 supports=supports, states=states, absent=absent, robot_start=robot_start,
+                 heights=heights)
+
+
+
+class _FitError(SceneError):
+    """An object found no room on its support; `auto`: it was placed automatically (no `at`)."""
+
+    def __init__(self, file: str, entry: str, reason: str, auto: bool):
+        super().__init__(file, entry, reason)
+        self.auto = auto
+
+
+# Orders of candidate spots a retry tries: centre-out, then packed from each corner of the surface.
+_CORNERS = (None, (-1, -1), (1, 1), (-1, 1), (1, -1))
+_RANDOM_TRIES = 8
+
+
+def _place_with_search(cat: Catalogue, placement: dict, states, heights, fname: str, seed: int):
+    """Every object's pose and support. File order first (the shipped scenes' poses); when an object
+    placed automatically finds no room, the placement does not depend on file order: the objects
+    with a given point go first, then the others largest first, packed from the centre or a corner,
+    then in seeded random orders, until one placement fits."""
+    import random
+
+    names = list(placement)
+    try:
+        return _place_all(cat, placement, states, heights, fname, names, None)
+    except _FitError as e:
+        if not e.auto and not _blocked_by_auto(e, placement):
+            raise
+        first = e
+
+    def area(n: str) -> float:
+        o = cat[n]
+        return o.size[0] * o.size[1]
+
+    given = [n for n in names if "at" in placement[n] or placement[n].get("_fixed")]
+    auto = sorted((n for n in names if n not in given), key=lambda n: (-area(n), names.index(n)))
+    tries: list[tuple[list[str], Any]] = [(given + auto, c) for c in _CORNERS]
+    rng = random.Random(seed)
+    for _ in range(_RANDOM_TRIES):
+        shuffled = auto[:]
+        rng.shuffle(shuffled)
+        tries.append((given + shuffled, random.Random(rng.random())))
+    for order, spots in tries:
+        try:
+            return _place_all(cat, placement, states, heights, fname, order, spots)
+        except _FitError as e:
+            if not e.auto:
+                first = e if first.auto else first
+            continue
+    others = sorted(n for n, p in placement.items() if p.get("on", p.get("inside")) ==
+                    placement.get(first.entry, {}).get("on", placement.get(first.entry, {}).get("inside"))
+                    and n != first.entry and not p.get("_fixed"))
+    raise SceneError(fname, first.entry, first.reason + (
+        f"; no order of placing it with {', '.join(others)} fits either" if others and first.auto else
+        "; no other placement order fits either"))
+
+
+def _blocked_by_auto(e: _FitError, placement: dict) -> bool:
+    """Whether an object given a point collided with something placed automatically (a retry may help)."""
+    m = re.search(r"overlaps (.+)$", e.reason)
+    return bool(m) and any("at" not in placement.get(n.strip(), {"at": 0}) for n in m.group(1).split(","))
+
+
+def _place_all(cat: Catalogue, placement: dict, states, heights, fname: str, order: list[str], spots):
+    """Place every object of `placement` in `order` (supports before what rests on them)."""
     poses: dict[str, Pose] = {}
     supports: dict[str, tuple[str, str, int]] = {}
     siblings: dict[tuple[str, str, int], list[str]] = {}
+
 
     def place(name: str, stack: tuple[str, ...] = ()) -> None:
         if name in poses:
@@ -218,12 +301,11 @@ def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
         fp_at = None
         if obj.shape in ("switch",):
             x, y = p["at"]
+            _check_switch(cat, name, float(x), float(y), heights.get(name, 1.0), fname)
             poses[name] = Pose(float(x), float(y), heights.get(name, 1.0), yaw)
             return
         if "at" in p:
             at = p["at"]
-            if not (isinstance(at, list) and len(at) == 2):
-                raise SceneError(fname, name, "'at' must be [x, y]")
             if surf.unbounded or p.get("_fixed") or sup_obj.has("level"):
                 # the floor and a floor level (upper_floor) take world coordinates
                 fp_at = (float(at[0]), float(at[1]))
@@ -233,7 +315,8 @@ def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
                 yaw += surf.rect.yaw
         elif surf.unbounded:
             raise SceneError(fname, name, f"an object {rel} {sup} needs 'at: [x, y]'")
-        fp = _fit(cat, obj, surf, yaw, fp_at, [_fp(cat, poses, s) for s in sibs if cat[s].shape not in _FLAT])
+        fp = _fit(cat, obj, surf, yaw, fp_at, [_fp(cat, poses, s) for s in sibs if cat[s].shape not in _FLAT],
+                  spots)
         if fp is None:
             where = f"at {fp_at}" if fp_at else "anywhere"
             why = "outside its surface or overlapping another object there"
@@ -241,24 +324,18 @@ def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:
                 want = Footprint(fp_at[0], fp_at[1], obj.size[0], obj.size[1], yaw)
                 hits = [s for s in sibs if cat[s].shape not in _FLAT and want.overlaps(_fp(cat, poses, s))]
                 why = f"its footprint overlaps {', '.join(hits)}" if hits else "outside its surface"
-            raise SceneError(fname, name, f"does not fit {rel} {sup} {where}: {why}")
+            raise _FitError(fname, name, f"does not fit {rel} {sup} {where}: {why}", auto=fp_at is None)
         poses[name] = Pose(fp.x, fp.y, surf.z, fp.yaw)
         if obj.shape not in ("wall", "door"):
             supports[name] = (rel, sup, surf.level)
         if obj.shape not in _FLAT:
             sibs.append(name)
 
-    for name in placement:
+
+
+    for name in order:
         place(name)
-
-    _check_floor_overlaps(cat, poses, supports, fname)
-    rs = raw.get("robot") or cat.robot_start
-    robot_start = (float(rs["at"][0]), float(rs["at"][1]), math.radians(float(rs.get("yaw", 0.0))))
-    return Scene(domain=cat.domain, number=int(raw.get("scene", 0)), path=fname,
-                 description=str(raw.get("description", "")), catalogue=cat, poses=poses,
-                 supports=supports, states=states, absent=absent, robot_start=robot_start,
-                 heights=heights)
-
+    return poses, supports
 
 def _fp(cat: Catalogue, poses: dict[str, Pose], name: str) -> Footprint:
     p, o = poses[name], cat[name]
@@ -293,8 +370,9 @@ def support_surface(cat: Catalogue, poses: dict[str, Pose], states, support: str
     return Surface(support, "on", len(o.levels), fp, top)
 
 
-def _fit(cat: Catalogue, obj: ObjectType, surf: Surface, yaw: float, at, others) -> Footprint | None:
-    """A footprint for `obj` on `surf`: at the given point, or the first free slot."""
+def _fit(cat: Catalogue, obj: ObjectType, surf: Surface, yaw: float, at, others, spots=None) -> Footprint | None:
+    """A footprint for `obj` on `surf`: at the given point, or the first free slot (centre-out by default;
+    `spots` a corner (sx, sy) to pack from, or a random.Random to try the slots in random order)."""
     l, w = obj.size[0], obj.size[1]
     # an object as large as its support (a crate stacked on a crate) sits flush
     margin = _SLOT_MARGIN if min(surf.rect.l - l, surf.rect.w - w) >= 2 * _SLOT_MARGIN else 0.0
@@ -321,6 +399,10 @@ def _fit(cat: Catalogue, obj: ObjectType, surf: Surface, yaw: float, at, others)
     # Fill from the centre outwards, deterministically.
     cands = sorted(itertools.product(range(-nx, nx + 1), range(-ny, ny + 1)),
                    key=lambda ij: (abs(ij[0]) + abs(ij[1]), ij))
+    if isinstance(spots, tuple):
+        cands.sort(key=lambda ij: (-spots[1] * ij[1], -spots[0] * ij[0]))   # rows from that corner
+    elif spots is not None:
+        spots.shuffle(cands)
     for turn in (0.0, math.pi / 2):  # a long object may fit only turned across the surface
         for i, j in cands:
             dx, dy = i * step, j * step
@@ -345,6 +427,103 @@ def _check_floor_overlaps(cat: Catalogue, poses: dict[str, Pose], supports, fnam
         for a, b in itertools.combinations(names, 2):
             if _fp(cat, poses, a).overlaps(_fp(cat, poses, b), tol=1e-4):
                 raise SceneError(fname, b, f"footprint on the {lvl.replace('_', ' ')} overlaps {a}")
+
+
+
+SWITCH_MIN_Z = 0.1      # a switch's centre above the floor: below it the base's bumper hides it
+SWITCH_WALL_GAP = 0.05  # how far a switch may stand off its wall's inner face
+_LEVEL_SLACK = 0.005    # a shelf board's thickness is not modelled: an object may fill its gap to 5 mm
+
+
+def room_areas(cat: Catalogue) -> list[Footprint]:
+    """The rectangles the robot's world covers on the floor: the room and its declared outside area."""
+    w, h = cat.room["size"]
+    out = [Footprint(w / 2, h / 2, w, h)]
+    if "outside" in cat.room:
+        (x0, y0), (x1, y1) = cat.room["outside"]
+        out.append(Footprint((x0 + x1) / 2, (y0 + y1) / 2, x1 - x0, y1 - y0))
+    return out
+
+
+def wall_pieces(cat: Catalogue, poses: dict[str, Pose]) -> list[tuple[str, Footprint]]:
+    """Every wall's footprint, split around its opening (the doorway), as (wall, rectangle)."""
+    out = []
+    for n, o in cat.objects.items():
+        if o.shape != "wall" or n not in poses:
+            continue
+        p, (l, w) = poses[n], o.size[:2]
+        op = o.get("opening")
+        cuts = [(-l / 2, l / 2)]
+        if op:
+            a, b = op["offset"] - op["width"] / 2, op["offset"] + op["width"] / 2
+            cuts = [(-l / 2, a), (b, l / 2)]
+        c, s = math.cos(p.yaw), math.sin(p.yaw)
+        for a, b in cuts:
+            if b - a > 1e-9:
+                m = (a + b) / 2
+                out.append((n, Footprint(p.x + c * m, p.y + s * m, b - a, w, p.yaw)))
+    return out
+
+
+def _span(fp: Footprint) -> str:
+    xs, ys = [c[0] for c in fp.corners()], [c[1] for c in fp.corners()]
+    return f"x {min(xs):.2f}..{max(xs):.2f}, y {min(ys):.2f}..{max(ys):.2f}"
+
+
+def _check_in_room(cat: Catalogue, poses: dict[str, Pose], supports, fname: str) -> None:
+    """Every object on the floor lies inside the room (or its outside area) and clear of the walls."""
+    areas, walls = room_areas(cat), wall_pieces(cat, poses)
+    w, h = cat.room["size"]
+    for n, (rel, sup, _) in supports.items():
+        o = cat[n]
+        if sup != "floor" or o.shape in ("wall", "door", "switch", "floor"):
+            continue
+        fp = _fp(cat, poses, n)
+        hits = sorted({wn for wn, wfp in walls if fp.overlaps(wfp, tol=1e-4)})
+        inside = any(a.contains(fp, -1e-6) for a in areas)
+        if not inside or hits:
+            where = "leaves the room" + (" and its outside area" if len(areas) > 1 else "") + \
+                f" (x 0..{w:g}, y 0..{h:g})" if not inside else "stands in the wall"
+            raise SceneError(fname, n, f"its footprint ({_span(fp)}) {where}"
+                             + (f"; it overlaps {', '.join(hits)}" if hits else ""))
+
+
+def _check_switch(cat: Catalogue, name: str, x: float, y: float, z: float, fname: str) -> None:
+    """A switch sits on a wall's inner face, inside the room, between the floor and the wall's top."""
+    walls = [(n, cat[n]) for n in cat.objects if cat[n].shape == "wall" and n in cat.layout]
+    best = None
+    for n, o in walls:
+        lp = cat.layout[n]
+        c, s = math.cos(math.radians(lp.yaw)), math.sin(math.radians(lp.yaw))
+        dx, dy = x - lp.at[0], y - lp.at[1]
+        along, across = c * dx + s * dy, -s * dx + c * dy
+        gap = abs(across) - o.size[1] / 2
+        if abs(along) <= o.size[0] / 2 and (best is None or gap < best[1]):
+            best = (n, gap, o.size[2])
+    room = room_areas(cat)[0]
+    if best is None or not room.contains(Footprint(x, y, 0.0, 0.0)) or not -1e-6 <= best[1] <= SWITCH_WALL_GAP:
+        raise SceneError(fname, name, f"field 'at': got [{x:g}, {y:g}]; valid: a point inside the room within "
+                         f"{SWITCH_WALL_GAP * 100:g} cm of a wall's inner face"
+                         + (f" (the nearest, {best[0]}, is {best[1]:.2f} m away)" if best else ""))
+    if not SWITCH_MIN_Z <= z <= best[2] - 0.05:
+        raise SceneError(fname, name, f"field 'height': got {z:g}; valid: {SWITCH_MIN_Z:g}..{best[2] - 0.05:g} m "
+                         f"(on {best[0]}, {best[2]:g} m high)")
+
+
+def _check_clearance(cat: Catalogue, poses: dict[str, Pose], supports, fname: str) -> None:
+    """An object on a shelf or inside a cabinet fits under the board above it."""
+    for n, (rel, sup, level) in supports.items():
+        so = cat[sup]
+        if so.shape not in ("cabinet", "shelf_unit") or not so.levels:
+            continue
+        if rel == "on" and (so.shape != "shelf_unit" or level >= len(so.levels)):
+            continue            # the top of a cabinet or shelf: open above
+        tops = list(so.levels[level + 1:]) + [so.size[2] - (0.03 if so.shape == "cabinet" else 0.0)]
+        room = tops[0] - so.levels[level]
+        if cat[n].size[2] > room + _LEVEL_SLACK:
+            raise SceneError(fname, n, f"is {cat[n].size[2]:.2f} m tall but {sup} level {level} has "
+                             f"{room:.2f} m of room; valid: a lower object or another level of {sup} "
+                             f"(levels 0..{len(so.levels) - 1})")
 
 
 def without_objects(scene: Scene, names) -> Scene:

@@ -1,4 +1,5 @@
-"""YAML loading where only true/false are booleans, so `on: table` means a support."""
+"""YAML loading where only true/false are booleans, so `on: table` means a support, and a key given
+twice in one mapping is an error (YAML's default keeps the last one silently)."""
 
 from __future__ import annotations
 
@@ -6,13 +7,32 @@ import re
 from typing import Any
 
 import yaml
+from yaml.constructor import ConstructorError
 
 
 _Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # the C parser is ~5x faster
 
 
 class _Loader(_Base):
-    pass
+    def construct_mapping(self, node, deep=False):
+        # refuse duplicate keys: `milk: {on: fridge}` twice would otherwise keep only the last
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, Any] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    hash(key)
+                except TypeError:
+                    continue      # the base constructor reports unhashable keys itself
+                if key in seen:
+                    raise ConstructorError(
+                        "while reading a mapping", node.start_mark,
+                        f"duplicate key {key!r} (first at line {seen[key].line + 1}); give each key once",
+                        key_node.start_mark)
+                seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep=deep)
 
 
 # YAML 1.1 reads on/off/yes/no as booleans; scene files use `on:` as a relation.
@@ -25,5 +45,5 @@ _Loader.add_implicit_resolver(
 
 
 def load_yaml(text: str) -> Any:
-    """Parse YAML text with the relation-friendly boolean rules."""
+    """Parse YAML text with the relation-friendly boolean rules; duplicate keys raise a YAMLError."""
     return yaml.load(text, Loader=_Loader)
