@@ -242,8 +242,8 @@ def _place_with_search(cat: Catalogue, placement: dict, states, heights, fname: 
         try:
             return _place_all(cat, placement, states, heights, fname, order, spots)
         except _FitError as e:
-            if not e.auto:
-                first = e if first.auto else first
+            if not e.auto and not _blocked_by_auto(e, placement):
+                raise SceneError(fname, e.entry, e.reason) from None     # a given point: no order helps
             continue
     others = sorted(n for n, p in placement.items() if p.get("on", p.get("inside")) ==
                     placement.get(first.entry, {}).get("on", placement.get(first.entry, {}).get("inside"))
