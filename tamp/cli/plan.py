@@ -208,11 +208,9 @@ def replay(
     if check:
         _quiet_drake()
         from planners.validate import validate_plan
-        from tamp.goal_parser import parse_goal
-        from tamp.scenes import initial_state
 
-        goal = parse_goal(pf.goal_key or pf.goal_text, initial_state(pf.scene))
-        rep = validate_plan(pf.scene, pf.refined, goal)
+        # the goal as the file writes its constraints (load_plan_file checked them against its key)
+        rep = validate_plan(pf.scene, pf.refined, pf.goal)
         if not rep.ok:
             fail(f"{plan_file} does not validate: " + "; ".join(rep.failures[:3]), NO_PLAN)
         out.print(f"validated: {rep.checked_segments} segments, {rep.checked_edges} edges, {rep.seconds:.1f} s")
