@@ -338,6 +338,23 @@ def _check_refined(r: RefinedPlan, scene: Scene, fname: str, d: dict) -> None:
             raise TampError(f"{fname}: step {k}: the symbolic plan says {s}, the refined step {rs.step}")
 
 
+def _check_initial(r: RefinedPlan, scene: Scene, fname: str) -> None:
+    """The plan starts where its scene does: the robot at the scene's start, every object at its pose."""
+    x, y, yaw = scene.robot_start
+    q = r.initial.q9
+    if max(abs(q[0] - x), abs(q[1] - y), abs(math.remainder(q[2] - yaw, 2 * math.pi))) > _TOL:
+        raise TampError(f"{fname}: refined.initial puts the robot at ({q[0]:.3f}, {q[1]:.3f}), not at the "
+                        f"scene's start ({x:.3f}, {y:.3f})")
+    cat = scene.catalogue
+    for n, p in scene.poses.items():
+        if cat[n].fixed or cat[n].shape == "floor":
+            continue
+        got = r.initial.poses.get(n)
+        if got is None or max(abs(a - b) for a, b in zip(got.as_list(), p.as_list())) > _TOL:
+            raise TampError(f"{fname}: refined.initial has {n} at {_show(got.as_list() if got else None)}, the scene "
+                            f"at {_show(p.as_list())}")
+
+
 def _norm(v: Any) -> Any:
     """A value as JSON reads it back (tuples as lists, floats as written)."""
     return json.loads(json.dumps(v))
@@ -363,6 +380,7 @@ def _check_claims(r: RefinedPlan, scene: Scene, goal: Goal, fname: str, d: dict,
     if (raw.get("domain", scene.domain), raw.get("scene", scene.name)) != (scene.domain, scene.name) or \
             (r.plan.domain, r.plan.scene) != (scene.domain, scene.name):
         raise TampError(f"{fname}: the refined plan names scene {_show(raw.get('scene'))}, not {scene.name}")
+    _check_initial(r, scene, fname)
     steps = _need(d, "steps", list, "the file", fname)
     want = _norm(_step_summaries(r))
     if len(steps) != len(want):
