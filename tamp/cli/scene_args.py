@@ -9,8 +9,9 @@ from tamp.errors import TampError
 GOAL_HINT = "give --goal, e.g. --goal 'put the milk in the fridge' or a goal id such as milk_in_fridge"
 
 
-def resolve_scene(domain: str | None, scene: int | None, scene_file: Path | None = None):
-    """A shipped scene (--domain + --scene) or a scene file; every mistake a TampError naming the option."""
+def resolve_scene(domain: str | None, scene: int | None, scene_file: Path | None = None, shapes: bool = True):
+    """A shipped scene (--domain + --scene) or a scene file; every mistake a TampError naming the option.
+    A scene file is checked on its real shapes too (Drake) unless `shapes` is false."""
     from tamp.catalogue import load_catalogue
     from tamp.scenes import load_scene, load_scene_file
 
@@ -20,6 +21,12 @@ def resolve_scene(domain: str | None, scene: int | None, scene_file: Path | None
         sc = load_scene_file(scene_file)
         if domain is not None and domain != sc.domain:
             raise TampError(f"--domain {domain} but {scene_file} is a {sc.domain} scene")
+        if shapes:
+            # a user's scene is also checked on its real shapes (Drake, imported only here); the
+            # shipped scenes pass this check in tests/drake/test_scene_check.py
+            from drake_scenes.scene_check import check_scene_shapes
+
+            check_scene_shapes(sc)
         return sc
     if domain is None or scene is None:
         raise TampError("give --domain and --scene (e.g. --domain home --scene 1), or --scene-file PATH")
