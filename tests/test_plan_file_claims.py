@@ -113,3 +113,14 @@ def test_an_edited_scene_is_named_with_what_was_tried(tmp_path):
     p.write_text(p.read_text().replace("stool: {on: floor, at: [1.6, 7.6]}", "stool: {on: floor, at: [1.7, 7.6]}"))
     with pytest.raises(TampError, match="another version of scene home/1.*mine.yaml"):
         load_plan_file(path)
+
+
+def test_the_anytime_stats_round_trip(tmp_path):
+    """The statistics main's anytime search added are written and read back as they were."""
+    from planners.tamp_search import TampStats
+
+    res = _result(load_scene("home", 1))
+    stats = TampStats(anytime=True, plans_accepted=3, anytime_searches=2, first_s=1.25, first_duration=9.5)
+    res = type(res)(res.refined, stats, res.reason, res.scene, res.goal, seed=res.seed)
+    pf = load_plan_file(save_plan_file(res, tmp_path / "plan.json"))
+    assert TampStats.from_dict(pf.stats) == stats
