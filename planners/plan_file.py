@@ -3,7 +3,8 @@
 `load_plan_file` trusts nothing in the file: the scene is found by content digest (its stored,
 resolved path, then relative to the plan file, then the shipped scene), the goal is the constraints
 as written (and must be the canonical goal's when a key is given too), the recorded final state,
-durations, start times, step summaries, counts and tools must follow from the refined steps.
+durations, start times, step summaries, counts and tools must follow from the refined steps, and
+every instrument the goal requires (goal.requires) must be used by some step.
 """
 
 from __future__ import annotations
@@ -46,8 +47,6 @@ def tools_used(scene: Scene, plan: Plan, goal: Goal) -> list[str]:
     cat = scene.catalogue
     goal_objs = set()
     for c in goal.constraints:
-        if c.predicate == "uses":
-            continue          # a required instrument is still a tool the plan uses
         goal_objs.update(a for a in c.args if not a.startswith("?") and a != "*")
     out: list[str] = []
     for s in plan.steps:
@@ -78,7 +77,8 @@ def plan_record(result: "TampResult") -> dict[str, Any]:
             "domain": sc.domain, "scene": sc.number, "scene_file": str(Path(sc.path).resolve()),
             "scene_digest": scene_digest(sc),
             "goal": {"text": result.goal.text, "key": result.goal.key,
-                     "constraints": [str(c) for c in result.goal.constraints]},
+                     "constraints": [str(c) for c in result.goal.constraints],
+                     "requires": list(result.goal.requires)},
             "seed": result.seed, "duration": round(r.duration, 6), "actions": len(r.steps),
             "tools": tools_used(result.scene, r.plan, result.goal),
             "stats": result.stats.to_dict(), "steps": _step_summaries(r), "refined": r.to_dict()}
@@ -229,7 +229,7 @@ def _goal_of(d: dict, goal: dict, scene: Scene, fname: str) -> Goal:
             parsed += parse_constraint(c, scene.catalogue, state.objects)
         except TampError as e:
             raise TampError(f"{fname}: goal.constraints: {e}") from None
-    g = Goal(text=text, constraints=tuple(parsed), key=key)
+    g = Goal(text=text, constraints=tuple(parsed), key=key, requires=_requires_of(goal, scene, state, fname))
     if key:
         try:
             canon = goal_from_key(scene.domain, key, state)
@@ -242,6 +242,23 @@ def _goal_of(d: dict, goal: dict, scene: Scene, fname: str) -> Goal:
                             + (f": {', '.join(extra)} not in it" if extra else "")
                             + (f"; missing {', '.join(lack)}" if lack else ""))
     return g
+
+
+def _requires_of(goal: dict, scene: Scene, state, fname: str) -> tuple[str, ...]:
+    """The instruments the goal requires as the file writes them (none when the key is missing)."""
+    from tamp.instruments import check_required
+
+    req = goal.get("requires", [])
+    if not isinstance(req, list) or not all(isinstance(r, str) for r in req):
+        raise TampError(f"{fname}: goal.requires must be a list of object names such as [\"tape\"], got {_show(req)}")
+    for r in req:
+        try:
+            check_required(scene.catalogue, r, tuple(state.objects), scene.name, "in goal.requires")
+        except TampError as e:
+            raise TampError(f"{fname}: {e}") from None
+    if len(set(req)) != len(req):
+        raise TampError(f"{fname}: goal.requires names an object twice: {_show(req)}")
+    return tuple(req)
 
 
 def load_plan_file(path: str | Path, scene_file: str | Path | None = None) -> PlanFile:
@@ -397,6 +414,12 @@ def _check_claims(r: RefinedPlan, scene: Scene, goal: Goal, fname: str, d: dict,
     tools = _need(d, "tools", list, "the file", fname)
     if tools != tools_used(scene, r.plan, goal):
         raise TampError(f"{fname}: tools {_show(tools)} but the plan uses {tools_used(scene, r.plan, goal)}")
+    from planners.tool_use import uses_object
+
+    lack = [t for t in goal.requires if not uses_object(r.plan, t)]
+    if lack:
+        raise TampError(f"{fname}: goal.requires {', '.join(lack)} but no step of the plan uses "
+                        f"{'them' if len(lack) > 1 else 'it'}")
 
 
 __all__ = ["PLAN_FORMAT", "PLAN_VERSION", "PlanFile", "load_plan_file", "plan_record", "save_plan_file",

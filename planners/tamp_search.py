@@ -423,7 +423,9 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     with `guided` (Drake facts only) the search first proposes over the metric
     stand-in's operators and Drake checks each proposal's facts (falling back to every operator).
     `exclude`: objects the plan may not act on (tools kept out of a tool-table cell or a guided
-    object set); they stay in the world as obstacles. `travel_costs`: the search costs a move by
+    object set); they stay in the world as obstacles. A goal that requires instruments
+    (`goal.requires`) has their substitutes kept out too, and a plan that does not use every one
+    of them is no plan (the reason says so). `travel_costs`: the search costs a move by
     the base's travel distance (planners.move_costs) instead of a flat duration. `anytime`: after
     the first validated plan, search again with the next lower weight of `weights` (the first
     is the initial search's) and a bound below the best plan's symbolic cost, refining and
@@ -450,9 +452,17 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     drake = oracle or DrakeOracle(scene)
     cache = cache if cache is not None else RefinementCache()
     state = initial_state(scene)
+    from planners.tool_use import instrument_exclusions, instrument_shortfall
+
+    kept_out = instrument_exclusions(goal, scene.catalogue, state.objects)
+    exclude = frozenset(exclude) | kept_out
 
     def finish(refined: RefinedPlan | None, reason: str) -> TampResult:
         stats.total_s = time.perf_counter() - t0
+        if refined is None or refined.steps:        # (a goal that holds already needs no instrument)
+            why = instrument_shortfall(goal, refined.plan if refined is not None else None, reason, kept_out)
+            if why is not None:
+                refined, reason = None, why
         return TampResult(refined, stats, reason, scene, goal, seed)
 
     best: list = []           # anytime: the validated plan with the lowest execution time so far

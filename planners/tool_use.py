@@ -4,6 +4,8 @@ A tool is *used* by a plan when a step grasps, climbs, operates, applies or carr
 on/in it and it is not a goal object; a plain move to or near it is no use. The *candidates* of
 a (goal, scene) are the tools present that the symbolic model finds relevant to the goal: an
 argument of an operator (other than a move) that backward relevance from the goal reaches.
+A goal that names its instruments (`Goal.requires`) is planned with their substitutes kept out
+(`instrument_exclusions`), and a plan that does not use them is no answer (`instrument_shortfall`).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 
 from tamp.catalogue import Catalogue
 from tamp.goals import Goal
+from tamp.instruments import substitutes
 from tamp.plan import Plan
 
 # Driving to a place names it, but does not use it.
@@ -55,6 +58,41 @@ def tools_in_plan(plan: Plan, goal: Goal, cat: Catalogue) -> list[str]:
             if a in tools and a not in goal_objs and a not in out:
                 out.append(a)
     return out
+
+
+def uses_object(plan: Plan, name: str) -> bool:
+    """Whether some step of `plan` acts on `name` (a plain move to it is no use)."""
+    return any(name in step_uses(s.action, s.args) for s in plan.steps)
+
+
+def instrument_exclusions(goal: Goal, cat: Catalogue, present: Iterable[str]) -> frozenset[str]:
+    """The objects a plan for `goal` must leave alone so that it uses the instruments the goal requires:
+    every substitute present of each (glue for tape, the chair for the stool), other than the
+    required ones and the goal's own objects."""
+    if not goal.requires:
+        return frozenset()
+    keep = goal_objects(goal) | set(goal.requires)
+    present = tuple(present)
+    return frozenset().union(*(substitutes(cat, r, present, keep) for r in goal.requires))
+
+
+def instrument_shortfall(goal: Goal, plan: Plan | None, reason: str, kept_out: Iterable[str] = ()) -> str | None:
+    """Why a planner's answer does not honour the goal's required instruments, or None when it does.
+
+    `plan` is the plan found (None: none was, for `reason`); `kept_out` the substitutes the planner
+    kept out. A plan that does not use a required instrument is no answer to the goal.
+    """
+    if not goal.requires:
+        return None
+    out = sorted(kept_out)
+    asks = f"the goal asks for {', '.join(goal.requires)}" + (f" ({', '.join(out)} kept out)" if out else "")
+    if plan is None:
+        return f"{asks}; no plan with {' and '.join(goal.requires)}: {reason}"
+    lack = [r for r in goal.requires if not uses_object(plan, r)]
+    if not lack:
+        return None
+    return (f"{asks}; no plan with {' and '.join(lack)}: the plan found ({len(plan.steps)} steps) reaches the goal "
+            f"without {'them' if len(lack) > 1 else 'it'}")
 
 
 def _carrier(cat: Catalogue, name: str) -> bool:
@@ -186,4 +224,5 @@ def tool_candidates(model, state, goal: Goal) -> list[str]:
     return list(analyse_tools(model, state, goal).candidates)
 
 
-__all__ = ["MOVE_SCHEMAS", "goal_objects", "tool_names", "step_uses", "tools_in_plan", "tool_candidates", "analyse_tools", "ToolAnalysis"]
+__all__ = ["MOVE_SCHEMAS", "goal_objects", "tool_names", "step_uses", "tools_in_plan", "tool_candidates", "analyse_tools",
+           "ToolAnalysis", "uses_object", "instrument_exclusions", "instrument_shortfall"]

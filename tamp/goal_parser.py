@@ -24,6 +24,7 @@ from typing import Any
 from tamp.catalogue import DOMAINS, Catalogue, load_catalogue
 from tamp.errors import GoalError, TampError, suggest
 from tamp.goals import Constraint, Goal, GoalSpec, canonical_goals, ground_goal
+from tamp.instruments import check_required, verb_tool
 from tamp.state import State
 from tamp.yaml_io import load_yaml
 
@@ -331,6 +332,7 @@ class _Frame:
     negated: bool
     motion: bool
     text: str
+    with_word: str = "with"         # the preposition before the instruments ("with", "using")
 
 
 class _Reader:
@@ -340,13 +342,19 @@ class _Reader:
         self.text, self.state, self.lex, self.cat = text, state, lex, lex.cat
         self.present = set(state.objects)
         self.last: list[_Ref] = []
+        # instruments named, in order: (the objects, how the goal names them)
+        self.requires: list[tuple[tuple[str, ...], str]] = []
 
     # -- noun phrases
-    def _ref(self, it: _Item, quant: str | None) -> _Ref:
+    def _ref(self, it: _Item, quant: str | None, instrument: str = "") -> _Ref:
+        """The noun phrase `it` names; `instrument`: the preposition it follows ("with", "using")."""
         r = it.readings
         if "obj" in r:
             names = tuple(n for n in r["obj"])
             missing = [n for n in names if n not in self.present]
+            if missing and instrument:      # "with the stool" in a scene without one
+                check_required(self.cat, missing[0], tuple(self.state.objects), self._where(),
+                               f"named after '{instrument}'")
             if missing:
                 raise GoalError(f"'{it.text}' ({missing[0]}) is absent from this scene ({self._where()}); "
                                 f"goal: '{self.text}'")
@@ -376,8 +384,8 @@ class _Reader:
             return self.last[-1]
         raise AssertionError(it)
 
-    def _noun_phrase(self, items: list[_Item], i: int) -> tuple[list[_Ref], int]:
-        """Parse '[quant] noun (and [quant] noun)*' from position i."""
+    def _noun_phrase(self, items: list[_Item], i: int, instrument: str = "") -> tuple[list[_Ref], int]:
+        """Parse '[quant] noun (and [quant] noun)*' from position i (`instrument`: the 'with' before it)."""
         refs: list[_Ref] = []
         while i < len(items):
             quant = None
@@ -387,7 +395,7 @@ class _Reader:
                 if i < len(items) and items[i].has("quant") and not items[i].nounish:
                     i += 1          # "all the", "each of the"
             if i < len(items) and items[i].nounish:
-                refs.append(self._ref(items[i], quant))
+                refs.append(self._ref(items[i], quant, instrument))
                 i += 1
                 if i < len(items) and items[i].has("conj") and i + 1 < len(items) and (
                         items[i + 1].nounish or items[i + 1].has("quant")):
@@ -409,6 +417,7 @@ class _Reader:
         # A noun phrase first: "the fridge should be closed", "lights off".
         themes: list[_Ref] = []
         rel, landmarks, instruments = None, [], []
+        with_word = "with"
         particles: set[str] = set()
         negated = motion = False
         i = 0
@@ -436,7 +445,7 @@ class _Reader:
                 i += 1
             elif it.has("prep"):
                 p = it.readings["prep"]
-                refs, j = self._noun_phrase(rest, i + 1)
+                refs, j = self._noun_phrase(rest, i + 1, instrument=it.text if p == "with" else "")
                 if not refs:
                     if p in ("from",) or motion or kind in ("weigh", "stop"):
                         i += 1
@@ -445,6 +454,7 @@ class _Reader:
                                     + _object_hint(self.lex))
                 if p == "with":
                     instruments += refs
+                    with_word = it.text
                 elif p == "from":
                     pass            # a source place does not change the goal
                 elif rel is None:
@@ -476,7 +486,8 @@ class _Reader:
             else:
                 raise GoalError(f"no action or relation in '{self.text}'; say what should happen, e.g. "
                                 "'put the milk in the fridge', 'switch off the light'")
-        fr = _Frame(kind, vword, themes, rel, landmarks, instruments, particles, negated, motion, self.text)
+        fr = _Frame(kind, vword, themes, rel, landmarks, instruments, particles, negated, motion, self.text,
+                    with_word)
         return fr
 
     def _check_unknown(self, clause: list[_Item]) -> None:
@@ -518,11 +529,23 @@ class _Reader:
         if kind == "place" and "away" in fr.particles and fr.rel is None:
             kind = "discard"
         out = getattr(self, f"_k_{kind}")(fr)
+        if not fr.negated:
+            self._note_instruments(fr)
         if fr.themes:       # what later pronouns may refer to
             self.last = fr.themes + [r for r in fr.landmarks if r.kind == "obj"]
         if fr.negated:
             out = [_negate(c) for c in out]
         return out
+
+    def _note_instruments(self, fr: _Frame) -> None:
+        """Record what the clause names as its instrument: a verb that is a tool ("tape ..."), and
+        the objects after "with"/"using" (a class only where one member is present)."""
+        tool = verb_tool(self.cat, fr.verb)
+        if tool is not None:
+            self.requires.append(((tool,), f"the verb '{fr.verb}'"))
+        for ref in fr.instruments:
+            if ref.kind != "exist":             # "with something": the planner chooses
+                self.requires.append((tuple(self._members(ref)), f"named after '{fr.with_word}'"))
 
     def _place_without_landmark(self, fr: _Frame) -> str:
         if "together" in fr.particles:
@@ -709,7 +732,10 @@ class _Reader:
             raise GoalError(f"'{fr.text}' does not say what to weigh down" + _object_hint(self.lex))
         out = []
         for t in themes:
-            out += [f"on(?, {n})" for n in self._members(t)]
+            if fr.instruments:      # "weigh the paper down with the book": the book on it
+                out += self._binary("on", fr.instruments, self._slot(t))
+            else:
+                out += [f"on(?, {n})" for n in self._members(t)]
         return out
 
     def _k_weld(self, fr: _Frame) -> list[str]:
@@ -800,11 +826,16 @@ def _split_top(s: str) -> list[str]:
     return [x.strip().strip("'\"").strip() for x in out if x.strip()]
 
 
-def _items_of(raw: Any, source: str) -> tuple[list[str], str, str]:
-    """(constraint strings, text, key) from a loaded structured goal."""
-    text, key = "", ""
+def _items_of(raw: Any, source: str) -> tuple[list[str], str, str, list[str]]:
+    """(constraint strings, text, key, required instruments) from a loaded structured goal."""
+    text, key, requires = "", "", []
     if isinstance(raw, dict):
         text, key = str(raw.get("text", "")), str(raw.get("key", raw.get("id", "")) or "")
+        requires = raw.get("requires") or []
+        if isinstance(requires, str):
+            requires = [requires]
+        if not isinstance(requires, list) or not all(isinstance(r, str) for r in requires):
+            raise GoalError(f"{source}: 'requires' is a list of object names such as [tape]; got {requires!r}")
         if "constraints" not in raw and not key:
             raise GoalError(f"{source}: a goal mapping needs 'constraints: [...]' (or 'key: <goal id>'); "
                             f"got keys {', '.join(map(str, raw)) or 'none'}")
@@ -822,7 +853,7 @@ def _items_of(raw: Any, source: str) -> tuple[list[str], str, str]:
         if not isinstance(x, str):
             raise GoalError(f"{source}: constraint {x!r} must be a string like 'in(milk, fridge)'")
         items.append(x)
-    return items, text, key
+    return items, text, key, requires
 
 
 def _structured(spec: str, state: State) -> Goal | None:
@@ -851,13 +882,14 @@ def _structured(spec: str, state: State) -> Goal | None:
                     raise GoalError(f"cannot read structured goal '{s}': {e}") from None
     else:
         return None
-    items, text, key = _items_of(raw, source)
+    items, text, key, requires = _items_of(raw, source)
+    named = [((r,), "in its 'requires'") for r in requires]
     if key and not items:
-        return goal_from_key(state.domain, key, state)
+        return with_requires(goal_from_key(state.domain, key, state), named, state)
     if not items:
         raise GoalError(f"{source}: the goal has no constraints")
     g = ground_goal(items, state, text=text or "; ".join(items))
-    return _canonical_key(g, state, exact=True)
+    return with_requires(_canonical_key(g, state, exact=True), named, state)
 
 
 # ---------------------------------------------------------------- canonical goals
@@ -931,4 +963,24 @@ def parse_goal(text: str, state: State) -> Goal:
     if not out:
         raise GoalError(f"no goal constraints in '{text.strip()}'")
     goal = ground_goal(out, state, text=text.strip())
-    return _canonical_key(goal, state)
+    return with_requires(_canonical_key(goal, state), reader.requires, state)
+
+
+def with_requires(goal: Goal, named: list[tuple[tuple[str, ...], str]], state: State) -> Goal:
+    """`goal` requiring the instruments `named` ((objects, how the goal names them)); objects the
+    goal's constraints name already are what it acts on, not instruments ("screw the screw into the
+    board", "fill the box with the cubes"). A GoalError names an instrument that is absent from the
+    scene or is no tool, and a class of several objects named as one instrument."""
+    objs = set(goal.objects)
+    req: list[str] = []
+    for names, said in named:
+        names = tuple(n for n in names if n not in objs)
+        if len(names) > 1:
+            raise GoalError(f"'{goal.text}' names a class of several objects as its instrument ({said}): "
+                            f"{', '.join(names)}; say which one to use, or leave it out to let the planner choose")
+        if not names or names[0] in req:
+            continue
+        check_required(state.catalogue or load_catalogue(state.domain), names[0], tuple(state.objects),
+                       state.scene or state.domain, said)
+        req.append(names[0])
+    return replace(goal, requires=tuple(req)) if req else goal

@@ -71,11 +71,17 @@ def _arg_ok(pattern: str, value: str, cat: Catalogue | None) -> bool:
 
 @dataclass(frozen=True)
 class Goal:
-    """A goal for one scene: its text and grounded constraints (all must hold)."""
+    """A goal for one scene: its text and grounded constraints (all must hold).
+
+    `requires`: objects the goal names as its instruments ("tape the poster to the wall" requires
+    tape); a plan for the goal must use each of them (tamp/instruments.py). Empty: the planner
+    chooses the tools.
+    """
 
     text: str
     constraints: tuple[Constraint, ...]
     key: str = ""
+    requires: tuple[str, ...] = ()
 
     def satisfied(self, state: State) -> bool:
         return all(c.holds(state) for c in self.constraints)

@@ -57,6 +57,11 @@ PARAPHRASES = {
 
 
 CANON = {d: canonical_goals(d) for d in ("home", "factory")}
+# Paraphrases whose verb is a tool of the domain: they require it (tamp/instruments.py).
+INSTRUMENT_VERBS = {"vacuum up the dust": "vacuum", "tape the poster onto a wall": "tape",
+                    "glue the poster on the wall": "glue", "tape the sheet of paper to a wall": "tape",
+                    "nail the board to the wall": "nail", "screw the panel onto a wall": "screw",
+                    "mop up the water": "mop", "mop the oil": "mop"}
 
 
 def _state(domain: str, n: int):
@@ -87,10 +92,16 @@ def test_canonical_text_and_paraphrases(domain, n, key):
     st = _state(domain, n)
     canon = _canon_or_skip(st, domain, key)
     for text in [CANON[domain][key].text] + PARAPHRASES[domain][key]:
+        tool = INSTRUMENT_VERBS.get(text)
+        if tool is not None and tool not in st.objects:     # "tape ..." where there is no tape: a bad goal
+            with pytest.raises(GoalError, match=f"asks for {tool} .*absent from {domain}/{n}"):
+                parse_goal(text, st)
+            continue
         g = parse_goal(text, st)
         assert g.constraints == canon.constraints, text
         assert g.key == key, text
         assert g.text == text.strip()
+        assert g.requires == ((tool,) if tool else ()), text
 
 
 def test_every_goal_has_three_own_paraphrases():

@@ -105,6 +105,17 @@ def print_refined(out, refined, title: str) -> None:
     out.print(f"execution time {refined.duration:.2f} s over {len(refined.steps)} actions")
 
 
+def print_requires(out, goal, state, plan) -> None:
+    """'requires: tape (glue kept out); used by step 3' under a plan for a goal naming its instrument."""
+    from rich.markup import escape
+
+    from planners.tool_use import step_uses
+    from tamp.cli.render import requires_line
+
+    used = [str(i) for i, s in enumerate(plan.steps, 1) if set(goal.requires) & set(step_uses(s.action, s.args))]
+    out.print(escape(requires_line(goal, state)) + f"; used by step{'s' if len(used) > 1 else ''} {', '.join(used)}")
+
+
 def print_stats(out, s) -> None:
     """The combined search's statistics and time split."""
     out.print(f"search ({s.method}, {s.mode}): {s.nodes_expanded} nodes expanded, {s.nodes_generated} generated, "
@@ -179,6 +190,8 @@ def plan(
         fail(f"no plan for '{g.text}' in {sc.name}{mode}: {res.reason}", NO_PLAN)
     title = f"{sc.name}: {g.text}{mode}"
     print_refined(out, res.refined, title)
+    if g.requires:
+        print_requires(out, g, state, res.refined.plan)
     print_stats(out, res.stats)
     out.print("validated on the real geometry: every motion collision free at 1 cm steps, goal holds")
     if json_out is not None:

@@ -103,3 +103,16 @@ def print_goal(out: Console, goal: Goal, state: State) -> None:
     left = len(goal.unsatisfied(state))
     out.print("the goal holds already" if not left
               else f"{left} of {len(goal.constraints)} constraints to achieve")
+    out.print(escape(requires_line(goal, state)))
+
+
+def requires_line(goal: Goal, state: State) -> str:
+    """'requires: tape (glue kept out)' for a goal that names its instruments; else the planner chooses."""
+    from tamp.instruments import substitutes
+
+    if not goal.requires:
+        return "tools: the planner's choice (the goal names none)"
+    cat = state.catalogue
+    keep = set(goal.objects) | set(goal.requires)
+    out = sorted(set().union(*(substitutes(cat, r, state.objects, keep) for r in goal.requires))) if cat else []
+    return f"requires: {', '.join(goal.requires)}" + (f" ({', '.join(out)} kept out)" if out else "")

@@ -26,18 +26,19 @@ FAST_FACTS_HELP = ("FAST MODE: geometric facts from the metric stand-in instead 
                    "(a PDDL export asks every fact of the scene: minutes with Drake on a cold cache)")
 
 
-def _model(state, drake_facts: bool, lazy: bool = True):
+def _model(state, drake_facts: bool, lazy: bool = True, exclude: frozenset[str] = frozenset()):
     """The action model, with Drake's geometric facts or the metric stand-in (fast mode); `lazy`:
-    facts asked only when the search needs them (a PDDL export needs them all)."""
+    facts asked only when the search needs them (a PDDL export needs them all); `exclude`: objects
+    no action may act on (they stay as obstacles)."""
     from tamp.actions import ActionModel, model_for
 
     if not drake_facts:
-        return model_for(state)
+        return ActionModel(state, None, exclude=exclude) if exclude else model_for(state)
     from drake_scenes.reach import DrakeOracle
     from tamp.scenes import load_scene
 
     domain, number = state.scene.split("/")
-    return ActionModel(state, DrakeOracle(load_scene(domain, int(number))), lazy_geometry=lazy)
+    return ActionModel(state, DrakeOracle(load_scene(domain, int(number))), lazy_geometry=lazy, exclude=exclude)
 
 
 def _facts_label(drake_facts: bool) -> str:
@@ -95,12 +96,18 @@ def plan(
         raise TampError(f"unknown --heuristic '{heuristic}'; valid: {', '.join(HEURISTICS)}")
     if node_budget < 1 or time_budget <= 0:
         raise TampError("--node-budget must be >= 1 and --time-budget > 0")
+    from planners.tool_use import instrument_exclusions, instrument_shortfall
+
     state, g = _state_and_goal(domain, scene, goal)
+    kept_out = instrument_exclusions(g, state.catalogue, state.objects)     # a goal naming its instrument
     res = search(state, g, search_method, heuristic=heuristic, weight=weight, node_budget=node_budget,
-                 time_budget=time_budget, model=_model(state, drake_facts))
+                 time_budget=time_budget, model=_model(state, drake_facts, exclude=kept_out))
     out = console()
     s = res.stats
-    if res.plan is not None:
+    short = instrument_shortfall(g, res.plan, s.reason, kept_out) if res.plan is None or len(res.plan) else None
+    if short is not None:
+        out.print(f"no plan for '{g.text}' in {state.scene}: {short}")
+    elif res.plan is not None:
         t = Table(title=f"{state.scene}: {g.text}")
         for col in ("step", "action", "arguments", "duration (s)"):
             t.add_column(col)
@@ -108,6 +115,10 @@ def plan(
             t.add_row(str(i), st.verb or st.action, ", ".join(st.args), f"{st.duration:g}")
         out.print(t)
         out.print(f"plan: {len(res.plan)} steps, cost {res.plan.cost:g} s")
+        if g.requires:
+            from tamp.cli.render import requires_line
+
+            out.print(requires_line(g, state))
         if json_out is not None:
             json_out.write_text(res.plan.to_json())
     else:
@@ -116,5 +127,5 @@ def plan(
               f"successors/expansion {s.successors_per_expansion}, depth {s.depth}, "
               f"b* {s.branching_factor}, time {s.time_s:.3f} s, operators {s.operators}, reason: {s.reason}")
     out.print(f"geometric facts: {_facts_label(drake_facts)}")
-    if res.plan is None:
+    if res.plan is None or short is not None:
         raise typer.Exit(1)
