@@ -1,6 +1,8 @@
-"""Property-based tests (Hypothesis) of the two file inputs: random mutations of the shipped scene files and
-of a plan file never crash, hang or print a traceback; each loads (and is then valid) or is refused with one
-line naming the file. A mutated plan file is never accepted with a changed claim.
+"""Property-based tests (Hypothesis) of the inputs: random mutations of the shipped scene files and of a plan
+file never crash, hang or print a traceback; each loads (and is then valid) or is refused with one line naming
+the file. A mutated plan file is never accepted with a changed claim. Through the command line, mutated scene
+files, plan files and goal texts end with exit code 0, 1 (no plan) or 2 (bad input, one `error:` line), never 3
+(an internal error) or a traceback.
 
 A few hundred examples run in `make test`; TAMP_FUZZ_LONG=1 runs 20x more (a few minutes).
 """
@@ -29,6 +31,9 @@ LONG = os.environ.get("TAMP_FUZZ_LONG") == "1"
 N = 20 if LONG else 1
 FUZZ = settings(max_examples=100 * N, deadline=4000, derandomize=not LONG,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+# through the CLI (each example a whole command: Drake's shape check for a scene that loads)
+FUZZ_CLI = settings(FUZZ, max_examples=40 * N, deadline=20000)
+EXIT_CODES = {0, 1, 2}          # README "Exit codes": planned / no plan / bad input; never 3
 
 SHIPPED = [(d, n) for d in ("home", "factory") for n in range(1, 11)]
 HUGE = [1e308, -1e308, 10**30, 2**63, -(2**63), 1e-320]
@@ -200,3 +205,103 @@ def test_fuzzer_inputs_seen_by_hand(tmp_path):
         lines = r.stderr.strip().splitlines()
         assert r.exit_code == 2 and len(lines) == 1 and lines[0].startswith("error: ") and str(p) in lines[0], \
             (name, r.exit_code, r.stderr, r.exception)
+
+
+# ------------------------------------------------------------------------------- the command line
+
+def _cli(args: list[str]):
+    from typer.testing import CliRunner
+    from tamp.cli.main import app
+
+    return CliRunner().invoke(app, args)
+
+
+def _exit_ok(r, codes: set[int], fname: str | None = None) -> None:
+    """An exit code the README promises; a refusal is one `error:` line (naming the file), no traceback."""
+    assert r.exit_code in codes and r.exit_code in EXIT_CODES, (r.exit_code, r.stderr, r.exception)
+    assert "Traceback" not in r.output and "internal error" not in r.output, r.output
+    if r.exit_code == 2:
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: "), r.stderr
+        assert fname is None or fname in lines[0], lines[0]
+
+
+@FUZZ_CLI
+@given(which=st.sampled_from(SHIPPED), data=st.data())
+def test_mutated_scene_files_through_the_cli_exit_0_or_2(tmp_path, which, data):
+    raw = load_yaml(scene_path(*which).read_text())
+    mutated, _, _ = _mutate(raw, data.draw)
+    p = tmp_path / "fuzz.yaml"
+    try:
+        p.write_text(yaml.safe_dump(mutated, allow_unicode=True), encoding="utf-8")
+    except yaml.YAMLError:
+        return
+    _exit_ok(_cli(["show", "--scene-file", str(p)]), {0, 2}, str(p))
+
+
+@FUZZ_CLI
+@given(data=st.data())
+def test_mutated_plan_files_through_replay_exit_0_or_2(tmp_path_factory, data):
+    tmp = tmp_path_factory.mktemp("replay")
+    orig, _ = _original(tmp)
+    mutated, _, _ = _mutate(orig, data.draw)
+    p = tmp / "fuzz.json"
+    p.write_text(json.dumps(mutated), encoding="utf-8")
+    _exit_ok(_cli(["replay", str(p)]), {0, 2}, str(p))
+
+
+GOAL_TEXTS = ["put the milk in the fridge", "tape the poster to the wall", "stick the paper with glue",
+              "put the fruits in the cupboard using the tray", "clean the dirt with the mop", "switch off the light",
+              "weigh the paper down with the book", "put the milk on the fridge with the stool",
+              '{"key": "stick_paper", "requires": ["tape"]}', '["in(milk, fridge)", "not open(fridge)"]']
+GOAL_WORDS = ["with", "using", "the", "and", "then", "tape", "glue", "stool", "tray", "apple", "milk", "fridge",
+              "wall", "not", "it", "them", "all", "on", "off", "in", "near", "something", "nail", "screw", "vacuum",
+              "requires", '"', "[", "]", "{", "}", ",", ":", "?", "*", "forall", "fruit", "under"] + WEIRD_TEXT
+
+
+@st.composite
+def _goal_text(draw) -> str:
+    """A goal text with a few words dropped, doubled, swapped or inserted."""
+    words = draw(st.sampled_from(GOAL_TEXTS)).split(" ")
+    for _ in range(draw(st.integers(0, 3))):
+        i = draw(st.integers(0, max(0, len(words) - 1)))
+        op = draw(st.sampled_from(["drop", "insert", "replace", "double"]))
+        if op == "drop" and words:
+            del words[i]
+        elif op == "double" and words:
+            words.insert(i, words[i])
+        elif op == "replace" and words:
+            words[i] = draw(st.sampled_from(GOAL_WORDS) | st.text(max_size=6))
+        else:
+            words.insert(i, draw(st.sampled_from(GOAL_WORDS) | st.text(max_size=6)))
+    return " ".join(words)
+
+
+@settings(FUZZ, max_examples=100 * N)
+@given(text=_goal_text(), scene=st.sampled_from([("home", 1), ("home", 7), ("factory", 9)]))
+def test_mutated_goal_texts_through_show_exit_0_or_2(text, scene):
+    d, n = scene
+    _exit_ok(_cli(["show", "-d", d, "-s", str(n), "-g", text]), {0, 2})
+
+
+@settings(FUZZ, max_examples=25 * N, deadline=20000)
+@given(text=_goal_text())
+def test_mutated_goal_texts_through_plan_exit_0_1_or_2(text):
+    """The symbolic planner on the metric stand-in within a small budget: planned, no plan, or a bad goal."""
+    _exit_ok(_cli(["plan", "--symbolic", "--fast-facts", "-d", "home", "-s", "1", "-g", text,
+                   "--time-limit", "2", "--node-budget", "300"]), {0, 1, 2})
+
+
+def test_an_unexpected_exception_is_one_line_exit_3_and_no_traceback(monkeypatch):
+    """The catch-all every command shares (tamp/cli/app.py): a bug, never an input, gives exit 3."""
+    import tamp.cli.render as render
+
+    def boom(*_a, **_k):
+        raise ZeroDivisionError("a planted bug")
+
+    monkeypatch.delenv("TAMP_DEBUG", raising=False)
+    monkeypatch.setattr(render, "print_state", boom)
+    r = _cli(["show", "-d", "home", "-s", "1"])
+    lines = r.stderr.strip().splitlines()
+    assert r.exit_code == 3 and len(lines) == 1 and "Traceback" not in r.output
+    assert lines[0] == "error: internal error: ZeroDivisionError: a planted bug (a bug; set TAMP_DEBUG=1 for the traceback)"

@@ -156,9 +156,10 @@ def test_a_plan_that_does_not_use_the_instrument_is_no_plan():
     """One apple onto the couch needs no tray: asked to use the tray, the planner says it found no plan with it."""
     r = runner.invoke(app, ["plan", "--symbolic", "--fast-facts", "-d", "home", "-s", "1",
                             "-g", "put the apple on the couch using the tray"])
-    assert r.exit_code == 1, r.output
-    assert "the goal asks for tray (big_tray, book, box, tray_2 kept out); no plan with tray: the plan found" \
-        in " ".join(r.stdout.split())
+    lines = r.stderr.strip().splitlines()
+    assert r.exit_code == 1 and len(lines) == 1, r.output
+    assert lines[0].startswith("error: no plan for 'put the apple on the couch using the tray' in home/1: the goal "
+                               "asks for tray (big_tray, book, box, tray_2 kept out); no plan with tray: the plan found")
 
 
 def test_the_plan_file_keeps_and_checks_what_the_goal_requires(tmp_path):

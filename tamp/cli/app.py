@@ -1,7 +1,15 @@
 """The `tamp` Typer app that every command module registers on.
 
-User mistakes (TampError and its subclasses, bad options) end every command
-the same way: one line `error: ...` on stderr and exit code 2, no traceback.
+Exit codes, the same for every command (README, "Exit codes"):
+
+    0  done: planned (a validated plan), shown, written
+    1  no plan: the planner found none, or the plan file does not validate; the reason on stderr
+    2  bad input: a TampError (scene file, plan file, goal, option...) or a usage error, as one line
+       `error: ...` on stderr naming the input and what is valid
+
+No input gives anything else and nothing prints a traceback: an unexpected exception is a bug,
+reported as one `error: internal error: ...` line with exit code 3 (INTERNAL; TAMP_DEBUG=1 re-raises
+it); the fuzz tests (tests/test_fuzz_inputs.py) check that no mutated input reaches it.
 A new command module defines `@app.command()` functions here and is imported
 once in tamp/cli/main.py; it keeps heavy imports (pydrake, torch) inside its
 command functions so `tamp --help` and the symbolic commands stay fast.
@@ -9,6 +17,7 @@ command functions so `tamp --help` and the symbolic commands stay fast.
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -18,7 +27,9 @@ from typer.core import TyperGroup
 
 from tamp.errors import TampError
 
+NO_PLAN = 1
 USER_ERROR = 2
+INTERNAL = 3          # a bug, never an input's fault (see the module docstring)
 
 
 def fail(message: str, code: int = USER_ERROR) -> None:
@@ -29,7 +40,8 @@ def fail(message: str, code: int = USER_ERROR) -> None:
 
 
 class TampGroup(TyperGroup):
-    """A Typer group that turns user errors into one stderr line and exit code 2."""
+    """A Typer group that turns user errors into one stderr line and exit code 2, and any other
+    exception of a command into one `internal error` line (exit 3) instead of a traceback."""
 
     def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
              complete_var: str | None = None, standalone_mode: bool = True, **extra: Any) -> Any:
@@ -45,9 +57,20 @@ class TampGroup(TyperGroup):
             fail(e.format_message())
         except typer.Abort:
             fail("aborted", 1)
+        except (SystemExit, KeyboardInterrupt):
+            raise
+        except Exception as e:  # noqa: BLE001 - the CLI never prints a traceback
+            _internal(e)
         if not standalone_mode:
             return rv
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _internal(e: Exception) -> None:
+    """End on an unexpected exception: one line naming it (TAMP_DEBUG=1: re-raise for the traceback)."""
+    if os.environ.get("TAMP_DEBUG"):
+        raise e
+    fail(f"internal error: {type(e).__name__}: {e} (a bug; set TAMP_DEBUG=1 for the traceback)", INTERNAL)
 
 
 app = typer.Typer(

@@ -15,33 +15,14 @@ from pathlib import Path
 import typer
 
 from tamp.cli import symbolic as _symbolic
-from tamp.cli.app import app, fail
+from tamp.cli.app import NO_PLAN, app, fail
 from tamp.errors import TampError
 
 # One `tamp plan`: this module's. The symbolic variant stays reachable as `--symbolic`.
 app.registered_commands[:] = [c for c in app.registered_commands if c.callback is not _symbolic.plan]
 
-NO_PLAN = 1
-INTERNAL = 3
 FPS = 10.0
-
-
-def _guarded(fn):
-    """Run a command body; an unexpected error ends in one stderr line (TAMP_DEBUG=1 re-raises it)."""
-    import functools
-    import os
-
-    @functools.wraps(fn)
-    def run(*args, **kwargs):
-        try:
-            return fn(*args, **kwargs)
-        except (TampError, typer.Exit, typer.Abort, SystemExit, KeyboardInterrupt):
-            raise
-        except Exception as e:  # noqa: BLE001 - the CLI never prints a traceback
-            if os.environ.get("TAMP_DEBUG"):
-                raise
-            fail(f"internal error: {type(e).__name__}: {e} (set TAMP_DEBUG=1 for the traceback)", INTERNAL)
-    return run
+# (an unexpected exception ends in one `internal error` line, exit 3: tamp/cli/app.py, for every command)
 
 
 def _quiet_drake() -> None:
@@ -138,7 +119,6 @@ def _validity(value: float, option: str) -> None:
 
 
 @app.command()
-@_guarded
 def plan(
     domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
     scene: int = typer.Option(None, "--scene", "-s", help="scene number (see `tamp scenes`)"),
@@ -203,7 +183,6 @@ def plan(
 
 
 @app.command()
-@_guarded
 def replay(
     plan_file: Path = typer.Argument(..., help="a plan file written by `tamp plan --json`"),
     html_out: Path = typer.Option(None, "--html", help="write an animated 3-D replay (Meshcat HTML) here"),

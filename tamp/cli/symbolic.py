@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from tamp.cli.app import app
+from tamp.cli.app import NO_PLAN, app, fail
 from tamp.errors import TampError
 
 
@@ -104,10 +104,10 @@ def plan(
                  time_budget=time_budget, model=_model(state, drake_facts, exclude=kept_out))
     out = console()
     s = res.stats
-    short = instrument_shortfall(g, res.plan, s.reason, kept_out) if res.plan is None or len(res.plan) else None
-    if short is not None:
-        out.print(f"no plan for '{g.text}' in {state.scene}: {short}")
-    elif res.plan is not None:
+    why = s.reason if res.plan is None else None     # why there is no plan (None: planned)
+    if res.plan is None or len(res.plan):            # (a goal that holds already needs no instrument)
+        why = instrument_shortfall(g, res.plan, s.reason, kept_out) or why
+    if why is None:
         t = Table(title=f"{state.scene}: {g.text}")
         for col in ("step", "action", "arguments", "duration (s)"):
             t.add_column(col)
@@ -121,11 +121,9 @@ def plan(
             out.print(requires_line(g, state))
         if json_out is not None:
             json_out.write_text(res.plan.to_json())
-    else:
-        out.print(f"no plan for '{g.text}' in {state.scene}: {s.reason}")
     out.print(f"search {s.method}: expanded {s.expanded}, generated {s.generated}, "
               f"successors/expansion {s.successors_per_expansion}, depth {s.depth}, "
               f"b* {s.branching_factor}, time {s.time_s:.3f} s, operators {s.operators}, reason: {s.reason}")
     out.print(f"geometric facts: {_facts_label(drake_facts)}")
-    if res.plan is None or short is not None:
-        raise typer.Exit(1)
+    if why is not None:
+        fail(f"no plan for '{g.text}' in {state.scene}: {why}", NO_PLAN)
