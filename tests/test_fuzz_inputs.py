@@ -154,8 +154,8 @@ def _content(pf) -> tuple:
     """What a plan file claims and replay --check relies on (the planner's own stats are informational)."""
     r = dict(pf.refined.to_dict())
     r.pop("stats")
-    return (json.dumps(r, sort_keys=True), tuple(map(str, pf.goal.constraints)), pf.seed, scene_digest(pf.scene),
-            pf.scene.name)
+    return (json.dumps(r, sort_keys=True), tuple(map(str, pf.goal.constraints)), pf.goal.requires, pf.seed,
+            scene_digest(pf.scene), pf.scene.name)
 
 
 @FUZZ
