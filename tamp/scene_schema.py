@@ -88,11 +88,27 @@ def show(value: Any, n: int = 60) -> str:
     return s if len(s) <= n else s[: n - 3] + "..."
 
 
+def _data_loc(loc: tuple, raw: Any, missing: bool) -> list:
+    """The parts of a pydantic error location that are keys or indexes of the file's data, in order:
+    the schema's own tags (union members such as 'EntryModel', 'function-after[...]', 'nullable') are
+    left out, whatever a user's key looks like; a missing key, the last part, is kept."""
+    out, node = [], raw
+    for k, p in enumerate(loc):
+        if isinstance(node, dict) and p in node:
+            out.append(p)
+            node = node[p]
+        elif isinstance(node, list) and isinstance(p, int) and 0 <= p < len(node):
+            out.append(p)
+            node = node[p]
+        elif missing and k == len(loc) - 1:
+            out.append(p)
+    return out
+
+
 def _first_error(e: ValidationError, raw: dict) -> tuple[str, str]:
     """(entry, reason) of the first schema error, with the field, the bad value and what is valid."""
     err = e.errors()[0]
-    loc = [p for p in err["loc"] if not (isinstance(p, str) and p.endswith("]"))]   # drop union tags
-    loc = [p for p in loc if p not in ("EntryModel", "none", "nullable", "function-after")]
+    loc = _data_loc(err["loc"], raw, err["type"] == "missing")
     value = err.get("input")
     if err["type"] == "extra_forbidden":
         key = loc[-1]

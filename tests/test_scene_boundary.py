@@ -152,3 +152,16 @@ def test_a_folder_or_binary_file_is_a_clear_error(tmp_path):
     p.write_bytes(b"\xff\xfe\x00garbage")
     with pytest.raises(SceneError, match="UTF-8"):
         load_scene_file(p)
+
+
+@pytest.mark.parametrize("key", ["]", "x[1]", "none", "nullable", "EntryModel", "function-after[f()]"])
+def test_a_key_that_looks_like_a_schema_tag_is_named(tmp_path, key):
+    """(Found by the fuzzer: a top-level key ']' lost its place in the error and crashed the message.)"""
+    raw = _raw()
+    raw[key] = None
+    e = _error(tmp_path, raw)
+    assert e.entry == "(file)" and e.reason.startswith(f"unknown key {key!r}; valid keys: domain")
+    raw = _raw()
+    raw["objects"]["milk"] = {"on": "fridge", key: 1}
+    e = _error(tmp_path, raw)
+    assert e.entry == "milk" and e.reason.startswith(f"unknown key {key!r}; valid: on, inside")
