@@ -6,8 +6,20 @@ import difflib
 from collections.abc import Iterable
 
 
+def one_line(text: str) -> str:
+    """`text` with its unprintable characters (newlines, tabs, controls) written as escapes, so that a
+    user's value inside a message cannot break it over lines: 'milk\\n' stays visible as such."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class TampError(Exception):
-    """Base of every error caused by the user's input, printed without a traceback."""
+    """Base of every error caused by the user's input, printed without a traceback; its message is
+    one line whatever values it quotes (`one_line`)."""
+
+    def __init__(self, *args: object):
+        if len(args) == 1 and isinstance(args[0], str):
+            args = (one_line(args[0]),)
+        super().__init__(*args)
 
 
 class CatalogueError(TampError):

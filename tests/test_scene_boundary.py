@@ -165,3 +165,14 @@ def test_a_key_that_looks_like_a_schema_tag_is_named(tmp_path, key):
     raw["objects"]["milk"] = {"on": "fridge", key: 1}
     e = _error(tmp_path, raw)
     assert e.entry == "milk" and e.reason.startswith(f"unknown key {key!r}; valid: on, inside")
+
+
+def test_a_value_with_a_newline_stays_on_one_line(tmp_path):
+    """(Found by an undirected fuzz run: 'on: "milk\\n"' broke the message over two lines.)"""
+    raw = _raw()
+    raw["objects"]["apple"] = {"on": "milk\n"}
+    e = _error(tmp_path, raw)      # (_error asserts the message is one line)
+    assert "'on: milk\\n' names an unknown object" in str(e)
+    raw = _raw()
+    raw["objects"]["milk\n"] = raw["objects"].pop("milk")
+    assert "entry 'milk\\n': unknown object" in str(_error(tmp_path, raw))
