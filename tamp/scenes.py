@@ -22,7 +22,7 @@ from tamp.errors import SceneError, TampError, suggest
 from tamp.footprint import Footprint
 from tamp.state import ABSENT, IN, NEAR, NEAR_GAP, ON, ROBOT_AT, ROBOT_ON, STATE_FACT, Fact, Pose, State
 from tamp.scene_schema import check_scene_dict, show
-from tamp.yaml_io import load_yaml
+from tamp.yaml_io import load_yaml, yaml_problem
 
 # Shapes that lie flat or hang on a wall: they never block the floor.
 _FLAT = frozenset({"floor", "wall", "door", "patch", "switch"})
@@ -116,7 +116,7 @@ def load_scene_file(path: str | Path, catalogue: Catalogue | None = None) -> Sce
     except RecursionError:
         raise SceneError(fname, "(file)", "not valid YAML: nested too deeply") from None
     except Exception as e:  # yaml errors carry a line number
-        raise SceneError(fname, "(file)", "not valid YAML: " + " ".join(str(e).split())) from None
+        raise SceneError(fname, "(file)", "not valid YAML: " + yaml_problem(e)) from None
     raw = check_scene_dict(raw, fname)
     if catalogue is None:
         catalogue = load_catalogue(raw["domain"])

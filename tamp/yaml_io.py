@@ -44,6 +44,19 @@ _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
 
 
+def yaml_problem(e: Exception) -> str:
+    """A YAML error as one line with its place: 'line 31, column 3: duplicate key ... (while reading a
+    mapping at line 5)' (without PyYAML's '<unicode string>' and its excerpt of the file)."""
+    if isinstance(e, yaml.MarkedYAMLError) and e.problem_mark is not None:
+        m = e.problem_mark
+        out = f"line {m.line + 1}, column {m.column + 1}: {e.problem}"
+        if e.context:
+            at = f" at line {e.context_mark.line + 1}" if e.context_mark is not None else ""
+            out += f" ({e.context}{at})"
+        return " ".join(out.split())
+    return " ".join(str(e).replace(' in "<unicode string>"', "").split())
+
+
 def load_yaml(text: str) -> Any:
     """Parse YAML text with the relation-friendly boolean rules; duplicate keys raise a YAMLError."""
     return yaml.load(text, Loader=_Loader)
