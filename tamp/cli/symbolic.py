@@ -61,6 +61,9 @@ def pddl(
     model = _model(state, not fast_facts, lazy=False)
     d, p = write_pddl(model, g, out)
     typer.echo(f"wrote {d} and {p} ({len(model.operators)} grounded operators; {_facts_label(not fast_facts)})")
+    if g.requires:
+        typer.echo(f"note: the goal requires {', '.join(g.requires)}; PDDL states only its constraints, so a "
+                   "classical planner may choose another tool")
     if grounded:
         gx = grounded_strips(model, g)
         (out / "grounded_domain.pddl").write_text(gx.domain)
