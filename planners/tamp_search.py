@@ -33,8 +33,6 @@ from tamp.plan import Plan
 from tamp.scenes import Scene
 from tamp.state import HOLDING, IN, NEAR, ON, OPEN, ROBOT_AT, ROBOT_ON
 
-PLAN_FORMAT = "toolnet-tamp-plan"
-PLAN_VERSION = 1
 SEARCH_METHODS = ("wastar", "gbfs", "ucs")
 GLOBAL_BAN_AFTER = 2      # a grounded action whose IK failed in this many states is dropped everywhere
 MOTION_BAN_AFTER = 3      # ... a manipulation whose motions failed in this many states
@@ -81,6 +79,7 @@ class TampStats:
     guide_fallback: bool = False     # ... found nothing, and went on over every operator
     facts_rejected: int = 0          # proposals whose geometric facts Drake rejected (no motion planned)
     steps_eliminated: int = 0        # steps dropped from proposals as the goal does not need them (plan_prune)
+    pointless_banned: int = 0        # `require`: groundings banned for using a required tool in steps the goal does not need
     ground_s: float = 0.0
     search_s: float = 0.0
     ik_s: float = 0.0
@@ -429,9 +428,11 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     with `guided` (Drake facts only) the search first proposes over the metric
     stand-in's operators and Drake checks each proposal's facts (falling back to every operator).
     `exclude`: objects the plan may not act on (tools kept out of a tool-table cell or a guided
-    object set); they stay in the world as obstacles. `require`: objects the plan must act on
-    (tamp.actions.uses: grasp, climb, operate, apply, carry on/in), as in "the best plan with the
-    tray"; the search asks for a step on each beside the goal. `travel_costs`: the search costs a move by
+    object set); they stay in the world as obstacles. `require`: objects the plan must use
+    (tamp.actions.uses: climb, operate, apply, drive up, carry on/in), as in "the best plan with
+    the tray"; the search asks for a step using each beside the goal. A goal that requires
+    instruments (`goal.requires`) requires them so, with their substitutes kept out too, and a
+    plan that does not use every one of them is no plan (the reason says so). `travel_costs`: the search costs a move by
     the base's travel distance (planners.move_costs) instead of a flat duration. `anytime`: after
     the first validated plan, search again with the next lower weight of `weights` (the first
     is the initial search's) and a bound below the best plan's symbolic cost, refining and
@@ -458,9 +459,18 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     drake = oracle or DrakeOracle(scene)
     cache = cache if cache is not None else RefinementCache()
     state = initial_state(scene)
+    from planners.tool_use import instrument_exclusions, instrument_shortfall, pointless_uses
+    from tamp.actions.uses import step_uses
+
+    kept_out = instrument_exclusions(goal, scene.catalogue, state.objects)
+    exclude = frozenset(exclude) | kept_out
 
     def finish(refined: RefinedPlan | None, reason: str) -> TampResult:
         stats.total_s = time.perf_counter() - t0
+        if refined is None or refined.steps:        # (a goal that holds already needs no instrument)
+            why = instrument_shortfall(goal, refined.plan if refined is not None else None, reason, kept_out)
+            if why is not None:
+                refined, reason = None, why
         return TampResult(refined, stats, reason, scene, goal, seed)
 
     best: list = []           # anytime: the validated plan with the lowest execution time so far
@@ -471,7 +481,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             return _done_ik(finish, stats, timed, best[0], "solved")
         return _done_ik(finish, stats, timed, None, reason)
 
-    require = tuple(dict.fromkeys(require))
+    require = tuple(dict.fromkeys((*require, *getattr(goal, "requires", ()))))
     for x in require:
         if x not in state.objects or x in set(exclude):
             raise TampError(f"the plan cannot be required to use '{x}': "
@@ -581,6 +591,19 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                 stats.facts_rejected += 1
                 stats.failures.append(f"step {k + 1} {ops[k]}: Drake says {atom[0]}({', '.join(atom[1:])}) "
                                       "does not hold (blocked everywhere)")
+                stats.replans += 1
+                continue
+        if require:
+            # a required tool must serve the goal: a proposal that uses one only in steps the goal
+            # does not need (a bottle set on the tray beside a plan without it) bans those uses
+            idle = pointless_uses(plan, goal, state, require)
+            if idle:
+                for o in ops:
+                    if set(idle) & set(step_uses(o.name, o.args)):
+                        blocker.banned.add((o.name, o.args))
+                        stats.pointless_banned += 1
+                stats.failures.append(f"a plan used {', '.join(idle)} only in steps the goal does not need "
+                                      "(those uses banned)")
                 stats.replans += 1
                 continue
         # detours the search carried in (an object picked up and set down unused) cost refinements
@@ -743,205 +766,12 @@ def _done_ik(finish, stats: TampStats, timed: TimedOracle, refined, reason: str)
 
 
 # ------------------------------------------------------------------------------- the plan file
-
-
-def scene_digest(scene: Scene) -> str:
-    """A digest of the scene file's content (a plan belongs to one version of its scene)."""
-    try:
-        data = Path(scene.path).read_bytes()
-    except OSError:
-        data = repr(sorted((n, p.as_list()) for n, p in scene.poses.items())).encode()
-    return hashlib.sha256(data).hexdigest()[:16]
-
-
-def plan_record(result: TampResult) -> dict[str, Any]:
-    """The plan file's content for a solved result (docs/plan_schema.md)."""
-    if result.refined is None:
-        raise TampError("no plan to write: the planner found none")
-    r, sc = result.refined, result.scene
-    steps = []
-    for rs in r.steps:
-        segs = rs.segments
-        steps.append({"action": rs.step.action, "verb": rs.step.verb, "args": list(rs.step.args),
-                      "start_time": round(rs.start_time, 6), "duration": round(rs.duration, 6),
-                      "segments": len(segs),
-                      "path_length": round(sum(s.path.length for s in segs), 6),
-                      "planners": sorted({s.method for s in segs if s.method})})
-    return {"format": PLAN_FORMAT, "version": PLAN_VERSION,
-            "domain": sc.domain, "scene": sc.number, "scene_file": str(sc.path), "scene_digest": scene_digest(sc),
-            "goal": {"text": result.goal.text, "key": result.goal.key,
-                     "constraints": [str(c) for c in result.goal.constraints]},
-            "seed": result.seed, "duration": round(r.duration, 6), "actions": len(r.steps),
-            "tools": tools_used(result.scene, r.plan, result.goal),
-            "stats": result.stats.to_dict(), "steps": steps, "refined": r.to_dict()}
-
-
-def save_plan_file(result: TampResult, path: str | Path) -> Path:
-    """Write the plan file atomically (a temporary file renamed over `path`)."""
-    path = Path(path)
-    if path.is_dir():
-        raise TampError(f"--json {path} is a folder; give a file name such as {path / 'plan.json'}")
-    text = json.dumps(plan_record(result), indent=1)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        # mkstemp creates the file 0600: give it the permissions any new file gets here
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
-@dataclass(frozen=True)
-class PlanFile:
-    """A plan file read back: the scene it was made for, the goal, the refined plan and its stats."""
-
-    path: Path
-    scene: Scene
-    goal_text: str
-    goal_key: str | None
-    constraints: tuple[str, ...]
-    seed: int
-    refined: RefinedPlan
-    stats: dict[str, Any]
-    record: dict[str, Any]
-
-
-def _need(d: dict, key: str, kind, where: str, fname: str):
-    if key not in d:
-        raise TampError(f"{fname}: {where} has no '{key}'")
-    v = d[key]
-    if not isinstance(v, kind) or (kind is int and isinstance(v, bool)):
-        names = kind.__name__ if isinstance(kind, type) else "/".join(k.__name__ for k in kind)
-        raise TampError(f"{fname}: {where}.{key} must be {names}, got {type(v).__name__}")
-    return v
-
-
-def load_plan_file(path: str | Path, scene_file: str | Path | None = None) -> PlanFile:
-    """Read and check a plan file; raises TampError naming the file and what is wrong.
-
-    Checks the format and version, that the scene exists and is the version the plan
-    was made for (its digest), and that every step's motions are well formed and add
-    up to the recorded durations. `scene_file` overrides where the scene is read from.
-    """
-    from tamp.scenes import load_scene, load_scene_file
-
-    path = Path(path)
-    fname = str(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise TampError(f"plan file not found: {fname}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise TampError(f"cannot read plan file {fname}: {e}") from None
-    try:
-        d = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise TampError(f"{fname} is not valid JSON ({e}); was it cut short or edited?") from None
-    if not isinstance(d, dict) or d.get("format") != PLAN_FORMAT:
-        raise TampError(f"{fname} is not a toolnet-tamp plan file (expected \"format\": \"{PLAN_FORMAT}\"; "
-                        "write one with `tamp plan ... --json FILE`)")
-    if d.get("version") != PLAN_VERSION:
-        raise TampError(f"{fname}: plan file version {d.get('version')!r} is not supported (this build reads "
-                        f"version {PLAN_VERSION})")
-    domain = _need(d, "domain", str, "the file", fname)
-    number = _need(d, "scene", int, "the file", fname)
-    goal = _need(d, "goal", dict, "the file", fname)
-    gtext = _need(goal, "text", str, "goal", fname)
-    cons = _need(goal, "constraints", list, "goal", fname)
-    seed = _need(d, "seed", int, "the file", fname)
-    raw = _need(d, "refined", dict, "the file", fname)
-    if raw.get("version") != REFINED_VERSION:
-        raise TampError(f"{fname}: refined-plan version {raw.get('version')!r}; this build reads {REFINED_VERSION}")
-    digest = d.get("scene_digest")
-    try:
-        if scene_file is not None:
-            scene = load_scene_file(scene_file)
-        else:
-            candidates = []
-            sf = d.get("scene_file")
-            if isinstance(sf, str) and sf and Path(sf).exists():
-                candidates.append(lambda: load_scene_file(sf))
-            candidates.append(lambda: load_scene(domain, number))
-            found = []
-            for make in candidates:
-                try:
-                    found.append(make())
-                except TampError:
-                    continue
-            if not found:
-                raise TampError(f"the scene {domain}/{number} is neither shipped nor at {sf!r}")
-            scene = next((c for c in found if scene_digest(c) == digest), found[0])
-    except TampError as e:
-        raise TampError(f"{fname}: cannot load the plan's scene: {e}") from None
-    if scene.domain != domain:
-        raise TampError(f"{fname}: the plan is for a {domain} scene, the scene given is {scene.domain}")
-    if digest is not None and scene_digest(scene) != digest:
-        raise TampError(f"{fname}: the plan was made for another version of scene {domain}/{number} "
-                        f"({scene.path} has changed since); plan again")
-    try:
-        refined = RefinedPlan.from_dict(raw)
-    except TampError as e:
-        raise TampError(f"{fname}: {e}") from None
-    except (KeyError, TypeError, ValueError, IndexError) as e:
-        raise TampError(f"{fname}: malformed refined plan ({type(e).__name__}: {e})") from None
-    _check_refined(refined, scene, fname, d)
-    return PlanFile(path, scene, gtext, goal.get("key"), tuple(map(str, cons)), seed, refined,
-                    dict(d.get("stats", {})), d)
-
-
-def _check_refined(r: RefinedPlan, scene: Scene, fname: str, d: dict) -> None:
-    """Structural checks of a refined plan against its scene (motions, times, names)."""
-    import numpy as np
-
-    known = set(scene.catalogue.objects)
-    for k, rs in enumerate(r.steps, 1):
-        bad = [a for a in rs.step.args if a not in known and a not in ("hand", "floor", "upper_floor", "start")]
-        if bad:
-            raise TampError(f"{fname}: step {k} {rs.step} names {bad}, not objects of {scene.domain}")
-        for j, s in enumerate(rs.segments, 1):
-            w = s.path.waypoints
-            where = f"step {k} segment {j}"
-            if w.ndim != 2 or w.shape[1] != 9 or len(w) < 1:
-                raise TampError(f"{fname}: {where}: waypoints must be rows of 9 numbers, got shape {w.shape}")
-            if not np.all(np.isfinite(w)):
-                raise TampError(f"{fname}: {where}: waypoints hold non-finite numbers")
-            if s.times and (len(s.times) != len(w) or any(b < a - 1e-9 for a, b in zip(s.times, s.times[1:]))):
-                raise TampError(f"{fname}: {where}: 'times' must be non-decreasing, one per waypoint "
-                                f"({len(s.times)} times for {len(w)} waypoints)")
-            if s.duration < 0 or (s.times and abs(s.times[-1] - s.duration) > 1e-3):
-                raise TampError(f"{fname}: {where}: duration {s.duration} disagrees with its times")
-        for n in rs.after.poses:
-            if n not in known:
-                raise TampError(f"{fname}: step {k} rests '{n}', which is not an object of {scene.domain}")
-    if "duration" in d and abs(float(d["duration"]) - r.duration) > 1e-3:
-        raise TampError(f"{fname}: duration {d['duration']} disagrees with its steps ({r.duration:.3f} s)")
-    if len(r.plan.steps) != len(r.steps):
-        raise TampError(f"{fname}: the plan has {len(r.plan.steps)} steps but {len(r.steps)} refined steps")
+# (its format lives in planners/plan_file.py; these names stay importable from here)
+from planners.plan_file import (PLAN_FORMAT, PLAN_VERSION, PlanFile, load_plan_file, plan_record,  # noqa: E402,F401
+                                save_plan_file, scene_digest, tools_used)
 
 
 # ------------------------------------------------------------------------------- summaries
-
-
-def tools_used(scene: Scene, plan: Plan, goal: Goal) -> list[str]:
-    """Catalogue tools the plan acts on that the goal does not name (in order of first use)."""
-    cat = scene.catalogue
-    goal_objs = set()
-    for c in goal.constraints:
-        goal_objs.update(a for a in c.args if not a.startswith("?") and a != "*")
-    out: list[str] = []
-    for s in plan.steps:
-        for a in s.args:
-            if a in cat.objects and cat[a].tool and a not in goal_objs and a not in out:
-                out.append(a)
-    return out
 
 
 def step_summary(rs) -> tuple[int, float, str]:

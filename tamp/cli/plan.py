@@ -15,33 +15,14 @@ from pathlib import Path
 import typer
 
 from tamp.cli import symbolic as _symbolic
-from tamp.cli.app import app, fail
+from tamp.cli.app import NO_PLAN, app, fail
 from tamp.errors import TampError
 
 # One `tamp plan`: this module's. The symbolic variant stays reachable as `--symbolic`.
 app.registered_commands[:] = [c for c in app.registered_commands if c.callback is not _symbolic.plan]
 
-NO_PLAN = 1
-INTERNAL = 3
 FPS = 10.0
-
-
-def _guarded(fn):
-    """Run a command body; an unexpected error ends in one stderr line (TAMP_DEBUG=1 re-raises it)."""
-    import functools
-    import os
-
-    @functools.wraps(fn)
-    def run(*args, **kwargs):
-        try:
-            return fn(*args, **kwargs)
-        except (TampError, typer.Exit, typer.Abort, SystemExit, KeyboardInterrupt):
-            raise
-        except Exception as e:  # noqa: BLE001 - the CLI never prints a traceback
-            if os.environ.get("TAMP_DEBUG"):
-                raise
-            fail(f"internal error: {type(e).__name__}: {e} (set TAMP_DEBUG=1 for the traceback)", INTERNAL)
-    return run
+# (an unexpected exception ends in one `internal error` line, exit 3: tamp/cli/app.py, for every command)
 
 
 def _quiet_drake() -> None:
@@ -105,6 +86,17 @@ def print_refined(out, refined, title: str) -> None:
     out.print(f"execution time {refined.duration:.2f} s over {len(refined.steps)} actions")
 
 
+def print_requires(out, goal, state, plan) -> None:
+    """'requires: tape (glue kept out); used by step 3' under a plan for a goal naming its instrument."""
+    from rich.markup import escape
+
+    from planners.tool_use import step_uses
+    from tamp.cli.render import requires_line
+
+    used = [str(i) for i, s in enumerate(plan.steps, 1) if set(goal.requires) & set(step_uses(s.action, s.args))]
+    out.print(escape(requires_line(goal, state)) + f"; used by step{'s' if len(used) > 1 else ''} {', '.join(used)}")
+
+
 def print_stats(out, s) -> None:
     """The combined search's statistics and time split."""
     out.print(f"search ({s.method}, {s.mode}): {s.nodes_expanded} nodes expanded, {s.nodes_generated} generated, "
@@ -139,7 +131,6 @@ def _names(text: str | None, option: str, state) -> tuple[str, ...]:
 
 
 @app.command()
-@_guarded
 def plan(
     domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
     scene: int = typer.Option(None, "--scene", "-s", help="scene number (see `tamp scenes`)"),
@@ -203,6 +194,8 @@ def plan(
         fail(f"no plan for '{g.text}' in {sc.name}{mode}: {res.reason}", NO_PLAN)
     title = f"{sc.name}: {g.text}{mode}"
     print_refined(out, res.refined, title)
+    if g.requires:
+        print_requires(out, g, state, res.refined.plan)
     print_stats(out, res.stats)
     out.print("validated on the real geometry: every motion collision free at 1 cm steps, goal holds")
     if json_out is not None:
@@ -214,7 +207,6 @@ def plan(
 
 
 @app.command()
-@_guarded
 def replay(
     plan_file: Path = typer.Argument(..., help="a plan file written by `tamp plan --json`"),
     html_out: Path = typer.Option(None, "--html", help="write an animated 3-D replay (Meshcat HTML) here"),
@@ -232,11 +224,9 @@ def replay(
     if check:
         _quiet_drake()
         from planners.validate import validate_plan
-        from tamp.goal_parser import parse_goal
-        from tamp.scenes import initial_state
 
-        goal = parse_goal(pf.goal_key or pf.goal_text, initial_state(pf.scene))
-        rep = validate_plan(pf.scene, pf.refined, goal)
+        # the goal as the file writes its constraints (load_plan_file checked them against its key)
+        rep = validate_plan(pf.scene, pf.refined, pf.goal)
         if not rep.ok:
             fail(f"{plan_file} does not validate: " + "; ".join(rep.failures[:3]), NO_PLAN)
         out.print(f"validated: {rep.checked_segments} segments, {rep.checked_edges} edges, {rep.seconds:.1f} s")
