@@ -152,14 +152,28 @@ def test_an_absent_instrument_is_exit_2_with_one_line(command):
     assert "tools present: " in lines[0] and "glue" in lines[0] and not r.stdout.strip()
 
 
-def test_a_plan_that_does_not_use_the_instrument_is_no_plan():
-    """One apple onto the couch needs no tray: asked to use the tray, the planner says it found no plan with it."""
+def test_a_required_instrument_is_used_even_where_the_goal_needs_none():
+    """One apple onto the couch needs no tray; asked to use the tray, the plan carries the apple on it."""
     r = runner.invoke(app, ["plan", "--symbolic", "--fast-facts", "-d", "home", "-s", "1",
                             "-g", "put the apple on the couch using the tray"])
-    lines = r.stderr.strip().splitlines()
-    assert r.exit_code == 1 and len(lines) == 1, r.output
-    assert lines[0].startswith("error: no plan for 'put the apple on the couch using the tray' in home/1: the goal "
-                               "asks for tray (big_tray, book, box, tray_2 kept out); no plan with tray: the plan found")
+    assert r.exit_code == 0, r.output
+    assert "requires: tray (big_tray, book, box, tray_2 kept out)" in r.stdout
+    steps = r.stdout.split("requires")[0]
+    assert "tray" in steps
+
+
+def test_a_plan_that_does_not_use_the_instrument_is_no_plan():
+    from planners.tool_use import instrument_shortfall
+    from tamp.goal_parser import parse_goal
+    from tamp.plan import Plan, Step
+    from tamp.scenes import initial_state
+
+    g = parse_goal("put the apple on the couch using the tray", initial_state(load_scene("home", 1)))
+    plan = Plan((Step("pick_from", ("apple", "table_small", "floor"), 4.0),
+                 Step("place_on", ("apple", "couch", "floor"), 4.0)))
+    why = instrument_shortfall(g, plan, "solved", ["tray_2"])
+    assert why.startswith("the goal asks for tray (tray_2 kept out); no plan with tray: the plan found (2 steps)")
+    assert instrument_shortfall(g, None, "no symbolic plan: x").endswith("no plan with tray: no symbolic plan: x")
 
 
 def test_the_plan_file_keeps_and_checks_what_the_goal_requires(tmp_path):

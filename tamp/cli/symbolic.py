@@ -26,19 +26,21 @@ FAST_FACTS_HELP = ("FAST MODE: geometric facts from the metric stand-in instead 
                    "(a PDDL export asks every fact of the scene: minutes with Drake on a cold cache)")
 
 
-def _model(state, drake_facts: bool, lazy: bool = True, exclude: frozenset[str] = frozenset()):
+def _model(state, drake_facts: bool, lazy: bool = True, exclude: frozenset[str] = frozenset(),
+           require: tuple[str, ...] = ()):
     """The action model, with Drake's geometric facts or the metric stand-in (fast mode); `lazy`:
     facts asked only when the search needs them (a PDDL export needs them all); `exclude`: objects
     no action may act on (they stay as obstacles)."""
     from tamp.actions import ActionModel, model_for
 
     if not drake_facts:
-        return ActionModel(state, None, exclude=exclude) if exclude else model_for(state)
+        return ActionModel(state, None, exclude=exclude, require=require) if exclude or require else model_for(state)
     from drake_scenes.reach import DrakeOracle
     from tamp.scenes import load_scene
 
     domain, number = state.scene.split("/")
-    return ActionModel(state, DrakeOracle(load_scene(domain, int(number))), lazy_geometry=lazy, exclude=exclude)
+    return ActionModel(state, DrakeOracle(load_scene(domain, int(number))), lazy_geometry=lazy, exclude=exclude,
+                       require=require)
 
 
 def _facts_label(drake_facts: bool) -> str:
@@ -104,7 +106,7 @@ def plan(
     state, g = _state_and_goal(domain, scene, goal)
     kept_out = instrument_exclusions(g, state.catalogue, state.objects)     # a goal naming its instrument
     res = search(state, g, search_method, heuristic=heuristic, weight=weight, node_budget=node_budget,
-                 time_budget=time_budget, model=_model(state, drake_facts, exclude=kept_out))
+                 time_budget=time_budget, model=_model(state, drake_facts, exclude=kept_out, require=g.requires))
     out = console()
     s = res.stats
     why = s.reason if res.plan is None else None     # why there is no plan (None: planned)
