@@ -468,7 +468,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     def finish(refined: RefinedPlan | None, reason: str) -> TampResult:
         stats.total_s = time.perf_counter() - t0
         if refined is None or refined.steps:        # (a goal that holds already needs no instrument)
-            why = instrument_shortfall(goal, refined.plan if refined is not None else None, reason, kept_out)
+            why = instrument_shortfall(goal, refined.plan if refined is not None else None, reason, kept_out, state)
             if why is not None:
                 refined, reason = None, why
         return TampResult(refined, stats, reason, scene, goal, seed)

@@ -61,11 +61,13 @@ def instrument_exclusions(goal: Goal, cat: Catalogue, present: Iterable[str]) ->
     return frozenset().union(*(substitutes(cat, r, present, keep) for r in goal.requires))
 
 
-def instrument_shortfall(goal: Goal, plan: Plan | None, reason: str, kept_out: Iterable[str] = ()) -> str | None:
+def instrument_shortfall(goal: Goal, plan: Plan | None, reason: str, kept_out: Iterable[str] = (),
+                         state=None) -> str | None:
     """Why a planner's answer does not honour the goal's required instruments, or None when it does.
 
     `plan` is the plan found (None: none was, for `reason`); `kept_out` the substitutes the planner
-    kept out. A plan that does not use a required instrument is no answer to the goal.
+    kept out. A plan that does not use a required instrument is no answer to the goal, nor (given
+    the initial `state`) one that uses it only in steps the goal does not need.
     """
     if not goal.requires:
         return None
@@ -74,6 +76,10 @@ def instrument_shortfall(goal: Goal, plan: Plan | None, reason: str, kept_out: I
     if plan is None:
         return f"{asks}; no plan with {' and '.join(goal.requires)}: {reason}"
     lack = [r for r in goal.requires if not uses_object(plan, r)]
+    idle = pointless_uses(plan, goal, state, goal.requires) if state is not None and not lack else []
+    if idle:
+        return (f"{asks}; no plan with {' and '.join(idle)}: the plan found ({len(plan.steps)} steps) uses "
+                f"{' and '.join(idle)} only in steps the goal does not need")
     if not lack:
         return None
     return (f"{asks}; no plan with {' and '.join(lack)}: the plan found ({len(plan.steps)} steps) reaches the goal "

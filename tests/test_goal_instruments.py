@@ -152,14 +152,15 @@ def test_an_absent_instrument_is_exit_2_with_one_line(command):
     assert "tools present: " in lines[0] and "glue" in lines[0] and not r.stdout.strip()
 
 
-def test_a_required_instrument_is_used_even_where_the_goal_needs_none():
-    """One apple onto the couch needs no tray; asked to use the tray, the plan carries the apple on it."""
+def test_a_required_instrument_used_only_beside_the_goal_is_no_plan():
+    """One apple onto the couch needs no tray: the symbolic search's cheapest plan with the tray sets a
+    bottle on it beside the goal, which is no use of it for the goal."""
     r = runner.invoke(app, ["plan", "--symbolic", "--fast-facts", "-d", "home", "-s", "1",
                             "-g", "put the apple on the couch using the tray"])
-    assert r.exit_code == 0, r.output
-    assert "requires: tray (big_tray, book, box, tray_2 kept out)" in r.stdout
-    steps = r.stdout.split("requires")[0]
-    assert "tray" in steps
+    lines = r.stderr.strip().splitlines()
+    assert r.exit_code == 1 and len(lines) == 1, r.output
+    assert "the goal asks for tray (big_tray, book, box, tray_2 kept out); no plan with tray" in lines[0]
+    assert "only in steps the goal does not need" in lines[0]
 
 
 def test_a_plan_that_does_not_use_the_instrument_is_no_plan():

@@ -111,7 +111,7 @@ def plan(
     s = res.stats
     why = s.reason if res.plan is None else None     # why there is no plan (None: planned)
     if res.plan is None or len(res.plan):            # (a goal that holds already needs no instrument)
-        why = instrument_shortfall(g, res.plan, s.reason, kept_out) or why
+        why = instrument_shortfall(g, res.plan, s.reason, kept_out, state) or why
     if why is None:
         t = Table(title=f"{state.scene}: {g.text}")
         for col in ("step", "action", "arguments", "duration (s)"):
