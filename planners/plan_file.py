@@ -13,13 +13,13 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from planners.motion_plan import SCHEMA_VERSION as REFINED_VERSION
 from planners.motion_plan import RefinedPlan
+from tamp.files import atomic_write
 from tamp.errors import TampError
 from tamp.goals import Goal
 from tamp.plan import Plan
@@ -97,19 +97,7 @@ def save_plan_file(result: "TampResult", path: str | Path) -> Path:
     except ValueError:       # another drive (Windows): no relative path
         pass
     text = json.dumps(rec, indent=1)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        # mkstemp creates the file 0600: give it the permissions any new file gets here
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, text)
     return path
 
 
