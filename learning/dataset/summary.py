@@ -113,7 +113,8 @@ def _plot(sets: list[records.DataSet], path: Path) -> None:
             if p["source"] in ("table", "diverse"):
                 per_goal[p["goal"]["key"]].append(p["execution_time"])
         goals = sorted(per_goal)
-        ax.boxplot([per_goal[g] for g in goals], labels=goals) if goals else None
+        if goals:
+            ax.boxplot([per_goal[g] for g in goals], tick_labels=goals)
         ax.set_title(f"{ds.domain}: execution time of validated plans per goal")
         ax.set_ylabel("execution time (s)")
         ax.tick_params(axis="x", rotation=30)

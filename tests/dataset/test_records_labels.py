@@ -165,3 +165,16 @@ def test_plan_use_and_without_name_objects_of_the_scene():
     r = runner.invoke(app, ["plan", "-d", "home", "-s", "1", "-g", "milk_in_fridge", "--use", "chair",
                             "--without", "chair"])
     assert r.exit_code == 2 and "in both --use and --without" in r.output
+
+
+def test_data_summary_counts_and_plots(tmp_path):
+    records.write_manifest(tmp_path, "home")
+    p = dict(_plan("home/1/g/stool/s0", goal="g", tools=["stool"], t=30.0),
+             stats={"anytime": True, "first_duration": 36.0, "first_s": 2.0, "total_s": 5.0})
+    records.append_pair(tmp_path, [p, _cell(1, "g", "stool", ["stool"], 30.0), _cell(1, "g", "none", [], 50.0),
+                                   _pair(1, "g")])
+    r = CliRunner().invoke(app, ["data", "summary", str(tmp_path), "--plot", str(tmp_path / "t.png")])
+    assert r.exit_code == 0, r.output
+    assert "1 pairs" in r.stdout and "stool 1" in r.stdout
+    assert "1 of 1 table plans improved" in r.stdout and "median 16.7 %" in r.stdout
+    assert (tmp_path / "t.png").stat().st_size > 1000
