@@ -120,14 +120,11 @@ def model_config(variant: str, emb_dim: int, n_tools: int, tc: TrainConfig) -> M
                        steps=tc.steps, dropout=tc.dropout)
 
 
-
-
-
 def train_checkpoint(ds, variant_name: str, tc: TrainConfig, val_scene: int | None = None,
                      progress: Callable[[int, int, float, float], None] | None = None):
     """Train one variant on a data set as one fold (scene `val_scene`, default the last, held out and
     split between validation and test) and return (Checkpoint, FoldResult)."""
-    from learning.checkpoint import Checkpoint
+    from learning.checkpoint import Checkpoint, weights_of
     from learning.evaluate import Prepared, run_fold
 
     scenes = sorted({int(p["scene"]) for p in ds.plans})
@@ -140,7 +137,7 @@ def train_checkpoint(ds, variant_name: str, tc: TrainConfig, val_scene: int | No
     fold, res, split = run_fold(prep, variant_name, held, tc, progress)
     enc, _ = prep.get(res.model.v)
     ck = Checkpoint(domain=ds.domain, variant=variant_name, config=res.model.cfg.to_dict(),
-                    state_dict={k: v.clone() for k, v in res.model.state_dict().items()},
+                    state_dict=weights_of(res.model),
                     embedding=enc.embedder.table.to_state(), vocab_names=list(enc.vocab.names),
                     vocab_texts=list(enc.vocab.texts), tools=list(enc.tools), data_digest=ds.digest,
                     train={**tc.to_dict(), "held_out": held, "val_goals": list(split.val_goals),
@@ -149,4 +146,6 @@ def train_checkpoint(ds, variant_name: str, tc: TrainConfig, val_scene: int | No
                              "n_train": fold.n_train, "n_val": fold.n_val, "n_test": fold.n_test,
                              "seconds": round(fold.seconds, 2), "history": res.history})
     return ck, fold
+
+
 __all__ = ["TrainConfig", "FitResult", "fit", "predict_cases", "accuracy_of", "model_config", "train_checkpoint"]

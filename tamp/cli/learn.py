@@ -1,0 +1,216 @@
+"""`tamp train`, `tamp eval` and `tamp predict`: ToolNet on the collected plans (learning/).
+
+torch, PyG and the embedding packages are imported inside the commands, so `import tamp` and
+`tamp --help` never load them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from tamp.cli.app import app
+from tamp.errors import TampError
+
+VARIANT_HELP = "ggcn | metric | attn | l | nt | c | toolnet (cumulative, as in the paper)"
+
+
+def _check_variant(name: str) -> None:
+    from learning.models import VARIANTS
+
+    if name not in VARIANTS:
+        raise TampError(f"unknown --variant '{name}'; valid: {', '.join(VARIANTS)}")
+
+
+def _dataset(data: Path, domain: str):
+    from learning.data import load_dataset
+
+    ds = load_dataset(data, domain)
+    if not ds.plans:
+        raise TampError(f"the {domain} data set at {ds.source} holds no plans yet")
+    return ds
+
+
+def _describe(con, ds) -> None:
+    state = "complete" if ds.complete else f"collection unfinished ({ds.pairs} pairs so far)"
+    con.print(f"{ds.domain}: {len(ds.plans)} plans, {len(ds.cells)} tool-table cells from {ds.source}, "
+              f"{state} (digest {ds.digest})")
+
+
+def _train_config(seed: int, epochs: int | None, threads: int | None):
+    from learning import _torch
+    from learning.train import TrainConfig
+
+    _torch.set_threads(threads)
+    if epochs is not None and epochs < 1:
+        raise TampError(f"--epochs must be at least 1, got {epochs}")
+    tc = TrainConfig(seed=seed)
+    return TrainConfig(**{**tc.to_dict(), "epochs": epochs}) if epochs else tc
+
+
+def _progress_bar(out, label: str):
+    """A rich progress bar over epochs and the callback that advances it."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   TextColumn("{task.fields[info]}"), console=out, transient=False)
+    task = bar.add_task(label, total=None, info="")
+
+    def step(epoch: int, total: int, loss: float, val: float) -> None:
+        bar.update(task, completed=epoch, total=total, info=f"loss {loss:.4f}  val acc {100 * val:.1f} %")
+    return bar, step
+
+
+def _folds(folds: str | None) -> list[int] | None:
+    if folds is None or folds == "all":
+        return None
+    try:
+        return [int(x) for x in folds.split(",") if x.strip()]
+    except ValueError:
+        raise TampError(f"--folds takes scene numbers such as 1,2,3 or 'all', got '{folds}'") from None
+
+
+@app.command()
+def train(
+    domain: str = typer.Option(..., "--domain", "-d", help="home or factory"),
+    variant: str = typer.Option("toolnet", "--variant", "-v", help=VARIANT_HELP),
+    data: Path = typer.Option(Path("data/plans"), "--data", help="the collected data set (tamp collect)"),
+    out: Path = typer.Option(None, "--out", "-o", help="checkpoint file (default: the shipped learning/checkpoints/<domain>.pt)"),
+    seed: int = typer.Option(0, "--seed", help="seed of the weights, the batch order and the split"),
+    epochs: int = typer.Option(None, "--epochs", help="most epochs (early stopping on validation)"),
+    val_scene: int = typer.Option(None, "--val-scene", help="scene held out for validation and test (default: the last)"),
+    threads: int = typer.Option(None, "--threads", help="torch threads (default TOOLNET_THREADS or 1)"),
+) -> None:
+    """Train a ToolNet variant on the collected plans and write its checkpoint atomically."""
+    from tamp.catalogue import load_catalogue
+
+    load_catalogue(domain)
+    _check_variant(variant)
+    from learning.checkpoint import default_path, save
+    from learning.train import train_checkpoint
+    from tamp.cli.console import console
+
+    tc = _train_config(seed, epochs, threads)
+    ds = _dataset(data, domain)
+    con = console()
+    _describe(con, ds)
+    bar, step = _progress_bar(con, f"train {variant}")
+    with bar:
+        ck, fold = train_checkpoint(ds, variant, tc, val_scene, step)
+    path = save(ck, out or default_path(domain))
+    t = fold.test
+    con.print(f"best epoch {fold.best_epoch} (val acc {100 * fold.val_acc:.1f} % on {fold.n_val} cases); held-out "
+              f"scene {fold.held_out} test on {fold.n_test} cases: acceptable {100 * t['acceptable']:.1f} %, strict "
+              f"{100 * t['strict']:.1f} %, lenient {100 * t['lenient']:.1f} %; {fold.seconds:.1f} s")
+    con.print(f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB)")
+
+
+@app.command(name="eval")
+def evaluate(
+    domain: str = typer.Option(None, "--domain", "-d", help="home or factory (with --ablation: default both)"),
+    checkpoint: Path = typer.Option(None, "--checkpoint", "-c", help="evaluate this checkpoint on its held-out test goals"),
+    ablation: bool = typer.Option(False, "--ablation", help="every variant, held-out scene folds, table + plot"),
+    variant: str = typer.Option("toolnet", "--variant", "-v", help=VARIANT_HELP),
+    data: Path = typer.Option(Path("data/plans"), "--data", help="the collected data set"),
+    folds: str = typer.Option(None, "--folds", help="held-out scenes, e.g. 1,2,3 (default all 10)"),
+    out: Path = typer.Option(Path("out/ablation"), "--out", "-o", help="folder for ablation.md/json/png"),
+    seed: int = typer.Option(0, "--seed", help="seed"),
+    epochs: int = typer.Option(None, "--epochs", help="most epochs per fold"),
+    threads: int = typer.Option(None, "--threads", help="torch threads (default TOOLNET_THREADS or 1)"),
+) -> None:
+    """Test accuracy by held-out scene (mean +- std over folds), a checkpoint's test, or the ablation."""
+    from tamp.catalogue import load_catalogue
+    from tamp.cli.console import console
+
+    con = console()
+    if checkpoint is not None:
+        if ablation:
+            raise TampError("give either --checkpoint or --ablation, not both")
+        from learning import checkpoint as ckm
+        from learning.evaluate import evaluate_checkpoint
+
+        ck = ckm.load(checkpoint, domain)
+        ds = _dataset(data, ck.domain)
+        acc, n = evaluate_checkpoint(ck, ds)
+        held = ck.train["held_out"]
+        if ds.digest != ck.data_digest:
+            con.print(f"note: the data ({ds.digest}) differ from the training data ({ck.data_digest})")
+        con.print(f"{checkpoint}: {ck.variant} on {ck.domain}, held-out scene {held}, {n} test cases: "
+                  f"acceptable {100 * acc['acceptable']:.1f} %, strict {100 * acc['strict']:.1f} %, "
+                  f"lenient {100 * acc['lenient']:.1f} %")
+        return
+    from learning.evaluate import Prepared, cross_validate, write_ablation
+    from learning.models import VARIANTS
+
+    domains = [domain] if domain else (["home", "factory"] if ablation else [])
+    if not domains:
+        raise TampError("give --domain (home or factory), --checkpoint, or --ablation")
+    for d in domains:
+        load_catalogue(d)
+    _check_variant(variant)
+    tc = _train_config(seed, epochs, threads)
+    scene_list = _folds(folds)
+    variants = list(VARIANTS) if ablation else [variant]
+    results: dict = {}
+    import time
+
+    t0 = time.perf_counter()
+    for d in domains:
+        prep = Prepared(_dataset(data, d))
+        results[d] = {}
+        for v in variants:
+            bar, step = _progress_bar(con, f"{d} {v}")
+            with bar:
+                r = cross_validate(prep, v, tc, scene_list, step)
+            results[d][v] = r
+            con.print(f"{d} {v}: acceptable {100 * r.mean():.1f} ± {100 * r.std():.1f} %, strict "
+                      f"{100 * r.mean('strict'):.1f} %, lenient {100 * r.mean('lenient'):.1f} % over "
+                      f"{len(r.folds)} held-out scene(s)")
+    if ablation:
+        meta = {"folds": scene_list or "all", "seed": seed, "train": tc.to_dict(), "data": str(data),
+                "seconds": round(time.perf_counter() - t0, 1),
+                "digests": {d: results[d][variants[0]].domain for d in results}}
+        for p in write_ablation(results, out, meta):
+            con.print(f"wrote {p}")
+
+
+@app.command()
+def predict(
+    domain: str = typer.Option(None, "--domain", "-d", help="home or factory"),
+    scene: int = typer.Option(None, "--scene", "-s", help="scene number"),
+    goal: str = typer.Option(None, "--goal", "-g", help="goal text, a goal id, or constraints"),
+    scene_file: Path = typer.Option(None, "--scene-file", help="a scene YAML file instead of --scene"),
+    checkpoint: Path = typer.Option(None, "--checkpoint", "-c", help="default: the shipped learning/checkpoints/<domain>.pt"),
+    json_out: Path = typer.Option(None, "--json", help="write the likelihoods here"),
+) -> None:
+    """Tool likelihoods for a scene and a goal, most likely first."""
+    from tamp.cli.scene_args import GOAL_HINT, resolve_goal, resolve_scene
+    from tamp.scenes import initial_state
+
+    if goal is None or not goal.strip():
+        raise TampError(GOAL_HINT)
+    sc = resolve_scene(domain, scene, scene_file)
+    state = initial_state(sc)
+    g = resolve_goal(goal, state)
+    import json
+    import os
+
+    from learning import checkpoint as ckm
+    from learning.predict import Predictor
+    from tamp.cli.console import console
+
+    ck = ckm.load(checkpoint or ckm.default_path(sc.domain), sc.domain)
+    pred = Predictor(ck).predict_state(sc, state, g)
+    con = console()
+    con.print(f"{sc.name}: {g.text} ({ck.variant}, {ck.embedding['kind']} embeddings)")
+    for tool, p in pred.likelihoods:
+        con.print(f"  {tool:<14} {p:.3f}")
+    for key, src in pred.sources.items():
+        con.print(f"  new {key.split(':', 1)[0]} '{key.split(':', 1)[1]}': embedded now ({src})")
+    if json_out is not None:
+        json_out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = json_out.with_name(json_out.name + ".tmp")
+        tmp.write_text(json.dumps(pred.to_dict(), indent=1))
+        os.replace(tmp, json_out)
+        con.print(f"wrote {json_out}")
