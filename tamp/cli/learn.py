@@ -156,8 +156,12 @@ def evaluate(
     import time
 
     t0 = time.perf_counter()
+    digests: dict[str, str] = {}
     for d in domains:
-        prep = Prepared(_dataset(data, d))
+        ds = _dataset(data, d)
+        _describe(con, ds)
+        digests[d] = ds.digest
+        prep = Prepared(ds)
         results[d] = {}
         for v in variants:
             bar, step = _progress_bar(con, f"{d} {v}")
@@ -170,7 +174,7 @@ def evaluate(
     if ablation:
         meta = {"folds": scene_list or "all", "seed": seed, "train": tc.to_dict(), "data": str(data),
                 "seconds": round(time.perf_counter() - t0, 1),
-                "digests": {d: results[d][variants[0]].domain for d in results}}
+                "digests": digests}
         for p in write_ablation(results, out, meta):
             con.print(f"wrote {p}")
 

@@ -1,0 +1,70 @@
+"""learning.evaluate: accuracy functions on hand-made label tables, fold statistics, the ablation files."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from learning.data import NO_TOOL
+from learning.dataset.labels import PairLabels
+from learning.evaluate import (PAPER_TEST, FoldResult, VariantResult, ablation_table, accuracies,
+                               write_ablation)
+
+
+def lab(fastest, acceptable, lenient):
+    return PairLabels(1, "g", 10.0, frozenset(fastest), frozenset(acceptable), frozenset(lenient))
+
+
+def test_accuracy_strict_and_lenient_on_a_hand_made_table():
+    labels = [lab({"stool"}, {"stool", "chair"}, {"stool", "chair", "box"}),
+              lab({NO_TOOL}, {NO_TOOL}, {NO_TOOL, "mop"}),
+              lab({"mop"}, {"mop", "sponge"}, {"mop", "sponge"}),
+              lab({"tray"}, {"tray"}, {"tray", "box"})]
+    preds = ["chair", "mop", "mop", "box"]
+    acc = accuracies(preds, labels)
+    assert acc == {"acceptable": 0.5, "strict": 0.25, "lenient": 1.0}
+    assert accuracies([], []) == {"acceptable": 0.0, "strict": 0.0, "lenient": 0.0}
+    with pytest.raises(ValueError, match="2 predictions for 1 label sets"):
+        accuracies(["a", "b"], labels[:1])
+
+
+def fold(s, a, st=None):
+    return FoldResult(s, {"acceptable": a, "strict": st if st is not None else a, "lenient": 1.0}, 1.0, 3, 10, 2, 2, 0.1)
+
+
+def test_mean_and_std_over_held_out_scenes():
+    r = VariantResult("home", "ggcn", [fold(1, 1.0, 0.5), fold(2, 0.5, 0.5)])
+    assert r.mean() == 0.75 and r.std() == pytest.approx(0.25) and r.mean("strict") == 0.5
+    assert VariantResult("home", "l", [fold(1, 0.5)]).std() == 0.0
+    d = r.to_dict()
+    assert d["mean"]["acceptable"] == 0.75 and len(d["folds"]) == 2
+
+
+def test_the_ablation_table_puts_the_paper_beside_ours(tmp_path):
+    results = {"home": {"ggcn": VariantResult("home", "ggcn", [fold(1, 1.0), fold(2, 0.5)])},
+               "factory": {}}
+    md = ablation_table(results)
+    rows = md.strip().splitlines()
+    assert len(rows) == 2 + 7
+    assert rows[2].startswith("| GGCN | 61.53 | 75.0 ± 25.0 | 75.0 | 100.0 | 55.93 | 86.36 | not run")
+    assert rows[-1].startswith("| +W (ToolNet) | 88.88 | not run")
+    paths = write_ablation(results, tmp_path / "abl", {"seed": 0})
+    assert [p.name for p in paths] == ["ablation.md", "ablation.json", "ablation.png"]
+    js = json.loads(paths[1].read_text())
+    assert js["paper"]["test"]["toolnet"] == list(PAPER_TEST["toolnet"])
+    assert js["results"]["home"]["ggcn"]["mean"]["acceptable"] == 0.75
+    assert paths[2].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_eval_rotates_the_held_out_scene(tiny_data):
+    from typer.testing import CliRunner
+
+    from tamp.cli.main import app
+
+    r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "-v", "l", "--folds", "1,3",
+                                 "--epochs", "2"])
+    assert r.exit_code == 0, r.output
+    assert "home l: acceptable" in r.stdout and "over 2 held-out scene(s)" in r.stdout
+    r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "--folds", "1,x"])
+    assert r.exit_code == 2 and "--folds takes scene numbers" in r.stderr
