@@ -15,7 +15,7 @@ from pathlib import Path
 from tamp.errors import TampError
 
 FORMAT = "toolnet-checkpoint"
-CODE_VERSION = "toolnet-1"
+CODE_VERSION = "toolnet-2"   # 2: catalogue properties among the node features
 VECTOR_BUFFERS = ("name_vectors", "text_vectors")
 
 

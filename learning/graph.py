@@ -2,7 +2,7 @@
 
 One node per object present (absent printable objects too: the 3-D printer can make them), plus the
 robot. Node features: the object's name (an index into the embedding vocabulary), multi-hot states in
-opposite pairs, normalised metric properties, the goal bit. Edges: the state's relations (on, inside,
+opposite pairs, its catalogue properties (multi-hot), normalised metric properties, the goal bit. Edges: the state's relations (on, inside,
 near, held, attached) with an inverse type each, since messages must flow both ways (a tray learns that
 fruits lie on it, the fruit that it lies on a tray), and the paper's "close" edges (centres < 3 m).
 `scene_graph` is pure numpy; `to_data` makes the PyG `Data` that batches with `Batch.from_data_list`.
@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tamp.catalogue import PROPERTIES
 from tamp.state import (ABSENT, CUT, DIRTY, DRILLED, DRIVEN, FIXED, FUELED, HOLDING, IN, NEAR, ON, OPEN,
                         PAINTED, ROBOT_AT, ROBOT_ON, STICKY, STUCK, SWITCHED_ON, UP, WELDED, Pose, State)
 
@@ -35,8 +36,11 @@ STATE_BITS = (
     "sticky", "stuck", "welded", "painted", "drilled", "driven", "fueled", "cut",
     "absent", "different_height", "is_robot",
 )
+# The catalogue's affordances (climbable, container, cleaner...), multi-hot: how a new object of a scene
+# file tells the model what it is good for, besides its name and its geometry.
+PROPS = tuple(sorted(PROPERTIES))
 METRIC = ("size_l", "size_w", "size_h", "x", "y", "z", "sin_yaw", "cos_yaw", "dist_robot", "dist_goal")
-N_STATES, N_METRIC = len(STATE_BITS), len(METRIC)
+N_STATES, N_PROPS, N_METRIC = len(STATE_BITS), len(PROPS), len(METRIC)
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,7 @@ class SceneGraph:
 
     names: tuple[str, ...]
     states: np.ndarray      # [N, N_STATES] float32, 0/1
+    props: np.ndarray       # [N, N_PROPS] float32, 0/1: the object's catalogue properties
     metric: np.ndarray      # [N, N_METRIC] float32, normalised
     goal: np.ndarray        # [N] float32, 1 for the goal's objects
     tool: np.ndarray        # [N] bool: a candidate tool (catalogue `tool: true`) present in the state
@@ -151,6 +156,11 @@ def scene_graph(state: State, goal_objects: Iterable[str], start: tuple[float, f
                      math.sin(p.yaw), math.cos(p.yaw), d_robot[i], d_goal[i])
     goal = np.zeros(n_nodes, np.float32)
     goal[goal_idx] = 1.0
+    props = np.zeros((n_nodes, N_PROPS), np.float32)
+    pbit = {b: i for i, b in enumerate(PROPS)}
+    for i, n in enumerate(names[1:], 1):
+        for pr in cat[n].properties:
+            props[i, pbit[pr]] = 1.0
     tool = np.array([n != ROBOT and cat[n].tool for n in names], dtype=bool)
 
     edges: set[tuple[int, int, int]] = set()
@@ -180,7 +190,7 @@ def scene_graph(state: State, goal_objects: Iterable[str], start: tuple[float, f
     for a, b in zip(*np.nonzero((dist < CLOSE) & ~np.eye(n_nodes, dtype=bool))):
         edges.add((int(a), int(b), REL["close"]))
     e = np.array(sorted(edges), dtype=np.int64).reshape(-1, 3)  # sorted: the same state, the same tensors
-    return SceneGraph(tuple(names), states, metric, goal, tool, e[:, :2].T.copy(), e[:, 2].copy())
+    return SceneGraph(tuple(names), states, props, metric, goal, tool, e[:, :2].T.copy(), e[:, 2].copy())
 
 
 def to_data(g: SceneGraph, name_ids: list[int], text_id: int, tool_ids: list[int],
@@ -197,7 +207,7 @@ def to_data(g: SceneGraph, name_ids: list[int], text_id: int, tool_ids: list[int
     return Data(
         num_nodes=len(g.names),
         name_id=torch.tensor(name_ids, dtype=torch.long),
-        states=torch.from_numpy(g.states), metric=torch.from_numpy(g.metric),
+        states=torch.from_numpy(g.states), props=torch.from_numpy(g.props), metric=torch.from_numpy(g.metric),
         goal=torch.from_numpy(g.goal), cand=torch.from_numpy(g.tool),
         tool_id=torch.tensor(tool_ids, dtype=torch.long),
         edge_index=torch.from_numpy(g.edge_index), edge_type=torch.from_numpy(g.edge_type),
@@ -206,5 +216,5 @@ def to_data(g: SceneGraph, name_ids: list[int], text_id: int, tool_ids: list[int
     )
 
 
-__all__ = ["ROBOT", "RELATIONS", "STATE_BITS", "METRIC", "N_STATES", "N_METRIC", "SceneGraph",
+__all__ = ["ROBOT", "RELATIONS", "STATE_BITS", "PROPS", "METRIC", "N_STATES", "N_PROPS", "N_METRIC", "SceneGraph",
            "scene_graph", "robot_pose", "to_data"]

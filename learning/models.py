@@ -1,6 +1,6 @@
 """ToolNet and its cumulative ablations (paper, section IV): GGCN, +Metric, +Attn, +L, +NT, +C, +W.
 
-Every variant runs the same relational gated graph network: h0 = tanh(W [e_v; states; goal bit]),
+Every variant runs the same relational gated graph network: h0 = tanh(W [e_v; states; properties; goal bit]),
 then per layer k steps of per-relation messages (`RelationalConv`, RGCNConv's rule: a linear map per relation, mean over a
 relation's neighbours, summed over relations, recomputed from the current states each step) and a GRU
 update. The variants differ in what reads the node states:
@@ -26,7 +26,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from learning import _torch  # noqa: F401  (PyG shim before torch_geometric)
-from learning.graph import N_METRIC, N_STATES, RELATIONS
+from learning.graph import N_METRIC, N_PROPS, N_STATES, RELATIONS
 from torch_geometric.nn import MessagePassing, global_add_pool
 from torch_geometric.utils import scatter, softmax
 
@@ -123,7 +123,7 @@ class ToolNet(nn.Module):
         H, D = cfg.hidden, cfg.emb_dim
         self.register_buffer("name_vectors", name_vectors.float().clone())
         self.register_buffer("text_vectors", text_vectors.float().clone())
-        self.inp = nn.Linear(D + N_STATES + 1, H)
+        self.inp = nn.Linear(D + N_STATES + N_PROPS + 1, H)
         self.convs = nn.ModuleList(RelationalConv(H, len(RELATIONS)) for _ in range(cfg.layers))
         self.grus = nn.ModuleList(nn.GRUCell(H, H) for _ in range(cfg.layers))
         Z = H
@@ -151,7 +151,7 @@ class ToolNet(nn.Module):
         """Scores of a `torch_geometric.data.Batch` of graphs made by `learning.graph.to_data`."""
         batch, B = b.batch, int(b.num_graphs)
         e = self.name_vectors[b.name_id]                                   # [N, D]
-        h = torch.tanh(self.inp(torch.cat([e, b.states, b.goal[:, None]], dim=1)))
+        h = torch.tanh(self.inp(torch.cat([e, b.states, b.props, b.goal[:, None]], dim=1)))
         for conv, gru in zip(self.convs, self.grus):
             for _ in range(self.cfg.steps):                                # messages from the current h
                 h = gru(conv(h, b.edge_index, b.edge_type), h)

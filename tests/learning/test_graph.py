@@ -84,3 +84,12 @@ def test_same_state_same_tensors_and_pyg_batch(milk):
     b = Batch.from_data_list([d, d])
     assert b.num_graphs == 2 and b.num_nodes == 82 and b.edge_index.shape[1] == 2 * g.edge_index.shape[1]
     assert int(b.edge_index.max()) == 81 and float(b.y.sum()) == 2.0 and b.y_nt.tolist() == [0.0, 0.0]
+
+
+def test_catalogue_properties_are_node_features(milk):
+    from learning.graph import PROPS
+
+    _, _, _, g = milk
+    stool = g.props[g.names.index("stool")]
+    assert {p for p, v in zip(PROPS, stool) if v} == {"surface", "movable", "climbable"}
+    assert not g.props[0].any()                  # the robot
