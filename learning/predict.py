@@ -27,6 +27,7 @@ class Prediction:
     embedding: str
     sources: dict[str, str] = field(default_factory=dict)   # "name:x"/"text:y" -> source, for new ones
     variant: str = ""
+    unscored: list[str] = field(default_factory=list)       # tools outside a fixed-list head's list
 
     @property
     def best(self) -> str:
@@ -36,7 +37,7 @@ class Prediction:
         return {"domain": self.domain, "scene": self.scene, "goal": self.goal, "goal_key": self.goal_key,
                 "variant": self.variant, "embedding": self.embedding, "best": self.best,
                 "likelihoods": [{"tool": t, "p": round(p, 6)} for t, p in self.likelihoods],
-                "new_embeddings": self.sources}
+                "new_embeddings": self.sources, "unscored": self.unscored}
 
 
 class Predictor:
@@ -86,8 +87,10 @@ class Predictor:
         out.append((NO_TOOL, float(torch.exp(s.nt_logp[0]))))
         out.sort(key=lambda x: (-x[1], x[0]))
         new = {k: self.embedder.source(k) for k in self.embedder.computed[before:]}
+        unscored = [] if self.model.v.local else \
+            [n for n, t in zip(g.names, g.tool) if t and n not in self.encoder.tool_index]
         return Prediction(self.ck.domain, scene.name, goal.text, goal.key, out, self.embedder.kind, new,
-                          self.ck.variant)
+                          self.ck.variant, unscored)
 
 
 __all__ = ["Prediction", "Predictor"]

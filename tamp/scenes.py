@@ -116,7 +116,51 @@ def load_scene_file(path: str | Path, catalogue: Catalogue | None = None) -> Sce
             catalogue = load_catalogue(domain)
         except TampError as e:
             raise SceneError(fname, "domain", str(e)) from None
+    if raw.get("new_objects"):
+        catalogue = with_new_objects(catalogue, raw["new_objects"], fname)
     return _build_scene(raw, catalogue, fname)
+
+
+def with_new_objects(cat: Catalogue, entries: Any, fname: str) -> Catalogue:
+    """The catalogue extended by a scene file's `new_objects:`: objects of its own, each described as a
+    catalogue entry (shape: a primitive such as box or cylinder, size [l, w, h] in metres, properties,
+    optional states, words, color, and `tool: true` to make it a candidate tool). They are movable and
+    placed under `objects:` like any other; nothing of the domain's catalogue may be redefined."""
+    import dataclasses
+
+    from tamp.catalogue import _object
+    from tamp.errors import CatalogueError
+
+    if not isinstance(entries, dict):
+        raise SceneError(fname, "new_objects", "must be a mapping of new object name -> description")
+    new: dict[str, ObjectType] = {}
+    for name, entry in entries.items():
+        name = str(name)
+        if name in cat:
+            raise SceneError(fname, f"new_objects: {name}", f"'{name}' is already an object of "
+                             f"{cat.domain}; give the new object a name of its own")
+        if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
+            raise SceneError(fname, f"new_objects: {name}", "a name is lower-case letters, digits and _")
+        if not isinstance(entry, dict) or "shape" not in entry or "size" not in entry:
+            raise SceneError(fname, f"new_objects: {name}", "give at least shape and size [l, w, h]")
+        if entry.get("fixed"):
+            raise SceneError(fname, f"new_objects: {name}", "new objects are movable; furniture comes from "
+                             "the domain layout")
+        try:
+            obj = _object(name, {**entry, "properties": sorted({"movable", *(entry.get("properties") or [])})}, fname)
+        except CatalogueError as e:
+            raise SceneError(fname, f"new_objects: {name}", str(e).split(": ", 2)[-1]) from None
+        if obj.shape in _FLAT or obj.shape in ("lift", "ramp"):
+            raise SceneError(fname, f"new_objects: {name}", f"shape '{obj.shape}' is for the domain's "
+                             "fixtures; use box, cylinder, sphere, tray, open_box or stick")
+        if any(v <= 0 for v in obj.size):
+            raise SceneError(fname, f"new_objects: {name}", "every size must be positive (metres)")
+        new[name] = obj
+    classes = dict(cat.classes)
+    for n, o in new.items():
+        if o.cls:
+            classes[o.cls] = tuple(classes.get(o.cls, ())) + (n,)
+    return dataclasses.replace(cat, objects={**cat.objects, **new}, classes=classes)
 
 
 def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:

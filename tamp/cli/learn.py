@@ -210,6 +210,9 @@ def predict(
     con.print(f"{sc.name}: {g.text} ({ck.variant}, {ck.embedding['kind']} embeddings)")
     for tool, p in pred.likelihoods:
         con.print(f"  {tool:<14} {p:.3f}")
+    for n in pred.unscored:
+        con.print(f"  {n:<14} not scored: a {ck.variant} model scores only the {ck.domain} catalogue's tools "
+                  "(+L and later variants score any candidate node)")
     for key, src in pred.sources.items():
         con.print(f"  new {key.split(':', 1)[0]} '{key.split(':', 1)[1]}': embedded now ({src})")
     if json_out is not None:
