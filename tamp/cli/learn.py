@@ -221,3 +221,50 @@ def predict(
         tmp.write_text(json.dumps(pred.to_dict(), indent=1))
         os.replace(tmp, json_out)
         con.print(f"wrote {json_out}")
+
+
+@app.command()
+def gentest(
+    domain: str = typer.Option(..., "--domain", "-d", help="home or factory"),
+    out: Path = typer.Option(None, "--out", "-o", help="case folder (default data/gentest/<domain>)"),
+    per_type: int = typer.Option(100, "--per-type", min=1, help="cases per type (fewer where the domain allows fewer)"),
+    seed: int = typer.Option(0, "--seed", help="seed of the case sampling"),
+    data: Path = typer.Option(None, "--data", help="the collected data set: type II also removes each pair's fastest tool, "
+                              "and a change must bear on a tool the pair's plans used"),
+    label: bool = typer.Option(False, "--label", help="plan the cases' tool tables in Drake (resumable) instead of generating"),
+    workers: int = typer.Option(1, "--workers", "-w", min=1, help="with --label: worker processes"),
+    time_limit: float = typer.Option(45.0, "--time-limit", min=1.0, help="with --label: seconds per tool-table cell"),
+) -> None:
+    """GenTest I-V: write real scene files with objects moved, removed or replaced, or label them."""
+    from tamp.catalogue import load_catalogue
+
+    load_catalogue(domain)
+    from collections import Counter
+
+    from learning import gentest as gt
+    from tamp.cli.console import console
+
+    con = console()
+    folder = out or Path("data/gentest") / domain
+    if label:
+        from learning.dataset.collect import check_resume, run
+        from learning.dataset.table import CollectSettings
+
+        cases = gt.read_cases(folder)
+        jobs = gt.label_jobs(folder, cases)
+        check_resume(folder / "labels", jobs, True)
+        ds = run(folder / "labels", jobs, CollectSettings(time_limit=time_limit), resume=True, workers=workers,
+                 on_pair=lambda job, recs, done, total: con.print(f"{done}/{total} {job.id if job else ''}"))
+        con.print(f"{folder / 'labels'}: {len(ds.pairs)} of {len(jobs)} cases labelled, {len(ds.plans)} plans")
+        return
+    labels = None
+    if data is not None:
+        from learning.data import labels_by_pair, load_dataset
+
+        labels = labels_by_pair(load_dataset(data, domain))
+    cases, skipped = gt.generate(domain, folder, per_type, seed, labels)
+    n = Counter(c.type for c in cases)
+    con.print(f"{folder}: " + ", ".join(f"type {t} {n[t]}" for t in gt.TYPES) + f" cases ({len(cases)} scene files)")
+    if skipped:
+        con.print("skipped (the file or its goal did not load): " + ", ".join(f"{k} {v}" for k, v in sorted(skipped.items())))
+    con.print(f"label them with `tamp gentest -d {domain} --out {folder} --label` (a tool table per case, in Drake)")
