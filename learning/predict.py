@@ -78,6 +78,8 @@ class Predictor:
         from learning.graph import scene_graph
 
         before = len(self.embedder.computed)
+        for n, o in state.catalogue.objects.items():      # a scene file's new objects bring their words
+            self.embedder.synonyms.setdefault(n, o.words)
         g = scene_graph(state, goal.objects, scene.robot_start)
         d = self.encoder.data(g, goal.text)
         self.sync_vocabulary()
