@@ -60,6 +60,8 @@ class SceneModel(BaseModel):
     absent: list[Name] | None = None
     objects: dict[Name, EntryModel | None] | None = None
     robot: RobotModel | None = None
+    # objects of the scene's own (tamp.scenes.with_new_objects checks each description in detail)
+    new_objects: dict[Name, dict[StrictStr, Any]] | None = None
 
 
 # What each field accepts, said the way a user reads it.
@@ -70,6 +72,7 @@ _VALID = {
     "absent": "a list of object names such as [stool, hammer]",
     "objects": "a mapping of object name -> placement such as {milk: {on: fridge}}",
     "robot": "{at: [x, y], yaw: degrees}",
+    "new_objects": "a mapping of new object name -> {shape, size: [l, w, h], properties, ...} (docs/toolnet.md)",
     "on": "the name of a surface, such as table_big",
     "inside": "the name of a container, such as fridge",
     "at": "[x, y]: two finite numbers in metres (within ±%g)" % COORD_MAX,
@@ -78,7 +81,7 @@ _VALID = {
     "height": "a finite number of metres (within ±%g)" % HEIGHT_MAX,
     "states": "a mapping of state -> true/false, such as {open: true}",
 }
-_TOP_KEYS = "domain, scene, description, absent, objects, robot"
+_TOP_KEYS = "domain, scene, description, absent, objects, robot, new_objects"
 _ENTRY_KEYS = "on, inside, at, yaw, level, height, states"
 
 
