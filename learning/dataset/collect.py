@@ -54,12 +54,14 @@ def _run_job(job: Job, settings: CollectSettings) -> list[dict[str, Any]]:
 
 def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resume: bool = False,
         workers: int = 1, scheduler: str | None = None, replays: int = 0, diverse: int = 0,
+        augmentation: bool = True,
         on_pair: Callable[[Job, list[dict[str, Any]], int, int], None] | None = None,
         on_attempt: Callable[[str, Any, list[dict[str, Any]], int, int], None] | None = None) -> records.DataSet:
     """Collect `jobs` into `folder` (serially for one worker without a scheduler, else on dask),
     then augment what is there: removal copies of every plan, and `replays` cross-scene replay
-    attempts drawn with the seed (learning.dataset.augment). Packs the folder once every pair of
-    the domain is in.
+    attempts drawn with the seed (learning.dataset.augment); `augmentation=False` skips all of it
+    (GenTest labels: the cases are scene files of their own, whose plans are not training data). Packs
+    the folder once every pair of the domain is in.
 
     Without `resume` the folder must not hold records of these jobs already. `on_pair(job, recs,
     done, total)` is called as each pair is written (the progress bar), `on_attempt(phase, key, recs,
@@ -73,8 +75,9 @@ def run(folder: str | Path, jobs: list[Job], settings: CollectSettings, *, resum
     before = float((m or {}).get("elapsed_s", 0.0))       # earlier runs of a resumed collection
     todo = [j for j in jobs if j.id not in done]
     _execute(folder, [(j, _run_job, (j, settings)) for j in todo], len(jobs), workers, scheduler, on_pair, _crashed)
-    augment(folder, settings, replays=replays, diverse=diverse, workers=workers, scheduler=scheduler,
-            on_attempt=on_attempt)
+    if augmentation:
+        augment(folder, settings, replays=replays, diverse=diverse, workers=workers, scheduler=scheduler,
+                on_attempt=on_attempt)
     ds = records.load(folder, domain)
     finished = all(records.pair_id(domain, s, g) in ds.done for s, g in _domain_pairs(domain))
     if finished:

@@ -253,8 +253,10 @@ def gentest(
         cases = gt.read_cases(folder)
         jobs = gt.label_jobs(folder, cases)
         check_resume(folder / "labels", jobs, True)
+        # no augmentation: removal copies would reload the case as a shipped scene, and GenTest plans
+        # are labels, not training data
         ds = run(folder / "labels", jobs, CollectSettings(time_limit=time_limit), resume=True, workers=workers,
-                 on_pair=lambda job, recs, done, total: con.print(f"{done}/{total} {job.id if job else ''}"))
+                 augmentation=False, on_pair=lambda job, recs, done, total: con.print(f"{done}/{total} {job.id if job else ''}"))
         con.print(f"{folder / 'labels'}: {len(ds.pairs)} of {len(jobs)} cases labelled, {len(ds.plans)} plans")
         return
     labels = None
