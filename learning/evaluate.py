@@ -12,11 +12,14 @@ import math
 import os
 import statistics
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from learning.data import Labels, PlanData, make_split
+from learning.gentest import TYPES
+from learning.gentest_score import GenTestScores, LoadedCase, not_scored_lines
 from learning.examples import Case, Encoder, build_examples
 from learning.models import PAPER_NAMES, VARIANTS, variant
 
@@ -66,6 +69,7 @@ class VariantResult:
     domain: str
     variant: str
     folds: list[FoldResult] = field(default_factory=list)
+    gentest: GenTestScores | None = None     # GenTest cases scored by the fold holding out their base scene
 
     def mean(self, metric: str = "acceptable") -> float:
         return statistics.fmean(f.test[metric] for f in self.folds) if self.folds else float("nan")
@@ -76,7 +80,8 @@ class VariantResult:
     def to_dict(self) -> dict:
         return {"domain": self.domain, "variant": self.variant,
                 "mean": {m: self.mean(m) for m in METRICS}, "std": {m: self.std(m) for m in METRICS},
-                "folds": [asdict(f) for f in self.folds]}
+                "folds": [asdict(f) for f in self.folds],
+                "gentest": self.gentest.to_dict() if self.gentest is not None else None}
 
 
 class Prepared:
@@ -121,26 +126,66 @@ def run_fold(prep: Prepared, variant_name: str, held_out: int, tc, progress: Cal
 
 
 def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | None = None,
-                   progress: Callable | None = None) -> VariantResult:
-    """The variant over held-out scenes `folds` (default every scene of the data set)."""
+                   progress: Callable | None = None, gentest: list[LoadedCase] | None = None,
+                   not_labelled: dict[str, dict[str, int]] | None = None) -> VariantResult:
+    """The variant over held-out scenes `folds` (default every scene of the data set). With `gentest`
+    (labelled GenTest cases), each case is scored by the fold that holds out its base scene, so no
+    model sees a case's scene in training; cases whose base scene no fold holds out are counted as not
+    scored, beside `not_labelled` (reason -> count per type)."""
     scenes = sorted({int(p["scene"]) for p in prep.ds.plans})
     out = VariantResult(prep.ds.domain, variant_name)
+    if gentest is not None:
+        out.gentest = GenTestScores(not_scored={k: dict(v) for k, v in (not_labelled or {}).items()})
+    held: set[int] = set()
     for s in folds or scenes:
-        out.folds.append(run_fold(prep, variant_name, s, tc, progress)[0])
+        fold, res, split = run_fold(prep, variant_name, s, tc, progress)
+        out.folds.append(fold)
+        held.add(s)
+        mine = [c for c in gentest or () if c.case.base_scene == s]
+        if mine:
+            out.gentest.add(score_fold(prep, variant_name, tc, fold, res, split, mine))
+    if gentest is not None:
+        left = [c.case.type for c in gentest if c.case.base_scene not in held]
+        if left:
+            out.gentest.add(GenTestScores(not_scored={"base_scene_trained": dict(Counter(left))}))
     return out
+
+
+def score_fold(prep: Prepared, variant_name: str, tc, fold: FoldResult, res, split,
+               cases: list[LoadedCase]) -> GenTestScores:
+    """GenTest cases scored by one trained fold's model, read through a checkpoint of it as `tamp
+    predict` would (new objects' names embedded on the spot)."""
+    from learning.gentest_score import score
+    from learning.predict import Predictor
+    from learning.train import fold_checkpoint
+
+    return score(Predictor(fold_checkpoint(prep, variant_name, tc, fold, res, split)), cases)
 
 
 def _pct(x: float) -> str:
     return "-" if x is None or math.isnan(x) else f"{100 * x:.1f}"
 
 
+def _has_gentest(rs: dict[str, VariantResult]) -> bool:
+    return any(r.gentest is not None for r in rs.values())
+
+
+def _macro_micro(g: GenTestScores | None) -> str:
+    if g is None or not g.rows:
+        return "no case"
+    return f"{_pct(g.macro())} / {_pct(g.micro())} (n={g.count()})"
+
+
 def ablation_table(results: dict[str, dict[str, VariantResult]]) -> str:
     """Markdown: per variant and domain, the paper's Test accuracy beside ours (acceptable mean ± std
-    over held-out scenes; strict; lenient), and the paper's pooled GenTest."""
+    over held-out scenes; strict; lenient), the paper's pooled GenTest, and, where GenTest cases were
+    scored, ours (acceptable, macro over types / micro pooled)."""
     domains = list(results)
+    gen = {d: _has_gentest(results[d]) for d in domains}
     head = "| model | " + " | ".join(f"paper Test {d} | ours {d} (acc. ± std) | strict {d} | lenient {d} | "
-                                     f"paper GenTest {d}" for d in domains) + " |"
-    sep = "|---" * (1 + 5 * len(domains)) + "|"
+                                     f"paper GenTest {d}" + (f" | ours GenTest {d} (macro / micro)" if gen[d] else "")
+                                     for d in domains) + " |"
+    sep = "|---" * (1 + sum(6 if gen[d] else 5 for d in domains)) + "|"
     rows = [head, sep]
     for v in VARIANTS:
         cells = [PAPER_NAMES[v]]
@@ -153,16 +198,50 @@ def ablation_table(results: dict[str, dict[str, VariantResult]]) -> str:
             else:
                 cells += [paper, f"{_pct(r.mean())} ± {_pct(r.std())}", _pct(r.mean("strict")), _pct(r.mean("lenient"))]
             cells.append(f"{PAPER_GENTEST[v][k]:.2f}")
+            if gen[d]:
+                cells.append(_macro_micro(r.gentest) if r is not None else "not run")
         rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows) + "\n"
+
+
+def gentest_ablation_table(results: dict[str, dict[str, VariantResult]]) -> str:
+    """Markdown: GenTest acceptable accuracy (%) per type I-V, the paper's (one figure per type, both
+    domains together) beside ours per domain, then ours macro and micro; empty without GenTest."""
+    domains = [d for d in results if _has_gentest(results[d])]
+    if not domains:
+        return ""
+    head = "| model | " + " | ".join(f"paper {t} | " + " | ".join(f"ours {t} {d}" for d in domains) for t in TYPES) + \
+        " | " + " | ".join(f"macro {d} | micro {d} | strict micro {d}" for d in domains) + " |"
+    n = 1 + len(TYPES) * (1 + len(domains)) + 3 * len(domains)
+    rows = [head, "|---" * n + "|"]
+    for v in VARIANTS:
+        cells = [PAPER_NAMES[v]]
+        for i, t in enumerate(TYPES):
+            cells.append(f"{PAPER_GENTEST_TYPES[v][i]:.2f}")
+            for d in domains:
+                g = results[d][v].gentest if v in results[d] else None
+                cells.append(_pct(g.per_type()[t]) if g is not None else "-")
+        for d in domains:
+            g = results[d][v].gentest if v in results[d] else None
+            cells += [_pct(g.macro()), _pct(g.micro()), _pct(g.micro("strict"))] if g is not None else ["-"] * 3
+        rows.append("| " + " | ".join(cells) + " |")
+    counts = []
+    for d in domains:
+        g = next(r.gentest for r in results[d].values() if r.gentest is not None)
+        per = ", ".join(f"{t} {g.count(t)}" for t in TYPES)
+        counts.append(f"- {d}: {g.count()} cases scored ({per}); " +
+                      ("; ".join(not_scored_lines(g.not_scored)) or "none left out"))
+    return "\n".join(rows) + "\n\n" + "\n".join(counts) + "\n"
 
 
 def write_ablation(results: dict[str, dict[str, VariantResult]], out: str | Path, meta: dict) -> list[Path]:
     """ablation.md, ablation.json and ablation.png (bar plot, ours vs the paper) under `out`, atomically."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    gen = gentest_ablation_table(results)
     md = "# ToolNet ablation: Test accuracy (%), held-out scene\n\n" + ablation_table(results) + "\n" + \
-         "".join(f"- {k}: {v}\n" for k, v in meta.items())
+         ("## GenTest I-V: acceptable accuracy (%), each case scored by the fold holding out its base scene\n\n"
+          + gen + "\n" if gen else "") + "".join(f"- {k}: {v}\n" for k, v in meta.items())
     js = json.dumps({"meta": meta, "paper": {"test": PAPER_TEST, "gentest": PAPER_GENTEST,
                                              "gentest_types": PAPER_GENTEST_TYPES},
                      "results": {d: {v: r.to_dict() for v, r in rs.items()} for d, rs in results.items()}}, indent=1)
@@ -176,6 +255,17 @@ def write_ablation(results: dict[str, dict[str, VariantResult]], out: str | Path
     return paths
 
 
+def _bars(ax, paper: list[float], ours: list[float], err: list[float] | None, ylabel: str, title: str) -> None:
+    xs = range(len(VARIANTS))
+    ax.bar([x - 0.2 for x in xs], paper, 0.4, label="paper", color="#bbbbbb")
+    ax.bar([x + 0.2 for x in xs], ours, 0.4, yerr=err, label="ours (acceptable)", color="#3b75af", capsize=3)
+    ax.set_xticks(list(xs), [PAPER_NAMES[v] for v in VARIANTS], rotation=30, ha="right")
+    ax.set_ylim(0, 105)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc="lower right")
+
+
 def _plot(results: dict[str, dict[str, VariantResult]], path: Path) -> Path:
     import matplotlib
 
@@ -183,19 +273,18 @@ def _plot(results: dict[str, dict[str, VariantResult]], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     domains = list(results)
-    fig, axes = plt.subplots(1, len(domains), figsize=(6 * len(domains), 4), squeeze=False)
-    xs = range(len(VARIANTS))
-    for ax, d in zip(axes[0], domains):
+    gen = any(_has_gentest(results[d]) for d in domains)
+    fig, axes = plt.subplots(2 if gen else 1, len(domains), figsize=(6 * len(domains), 8 if gen else 4), squeeze=False)
+    for j, d in enumerate(domains):
+        k = 0 if d == "home" else 1
         ours = [100 * results[d][v].mean() if v in results[d] else 0.0 for v in VARIANTS]
         err = [100 * results[d][v].std() if v in results[d] else 0.0 for v in VARIANTS]
-        paper = [PAPER_TEST[v][0 if d == "home" else 1] for v in VARIANTS]
-        ax.bar([x - 0.2 for x in xs], paper, 0.4, label="paper", color="#bbbbbb")
-        ax.bar([x + 0.2 for x in xs], ours, 0.4, yerr=err, label="ours (acceptable)", color="#3b75af", capsize=3)
-        ax.set_xticks(list(xs), [PAPER_NAMES[v] for v in VARIANTS], rotation=30, ha="right")
-        ax.set_ylim(0, 105)
-        ax.set_ylabel("Test accuracy (%)")
-        ax.set_title(d)
-        ax.legend(loc="lower right")
+        _bars(axes[0][j], [PAPER_TEST[v][k] for v in VARIANTS], ours, err, "Test accuracy (%)", d)
+        if gen:
+            g = [results[d][v].gentest if v in results[d] else None for v in VARIANTS]
+            micro = [100 * (x.micro() or 0.0) if x is not None else 0.0 for x in g]
+            _bars(axes[1][j], [PAPER_GENTEST[v][k] for v in VARIANTS], micro, None,
+                  "GenTest accuracy (%, pooled)", f"{d} GenTest")
     fig.tight_layout()
     tmp = path.with_suffix(".tmp.png")
     fig.savefig(tmp, dpi=110)
@@ -225,4 +314,4 @@ def evaluate_checkpoint(ck, ds: PlanData) -> tuple[dict[str, float], int]:
 
 
 __all__ = ["PAPER_TEST", "PAPER_GENTEST", "PAPER_GENTEST_TYPES", "METRICS", "accuracies", "FoldResult", "VariantResult", "Prepared", "run_fold",
-           "cross_validate", "ablation_table", "write_ablation", "evaluate_cases", "evaluate_checkpoint"]
+           "cross_validate", "score_fold", "ablation_table", "gentest_ablation_table", "write_ablation", "evaluate_cases", "evaluate_checkpoint"]

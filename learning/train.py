@@ -124,7 +124,6 @@ def train_checkpoint(ds, variant_name: str, tc: TrainConfig, val_scene: int | No
                      progress: Callable[[int, int, float, float], None] | None = None):
     """Train one variant on a data set as one fold (scene `val_scene`, default the last, held out and
     split between validation and test) and return (Checkpoint, FoldResult)."""
-    from learning.checkpoint import Checkpoint, weights_of
     from learning.evaluate import Prepared, run_fold
 
     scenes = sorted({int(p["scene"]) for p in ds.plans})
@@ -135,17 +134,26 @@ def train_checkpoint(ds, variant_name: str, tc: TrainConfig, val_scene: int | No
         raise TampError(f"--val-scene {held} has no data; scenes with data: {', '.join(map(str, scenes))}")
     prep = Prepared(ds)
     fold, res, split = run_fold(prep, variant_name, held, tc, progress)
-    enc, _ = prep.get(res.model.v)
-    ck = Checkpoint(domain=ds.domain, variant=variant_name, config=res.model.cfg.to_dict(),
-                    state_dict=weights_of(res.model),
-                    embedding=enc.embedder.table.to_state(), vocab_names=list(enc.vocab.names),
-                    vocab_texts=list(enc.vocab.texts), tools=list(enc.tools), data_digest=ds.digest,
-                    train={**tc.to_dict(), "held_out": held, "val_goals": list(split.val_goals),
-                           "test_goals": list(split.test_goals), "data": ds.source},
-                    results={"test": fold.test, "val_acc": fold.val_acc, "best_epoch": fold.best_epoch,
-                             "n_train": fold.n_train, "n_val": fold.n_val, "n_test": fold.n_test,
-                             "seconds": round(fold.seconds, 2), "history": res.history})
+    ck = fold_checkpoint(prep, variant_name, tc, fold, res, split)
     return ck, fold
 
 
-__all__ = ["TrainConfig", "FitResult", "fit", "predict_cases", "accuracy_of", "model_config", "train_checkpoint"]
+def fold_checkpoint(prep, variant_name: str, tc: TrainConfig, fold, res: FitResult, split):
+    """The Checkpoint of one trained fold (learning.evaluate.run_fold's results): its weights, the
+    embedding table and vocabulary of the fold's encoder, the split and the fold's results."""
+    from learning.checkpoint import Checkpoint, weights_of
+
+    ds = prep.ds
+    enc, _ = prep.get(res.model.v)
+    return Checkpoint(domain=ds.domain, variant=variant_name, config=res.model.cfg.to_dict(),
+                      state_dict=weights_of(res.model),
+                      embedding=enc.embedder.table.to_state(), vocab_names=list(enc.vocab.names),
+                      vocab_texts=list(enc.vocab.texts), tools=list(enc.tools), data_digest=ds.digest,
+                      train={**tc.to_dict(), "held_out": fold.held_out, "val_goals": list(split.val_goals),
+                             "test_goals": list(split.test_goals), "data": ds.source},
+                      results={"test": fold.test, "val_acc": fold.val_acc, "best_epoch": fold.best_epoch,
+                               "n_train": fold.n_train, "n_val": fold.n_val, "n_test": fold.n_test,
+                               "seconds": round(fold.seconds, 2), "history": res.history})
+
+
+__all__ = ["TrainConfig", "FitResult", "fit", "predict_cases", "accuracy_of", "model_config", "train_checkpoint", "fold_checkpoint"]

@@ -118,12 +118,27 @@ def evaluate(
     seed: int = typer.Option(0, "--seed", help="seed"),
     epochs: int = typer.Option(None, "--epochs", help="most epochs per fold"),
     threads: int = typer.Option(None, "--threads", help="torch threads (default TOOLNET_THREADS or 1)"),
+    gentest: bool = typer.Option(False, "--gentest", help="score the checkpoint (default: the shipped one) on the "
+                                 "labelled GenTest I-V cases"),
+    cases: Path = typer.Option(None, "--cases", help="GenTest case folder (default data/gentest/<domain>); "
+                               "the folds and the ablation score its labelled cases too"),
+    json_out: Path = typer.Option(None, "--json", help="with --gentest: the scores' JSON file "
+                                  "(default out/gentest/<domain>-<variant>.json)"),
 ) -> None:
-    """Test accuracy by held-out scene (mean +- std over folds), a checkpoint's test, or the ablation."""
+    """Test accuracy by held-out scene (mean +- std over folds), a checkpoint's test, GenTest I-V, or the
+    ablation (with GenTest columns where labelled cases exist)."""
     from tamp.catalogue import load_catalogue
     from tamp.cli.console import console
 
     con = console()
+    if gentest:
+        if ablation:
+            raise TampError("give either --gentest or --ablation, not both (the ablation scores the labelled "
+                            "GenTest cases itself)")
+        if domain is not None:
+            load_catalogue(domain)
+        _eval_gentest(con, domain, checkpoint, cases, json_out)
+        return
     if checkpoint is not None:
         if ablation:
             raise TampError("give either --checkpoint or --ablation, not both")
@@ -141,6 +156,7 @@ def evaluate(
                   f"lenient {100 * acc['lenient']:.1f} %")
         return
     from learning.evaluate import Prepared, cross_validate, write_ablation
+    from learning.gentest import TYPES
     from learning.models import VARIANTS
 
     domains = [domain] if domain else (["home", "factory"] if ablation else [])
@@ -162,21 +178,82 @@ def evaluate(
         _describe(con, ds)
         digests[d] = ds.digest
         prep = Prepared(ds)
+        gen, not_labelled = _fold_gentest(con, cases, d)
         results[d] = {}
         for v in variants:
             bar, step = _progress_bar(con, f"{d} {v}")
             with bar:
-                r = cross_validate(prep, v, tc, scene_list, step)
+                r = cross_validate(prep, v, tc, scene_list, step, gen, not_labelled)
             results[d][v] = r
             con.print(f"{d} {v}: acceptable {100 * r.mean():.1f} ± {100 * r.std():.1f} %, strict "
                       f"{100 * r.mean('strict'):.1f} %, lenient {100 * r.mean('lenient'):.1f} % over "
                       f"{len(r.folds)} held-out scene(s)")
+            if r.gentest is not None:
+                g = r.gentest
+                con.print(f"{d} {v} GenTest: " + (f"macro {100 * g.macro():.1f} %, micro {100 * g.micro():.1f} %, "
+                          f"strict micro {100 * g.micro('strict'):.1f} % on {g.count()} cases (" +
+                          ", ".join(f"{t} {g.count(t)}" for t in TYPES) + ")" if g.rows else
+                          "no case of a held-out base scene"))
     if ablation:
         meta = {"folds": scene_list or "all", "seed": seed, "train": tc.to_dict(), "data": str(data),
                 "seconds": round(time.perf_counter() - t0, 1),
                 "digests": digests}
         for p in write_ablation(results, out, meta):
             con.print(f"wrote {p}")
+
+
+def _fold_gentest(con, cases: Path | None, domain: str):
+    """The labelled GenTest cases that cross-validation scores (each by the fold holding out its base
+    scene) and the unscored counts, or (None, None) where there are none (said; an explicit --cases
+    folder that does not exist is an error)."""
+    from learning.gentest_score import case_folder, load_cases, not_scored_lines, read_labelled
+
+    folder = case_folder(cases or Path("data/gentest"), domain)
+    if cases is None and not (folder / "cases.jsonl").exists():
+        con.print(f"GenTest: no cases at {folder} (tamp gentest -d {domain}): left out")
+        return None, None
+    lc = read_labelled(folder, domain)
+    if not lc.labelled:
+        con.print(f"GenTest: none of the {len(lc.cases)} cases at {folder} is labelled "
+                  f"(tamp gentest -d {domain} --out {folder} --label): left out")
+        return None, None
+    con.print(f"GenTest: {len(lc.labelled)} of {len(lc.cases)} cases at {folder} labelled")
+    for line in not_scored_lines(lc.not_labelled()):
+        con.print(f"  {line}")
+    return load_cases(lc), {k: dict(v) for k, v in lc.not_labelled().items()}
+
+
+def _eval_gentest(con, domain: str | None, checkpoint: Path | None, cases: Path | None, json_out: Path | None) -> None:
+    """`tamp eval --gentest`: a checkpoint's top prediction on every labelled GenTest case, per type
+    I-V (macro) and pooled (micro), as a table and a JSON file; unlabelled cases counted, not scored."""
+    from learning import checkpoint as ckm
+    from learning.gentest_score import (case_folder, load_cases, not_scored_lines, read_labelled, score,
+                                        scores_table, write_json)
+    from learning.predict import Predictor
+
+    if checkpoint is None and domain is None:
+        raise TampError("--gentest needs --domain (the shipped checkpoint) or --checkpoint")
+    path = checkpoint or ckm.default_path(domain)
+    ck = ckm.load(path, domain)
+    folder = case_folder(cases or Path("data/gentest"), ck.domain)
+    lc = read_labelled(folder, ck.domain)
+    unscored = lc.not_labelled()
+    con.print(f"{folder}: {len(lc.cases)} GenTest cases, {len(lc.labelled)} labelled")
+    for line in not_scored_lines(unscored):
+        con.print(f"  {line}")
+    if not lc.labelled:
+        raise TampError(f"no labelled GenTest case in {folder} to score: label them with "
+                        f"`tamp gentest -d {ck.domain} --out {folder} --label`")
+    s = score(Predictor(ck), load_cases(lc), unscored)
+    held = ck.train.get("held_out")
+    own = sum(r.base_scene == held for r in s.rows)
+    con.print(f"{path}: {ck.variant} on {ck.domain} (scene {held} held out in training): {s.count()} cases scored, "
+              f"{own} of them made from its held-out scene")
+    con.print(scores_table(s), markup=False, soft_wrap=True)
+    out = json_out or Path("out/gentest") / f"{ck.domain}-{ck.variant}.json"
+    write_json(out, {"checkpoint": str(path), "domain": ck.domain, "variant": ck.variant, "held_out": held,
+                     "data_digest": ck.data_digest, "cases": str(folder), "scores": s.to_dict()})
+    con.print(f"wrote {out}")
 
 
 @app.command()
