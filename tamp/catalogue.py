@@ -23,6 +23,7 @@ DOMAINS = ("home", "factory")
 SHAPES = frozenset({
     "box", "cylinder", "sphere", "cabinet", "shelf_unit", "open_box", "tray", "table",
     "wall", "floor", "door", "patch", "switch", "stick", "lift", "ramp",
+    "mesh",      # a scene file's new object made from a mesh file (tamp.meshes; ObjectType.get("mesh"))
 })
 
 # Every property a catalogue may give an object; the action schemas read them.
@@ -128,6 +129,9 @@ def _object(name: str, raw: dict, path: str) -> ObjectType:
     if shape not in SHAPES:
         raise CatalogueError(f"{path}: object '{name}': unknown shape '{shape}'; valid: "
                              f"{', '.join(sorted(SHAPES))}")
+    if shape == "mesh" and not hasattr(raw.get("mesh"), "pieces"):
+        raise CatalogueError(f"{path}: object '{name}': shape 'mesh' comes from a mesh file: give "
+                             "mesh: path/to/file.obj (OBJ, STL or GLB) in a scene file's new_objects")
     size = raw.get("size")
     if not (isinstance(size, list) and len(size) == 3 and all(isinstance(v, (int, float)) for v in size)):
         raise CatalogueError(f"{path}: object '{name}': size must be [l, w, h] in metres")

@@ -72,7 +72,7 @@ _VALID = {
     "absent": "a list of object names such as [stool, hammer]",
     "objects": "a mapping of object name -> placement such as {milk: {on: fridge}}",
     "robot": "{at: [x, y], yaw: degrees}",
-    "new_objects": "a mapping of new object name -> {shape, size: [l, w, h], properties, ...} (docs/toolnet.md)",
+    "new_objects": "a mapping of new object name -> {shape, size: [l, w, h], properties, ...} or {mesh: file.obj, ...} (docs/toolnet.md)",
     "on": "the name of a surface, such as table_big",
     "inside": "the name of a container, such as fridge",
     "at": "[x, y]: two finite numbers in metres (within ±%g)" % COORD_MAX,

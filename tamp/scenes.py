@@ -130,7 +130,8 @@ def load_scene_file(path: str | Path, catalogue: Catalogue | None = None) -> Sce
 def with_new_objects(cat: Catalogue, entries: Any, fname: str) -> Catalogue:
     """The catalogue extended by a scene file's `new_objects:`: objects of its own, each described as a
     catalogue entry (shape: a primitive such as box or cylinder, size [l, w, h] in metres, properties,
-    optional states, words, color, and `tool: true` to make it a candidate tool). They are movable and
+    optional states, words, color, and `tool: true` to make it a candidate tool), or made from a mesh
+    file (`mesh:`, see `mesh_entry`). They are movable and
     placed under `objects:` like any other; nothing of the domain's catalogue may be redefined."""
     import dataclasses
 
@@ -147,8 +148,11 @@ def with_new_objects(cat: Catalogue, entries: Any, fname: str) -> Catalogue:
                              f"{cat.domain}; give the new object a name of its own")
         if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
             raise SceneError(fname, f"new_objects: {name}", "a name is lower-case letters, digits and _")
-        if not isinstance(entry, dict) or "shape" not in entry or "size" not in entry:
-            raise SceneError(fname, f"new_objects: {name}", "give at least shape and size [l, w, h]")
+        if isinstance(entry, dict) and "mesh" in entry:
+            entry = mesh_entry(name, entry, fname)
+        elif not isinstance(entry, dict) or "shape" not in entry or "size" not in entry:
+            raise SceneError(fname, f"new_objects: {name}", "give at least shape and size [l, w, h], or "
+                             "mesh: a file of one's own (OBJ, STL or GLB)")
         if entry.get("fixed"):
             raise SceneError(fname, f"new_objects: {name}", "new objects are movable; furniture comes from "
                              "the domain layout")
@@ -158,7 +162,7 @@ def with_new_objects(cat: Catalogue, entries: Any, fname: str) -> Catalogue:
             raise SceneError(fname, f"new_objects: {name}", str(e).split(": ", 2)[-1]) from None
         if obj.shape in _FLAT or obj.shape in ("lift", "ramp"):
             raise SceneError(fname, f"new_objects: {name}", f"shape '{obj.shape}' is for the domain's "
-                             "fixtures; use box, cylinder, sphere, tray, open_box or stick")
+                             "fixtures; use box, cylinder, sphere, tray, open_box or stick, or mesh: a file")
         if any(v <= 0 for v in obj.size):
             raise SceneError(fname, f"new_objects: {name}", "every size must be positive (metres)")
         new[name] = obj
@@ -167,6 +171,27 @@ def with_new_objects(cat: Catalogue, entries: Any, fname: str) -> Catalogue:
         if o.cls:
             classes[o.cls] = tuple(classes.get(o.cls, ())) + (n,)
     return dataclasses.replace(cat, objects={**cat.objects, **new}, classes=classes)
+
+
+def mesh_entry(name: str, entry: dict, fname: str) -> dict:
+    """A new object's description with `mesh: file` (OBJ, STL or GLB, relative to the scene file's
+    folder) turned into a catalogue entry: the mesh read, checked, rested, sized (`size` [l, w, h] at
+    rest, else its own extents) and cut into convex pieces (tamp.meshes), shape `mesh`."""
+    from tamp.meshes import MeshError, load_mesh
+
+    where = f"new_objects: {name}"
+    ref = entry["mesh"]
+    if not isinstance(ref, str) or not ref.strip():
+        raise SceneError(fname, where, "mesh: give the path of an OBJ, STL or GLB file, relative to the scene "
+                         f"file's folder, got {show(ref)}")
+    if entry.get("shape") not in (None, "mesh"):
+        raise SceneError(fname, where, f"give either shape (a primitive, here {entry['shape']!r}) or mesh (a file), "
+                         "not both")
+    try:
+        mesh = load_mesh(Path(fname).parent / ref, entry.get("size"))
+    except MeshError as e:
+        raise SceneError(fname, where, f"mesh {ref}: {e}") from None
+    return {**entry, "shape": "mesh", "size": list(mesh.size), "mesh": mesh}
 
 
 def _build_scene(raw: dict, cat: Catalogue, fname: str) -> Scene:

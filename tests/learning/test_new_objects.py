@@ -76,3 +76,15 @@ def test_predict_scores_the_new_object(tiny_data, tmp_path):
     assert "step_ladder" in [x["tool"] for x in p["likelihoods"]]
     assert p["new_embeddings"]["name:step_ladder"] == "glove mean of parts: step, ladder"
     assert "new name 'step_ladder': embedded now (glove mean of parts: step, ladder)" in r.stdout
+
+
+def test_a_mesh_object_gets_a_node_of_its_resting_size(tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    trimesh.creation.box([0.2, 0.45, 0.1]).export(tmp_path / "block.obj")
+    entry = {"mesh": "block.obj", "properties": ["surface", "climbable"], "tool": True, "words": ["step"]}
+    sc = load_scene_file(write_scene(tmp_path, {"step_block": entry}))
+    st = initial_state(sc)
+    g = scene_graph(st, goal_from_key("home", "milk_in_fridge", st).objects, sc.robot_start)
+    i = g.names.index("step_block")
+    assert g.tool[i] and "step_block" in g.candidates
+    assert g.metric[i, :3].tolist() == pytest.approx([0.45, 0.2, 0.1])
