@@ -5,7 +5,8 @@ base (z = 0 where it stands), local x along its length; an openable's door is on
 its local +x face. Hollow furniture (cabinets, open boxes, trays, shelves) is made
 of slabs so that things fit inside and the arm can reach in. Every part carries a
 support role: "on" (things stand on its top face: OnTop), "in" (its top face is a
-floor inside a container: Inside) or "solid". Inflation grows every collision
+floor inside a container: Inside) or "solid". A mesh of one's own (shape `mesh`, a
+scene file's new object; tamp.meshes) collides as its convex pieces and is drawn as itself. Inflation grows every collision
 part by `inflate` on each side (Minkowski sum with a cube), except the top face
 of surfaces the robot drives on (floors, the upper level, the lift).
 """
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common import MemoryFile
-from pydrake.geometry import Box, Convex, Cylinder, InMemoryMesh, Shape, Sphere
+from pydrake.geometry import Box, Convex, Cylinder, InMemoryMesh, Mesh, Shape, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 
 from tamp.catalogue import ObjectType
@@ -49,6 +50,7 @@ class Part:
     X: RigidTransform
     role: str = "solid"
     collide: bool = True
+    visual: bool = True      # drawn (a mesh object's convex pieces collide, its own mesh is drawn)
 
 
 @dataclass(frozen=True)
@@ -258,18 +260,17 @@ def _switch(o: ObjectType, inflate: float) -> list[Part]:
 
 
 @functools.lru_cache(maxsize=None)
-def _wedge_obj(l: float, w: float, h: float, inflate: float) -> str:
-    """OBJ text of a wedge (rising along +x), Minkowski-grown by `inflate`: the convex hull of its
-    corners (grown: each corner moved to the 8 corners of a cube of half side `inflate`), by
-    Drake's own hull (trimesh's import alone took 1.1-1.7 s of the first ramp scene's planning)."""
-    hx, hy = l / 2, w / 2
-    pts = np.array([[-hx, -hy, 0], [-hx, hy, 0], [hx, -hy, 0], [hx, hy, 0], [hx, -hy, h], [hx, hy, h]], float)
+def _hull_obj(points: tuple[tuple[float, float, float], ...], inflate: float) -> str:
+    """OBJ text of the convex hull of `points`, Minkowski-grown by `inflate` (each point moved to the
+    8 corners of a cube of half side `inflate`), by Drake's own hull (trimesh's import alone took
+    1.1-1.7 s of the first ramp scene's planning)."""
+    pts = np.asarray(points, float)
     if inflate > 0:
         offs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float) * inflate
         pts = (pts[:, None, :] + offs[None, :, :]).reshape(-1, 3)
     # the points as a mesh of one face: Drake's Convex takes the hull of every vertex
     cloud = "".join(f"v {float(x)!r} {float(y)!r} {float(z)!r}\n" for x, y, z in pts) + "f 1 2 3\n"
-    hull = Convex(InMemoryMesh(mesh_file=MemoryFile(cloud, ".obj", "wedge_points.obj"))).GetConvexHull()
+    hull = Convex(InMemoryMesh(mesh_file=MemoryFile(cloud, ".obj", "hull_points.obj"))).GetConvexHull()
     lines = [f"v {float(c[0])!r} {float(c[1])!r} {float(c[2])!r}" for c in
              (hull.vertex(i) for i in range(hull.num_vertices()))]
     for f in range(hull.num_faces()):
@@ -278,10 +279,33 @@ def _wedge_obj(l: float, w: float, h: float, inflate: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _wedge_obj(l: float, w: float, h: float, inflate: float) -> str:
+    """OBJ text of a wedge (rising along +x), Minkowski-grown by `inflate`."""
+    hx, hy = l / 2, w / 2
+    return _hull_obj(((-hx, -hy, 0.0), (-hx, hy, 0.0), (hx, -hy, 0.0), (hx, hy, 0.0), (hx, -hy, h), (hx, hy, h)),
+                     inflate)
+
+
 def _ramp(o: ObjectType, inflate: float) -> list[Part]:
     l, w, h = o.size
     mesh = InMemoryMesh(mesh_file=MemoryFile(_wedge_obj(l, w, h, inflate), ".obj", f"ramp_{l}_{w}_{h}_{inflate}.obj"))
     return [Part("wedge", Convex(mesh), RigidTransform(), "on")]
+
+
+def _mesh(o: ObjectType, inflate: float) -> list[Part]:
+    """A mesh of one's own (tamp.meshes.MeshShape, already at rest and sized in the object frame): one
+    Convex collision piece per body (grown by `inflate`), and the mesh itself drawn."""
+    m = o.get("mesh")
+    if m is None:
+        raise ValueError(f"object '{o.name}': shape 'mesh' without its mesh (tamp.meshes.load_mesh)")
+    tag = f"{o.name}_{m.digest}"
+    parts = [Part("mesh", Mesh(InMemoryMesh(mesh_file=MemoryFile(m.obj_text(), ".obj", f"{tag}.obj"))),
+                  RigidTransform(), _role(o), collide=False)]
+    for k, piece in enumerate(m.pieces):
+        text = _hull_obj(piece.vertices, inflate)
+        parts.append(Part(f"piece_{k}", Convex(InMemoryMesh(mesh_file=MemoryFile(text, ".obj", f"{tag}_{k}_{inflate}.obj"))),
+                          RigidTransform(), _role(o), visual=False))
+    return parts
 
 
 _BUILDERS = {
@@ -301,6 +325,7 @@ _BUILDERS = {
     "cabinet": _cabinet,
     "door": _door,
     "lift": _lift,
+    "mesh": _mesh,
 }
 
 

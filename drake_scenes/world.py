@@ -298,7 +298,8 @@ def populate(builder: RobotDiagramBuilder, scene: Scene, inflate: float,
     def register(body: RigidBody, name: str, X_BO: RigidTransform, vis: Sequence[Part], col: Sequence[Part],
                  color) -> None:
         for pv, pc in zip(vis, col):
-            plant.RegisterVisualGeometry(body, X_BO @ pv.X, pv.shape, f"{name}/{pv.name}", np.asarray(color))
+            if pv.visual:
+                plant.RegisterVisualGeometry(body, X_BO @ pv.X, pv.shape, f"{name}/{pv.name}", np.asarray(color))
             if pc.collide:
                 X, shape = axis_aligned(X_BO @ pc.X, pc.shape)
                 g = plant.RegisterCollisionGeometry(body, X, shape, f"{name}/{pc.name}", _FRICTION)
