@@ -95,6 +95,7 @@ class TampStats:
     anytime_searches: int = 0        # searches after the first validated plan
     first_s: float = 0.0             # wall time to the first validated plan
     first_duration: float = 0.0      # its execution time (s); the returned plan's is the RefinedPlan's
+    priority: str = ""               # a custom search priority's label (e.g. "tools": ToolPreference), "" if none
     failures: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
@@ -415,7 +416,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
               guided: bool = False, started: float | None = None,
               exclude: Iterable[str] = (), require: Iterable[str] = (), anytime: bool = False,
               travel_costs: bool = False,
-              weights: tuple[float, ...] = ANYTIME_WEIGHTS) -> TampResult:
+              weights: tuple[float, ...] = ANYTIME_WEIGHTS, priority=None) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
 
     The limit counts from `started` (a `time.perf_counter()` reading: a caller that loads the scene
@@ -437,7 +438,9 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     the first validated plan, search again with the next lower weight of `weights` (the first
     is the initial search's) and a bound below the best plan's symbolic cost, refining and
     validating each new plan, until the weight-1 search finds none under the bound or time is
-    up; the plan with the lowest execution time is returned.
+    up; the plan with the lowest execution time is returned. `priority`: a search priority for every
+    symbolic search (planners.task_search.Priority; one with `over`, such as ToolPreference, refines
+    the method's own order and keeps its agenda and preferred operators).
     """
     if method not in SEARCH_METHODS:
         raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
@@ -455,7 +458,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     from tamp.geometry_oracle import MetricFactTable
     from tamp.scenes import initial_state
 
-    stats = TampStats(mode="fast-facts" if fast_facts else "drake", method=method)
+    stats = TampStats(mode="fast-facts" if fast_facts else "drake", method=method,
+                      priority="" if priority is None else str(getattr(priority, "label", "custom")))
     drake = oracle or DrakeOracle(scene)
     cache = cache if cache is not None else RefinementCache()
     state = initial_state(scene)
@@ -541,7 +545,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             res = search(state, goal, method, model=model, time_budget=left,
                          node_budget=node_budget if not best else min(node_budget, ANYTIME_NODES),
                          weight=weights[wi] if weights else 3.0, cost_bound=bound, step_cost=step_cost,
-                         agenda=not best)
+                         agenda=not best, priority=priority)
         except OutOfTime:
             stats.search_s += time.perf_counter() - ts - (timed.seconds - ik_before)
             return stop(f"time limit ({time_limit:g} s) reached in the search "

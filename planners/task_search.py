@@ -1,8 +1,9 @@
 """Best-first search over symbolic states with a pluggable priority.
 
 Methods: 'ucs' (uniform cost, the uninformed baseline), 'gbfs' (greedy on a
-relaxed-plan heuristic) and 'wastar' (g + w*h). A custom `Priority` (e.g. a
-learned ToolNet score) replaces the built-in one; `objects` restricts the
+relaxed-plan heuristic) and 'wastar' (g + w*h). A custom `Priority` replaces the
+built-in one, or refines it when it has `over(base)` (`ToolPreference`: actions on
+likely tools first, from a tool scorer's likelihoods); `objects` restricts the
 operators to a subset of objects (fixed furniture always stays). Plan cost is
 the summed nominal duration; every search returns `SearchStats`.
 """
@@ -68,6 +69,55 @@ class WeightedAStar:
 
     def __call__(self, g, h, depth, op, facts) -> float:
         return g + self.weight * h
+
+
+def refines_method(priority: Priority | None) -> bool:
+    """Whether `priority` refines the search method's own order (it has `over(base)`: the search
+    builds the method's priority and hands it over) rather than replacing it. Such a priority keeps
+    the goal agenda and the preferred-operator open list of the method."""
+    return priority is not None and callable(getattr(priority, "over", None))
+
+
+@dataclass(frozen=True)
+class ToolPreference:
+    """The method's order less a bonus for a successor reached by an action on a likely tool.
+
+    `likelihoods`: (tool, p) pairs (a tool scorer's, planners.guidance); each is normalised by the
+    largest, so the bonus is `bonus` seconds for an action naming the most likely tool and
+    proportionally less for the others (the largest of its arguments counts; an action naming no
+    scored tool gets none). Used alone it orders by `base` (g + 3h); passed to `search` it refines
+    whatever the method is (`over`): weighted A* at any weight, the agenda's greedy stages, so the
+    agenda and preferred operators stay. Like them, it changes the order only, never what is found:
+    the search stays complete.
+    """
+
+    likelihoods: tuple[tuple[str, float], ...]
+    bonus: float = 4.0
+    base: Priority = WeightedAStar(3.0)
+    label: str = "tools"
+
+    def __post_init__(self):
+        if not (self.bonus >= 0) or self.bonus == float("inf"):
+            raise TampError(f"ToolPreference bonus must be a finite number of seconds >= 0, got {self.bonus!r}")
+        top = max((p for _, p in self.likelihoods), default=0.0)
+        object.__setattr__(self, "_norm", {t: p / top for t, p in self.likelihoods if top > 0 and p > 0})
+
+    @property
+    def needs_h(self) -> bool:
+        return self.base.needs_h
+
+    def over(self, base: Priority) -> ToolPreference:
+        """This preference on top of `base` (the search method's own priority)."""
+        return ToolPreference(self.likelihoods, self.bonus, base, self.label)
+
+    def preference(self, op: Operator | None) -> float:
+        """The normalised likelihood of the likeliest scored tool `op` names (0 when none)."""
+        if op is None or not self._norm:
+            return 0.0
+        return max((self._norm.get(a, 0.0) for a in op.args), default=0.0)
+
+    def __call__(self, g, h, depth, op, facts) -> float:
+        return self.base(g, h, depth, op, facts) - self.bonus * self.preference(op)
 
 
 @dataclass
@@ -202,7 +252,7 @@ def search(state: State, goal: Goal, method: str = "wastar", *, heuristic: str =
     elif objects is not None:
         raise TampError("pass either a model or an object subset, not both")
     parts = compile_goal(goal, model.reachable, model.cat) + required_parts(model)
-    if not agenda or method == "ucs" or len(parts) < 2 or priority is not None:
+    if not agenda or method == "ucs" or len(parts) < 2 or (priority is not None and not refines_method(priority)):
         return _search(state, goal, method, model=model, parts=parts, node_budget=node_budget,
                        time_budget=time_budget, t0=t0, **kw)
     policy = DEFAULT_AGENDA if agenda is True else agenda
@@ -301,9 +351,11 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
             t0: float, cost_bound: float = float("inf"), step_cost: StepCost | None = None) -> SearchResult:
     if heuristic not in HEURISTICS:
         raise TampError(f"unknown heuristic '{heuristic}'; valid: {', '.join(HEURISTICS)}")
-    prio = priority or _priority(method, weight)
+    refines = refines_method(priority)
+    prio = priority.over(_priority(method, weight)) if refines else (priority or _priority(method, weight))
     t_ground = time.perf_counter() - t0
-    stats = SearchStats(method=method if priority is None else f"{method}+custom", ground_time_s=round(t_ground, 4))
+    label = "" if priority is None else "+" + str(getattr(priority, "label", "custom"))
+    stats = SearchStats(method=method + label, ground_time_s=round(t_ground, 4))
     task = relaxed_task(model).with_goal(parts)
     ops = model.operators
     if prune:   # irrelevant operators never lower h, so the heuristic keeps the full task
@@ -367,14 +419,14 @@ def _search(state: State, goal: Goal, method: str, *, heuristic: str, weight: fl
     # (helpful) operator; the second is favoured for a while after each h improvement.
     open_all: list = []
     open_pref: list = []
-    use_pref = prio.needs_h and isinstance(hf, HFF) and priority is None and method != "ucs"
+    use_pref = prio.needs_h and isinstance(hf, HFF) and (priority is None or refines) and method != "ucs"
     best_g: dict[frozenset, float] = {root.facts: 0.0}
     closed: dict[frozenset, float] = {}
     h0 = evaluate(root) if prio.needs_h else 0.0
     if h0 == float("inf"):
         return done("exhausted: the goal is unreachable even ignoring deletes", None)
     heapq.heappush(open_all, (prio(0.0, h0, 0, None, root.facts), next(counter), root))
-    ucs = method == "ucs" and priority is None
+    ucs = method == "ucs" and (priority is None or refines)
     best_h, boost, turn = h0, 0, 0
     while open_all or open_pref:
         if stats.expanded >= node_budget:
@@ -437,4 +489,4 @@ def plan_symbolic(state: State, goal: Goal, **kw) -> SearchResult:
 
 
 __all__ = ["METHODS", "HEURISTICS", "Agenda", "DEFAULT_AGENDA", "OLD_AGENDA", "stage_share", "Priority",
-           "StepCost", "UniformCost", "Greedy", "WeightedAStar", "SearchResult", "search", "plan_symbolic", "relevant_operators"]
+           "StepCost", "UniformCost", "Greedy", "WeightedAStar", "ToolPreference", "refines_method", "SearchResult", "search", "plan_symbolic", "relevant_operators"]
