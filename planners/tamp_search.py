@@ -96,6 +96,14 @@ class TampStats:
     first_s: float = 0.0             # wall time to the first validated plan
     first_duration: float = 0.0      # its execution time (s); the returned plan's is the RefinedPlan's
     priority: str = ""               # a custom search priority's label (e.g. "tools": ToolPreference), "" if none
+    # tool guidance (planners.guidance.plan_guided); guide "" = unguided, the counts above then cover every attempt
+    guide: str = ""                  # the scorer: toolnet, relaxed, random, oracle, ...
+    guide_attempts: int = 0          # object-set attempts run (the last of the schedule is the full problem)
+    guide_attempt: int = 0           # the schedule's attempt that found the plan (1-based; 0: none did)
+    guide_allowed: list[str] = field(default_factory=list)    # the tools that attempt allowed (the others kept out)
+    guide_full: bool = False         # ... it was the full problem (no tool kept out)
+    guide_score_s: float = 0.0       # seconds the scorer took (inside total_s)
+    guide_likelihoods: list = field(default_factory=list)     # [[tool or "no_tool", p], ...], most likely first
     failures: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
