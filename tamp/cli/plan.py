@@ -113,6 +113,39 @@ def print_stats(out, s) -> None:
         out.print(f"  backtracked: {f}")
 
 
+def _check_guide(guide: str | None, checkpoint: Path | None) -> None:
+    """An unknown --guide, or --checkpoint beside another guide, before anything slow is loaded."""
+    from learning.guide import GUIDES
+
+    if guide is not None and guide not in GUIDES:
+        from tamp.errors import suggest
+
+        raise TampError(f"unknown --guide '{guide}'" + suggest(guide, list(GUIDES)) + f"; valid: {', '.join(GUIDES)}")
+    if checkpoint is not None and guide not in (None, "toolnet"):
+        raise TampError(f"--checkpoint is ToolNet's; it does not go with --guide {guide}")
+
+
+def print_guide(out, name: str, chosen: bool, scorer, guided) -> None:
+    """Which guide ran (and why, when it was the default), the attempt that found the plan, the likelihoods."""
+    from rich.markup import escape
+
+    why = " (the default: a ToolNet checkpoint exists for this domain)" if chosen and name == "toolnet" else \
+        " (the default: no ToolNet checkpoint for this domain; `tamp train` makes one)" if chosen else ""
+    if guided is None:
+        out.print(f"guide: none{why}: one search over every object")
+        return
+    label = scorer.describe() if hasattr(scorer, "describe") else name
+    top = ", ".join(f"{t} {p:.2f}" for t, p in guided.likelihoods[:4])
+    out.print(escape(f"guide: {label}{why}; likelihoods {top}"))
+    tries = "; ".join(f"{i}. {'full problem' if a.full else ', '.join(a.allowed) or 'no tool'}: "
+                      f"{'skipped' if a.skipped else 'plan' if a.solved else 'failed'} ({a.wall_s:.2f} s)"
+                      for i, a in enumerate(guided.attempts, 1))
+    out.print(escape(f"{guided.summary()}; attempts: {tries}"))
+    last = getattr(scorer, "last", None)
+    for key, src in (getattr(last, "sources", None) or {}).items():
+        out.print(escape(f"  new {key.split(':', 1)[0]} '{key.split(':', 1)[1]}': embedded now ({src})"))
+
+
 def _validity(value: float, option: str) -> None:
     if not (value > 0) or not math.isfinite(value):
         raise TampError(f"{option} must be a positive number of seconds, got {value}")
@@ -156,12 +189,22 @@ def plan(
     use: str = typer.Option(None, "--use", help="tools the plan must use, e.g. stool or stool,tray"),
     without: str = typer.Option(None, "--without",
                                 help="objects the plan may not act on (they stay in the world as obstacles)"),
+    guide: str = typer.Option(None, "--guide",
+                              help="tool guidance: toolnet | none | relaxed | random | oracle (default: toolnet "
+                                   "when the domain has a checkpoint, else none)"),
+    checkpoint: Path = typer.Option(None, "--checkpoint", "-c",
+                                    help="the ToolNet checkpoint for --guide toolnet (default learning/checkpoints/<domain>.pt)"),
+    data: Path = typer.Option(Path("data/plans"), "--data", help="the collected tool table for --guide oracle"),
 ) -> None:
     """Plan a goal: symbolic search, every motion planned by OMPL in Drake, the plan validated."""
     _validity(time_limit, "--time-limit")
+    _check_guide(guide, checkpoint)
     if symbolic:
         if scene_file is not None or html_out is not None:
             raise TampError("--symbolic plans symbolically only: drop --scene-file and --html")
+        if guide not in (None, "none") or checkpoint is not None:
+            raise TampError("--guide and --checkpoint steer the combined planner; --symbolic searches over every "
+                            "object: drop them or --symbolic")
         _symbolic.plan(domain=domain, scene=scene, goal=goal, symbolic=True, search_method=search_method,
                        heuristic=heuristic, weight=weight, node_budget=node_budget, time_budget=time_limit,
                        json_out=json_out, drake_facts=not fast_facts)
@@ -184,19 +227,33 @@ def plan(
     both = sorted(set(require) & set(exclude))
     if both:
         raise TampError(f"{', '.join(both)}: in both --use and --without")
-    res = plan_tamp(sc, g, seed=seed, time_limit=time_limit, method=search_method, fast_facts=fast_facts,
-                    node_budget=node_budget, started=started, anytime=anytime, travel_costs=travel_costs,
-                    require=require, exclude=exclude)
+    from learning.guide import default_guide, make_scorer
+
+    name = guide or ("toolnet" if checkpoint is not None else default_guide(sc.domain))
+    scorer = make_scorer(name, sc.domain, seed=seed, checkpoint=checkpoint, data=data)
+    kw = dict(seed=seed, time_limit=time_limit, method=search_method, fast_facts=fast_facts, node_budget=node_budget,
+              started=started, anytime=anytime, travel_costs=travel_costs, require=require, exclude=exclude)
+    if scorer is None:
+        res = plan_tamp(sc, g, **kw)
+        res.stats.guide = "none"
+        guided = None
+    else:
+        from planners.guidance import plan_guided
+
+        guided = plan_guided(sc, g, scorer, **kw)
+        res = guided.result
     out = console()
     mode = " [fast mode: stand-in facts]" if fast_facts else ""
     if not res.solved:
         print_stats(out, res.stats)
+        print_guide(out, name, guide is None and checkpoint is None, scorer, guided)
         fail(f"no plan for '{g.text}' in {sc.name}{mode}: {res.reason}", NO_PLAN)
     title = f"{sc.name}: {g.text}{mode}"
     print_refined(out, res.refined, title)
     if g.requires:
         print_requires(out, g, state, res.refined.plan)
     print_stats(out, res.stats)
+    print_guide(out, name, guide is None and checkpoint is None, scorer, guided)
     out.print("validated on the real geometry: every motion collision free at 1 cm steps, goal holds")
     if json_out is not None:
         p = save_plan_file(res, json_out)

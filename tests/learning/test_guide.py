@@ -88,3 +88,26 @@ def test_make_scorer_names_every_mistake(tiny_checkpoint, tmp_path):
     with pytest.raises(TampError, match="a home model, not factory"):
         guide.make_scorer("toolnet", "factory", checkpoint=ck)
     assert guide.default_guide("home") in ("toolnet", "none")
+
+
+@pytest.mark.slow
+@pytest.mark.drake
+def test_plan_guided_by_a_checkpoint_says_so_and_records_it_in_the_plan_file(tiny_checkpoint, tmp_path):
+    pytest.importorskip("pydrake")
+    import json
+
+    from typer.testing import CliRunner
+
+    from tamp.cli.main import app
+
+    _, ck = tiny_checkpoint
+    out = tmp_path / "plan.json"
+    r = CliRunner().invoke(app, ["plan", "-d", "home", "-s", "1", "-g", "light_off", "-c", str(ck), "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    assert f"guide: toolnet (nt {ck}); likelihoods " in r.stdout.replace("\n", "")
+    assert "guide toolnet: attempt " in r.stdout and "found the plan" in r.stdout
+    s = json.loads(out.read_text())["stats"]
+    assert s["guide"] == "toolnet" and s["guide_attempt"] >= 1 and s["guide_likelihoods"]
+    assert {t for t, _ in s["guide_likelihoods"]} >= {"no_tool", "stool"}
+    again = CliRunner().invoke(app, ["replay", str(out)])
+    assert again.exit_code == 0, again.output
