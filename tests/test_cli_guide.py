@@ -1,4 +1,4 @@
-"""`tamp plan --guide`: bad guides and checkpoints are one error line, exit 2.
+"""`tamp plan --guide` and `tamp bench`: bad guides, checkpoints and options are one error line, exit 2.
 (A guided plan end to end: tests/learning/test_guide.py, slow.)"""
 
 from __future__ import annotations
@@ -37,3 +37,16 @@ def test_toolnet_asked_explicitly_without_a_shipped_checkpoint_is_named(monkeypa
 
     monkeypatch.setattr(ckm, "default_path", lambda domain: tmp_path / f"{domain}.pt")
     one_error(runner.invoke(app, PLAN + ["--guide", "toolnet"]), f"checkpoint {tmp_path / 'home.pt'} not found")
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--planners", "none,ploi"], "unknown planner 'ploi' in --planners"),
+    (["--planners", "none,none"], "--planners names none twice"),
+    (["--planners", ""], "--planners is empty"),
+    (["--time-limit", "0"], "--time-limit must be a positive number of seconds"),
+    (["--scenes", "1,x"], "--scenes takes scene numbers"),
+    (["--scenes", "99"], "no scene 99 in domain 'home'"),
+    (["--goals", "milk_in_fridgee"], "unknown goal 'milk_in_fridgee'"),
+])
+def test_bad_bench_options_are_one_line_exit_2(extra, message, tmp_path):
+    one_error(runner.invoke(app, ["bench", "-d", "home", "--out", str(tmp_path / "b")] + extra), message)

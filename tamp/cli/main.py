@@ -11,6 +11,7 @@ from tamp.cli import viz  # noqa: F401  (viz)
 from tamp.cli import plan  # noqa: F401  (plan, replay; loads symbolic: pddl, plan --symbolic)
 from tamp.cli import collect  # noqa: F401  (collect, data summary)
 from tamp.cli import learn  # noqa: F401  (train, eval, predict; torch imported inside the commands)
+from tamp.cli import bench  # noqa: F401  (bench: the guided-planning speed-up benchmark)
 
 __all__ = ["app"]
 

@@ -1,0 +1,436 @@
+"""The speed-up benchmark of tool guidance (`tamp bench`, bench/guided_speedup.py).
+
+Every planner plans the same (goal, scene) problems in one run with the same time limit:
+
+- `none`: today's combined planner (weighted A* with h_FF over every object, plan_tamp);
+- `blind`: the same with uniform-cost search (the paper's uninformed baseline);
+- `toolnet`, `relaxed`, `random`, `oracle`: plan_guided with that scorer (learning.guide), the same
+  schedule, time split and in-search preference, so only the scorer differs.
+
+Each run is one (problem, planner) in a fresh process (spawned; `isolate=False` runs in this one),
+so its peak memory is its own and no run inherits another's in-memory caches. The disk caches of IK
+answers and groundings are shared, so by default (`warm_up`) each problem is planned once with
+`none` before the measured runs, unrecorded: every planner then meets the same warm caches (the
+geometric questions each asks are still counted). The planners' order rotates from problem to
+problem. Planning time runs from loading the scene to the validated plan, the scorer's prediction
+included; loading ToolNet's checkpoint (torch, the model) is setup, recorded apart as `setup_s`, as a
+planner that serves many problems holds its model loaded.
+
+Results go to `<out>/journal.jsonl`: a settings line, then one line per problem holding every
+planner's result, appended in one fsynced write as soon as the problem is done. A rerun with the same
+settings skips the problems already there (an interrupted run resumes with nothing lost or
+duplicated); other settings are refused. The report (`summary.md`, `summary.json`, `time.png`,
+`branching.png`) covers every problem in the journal.
+
+Effective branching factor: b* solves N = b* + b*^2 + ... + b*^d, N the nodes generated over every
+search of the run, d the plan's length (steps); its limit for a perfectly informed search is 1.0.
+Successors per expansion (generated / expanded) is given beside it: the paper's 37.29 -> 4.24 most
+likely counted that.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import resource
+import statistics
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tamp.errors import TampError
+
+PLANNERS = ("none", "blind", "toolnet", "relaxed", "random", "oracle")
+DEFAULT_PLANNERS = ("none", "toolnet", "relaxed", "random", "oracle")
+JOURNAL = "journal.jsonl"
+FORMAT = "toolnet-guided-bench"
+VERSION = 1
+B_STAR = ("b* solves N = b* + b*^2 + ... + b*^d (N: nodes generated over every search of the run, d: the plan's "
+          "steps; 1.0 is a perfectly informed search); succ/exp: nodes generated per node expanded")
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """What every run of a benchmark shares; a journal is resumed only under the same settings."""
+
+    domain: str
+    planners: tuple[str, ...] = DEFAULT_PLANNERS
+    time_limit: float = 60.0
+    seed: int = 0
+    checkpoint: str | None = None       # toolnet's (None: learning/checkpoints/<domain>.pt)
+    data: str = "data/plans"            # the oracle's tool table
+    warm_up: bool = True
+    isolate: bool = True
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["planners"] = list(self.planners)
+        return d
+
+
+def parse_planners(text: str) -> tuple[str, ...]:
+    """'none,toolnet' -> ('none', 'toolnet'); an unknown or repeated name is a TampError naming it."""
+    from tamp.errors import suggest
+
+    names = [n.strip() for n in (text or "").split(",") if n.strip()]
+    if not names:
+        raise TampError(f"--planners is empty; valid: {', '.join(PLANNERS)}")
+    for n in names:
+        if n not in PLANNERS:
+            raise TampError(f"unknown planner '{n}' in --planners" + suggest(n, PLANNERS) + f"; valid: {', '.join(PLANNERS)}")
+        if names.count(n) > 1:
+            raise TampError(f"--planners names {n} twice")
+    return tuple(names)
+
+
+def problems(domain: str, scenes: Iterable[int] | None = None, goals: Iterable[str] | None = None) \
+        -> list[tuple[int, str]]:
+    """(scene, goal id) pairs, scene-major, every shipped scene and canonical goal unless narrowed; an
+    unknown scene or goal is a TampError naming the valid ones."""
+    from tamp.errors import suggest
+    from tamp.goals import canonical_goals
+    from tamp.scenes import list_scenes
+
+    have = list_scenes(domain)
+    keys = list(canonical_goals(domain))
+    sc = list(dict.fromkeys(scenes)) if scenes else have
+    for n in sc:
+        if n not in have:
+            raise TampError(f"no scene {n} in domain '{domain}'; valid: {', '.join(map(str, have))}")
+    gs = list(dict.fromkeys(goals)) if goals else keys
+    for g in gs:
+        if g not in keys:
+            raise TampError(f"unknown goal '{g}' for domain '{domain}'" + suggest(g, keys) + f"; valid: {', '.join(keys)}")
+    return [(n, g) for n in sc for g in gs]
+
+
+def problem_id(domain: str, scene: int, goal: str) -> str:
+    return f"{domain}/{scene}/{goal}"
+
+
+def check_planners(settings: BenchSettings) -> None:
+    """Build each guided planner's scorer once, so a missing checkpoint or tool table is an error
+    before any run starts."""
+    from learning.guide import make_scorer
+
+    for p in settings.planners:
+        if p not in ("none", "blind"):
+            make_scorer(p, settings.domain, seed=settings.seed, checkpoint=settings.checkpoint, data=settings.data)
+
+
+# ------------------------------------------------------------------------------- one run
+
+
+def _peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # Linux: KiB
+
+
+def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dict[str, Any]:
+    """Plan one problem with one planner in this process: a record of what happened (never raises for
+    a planning failure or a bad problem; those are recorded)."""
+    import logging
+
+    import pydrake.common  # noqa: F401  (its logger hook carries the level to Drake's C++ log)
+
+    logging.getLogger("drake").setLevel(logging.WARNING)
+    from planners.search_stats import effective_branching_factor
+    from planners.tamp_search import plan_tamp, tools_used
+    from tamp.goal_parser import goal_from_key
+    from tamp.scenes import initial_state, load_scene
+
+    rec: dict[str, Any] = {"planner": planner, "solved": False}
+    try:
+        ts = time.perf_counter()
+        scorer = None
+        if planner not in ("none", "blind"):
+            from learning.guide import make_scorer
+
+            scorer = make_scorer(planner, settings.domain, seed=settings.seed, checkpoint=settings.checkpoint,
+                                 data=settings.data)
+        rec["setup_s"] = round(time.perf_counter() - ts, 3)
+        t0, c0 = time.perf_counter(), time.process_time()
+        sc = load_scene(settings.domain, scene)
+        g = goal_from_key(settings.domain, goal, initial_state(sc))
+        if scorer is None:
+            res = plan_tamp(sc, g, seed=settings.seed, time_limit=settings.time_limit, started=t0,
+                            method="ucs" if planner == "blind" else "wastar")
+            attempts: list = []
+        else:
+            from planners.guidance import plan_guided
+
+            gr = plan_guided(sc, g, scorer, time_limit=settings.time_limit, seed=settings.seed, started=t0)
+            res, attempts = gr.result, [a.to_dict() for a in gr.attempts]
+        rec["planning_s"] = round(time.perf_counter() - t0, 3)
+        rec["cpu_s"] = round(time.process_time() - c0, 3)
+        s = res.stats
+        rec.update(solved=res.solved, reason=res.reason, stats=s.to_dict(), attempts=attempts)
+        if res.solved:
+            r = res.refined
+            rec.update(actions=len(r.steps), duration=round(r.duration, 3), tools=tools_used(sc, r.plan, g),
+                       steps=[str(x.step) for x in r.steps],
+                       b_star=effective_branching_factor(s.nodes_generated, len(r.steps)) if r.steps else None)
+    except TampError as e:      # a scorer without an answer for this problem (the oracle), a bad input
+        rec.update(reason=f"input: {e}", error=True)
+    except Exception as e:  # noqa: BLE001 - one run's crash is a recorded failure, not the end of the benchmark
+        rec.update(reason=f"crash: {type(e).__name__}: {e}", error=True)
+    rec["peak_mb"] = round(_peak_mb(), 1)
+    return rec
+
+
+def _run_isolated(settings: BenchSettings, scene: int, goal: str, planner: str) -> dict[str, Any]:
+    """run_one in a fresh spawned process (its own memory, no in-memory cache from earlier runs)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn")) as ex:
+        try:
+            return ex.submit(run_one, settings, scene, goal, planner).result()
+        except Exception as e:  # noqa: BLE001 - a worker that died (memory) is a recorded failure
+            return {"planner": planner, "solved": False, "reason": f"crash: the worker died ({type(e).__name__}: {e})",
+                    "error": True}
+
+
+# ------------------------------------------------------------------------------- the journal
+
+
+def read_journal(out: Path) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
+    """(settings line, problem lines) of `<out>/journal.jsonl`; a torn last line (an interrupted
+    write) is dropped and the file rewritten without it."""
+    path = out / JOURNAL
+    if not path.exists():
+        return None, []
+    head, rows, good, torn = None, [], [], False
+    lines = path.read_text().splitlines()
+    for i, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError:
+            if i == len(lines) - 1:
+                torn = True
+                continue
+            raise TampError(f"{path}: line {i + 1} is not JSON; the journal is damaged (move it away to start over)") from None
+        good.append(line)
+        if r.get("kind") == "settings":
+            head = r
+        elif r.get("kind") == "problem":
+            rows.append(r)
+    if torn:
+        from tamp.files import atomic_write
+
+        atomic_write(path, "".join(x + "\n" for x in good))
+    return head, rows
+
+
+def _append(out: Path, rec: dict[str, Any]) -> None:
+    with open(out / JOURNAL, "a") as f:
+        f.write(json.dumps(rec, sort_keys=True) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def open_journal(out: Path, settings: BenchSettings) -> list[dict[str, Any]]:
+    """The problem lines already in `out`'s journal (a new journal gets the settings line); a journal
+    written under other settings is a TampError naming what differs."""
+    out.mkdir(parents=True, exist_ok=True)
+    head, rows = read_journal(out)
+    want = settings.to_dict()
+    if head is None:
+        if rows:
+            raise TampError(f"{out / JOURNAL} has results but no settings line; move it away to start over")
+        _append(out, {"kind": "settings", "format": FORMAT, "version": VERSION, **want})
+        return []
+    if head.get("format") != FORMAT:
+        raise TampError(f"{out / JOURNAL} is not a guided-planning benchmark journal")
+    diff = [f"{k} {head.get(k)!r} there, {v!r} now" for k, v in want.items() if head.get(k) != v]
+    if diff:
+        raise TampError(f"{out / JOURNAL} was written with other settings ({'; '.join(diff)}): give another --out "
+                        "or the same settings to resume")
+    return rows
+
+
+# ------------------------------------------------------------------------------- the run
+
+
+def run_bench(out: str | Path, settings: BenchSettings, todo: Sequence[tuple[int, str]],
+              on_problem: Callable[[int, int, dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:
+    """Run every planner on every problem of `todo` not yet in the journal; every problem line of the
+    journal (earlier runs included) is returned."""
+    out = Path(out)
+    rows = open_journal(out, settings)
+    done = {r["id"] for r in rows}
+    run = _run_isolated if settings.isolate else run_one
+    for k, (scene, goal) in enumerate(todo):
+        pid = problem_id(settings.domain, scene, goal)
+        if pid in done:
+            continue
+        warm = None
+        if settings.warm_up:
+            tw = time.perf_counter()
+            w = run(settings, scene, goal, "none")
+            warm = {"solved": w.get("solved"), "wall_s": round(time.perf_counter() - tw, 3)}
+        n = len(settings.planners)
+        order = list(settings.planners[k % n:] + settings.planners[:k % n])
+        results = {p: run(settings, scene, goal, p) for p in order}
+        row = {"kind": "problem", "id": pid, "scene": scene, "goal": goal, "order": order, "warm_up": warm,
+               "results": {p: results[p] for p in settings.planners}}
+        _append(out, row)
+        rows.append(row)
+        done.add(pid)
+        if on_problem is not None:
+            on_problem(len(done), len(todo), row)
+    return rows
+
+
+# ------------------------------------------------------------------------------- the report
+
+
+def _median(xs: list[float]) -> float | None:
+    return round(statistics.median(xs), 4) if xs else None
+
+
+def _pct(xs: list[float], q: float) -> float | None:
+    if not xs:
+        return None
+    ys = sorted(xs)
+    return round(ys[min(len(ys) - 1, max(0, math.ceil(q * len(ys)) - 1))], 4)
+
+
+def summarise(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: float) -> dict[str, Any]:
+    """Figures per planner over the problems in `rows`. Times over every problem count an unsolved one
+    at the time limit; speed-ups and execution-time ratios are medians over the problems that both
+    the planner and `none` solved."""
+    out: dict[str, Any] = {"problems": len(rows), "time_limit": time_limit, "b_star": B_STAR, "planners": {}}
+    for p in planners:
+        rs = [r["results"].get(p) for r in rows if r["results"].get(p) is not None]
+        ok = [x for x in rs if x.get("solved")]
+        times = [x.get("planning_s", time_limit) if x.get("solved") else time_limit for x in rs]
+        st = [x.get("stats") or {} for x in rs]
+        speed, qual = [], []
+        for r in rows:
+            a, b = r["results"].get("none"), r["results"].get(p)
+            if a and b and a.get("solved") and b.get("solved") and b.get("planning_s"):
+                speed.append(a["planning_s"] / b["planning_s"])
+                if a.get("duration"):
+                    qual.append(b["duration"] / a["duration"])
+        guided = [s for s in st if s.get("guide")]
+        out["planners"][p] = {
+            "runs": len(rs), "solved": len(ok), "errors": sum(bool(x.get("error")) for x in rs),
+            "median_s": _median(times), "mean_s": round(statistics.fmean(times), 4) if times else None,
+            "p90_s": _pct(times, 0.9), "max_s": round(max(times), 4) if times else None,
+            "median_s_solved": _median([x["planning_s"] for x in ok]),
+            "speedup_vs_none": _median(speed) if p != "none" else 1.0,
+            "execution_s": _median([x["duration"] for x in ok]),
+            "execution_ratio_vs_none": _median(qual) if p != "none" else 1.0,
+            "attempts_mean": round(statistics.fmean([s.get("guide_attempts", 0) for s in guided]), 3) if guided else None,
+            "first_attempt_share": round(sum(s.get("guide_attempt") == 1 for s in guided) / len(guided), 3)
+            if guided else None,
+            "full_problem_share": round(sum(bool(s.get("guide_full")) for s in guided) / len(guided), 3) if guided else None,
+            "b_star": _median([x["b_star"] for x in ok if x.get("b_star")]),
+            "successors_per_expansion": _median([s["nodes_generated"] / s["nodes_expanded"]
+                                                 for s in st if s.get("nodes_expanded")]),
+            "nodes_expanded": _median([s.get("nodes_expanded", 0) for s in st if s]),
+            "nodes_generated": _median([s.get("nodes_generated", 0) for s in st if s]),
+            "geometric_questions": _median([s.get("geometric_questions", 0) for s in st if s]),
+            "refinements_tried": _median([s.get("refinements_tried", 0) for s in st if s]),
+            "refinements_failed": _median([s.get("refinements_failed", 0) for s in st if s]),
+            "motions": _median([s.get("motions", 0) for s in st if s]),
+            "score_s": _median([s.get("guide_score_s", 0.0) for s in guided]),
+            "setup_s": _median([x["setup_s"] for x in rs if "setup_s" in x]),
+            "peak_mb": _median([x["peak_mb"] for x in rs if "peak_mb" in x]),
+            "cpu_s": _median([x["cpu_s"] for x in rs if "cpu_s" in x]),
+        }
+    base = out["planners"].get("none", {}).get("median_s")
+    for s in out["planners"].values():     # none's median time over the planner's (both over every problem)
+        s["median_ratio_vs_none"] = round(base / s["median_s"], 4) if base and s["median_s"] else None
+    return out
+
+
+def _f(v, fmt: str = "{:.2f}") -> str:
+    return "-" if v is None else fmt.format(v)
+
+
+def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
+    """The summary as a Markdown table with its definitions."""
+    lines = [f"# Guided planning benchmark: {settings.domain}, {summary['problems']} problem(s), "
+             f"{settings.time_limit:g} s per run, seed {settings.seed}", "",
+             "| planner | solved | median s | mean s | p90 s | max s | speed-up vs none | exec s | exec vs none "
+             "| attempts | 1st attempt | b* | succ/exp | nodes gen. | geo. questions | refinements (failed) | peak MB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for p, s in summary["planners"].items():
+        lines.append(
+            f"| {p} | {s['solved']}/{s['runs']} | {_f(s['median_s'])} | {_f(s['mean_s'])} | {_f(s['p90_s'])} | "
+            f"{_f(s['max_s'])} | {_f(s['speedup_vs_none'], '{:.2f}x')} | {_f(s['execution_s'])} | "
+            f"{_f(s['execution_ratio_vs_none'], '{:.3f}')} | {_f(s['attempts_mean'])} | "
+            f"{_f(s['first_attempt_share'], '{:.0%}')} | {_f(s['b_star'], '{:.3f}')} | "
+            f"{_f(s['successors_per_expansion'], '{:.1f}')} | {_f(s['nodes_generated'], '{:.0f}')} | "
+            f"{_f(s['geometric_questions'], '{:.0f}')} | {_f(s['refinements_tried'], '{:.0f}')} "
+            f"({_f(s['refinements_failed'], '{:.0f}')}) | {_f(s['peak_mb'], '{:.0f}')} |")
+    lines += ["", "Times: wall seconds from loading the scene to the validated plan (the scorer's prediction "
+              "included, loading ToolNet's checkpoint not); an unsolved run counts at the time limit. Speed-up: "
+              "the median over problems both solved of none's time / the planner's; exec: the plan's execution "
+              "time (median), and its median ratio to none's. Attempts: object-set attempts run (mean); 1st "
+              "attempt: the share solved by the first. Medians of nodes, questions and refinements are over "
+              "every run, all attempts summed.", "", B_STAR, ""]
+    return "\n".join(lines)
+
+
+def plots(rows: list[dict[str, Any]], summary: dict[str, Any], out: Path, settings: BenchSettings) -> list[Path]:
+    """time.png (planning time per planner, every problem) and branching.png (b* and successors per
+    expansion per planner)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(summary["planners"])
+    paths = []
+    fig, ax = plt.subplots(figsize=(1.4 * len(names) + 3, 4))
+    data = [[(r["results"][p].get("planning_s", settings.time_limit) if r["results"][p].get("solved")
+              else settings.time_limit) for r in rows if p in r["results"]] for p in names]
+    ax.boxplot(data, tick_labels=names, showmeans=True)
+    ax.axhline(settings.time_limit, color="grey", ls="--", lw=0.8, label="time limit (unsolved)")
+    ax.set_yscale("log")
+    ax.set_ylabel("planning time (s, log)")
+    ax.set_title(f"{settings.domain}: planning time per planner, {len(rows)} problem(s)")
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    paths.append(out / "time.png")
+    fig.savefig(paths[-1], dpi=120)
+    plt.close(fig)
+    fig, axes = plt.subplots(1, 2, figsize=(2.4 * len(names) + 2, 3.8))
+    for ax, key, label in ((axes[0], "b_star", "b* (median)"),
+                           (axes[1], "successors_per_expansion", "successors per expansion (median)")):
+        vals = [summary["planners"][p][key] or 0.0 for p in names]
+        ax.bar(names, vals, color="tab:blue")
+        ax.set_title(label, fontsize=10)
+        for i, v in enumerate(vals):
+            ax.text(i, v, f"{v:.2f}", ha="center", va="bottom", fontsize=8)
+    fig.suptitle(f"{settings.domain}: effective branching factor", fontsize=10)
+    fig.tight_layout()
+    paths.append(out / "branching.png")
+    fig.savefig(paths[-1], dpi=120)
+    plt.close(fig)
+    return paths
+
+
+def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSettings) -> tuple[dict[str, Any], list[Path]]:
+    """summary.md, summary.json and the plots under `out`, each written atomically."""
+    from tamp.files import atomic_write
+
+    out = Path(out)
+    summary = summarise(rows, settings.planners, settings.time_limit)
+    md = markdown(summary, settings)
+    paths = [atomic_write(out / "summary.md", md),
+             atomic_write(out / "summary.json", json.dumps({"settings": settings.to_dict(), **summary}, indent=1))]
+    if rows:
+        paths += plots(rows, summary, out, settings)
+    return summary, paths
+
+
+__all__ = ["PLANNERS", "DEFAULT_PLANNERS", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
+           "run_bench", "read_journal", "open_journal", "summarise", "markdown", "plots", "write_report"]

@@ -1,0 +1,108 @@
+"""The guided-planning benchmark (learning/guided_bench.py, `tamp bench`): its figures, report, journal and
+resume as pure logic, and one tiny problem end to end (home/1 light_off, two planners, real planning)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from learning import guided_bench as gb
+from tamp.errors import TampError
+
+
+def run_rec(planner: str, solved: bool, t: float, duration: float = 10.0, attempt: int = 0, **stats) -> dict:
+    s = {"nodes_expanded": 10, "nodes_generated": 40, "geometric_questions": 30, "refinements_tried": 1,
+         "refinements_failed": 0, "motions": 3, **stats}
+    if attempt:
+        s.update(guide=planner, guide_attempts=attempt, guide_attempt=attempt, guide_full=attempt == 3,
+                 guide_score_s=0.1)
+    r = {"planner": planner, "solved": solved, "planning_s": t, "cpu_s": t, "peak_mb": 300.0, "setup_s": 0.0,
+         "stats": s}
+    if solved:
+        r.update(duration=duration, actions=4, b_star=1.5)
+    return r
+
+
+def row(scene: int, results: dict) -> dict:
+    return {"kind": "problem", "id": f"home/{scene}/g", "scene": scene, "goal": "g", "results": results}
+
+
+ROWS = [row(1, {"none": run_rec("none", True, 10.0), "toolnet": run_rec("toolnet", True, 5.0, 9.0, attempt=1)}),
+        row(2, {"none": run_rec("none", True, 8.0), "toolnet": run_rec("toolnet", True, 2.0, 10.0, attempt=1)}),
+        row(3, {"none": run_rec("none", False, 60.0), "toolnet": run_rec("toolnet", True, 30.0, 12.0, attempt=3)})]
+
+
+def test_the_summary_counts_unsolved_at_the_limit_and_compares_with_none_on_shared_solutions():
+    s = gb.summarise(ROWS, ("none", "toolnet"), 60.0)
+    n, t = s["planners"]["none"], s["planners"]["toolnet"]
+    assert n["solved"] == 2 and t["solved"] == 3 and s["problems"] == 3
+    assert n["median_s"] == 10.0 and n["max_s"] == 60.0             # the unsolved run counts at 60 s
+    assert t["median_s"] == 5.0 and t["mean_s"] == pytest.approx(37.0 / 3, abs=1e-3)
+    assert t["speedup_vs_none"] == pytest.approx(3.0)              # median of 10/5 and 8/2 (pair 3: none unsolved)
+    assert t["median_ratio_vs_none"] == pytest.approx(2.0) and n["speedup_vs_none"] == 1.0
+    assert t["execution_ratio_vs_none"] == pytest.approx((0.9 + 1.0) / 2)   # 9 and 10 s against 10 and 10 s
+    assert t["attempts_mean"] == pytest.approx(5 / 3, abs=1e-3) and t["first_attempt_share"] == pytest.approx(0.667, abs=1e-3)
+    assert t["full_problem_share"] == pytest.approx(0.333, abs=1e-3) and n["attempts_mean"] is None
+    assert t["successors_per_expansion"] == 4.0 and t["b_star"] == 1.5
+    md = gb.markdown(s, gb.BenchSettings("home", ("none", "toolnet")))
+    assert "| toolnet | 3/3 | 5.00 |" in md and "3.00x" in md and "b* solves N = b* + b*^2" in md
+
+
+def test_the_report_writes_markdown_json_and_plots(tmp_path):
+    st = gb.BenchSettings("home", ("none", "toolnet"))
+    summary, paths = gb.write_report(tmp_path, ROWS, st)
+    assert sorted(p.name for p in paths) == ["branching.png", "summary.json", "summary.md", "time.png"]
+    j = json.loads((tmp_path / "summary.json").read_text())
+    assert j["settings"]["planners"] == ["none", "toolnet"] and j["planners"]["toolnet"]["solved"] == 3
+    assert all(p.stat().st_size > 1000 for p in paths if p.suffix == ".png")
+
+
+def test_the_journal_resumes_refuses_other_settings_and_drops_a_torn_line(tmp_path):
+    st = gb.BenchSettings("home", ("none", "toolnet"), time_limit=30.0)
+    assert gb.open_journal(tmp_path, st) == []
+    with open(tmp_path / gb.JOURNAL, "a") as f:
+        f.write(json.dumps(ROWS[0]) + "\n" + '{"kind": "problem", "id": "home/2/g", "resu')   # torn by a crash
+    assert [r["id"] for r in gb.open_journal(tmp_path, st)] == ["home/1/g"]
+    assert (tmp_path / gb.JOURNAL).read_text().count("\n") == 2                                 # rewritten whole
+    with pytest.raises(TampError, match=r"other settings \(time_limit 30.0 there, 60.0 now\)"):
+        gb.open_journal(tmp_path, gb.BenchSettings("home", ("none", "toolnet"), time_limit=60.0))
+    # every problem already in the journal: nothing runs, the journal's rows come back
+    rows = gb.run_bench(tmp_path, st, [(1, "g")])
+    assert [r["id"] for r in rows] == ["home/1/g"] and (tmp_path / gb.JOURNAL).read_text().count("\n") == 2
+
+
+def test_problems_and_planners_are_checked():
+    assert gb.problems("home", [1], ["light_off", "milk_in_fridge"]) == [(1, "light_off"), (1, "milk_in_fridge")]
+    assert len(gb.problems("home")) == 80
+    assert gb.parse_planners(" none, toolnet ") == ("none", "toolnet")
+    with pytest.raises(TampError, match="unknown planner 'tolnet' in --planners \\(did you mean: toolnet"):
+        gb.parse_planners("none,tolnet")
+
+
+@pytest.mark.drake
+def test_bench_on_one_tiny_problem_writes_its_table_and_plots_and_resumes(tmp_path):
+    pytest.importorskip("pydrake")
+    from tamp.cli.main import app
+
+    runner = CliRunner()
+    out = tmp_path / "bench"
+    args = ["bench", "-d", "home", "-p", "none,random", "--out", str(out), "--scenes", "1", "--goals", "light_off",
+            "-t", "60"]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 0, r.output
+    assert "1/1 home/1/light_off: none " in r.stdout and "| random | 1/1 |" in r.stdout
+    for name in ("journal.jsonl", "summary.md", "summary.json", "time.png", "branching.png"):
+        assert (out / name).exists(), name
+    head, rows = gb.read_journal(out)
+    assert head["planners"] == ["none", "random"] and len(rows) == 1
+    res = rows[0]["results"]
+    assert res["none"]["solved"] and res["random"]["solved"] and rows[0]["warm_up"]["solved"]
+    assert res["random"]["stats"]["guide"] == "random" and res["random"]["attempts"]
+    assert res["none"]["stats"]["guide"] == "" and res["none"]["b_star"] >= 1.0
+    # resumed: nothing planned again, the same table
+    again = runner.invoke(app, args)
+    assert again.exit_code == 0 and "1/1 home/1" not in again.stdout and len(gb.read_journal(out)[1]) == 1
+    other = runner.invoke(app, args[:-1] + ["30"])
+    assert other.exit_code == 2 and "other settings (time_limit 60.0 there, 30.0 now)" in other.stderr
