@@ -311,9 +311,9 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
         raise TampError(f"the time limit must be a positive number of seconds, got {time_limit!r}")
     if not isinstance(scorer, ToolScorer):
         raise TampError(f"{scorer!r} is no tool scorer: it needs a `name` and a `score(query)` method")
-    for k in ("started", "guided", "priority", "cache"):
+    for k in ("priority", "cache"):
         if k in plan_kw:
-            raise TampError(f"plan_guided sets plan_tamp's {k!r} itself; do not pass it")
+            raise TampError(f"plan_guided sets plan_tamp's {k!r} itself (one per attempt); do not pass it")
     t0 = time.perf_counter() if started is None else started
     deadline = t0 + time_limit
     state = initial_state(scene)

@@ -194,3 +194,19 @@ def test_tool_preference_in_the_search_keeps_the_agenda_and_finds_a_plan(milk):
     # a strong preference for the chair steers the plan onto it
     used = {a for s in r.plan.steps for a in s.args}
     assert "chair" in used
+
+
+def test_planners_never_import_torch_or_learning():
+    """The scorer interface lives in planners; learning implements it (DESIGN.md's layering)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys, planners.guidance, planners.task_search, planners.tamp_search; "
+            "print(sorted(m for m in ('torch', 'learning', 'pydrake') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "[]", out.stderr
+    root = Path(__file__).resolve().parents[1] / "planners"
+    for f in root.glob("*.py"):
+        text = f.read_text()
+        assert "import torch" not in text and "from learning" not in text and "import learning" not in text, f.name
