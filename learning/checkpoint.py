@@ -7,8 +7,6 @@ the domain's tool list, the training settings and results, the data digest and t
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -80,19 +78,13 @@ def save(ck: Checkpoint, path: str | Path) -> Path:
     """Write `ck` to `path` atomically (a temporary file in the same folder, then a rename)."""
     import torch
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    payload = {"format": FORMAT, **ck.__dict__}
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(payload, f)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    import io
+
+    from tamp.files import atomic_write
+
+    buf = io.BytesIO()
+    torch.save({"format": FORMAT, **ck.__dict__}, buf)
+    return atomic_write(path, buf.getvalue())
 
 
 def load(path: str | Path, domain: str | None = None) -> Checkpoint:
