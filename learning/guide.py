@@ -97,10 +97,11 @@ class OracleScorer:
 
 
 def default_guide(domain: str) -> str:
-    """`toolnet` when the domain's shipped checkpoint exists (learning/checkpoints/<domain>.pt), else `none`."""
-    from learning.checkpoint import default_path
-
-    return "toolnet" if default_path(domain).exists() else "none"
+    """The guide `tamp plan` uses unless told: `none` for now, in every domain. Guidance becomes the
+    default once bench/guided_speedup.py has shown it pays on the 160 pairs (issue 18); until then a
+    shipped checkpoint (learning/checkpoints/<domain>.pt) is used only with `--guide toolnet`, and the
+    time limits of existing plans and tests keep their meaning."""
+    return "none"
 
 
 def make_scorer(guide: str, domain: str, *, seed: int = 0, checkpoint: str | Path | None = None,

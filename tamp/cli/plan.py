@@ -190,8 +190,8 @@ def plan(
     without: str = typer.Option(None, "--without",
                                 help="objects the plan may not act on (they stay in the world as obstacles)"),
     guide: str = typer.Option(None, "--guide",
-                              help="tool guidance: toolnet | none | relaxed | random | oracle (default: toolnet "
-                                   "when the domain has a checkpoint, else none)"),
+                              help="tool guidance: toolnet | none | relaxed | random | oracle (default: none, "
+                                   "until the guided benchmark has been run)"),
     checkpoint: Path = typer.Option(None, "--checkpoint", "-c",
                                     help="the ToolNet checkpoint for --guide toolnet (default learning/checkpoints/<domain>.pt)"),
     data: Path = typer.Option(Path("data/plans"), "--data", help="the collected tool table for --guide oracle"),
