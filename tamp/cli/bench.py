@@ -9,16 +9,8 @@ from pathlib import Path
 import typer
 
 from tamp.cli.app import app
+from tamp.cli.scene_args import scene_numbers
 from tamp.errors import TampError
-
-
-def _numbers(text: str | None, option: str) -> list[int] | None:
-    if not text:
-        return None
-    try:
-        return [int(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise TampError(f"{option} takes scene numbers such as 1,2,3, got '{text}'") from None
 
 
 @app.command()
@@ -46,7 +38,7 @@ def bench(
     names = gb.parse_planners(planners)
     if not (time_limit > 0) or not math.isfinite(time_limit):
         raise TampError(f"--time-limit must be a positive number of seconds, got {time_limit}")
-    todo = gb.problems(domain, _numbers(scenes, "--scenes"), [g.strip() for g in goals.split(",") if g.strip()]
+    todo = gb.problems(domain, scene_numbers(scenes, "--scenes"), [g.strip() for g in goals.split(",") if g.strip()]
                        if goals else None)
     if out.exists() and not out.is_dir():
         raise TampError(f"--out {out} is a file; give a folder")

@@ -12,19 +12,11 @@ import typer
 
 from tamp.cli.app import app
 from tamp.cli.console import console
+from tamp.cli.scene_args import scene_numbers
 from tamp.errors import TampError
 
 data_app = typer.Typer(help="Inspect collected data sets.", no_args_is_help=True)
 app.add_typer(data_app, name="data")
-
-
-def _ints(text: str | None, option: str) -> list[int] | None:
-    if not text:
-        return None
-    try:
-        return [int(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise TampError(f"{option} takes scene numbers separated by commas, e.g. {option} 1,2,5; got {text!r}") from None
 
 
 @app.command()
@@ -69,7 +61,7 @@ def collect(
             raise TampError("--goal goes with --scene-file; for shipped scenes use --goals id,id")
         if domain is None:
             raise TampError("give --domain home or --domain factory (or --scene-file PATH --goal ...)")
-        jobs = jobs_for(domain, _ints(scenes, "--scenes"), goals.split(",") if goals else None)
+        jobs = jobs_for(domain, scene_numbers(scenes, "--scenes"), goals.split(",") if goals else None)
     folder = out if out is not None else Path("data/plans") / domain
     settings = CollectSettings(time_limit=time_limit, seed=seed, anytime=anytime)
     check_resume(folder, jobs, resume)       # bad folders fail before any work or progress bar

@@ -41,3 +41,13 @@ def resolve_goal(goal: str | None, state):
     if goal is None or not goal.strip():
         raise TampError(GOAL_HINT)
     return parse_goal(goal, state)
+
+
+def scene_numbers(text: str | None, option: str) -> list[int] | None:
+    """Scene numbers given as `1,2,5` (None when not given); anything else is a TampError naming `option`."""
+    if not text:
+        return None
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise TampError(f"{option} takes scene numbers separated by commas, e.g. {option} 1,2,5; got {text!r}") from None
