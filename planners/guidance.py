@@ -259,11 +259,10 @@ def guide_candidates(scene: Scene, state: State, goal: Goal, exclude: Iterable[s
                      require: Iterable[str] = ()) -> tuple[str, ...]:
     """The tools a schedule may keep out: the catalogue's tools present, less the goal's objects and
     instruments (and the substitutes its instruments keep out), the required and the excluded ones."""
-    from planners.tool_use import goal_objects, instrument_exclusions, tool_names
+    from planners.tool_use import instrument_exclusions, keepable_tools
 
-    tools = tool_names(scene.catalogue)
-    fixed = goal_objects(goal) | set(goal.requires) | set(require) | set(exclude) | \
-        instrument_exclusions(goal, scene.catalogue, state.objects)
+    tools = keepable_tools(scene.catalogue, state.objects, goal)
+    fixed = set(goal.requires) | set(require) | set(exclude) | instrument_exclusions(goal, scene.catalogue, state.objects)
     return tuple(n for n in state.objects if n in tools and n not in fixed)
 
 

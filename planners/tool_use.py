@@ -34,6 +34,12 @@ def tool_names(cat: Catalogue) -> frozenset[str]:
     return frozenset(n for n, o in cat.objects.items() if o.tool)
 
 
+def keepable_tools(cat: Catalogue, objects: Iterable[str], goal: Goal) -> frozenset[str]:
+    """The tools present that a plan may be told to use or leave alone: every tool of `objects` that
+    is not a goal object (the box of 'cubes in the box' is never kept out)."""
+    return (tool_names(cat) & set(objects)) - goal_objects(goal)
+
+
 def tools_in_plan(plan: Plan, goal: Goal, cat: Catalogue) -> list[str]:
     """The tools a plan uses, in order of first use; [] means no tool."""
     tools, goal_objs = tool_names(cat), goal_objects(goal)
@@ -215,7 +221,7 @@ def tool_candidates(model, state, goal: Goal) -> list[str]:
     return list(analyse_tools(model, state, goal).candidates)
 
 
-__all__ = ["MOVE_SCHEMAS", "goal_objects", "tool_names", "step_uses", "tools_in_plan", "pointless_uses", "tool_candidates", "analyse_tools",
+__all__ = ["MOVE_SCHEMAS", "goal_objects", "tool_names", "step_uses", "tools_in_plan", "keepable_tools", "pointless_uses", "tool_candidates", "analyse_tools",
            "ToolAnalysis", "uses_object", "instrument_exclusions", "instrument_shortfall"]
 
 

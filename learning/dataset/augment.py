@@ -79,10 +79,15 @@ class Replay:
 
     origin: dict[str, Any]
     target: int
+    method = "replay"
 
     @property
     def id(self) -> str:
         return f"{self.origin['id']}@{self.target}"
+
+    @property
+    def scene(self) -> int:
+        return self.target
 
 
 def replay_jobs(plans: list[dict[str, Any]], scenes: list[int], n: int, seed: int = 0,
@@ -107,7 +112,7 @@ def replay(job: Replay, seed: int = 0, time_limit: float = 45.0) -> list[dict[st
     except Exception as e:  # noqa: BLE001 - one attempt's crash is a recorded outcome
         out, reason = [], f"error: {type(e).__name__}: {e}"
     kept = any(r["kind"] == "plan" and r["source"] == "replay" for r in out)
-    out.append(dict(base, kind="attempt", id=job.id, method="replay", origin=o["id"], kept=kept, reason=reason,
+    out.append(dict(base, kind="attempt", id=job.id, method=job.method, origin=o["id"], kept=kept, reason=reason,
                     plans=sum(r["kind"] == "plan" for r in out), wall_s=round(time.perf_counter() - t0, 3)))
     return out
 
@@ -160,10 +165,15 @@ class Diverse:
 
     origin: dict[str, Any]
     seed: int
+    method = "diverse"
 
     @property
     def id(self) -> str:
         return f"{self.origin['id']}/div{self.seed}"
+
+    @property
+    def scene(self) -> int:
+        return self.origin["scene"]
 
 
 def diverse_jobs(plans: list[dict[str, Any]], n: int, seed: int = 0, done: set[str] = frozenset()) -> list[Diverse]:
@@ -183,14 +193,14 @@ def diverse(job: Diverse, time_limit: float = 45.0) -> list[dict[str, Any]]:
         out, reason = _diverse(job, time_limit, base)
     except Exception as e:  # noqa: BLE001 - one attempt's crash is a recorded outcome
         out, reason = [], f"error: {type(e).__name__}: {e}"
-    out.append(dict(base, kind="attempt", id=job.id, method="diverse", origin=o["id"], kept=bool(out),
+    out.append(dict(base, kind="attempt", id=job.id, method=job.method, origin=o["id"], kept=bool(out),
                     reason=reason, plans=len(out), wall_s=round(time.perf_counter() - t0, 3)))
     return out
 
 
 def _diverse(job: Diverse, time_limit: float, base: dict[str, Any]) -> tuple[list[dict[str, Any]], str]:
     from planners.tamp_search import plan_tamp
-    from planners.tool_use import goal_objects, tool_names, tools_in_plan
+    from planners.tool_use import keepable_tools, tools_in_plan
     from tamp.goal_parser import goal_from_key
     from tamp.scenes import initial_state, load_scene
 
@@ -198,7 +208,7 @@ def _diverse(job: Diverse, time_limit: float, base: dict[str, Any]) -> tuple[lis
     sc = load_scene(o["domain"], o["scene"])
     state = initial_state(sc)
     goal = goal_from_key(o["domain"], o["goal"]["key"], state)
-    present = (tool_names(sc.catalogue) & set(state.objects)) - goal_objects(goal)
+    present = keepable_tools(sc.catalogue, state.objects, goal)
     t0 = time.perf_counter()
     res = plan_tamp(sc, goal, seed=job.seed, time_limit=time_limit, exclude=sorted(present - set(o["allowed"])),
                     require=o["allowed"])

@@ -122,9 +122,10 @@ def _counts(ds: records.DataSet) -> dict[str, Any]:
 
     src = Counter(p["source"] for p in ds.plans)
     out = {"pairs": len(ds.pairs), "cells": len(ds.cells), "plans": len(ds.plans), "by_source": dict(src)}
+    from learning.dataset.summary import attempts
+
     for m in ("replay", "diverse"):
-        tried = [a for a in ds.attempts if a.get("method") == m]
-        out[f"{m}_tried"], out[f"{m}_kept"] = len(tried), sum(bool(a["kept"]) for a in tried)
+        out[f"{m}_tried"], out[f"{m}_kept"] = attempts(ds, m)
     return out
 
 
@@ -207,9 +208,8 @@ def _run_dask(tasks: list[tuple[Any, Callable, tuple]], workers: int, scheduler:
 
 def _failed_attempt(job, e: BaseException) -> list[dict[str, Any]]:
     o = job.origin
-    method = "replay" if hasattr(job, "target") else "diverse"
-    return [{"schema": records.SCHEMA, "kind": "attempt", "id": job.id, "method": method, "domain": o["domain"],
-             "scene": getattr(job, "target", o["scene"]), "origin": o["id"], "kept": False, "reason": f"worker lost: {type(e).__name__}: {e}",
+    return [{"schema": records.SCHEMA, "kind": "attempt", "id": job.id, "method": job.method, "domain": o["domain"],
+             "scene": job.scene, "origin": o["id"], "kept": False, "reason": f"worker lost: {type(e).__name__}: {e}",
              "plans": 0, "wall_s": 0.0, "code_version": records.CODE_VERSION}]
 
 

@@ -33,10 +33,6 @@ def pair_id(domain: str, scene: int, goal: str) -> str:
     return f"{domain}/{scene}/{goal}"
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    atomic_write(path, data)
-
-
 def read_manifest(folder: Path) -> dict[str, Any] | None:
     """The folder's manifest (None if there is none); a foreign or newer one is an error."""
     p = Path(folder) / MANIFEST
@@ -64,7 +60,7 @@ def check_folder(folder: Path, domain: str) -> dict[str, Any] | None:
 
 def write_manifest(folder: Path, domain: str, **extra: Any) -> None:
     m = {"format": FORMAT, "schema": SCHEMA, "domain": domain, "code_version": CODE_VERSION, **extra}
-    _atomic_write(Path(folder) / MANIFEST, (json.dumps(m, indent=1, sort_keys=True) + "\n").encode())
+    atomic_write(Path(folder) / MANIFEST, (json.dumps(m, indent=1, sort_keys=True) + "\n").encode())
 
 
 def _parse(lines: Iterable[str], where: str, strict: bool) -> Iterator[dict[str, Any] | None]:
@@ -200,8 +196,8 @@ def pack(folder: str | Path) -> DataSet:
         text = "".join(json.dumps(r, sort_keys=True) + "\n" for r in sorted(rows, key=lambda r: (r["kind"], r["id"])))
         return gzip.compress(text.encode(), mtime=0)
 
-    _atomic_write(folder / PLANS, gz(ds.plans))
-    _atomic_write(folder / TABLE, gz(ds.cells + ds.pairs + ds.attempts))
+    atomic_write(folder / PLANS, gz(ds.plans))
+    atomic_write(folder / TABLE, gz(ds.cells + ds.pairs + ds.attempts))
     j = folder / JOURNAL
     if j.exists():
         j.unlink()

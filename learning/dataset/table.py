@@ -79,7 +79,7 @@ def _collect(domain, scene, goal_key, settings, scene_file, base, pid, removed=(
     logging.getLogger("drake").setLevel(logging.WARNING)
     from drake_scenes.reach import DrakeOracle
     from planners.tamp_search import plan_tamp, scene_digest
-    from planners.tool_use import analyse_tools, goal_objects, tool_names, tools_in_plan
+    from planners.tool_use import analyse_tools, keepable_tools, tools_in_plan
     from tamp.actions import ActionModel
     from tamp.scenes import initial_state, load_scene, load_scene_file, without_objects
 
@@ -90,7 +90,7 @@ def _collect(domain, scene, goal_key, settings, scene_file, base, pid, removed=(
     model = ActionModel(state, oracle, lazy_geometry=True)
     analysis = analyse_tools(model, state, goal)
     # goal objects are never kept out (the box of 'cubes in the box', the tools of 'tools on the worktable')
-    present = (tool_names(sc.catalogue) & set(state.objects)) - goal_objects(goal)
+    present = keepable_tools(sc.catalogue, state.objects, goal)
     digest = scene_digest(sc)
     gdict = {"key": goal.key, "text": goal.text, "constraints": [str(c) for c in goal.constraints]}
     out: list[dict[str, Any]] = []

@@ -86,11 +86,12 @@ def collect(
 
         def on_attempt(phase, key, recs, done, total):
             # two phases, one bar each: the replays (refinement), then the removal copies
-            if phase not in aug:
-                aug[phase] = bar.add_task({"diverse": "diversity", "replay": "replays"}.get(phase, "removals"), total=total, plans=0, rate="")
-                aug[phase + "_plans"] = 0
-            aug[phase + "_plans"] += sum(r["kind"] == "plan" for r in recs)
-            bar.update(aug[phase], completed=done, total=total, plans=aug[phase + "_plans"])
+            if phase not in aug:        # a bar of its own per phase, its plans counted on the bar itself
+                label = {"diverse": "diversity", "replay": "replays"}.get(phase, "removals")
+                aug[phase] = bar.add_task(label, total=total, plans=0, rate="")
+            t = aug[phase]
+            bar.update(t, completed=done, total=total,
+                       plans=bar.tasks[t].fields["plans"] + sum(r["kind"] == "plan" for r in recs))
 
         ds = run(folder, jobs, settings, resume=resume, workers=workers, scheduler=scheduler, replays=replays,
                  diverse=diverse, on_pair=on_pair, on_attempt=on_attempt)
