@@ -15,82 +15,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import re
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
+from planners.classical_peers import PEERS, solve_with_peer
 from planners.task_search import search
 from tamp.actions import model_for
 from tamp.goals import canonical_goals, ground_goal
-from tamp.pddl import grounded_strips, validate_plan
+from tamp.pddl import validate_plan
 from tamp.scenes import initial_state, list_scenes, load_scene
-
-
-def _fd_script() -> str | None:
-    try:
-        import up_fast_downward
-    except ImportError:
-        return None
-    return os.path.join(os.path.dirname(up_fast_downward.__file__), "downward", "fast-downward.py")
-
-
-def run_fd(dom: str, prob: str, workdir: Path, alias: str | None, search_opt: str | None, timeout: float) -> dict:
-    """Fast Downward on a (domain, problem) text pair; plan as action names."""
-    fd = _fd_script()
-    if fd is None:
-        return {"status": "missing"}
-    d, p, plan = workdir / "fd_domain.pddl", workdir / "fd_problem.pddl", workdir / "sas_plan"
-    d.write_text(dom)
-    p.write_text(prob)
-    if plan.exists():
-        plan.unlink()
-    cmd = [sys.executable, fd, "--plan-file", str(plan)]
-    cmd += ["--alias", alias, str(d), str(p)] if alias else [str(d), str(p), "--search", search_opt]
-    t = time.perf_counter()
-    try:
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=workdir)
-    except subprocess.TimeoutExpired:
-        return {"status": "timeout", "time_s": round(time.perf_counter() - t, 3)}
-    el = round(time.perf_counter() - t, 3)
-    exp = re.findall(r"Expanded (\d+) state", r.stdout)
-    if not plan.exists():
-        return {"status": "no plan" if "unsolvable" in r.stdout.lower() else f"failed (exit {r.returncode})",
-                "time_s": el}
-    names = [ln.strip().strip("()").split()[0] for ln in plan.read_text().splitlines()
-             if ln.strip() and not ln.startswith(";")]
-    return {"status": "solved", "time_s": el, "expanded": int(exp[-1]) if exp else None, "plan": names}
-
-
-def run_pyperplan(dom: str, prob: str, workdir: Path, timeout: float) -> dict:
-    """pyperplan (GBFS, h_FF) on a grounded STRIPS pair; plan as action names."""
-    try:
-        import pyperplan  # noqa: F401
-    except ImportError:
-        return {"status": "missing"}
-    d, p = workdir / "pp_domain.pddl", workdir / "pp_problem.pddl"
-    d.write_text(dom)
-    p.write_text(prob)
-    soln = Path(str(p) + ".soln")
-    if soln.exists():
-        soln.unlink()
-    t = time.perf_counter()
-    try:
-        r = subprocess.run([sys.executable, "-m", "pyperplan", "-H", "hff", "-s", "gbf", str(d), str(p)],
-                           capture_output=True, text=True, timeout=timeout, cwd=workdir)
-    except subprocess.TimeoutExpired:
-        return {"status": "timeout", "time_s": round(time.perf_counter() - t, 3)}
-    el = round(time.perf_counter() - t, 3)
-    out = r.stdout + r.stderr
-    exp = re.findall(r"(\d+) Nodes expanded", out)
-    if not soln.exists():
-        return {"status": "no plan", "time_s": el}
-    names = [ln.strip().strip("()").split()[0] for ln in soln.read_text().splitlines() if ln.strip()]
-    return {"status": "solved", "time_s": el, "expanded": int(exp[-1]) if exp else None, "plan": names}
 
 
 def one_problem(dom: str, sc: int, key: str, peers: list[str], timeout: float, validate: bool) -> dict:
@@ -115,38 +50,10 @@ def one_problem(dom: str, sc: int, key: str, peers: list[str], timeout: float, v
                 row["ours"]["validator"] = "missing"
     if not peers:
         return row
-    from planners.task_search import relaxed_task, relevant_operators
-    from planners.heuristics import compile_goal
-    task = relaxed_task(model).with_goal(compile_goal(goal, model.reachable, model.cat))
-    ops = [task.ops[k] for k in relevant_operators(task)]
-    with tempfile.TemporaryDirectory(prefix="tamp-peers-") as tmp:
-        w = Path(tmp)
-        gx_cost = grounded_strips(model, goal, ops, costs=True)
-        gx = grounded_strips(model, goal, ops, costs=False)
-        for peer in peers:
-            if peer == "lama":
-                r = run_fd(gx_cost.domain, gx_cost.problem, w, "lama-first", None, timeout * 2)
-                amap = gx_cost.actions
-            elif peer == "lmcut":
-                r = run_fd(gx_cost.domain, gx_cost.problem, w, None, "astar(lmcut())", timeout)
-                amap = gx_cost.actions
-            elif peer == "pyperplan":
-                r = run_pyperplan(gx.domain, gx.problem, w, timeout * 2)
-                amap = gx.actions
-            else:
-                raise SystemExit(f"unknown peer '{peer}'; valid: lama, lmcut, pyperplan")
-            if r.get("status") == "solved":
-                steps = [amap[n] for n in r.pop("plan") if amap.get(n) is not None]
-                final = st
-                try:
-                    for op in steps:
-                        final = model.apply(final, op)
-                    r["replayed"] = goal.satisfied(final)
-                except Exception as e:  # noqa: BLE001  (a peer plan our model rejects)
-                    r["replayed"] = f"rejected: {e}"
-                r["cost"] = round(sum(o.cost for o in steps), 6)
-                r["length"] = len(steps)
-            row[peer] = r
+    for peer in peers:
+        if peer not in PEERS:
+            raise SystemExit(f"unknown peer '{peer}'; valid: {', '.join(PEERS)}")
+        row[peer] = solve_with_peer(model, st, goal, peer, timeout if peer == "lmcut" else timeout * 2)
     return row
 
 

@@ -43,8 +43,11 @@ from typing import Any
 
 from tamp.errors import TampError
 
-PLANNERS = ("none", "blind", "toolnet", "relaxed", "random", "oracle")
+# the classical peers solve the symbolic part only (planners.classical_peers): reported in their own table
+PEER_PLANNERS = {"lama-first": "lama", "pyperplan": "pyperplan"}
+PLANNERS = ("none", "blind", "toolnet", "relaxed", "random", "oracle", *PEER_PLANNERS)
 DEFAULT_PLANNERS = ("none", "toolnet", "relaxed", "random", "oracle")
+GOOD_WITHIN = 1.05     # anytime: a plan is good once its execution time is within 5 % of the best known
 JOURNAL = "journal.jsonl"
 FORMAT = "toolnet-guided-bench"
 VERSION = 1
@@ -64,6 +67,7 @@ class BenchSettings:
     data: str = "data/plans"            # the oracle's tool table
     warm_up: bool = True
     isolate: bool = True
+    anytime: bool = False               # every planner searches on after its first plan (time to a good plan)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -117,7 +121,7 @@ def check_planners(settings: BenchSettings) -> None:
     from learning.guide import make_scorer
 
     for p in settings.planners:
-        if p not in ("none", "blind"):
+        if p not in ("none", "blind", *PEER_PLANNERS):
             make_scorer(p, settings.domain, seed=settings.seed, checkpoint=settings.checkpoint, data=settings.data)
 
 
@@ -142,6 +146,10 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
     from tamp.scenes import initial_state, load_scene
 
     rec: dict[str, Any] = {"planner": planner, "solved": False}
+    if planner in PEER_PLANNERS:
+        rec.update(_run_peer(settings, scene, goal, planner))
+        rec["peak_mb"] = round(_peak_mb(), 1)
+        return rec
     try:
         ts = time.perf_counter()
         scorer = None
@@ -156,12 +164,13 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
         g = goal_from_key(settings.domain, goal, initial_state(sc))
         if scorer is None:
             res = plan_tamp(sc, g, seed=settings.seed, time_limit=settings.time_limit, started=t0,
-                            method="ucs" if planner == "blind" else "wastar")
+                            method="ucs" if planner == "blind" else "wastar", anytime=settings.anytime)
             attempts: list = []
         else:
             from planners.guidance import plan_guided
 
-            gr = plan_guided(sc, g, scorer, time_limit=settings.time_limit, seed=settings.seed, started=t0)
+            gr = plan_guided(sc, g, scorer, time_limit=settings.time_limit, seed=settings.seed, started=t0,
+                             anytime=settings.anytime)
             res, attempts = gr.result, [a.to_dict() for a in gr.attempts]
         rec["planning_s"] = round(time.perf_counter() - t0, 3)
         rec["cpu_s"] = round(time.process_time() - c0, 3)
@@ -178,6 +187,54 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
         rec.update(reason=f"crash: {type(e).__name__}: {e}", error=True)
     rec["peak_mb"] = round(_peak_mb(), 1)
     return rec
+
+
+def _run_peer(settings: BenchSettings, scene: int, goal: str, planner: str) -> dict[str, Any]:
+    """A classical peer on the problem's symbolic part (the metric stand-in deciding the geometric facts,
+    as `tamp plan --symbolic --fast-facts`): the time covers loading the scene, grounding the export
+    and the peer's own run; `solved` means its plan replays to the goal in our action model."""
+    from planners.classical_peers import solve_with_peer
+    from planners.search_stats import effective_branching_factor
+    from tamp.actions import model_for
+    from tamp.goal_parser import goal_from_key
+    from tamp.scenes import initial_state, load_scene
+
+    try:
+        t0 = time.perf_counter()
+        st = initial_state(load_scene(settings.domain, scene))
+        model = model_for(st)
+        g = goal_from_key(settings.domain, goal, st)
+        model_s = time.perf_counter() - t0
+        ours = _our_symbolic(st, g, model, settings.time_limit)
+        ours["time_s"] = round(ours["time_s"] + model_s, 4)
+        t0 = time.perf_counter() - model_s      # the peer's time counts the same scene loading, not our search
+        r = solve_with_peer(model, st, g, PEER_PLANNERS[planner], max(1.0, settings.time_limit - (time.perf_counter() - t0)))
+        wall = time.perf_counter() - t0
+    except TampError as e:
+        return {"reason": f"input: {e}", "error": True}
+    except Exception as e:  # noqa: BLE001 - one run's crash is a recorded failure, not the end of the benchmark
+        return {"reason": f"crash: {type(e).__name__}: {e}", "error": True}
+    out: dict[str, Any] = {"symbolic_only": True, "peer": r, "ours": ours, "planning_s": round(wall, 3),
+                           "solved": r.get("status") == "solved" and r.get("replayed") is True,
+                           "reason": r.get("status") if r.get("replayed", True) is True else f"replay: {r['replayed']}"}
+    if out["solved"]:
+        out.update(actions=r["length"], cost=r["cost"])
+        if r.get("generated") and r["length"]:
+            out["b_star"] = effective_branching_factor(r["generated"], r["length"])
+    return out
+
+
+def _our_symbolic(state, goal, model, time_limit: float) -> dict[str, Any]:
+    """Our weighted A* (h_FF) on the same symbolic problem as a peer, for the symbolic table."""
+    from planners.task_search import search
+
+    t = time.perf_counter()
+    res = search(state, goal, "wastar", model=model, time_budget=time_limit)
+    s = res.stats
+    return {"status": "solved" if res.solved else s.reason, "time_s": time.perf_counter() - t,
+            "expanded": s.expanded, "generated": s.generated, "length": s.depth if res.solved else None,
+            "cost": round(s.cost, 6) if res.solved else None,
+            "b_star": s.branching_factor if res.solved else None}
 
 
 def _run_isolated(settings: BenchSettings, scene: int, goal: str, planner: str) -> dict[str, Any]:
@@ -246,7 +303,10 @@ def open_journal(out: Path, settings: BenchSettings) -> list[dict[str, Any]]:
         return []
     if head.get("format") != FORMAT:
         raise TampError(f"{out / JOURNAL} is not a guided-planning benchmark journal")
-    diff = [f"{k} {head.get(k)!r} there, {v!r} now" for k, v in want.items() if head.get(k) != v]
+    # a journal from before a setting existed ran under that setting's default
+    defaults = BenchSettings(settings.domain).to_dict()
+    diff = [f"{k} {head.get(k, defaults[k])!r} there, {v!r} now" for k, v in want.items()
+            if head.get(k, defaults[k]) != v]
     if diff:
         raise TampError(f"{out / JOURNAL} was written with other settings ({'; '.join(diff)}): give another --out "
                         "or the same settings to resume")
@@ -300,11 +360,18 @@ def _pct(xs: list[float], q: float) -> float | None:
     return round(ys[min(len(ys) - 1, max(0, math.ceil(q * len(ys)) - 1))], 4)
 
 
-def summarise(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: float) -> dict[str, Any]:
+def summarise(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: float,
+              table_best: dict[tuple[int, str], float] | None = None) -> dict[str, Any]:
     """Figures per planner over the problems in `rows`. Times over every problem count an unsolved one
     at the time limit; speed-ups and execution-time ratios are medians over the problems that both
     the planner and `none` solved."""
     out: dict[str, Any] = {"problems": len(rows), "time_limit": time_limit, "b_star": B_STAR, "planners": {}}
+    peers = [p for p in planners if p in PEER_PLANNERS]
+    planners = [p for p in planners if p not in PEER_PLANNERS]
+    if peers:
+        out["symbolic"] = symbolic_summary(rows, peers)
+    if any((r["results"].get(p) or {}).get("stats", {}).get("anytime") for r in rows for p in planners):
+        out["anytime"] = anytime_summary(rows, planners, time_limit, table_best)
     for p in planners:
         rs = [r["results"].get(p) for r in rows if r["results"].get(p) is not None]
         ok = [x for x in rs if x.get("solved")]
@@ -350,6 +417,74 @@ def summarise(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: f
     return out
 
 
+def symbolic_summary(rows: list[dict[str, Any]], peers: Sequence[str]) -> dict[str, Any]:
+    """The symbolic part only: each classical peer and our own search on the same model (run beside
+    the first peer), solved (replayed to the goal), time, expansions, plan length and cost."""
+    def figures(recs: list[dict[str, Any]]) -> dict[str, Any]:
+        ok = [x for x in recs if x.get("status") == "solved" and x.get("replayed", True) is True]
+        return {"runs": len(recs), "solved": len(ok), "median_s": _median([x["time_s"] for x in recs if "time_s" in x]),
+                "max_s": round(max(x["time_s"] for x in recs if "time_s" in x), 4) if any("time_s" in x for x in recs)
+                else None,
+                "export_s": _median([x["export_s"] for x in recs if "export_s" in x]),
+                "expanded": _median([x["expanded"] for x in ok if x.get("expanded") is not None]),
+                "generated": _median([x["generated"] for x in ok if x.get("generated") is not None]),
+                "length": _median([x["length"] for x in ok if x.get("length") is not None]),
+                "cost": _median([x["cost"] for x in ok if x.get("cost") is not None]),
+                "b_star": _median([x["b_star"] for x in ok if x.get("b_star")])}
+
+    out = {"ours (wastar h_FF)": figures([r["results"][peers[0]]["ours"] for r in rows
+                                          if (r["results"].get(peers[0]) or {}).get("ours")])}
+    for p in peers:
+        recs = []
+        for r in rows:
+            x = r["results"].get(p) or {}
+            if x.get("peer") is not None:
+                y = dict(x["peer"])
+                y["time_s"] = x.get("planning_s", y.get("time_s"))
+                y["b_star"] = x.get("b_star")
+                recs.append(y)
+        out[p] = figures(recs)
+    return out
+
+
+def _good_time(rec: dict[str, Any], ref: float) -> float | None:
+    """When a run's first plan within GOOD_WITHIN of `ref` was accepted (None: it never had one)."""
+    for t, d in (rec.get("stats") or {}).get("accepted") or []:
+        if d <= GOOD_WITHIN * ref + 1e-9:
+            return float(t)
+    return None
+
+
+def anytime_summary(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: float,
+                    table_best: dict[tuple[int, str], float] | None = None) -> dict[str, Any]:
+    """Time to a good plan: per problem the best execution time known (the tool table's best where
+    given, and every plan accepted in this run) is the reference; a planner's time is that of its first
+    validated plan within 5 % of it, the time limit when it had none. Speed-up: the median over
+    problems where both reached one of none's time / the planner's."""
+    refs: dict[str, float] = {}
+    for r in rows:
+        ds = [d for p in planners for _, d in ((r["results"].get(p) or {}).get("stats") or {}).get("accepted") or []]
+        if table_best and (r["scene"], r["goal"]) in table_best:
+            ds.append(table_best[(r["scene"], r["goal"])])
+        if ds:
+            refs[r["id"]] = min(ds)
+    out: dict[str, Any] = {"within": GOOD_WITHIN, "reference": "table" if table_best else "run", "planners": {}}
+    for p in planners:
+        times, speed, reached = [], [], 0
+        for r in rows:
+            if r["id"] not in refs or p not in r["results"]:
+                continue
+            t = _good_time(r["results"][p], refs[r["id"]])
+            reached += t is not None
+            times.append(time_limit if t is None else t)
+            tn = _good_time(r["results"].get("none") or {}, refs[r["id"]])
+            if t and tn:
+                speed.append(tn / t)
+        out["planners"][p] = {"problems": len(times), "reached": reached, "median_s": _median(times),
+                              "p90_s": _pct(times, 0.9), "speedup_vs_none": _median(speed) if p != "none" else 1.0}
+    return out
+
+
 def _f(v, fmt: str = "{:.2f}") -> str:
     return "-" if v is None else fmt.format(v)
 
@@ -357,7 +492,7 @@ def _f(v, fmt: str = "{:.2f}") -> str:
 def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
     """The summary as a Markdown table with its definitions."""
     lines = [f"# Guided planning benchmark: {settings.domain}, {summary['problems']} problem(s), "
-             f"{settings.time_limit:g} s per run, seed {settings.seed}", "",
+             f"{settings.time_limit:g} s per run, seed {settings.seed}" + (", anytime" if settings.anytime else ""), "",
              "| planner | solved | median s | mean s | p90 s | max s | speed-up vs none | exec s | exec vs none "
              "| attempts | 1st attempt | b* | succ/exp | nodes gen. | geo. questions | refinements (failed) | peak MB |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -376,6 +511,30 @@ def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
               "time (median), and its median ratio to none's. Attempts: object-set attempts run (mean); 1st "
               "attempt: the share solved by the first. Medians of nodes, questions and refinements are over "
               "every run, all attempts summed.", "", B_STAR, ""]
+    if summary.get("anytime"):
+        a = summary["anytime"]
+        lines += ["## Time to a good plan (anytime)", "",
+                  f"A good plan: execution time within {100 * (a['within'] - 1):.0f} % of the best known for the "
+                  f"problem ({'the tool table' + chr(39) + 's best and ' if a['reference'] == 'table' else ''}every plan "
+                  "accepted in this run); a run without one counts at the time limit.", "",
+                  "| planner | reached | median s | p90 s | speed-up vs none |", "|---|---|---|---|---|"]
+        for p, x in a["planners"].items():
+            lines.append(f"| {p} | {x['reached']}/{x['problems']} | {_f(x['median_s'])} | {_f(x['p90_s'])} | "
+                         f"{_f(x['speedup_vs_none'], '{:.2f}x')} |")
+        lines.append("")
+    if summary.get("symbolic"):
+        lines += ["## The symbolic part only (classical peers)", "",
+                  "Each peer solves the grounded STRIPS export of the same problem, the metric stand-in deciding "
+                  "the geometric facts (`tamp plan --symbolic --fast-facts`); nothing is refined in Drake. Time: "
+                  "loading the scene, grounding, the export and the peer's run (ours: our search instead). "
+                  "Solved: the plan replays to the goal in our action model.", "",
+                  "| planner | solved | median s | max s | export s | expanded | generated | steps | cost | b* |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for p, x in summary["symbolic"].items():
+            lines.append(f"| {p} | {x['solved']}/{x['runs']} | {_f(x['median_s'])} | {_f(x['max_s'])} | "
+                         f"{_f(x['export_s'])} | {_f(x['expanded'], '{:.0f}')} | {_f(x['generated'], '{:.0f}')} | "
+                         f"{_f(x['length'], '{:.0f}')} | {_f(x['cost'], '{:.1f}')} | {_f(x['b_star'], '{:.3f}')} |")
+        lines.append("")
     return "\n".join(lines)
 
 
@@ -418,12 +577,24 @@ def plots(rows: list[dict[str, Any]], summary: dict[str, Any], out: Path, settin
     return paths
 
 
+def table_best(settings: BenchSettings) -> dict[tuple[int, str], float] | None:
+    """The tool table's best execution time per (scene, goal) of the settings' data set (None when
+    there is no collected table: the run's own plans are then the reference)."""
+    from learning.data import labels_by_pair, load_dataset
+
+    try:
+        ds = load_dataset(settings.data, settings.domain)
+    except TampError:
+        return None
+    return {k: v.best_time for k, v in labels_by_pair(ds).items()} or None
+
+
 def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSettings) -> tuple[dict[str, Any], list[Path]]:
     """summary.md, summary.json and the plots under `out`, each written atomically."""
     from tamp.files import atomic_write
 
     out = Path(out)
-    summary = summarise(rows, settings.planners, settings.time_limit)
+    summary = summarise(rows, settings.planners, settings.time_limit, table_best(settings) if settings.anytime else None)
     md = markdown(summary, settings)
     paths = [atomic_write(out / "summary.md", md),
              atomic_write(out / "summary.json", json.dumps({"settings": settings.to_dict(), **summary}, indent=1))]
@@ -432,5 +603,5 @@ def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSet
     return summary, paths
 
 
-__all__ = ["PLANNERS", "DEFAULT_PLANNERS", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
+__all__ = ["PLANNERS", "PEER_PLANNERS", "DEFAULT_PLANNERS", "GOOD_WITHIN", "symbolic_summary", "anytime_summary", "table_best", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
            "run_bench", "read_journal", "open_journal", "summarise", "markdown", "plots", "write_report"]

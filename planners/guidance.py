@@ -284,6 +284,7 @@ def _combined(parts: list[tuple[float, TampStats]], last: TampStats) -> TampStat
     out.failures = [f for _, s in parts for f in s.failures][-20:]
     off = next((o for o, s in parts if s is last), 0.0)
     out.first_s = off + last.first_s if last.plans_accepted else 0.0
+    out.accepted = [[round(off + t, 4), d] for t, d in last.accepted]
     return out
 
 

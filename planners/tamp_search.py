@@ -95,6 +95,7 @@ class TampStats:
     anytime_searches: int = 0        # searches after the first validated plan
     first_s: float = 0.0             # wall time to the first validated plan
     first_duration: float = 0.0      # its execution time (s); the returned plan's is the RefinedPlan's
+    accepted: list = field(default_factory=list)   # [[wall s from the start, execution time s], ...] per validated plan
     priority: str = ""               # a custom search priority's label (e.g. "tools": ToolPreference), "" if none
     # tool guidance (planners.guidance.plan_guided); guide "" = unguided, the counts above then cover every attempt
     guide: str = ""                  # the scorer: toolnet, relaxed, random, oracle, ...
@@ -664,6 +665,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                     accepted = ref
             if accepted is not None:
                 stats.plans_accepted += 1
+                stats.accepted.append([round(time.perf_counter() - t0, 4), round(accepted.duration, 4)])
                 if not best:
                     stats.first_s = time.perf_counter() - t0
                     stats.first_duration = round(accepted.duration, 6)

@@ -106,3 +106,58 @@ def test_bench_on_one_tiny_problem_writes_its_table_and_plots_and_resumes(tmp_pa
     assert again.exit_code == 0 and "1/1 home/1" not in again.stdout and len(gb.read_journal(out)[1]) == 1
     other = runner.invoke(app, args[:-1] + ["30"])
     assert other.exit_code == 2 and "other settings (time_limit 60.0 there, 30.0 now)" in other.stderr
+
+
+def test_time_to_a_good_plan_takes_the_first_plan_within_5_percent_of_the_best_known():
+    # none finds 12 s at 2 s and 10 s at 20 s; toolnet 10.4 s at 4 s: the best known is 10 s (or the table's)
+    rows = [row(1, {"none": run_rec("none", True, 30.0, 10.0, anytime=True, accepted=[[2.0, 12.0], [20.0, 10.0]]),
+                    "toolnet": run_rec("toolnet", True, 30.0, 10.4, attempt=1, anytime=True, accepted=[[4.0, 10.4]])}),
+            row(2, {"none": run_rec("none", True, 30.0, 8.0, anytime=True, accepted=[[6.0, 8.0]]),
+                    "toolnet": run_rec("toolnet", False, 60.0, anytime=True)})]
+    a = gb.summarise(rows, ("none", "toolnet"), 60.0)["anytime"]
+    assert a["reference"] == "run" and a["planners"]["none"]["reached"] == 2
+    t = a["planners"]["toolnet"]
+    assert t["reached"] == 1 and t["median_s"] == pytest.approx(32.0)      # 4 s, and 60 s (none reached)
+    assert t["speedup_vs_none"] == pytest.approx(5.0)                    # 20 / 4 on problem 1
+    # the tool table knew a 9.8 s plan for scene 1: 10.4 s is then not good (> 1.05 x 9.8), 10 s is
+    b = gb.summarise(rows, ("none", "toolnet"), 60.0, {(1, "g"): 9.8})["anytime"]
+    assert b["reference"] == "table" and b["planners"]["toolnet"]["reached"] == 0
+    md = gb.markdown(gb.summarise(rows, ("none", "toolnet"), 60.0), gb.BenchSettings("home", ("none", "toolnet"), anytime=True))
+    assert "## Time to a good plan (anytime)" in md and "| toolnet | 1/2 | 32.00 |" in md
+
+
+def test_the_classical_peers_get_their_own_symbolic_table_and_stay_out_of_the_main_one():
+    def peer(status: str, t: float, **kw) -> dict:
+        return {"planner": "lama-first", "symbolic_only": True, "solved": status == "solved", "planning_s": t,
+                "peer": {"status": status, "time_s": t - 1, "export_s": 0.5, "replayed": True, **kw},
+                "ours": {"status": "solved", "time_s": 1.0, "expanded": 5, "generated": 30, "length": 3, "cost": 9.0,
+                         "b_star": 2.0}}
+    rows = [row(1, {"none": run_rec("none", True, 10.0), "lama-first": peer("solved", 20.0, expanded=4, generated=60,
+                                                                         length=3, cost=9.0)}),
+            row(2, {"none": run_rec("none", True, 8.0), "lama-first": peer("timeout", 61.0)})]
+    s = gb.summarise(rows, ("none", "lama-first"), 60.0)
+    assert list(s["planners"]) == ["none"]
+    lama, ours = s["symbolic"]["lama-first"], s["symbolic"]["ours (wastar h_FF)"]
+    assert lama["solved"] == 1 and lama["runs"] == 2 and lama["median_s"] == pytest.approx(40.5) and lama["expanded"] == 4
+    assert ours["solved"] == 2 and ours["median_s"] == 1.0
+    md = gb.markdown(s, gb.BenchSettings("home", ("none", "lama-first")))
+    assert "## The symbolic part only (classical peers)" in md and "| lama-first | 1/2 |" in md
+    assert gb.parse_planners("none,lama-first,pyperplan") == ("none", "lama-first", "pyperplan")
+
+
+def test_a_journal_from_before_a_setting_existed_resumes_under_its_default(tmp_path):
+    st = gb.BenchSettings("home", ("none",))
+    head = {"kind": "settings", "format": gb.FORMAT, "version": gb.VERSION, **st.to_dict()}
+    del head["anytime"]
+    (tmp_path / gb.JOURNAL).write_text(json.dumps(head) + "\n")
+    assert gb.open_journal(tmp_path, st) == []
+    with pytest.raises(TampError, match=r"anytime False there, True now"):
+        gb.open_journal(tmp_path, gb.BenchSettings("home", ("none",), anytime=True))
+
+
+@pytest.mark.drake
+def test_a_classical_peer_solves_the_symbolic_part_and_its_plan_replays(tmp_path):
+    pytest.importorskip("pyperplan")
+    rec = gb.run_one(gb.BenchSettings("home", ("pyperplan",), time_limit=120.0), 1, "light_off", "pyperplan")
+    assert rec["symbolic_only"] and rec["solved"], rec
+    assert rec["peer"]["replayed"] is True and rec["actions"] >= 1 and rec["ours"]["status"] == "solved"

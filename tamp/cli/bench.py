@@ -17,7 +17,8 @@ from tamp.errors import TampError
 def bench(
     domain: str = typer.Option(..., "--domain", "-d", help="home or factory"),
     planners: str = typer.Option(",".join(("none", "toolnet", "relaxed", "random", "oracle")), "--planners", "-p",
-                                 help="comma-separated: none, blind, toolnet, relaxed, random, oracle"),
+                                 help="comma-separated: none, blind, toolnet, relaxed, random, oracle, and the "
+                                 "classical peers lama-first, pyperplan (symbolic part only, own table)"),
     out: Path = typer.Option(..., "--out", "-o", help="folder for journal.jsonl, summary.md/json, time.png, branching.png"),
     time_limit: float = typer.Option(60.0, "--time-limit", "-t", help="seconds per run, the same for every planner"),
     seed: int = typer.Option(0, "--seed", help="seed of every run (and of the random guide)"),
@@ -28,6 +29,8 @@ def bench(
     warm_up: bool = typer.Option(True, "--warm-up/--no-warm-up",
                                  help="plan each problem once, unrecorded, before the measured runs (warm disk caches for all)"),
     isolate: bool = typer.Option(True, "--isolate/--in-process", help="each run in a fresh process (default) or in this one"),
+    anytime: bool = typer.Option(False, "--anytime", help="every planner searches on after its first plan; the report "
+                                 "adds the time to a good plan (within 5 % of the best known)"),
 ) -> None:
     """Every planner on the same (goal, scene) problems, same time limit: solved, times, speed-up vs none,
     execution time, attempts, b*; a rerun with the same settings resumes."""
@@ -43,13 +46,13 @@ def bench(
     if out.exists() and not out.is_dir():
         raise TampError(f"--out {out} is a file; give a folder")
     settings = gb.BenchSettings(domain, names, time_limit, seed, str(checkpoint) if checkpoint else None, str(data),
-                                warm_up, isolate)
+                                warm_up, isolate, anytime)
     gb.check_planners(settings)
     from tamp.cli.console import console
 
     con = console()
     con.print(f"{domain}: {len(todo)} problem(s) x {len(names)} planner(s) ({', '.join(names)}), {time_limit:g} s "
-              f"per run{', warm-up run first' if warm_up else ''}; journal {out / gb.JOURNAL}")
+              f"per run{', anytime' if anytime else ''}{', warm-up run first' if warm_up else ''}; journal {out / gb.JOURNAL}")
 
     def show(done: int, total: int, row: dict) -> None:
         parts = []

@@ -162,5 +162,11 @@ def test_plan_cli_with_a_required_tool_and_anytime(tmp_path):
     r = CliRunner().invoke(app, ["plan", "-d", "home", "-s", "1", "-g", "milk_in_fridge", "--use", "chair",
                                  "--anytime", "--travel-costs", "--json", str(out)])
     assert r.exit_code == 0, r.output
-    steps = json.loads(out.read_text())["refined"]["plan"]["steps"]
+    doc = json.loads(out.read_text())
+    steps = doc["refined"]["plan"]["steps"]
     assert any(s["action"] == "climb_up" and s["args"][0] == "chair" for s in steps)
+    # every validated plan is in the timeline, in time order; the returned one is the best of them
+    acc = doc["stats"]["accepted"]
+    assert len(acc) == doc["stats"]["plans_accepted"] >= 1
+    assert [t for t, _ in acc] == sorted(t for t, _ in acc) and acc[0][1] == doc["stats"]["first_duration"]
+    assert doc["refined"]["duration"] == pytest.approx(min(d for _, d in acc), abs=1e-3)
