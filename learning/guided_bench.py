@@ -68,6 +68,7 @@ class BenchSettings:
     warm_up: bool = True
     isolate: bool = True
     anytime: bool = False               # every planner searches on after its first plan (time to a good plan)
+    clutter: int = 1                    # each scene with about this many times its movable objects (tamp.clutter)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -143,7 +144,7 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
     from planners.search_stats import effective_branching_factor
     from planners.tamp_search import plan_tamp, tools_used
     from tamp.goal_parser import goal_from_key
-    from tamp.scenes import initial_state, load_scene
+    from tamp.scenes import initial_state
 
     rec: dict[str, Any] = {"planner": planner, "solved": False}
     if planner in PEER_PLANNERS:
@@ -158,9 +159,11 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
 
             scorer = make_scorer(planner, settings.domain, seed=settings.seed, checkpoint=settings.checkpoint,
                                  data=settings.data)
+        if settings.clutter > 1:
+            bench_scene(settings, scene)    # generated and shape-checked before the clock starts (then cached)
         rec["setup_s"] = round(time.perf_counter() - ts, 3)
         t0, c0 = time.perf_counter(), time.process_time()
-        sc = load_scene(settings.domain, scene)
+        sc = bench_scene(settings, scene)
         g = goal_from_key(settings.domain, goal, initial_state(sc))
         if scorer is None:
             res = plan_tamp(sc, g, seed=settings.seed, time_limit=settings.time_limit, started=t0,
@@ -189,6 +192,31 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
     return rec
 
 
+def bench_scene(settings: BenchSettings, scene: int):
+    """The problem's scene: the shipped one, or its cluttered variant (extras in a shape conflict on
+    Drake's geometry dropped); the same settings give the same scene in every run."""
+    from tamp.scenes import load_scene
+
+    if settings.clutter == 1:
+        return load_scene(settings.domain, scene)
+    from drake_scenes.scene_check import shape_conflicts
+    from tamp.clutter import cluttered
+
+    return cluttered(settings.domain, scene, settings.clutter, settings.seed, shape_conflicts).scene
+
+
+def clutter_counts(settings: BenchSettings, scenes: Iterable[int]) -> dict[int, tuple[int, int]]:
+    """scene -> (movable objects in the shipped scene, in the benchmark's variant)."""
+    from drake_scenes.scene_check import shape_conflicts
+    from tamp.clutter import cluttered
+
+    out = {}
+    for n in dict.fromkeys(scenes):
+        c = cluttered(settings.domain, n, settings.clutter, settings.seed, shape_conflicts if settings.clutter > 1 else None)
+        out[n] = (c.movable, c.objects)
+    return out
+
+
 def _run_peer(settings: BenchSettings, scene: int, goal: str, planner: str) -> dict[str, Any]:
     """A classical peer on the problem's symbolic part (the metric stand-in deciding the geometric facts,
     as `tamp plan --symbolic --fast-facts`): the time covers loading the scene, grounding the export
@@ -197,11 +225,13 @@ def _run_peer(settings: BenchSettings, scene: int, goal: str, planner: str) -> d
     from planners.search_stats import effective_branching_factor
     from tamp.actions import model_for
     from tamp.goal_parser import goal_from_key
-    from tamp.scenes import initial_state, load_scene
+    from tamp.scenes import initial_state
 
     try:
+        if settings.clutter > 1:
+            bench_scene(settings, scene)
         t0 = time.perf_counter()
-        st = initial_state(load_scene(settings.domain, scene))
+        st = initial_state(bench_scene(settings, scene))
         model = model_for(st)
         g = goal_from_key(settings.domain, goal, st)
         model_s = time.perf_counter() - t0
@@ -492,7 +522,8 @@ def _f(v, fmt: str = "{:.2f}") -> str:
 def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
     """The summary as a Markdown table with its definitions."""
     lines = [f"# Guided planning benchmark: {settings.domain}, {summary['problems']} problem(s), "
-             f"{settings.time_limit:g} s per run, seed {settings.seed}" + (", anytime" if settings.anytime else ""), "",
+             f"{settings.time_limit:g} s per run, seed {settings.seed}" + (", anytime" if settings.anytime else "") +
+             (f", clutter x{settings.clutter}" if settings.clutter > 1 else ""), "",
              "| planner | solved | median s | mean s | p90 s | max s | speed-up vs none | exec s | exec vs none "
              "| attempts | 1st attempt | b* | succ/exp | nodes gen. | geo. questions | refinements (failed) | peak MB |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -589,6 +620,70 @@ def table_best(settings: BenchSettings) -> dict[tuple[int, str], float] | None:
     return {k: v.best_time for k, v in labels_by_pair(ds).items()} or None
 
 
+def growth_report(out: str | Path, runs: Sequence[tuple[int, Sequence[dict[str, Any]], dict[int, tuple[int, int]]]],
+                  planners: Sequence[str], time_limit: float) -> tuple[dict[str, Any], list[Path]]:
+    """How each planner's cost grows with scene size: `runs` holds (clutter factor, its journal rows,
+    scene -> (movable objects shipped, in the variant)). Only the problems every factor ran count.
+    Writes growth.md, growth.json and cost_vs_size.png (median time per planner against the median
+    number of movable objects) under `out`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tamp.files import atomic_write
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    common = set.intersection(*({r["id"] for r in rows} for _, rows, _ in runs)) if runs else set()
+    planners = [p for p in planners if p not in PEER_PLANNERS]
+    table: dict[str, Any] = {"problems": len(common), "time_limit": time_limit, "factors": []}
+    for k, rows, counts in runs:
+        rs = [r for r in rows if r["id"] in common]
+        summ = summarise(rs, planners, time_limit)
+        objs = [counts[r["scene"]][1] for r in rs if r["scene"] in counts]
+        base = [counts[r["scene"]][0] for r in rs if r["scene"] in counts]
+        table["factors"].append({"clutter": k, "objects": _median(objs), "shipped_objects": _median(base),
+                                 "planners": {p: {x: summ["planners"][p][x] for x in
+                                                  ("solved", "runs", "median_s", "p90_s", "speedup_vs_none",
+                                                   "geometric_questions", "nodes_generated")}
+                                              for p in planners}})
+    f0 = table["factors"][0] if table["factors"] else None
+    lines = [f"# Cost against scene size: {len(common)} problem(s) run at every clutter factor, "
+             f"{time_limit:g} s per run", "",
+             "| clutter | movable objects (median) | " + " | ".join(f"{p} median s (solved)" for p in planners) +
+             " | " + " | ".join(f"{p} vs none" for p in planners if p != "none") + " |",
+             "|---|---|" + "---|" * (2 * len(planners) - ("none" in planners))]
+    for f in table["factors"]:
+        ps = f["planners"]
+        lines.append(f"| x{f['clutter']} | {_f(f['objects'], '{:.0f}')} | " +
+                     " | ".join(f"{_f(ps[p]['median_s'])} ({ps[p]['solved']}/{ps[p]['runs']})" for p in planners) +
+                     " | " + " | ".join(_f(ps[p]["speedup_vs_none"], "{:.2f}x") for p in planners if p != "none") + " |")
+    if f0 and len(table["factors"]) > 1:
+        lines += ["", "Growth of the median time from the first factor to the last: " + ", ".join(
+            f"{p} {_f(table['factors'][-1]['planners'][p]['median_s'] / f0['planners'][p]['median_s'], '{:.2f}x')}"
+            for p in planners if f0["planners"][p]["median_s"])]
+    lines += ["", "Clutter: tamp.clutter (copies of the scene's tools and distractors placed by the scene loader, "
+              "none of a goal's objects or supports; extras in a shape conflict on Drake's geometry dropped). "
+              "A factor asks for that many times the movable objects; the table gives what fitted.", ""]
+    paths = [atomic_write(out / "growth.md", "\n".join(lines)),
+             atomic_write(out / "growth.json", json.dumps(table, indent=1))]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for p in planners:
+        xs = [f["objects"] for f in table["factors"]]
+        ys = [f["planners"][p]["median_s"] for f in table["factors"]]
+        ax.plot(xs, ys, marker="o", label=p)
+    ax.set_xlabel("movable objects in the scene (median)")
+    ax.set_ylabel("median planning time (s)")
+    ax.set_title(f"cost against scene size, {len(common)} problem(s)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    paths.append(out / "cost_vs_size.png")
+    fig.savefig(paths[-1], dpi=120)
+    plt.close(fig)
+    return table, paths
+
+
 def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSettings) -> tuple[dict[str, Any], list[Path]]:
     """summary.md, summary.json and the plots under `out`, each written atomically."""
     from tamp.files import atomic_write
@@ -603,5 +698,6 @@ def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSet
     return summary, paths
 
 
-__all__ = ["PLANNERS", "PEER_PLANNERS", "DEFAULT_PLANNERS", "GOOD_WITHIN", "symbolic_summary", "anytime_summary", "table_best", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
+__all__ = ["PLANNERS", "PEER_PLANNERS", "DEFAULT_PLANNERS", "GOOD_WITHIN", "symbolic_summary", "anytime_summary", "table_best",
+           "bench_scene", "clutter_counts", "growth_report", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
            "run_bench", "read_journal", "open_journal", "summarise", "markdown", "plots", "write_report"]

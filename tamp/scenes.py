@@ -117,6 +117,12 @@ def load_scene_file(path: str | Path, catalogue: Catalogue | None = None) -> Sce
         raise SceneError(fname, "(file)", "not valid YAML: nested too deeply") from None
     except Exception as e:  # yaml errors carry a line number
         raise SceneError(fname, "(file)", "not valid YAML: " + yaml_problem(e)) from None
+    return scene_from_dict(raw, fname, catalogue)
+
+
+def scene_from_dict(raw: Any, fname: str = "(scene)", catalogue: Catalogue | None = None) -> Scene:
+    """A scene from the dictionary a scene file holds (checked and validated as a file's would be,
+    `fname` naming it in errors): for scenes a program generates."""
     raw = check_scene_dict(raw, fname)
     if catalogue is None:
         catalogue = load_catalogue(raw["domain"])

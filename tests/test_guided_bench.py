@@ -161,3 +161,44 @@ def test_a_classical_peer_solves_the_symbolic_part_and_its_plan_replays(tmp_path
     rec = gb.run_one(gb.BenchSettings("home", ("pyperplan",), time_limit=120.0), 1, "light_off", "pyperplan")
     assert rec["symbolic_only"] and rec["solved"], rec
     assert rec["peer"]["replayed"] is True and rec["actions"] >= 1 and rec["ours"]["status"] == "solved"
+
+
+def test_the_growth_report_compares_the_problems_every_clutter_factor_ran(tmp_path):
+    x1 = ROWS
+    x4 = [row(1, {"none": run_rec("none", True, 40.0), "toolnet": run_rec("toolnet", True, 10.0, attempt=1)}),
+          row(2, {"none": run_rec("none", True, 16.0), "toolnet": run_rec("toolnet", True, 4.0, attempt=1)})]
+    table, paths = gb.growth_report(tmp_path, [(1, x1, {1: (26, 26), 2: (26, 26)}), (4, x4, {1: (26, 80), 2: (26, 70)})],
+                                    ("none", "toolnet"), 60.0)
+    assert table["problems"] == 2                                     # scene 3 ran at x1 only
+    f1, f4 = table["factors"]
+    assert f1["objects"] == 26 and f4["objects"] == 75 and f4["shipped_objects"] == 26
+    assert f1["planners"]["none"]["median_s"] == 9.0 and f4["planners"]["none"]["median_s"] == 28.0
+    assert f4["planners"]["toolnet"]["speedup_vs_none"] == pytest.approx(4.0)
+    md = (tmp_path / "growth.md").read_text()
+    assert "| x4 | 75 |" in md and "Growth of the median time from the first factor to the last: none 3.11x" in md
+    assert sorted(p.name for p in paths) == ["cost_vs_size.png", "growth.json", "growth.md"]
+
+
+def test_clutter_factors_are_checked():
+    from tamp.cli.bench import _factors
+
+    assert _factors("1, 2,4") == [1, 2, 4]
+    for bad, msg in (("0", "whole numbers >= 1"), ("2,x", "got 'x'"), ("2,2", "names 2 twice"), (",", "is empty")):
+        with pytest.raises(TampError, match=msg):
+            _factors(bad)
+
+
+@pytest.mark.slow
+def test_bench_over_two_clutter_factors_writes_the_growth_report(tmp_path):
+    from tamp.cli.main import app
+
+    out = tmp_path / "growth"
+    r = CliRunner().invoke(app, ["bench", "-d", "home", "-p", "none,oracle", "--out", str(out), "--scenes", "1",
+                                 "--goals", "light_off", "-t", "90", "--clutter", "1,2", "--no-warm-up"])
+    assert r.exit_code == 0, r.output
+    assert "clutter x2: movable objects per scene 1: 26 -> " in r.stdout
+    for name in ("x1/summary.md", "x2/summary.md", "growth.md", "growth.json", "cost_vs_size.png"):
+        assert (out / name).exists(), name
+    head, rows = gb.read_journal(out / "x2")
+    assert head["clutter"] == 2 and rows[0]["results"]["none"]["solved"] and rows[0]["results"]["oracle"]["solved"]
+    assert json.loads((out / "growth.json").read_text())["factors"][1]["objects"] > 26

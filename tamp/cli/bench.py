@@ -29,6 +29,9 @@ def bench(
     warm_up: bool = typer.Option(True, "--warm-up/--no-warm-up",
                                  help="plan each problem once, unrecorded, before the measured runs (warm disk caches for all)"),
     isolate: bool = typer.Option(True, "--isolate/--in-process", help="each run in a fresh process (default) or in this one"),
+    clutter: str = typer.Option("1", "--clutter", help="clutter factors, e.g. 1,2,4: each scene with about that many "
+                                "times its movable objects (tamp.clutter); several factors run in <out>/x<k> and "
+                                "add growth.md and cost_vs_size.png"),
     anytime: bool = typer.Option(False, "--anytime", help="every planner searches on after its first plan; the report "
                                  "adds the time to a good plan (within 5 % of the best known)"),
 ) -> None:
@@ -45,14 +48,54 @@ def bench(
                        if goals else None)
     if out.exists() and not out.is_dir():
         raise TampError(f"--out {out} is a file; give a folder")
-    settings = gb.BenchSettings(domain, names, time_limit, seed, str(checkpoint) if checkpoint else None, str(data),
-                                warm_up, isolate, anytime)
-    gb.check_planners(settings)
+    factors = _factors(clutter)
     from tamp.cli.console import console
 
     con = console()
-    con.print(f"{domain}: {len(todo)} problem(s) x {len(names)} planner(s) ({', '.join(names)}), {time_limit:g} s "
-              f"per run{', anytime' if anytime else ''}{', warm-up run first' if warm_up else ''}; journal {out / gb.JOURNAL}")
+    runs = []
+    for k in factors:
+        settings = gb.BenchSettings(domain, names, time_limit, seed, str(checkpoint) if checkpoint else None,
+                                    str(data), warm_up, isolate, anytime, k)
+        where = out if len(factors) == 1 else out / f"x{k}"
+        rows = _run(con, gb, settings, todo, where)
+        runs.append((k, rows, gb.clutter_counts(settings, [s for s, _ in todo])))
+    if len(factors) > 1:
+        _, paths = gb.growth_report(out, runs, names, time_limit)
+        from rich.markup import escape
+
+        con.print(escape((out / "growth.md").read_text()), soft_wrap=True)
+        for p in paths:
+            con.print(f"wrote {p}")
+
+
+def _factors(text: str) -> list[int]:
+    """'1,2,4' -> [1, 2, 4]; anything but distinct whole numbers >= 1 is a TampError naming it."""
+    out = []
+    for part in (text or "").split(","):
+        part = part.strip()
+        if not part:
+            continue
+        if not part.isdigit() or int(part) < 1:
+            raise TampError(f"--clutter takes whole numbers >= 1 (1: the shipped scenes), e.g. 1,2,4; got '{part}'")
+        if int(part) in out:
+            raise TampError(f"--clutter names {part} twice")
+        out.append(int(part))
+    if not out:
+        raise TampError("--clutter is empty; give factors such as 1,2,4")
+    return out
+
+
+def _run(con, gb, settings, todo, out: Path) -> list:
+    """One benchmark run (one clutter factor) with its progress lines and report."""
+    names = settings.planners
+    gb.check_planners(settings)
+    if settings.clutter > 1:
+        counts = gb.clutter_counts(settings, sorted({s for s, _ in todo}))
+        con.print(f"clutter x{settings.clutter}: movable objects per scene " +
+                  ", ".join(f"{n}: {a} -> {b}" for n, (a, b) in counts.items()))
+    con.print(f"{settings.domain}: {len(todo)} problem(s) x {len(names)} planner(s) ({', '.join(names)}), "
+              f"{settings.time_limit:g} s per run{', anytime' if settings.anytime else ''}"
+              f"{', warm-up run first' if settings.warm_up else ''}; journal {out / gb.JOURNAL}")
 
     def show(done: int, total: int, row: dict) -> None:
         parts = []
@@ -70,3 +113,4 @@ def bench(
     con.print(escape((out / "summary.md").read_text()), soft_wrap=True)
     for p in paths:
         con.print(f"wrote {p}")
+    return rows
