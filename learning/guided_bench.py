@@ -403,20 +403,24 @@ def summarise(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: f
     if any((r["results"].get(p) or {}).get("stats", {}).get("anytime") for r in rows for p in planners):
         out["anytime"] = anytime_summary(rows, planners, time_limit, table_best)
     for p in planners:
-        rs = [r["results"].get(p) for r in rows if r["results"].get(p) is not None]
+        every = [r["results"].get(p) for r in rows if r["results"].get(p) is not None]
+        # a planner that has no answer for a problem (the oracle without a tool-table entry) is not
+        # counted as failing it: the problem is left out of its figures and counted apart
+        rs = [x for x in every if not _not_applicable(x)]
         ok = [x for x in rs if x.get("solved")]
         times = [x.get("planning_s", time_limit) if x.get("solved") else time_limit for x in rs]
         st = [x.get("stats") or {} for x in rs]
         speed, qual = [], []
         for r in rows:
             a, b = r["results"].get("none"), r["results"].get(p)
-            if a and b and a.get("solved") and b.get("solved") and b.get("planning_s"):
+            if a and b and a.get("solved") and b.get("solved") and b.get("planning_s") and not _not_applicable(b):
                 speed.append(a["planning_s"] / b["planning_s"])
                 if a.get("duration"):
                     qual.append(b["duration"] / a["duration"])
         guided = [s for s in st if s.get("guide")]
         out["planners"][p] = {
             "runs": len(rs), "solved": len(ok), "errors": sum(bool(x.get("error")) for x in rs),
+            "not_applicable": len(every) - len(rs),
             "median_s": _median(times), "mean_s": round(statistics.fmean(times), 4) if times else None,
             "p90_s": _pct(times, 0.9), "max_s": round(max(times), 4) if times else None,
             "median_s_solved": _median([x["planning_s"] for x in ok]),
@@ -445,6 +449,11 @@ def summarise(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: f
     for s in out["planners"].values():     # none's median time over the planner's (both over every problem)
         s["median_ratio_vs_none"] = round(base / s["median_s"], 4) if base and s["median_s"] else None
     return out
+
+
+def _not_applicable(rec: dict[str, Any]) -> bool:
+    """A run refused for want of an input the planner needs for this problem (the oracle's table entry)."""
+    return bool(rec.get("error")) and str(rec.get("reason", "")).startswith("input: the oracle guide has no")
 
 
 def symbolic_summary(rows: list[dict[str, Any]], peers: Sequence[str]) -> dict[str, Any]:
@@ -536,6 +545,10 @@ def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
             f"{_f(s['successors_per_expansion'], '{:.1f}')} | {_f(s['nodes_generated'], '{:.0f}')} | "
             f"{_f(s['geometric_questions'], '{:.0f}')} | {_f(s['refinements_tried'], '{:.0f}')} "
             f"({_f(s['refinements_failed'], '{:.0f}')}) | {_f(s['peak_mb'], '{:.0f}')} |")
+    na = {p: s["not_applicable"] for p, s in summary["planners"].items() if s.get("not_applicable")}
+    if na:
+        lines += ["", "Left out (no answer for the problem, e.g. the oracle without a tool-table entry: the collection "
+                  "planned no cell of the pair): " + ", ".join(f"{p} {n} problem(s)" for p, n in na.items())]
     lines += ["", "Times: wall seconds from loading the scene to the validated plan (the scorer's prediction "
               "included, loading ToolNet's checkpoint not); an unsolved run counts at the time limit. Speed-up: "
               "the median over problems both solved of none's time / the planner's; exec: the plan's execution "

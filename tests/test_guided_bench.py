@@ -202,3 +202,15 @@ def test_bench_over_two_clutter_factors_writes_the_growth_report(tmp_path):
     head, rows = gb.read_journal(out / "x2")
     assert head["clutter"] == 2 and rows[0]["results"]["none"]["solved"] and rows[0]["results"]["oracle"]["solved"]
     assert json.loads((out / "growth.json").read_text())["factors"][1]["objects"] > 26
+
+
+def test_a_planner_without_an_answer_for_a_problem_is_left_out_of_its_figures_not_failed():
+    na = {"planner": "oracle", "solved": False, "error": True,
+          "reason": "input: the oracle guide has no tool-table entry for home/3 goal 'g'"}
+    rows = ROWS[:2] + [row(3, {"none": run_rec("none", True, 20.0), "oracle": na})]
+    rows[0]["results"]["oracle"] = run_rec("oracle", True, 5.0, attempt=1)
+    rows[1]["results"]["oracle"] = run_rec("oracle", True, 4.0, attempt=1)
+    s = gb.summarise(rows, ("none", "oracle"), 60.0)
+    o = s["planners"]["oracle"]
+    assert o["runs"] == 2 and o["solved"] == 2 and o["not_applicable"] == 1 and o["max_s"] == 5.0
+    assert "oracle 1 problem(s)" in gb.markdown(s, gb.BenchSettings("home", ("none", "oracle")))
