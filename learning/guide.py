@@ -19,10 +19,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planners.guidance import NO_TOOL, RandomScorer, RelaxedScorer, ToolQuery, ToolScorer
+from planners.guidance import NO_TOOL, PloiScorer, RandomScorer, RelaxedScorer, ToolQuery, ToolScorer
 from tamp.errors import TampError
 
-GUIDES = ("none", "toolnet", "relaxed", "random", "oracle")
+GUIDES = ("none", "toolnet", "relaxed", "ploi", "random", "oracle")
 
 
 class ToolNetScorer:
@@ -119,6 +119,8 @@ def make_scorer(guide: str, domain: str, *, seed: int = 0, checkpoint: str | Pat
         return RandomScorer(seed)
     if guide == "relaxed":
         return RelaxedScorer()
+    if guide == "ploi":
+        return PloiScorer()
     if guide == "oracle":
         return OracleScorer.from_data(data, domain)
     from learning.checkpoint import default_path

@@ -45,7 +45,7 @@ from tamp.errors import TampError
 
 # the classical peers solve the symbolic part only (planners.classical_peers): reported in their own table
 PEER_PLANNERS = {"lama-first": "lama", "pyperplan": "pyperplan"}
-PLANNERS = ("none", "blind", "toolnet", "relaxed", "random", "oracle", *PEER_PLANNERS)
+PLANNERS = ("none", "blind", "toolnet", "relaxed", "ploi", "random", "oracle", *PEER_PLANNERS)
 DEFAULT_PLANNERS = ("none", "toolnet", "relaxed", "random", "oracle")
 GOOD_WITHIN = 1.05     # anytime: a plan is good once its execution time is within 5 % of the best known
 JOURNAL = "journal.jsonl"

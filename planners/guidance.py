@@ -256,14 +256,19 @@ class GuidedResult:
 
 
 def guide_candidates(scene: Scene, state: State, goal: Goal, exclude: Iterable[str] = (),
-                     require: Iterable[str] = ()) -> tuple[str, ...]:
-    """The tools a schedule may keep out: the catalogue's tools present, less the goal's objects and
-    instruments (and the substitutes its instruments keep out), the required and the excluded ones."""
-    from planners.tool_use import instrument_exclusions, keepable_tools
+                     require: Iterable[str] = (), objects: str = "tools") -> tuple[str, ...]:
+    """What a schedule may keep out: the catalogue's tools present (`objects="all"`: every movable
+    object present), less the goal's objects and instruments (and the substitutes its instruments
+    keep out), the required and the excluded ones."""
+    from planners.tool_use import goal_objects, instrument_exclusions, keepable_tools
 
-    tools = keepable_tools(scene.catalogue, state.objects, goal)
-    fixed = set(goal.requires) | set(require) | set(exclude) | instrument_exclusions(goal, scene.catalogue, state.objects)
-    return tuple(n for n in state.objects if n in tools and n not in fixed)
+    if objects not in ("tools", "all"):
+        raise TampError(f"a scorer's candidate objects are 'tools' or 'all', not {objects!r}")
+    cat = scene.catalogue
+    keep = keepable_tools(cat, state.objects, goal) if objects == "tools" else \
+        {n for n in state.objects if not cat[n].fixed} - goal_objects(goal)
+    fixed = set(goal.requires) | set(require) | set(exclude) | instrument_exclusions(goal, cat, state.objects)
+    return tuple(n for n in state.objects if n in keep and n not in fixed)
 
 
 _SUMMED = ("nodes_expanded", "nodes_generated", "searches", "replans", "refinements_tried", "refinements_failed",
@@ -318,7 +323,7 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
     deadline = t0 + time_limit
     state = initial_state(scene)
     exclude, require = frozenset(exclude), tuple(require)
-    cands = guide_candidates(scene, state, goal, exclude, require)
+    cands = guide_candidates(scene, state, goal, exclude, require, getattr(scorer, "objects", "tools"))
     if oracle is None:
         from drake_scenes.reach import DrakeOracle
 
@@ -444,6 +449,47 @@ class RelaxedScorer:
         return out
 
 
+@dataclass(frozen=True)
+class PloiScorer:
+    """Object importance without tool semantics: PLOI's incremental planning over every movable object
+    the goal does not name (`objects = "all"`), its learned relevance replaced by the relaxed plan's.
+    The delete-relaxed plan from the initial state (the query's oracle deciding its geometric facts,
+    failed operators taken out until it stands) acts on the objects that score `in_plan`; objects any
+    operator relevant to the goal acts on (backward relevance) score `relevant`; the rest 0. "No
+    tool" means nothing here and scores 0."""
+
+    in_plan: float = 1.0
+    relevant: float = 0.3
+    max_repairs: int = 50
+    name: str = "ploi"
+    objects: str = "all"
+
+    def score(self, query: ToolQuery) -> dict[str, float]:
+        from planners.heuristics import INF, compile_goal
+        from planners.task_search import relaxed_task, relevant_operators
+        from tamp.actions import ActionModel
+        from tamp.geometry_oracle import MetricFactTable
+
+        oracle = query.oracle if query.oracle is not None else MetricFactTable(query.scene.catalogue)
+        model = ActionModel(query.state, oracle, lazy_geometry=True)
+        task = relaxed_task(model).with_goal(compile_goal(query.goal, model.reachable, model.cat))
+        used: set[str] = set()
+        for _ in range(self.max_repairs):
+            h, _, chosen = task.relaxed_plan(query.state.facts)
+            if h == INF:
+                break
+            bad = [k for k in chosen if task.ops[k].geo and not model.geo_ok(task.ops[k])]
+            if not bad:
+                used = {a for k in chosen for a in task.ops[k].args}
+                break
+            for k in bad:
+                task.disable(k)
+        near = {a for k in relevant_operators(task) for a in task.ops[k].args}
+        out = {c: self.in_plan if c in used else self.relevant if c in near else 0.0 for c in query.candidates}
+        out[NO_TOOL] = 0.0
+        return out
+
+
 __all__ = ["NO_TOOL", "ToolQuery", "ToolScorer", "checked_scores", "ranked", "Schedule", "Attempt", "tool_schedule",
            "TimeSplit", "AttemptRecord", "GuidedResult", "guide_candidates", "plan_guided", "RandomScorer",
-           "RelaxedScorer"]
+           "RelaxedScorer", "PloiScorer"]

@@ -21,7 +21,7 @@ def one_error(r, message: str) -> None:
 
 @pytest.mark.parametrize("extra, message", [
     (["--guide", "toolnett"], "unknown --guide 'toolnett' (did you mean: toolnet"),
-    (["--guide", "ploi"], "valid: none, toolnet, relaxed, random, oracle"),
+    (["--guide", "gnn"], "valid: none, toolnet, relaxed, ploi, random, oracle"),
     (["--guide", "toolnet", "--checkpoint", "/nonexistent/home.pt"],
      "--guide toolnet: checkpoint /nonexistent/home.pt not found (train one with `tamp train --domain home`"),
     (["--guide", "random", "--checkpoint", "x.pt"], "--checkpoint is ToolNet's; it does not go with --guide random"),

@@ -9,6 +9,7 @@ import pytest
 from planners.guidance import (
     NO_TOOL,
     Attempt,
+    PloiScorer,
     RandomScorer,
     RelaxedScorer,
     Schedule,
@@ -159,6 +160,20 @@ def test_the_relaxed_scorer_ranks_a_climbable_first_for_the_milk_on_the_fridge(m
     assert set(top) & {"stool", "chair"} and p["mop"] == 0.0
     att = tool_schedule(p, q.candidates)
     assert att[-1].full and "mop" not in att[0].allowed
+
+
+def test_ploi_scores_every_movable_object_by_the_relaxed_plan_not_only_tools(milk):
+    sc, st, g = milk
+    cands = guide_candidates(sc, st, g, objects=PloiScorer.objects)
+    assert "apple" in cands and "stool" in cands and "milk" not in cands and "fridge" not in cands
+    p = PloiScorer().score(ToolQuery(sc, st, g, cands))
+    assert set(p) == set(cands) | {NO_TOOL} and p[NO_TOOL] == 0.0
+    # the relaxed plan climbs something to reach the fridge top; the fruit on the table has no part in it
+    assert max(p["stool"], p["chair"]) == 1.0 and p["apple"] < 1.0
+    att = tool_schedule(p, cands)
+    assert att[-1].full and "apple" not in att[0].allowed
+    with pytest.raises(TampError, match="'tools' or 'all'"):
+        guide_candidates(sc, st, g, objects="some")
 
 
 # ------------------------------------------------------------------------------- ToolPreference

@@ -17,7 +17,7 @@ from tamp.errors import TampError
 def bench(
     domain: str = typer.Option(..., "--domain", "-d", help="home or factory"),
     planners: str = typer.Option(",".join(("none", "toolnet", "relaxed", "random", "oracle")), "--planners", "-p",
-                                 help="comma-separated: none, blind, toolnet, relaxed, random, oracle, and the "
+                                 help="comma-separated: none, blind, toolnet, relaxed, ploi, random, oracle, and the "
                                  "classical peers lama-first, pyperplan (symbolic part only, own table)"),
     out: Path = typer.Option(..., "--out", "-o", help="folder for journal.jsonl, summary.md/json, time.png, branching.png"),
     time_limit: float = typer.Option(60.0, "--time-limit", "-t", help="seconds per run, the same for every planner"),
