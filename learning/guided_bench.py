@@ -47,6 +47,9 @@ from tamp.errors import TampError
 PEER_PLANNERS = {"lama-first": "lama", "pyperplan": "pyperplan"}
 PLANNERS = ("none", "blind", "toolnet", "relaxed", "ploi", "random", "oracle", *PEER_PLANNERS)
 DEFAULT_PLANNERS = ("none", "toolnet", "relaxed", "random", "oracle")
+# where a run's time goes (TampStats; ik_s covers geometric facts in search and refinement)
+TIME_PARTS = ("ground_s", "search_s", "ik_s", "motion_s", "refine_other_s", "validation_s", "simplify_s",
+              "guide_score_s")
 GOOD_WITHIN = 1.05     # anytime: a plan is good once its execution time is within 5 % of the best known
 JOURNAL = "journal.jsonl"
 FORMAT = "toolnet-guided-bench"
@@ -444,6 +447,10 @@ def summarise(rows: list[dict[str, Any]], planners: Sequence[str], time_limit: f
             "setup_s": _median([x["setup_s"] for x in rs if "setup_s" in x]),
             "peak_mb": _median([x["peak_mb"] for x in rs if "peak_mb" in x]),
             "cpu_s": _median([x["cpu_s"] for x in rs if "cpu_s" in x]),
+            "time_split": {**{k: _median([s.get(k, 0.0) for s in st if s]) for k in TIME_PARTS},
+                           # loading the scene, building the Drake worlds and oracle, bookkeeping
+                           "rest_s": _median([x["planning_s"] - sum(x["stats"].get(k, 0.0) for k in TIME_PARTS)
+                                              for x in rs if x.get("stats") and "planning_s" in x])},
         }
     base = out["planners"].get("none", {}).get("median_s")
     for s in out["planners"].values():     # none's median time over the planner's (both over every problem)
@@ -545,6 +552,14 @@ def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
             f"{_f(s['successors_per_expansion'], '{:.1f}')} | {_f(s['nodes_generated'], '{:.0f}')} | "
             f"{_f(s['geometric_questions'], '{:.0f}')} | {_f(s['refinements_tried'], '{:.0f}')} "
             f"({_f(s['refinements_failed'], '{:.0f}')}) | {_f(s['peak_mb'], '{:.0f}')} |")
+    lines += ["", "Where the time goes (median seconds per run, every attempt summed):", "",
+              "| planner | " + " | ".join(k[:-2].replace("_", " ") for k in TIME_PARTS) + " | rest |",
+              "|---|" + "---|" * (len(TIME_PARTS) + 1)]
+    for p, s in summary["planners"].items():
+        split = s.get("time_split") or {}
+        lines.append(f"| {p} | " + " | ".join(_f(split.get(k)) for k in (*TIME_PARTS, "rest_s")) + " |")
+    lines += ["", "rest: loading the scene, building the Drake worlds and the oracle, and bookkeeping (the run's "
+              "time less the parts)."]
     na = {p: s["not_applicable"] for p, s in summary["planners"].items() if s.get("not_applicable")}
     if na:
         lines += ["", "Left out (no answer for the problem, e.g. the oracle without a tool-table entry: the collection "

@@ -214,3 +214,13 @@ def test_a_planner_without_an_answer_for_a_problem_is_left_out_of_its_figures_no
     o = s["planners"]["oracle"]
     assert o["runs"] == 2 and o["solved"] == 2 and o["not_applicable"] == 1 and o["max_s"] == 5.0
     assert "oracle 1 problem(s)" in gb.markdown(s, gb.BenchSettings("home", ("none", "oracle")))
+
+
+def test_the_report_says_where_the_time_goes():
+    rows = [row(1, {"none": run_rec("none", True, 10.0, ground_s=1.0, search_s=0.5, ik_s=2.0, motion_s=3.0,
+                                    validation_s=1.5)})]
+    s = gb.summarise(rows, ("none",), 60.0)
+    split = s["planners"]["none"]["time_split"]
+    assert split["motion_s"] == 3.0 and split["guide_score_s"] == 0.0 and split["rest_s"] == pytest.approx(2.0)
+    md = gb.markdown(s, gb.BenchSettings("home", ("none",)))
+    assert "| planner | ground | search | ik | motion |" in md and "| none | 1.00 | 0.50 | 2.00 | 3.00 |" in md
