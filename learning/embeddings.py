@@ -134,8 +134,19 @@ class Embedder:
                     vec, src = self._glove_name(n)
                     self._put("name", n, vec, src)
             else:
-                for n, vec in zip(todo, _minilm_encode([" ".join(tokens(n)) for n in todo])):
-                    self._put("name", n, vec, "minilm")
+                # a name whose words are those of a name already embedded ('glue_2' and 'glue') shares its
+                # vector: MiniLM would give the same one, and loading it costs seconds
+                known = {" ".join(tokens(k)): k for k in self.table.names}
+                fresh = []
+                for n in todo:
+                    same = known.get(" ".join(tokens(n)))
+                    if same is not None:
+                        self._put("name", n, self.table.names[same], f"minilm, as {same}")
+                    else:
+                        fresh.append(n)
+                if fresh:
+                    for n, vec in zip(fresh, _minilm_encode([" ".join(tokens(n)) for n in fresh])):
+                        self._put("name", n, vec, "minilm")
         return np.stack([self.table.names[n] for n in names]) if names else np.zeros((0, self.dim), np.float32)
 
     def text(self, text: str) -> np.ndarray:

@@ -150,10 +150,12 @@ def _cluttered(domain: str, number: int, factor: int, seed: int, conflicts) -> C
     counts: dict[str, int] = {}
     for t in order:
         obj = cat[t]
-        counts[t] = counts.get(t, 0) + 1
-        name = f"{t}_x{counts[t]}"
-        while name in cat.objects:
-            name += "_"
+        # named as the catalogue names its copies (tray, tray_2): a copy's words are its template's
+        k = counts.get(t, 1)
+        while f"{t}_{k + 1}" in cat.objects or f"{t}_{k + 1}" in raw["new_objects"]:
+            k += 1
+        counts[t] = k + 1
+        name = f"{t}_{k + 1}"
         # small things go on a surface while there is room, large or tall ones on the floor
         on_floor = obj.size[0] * obj.size[1] > 0.12 or obj.size[2] > 1.0
         spot = None if on_floor else _surface_spot(obj, surfaces, taken, rng)

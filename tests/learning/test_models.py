@@ -123,3 +123,22 @@ def test_loss_weights_graphs(glove_examples):
     l1, l2 = loss(d1), loss(d2)
     d1.weight, d2.weight = torch.tensor([3.0]), torch.tensor([1.0])
     assert loss(d1, d2) == pytest.approx((3 * l1 + l2) / 4, rel=1e-5)
+
+
+def test_a_copys_name_shares_its_templates_minilm_vector_without_loading_minilm(monkeypatch):
+    import numpy as np
+
+    import learning.embeddings as em
+
+    table = em.EmbeddingTable("minilm", em.DIMS["minilm"])
+    table.names["glue"] = np.arange(em.DIMS["minilm"], dtype=np.float32)
+    emb = Embedder("minilm", table)
+
+    def no_model(phrases):
+        raise AssertionError(f"MiniLM loaded for {phrases}")
+
+    monkeypatch.setattr(em, "_minilm_encode", no_model)
+    v = emb.names(["glue_2", "glue"])
+    assert (v[0] == v[1]).all() and emb.source("name:glue_2") == "minilm, as glue"
+    with pytest.raises(AssertionError, match="MiniLM loaded for"):
+        emb.names(["welding torch"])          # a name of words not embedded yet does need the model
