@@ -721,7 +721,7 @@ def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSet
     md = markdown(summary, settings)
     paths = [atomic_write(out / "summary.md", md),
              atomic_write(out / "summary.json", json.dumps({"settings": settings.to_dict(), **summary}, indent=1))]
-    if rows:
+    if rows and summary["planners"]:        # a run of the classical peers alone has only its symbolic table
         paths += plots(rows, summary, out, settings)
     return summary, paths
 

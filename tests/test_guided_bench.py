@@ -224,3 +224,12 @@ def test_the_report_says_where_the_time_goes():
     assert split["motion_s"] == 3.0 and split["guide_score_s"] == 0.0 and split["rest_s"] == pytest.approx(2.0)
     md = gb.markdown(s, gb.BenchSettings("home", ("none",)))
     assert "| planner | ground | search | ik | motion |" in md and "| none | 1.00 | 0.50 | 2.00 | 3.00 |" in md
+
+
+def test_a_run_of_the_classical_peers_alone_writes_its_symbolic_table(tmp_path):
+    rec = {"planner": "pyperplan", "symbolic_only": True, "solved": True, "planning_s": 3.0, "actions": 2, "cost": 9.0,
+           "peer": {"status": "solved", "time_s": 2.0, "replayed": True, "length": 2, "cost": 9.0},
+           "ours": {"status": "solved", "time_s": 1.0, "expanded": 2, "generated": 9, "length": 2, "cost": 9.0}}
+    summary, paths = gb.write_report(tmp_path, [row(1, {"pyperplan": rec})], gb.BenchSettings("home", ("pyperplan",)))
+    assert summary["planners"] == {} and summary["symbolic"]["pyperplan"]["solved"] == 1
+    assert sorted(p.name for p in paths) == ["summary.json", "summary.md"]
