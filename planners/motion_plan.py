@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from planners.blocked import Blocked
 from planners.geo_state import GeoState, Grasp
 from planners.paths import Path
 from tamp.plan import Plan, Step
@@ -150,7 +151,7 @@ class RefinementFailure:
     step_index: int
     step: Step
     reason: str
-    blocked: tuple[str, ...] = ()        # e.g. ("cannot_grasp", obj, level), ("no_path", place)
+    blocked: Blocked | None = None      # what the search should prune (kind, object, level, tool, doors)
     partial: tuple[RefinedStep, ...] = ()  # the steps refined before it
     stats: dict = field(default_factory=dict)   # the refiner's time split up to the failure
 

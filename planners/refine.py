@@ -39,10 +39,11 @@ import time
 from typing import Sequence
 
 from drake_scenes.reach import DrakeOracle
+from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine_base import RefinerBase
-from planners.refine_common import PLACES, RefinementCache, StepFailure, family
+from planners.refine_common import PLACES, RefinementCache, family
 from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS, LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
@@ -88,7 +89,7 @@ class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, LevelMixi
             return self.level(step, syms[i], syms[i + 1], geo)
         if fam == "print":
             return self.print_step(step, syms[i], syms[i + 1], geo)
-        raise StepFailure(f"no motion refiner for action {step.action} yet", ("unrefinable", step.action))
+        raise StepFailure(f"no motion refiner for action {step.action} yet", Blocked(Kind.UNREFINABLE, action=step.action))
 
 
 # ------------------------------------------------------------------------------- entry point
@@ -155,6 +156,6 @@ def refine_plan(scene: Scene, plan: Plan, goal: Goal | None = None, seed: int = 
         if not rep.ok:
             last = len(plan.steps) - 1
             return RefinementFailure(max(last, 0), plan.steps[last] if plan.steps else Step("none", (), 0.0),
-                                     "validation failed: " + "; ".join(rep.failures[:5]), ("invalid_plan",), tuple(done),
+                                     "validation failed: " + "; ".join(rep.failures[:5]), Blocked(Kind.INVALID_PLAN), tuple(done),
                                      stats)
     return out

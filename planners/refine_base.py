@@ -14,6 +14,7 @@ from drake_scenes import robot_model as rm
 from drake_scenes.grasps import OFFSET_ANGLE, OFFSET_TOL, frame_target
 from drake_scenes.reach import DrakeOracle
 from drake_scenes.world import build_world
+from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState, Grasp
 from planners.motion import BaseRoadmap, PlanStats, plan_arm, plan_base, plan_whole_body
 from planners.motion_plan import Segment
@@ -24,7 +25,6 @@ from planners.refine_common import (
     SPEEDS,
     RefinementCache,
     RefineStats,
-    StepFailure,
 )
 from planners.refine_worlds import fast_sync, room_bounds, val_sync
 from planners.routes import RouteBook
@@ -84,7 +84,7 @@ class RefinerBase:
     def _limit(self) -> float:
         left = self.deadline - time.perf_counter()
         if left <= 0.01:
-            raise StepFailure("no time left within the refinement time limit", ("timeout",))
+            raise StepFailure("no time left within the refinement time limit", Blocked(Kind.TIMEOUT))
         return min(PER_MOTION_LIMIT, left)
 
     def _valid(self, geo: GeoState, grasp: Grasp | None, ignored: Sequence[str] = ()) -> Callable:
@@ -140,7 +140,7 @@ class RefinerBase:
             method, kind = "whole_body:" + st.method, "whole_body"
         self._plan_stats(st, t0)
         if path is None:
-            raise StepFailure(f"no arm path within the time limit ({st.reason})", ("no_arm_path",))
+            raise StepFailure(f"no arm path within the time limit ({st.reason})", Blocked(Kind.NO_ARM_PATH))
         return [self._segment(kind, path, geo, geo.grasp, ignored, method)], geo.with_q(path.goal)
 
     def _arm_real(self, geo: GeoState, goal: np.ndarray, ignored=()) -> tuple[Path | None, str]:
@@ -169,7 +169,7 @@ class RefinerBase:
         if not self.bounds.contains_base(b):
             # an IK base outside the room (behind a wall): a clean failure the search can replan around
             raise StepFailure(f"the base pose ({b[0]:.2f}, {b[1]:.2f}) by {place} lies outside the room "
-                        f"x={self.bounds.x}, y={self.bounds.y}", ("no_base_pose", place))
+                        f"x={self.bounds.x}, y={self.bounds.y}", Blocked(Kind.NO_BASE_POSE, obj=place))
         if np.hypot(*(geo.base[:2] - b[:2])) < 1e-4 and abs(math.remainder(geo.base[2] - b[2], 2 * math.pi)) < 1e-4:
             return segs, geo
         valid = self._valid(geo, geo.grasp, ignored)
@@ -206,7 +206,7 @@ class RefinerBase:
                 path = self._short_base_run(geo, b, valid, st, reach)
         self._plan_stats(st, t0)
         if path is None:
-            raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", ("no_path", place))
+            raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", Blocked(Kind.NO_PATH, obj=place))
         if st.method != "straight":
             self.routes.record(path.waypoints, geo.level_z)
         return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
@@ -321,7 +321,7 @@ class RefinerBase:
                 try:
                     segs, g = self.drive(geo, off[:3], place, ignored)
                 except StepFailure as f:
-                    if f.blocked[:1] == ("timeout",):
+                    if f.kind is Kind.TIMEOUT:
                         raise
                     continue
                 end = goal.copy()
@@ -356,7 +356,7 @@ class RefinerBase:
         self.val.sync(geo, grasp, ignored)
         qa = geo.q + contact * (q_goal - geo.q)
         if not self.val.edge_free(qa, q_goal, geo.level_z):
-            raise StepFailure(f"the {kind} motion collides", (f"no_{kind}",))
+            raise StepFailure(f"the {kind} motion collides", Blocked(Kind(f"no_{kind}")))
         seg = self._segment(kind, Path(np.array([geo.q, q_goal])), geo, grasp, ignored, "straight")
         return [dataclasses.replace(seg, contact=contact)], geo.with_q(q_goal)
 

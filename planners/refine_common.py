@@ -7,6 +7,7 @@ from typing import Sequence
 
 from drake_scenes import robot_model as rm
 from drake_scenes.grasps import APPROACH  # noqa: F401  (m: pre-grasp / pre-press back-off along the tool axis)
+from planners.blocked import Blocked, Kind, StepFailure  # noqa: F401  (re-exported)
 from planners.routes import RouteBook
 from tamp.state import IN, ON, Pose, State
 
@@ -101,15 +102,6 @@ class RefinementCache:
 
     def put(self, key, value) -> None:
         self.entries[key] = value
-
-
-class StepFailure(Exception):
-    """A step that cannot be refined: why, and what the search should block (`blocked`)."""
-
-    def __init__(self, reason: str, blocked: tuple[str, ...] = ()):
-        super().__init__(reason)
-        self.reason, self.blocked = reason, blocked
-        self.drive = None       # a failed drive's (geo, goal base), for the sealed-door check (refine_move)
 
 
 @dataclass

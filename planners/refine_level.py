@@ -8,10 +8,11 @@ import time
 import numpy as np
 
 from drake_scenes import robot_model as rm
+from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path
-from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, StepFailure, posed
+from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, posed
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
@@ -36,7 +37,7 @@ class LevelMixin:
         x = step.args[0]
         value = step.action == "open"
         if (x, "open") not in geo.joints:
-            raise StepFailure(f"{x} has no door to {step.action}", ("unrefinable", step.action, x))
+            raise StepFailure(f"{x} has no door to {step.action}", Blocked(Kind.UNREFINABLE, action=step.action, obj=x))
         new = geo.with_joint(x, "open", value)
         segs = []
         if not self._valid(new, new.grasp)(new.q):
@@ -49,7 +50,7 @@ class LevelMixin:
                 segs = []
             new = geo.with_joint(x, "open", value)
             if not self._valid(new, new.grasp)(new.q):
-                raise StepFailure(f"the door of {x} hits the robot when it swings", ("door_blocked", x))
+                raise StepFailure(f"the door of {x} hits the robot when it swings", Blocked(Kind.DOOR_BLOCKED, obj=x))
         return segs + [self._hold(new, DOOR_SECONDS)], new
 
     def _before_leaf(self, geo: GeoState, x: str):
@@ -92,7 +93,7 @@ class LevelMixin:
                 segs += s
                 new = geo.with_level(new_level, lvl.z, stand)
         if not self._valid(new, new.grasp, ignored)(new.q):
-            raise StepFailure(f"the robot does not fit at level {new_level} (z={lvl.z:.2f})", ("cannot_stand", new_level))
+            raise StepFailure(f"the robot does not fit at level {new_level} (z={lvl.z:.2f})", Blocked(Kind.CANNOT_STAND, level=new_level))
         dz = abs(lvl.z - geo.level_z)
         seg = Segment("lift" if "lift" in name else "climb", Path(np.array([new.q, new.q])), dz / CLIMB_SPEED,
                       new.level_z, new.grasp, tuple(sorted(set(ignored))), "", (0.0, dz / CLIMB_SPEED))
@@ -154,7 +155,7 @@ class LevelMixin:
         move_to_ramp_top: to the top of the ramp on the upper level, facing down it."""
         ramp = step.args[0]
         if ramp not in geo.poses:
-            raise StepFailure(f"{ramp} has no resting pose", ("no_path", ramp))
+            raise StepFailure(f"{ramp} has no resting pose", Blocked(Kind.NO_PATH, obj=ramp))
         if step.action == "move_to_ramp_top":
             # the first lane whose top the robot fits at, facing down (the drive down starts there)
             ends = [self.ramp_ends(ramp, geo, lane) for lane in self.ramp_lanes(ramp)]
@@ -169,7 +170,7 @@ class LevelMixin:
             try:
                 return self._ramp_lane(step, sym, sym_after, geo, lane)
             except StepFailure as f:
-                if f.blocked[:1] == ("timeout",):
+                if f.kind is Kind.TIMEOUT:
                     raise
                 failure = failure or f   # the centre line's reason, if no lane works
         raise failure
@@ -214,7 +215,7 @@ class LevelMixin:
             geo = g
         geo = geo.with_level(new_level, new_z, ())
         if not self._valid(geo, geo.grasp)(geo.q):
-            raise StepFailure(f"the robot does not fit at the end of {ramp} on {new_level}", ("cannot_stand", new_level))
+            raise StepFailure(f"the robot does not fit at the end of {ramp} on {new_level}", Blocked(Kind.CANNOT_STAND, level=new_level))
         return segs, geo
 
     def _raise_held(self, geo: GeoState, sym: State, start) -> tuple[list, GeoState]:
@@ -229,7 +230,7 @@ class LevelMixin:
             try:
                 return self.arm_to(geo, q[3:])
             except StepFailure as f:
-                if f.blocked[:1] == ("timeout",):
+                if f.kind is Kind.TIMEOUT:
                     raise
         return [], geo
 
@@ -267,7 +268,7 @@ class LevelMixin:
         for k in range(1, LIFT_STAGES + 1):
             g = geo.with_level(geo.level, z0 + (z - z0) * k / LIFT_STAGES, tuple(ignored))
             if not self.val_free(g):
-                raise StepFailure(f"the robot collides at height {g.level_z:.2f} on {geo.level}", ("cannot_stand", geo.level))
+                raise StepFailure(f"the robot collides at height {g.level_z:.2f} on {geo.level}", Blocked(Kind.CANNOT_STAND, level=geo.level))
             segs.append(Segment(kind, Path(np.array([g.q, g.q])), stage, g.level_z, g.grasp,
                                 tuple(sorted(set(g.ignored))), "", (0.0, stage)))
             geo = g
@@ -302,7 +303,7 @@ class LevelMixin:
                     segs, geo = self.drive(geo, target, lift)
                     g = geo.with_joint(lift, "up", up)
                     if not self.val_free(g):
-                        raise StepFailure(f"the {lift} platform hits the robot as it moves", ("door_blocked", lift))
+                        raise StepFailure(f"the {lift} platform hits the robot as it moves", Blocked(Kind.DOOR_BLOCKED, obj=lift))
                 return segs + [self._hold(g, abs(self._lift_z(lift, True) - self._lift_z(lift, False)) / CLIMB_SPEED)], g
             z = self._lift_z(lift, up)
             segs, g = self._rise(geo, z, "lift", ign)
@@ -345,4 +346,4 @@ class LevelMixin:
             target = self._free_base(g, lift, ign)
             s, g = self.drive(g, target, lift, ignored=ign)
             return s0 + s, self._stand(g, "floor", 0.0, ())
-        raise StepFailure(f"no lift refiner for {name}", ("unrefinable", name))
+        raise StepFailure(f"no lift refiner for {name}", Blocked(Kind.UNREFINABLE, action=name))

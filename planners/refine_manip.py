@@ -14,6 +14,7 @@ from drake_scenes import robot_model as rm
 from drake_scenes.grasps import ToolTarget, frame_target
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
+from planners.blocked import Blocked, Kind, RETRY_KINDS, StepFailure
 from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.motion import PlanStats, plan_whole_body
 from planners.refine_common import (
@@ -25,7 +26,6 @@ from planners.refine_common import (
     PARK,
     PLACES,
     WALL_PLACES,
-    StepFailure,
     family,
     posed,
     works_with_tip,
@@ -73,32 +73,32 @@ class ManipMixin:
         fam = family(name)
         if fam == "pick":
             ans = self.oracle.grasp(st, a[0], level, None)
-            why = (f"IK found no grasp for {a[0]} from level {level}", ("cannot_grasp", a[0], level))
+            why = (f"IK found no grasp for {a[0]} from level {level}", Blocked(Kind.CANNOT_GRASP, obj=a[0], level=level))
         elif name in PLACES:
             rel, support = PLACES[name], (a[1])
             ans = self.oracle.place(st, a[0], rel, support, level)
             why = (f"IK found no place pose for {a[0]} {rel} {support} from level {level}",
-                   ("cannot_place", a[0], rel, support, level))
+                   Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=rel, support=support, level=level))
         elif name in WALL_PLACES:
             ans = self.oracle.place(st, a[0], ON, a[1], level)
-            why = (f"IK cannot put {a[0]} on {a[1]} from level {level}", ("cannot_place", a[0], ON, a[1], level))
+            why = (f"IK cannot put {a[0]} on {a[1]} from level {level}", Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=ON, support=a[1], level=level))
         elif name in FUELS:
             ans = self.oracle.press(st, a[0], level, None)
-            why = (f"IK cannot reach {a[0]} to fuel it from level {level}", ("cannot_press", a[0], level))
+            why = (f"IK cannot reach {a[0]} to fuel it from level {level}", Blocked(Kind.CANNOT_PRESS, obj=a[0], level=level))
         elif name == "drop":
             ans = self._drop_answer(st, a[0], a[1], level)
-            why = (f"no free spot by {a[1]} to put {a[0]} down", ("cannot_drop", a[0], a[1]))
+            why = (f"no free spot by {a[1]} to put {a[0]} down", Blocked(Kind.CANNOT_DROP, obj=a[0], support=a[1]))
         elif fam == "press":
             tool = a[2] if len(a) > 2 else None
             ans = self.oracle.press(st, a[0], level, tool)
             why = (f"IK cannot reach {a[0]} from level {level}" + (f" with {tool}" if tool else ""),
-                   ("cannot_press", a[0], level, tool or "hand"))
+                   Blocked(Kind.CANNOT_PRESS, obj=a[0], level=level, tool=tool or "hand"))
         elif fam == "operate":
             obj, tool = a[0], (a[1] if name not in ("weld", "paint", "pull_with") else a[3])
             ans = self.oracle.grasp(st, obj, level, tool)
-            why = (f"IK cannot reach {obj} with {tool} from level {level}", ("cannot_reach", obj, level, tool))
+            why = (f"IK cannot reach {obj} with {tool} from level {level}", Blocked(Kind.CANNOT_REACH, obj=obj, level=level, tool=tool))
         else:
-            raise StepFailure(f"no manipulation refiner for {name}", ("unrefinable", name))
+            raise StepFailure(f"no manipulation refiner for {name}", Blocked(Kind.UNREFINABLE, action=name))
         self._account("oracle_s", t0)
         if not ans.ok or ans.solution is None:
             raise StepFailure(*why)
@@ -110,17 +110,17 @@ class ManipMixin:
         a, name, level = step.args, step.action, sym.robot_on()
         fam = family(name)
         if fam == "pick":
-            return ("cannot_grasp", a[0], level)
+            return Blocked(Kind.CANNOT_GRASP, obj=a[0], level=level)
         if name in PLACES:
-            return ("cannot_place", a[0], PLACES[name], a[1], level)
+            return Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=PLACES[name], support=a[1], level=level)
         if name in WALL_PLACES:
-            return ("cannot_place", a[0], ON, a[1], level)
+            return Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=ON, support=a[1], level=level)
         if name == "drop":
-            return ("cannot_drop", a[0], a[1])
+            return Blocked(Kind.CANNOT_DROP, obj=a[0], support=a[1])
         if fam == "press" or name in FUELS:
-            return ("cannot_press", a[0], level, a[2] if len(a) > 2 and fam == "press" else "hand")
+            return Blocked(Kind.CANNOT_PRESS, obj=a[0], level=level, tool=a[2] if len(a) > 2 and fam == "press" else "hand")
         tool = a[1] if name not in ("weld", "paint", "pull_with") else a[3]
-        return ("cannot_reach", a[0], level, tool)
+        return Blocked(Kind.CANNOT_REACH, obj=a[0], level=level, tool=tool)
 
     def _held_in_tool(self, g: Grasp) -> np.ndarray:
         """The held object's pose in the tool frame (4x4)."""
@@ -675,7 +675,7 @@ class ManipMixin:
                     break
             if sol is None:
                 raise StepFailure(f"IK cannot lay {a[0]} flat on {a[1]} as it is held",
-                                  ("cannot_place", a[0], ON, a[1], sym.robot_on()))
+                                  Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=ON, support=a[1], level=sym.robot_on()))
         elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
             st = posed(sym, geo)
@@ -709,7 +709,7 @@ class ManipMixin:
                         break
             if sol is None:
                 raise StepFailure(f"IK cannot set {a[0]} down at its spot as it is held",
-                            ("cannot_place", a[0], PLACES.get(name, ON), a[1], sym.robot_on()))
+                            Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=PLACES.get(name, ON), support=a[1], level=sym.robot_on()))
         clips = fam == "pick" and not tip and self._pick_clips_arm(geo, a[0], sym, sol)
         if fam in ("pick", "press") and not tip and (exclude or clips or not self._fits(geo, sol, ())):
             # the oracle's base is fine on the real geometry but not on the planner's inflated
@@ -733,7 +733,7 @@ class ManipMixin:
             try:
                 return self._manipulate_at(step, sym, geo, ans, sol)
             except StepFailure as f:
-                retry = f.blocked[:1] in (("no_approach",), ("no_retreat",), ("no_arm_path",), ("no_path",))
+                retry = f.kind in RETRY_KINDS
                 if (not retry or attempt == MAX_BASE_RETRIES or family(step.action) not in ("pick", "place")
                         or answer is not None or time.perf_counter() > self.deadline):
                     raise
@@ -745,7 +745,7 @@ class ManipMixin:
         tip = works_with_tip(fam, name, a, geo.grasp is not None)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
-                        ("level_mismatch", sym.robot_on()))
+                        Blocked(Kind.LEVEL_MISMATCH, level=sym.robot_on()))
         q_sol = np.r_[sol.base, sol.arm_q]
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
         fits = tip or self._fits(geo, sol, ())
@@ -818,7 +818,7 @@ class ManipMixin:
         elif fam == "place":
             g = geo.grasp
             if g is None:
-                raise StepFailure(f"{step} needs {obj} in the hand", ("not_holding", obj))
+                raise StepFailure(f"{step} needs {obj} in the hand", Blocked(Kind.NOT_HOLDING, obj=obj))
             X_WO = self._gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
             if name == "stick":
                 # glued flat on the wall where the hand lets go: its geometry rests tilted there
@@ -827,7 +827,7 @@ class ManipMixin:
                 geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=name in FUELS))
             back_q = self._retreat_pose(sym, st_ik, geo, q_sol, (back, up), g.names)
             if back_q is None:
-                raise StepFailure(f"IK found no retreat pose after {step}", ("no_retreat", obj))
+                raise StepFailure(f"IK found no retreat pose after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
             s, geo = self.straight(geo, back_q, "retreat", None, g.names)
             segs += s
         elif name == "pull_with" and tip:
@@ -887,14 +887,14 @@ class ManipMixin:
         self.val.sync(geo, geo.grasp)
         if not self.val.free(geo.q, geo.level_z):
             raise StepFailure(f"the robot still touches something at the end of {step} (real geometry)",
-                              ("no_retreat", step.args[0]))
+                              Blocked(Kind.NO_RETREAT, obj=step.args[0]))
 
     def _lift_off(self, geo: GeoState, st_ik: State, q_sol: np.ndarray, up: np.ndarray, back: np.ndarray,
                   grasp: Grasp, touch: Sequence[str], obj: str) -> tuple[list, GeoState]:
         """Lift a just-grasped object off its support: straight up, else (a tall carton under
         the next shelf board) a little up and then back out along the approach."""
         names = grasp.names + tuple(touch)
-        failure = StepFailure(f"IK found no lift pose for {obj}", ("no_retreat", obj))
+        failure = StepFailure(f"IK found no lift pose for {obj}", Blocked(Kind.NO_RETREAT, obj=obj))
         # out of a shelf compartment: horizontally towards the arm's mount (checked on the real
         # geometry; the planner's inflated copy seldom admits a carton between two boards)
         p = self._tool_pose(q_sol, geo.level_z).translation()

@@ -8,10 +8,11 @@ from typing import Sequence
 import numpy as np
 
 from drake_scenes import robot_model as rm
+from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion import PlanStats
 from planners.paths import EdgeChecker
-from planners.refine_common import StepFailure, family, works_with_tip, posed
+from planners.refine_common import family, works_with_tip, posed
 from tamp.plan import Step
 from tamp.state import State
 
@@ -29,7 +30,7 @@ class MoveMixin:
         cat = self.scene.catalogue
         p = geo.poses.get(place) or self.scene.poses.get(place)
         if p is None:
-            raise StepFailure(f"{place} has no pose to drive to", ("no_path", place))
+            raise StepFailure(f"{place} has no pose to drive to", Blocked(Kind.NO_PATH, obj=place))
         o = cat[place]
         half = 0.5 * math.hypot(o.size[0], o.size[1]) if o.shape != "switch" else 0.0
         rng = np.random.default_rng(self.seed)
@@ -62,7 +63,7 @@ class MoveMixin:
                     break
             if ok:
                 return (x, y, yaw)
-        raise StepFailure(f"no collision-free base pose near {place}", ("no_base_pose", place))
+        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
 
     def move(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""
@@ -79,10 +80,10 @@ class MoveMixin:
             try:
                 return self._move_to(geo, place, target, sol)
             except StepFailure as f:
-                if sealed is None and f.blocked[:1] == ("no_path",):
+                if sealed is None and f.kind is Kind.NO_PATH:
                     g = self._with_sealing_doors(f)
                     sealed = g if g is not f else None
-                if sol is None or f.blocked[:1] != ("no_path",) or attempt == 2:
+                if sol is None or f.kind is not Kind.NO_PATH or attempt == 2:
                     raise (sealed or f) from None
                 # a base in a pocket the robot cannot drive into: the next manipulation from another
                 self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
@@ -144,13 +145,13 @@ class MoveMixin:
         """`f`, a drive's 'no path', naming the open doors that alone seal its goal off (blocked
         ('no_path', place, 'sealed', door...)): the search then keys the block on those doors."""
         geo, target = f.drive or (None, None)
-        if geo is None or f.blocked[:1] != ("no_path",):
+        if geo is None or f.kind is not Kind.NO_PATH:
             return f
         doors = self._sealing_doors(geo, target)
         if not doors:
             return f
         out = StepFailure(f"{f.reason}; the open door of {', '.join(doors)} seals it off (with it shut a path "
-                          "is found)", tuple(f.blocked[:2]) + ("sealed",) + doors)
+                          "is found)", f.blocked.sealed_by(doors))
         out.drive = f.drive
         return out
 

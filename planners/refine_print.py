@@ -10,8 +10,9 @@ schema's duration while the object is made. The object, until then parked out of
 from __future__ import annotations
 
 from drake_scenes.world import is_parked
+from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
-from planners.refine_common import StepFailure, posed
+from planners.refine_common import posed
 from tamp.actions.library import BY_NAME
 from tamp.footprint import Footprint
 from tamp.geometry_oracle import placement_pose
@@ -30,19 +31,19 @@ class PrintMixin:
         obj, printer = step.args[0], step.args[1]
         cat = self.scene.catalogue
         if geo.grasp is not None:
-            raise StepFailure(f"{step}: the hand holds {geo.grasp.name}", ("not_empty", geo.grasp.name))
+            raise StepFailure(f"{step}: the hand holds {geo.grasp.name}", Blocked(Kind.NOT_EMPTY, obj=geo.grasp.name))
         now = geo.poses.get(obj)
         if now is not None and not is_parked(now.z):
-            raise StepFailure(f"{step}: {obj} is already in the world", ("not_absent", obj))
+            raise StepFailure(f"{step}: {obj} is already in the world", Blocked(Kind.NOT_ABSENT, obj=obj))
         pp = self.scene.poses.get(printer)
         if pp is None:
-            raise StepFailure(f"{step}: {printer} is not in scene {self.scene.name}", ("no_printer", printer))
+            raise StepFailure(f"{step}: {printer} is not in scene {self.scene.name}", Blocked(Kind.NO_PRINTER, obj=printer))
         po = cat[printer]
         base = Footprint(float(geo.q9[0]), float(geo.q9[1]), 1e-3, 1e-3)
         gap = Footprint(pp.x, pp.y, po.size[0], po.size[1], pp.yaw).gap(base)
         if gap > PRINT_REACH:
             raise StepFailure(f"{step}: the robot stands {gap:.2f} m from {printer} (at most {PRINT_REACH} m)",
-                              ("not_at", printer))
+                              Blocked(Kind.NOT_AT, obj=printer))
         # the action model's spot, from the state after the print (what stands on the printer now)
         st = posed(sym_after, geo)
         spot = placement_pose(st, obj, ON, printer)
@@ -52,10 +53,10 @@ class PrintMixin:
                  and fp.overlaps(st.footprint(n))]
         if taken:
             raise StepFailure(f"{step}: {', '.join(taken)} stands where {obj} would be printed",
-                              ("printer_occupied", printer) + tuple(taken))
+                              Blocked(Kind.PRINTER_OCCUPIED, obj=printer, others=tuple(taken)))
         after = geo.with_poses({obj: spot})
         # the robot must stay clear of what it printed (planning geometry; validation re-checks)
         self.fast.sync(after, None)
         if not self.fast.fc.free(after.q9, after.level_z):
-            raise StepFailure(f"{step}: the printed {obj} would touch the robot", ("blocked", obj))
+            raise StepFailure(f"{step}: the printed {obj} would touch the robot", Blocked(Kind.TOUCHES_ROBOT, obj=obj))
         return [self._hold(geo, float(BY_NAME["print"].duration))], after

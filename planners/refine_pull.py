@@ -15,8 +15,9 @@ import numpy as np
 from drake_scenes import robot_model as rm
 from drake_scenes.collision import DEFAULT_INFLATE
 from drake_scenes.world import pose_to_transform
+from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
-from planners.refine_common import APPROACH, LIFT, OPERATE_SECONDS, StepFailure, posed
+from planners.refine_common import APPROACH, LIFT, OPERATE_SECONDS, posed
 from planners.refine_worlds import pose_of
 from tamp.footprint import Footprint
 from tamp.plan import Step
@@ -155,7 +156,7 @@ class PullMixin:
             segs += s
         self.val.sync(geo, geo.grasp)
         if not self.val.free(geo.q, geo.level_z):
-            raise StepFailure(f"the held {geo.grasp.name} cannot lift off {obj} after {step}", ("no_retreat", obj))
+            raise StepFailure(f"the held {geo.grasp.name} cannot lift off {obj} after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
         segs.append(self._hold(geo, OPERATE_SECONDS))
         return segs, geo.with_poses(moved)
 

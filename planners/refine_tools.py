@@ -23,12 +23,13 @@ from pydrake.math import RigidTransform
 from drake_scenes.grasps import ToolTarget
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
+from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
-from planners.refine_common import RAMP_PLACES, StepFailure, posed
+from planners.refine_common import RAMP_PLACES, posed
 from tamp.plan import Step
 from tamp.footprint import Footprint
 from tamp.ramps import ASIDE_MARGIN, RAMP_BEHIND, RAMP_GAP, aside_spots, ramp_spots, ramp_zone
-from tamp.state import Pose, State
+from tamp.state import ON, Pose, State
 
 __all__ = ["ToolMixin", "RAMP_GAP", "TOOL_ACTIONS"]   # RAMP_GAP lives in tamp.ramps; the tests read it here
 
@@ -64,10 +65,10 @@ class ToolMixin:
         name = step.action
         if name == "hold_against":
             return self._place_by_approach(step, syms[i], geo, self._wall_spots(step, syms[i], geo),
-                                           ("cannot_place", step.args[0], "on", step.args[1], syms[i].robot_on()))
+                                           Blocked(Kind.CANNOT_PLACE, obj=step.args[0], relation="on", support=step.args[1], level=syms[i].robot_on()))
         if name.startswith("insert_"):
             return self._place_at_spots(i, step, syms[i], syms[i + 1], geo, self._insert_spots(step, geo),
-                                        ("cannot_insert", step.args[0], step.args[1]))
+                                        Blocked(Kind.CANNOT_INSERT, obj=step.args[0], support=step.args[1]))
         if name in RAMP_PLACES:
             return self.place_ramp(step, syms[i], geo)
         if name == "move_aside":
@@ -78,7 +79,7 @@ class ToolMixin:
             return self.fuel(step, syms[i], geo)
         if name in ("drive", "drill"):
             return self._tool_at(i, step, syms[i], syms[i + 1], geo)
-        raise StepFailure(f"no tool refiner for {name}", ("unrefinable", name))
+        raise StepFailure(f"no tool refiner for {name}", Blocked(Kind.UNREFINABLE, action=name))
 
     def heavy_place(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """A heavy object (a crate) put on / in its support: the plain place first; where the travel
@@ -87,7 +88,7 @@ class ToolMixin:
         try:
             return self.manipulate(i, step, sym, sym_after, geo)
         except StepFailure as f:
-            if f.blocked[:1] == ("timeout",):
+            if f.kind is Kind.TIMEOUT:
                 raise
             first = f
         try:
@@ -100,7 +101,7 @@ class ToolMixin:
             return self._place_by_approach(step, sym, geo, [ans.place_pose] + self._free_spots(step, sym, geo),
                                            first.blocked)
         except StepFailure as f:
-            if f.blocked[:1] == ("timeout",):
+            if f.kind is Kind.TIMEOUT:
                 raise
             sp = ans.place_pose
             raise StepFailure(f"{first.reason}; from a stand-off to ({sp.x:.2f}, {sp.y:.2f}, {sp.z:.2f}): {f.reason}",
@@ -127,13 +128,13 @@ class ToolMixin:
                         spots: Sequence[Pose], blocked: tuple) -> tuple[list, GeoState]:
         """A place of the held object at the first spot whose whole motion refines."""
         if geo.grasp is None or geo.grasp.name != step.args[0]:
-            raise StepFailure(f"{step} needs {step.args[0]} in the hand", ("not_holding", step.args[0]))
+            raise StepFailure(f"{step} needs {step.args[0]} in the hand", Blocked(Kind.NOT_HOLDING, obj=step.args[0]))
         why = "no spot"
         for spot in spots:
             try:
                 return self.manipulate(i, step, sym, sym_after, geo, answer=ReachAnswer(True, None, spot))
             except StepFailure as f:
-                if f.blocked[:1] == ("timeout",):
+                if f.kind is Kind.TIMEOUT:
                     raise
                 why = f.reason
         raise StepFailure(f"{step}: no spot refines ({why})", blocked)
@@ -146,7 +147,7 @@ class ToolMixin:
         from drake_scenes import grasps as gr
         g = geo.grasp
         if g is None or g.name != step.args[0]:
-            raise StepFailure(f"{step} needs {step.args[0]} in the hand", ("not_holding", step.args[0]))
+            raise StepFailure(f"{step} needs {step.args[0]} in the hand", Blocked(Kind.NOT_HOLDING, obj=step.args[0]))
         t0 = time.perf_counter()
         st = posed(sym, geo)
         world, ik = self.oracle.ik_world(st)
@@ -171,7 +172,7 @@ class ToolMixin:
             for base in ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=14, allowed=self.oracle.base_region(lvl),
                                      radii=(0.45, 0.55, 0.65, 0.75, 0.9)):
                 if time.perf_counter() > self.deadline:
-                    raise StepFailure("no time left within the refinement time limit", ("timeout",))
+                    raise StepFailure("no time left within the refinement time limit", Blocked(Kind.TIMEOUT))
                 sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False)
                 if sol is None:
                     continue
@@ -192,7 +193,7 @@ class ToolMixin:
                     try:
                         return self._approach_release(step, sym, geo, q_off, q_sol, spot)
                     except StepFailure as f:
-                        if f.blocked[:1] == ("timeout",):
+                        if f.kind is Kind.TIMEOUT:
                             raise
                         why = f.reason
                     t0 = time.perf_counter()
@@ -252,7 +253,7 @@ class ToolMixin:
         cat = self.scene.catalogue
         bp = geo.poses.get(board)
         if bp is None:
-            raise StepFailure(f"{board} has no resting pose to insert {x} into", ("cannot_insert", x, board))
+            raise StepFailure(f"{board} has no resting pose to insert {x} into", Blocked(Kind.CANNOT_INSERT, obj=x, support=board))
         b = cat[board]
         thin = int(np.argmin(b.size[:2]))
         along = np.array([-math.sin(bp.yaw), math.cos(bp.yaw)]) if thin == 0 else np.array([math.cos(bp.yaw), math.sin(bp.yaw)])
@@ -272,15 +273,15 @@ class ToolMixin:
         drill(b, w, t): the drill's far end at the board, held."""
         target, tool = (step.args[0], step.args[3]) if step.action == "drive" else (step.args[0], step.args[2])
         if geo.grasp is None or geo.grasp.name != tool:
-            raise StepFailure(f"{step} needs {tool} in the hand", ("not_holding", tool))
+            raise StepFailure(f"{step} needs {tool} in the hand", Blocked(Kind.NOT_HOLDING, obj=tool))
         if target not in geo.poses:
-            raise StepFailure(f"{target} has no resting pose to {step.action}", ("cannot_reach", target, tool))
+            raise StepFailure(f"{target} has no resting pose to {step.action}", Blocked(Kind.CANNOT_REACH, obj=target, tool=tool))
         try:
             return self.manipulate(i, step, sym, sym_after, geo)
         except StepFailure as f:
-            if f.blocked[:1] in (("timeout",), ("no_path",)):
+            if f.kind in (Kind.TIMEOUT, Kind.NO_PATH):
                 raise
-            raise StepFailure(f.reason, ("cannot_reach", target, sym.robot_on(), tool)) from None
+            raise StepFailure(f.reason, Blocked(Kind.CANNOT_REACH, obj=target, level=sym.robot_on(), tool=tool)) from None
 
     # ---- fuel ---------------------------------------------------------------------------
     def fuel(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
@@ -289,9 +290,9 @@ class ToolMixin:
         world: PARK); the arm backs off and returns to its travel posture."""
         from planners.refine_common import OPERATE_SECONDS
         gen, x = step.args
-        blocked = ("cannot_reach", gen, sym.robot_on(), x)
+        blocked = Blocked(Kind.CANNOT_REACH, obj=gen, level=sym.robot_on(), tool=x)
         if geo.grasp is None or geo.grasp.name != x:
-            raise StepFailure(f"{step} needs {x} in the hand", ("not_holding", x))
+            raise StepFailure(f"{step} needs {x} in the hand", Blocked(Kind.NOT_HOLDING, obj=x))
         sol = self._tip_ik(sym, geo, gen)
         if sol is None:
             raise StepFailure(f"IK cannot bring the held {x} over {gen} from level {sym.robot_on()}", blocked)
@@ -331,7 +332,7 @@ class ToolMixin:
                 geo = g1
                 break
             except StepFailure as f:
-                if f.blocked[:1] == ("timeout",):
+                if f.kind is Kind.TIMEOUT:
                     raise
                 why = f.reason
         else:
@@ -357,7 +358,7 @@ class ToolMixin:
         there: at the first spot along that side that the real geometry finds free (for the second,
         the one `b` stood on before an earlier step moved it)."""
         ramp, _, upper = step.args[:3]
-        blocked = ("cannot_place", ramp, "on", "floor", upper)
+        blocked = Blocked(Kind.CANNOT_PLACE, obj=ramp, relation=ON, support="floor", level=upper)
         spots = self.ramp_spots(ramp, upper, geo)
         if not spots:
             raise StepFailure(f"no side of {upper} facing the room takes {ramp}", blocked)
@@ -368,7 +369,7 @@ class ToolMixin:
         (the action model's spot there first, then others around it)."""
         from tamp.geometry_oracle import placement_pose
         ramp, y, f = step.args
-        blocked = ("cannot_drop", ramp, y)
+        blocked = Blocked(Kind.CANNOT_DROP, obj=ramp, support=y)
         st = posed(sym_after, geo)
         try:
             first = placement_pose(st, ramp, "on", f, near=y)
@@ -393,7 +394,7 @@ class ToolMixin:
         from planners.refine_common import APPROACH, LIFT, LIFT_CONTACT
         ramp = step.args[0]
         if geo.grasp is not None:
-            raise StepFailure(f"{step} needs an empty hand", ("not_empty", ramp))
+            raise StepFailure(f"{step} needs an empty hand", Blocked(Kind.NOT_EMPTY, obj=ramp))
         cat = self.scene.catalogue
         r = cat[ramp]
         rp = geo.poses[ramp]
@@ -466,7 +467,7 @@ class ToolMixin:
                 s4, g1 = self.travel_arm(g1, sym)
                 return segs + s1 + s2 + s3 + s4, g1
             except StepFailure as f:
-                if f.blocked[:1] == ("timeout",):
+                if f.kind is Kind.TIMEOUT:
                     raise
                 why = f.reason
                 failed.append(spot)
@@ -478,7 +479,7 @@ class ToolMixin:
         push takes it and set down on the floor nearby, clear of the spot that the oracle finds for
         `r` with `o` gone (in the world as it is now) and of the robot's stand behind that spot."""
         o, ramp, f, upper = step.args
-        blocked = ("cannot_drop", o, ramp)
+        blocked = Blocked(Kind.CANNOT_DROP, obj=o, support=ramp)
         st = posed(sym, geo)
         ans = self.oracle.ramp_spot(st.without_bodies(o, riders=True), ramp, upper)
         if not ans.ok:
@@ -491,7 +492,7 @@ class ToolMixin:
         the grasp of `o` that the oracle finds with `b` gone (in the world as it is now)."""
         from drake_scenes import robot_model as rm
         b, o, f = step.args
-        blocked = ("cannot_drop", b, o)
+        blocked = Blocked(Kind.CANNOT_DROP, obj=b, support=o)
         st = posed(sym, geo)
         ans = self.oracle.grasp(st.without_bodies(b, riders=True), o, f, None)
         if not ans.ok or ans.solution is None:
@@ -517,7 +518,7 @@ class ToolMixin:
                 s, g2 = self.manipulate(i, Step("drop", (o, near, f), 0.0), sym, sym_after, g1,
                                         answer=ReachAnswer(True, None, spot))
             except StepFailure as e:
-                if e.blocked[:1] == ("timeout",):
+                if e.kind is Kind.TIMEOUT:
                     raise
                 why = e.reason
                 continue

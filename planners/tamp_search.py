@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
+from planners.blocked import FACT_KINDS, MOVE_KINDS, Blocked, Kind
 from planners.motion_plan import SCHEMA_VERSION as REFINED_VERSION
 from planners.motion_plan import RefinedPlan, RefinementFailure
 from tamp.errors import TampError
@@ -301,14 +302,6 @@ def _support(facts: frozenset, obj: str) -> str | None:
     return next((f[2] for f in facts if f[0] in (ON, IN) and f[1] == obj), None)
 
 
-# Failures that say a geometric fact of the grounded action does not hold (IK found no
-# solution); after GLOBAL_BAN_AFTER states the grounding is dropped everywhere. Motion
-# failures (no path, a colliding approach) depend on where everything is: blocked per state.
-FACT_FAILURES = ("cannot_grasp", "cannot_place", "cannot_press", "cannot_reach", "cannot_drop")
-# A move that finds no base pose / no path is blocked wherever its move_context holds.
-MOVE_FAILURES = ("no_base_pose", "no_path")
-
-
 @dataclass
 class _Blocker:
     """The blocked groundings collected from refinement failures."""
@@ -322,23 +315,23 @@ class _Blocker:
     strikes: dict = field(default_factory=dict)
     _view: BlockedModel | None = None
 
-    def block(self, op, facts: frozenset, why: tuple[str, ...], out_of_reach=None) -> str:
+    def block(self, op, facts: frozenset, why: Blocked, out_of_reach=None) -> str:
         """Block `op` for the failure `why` (RefinementFailure.blocked); says where it is blocked.
         `out_of_reach` (a callable, asked only for a failure that would be blocked state by state):
         whether no state can make this grounding refine (`_never_from_floor`)."""
-        kind = why[0] if why else ""
+        kind = why.kind
         key = (op.name, op.args)
-        if kind == "unrefinable" and len(why) == 2 and why[1] == op.name:
+        if kind is Kind.UNREFINABLE and why.action == op.name and why.obj is None:
             self.schemas.add(op.name)
             return f"everywhere (every {op.name} action)"
-        if kind == "unrefinable":
+        if kind is Kind.UNREFINABLE:
             self.banned.add(key)
             return "everywhere"
         from planners.refine_common import family
-        if family(op.name) == "move" and kind == "no_path" and len(why) > 3 and why[2] == "sealed":
+        if family(op.name) == "move" and kind is Kind.NO_PATH and why.sealed:
             # the open doors alone seal the goal off (the refiner found a path with them shut): the
             # other doors do not matter, and from beside those doors the drive may hold
-            doors = tuple(why[3:])
+            doors = why.doors
             self.sealed.add((op.name, op.args, hold_context(facts), doors))
             where = f"wherever the robot holds and stands on the same and stands away from the open {', '.join(doors)}"
             if not outside_doors(facts, doors):
@@ -347,10 +340,10 @@ class _Blocker:
                 self.pairs.add((op.name, op.args, facts))
                 where += ", and in that state"
             return where
-        if family(op.name) == "move" and kind in MOVE_FAILURES:
+        if family(op.name) == "move" and kind in MOVE_KINDS:
             self.contexts.add((op.name, op.args, move_context(facts)))
             return "wherever the robot holds and stands on the same and the same doors are open"
-        if family(op.name) == "pick" and kind == "cannot_grasp" and _support(facts, op.args[0]) not in FLOOR_LEVELS:
+        if family(op.name) == "pick" and kind is Kind.CANNOT_GRASP and _support(facts, op.args[0]) not in FLOOR_LEVELS:
             # a grasp's IK depends on the neighbours on the same support: never banned everywhere
             self.grasps.add((op.name, op.args, grasp_context(facts, op.args[0])))
             return "wherever the same objects rest on its support"
@@ -359,8 +352,8 @@ class _Blocker:
         # (its goal posture collides, no approach) is too, once seen in several states; a move's
         # failure depends on what the robot carries, so moves stay blocked state by state
         # (a grasp from the floor, where everything else rests too, is banned after three states)
-        limit = (GLOBAL_BAN_AFTER + (kind == "cannot_grasp")) if kind in FACT_FAILURES else (
-            MOTION_BAN_AFTER if family(op.name) not in ("move", "level", "door") and kind != "invalid_plan" else 0)
+        limit = (GLOBAL_BAN_AFTER + (kind is Kind.CANNOT_GRASP)) if kind in FACT_KINDS else (
+            MOTION_BAN_AFTER if family(op.name) not in ("move", "level", "door") and kind is not Kind.INVALID_PLAN else 0)
         if limit:
             self.strikes[key] = self.strikes.get(key, 0) + 1
             if self.strikes[key] >= limit:
@@ -387,7 +380,7 @@ class _Blocker:
 def _failed_index(f: RefinementFailure, n_steps: int) -> int:
     """The step a failure is about; validation failures name it in their text ('step 3 ...'); a
     motion that cannot start because the robot stands in collision blames the step that left it so."""
-    if f.blocked[:1] == ("invalid_plan",):
+    if f.blocked is not None and f.blocked.kind is Kind.INVALID_PLAN:
         m = re.search(r"step (\d+) ", f.reason)
         if m:
             return max(0, min(n_steps - 1, int(m.group(1)) - 1))
@@ -682,16 +675,16 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
                                 f"validating a refined plan of {len(plan.steps)} steps")
             stats.validations_failed += 1
             ref = RefinementFailure(len(plan.steps) - 1, plan.steps[-1], "validation failed: "
-                                    + "; ".join(rep.failures[:3]), ("invalid_plan",), ())
+                                    + "; ".join(rep.failures[:3]), Blocked(Kind.INVALID_PLAN), ())
         stats.refinements_failed += 1
-        if ref.blocked[:1] == ("timeout",):
+        if ref.blocked.kind is Kind.TIMEOUT:
             return stop(f"time limit ({time_limit:g} s) reached while refining "
                             f"step {ref.step_index + 1} {ref.step}")
         i = _failed_index(ref, len(ops))
         facts = state.facts
         for op in ops[:i]:
             facts = base.successor(facts, op)
-        where = blocker.block(ops[i], facts, tuple(ref.blocked),
+        where = blocker.block(ops[i], facts, ref.blocked,
                               out_of_reach=functools.partial(_never_from_floor, base, state, ops, i, ref))
         stats.blocked_in_state = len(blocker.pairs)
         stats.blocked_everywhere = len(blocker.banned) + len(blocker.schemas)
@@ -729,7 +722,7 @@ def _never_from_floor(base, state, ops, i: int, ref) -> bool:
     pushed thing alone is in the way (the trolley), pick_up_cleared picks it once push_aside has
     moved that thing (g_grasp_clear)."""
     op = ops[i]
-    if op.name not in FLOOR_PICKS or tuple(ref.blocked[:1]) != ("cannot_grasp",):
+    if op.name not in FLOOR_PICKS or ref.blocked.kind is not Kind.CANNOT_GRASP:
         return False
     obj, level = op.args[0], op.args[1]
     # every move of an object ends in a fact about it (held, on / in / near something)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from planners.blocked import Blocked, Kind
 from planners.search_stats import effective_branching_factor
 from planners.task_search import (
     DEFAULT_AGENDA,
@@ -304,7 +305,7 @@ def test_a_move_an_open_door_seals_off_is_blocked_on_that_door_away_from_it():
     away = frozenset(f for f in st.facts if f[0] != "robot_at" and f[:2] != ("on", "milk")) \
         | {("robot_at", "cupboard"), ("holding", "milk"), ("open", "fridge")}
     blocker = _Blocker()
-    where = blocker.block(move, away, ("no_path", "fridge", "sealed", "fridge"))
+    where = blocker.block(move, away, Blocked(Kind.NO_PATH, obj="fridge", doors=("fridge",)))
     assert "fridge" in where
     view = blocker.view(base)
 
@@ -320,6 +321,6 @@ def test_a_move_an_open_door_seals_off_is_blocked_on_that_door_away_from_it():
     assert not blocked(away - {("holding", "milk")})          # another width to drive with
     # sealed off though the facts say beside the door (it stepped out of the swing to the far
     # side): that state is blocked too, or the search proposes the same plan again
-    blocker.block(move, beside, ("no_path", "fridge", "sealed", "fridge"))
+    blocker.block(move, beside, Blocked(Kind.NO_PATH, obj="fridge", doors=("fridge",)))
     view = blocker.view(base)
     assert blocked(beside) and not blocked(beside | {("open", "cupboard")})

@@ -9,6 +9,7 @@ import pytest
 pytest.importorskip("pydrake")
 
 from drake_scenes.reach import DrakeOracle
+from planners.blocked import Blocked, Kind
 from planners.tamp_search import _Blocker, grasp_context, plan_tamp
 from planners.validate import symbolic_states, validate_plan
 from tamp.actions import ActionModel
@@ -88,7 +89,7 @@ def test_a_failed_grasp_is_blocked_where_the_same_objects_rest_on_its_support(ho
     pick = m.find("pick_from", ("bottle_blue", "table_big", "floor"))
     assert pick in m.applicable(s1)
     b = _Blocker()
-    where = b.block(pick, s1, ("cannot_grasp", "bottle_blue", "floor"))
+    where = b.block(pick, s1, Blocked(Kind.CANNOT_GRASP, obj="bottle_blue", level="floor"))
     assert "same objects rest on its support" in where
     view = b.view(m)
     assert pick not in view.applicable(s1)
@@ -104,12 +105,12 @@ def test_a_failed_grasp_is_blocked_where_the_same_objects_rest_on_its_support(ho
     assert grasp_context(s2, "bottle_blue") != grasp_context(s1, "bottle_blue")
     assert pick in b.view(m).applicable(s2)
     # failures in other contexts never ban the grasp everywhere
-    b.block(pick, s2, ("cannot_grasp", "bottle_blue", "floor"))
+    b.block(pick, s2, Blocked(Kind.CANNOT_GRASP, obj="bottle_blue", level="floor"))
     assert (pick.name, pick.args) not in b.banned and pick not in b.view(m).applicable(s2)
     # on the floor everything else rests too: a failed grasp there is blocked state by state
     s3 = m.replay(state, [("move_to_object", ("cube_red", "floor"))]).facts
     up = m.find("pick_up", ("cube_red", "floor"))
-    assert b.block(up, s3, ("cannot_grasp", "cube_red", "floor")) == "in that state"
+    assert b.block(up, s3, Blocked(Kind.CANNOT_GRASP, obj="cube_red", level="floor")) == "in that state"
 
 
 @pytest.mark.slow
@@ -143,7 +144,7 @@ def test_a_floor_pick_no_base_reaches_is_banned_at_its_first_failure(tmp_path):
 
     def failed(obj: str) -> RefinementFailure:
         return RefinementFailure(0, Step("pick_up", (obj, "floor"), 2.0), f"IK found no grasp for {obj}",
-                                 ["cannot_grasp", obj, "floor"])
+                                 Blocked(Kind.CANNOT_GRASP, obj=obj, level="floor"))
 
     ladder, stool = ops[("pick_up", ("ladder", "floor"))], ops[("pick_up", ("stool", "floor"))]
     walled = state.replace(poses={"ladder": Pose(6.0, 10.7, 0.0, 0.0)})   # past the wall at y 10.0-10.1
@@ -153,5 +154,5 @@ def test_a_floor_pick_no_base_reaches_is_banned_at_its_first_failure(tmp_path):
     pushed = next(o for o in base.operators if o.args[:1] == ("ladder",) and any(
         f[0] == ON and f[1] == "ladder" for f in o.add))
     assert not _never_from_floor(base, walled, [pushed, ladder], 1, failed("ladder"))
-    motion = RefinementFailure(0, Step("pick_up", ("ladder", "floor"), 2.0), "no arm path", ["no_arm_path"])
+    motion = RefinementFailure(0, Step("pick_up", ("ladder", "floor"), 2.0), "no arm path", Blocked(Kind.NO_ARM_PATH))
     assert not _never_from_floor(base, state, [ladder], 0, motion)

@@ -17,6 +17,7 @@ from drake_scenes.collision import FastChecker, fast_world, validation_checker
 from drake_scenes.reach import DrakeOracle
 from drake_scenes.relations import relations
 from drake_scenes.world import build_world, is_parked, parked_poses, pose_to_transform, start_q9
+from planners.blocked import Kind
 from planners.refine import Refiner, family, initial_geo
 from planners.refine_common import StepFailure
 from planners.refine_print import PRINT_REACH
@@ -148,11 +149,11 @@ def test_print_holds_for_its_duration_and_puts_the_object_on_the_printer():
     far = _on_upper(sc, pp.x - 1.0, pp.y + 0.5 * sc.catalogue[PRINTER].size[1] + PRINT_REACH + 0.5, 0.0)
     with pytest.raises(StepFailure) as e:
         ref.refine_step(0, [step], [st, after_sym], far)
-    assert e.value.blocked[0] == "not_at"
+    assert e.value.blocked.kind is Kind.NOT_AT
     # already printed: no second print
     with pytest.raises(StepFailure) as e:
         ref.refine_step(0, [step], [st, after_sym], after)
-    assert e.value.blocked[0] == "not_absent"
+    assert e.value.blocked.kind is Kind.NOT_ABSENT
 
 
 @pytest.mark.slow

@@ -14,6 +14,7 @@ pytest.importorskip("pydrake")
 
 from drake_scenes import grasps as gr
 from drake_scenes.reach import DrakeOracle
+from planners.blocked import Blocked, Kind
 from planners.motion_plan import RefinedPlan
 from planners.refine import family, refine_plan, symbolic_states
 from planners.task_search import search
@@ -110,7 +111,7 @@ def test_a_base_goal_outside_the_room_is_a_refinement_failure_not_a_crash():
     ref = Refiner(scene, DrakeOracle(scene), 0, time.perf_counter() + 10.0, False, None)
     with pytest.raises(StepFailure) as e:   # behind the west wall, where IK once put the base for a drop by the cupboard
         ref.drive(initial_geo(scene), (-0.757, 5.458, 0.72), "cupboard")
-    assert e.value.blocked == ("no_base_pose", "cupboard") and "outside the room" in e.value.reason
+    assert e.value.blocked == Blocked(Kind.NO_BASE_POSE, obj="cupboard") and "outside the room" in e.value.reason
 
 
 @pytest.mark.slow

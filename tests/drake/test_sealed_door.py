@@ -7,6 +7,7 @@ import pytest
 
 pytest.importorskip("pydrake")
 
+from planners.blocked import Blocked, Kind
 from planners.motion_plan import RefinedPlan, RefinementFailure
 from planners.refine import RefinementCache, refine_plan
 from tamp.plan import Plan, Step
@@ -29,7 +30,7 @@ def test_the_drive_back_names_the_open_fridge_door_that_seals_it_off():
     r = refine_plan(scene, plan, seed=0, time_limit=240, cache=RefinementCache(), simplify=False, validate=False)
     assert isinstance(r, RefinementFailure), "the robot drove into the sealed front of the fridge"
     assert r.step_index == 4
-    assert tuple(r.blocked) == ("no_path", "fridge", "sealed", "fridge"), r.reason
+    assert r.blocked.kind is Kind.NO_PATH and r.blocked.obj == "fridge" and r.blocked.doors == ("fridge",), r.reason
 
 
 # the plan the search proposes once that drive is blocked: the milk set down by the fridge, the
