@@ -1,11 +1,11 @@
 """Motion refinement of a symbolic plan: every step becomes OMPL motions checked against Drake.
 
-The Refiner is assembled from one mixin per family of actions: refine_move (drive to the
-next manipulation), refine_manip (pick, place, press, operate, push), refine_level (doors,
-climbing, lifts, ramps) over refine_base (the motions they share); refine_common holds the
-families, constants and the step failure, refine_worlds the collision worlds.
-
-One refiner per action family, dispatched by schema name (`FAMILIES`):
+Each step is refined by the skill of its schema (planners.skills: one module per action
+family, one registry from schema name to skill). The skills run over the motions the Refiner
+shares: refine_base (arm, drive, straight, hold), refine_move (drives to the next
+manipulation), refine_manip (pick, place, press, operate, push), refine_pull, refine_tools
+(boards, fasteners, fuel, the ramp, things set aside), refine_level (doors, climbing, lifts,
+ramps), refine_print; refine_common holds the constants, refine_worlds the collision worlds.
 
 - move: base SE(2) path (arm tucked when the hand is empty, else the carry posture
   it has) to the base pose of the next manipulation at that place (look-ahead to
@@ -30,7 +30,8 @@ One refiner per action family, dispatched by schema name (`FAMILIES`):
 
 After each step the GeoState is updated. Refinements are cached by (step, the
 geometric state before it, the look-ahead it depended on, seed). Failures are
-`RefinementFailure`s naming the step, the reason and the fact to block.
+`RefinementFailure`s naming the step, the reason and the fact to block (a typed
+planners.blocked.Blocked).
 """
 
 from __future__ import annotations
@@ -43,14 +44,15 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine_base import RefinerBase
-from planners.refine_common import PLACES, RefinementCache, family
-from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS, LevelMixin
+from planners.refine_common import RefinementCache
+from planners.refine_level import LevelMixin
 from planners.refine_manip import ManipMixin
 from planners.refine_move import MoveMixin
 from planners.refine_print import PrintMixin
 from planners.refine_pull import PullMixin
-from planners.refine_tools import TOOL_ACTIONS, ToolMixin
+from planners.refine_tools import ToolMixin
 from planners.refine_worlds import initial_geo
+from planners.skills import StepInput, family, skill_for, skill_of
 from planners.validate import symbolic_states, validate_plan
 from tamp.goals import Goal
 from tamp.plan import Plan, Step
@@ -61,48 +63,27 @@ __all__ = ["Refiner", "RefinementCache", "StepFailure", "family", "initial_geo",
 
 
 class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, LevelMixin, RefinerBase):
-    """Refines the steps of one plan in one scene: one method per action family."""
+    """Refines the steps of one plan in one scene: each step by its schema's skill
+    (planners.skills), over the motions the mixins share."""
 
-    # ---- dispatch ------------------------------------------------------------------
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
-        step = steps[i]
-        fam = family(step.action)
-        if step.action in TOOL_ACTIONS:
-            return self.tool_step(i, steps, syms, geo)
-        if fam == "push" and self.scene.catalogue[step.args[0]].has("ramp"):
-            return self.push_ramp(step, syms[i], syms[i + 1], geo)
-        if step.action in PLACES and self.scene.catalogue[step.args[0]].has("heavy"):
-            return self.heavy_place(i, step, syms[i], syms[i + 1], geo)
-        if step.action in RAMP_ACTIONS:
-            return self.ramp_step(step, syms[i], syms[i + 1], geo)
-        if step.action in LIFT_ACTIONS:
-            return self.lift_step(step, syms[i], syms[i + 1], geo)
-        if fam == "move":
-            return self.move(i, steps, syms, geo)
-        if fam in ("pick", "place", "press", "operate"):
-            return self.manipulate(i, step, syms[i], syms[i + 1], geo)
-        if fam == "door":
-            return self.door(step, syms[i + 1], geo)
-        if fam == "push":
-            return self.push(i, step, syms[i], syms[i + 1], geo)
-        if fam == "level":
-            return self.level(step, syms[i], syms[i + 1], geo)
-        if fam == "print":
-            return self.print_step(step, syms[i], syms[i + 1], geo)
-        raise StepFailure(f"no motion refiner for action {step.action} yet", Blocked(Kind.UNREFINABLE, action=step.action))
+        """The motions of step i from geometric state `geo`, and the state after them."""
+        return skill_of(steps[i]).refine(self, StepInput(i, steps, syms, geo))
 
 
 # ------------------------------------------------------------------------------- entry point
 
 
 def _lookahead(steps: Sequence[Step], i: int) -> tuple:
-    """The following steps a refinement of step i may depend on (up to the next manipulation)."""
+    """The following steps a refinement of step i may depend on (a move: up to the next
+    manipulation, over the steps its look-ahead passes, doors and climbing up)."""
     if family(steps[i].action) != "move":
         return ()
     out = []
     for s in steps[i + 1:]:
         out.append((s.action, s.args))
-        if family(s.action) not in ("door",) and s.action != "climb_up":
+        sk = skill_for(s.action)
+        if sk is None or not sk.transparent:
             break
     return tuple(out)
 

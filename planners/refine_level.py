@@ -23,9 +23,6 @@ RAMP_LANES = (0.0, 0.35, -0.35, 0.65, -0.65)   # m: lateral offsets tried for th
 RAMP_EDGE = 0.05      # m: the base's side stays this far inside the ramp's side
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
-LIFT_ACTIONS = {"board_lift", "board_raised_lift", "leave_lift", "leave_raised_lift", "lift_up", "lift_down",
-                "move_to_lift_gate"}
-RAMP_ACTIONS = {"drive_up", "drive_down", "drive_up_holding", "drive_down_holding", "move_to_ramp_top"}
 from tamp.plan import Step
 from tamp.state import State
 

@@ -19,18 +19,14 @@ from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.motion import PlanStats, plan_whole_body
 from planners.refine_common import (
     APPROACH,
-    FUELS,
     LIFT,
     LIFT_CONTACT,
     OPERATE_SECONDS,
     PARK,
-    PLACES,
-    WALL_PLACES,
-    family,
     posed,
-    works_with_tip,
 )
 from planners.refine_worlds import pose_of
+from planners.skills import skill_of
 from planners.validate import RELEASE_TOL
 from tamp.plan import Step
 from tamp.footprint import Footprint
@@ -65,62 +61,18 @@ class ManipMixin:
 
     # ---- oracle ---------------------------------------------------------------------
     def solution(self, step: Step, sym: State, geo: GeoState) -> ReachAnswer:
-        """The oracle's concrete answer (IK solution) for a manipulation step in state `sym`."""
+        """The oracle's concrete answer (IK solution) for a manipulation step in state `sym` (the
+        step's skill says which question it asks and what its failure blocks)."""
         t0 = time.perf_counter()
-        st = posed(sym, geo)
-        a, name = step.args, step.action
-        level = sym.robot_on()
-        fam = family(name)
-        if fam == "pick":
-            ans = self.oracle.grasp(st, a[0], level, None)
-            why = (f"IK found no grasp for {a[0]} from level {level}", Blocked(Kind.CANNOT_GRASP, obj=a[0], level=level))
-        elif name in PLACES:
-            rel, support = PLACES[name], (a[1])
-            ans = self.oracle.place(st, a[0], rel, support, level)
-            why = (f"IK found no place pose for {a[0]} {rel} {support} from level {level}",
-                   Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=rel, support=support, level=level))
-        elif name in WALL_PLACES:
-            ans = self.oracle.place(st, a[0], ON, a[1], level)
-            why = (f"IK cannot put {a[0]} on {a[1]} from level {level}", Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=ON, support=a[1], level=level))
-        elif name in FUELS:
-            ans = self.oracle.press(st, a[0], level, None)
-            why = (f"IK cannot reach {a[0]} to fuel it from level {level}", Blocked(Kind.CANNOT_PRESS, obj=a[0], level=level))
-        elif name == "drop":
-            ans = self._drop_answer(st, a[0], a[1], level)
-            why = (f"no free spot by {a[1]} to put {a[0]} down", Blocked(Kind.CANNOT_DROP, obj=a[0], support=a[1]))
-        elif fam == "press":
-            tool = a[2] if len(a) > 2 else None
-            ans = self.oracle.press(st, a[0], level, tool)
-            why = (f"IK cannot reach {a[0]} from level {level}" + (f" with {tool}" if tool else ""),
-                   Blocked(Kind.CANNOT_PRESS, obj=a[0], level=level, tool=tool or "hand"))
-        elif fam == "operate":
-            obj, tool = a[0], (a[1] if name not in ("weld", "paint", "pull_with") else a[3])
-            ans = self.oracle.grasp(st, obj, level, tool)
-            why = (f"IK cannot reach {obj} with {tool} from level {level}", Blocked(Kind.CANNOT_REACH, obj=obj, level=level, tool=tool))
-        else:
-            raise StepFailure(f"no manipulation refiner for {name}", Blocked(Kind.UNREFINABLE, action=name))
-        self._account("oracle_s", t0)
-        if not ans.ok or ans.solution is None:
-            raise StepFailure(*why)
-        return ans
+        try:
+            return skill_of(step).answer(self, posed(sym, geo), step, sym.robot_on())
+        finally:
+            self._account("oracle_s", t0)
 
     @staticmethod
-    def _blocked(step: Step, sym: State) -> tuple[str, ...]:
+    def _blocked(step: Step, sym: State) -> Blocked:
         """The fact a manipulation's IK failure blocks (as `solution` names it)."""
-        a, name, level = step.args, step.action, sym.robot_on()
-        fam = family(name)
-        if fam == "pick":
-            return Blocked(Kind.CANNOT_GRASP, obj=a[0], level=level)
-        if name in PLACES:
-            return Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=PLACES[name], support=a[1], level=level)
-        if name in WALL_PLACES:
-            return Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=ON, support=a[1], level=level)
-        if name == "drop":
-            return Blocked(Kind.CANNOT_DROP, obj=a[0], support=a[1])
-        if fam == "press" or name in FUELS:
-            return Blocked(Kind.CANNOT_PRESS, obj=a[0], level=level, tool=a[2] if len(a) > 2 and fam == "press" else "hand")
-        tool = a[1] if name not in ("weld", "paint", "pull_with") else a[3]
-        return Blocked(Kind.CANNOT_REACH, obj=a[0], level=level, tool=tool)
+        return skill_of(step).blocked(step, sym.robot_on())
 
     def _held_in_tool(self, g: Grasp) -> np.ndarray:
         """The held object's pose in the tool frame (4x4)."""
@@ -478,12 +430,14 @@ class ManipMixin:
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
         cat, obj = self.scene.catalogue, step.args[0]
+        sk = skill_of(step)
+        picks = sk.family == "pick"
         st = posed(sym, geo)
         pose = st.poses[obj]
-        if family(step.action) == "pick":
+        if picks:
             # the pinches of a slab (a board by a wall) only where no centred grasp is found
             sets = gr.grasp_target_sets(cat[obj], pose)
-        elif len(step.args) < 3:
+        elif sk.args(step).tool is None:
             sets = [gr.press_targets(cat[obj], pose, gr.room_centre(cat))]
         else:
             return None
@@ -493,7 +447,7 @@ class ManipMixin:
                   for gid in world.geometry_ids[n]]
         found = None
         # a pick's fingers must come onto the object from outside it, as the oracle's grasp does
-        approach = APPROACH if family(step.action) == "pick" else 0.0
+        approach = APPROACH if picks else 0.0
         keep = [gid for n in lvl.ignore if n in world.geometry_ids for gid in world.geometry_ids[n]]
         for targets in sets:
             rng = np.random.default_rng(self.seed + 1)
@@ -501,7 +455,7 @@ class ManipMixin:
             for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20,
                                             (0.45, 0.55, 0.65, 0.75, 0.85), exclude, rng, approach, keep):
                 if self._fits(geo, sol, ()) and not (
-                        family(step.action) == "pick" and self._pick_clips_arm(geo, obj, sym, sol)):
+                        picks and self._pick_clips_arm(geo, obj, sym, sol)):
                     found = sol
                     break
             if found is not None:
@@ -511,16 +465,17 @@ class ManipMixin:
 
     def _held_place_answer(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()) -> ReachAnswer | None:
         """A place on / in a support at a free spot that IK reaches as the object is held, or None."""
-        name, a = step.action, step.args
-        if name not in PLACES or name == "drop" or geo.grasp is None or self.scene.catalogue[a[1]].has("wall"):
+        sk = skill_of(step)
+        a = sk.args(step)
+        if sk.relation is None or geo.grasp is None or self.scene.catalogue[a.support].has("wall"):
             return None
         st = posed(sym, geo)
         drop = 0.0
-        for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], None)):
+        for k, spot in enumerate(self._free_place_spots(st, geo, a.target, sk.relation, a.support, None)):
             if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
                 break
-            if name == "place_in_bin":
-                drop = self._bin_drop(a[0], a[1], spot)
+            if sk.bin_drop:
+                drop = self._bin_drop(a.target, a.support, spot)
             sol = self._place_ik(sym, geo, spot, exclude, drop)
             if sol is not None:
                 return ReachAnswer(True, sol, spot)
@@ -581,7 +536,7 @@ class ManipMixin:
             out += sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others), key=nearest)
         return out
 
-    def _drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
+    def drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
         """The first floor spot beside `near` that IK reaches (see `_drop_answers`)."""
         return next(self._drop_answers(st, obj, near, level), ReachAnswer(False))
 
@@ -639,18 +594,19 @@ class ManipMixin:
             hit = self._solutions.get(key)
             if hit is not None:
                 return hit
-        fam, name, a = family(step.action), step.action, step.args
-        tip = works_with_tip(fam, name, a, geo.grasp is not None)
+        sk = skill_of(step)
+        fam, a = sk.family, sk.args(step)
+        tip = sk.works_with_tip(geo.grasp is not None)
         if tip:
             # a held tool works with its far end (the mop's head on the spill, a stick picked up
             # crosswise on the switch), as it is really held
-            if name == "pull_with":
-                sol = self._tip_ik(sym, geo, a[0], "pull", self.pull_lands(step, sym, geo))
+            if sk.pulls:
+                sol = self._tip_ik(sym, geo, a.target, "pull", self.pull_lands(step, sym, geo))
             else:
-                sol = self._tip_ik(sym, geo, a[0], "press" if fam == "press" else "over")
+                sol = self._tip_ik(sym, geo, a.target, "press" if fam == "press" else "over")
             if sol is None:
                 tool = geo.grasp.name
-                raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a[0]} from level {sym.robot_on()}",
+                raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a.target} from level {sym.robot_on()}",
                                   self._blocked(step, sym))
             ans = ReachAnswer(True, sol)
         elif answer is not None:
@@ -665,40 +621,41 @@ class ManipMixin:
                 if ans is None:
                     raise
         sol = ans.solution
-        if name in WALL_PLACES and geo.grasp is not None:
+        if sk.wall and geo.grasp is not None:
             # the oracle presses the fingertips to the wall: lay the object itself flat on it
             X = self._tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
             sol = None
-            for point in self._wall_points(a[1], X.translation()):
-                sol = self._wall_place_ik(sym, geo, a[1], point, exclude)
+            for point in self._wall_points(a.support, X.translation()):
+                sol = self._wall_place_ik(sym, geo, a.support, point, exclude)
                 if sol is not None or time.perf_counter() > self.deadline:
                     break
             if sol is None:
-                raise StepFailure(f"IK cannot lay {a[0]} flat on {a[1]} as it is held",
-                                  Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=ON, support=a[1], level=sym.robot_on()))
+                raise StepFailure(f"IK cannot lay {a.target} flat on {a.support} as it is held",
+                                  Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON, support=a.support,
+                                          level=sym.robot_on()))
         elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
             st = posed(sym, geo)
-            drop = self._bin_drop(a[0], a[1], ans.place_pose) if name == "place_in_bin" else 0.0
+            drop = self._bin_drop(a.target, a.support, ans.place_pose) if sk.bin_drop else 0.0
             sol = None
-            if name in PLACES and not self._spot_taken(st, geo, a[0], ans.place_pose, a[1]):
+            on_support = sk.relation is not None
+            if not on_support or not self._spot_taken(st, geo, a.target, ans.place_pose, a.support):
                 sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
-            elif name not in PLACES:
-                sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
-            if sol is None and name in PLACES and name != "drop" and not self.scene.catalogue[a[1]].has("wall"):
+            if sol is None and on_support and not self.scene.catalogue[a.support].has("wall"):
                 # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
                 # the object is really held: other free spots on / in the support, nearest first
-                for k, spot in enumerate(self._free_place_spots(st, geo, a[0], PLACES[name], a[1], ans.place_pose)):
+                for k, spot in enumerate(self._free_place_spots(st, geo, a.target, sk.relation, a.support,
+                                                                ans.place_pose)):
                     if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
                         break
                     sol = self._place_ik(sym, geo, spot, exclude, drop)
                     if sol is not None:
                         ans = ReachAnswer(True, ans.solution, spot)
                         break
-            if sol is None and name == "drop":
+            if sol is None and sk.floor_spot:
                 # the floor has other spots: try a few more as the object is really held
                 st = posed(sym, geo)
-                for k, alt in enumerate(self._drop_answers(st, a[0], a[1], sym.robot_on())):
+                for k, alt in enumerate(self._drop_answers(st, a.target, a.support, sym.robot_on())):
                     if k == 0:
                         continue   # the spot just tried
                     if k > MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
@@ -708,15 +665,16 @@ class ManipMixin:
                         ans = alt
                         break
             if sol is None:
-                raise StepFailure(f"IK cannot set {a[0]} down at its spot as it is held",
-                            Blocked(Kind.CANNOT_PLACE, obj=a[0], relation=PLACES.get(name, ON), support=a[1], level=sym.robot_on()))
-        clips = fam == "pick" and not tip and self._pick_clips_arm(geo, a[0], sym, sol)
+                raise StepFailure(f"IK cannot set {a.target} down at its spot as it is held",
+                                  Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=sk.relation or ON,
+                                          support=a.support, level=sym.robot_on()))
+        clips = fam == "pick" and not tip and self._pick_clips_arm(geo, a.target, sym, sol)
         if fam in ("pick", "press") and not tip and (exclude or clips or not self._fits(geo, sol, ())):
             # the oracle's base is fine on the real geometry but not on the planner's inflated
             # copy, or its approach / retreat failed (exclude): another base
             sol = self._refit(step, sym, geo, exclude) or (None if exclude or clips else sol)
             if sol is None:
-                raise StepFailure(f"IK found no other grasp base for {a[0]} from level {sym.robot_on()}",
+                raise StepFailure(f"IK found no other grasp base for {a.target} from level {sym.robot_on()}",
                                   self._blocked(step, sym))
         out = (ans, sol)
         if key is not None:
@@ -734,15 +692,16 @@ class ManipMixin:
                 return self._manipulate_at(step, sym, geo, ans, sol)
             except StepFailure as f:
                 retry = f.kind in RETRY_KINDS
-                if (not retry or attempt == MAX_BASE_RETRIES or family(step.action) not in ("pick", "place")
+                if (not retry or attempt == MAX_BASE_RETRIES or skill_of(step).family not in ("pick", "place")
                         or answer is not None or time.perf_counter() > self.deadline):
                     raise
                 exclude.append(tuple(sol.base))
         raise AssertionError("unreachable")
 
     def _manipulate_at(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, sol) -> tuple[list, GeoState]:
-        fam, name, a = family(step.action), step.action, step.args
-        tip = works_with_tip(fam, name, a, geo.grasp is not None)
+        sk = skill_of(step)
+        fam, a = sk.family, sk.args(step)
+        tip = sk.works_with_tip(geo.grasp is not None)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         Blocked(Kind.LEVEL_MISMATCH, level=sym.robot_on()))
@@ -757,12 +716,12 @@ class ManipMixin:
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, q_sol[:3])
         if fits:
-            s, geo = self.drive(geo, q_sol[:3], step.args[0])
+            s, geo = self.drive(geo, q_sol[:3], a.target)
         else:
             # the planner's inflated world rejects the base the real geometry admits: dock on the real one
-            docked = self.dock_real(geo, q_sol[:3], step.args[0])
+            docked = self.dock_real(geo, q_sol[:3], a.target)
             if docked is None:
-                raise StepFailure(f"the base pose IK found for {name}({', '.join(a)}) collides as the robot drives "
+                raise StepFailure(f"the base pose IK found for {step.action}({', '.join(step.args)}) collides as the robot drives "
                                   "there (arm in its travel posture)", self._blocked(step, sym))
             s, geo = docked
             q_sol[:3] = geo.base
@@ -770,7 +729,7 @@ class ManipMixin:
         # a drive may end a turn away from the target's yaw (an unwrapped path); the approach and
         # the back-off poses keep the base still, not spinning it a full turn with the arm out
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-        obj = a[0]
+        obj = a.target
         touch: tuple[str, ...] = (obj,)
         held = geo.grasp
         if held is not None and fam in ("press", "operate"):
@@ -783,15 +742,15 @@ class ManipMixin:
             _, axis = gr.held_tip(self.scene.catalogue[held.name].size, self._held_in_tool(held))
             back = -APPROACH * (X.rotation().matrix() @ axis)
         up = np.array([0.0, 0.0, LIFT])
-        if name in WALL_PLACES:
+        if sk.wall:
             # onto the wall and off it again along its normal
-            back = APPROACH * self.wall_normal(a[1])
-            up = LIFT * self.wall_normal(a[1])
+            back = APPROACH * self.wall_normal(a.support)
+            up = LIFT * self.wall_normal(a.support)
         st_ik = posed(sym, geo)
         held_names = held.names if held else ()
         # a shorter back-off when the full one finds no IK
         offs = [frac * (up if fam == "place" or (tip and fam != "press") else back) for frac in (1.0, 0.5, 0.25)]
-        if tip and name == "pull_with":
+        if tip and sk.pulls:
             # at the top of its reach (a high top) the arm cannot lower the stick's tip onto the
             # object: it slides the tip onto it along the stick
             offs = offs[:1] + [self.pull_back(geo, q_sol, obj)]
@@ -820,17 +779,17 @@ class ManipMixin:
             if g is None:
                 raise StepFailure(f"{step} needs {obj} in the hand", Blocked(Kind.NOT_HOLDING, obj=obj))
             X_WO = self._gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
-            if name == "stick":
+            if sk.wall:
                 # glued flat on the wall where the hand lets go: its geometry rests tilted there
-                geo = geo.released(*self._stuck_rest(g, X_WO, a[1]))
+                geo = geo.released(*self._stuck_rest(g, X_WO, a.support))
             else:
-                geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=name in FUELS))
+                geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=False))
             back_q = self._retreat_pose(sym, st_ik, geo, q_sol, (back, up), g.names)
             if back_q is None:
                 raise StepFailure(f"IK found no retreat pose after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
             s, geo = self.straight(geo, back_q, "retreat", None, g.names)
             segs += s
-        elif name == "pull_with" and tip:
+        elif sk.pulls and tip:
             # the stick's tip drags the object off its support: it now rests on the floor below
             s, geo = self.pull(step, sym, st_ik, geo, q_sol, touch)
             segs += s

@@ -12,7 +12,8 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion import PlanStats
 from planners.paths import EdgeChecker
-from planners.refine_common import family, works_with_tip, posed
+from planners.refine_common import posed
+from planners.skills import skill_of
 from tamp.plan import Step
 from tamp.state import State
 
@@ -109,16 +110,16 @@ class MoveMixin:
         target = sol = None
         doors = []
         for j in range(i + 1, len(steps)):
-            fam = family(steps[j].action)
-            if fam in ("pick", "place", "press", "operate", "push"):
-                nxt = Step("pick_up", (steps[j].args[0], steps[j].args[2]), 0.0) if fam == "push" else steps[j]
+            sk = skill_of(steps[j])
+            if sk.family in ("pick", "place", "press", "operate", "push"):
+                # a push starts as a pick of what it pushes, from the floor it stands on
+                nxt = Step("pick_up", (steps[j].args[0], steps[j].args[2]), 0.0) if sk.family == "push" else steps[j]
                 sol = self._lookahead_solution(nxt, syms[j], geo, doors)
                 target = None if sol is None else np.array(sol.base)
                 break
-            if fam == "door":
-                doors.append(steps[j].args[0])
-                continue
-            if steps[j].action == "climb_up":
+            if sk.family == "door":
+                doors.append(sk.args(steps[j]).target)
+            if sk.transparent:
                 continue
             break
         if target is None:
@@ -208,7 +209,7 @@ class MoveMixin:
             return None
         if sol is None or abs(sol.level_z - geo.level_z) > 1e-6:
             return None
-        tip = works_with_tip(family(step.action), step.action, step.args, geo.grasp is not None)
+        tip = skill_of(step).works_with_tip(geo.grasp is not None)
         # the robot must fit there with the doors as they are now and as they will be (a held
         # tool's tip solution is checked with its own posture by _solve_tip)
         if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):

@@ -25,21 +25,20 @@ from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
-from planners.refine_common import RAMP_PLACES, posed
+from planners.refine_common import posed
+from planners.skills import skill_of
 from tamp.plan import Step
 from tamp.footprint import Footprint
 from tamp.ramps import ASIDE_MARGIN, RAMP_BEHIND, RAMP_GAP, aside_spots, ramp_spots, ramp_zone
 from tamp.state import ON, Pose, State
 
-__all__ = ["ToolMixin", "RAMP_GAP", "TOOL_ACTIONS"]   # RAMP_GAP lives in tamp.ramps; the tests read it here
+__all__ = ["ToolMixin", "RAMP_GAP"]   # RAMP_GAP lives in tamp.ramps; the tests read it here
 
 # m: a board set against a wall stops this short of its face: the gripper's fingers are fixed
 # 0.13 m apart, so the one on the wall side stays between them (its outer face lies 0.085 m
 # from the grip's middle); the smallest gap IK finds clear of the wall wins
 WALL_GAPS = (0.07, 0.085, 0.1)
 STANDOFFS = (0.35, 0.5, 0.7)   # m: how far behind a wall place's base the arm is raised
-TOOL_ACTIONS = {"hold_against", "insert_nail", "insert_screw", "drive", "drill", "fuel", "fuel_wood",
-                "move_aside", "push_aside"} | RAMP_PLACES
 RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from its low end
 # a ramp placed against the upper level drives to at most this many of its free spots, none within
 # RAMP_RETRY_GAP of one whose drive failed (a side has ~30 spots; a path that fails to one fails to
@@ -60,31 +59,10 @@ def _face_normal(yaw: float, towards: Sequence[float], at: Sequence[float]) -> n
 class ToolMixin:
     """hold_against, insert_*, drive and drill steps (mixed into the Refiner)."""
 
-    def tool_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
-        step = steps[i]
-        name = step.action
-        if name == "hold_against":
-            return self._place_by_approach(step, syms[i], geo, self._wall_spots(step, syms[i], geo),
-                                           Blocked(Kind.CANNOT_PLACE, obj=step.args[0], relation="on", support=step.args[1], level=syms[i].robot_on()))
-        if name.startswith("insert_"):
-            return self._place_at_spots(i, step, syms[i], syms[i + 1], geo, self._insert_spots(step, geo),
-                                        Blocked(Kind.CANNOT_INSERT, obj=step.args[0], support=step.args[1]))
-        if name in RAMP_PLACES:
-            return self.place_ramp(step, syms[i], geo)
-        if name == "move_aside":
-            return self.move_aside(i, step, syms[i], syms[i + 1], geo)
-        if name == "push_aside":
-            return self.push_aside(i, step, syms[i], syms[i + 1], geo)
-        if name in ("fuel", "fuel_wood"):
-            return self.fuel(step, syms[i], geo)
-        if name in ("drive", "drill"):
-            return self._tool_at(i, step, syms[i], syms[i + 1], geo)
-        raise StepFailure(f"no tool refiner for {name}", Blocked(Kind.UNREFINABLE, action=name))
-
     def heavy_place(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """A heavy object (a crate) put on / in its support: the plain place first; where the travel
         posture cannot reach the place base with the crate held out, the arm is raised into the
-        release posture at a stand-off and the base drives straight in (`_place_by_approach`)."""
+        release posture at a stand-off and the base drives straight in (`place_by_approach`)."""
         try:
             return self.manipulate(i, step, sym, sym_after, geo)
         except StepFailure as f:
@@ -98,7 +76,7 @@ class ToolMixin:
         if ans.place_pose is None:
             raise first
         try:
-            return self._place_by_approach(step, sym, geo, [ans.place_pose] + self._free_spots(step, sym, geo),
+            return self.place_by_approach(step, sym, geo, [ans.place_pose] + self._free_spots(step, sym, geo),
                                            first.blocked)
         except StepFailure as f:
             if f.kind is Kind.TIMEOUT:
@@ -110,22 +88,21 @@ class ToolMixin:
     def _free_spots(self, step: Step, sym: State, geo: GeoState, count: int = 6) -> list[Pose]:
         """Seeded free spots for the held object on its support, nearest the robot first."""
         from drake_scenes import grasps as gr
-        from planners.refine_common import PLACES
         from tamp.scenes import support_surface
         obj, support = step.args[0], step.args[1]
         cat = self.scene.catalogue
         st = posed(sym, geo)
         states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
                   for n in st.poses}
-        rel = "in" if PLACES[step.action] == "in" else "on"
+        rel = "in" if skill_of(step).relation == "in" else "on"
         surf = support_surface(cat, st.poses, states, support, rel, None)
         others = [st.footprint(n) for n in st.supported_by(support) if n != obj and n in geo.poses]
         spots = gr.free_spots(cat[obj], surf.rect, surf.z, others, np.random.default_rng(self.seed), count=count)
         return sorted(spots, key=lambda p: float(np.hypot(p.x - geo.base[0], p.y - geo.base[1])))
 
     # ---- places at chosen spots ----------------------------------------------------
-    def _place_at_spots(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
-                        spots: Sequence[Pose], blocked: tuple) -> tuple[list, GeoState]:
+    def place_at_spots(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
+                        spots: Sequence[Pose], blocked: Blocked) -> tuple[list, GeoState]:
         """A place of the held object at the first spot whose whole motion refines."""
         if geo.grasp is None or geo.grasp.name != step.args[0]:
             raise StepFailure(f"{step} needs {step.args[0]} in the hand", Blocked(Kind.NOT_HOLDING, obj=step.args[0]))
@@ -139,8 +116,8 @@ class ToolMixin:
                 why = f.reason
         raise StepFailure(f"{step}: no spot refines ({why})", blocked)
 
-    def _place_by_approach(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose],
-                           blocked: tuple) -> tuple[list, GeoState]:
+    def place_by_approach(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose],
+                           blocked: Blocked) -> tuple[list, GeoState]:
         """Put a wide held object (a board) at a spot by a wall: IK for the release pose, the arm
         raised into that posture at a stand-off behind its base, the base straight in, release,
         straight back out. (The travel posture cannot reach a wall base with a 1 m board held out.)"""
@@ -215,7 +192,7 @@ class ToolMixin:
         s, geo = self.travel_arm(geo, sym)
         return segs + s, geo
 
-    def _wall_spots(self, step: Step, sym: State, geo: GeoState) -> list[Pose]:
+    def wall_spots(self, step: Step, sym: State, geo: GeoState) -> list[Pose]:
         """Poses of the held board upright on the floor level, flat against the wall's room face."""
         obj, wall = step.args[0], step.args[1]
         cat = self.scene.catalogue
@@ -245,7 +222,7 @@ class ToolMixin:
                 out.append(Pose(float(c[0]), float(c[1]), float(z), yaw))
         return out
 
-    def _insert_spots(self, step: Step, geo: GeoState) -> list[Pose]:
+    def insert_spots(self, step: Step, geo: GeoState) -> list[Pose]:
         """Upright poses of the held fastener standing in the board's top edge (its hole there,
         along the board's length): object poses carry only a yaw, and a fastener against the
         board's face would put the palm into the board."""
@@ -268,10 +245,10 @@ class ToolMixin:
         return out
 
     # ---- a held tool at work ------------------------------------------------------
-    def _tool_at(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+    def tool_at(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState, target: str,
+                tool: str) -> tuple[list, GeoState]:
         """drive(x, b, w, t): the hammer / brick / screwdriver's far end at the fastener's head, held;
-        drill(b, w, t): the drill's far end at the board, held."""
-        target, tool = (step.args[0], step.args[3]) if step.action == "drive" else (step.args[0], step.args[2])
+        drill(b, w, t): the drill's far end at the board, held (`target`, `tool`: x or b, and t)."""
         if geo.grasp is None or geo.grasp.name != tool:
             raise StepFailure(f"{step} needs {tool} in the hand", Blocked(Kind.NOT_HOLDING, obj=tool))
         if target not in geo.poses:
@@ -384,7 +361,7 @@ class ToolMixin:
             spots.append(Pose(yp.x + r * math.cos(a), yp.y + r * math.sin(a), first.z, rp.yaw))
         return self.carry_ramp(step, sym, geo, spots, blocked, y)
 
-    def carry_ramp(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose], blocked: tuple,
+    def carry_ramp(self, step: Step, sym: State, geo: GeoState, spots: Sequence[Pose], blocked: Blocked,
                    toward: str, drives: int | None = None) -> tuple[list, GeoState]:
         """Take the ramp by its slope from behind its low end, lift it just clear of the floor, carry it
         with the base to the first spot that refines and set it down there (driving to at most
@@ -504,7 +481,7 @@ class ToolMixin:
                                f"the stand for grasping {o}", blocked)
 
     def _set_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState, zone: Sequence[Footprint],
-                   away: Pose, near: str, what: str, blocked: tuple[str, ...]) -> tuple[list, GeoState]:
+                   away: Pose, near: str, what: str, blocked: Blocked) -> tuple[list, GeoState]:
         """Take `step`'s first argument (standing on floor `step.args[2]`) as a push takes it and set it
         down at the first floor spot around it (`_aside_spots`) where it comes to rest off `zone`."""
         o, f = step.args[0], step.args[2]

@@ -327,7 +327,7 @@ class _Blocker:
         if kind is Kind.UNREFINABLE:
             self.banned.add(key)
             return "everywhere"
-        from planners.refine_common import family
+        from planners.skills import family
         if family(op.name) == "move" and kind is Kind.NO_PATH and why.sealed:
             # the open doors alone seal the goal off (the refiner found a path with them shut): the
             # other doors do not matter, and from beside those doors the drive may hold

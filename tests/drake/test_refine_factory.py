@@ -17,8 +17,8 @@ pytest.importorskip("pydrake")
 from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
 from planners.refine import Refiner, family, initial_geo, refine_plan, symbolic_states
-from planners.refine_level import LIFT_ACTIONS, RAMP_ACTIONS
-from planners.refine_tools import RAMP_GAP, TOOL_ACTIONS
+from planners.refine_tools import RAMP_GAP
+from planners.skills import skill_for
 from planners.task_search import search
 from planners.validate import validate_plan
 from tamp.actions import ActionModel
@@ -56,10 +56,9 @@ def factory1():
 
 
 def test_every_factory_action_reaches_a_refiner():
-    handled = TOOL_ACTIONS | RAMP_ACTIONS | LIFT_ACTIONS
     for name in FACTORY_ACTIONS:
         assert name in BY_NAME, name
-        assert name in handled or family(name) != "unsupported", name
+        assert skill_for(name) is not None and family(name) != "unsupported", name
     # the tool-at-work and insert steps share the manipulation motions' families
     assert family("drive") == family("drill") == "operate"
     assert family("insert_nail") == family("insert_screw") == "place"
