@@ -1,7 +1,8 @@
 """OMPL motion planners for the mobile manipulator over a validity callable on q (9-vector).
 
-q = [x, y, yaw, j1..j6]; the caller's `is_valid(q) -> bool` decides collisions (the
-Drake fast checker later, 2-D test worlds now). No pydrake here.
+q = [x, y, yaw, j1..j6]; the caller's `is_valid(q) -> bool` decides collisions (the refiner
+passes Drake's fast checker, the tests and bench/motion.py the 2-D worlds of planners.worlds2d),
+so no pydrake is imported here.
 
 Determinism: every query reseeds OMPL's seed generator (`ou.RNG.setSeed(seed)`) and
 then builds fresh SimpleSetup / planner / sampler objects, whose RNGs draw their seeds

@@ -28,7 +28,7 @@ from planners.blocked import FACT_KINDS, MOVE_KINDS, Blocked, Kind
 from planners.motion_plan import SCHEMA_VERSION as REFINED_VERSION
 from planners.motion_plan import RefinedPlan, RefinementFailure
 from tamp.errors import TampError
-from tamp.geometry_oracle import FLOOR_LEVELS
+from tamp.geometry_oracle import FLOOR_LEVELS, ORACLE_QUESTIONS, GeometricOracle
 from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.scenes import Scene
@@ -146,7 +146,8 @@ class OutOfTime(Exception):
 
 class TimedOracle:
     """Wraps a GeometricOracle, adding up the seconds its answers take (the IK time in search);
-    past `deadline` (perf_counter seconds) every question raises OutOfTime."""
+    past `deadline` (perf_counter seconds) every question raises OutOfTime. It answers exactly
+    the protocol's questions (tamp.geometry_oracle.ORACLE_QUESTIONS), each by the inner oracle."""
 
     def __init__(self, inner, deadline: float = math.inf):
         self.inner = inner
@@ -154,36 +155,27 @@ class TimedOracle:
         self.seconds = 0.0
         self.calls = 0
 
-    def _timed(self, fn, *args):
+    def _timed(self, fn, *args, **kwargs):
         t0 = time.perf_counter()
         if t0 > self.deadline:
             raise OutOfTime()
         try:
-            return fn(*args)
+            return fn(*args, **kwargs)
         finally:
             self.seconds += time.perf_counter() - t0
             self.calls += 1
 
-    def can_grasp(self, state, obj, level, tool):
-        return self._timed(self.inner.can_grasp, state, obj, level, tool)
 
-    def can_place(self, state, obj, relation, support, level):
-        return self._timed(self.inner.can_place, state, obj, relation, support, level)
+def _timed_question(name: str):
+    def ask(self, *args, **kwargs):
+        return self._timed(getattr(self.inner, name), *args, **kwargs)
+    ask.__name__ = ask.__qualname__ = name
+    ask.__doc__ = getattr(GeometricOracle, name).__doc__
+    return ask
 
-    def can_press(self, state, switch, level, tool):
-        return self._timed(self.inner.can_press, state, switch, level, tool)
 
-    def fits(self, obj, relation, support):
-        return self._timed(self.inner.fits, obj, relation, support)
-
-    def can_hold(self, obj):
-        return self._timed(self.inner.can_hold, obj)
-
-    def door_to(self, state, place):
-        return self._timed(self.inner.door_to, state, place)
-
-    def can_set_ramp(self, state, ramp, upper, aside=None):
-        return self._timed(self.inner.can_set_ramp, state, ramp, upper, aside)
+for _q in ORACLE_QUESTIONS:
+    setattr(TimedOracle, _q, _timed_question(_q))
 
 
 # ------------------------------------------------------------------------------- blocking

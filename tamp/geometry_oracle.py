@@ -1,10 +1,12 @@
 """The geometric-fact interface the symbolic layer asks, and a metric stand-in for it.
 
-`GeometricOracle` is what the action model asks (DESIGN.md, "Geometry decides");
-drake_scenes implements it with inverse kinematics and collision checks.
-`MetricFactTable` is a STAND-IN used only until the Drake implementation replaces
-it as the default: it answers from the scene's metric data (heights, footprints,
-an arm reach band). The symbolic actions never look at a number themselves.
+`GeometricOracle` is what the action model asks (the symbolic layer defines the interface,
+a higher layer answers it); drake_scenes implements it with inverse kinematics and collision
+checks. The facts asked through it are declared in tamp.actions.facts.
+`MetricFactTable` is a metric stand-in (an ActionModel given no oracle: the symbolic
+tests, `--fast-facts`, the guided planner's stand-in): it answers from the metric data
+(heights, footprints, an arm reach band). The symbolic actions never look at a number
+themselves.
 
 Levels the robot can stand on: "floor", "upper_floor", "lift", or the name of a
 climbable object (stool, chair, ladder) it has climbed. Tools: None (empty hand)
@@ -53,6 +55,11 @@ class GeometricOracle(Protocol):
         """Whether `ramp` fits on the floor at one of its spots against `upper` (tamp.ramps), clear of
         everything where the state has it, with room for the robot behind its low end; with `aside`,
         at a spot free once `aside` is gone, `aside` having floor room off it (tamp.ramps.aside_spots)."""
+
+
+# The questions of the protocol, by name: wrappers (the search's TimedOracle) forward exactly these.
+ORACLE_QUESTIONS: tuple[str, ...] = tuple(n for n, v in vars(GeometricOracle).items()
+                                          if not n.startswith("_") and callable(v))
 
 
 @dataclass(frozen=True)

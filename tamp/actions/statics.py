@@ -37,6 +37,7 @@ from __future__ import annotations
 import dataclasses
 from collections import defaultdict
 
+from tamp.actions.facts import FACTS, GEOMETRIC  # noqa: F401  (GEOMETRIC: re-exported)
 from tamp.actions.library import HAND
 from tamp.geometry_oracle import FLOOR_LEVELS, GeometricOracle, placement_pose, printed_pose
 from tamp.state import ABSENT, IN, ON, OPEN, Pose, State
@@ -46,10 +47,6 @@ MAX_SINGLE_CLEARS = 3
 # m: a thing farther than this from a floor object's footprint leaves the grasp bases nearer the
 # object free (the robot's base is 0.99 x 0.67 m), so it is never all that stands in the way
 BLOCK_GAP = 1.2
-
-GEOMETRIC = frozenset({"g_reach_on", "g_reach_in", "g_reach_c", "g_reach_c2", "g_place_on", "g_place_in",
-                       "g_place_c", "g_press", "g_stick", "g_ramp", "g_ramp_clear", "g_grasp_clear"})
-
 
 class StaticFacts:
     """Static facts of a scene; enumerable ones as sets, geometric ones computed on demand."""
@@ -63,6 +60,10 @@ class StaticFacts:
         self._carried: dict[str, list[str]] = {}
         self._home = {o: state.support_of(o) for o in state.objects}
         self._build()
+
+    def home(self, obj: str) -> tuple[str, str] | None:
+        """Where the scene put `obj`: (relation, support), or None."""
+        return self._home.get(obj)
 
     # -- enumerable facts ------------------------------------------------------------
     def _add(self, pred: str, *args: str) -> None:
@@ -176,7 +177,7 @@ class StaticFacts:
         if pred in GEOMETRIC:
             v = self.geo.get(atom)
             if v is None:
-                v = self.geo[atom] = self._geometric(atom)
+                v = self.geo[atom] = FACTS[pred](self, atom[1:])
             return v
         return atom[1:] in self.table.get(pred, ())
 
@@ -204,7 +205,7 @@ class StaticFacts:
             return self.state.poses[obj]
         return placement_pose(st, obj, rel, support)
 
-    def _exists(self, st: State, obj: str) -> State:
+    def exists(self, st: State, obj: str) -> State:
         """`st` with `obj` in the world: a printable absent object printed first (on the printer),
         since a question about it (grasp it there, place it held) is one about it once printed."""
         if not st.holds(ABSENT, obj):
@@ -216,14 +217,14 @@ class StaticFacts:
         printer = next(n for n in st.objects if self.cat[n].has("printer"))
         return st.replace(add=[(ON, obj, printer)], poses={obj: pose})
 
-    def _put(self, st: State, obj: str, rel: str, support: str) -> State:
-        st = self._exists(st, obj)
+    def put(self, st: State, obj: str, rel: str, support: str) -> State:
+        st = self.exists(st, obj)
         old = st.support_of(obj)
         remove = [(old[0], obj, old[1])] if old else []
         tmp = st.replace(add=[(rel, obj, support)], remove=remove)
         return tmp.replace(poses={obj: self._spot(tmp, obj, rel, support)})
 
-    def _opened(self, st: State, container: str) -> State:
+    def opened(self, st: State, container: str) -> State:
         # Reaching inside a lidded container is only ever asked with its door open
         # (the actions require it), so the geometry must see the door open too.
         if self.cat[container].has("openable") and not st.holds(OPEN, container):
@@ -251,18 +252,18 @@ class StaticFacts:
         poses = {n: p for n, p in st.poses.items() if n not in gone}
         return dataclasses.replace(st, facts=facts, poses=poses, objects=tuple(o for o in st.objects if o not in gone))
 
-    def _heavy(self, obj: str) -> bool:
+    def heavy(self, obj: str) -> bool:
         return (obj,) in self.table.get("heavy", set())
 
-    def _bare0(self, obj: str) -> bool:
+    def bare_in_scene(self, obj: str) -> bool:
         """Whether nothing rests on / in `obj` in the scene's state. The states facts are asked in
         are that state with some things put elsewhere, none of them onto `obj` (what a fact puts
         goes onto its support), so then nothing rests on `obj` there either, and `cleared` (a scan
         of the state's facts per level of stacking) can be skipped: eager grounding asks it for
         every grasp and place fact of a heavy object."""
-        return not self._carried0(obj)
+        return not self.carried_in_scene(obj)
 
-    def _carried0(self, obj: str) -> list[str]:
+    def carried_in_scene(self, obj: str) -> list[str]:
         """What moves with `obj` in the scene's state (memoised: it never changes)."""
         v = self._carried.get(obj)
         if v is None:
@@ -276,8 +277,10 @@ class StaticFacts:
         on_top = st.carried_with(obj)
         return self.without(st, on_top) if on_top else st
 
-    def _grasp(self, h: State, obj: str, support: str, lvl: str, tool: str | None) -> bool:
-        if tool is None and self._heavy(obj) and not self._bare0(obj):
+    def reaches(self, h: State, obj: str, support: str, lvl: str, tool: str | None) -> bool:
+        """Whether the hand (or `tool`) reaches `obj` on `support` in `h` from `lvl`, perhaps only with
+        the movable neighbours taken away (a grasp fact is optimistic about them)."""
+        if tool is None and self.heavy(obj) and not self.bare_in_scene(obj):
             h = self.cleared(h, obj)
         if self.oracle.can_grasp(h, obj, lvl, tool):
             return True
@@ -285,14 +288,14 @@ class StaticFacts:
         near = self.neighbours(h, obj, support, (lvl, tool))
         return bool(near) and self.oracle.can_grasp(self.without(h, near), obj, lvl, tool)
 
-    def _place(self, atom: tuple[str, ...], h: State, obj: str, rel: str, support: str, lvl: str) -> bool:
+    def places(self, atom: tuple[str, ...], h: State, obj: str, rel: str, support: str, lvl: str) -> bool:
         """Whether the held `obj` can be set on / in `support` from `lvl`, perhaps only once some
         movable things already there are taken away (then recorded in `clear_first[atom]`)."""
-        if self._heavy(obj) and not self.cat[support].fixed and not self._bare0(support):
+        if self.heavy(obj) and not self.cat[support].fixed and not self.bare_in_scene(support):
             h = self.cleared(h, support)     # only onto a bare carrier (place_heavy_on_carrier)
         if self.oracle.can_place(h, obj, rel, support, lvl):
             return True
-        riders = () if self._bare0(obj) else h.carried_with(obj)
+        riders = () if self.bare_in_scene(obj) else h.carried_with(obj)
         near = [n for n in self.neighbours(h, obj, support, (lvl,)) if n not in riders]
         # with every movable neighbour gone first: a place out of reach anyway costs one question
         # (and no grasp questions about the neighbours)
@@ -330,79 +333,3 @@ class StaticFacts:
                           if (n,) in self.table.get("light", set()) and rel == ON else [])
         levels = sorted(self.standing_levels(), key=lambda lv: lv != first)
         return any(self.holds((pred, n, sup, lv, t)) for t in tools for lv in levels)
-
-    def _geometric(self, atom: tuple[str, ...]) -> bool:
-        p, a = atom[0], atom[1:]
-        st, orc = self.state, self.oracle
-        tool = lambda t: None if t == HAND else t  # noqa: E731
-        if p in ("g_reach_on", "g_reach_in"):
-            obj, s, lvl, t = a
-            h = self._put(st, obj, ON if p == "g_reach_on" else IN, s)
-            if p == "g_reach_in":
-                h = self._opened(h, s)
-            return self._grasp(h, obj, s, lvl, tool(t))
-        if p == "g_reach_c":
-            obj, c, s, lvl, t = a
-            rel = IN if self.cat[c].has("container") else ON
-            h = self._opened(self._put(self._put(st, c, ON, s), obj, rel, c), c)
-            return self._grasp(h, obj, c, lvl, tool(t))
-        if p == "g_reach_c2":
-            obj, c, b, f = a
-            h = self._put(self._put(self._put(st, b, ON, f), c, ON, b), obj, ON, c)
-            if self._heavy(obj) and obj not in (f, b, c) and not self._bare0(obj):
-                # what rests on obj in h: what rested on it in the scene, less b and c (put
-                # elsewhere, with what they carry); found from the scene's state, not by scanning h
-                moved = {b, c, *self._carried0(b), *self._carried0(c)}
-                h = self.without(h, [n for n in self._carried0(obj) if n not in moved])
-            return orc.can_grasp(h, obj, f, None)
-        if p in ("g_place_on", "g_place_in"):
-            obj, s, lvl = a
-            rel = ON if p == "g_place_on" else IN
-            h = self._exists(st, obj)
-            h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
-            if rel == IN:
-                h = self._opened(h, s)
-            return self._place(atom, h, obj, rel, s, lvl)
-        if p == "g_place_c":
-            obj, c, s, lvl = a
-            if obj == c:
-                return False
-            rel = IN if self.cat[c].has("container") else ON
-            h = self._exists(self._put(st, c, ON, s), obj)
-            h = h.replace(remove=[f for f in h.facts if f[0] in (ON, IN) and f[1] == obj])
-            return self._place(atom, self._opened(h, c), obj, rel, c, lvl)
-        if p == "g_press":
-            x, lvl, t = a
-            return orc.can_press(st, x, lvl, tool(t))
-        if p == "g_stick":
-            obj, w, lvl = a
-            return orc.can_place(self._exists(st, obj), obj, ON, w, lvl)
-        if p == "g_ramp":
-            r, u = a
-            return orc.can_set_ramp(st, r, u)
-        if p == "g_ramp_clear":
-            return self._ramp_clear(*a)
-        if p == "g_grasp_clear":
-            return self._grasp_clear(*a)
-        raise KeyError(p)
-
-    def _grasp_clear(self, obj: str, level: str, b: str) -> bool:
-        """Whether `obj`, where the scene put it on floor level `level`, has no grasp from there as
-        the scene stands but one once `b` (with what it carries) is gone."""
-        if (b, obj) not in self.table.get("may_block", ()) or self._home.get(obj) != (ON, level):
-            return False
-        st, orc = self.state, self.oracle
-        if orc.can_grasp(st, obj, level, None):
-            return False
-        return orc.can_grasp(self.without(st, [b] + self._carried0(b)), obj, level, None)
-
-    def _ramp_clear(self, ramp: str, upper: str, b: str) -> bool:
-        """Whether every spot for `ramp` against `upper` is taken as the scene stands, but one is free
-        once `b` (on a floor level, with what it carries) is gone, `b` having floor room off it."""
-        home = self._home.get(b)
-        takeable = (b,) in self.table.get("holdable", set()) or (b,) in self.table.get("pushable", set())
-        if b == ramp or not takeable or home is None or home[1] not in FLOOR_LEVELS \
-                or self.holds(("g_ramp", ramp, upper)):
-            return False
-        # asked with `b` in place: the oracle also needs the floor room where move_aside sets it down
-        return self.oracle.can_set_ramp(self.state, ramp, upper, aside=b)

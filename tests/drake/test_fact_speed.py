@@ -111,9 +111,9 @@ def test_a_scene_pose_follows_its_moved_support():
     st = initial_state(sc)
     sf = StaticFacts(st, MetricFactTable(sc.catalogue))
     assert st.holds(IN, "nail", "toolbox")
-    home = sf._put(sf._put(st, "toolbox", ON, "long_shelf"), "nail", IN, "toolbox")
+    home = sf.put(sf.put(st, "toolbox", ON, "long_shelf"), "nail", IN, "toolbox")
     assert home.poses["nail"] == st.poses["nail"]   # the toolbox where the scene put it
-    moved = sf._put(sf._put(st, "toolbox", ON, "floor"), "nail", IN, "toolbox")
+    moved = sf.put(sf.put(st, "toolbox", ON, "floor"), "nail", IN, "toolbox")
     box = moved.poses["toolbox"]
     assert moved.footprint("toolbox").contains(moved.footprint("nail"))
     assert moved.poses["nail"].z < st.poses["nail"].z and moved.poses["nail"].z >= box.z
