@@ -90,12 +90,12 @@ def run_once(scene, state, goal, oracle, fast: bool, time_budget: float) -> Run:
 
 def replan_view(scene, state, goal, oracle, repeats: int = 3) -> tuple[float, float]:
     """(ms to rebuild the relaxed task after a ban, ms to exclude it from the existing task)."""
-    from planners.tamp_search import BlockedModel, _Blocker
+    from planners.blocking import BlockedModel, Blocker
 
     base = _model(scene, state, oracle)
     parts = compile_goal(goal, base.reachable, base.cat)
     rebuild = reuse = 0.0
-    blocker = _Blocker()
+    blocker = Blocker()
     task = relaxed_task(blocker.view(base)).with_goal(parts)
     victims = [task.ops[k] for k in sorted(task.relaxed_plan(state.facts)[2])][:repeats]
     for op in victims:
@@ -115,10 +115,10 @@ def replans(scene, state, goal, oracle, fast: bool, n: int, time_budget: float) 
     search again from the root (n searches). Old path: full sweep, no memo, the relaxed task
     rebuilt after each ban; new: fast sweep, memo, the ban excluded in the existing task.
     Returns (seconds, per search (reason, expansions), the plans' step lists)."""
-    from planners.tamp_search import BlockedModel, _Blocker
+    from planners.blocking import BlockedModel, Blocker
 
     base = _model(scene, state, oracle)
-    blocker = _Blocker()
+    blocker = Blocker()
     plans, runs, total = [], [], 0.0
     RelaxedTask.fast = RelaxedTask.memo = fast
     try:

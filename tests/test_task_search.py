@@ -197,7 +197,7 @@ def test_blocking_disables_in_the_existing_task_like_a_rebuild():
     """A view that bans more groundings reuses the previous view's relaxed task with them taken
     out: same h, same relaxed plan (as operators) and same relevant operators as a rebuilt task."""
     from planners.heuristics import compile_goal
-    from planners.tamp_search import BlockedModel, _Blocker
+    from planners.blocking import BlockedModel, Blocker
     from planners.task_search import relaxed_task, relevant_operators
     from tamp.actions import ActionModel
 
@@ -205,7 +205,7 @@ def test_blocking_disables_in_the_existing_task_like_a_rebuild():
     base = ActionModel(st)
     g = goal(st, "cubes_in_box")
     parts = compile_goal(g, base.reachable, base.cat)
-    blocker = _Blocker()
+    blocker = Blocker()
     first = blocker.view(base)
     t_first = relaxed_task(first)
     plan_ops = [t_first.ops[k] for k in sorted(t_first.with_goal(parts).relaxed_plan(st.facts)[2])]
@@ -295,7 +295,7 @@ def test_fast_sweep_and_memo_only_where_sums_are_exact():
 def test_a_move_an_open_door_seals_off_is_blocked_on_that_door_away_from_it():
     """The drive back to the fridge, sealed off by its open door (home/4), is blocked whichever other
     doors are open, and not once the fridge is shut or from beside it (the milk set down by it)."""
-    from planners.tamp_search import _Blocker
+    from planners.blocking import Blocker
     from tamp.actions import ActionModel
 
     st = initial_state(load_scene("home", 4))
@@ -304,7 +304,7 @@ def test_a_move_an_open_door_seals_off_is_blocked_on_that_door_away_from_it():
     # the milk fetched from the cupboard's top, the fridge opened before
     away = frozenset(f for f in st.facts if f[0] != "robot_at" and f[:2] != ("on", "milk")) \
         | {("robot_at", "cupboard"), ("holding", "milk"), ("open", "fridge")}
-    blocker = _Blocker()
+    blocker = Blocker()
     where = blocker.block(move, away, Blocked(Kind.NO_PATH, obj="fridge", doors=("fridge",)))
     assert "fridge" in where
     view = blocker.view(base)

@@ -10,7 +10,8 @@ pytest.importorskip("pydrake")
 
 from drake_scenes.reach import DrakeOracle
 from planners.blocked import Blocked, Kind
-from planners.tamp_search import _Blocker, grasp_context, plan_tamp
+from planners.blocking import Blocker, grasp_context
+from planners.tamp_search import plan_tamp
 from planners.validate import symbolic_states, validate_plan
 from tamp.actions import ActionModel
 from tamp.actions.statics import StaticFacts
@@ -88,7 +89,7 @@ def test_a_failed_grasp_is_blocked_where_the_same_objects_rest_on_its_support(ho
     s1 = m.replay(state, at_table).facts
     pick = m.find("pick_from", ("bottle_blue", "table_big", "floor"))
     assert pick in m.applicable(s1)
-    b = _Blocker()
+    b = Blocker()
     where = b.block(pick, s1, Blocked(Kind.CANNOT_GRASP, obj="bottle_blue", level="floor"))
     assert "same objects rest on its support" in where
     view = b.view(m)

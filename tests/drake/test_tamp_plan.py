@@ -209,14 +209,14 @@ def test_one_plan_command_with_the_symbolic_path():
 
 
 def test_a_failed_move_is_blocked_wherever_the_robot_carries_the_same():
-    from planners.tamp_search import _Blocker
+    from planners.blocking import Blocker
     scene = load_scene("home", 1)
     state = initial_state(scene)
     base = m = ActionModel(state)
     s1 = m.replay(state, [("move_to_object", ("stool", "floor")), ("pick_up", ("stool", "floor"))]).facts
     move = m.find("move_to", ("fridge", "floor"))
     assert move in m.applicable(s1)
-    b = _Blocker()
+    b = Blocker()
     where = b.block(move, s1, ("no_base_pose", "fridge"))
     assert "holds" in where
     view = b.view(base)
