@@ -54,7 +54,7 @@ def bench_scene(scene, n: int, seed: int) -> None:
         qs = configs(scene, n, tucked, rng)
         best = {"fast": 0.0, "sgcc": 0.0, "floor": 0.0}
         for _ in range(3):  # interleaved repeats, best of three (the machine is shared)
-            fc._memo.clear()
+            fc.forget_self_free()   # each repeat from a cold start, as a planning query begins
             best["fast"] = max(best["fast"], rate(fc.free, qs))
             best["sgcc"] = max(best["sgcc"], rate(vc.free, qs[: max(200, n // 5)]))
             best["floor"] = max(best["floor"], rate(floor, qs))
@@ -66,12 +66,12 @@ def bench_scene(scene, n: int, seed: int) -> None:
               f"  (free {free:.0%}, fast==sgcc on {agree:.1%})")
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("scenes", nargs="*", default=["home/1", "factory/1"])
     ap.add_argument("--n", type=int, default=3000, help="configurations per measurement")
     ap.add_argument("--seed", type=int, default=0)
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     builds = []
     for d in ("home", "factory"):
         for k in list_scenes(d):

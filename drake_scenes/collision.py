@@ -309,6 +309,11 @@ class FastChecker:
             self._self_ok.add(key)
         return ok
 
+    def forget_self_free(self) -> None:
+        """Forget the arm postures known free of self-collision (a benchmark's cold start)."""
+        self._self_ok.clear()
+        self._known_run = 0
+
     def reach_radius(self, q9: Sequence[float], level: float = 0.0) -> float:
         """The farthest any part of the robot (and what it carries) reaches from the base's centre
         in the plane at q9: how far a base turn of 1 rad can sweep a point. A shape whose extent

@@ -13,6 +13,8 @@ from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path
 from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, posed
+from tamp.plan import Step
+from tamp.state import State
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
@@ -23,16 +25,15 @@ RAMP_LANES = (0.0, 0.35, -0.35, 0.65, -0.65)   # m: lateral offsets tried for th
 RAMP_EDGE = 0.05      # m: the base's side stays this far inside the ramp's side
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
-from tamp.plan import Step
-from tamp.state import State
 
 
 class LevelMixin:
     """open / close and level changes (mixed into the Refiner)."""
 
-    def door(self, step: Step, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+    def door(self, step: Step, geo: GeoState, value: bool) -> tuple[list, GeoState]:
+        """open / close (`value`) the door of `step`'s first argument: the leaf swings with the robot
+        clear of it, after stepping out of its swing to a base clear of it both ways."""
         x = step.args[0]
-        value = step.action == "open"
         if (x, "open") not in geo.joints:
             raise StepFailure(f"{x} has no door to {step.action}", Blocked(Kind.UNREFINABLE, action=step.action, obj=x))
         new = geo.with_joint(x, "open", value)
@@ -62,8 +63,10 @@ class LevelMixin:
         c, s, hy = math.cos(p.yaw), math.sin(p.yaw), 0.5 * o.size[1]
         return lambda bx, by: -s * (bx - p.x) + c * (by - p.y) > -hy
 
-    def level(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
-        name = step.action
+    def climb(self, step: Step, sym: State, sym_after: State, geo: GeoState, down: bool) -> tuple[list, GeoState]:
+        """climb_up(c, x, f) / climb_down(c, f): the base height changes to the new level's, the
+        climbable `c` ignored under the robot; climbing up first drives to a base beside `c` that
+        fits at both heights, climbing down drives clear of `c` when the robot overlaps it."""
         new_level = sym_after.robot_on()
         lvl = self.oracle.level(posed(sym_after, geo), new_level)
         cat = self.scene.catalogue
@@ -71,16 +74,9 @@ class LevelMixin:
         ramp = [a for a in step.args if a in cat and cat[a].has("ramp")]
         ignored = tuple(dict.fromkeys(carrier + ramp))
         segs = []
-        if name.startswith("board"):
-            lift = step.args[0]
-            p = geo.poses.get(lift) or self.scene.poses[lift]
-            s, geo = self.drive(geo, (p.x, p.y, geo.base[2]), lift, ignored=ignored)
-            segs += s
-        if name.startswith("lift_"):
-            geo = geo.with_joint(step.args[0], "up", name == "lift_up")
-        stand = tuple(n for n in ignored if n == new_level or n in ramp) if not name.startswith("lift_") else ignored
+        stand = tuple(n for n in ignored if n == new_level or n in ramp)
         new = geo.with_level(new_level, lvl.z, stand)
-        if not self._valid(new, new.grasp, ignored)(new.q) and name.startswith("climb"):
+        if not self._valid(new, new.grasp, ignored)(new.q):
             # a climbable raises the robot at any spot beside it: where it stands, the chassis or
             # the carried tool would be inside the furniture's top at the new height, so it first
             # drives to a base nearby that fits at both heights
@@ -92,19 +88,17 @@ class LevelMixin:
         if not self._valid(new, new.grasp, ignored)(new.q):
             raise StepFailure(f"the robot does not fit at level {new_level} (z={lvl.z:.2f})", Blocked(Kind.CANNOT_STAND, level=new_level))
         dz = abs(lvl.z - geo.level_z)
-        seg = Segment("lift" if "lift" in name else "climb", Path(np.array([new.q, new.q])), dz / CLIMB_SPEED,
+        seg = Segment("climb", Path(np.array([new.q, new.q])), dz / CLIMB_SPEED,
                       new.level_z, new.grasp, tuple(sorted(set(ignored))), "", (0.0, dz / CLIMB_SPEED))
         segs.append(seg)
         geo = new
-        stuck = name == "climb_down" and not self._valid(geo, geo.grasp)(geo.q)
-        if name.startswith("leave") or stuck:
-            # off the lift / the climbable it stood on (the robot's base overlaps it): drive clear
-            clear = self._free_base(geo, step.args[0], () if stuck else ignored)
+        if down and not self._valid(geo, geo.grasp)(geo.q):
+            # off the climbable it stood on (the robot's base overlaps it): drive clear
+            clear = self._free_base(geo, step.args[0], ())
             s, geo = self.drive(geo, clear, step.args[0], ignored=ignored)
             segs += s
             geo = geo.with_level(new_level, lvl.z, ())
         return segs, geo
-
 
     def _climb_base(self, geo: GeoState, new: GeoState, ignored) -> np.ndarray | None:
         """A base near the robot's (within CLIMB_SHIFTS, nearest first) where it fits both at its
@@ -146,39 +140,43 @@ class LevelMixin:
         room = 0.5 * width - 0.5 * rm.BASE_FOOTPRINT[1] - RAMP_EDGE
         return [d for d in RAMP_LANES if abs(d) <= room + 1e-9]
 
-    def ramp_step(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+    def ramp_top(self, ramp: str, geo: GeoState) -> tuple[list, GeoState]:
+        """move_to_ramp_top: to the top of the placed ramp on the upper level, facing down it (the
+        first lane whose top the robot fits at: the drive down starts there)."""
+        if ramp not in geo.poses:
+            raise StepFailure(f"{ramp} has no resting pose", Blocked(Kind.NO_PATH, obj=ramp))
+        ends = [self.ramp_ends(ramp, geo, lane) for lane in self.ramp_lanes(ramp)]
+        tops = [np.r_[top[:2], foot[2] + math.pi] for foot, top, _ in ends]
+        fits = self._valid(geo, geo.grasp)
+        top = next((t for t in tops if fits(np.r_[t, geo.arm])), tops[0])
+        return self.drive(geo, tuple(top), ramp)
+
+    def ramp_drive(self, step: Step, sym: State, sym_after: State, geo: GeoState, up: bool) -> tuple[list, GeoState]:
         """drive_up / drive_down (holding or not): the base drives along the placed ramp between its foot
-        and the upper level, its height following the slope (the ramp ignored: the robot stands on it);
-        move_to_ramp_top: to the top of the ramp on the upper level, facing down it."""
+        and the upper level, its height following the slope (the ramp ignored: the robot stands on it)."""
         ramp = step.args[0]
         if ramp not in geo.poses:
             raise StepFailure(f"{ramp} has no resting pose", Blocked(Kind.NO_PATH, obj=ramp))
-        if step.action == "move_to_ramp_top":
-            # the first lane whose top the robot fits at, facing down (the drive down starts there)
-            ends = [self.ramp_ends(ramp, geo, lane) for lane in self.ramp_lanes(ramp)]
-            tops = [np.r_[top[:2], foot[2] + math.pi] for foot, top, _ in ends]
-            fits = self._valid(geo, geo.grasp)
-            top = next((t for t in tops if fits(np.r_[t, geo.arm])), tops[0])
-            return self.drive(geo, tuple(top), ramp)
         failure = None
         for lane in self.ramp_lanes(ramp):
             if failure is not None and time.perf_counter() > self.deadline:
                 break
             try:
-                return self._ramp_lane(step, sym, sym_after, geo, lane)
+                return self._ramp_lane(step, sym, sym_after, geo, lane, up)
             except StepFailure as f:
                 if f.kind is Kind.TIMEOUT:
                     raise
                 failure = failure or f   # the centre line's reason, if no lane works
         raise failure
 
-    def _ramp_lane(self, step: Step, sym: State, sym_after: State, geo: GeoState, lane: float) -> tuple[list, GeoState]:
-        """drive_up / drive_down along one lane of the ramp (see `ramp_step`)."""
+    def _ramp_lane(self, step: Step, sym: State, sym_after: State, geo: GeoState, lane: float,
+                   going_up: bool) -> tuple[list, GeoState]:
+        """drive_up / drive_down along one lane of the ramp (see `ramp_drive`)."""
         ramp = step.args[0]
         foot, top, l = self.ramp_ends(ramp, geo, lane)
         down_yaw = foot[2] + math.pi
         upper = step.args[2]
-        z_up = self.oracle.level(sym_after if step.action.startswith("drive_up") else sym, upper).z
+        z_up = self.oracle.level(sym_after if going_up else sym, upper).z
         r = self.scene.catalogue[ramp]
         rp = geo.poses[ramp]
         h = r.size[2]
@@ -190,7 +188,6 @@ class LevelMixin:
             s = float(np.dot(np.asarray(xy) - (rp.x, rp.y), u)) + half_base
             return float(min(z_up, max(0.0, h * (s + 0.5 * l) / l)) if s <= 0.5 * l else z_up)
 
-        going_up = step.action.startswith("drive_up")
         if going_up:
             start, end, yaw, new_level, new_z = foot, top, foot[2], upper, z_up
         else:
@@ -275,72 +272,86 @@ class LevelMixin:
         self.val.sync(geo, geo.grasp)
         return self.val.free(geo.q, geo.level_z)
 
-    def lift_step(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
-        """The lift: board (drive onto its platform, aligned with it), raise / lower (the base height
-        follows the platform, checked at several heights), leave (drive off: onto the upper level
-        beyond the gate side when raised, else to a free floor pose), and the gate on the upper level."""
-        name, lift = step.action, step.args[0]
-        upper = step.args[1] if name in ("move_to_lift_gate", "board_raised_lift", "leave_raised_lift") else None
+    def _lift_site(self, lift: str, upper: str | None, geo: GeoState):
+        """(centre, axis toward the upper level, gate pose xy, yaw facing the lift from the gate)."""
         c, ax, half = self.lift_frame(lift, upper, geo)
         half_base = 0.5 * rm.BASE_FOOTPRINT[0]
         gate_xy = c + (half + half_base + RAMP_CLEAR) * ax
-        toward = math.atan2(-ax[1], -ax[0])      # facing the lift from the gate
+        return c, ax, gate_xy, math.atan2(-ax[1], -ax[0])
+
+    def to_lift_gate(self, lift: str, upper: str, geo: GeoState) -> tuple[list, GeoState]:
+        """move_to_lift_gate: to the lift's gate on the upper level, facing the lift."""
+        _, _, gate_xy, toward = self._lift_site(lift, upper, geo)
+        return self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
+
+    def move_lift(self, lift: str, sym: State, geo: GeoState, up: bool) -> tuple[list, GeoState]:
+        """lift_up / lift_down: the platform moves with the robot on it (the base height follows,
+        checked at several heights), or on its own when called from beside it."""
         ign = (lift,)
-        if name == "move_to_lift_gate":
-            return self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
-        if name in ("lift_up", "lift_down"):
-            up = name == "lift_up"
-            if sym.robot_on() != lift:
-                # called from beside it: the platform moves on its own, clear of the robot
-                g = geo.with_joint(lift, "up", up)
-                segs = []
-                if not self.val_free(g) or not self._valid(g, g.grasp)(g.q):
-                    # step back to a pose clear of the platform both up and down first
-                    target = self._free_base(geo, lift, also=(g,))
-                    segs, geo = self.drive(geo, target, lift)
-                    g = geo.with_joint(lift, "up", up)
-                    if not self.val_free(g):
-                        raise StepFailure(f"the {lift} platform hits the robot as it moves", Blocked(Kind.DOOR_BLOCKED, obj=lift))
-                return segs + [self._hold(g, abs(self._lift_z(lift, True) - self._lift_z(lift, False)) / CLIMB_SPEED)], g
-            z = self._lift_z(lift, up)
-            segs, g = self._rise(geo, z, "lift", ign)
-            return segs, g.with_joint(lift, "up", up)
-        if name == "board_lift":
-            # aligned with the platform, the way nearer the current heading
-            yaws = [math.atan2(ax[1], ax[0]), math.atan2(-ax[1], -ax[0])]
-            yaws.sort(key=lambda y: -math.cos(y - geo.base[2]))
-            valid = self._valid(geo, geo.grasp, ign)
-            # what the robot carries must fit too (a crate held ahead faces away from the upper level)
-            yaw = next((y for y in yaws if valid(np.r_[c, y, geo.arm])), yaws[0])
-            segs, geo = self.drive(geo, (c[0], c[1], yaw), lift, ignored=ign)
-            g = self._stand(geo, lift, geo.level_z, ign)
-            s, g = self._rise(g, self._lift_z(lift, False), "climb", ign)
-            return segs + s, g
-        if name == "board_raised_lift":
-            z = self._lift_z(lift, True)
-            segs, geo = self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
-            g = self._stand(geo, geo.level, geo.level_z, ign)
-            s, g = self._rise(g, z, "climb", ign)
-            segs += s
-            s, g = self.straight(g, np.r_[c, toward, g.arm], "climb", g.grasp, ign)
-            return segs + s, self._stand(g, lift, z, ign)
-        if name == "leave_raised_lift":
-            z_up = self.oracle.level(sym_after, upper).z
-            yaw = math.atan2(ax[1], ax[0])
-            g = geo
+        if sym.robot_on() != lift:
+            # called from beside it: the platform moves on its own, clear of the robot
+            g = geo.with_joint(lift, "up", up)
             segs = []
-            if math.cos(yaw - g.base[2]) < 0.99 or np.linalg.norm(g.base[:2] - c) > 1e-6:
-                # turn on the platform to face the gate (checked: the lift is ignored under the robot)
-                s, g = self.straight(self._stand(g, lift, g.level_z, ign), np.r_[c, yaw, g.arm], "climb", g.grasp, ign)
-                segs += s
-            s, g = self.straight(g, np.r_[gate_xy, yaw, g.arm], "climb", g.grasp, ign)
+            if not self.val_free(g) or not self._valid(g, g.grasp)(g.q):
+                # step back to a pose clear of the platform both up and down first
+                target = self._free_base(geo, lift, also=(g,))
+                segs, geo = self.drive(geo, target, lift)
+                g = geo.with_joint(lift, "up", up)
+                if not self.val_free(g):
+                    raise StepFailure(f"the {lift} platform hits the robot as it moves", Blocked(Kind.DOOR_BLOCKED, obj=lift))
+            return segs + [self._hold(g, abs(self._lift_z(lift, True) - self._lift_z(lift, False)) / CLIMB_SPEED)], g
+        z = self._lift_z(lift, up)
+        segs, g = self._rise(geo, z, "lift", ign)
+        return segs, g.with_joint(lift, "up", up)
+
+    def board_lift(self, lift: str, geo: GeoState) -> tuple[list, GeoState]:
+        """board_lift: drive onto the lowered platform, aligned with it (the way nearer the heading)."""
+        ign = (lift,)
+        c, ax, _, _ = self._lift_site(lift, None, geo)
+        yaws = [math.atan2(ax[1], ax[0]), math.atan2(-ax[1], -ax[0])]
+        yaws.sort(key=lambda y: -math.cos(y - geo.base[2]))
+        valid = self._valid(geo, geo.grasp, ign)
+        # what the robot carries must fit too (a crate held ahead faces away from the upper level)
+        yaw = next((y for y in yaws if valid(np.r_[c, y, geo.arm])), yaws[0])
+        segs, geo = self.drive(geo, (c[0], c[1], yaw), lift, ignored=ign)
+        g = self._stand(geo, lift, geo.level_z, ign)
+        s, g = self._rise(g, self._lift_z(lift, False), "climb", ign)
+        return segs + s, g
+
+    def board_raised_lift(self, lift: str, upper: str, geo: GeoState) -> tuple[list, GeoState]:
+        """board_raised_lift: from the gate on the upper level onto the raised platform."""
+        ign = (lift,)
+        c, _, gate_xy, toward = self._lift_site(lift, upper, geo)
+        z = self._lift_z(lift, True)
+        segs, geo = self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
+        g = self._stand(geo, geo.level, geo.level_z, ign)
+        s, g = self._rise(g, z, "climb", ign)
+        segs += s
+        s, g = self.straight(g, np.r_[c, toward, g.arm], "climb", g.grasp, ign)
+        return segs + s, self._stand(g, lift, z, ign)
+
+    def leave_raised_lift(self, lift: str, upper: str, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """leave_raised_lift: off the raised platform through its gate onto the upper level."""
+        ign = (lift,)
+        c, ax, gate_xy, _ = self._lift_site(lift, upper, geo)
+        z_up = self.oracle.level(sym_after, upper).z
+        yaw = math.atan2(ax[1], ax[0])
+        g = geo
+        segs = []
+        if math.cos(yaw - g.base[2]) < 0.99 or np.linalg.norm(g.base[:2] - c) > 1e-6:
+            # turn on the platform to face the gate (checked: the lift is ignored under the robot)
+            s, g = self.straight(self._stand(g, lift, g.level_z, ign), np.r_[c, yaw, g.arm], "climb", g.grasp, ign)
             segs += s
-            s, g = self._rise(g, z_up, "climb", ign)
-            return segs + s, self._stand(g, upper, z_up, ())
-        if name == "leave_lift":
-            s0, g = self._rise(self._stand(geo, lift, geo.level_z, ign), 0.0, "climb", ign)
-            g = self._stand(g, "floor", 0.0, ign)
-            target = self._free_base(g, lift, ign)
-            s, g = self.drive(g, target, lift, ignored=ign)
-            return s0 + s, self._stand(g, "floor", 0.0, ())
-        raise StepFailure(f"no lift refiner for {name}", Blocked(Kind.UNREFINABLE, action=name))
+        s, g = self.straight(g, np.r_[gate_xy, yaw, g.arm], "climb", g.grasp, ign)
+        segs += s
+        s, g = self._rise(g, z_up, "climb", ign)
+        return segs + s, self._stand(g, upper, z_up, ())
+
+    def leave_lift(self, lift: str, geo: GeoState) -> tuple[list, GeoState]:
+        """leave_lift: off the lowered platform to a free floor pose beside it."""
+        ign = (lift,)
+        s0, g = self._rise(self._stand(geo, lift, geo.level_z, ign), 0.0, "climb", ign)
+        g = self._stand(g, "floor", 0.0, ign)
+        target = self._free_base(g, lift, ign)
+        s, g = self.drive(g, target, lift, ignored=ign)
+        return s0 + s, self._stand(g, "floor", 0.0, ())

@@ -4,12 +4,10 @@ from __future__ import annotations
 
 from planners.skills.base import Roles, Skill
 
-
-def _door(ref, s, a):
-    return ref.door(s.step, s.sym_after, s.geo)
-
-
 # a move's look-ahead passes over a door to the manipulation behind it
-DOOR = Skill("door", "door", {"open": Roles("x"), "close": Roles("x")}, run=_door, transparent=True)
+OPEN = Skill("open", "door", {"open": Roles("x")}, transparent=True,
+             run=lambda ref, s, a: ref.door(s.step, s.geo, True))
+CLOSE = Skill("close", "door", {"close": Roles("x")}, transparent=True,
+              run=lambda ref, s, a: ref.door(s.step, s.geo, False))
 
-SKILLS = (DOOR,)
+SKILLS = (OPEN, CLOSE)

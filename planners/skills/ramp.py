@@ -10,16 +10,15 @@ def _place_ramp(ref, s, a):
     return ref.place_ramp(s.step, s.sym, s.geo)
 
 
-def _ramp_drive(ref, s, a):
-    return ref.ramp_step(s.step, s.sym, s.sym_after, s.geo)
-
-
 PLACE_RAMP = Skill("place ramp", "ramp", {"place_ramp": Roles("r", "u"), "place_ramp_clear": Roles("r", "u")},
                    run=_place_ramp)
-RAMP_DRIVE = Skill("ramp drive", "level", {n: Roles("r", "u") for n in ("drive_up", "drive_down", "drive_up_holding",
-                                                                          "drive_down_holding")}, run=_ramp_drive)
-RAMP_TOP = Skill("ramp top", "move", {"move_to_ramp_top": Roles("r", "u")}, run=_ramp_drive)
+RAMP_UP = Skill("ramp up", "level", {n: Roles("r", "u") for n in ("drive_up", "drive_up_holding")},
+                run=lambda ref, s, a: ref.ramp_drive(s.step, s.sym, s.sym_after, s.geo, up=True))
+RAMP_DOWN = Skill("ramp down", "level", {n: Roles("r", "u") for n in ("drive_down", "drive_down_holding")},
+                  run=lambda ref, s, a: ref.ramp_drive(s.step, s.sym, s.sym_after, s.geo, up=False))
+RAMP_TOP = Skill("ramp top", "move", {"move_to_ramp_top": Roles("r", "u")},
+                 run=lambda ref, s, a: ref.ramp_top(a.target, s.geo))
 # pushing a cart up the ramp has no motion refiner yet: the search blocks the schema at its first try
 PUSH_UP_RAMP = Skill("push up ramp", "unsupported", {"push_up_ramp": Roles("o", "r")})
 
-SKILLS = (PLACE_RAMP, RAMP_DRIVE, RAMP_TOP, PUSH_UP_RAMP)
+SKILLS = (PLACE_RAMP, RAMP_UP, RAMP_DOWN, RAMP_TOP, PUSH_UP_RAMP)
