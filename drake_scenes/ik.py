@@ -57,7 +57,7 @@ def out_of_reach(target: ToolTarget, base: Sequence[float], level_z: float) -> b
 
 
 # Fractions of a grasp's approach back-off tried for its pre-grasp posture (the refiner's
-# approach: planners.refine_manip tries the same, longest first).
+# approach: planners.refine.manip tries the same, longest first).
 APPROACH_FRACTIONS = (1.0, 0.5, 0.25)
 MAX_REPAIRS = 8  # stage-2 repairs per whole-body reach (see ArmIK.reach; home/1's blue bottle needs 7)
 RING_RADII = (0.55, 0.7, 0.85, 0.45)  # arm mount to target, metres; nearest-to-ideal first

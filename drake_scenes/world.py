@@ -42,7 +42,7 @@ from tamp.state import Pose
 SCENE_INSTANCE = "scene"
 # A printable object absent from a scene (the 3-D printer makes it) has a body in every world,
 # parked here until it is printed: far below the floor and away from every other park spot
-# (refine_common.PARK, validation's held-object parking), so no relation probe, collision or
+# (refine.common.PARK, validation's held-object parking), so no relation probe, collision or
 # camera ever meets it. Parked objects are spaced PARK_SPACING apart along x.
 PARK_ORIGIN = (-200.0, -200.0, -200.0)
 PARK_SPACING = 3.0

@@ -110,7 +110,7 @@ class StepFailure(Exception):
         if not isinstance(blocked, Blocked):
             raise TypeError(f"StepFailure needs a Blocked, got {blocked!r}")
         self.reason, self.blocked = reason, blocked
-        self.drive = None       # a failed drive's (geo, goal base), for the sealed-door check (refine_move)
+        self.drive = None       # a failed drive's (geo, goal base), for the sealed-door check (refine.move)
 
     @property
     def kind(self) -> Kind:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Iterable
 
 from planners.blocked import FACT_KINDS, MOVE_KINDS, Blocked, Kind
-from planners.skills import family
+from planners.refine.skills import family
 from tamp.geometry_oracle import FLOOR_LEVELS
 from tamp.state import HOLDING, IN, NEAR, ON, OPEN, ROBOT_AT, ROBOT_ON
 

@@ -16,8 +16,8 @@ import time
 
 from planners.motion_plan import RefinedPlan, RefinedStep, Segment
 from planners.paths import EdgeChecker, simplify
-from planners.refine_common import SPEEDS
-from planners.refine_worlds import fast_sync
+from planners.refine.common import SPEEDS
+from planners.refine.worlds import fast_sync
 from tamp.scenes import Scene
 
 SIMPLIFIED_KINDS = ("base", "arm", "whole_body")
@@ -69,7 +69,7 @@ def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0, deadline
             segments += 1
             sync.sync(rs.after if changed else before, seg.grasp, seg.ignored)
             z = seg.level_z
-            # a drive is stepped by how far it sweeps the robot, as it was planned (refine_base.drive)
+            # a drive is stepped by how far it sweeps the robot, as it was planned (refine.base.drive)
             reach = fc.reach_radius(w[0], z) if seg.kind == "base" else None
             ec = EdgeChecker(lambda q, z=z: fc.free(q, z), RESOLUTION, reach)
             if not (ec.state(w[0]) and ec.state(w[-1])):

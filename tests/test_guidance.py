@@ -207,6 +207,6 @@ def test_planners_never_import_torch_or_learning():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.strip() == "[]", out.stderr
     root = Path(__file__).resolve().parents[1] / "planners"
-    for f in root.glob("*.py"):
+    for f in root.rglob("*.py"):
         text = f.read_text()
         assert "import torch" not in text and "from learning" not in text and "import learning" not in text, f.name

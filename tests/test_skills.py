@@ -6,8 +6,8 @@ from __future__ import annotations
 import pytest
 
 from planners.blocked import FACT_KINDS, Blocked, Kind, StepFailure
-from planners.skills import REGISTRY, SKILLS, family, skill_for
-from planners.skills.base import Roles, Skill
+from planners.refine.skills import REGISTRY, SKILLS, family, skill_for
+from planners.refine.skills.base import Roles, Skill
 from tamp.actions.library import SCHEMAS
 from tamp.plan import Step
 

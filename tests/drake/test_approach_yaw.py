@@ -13,7 +13,7 @@ pytest.importorskip("pydrake")
 
 from drake_scenes.reach import DrakeOracle
 from planners.refine import Refiner, initial_geo, symbolic_states
-from planners.refine_base import RefinerBase
+from planners.refine.base import RefinerBase
 from tamp.plan import Step
 from tamp.scenes import load_scene
 

@@ -1,4 +1,4 @@
-"""Carrying a held object into its place posture at a standoff (refine_manip `_carry_at_standoff`).
+"""Carrying a held object into its place posture at a standoff (refine.manip `_carry_at_standoff`).
 
 home/9 milk_in_fridge: the milk, held as it was picked off the shelf, hits the fridge's shelf at
 the place base, and raised for the place it fits neither where the robot stands nor on a

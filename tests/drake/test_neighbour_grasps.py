@@ -119,7 +119,7 @@ def test_home1_bottles_plan_and_validate(home1):
     scene, state = home1
     goal = goal_from_key("home", "bottles_in_dumpster", state)
     # Planned in 26-41 s on the shared 2-core machine; on a loaded machine a drive through the
-    # doorway can miss its 2 s OMPL cap (refine_common.PER_MOTION_LIMIT), that move is then
+    # doorway can miss its 2 s OMPL cap (refine.common.PER_MOTION_LIMIT), that move is then
     # blocked while holding that bottle, and the search needs longer to recover: a generous limit.
     r = plan_tamp(scene, goal, seed=0, time_limit=240)
     assert r.solved, r.reason

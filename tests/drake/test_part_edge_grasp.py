@@ -1,4 +1,4 @@
-"""A factory part's grasp, and the pre-grasp and the retreat that count the part (refine_manip).
+"""A factory part's grasp, and the pre-grasp and the retreat that count the part (refine.manip).
 
 The parts are 0.1 m cubes, taken between the fingers (13 cm apart) with 1.5 cm to spare on each side.
 They were 0.15 m square: wider than the fingers close around, taken by an edge grasp with one finger

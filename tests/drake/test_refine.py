@@ -106,8 +106,8 @@ def test_a_manipulation_ending_in_contact_fails_where_it_ends():
 
     from drake_scenes.reach import DrakeOracle
     from planners.refine import Refiner
-    from planners.refine_common import StepFailure
-    from planners.refine_worlds import initial_geo
+    from planners.refine.common import StepFailure
+    from planners.refine.worlds import initial_geo
 
     scene = load_scene("home", 1)
     ref = Refiner(scene, DrakeOracle(scene, cache=False), 0, time.perf_counter() + 30.0, False, None)

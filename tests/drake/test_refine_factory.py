@@ -17,8 +17,8 @@ pytest.importorskip("pydrake")
 from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
 from planners.refine import Refiner, family, initial_geo, refine_plan, symbolic_states
-from planners.refine_tools import RAMP_GAP
-from planners.skills import skill_for
+from planners.refine.tools import RAMP_GAP
+from planners.refine.skills import skill_for
 from planners.task_search import search
 from planners.validate import validate_plan
 from tamp.actions import ActionModel

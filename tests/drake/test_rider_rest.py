@@ -14,7 +14,7 @@ pytest.importorskip("pydrake")
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from planners.geo_state import Grasp, to_matrix
-from planners.refine_manip import ManipMixin
+from planners.refine.manip import ManipMixin
 from tamp.state import Pose
 
 pytestmark = pytest.mark.drake

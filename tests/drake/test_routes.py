@@ -15,13 +15,13 @@ import pytest
 
 pytest.importorskip("pydrake")
 
-import planners.refine_base as rb
+import planners.refine.base as rb
 from drake_scenes import robot_model as rm
 from drake_scenes.reach import DrakeOracle
 from planners.motion import PlanStats, plan_base
 from planners.paths import EdgeChecker
 from planners.refine import Refiner, initial_geo
-from planners.refine_common import StepFailure
+from planners.refine.common import StepFailure
 from planners.routes import RouteBook
 from tamp.scenes import load_scene
 

@@ -17,7 +17,7 @@ pytest.importorskip("pydrake")
 from drake_scenes import grasps as gr
 from drake_scenes.reach import DrakeOracle
 from planners.refine import Refiner, initial_geo, symbolic_states
-from planners.refine_common import RefinementCache
+from planners.refine.common import RefinementCache
 from tamp.plan import Plan, Step
 from tamp.scenes import initial_state, load_scene
 

@@ -2,7 +2,7 @@
 
 home/9: the couch stands before the light switch with bottles on it. The oracle's fact models a
 stick held along the gripper; the refiner holds it crosswise, so its press posture is solved again
-for the real grasp (refine_manip `_works_with_tip`, grasps.held_press_targets).
+for the real grasp (refine.manip `Skill.works_with_tip`, grasps.held_press_targets).
 """
 
 from __future__ import annotations

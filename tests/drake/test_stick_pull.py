@@ -2,8 +2,8 @@
 
 home/9: the paper lies beyond the arm's reach on the big table. The oracle's fact models a stick
 held along the gripper; the refiner holds it crosswise (its far end ~0.8 m off the gripper's
-side), so the pull is solved again for the real grasp (refine_manip `_solve_tip`, mode "pull",
-grasps.held_pull_targets) from a base where the paper has a floor spot to land on (refine_pull).
+side), so the pull is solved again for the real grasp (refine.manip `_solve_tip`, mode "pull",
+grasps.held_pull_targets) from a base where the paper has a floor spot to land on (refine.pull).
 """
 
 from __future__ import annotations

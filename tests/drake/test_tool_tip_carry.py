@@ -1,4 +1,4 @@
-"""A held tool's tip pose at the assembly station's row of parts (refine_manip `_solve_tip`).
+"""A held tool's tip pose at the assembly station's row of parts (refine.manip `_solve_tip`).
 
 factory/6: the welder, taken from the table, fits none of the tuck postures, so the robot carries it
 with the arm out. At every base by the assembly station that arm hits the station, so the tip IK
@@ -19,7 +19,7 @@ from drake_scenes import robot_model as rm
 from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
 from planners.refine import refine_plan
-from planners.refine_base import CARRY_TUCKS
+from planners.refine.base import CARRY_TUCKS
 from tamp.plan import Plan, Step
 from tamp.scenes import load_scene
 

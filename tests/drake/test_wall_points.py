@@ -1,4 +1,4 @@
-"""Laying a held sheet on a wall away from the oracle's press point (refine_manip `_wall_points`).
+"""Laying a held sheet on a wall away from the oracle's press point (refine.manip `_wall_points`).
 
 home/5 stick_paper: the oracle's fingertips reach the wall where the sheet as really held does
 not fit; before, each such proposal failed ("IK cannot lay paper flat on wall_east as it is held",

@@ -18,7 +18,7 @@ from drake_scenes.collision import DEFAULT_INFLATE
 from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
 from planners.refine import refine_plan, symbolic_states
-from planners.refine_worlds import fast_sync, val_sync
+from planners.refine.worlds import fast_sync, val_sync
 from planners.task_search import search
 from planners.validate import validate_plan
 from tamp.actions import ActionModel

@@ -6,7 +6,7 @@ those schemas rest on (read off the schemas' static conditions), the function th
 step (`run`, over the Refiner's shared motions), the oracle's IK answer a manipulation starts
 from (`ask`) and the fact that answer's failure blocks (`blocks`). The manipulation motions
 read what differs between skills from the skill's fields (`tip`, `relation`, `wall`, ...),
-never from the schema's name. planners.skills.REGISTRY maps every schema name to one skill.
+never from the schema's name. planners.refine.skills.REGISTRY maps every schema name to one skill.
 """
 
 from __future__ import annotations

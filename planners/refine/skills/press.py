@@ -4,7 +4,7 @@ held reach extender (the stick); the arm then backs off along the tool's axis.""
 from __future__ import annotations
 
 from planners.blocked import Blocked, Kind
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 
 def _manipulate(ref, s, a):

@@ -12,7 +12,7 @@ from __future__ import annotations
 from drake_scenes.world import is_parked
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
-from planners.refine_common import posed
+from planners.refine.common import posed
 from tamp.actions.library import BY_NAME
 from tamp.footprint import Footprint
 from tamp.geometry_oracle import placement_pose

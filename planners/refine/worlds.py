@@ -12,7 +12,7 @@ from drake_scenes.collision import DEFAULT_INFLATE, FastChecker
 from drake_scenes.world import parked_poses, pose_to_transform
 from planners.geo_state import GeoState, Grasp
 from planners.motion import Bounds
-from planners.refine_common import PARK
+from planners.refine.common import PARK
 from planners.validate import ValidationSync, held_of, rest_transform
 from tamp.scenes import Scene
 from tamp.state import Pose

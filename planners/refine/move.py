@@ -12,8 +12,8 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion import PlanStats
 from planners.paths import EdgeChecker
-from planners.refine_common import posed
-from planners.skills import skill_of
+from planners.refine.common import posed
+from planners.refine.skills import skill_of
 from tamp.plan import Step
 from tamp.state import State
 

@@ -4,7 +4,7 @@ world rejects its base), a straight approach, the grasp attached, lifted off the
 from __future__ import annotations
 
 from planners.blocked import Blocked, Kind
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 _SCHEMAS = {
     **{n: Roles("o", "s") for n in ("pick_from", "pick_heavy_from", "pick_from_inside", "pick_from_bin")},

@@ -25,8 +25,8 @@ from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
-from planners.refine_common import posed
-from planners.skills import skill_of
+from planners.refine.common import posed
+from planners.refine.skills import skill_of
 from tamp.plan import Step
 from tamp.footprint import Footprint
 from tamp.ramps import ASIDE_MARGIN, RAMP_BEHIND, RAMP_GAP, aside_spots, ramp_spots, ramp_zone
@@ -265,7 +265,7 @@ class ToolMixin:
         """fuel(g, x): the held fuel's far end brought over the generator's top (whole-body IK from
         the grasp actually used), poured for a while, and the fuel is consumed (it leaves the
         world: PARK); the arm backs off and returns to its travel posture."""
-        from planners.refine_common import OPERATE_SECONDS
+        from planners.refine.common import OPERATE_SECONDS
         gen, x = step.args
         blocked = Blocked(Kind.CANNOT_REACH, obj=gen, level=sym.robot_on(), tool=x)
         if geo.grasp is None or geo.grasp.name != x:
@@ -368,7 +368,7 @@ class ToolMixin:
         `drives` free spots, none near one whose drive failed)."""
         from drake_scenes import grasps as gr
         from drake_scenes import robot_model as rm
-        from planners.refine_common import APPROACH, LIFT, LIFT_CONTACT
+        from planners.refine.common import APPROACH, LIFT, LIFT_CONTACT
         ramp = step.args[0]
         if geo.grasp is not None:
             raise StepFailure(f"{step} needs an empty hand", Blocked(Kind.NOT_EMPTY, obj=ramp))

@@ -1,10 +1,10 @@
 """Pulls: the held stick's far end laid on a thing across far furniture, dragged back until the
-thing falls to the floor in front of it (planners.refine_pull finds where it lands)."""
+thing falls to the floor in front of it (planners.refine.pull finds where it lands)."""
 
 from __future__ import annotations
 
-from planners.skills.base import Roles, Skill
-from planners.skills.operate import cannot_reach, reach_with_tool, why_not
+from planners.refine.skills.base import Roles, Skill
+from planners.refine.skills.operate import cannot_reach, reach_with_tool, why_not
 
 
 def _manipulate(ref, s, a):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 # a move's look-ahead passes over a door to the manipulation behind it
 OPEN = Skill("open", "door", {"open": Roles("x")}, transparent=True,

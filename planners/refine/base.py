@@ -19,14 +19,14 @@ from planners.geo_state import GeoState, Grasp
 from planners.motion import BaseRoadmap, PlanStats, plan_arm, plan_base, plan_whole_body
 from planners.motion_plan import Segment
 from planners.paths import EdgeChecker, Path, shorten
-from planners.refine_common import (
+from planners.refine.common import (
     PER_MOTION_LIMIT,
     ROADMAP_AFTER,
     SPEEDS,
     RefinementCache,
     RefineStats,
 )
-from planners.refine_worlds import fast_sync, room_bounds, val_sync
+from planners.refine.worlds import fast_sync, room_bounds, val_sync
 from planners.routes import RouteBook
 from tamp.scenes import Scene
 from tamp.state import State

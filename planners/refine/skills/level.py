@@ -3,7 +3,7 @@ leaving, its gate on the upper level): the base height changes with what is unde
 
 from __future__ import annotations
 
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 # climbing up leads to the manipulation from the raised height: a move's look-ahead passes over it
 CLIMB_UP = Skill("climb up", "level", {"climb_up": Roles("c", "x")}, transparent=True,

@@ -17,7 +17,7 @@ from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, RETRY_KINDS, StepFailure
 from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.motion import PlanStats, plan_whole_body
-from planners.refine_common import (
+from planners.refine.common import (
     APPROACH,
     LIFT,
     LIFT_CONTACT,
@@ -25,8 +25,8 @@ from planners.refine_common import (
     PARK,
     posed,
 )
-from planners.refine_worlds import pose_of
-from planners.skills import skill_of
+from planners.refine.worlds import pose_of
+from planners.refine.skills import skill_of
 from planners.validate import RELEASE_TOL
 from tamp.plan import Step
 from tamp.footprint import Footprint

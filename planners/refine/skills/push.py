@@ -4,7 +4,7 @@ a thing standing on the ramp's only spots, or where a floor grasp must stand, is
 
 from __future__ import annotations
 
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 
 def _push(ref, s, a):

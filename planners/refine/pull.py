@@ -17,8 +17,8 @@ from drake_scenes.collision import DEFAULT_INFLATE
 from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
-from planners.refine_common import APPROACH, LIFT, OPERATE_SECONDS, posed
-from planners.refine_worlds import pose_of
+from planners.refine.common import APPROACH, LIFT, OPERATE_SECONDS, posed
+from planners.refine.worlds import pose_of
 from tamp.footprint import Footprint
 from tamp.plan import Step
 from tamp.state import Pose, State

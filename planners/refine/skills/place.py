@@ -5,7 +5,7 @@ on a wall; a heavy object that the travel posture cannot bring in is placed from
 from __future__ import annotations
 
 from planners.blocked import Blocked, Kind
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 from tamp.state import IN, ON
 
 

@@ -5,8 +5,8 @@ top edge, driven with the hammer, brick or screwdriver's far end."""
 from __future__ import annotations
 
 from planners.blocked import Blocked, Kind
-from planners.skills.base import Roles, Skill
-from planners.skills.operate import cannot_reach, reach_with_tool, why_not
+from planners.refine.skills.base import Roles, Skill
+from planners.refine.skills.operate import cannot_reach, reach_with_tool, why_not
 from tamp.state import ON
 
 

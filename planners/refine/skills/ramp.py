@@ -3,7 +3,7 @@ down (place_ramp); driven up and down along a lane of its slope, and to its top.
 
 from __future__ import annotations
 
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 
 def _place_ramp(ref, s, a):

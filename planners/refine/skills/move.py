@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 
 def _move(ref, s, a):

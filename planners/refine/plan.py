@@ -1,11 +1,11 @@
 """Motion refinement of a symbolic plan: every step becomes OMPL motions checked against Drake.
 
-Each step is refined by the skill of its schema (planners.skills: one module per action
-family, one registry from schema name to skill). The skills run over the motions the Refiner
-shares: refine_base (arm, drive, straight, hold), refine_move (drives to the next
-manipulation), refine_manip (pick, place, press, operate, push), refine_pull, refine_tools
-(boards, fasteners, fuel, the ramp, things set aside), refine_level (doors, climbing, lifts,
-ramps), refine_print; refine_common holds the constants, refine_worlds the collision worlds.
+Each step is refined by the skill of its schema (planners.refine.skills: one module per
+action family, one registry from schema name to skill). The skills run over the motions the
+Refiner shares: base (arm, drive, straight, hold), move (drives to the next manipulation),
+manip (pick, place, press, operate, push), pull, tools (boards, fasteners, fuel, the ramp,
+things set aside), level (doors, climbing, lifts, ramps), printer; common holds the
+constants, worlds the collision worlds.
 
 - move: base SE(2) path (arm tucked when the hand is empty, else the carry posture
   it has) to the base pose of the next manipulation at that place (look-ahead to
@@ -43,28 +43,28 @@ from drake_scenes.reach import DrakeOracle
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
-from planners.refine_base import RefinerBase
-from planners.refine_common import RefinementCache
-from planners.refine_level import LevelMixin
-from planners.refine_manip import ManipMixin
-from planners.refine_move import MoveMixin
-from planners.refine_print import PrintMixin
-from planners.refine_pull import PullMixin
-from planners.refine_tools import ToolMixin
-from planners.refine_worlds import initial_geo
-from planners.skills import StepInput, family, skill_for, skill_of
+from planners.refine.base import RefinerBase
+from planners.refine.common import RefinementCache
+from planners.refine.level import LevelMixin
+from planners.refine.manip import ManipMixin
+from planners.refine.move import MoveMixin
+from planners.refine.printer import PrintMixin
+from planners.refine.pull import PullMixin
+from planners.refine.tools import ToolMixin
+from planners.refine.worlds import initial_geo
+from planners.refine.skills import StepInput, family, skill_for, skill_of
 from planners.validate import symbolic_states, validate_plan
 from tamp.goals import Goal
 from tamp.plan import Plan, Step
 from tamp.scenes import Scene
 from tamp.state import State
 
-__all__ = ["Refiner", "RefinementCache", "StepFailure", "family", "initial_geo", "refine_plan", "symbolic_states"]
+__all__ = ["Refiner", "refine_plan"]
 
 
 class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, LevelMixin, RefinerBase):
     """Refines the steps of one plan in one scene: each step by its schema's skill
-    (planners.skills), over the motions the mixins share."""
+    (planners.refine.skills), over the motions the mixins share."""
 
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """The motions of step i from geometric state `geo`, and the state after them."""

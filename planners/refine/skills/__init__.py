@@ -1,6 +1,6 @@
 """One skill per action family, and the one registry from schema name to skill.
 
-Each module declares its skills (planners.skills.base.Skill: schemas with argument roles, the
+Each module declares its skills (planners.refine.skills.base.Skill: schemas with argument roles, the
 refining function, the oracle's answer and what its failure blocks); `REGISTRY` maps every
 schema of both domains to exactly one of them. Adding an action: its schema in
 tamp/actions/library.py, its skill in a module here (listed in `_MODULES`), and its
@@ -9,8 +9,8 @@ geometric fact where facts are declared.
 
 from __future__ import annotations
 
-from planners.skills import board, door, fuel, level, move, operate, pick, place, press, printer, pull, push, ramp
-from planners.skills.base import Args, Roles, Skill, StepInput
+from planners.refine.skills import board, door, fuel, level, move, operate, pick, place, press, printer, pull, push, ramp
+from planners.refine.skills.base import Args, Roles, Skill, StepInput
 
 __all__ = ["Args", "REGISTRY", "Roles", "SKILLS", "Skill", "StepInput", "family", "skill_for", "skill_of"]
 

@@ -4,7 +4,7 @@ just above the target (whole-body IK from the grasp actually used), held there a
 from __future__ import annotations
 
 from planners.blocked import Blocked, Kind
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 
 def _manipulate(ref, s, a):

@@ -3,7 +3,7 @@ actually used), poured for a while, and consumed (it leaves the world)."""
 
 from __future__ import annotations
 
-from planners.skills.base import Roles, Skill
+from planners.refine.skills.base import Roles, Skill
 
 
 def _fuel(ref, s, a):

@@ -12,7 +12,7 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path
-from planners.refine_common import CLIMB_SPEED, DOOR_SECONDS, posed
+from planners.refine.common import CLIMB_SPEED, DOOR_SECONDS, posed
 from tamp.plan import Step
 from tamp.state import State
 

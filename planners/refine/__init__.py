@@ -1,0 +1,32 @@
+"""Motion refinement: every step of a symbolic plan becomes OMPL motions checked against Drake.
+
+    plan.py      refine_plan and the Refiner (a step dispatched to its schema's skill)
+    skills/      one skill per action family and the registry from schema name to skill
+    base.py      the shared motions (arm, drive, straight, hold) and the refiner's state
+    move.py, manip.py, pull.py, tools.py, level.py, printer.py   the motions of the families
+    common.py    constants, the refinement cache, statistics; worlds.py the collision worlds
+
+The names below are loaded on first use, so that the skill registry (which the search's
+blocking policy reads) imports without pydrake.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__all__ = ["Refiner", "RefinementCache", "StepFailure", "family", "initial_geo", "refine_plan", "symbolic_states"]
+
+_FROM = {"Refiner": "planners.refine.plan", "refine_plan": "planners.refine.plan",
+         "RefinementCache": "planners.refine.common", "StepFailure": "planners.blocked",
+         "family": "planners.refine.skills", "initial_geo": "planners.refine.worlds",
+         "symbolic_states": "planners.validate"}
+
+
+def __getattr__(name: str) -> Any:
+    mod = _FROM.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'planners.refine' has no attribute {name!r}")
+    value = getattr(importlib.import_module(mod), name)
+    globals()[name] = value
+    return value
