@@ -48,8 +48,10 @@ from planners.refine.common import RefinementCache
 from planners.refine.level import LevelMixin
 from planners.refine.manip import ManipMixin
 from planners.refine.move import MoveMixin
+from planners.refine.placing import PlacingMixin
 from planners.refine.printer import PrintMixin
 from planners.refine.pull import PullMixin
+from planners.refine.tip import HeldMixin
 from planners.refine.tools import ToolMixin
 from planners.refine.worlds import initial_geo
 from planners.refine.skills import StepInput, family, skill_for, skill_of
@@ -62,7 +64,8 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, LevelMixin, RefinerBase):
+class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMixin, HeldMixin, LevelMixin,
+              RefinerBase):
     """Refines the steps of one plan in one scene: each step by its schema's skill
     (planners.refine.skills), over the motions the mixins share."""
 
