@@ -256,9 +256,10 @@ class DrakeOracle:
             # a hand grasp holds only if the fingers can come onto it from outside the object
             approach = 0.0 if tool else gr.APPROACH
             for targets in sets:   # a board's pinch only where no centred grasp is found
-                if self._solve(ik, targets, lvl, ignore, stick, approach=approach,
-                               approach_ignore=self._ids(world, lvl.ignore)) is not None:
-                    return ReachAnswer(True, self._last)
+                sol = self._solve(ik, targets, lvl, ignore, stick, approach=approach,
+                                  approach_ignore=self._ids(world, lvl.ignore))
+                if sol is not None:
+                    return ReachAnswer(True, sol)
             return ReachAnswer(False)
 
         return self._cached(key, solve)
@@ -285,8 +286,9 @@ class DrakeOracle:
             if self.catalogue[support].has("wall"):
                 wall_ignore = ignore + self._ids(world, (support,))
                 for targets in self._wall_targets(state, obj, support):
-                    if self._solve(ik, targets, lvl, wall_ignore, 0.0) is not None:
-                        return ReachAnswer(True, self._last)
+                    sol = self._solve(ik, targets, lvl, wall_ignore, 0.0)
+                    if sol is not None:
+                        return ReachAnswer(True, sol)
                 return ReachAnswer(False)
             rng = np.random.default_rng(self.seed)
             # The action model's own spot first, so the fact and the pose it leads to agree.
@@ -304,8 +306,9 @@ class DrakeOracle:
             except (ValueError, KeyError, IndexError):
                 pass
             for spot in (spots + self._spots(state, obj, relation, support, rng))[:MAX_SPOTS]:
-                if self._solve(ik, gr.place_targets(o, spot), lvl, ignore, 0.0, max_bases=3) is not None:
-                    return ReachAnswer(True, self._last, spot)
+                sol = self._solve(ik, gr.place_targets(o, spot), lvl, ignore, 0.0, max_bases=3)
+                if sol is not None:
+                    return ReachAnswer(True, sol, spot)
             return ReachAnswer(False)
 
         return self._cached(key, solve)
@@ -326,7 +329,8 @@ class DrakeOracle:
             targets = (gr.stick_press_targets(o, pose, centre, stick) if stick
                        else gr.press_targets(o, pose, centre))
             ignore = self._ids(world, (switch,) + lvl.ignore + ((tool,) if stick else ()))
-            return ReachAnswer(self._solve(ik, targets, lvl, ignore, stick) is not None, self._last)
+            sol = self._solve(ik, targets, lvl, ignore, stick)
+            return ReachAnswer(sol is not None, sol)
 
         return self._cached(key, solve)
 
@@ -424,14 +428,13 @@ class DrakeOracle:
             X = RigidTransform([0.0, 0.0, 0.5 * stick - gr.STICK_GRIP])
             ik.attach([Attachment("cylinder", (STICK_RADIUS, stick), X)])
         try:
-            self._last = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore,
-                                  allowed=self._allowed(lvl), max_bases=max_bases or self.max_bases,
-                                  extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS,
-                                  approach=approach, approach_ignore=approach_ignore)
+            return ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore,
+                            allowed=self._allowed(lvl), max_bases=max_bases or self.max_bases,
+                            extension=max(0.0, stick - gr.STICK_GRIP), iterations=FACT_ITERATIONS,
+                            approach=approach, approach_ignore=approach_ignore)
         finally:
             if stick:
                 ik.detach()
-        return self._last
 
     def _allowed(self, lvl: Level) -> Callable[[float, float], bool]:
         if lvl.region is not None:
@@ -637,7 +640,6 @@ class DrakeOracle:
             self.hits += 1
             return ReachAnswer.from_dict(d)
         self.misses += 1
-        self._last = None
         ans = solve()
         self._answers[key] = ans.as_dict()
         self._save(key)
@@ -669,5 +671,3 @@ class DrakeOracle:
         line = json.dumps({"k": key, "v": self._answers[key]}) + "\n"
         with open(self.cache_path, "a") as f:
             f.write(line)
-
-    _last: IKSolution | None = None
