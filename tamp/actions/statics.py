@@ -1,5 +1,8 @@
 """Static facts of one scene: catalogue properties (enumerable) and geometric facts (asked lazily).
 
+Each geometric fact is declared once in tamp.actions.facts (its roles, its hypothetical world,
+the oracle's questions); this module builds the hypothetical worlds and caches the answers.
+
 Geometric facts (`g_*`) are answered by the oracle on a hypothetical state in which
 the object stands at the spot the action model would give it there: its scene pose
 when that is where the scene put it, otherwise `placement_pose`. They are cached, so
