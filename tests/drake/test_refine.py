@@ -9,6 +9,7 @@ import pytest
 pytest.importorskip("pydrake")
 
 from planners.motion_plan import RefinedPlan, RefinementFailure
+from planners.blocked import Blocked, Kind
 from planners.refine import RefinementCache, family, refine_plan, symbolic_states
 from planners.validate import validate_plan
 from tamp.errors import TampError
@@ -94,7 +95,7 @@ def test_refinement_validates_or_names_what_to_block(domain, goal_name, objects)
     else:
         assert isinstance(r, RefinementFailure) and not r
         assert 0 <= r.step_index < len(plan.steps) and r.step == plan.steps[r.step_index]
-        assert r.reason and r.blocked, str(r)
+        assert r.reason and isinstance(r.blocked, Blocked), str(r)
         assert len(r.partial) == r.step_index
 
 
@@ -116,5 +117,6 @@ def test_a_manipulation_ending_in_contact_fails_where_it_ends():
     ref._clear_at_end(step, geo)          # the start pose touches nothing
     chair = geo.poses["chair"]
     inside = geo.with_q((chair.x, chair.y) + tuple(geo.q[2:]))
-    with pytest.raises(StepFailure, match="touches something at the end"):
+    with pytest.raises(StepFailure, match="touches something at the end") as e:
         ref._clear_at_end(step, inside)
+    assert e.value.blocked == Blocked(Kind.NO_RETREAT, obj="chair")
