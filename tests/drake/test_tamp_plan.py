@@ -209,6 +209,7 @@ def test_one_plan_command_with_the_symbolic_path():
 
 
 def test_a_failed_move_is_blocked_wherever_the_robot_carries_the_same():
+    from planners.blocked import Blocked, Kind
     from planners.blocking import Blocker
     scene = load_scene("home", 1)
     state = initial_state(scene)
@@ -217,7 +218,7 @@ def test_a_failed_move_is_blocked_wherever_the_robot_carries_the_same():
     move = m.find("move_to", ("fridge", "floor"))
     assert move in m.applicable(s1)
     b = Blocker()
-    where = b.block(move, s1, ("no_base_pose", "fridge"))
+    where = b.block(move, s1, Blocked(Kind.NO_BASE_POSE, obj="fridge"))
     assert "holds" in where
     view = b.view(base)
     # another state holding the stool (the light switched off meanwhile): still blocked
