@@ -14,6 +14,7 @@ pytest.importorskip("pydrake")
 
 from drake_scenes import grasps as gr
 from drake_scenes.reach import DrakeOracle
+from planners.blocked import Blocked, Kind
 from planners.motion_plan import RefinedPlan
 from planners.refine import family, refine_plan, symbolic_states
 from planners.task_search import search
@@ -110,7 +111,7 @@ def test_a_base_goal_outside_the_room_is_a_refinement_failure_not_a_crash():
     ref = Refiner(scene, DrakeOracle(scene), 0, time.perf_counter() + 10.0, False, None)
     with pytest.raises(StepFailure) as e:   # behind the west wall, where IK once put the base for a drop by the cupboard
         ref.drive(initial_geo(scene), (-0.757, 5.458, 0.72), "cupboard")
-    assert e.value.blocked == ("no_base_pose", "cupboard") and "outside the room" in e.value.reason
+    assert e.value.blocked == Blocked(Kind.NO_BASE_POSE, obj="cupboard") and "outside the room" in e.value.reason
 
 
 @pytest.mark.slow
@@ -140,7 +141,7 @@ def test_closing_a_door_the_robot_stands_in_backs_off_first():
     q = np.r_[p.x + 0.8, p.y, 0.0, g0.arm]        # backed against the fridge front
     standing = g0.with_joint("fridge", "open", True).with_q(q)
     assert ref._valid(standing, None)(q) and not ref._valid(g0, None)(q)   # the closing door would hit it
-    segs, after = ref.door(Step("close", ("fridge", "floor"), 0.0), None, standing)
+    segs, after = ref.door(Step("close", ("fridge", "floor"), 0.0), standing, False)
     assert [s.kind for s in segs][-1] == "hold" and any(s.kind == "base" for s in segs)
     assert after.joints[("fridge", "open")] is False
     assert ref._valid(after, None)(after.q)

@@ -209,15 +209,16 @@ def test_one_plan_command_with_the_symbolic_path():
 
 
 def test_a_failed_move_is_blocked_wherever_the_robot_carries_the_same():
-    from planners.tamp_search import _Blocker
+    from planners.blocked import Blocked, Kind
+    from planners.blocking import Blocker
     scene = load_scene("home", 1)
     state = initial_state(scene)
     base = m = ActionModel(state)
     s1 = m.replay(state, [("move_to_object", ("stool", "floor")), ("pick_up", ("stool", "floor"))]).facts
     move = m.find("move_to", ("fridge", "floor"))
     assert move in m.applicable(s1)
-    b = _Blocker()
-    where = b.block(move, s1, ("no_base_pose", "fridge"))
+    b = Blocker()
+    where = b.block(move, s1, Blocked(Kind.NO_BASE_POSE, obj="fridge"))
     assert "holds" in where
     view = b.view(base)
     # another state holding the stool (the light switched off meanwhile): still blocked
