@@ -40,7 +40,7 @@ def test_toolnet_asked_explicitly_without_a_shipped_checkpoint_is_named(monkeypa
 
 
 @pytest.mark.parametrize("extra, message", [
-    (["--planners", "none,ploi"], "unknown planner 'ploi' in --planners"),
+    (["--planners", "none,gnn"], "unknown planner 'gnn' in --planners"),
     (["--planners", "none,none"], "--planners names none twice"),
     (["--planners", ""], "--planners is empty"),
     (["--time-limit", "0"], "--time-limit must be a positive number of seconds"),
