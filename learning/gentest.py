@@ -108,15 +108,9 @@ def _replace(raw: dict, old: str, new: str, entry: dict) -> dict:
 
 
 def _catalogue_entry(obj, name_words: list[str], **over) -> dict:
-    e = {"shape": obj.shape, "size": list(obj.size), "properties": sorted(obj.properties), "words": name_words}
-    if obj.states:
-        e["states"] = dict(obj.states)
-    if obj.tool:
-        e["tool"] = True
-    if obj.cls:
-        e["class"] = obj.cls
-    e.update(over)
-    return e
+    from tamp.scenes import new_object_entry
+
+    return new_object_entry(obj, name_words, **over)
 
 
 def _changes(domain: str, scene: int, labels: dict | None) -> list[tuple[str, str, dict, set[str]]]:

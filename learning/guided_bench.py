@@ -195,29 +195,26 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
     return rec
 
 
-def bench_scene(settings: BenchSettings, scene: int):
-    """The problem's scene: the shipped one, or its cluttered variant (extras in a shape conflict on
-    Drake's geometry dropped); the same settings give the same scene in every run."""
-    from tamp.scenes import load_scene
-
-    if settings.clutter == 1:
-        return load_scene(settings.domain, scene)
-    from drake_scenes.scene_check import shape_conflicts
+def bench_clutter(settings: BenchSettings, scene: int):
+    """The problem's scene as a tamp.clutter.Clutter: the shipped scene at clutter 1, else its
+    cluttered variant with the extras in a shape conflict on Drake's geometry dropped; the same
+    settings give the same scene in every run (cached per process)."""
     from tamp.clutter import cluttered
 
-    return cluttered(settings.domain, scene, settings.clutter, settings.seed, shape_conflicts).scene
+    conflicts = None
+    if settings.clutter > 1:
+        from drake_scenes.scene_check import shape_conflicts as conflicts
+    return cluttered(settings.domain, scene, settings.clutter, settings.seed, conflicts)
+
+
+def bench_scene(settings: BenchSettings, scene: int):
+    """The problem's scene (bench_clutter's)."""
+    return bench_clutter(settings, scene).scene
 
 
 def clutter_counts(settings: BenchSettings, scenes: Iterable[int]) -> dict[int, tuple[int, int]]:
     """scene -> (movable objects in the shipped scene, in the benchmark's variant)."""
-    from drake_scenes.scene_check import shape_conflicts
-    from tamp.clutter import cluttered
-
-    out = {}
-    for n in dict.fromkeys(scenes):
-        c = cluttered(settings.domain, n, settings.clutter, settings.seed, shape_conflicts if settings.clutter > 1 else None)
-        out[n] = (c.movable, c.objects)
-    return out
+    return {n: (c.movable, c.objects) for n in dict.fromkeys(scenes) for c in [bench_clutter(settings, n)]}
 
 
 def _run_peer(settings: BenchSettings, scene: int, goal: str, planner: str) -> dict[str, Any]:
@@ -727,5 +724,5 @@ def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSet
 
 
 __all__ = ["PLANNERS", "PEER_PLANNERS", "DEFAULT_PLANNERS", "GOOD_WITHIN", "symbolic_summary", "anytime_summary", "table_best",
-           "bench_scene", "clutter_counts", "growth_report", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
+           "bench_clutter", "bench_scene", "clutter_counts", "growth_report", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
            "run_bench", "read_journal", "open_journal", "summarise", "markdown", "plots", "write_report"]

@@ -465,25 +465,17 @@ class PloiScorer:
     objects: str = "all"
 
     def score(self, query: ToolQuery) -> dict[str, float]:
-        from planners.heuristics import INF, compile_goal
+        from planners.heuristics import compile_goal
         from planners.task_search import relaxed_task, relevant_operators
+        from planners.tool_use import standing_relaxed_plan
         from tamp.actions import ActionModel
         from tamp.geometry_oracle import MetricFactTable
 
         oracle = query.oracle if query.oracle is not None else MetricFactTable(query.scene.catalogue)
         model = ActionModel(query.state, oracle, lazy_geometry=True)
         task = relaxed_task(model).with_goal(compile_goal(query.goal, model.reachable, model.cat))
-        used: set[str] = set()
-        for _ in range(self.max_repairs):
-            h, _, chosen = task.relaxed_plan(query.state.facts)
-            if h == INF:
-                break
-            bad = [k for k in chosen if task.ops[k].geo and not model.geo_ok(task.ops[k])]
-            if not bad:
-                used = {a for k in chosen for a in task.ops[k].args}
-                break
-            for k in bad:
-                task.disable(k)
+        chosen = standing_relaxed_plan(task, model, query.state.facts, self.max_repairs) or ()
+        used = {a for k in chosen for a in task.ops[k].args}
         near = {a for k in relevant_operators(task) for a in task.ops[k].args}
         out = {c: self.in_plan if c in used else self.relevant if c in near else 0.0 for c in query.candidates}
         out[NO_TOOL] = 0.0

@@ -138,7 +138,7 @@ def analyse_tools(model, state, goal: Goal, max_repairs: int = 50) -> ToolAnalys
     """
     import numpy as np
 
-    from planners.heuristics import INF, compile_goal
+    from planners.heuristics import compile_goal
     from planners.task_search import relaxed_task
 
     cat = model.cat
@@ -152,16 +152,10 @@ def analyse_tools(model, state, goal: Goal, max_repairs: int = 50) -> ToolAnalys
 
     def relaxed_uses(allowed: frozenset) -> tuple[bool, frozenset]:
         view = _masked(full, np.array([bool(n - allowed) for n in named]))
-        for _ in range(max_repairs):
-            h, _, chosen = view.relaxed_plan(state.facts)
-            if h == INF:
-                return False, frozenset()
-            bad = [k for k in chosen if full.ops[k].geo and not model.geo_ok(full.ops[k])]
-            if not bad:
-                return True, frozenset().union(*(uses[k] for k in chosen))
-            for k in bad:
-                view.disable(k)
-        return False, frozenset()
+        chosen = standing_relaxed_plan(view, model, state.facts, max_repairs)
+        if chosen is None:
+            return False, frozenset()
+        return True, frozenset().union(*(uses[k] for k in chosen))
 
     none_ok, _ = relaxed_uses(frozenset())
     useful = []
@@ -175,6 +169,24 @@ def analyse_tools(model, state, goal: Goal, max_repairs: int = 50) -> ToolAnalys
     # a carrier rides along with each smallest tool set that makes the goal reachable
     pairs += [tuple(dict.fromkeys(m + (c,))) for m in sets for c in carriers if c not in m]
     return ToolAnalysis(tuple(useful), none_ok, carriers, tuple(pairs))
+
+
+def standing_relaxed_plan(task, model, facts, max_repairs: int = 50) -> set[int] | None:
+    """The operators of `task`'s delete-relaxed plan from `facts` once its geometric facts stand:
+    the ones `model`'s oracle rejects are disabled in `task` (a view of its own) and the plan is
+    found again. None when there is no relaxed plan, or none stands within `max_repairs` rounds."""
+    from planners.heuristics import INF
+
+    for _ in range(max_repairs):
+        h, _, chosen = task.relaxed_plan(facts)
+        if h == INF:
+            return None
+        bad = [k for k in chosen if task.ops[k].geo and not model.geo_ok(task.ops[k])]
+        if not bad:
+            return chosen
+        for k in bad:
+            task.disable(k)
+    return None
 
 
 def _minimal_sets(relaxed_uses, present: frozenset, limit: int = 8) -> list[tuple[str, ...]]:

@@ -19,7 +19,7 @@ import functools
 import math
 import random
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from tamp.errors import SceneError, TampError
@@ -65,15 +65,21 @@ def goal_names(domain: str) -> set[str]:
 
 
 def _entry(obj, words: tuple[str, ...]) -> dict[str, Any]:
-    e: dict[str, Any] = {"shape": obj.shape, "size": list(obj.size), "properties": sorted(obj.properties),
-                         "words": list(words)}
-    if obj.states:
-        e["states"] = dict(obj.states)
-    if obj.tool:
-        e["tool"] = True
-        if obj.cls:
-            e["class"] = obj.cls      # a copied tool keeps its class (a second climbable); distractors do not
+    """A copy's new-object entry; a copied tool keeps its class (a second climbable), a distractor not."""
+    from tamp.scenes import new_object_entry
+
+    e = new_object_entry(obj, words)
+    if not obj.tool:
+        e.pop("class", None)
     return e
+
+
+def _drop(raw: dict[str, Any], added: dict[str, str], names) -> None:
+    """Take extras back out of the scene dictionary."""
+    for n in names:
+        raw["objects"].pop(n)
+        raw["new_objects"].pop(n)
+        added.pop(n)
 
 
 def _floor_ok(fp, scene, placed_floor: list, cat) -> bool:
@@ -84,7 +90,7 @@ def _floor_ok(fp, scene, placed_floor: list, cat) -> bool:
     sx, sy, _ = scene.robot_start
     if math.hypot(fp.x - sx, fp.y - sy) < START_GAP + max(fp.l, fp.w) / 2:
         return False
-    grown = type(fp)(fp.x, fp.y, fp.l + 2 * FLOOR_GAP, fp.w + 2 * FLOOR_GAP, fp.yaw)
+    grown = replace(fp, l=fp.l + 2 * FLOOR_GAP, w=fp.w + 2 * FLOOR_GAP)
     return not any(grown.overlaps(o) for o in placed_floor)
 
 
@@ -131,7 +137,6 @@ def _cluttered(domain: str, number: int, factor: int, seed: int, conflicts) -> C
     # furniture only: not the lift, a printer, a platform or an upper floor, whose tops take part in goals
     supports = sorted({n for n in base.objects if cat[n].fixed and cat[n].has("surface") and n not in named
                        and cat[n].shape in SURFACE_SHAPES})
-    full: dict[str, float] = {}     # support -> the smallest footprint area that found no room there
     rng = random.Random(f"clutter/{domain}/{number}/{factor}/{seed}")
     want = (factor - 1) * len(movable)
     order = [templates[i % len(templates)] for i in range(want)]
@@ -174,17 +179,12 @@ def _cluttered(domain: str, number: int, factor: int, seed: int, conflicts) -> C
         except SceneError as e:
             if e.entry not in added:
                 raise
-            raw["objects"].pop(e.entry)
-            raw["new_objects"].pop(e.entry)
-            added.pop(e.entry)
+            _drop(raw, added, [e.entry])
     while conflicts is not None and added:
         bad = {n for a, b, _ in conflicts(scene) for n in (a, b) if n in added}
         if not bad:
             break
-        for n in bad:
-            raw["objects"].pop(n)
-            raw["new_objects"].pop(n)
-            added.pop(n)
+        _drop(raw, added, bad)
         scene = scene_from_dict(copy.deepcopy(raw), fname)
     raw["description"] = (raw.get("description", "") + f" Cluttered x{factor}: {len(added)} extra objects.").strip()
     return Clutter(scene, factor, len(movable), added, raw)

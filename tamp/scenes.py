@@ -133,6 +133,20 @@ def scene_from_dict(raw: Any, fname: str = "(scene)", catalogue: Catalogue | Non
     return _build_scene(raw, catalogue, fname)
 
 
+def new_object_entry(obj: ObjectType, words, **over) -> dict:
+    """A scene file's `new_objects:` entry describing an object like `obj` (shape, size, properties,
+    states, tool, class) under other words; `over` replaces fields."""
+    e = {"shape": obj.shape, "size": list(obj.size), "properties": sorted(obj.properties), "words": list(words)}
+    if obj.states:
+        e["states"] = dict(obj.states)
+    if obj.tool:
+        e["tool"] = True
+    if obj.cls:
+        e["class"] = obj.cls
+    e.update(over)
+    return e
+
+
 def with_new_objects(cat: Catalogue, entries: Any, fname: str) -> Catalogue:
     """The catalogue extended by a scene file's `new_objects:`: objects of its own, each described as a
     catalogue entry (shape: a primitive such as box or cylinder, size [l, w, h] in metres, properties,

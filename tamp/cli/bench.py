@@ -57,8 +57,7 @@ def bench(
         settings = gb.BenchSettings(domain, names, time_limit, seed, str(checkpoint) if checkpoint else None,
                                     str(data), warm_up, isolate, anytime, k)
         where = out if len(factors) == 1 else out / f"x{k}"
-        rows = _run(con, gb, settings, todo, where)
-        runs.append((k, rows, gb.clutter_counts(settings, [s for s, _ in todo])))
+        runs.append((k, *_run(con, gb, settings, todo, where)))
     if len(factors) > 1:
         _, paths = gb.growth_report(out, runs, names, time_limit)
         from rich.markup import escape
@@ -85,12 +84,13 @@ def _factors(text: str) -> list[int]:
     return out
 
 
-def _run(con, gb, settings, todo, out: Path) -> list:
-    """One benchmark run (one clutter factor) with its progress lines and report."""
+def _run(con, gb, settings, todo, out: Path) -> tuple[list, dict]:
+    """One benchmark run (one clutter factor) with its progress lines and report: its journal's rows
+    and the movable objects per scene (shipped, in the run)."""
     names = settings.planners
     gb.check_planners(settings)
+    counts = gb.clutter_counts(settings, sorted({s for s, _ in todo}))
     if settings.clutter > 1:
-        counts = gb.clutter_counts(settings, sorted({s for s, _ in todo}))
         con.print(f"clutter x{settings.clutter}: movable objects per scene " +
                   ", ".join(f"{n}: {a} -> {b}" for n, (a, b) in counts.items()))
     con.print(f"{settings.domain}: {len(todo)} problem(s) x {len(names)} planner(s) ({', '.join(names)}), "
@@ -113,4 +113,4 @@ def _run(con, gb, settings, todo, out: Path) -> list:
     con.print(escape((out / "summary.md").read_text()), soft_wrap=True)
     for p in paths:
         con.print(f"wrote {p}")
-    return rows
+    return rows, counts
