@@ -264,11 +264,15 @@ def read_cases(folder: str | Path) -> list[GenCase]:
 
 
 def label_jobs(folder: str | Path, cases: list[GenCase]):
-    """The collector's jobs that label `cases` (one tool table each, on its own scene file)."""
+    """The collector's jobs that label `cases` (one tool table each, on its own scene file), taking the
+    types in turn (the first case of each type, then the second...), so that a labelling stopped
+    part-way has scored cases of every type."""
     from learning.dataset.collect import Job
 
     folder = Path(folder)
-    return [Job(c.domain, c.number, c.goal, str((folder / c.file).resolve())) for c in cases]
+    by_type = [[c for c in cases if c.type == t] for t in TYPES] + [[c for c in cases if c.type not in TYPES]]
+    turns = [c for k in range(max(map(len, by_type))) for group in by_type if k < len(group) for c in [group[k]]]
+    return [Job(c.domain, c.number, c.goal, str((folder / c.file).resolve())) for c in turns]
 
 
 __all__ = ["TYPES", "GenCase", "generate", "read_cases", "label_jobs"]

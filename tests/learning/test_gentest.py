@@ -31,7 +31,11 @@ def test_each_type_gives_valid_scene_files(domain, tmp_path):
             gone = c.change.split()[0]
             assert gone not in sc.poses and gone not in goal.objects
     jobs = label_jobs(tmp_path, cases)
-    assert [j.id for j in jobs] == [f"{domain}/{c.number}/{c.goal}" for c in cases]
+    assert sorted(j.id for j in jobs) == sorted(f"{domain}/{c.number}/{c.goal}" for c in cases)
+    # the types are labelled in turn, so a labelling stopped early has cases of every type
+    first = {c.type for c in cases}
+    by_id = {f"{domain}/{c.number}/{c.goal}": c.type for c in cases}
+    assert {by_id[j.id] for j in jobs[:len(first)]} == first
 
 
 def _shipped(domain):
