@@ -72,6 +72,7 @@ class BenchSettings:
     isolate: bool = True
     anytime: bool = False               # every planner searches on after its first plan (time to a good plan)
     clutter: int = 1                    # each scene with about this many times its movable objects (tamp.clutter)
+    gentest: str | None = None          # a GenTest folder: its cases' scene files are the problems (gentest_bench)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -201,6 +202,10 @@ def bench_clutter(settings: BenchSettings, scene: int):
     settings give the same scene in every run (cached per process)."""
     from tamp.clutter import cluttered
 
+    if settings.gentest is not None:
+        from learning.gentest_bench import case_clutter
+
+        return case_clutter(settings.gentest, settings.domain, int(scene))
     conflicts = None
     if settings.clutter > 1:
         from drake_scenes.scene_check import shape_conflicts as conflicts
@@ -536,7 +541,8 @@ def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
     """The summary as a Markdown table with its definitions."""
     lines = [f"# Guided planning benchmark: {settings.domain}, {summary['problems']} problem(s), "
              f"{settings.time_limit:g} s per run, seed {settings.seed}" + (", anytime" if settings.anytime else "") +
-             (f", clutter x{settings.clutter}" if settings.clutter > 1 else ""), "",
+             (f", clutter x{settings.clutter}" if settings.clutter > 1 else "") +
+             (f", GenTest cases of {settings.gentest}" if settings.gentest else ""), "",
              "| planner | solved | median s | mean s | p90 s | max s | speed-up vs none | exec s | exec vs none "
              "| attempts | 1st attempt | b* | succ/exp | nodes gen. | geo. questions | refinements (failed) | peak MB |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -567,6 +573,10 @@ def markdown(summary: dict[str, Any], settings: BenchSettings) -> str:
               "time (median), and its median ratio to none's. Attempts: object-set attempts run (mean); 1st "
               "attempt: the share solved by the first. Medians of nodes, questions and refinements are over "
               "every run, all attempts summed.", "", B_STAR, ""]
+    if summary.get("by_gentest_type"):
+        from learning.gentest_bench import by_type_markdown
+
+        lines += by_type_markdown(summary["by_gentest_type"])
     if summary.get("anytime"):
         a = summary["anytime"]
         lines += ["## Time to a good plan (anytime)", "",
@@ -715,6 +725,10 @@ def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSet
 
     out = Path(out)
     summary = summarise(rows, settings.planners, settings.time_limit, table_best(settings) if settings.anytime else None)
+    if settings.gentest is not None:
+        from learning.gentest_bench import by_type, case_types
+
+        summary["by_gentest_type"] = by_type(rows, settings.planners, settings.time_limit, case_types(settings.gentest))
     md = markdown(summary, settings)
     paths = [atomic_write(out / "summary.md", md),
              atomic_write(out / "summary.json", json.dumps({"settings": settings.to_dict(), **summary}, indent=1))]

@@ -25,7 +25,8 @@ def bench(
     scenes: str = typer.Option(None, "--scenes", help="scene numbers, e.g. 1,2 (default: all)"),
     goals: str = typer.Option(None, "--goals", help="goal ids, e.g. light_off,milk_in_fridge (default: all)"),
     checkpoint: Path = typer.Option(None, "--checkpoint", "-c", help="toolnet's checkpoint (default learning/checkpoints/<domain>.pt)"),
-    data: Path = typer.Option(Path("data/plans"), "--data", help="the oracle's collected tool table"),
+    data: Path = typer.Option(None, "--data", help="the oracle's collected tool table (default data/plans, or with "
+                              "--gentest the cases' labels)"),
     warm_up: bool = typer.Option(True, "--warm-up/--no-warm-up",
                                  help="plan each problem once, unrecorded, before the measured runs (warm disk caches for all)"),
     isolate: bool = typer.Option(True, "--isolate/--in-process", help="each run in a fresh process (default) or in this one"),
@@ -34,6 +35,9 @@ def bench(
                                 "add growth.md and cost_vs_size.png"),
     anytime: bool = typer.Option(False, "--anytime", help="every planner searches on after its first plan; the report "
                                  "adds the time to a good plan (within 5 % of the best known)"),
+    gentest: Path = typer.Option(None, "--gentest", help="a GenTest folder (tamp gentest): its cases' scenes and goals "
+                                 "are the problems, the oracle reads its labels, the report adds a table per type"),
+    types: str = typer.Option(None, "--types", help="with --gentest: GenTest types, e.g. I,IV (default: all)"),
 ) -> None:
     """Every planner on the same (goal, scene) problems, same time limit: solved, times, speed-up vs none,
     execution time, attempts, b*; a rerun with the same settings resumes."""
@@ -44,8 +48,20 @@ def bench(
     names = gb.parse_planners(planners)
     if not (time_limit > 0) or not math.isfinite(time_limit):
         raise TampError(f"--time-limit must be a positive number of seconds, got {time_limit}")
-    todo = gb.problems(domain, scene_numbers(scenes, "--scenes"), [g.strip() for g in goals.split(",") if g.strip()]
-                       if goals else None)
+    goal_ids = [g.strip() for g in goals.split(",") if g.strip()] if goals else None
+    if gentest is not None:
+        from learning.gentest_bench import gentest_problems, labels_folder
+
+        if scenes or clutter.strip() != "1":
+            raise TampError("--gentest runs the cases' own scenes: drop --scenes and --clutter (narrow with --types, --goals)")
+        todo = gentest_problems(gentest, domain, [t.strip() for t in types.split(",") if t.strip()] if types else None,
+                                goal_ids)
+        data = data or labels_folder(gentest)
+    else:
+        if types:
+            raise TampError("--types needs --gentest FOLDER")
+        todo = gb.problems(domain, scene_numbers(scenes, "--scenes"), goal_ids)
+    data = data or Path("data/plans")
     if out.exists() and not out.is_dir():
         raise TampError(f"--out {out} is a file; give a folder")
     factors = _factors(clutter)
@@ -55,7 +71,7 @@ def bench(
     runs = []
     for k in factors:
         settings = gb.BenchSettings(domain, names, time_limit, seed, str(checkpoint) if checkpoint else None,
-                                    str(data), warm_up, isolate, anytime, k)
+                                    str(data), warm_up, isolate, anytime, k, str(gentest) if gentest else None)
         where = out if len(factors) == 1 else out / f"x{k}"
         runs.append((k, *_run(con, gb, settings, todo, where)))
     if len(factors) > 1:
