@@ -114,7 +114,8 @@ def evaluate(
     variant: str = typer.Option("toolnet", "--variant", "-v", help=VARIANT_HELP),
     data: Path = typer.Option(Path("data/plans"), "--data", help="the collected data set"),
     folds: str = typer.Option(None, "--folds", help="held-out scenes, e.g. 1,2,3 (default all 10)"),
-    out: Path = typer.Option(Path("out/ablation"), "--out", "-o", help="folder for ablation.md/json/png"),
+    out: Path = typer.Option(None, "--out", "-o", help="folder for ablation.md/json/png (default out/ablation with "
+                             "--ablation; a cross-validation of one variant writes them only when given)"),
     seed: int = typer.Option(0, "--seed", help="seed"),
     epochs: int = typer.Option(None, "--epochs", help="most epochs per fold"),
     threads: int = typer.Option(None, "--threads", help="torch threads (default TOOLNET_THREADS or 1)"),
@@ -194,11 +195,11 @@ def evaluate(
                           f"strict micro {100 * g.micro('strict'):.1f} % on {g.count()} cases (" +
                           ", ".join(f"{t} {g.count(t)}" for t in TYPES) + ")" if g.rows else
                           "no case of a held-out base scene"))
-    if ablation:
-        meta = {"folds": scene_list or "all", "seed": seed, "train": tc.to_dict(), "data": str(data),
+    if ablation or out is not None:
+        meta = {"variants": variants, "folds": scene_list or "all", "seed": seed, "train": tc.to_dict(), "data": str(data),
                 "seconds": round(time.perf_counter() - t0, 1),
                 "digests": digests}
-        for p in write_ablation(results, out, meta):
+        for p in write_ablation(results, out or Path("out/ablation"), meta):
             con.print(f"wrote {p}")
 
 

@@ -57,14 +57,17 @@ def test_the_ablation_table_puts_the_paper_beside_ours(tmp_path):
     assert paths[2].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_eval_rotates_the_held_out_scene(tiny_data):
+def test_eval_rotates_the_held_out_scene(tiny_data, tmp_path):
     from typer.testing import CliRunner
 
     from tamp.cli.main import app
 
     r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "-v", "l", "--folds", "1,3",
-                                 "--epochs", "2"])
+                                 "--epochs", "2", "-o", str(tmp_path / "cv")])
     assert r.exit_code == 0, r.output
     assert "home l: acceptable" in r.stdout and "over 2 held-out scene(s)" in r.stdout
+    # with --out, one variant's folds are written as the table (the other variants "not run")
+    md = (tmp_path / "cv" / "ablation.md").read_text()
+    assert "| +L |" in md and "not run" in md and "variants: ['l']" in md
     r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "--folds", "1,x"])
     assert r.exit_code == 2 and "--folds takes scene numbers" in r.stderr
