@@ -127,11 +127,13 @@ def run_fold(prep: Prepared, variant_name: str, held_out: int, tc, progress: Cal
 
 def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | None = None,
                    progress: Callable | None = None, gentest: list[LoadedCase] | None = None,
-                   not_labelled: dict[str, dict[str, int]] | None = None) -> VariantResult:
+                   not_labelled: dict[str, dict[str, int]] | None = None,
+                   on_fold: Callable | None = None) -> VariantResult:
     """The variant over held-out scenes `folds` (default every scene of the data set). With `gentest`
     (labelled GenTest cases), each case is scored by the fold that holds out its base scene, so no
     model sees a case's scene in training; cases whose base scene no fold holds out are counted as not
-    scored, beside `not_labelled` (reason -> count per type)."""
+    scored, beside `not_labelled` (reason -> count per type). `on_fold(checkpoint)` receives each
+    trained fold as a learning.checkpoint.Checkpoint (to keep it: `tamp eval --fold-checkpoints`)."""
     scenes = sorted({int(p["scene"]) for p in prep.ds.plans})
     out = VariantResult(prep.ds.domain, variant_name)
     if gentest is not None:
@@ -140,6 +142,10 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
     for s in folds or scenes:
         fold, res, split = run_fold(prep, variant_name, s, tc, progress)
         out.folds.append(fold)
+        if on_fold is not None:
+            from learning.train import fold_checkpoint
+
+            on_fold(fold_checkpoint(prep, variant_name, tc, fold, res, split))
         held.add(s)
         mine = [c for c in gentest or () if c.case.base_scene == s]
         if mine:

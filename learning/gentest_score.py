@@ -217,6 +217,31 @@ def score(predictor, cases: list[LoadedCase], not_scored: dict[str, dict[str, in
     return GenTestScores(rows, {k: dict(v) for k, v in (not_scored or {}).items()})
 
 
+def fold_checkpoint_path(folder: str | Path, domain: str, variant: str, held_out: int) -> Path:
+    """Where `tamp eval --fold-checkpoints FOLDER` keeps the fold of `variant` holding out `held_out`."""
+    return Path(folder) / f"{domain}-{variant}-heldout{held_out}.pt"
+
+
+def score_by_folds(checkpoints: dict[int, object], cases: list[LoadedCase],
+                   not_scored: dict[str, dict[str, int]] | None = None) -> GenTestScores:
+    """Each case scored by the checkpoint (held-out scene -> learning.checkpoint.Checkpoint) that held
+    its base scene out of training, as cross-validation scores it; a case whose base scene no
+    checkpoint held out is counted as not scored."""
+    from collections import Counter
+
+    from learning.predict import Predictor
+
+    out = GenTestScores(not_scored={k: dict(v) for k, v in (not_scored or {}).items()})
+    for held, ck in sorted(checkpoints.items()):
+        mine = [c for c in cases if c.case.base_scene == held]
+        if mine:
+            out.add(score(Predictor(ck), mine))
+    left = Counter(c.case.type for c in cases if c.case.base_scene not in checkpoints)
+    if left:
+        out.add(GenTestScores(not_scored={"base_scene_trained": dict(left)}))
+    return out
+
+
 def _pct(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.1f}"
 
@@ -253,6 +278,6 @@ def write_json(path: str | Path, payload: dict) -> Path:
     return atomic_write(path, json.dumps(payload, indent=1, sort_keys=True) + "\n")
 
 
-__all__ = ["METRICS", "REASONS", "case_folder", "file_digest", "LabelledCases", "read_labelled", "CaseScore",
+__all__ = ["METRICS", "REASONS", "case_folder", "file_digest", "LabelledCases", "read_labelled", "CaseScore", "fold_checkpoint_path", "score_by_folds",
            "case_score", "GenTestScores", "LoadedCase", "load_cases", "score", "scores_table", "not_scored_lines",
            "write_json"]

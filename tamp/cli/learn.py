@@ -125,6 +125,8 @@ def evaluate(
                                "the folds and the ablation score its labelled cases too"),
     json_out: Path = typer.Option(None, "--json", help="with --gentest: the scores' JSON file "
                                   "(default out/gentest/<domain>-<variant>.json)"),
+    fold_checkpoints: Path = typer.Option(None, "--fold-checkpoints", help="a folder: the folds write their checkpoints "
+                                          "there; with --gentest, each case is scored by the one holding out its base scene"),
 ) -> None:
     """Test accuracy by held-out scene (mean +- std over folds), a checkpoint's test, GenTest I-V, or the
     ablation (with GenTest columns where labelled cases exist)."""
@@ -138,7 +140,13 @@ def evaluate(
                             "GenTest cases itself)")
         if domain is not None:
             load_catalogue(domain)
-        _eval_gentest(con, domain, checkpoint, cases, json_out)
+        if fold_checkpoints is not None:
+            if checkpoint is not None or domain is None:
+                raise TampError("--gentest --fold-checkpoints scores the folds of --domain D (and --variant), "
+                                "not a --checkpoint")
+            _eval_gentest_folds(con, domain, variant, fold_checkpoints, cases, json_out)
+        else:
+            _eval_gentest(con, domain, checkpoint, cases, json_out)
         return
     if checkpoint is not None:
         if ablation:
@@ -184,7 +192,8 @@ def evaluate(
         for v in variants:
             bar, step = _progress_bar(con, f"{d} {v}")
             with bar:
-                r = cross_validate(prep, v, tc, scene_list, step, gen, not_labelled)
+                r = cross_validate(prep, v, tc, scene_list, step, gen, not_labelled,
+                                   _fold_saver(fold_checkpoints, d, v) if fold_checkpoints else None)
             results[d][v] = r
             con.print(f"{d} {v}: acceptable {100 * r.mean():.1f} ± {100 * r.std():.1f} %, strict "
                       f"{100 * r.mean('strict'):.1f} %, lenient {100 * r.mean('lenient'):.1f} % over "
@@ -222,6 +231,54 @@ def _fold_gentest(con, cases: Path | None, domain: str):
     for line in not_scored_lines(lc.not_labelled()):
         con.print(f"  {line}")
     return load_cases(lc), {k: dict(v) for k, v in lc.not_labelled().items()}
+
+
+def _fold_saver(folder: Path, domain: str, variant: str):
+    """on_fold for cross_validate: each fold's checkpoint written under `folder`."""
+    from learning.checkpoint import save
+    from learning.gentest_score import fold_checkpoint_path
+
+    def keep(ck) -> None:
+        save(ck, fold_checkpoint_path(folder, domain, variant, int(ck.train["held_out"])))
+
+    return keep
+
+
+def _eval_gentest_folds(con, domain: str, variant: str, folder: Path, cases: Path | None, json_out: Path | None) -> None:
+    """`tamp eval --gentest --fold-checkpoints F`: every labelled case scored by the fold checkpoint
+    that held its base scene out of training."""
+    from learning import checkpoint as ckm
+    from learning.gentest_score import (case_folder, load_cases, not_scored_lines, read_labelled, score_by_folds,
+                                        scores_table, write_json)
+
+    _check_variant(variant)
+    paths = sorted(folder.glob(f"{domain}-{variant}-heldout*.pt")) if folder.is_dir() else []
+    if not paths:
+        raise TampError(f"--fold-checkpoints {folder}: no {domain} {variant} fold checkpoint there (write them with "
+                        f"`tamp eval -d {domain} -v {variant} --fold-checkpoints {folder}`)")
+    cks = {}
+    for p in paths:
+        ck = ckm.load(p, domain)
+        if ck.variant != variant:
+            raise TampError(f"{p} holds a {ck.variant} model, not {variant}")
+        cks[int(ck.train["held_out"])] = ck
+    where = case_folder(cases or Path("data/gentest"), domain)
+    lc = read_labelled(where, domain)
+    unscored = lc.not_labelled()
+    con.print(f"{where}: {len(lc.cases)} GenTest cases, {len(lc.labelled)} labelled; {len(cks)} fold checkpoint(s) "
+              f"({domain} {variant}, held out: {', '.join(map(str, sorted(cks)))})")
+    if not lc.labelled:
+        raise TampError(f"no labelled GenTest case in {where} to score: label them with "
+                        f"`tamp gentest -d {domain} --out {where} --label`")
+    s = score_by_folds(cks, load_cases(lc), unscored)
+    for line in not_scored_lines(s.not_scored):
+        con.print(f"  {line}")
+    con.print(scores_table(s), markup=False, soft_wrap=True)
+    out = json_out or Path("out/gentest") / f"{domain}-{variant}-folds.json"
+    write_json(out, {"fold_checkpoints": str(folder), "domain": domain, "variant": variant, "held_out": sorted(cks),
+                     "data_digest": sorted({ck.data_digest for ck in cks.values()}), "cases": str(where),
+                     "scores": s.to_dict()})
+    con.print(f"wrote {out}")
 
 
 def _eval_gentest(con, domain: str | None, checkpoint: Path | None, cases: Path | None, json_out: Path | None) -> None:

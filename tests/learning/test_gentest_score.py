@@ -178,3 +178,34 @@ def test_the_ablation_gets_gentest_columns_only_with_cases(tmp_path):
     js = json.loads(paths[1].read_text())
     assert js["results"]["home"]["ggcn"]["gentest"]["micro"]["acceptable"] == 0.5
     assert paths[2].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_fold_checkpoints_are_kept_and_score_each_case_by_the_fold_holding_out_its_base_scene(case_folder, tiny_data,
+                                                                                              tmp_path):
+    from learning import checkpoint as ckm
+    from learning.gentest_score import load_cases
+    from learning.predict import Predictor
+
+    folder, cases = case_folder
+    folds = tmp_path / "folds"
+    r = runner.invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "-v", "l", "--folds", "1,3", "--epochs", "2",
+                            "--fold-checkpoints", str(folds), "--cases", str(folder)])
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in folds.iterdir()) == ["home-l-heldout1.pt", "home-l-heldout3.pt"]
+    assert ckm.load(folds / "home-l-heldout3.pt").train["held_out"] == 3
+    out = tmp_path / "g.json"
+    r = runner.invoke(app, ["eval", "--gentest", "-d", "home", "-v", "l", "--fold-checkpoints", str(folds),
+                            "--cases", str(folder), "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    js = json.loads(out.read_text())
+    assert js["held_out"] == [1, 3] and [x["id"] for x in js["scores"]["rows"]] == [cases[0].id, cases[1].id]
+    p = Predictor(ckm.load(folds / "home-l-heldout1.pt"))       # every case here is made from scene 1
+    for x, c in zip(js["scores"]["rows"], load_cases(read_labelled(folder))):
+        assert x["prediction"] == p.predict_state(c.scene, c.state, c.goal).best
+    # a folder without the variant's folds, or a checkpoint given beside it, is refused in one line
+    r = runner.invoke(app, ["eval", "--gentest", "-d", "home", "-v", "toolnet", "--fold-checkpoints", str(folds),
+                            "--cases", str(folder)])
+    assert r.exit_code == 2 and "no home toolnet fold checkpoint there" in r.stderr
+    r = runner.invoke(app, ["eval", "--gentest", "-d", "home", "-c", str(folds / "home-l-heldout1.pt"),
+                            "--fold-checkpoints", str(folds)])
+    assert r.exit_code == 2 and "not a --checkpoint" in r.stderr
