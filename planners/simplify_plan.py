@@ -69,7 +69,7 @@ def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0, deadline
             segments += 1
             sync.sync(rs.after if changed else before, seg.grasp, seg.ignored)
             z = seg.level_z
-            # a drive is stepped by how far it sweeps the robot, as it was planned (refine.base.drive)
+            # a drive is stepped by how far it sweeps the robot, as it was planned (planners.refine.motions.Motions.drive)
             reach = fc.reach_radius(w[0], z) if seg.kind == "base" else None
             ec = EdgeChecker(lambda q, z=z: fc.free(q, z), RESOLUTION, reach)
             if not (ec.state(w[0]) and ec.state(w[-1])):

@@ -13,6 +13,7 @@ from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path
 from planners.refine.common import CLIMB_SPEED, DOOR_SECONDS, posed
+from planners.refine.motions import hold
 from tamp.plan import Step
 from tamp.state import State
 
@@ -38,26 +39,26 @@ class LevelMixin:
             raise StepFailure(f"{x} has no door to {step.action}", Blocked(Kind.UNREFINABLE, action=step.action, obj=x))
         new = geo.with_joint(x, "open", value)
         segs = []
-        if not self._valid(new, new.grasp)(new.q):
+        if not self.cx.valid(new, new.grasp)(new.q):
             # the robot stands in the door's swing (it took something from inside): step aside
             # to a base clear of the door both ways first (opening, on the opening's side of it)
             try:
-                base = self._free_base(geo, x, also=(new,), prefer=self._before_leaf(geo, x) if value else None)
-                segs, geo = self.drive(geo, base, x)
+                base = self.motions.free_base(geo, x, also=(new,), prefer=self._before_leaf(geo, x) if value else None)
+                segs, geo = self.motions.drive(geo, base, x)
             except StepFailure:
                 segs = []
             new = geo.with_joint(x, "open", value)
-            if not self._valid(new, new.grasp)(new.q):
+            if not self.cx.valid(new, new.grasp)(new.q):
                 raise StepFailure(f"the door of {x} hits the robot when it swings", Blocked(Kind.DOOR_BLOCKED, obj=x))
-        return segs + [self._hold(new, DOOR_SECONDS)], new
+        return segs + [hold(new, DOOR_SECONDS)], new
 
     def _before_leaf(self, geo: GeoState, x: str):
         """For a cabinet being opened: whether a base (x, y) lies on the opening's side of its open door
         (which stands out from the front's right edge, shapes._cabinet), else None."""
         # behind the leaf the robot may be sealed off from the inside (home/4: the fridge's door,
         # the box and the couch)
-        o = self.scene.catalogue[x]
-        p = geo.poses.get(x) or self.scene.poses.get(x)
+        o = self.cx.scene.catalogue[x]
+        p = geo.poses.get(x) or self.cx.scene.poses.get(x)
         if o.shape != "cabinet" or p is None:
             return None
         c, s, hy = math.cos(p.yaw), math.sin(p.yaw), 0.5 * o.size[1]
@@ -68,34 +69,34 @@ class LevelMixin:
         climbable `c` ignored under the robot; climbing up first drives to a base beside `c` that
         fits at both heights, climbing down drives clear of `c` when the robot overlaps it."""
         new_level = sym_after.robot_on()
-        lvl = self.oracle.level(posed(sym_after, geo), new_level)
-        cat = self.scene.catalogue
+        lvl = self.cx.oracle.level(posed(sym_after, geo), new_level)
+        cat = self.cx.scene.catalogue
         carrier = [n for n in (new_level, sym.robot_on()) if n in cat and (cat[n].has("climbable") or cat[n].has("liftable"))]
         ramp = [a for a in step.args if a in cat and cat[a].has("ramp")]
         ignored = tuple(dict.fromkeys(carrier + ramp))
         segs = []
         stand = tuple(n for n in ignored if n == new_level or n in ramp)
         new = geo.with_level(new_level, lvl.z, stand)
-        if not self._valid(new, new.grasp, ignored)(new.q):
+        if not self.cx.valid(new, new.grasp, ignored)(new.q):
             # a climbable raises the robot at any spot beside it: where it stands, the chassis or
             # the carried tool would be inside the furniture's top at the new height, so it first
             # drives to a base nearby that fits at both heights
             base = self._climb_base(geo, new, ignored)
             if base is not None:
-                s, geo = self.drive(geo, base, step.args[0], ignored=ignored)
+                s, geo = self.motions.drive(geo, base, step.args[0], ignored=ignored)
                 segs += s
                 new = geo.with_level(new_level, lvl.z, stand)
-        if not self._valid(new, new.grasp, ignored)(new.q):
+        if not self.cx.valid(new, new.grasp, ignored)(new.q):
             raise StepFailure(f"the robot does not fit at level {new_level} (z={lvl.z:.2f})", Blocked(Kind.CANNOT_STAND, level=new_level))
         dz = abs(lvl.z - geo.level_z)
         seg = Segment("climb", Path(np.array([new.q, new.q])), dz / CLIMB_SPEED,
                       new.level_z, new.grasp, tuple(sorted(set(ignored))), "", (0.0, dz / CLIMB_SPEED))
         segs.append(seg)
         geo = new
-        if down and not self._valid(geo, geo.grasp)(geo.q):
+        if down and not self.cx.valid(geo, geo.grasp)(geo.q):
             # off the climbable it stood on (the robot's base overlaps it): drive clear
-            clear = self._free_base(geo, step.args[0], ())
-            s, geo = self.drive(geo, clear, step.args[0], ignored=ignored)
+            clear = self.motions.free_base(geo, step.args[0], ())
+            s, geo = self.motions.drive(geo, clear, step.args[0], ignored=ignored)
             segs += s
             geo = geo.with_level(new_level, lvl.z, ())
         return segs, geo
@@ -105,7 +106,7 @@ class LevelMixin:
         height now and at the climb's (`new`), arm as it is; None when none does."""
         # (one checker behind every _valid: synced to each world before its query)
         def fits(q) -> bool:
-            return self._valid(new, new.grasp, ignored)(q) and self._valid(geo, geo.grasp, ignored)(q)
+            return self.cx.valid(new, new.grasp, ignored)(q) and self.cx.valid(geo, geo.grasp, ignored)(q)
         x, y, yaw = geo.base
         arm = geo.arm
         for r in CLIMB_SHIFTS:
@@ -113,7 +114,7 @@ class LevelMixin:
                 a = yaw + math.pi + k * math.pi / 4   # backing away first: what it hits is ahead
                 for dyaw in (0.0, 0.3, -0.3):
                     q = np.r_[x + r * math.cos(a), y + r * math.sin(a), yaw + dyaw, arm]
-                    if self.bounds.contains_base(q) and fits(q):
+                    if self.cx.bounds.contains_base(q) and fits(q):
                         return q[:3]
         return None
 
@@ -123,7 +124,7 @@ class LevelMixin:
         upper level just beyond its high end (tamp.ramps.RAMP_GAP from the level's side), `lane` m
         to the left of the ramp's centre line."""
         from tamp.ramps import RAMP_GAP
-        r = self.scene.catalogue[ramp]
+        r = self.cx.scene.catalogue[ramp]
         rp = geo.poses[ramp]
         l = r.size[0]
         u = np.array([math.cos(rp.yaw), math.sin(rp.yaw)])
@@ -136,7 +137,7 @@ class LevelMixin:
     def ramp_lanes(self, ramp: str) -> list[float]:
         """Lateral offsets of the drive along a ramp, its centre line first: the ramp is wider than
         the base, and what stands on the upper level by its high end (a drill) may block one lane."""
-        width = self.scene.catalogue[ramp].size[1]
+        width = self.cx.scene.catalogue[ramp].size[1]
         room = 0.5 * width - 0.5 * rm.BASE_FOOTPRINT[1] - RAMP_EDGE
         return [d for d in RAMP_LANES if abs(d) <= room + 1e-9]
 
@@ -147,9 +148,9 @@ class LevelMixin:
             raise StepFailure(f"{ramp} has no resting pose", Blocked(Kind.NO_PATH, obj=ramp))
         ends = [self.ramp_ends(ramp, geo, lane) for lane in self.ramp_lanes(ramp)]
         tops = [np.r_[top[:2], foot[2] + math.pi] for foot, top, _ in ends]
-        fits = self._valid(geo, geo.grasp)
+        fits = self.cx.valid(geo, geo.grasp)
         top = next((t for t in tops if fits(np.r_[t, geo.arm])), tops[0])
-        return self.drive(geo, tuple(top), ramp)
+        return self.motions.drive(geo, tuple(top), ramp)
 
     def ramp_drive(self, step: Step, sym: State, sym_after: State, geo: GeoState, up: bool) -> tuple[list, GeoState]:
         """drive_up / drive_down (holding or not): the base drives along the placed ramp between its foot
@@ -159,7 +160,7 @@ class LevelMixin:
             raise StepFailure(f"{ramp} has no resting pose", Blocked(Kind.NO_PATH, obj=ramp))
         failure = None
         for lane in self.ramp_lanes(ramp):
-            if failure is not None and time.perf_counter() > self.deadline:
+            if failure is not None and time.perf_counter() > self.cx.deadline:
                 break
             try:
                 return self._ramp_lane(step, sym, sym_after, geo, lane, up)
@@ -176,8 +177,8 @@ class LevelMixin:
         foot, top, l = self.ramp_ends(ramp, geo, lane)
         down_yaw = foot[2] + math.pi
         upper = step.args[2]
-        z_up = self.oracle.level(sym_after if going_up else sym, upper).z
-        r = self.scene.catalogue[ramp]
+        z_up = self.cx.oracle.level(sym_after if going_up else sym, upper).z
+        r = self.cx.scene.catalogue[ramp]
         rp = geo.poses[ramp]
         h = r.size[2]
         u = np.array([math.cos(rp.yaw), math.sin(rp.yaw)])
@@ -197,32 +198,32 @@ class LevelMixin:
             # what the robot carries ahead of it must clear the slope: raise it first
             s, geo = self._raise_held(geo, sym, np.r_[start[:2], yaw])
             segs += s
-        s, geo = self.drive(geo, (start[0], start[1], yaw), ramp)
+        s, geo = self.motions.drive(geo, (start[0], start[1], yaw), ramp)
         segs += s
         arm = geo.arm
         pts = [start[:2] + k / RAMP_PIECES * (end[:2] - start[:2]) for k in range(RAMP_PIECES + 1)]
         for a, b in zip(pts[:-1], pts[1:]):
             z = max(height(a), height(b))
             g = geo.with_level(ramp, z, (ramp,))
-            s, g = self.straight(g, np.r_[b, yaw, arm], "climb", g.grasp, (ramp,))
+            s, g = self.motions.straight(g, np.r_[b, yaw, arm], "climb", g.grasp, (ramp,))
             segs += s
             geo = g
         geo = geo.with_level(new_level, new_z, ())
-        if not self._valid(geo, geo.grasp)(geo.q):
+        if not self.cx.valid(geo, geo.grasp)(geo.q):
             raise StepFailure(f"the robot does not fit at the end of {ramp} on {new_level}", Blocked(Kind.CANNOT_STAND, level=new_level))
         return segs, geo
 
     def _raise_held(self, geo: GeoState, sym: State, start) -> tuple[list, GeoState]:
         """The arm raised (held object and all) so that it fits at the ramp's start pose, if it does not."""
         q_start = np.r_[start, geo.arm]
-        if self._valid(geo, geo.grasp)(q_start):
+        if self.cx.valid(geo, geo.grasp)(q_start):
             return [], geo
         for dz in RAISE_HELD:
-            q = self.offset_config(sym, geo.q, geo.level_z, (0.0, 0.0, dz), geo.grasp.names)
-            if q is None or not self._valid(geo, geo.grasp)(q) or not self._valid(geo, geo.grasp)(np.r_[start, q[3:]]):
+            q = self.motions.offset_config(sym, geo.q, geo.level_z, (0.0, 0.0, dz), geo.grasp.names)
+            if q is None or not self.cx.valid(geo, geo.grasp)(q) or not self.cx.valid(geo, geo.grasp)(np.r_[start, q[3:]]):
                 continue
             try:
-                return self.arm_to(geo, q[3:])
+                return self.motions.arm_to(geo, q[3:])
             except StepFailure as f:
                 if f.kind is Kind.TIMEOUT:
                     raise
@@ -231,22 +232,22 @@ class LevelMixin:
     # ---- the lift ------------------------------------------------------------------
     def lift_frame(self, lift: str, upper: str | None, geo: GeoState) -> tuple[np.ndarray, np.ndarray, float]:
         """(centre xy, unit axis of the lift toward the upper level, half length along it)."""
-        cat = self.scene.catalogue
-        o, p = cat[lift], geo.poses.get(lift) or self.scene.poses[lift]
+        cat = self.cx.scene.catalogue
+        o, p = cat[lift], geo.poses.get(lift) or self.cx.scene.poses[lift]
         if upper is None:
-            upper = next((n for n, x in cat.objects.items() if x.has("level") and n in self.scene.poses), None)
+            upper = next((n for n, x in cat.objects.items() if x.has("level") and n in self.cx.scene.poses), None)
         c = np.array([p.x, p.y])
         axes = [(np.array([math.cos(p.yaw), math.sin(p.yaw)]), 0.5 * o.size[0]),
                 (np.array([-math.sin(p.yaw), math.cos(p.yaw)]), 0.5 * o.size[1])]
-        up = self.scene.poses[upper] if upper else None
+        up = self.cx.scene.poses[upper] if upper else None
         to = (np.array([up.x, up.y]) - c) if up is not None else axes[0][0]
         ax, half = max(((a * (1.0 if float(np.dot(a, to)) >= 0 else -1.0), h) for a, h in axes),
                        key=lambda t: float(np.dot(t[0], to)))
         return c, ax, half
 
     def _lift_z(self, lift: str, up: bool) -> float:
-        cat = self.scene.catalogue
-        o, p = cat[lift], self.scene.poses[lift]
+        cat = self.cx.scene.catalogue
+        o, p = cat[lift], self.cx.scene.poses[lift]
         return p.z + o.size[2] + (float(o.get("lift_height", 1.0)) if up else 0.0)
 
     def _stand(self, geo: GeoState, level: str, z: float, ignored) -> GeoState:
@@ -261,16 +262,12 @@ class LevelMixin:
         stage = abs(z - z0) / LIFT_STAGES / CLIMB_SPEED
         for k in range(1, LIFT_STAGES + 1):
             g = geo.with_level(geo.level, z0 + (z - z0) * k / LIFT_STAGES, tuple(ignored))
-            if not self.val_free(g):
+            if not self.cx.val_free(g):
                 raise StepFailure(f"the robot collides at height {g.level_z:.2f} on {geo.level}", Blocked(Kind.CANNOT_STAND, level=geo.level))
             segs.append(Segment(kind, Path(np.array([g.q, g.q])), stage, g.level_z, g.grasp,
                                 tuple(sorted(set(g.ignored))), "", (0.0, stage)))
             geo = g
         return segs, geo
-
-    def val_free(self, geo: GeoState) -> bool:
-        self.val.sync(geo, geo.grasp)
-        return self.val.free(geo.q, geo.level_z)
 
     def _lift_site(self, lift: str, upper: str | None, geo: GeoState):
         """(centre, axis toward the upper level, gate pose xy, yaw facing the lift from the gate)."""
@@ -282,7 +279,7 @@ class LevelMixin:
     def to_lift_gate(self, lift: str, upper: str, geo: GeoState) -> tuple[list, GeoState]:
         """move_to_lift_gate: to the lift's gate on the upper level, facing the lift."""
         _, _, gate_xy, toward = self._lift_site(lift, upper, geo)
-        return self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
+        return self.motions.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
 
     def move_lift(self, lift: str, sym: State, geo: GeoState, up: bool) -> tuple[list, GeoState]:
         """lift_up / lift_down: the platform moves with the robot on it (the base height follows,
@@ -292,14 +289,14 @@ class LevelMixin:
             # called from beside it: the platform moves on its own, clear of the robot
             g = geo.with_joint(lift, "up", up)
             segs = []
-            if not self.val_free(g) or not self._valid(g, g.grasp)(g.q):
+            if not self.cx.val_free(g) or not self.cx.valid(g, g.grasp)(g.q):
                 # step back to a pose clear of the platform both up and down first
-                target = self._free_base(geo, lift, also=(g,))
-                segs, geo = self.drive(geo, target, lift)
+                target = self.motions.free_base(geo, lift, also=(g,))
+                segs, geo = self.motions.drive(geo, target, lift)
                 g = geo.with_joint(lift, "up", up)
-                if not self.val_free(g):
+                if not self.cx.val_free(g):
                     raise StepFailure(f"the {lift} platform hits the robot as it moves", Blocked(Kind.DOOR_BLOCKED, obj=lift))
-            return segs + [self._hold(g, abs(self._lift_z(lift, True) - self._lift_z(lift, False)) / CLIMB_SPEED)], g
+            return segs + [hold(g, abs(self._lift_z(lift, True) - self._lift_z(lift, False)) / CLIMB_SPEED)], g
         z = self._lift_z(lift, up)
         segs, g = self._rise(geo, z, "lift", ign)
         return segs, g.with_joint(lift, "up", up)
@@ -310,10 +307,10 @@ class LevelMixin:
         c, ax, _, _ = self._lift_site(lift, None, geo)
         yaws = [math.atan2(ax[1], ax[0]), math.atan2(-ax[1], -ax[0])]
         yaws.sort(key=lambda y: -math.cos(y - geo.base[2]))
-        valid = self._valid(geo, geo.grasp, ign)
+        valid = self.cx.valid(geo, geo.grasp, ign)
         # what the robot carries must fit too (a crate held ahead faces away from the upper level)
         yaw = next((y for y in yaws if valid(np.r_[c, y, geo.arm])), yaws[0])
-        segs, geo = self.drive(geo, (c[0], c[1], yaw), lift, ignored=ign)
+        segs, geo = self.motions.drive(geo, (c[0], c[1], yaw), lift, ignored=ign)
         g = self._stand(geo, lift, geo.level_z, ign)
         s, g = self._rise(g, self._lift_z(lift, False), "climb", ign)
         return segs + s, g
@@ -323,26 +320,26 @@ class LevelMixin:
         ign = (lift,)
         c, _, gate_xy, toward = self._lift_site(lift, upper, geo)
         z = self._lift_z(lift, True)
-        segs, geo = self.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
+        segs, geo = self.motions.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
         g = self._stand(geo, geo.level, geo.level_z, ign)
         s, g = self._rise(g, z, "climb", ign)
         segs += s
-        s, g = self.straight(g, np.r_[c, toward, g.arm], "climb", g.grasp, ign)
+        s, g = self.motions.straight(g, np.r_[c, toward, g.arm], "climb", g.grasp, ign)
         return segs + s, self._stand(g, lift, z, ign)
 
     def leave_raised_lift(self, lift: str, upper: str, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """leave_raised_lift: off the raised platform through its gate onto the upper level."""
         ign = (lift,)
         c, ax, gate_xy, _ = self._lift_site(lift, upper, geo)
-        z_up = self.oracle.level(sym_after, upper).z
+        z_up = self.cx.oracle.level(sym_after, upper).z
         yaw = math.atan2(ax[1], ax[0])
         g = geo
         segs = []
         if math.cos(yaw - g.base[2]) < 0.99 or np.linalg.norm(g.base[:2] - c) > 1e-6:
             # turn on the platform to face the gate (checked: the lift is ignored under the robot)
-            s, g = self.straight(self._stand(g, lift, g.level_z, ign), np.r_[c, yaw, g.arm], "climb", g.grasp, ign)
+            s, g = self.motions.straight(self._stand(g, lift, g.level_z, ign), np.r_[c, yaw, g.arm], "climb", g.grasp, ign)
             segs += s
-        s, g = self.straight(g, np.r_[gate_xy, yaw, g.arm], "climb", g.grasp, ign)
+        s, g = self.motions.straight(g, np.r_[gate_xy, yaw, g.arm], "climb", g.grasp, ign)
         segs += s
         s, g = self._rise(g, z_up, "climb", ign)
         return segs + s, self._stand(g, upper, z_up, ())
@@ -352,6 +349,6 @@ class LevelMixin:
         ign = (lift,)
         s0, g = self._rise(self._stand(geo, lift, geo.level_z, ign), 0.0, "climb", ign)
         g = self._stand(g, "floor", 0.0, ign)
-        target = self._free_base(g, lift, ign)
-        s, g = self.drive(g, target, lift, ignored=ign)
+        target = self.motions.free_base(g, lift, ign)
+        s, g = self.motions.drive(g, target, lift, ignored=ign)
         return s0 + s, self._stand(g, "floor", 0.0, ())

@@ -18,6 +18,7 @@ from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.refine.common import APPROACH, LIFT, LIFT_CONTACT, OPERATE_SECONDS, posed
 from planners.refine.placing import MAX_DROP_SPOTS
 from planners.refine.skills import skill_of
+from planners.refine.motions import hold
 from tamp.plan import Step
 from tamp.state import ON, State
 
@@ -45,7 +46,7 @@ class ManipMixin:
         try:
             return skill_of(step).answer(self, posed(sym, geo), step, sym.robot_on())
         finally:
-            self._account("oracle_s", t0)
+            self.cx.account("oracle_s", t0)
 
     @staticmethod
     def _blocked(step: Step, sym: State) -> Blocked:
@@ -58,7 +59,7 @@ class ManipMixin:
         robot's side first), skipping the bases in `exclude`, until the refinement's deadline;
         `approach`: only grasps the tool can back off from by that much (ArmIK.approachable)."""
         bases = [b for b in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
-                                                                    allowed=self.oracle.base_region(lvl),
+                                                                    allowed=self.cx.oracle.base_region(lvl),
                                                                     radii=radii), centre)
                  if not _excluded(b, exclude)]
         # without IK's collision repair (a second solve under a minimum-distance constraint:
@@ -67,9 +68,9 @@ class ManipMixin:
         # for the third and fourth arm seeds: in home/1 cubes they solved 2 of 47 (base, target)
         # pairs for half of the ~440 solves (RING_SEEDS)
         for base in bases:
-            if time.perf_counter() > self.deadline:
+            if time.perf_counter() > self.cx.deadline:
                 return
-            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False,
+            sol = ik.reach(targets, lvl.z, seed=self.cx.seed, ignore=ignore, bases=[base], repair=False,
                            seeds=RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
             if sol is not None:
                 yield sol
@@ -84,8 +85,8 @@ class ManipMixin:
             q = np.r_[sol.base, sol.arm_q]
             if self._held_hits_robot(geo, g, q, lvl.z):
                 continue
-            self.val.sync(geo, g)
-            if not self.val.free(q, lvl.z):
+            self.cx.val.sync(geo, g)
+            if not self.cx.val.free(q, lvl.z):
                 continue
             if self._carry_arm(geo, sol, st, away=away) is None:
                 continue
@@ -106,10 +107,10 @@ class ManipMixin:
         `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
         if geo.grasp is not None and not touch:
             key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
-            if key in self._carry:
-                return self._carry[key] is not None
+            if key in self.cx.memos.carry:
+                return self.cx.memos.carry[key] is not None
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
-        return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
+        return bool(self.cx.valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
 
     def _pick_clips_arm(self, geo: GeoState, obj: str, sym: State, sol) -> bool:
         """Whether the object, taken as `sol` grasps it, overlaps the arm beyond the fingers
@@ -123,7 +124,7 @@ class ManipMixin:
         """Whole-body IK for a pick / press on more bases, keeping one the inflated world admits."""
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
-        cat, obj = self.scene.catalogue, step.args[0]
+        cat, obj = self.cx.scene.catalogue, step.args[0]
         sk = skill_of(step)
         picks = sk.family == "pick"
         st = posed(sym, geo)
@@ -135,8 +136,8 @@ class ManipMixin:
             sets = [gr.press_targets(cat[obj], pose, gr.room_centre(cat))]
         else:
             return None
-        world, ik = self.oracle.ik_world(st)
-        lvl = self.oracle.level(st, sym.robot_on())
+        world, ik = self.cx.oracle.ik_world(st)
+        lvl = self.cx.oracle.level(st, sym.robot_on())
         ignore = [gid for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
                   for gid in world.geometry_ids[n]]
         found = None
@@ -144,7 +145,7 @@ class ManipMixin:
         approach = APPROACH if picks else 0.0
         keep = [gid for n in lvl.ignore if n in world.geometry_ids for gid in world.geometry_ids[n]]
         for targets in sets:
-            rng = np.random.default_rng(self.seed + 1)
+            rng = np.random.default_rng(self.cx.seed + 1)
             centre = np.mean([t.centre for t in targets], axis=0)
             for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20,
                                             (0.45, 0.55, 0.65, 0.75, 0.85), exclude, rng, approach, keep):
@@ -154,7 +155,7 @@ class ManipMixin:
                     break
             if found is not None:
                 break
-        self._account("ik_s", t0)
+        self.cx.account("ik_s", t0)
         return found
 
 
@@ -171,11 +172,11 @@ class ManipMixin:
         (placed as actually held, refitted where the inflated world rejects the oracle's base);
         memoised so that the move before it drives to the very same base."""
         key = None
-        exclude = tuple(exclude) + tuple(self._unreachable.get(geo.env_key(), ()))
+        exclude = tuple(exclude) + tuple(self.cx.memos.unreachable.get(geo.env_key(), ()))
         if answer is None:
             arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
             key = (step.action, step.args, geo.env_key(), arm, sym.robot_on(), tuple(exclude))
-            hit = self._solutions.get(key)
+            hit = self.cx.memos.solutions.get(key)
             if hit is not None:
                 return hit
         sk = skill_of(step)
@@ -207,11 +208,11 @@ class ManipMixin:
         sol = ans.solution
         if sk.wall and geo.grasp is not None:
             # the oracle presses the fingertips to the wall: lay the object itself flat on it
-            X = self._tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
+            X = self.cx.tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
             sol = None
             for point in self._wall_points(a.support, X.translation()):
                 sol = self._wall_place_ik(sym, geo, a.support, point, exclude)
-                if sol is not None or time.perf_counter() > self.deadline:
+                if sol is not None or time.perf_counter() > self.cx.deadline:
                     break
             if sol is None:
                 raise StepFailure(f"IK cannot lay {a.target} flat on {a.support} as it is held",
@@ -225,12 +226,12 @@ class ManipMixin:
             on_support = sk.relation is not None
             if not on_support or not self._spot_taken(st, geo, a.target, ans.place_pose, a.support):
                 sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
-            if sol is None and on_support and not self.scene.catalogue[a.support].has("wall"):
+            if sol is None and on_support and not self.cx.scene.catalogue[a.support].has("wall"):
                 # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
                 # the object is really held: other free spots on / in the support, nearest first
                 for k, spot in enumerate(self._free_place_spots(st, geo, a.target, sk.relation, a.support,
                                                                 ans.place_pose)):
-                    if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+                    if k >= MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
                         break
                     sol = self._place_ik(sym, geo, spot, exclude, drop)
                     if sol is not None:
@@ -242,7 +243,7 @@ class ManipMixin:
                 for k, alt in enumerate(self._drop_answers(st, a.target, a.support, sym.robot_on())):
                     if k == 0:
                         continue   # the spot just tried
-                    if k > MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+                    if k > MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
                         break
                     sol = self._place_ik(sym, geo, alt.place_pose, exclude, drop)
                     if sol is not None:
@@ -262,7 +263,7 @@ class ManipMixin:
                                   self._blocked(step, sym))
         out = (ans, sol)
         if key is not None:
-            self._solutions[key] = out
+            self.cx.memos.solutions[key] = out
         return out
 
     def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
@@ -277,7 +278,7 @@ class ManipMixin:
             except StepFailure as f:
                 retry = f.kind in RETRY_KINDS
                 if (not retry or attempt == MAX_BASE_RETRIES or skill_of(step).family not in ("pick", "place")
-                        or answer is not None or time.perf_counter() > self.deadline):
+                        or answer is not None or time.perf_counter() > self.cx.deadline):
                     raise
                 exclude.append(tuple(sol.base))
         raise AssertionError("unreachable")
@@ -300,10 +301,10 @@ class ManipMixin:
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, q_sol[:3])
         if fits:
-            s, geo = self.drive(geo, q_sol[:3], a.target)
+            s, geo = self.motions.drive(geo, q_sol[:3], a.target)
         else:
             # the planner's inflated world rejects the base the real geometry admits: dock on the real one
-            docked = self.dock_real(geo, q_sol[:3], a.target)
+            docked = self.motions.dock_real(geo, q_sol[:3], a.target)
             if docked is None:
                 raise StepFailure(f"the base pose IK found for {step.action}({', '.join(step.args)}) collides as the robot drives "
                                   "there (arm in its travel posture)", self._blocked(step, sym))
@@ -318,12 +319,12 @@ class ManipMixin:
         held = geo.grasp
         if held is not None and fam in ("press", "operate"):
             touch = touch + held.names
-        X = self._tool_pose(q_sol, geo.level_z)
+        X = self.cx.tool_pose(q_sol, geo.level_z)
         back = -APPROACH * X.rotation().matrix()[:, 2]
         if tip and fam == "press":
             # off the switch along the held tool's axis
             from drake_scenes import grasps as gr
-            _, axis = gr.held_tip(self.scene.catalogue[held.name].size, self._held_in_tool(held))
+            _, axis = gr.held_tip(self.cx.scene.catalogue[held.name].size, self.cx.held_in_tool(held))
             back = -APPROACH * (X.rotation().matrix() @ axis)
         up = np.array([0.0, 0.0, LIFT])
         if sk.wall:
@@ -348,10 +349,10 @@ class ManipMixin:
             # else no separate approach: the arm motion itself ends at the solution; arm_to plans
             # a motion to a pose only the real geometry admits on the real geometry
             pre = real_pre if real_pre is not None else q_sol
-        s, geo = self.arm_to(geo, pre[3:])
+        s, geo = self.motions.arm_to(geo, pre[3:])
         segs += s
         if np.max(np.abs(pre - q_sol)) > 1e-9:
-            s, geo = self.straight(geo, q_sol, "approach", geo.grasp, touch)
+            s, geo = self.motions.straight(geo, q_sol, "approach", geo.grasp, touch)
             segs += s
         if fam == "pick":
             grasp = self._grasp(geo, obj, sym)
@@ -362,7 +363,7 @@ class ManipMixin:
             g = geo.grasp
             if g is None:
                 raise StepFailure(f"{step} needs {obj} in the hand", Blocked(Kind.NOT_HOLDING, obj=obj))
-            X_WO = self._gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
+            X_WO = self.cx.gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
             if sk.wall:
                 # glued flat on the wall where the hand lets go: its geometry rests tilted there
                 geo = geo.released(*self._stuck_rest(g, X_WO, a.support))
@@ -371,18 +372,18 @@ class ManipMixin:
             back_q = self._retreat_pose(sym, st_ik, geo, q_sol, (back, up), g.names)
             if back_q is None:
                 raise StepFailure(f"IK found no retreat pose after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
-            s, geo = self.straight(geo, back_q, "retreat", None, g.names)
+            s, geo = self.motions.straight(geo, back_q, "retreat", None, g.names)
             segs += s
         elif sk.pulls and tip:
             # the stick's tip drags the object off its support: it now rests on the floor below
             s, geo = self.pull(step, sym, st_ik, geo, q_sol, touch)
             segs += s
         else:
-            s, geo = self.straight(geo, pre, "retreat", geo.grasp, touch)
+            s, geo = self.motions.straight(geo, pre, "retreat", geo.grasp, touch)
             segs += s
             if fam == "operate":
-                segs.append(self._hold(geo, OPERATE_SECONDS))
-        s, geo = self.travel_arm(geo, st_ik)
+                segs.append(hold(geo, OPERATE_SECONDS))
+        s, geo = self.motions.travel_arm(geo, st_ik)
         self._clear_at_end(step, geo)
         return segs + s, geo
 
@@ -392,17 +393,17 @@ class ManipMixin:
         again counting it where it rests when that pose touches something on the real geometry."""
         first = None
         st_rest = posed(sym, geo)
-        self.val.sync(geo, None)      # (offset IK leaves the real-geometry checker as it is)
+        self.cx.val.sync(geo, None)      # (offset IK leaves the real-geometry checker as it is)
         for off in offsets:
-            q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
+            q = self.motions.offset_config(st_ik, q_sol, geo.level_z, off, names)
             if q is None:
                 continue
             if first is None:
                 first = q
-            if self.val.free(q, geo.level_z):
+            if self.cx.val.free(q, geo.level_z):
                 return q
-            q = self.offset_config(st_rest, q_sol, geo.level_z, off, ())
-            if q is not None and self.val.free(q, geo.level_z):
+            q = self.motions.offset_config(st_rest, q_sol, geo.level_z, off, ())
+            if q is not None and self.cx.val.free(q, geo.level_z):
                 return q
         return first
 
@@ -411,14 +412,14 @@ class ManipMixin:
         admits, and the first only the real geometry admits (a held box just above the floor)."""
         real = None
         for off in offsets:
-            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, ignore)
+            cand = self.motions.offset_config(st_ik, q_sol, geo.level_z, off, ignore)
             if cand is None:
                 continue
-            if self._valid(geo, geo.grasp)(cand):
+            if self.cx.valid(geo, geo.grasp)(cand):
                 return cand, real
             if real is None:
-                self.val.sync(geo, geo.grasp)
-                if self.val.free(cand, geo.level_z):
+                self.cx.val.sync(geo, geo.grasp)
+                if self.cx.val.free(cand, geo.level_z):
                     real = cand
         return None, real
 
@@ -427,8 +428,8 @@ class ManipMixin:
         validator checks after every step): a retreat that ends inside what was just put down
         fails here, and `manipulate` tries another base, instead of the whole plan failing
         validation after it was refined."""
-        self.val.sync(geo, geo.grasp)
-        if not self.val.free(geo.q, geo.level_z):
+        self.cx.val.sync(geo, geo.grasp)
+        if not self.cx.val.free(geo.q, geo.level_z):
             raise StepFailure(f"the robot still touches something at the end of {step} (real geometry)",
                               Blocked(Kind.NO_RETREAT, obj=step.args[0]))
 
@@ -440,7 +441,7 @@ class ManipMixin:
         failure = StepFailure(f"IK found no lift pose for {obj}", Blocked(Kind.NO_RETREAT, obj=obj))
         # out of a shelf compartment: horizontally towards the arm's mount (checked on the real
         # geometry; the planner's inflated copy seldom admits a carton between two boards)
-        p = self._tool_pose(q_sol, geo.level_z).translation()
+        p = self.cx.tool_pose(q_sol, geo.level_z).translation()
         mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2]), p[2]])
         out = mount - p
         out = out / max(float(np.linalg.norm(out)), 1e-6)
@@ -450,12 +451,12 @@ class ManipMixin:
         for moves in candidates:
             start, out, ok = geo, [], True
             for k, off in enumerate(moves):
-                q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
+                q = self.motions.offset_config(st_ik, q_sol, geo.level_z, off, names)
                 if q is None:
                     ok = False
                     break
                 try:
-                    s, start = self.straight(start, q, "retreat", grasp, grasp.names,
+                    s, start = self.motions.straight(start, q, "retreat", grasp, grasp.names,
                                              contact=LIFT_CONTACT if k == 0 else 0.0)
                 except StepFailure as f:
                     failure, ok = f, False
@@ -463,7 +464,7 @@ class ManipMixin:
                 out += s
             if ok:
                 # the drive that follows plans on the inflated copy: prefer an end it admits
-                if self._valid(start, grasp)(start.q):
+                if self.cx.valid(start, grasp)(start.q):
                     return out, start
                 if fallback is None:
                     fallback = (out, start)
@@ -480,7 +481,7 @@ class ManipMixin:
         return segs + s, geo
 
     def _grasp(self, geo: GeoState, obj: str, sym: State, q9=None) -> Grasp:
-        X_WG = self._gripper_pose(geo.q if q9 is None else q9, geo.level_z)
+        X_WG = self.cx.gripper_pose(geo.q if q9 is None else q9, geo.level_z)
         X_WO = pose_to_transform(geo.poses[obj])
         riders = [r for r in sym.carried_with(obj) if r in geo.poses]
         X_OW = X_WO.inverse()

@@ -25,47 +25,6 @@ SEAL_BACKOFFS = (0.2, 0.35, 0.5)
 class MoveMixin:
     """move_* steps (mixed into the Refiner)."""
 
-    def _free_base(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None) -> tuple[float, float, float]:
-        """A collision-free base pose facing `place`, on a ring around it (seeded order; those where
-        `prefer(x, y)` holds first)."""
-        cat = self.scene.catalogue
-        p = geo.poses.get(place) or self.scene.poses.get(place)
-        if p is None:
-            raise StepFailure(f"{place} has no pose to drive to", Blocked(Kind.NO_PATH, obj=place))
-        o = cat[place]
-        half = 0.5 * math.hypot(o.size[0], o.size[1]) if o.shape != "switch" else 0.0
-        rng = np.random.default_rng(self.seed)
-        valid = self._valid(geo, geo.grasp, ignored)
-        checks = [valid]
-        for g2 in also:
-            checks.append(self._valid(g2, g2.grasp, ignored))
-            self.fast.sync(geo, geo.grasp, ignored)
-        # the posture the base drives in: drive() tucks an empty hand first
-        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
-        start = rng.uniform(0, 2 * math.pi)
-        ring = []
-        for r in (0.75, 0.95, 1.2, 1.5):
-            angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
-            # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
-            angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
-            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
-                     for a in angles]
-        if prefer is not None:
-            ring.sort(key=lambda b: not prefer(b[0], b[1]))
-        for x, y, yaw in ring:
-            q = np.r_[x, y, yaw, arm]
-            if not self.bounds.contains_base(q) or (geo.level == "floor" and not self.oracle.on_floor(x, y)):
-                continue
-            ok = True
-            for g2 in (geo,) + tuple(also):
-                self.fast.sync(g2, g2.grasp, ignored)
-                if not self.fast.fc.free(q, g2.level_z):
-                    ok = False
-                    break
-            if ok:
-                return (x, y, yaw)
-        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
-
     def move(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""
         step = steps[i]
@@ -76,7 +35,7 @@ class MoveMixin:
             if sealed is not None and sol is not None and self._same_pocket(sealed, target):
                 # the sealed goal drives straight there: the same doors seal it off (each such
                 # failed drive took 9-14 s of RRTConnect, routes and docked lines on home/4)
-                self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+                self.cx.memos.unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
                 continue
             try:
                 return self._move_to(geo, place, target, sol)
@@ -87,7 +46,7 @@ class MoveMixin:
                 if sol is None or f.kind is not Kind.NO_PATH or attempt == 2:
                     raise (sealed or f) from None
                 # a base in a pocket the robot cannot drive into: the next manipulation from another
-                self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+                self.cx.memos.unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
         if sealed is not None:
             raise sealed
         raise AssertionError("unreachable")
@@ -101,7 +60,7 @@ class MoveMixin:
 
     def _drive_checker(self, geo: GeoState) -> EdgeChecker:
         """Straight drives of the robot as it is in `geo` on the planner's world (2 cm steps)."""
-        return EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        return EdgeChecker(self.cx.valid(geo, geo.grasp), 0.02, self.cx.fast.fc.reach_radius(geo.q, geo.level_z))
 
     def _move_target(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState):
         """The base a move drives to (that of the manipulation it leads to, if any) and that IK solution."""
@@ -125,7 +84,7 @@ class MoveMixin:
         if target is None:
             also = tuple(geo.with_joint(d, "open", not geo.joints.get((d, "open"), False)) for d in doors
                          if (d, "open") in geo.joints)
-            target = np.array(self._free_base(geo, place, also=also))
+            target = np.array(self.motions.free_base(geo, place, also=also))
         return target, sol
 
     def _move_to(self, geo: GeoState, place: str, target: np.ndarray, sol) -> tuple[list, GeoState]:
@@ -136,7 +95,7 @@ class MoveMixin:
             if arm is not None:
                 segs, geo = self.to_carry(geo, arm, target)
         try:
-            s, geo = self.drive(geo, target, place)
+            s, geo = self.motions.drive(geo, target, place)
         except StepFailure as f:
             f.drive = (geo, target)     # for _with_sealing_doors (which open doors seal the goal off)
             raise
@@ -184,16 +143,16 @@ class MoveMixin:
         backs = []
         for d in SEAL_BACKOFFS:
             b = goal - d * fwd
-            if self.bounds.contains_base(b) and ec.state(np.r_[b, arm]) and ec.edge(q_goal, np.r_[b, arm]):
+            if self.cx.bounds.contains_base(b) and ec.state(np.r_[b, arm]) and ec.edge(q_goal, np.r_[b, arm]):
                 backs.append(b)
         if not backs:
             return False
-        valid = self._valid(shut, shut.grasp)
+        valid = self.cx.valid(shut, shut.grasp)
         backs = [b for b in backs if valid(np.r_[b, arm])]
         if not backs or not valid(shut.q):
             return False
-        reach = self.fast.fc.reach_radius(shut.q, shut.level_z)
-        return self._short_base_run(shut, backs[0], valid, PlanStats("base"), reach) is not None
+        reach = self.cx.fast.fc.reach_radius(shut.q, shut.level_z)
+        return self.motions.short_base_run(shut, backs[0], valid, PlanStats("base"), reach) is not None
 
     def _lookahead_solution(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]):
         """The IK solution the next manipulation starts from (as `manipulate` will solve it, after

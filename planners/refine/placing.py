@@ -46,8 +46,8 @@ class PlacingMixin:
         t0 = time.perf_counter()
         g = geo.grasp
         st = posed(sym, geo)
-        world, ik = self.oracle.ik_world(st)
-        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        world, ik = self.cx.oracle.ik_world(st)
+        X_GT = self.cx.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
         # the tool's tilt swings the object's origin by its lever: a ladder held by its rail 1 m from
         # its foot, tilted 0.03 rad, is let go 3.5 cm off its spot (the validator allows RELEASE_TOL)
@@ -61,32 +61,32 @@ class PlacingMixin:
             targets.append(_tool_pose_target(f"place_held{'_turned' if turn else ''}", X_WO @ X_OG @ X_GT,
                                              angle=angle))
         ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
-        lvl = self.oracle.level(st, sym.robot_on())
+        lvl = self.cx.oracle.level(st, sym.robot_on())
         centre = np.mean([t.centre for t in targets], axis=0)
-        rng = np.random.default_rng(self.seed)
+        rng = np.random.default_rng(self.cx.seed)
         found = fallback = None
         # IK checks the real geometry, planning the inflated one: take a base whose solution fits
         # both; more bases on wider rings than the oracle tries, and as the last resort a solution
         # that only the real geometry accepts (its arm motion is then planned on the real geometry)
         # a wide held thing (the 0.7 x 0.9 m ladder) overlaps the chassis from the inner rings:
         # its bases start a hand's width beyond its half-diagonal
-        half = 0.5 * math.hypot(*self.scene.catalogue[g.name].size[:2])
+        half = 0.5 * math.hypot(*self.cx.scene.catalogue[g.name].size[:2])
         radii = tuple(r for r in PLACE_RADII if half <= PLACE_RADII[0] or r >= half + 0.15) or PLACE_RADII[-1:]
         for sol in self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 20, radii, exclude, rng):
-            if self._valid(geo, None)(np.r_[sol.base, sol.arm_q]):
+            if self.cx.valid(geo, None)(np.r_[sol.base, sol.arm_q]):
                 found = sol
                 break
             if fallback is None:
                 fallback = sol
-        self._account("ik_s", t0)
+        self.cx.account("ik_s", t0)
         return found or fallback
 
     def wall_normal(self, wall: str) -> np.ndarray:
         """The horizontal unit normal of a wall's face towards the room's centre."""
         from drake_scenes import grasps as gr
-        p = self.scene.poses[wall]
+        p = self.cx.scene.poses[wall]
         n = np.array([-math.sin(p.yaw), math.cos(p.yaw), 0.0])   # the wall's local y: its thickness
-        cx, cy = gr.room_centre(self.scene.catalogue)
+        cx, cy = gr.room_centre(self.cx.scene.catalogue)
         return n if n[0] * (cx - p.x) + n[1] * (cy - p.y) >= 0.0 else -n
 
     def _wall_points(self, wall: str, point: np.ndarray) -> list[np.ndarray]:
@@ -94,7 +94,7 @@ class PlacingMixin:
         WALL_POINTS - 1 others about a metre apart, nearest first, off the ends and the doorway
         (the sheet as really held may not fit by the furniture where the fingertips did)."""
         from drake_scenes.reach import wall_offsets, wall_opening
-        wp, w = self.scene.poses[wall], self.scene.catalogue[wall]
+        wp, w = self.cx.scene.poses[wall], self.cx.scene.catalogue[wall]
         t = np.array([math.cos(wp.yaw), math.sin(wp.yaw), 0.0])
         p = np.asarray(point, dtype=float)
         along = float(np.dot(p[:3] - np.array([wp.x, wp.y, 0.0]), t))
@@ -107,12 +107,12 @@ class PlacingMixin:
         `point` (the oracle's press point), let go 1.5 cm off the face."""
         t0 = time.perf_counter()
         g = geo.grasp
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         st = posed(sym, geo)
-        world, ik = self.oracle.ik_world(st)
+        world, ik = self.cx.oracle.ik_world(st)
         size = np.asarray(cat[g.name].size, dtype=float)
         n = self.wall_normal(wall)
-        wp, w = self.scene.poses[wall], cat[wall]
+        wp, w = self.cx.scene.poses[wall], cat[wall]
         t = np.array([math.cos(wp.yaw), math.sin(wp.yaw), 0.0])
         u = np.array([0.0, 0.0, 1.0])
         # the point on the face nearest the oracle's press point
@@ -120,7 +120,7 @@ class PlacingMixin:
         along = float(np.dot(np.asarray(point[:3]) - face, t))
         k = int(np.argmin(size))
         i, j = [a for a in range(3) if a != k]
-        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        X_GT = self.cx.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
         targets = []
         for sk in (1.0, -1.0):
@@ -151,24 +151,24 @@ class PlacingMixin:
         best = min(t_[0] for t_ in targets)
         targets = [t_[2] for t_ in sorted(targets) if t_[0] == best]
         ignore = [gid for n_ in g.names if n_ in world.geometry_ids for gid in world.geometry_ids[n_]]
-        lvl = self.oracle.level(st, sym.robot_on())
+        lvl = self.cx.oracle.level(st, sym.robot_on())
         centre = np.mean([tt.centre for tt in targets], axis=0)
-        rng = np.random.default_rng(self.seed)
+        rng = np.random.default_rng(self.cx.seed)
         found = next(self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 16, (0.5, 0.6, 0.7, 0.8),
                                           exclude, rng, away=n), None)
-        self._account("ik_s", t0)
+        self.cx.account("ik_s", t0)
         return found
 
     def _held_place_answer(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()) -> ReachAnswer | None:
         """A place on / in a support at a free spot that IK reaches as the object is held, or None."""
         sk = skill_of(step)
         a = sk.args(step)
-        if sk.relation is None or geo.grasp is None or self.scene.catalogue[a.support].has("wall"):
+        if sk.relation is None or geo.grasp is None or self.cx.scene.catalogue[a.support].has("wall"):
             return None
         st = posed(sym, geo)
         drop = 0.0
         for k, spot in enumerate(self._free_place_spots(st, geo, a.target, sk.relation, a.support, None)):
-            if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
+            if k >= MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
                 break
             if sk.bin_drop:
                 drop = self._bin_drop(a.target, a.support, spot)
@@ -180,14 +180,14 @@ class PlacingMixin:
     def _bin_drop(self, obj: str, bin_: str, spot: Pose) -> float:
         """How far above its spot an object is let go into a bin: its bottom 5 cm above the rim
         (an arm cannot reach down into a deep dumpster; the object falls to the spot)."""
-        cat = self.scene.catalogue
-        p = self.scene.poses.get(bin_)
+        cat = self.cx.scene.catalogue
+        p = self.cx.scene.poses.get(bin_)
         rim = (p.z if p is not None else 0.0) + cat[bin_].size[2]
         return max(0.0, rim + 0.05 - spot.z)
 
     def _resting_footprints(self, st: State, geo: GeoState, obj: str, z: float, support: str) -> list[Footprint]:
         """Footprints of the objects (bar `obj`, what it carries and the support) resting at height z."""
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         skip = {obj, support, *st.carried_with(obj)} | (set(geo.grasp.names) if geo.grasp else set())
         return [Footprint(p.x, p.y, cat[n].size[0], cat[n].size[1], p.yaw) for n, p in geo.poses.items()
                 if n not in skip and n in cat and abs(p.z - z) < 0.03 and cat[n].shape not in ("patch", "switch")]
@@ -196,7 +196,7 @@ class PlacingMixin:
         """Whether another object already stands where the oracle would put `obj`."""
         if spot is None:
             return False
-        o = self.scene.catalogue[obj]
+        o = self.cx.scene.catalogue[obj]
         fp = Footprint(spot.x, spot.y, o.size[0] + 0.02, o.size[1] + 0.02, spot.yaw)
         return any(fp.overlaps(f) for f in self._resting_footprints(st, geo, obj, spot.z, support))
 
@@ -206,13 +206,13 @@ class PlacingMixin:
         clear of what already rests there, nearest to `near` first (it lies by the open side)."""
         from drake_scenes import grasps as gr
         from tamp.scenes import support_surface
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         s = cat[support]
         states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
                   for n in st.poses}
         kind = "in" if relation != ON else "on"
         levels = list(range(len(s.levels))) if kind == "in" and len(s.levels) > 1 else [None]
-        rng = np.random.default_rng(self.seed + 11)
+        rng = np.random.default_rng(self.cx.seed + 11)
         nearest = lambda p: 0.0 if near is None else math.hypot(p.x - near.x, p.y - near.y)  # noqa: E731
         out: list[Pose] = []
         for lv in levels:
@@ -240,25 +240,25 @@ class PlacingMixin:
         """Floor spots beside `near` that IK reaches (the oracle's floor placement, spot given),
         seeded; each spot keeps the object inside the room and off the furniture's footprints."""
         from drake_scenes import grasps as gr
-        cat = self.scene.catalogue
-        lvl = self.oracle.level(st, level)
-        world, ik = self.oracle.ik_world(st)
+        cat = self.cx.scene.catalogue
+        lvl = self.cx.oracle.level(st, level)
+        world, ik = self.cx.oracle.ik_world(st)
         np_ = st.poses[near] if near in st.poses else None
         o = cat[obj]
-        rng = np.random.default_rng(self.seed)
+        rng = np.random.default_rng(self.cx.seed)
         ignore = [g for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
                   for g in world.geometry_ids[n]]
         base_z = st.poses["upper_floor"].z + cat["upper_floor"].size[2] if (
             level != "floor" and "upper_floor" in st.poses and level == "upper_floor") else 0.0
         if np_ is None:
             return
-        region = self.oracle.base_region(lvl)
-        allowed = lambda x, y: region(x, y) and self.bounds.contains_base((x, y))
+        region = self.cx.oracle.base_region(lvl)
+        allowed = lambda x, y: region(x, y) and self.cx.bounds.contains_base((x, y))
         riders = set(st.carried_with(obj))
         others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n not in (obj, near)
                   and cat[n].shape not in ("floor", "patch", "switch") and n != level
                   and abs(st.poses[n].z - base_z) < 0.05]
-        (x0, x1), (y0, y1) = self.bounds.x, self.bounds.y
+        (x0, x1), (y0, y1) = self.cx.bounds.x, self.cx.bounds.y
         room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
         base = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1])
         # seeded angles around the target, a little farther out after every 8 tries
@@ -271,7 +271,7 @@ class PlacingMixin:
             fp = Footprint(spot.x, spot.y, o.size[0] + 0.04, o.size[1] + 0.04, spot.yaw)
             if not room.contains(fp, margin=0.12) or any(fp.overlaps(f) for f in others):
                 continue   # the object itself would stand in a wall or on furniture
-            sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.seed + k, ignore=ignore, max_bases=3,
+            sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.cx.seed + k, ignore=ignore, max_bases=3,
                            allowed=allowed)
             if sol is not None:   # a reachable spot; the held pose is solved by _place_ik
                 yield ReachAnswer(True, sol, spot)
@@ -282,9 +282,9 @@ class PlacingMixin:
         it ~1 degree off, 1 cm over a sheet's width), then pressed along the normal until its
         back lies STUCK_GAP off the face. The resting Poses (origin and heading) and the full
         transforms of it and its riders."""
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         n = self.wall_normal(wall)
-        wp, w = self.scene.poses[wall], cat[wall]
+        wp, w = self.cx.scene.poses[wall], cat[wall]
         face = np.array([wp.x, wp.y, 0.0]) + n * (0.5 * w.size[1])
         size = np.asarray(cat[g.name].size, dtype=float)
         a = X_WO.rotation().matrix()[:, int(np.argmin(size))]

@@ -43,10 +43,11 @@ from drake_scenes.reach import DrakeOracle
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
-from planners.refine.base import RefinerBase
 from planners.refine.common import RefinementCache
+from planners.refine.context import StepContext
 from planners.refine.level import LevelMixin
 from planners.refine.manip import ManipMixin
+from planners.refine.motions import Motions
 from planners.refine.move import MoveMixin
 from planners.refine.placing import PlacingMixin
 from planners.refine.printer import PrintMixin
@@ -64,10 +65,26 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMixin, HeldMixin, LevelMixin,
-              RefinerBase):
+class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMixin, HeldMixin, LevelMixin):
     """Refines the steps of one plan in one scene: each step by its schema's skill
     (planners.refine.skills), over the motions the mixins share."""
+
+    def __init__(self, scene: Scene, oracle: DrakeOracle, seed: int, deadline: float, simplify: bool,
+                 cache: RefinementCache | None):
+        self.cx = StepContext.create(scene, oracle, seed, deadline, simplify, cache)
+        self.motions = Motions(self.cx)
+
+    @property
+    def scene(self) -> Scene:
+        return self.cx.scene
+
+    @property
+    def oracle(self) -> DrakeOracle:
+        return self.cx.oracle
+
+    @property
+    def stats(self):
+        return self.cx.stats
 
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """The motions of step i from geometric state `geo`, and the state after them."""

@@ -13,6 +13,7 @@ from drake_scenes.world import is_parked
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.refine.common import posed
+from planners.refine.motions import hold
 from tamp.actions.library import BY_NAME
 from tamp.footprint import Footprint
 from tamp.geometry_oracle import placement_pose
@@ -29,15 +30,15 @@ class PrintMixin:
     def print_step(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """Hold still for the print's duration; the object then rests at its spot on the printer."""
         obj, printer = step.args[0], step.args[1]
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         if geo.grasp is not None:
             raise StepFailure(f"{step}: the hand holds {geo.grasp.name}", Blocked(Kind.NOT_EMPTY, obj=geo.grasp.name))
         now = geo.poses.get(obj)
         if now is not None and not is_parked(now.z):
             raise StepFailure(f"{step}: {obj} is already in the world", Blocked(Kind.NOT_ABSENT, obj=obj))
-        pp = self.scene.poses.get(printer)
+        pp = self.cx.scene.poses.get(printer)
         if pp is None:
-            raise StepFailure(f"{step}: {printer} is not in scene {self.scene.name}", Blocked(Kind.NO_PRINTER, obj=printer))
+            raise StepFailure(f"{step}: {printer} is not in scene {self.cx.scene.name}", Blocked(Kind.NO_PRINTER, obj=printer))
         po = cat[printer]
         base = Footprint(float(geo.q9[0]), float(geo.q9[1]), 1e-3, 1e-3)
         gap = Footprint(pp.x, pp.y, po.size[0], po.size[1], pp.yaw).gap(base)
@@ -56,7 +57,7 @@ class PrintMixin:
                               Blocked(Kind.PRINTER_OCCUPIED, obj=printer, others=tuple(taken)))
         after = geo.with_poses({obj: spot})
         # the robot must stay clear of what it printed (planning geometry; validation re-checks)
-        self.fast.sync(after, None)
-        if not self.fast.fc.free(after.q9, after.level_z):
+        self.cx.fast.sync(after, None)
+        if not self.cx.fast.fc.free(after.q9, after.level_z):
             raise StepFailure(f"{step}: the printed {obj} would touch the robot", Blocked(Kind.TOUCHES_ROBOT, obj=obj))
-        return [self._hold(geo, float(BY_NAME["print"].duration))], after
+        return [hold(geo, float(BY_NAME["print"].duration))], after

@@ -19,6 +19,7 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.refine.common import APPROACH, LIFT, OPERATE_SECONDS, posed
 from planners.refine.worlds import pose_of
+from planners.refine.motions import hold
 from tamp.footprint import Footprint
 from tamp.plan import Step
 from tamp.state import Pose, State
@@ -40,7 +41,7 @@ class PullMixin:
         each spot must be free of the floor's other objects and furniture, CHASSIS_GAP off the
         robot's chassis and free of the rest of the robot (real geometry). None when no spot is."""
         obj, support, floor = step.args[0], step.args[1], step.args[4]
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         st = posed(sym, geo)
         p, o = st.poses[obj], cat[obj]
         fp = st.footprint(support)
@@ -68,7 +69,7 @@ class PullMixin:
             for shift in SIDE_SHIFTS:
                 xy = np.array([p.x, p.y]) + d * (t_exit + radius + out) + side * shift
                 spot = Pose(float(xy[0]), float(xy[1]), z, p.yaw)
-                if not self.bounds.contains_base((spot.x, spot.y)):
+                if not self.cx.bounds.contains_base((spot.x, spot.y)):
                     continue
                 if any(Footprint(spot.x, spot.y, o.size[0] + 0.03, o.size[1] + 0.03, spot.yaw).overlaps(f)
                        for f in others):
@@ -77,8 +78,8 @@ class PullMixin:
                 for r in riders:
                     moved[r] = pose_of(pose_to_transform(spot) @ X_old_inv @ pose_to_transform(geo.poses[r]))
                 after = geo.with_poses(moved)
-                self.val.sync(after, after.grasp)
-                if self.val.free(after.q, after.level_z):
+                self.cx.val.sync(after, after.grasp)
+                if self.cx.val.free(after.q, after.level_z):
                     return moved
         return None
 
@@ -114,10 +115,10 @@ class PullMixin:
         chair can do neither)."""
         st = posed(sym, geo)
         names = (obj,) + geo.grasp.names
-        self.val.sync(geo, geo.grasp)
+        self.cx.val.sync(geo, geo.grasp)
         for off in (np.array([0.0, 0.0, LIFT]), self.pull_back(geo, geo.q, obj)):
-            q = self.offset_config(st, geo.q, geo.level_z, off, names)
-            if q is not None and self.val.free(q, geo.level_z):
+            q = self.motions.offset_config(st, geo.q, geo.level_z, off, names)
+            if q is not None and self.cx.val.free(q, geo.level_z):
                 return True
         return False
 
@@ -125,9 +126,9 @@ class PullMixin:
         """The held stick's tip at `q9` moved back along the stick, towards the hand, APPROACH
         beyond the half length of `obj` (off a banana lying along the stick; world)."""
         from drake_scenes import grasps as gr
-        _, axis = gr.held_tip(self.scene.catalogue[geo.grasp.name].size, self._held_in_tool(geo.grasp))
-        away = APPROACH + 0.5 * max(self.scene.catalogue[obj].size[:2])
-        return -away * (self._tool_pose(q9, geo.level_z).rotation().matrix() @ axis)
+        _, axis = gr.held_tip(self.cx.scene.catalogue[geo.grasp.name].size, self.cx.held_in_tool(geo.grasp))
+        away = APPROACH + 0.5 * max(self.cx.scene.catalogue[obj].size[:2])
+        return -away * (self.cx.tool_pose(q9, geo.level_z).rotation().matrix() @ axis)
 
     def pull(self, step: Step, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray,
              touch) -> tuple[list, GeoState]:
@@ -141,23 +142,23 @@ class PullMixin:
         d = np.array([spot.x - p.x, spot.y - p.y])
         d = d / max(float(np.linalg.norm(d)), 1e-9)
         names = tuple(touch) + geo.grasp.names
-        drag = self.offset_config(st_ik, q_sol, geo.level_z, np.r_[APPROACH * d, 0.0], names)
+        drag = self.motions.offset_config(st_ik, q_sol, geo.level_z, np.r_[APPROACH * d, 0.0], names)
         segs, geo = self._try_straight(geo, drag, touch)
         # off the object (the tip worked no deeper than LIFT below its top): the hold and the arm's
         # motion back to its travel posture touch nothing, the object still where it lay
-        up = self.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
+        up = self.motions.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
         s, geo = self._try_straight(geo, up, touch)
         segs += s
-        self.val.sync(geo, geo.grasp)
-        if not self.val.free(geo.q, geo.level_z):
+        self.cx.val.sync(geo, geo.grasp)
+        if not self.cx.val.free(geo.q, geo.level_z):
             # (no lift at the top of the arm's reach, or not clear yet): back along the stick
-            back = self.offset_config(st_ik, geo.q, geo.level_z, self.pull_back(geo, geo.q, obj), names)
+            back = self.motions.offset_config(st_ik, geo.q, geo.level_z, self.pull_back(geo, geo.q, obj), names)
             s, geo = self._try_straight(geo, back, touch)
             segs += s
-        self.val.sync(geo, geo.grasp)
-        if not self.val.free(geo.q, geo.level_z):
+        self.cx.val.sync(geo, geo.grasp)
+        if not self.cx.val.free(geo.q, geo.level_z):
             raise StepFailure(f"the held {geo.grasp.name} cannot lift off {obj} after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
-        segs.append(self._hold(geo, OPERATE_SECONDS))
+        segs.append(hold(geo, OPERATE_SECONDS))
         return segs, geo.with_poses(moved)
 
     def _try_straight(self, geo: GeoState, q: np.ndarray | None, touch: Sequence[str]) -> tuple[list, GeoState]:
@@ -165,6 +166,6 @@ class PullMixin:
         if q is None:
             return [], geo
         try:
-            return self.straight(geo, q, "retreat", geo.grasp, touch)
+            return self.motions.straight(geo, q, "retreat", geo.grasp, touch)
         except StepFailure:
             return [], geo

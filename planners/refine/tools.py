@@ -27,6 +27,7 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.refine.common import posed
 from planners.refine.skills import skill_of
+from planners.refine.motions import hold
 from tamp.plan import Step
 from tamp.footprint import Footprint
 from tamp.ramps import ASIDE_MARGIN, RAMP_BEHIND, RAMP_GAP, aside_spots, ramp_spots, ramp_zone
@@ -90,14 +91,14 @@ class ToolMixin:
         from drake_scenes import grasps as gr
         from tamp.scenes import support_surface
         obj, support = step.args[0], step.args[1]
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         st = posed(sym, geo)
         states = {n: {"open": bool(geo.joints.get((n, "open"), False)), "up": bool(geo.joints.get((n, "up"), False))}
                   for n in st.poses}
         rel = "in" if skill_of(step).relation == "in" else "on"
         surf = support_surface(cat, st.poses, states, support, rel, None)
         others = [st.footprint(n) for n in st.supported_by(support) if n != obj and n in geo.poses]
-        spots = gr.free_spots(cat[obj], surf.rect, surf.z, others, np.random.default_rng(self.seed), count=count)
+        spots = gr.free_spots(cat[obj], surf.rect, surf.z, others, np.random.default_rng(self.cx.seed), count=count)
         return sorted(spots, key=lambda p: float(np.hypot(p.x - geo.base[0], p.y - geo.base[1])))
 
     # ---- places at chosen spots ----------------------------------------------------
@@ -127,16 +128,16 @@ class ToolMixin:
             raise StepFailure(f"{step} needs {step.args[0]} in the hand", Blocked(Kind.NOT_HOLDING, obj=step.args[0]))
         t0 = time.perf_counter()
         st = posed(sym, geo)
-        world, ik = self.oracle.ik_world(st)
-        lvl = self.oracle.level(st, sym.robot_on())
-        X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
+        world, ik = self.cx.oracle.ik_world(st)
+        lvl = self.cx.oracle.level(st, sym.robot_on())
+        X_GT = self.cx.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         X_OG = RigidTransform(np.reshape(g.X_GO, (4, 4))).inverse()
         ignore = [gid for n in g.names if n in world.geometry_ids for gid in world.geometry_ids[n]]
         # the release pose holds the board just above the floor: only the real geometry admits it
-        self.val.sync(geo, g)
+        self.cx.val.sync(geo, g)
         z_lvl = geo.level_z
-        held_valid = lambda q: self.val.free(q, z_lvl)
-        rng = np.random.default_rng(self.seed)
+        held_valid = lambda q: self.cx.val.free(q, z_lvl)
+        rng = np.random.default_rng(self.cx.seed)
         why = "IK found no release pose"
         for spot in spots:
             targets = []
@@ -146,16 +147,16 @@ class ToolMixin:
                 targets.append(ToolTarget("place_held", tuple(p - 0.004), tuple(p + 0.004),
                                           (((0.0, 0.0, 1.0), tuple(R[:, 2]), 0.0, 0.02),
                                            ((0.0, 1.0, 0.0), tuple(R[:, 1]), 0.0, 0.02))))
-            for base in ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=14, allowed=self.oracle.base_region(lvl),
+            for base in ik.base_ring(targets[0].centre[:2], lvl.z, rng, count=14, allowed=self.cx.oracle.base_region(lvl),
                                      radii=(0.45, 0.55, 0.65, 0.75, 0.9)):
-                if time.perf_counter() > self.deadline:
+                if time.perf_counter() > self.cx.deadline:
                     raise StepFailure("no time left within the refinement time limit", Blocked(Kind.TIMEOUT))
-                sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False)
+                sol = ik.reach(targets, lvl.z, seed=self.cx.seed, ignore=ignore, bases=[base], repair=False)
                 if sol is None:
                     continue
                 q_sol = np.r_[sol.base, sol.arm_q]
                 q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-                self.val.sync(geo, g)
+                self.cx.val.sync(geo, g)
                 if not held_valid(q_sol) or self._held_hits_robot(geo, g, q_sol, lvl.z):
                     why = "the release pose collides"
                     continue
@@ -163,10 +164,10 @@ class ToolMixin:
                 for d in STANDOFFS:
                     q_off = q_sol.copy()
                     q_off[:2] -= d * head
-                    self.val.sync(geo, g)
-                    if not held_valid(q_off) or not self.bounds.contains_base(q_off):
+                    self.cx.val.sync(geo, g)
+                    if not held_valid(q_off) or not self.cx.bounds.contains_base(q_off):
                         continue
-                    self._account("ik_s", t0)
+                    self.cx.account("ik_s", t0)
                     try:
                         return self._approach_release(step, sym, geo, q_off, q_sol, spot)
                     except StepFailure as f:
@@ -174,31 +175,31 @@ class ToolMixin:
                             raise
                         why = f.reason
                     t0 = time.perf_counter()
-        self._account("ik_s", t0)
+        self.cx.account("ik_s", t0)
         raise StepFailure(f"{step}: no spot refines ({why})", blocked)
 
     def _approach_release(self, step: Step, sym: State, geo: GeoState, q_off: np.ndarray, q_sol: np.ndarray,
                           spot: Pose) -> tuple[list, GeoState]:
         g = geo.grasp
-        segs, geo = self.drive(geo, q_off[:3], step.args[1])
-        s, geo = self.arm_to(geo, q_off[3:])
+        segs, geo = self.motions.drive(geo, q_off[:3], step.args[1])
+        s, geo = self.motions.arm_to(geo, q_off[3:])
         segs += s
-        s, geo = self.straight(geo, q_sol, "approach", g, ())
+        s, geo = self.motions.straight(geo, q_sol, "approach", g, ())
         segs += s
         rest = self._rest_poses(g, RigidTransform(), spot, consumed=False)
         geo = geo.released(rest)
-        s, geo = self.straight(geo, q_off, "retreat", None, g.names)
+        s, geo = self.motions.straight(geo, q_off, "retreat", None, g.names)
         segs += s
-        s, geo = self.travel_arm(geo, sym)
+        s, geo = self.motions.travel_arm(geo, sym)
         return segs + s, geo
 
     def wall_spots(self, step: Step, sym: State, geo: GeoState) -> list[Pose]:
         """Poses of the held board upright on the floor level, flat against the wall's room face."""
         obj, wall = step.args[0], step.args[1]
-        cat = self.scene.catalogue
-        w, wp = cat[wall], geo.poses.get(wall) or self.scene.poses[wall]
+        cat = self.cx.scene.catalogue
+        w, wp = cat[wall], geo.poses.get(wall) or self.cx.scene.poses[wall]
         o = cat[obj]
-        room = (0.5 * self.bounds.x[0] + 0.5 * self.bounds.x[1], 0.5 * self.bounds.y[0] + 0.5 * self.bounds.y[1])
+        room = (0.5 * self.cx.bounds.x[0] + 0.5 * self.cx.bounds.x[1], 0.5 * self.cx.bounds.y[0] + 0.5 * self.cx.bounds.y[1])
         n = _face_normal(wp.yaw, room, (wp.x, wp.y))
         t = np.array([math.cos(wp.yaw), math.sin(wp.yaw)])
         thin = int(np.argmin(o.size[:2]))
@@ -207,7 +208,7 @@ class ToolMixin:
         half_len = 0.5 * w.size[0] - 0.5 * max(o.size[:2]) - 0.3
         # along the wall: where the board was, where the robot is, then spread out
         cands = []
-        src = sym.poses.get(obj) or self.scene.poses.get(obj)
+        src = sym.poses.get(obj) or self.cx.scene.poses.get(obj)
         for p in ([src.x, src.y] if src else [], list(geo.base[:2])):
             if p:
                 cands.append(float(np.dot(np.asarray(p) - (wp.x, wp.y), t)))
@@ -227,7 +228,7 @@ class ToolMixin:
         along the board's length): object poses carry only a yaw, and a fastener against the
         board's face would put the palm into the board."""
         x, board = step.args[0], step.args[1]
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         bp = geo.poses.get(board)
         if bp is None:
             raise StepFailure(f"{board} has no resting pose to insert {x} into", Blocked(Kind.CANNOT_INSERT, obj=x, support=board))
@@ -277,10 +278,10 @@ class ToolMixin:
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
         st = posed(sym, geo)
         g = geo.grasp
-        valid = self._valid(geo, g)
+        valid = self.cx.valid(geo, g)
         pre = None
         for dz in (0.06, 0.03):
-            cand = self.offset_config(st, q_sol, geo.level_z, (0.0, 0.0, dz), (gen,) + g.names)
+            cand = self.motions.offset_config(st, q_sol, geo.level_z, (0.0, 0.0, dz), (gen,) + g.names)
             if cand is not None and valid(cand):
                 pre = cand
                 break
@@ -293,18 +294,18 @@ class ToolMixin:
         for d in (0.0,) + STANDOFFS:
             q_off = pre.copy()
             q_off[:2] -= d * head
-            if d > 0 and (not valid(q_off) or not self.bounds.contains_base(q_off)):
+            if d > 0 and (not valid(q_off) or not self.cx.bounds.contains_base(q_off)):
                 continue
             if d == 0 and not self._fits(geo, sol, ()):
                 continue
             try:
-                segs, g1 = self.drive(geo, q_off[:3], gen)
-                s, g1 = self.arm_to(g1, q_off[3:])
+                segs, g1 = self.motions.drive(geo, q_off[:3], gen)
+                s, g1 = self.motions.arm_to(g1, q_off[3:])
                 segs += s
                 if d > 0:
-                    s, g1 = self.straight(g1, pre, "approach", g, (gen,))
+                    s, g1 = self.motions.straight(g1, pre, "approach", g, (gen,))
                     segs += s
-                s, g1 = self.straight(g1, q_sol, "approach", g, (gen,))
+                s, g1 = self.motions.straight(g1, q_sol, "approach", g, (gen,))
                 segs += s
                 geo = g1
                 break
@@ -314,19 +315,19 @@ class ToolMixin:
                 why = f.reason
         else:
             raise StepFailure(f"{step}: the robot cannot bring {x} over {gen} ({why})", blocked)
-        segs.append(self._hold(geo, OPERATE_SECONDS))
+        segs.append(hold(geo, OPERATE_SECONDS))
         geo = geo.released(self._rest_poses(g, RigidTransform(), None, consumed=True))
-        s, geo = self.straight(geo, pre, "retreat", None, (gen,))
+        s, geo = self.motions.straight(geo, pre, "retreat", None, (gen,))
         segs += s
-        s, geo = self.travel_arm(geo, sym)
+        s, geo = self.motions.travel_arm(geo, sym)
         return segs + s, geo
 
     # ---- the ramp --------------------------------------------------------------------
     def ramp_spots(self, ramp: str, upper: str, geo: GeoState) -> list[Pose]:
         """Poses of `ramp` on the floor with its high end against a side of `upper` that faces the
         room (tamp.ramps: the side nearest the ramp first, along it where the ramp already is first)."""
-        poses = {**dict(self.scene.poses), **dict(geo.poses)}
-        return ramp_spots(self.scene.catalogue, poses, ramp, upper, (tuple(self.bounds.x), tuple(self.bounds.y)))
+        poses = {**dict(self.cx.scene.poses), **dict(geo.poses)}
+        return ramp_spots(self.cx.scene.catalogue, poses, ramp, upper, (tuple(self.cx.bounds.x), tuple(self.cx.bounds.y)))
 
     def place_ramp(self, step: Step, sym: State, geo: GeoState) -> tuple[list, GeoState]:
         """place_ramp(r, f, u) / place_ramp_clear(r, f, u, b): the robot stands behind the ramp's low
@@ -354,7 +355,7 @@ class ToolMixin:
             raise StepFailure(f"no floor spot by {y} for {ramp}", blocked) from None
         rp = geo.poses[ramp]
         spots = [Pose(first.x, first.y, first.z, rp.yaw)]
-        yp = geo.poses.get(y) or self.scene.poses[y]
+        yp = geo.poses.get(y) or self.cx.scene.poses[y]
         r = math.hypot(first.x - yp.x, first.y - yp.y)
         for k in range(1, 8):
             a = math.atan2(first.y - yp.y, first.x - yp.x) + k * math.pi / 4
@@ -372,7 +373,7 @@ class ToolMixin:
         ramp = step.args[0]
         if geo.grasp is not None:
             raise StepFailure(f"{step} needs an empty hand", Blocked(Kind.NOT_EMPTY, obj=ramp))
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         r = cat[ramp]
         rp = geo.poses[ramp]
         l, h = r.size[0], r.size[2]
@@ -380,11 +381,11 @@ class ToolMixin:
         # the base behind the low end, facing up the slope
         back = 0.5 * l + 0.5 * rm.BASE_FOOTPRINT[0] + RAMP_BEHIND
         q_b = np.r_[rp.x - back * ux, rp.y - back * uy, rp.yaw, rm.Q_TUCKED]
-        if not self.bounds.contains_base(q_b) or not self._valid(geo, None)(q_b):
+        if not self.cx.bounds.contains_base(q_b) or not self.cx.valid(geo, None)(q_b):
             raise StepFailure(f"no room behind {ramp} to push it", blocked)
         # the gripper on the slope near the low end, pointing down
         st = posed(sym, geo)
-        world, ik = self.oracle.ik_world(st)
+        world, ik = self.cx.oracle.ik_world(st)
         t0 = time.perf_counter()
         px, pz = -0.5 * l + RAMP_HOLD, h * RAMP_HOLD / l
         centre = (rp.x + px * ux, rp.y + px * uy, pz + gr.FINGERTIP + 0.015)
@@ -392,25 +393,25 @@ class ToolMixin:
                             (centre[0] + 0.04, centre[1] + 0.04, centre[2] + 0.02),
                             (((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), 0.0, 0.3),))
         ignore = [g for g in world.geometry_ids.get(ramp, ())]
-        sol = ik.reach([target], geo.level_z, seed=self.seed, ignore=ignore, bases=[tuple(q_b[:3])])
-        self._account("ik_s", t0)
+        sol = ik.reach([target], geo.level_z, seed=self.cx.seed, ignore=ignore, bases=[tuple(q_b[:3])])
+        self.cx.account("ik_s", t0)
         if sol is None:
             raise StepFailure(f"IK cannot reach the slope of {ramp} from behind it", blocked)
-        segs, geo = self.drive(geo, q_b[:3], ramp)
+        segs, geo = self.motions.drive(geo, q_b[:3], ramp)
         q_hold = np.r_[geo.base, sol.arm_q]
-        pre = self.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, APPROACH), (ramp,))
-        if pre is None or not self._valid(geo, None)(pre):
+        pre = self.motions.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, APPROACH), (ramp,))
+        if pre is None or not self.cx.valid(geo, None)(pre):
             raise StepFailure(f"no pre-pose above the slope of {ramp}", blocked)
-        s, geo = self.arm_to(geo, pre[3:])
+        s, geo = self.motions.arm_to(geo, pre[3:])
         segs += s
-        s, geo = self.straight(geo, q_hold, "approach", None, (ramp,))
+        s, geo = self.motions.straight(geo, q_hold, "approach", None, (ramp,))
         segs += s
         grasp = self._grasp(geo, ramp, sym)
-        lift = self.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, LIFT), (ramp,) + grasp.names)
+        lift = self.motions.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, LIFT), (ramp,) + grasp.names)
         if lift is None:
             raise StepFailure(f"IK found no lift pose for {ramp}", blocked)
         geo = geo.picked(grasp)
-        s, geo = self.straight(geo, lift, "retreat", grasp, grasp.names, contact=LIFT_CONTACT)
+        s, geo = self.motions.straight(geo, lift, "retreat", grasp, grasp.names, contact=LIFT_CONTACT)
         segs += s
         # the base pose that puts the ramp at a spot: the ramp-to-base offset stays as it is
         X_RB = np.linalg.inv(_se2(rp.x, rp.y, rp.yaw)) @ _se2(*geo.base)
@@ -423,25 +424,25 @@ class ToolMixin:
             X_B = _se2(spot.x, spot.y, spot.yaw) @ X_RB
             base = (float(X_B[0, 2]), float(X_B[1, 2]), math.atan2(X_B[1, 0], X_B[0, 0]))
             q_goal = np.r_[base, geo.arm]
-            if not self.bounds.contains_base(q_goal) or not self._valid(geo, grasp)(q_goal):
+            if not self.cx.bounds.contains_base(q_goal) or not self.cx.valid(geo, grasp)(q_goal):
                 pairs = sorted({tuple(sorted((a.split("/")[0], b.split("/")[0])))
-                                for a, b in self.fast.fc.colliding_pairs(q_goal, geo.level_z)})
+                                for a, b in self.cx.fast.fc.colliding_pairs(q_goal, geo.level_z)})
                 why = f"the ramp collides at {spot.x:.2f}, {spot.y:.2f} ({pairs[:3]})"
                 continue
             try:
-                s1, g1 = self.drive(geo, base, toward)
-                down = self.offset_config(st.replace(poses={ramp: spot}), g1.q, g1.level_z,
+                s1, g1 = self.motions.drive(geo, base, toward)
+                down = self.motions.offset_config(st.replace(poses={ramp: spot}), g1.q, g1.level_z,
                                           (0.0, 0.0, -(LIFT - gr.PLACE_LIFT)), (ramp,))
                 if down is None:
                     raise StepFailure(f"IK found no pose to set {ramp} down", blocked)
-                s2, g1 = self.straight(g1, down, "approach", grasp, grasp.names)
-                X_WO = self._gripper_pose(g1.q, g1.level_z) @ RigidTransform(np.reshape(grasp.X_GO, (4, 4)))
+                s2, g1 = self.motions.straight(g1, down, "approach", grasp, grasp.names)
+                X_WO = self.cx.gripper_pose(g1.q, g1.level_z) @ RigidTransform(np.reshape(grasp.X_GO, (4, 4)))
                 g1 = g1.released(self._rest_poses(grasp, X_WO, spot, consumed=False))
-                up = self.offset_config(st, g1.q, g1.level_z, (0.0, 0.0, APPROACH), (ramp,))
+                up = self.motions.offset_config(st, g1.q, g1.level_z, (0.0, 0.0, APPROACH), (ramp,))
                 if up is None:
                     raise StepFailure(f"IK found no retreat pose above {ramp}", blocked)
-                s3, g1 = self.straight(g1, up, "retreat", None, (ramp,))
-                s4, g1 = self.travel_arm(g1, sym)
+                s3, g1 = self.motions.straight(g1, up, "retreat", None, (ramp,))
+                s4, g1 = self.motions.travel_arm(g1, sym)
                 return segs + s1 + s2 + s3 + s4, g1
             except StepFailure as f:
                 if f.kind is Kind.TIMEOUT:
@@ -458,7 +459,7 @@ class ToolMixin:
         o, ramp, f, upper = step.args
         blocked = Blocked(Kind.CANNOT_DROP, obj=o, support=ramp)
         st = posed(sym, geo)
-        ans = self.oracle.ramp_spot(st.without_bodies(o, riders=True), ramp, upper)
+        ans = self.cx.oracle.ramp_spot(st.without_bodies(o, riders=True), ramp, upper)
         if not ans.ok:
             raise StepFailure(f"no spot for {ramp} by {upper} even with {o} away", blocked)
         return self._set_aside(i, step, sym, sym_after, geo, self._ramp_zone(ramp, ans.place_pose),
@@ -471,7 +472,7 @@ class ToolMixin:
         b, o, f = step.args
         blocked = Blocked(Kind.CANNOT_DROP, obj=b, support=o)
         st = posed(sym, geo)
-        ans = self.oracle.grasp(st.without_bodies(b, riders=True), o, f, None)
+        ans = self.cx.oracle.grasp(st.without_bodies(b, riders=True), o, f, None)
         if not ans.ok or ans.solution is None:
             raise StepFailure(f"no grasp for {o} from {f} even with {b} away", blocked)
         x, y, yaw = (float(v) for v in ans.solution.base[:3])
@@ -488,7 +489,7 @@ class ToolMixin:
         st = posed(sym, geo)
         spots = self._aside_spots(st, o, zone, away)
         segs, g1 = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         why = "no free floor spot nearby"
         for spot in spots[:MAX_ASIDE_SPOTS]:
             try:
@@ -509,11 +510,11 @@ class ToolMixin:
     def _ramp_zone(self, ramp: str, spot: Pose) -> list[Footprint]:
         """tamp.ramps.ramp_zone for this robot's base."""
         from drake_scenes import robot_model as rm
-        return ramp_zone(self.scene.catalogue, ramp, spot, rm.BASE_FOOTPRINT)
+        return ramp_zone(self.cx.scene.catalogue, ramp, spot, rm.BASE_FOOTPRINT)
 
     def _aside_spots(self, st: State, o: str, zone: Sequence[Footprint], spot: Pose) -> list[Pose]:
         """tamp.ramps.aside_spots inside this room."""
-        return aside_spots(st, o, list(zone), spot, (tuple(self.bounds.x), tuple(self.bounds.y)))
+        return aside_spots(st, o, list(zone), spot, (tuple(self.cx.bounds.x), tuple(self.cx.bounds.y)))
 
 
 def _se2(x: float, y: float, yaw: float) -> np.ndarray:

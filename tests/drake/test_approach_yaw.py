@@ -13,7 +13,6 @@ pytest.importorskip("pydrake")
 
 from drake_scenes.reach import DrakeOracle
 from planners.refine import Refiner, initial_geo, symbolic_states
-from planners.refine.base import RefinerBase
 from tamp.plan import Step
 from tamp.scenes import load_scene
 
@@ -30,13 +29,15 @@ def test_approach_keeps_the_base_still_after_an_unwrapped_drive():
     syms = symbolic_states(scene, plan)
     ref = Refiner(scene, DrakeOracle(scene), 0, time.perf_counter() + 60, False, None)
 
+    real_drive = ref.motions.drive
+
     def drive(geo, base, place, ignored=()):
         # the same pose, its yaw written a turn lower (as an RRT path unwrapped across +-pi ends)
-        segs, g = RefinerBase.drive(ref, geo, base, place, ignored)
+        segs, g = real_drive(geo, base, place, ignored)
         return segs, g.with_q([g.q9[0], g.q9[1], g.q9[2] - 2 * math.pi, *g.q9[3:]])
 
-    ref.drive = drive
-    segs, _ = ref.manipulate(1, plan.steps[1], syms[1], syms[2], initial_geo(scene))
+    ref.motions.drive = drive
+    segs, _ = ref.refine_step(1, plan.steps, syms, initial_geo(scene))
     straight = [s for s in segs if s.kind in ("approach", "retreat")]
     assert straight
     for s in straight:

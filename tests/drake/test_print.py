@@ -135,8 +135,8 @@ def test_print_holds_for_its_duration_and_puts_the_object_on_the_printer():
     # where a move to the printer stops: a free base on a ring around it
     pp = sc.poses[PRINTER]
     geo = _on_upper(sc, pp.x - 2.0, pp.y + 2.0, 0.0)
-    geo = _on_upper(sc, *ref._free_base(geo, PRINTER))
-    assert ref._valid(geo, None)(geo.q)
+    geo = _on_upper(sc, *ref.motions.free_base(geo, PRINTER))
+    assert ref.cx.valid(geo, None)(geo.q)
     segs, after = ref.refine_step(0, [step], [st, after_sym], geo)
     assert [s.kind for s in segs] == ["hold"]
     assert segs[0].duration == BY_NAME["print"].duration

@@ -46,9 +46,9 @@ def test_robot_by_the_station_does_not_fit_raised_where_it_stands(factory6):
     scene, oracle, state = factory6
     ref = _refiner(scene, oracle)
     geo, _, _ = _climb(scene, state)
-    assert ref._valid(geo, None)(geo.q)                       # fits on the floor
+    assert ref.cx.valid(geo, None)(geo.q)                       # fits on the floor
     raised = geo.with_level("stool", 0.4, ("stool",))
-    assert not ref._valid(raised, None, ("stool",))(raised.q)  # not 0.4 m higher
+    assert not ref.cx.valid(raised, None, ("stool",))(raised.q)  # not 0.4 m higher
 
 
 def test_climb_moves_the_base_to_where_the_raised_robot_fits(factory6):
@@ -59,9 +59,9 @@ def test_climb_moves_the_base_to_where_the_raised_robot_fits(factory6):
     assert after.level == "stool" and after.level_z == pytest.approx(0.4)
     assert np.hypot(*(after.base[:2] - geo.base[:2])) > 1e-3     # it drove first
     assert np.hypot(*(after.base[:2] - geo.base[:2])) <= 0.45 + 1e-9
-    assert ref._valid(after, None, ("stool",))(after.q)
-    ref.val.sync(after, None, ("stool",))
-    assert ref.val.free(after.q, after.level_z)               # and on the real geometry
+    assert ref.cx.valid(after, None, ("stool",))(after.q)
+    ref.cx.val.sync(after, None, ("stool",))
+    assert ref.cx.val.free(after.q, after.level_z)               # and on the real geometry
     assert [s.kind for s in segs][-1] == "climb"
 
 
@@ -115,8 +115,8 @@ def test_drive_up_takes_another_lane_of_the_ramp(factory7):
     climbs = [s for s in segs if s.kind == "climb"]
     assert climbs
     for s in climbs:    # every piece is free on the real geometry
-        ref.val.sync(after.with_level(s.ignored[0], s.level_z, s.ignored), None, s.ignored)
-        assert ref.val.first_collision(s.path, s.level_z) is None
+        ref.cx.val.sync(after.with_level(s.ignored[0], s.level_z, s.ignored), None, s.ignored)
+        assert ref.cx.val.first_collision(s.path, s.level_z) is None
 
 
 def test_ramp_lanes_keep_the_base_on_the_ramp(factory7):

@@ -110,7 +110,7 @@ def test_a_base_goal_outside_the_room_is_a_refinement_failure_not_a_crash():
     scene = load_scene("home", 1)
     ref = Refiner(scene, DrakeOracle(scene), 0, time.perf_counter() + 10.0, False, None)
     with pytest.raises(StepFailure) as e:   # behind the west wall, where IK once put the base for a drop by the cupboard
-        ref.drive(initial_geo(scene), (-0.757, 5.458, 0.72), "cupboard")
+        ref.motions.drive(initial_geo(scene), (-0.757, 5.458, 0.72), "cupboard")
     assert e.value.blocked == Blocked(Kind.NO_BASE_POSE, obj="cupboard") and "outside the room" in e.value.reason
 
 
@@ -140,10 +140,10 @@ def test_closing_a_door_the_robot_stands_in_backs_off_first():
     p = scene.poses["fridge"]
     q = np.r_[p.x + 0.8, p.y, 0.0, g0.arm]        # backed against the fridge front
     standing = g0.with_joint("fridge", "open", True).with_q(q)
-    assert ref._valid(standing, None)(q) and not ref._valid(g0, None)(q)   # the closing door would hit it
+    assert ref.cx.valid(standing, None)(q) and not ref.cx.valid(g0, None)(q)   # the closing door would hit it
     segs, after = ref.door(Step("close", ("fridge", "floor"), 0.0), standing, False)
     assert [s.kind for s in segs][-1] == "hold" and any(s.kind == "base" for s in segs)
     assert after.joints[("fridge", "open")] is False
-    assert ref._valid(after, None)(after.q)
-    ref.val.sync(after, None)
-    assert ref.val.free(after.q, 0.0)
+    assert ref.cx.valid(after, None)(after.q)
+    ref.cx.val.sync(after, None)
+    assert ref.cx.val.free(after.q, 0.0)

@@ -15,7 +15,7 @@ import pytest
 
 pytest.importorskip("pydrake")
 
-import planners.refine.base as rb
+import planners.refine.motions as rb
 from drake_scenes import robot_model as rm
 from drake_scenes.reach import DrakeOracle
 from planners.motion import PlanStats, plan_base
@@ -63,22 +63,22 @@ def test_a_drive_a_short_search_misses_follows_a_route_driven_before(home7, monk
     monkeypatch.setattr(rb, "FIRST_BASE_SECONDS", 1e-4)
     monkeypatch.setattr(rb, "DOCK_SECONDS", 1e-4)
     monkeypatch.setattr(rb, "ROADMAP_AFTER", 99)     # (a roadmap's fallback search has 2 s)
-    ref.deadline = time.perf_counter() + 60.0
-    ref.routes = RouteBook()
+    ref.cx.deadline = time.perf_counter() + 60.0
+    ref.cx.routes = RouteBook()
     with pytest.raises(StepFailure, match="no base path"):
-        ref.drive(geo, BIN, "dumpster")
+        ref.motions.drive(geo, BIN, "dumpster")
     # a route from the dumpster to the table, found by a long search, in the book
-    valid = ref._valid(geo, None)
-    reach = ref.fast.fc.reach_radius(geo.q, geo.level_z)
+    valid = ref.cx.valid(geo, None)
+    reach = ref.cx.fast.fc.reach_radius(geo.q, geo.level_z)
     found = None
     for seed in range(1, 6):
-        found = plan_base(np.r_[BIN, rm.Q_TUCKED], TABLE, valid, ref.bounds, seed=seed, time_limit=20.0,
+        found = plan_base(np.r_[BIN, rm.Q_TUCKED], TABLE, valid, ref.cx.bounds, seed=seed, time_limit=20.0,
                           stats=PlanStats("base"), base_reach=reach)
         if found is not None:
             break
     assert found is not None
-    ref.routes.record(found.waypoints, geo.level_z)
-    segs, after = ref.drive(geo, BIN, "dumpster")
+    ref.cx.routes.record(found.waypoints, geo.level_z)
+    segs, after = ref.motions.drive(geo, BIN, "dumpster")
     assert segs[-1].method == "route"
     w = segs[-1].path.waypoints
     assert np.allclose(w[0], geo.q) and np.allclose(after.base[:2], BIN[:2])
@@ -86,5 +86,5 @@ def test_a_drive_a_short_search_misses_follows_a_route_driven_before(home7, monk
     assert np.all(np.abs(np.diff(w[:, 2])) <= math.pi + 1e-9)            # shortest turns only
     ec = EdgeChecker(valid, 0.01)
     assert all(ec.edge(a, b) for a, b in zip(w, w[1:]))                  # free at 1 cm on the planner's world
-    ref.val.sync(geo, None)
-    assert ref.val.first_collision(segs[-1].path, geo.level_z) is None   # and on the real geometry
+    ref.cx.val.sync(geo, None)
+    assert ref.cx.val.first_collision(segs[-1].path, geo.level_z) is None   # and on the real geometry

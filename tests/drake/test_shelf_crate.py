@@ -65,7 +65,7 @@ def test_grasp_from_the_stool_and_climb_down_holding_the_crate():
     # before: "the robot does not fit at level floor" (the crate lowered into the shelf board)
     assert geo.grasp is not None and geo.grasp.name == "crate_green"
     assert abs(geo.level_z) < 1e-9
-    assert ref._valid(geo, geo.grasp, ("stool",))(geo.q)
+    assert ref.cx.valid(geo, geo.grasp, ("stool",))(geo.q)
 
 
 def test_climb_down_the_ladder_holding_the_top_crate():
@@ -74,7 +74,7 @@ def test_climb_down_the_ladder_holding_the_top_crate():
         _, geo = ref.refine_step(i, plan.steps, syms, geo)
         if i == 5:
             # the crate just lifted off the top board: the inflated world rejects where the robot stands
-            assert not ref._valid(geo, geo.grasp, geo.ignored)(geo.q)
+            assert not ref.cx.valid(geo, geo.grasp, geo.ignored)(geo.q)
     # before: "no base path to ladder (start configuration is invalid)": the straight escape
     # backed out at most 0.45 m, the held crate still over the shelf board
     assert geo.grasp is not None and geo.grasp.name == "crate_peach"

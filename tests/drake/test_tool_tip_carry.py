@@ -19,7 +19,7 @@ from drake_scenes import robot_model as rm
 from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
 from planners.refine import refine_plan
-from planners.refine.base import CARRY_TUCKS
+from planners.refine.motions import CARRY_TUCKS
 from tamp.plan import Plan, Step
 from tamp.scenes import load_scene
 

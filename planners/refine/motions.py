@@ -1,4 +1,5 @@
-"""The refiner's core: seeds, time limits, validity checks and the motions every family uses (arm, drive, straight, hold)."""
+"""The motions every family uses (arm, drive, straight, offsets, the travel posture, a free base pose,
+holding still), over an explicit StepContext."""
 
 from __future__ import annotations
 
@@ -12,23 +13,13 @@ from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
 from drake_scenes.grasps import OFFSET_ANGLE, OFFSET_TOL, frame_target
-from drake_scenes.reach import DrakeOracle
-from drake_scenes.world import build_world
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState, Grasp
 from planners.motion import BaseRoadmap, PlanStats, plan_arm, plan_base, plan_whole_body
 from planners.motion_plan import Segment
 from planners.paths import EdgeChecker, Path, shorten
-from planners.refine.common import (
-    PER_MOTION_LIMIT,
-    ROADMAP_AFTER,
-    SPEEDS,
-    RefinementCache,
-    RefineStats,
-)
-from planners.refine.worlds import fast_sync, room_bounds, val_sync
-from planners.routes import RouteBook
-from tamp.scenes import Scene
+from planners.refine.common import ROADMAP_AFTER, SPEEDS
+from planners.refine.context import StepContext
 from tamp.state import State
 
 DOCK_LINES = (0.6, 1.0)   # m of straight approach / departure tried when a base query fails (_docked)
@@ -52,71 +43,14 @@ CARRY_TUCKS = (np.array([0.0, -2.6, 2.5, -3.0, math.pi / 2, 0.0]),
                np.array([0.0, -2.6, 2.5, -3.0, math.pi / 2, math.pi / 2]))
 
 
-class RefinerBase:
-    """Refines the steps of one plan in one scene (state carried in GeoStates)."""
+class Motions:
+    """The motions every family uses: the arm with the base still, base drives (with the routes,
+    docked lines and escapes that rescue a short search), straight approaches checked on the real
+    geometry, tool-frame offsets by IK, the travel posture, a free base pose by a place.
+    Depends on the StepContext only."""
 
-    def __init__(self, scene: Scene, oracle: DrakeOracle, seed: int, deadline: float, simplify: bool,
-                 cache: RefinementCache | None):
-        self.scene, self.oracle, self.seed, self.deadline, self.simplify = scene, oracle, seed, deadline, simplify
-        self.cache = cache
-        self.fast = fast_sync(scene)
-        self.real = fast_sync(scene, 0.0)   # boolean checks on the real geometry, 4-5x faster than `val`
-        self.val = val_sync(scene)
-        self.world = build_world(scene)
-        self.ctx = self.world.new_context()
-        self.bounds = room_bounds(scene)
-        self.stats = RefineStats()
-        self._n = 0
-        self._base_queries: dict[str, int] = {}
-        self._roadmaps: dict[str, BaseRoadmap] = {}
-        self._tips: dict = {}
-        self._solutions: dict = {}
-        self._carry: dict = {}
-        self._unreachable: dict = {}   # env key -> bases no base path reached (pockets between furniture)
-        self.routes = cache.routes if cache is not None else RouteBook()
-        self._spans: list[tuple[float, float]] = []   # timed spans already counted (_account)
-
-    # ---- helpers ------------------------------------------------------------------
-    def _seed(self) -> int:
-        self._n += 1
-        return (self.seed * 7919 + self._n) % (2**31 - 2)
-
-    def _limit(self) -> float:
-        left = self.deadline - time.perf_counter()
-        if left <= 0.01:
-            raise StepFailure("no time left within the refinement time limit", Blocked(Kind.TIMEOUT))
-        return min(PER_MOTION_LIMIT, left)
-
-    def _valid(self, geo: GeoState, grasp: Grasp | None, ignored: Sequence[str] = ()) -> Callable:
-        self.fast.sync(geo, grasp, ignored)
-        fc, z = self.fast.fc, geo.level_z
-        return lambda q: fc.free(q, z)
-
-    def _tool_pose(self, q9, z: float) -> RigidTransform:
-        self.world.set_robot(q9, z, self.ctx)
-        return self.world.tool_pose(self.ctx)
-
-    def _gripper_pose(self, q9, z: float) -> RigidTransform:
-        self.world.set_robot(q9, z, self.ctx)
-        return self.world.gripper_pose(self.ctx)
-
-    def _segment(self, kind: str, path: Path, geo: GeoState, grasp: Grasp | None, ignored=(), method="") -> Segment:
-        times = path.timestamps(*SPEEDS)
-        return Segment(kind, path, float(times[-1]), geo.level_z, grasp, tuple(sorted(set(geo.ignored) | set(ignored))),
-                       method, tuple(float(t) for t in times))
-
-    def _account(self, kind: str, t0: float) -> None:
-        """Add the time since `t0` to the statistic `kind` (ik_s, oracle_s, motion_s), less what
-        calls within it already counted: a place's IK loop checks carry postures with IK of
-        their own, an arm motion falls back to one on the real geometry (each second counted once)."""
-        now = time.perf_counter()
-        inner = sum(e - s for s, e in self._spans if s >= t0)
-        self._spans = [sp for sp in self._spans if sp[0] < t0] + [(t0, now)]
-        setattr(self.stats, kind, getattr(self.stats, kind) + max(0.0, now - t0 - inner))
-
-    def _plan_stats(self, st: PlanStats, t0: float) -> None:
-        self.stats.motions += 1
-        self._account("motion_s", t0)
+    def __init__(self, cx: StepContext):
+        self.cx = cx
 
     # ---- motions ------------------------------------------------------------------
     def arm_to(self, geo: GeoState, arm_goal: Sequence[float], kind: str = "arm", ignored=()) -> tuple[list, GeoState]:
@@ -124,10 +58,10 @@ class RefinerBase:
         goal = np.asarray(arm_goal, dtype=float)
         if np.max(np.abs(geo.arm - goal)) < 1e-9:
             return [], geo
-        valid = self._valid(geo, geo.grasp, ignored)
+        valid = self.cx.valid(geo, geo.grasp, ignored)
         t0, st = time.perf_counter(), PlanStats("arm")
-        path = plan_arm(geo.base, geo.arm, goal, valid, seed=self._seed(), time_limit=self._limit(),
-                        simplify_path=self.simplify, stats=st, wrap_goal=False)
+        path = plan_arm(geo.base, geo.arm, goal, valid, seed=self.cx.next_seed(), time_limit=self.cx.limit(),
+                        simplify_path=self.cx.simplify, stats=st, wrap_goal=False)
         method = st.method
         if path is None and "invalid" in st.reason:
             # the inflated copy rejects a start or goal that the real geometry allows (close
@@ -135,27 +69,27 @@ class RefinerBase:
             path, method = self._arm_real(geo, goal, ignored)
         if path is None:
             st = PlanStats("whole_body")
-            path = plan_whole_body(geo.q, np.r_[geo.base, goal], valid, self.bounds, seed=self._seed(),
-                                   time_limit=self._limit(), simplify_path=self.simplify, stats=st)
+            path = plan_whole_body(geo.q, np.r_[geo.base, goal], valid, self.cx.bounds, seed=self.cx.next_seed(),
+                                   time_limit=self.cx.limit(), simplify_path=self.cx.simplify, stats=st)
             method, kind = "whole_body:" + st.method, "whole_body"
-        self._plan_stats(st, t0)
+        self.cx.count_motion(st, t0)
         if path is None:
             raise StepFailure(f"no arm path within the time limit ({st.reason})", Blocked(Kind.NO_ARM_PATH))
-        return [self._segment(kind, path, geo, geo.grasp, ignored, method)], geo.with_q(path.goal)
+        return [segment(kind, path, geo, geo.grasp, ignored, method)], geo.with_q(path.goal)
 
     def _arm_real(self, geo: GeoState, goal: np.ndarray, ignored=()) -> tuple[Path | None, str]:
         """An arm path planned against the real (uninflated) geometry, kept only if the validator's
         checker passes it at 1 cm."""
         z = geo.level_z
-        self.real.sync(geo, geo.grasp, ignored)
-        fc = self.real.fc
+        self.cx.real.sync(geo, geo.grasp, ignored)
+        fc = self.cx.real.fc
         st = PlanStats("arm")
-        path = plan_arm(geo.base, geo.arm, goal, lambda q: fc.free(q, z), seed=self._seed(),
-                        time_limit=self._limit(), simplify_path=self.simplify, stats=st, wrap_goal=False)
-        self.stats.motions += 1     # (its time is in the calling arm_to's motion time)
+        path = plan_arm(geo.base, geo.arm, goal, lambda q: fc.free(q, z), seed=self.cx.next_seed(),
+                        time_limit=self.cx.limit(), simplify_path=self.cx.simplify, stats=st, wrap_goal=False)
+        self.cx.stats.motions += 1     # (its time is in the calling arm_to's motion time)
         if path is not None:
-            self.val.sync(geo, geo.grasp, ignored)
-        if path is None or self.val.first_collision(path, z) is not None:
+            self.cx.val.sync(geo, geo.grasp, ignored)
+        if path is None or self.cx.val.first_collision(path, z) is not None:
             return None, ""
         return path, "real:" + st.method
 
@@ -166,32 +100,32 @@ class RefinerBase:
             s, geo = self.arm_to(geo, rm.Q_TUCKED, ignored=ignored)
             segs += s
         b = np.asarray(base, dtype=float)
-        if not self.bounds.contains_base(b):
+        if not self.cx.bounds.contains_base(b):
             # an IK base outside the room (behind a wall): a clean failure the search can replan around
             raise StepFailure(f"the base pose ({b[0]:.2f}, {b[1]:.2f}) by {place} lies outside the room "
-                        f"x={self.bounds.x}, y={self.bounds.y}", Blocked(Kind.NO_BASE_POSE, obj=place))
+                        f"x={self.cx.bounds.x}, y={self.cx.bounds.y}", Blocked(Kind.NO_BASE_POSE, obj=place))
         if np.hypot(*(geo.base[:2] - b[:2])) < 1e-4 and abs(math.remainder(geo.base[2] - b[2], 2 * math.pi)) < 1e-4:
             return segs, geo
-        valid = self._valid(geo, geo.grasp, ignored)
+        valid = self.cx.valid(geo, geo.grasp, ignored)
         if not valid(geo.q):
             # a start only the real geometry admits (just after a place by a wall): back out straight first
             s, geo = self._escape(geo, valid, ignored)
             segs += s
-        reach = self.fast.fc.reach_radius(geo.q, geo.level_z)
+        reach = self.cx.fast.fc.reach_radius(geo.q, geo.level_z)
         key = geo.env_key() + repr(tuple(np.round(geo.arm, 6))) + repr(tuple(ignored))
         t0, st = time.perf_counter(), PlanStats("base")
-        n = self._base_queries[key] = self._base_queries.get(key, 0) + 1
-        rmap = self._roadmaps.get(key)
+        n = self.cx.memos.base_queries[key] = self.cx.memos.base_queries.get(key, 0) + 1
+        rmap = self.cx.memos.roadmaps.get(key)
         if rmap is None and n >= ROADMAP_AFTER and geo.grasp is None:
-            rmap = self._roadmaps[key] = BaseRoadmap(valid, self.bounds, arm=geo.arm, seed=self.seed,
-                                                     grow_time_limit=self._limit())
-            self.stats.roadmaps += 1
+            rmap = self.cx.memos.roadmaps[key] = BaseRoadmap(valid, self.cx.bounds, arm=geo.arm, seed=self.cx.seed,
+                                                     grow_time_limit=self.cx.limit())
+            self.cx.stats.roadmaps += 1
         if rmap is not None:
             rmap.is_valid = valid
-            path = rmap.query(geo.q, b, time_limit=self._limit(), seed=self._seed(),
-                              simplify_path=self.simplify, stats=st)
+            path = rmap.query(geo.q, b, time_limit=self.cx.limit(), seed=self.cx.next_seed(),
+                              simplify_path=self.cx.simplify, stats=st)
         else:
-            path = self._short_base_run(geo, b, valid, st, reach)
+            path = self.short_base_run(geo, b, valid, st, reach)
         if path is None and "found no path" in st.reason:
             path = self._via_route(geo, b, valid, reach)
             if path is not None:
@@ -203,20 +137,20 @@ class RefinerBase:
             elif rmap is None:
                 # a doorway is a narrow passage that one short run misses now and then
                 st = PlanStats("base")
-                path = self._short_base_run(geo, b, valid, st, reach)
-        self._plan_stats(st, t0)
+                path = self.short_base_run(geo, b, valid, st, reach)
+        self.cx.count_motion(st, t0)
         if path is None:
             raise StepFailure(f"no base path to {place} within the time limit ({st.reason})", Blocked(Kind.NO_PATH, obj=place))
         if st.method != "straight":
-            self.routes.record(path.waypoints, geo.level_z)
-        return segs + [self._segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
+            self.cx.routes.record(path.waypoints, geo.level_z)
+        return segs + [segment("base", path, geo, geo.grasp, ignored, st.method)], geo.with_q(path.goal)
 
-    def _short_base_run(self, geo: GeoState, base: np.ndarray, valid: Callable, st: PlanStats,
+    def short_base_run(self, geo: GeoState, base: np.ndarray, valid: Callable, st: PlanStats,
                         reach: float | None = None) -> Path | None:
         """One RRTConnect base query of at most FIRST_BASE_SECONDS, with a fresh seed; `reach`: the
         robot's reach from its base's centre (edges stepped by how far they sweep it)."""
-        return plan_base(geo.q, base, valid, self.bounds, arm=geo.arm, seed=self._seed(),
-                         time_limit=min(FIRST_BASE_SECONDS, self._limit()), simplify_path=self.simplify, stats=st,
+        return plan_base(geo.q, base, valid, self.cx.bounds, arm=geo.arm, seed=self.cx.next_seed(),
+                         time_limit=min(FIRST_BASE_SECONDS, self.cx.limit()), simplify_path=self.cx.simplify, stats=st,
                          base_reach=reach)
 
     def _via_route(self, geo: GeoState, goal_base: np.ndarray, valid: Callable,
@@ -228,7 +162,7 @@ class RefinerBase:
         arm = geo.arm
         start, goal = geo.q, np.r_[goal_base, arm]
         until = time.perf_counter() + ROUTE_SECONDS
-        for k, seg in enumerate(self.routes.stretches(start, goal, geo.level_z)):
+        for k, seg in enumerate(self.cx.routes.stretches(start, goal, geo.level_z)):
             if k >= ROUTE_TRIES or time.perf_counter() > until:
                 break
             mid = np.hstack([seg, np.tile(arm, (len(seg), 1))])
@@ -244,7 +178,7 @@ class RefinerBase:
             w = np.vstack([head[:-1], mid, tail[1:]])
             for i in range(1, len(w)):   # each edge the shortest turn, as it was checked
                 w[i, 2] = w[i - 1, 2] + math.remainder(w[i, 2] - w[i - 1, 2], 2 * math.pi)
-            return shorten(Path(w), ec, seed=self._seed())
+            return shorten(Path(w), ec, seed=self.cx.next_seed())
         return None
 
     def _route_leg(self, a: np.ndarray, z: np.ndarray, ec: EdgeChecker, valid: Callable, arm: np.ndarray,
@@ -253,10 +187,10 @@ class RefinerBase:
         (None if neither)."""
         if ec.edge(a, z):
             return np.array([a, z])
-        left = min(ROUTE_LEG_SECONDS, until - time.perf_counter(), self._limit())
+        left = min(ROUTE_LEG_SECONDS, until - time.perf_counter(), self.cx.limit())
         if left <= 0.01:
             return None
-        p = plan_base(a, z[:3], valid, self.bounds, arm=arm, seed=self._seed(), time_limit=left, base_reach=reach)
+        p = plan_base(a, z[:3], valid, self.cx.bounds, arm=arm, seed=self.cx.next_seed(), time_limit=left, base_reach=reach)
         return None if p is None else p.waypoints
 
     def _docked(self, start: np.ndarray, goal_base: np.ndarray, valid: Callable,
@@ -273,7 +207,7 @@ class RefinerBase:
             """The pose `d` m behind q along its heading, if the straight line to it is free."""
             p = q.copy()
             p[:2] -= d * np.array([math.cos(q[2]), math.sin(q[2])])
-            return p if self.bounds.contains_base(p) and ec.state(p) and ec.edge(q, p) else None
+            return p if self.cx.bounds.contains_base(p) and ec.state(p) and ec.edge(q, p) else None
 
         tries = 0
         for d in DOCK_LINES:
@@ -283,8 +217,8 @@ class RefinerBase:
                     continue
                 tries += 1
                 a, z = (start, pivot) if end == "goal" else (pivot, goal)
-                mid = plan_base(a, z[:3], valid, self.bounds, arm=start[3:], seed=self._seed(),
-                                time_limit=min(DOCK_SECONDS, self._limit()), simplify_path=self.simplify,
+                mid = plan_base(a, z[:3], valid, self.cx.bounds, arm=start[3:], seed=self.cx.next_seed(),
+                                time_limit=min(DOCK_SECONDS, self.cx.limit()), simplify_path=self.cx.simplify,
                                 base_reach=reach)
                 if mid is None:
                     continue
@@ -304,19 +238,19 @@ class RefinerBase:
         b = np.asarray(base, dtype=float)
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         goal = np.r_[b, arm]
-        self.val.sync(geo, geo.grasp, ignored)
-        if not self.val.free(goal, geo.level_z):
+        self.cx.val.sync(geo, geo.grasp, ignored)
+        if not self.cx.val.free(goal, geo.level_z):
             return None
-        valid = self._valid(geo, geo.grasp, ignored)
+        valid = self.cx.valid(geo, geo.grasp, ignored)
         head = np.array([math.cos(b[2]), math.sin(b[2])])
         for d in DOCK_STANDOFFS:
             for sign in (1.0, -1.0):
                 off = goal.copy()
                 off[:2] -= sign * d * head
-                if not self.bounds.contains_base(off) or not valid(off):
+                if not self.cx.bounds.contains_base(off) or not valid(off):
                     continue
-                self.val.sync(geo, geo.grasp, ignored)
-                if not self.val.edge_free(off, goal, geo.level_z):
+                self.cx.val.sync(geo, geo.grasp, ignored)
+                if not self.cx.val.edge_free(off, goal, geo.level_z):
                     continue
                 try:
                     segs, g = self.drive(geo, off[:3], place, ignored)
@@ -341,7 +275,7 @@ class RefinerBase:
             for u in dirs:
                 q = geo.q.copy()
                 q[:3] += d * u
-                if valid(q) and self.bounds.contains_base(q):
+                if valid(q) and self.cx.bounds.contains_base(q):
                     try:
                         return self.straight(geo, q, "base", geo.grasp, ignored)
                     except StepFailure:
@@ -353,26 +287,26 @@ class RefinerBase:
         """A straight approach / retreat, checked on the real geometry (it passes close to things);
         `contact`: the fraction at its start where a lifted object still touches its support."""
         q_goal = np.asarray(q_goal, dtype=float)
-        self.val.sync(geo, grasp, ignored)
+        self.cx.val.sync(geo, grasp, ignored)
         qa = geo.q + contact * (q_goal - geo.q)
-        if not self.val.edge_free(qa, q_goal, geo.level_z):
+        if not self.cx.val.edge_free(qa, q_goal, geo.level_z):
             raise StepFailure(f"the {kind} motion collides", Blocked(Kind(f"no_{kind}")))
-        seg = self._segment(kind, Path(np.array([geo.q, q_goal])), geo, grasp, ignored, "straight")
+        seg = segment(kind, Path(np.array([geo.q, q_goal])), geo, grasp, ignored, "straight")
         return [dataclasses.replace(seg, contact=contact)], geo.with_q(q_goal)
 
     def offset_config(self, sym: State, q9, z: float, offset: Sequence[float], ignore: Sequence[str]) -> np.ndarray | None:
         """Arm IK (base fixed) for the tool frame at q9 moved by `offset` (world), same orientation."""
         t0 = time.perf_counter()
-        X = self._tool_pose(q9, z)
+        X = self.cx.tool_pose(q9, z)
         target = frame_target("offset", X.translation() + np.asarray(offset, dtype=float), X.rotation().matrix(),
                               OFFSET_TOL, OFFSET_ANGLE)
-        world, ik = self.oracle.ik_world(sym)
+        world, ik = self.cx.oracle.ik_world(sym)
         ik.ignore([g for n in ignore if n in world.geometry_ids for g in world.geometry_ids[n]])
         try:
             sol = ik.solve_fixed_base(target, tuple(q9[:3]), z, seeds=[np.asarray(q9[3:], dtype=float)])
         finally:
             ik.ignore(())
-        self._account("ik_s", t0)
+        self.cx.account("ik_s", t0)
         if sol is None:
             return None
         arm = np.array(sol.arm_q)
@@ -380,23 +314,64 @@ class RefinerBase:
         arm = np.asarray(q9[3:]) + np.remainder(arm - np.asarray(q9[3:]) + math.pi, 2 * math.pi) - math.pi
         return np.r_[q9[:3], arm]
 
+    def free_base(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None) -> tuple[float, float, float]:
+        """A collision-free base pose facing `place`, on a ring around it (seeded order; those where
+        `prefer(x, y)` holds first)."""
+        cat = self.cx.scene.catalogue
+        p = geo.poses.get(place) or self.cx.scene.poses.get(place)
+        if p is None:
+            raise StepFailure(f"{place} has no pose to drive to", Blocked(Kind.NO_PATH, obj=place))
+        o = cat[place]
+        half = 0.5 * math.hypot(o.size[0], o.size[1]) if o.shape != "switch" else 0.0
+        rng = np.random.default_rng(self.cx.seed)
+        valid = self.cx.valid(geo, geo.grasp, ignored)
+        checks = [valid]
+        for g2 in also:
+            checks.append(self.cx.valid(g2, g2.grasp, ignored))
+            self.cx.fast.sync(geo, geo.grasp, ignored)
+        # the posture the base drives in: drive() tucks an empty hand first
+        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
+        start = rng.uniform(0, 2 * math.pi)
+        ring = []
+        for r in (0.75, 0.95, 1.2, 1.5):
+            angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
+            # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
+            angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
+            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
+                     for a in angles]
+        if prefer is not None:
+            ring.sort(key=lambda b: not prefer(b[0], b[1]))
+        for x, y, yaw in ring:
+            q = np.r_[x, y, yaw, arm]
+            if not self.cx.bounds.contains_base(q) or (geo.level == "floor" and not self.cx.oracle.on_floor(x, y)):
+                continue
+            ok = True
+            for g2 in (geo,) + tuple(also):
+                self.cx.fast.sync(g2, g2.grasp, ignored)
+                if not self.cx.fast.fc.free(q, g2.level_z):
+                    ok = False
+                    break
+            if ok:
+                return (x, y, yaw)
+        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
+
     def travel_arm(self, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
         """Back to the travel posture: tucked (holding something: tucked, else a carry tuck) if
         the robot and what it holds fit, else stay."""
         postures = (rm.Q_TUCKED,) if geo.grasp is None else (rm.Q_TUCKED,) + CARRY_TUCKS
         for arm in postures:
-            if self._valid(geo, geo.grasp)(np.r_[geo.base, arm]):
+            if self.cx.valid(geo, geo.grasp)(np.r_[geo.base, arm]):
                 try:
                     return self.arm_to(geo, arm)
                 except StepFailure:
                     pass
-        if sym is not None and geo.grasp is not None and not self._valid(geo, geo.grasp)(geo.q):
+        if sym is not None and geo.grasp is not None and not self.cx.valid(geo, geo.grasp)(geo.q):
             # a wide held object (paper, tray) just above its support: raise it clear of the
             # planner's inflated furniture before the base drives
             st = sym
             for off in self._clear_offsets(geo):
                 q = self.offset_config(st, geo.q, geo.level_z, off, geo.grasp.names)
-                if q is not None and self._valid(geo, geo.grasp)(q):
+                if q is not None and self.cx.valid(geo, geo.grasp)(q):
                     try:
                         return self.arm_to(geo, q[3:])
                     except StepFailure:
@@ -407,7 +382,7 @@ class RefinerBase:
         """Moves of the held object that may clear it from the furniture it was just lifted off:
         straight up, then back towards the robot and up (an object taken from a high top or a
         shelf cannot rise much further)."""
-        X = self._tool_pose(geo.q, geo.level_z)
+        X = self.cx.tool_pose(geo.q, geo.level_z)
         p = X.translation()
         mount = np.array([geo.base[0] + rm.ARM_MOUNT_X * math.cos(geo.base[2]),
                           geo.base[1] + rm.ARM_MOUNT_X * math.sin(geo.base[2])])
@@ -420,7 +395,15 @@ class RefinerBase:
                 out.append(np.array([d * back[0], d * back[1], dz]))
         return out
 
-    def _hold(self, geo: GeoState, seconds: float) -> Segment:
-        return Segment("hold", Path(np.array([geo.q, geo.q])), float(seconds), geo.level_z, geo.grasp, geo.ignored,
-                       "", (0.0, float(seconds)))
 
+def segment(kind: str, path: Path, geo: GeoState, grasp: Grasp | None, ignored=(), method="") -> Segment:
+    """A motion along `path` from `geo` (timed at the robot's speeds), holding `grasp`."""
+    times = path.timestamps(*SPEEDS)
+    return Segment(kind, path, float(times[-1]), geo.level_z, grasp, tuple(sorted(set(geo.ignored) | set(ignored))),
+                   method, tuple(float(t) for t in times))
+
+
+def hold(geo: GeoState, seconds: float) -> Segment:
+    """The robot still at geo.q for `seconds` (a door's swing, a tool at work, a print)."""
+    return Segment("hold", Path(np.array([geo.q, geo.q])), float(seconds), geo.level_z, geo.grasp, geo.ignored,
+                   "", (0.0, float(seconds)))
