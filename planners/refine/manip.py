@@ -26,13 +26,6 @@ from tamp.state import ON, State
 MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
 
 
-def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
-    """Whether `base` is (within 5 cm) one of the bases already tried."""
-    return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
-               for b in exclude)
-
-
-RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
 
 
 class ManipMixin:
@@ -53,72 +46,10 @@ class ManipMixin:
         """The fact a manipulation's IK failure blocks (as `solution` names it)."""
         return skill_of(step).blocked(step, sym.robot_on())
 
-    def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng,
-                        approach: float = 0.0, approach_ignore: Sequence = ()):
-        """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
-        robot's side first), skipping the bases in `exclude`, until the refinement's deadline;
-        `approach`: only grasps the tool can back off from by that much (ArmIK.approachable)."""
-        bases = [b for b in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
-                                                                    allowed=self.cx.oracle.base_region(lvl),
-                                                                    radii=radii), centre)
-                 if not _excluded(b, exclude)]
-        # without IK's collision repair (a second solve under a minimum-distance constraint:
-        # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
-        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). So are they
-        # for the third and fourth arm seeds: in home/1 cubes they solved 2 of 47 (base, target)
-        # pairs for half of the ~440 solves (RING_SEEDS)
-        for base in bases:
-            if time.perf_counter() > self.cx.deadline:
-                return
-            sol = ik.reach(targets, lvl.z, seed=self.cx.seed, ignore=ignore, bases=[base], repair=False,
-                           seeds=RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
-            if sol is not None:
-                yield sol
 
-    def _held_solutions(self, geo: GeoState, st: State, ik, targets, lvl, ignore, centre, count: int, radii,
-                        exclude, rng, away=None):
-        """Ring IK solutions for setting the held object down that the robot can use: the object
-        clear of the robot's links (IK ignores it: a wide box by the chassis) and of everything at
-        its spot on the real geometry (a chair against the wall), with a posture to drive in."""
-        g = geo.grasp
-        for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, count, radii, exclude, rng):
-            q = np.r_[sol.base, sol.arm_q]
-            if self._held_hits_robot(geo, g, q, lvl.z):
-                continue
-            self.cx.val.sync(geo, g)
-            if not self.cx.val.free(q, lvl.z):
-                continue
-            if self._carry_arm(geo, sol, st, away=away) is None:
-                continue
-            yield sol
 
-    @staticmethod
-    def _ring_near_first(geo: GeoState, bases, centre) -> list:
-        """Ring bases ring by ring (the inner rings reach best), the robot's side first on each: a
-        short drive, and seldom one into a pocket between furniture the robot cannot drive into."""
-        def key(b):
-            ring = round(math.hypot(b[0] - centre[0], b[1] - centre[1]) / 0.1)
-            return ring, math.hypot(b[0] - geo.base[0], b[1] - geo.base[1])
-        return sorted(bases, key=key)
 
-    def _fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
-        """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
-        in a straight approach checked on the real geometry: fingers near a table top are fine);
-        `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
-        if geo.grasp is not None and not touch:
-            key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
-            if key in self.cx.memos.carry:
-                return self.cx.memos.carry[key] is not None
-        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
-        return bool(self.cx.valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
 
-    def _pick_clips_arm(self, geo: GeoState, obj: str, sym: State, sol) -> bool:
-        """Whether the object, taken as `sol` grasps it, overlaps the arm beyond the fingers
-        (IK lets the robot touch the object it grasps: a forearm through a carton on a shelf)."""
-        if obj not in geo.poses:
-            return False
-        q = np.r_[sol.base, sol.arm_q]
-        return self._held_hits_robot(geo, self._grasp(geo, obj, sym, q), q, sol.level_z)
 
     def _refit(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()):
         """Whole-body IK for a pick / press on more bases, keeping one the inflated world admits."""
@@ -147,10 +78,10 @@ class ManipMixin:
         for targets in sets:
             rng = np.random.default_rng(self.cx.seed + 1)
             centre = np.mean([t.centre for t in targets], axis=0)
-            for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20,
+            for sol in self.held.ring_solutions(geo, ik, targets, lvl, ignore, centre, 20,
                                             (0.45, 0.55, 0.65, 0.75, 0.85), exclude, rng, approach, keep):
-                if self._fits(geo, sol, ()) and not (
-                        picks and self._pick_clips_arm(geo, obj, sym, sol)):
+                if self.held.fits(geo, sol, ()) and not (
+                        picks and self.held.pick_clips_arm(geo, obj, sym, sol)):
                     found = sol
                     break
             if found is not None:
@@ -186,9 +117,9 @@ class ManipMixin:
             # a held tool works with its far end (the mop's head on the spill, a stick picked up
             # crosswise on the switch), as it is really held
             if sk.pulls:
-                sol = self._tip_ik(sym, geo, a.target, "pull", self.pull_lands(step, sym, geo))
+                sol = self.held.tip_ik(sym, geo, a.target, "pull", self.pull_lands(step, sym, geo))
             else:
-                sol = self._tip_ik(sym, geo, a.target, "press" if fam == "press" else "over")
+                sol = self.held.tip_ik(sym, geo, a.target, "press" if fam == "press" else "over")
             if sol is None:
                 tool = geo.grasp.name
                 raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a.target} from level {sym.robot_on()}",
@@ -253,8 +184,8 @@ class ManipMixin:
                 raise StepFailure(f"IK cannot set {a.target} down at its spot as it is held",
                                   Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=sk.relation or ON,
                                           support=a.support, level=sym.robot_on()))
-        clips = fam == "pick" and not tip and self._pick_clips_arm(geo, a.target, sym, sol)
-        if fam in ("pick", "press") and not tip and (exclude or clips or not self._fits(geo, sol, ())):
+        clips = fam == "pick" and not tip and self.held.pick_clips_arm(geo, a.target, sym, sol)
+        if fam in ("pick", "press") and not tip and (exclude or clips or not self.held.fits(geo, sol, ())):
             # the oracle's base is fine on the real geometry but not on the planner's inflated
             # copy, or its approach / retreat failed (exclude): another base
             sol = self._refit(step, sym, geo, exclude) or (None if exclude or clips else sol)
@@ -292,14 +223,14 @@ class ManipMixin:
                         Blocked(Kind.LEVEL_MISMATCH, level=sym.robot_on()))
         q_sol = np.r_[sol.base, sol.arm_q]
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-        fits = tip or self._fits(geo, sol, ())
+        fits = tip or self.held.fits(geo, sol, ())
         segs = []
         if geo.grasp is not None:
             # a held tool's tip pose may need the tool raised to drive in (as _solve_tip found it)
             st_tip = posed(sym, geo) if tip else None
-            arm = self._carry_arm(geo, sol, st_tip)
+            arm = self.held.carry_arm(geo, sol, st_tip)
             if arm is not None:
-                segs, geo = self.to_carry(geo, arm, q_sol[:3])
+                segs, geo = self.held.to_carry(geo, arm, q_sol[:3])
         if fits:
             s, geo = self.motions.drive(geo, q_sol[:3], a.target)
         else:
@@ -355,7 +286,7 @@ class ManipMixin:
             s, geo = self.motions.straight(geo, q_sol, "approach", geo.grasp, touch)
             segs += s
         if fam == "pick":
-            grasp = self._grasp(geo, obj, sym)
+            grasp = self.held.grasp(geo, obj, sym)
             geo = geo.picked(grasp)
             s, geo = self._lift_off(geo, st_ik, q_sol, up, back, grasp, touch, obj)
             segs += s
@@ -479,14 +410,4 @@ class ManipMixin:
         segs, geo = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
         s, geo = self.manipulate(i, Step("drop", (o, y, f), 0.0), sym, sym_after, geo)
         return segs + s, geo
-
-    def _grasp(self, geo: GeoState, obj: str, sym: State, q9=None) -> Grasp:
-        X_WG = self.cx.gripper_pose(geo.q if q9 is None else q9, geo.level_z)
-        X_WO = pose_to_transform(geo.poses[obj])
-        riders = [r for r in sym.carried_with(obj) if r in geo.poses]
-        X_OW = X_WO.inverse()
-        return Grasp(obj, to_matrix((X_WG.inverse() @ X_WO).GetAsMatrix4()),
-                     tuple((r, to_matrix((X_OW @ pose_to_transform(geo.poses[r])).GetAsMatrix4())) for r in riders))
-
-
 

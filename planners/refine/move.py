@@ -91,9 +91,9 @@ class MoveMixin:
         segs = []
         if sol is not None and geo.grasp is not None:
             # a wide held object may have to come in low, in its pre-place posture
-            arm = self._carry_arm(geo, sol)
+            arm = self.held.carry_arm(geo, sol)
             if arm is not None:
-                segs, geo = self.to_carry(geo, arm, target)
+                segs, geo = self.held.to_carry(geo, arm, target)
         try:
             s, geo = self.motions.drive(geo, target, place)
         except StepFailure as f:
@@ -171,9 +171,9 @@ class MoveMixin:
         tip = skill_of(step).works_with_tip(geo.grasp is not None)
         # the robot must fit there with the doors as they are now and as they will be (a held
         # tool's tip solution is checked with its own posture by _solve_tip)
-        if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
+        if not tip and not all(self.held.fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
             return None
-        if tip and self._carry_arm(geo, sol, posed(sym, geo)) is None:
+        if tip and self.held.carry_arm(geo, sol, posed(sym, geo)) is None:
             return None   # the held tool fits there neither as carried nor raised above its spot
         return sol
 

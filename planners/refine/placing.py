@@ -72,7 +72,7 @@ class PlacingMixin:
         # its bases start a hand's width beyond its half-diagonal
         half = 0.5 * math.hypot(*self.cx.scene.catalogue[g.name].size[:2])
         radii = tuple(r for r in PLACE_RADII if half <= PLACE_RADII[0] or r >= half + 0.15) or PLACE_RADII[-1:]
-        for sol in self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 20, radii, exclude, rng):
+        for sol in self.held.held_solutions(geo, st, ik, targets, lvl, ignore, centre, 20, radii, exclude, rng):
             if self.cx.valid(geo, None)(np.r_[sol.base, sol.arm_q]):
                 found = sol
                 break
@@ -154,7 +154,7 @@ class PlacingMixin:
         lvl = self.cx.oracle.level(st, sym.robot_on())
         centre = np.mean([tt.centre for tt in targets], axis=0)
         rng = np.random.default_rng(self.cx.seed)
-        found = next(self._held_solutions(geo, st, ik, targets, lvl, ignore, centre, 16, (0.5, 0.6, 0.7, 0.8),
+        found = next(self.held.held_solutions(geo, st, ik, targets, lvl, ignore, centre, 16, (0.5, 0.6, 0.7, 0.8),
                                           exclude, rng, away=n), None)
         self.cx.account("ik_s", t0)
         return found

@@ -52,7 +52,7 @@ from planners.refine.move import MoveMixin
 from planners.refine.placing import PlacingMixin
 from planners.refine.printer import PrintMixin
 from planners.refine.pull import PullMixin
-from planners.refine.tip import HeldMixin
+from planners.refine.tip import Held
 from planners.refine.tools import ToolMixin
 from planners.refine.worlds import initial_geo
 from planners.refine.skills import StepInput, family, skill_for, skill_of
@@ -65,7 +65,7 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMixin, HeldMixin, LevelMixin):
+class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMixin, LevelMixin):
     """Refines the steps of one plan in one scene: each step by its schema's skill
     (planners.refine.skills), over the motions the mixins share."""
 
@@ -73,6 +73,7 @@ class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMi
                  cache: RefinementCache | None):
         self.cx = StepContext.create(scene, oracle, seed, deadline, simplify, cache)
         self.motions = Motions(self.cx)
+        self.held = Held(self.cx, self.motions)
 
     @property
     def scene(self) -> Scene:

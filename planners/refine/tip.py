@@ -1,5 +1,6 @@
 """A held thing's postures: the far end of a held tool at its target (whole-body IK from the
-grasp actually used), and the carry posture the robot drives in (mixed into the Refiner)."""
+grasp actually used), the carry posture the robot drives in, ring IK solutions for setting it
+down, and the grasp of a just-taken object."""
 
 from __future__ import annotations
 
@@ -12,19 +13,45 @@ from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
 from planners.blocked import StepFailure
-from planners.geo_state import GeoState, Grasp
+from drake_scenes.world import pose_to_transform
+from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.motion import PlanStats, plan_whole_body
 from planners.refine.common import LIFT, posed
-from planners.refine.motions import segment
+from planners.refine.context import StepContext
+from planners.refine.motions import Motions, segment
 from tamp.state import State
 
 STANDOFFS = (0.3, 0.45, 0.6)   # m straight behind a base where a held object's carry posture may change
 
 
-class HeldMixin:
-    """Tool-tip IK and carry postures (mixed into the Refiner)."""
+def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
+    """Whether `base` is (within 5 cm) one of the bases already tried."""
+    return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
+               for b in exclude)
 
-    def _tip_ik(self, sym: State, geo: GeoState, obj: str, mode: str = "over", accept=None):
+
+RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
+
+
+def ring_near_first(geo: GeoState, bases, centre) -> list:
+    """Ring bases ring by ring (the inner rings reach best), the robot's side first on each: a
+    short drive, and seldom one into a pocket between furniture the robot cannot drive into."""
+    def key(b):
+        ring = round(math.hypot(b[0] - centre[0], b[1] - centre[1]) / 0.1)
+        return ring, math.hypot(b[0] - geo.base[0], b[1] - geo.base[1])
+    return sorted(bases, key=key)
+
+
+class Held:
+    """What the robot does with what it holds or is about to take: a held tool's tip IK, the
+    carry posture it drives in (and the change to it), ring IK solutions for setting a held
+    thing down, whether a solution's base fits, the grasp of a just-taken object.
+    Depends on the StepContext and the Motions."""
+
+    def __init__(self, cx: StepContext, motions: Motions):
+        self.cx, self.motions = cx, motions
+
+    def tip_ik(self, sym: State, geo: GeoState, obj: str, mode: str = "over", accept=None):
         """Whole-body IK putting the far end of the held tool just above `obj` (mode "over"), on
         the switch `obj` ("press") or level over `obj` to drag it ("pull"), as the tool is really
         held (base ring, seeded); `accept`: a further test of a posture q9 (a pull's landing
@@ -96,7 +123,7 @@ class HeldMixin:
                     q = None if sol is None else np.r_[sol.base, sol.arm_q]
                     if (sol is not None and (mode != "over" or real_free(q))
                             and (self.cx.valid(geo, g, (obj,))(np.r_[sol.base, geo.arm]) if mode == "pull"
-                                 else self._carry_arm(geo, sol, st) is not None)
+                                 else self.carry_arm(geo, sol, st) is not None)
                             and (accept is None or accept(q))):
                         found = sol
                         break
@@ -105,7 +132,7 @@ class HeldMixin:
         self.cx.account("ik_s", t0)
         return found
 
-    def _held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
+    def held_hits_robot(self, geo: GeoState, g: Grasp, q9: np.ndarray, z: float) -> bool:
         """Whether an object held with `g` overlaps the robot's own links at q9 (planner's world)."""
         self.cx.fast.sync(geo, g)
         names = tuple(n + "/" for n in g.names)
@@ -115,7 +142,7 @@ class HeldMixin:
                 return True
         return False
 
-    def _carry_arm(self, geo: GeoState, sol, sym: State | None = None, away=None) -> np.ndarray | None:
+    def carry_arm(self, geo: GeoState, sol, sym: State | None = None, away=None) -> np.ndarray | None:
         """The arm posture the robot drives to `sol`'s base in, holding what it holds: the carry
         posture it has, else (a wide object held far out would hit what the spot stands by) the
         pre-place posture, the object lifted LIFT above its spot (moved `away` from a wall);
@@ -135,7 +162,7 @@ class HeldMixin:
             d = np.array([0.0, 0.0, 1.0]) if away is None else np.asarray(away, dtype=float)
             for dz in (LIFT, 2.0 * LIFT):
                 pre = self.motions.offset_config(sym, q, sol.level_z, dz * d, g.names)
-                if pre is not None and self.cx.valid(geo, g)(pre) and not self._held_hits_robot(geo, g, pre, sol.level_z):
+                if pre is not None and self.cx.valid(geo, g)(pre) and not self.held_hits_robot(geo, g, pre, sol.level_z):
                     out = pre[3:]
                     break
         self.cx.memos.carry[key] = out
@@ -182,3 +209,70 @@ class HeldMixin:
                 continue
             return s1 + s2, g2
         return [], geo
+
+    def ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng,
+                        approach: float = 0.0, approach_ignore: Sequence = ()):
+        """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
+        robot's side first), skipping the bases in `exclude`, until the refinement's deadline;
+        `approach`: only grasps the tool can back off from by that much (ArmIK.approachable)."""
+        bases = [b for b in ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
+                                                                    allowed=self.cx.oracle.base_region(lvl),
+                                                                    radii=radii), centre)
+                 if not _excluded(b, exclude)]
+        # without IK's collision repair (a second solve under a minimum-distance constraint:
+        # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
+        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). So are they
+        # for the third and fourth arm seeds: in home/1 cubes they solved 2 of 47 (base, target)
+        # pairs for half of the ~440 solves (RING_SEEDS)
+        for base in bases:
+            if time.perf_counter() > self.cx.deadline:
+                return
+            sol = ik.reach(targets, lvl.z, seed=self.cx.seed, ignore=ignore, bases=[base], repair=False,
+                           seeds=RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
+            if sol is not None:
+                yield sol
+
+    def held_solutions(self, geo: GeoState, st: State, ik, targets, lvl, ignore, centre, count: int, radii,
+                        exclude, rng, away=None):
+        """Ring IK solutions for setting the held object down that the robot can use: the object
+        clear of the robot's links (IK ignores it: a wide box by the chassis) and of everything at
+        its spot on the real geometry (a chair against the wall), with a posture to drive in."""
+        g = geo.grasp
+        for sol in self.ring_solutions(geo, ik, targets, lvl, ignore, centre, count, radii, exclude, rng):
+            q = np.r_[sol.base, sol.arm_q]
+            if self.held_hits_robot(geo, g, q, lvl.z):
+                continue
+            self.cx.val.sync(geo, g)
+            if not self.cx.val.free(q, lvl.z):
+                continue
+            if self.carry_arm(geo, sol, st, away=away) is None:
+                continue
+            yield sol
+
+
+    def fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
+        """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
+        in a straight approach checked on the real geometry: fingers near a table top are fine);
+        `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
+        if geo.grasp is not None and not touch:
+            key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
+            if key in self.cx.memos.carry:
+                return self.cx.memos.carry[key] is not None
+        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
+        return bool(self.cx.valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
+
+    def pick_clips_arm(self, geo: GeoState, obj: str, sym: State, sol) -> bool:
+        """Whether the object, taken as `sol` grasps it, overlaps the arm beyond the fingers
+        (IK lets the robot touch the object it grasps: a forearm through a carton on a shelf)."""
+        if obj not in geo.poses:
+            return False
+        q = np.r_[sol.base, sol.arm_q]
+        return self.held_hits_robot(geo, self.grasp(geo, obj, sym, q), q, sol.level_z)
+
+    def grasp(self, geo: GeoState, obj: str, sym: State, q9=None) -> Grasp:
+        X_WG = self.cx.gripper_pose(geo.q if q9 is None else q9, geo.level_z)
+        X_WO = pose_to_transform(geo.poses[obj])
+        riders = [r for r in sym.carried_with(obj) if r in geo.poses]
+        X_OW = X_WO.inverse()
+        return Grasp(obj, to_matrix((X_WG.inverse() @ X_WO).GetAsMatrix4()),
+                     tuple((r, to_matrix((X_OW @ pose_to_transform(geo.poses[r])).GetAsMatrix4())) for r in riders))

@@ -157,7 +157,7 @@ class ToolMixin:
                 q_sol = np.r_[sol.base, sol.arm_q]
                 q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
                 self.cx.val.sync(geo, g)
-                if not held_valid(q_sol) or self._held_hits_robot(geo, g, q_sol, lvl.z):
+                if not held_valid(q_sol) or self.held.held_hits_robot(geo, g, q_sol, lvl.z):
                     why = "the release pose collides"
                     continue
                 head = np.array([math.cos(q_sol[2]), math.sin(q_sol[2])])
@@ -271,7 +271,7 @@ class ToolMixin:
         blocked = Blocked(Kind.CANNOT_REACH, obj=gen, level=sym.robot_on(), tool=x)
         if geo.grasp is None or geo.grasp.name != x:
             raise StepFailure(f"{step} needs {x} in the hand", Blocked(Kind.NOT_HOLDING, obj=x))
-        sol = self._tip_ik(sym, geo, gen)
+        sol = self.held.tip_ik(sym, geo, gen)
         if sol is None:
             raise StepFailure(f"IK cannot bring the held {x} over {gen} from level {sym.robot_on()}", blocked)
         q_sol = np.r_[sol.base, sol.arm_q]
@@ -296,7 +296,7 @@ class ToolMixin:
             q_off[:2] -= d * head
             if d > 0 and (not valid(q_off) or not self.cx.bounds.contains_base(q_off)):
                 continue
-            if d == 0 and not self._fits(geo, sol, ()):
+            if d == 0 and not self.held.fits(geo, sol, ()):
                 continue
             try:
                 segs, g1 = self.motions.drive(geo, q_off[:3], gen)
@@ -406,7 +406,7 @@ class ToolMixin:
         segs += s
         s, geo = self.motions.straight(geo, q_hold, "approach", None, (ramp,))
         segs += s
-        grasp = self._grasp(geo, ramp, sym)
+        grasp = self.held.grasp(geo, ramp, sym)
         lift = self.motions.offset_config(st, q_hold, geo.level_z, (0.0, 0.0, LIFT), (ramp,) + grasp.names)
         if lift is None:
             raise StepFailure(f"IK found no lift pose for {ramp}", blocked)

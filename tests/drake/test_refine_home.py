@@ -19,6 +19,7 @@ from drake_scenes.reach import DrakeOracle
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan
 from planners.refine import Refiner, initial_geo, refine_plan, symbolic_states
+from planners.refine.tip import ring_near_first
 from planners.task_search import search
 from planners.validate import validate_plan
 from tamp.actions import ActionModel
@@ -122,5 +123,5 @@ def test_candidate_bases_come_ring_by_ring_nearest_the_robot_first():
     geo = GeoState((0.0, 0.0, 0.0, 0, 0, 0, 0, 0, 0), "floor", 0.0, None, {}, {})
     centre = (5.0, 0.0)
     bases = [(5.0 + 0.8, 0.0, 0.0), (5.0 - 0.5, 0.0, 0.0), (5.0 + 0.5, 0.0, 0.0), (5.0 - 0.8, 0.0, 0.0)]
-    out = Refiner._ring_near_first(geo, bases, centre)
+    out = ring_near_first(geo, bases, centre)
     assert out == [(4.5, 0.0, 0.0), (5.5, 0.0, 0.0), (4.2, 0.0, 0.0), (5.8, 0.0, 0.0)]
