@@ -16,8 +16,8 @@ from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, RETRY_KINDS, StepFailure
 from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.refine.common import APPROACH, LIFT, LIFT_CONTACT, OPERATE_SECONDS, posed
-from planners.refine.placing import MAX_DROP_SPOTS
-from planners.refine.skills import skill_of
+from planners.refine.placing import MAX_DROP_SPOTS, drop_answers, rest_poses
+from planners.refine.skills import blocked_by, skill_of
 from planners.refine.motions import hold
 from tamp.plan import Step
 from tamp.state import ON, State
@@ -37,14 +37,9 @@ class ManipMixin:
         step's skill says which question it asks and what its failure blocks)."""
         t0 = time.perf_counter()
         try:
-            return skill_of(step).answer(self, posed(sym, geo), step, sym.robot_on())
+            return skill_of(step).answer(self.cx, posed(sym, geo), step, sym.robot_on())
         finally:
             self.cx.account("oracle_s", t0)
-
-    @staticmethod
-    def _blocked(step: Step, sym: State) -> Blocked:
-        """The fact a manipulation's IK failure blocks (as `solution` names it)."""
-        return skill_of(step).blocked(step, sym.robot_on())
 
 
 
@@ -117,13 +112,13 @@ class ManipMixin:
             # a held tool works with its far end (the mop's head on the spill, a stick picked up
             # crosswise on the switch), as it is really held
             if sk.pulls:
-                sol = self.held.tip_ik(sym, geo, a.target, "pull", self.pull_lands(step, sym, geo))
+                sol = self.held.tip_ik(sym, geo, a.target, "pull", self.pulls.pull_lands(step, sym, geo))
             else:
                 sol = self.held.tip_ik(sym, geo, a.target, "press" if fam == "press" else "over")
             if sol is None:
                 tool = geo.grasp.name
                 raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a.target} from level {sym.robot_on()}",
-                                  self._blocked(step, sym))
+                                  blocked_by(step, sym))
             ans = ReachAnswer(True, sol)
         elif answer is not None:
             ans = answer
@@ -133,7 +128,7 @@ class ManipMixin:
             except StepFailure:
                 # the oracle reaches no spot with its own grasp (the spots it tries are taken):
                 # free spots on / in the support, as the object is really held
-                ans = self._held_place_answer(step, sym, geo, exclude)
+                ans = self.placing.held_place_answer(step, sym, geo, exclude)
                 if ans is None:
                     raise
         sol = ans.solution
@@ -141,8 +136,8 @@ class ManipMixin:
             # the oracle presses the fingertips to the wall: lay the object itself flat on it
             X = self.cx.tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
             sol = None
-            for point in self._wall_points(a.support, X.translation()):
-                sol = self._wall_place_ik(sym, geo, a.support, point, exclude)
+            for point in self.placing.wall_points(a.support, X.translation()):
+                sol = self.placing.wall_place_ik(sym, geo, a.support, point, exclude)
                 if sol is not None or time.perf_counter() > self.cx.deadline:
                     break
             if sol is None:
@@ -152,31 +147,31 @@ class ManipMixin:
         elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
             # the oracle's IK may grasp differently: put the object down as it is actually held
             st = posed(sym, geo)
-            drop = self._bin_drop(a.target, a.support, ans.place_pose) if sk.bin_drop else 0.0
+            drop = self.placing.bin_drop(a.target, a.support, ans.place_pose) if sk.bin_drop else 0.0
             sol = None
             on_support = sk.relation is not None
-            if not on_support or not self._spot_taken(st, geo, a.target, ans.place_pose, a.support):
-                sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
+            if not on_support or not self.placing.spot_taken(st, geo, a.target, ans.place_pose, a.support):
+                sol = self.placing.place_ik(sym, geo, ans.place_pose, exclude, drop)
             if sol is None and on_support and not self.cx.scene.catalogue[a.support].has("wall"):
                 # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
                 # the object is really held: other free spots on / in the support, nearest first
-                for k, spot in enumerate(self._free_place_spots(st, geo, a.target, sk.relation, a.support,
+                for k, spot in enumerate(self.placing.free_place_spots(st, geo, a.target, sk.relation, a.support,
                                                                 ans.place_pose)):
                     if k >= MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
                         break
-                    sol = self._place_ik(sym, geo, spot, exclude, drop)
+                    sol = self.placing.place_ik(sym, geo, spot, exclude, drop)
                     if sol is not None:
                         ans = ReachAnswer(True, ans.solution, spot)
                         break
             if sol is None and sk.floor_spot:
                 # the floor has other spots: try a few more as the object is really held
                 st = posed(sym, geo)
-                for k, alt in enumerate(self._drop_answers(st, a.target, a.support, sym.robot_on())):
+                for k, alt in enumerate(drop_answers(self.cx, st, a.target, a.support, sym.robot_on())):
                     if k == 0:
                         continue   # the spot just tried
                     if k > MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
                         break
-                    sol = self._place_ik(sym, geo, alt.place_pose, exclude, drop)
+                    sol = self.placing.place_ik(sym, geo, alt.place_pose, exclude, drop)
                     if sol is not None:
                         ans = alt
                         break
@@ -191,7 +186,7 @@ class ManipMixin:
             sol = self._refit(step, sym, geo, exclude) or (None if exclude or clips else sol)
             if sol is None:
                 raise StepFailure(f"IK found no other grasp base for {a.target} from level {sym.robot_on()}",
-                                  self._blocked(step, sym))
+                                  blocked_by(step, sym))
         out = (ans, sol)
         if key is not None:
             self.cx.memos.solutions[key] = out
@@ -238,7 +233,7 @@ class ManipMixin:
             docked = self.motions.dock_real(geo, q_sol[:3], a.target)
             if docked is None:
                 raise StepFailure(f"the base pose IK found for {step.action}({', '.join(step.args)}) collides as the robot drives "
-                                  "there (arm in its travel posture)", self._blocked(step, sym))
+                                  "there (arm in its travel posture)", blocked_by(step, sym))
             s, geo = docked
             q_sol[:3] = geo.base
         segs += s
@@ -260,8 +255,8 @@ class ManipMixin:
         up = np.array([0.0, 0.0, LIFT])
         if sk.wall:
             # onto the wall and off it again along its normal
-            back = APPROACH * self.wall_normal(a.support)
-            up = LIFT * self.wall_normal(a.support)
+            back = APPROACH * self.placing.wall_normal(a.support)
+            up = LIFT * self.placing.wall_normal(a.support)
         st_ik = posed(sym, geo)
         held_names = held.names if held else ()
         # a shorter back-off when the full one finds no IK
@@ -269,7 +264,7 @@ class ManipMixin:
         if tip and sk.pulls:
             # at the top of its reach (a high top) the arm cannot lower the stick's tip onto the
             # object: it slides the tip onto it along the stick
-            offs = offs[:1] + [self.pull_back(geo, q_sol, obj)]
+            offs = offs[:1] + [self.pulls.pull_back(geo, q_sol, obj)]
         pre, real_pre = self._back_off(geo, st_ik, q_sol, offs, touch + held_names)
         if pre is None and real_pre is None and fam == "pick":
             # a pick's fingers start outside the object, as the oracle's approach check has them:
@@ -297,9 +292,9 @@ class ManipMixin:
             X_WO = self.cx.gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
             if sk.wall:
                 # glued flat on the wall where the hand lets go: its geometry rests tilted there
-                geo = geo.released(*self._stuck_rest(g, X_WO, a.support))
+                geo = geo.released(*self.placing.stuck_rest(g, X_WO, a.support))
             else:
-                geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=False))
+                geo = geo.released(rest_poses(g, X_WO, ans.place_pose, consumed=False))
             back_q = self._retreat_pose(sym, st_ik, geo, q_sol, (back, up), g.names)
             if back_q is None:
                 raise StepFailure(f"IK found no retreat pose after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
@@ -307,7 +302,7 @@ class ManipMixin:
             segs += s
         elif sk.pulls and tip:
             # the stick's tip drags the object off its support: it now rests on the floor below
-            s, geo = self.pull(step, sym, st_ik, geo, q_sol, touch)
+            s, geo = self.pulls.pull(step, sym, st_ik, geo, q_sol, touch)
             segs += s
         else:
             s, geo = self.motions.straight(geo, pre, "retreat", geo.grasp, touch)

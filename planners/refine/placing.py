@@ -1,6 +1,6 @@
 """Where a held thing goes and how it is put there: placement IK as the object is really held,
 free spots on / in a support and on the floor, a sheet laid flat on a wall, where released
-things come to rest (mixed into the Refiner)."""
+things come to rest."""
 
 from __future__ import annotations
 
@@ -17,6 +17,8 @@ from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
 from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.refine.common import PARK, posed
+from planners.refine.context import StepContext
+from planners.refine.tip import Held
 from planners.refine.worlds import pose_of
 from planners.refine.skills import skill_of
 from planners.validate import RELEASE_TOL
@@ -36,10 +38,15 @@ def _tool_pose_target(name: str, X_WT: RigidTransform, tol: float = 0.004, angle
     return frame_target(name, X_WT.translation(), X_WT.rotation().matrix(), tol, angle)
 
 
-class PlacingMixin:
-    """Placement IK, free spots and resting poses (mixed into the Refiner)."""
+class Placing:
+    """Where a held thing goes: placement IK as it is really held (on a spot, flat on a wall),
+    free spots on / in a support, where a sheet let go on a wall comes to rest.
+    Depends on the StepContext and Held (its ring solutions and carry postures)."""
 
-    def _place_ik(self, sym: State, geo: GeoState, spot: Pose, exclude: Sequence = (), drop: float = 0.0):
+    def __init__(self, cx: StepContext, held: Held):
+        self.cx, self.held = cx, held
+
+    def place_ik(self, sym: State, geo: GeoState, spot: Pose, exclude: Sequence = (), drop: float = 0.0):
         """Whole-body IK putting the held object at `spot` (yaw or yaw + pi), released just above it
         (`drop` m higher for a bin: let go above the rim, it falls to the spot)."""
         from drake_scenes import grasps as gr
@@ -89,7 +96,7 @@ class PlacingMixin:
         cx, cy = gr.room_centre(self.cx.scene.catalogue)
         return n if n[0] * (cx - p.x) + n[1] * (cy - p.y) >= 0.0 else -n
 
-    def _wall_points(self, wall: str, point: np.ndarray) -> list[np.ndarray]:
+    def wall_points(self, wall: str, point: np.ndarray) -> list[np.ndarray]:
         """Where along `wall` to lay a held sheet: the oracle's press point, then up to
         WALL_POINTS - 1 others about a metre apart, nearest first, off the ends and the doorway
         (the sheet as really held may not fit by the furniture where the fingertips did)."""
@@ -101,7 +108,7 @@ class PlacingMixin:
         offsets = wall_offsets(w.size[0], along, wall_opening(w), step=1.0, most=WALL_POINTS)
         return [p] + [p + (a - along) * t for a in offsets if abs(a - along) > 0.25]
 
-    def _wall_place_ik(self, sym: State, geo: GeoState, wall: str, point: np.ndarray, exclude: Sequence = ()):
+    def wall_place_ik(self, sym: State, geo: GeoState, wall: str, point: np.ndarray, exclude: Sequence = ()):
         """Whole-body IK laying the held object flat against `wall` (its thinnest axis along the
         wall's normal) as it is really held, centred at the height and place along the wall of
         `point` (the oracle's press point), let go 1.5 cm off the face."""
@@ -159,7 +166,7 @@ class PlacingMixin:
         self.cx.account("ik_s", t0)
         return found
 
-    def _held_place_answer(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()) -> ReachAnswer | None:
+    def held_place_answer(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()) -> ReachAnswer | None:
         """A place on / in a support at a free spot that IK reaches as the object is held, or None."""
         sk = skill_of(step)
         a = sk.args(step)
@@ -167,17 +174,17 @@ class PlacingMixin:
             return None
         st = posed(sym, geo)
         drop = 0.0
-        for k, spot in enumerate(self._free_place_spots(st, geo, a.target, sk.relation, a.support, None)):
+        for k, spot in enumerate(self.free_place_spots(st, geo, a.target, sk.relation, a.support, None)):
             if k >= MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
                 break
             if sk.bin_drop:
-                drop = self._bin_drop(a.target, a.support, spot)
-            sol = self._place_ik(sym, geo, spot, exclude, drop)
+                drop = self.bin_drop(a.target, a.support, spot)
+            sol = self.place_ik(sym, geo, spot, exclude, drop)
             if sol is not None:
                 return ReachAnswer(True, sol, spot)
         return None
 
-    def _bin_drop(self, obj: str, bin_: str, spot: Pose) -> float:
+    def bin_drop(self, obj: str, bin_: str, spot: Pose) -> float:
         """How far above its spot an object is let go into a bin: its bottom 5 cm above the rim
         (an arm cannot reach down into a deep dumpster; the object falls to the spot)."""
         cat = self.cx.scene.catalogue
@@ -192,7 +199,7 @@ class PlacingMixin:
         return [Footprint(p.x, p.y, cat[n].size[0], cat[n].size[1], p.yaw) for n, p in geo.poses.items()
                 if n not in skip and n in cat and abs(p.z - z) < 0.03 and cat[n].shape not in ("patch", "switch")]
 
-    def _spot_taken(self, st: State, geo: GeoState, obj: str, spot: Pose | None, support: str) -> bool:
+    def spot_taken(self, st: State, geo: GeoState, obj: str, spot: Pose | None, support: str) -> bool:
         """Whether another object already stands where the oracle would put `obj`."""
         if spot is None:
             return False
@@ -200,7 +207,7 @@ class PlacingMixin:
         fp = Footprint(spot.x, spot.y, o.size[0] + 0.02, o.size[1] + 0.02, spot.yaw)
         return any(fp.overlaps(f) for f in self._resting_footprints(st, geo, obj, spot.z, support))
 
-    def _free_place_spots(self, st: State, geo: GeoState, obj: str, relation: str, support: str,
+    def free_place_spots(self, st: State, geo: GeoState, obj: str, relation: str, support: str,
                           near: Pose | None) -> list[Pose]:
         """Free spots for `obj` on / inside `support` at the height of `near` (the oracle's spot),
         clear of what already rests there, nearest to `near` first (it lies by the open side)."""
@@ -232,51 +239,9 @@ class PlacingMixin:
             out += sorted(gr.corner_spots(cat[obj], surf.rect, surf.z, others), key=nearest)
         return out
 
-    def drop_answer(self, st: State, obj: str, near: str, level: str) -> ReachAnswer:
-        """The first floor spot beside `near` that IK reaches (see `_drop_answers`)."""
-        return next(self._drop_answers(st, obj, near, level), ReachAnswer(False))
 
-    def _drop_answers(self, st: State, obj: str, near: str, level: str, tries: int = 24):
-        """Floor spots beside `near` that IK reaches (the oracle's floor placement, spot given),
-        seeded; each spot keeps the object inside the room and off the furniture's footprints."""
-        from drake_scenes import grasps as gr
-        cat = self.cx.scene.catalogue
-        lvl = self.cx.oracle.level(st, level)
-        world, ik = self.cx.oracle.ik_world(st)
-        np_ = st.poses[near] if near in st.poses else None
-        o = cat[obj]
-        rng = np.random.default_rng(self.cx.seed)
-        ignore = [g for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
-                  for g in world.geometry_ids[n]]
-        base_z = st.poses["upper_floor"].z + cat["upper_floor"].size[2] if (
-            level != "floor" and "upper_floor" in st.poses and level == "upper_floor") else 0.0
-        if np_ is None:
-            return
-        region = self.cx.oracle.base_region(lvl)
-        allowed = lambda x, y: region(x, y) and self.cx.bounds.contains_base((x, y))
-        riders = set(st.carried_with(obj))
-        others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n not in (obj, near)
-                  and cat[n].shape not in ("floor", "patch", "switch") and n != level
-                  and abs(st.poses[n].z - base_z) < 0.05]
-        (x0, x1), (y0, y1) = self.cx.bounds.x, self.cx.bounds.y
-        room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
-        base = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1])
-        # seeded angles around the target, a little farther out after every 8 tries
-        for k in range(tries):
-            ext = base + (0.15, 0.25, 0.4)[min(k // 8, 2)]
-            a = rng.uniform(0, 2 * math.pi)
-            spot = Pose(np_.x + ext * math.cos(a), np_.y + ext * math.sin(a), base_z, np_.yaw)
-            if not allowed(spot.x, spot.y):
-                continue   # a spot behind the wall
-            fp = Footprint(spot.x, spot.y, o.size[0] + 0.04, o.size[1] + 0.04, spot.yaw)
-            if not room.contains(fp, margin=0.12) or any(fp.overlaps(f) for f in others):
-                continue   # the object itself would stand in a wall or on furniture
-            sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=self.cx.seed + k, ignore=ignore, max_bases=3,
-                           allowed=allowed)
-            if sol is not None:   # a reachable spot; the held pose is solved by _place_ik
-                yield ReachAnswer(True, sol, spot)
 
-    def _stuck_rest(self, g: Grasp, X_WO: RigidTransform, wall: str) -> tuple[dict, dict]:
+    def stuck_rest(self, g: Grasp, X_WO: RigidTransform, wall: str) -> tuple[dict, dict]:
         """Where a sheet let go at X_WO (about flat against `wall`, a little off it) stays stuck:
         turned about its centre until its thinnest axis lies along the wall's normal (IK leaves
         it ~1 degree off, 1 cm over a sheet's width), then pressed along the normal until its
@@ -305,17 +270,64 @@ class PlacingMixin:
         return ({k: pose_of(X_k) for k, X_k in out.items()},
                 {k: to_matrix(X_k.GetAsMatrix4()) for k, X_k in out.items()})
 
-    def _rest_poses(self, g: Grasp, X_WO: RigidTransform, place_pose: Pose | None, consumed: bool) -> dict:
-        """Where the released objects settle: upright at the oracle's spot (or under the gripper);
-        a stuck sheet settles by `_stuck_rest` instead."""
-        if consumed:
-            return {n: Pose(PARK.x, PARK.y, PARK.z - 2.0 * k, 0.0) for k, n in enumerate(g.names)}
-        p = pose_of(X_WO)
-        rest = place_pose if place_pose is not None else p
-        # the riders go where the hand really turned the carrier (a box set down a half turn from
-        # the oracle's spot is the same box, but the brick inside it is across it)
-        X_new = pose_to_transform(Pose(rest.x, rest.y, rest.z, p.yaw))
-        out = {g.name: rest}
-        for r, m in g.riders:
-            out[r] = pose_of(X_new @ RigidTransform(np.reshape(m, (4, 4))))
-        return out
+
+def drop_answer(cx: StepContext, st: State, obj: str, near: str, level: str) -> ReachAnswer:
+    """The first floor spot beside `near` that IK reaches (see `drop_answers`)."""
+    return next(drop_answers(cx, st, obj, near, level), ReachAnswer(False))
+
+
+def drop_answers(cx: StepContext, st: State, obj: str, near: str, level: str, tries: int = 24):
+    """Floor spots beside `near` that IK reaches (the oracle's floor placement, spot given),
+    seeded; each spot keeps the object inside the room and off the furniture's footprints."""
+    from drake_scenes import grasps as gr
+    cat = cx.scene.catalogue
+    lvl = cx.oracle.level(st, level)
+    world, ik = cx.oracle.ik_world(st)
+    np_ = st.poses[near] if near in st.poses else None
+    o = cat[obj]
+    rng = np.random.default_rng(cx.seed)
+    ignore = [g for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
+              for g in world.geometry_ids[n]]
+    base_z = st.poses["upper_floor"].z + cat["upper_floor"].size[2] if (
+        level != "floor" and "upper_floor" in st.poses and level == "upper_floor") else 0.0
+    if np_ is None:
+        return
+    region = cx.oracle.base_region(lvl)
+    allowed = lambda x, y: region(x, y) and cx.bounds.contains_base((x, y))
+    riders = set(st.carried_with(obj))
+    others = [st.footprint(n) for n in st.poses if n in cat and n not in riders and n not in (obj, near)
+              and cat[n].shape not in ("floor", "patch", "switch") and n != level
+              and abs(st.poses[n].z - base_z) < 0.05]
+    (x0, x1), (y0, y1) = cx.bounds.x, cx.bounds.y
+    room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
+    base = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1])
+    # seeded angles around the target, a little farther out after every 8 tries
+    for k in range(tries):
+        ext = base + (0.15, 0.25, 0.4)[min(k // 8, 2)]
+        a = rng.uniform(0, 2 * math.pi)
+        spot = Pose(np_.x + ext * math.cos(a), np_.y + ext * math.sin(a), base_z, np_.yaw)
+        if not allowed(spot.x, spot.y):
+            continue   # a spot behind the wall
+        fp = Footprint(spot.x, spot.y, o.size[0] + 0.04, o.size[1] + 0.04, spot.yaw)
+        if not room.contains(fp, margin=0.12) or any(fp.overlaps(f) for f in others):
+            continue   # the object itself would stand in a wall or on furniture
+        sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=cx.seed + k, ignore=ignore, max_bases=3,
+                       allowed=allowed)
+        if sol is not None:   # a reachable spot; the held pose is solved by Placing.place_ik
+            yield ReachAnswer(True, sol, spot)
+
+
+def rest_poses(g: Grasp, X_WO: RigidTransform, place_pose: Pose | None, consumed: bool) -> dict:
+    """Where the released objects settle: upright at the oracle's spot (or under the gripper);
+    a stuck sheet settles by `_stuck_rest` instead."""
+    if consumed:
+        return {n: Pose(PARK.x, PARK.y, PARK.z - 2.0 * k, 0.0) for k, n in enumerate(g.names)}
+    p = pose_of(X_WO)
+    rest = place_pose if place_pose is not None else p
+    # the riders go where the hand really turned the carrier (a box set down a half turn from
+    # the oracle's spot is the same box, but the brick inside it is across it)
+    X_new = pose_to_transform(Pose(rest.x, rest.y, rest.z, p.yaw))
+    out = {g.name: rest}
+    for r, m in g.riders:
+        out[r] = pose_of(X_new @ RigidTransform(np.reshape(m, (4, 4))))
+    return out

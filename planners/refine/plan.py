@@ -49,9 +49,9 @@ from planners.refine.level import LevelMixin
 from planners.refine.manip import ManipMixin
 from planners.refine.motions import Motions
 from planners.refine.move import MoveMixin
-from planners.refine.placing import PlacingMixin
+from planners.refine.placing import Placing
 from planners.refine.printer import PrintMixin
-from planners.refine.pull import PullMixin
+from planners.refine.pull import Pull
 from planners.refine.tip import Held
 from planners.refine.tools import ToolMixin
 from planners.refine.worlds import initial_geo
@@ -65,7 +65,7 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMixin, LevelMixin):
+class Refiner(PrintMixin, ToolMixin, MoveMixin, ManipMixin, LevelMixin):
     """Refines the steps of one plan in one scene: each step by its schema's skill
     (planners.refine.skills), over the motions the mixins share."""
 
@@ -74,6 +74,8 @@ class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMi
         self.cx = StepContext.create(scene, oracle, seed, deadline, simplify, cache)
         self.motions = Motions(self.cx)
         self.held = Held(self.cx, self.motions)
+        self.placing = Placing(self.cx, self.held)
+        self.pulls = Pull(self.cx, self.motions)
 
     @property
     def scene(self) -> Scene:

@@ -1,7 +1,7 @@
 """The stick's pull (pull_with): where the pulled object lands on the floor, and the drag itself.
 
 The held stick's far end is brought level over the object as the stick is really held
-(`ManipMixin._tip_ik`, mode "pull"), from a base where the object, dragged off its support
+(`Held.tip_ik`, mode "pull"), from a base where the object, dragged off its support
 towards the robot, has a free floor spot to land on; the tip then drags it towards that spot.
 """
 
@@ -19,7 +19,9 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.refine.common import APPROACH, LIFT, OPERATE_SECONDS, posed
 from planners.refine.worlds import pose_of
-from planners.refine.motions import hold
+from planners.refine.context import StepContext
+from planners.refine.motions import Motions, hold
+from planners.refine.skills import blocked_by
 from tamp.footprint import Footprint
 from tamp.plan import Step
 from tamp.state import Pose, State
@@ -31,8 +33,12 @@ SIDE_SHIFTS = (0.0, 0.12, -0.12, 0.24, -0.24, 0.4, -0.4, 0.55, -0.55, 0.7, -0.7)
 CHASSIS_GAP = DEFAULT_INFLATE + 0.02
 
 
-class PullMixin:
-    """Landing spots and the drag of a stick's pull (mixed into the Refiner)."""
+class Pull:
+    """Where a stick's pull lands the pulled thing, and the drag itself.
+    Depends on the StepContext and the Motions."""
+
+    def __init__(self, cx: StepContext, motions: Motions):
+        self.cx, self.motions = cx, motions
 
     def pull_landing(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose] | None:
         """Where a stick pulling `obj` off support `s` towards the robot (at `q_sol`) leaves it and
@@ -46,7 +52,7 @@ class PullMixin:
         p, o = st.poses[obj], cat[obj]
         fp = st.footprint(support)
         z = st.poses[floor].z + (cat[floor].size[2] if floor != "floor" else 0.0)
-        d = self.pull_direction(st, obj, q_sol)
+        d = pull_direction(st, obj, q_sol)
         # where the ray from the object along the pull leaves the support's rectangle
         lx, ly = fp.to_local(p.x, p.y)
         c, s_ = math.cos(fp.yaw), math.sin(fp.yaw)
@@ -83,20 +89,13 @@ class PullMixin:
                     return moved
         return None
 
-    @staticmethod
-    def pull_direction(st: State, obj: str, q_sol: np.ndarray) -> np.ndarray:
-        """The horizontal unit vector from `obj` towards the arm's mount at `q_sol` (the pull)."""
-        p = st.poses[obj]
-        mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2])])
-        d = mount - np.array([p.x, p.y])
-        return d / max(float(np.linalg.norm(d)), 1e-9)
 
     def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose]:
         """Where the pull leaves the object (`pull_landing`, the robot as in `geo`), else a failure."""
         moved = self.pull_landing(step, sym, geo, q_sol)
         if moved is None:
             obj, support = step.args[0], step.args[1]
-            raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", self._blocked(step, sym))
+            raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", blocked_by(step, sym))
         return moved
 
     def pull_lands(self, step: Step, sym: State, geo: GeoState):
@@ -169,3 +168,11 @@ class PullMixin:
             return self.motions.straight(geo, q, "retreat", geo.grasp, touch)
         except StepFailure:
             return [], geo
+
+
+def pull_direction(st: State, obj: str, q_sol: np.ndarray) -> np.ndarray:
+    """The horizontal unit vector from `obj` towards the arm's mount at `q_sol` (the pull)."""
+    p = st.poses[obj]
+    mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2])])
+    d = mount - np.array([p.x, p.y])
+    return d / max(float(np.linalg.norm(d)), 1e-9)

@@ -26,6 +26,7 @@ from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.refine.common import posed
+from planners.refine.placing import rest_poses
 from planners.refine.skills import skill_of
 from planners.refine.motions import hold
 from tamp.plan import Step
@@ -186,7 +187,7 @@ class ToolMixin:
         segs += s
         s, geo = self.motions.straight(geo, q_sol, "approach", g, ())
         segs += s
-        rest = self._rest_poses(g, RigidTransform(), spot, consumed=False)
+        rest = rest_poses(g, RigidTransform(), spot, consumed=False)
         geo = geo.released(rest)
         s, geo = self.motions.straight(geo, q_off, "retreat", None, g.names)
         segs += s
@@ -316,7 +317,7 @@ class ToolMixin:
         else:
             raise StepFailure(f"{step}: the robot cannot bring {x} over {gen} ({why})", blocked)
         segs.append(hold(geo, OPERATE_SECONDS))
-        geo = geo.released(self._rest_poses(g, RigidTransform(), None, consumed=True))
+        geo = geo.released(rest_poses(g, RigidTransform(), None, consumed=True))
         s, geo = self.motions.straight(geo, pre, "retreat", None, (gen,))
         segs += s
         s, geo = self.motions.travel_arm(geo, sym)
@@ -437,7 +438,7 @@ class ToolMixin:
                     raise StepFailure(f"IK found no pose to set {ramp} down", blocked)
                 s2, g1 = self.motions.straight(g1, down, "approach", grasp, grasp.names)
                 X_WO = self.cx.gripper_pose(g1.q, g1.level_z) @ RigidTransform(np.reshape(grasp.X_GO, (4, 4)))
-                g1 = g1.released(self._rest_poses(grasp, X_WO, spot, consumed=False))
+                g1 = g1.released(rest_poses(grasp, X_WO, spot, consumed=False))
                 up = self.motions.offset_config(st, g1.q, g1.level_z, (0.0, 0.0, APPROACH), (ramp,))
                 if up is None:
                     raise StepFailure(f"IK found no retreat pose above {ramp}", blocked)

@@ -19,6 +19,7 @@ from drake_scenes.reach import DrakeOracle
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan
 from planners.refine import Refiner, initial_geo, refine_plan, symbolic_states
+from planners.refine.placing import drop_answers
 from planners.refine.tip import ring_near_first
 from planners.task_search import search
 from planners.validate import validate_plan
@@ -79,7 +80,7 @@ def test_drop_spots_keep_the_object_inside_the_room_and_off_the_furniture():
     ref = _refiner(scene)
     st = initial_state(scene)
     chair = scene.catalogue["chair"]
-    spots = [a.place_pose for _, a in zip(range(4), ref._drop_answers(st, "chair", "fridge", "floor"))]
+    spots = [a.place_pose for _, a in zip(range(4), drop_answers(ref.cx, st, "chair", "fridge", "floor"))]
     assert spots, "no floor spot by the fridge for the chair"
     fridge = st.footprint("fridge")
     for p in spots:
@@ -95,17 +96,17 @@ def test_a_taken_spot_is_detected_and_free_spots_avoid_what_rests_there():
     st = initial_state(scene)
     geo = initial_geo(scene)
     spot = geo.poses["apple"]            # on the small table
-    assert ref._spot_taken(st, geo, "orange", spot, "table_small")
-    free = ref._free_place_spots(st, geo, "orange", "on", "table_small", spot)
+    assert ref.placing.spot_taken(st, geo, "orange", spot, "table_small")
+    free = ref.placing.free_place_spots(st, geo, "orange", "on", "table_small", spot)
     assert free
-    assert not any(ref._spot_taken(st, geo, "orange", p, "table_small") for p in free)
+    assert not any(ref.placing.spot_taken(st, geo, "orange", p, "table_small") for p in free)
 
 
 def test_wall_normal_points_into_the_room():
     scene = load_scene("home", 1)
     ref = _refiner(scene)
     for wall in ("wall_east", "wall_west", "wall_north", "wall_south"):
-        n = ref.wall_normal(wall)
+        n = ref.placing.wall_normal(wall)
         p = scene.poses[wall]
         assert math.isclose(float(np.linalg.norm(n)), 1.0) and n[2] == 0.0
         assert n[0] * (3.5 - p.x) + n[1] * (5.0 - p.y) > 0.0
@@ -115,7 +116,7 @@ def test_bin_release_is_above_the_rim():
     scene = load_scene("home", 1)
     ref = _refiner(scene)
     rim = scene.poses["dumpster"].z + scene.catalogue["dumpster"].size[2]
-    drop = ref._bin_drop("bottle_red", "dumpster", Pose(6.0, 11.5, 0.03, 0.0))
+    drop = ref.placing.bin_drop("bottle_red", "dumpster", Pose(6.0, 11.5, 0.03, 0.0))
     assert drop == pytest.approx(rim + 0.05 - 0.03)
 
 

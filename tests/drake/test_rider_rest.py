@@ -14,7 +14,7 @@ pytest.importorskip("pydrake")
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from planners.geo_state import Grasp, to_matrix
-from planners.refine.placing import PlacingMixin
+from planners.refine.placing import rest_poses
 from tamp.state import Pose
 
 pytestmark = pytest.mark.drake
@@ -25,7 +25,7 @@ def test_riders_rest_where_the_turned_carrier_let_them_go():
     g = Grasp("toolbox", to_matrix(np.eye(4)), (("brick", to_matrix(m.GetAsMatrix4())),))
     spot = Pose(2.0, 1.0, 0.7, 0.0)
     X_WO = RigidTransform(RollPitchYaw(0.0, 0.0, math.pi), np.array([2.0, 1.0, 0.7]))   # set down turned
-    rest = PlacingMixin._rest_poses(None, g, X_WO, spot, consumed=False)
+    rest = rest_poses(g, X_WO, spot, consumed=False)
     brick = (X_WO @ m).translation()
     assert rest["toolbox"] == spot
     assert math.hypot(rest["brick"].x - brick[0], rest["brick"].y - brick[1]) < 1e-6

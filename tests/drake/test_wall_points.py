@@ -28,7 +28,7 @@ def test_other_wall_points_avoid_the_ends_and_the_doorway():
     scene = load_scene("home", 5)    # wall_north: 7 m, centred at x = 3.5, a doorway at x = 6.0 (1 m wide)
     ref = Refiner(scene, DrakeOracle(scene, cache=False), 0, time.perf_counter() + 30.0, False, None)
     first = np.array([4.8, 10.0, 1.2])
-    pts = ref._wall_points("wall_north", first)
+    pts = ref.placing.wall_points("wall_north", first)
     assert np.array_equal(pts[0], first) and len(pts) >= 2
     for p in pts[1:]:
         assert 0.5 - 1e-9 <= p[0] <= 6.5 + 1e-9          # off the wall's ends

@@ -10,9 +10,10 @@ geometric fact where facts are declared.
 from __future__ import annotations
 
 from planners.refine.skills import board, door, fuel, level, move, operate, pick, place, press, printer, pull, push, ramp
+from planners.blocked import Blocked
 from planners.refine.skills.base import Args, Roles, Skill, StepInput
 
-__all__ = ["Args", "REGISTRY", "Roles", "SKILLS", "Skill", "StepInput", "family", "skill_for", "skill_of"]
+__all__ = ["Args", "REGISTRY", "Roles", "SKILLS", "Skill", "StepInput", "blocked_by", "family", "skill_for", "skill_of"]
 
 _MODULES = (move, pick, place, press, operate, pull, door, level, ramp, push, board, fuel, printer)
 SKILLS: tuple[Skill, ...] = tuple(s for m in _MODULES for s in m.SKILLS)
@@ -49,3 +50,9 @@ def skill_of(step) -> Skill:
         from planners.blocked import Blocked, Kind, StepFailure
         raise StepFailure(f"no motion refiner for action {step.action}", Blocked(Kind.UNREFINABLE, action=step.action))
     return s
+
+
+def blocked_by(step, sym) -> Blocked:
+    """The fact an IK failure of manipulation `step` blocks in symbolic state `sym` (the robot
+    standing where `sym` has it)."""
+    return skill_of(step).blocked(step, sym.robot_on())

@@ -24,6 +24,7 @@ if TYPE_CHECKING:      # the refiner imports the registry; skills only call its 
     from drake_scenes.reach import ReachAnswer
     from planners.geo_state import GeoState
     from planners.refine import Refiner
+    from planners.refine.context import StepContext
 
 
 @dataclass(frozen=True)
@@ -72,7 +73,7 @@ class StepInput:
 
 
 Run = Callable[["Refiner", StepInput, Args], "tuple[list, GeoState]"]
-Ask = Callable[["Refiner", State, Args, str], "ReachAnswer"]
+Ask = Callable[["StepContext", State, Args, str], "ReachAnswer"]
 Blocks = Callable[[Args, str], Blocked]
 
 
@@ -133,14 +134,14 @@ class Skill:
         """The geometric facts (g_* static conditions) its schemas rest on."""
         return frozenset(a[0] for n in self.schemas for a in BY_NAME[n].static if a[0].startswith("g_"))
 
-    def answer(self, ref: Refiner, st: State, step: Step, level: str) -> ReachAnswer:
+    def answer(self, cx: StepContext, st: State, step: Step, level: str) -> ReachAnswer:
         """The oracle's IK answer this manipulation starts from in state `st`; a StepFailure
         blocking `blocks` when there is none."""
         if self.ask is None:
             raise StepFailure(f"no manipulation refiner for {step.action}",
                               Blocked(Kind.UNREFINABLE, action=step.action))
         a = self.args(step)
-        ans = self.ask(ref, st, a, level)
+        ans = self.ask(cx, st, a, level)
         if not ans.ok or ans.solution is None:
             raise StepFailure(self.why(a, level) if self.why else f"IK found no solution for {step}",
                               self.blocked(step, level))

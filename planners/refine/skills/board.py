@@ -25,7 +25,7 @@ def _tool_at(ref, s, a):
 
 
 HOLD_AGAINST = Skill("hold against", "place", {"hold_against": Roles("b", "w")}, run=_hold_against, wall=True,
-                     ask=lambda ref, st, a, level: ref.oracle.place(st, a.target, ON, a.support, level),
+                     ask=lambda cx, st, a, level: cx.oracle.place(st, a.target, ON, a.support, level),
                      blocks=lambda a, level: Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON,
                                                      support=a.support, level=level),
                      why=lambda a, level: f"IK cannot put {a.target} on {a.support} from level {level}")

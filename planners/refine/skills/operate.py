@@ -11,9 +11,9 @@ def _manipulate(ref, s, a):
     return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
-def reach_with_tool(ref, st, a, level):
+def reach_with_tool(cx, st, a, level):
     """The oracle's answer for the tool's far end at the target."""
-    return ref.oracle.grasp(st, a.target, level, a.tool)
+    return cx.oracle.grasp(st, a.target, level, a.tool)
 
 
 def cannot_reach(a, level) -> Blocked:

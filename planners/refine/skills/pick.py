@@ -20,7 +20,7 @@ def _manipulate(ref, s, a):
 
 
 PICK = Skill("pick", "pick", _SCHEMAS, run=_manipulate,
-             ask=lambda ref, st, a, level: ref.oracle.grasp(st, a.target, level, None),
+             ask=lambda cx, st, a, level: cx.oracle.grasp(st, a.target, level, None),
              blocks=lambda a, level: Blocked(Kind.CANNOT_GRASP, obj=a.target, level=level),
              why=lambda a, level: f"IK found no grasp for {a.target} from level {level}")
 

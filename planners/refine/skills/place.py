@@ -15,13 +15,18 @@ def _place(ref, s, a):
     return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
+def _drop_answer(cx, st, obj, near, level):
+    from planners.refine.placing import drop_answer   # (imports pydrake: loaded on first use)
+    return drop_answer(cx, st, obj, near, level)
+
+
 def _manipulate(ref, s, a):
     return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def _on_support(name: str, relation: str, schemas: dict[str, Roles], bin_drop: bool = False) -> Skill:
     return Skill(name, "place", schemas, run=_place, relation=relation, bin_drop=bin_drop,
-                 ask=lambda ref, st, a, level: ref.oracle.place(st, a.target, relation, a.support, level),
+                 ask=lambda cx, st, a, level: cx.oracle.place(st, a.target, relation, a.support, level),
                  blocks=lambda a, level: Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=relation,
                                                  support=a.support, level=level),
                  why=lambda a, level: f"IK found no place pose for {a.target} {relation} {a.support} from level {level}")
@@ -36,13 +41,13 @@ PLACE_IN = _on_support("place inside", IN, {"place_inside": Roles("o", "s"), "pl
 PLACE_IN_BIN = _on_support("place in bin", IN, {"place_in_bin": Roles("o", "s")}, bin_drop=True)
 
 DROP = Skill("drop", "place", {"drop": Roles("o", "x")}, run=_manipulate, floor_spot=True,
-             ask=lambda ref, st, a, level: ref.drop_answer(st, a.target, a.support, level),
+             ask=lambda cx, st, a, level: _drop_answer(cx, st, a.target, a.support, level),
              blocks=lambda a, level: Blocked(Kind.CANNOT_DROP, obj=a.target, support=a.support),
              why=lambda a, level: f"no free spot by {a.support} to put {a.target} down")
 
 # glued flat on the wall where the hand lets go
 STICK = Skill("stick", "place", {"stick": Roles("o", "w")}, run=_manipulate, wall=True,
-              ask=lambda ref, st, a, level: ref.oracle.place(st, a.target, ON, a.support, level),
+              ask=lambda cx, st, a, level: cx.oracle.place(st, a.target, ON, a.support, level),
               blocks=lambda a, level: Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON, support=a.support,
                                               level=level),
               why=lambda a, level: f"IK cannot put {a.target} on {a.support} from level {level}")

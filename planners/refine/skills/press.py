@@ -13,7 +13,7 @@ def _manipulate(ref, s, a):
 
 def _press(name: str, schemas: dict[str, Roles], tip: bool) -> Skill:
     return Skill(name, "press", schemas, run=_manipulate, tip=tip,
-                 ask=lambda ref, st, a, level: ref.oracle.press(st, a.target, level, a.tool),
+                 ask=lambda cx, st, a, level: cx.oracle.press(st, a.target, level, a.tool),
                  blocks=lambda a, level: Blocked(Kind.CANNOT_PRESS, obj=a.target, level=level, tool=a.tool or "hand"),
                  why=lambda a, level: f"IK cannot reach {a.target} from level {level}"
                  + (f" with {a.tool}" if a.tool else ""))
