@@ -18,7 +18,11 @@ from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.refine.common import APPROACH, LIFT, LIFT_CONTACT, OPERATE_SECONDS, posed
 from planners.refine.placing import MAX_DROP_SPOTS, drop_answers, rest_poses
 from planners.refine.skills import blocked_by, skill_of
-from planners.refine.motions import hold
+from planners.refine.context import StepContext
+from planners.refine.motions import Motions, hold
+from planners.refine.placing import Placing
+from planners.refine.pull import Pull
+from planners.refine.tip import Held
 from tamp.plan import Step
 from tamp.state import ON, State
 
@@ -28,8 +32,13 @@ MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or re
 
 
 
-class ManipMixin:
-    """Pick / place / press / operate / push steps (mixed into the Refiner)."""
+class Manip:
+    """Pick / place / press / operate / push steps: the IK solution a manipulation starts from,
+    and its motions from there (drive, pre-pose, approach, grasp or release, retreat).
+    Depends on the StepContext, the Motions, Held, Placing and Pull."""
+
+    def __init__(self, cx: StepContext, motions: Motions, held: Held, placing: Placing, pulls: Pull):
+        self.cx, self.motions, self.held, self.placing, self.pulls = cx, motions, held, placing, pulls
 
     # ---- oracle ---------------------------------------------------------------------
     def solution(self, step: Step, sym: State, geo: GeoState) -> ReachAnswer:
@@ -310,7 +319,7 @@ class ManipMixin:
             if fam == "operate":
                 segs.append(hold(geo, OPERATE_SECONDS))
         s, geo = self.motions.travel_arm(geo, st_ik)
-        self._clear_at_end(step, geo)
+        self.clear_at_end(step, geo)
         return segs + s, geo
 
     def _retreat_pose(self, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray, offsets,
@@ -349,7 +358,7 @@ class ManipMixin:
                     real = cand
         return None, real
 
-    def _clear_at_end(self, step: Step, geo: GeoState) -> None:
+    def clear_at_end(self, step: Step, geo: GeoState) -> None:
         """The robot must end a manipulation touching nothing on the real geometry (what the
         validator checks after every step): a retreat that ends inside what was just put down
         fails here, and `manipulate` tries another base, instead of the whole plan failing

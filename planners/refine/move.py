@@ -163,7 +163,7 @@ class MoveMixin:
             if (d, "open") in after.joints:
                 after = after.with_joint(d, "open", not after.joints[(d, "open")])
         try:
-            _, sol = self.manip_solution(step, sym, after)
+            _, sol = self.manip.manip_solution(step, sym, after)
         except StepFailure:
             return None
         if sol is None or abs(sol.level_z - geo.level_z) > 1e-6:

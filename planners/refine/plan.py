@@ -46,7 +46,7 @@ from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine.common import RefinementCache
 from planners.refine.context import StepContext
 from planners.refine.level import LevelMixin
-from planners.refine.manip import ManipMixin
+from planners.refine.manip import Manip
 from planners.refine.motions import Motions
 from planners.refine.move import MoveMixin
 from planners.refine.placing import Placing
@@ -65,7 +65,7 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, ManipMixin, LevelMixin):
+class Refiner(PrintMixin, ToolMixin, MoveMixin, LevelMixin):
     """Refines the steps of one plan in one scene: each step by its schema's skill
     (planners.refine.skills), over the motions the mixins share."""
 
@@ -76,6 +76,7 @@ class Refiner(PrintMixin, ToolMixin, MoveMixin, ManipMixin, LevelMixin):
         self.held = Held(self.cx, self.motions)
         self.placing = Placing(self.cx, self.held)
         self.pulls = Pull(self.cx, self.motions)
+        self.manip = Manip(self.cx, self.motions, self.held, self.placing, self.pulls)
 
     @property
     def scene(self) -> Scene:

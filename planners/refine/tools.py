@@ -66,13 +66,13 @@ class ToolMixin:
         posture cannot reach the place base with the crate held out, the arm is raised into the
         release posture at a stand-off and the base drives straight in (`place_by_approach`)."""
         try:
-            return self.manipulate(i, step, sym, sym_after, geo)
+            return self.manip.manipulate(i, step, sym, sym_after, geo)
         except StepFailure as f:
             if f.kind is Kind.TIMEOUT:
                 raise
             first = f
         try:
-            ans = self.solution(step, sym, geo)
+            ans = self.manip.solution(step, sym, geo)
         except StepFailure:
             raise first from None
         if ans.place_pose is None:
@@ -111,7 +111,7 @@ class ToolMixin:
         why = "no spot"
         for spot in spots:
             try:
-                return self.manipulate(i, step, sym, sym_after, geo, answer=ReachAnswer(True, None, spot))
+                return self.manip.manipulate(i, step, sym, sym_after, geo, answer=ReachAnswer(True, None, spot))
             except StepFailure as f:
                 if f.kind is Kind.TIMEOUT:
                     raise
@@ -256,7 +256,7 @@ class ToolMixin:
         if target not in geo.poses:
             raise StepFailure(f"{target} has no resting pose to {step.action}", Blocked(Kind.CANNOT_REACH, obj=target, tool=tool))
         try:
-            return self.manipulate(i, step, sym, sym_after, geo)
+            return self.manip.manipulate(i, step, sym, sym_after, geo)
         except StepFailure as f:
             if f.kind in (Kind.TIMEOUT, Kind.NO_PATH):
                 raise
@@ -489,12 +489,12 @@ class ToolMixin:
         o, f = step.args[0], step.args[2]
         st = posed(sym, geo)
         spots = self._aside_spots(st, o, zone, away)
-        segs, g1 = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
+        segs, g1 = self.manip.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
         cat = self.cx.scene.catalogue
         why = "no free floor spot nearby"
         for spot in spots[:MAX_ASIDE_SPOTS]:
             try:
-                s, g2 = self.manipulate(i, Step("drop", (o, near, f), 0.0), sym, sym_after, g1,
+                s, g2 = self.manip.manipulate(i, Step("drop", (o, near, f), 0.0), sym, sym_after, g1,
                                         answer=ReachAnswer(True, None, spot))
             except StepFailure as e:
                 if e.kind is Kind.TIMEOUT:

@@ -114,9 +114,9 @@ def test_a_manipulation_ending_in_contact_fails_where_it_ends():
     ref = Refiner(scene, DrakeOracle(scene, cache=False), 0, time.perf_counter() + 30.0, False, None)
     geo = initial_geo(scene)
     step = Step("pick_up", ("chair", "floor"), 2.0)
-    ref._clear_at_end(step, geo)          # the start pose touches nothing
+    ref.manip.clear_at_end(step, geo)          # the start pose touches nothing
     chair = geo.poses["chair"]
     inside = geo.with_q((chair.x, chair.y) + tuple(geo.q[2:]))
     with pytest.raises(StepFailure, match="touches something at the end") as e:
-        ref._clear_at_end(step, inside)
+        ref.manip.clear_at_end(step, inside)
     assert e.value.blocked == Blocked(Kind.NO_RETREAT, obj="chair")

@@ -8,7 +8,7 @@ from planners.refine.skills.base import Roles, Skill
 
 
 def _manipulate(ref, s, a):
-    return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def reach_with_tool(cx, st, a, level):

@@ -16,7 +16,7 @@ _SCHEMAS = {
 
 
 def _manipulate(ref, s, a):
-    return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 PICK = Skill("pick", "pick", _SCHEMAS, run=_manipulate,

@@ -12,7 +12,7 @@ from tamp.state import IN, ON
 def _place(ref, s, a):
     if ref.scene.catalogue[a.target].has("heavy"):
         return ref.heavy_place(s.index, s.step, s.sym, s.sym_after, s.geo)
-    return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def _drop_answer(cx, st, obj, near, level):
@@ -21,7 +21,7 @@ def _drop_answer(cx, st, obj, near, level):
 
 
 def _manipulate(ref, s, a):
-    return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def _on_support(name: str, relation: str, schemas: dict[str, Roles], bin_drop: bool = False) -> Skill:

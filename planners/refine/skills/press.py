@@ -8,7 +8,7 @@ from planners.refine.skills.base import Roles, Skill
 
 
 def _manipulate(ref, s, a):
-    return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def _press(name: str, schemas: dict[str, Roles], tip: bool) -> Skill:

@@ -8,7 +8,7 @@ from planners.refine.skills.operate import cannot_reach, reach_with_tool, why_no
 
 
 def _manipulate(ref, s, a):
-    return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 PULL = Skill("pull", "operate", {"pull_with": Roles("o", "s", "t")}, run=_manipulate, tip=True, pulls=True,

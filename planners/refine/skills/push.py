@@ -10,7 +10,7 @@ from planners.refine.skills.base import Roles, Skill
 def _push(ref, s, a):
     if ref.scene.catalogue[a.target].has("ramp"):
         return ref.push_ramp(s.step, s.sym, s.sym_after, s.geo)
-    return ref.push(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.push(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def _move_aside(ref, s, a):
