@@ -13,7 +13,11 @@ from planners.geo_state import GeoState
 from planners.motion import PlanStats
 from planners.paths import EdgeChecker
 from planners.refine.common import posed
+from planners.refine.context import StepContext
+from planners.refine.manip import Manip
+from planners.refine.motions import Motions
 from planners.refine.skills import skill_of
+from planners.refine.tip import Held
 from tamp.plan import Step
 from tamp.state import State
 
@@ -22,8 +26,13 @@ from tamp.state import State
 SEAL_BACKOFFS = (0.2, 0.35, 0.5)
 
 
-class MoveMixin:
-    """move_* steps (mixed into the Refiner)."""
+class Moves:
+    """move_* steps: the base drives to the base of the manipulation the move leads to (as Manip
+    will solve it), else to a free pose by the place; a goal that open doors seal off is named.
+    Depends on the StepContext, the Motions, Held and Manip."""
+
+    def __init__(self, cx: StepContext, motions: Motions, held: Held, manip: Manip):
+        self.cx, self.motions, self.held, self.manip = cx, motions, held, manip
 
     def move(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""

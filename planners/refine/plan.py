@@ -48,12 +48,13 @@ from planners.refine.context import StepContext
 from planners.refine.level import LevelMixin
 from planners.refine.manip import Manip
 from planners.refine.motions import Motions
-from planners.refine.move import MoveMixin
+from planners.refine.move import Moves
 from planners.refine.placing import Placing
 from planners.refine.printer import PrintMixin
 from planners.refine.pull import Pull
 from planners.refine.tip import Held
-from planners.refine.tools import ToolMixin
+from planners.refine.ramp import Ramps
+from planners.refine.tools import Tools
 from planners.refine.worlds import initial_geo
 from planners.refine.skills import StepInput, family, skill_for, skill_of
 from planners.validate import symbolic_states, validate_plan
@@ -65,7 +66,7 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, LevelMixin):
+class Refiner(PrintMixin, LevelMixin):
     """Refines the steps of one plan in one scene: each step by its schema's skill
     (planners.refine.skills), over the motions the mixins share."""
 
@@ -77,6 +78,9 @@ class Refiner(PrintMixin, ToolMixin, MoveMixin, LevelMixin):
         self.placing = Placing(self.cx, self.held)
         self.pulls = Pull(self.cx, self.motions)
         self.manip = Manip(self.cx, self.motions, self.held, self.placing, self.pulls)
+        self.moves = Moves(self.cx, self.motions, self.held, self.manip)
+        self.tools = Tools(self.cx, self.motions, self.held, self.manip)
+        self.ramps = Ramps(self.cx, self.motions, self.held, self.manip)
 
     @property
     def scene(self) -> Scene:

@@ -17,7 +17,7 @@ pytest.importorskip("pydrake")
 from drake_scenes.reach import DrakeOracle
 from planners.motion_plan import RefinedPlan
 from planners.refine import Refiner, family, initial_geo, refine_plan, symbolic_states
-from planners.refine.tools import RAMP_GAP
+from tamp.ramps import RAMP_GAP
 from planners.refine.skills import skill_for
 from planners.task_search import search
 from planners.validate import validate_plan
@@ -71,7 +71,7 @@ def test_ramp_spot_puts_its_high_end_against_the_upper_level(factory1):
     scene, oracle = factory1
     ref = Refiner(scene, oracle, 0, time.perf_counter() + 30, False, None)
     geo = initial_geo(scene)
-    spots = ref.ramp_spots("ramp", "upper_floor", geo)
+    spots = ref.ramps.ramp_spots("ramp", "upper_floor", geo)
     assert spots
     s = spots[0]
     up, ramp = scene.poses["upper_floor"], scene.catalogue["ramp"]

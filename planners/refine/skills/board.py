@@ -12,16 +12,16 @@ from tamp.state import ON
 
 def _hold_against(ref, s, a):
     blocked = Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON, support=a.support, level=s.sym.robot_on())
-    return ref.place_by_approach(s.step, s.sym, s.geo, ref.wall_spots(s.step, s.sym, s.geo), blocked)
+    return ref.tools.place_by_approach(s.step, s.sym, s.geo, ref.tools.wall_spots(s.step, s.sym, s.geo), blocked)
 
 
 def _insert(ref, s, a):
-    return ref.place_at_spots(s.index, s.step, s.sym, s.sym_after, s.geo, ref.insert_spots(s.step, s.geo),
+    return ref.tools.place_at_spots(s.index, s.step, s.sym, s.sym_after, s.geo, ref.tools.insert_spots(s.step, s.geo),
                               Blocked(Kind.CANNOT_INSERT, obj=a.target, support=a.support))
 
 
 def _tool_at(ref, s, a):
-    return ref.tool_at(s.index, s.step, s.sym, s.sym_after, s.geo, a.target, a.tool)
+    return ref.tools.tool_at(s.index, s.step, s.sym, s.sym_after, s.geo, a.target, a.tool)
 
 
 HOLD_AGAINST = Skill("hold against", "place", {"hold_against": Roles("b", "w")}, run=_hold_against, wall=True,

@@ -7,7 +7,7 @@ from planners.refine.skills.base import Roles, Skill
 
 
 def _fuel(ref, s, a):
-    return ref.fuel(s.step, s.sym, s.geo)
+    return ref.tools.fuel(s.step, s.sym, s.geo)
 
 
 FUEL = Skill("fuel", "fuel", {"fuel": Roles("g", tool="x"), "fuel_wood": Roles("g", tool="x")}, run=_fuel)

@@ -6,7 +6,7 @@ from planners.refine.skills.base import Roles, Skill
 
 
 def _move(ref, s, a):
-    return ref.move(s.index, s.steps, s.syms, s.geo)
+    return ref.moves.move(s.index, s.steps, s.syms, s.geo)
 
 
 MOVE = Skill("move", "move", {"move_to": Roles("x"), "move_out": Roles("x"), "move_to_object": Roles("x"),

@@ -11,7 +11,7 @@ from tamp.state import IN, ON
 
 def _place(ref, s, a):
     if ref.scene.catalogue[a.target].has("heavy"):
-        return ref.heavy_place(s.index, s.step, s.sym, s.sym_after, s.geo)
+        return ref.tools.heavy_place(s.index, s.step, s.sym, s.sym_after, s.geo)
     return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 

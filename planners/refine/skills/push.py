@@ -9,16 +9,16 @@ from planners.refine.skills.base import Roles, Skill
 
 def _push(ref, s, a):
     if ref.scene.catalogue[a.target].has("ramp"):
-        return ref.push_ramp(s.step, s.sym, s.sym_after, s.geo)
+        return ref.ramps.push_ramp(s.step, s.sym, s.sym_after, s.geo)
     return ref.manip.push(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def _move_aside(ref, s, a):
-    return ref.move_aside(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.ramps.move_aside(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 def _push_aside(ref, s, a):
-    return ref.push_aside(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.ramps.push_aside(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 PUSH = Skill("push", "push", {"push_to": Roles("o", "y"), "push_to_object": Roles("o", "y")}, run=_push)

@@ -7,7 +7,7 @@ from planners.refine.skills.base import Roles, Skill
 
 
 def _place_ramp(ref, s, a):
-    return ref.place_ramp(s.step, s.sym, s.geo)
+    return ref.ramps.place_ramp(s.step, s.sym, s.geo)
 
 
 PLACE_RAMP = Skill("place ramp", "ramp", {"place_ramp": Roles("r", "u"), "place_ramp_clear": Roles("r", "u")},
