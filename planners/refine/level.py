@@ -13,7 +13,8 @@ from planners.geo_state import GeoState
 from planners.motion_plan import Segment
 from planners.paths import Path
 from planners.refine.common import CLIMB_SPEED, DOOR_SECONDS, posed
-from planners.refine.motions import hold
+from planners.refine.context import StepContext
+from planners.refine.motions import Motions, hold
 from tamp.plan import Step
 from tamp.state import State
 
@@ -28,8 +29,12 @@ RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each 
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
 
 
-class LevelMixin:
-    """open / close and level changes (mixed into the Refiner)."""
+class Levels:
+    """open / close and level changes (climbing, the lift, driving along the ramp).
+    Depends on the StepContext and the Motions."""
+
+    def __init__(self, cx: StepContext, motions: Motions):
+        self.cx, self.motions = cx, motions
 
     def door(self, step: Step, geo: GeoState, value: bool) -> tuple[list, GeoState]:
         """open / close (`value`) the door of `step`'s first argument: the leaf swings with the robot
@@ -163,14 +168,14 @@ class LevelMixin:
             if failure is not None and time.perf_counter() > self.cx.deadline:
                 break
             try:
-                return self._ramp_lane(step, sym, sym_after, geo, lane, up)
+                return self.ramp_lane(step, sym, sym_after, geo, lane, up)
             except StepFailure as f:
                 if f.kind is Kind.TIMEOUT:
                     raise
                 failure = failure or f   # the centre line's reason, if no lane works
         raise failure
 
-    def _ramp_lane(self, step: Step, sym: State, sym_after: State, geo: GeoState, lane: float,
+    def ramp_lane(self, step: Step, sym: State, sym_after: State, geo: GeoState, lane: float,
                    going_up: bool) -> tuple[list, GeoState]:
         """drive_up / drive_down along one lane of the ramp (see `ramp_drive`)."""
         ramp = step.args[0]

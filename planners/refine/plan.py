@@ -43,14 +43,14 @@ from drake_scenes.reach import DrakeOracle
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
-from planners.refine.common import RefinementCache
+from planners.refine.common import RefinementCache, RefineStats
 from planners.refine.context import StepContext
-from planners.refine.level import LevelMixin
+from planners.refine.level import Levels
 from planners.refine.manip import Manip
 from planners.refine.motions import Motions
 from planners.refine.move import Moves
 from planners.refine.placing import Placing
-from planners.refine.printer import PrintMixin
+from planners.refine.printer import Printer
 from planners.refine.pull import Pull
 from planners.refine.tip import Held
 from planners.refine.ramp import Ramps
@@ -66,21 +66,34 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, LevelMixin):
+class Refiner:
     """Refines the steps of one plan in one scene: each step by its schema's skill
-    (planners.refine.skills), over the motions the mixins share."""
+    (planners.refine.skills), over helpers composed here, each with one job and its
+    collaborators passed in (no cycles; all state in one StepContext):
+
+        StepContext <- Motions <- Held <- Placing
+                           ^        ^        ^
+                           +------ Pull      |
+                           +----------- Manip (Motions, Held, Placing, Pull)
+                                     ^
+                    Moves, Tools, Ramps (Motions, Held, Manip)
+        Levels (Motions), Printer (StepContext)
+
+    A skill's `run` receives this Refiner and calls the helper it needs (`ref.manip`, ...)."""
 
     def __init__(self, scene: Scene, oracle: DrakeOracle, seed: int, deadline: float, simplify: bool,
                  cache: RefinementCache | None):
-        self.cx = StepContext.create(scene, oracle, seed, deadline, simplify, cache)
-        self.motions = Motions(self.cx)
-        self.held = Held(self.cx, self.motions)
-        self.placing = Placing(self.cx, self.held)
-        self.pulls = Pull(self.cx, self.motions)
-        self.manip = Manip(self.cx, self.motions, self.held, self.placing, self.pulls)
-        self.moves = Moves(self.cx, self.motions, self.held, self.manip)
-        self.tools = Tools(self.cx, self.motions, self.held, self.manip)
-        self.ramps = Ramps(self.cx, self.motions, self.held, self.manip)
+        cx = self.cx = StepContext.create(scene, oracle, seed, deadline, simplify, cache)
+        self.motions = Motions(cx)
+        self.held = Held(cx, self.motions)
+        self.placing = Placing(cx, self.held)
+        self.pulls = Pull(cx, self.motions)
+        self.manip = Manip(cx, self.motions, self.held, self.placing, self.pulls)
+        self.moves = Moves(cx, self.motions, self.held, self.manip)
+        self.tools = Tools(cx, self.motions, self.held, self.manip)
+        self.ramps = Ramps(cx, self.motions, self.held, self.manip)
+        self.levels = Levels(cx, self.motions)
+        self.printer = Printer(cx)
 
     @property
     def scene(self) -> Scene:
@@ -91,7 +104,7 @@ class Refiner(PrintMixin, LevelMixin):
         return self.cx.oracle
 
     @property
-    def stats(self):
+    def stats(self) -> RefineStats:
         return self.cx.stats
 
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:

@@ -1,7 +1,7 @@
 """The print refiner: the 3-D printer makes an absent object, which then rests on the printer.
 
 A print is no manipulation: the preceding move drove the robot to a free base by the printer
-(`MoveMixin._free_base`), the hand is empty (the schema asks it), and the robot waits out the
+(`Motions.free_base`), the hand is empty (the schema asks it), and the robot waits out the
 schema's duration while the object is made. The object, until then parked out of every world
 (drake_scenes.world.parked_poses), appears at the action model's own spot on the printer
 (`placement_pose`), so the symbolic pose, the oracle's answers about it and the geometry agree.
@@ -13,6 +13,7 @@ from drake_scenes.world import is_parked
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.refine.common import posed
+from planners.refine.context import StepContext
 from planners.refine.motions import hold
 from tamp.actions.library import BY_NAME
 from tamp.footprint import Footprint
@@ -24,8 +25,11 @@ PRINT_REACH = 2.0   # m: the base centre stands at most this far from the printe
 PRINT_GAP = 0.01    # m: a printed object needs its footprint this clear of what already stands on the printer
 
 
-class PrintMixin:
-    """print steps (mixed into the Refiner)."""
+class Printer:
+    """print steps. Depends on the StepContext only."""
+
+    def __init__(self, cx: StepContext):
+        self.cx = cx
 
     def print_step(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """Hold still for the print's duration; the object then rests at its spot on the printer."""

@@ -55,7 +55,7 @@ def test_climb_moves_the_base_to_where_the_raised_robot_fits(factory6):
     scene, oracle, state = factory6
     ref = _refiner(scene, oracle)
     geo, step, sym_after = _climb(scene, state)
-    segs, after = ref.climb(step, state, sym_after, geo, down=False)
+    segs, after = ref.levels.climb(step, state, sym_after, geo, down=False)
     assert after.level == "stool" and after.level_z == pytest.approx(0.4)
     assert np.hypot(*(after.base[:2] - geo.base[:2])) > 1e-3     # it drove first
     assert np.hypot(*(after.base[:2] - geo.base[:2])) <= 0.45 + 1e-9
@@ -101,14 +101,14 @@ def test_ramp_centre_line_is_blocked_by_the_drill(factory7):
     ref = _refiner(scene, oracle)
     step, sym_after = _drive_up(state)
     with pytest.raises(StepFailure, match="climb motion collides"):
-        ref._ramp_lane(step, state, sym_after, initial_geo(scene), 0.0, True)
+        ref.levels.ramp_lane(step, state, sym_after, initial_geo(scene), 0.0, True)
 
 
 def test_drive_up_takes_another_lane_of_the_ramp(factory7):
     scene, oracle, state = factory7
     ref = _refiner(scene, oracle)
     step, sym_after = _drive_up(state)
-    segs, after = ref.ramp_drive(step, state, sym_after, initial_geo(scene), up=True)
+    segs, after = ref.levels.ramp_drive(step, state, sym_after, initial_geo(scene), up=True)
     assert after.level == "upper_floor" and after.level_z == pytest.approx(1.0)
     ramp = scene.poses["ramp"]
     assert abs(after.base[1] - ramp.y) > 0.3        # off the centre line
@@ -122,7 +122,7 @@ def test_drive_up_takes_another_lane_of_the_ramp(factory7):
 def test_ramp_lanes_keep_the_base_on_the_ramp(factory7):
     scene, oracle, _ = factory7
     ref = _refiner(scene, oracle)
-    lanes = ref.ramp_lanes("ramp")
+    lanes = ref.levels.ramp_lanes("ramp")
     width = scene.catalogue["ramp"].size[1]
     assert lanes[0] == 0.0 and len(lanes) > 1
     assert all(abs(d) + 0.5 * rm.BASE_FOOTPRINT[1] <= 0.5 * width for d in lanes)

@@ -141,7 +141,7 @@ def test_closing_a_door_the_robot_stands_in_backs_off_first():
     q = np.r_[p.x + 0.8, p.y, 0.0, g0.arm]        # backed against the fridge front
     standing = g0.with_joint("fridge", "open", True).with_q(q)
     assert ref.cx.valid(standing, None)(q) and not ref.cx.valid(g0, None)(q)   # the closing door would hit it
-    segs, after = ref.door(Step("close", ("fridge", "floor"), 0.0), standing, False)
+    segs, after = ref.levels.door(Step("close", ("fridge", "floor"), 0.0), standing, False)
     assert [s.kind for s in segs][-1] == "hold" and any(s.kind == "base" for s in segs)
     assert after.joints[("fridge", "open")] is False
     assert ref.cx.valid(after, None)(after.q)

@@ -6,7 +6,7 @@ from planners.refine.skills.base import Roles, Skill
 
 
 def _print(ref, s, a):
-    return ref.print_step(s.step, s.sym, s.sym_after, s.geo)
+    return ref.printer.print_step(s.step, s.sym, s.sym_after, s.geo)
 
 
 PRINT = Skill("print", "print", {"print": Roles("x", "p")}, run=_print)
