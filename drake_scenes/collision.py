@@ -34,6 +34,7 @@ from pydrake.systems.framework import Context
 from drake_scenes.robot_model import FLANGE_LINK, GRIPPER_LINK
 from drake_scenes.shapes import object_geometry
 from drake_scenes.world import STAGE_BODY, World, finish, populate, scene_key
+from tamp.caches import BoundedCache
 from tamp.scenes import Scene
 
 DEFAULT_INFLATE = 0.02
@@ -87,18 +88,19 @@ def interpolate(qa: Sequence[float], qb: Sequence[float], step: float) -> np.nda
     return qa + (qb - qa) * np.linspace(0.0, 1.0, n + 1)[:, None]
 
 
-_FAST_WORLDS: dict[tuple, World] = {}
+# Owned by fast_world: the anchored, inflated world of a FastChecker per (scene content, inflation);
+# bounded as drake_scenes.world's worlds are (a run uses two per scene).
+_FAST_WORLDS: BoundedCache[World] = BoundedCache(16, "drake_scenes.collision.fast_world",
+                                                 "anchored inflated Worlds by (scene_key, inflate)")
 
 
 def fast_world(scene: Scene, inflate: float = DEFAULT_INFLATE) -> World:
     """The fast checker's world: inflated geometry, every object anchored where it rests; cached."""
-    key = (scene_key(scene), round(float(inflate), 6))
-    w = _FAST_WORLDS.get(key)
-    if w is None:
+    def make() -> World:
         builder, parts = populate(RobotDiagramBuilder(time_step=0.0), scene, inflate, anchor_movables=True)
         _drop_moving_visuals(builder)
-        w = _FAST_WORLDS[key] = finish(builder, parts)
-    return w
+        return finish(builder, parts)
+    return _FAST_WORLDS.get_or_make((scene_key(scene), round(float(inflate), 6)), make)
 
 
 def _drop_moving_visuals(builder: RobotDiagramBuilder) -> None:
@@ -448,15 +450,15 @@ class ValidationChecker:
         return float(np.min(d)) if len(d) else float(influence)
 
 
-_VALIDATION: dict[tuple, ValidationChecker] = {}
+# Owned by validation_checker: one real-geometry checker per scene content (the validator and the
+# refiner share it; reset before each use). 8: a run validates in one scene at a time.
+_VALIDATION: BoundedCache[ValidationChecker] = BoundedCache(8, "drake_scenes.collision.validation_checker",
+                                                            "ValidationCheckers by scene_key")
 
 
 def validation_checker(scene: Scene) -> ValidationChecker:
     """The process-wide ValidationChecker of a scene (built once), returned as the scene was built:
     an earlier validation's carried object and moved objects are put back."""
-    key = scene_key(scene)
-    vc = _VALIDATION.get(key)
-    if vc is None:
-        vc = _VALIDATION[key] = ValidationChecker(scene)
+    vc = _VALIDATION.get_or_make(scene_key(scene), lambda: ValidationChecker(scene))
     vc.reset()
     return vc

@@ -259,7 +259,7 @@ def _switch(o: ObjectType, inflate: float) -> list[Part]:
     return [_box("body", (-l / 2, -w / 2, -h / 2), (l / 2, w / 2, h / 2), "solid", inflate)]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.lru_cache(maxsize=256)   # bounded: one hull per mesh shape and inflation (tens per domain)
 def _hull_obj(points: tuple[tuple[float, float, float], ...], inflate: float) -> str:
     """OBJ text of the convex hull of `points`, Minkowski-grown by `inflate` (each point moved to the
     8 corners of a cube of half side `inflate`), by Drake's own hull (trimesh's import alone took

@@ -14,7 +14,6 @@ states through contexts, never by rebuilding.
 from __future__ import annotations
 
 import math
-import threading
 import time
 from dataclasses import dataclass, field
 from typing import Sequence
@@ -36,6 +35,7 @@ from pydrake.systems.framework import Context
 
 from drake_scenes.robot_model import Q_TUCKED, RobotHandles, add_mobile_ur5
 from drake_scenes.shapes import ObjectGeometry, Part, object_geometry
+from tamp.caches import BoundedCache
 from tamp.scenes import Scene
 from tamp.state import Pose
 
@@ -238,8 +238,10 @@ def axis_aligned(X: RigidTransform, shape):
     return X, shape
 
 
-_CACHE: dict[tuple, World] = {}
-_LOCK = threading.Lock()
+# Owned by build_world: one World per (scene content, inflation). A planning run uses one or two
+# per scene; 16 keep every scene of a domain's benchmark alive while a clutter or GenTest run,
+# which builds a variant scene after another, stays bounded.
+_WORLDS: BoundedCache[World] = BoundedCache(16, "drake_scenes.world.build_world", "Worlds by (scene_key, inflate)")
 
 
 def scene_key(scene: Scene) -> tuple:
@@ -251,14 +253,10 @@ def scene_key(scene: Scene) -> tuple:
 
 def build_world(scene: Scene, inflate: float = 0.0) -> World:
     """The scene's World with collision geometry grown by `inflate` metres (cached per process)."""
-    key = (scene_key(scene), round(float(inflate), 6))
-    with _LOCK:
-        w = _CACHE.get(key)
-        if w is None:
-            builder, parts = populate(RobotDiagramBuilder(time_step=0.0), scene, inflate)
-            w = finish(builder, parts)
-            _CACHE[key] = w
-        return w
+    def make() -> World:
+        builder, parts = populate(RobotDiagramBuilder(time_step=0.0), scene, inflate)
+        return finish(builder, parts)
+    return _WORLDS.get_or_make((scene_key(scene), round(float(inflate), 6)), make)
 
 
 @dataclass

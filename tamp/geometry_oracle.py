@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
+from tamp.caches import IdentityCache
 from tamp.catalogue import Catalogue
 from tamp.footprint import Footprint
 from tamp.ramps import aside_spots, behind, ramp_spots, ramp_zone
@@ -143,13 +144,17 @@ def _all_edges(fp: Footprint):
     return out
 
 
-_EDGE_CACHE: dict[tuple[int, str, str], list] = {}
-_CAT_INFO: dict[int, dict] = {}
+# Owned by this module's layout helpers: a catalogue's fixed layout poses, and per fixed object
+# its approachable edges and wall windows, keyed by the Catalogue object itself (IdentityCache: a
+# catalogue is not hashable, and a new one at a freed one's id() must not read its entries).
+# Bounded: a domain has one catalogue (a few with user objects added), ~60 fixed objects, 3 kinds.
+_LAYOUT: IdentityCache[dict] = IdentityCache(32, "tamp.geometry_oracle._layout_poses", "layout Poses per Catalogue")
+_EDGES: IdentityCache[list] = IdentityCache(4096, "tamp.geometry_oracle._edges_for / _wall_window",
+                                            "approachable edges per (Catalogue, object, kind)")
 
 
 def _layout_poses(cat: Catalogue) -> dict[str, Pose]:
-    info = _CAT_INFO.get(id(cat))
-    if info is None:
+    def make() -> dict[str, Pose]:
         poses = {}
         for n, lp in cat.layout.items():
             base = 0.0
@@ -157,18 +162,18 @@ def _layout_poses(cat: Catalogue) -> dict[str, Pose]:
                 base = cat[lp.on].size[2]
             poses[n] = Pose(lp.at[0], lp.at[1], base if cat[n].shape != "switch" else (lp.height or 1.0),
                             math.radians(lp.yaw))
-        info = {"poses": poses}
-        _CAT_INFO[id(cat)] = info
-    return info["poses"]
+        return poses
+    return _LAYOUT.get_or_make(cat, "poses", make)
 
 
 def _edges_for(cat: Catalogue, name: str, kind: str) -> list:
     """Approachable edges of a fixed object: the strip in front is inside the room (or the
     outside yard) and clear of other fixed furniture on the same level. A cabinet's inside
     is approached only through its door (+x face)."""
-    key = (id(cat), name, kind)
-    if key in _EDGE_CACHE:
-        return _EDGE_CACHE[key]
+    return _EDGES.get_or_make(cat, (name, kind), lambda: _find_edges(cat, name, kind))
+
+
+def _find_edges(cat: Catalogue, name: str, kind: str) -> list:
     poses = _layout_poses(cat)
     o = cat[name]
     fp = _fp(cat, poses, name)
@@ -200,15 +205,15 @@ def _edges_for(cat: Catalogue, name: str, kind: str) -> list:
         inside = any(r.contains(s, -1e-6) for r in regions)
         if inside and not any(s.overlaps(bk) for bk in blockers):
             out.append((a, b, (nx, ny)))
-    _EDGE_CACHE[key] = out
     return out
 
 
 def _wall_window(cat: Catalogue, wall: str) -> bool:
     """Whether some 1 m stretch of the wall has free floor in front of it (to stick things on)."""
-    key = (id(cat), wall, "window")
-    if key in _EDGE_CACHE:
-        return bool(_EDGE_CACHE[key][0])
+    return bool(_EDGES.get_or_make(cat, (wall, "window"), lambda: [_find_window(cat, wall)])[0])
+
+
+def _find_window(cat: Catalogue, wall: str) -> bool:
     poses = _layout_poses(cat)
     fp = _fp(cat, poses, wall)
     room = cat.room.get("size", [100.0, 100.0])
@@ -228,7 +233,6 @@ def _wall_window(cat: Catalogue, wall: str) -> bool:
                 break
         if found:
             break
-    _EDGE_CACHE[key] = [found]
     return found
 
 
@@ -370,7 +374,8 @@ class MetricFactTable:
         z = p.z + o.size[2] * 0.75
         return self._reach(state, p.x, p.y, z, switch, "on", level, tool)
 
-    @functools.lru_cache(maxsize=None)
+    # bounded (the cache is the class's, keyed by table and switch: a few switches per domain)
+    @functools.lru_cache(maxsize=256)
     def _switch_clearance(self, switch: str) -> float:
         poses = _layout_poses(self.cat)
         p = poses[switch]

@@ -14,6 +14,7 @@ from planners.geo_state import GeoState, Grasp
 from planners.motion import Bounds
 from planners.refine.common import PARK
 from planners.validate import ValidationSync, held_of, rest_transform
+from tamp.caches import BoundedCache
 from tamp.scenes import Scene
 from tamp.state import Pose
 
@@ -65,27 +66,25 @@ class FastSync:
             self.ignored = ign
 
 
-_FAST: dict = {}
-_VAL: dict = {}
+# Owned by fast_sync and val_sync: the collision worlds every refinement of a scene shares (a
+# StepContext takes them from here; each query syncs them to its GeoState first, so sharing
+# changes no answer). Two FastSyncs (inflated, real) and one ValidationSync per scene; bounded
+# as the Drake worlds they wrap are (drake_scenes.world).
+_FAST: BoundedCache[FastSync] = BoundedCache(16, "planners.refine.worlds.fast_sync", "FastSyncs by (scene_key, inflate)")
+_VAL: BoundedCache[ValidationSync] = BoundedCache(8, "planners.refine.worlds.val_sync", "ValidationSyncs by scene_key")
 
 
 def fast_sync(scene: Scene, inflate: float = DEFAULT_INFLATE) -> FastSync:
     """The process-wide FastSync of a scene at an inflation (0: the real geometry, boolean and fast)."""
     from drake_scenes.world import scene_key
-    k = (scene_key(scene), round(float(inflate), 6))
-    if k not in _FAST:
-        _FAST[k] = FastSync(scene, inflate)
-    return _FAST[k]
+    return _FAST.get_or_make((scene_key(scene), round(float(inflate), 6)), lambda: FastSync(scene, inflate))
 
 
 def val_sync(scene: Scene) -> ValidationSync:
     """The refiner's sync of the scene's real-geometry checker (the validator's checker, shared)."""
     from drake_scenes.collision import validation_checker
     from drake_scenes.world import scene_key
-    k = scene_key(scene)
-    if k not in _VAL:
-        _VAL[k] = ValidationSync(scene, validation_checker(scene))
-    return _VAL[k]
+    return _VAL.get_or_make(scene_key(scene), lambda: ValidationSync(scene, validation_checker(scene)))
 
 
 def initial_geo(scene: Scene) -> GeoState:
@@ -113,7 +112,4 @@ def room_bounds(scene: Scene) -> Bounds:
 def pose_of(X: RigidTransform) -> Pose:
     t, R = X.translation(), X.rotation().matrix()
     return Pose(float(t[0]), float(t[1]), float(t[2]), math.atan2(R[1, 0], R[0, 0]))
-
-
-# ------------------------------------------------------------------------------- the refiner
 
