@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 
 from drake_scenes import robot_model as rm
 from drake_scenes.grasps import APPROACH  # noqa: F401  (m: pre-grasp / pre-press back-off along the tool axis)
-from planners.blocked import StepFailure  # noqa: F401  (tests import it from here)
 from planners.routes import RouteBook
 from tamp.state import Pose, State
 

@@ -5,8 +5,8 @@ A schema names a fact in its static conditions (tamp.actions.library); grounding
 pending (lazy geometry) or asks it at once; `StaticFacts.holds` answers it by its
 declaration's `ask` on the scene's state, and caches the answer. The hypothetical worlds are
 built by StaticFacts (`put`, `opened`, `exists`, `without`, ...): see tamp.actions.statics for
-why a fact stands for the states it does. Adding a fact: declare it here; nothing else in the
-statics, the grounding or the oracle wrappers names it.
+why a fact stands for the states it does. Adding a fact: declare it here (or, from outside,
+with `declare_fact`); nothing else in the statics, the grounding or the oracle wrappers names it.
 """
 
 from __future__ import annotations
@@ -146,4 +146,22 @@ FACTS: dict[str, GeometricFact] = {f.name: f for f in (
                   "the blocker (with what it carries) is gone", _grasp_clear),
 )}
 
-GEOMETRIC: frozenset[str] = frozenset(FACTS)
+# the names of the declared facts: a live view of FACTS, so a fact declared later (declare_fact)
+# counts in the statics and the grounding too
+GEOMETRIC = FACTS.keys()
+
+
+def declare_fact(fact: GeometricFact) -> GeometricFact:
+    """Declare a geometric fact outside this module (an extension's, a test's): from now on a
+    schema's static condition on it is grounded and asked like any other. Refuses a name taken."""
+    if not fact.name.startswith("g_"):
+        raise ValueError(f"a geometric fact's name starts with 'g_', got {fact.name!r}")
+    if fact.name in FACTS:
+        raise ValueError(f"geometric fact {fact.name} is declared already")
+    FACTS[fact.name] = fact
+    return fact
+
+
+def retract_fact(name: str) -> None:
+    """Undo declare_fact (a test's own fact, once it is done)."""
+    FACTS.pop(name)

@@ -319,4 +319,29 @@ def _devices() -> list[Schema]:
 
 SCHEMAS: tuple[Schema, ...] = tuple(_moves() + _picks() + _places() + _body() + _devices())
 BY_NAME: dict[str, Schema] = {s.name: s for s in SCHEMAS}
+_REGISTERED: list[Schema] = []   # schemas added by register_schema, in order
+
+
+def register_schema(schema: Schema) -> Schema:
+    """Add a schema outside this module (an extension's, a test's): it is grounded by every
+    ActionModel built from then on, and plans naming it are checked and refined. Refuses a name taken."""
+    if schema.name in BY_NAME:
+        raise ValueError(f"schema {schema.name} exists already")
+    BY_NAME[schema.name] = schema
+    _REGISTERED.append(schema)
+    return schema
+
+
+def unregister_schema(name: str) -> None:
+    """Undo register_schema (a test's own schema, once it is done); the built-in schemas stay."""
+    schema = BY_NAME[name]
+    if schema not in _REGISTERED:
+        raise ValueError(f"schema {name} is built in, not registered")
+    _REGISTERED.remove(schema)
+    del BY_NAME[name]
+
+
+def all_schemas() -> tuple[Schema, ...]:
+    """The built-in schemas and those registered since."""
+    return SCHEMAS + tuple(_REGISTERED)
 assert len(BY_NAME) == len(SCHEMAS), "schema names must be unique"

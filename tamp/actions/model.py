@@ -21,7 +21,7 @@ from operator import itemgetter
 
 from tamp.actions.ground_cache import ground_lazily_cached
 from tamp.actions.grounding import Operator, geometric_atoms, ground, matches
-from tamp.actions.library import SCHEMAS
+from tamp.actions.library import all_schemas
 from tamp.actions.schema import Schema
 from tamp.actions.statics import StaticFacts
 from tamp.actions.uses import USED, step_uses
@@ -37,13 +37,14 @@ class ActionModel:
     """Grounded operators of one scene from one initial state, with successor lookup."""
 
     def __init__(self, state: State, oracle: GeometricOracle | None = None,
-                 objects: Iterable[str] | None = None, schemas: Sequence[Schema] = SCHEMAS,
+                 objects: Iterable[str] | None = None, schemas: Sequence[Schema] | None = None,
                  lazy_geometry: bool = False, statics: StaticFacts | None = None, cache_grounding: bool = True,
                  exclude: Iterable[str] = (), require: Iterable[str] = ()):
         if state.catalogue is None:
             raise TampError("the action model needs a state with its catalogue (use tamp.scenes.initial_state)")
         self.initial = state
         self.cat = state.catalogue
+        schemas = all_schemas() if schemas is None else schemas
         self.oracle = oracle or MetricFactTable(self.cat)
         # `statics`: answers already asked of the same oracle (shared, so each fact is asked once)
         self.statics = statics if statics is not None else StaticFacts(state, self.oracle)

@@ -19,7 +19,7 @@ from drake_scenes.relations import relations
 from drake_scenes.world import build_world, is_parked, parked_poses, pose_to_transform, start_q9
 from planners.blocked import Kind
 from planners.refine import Refiner, family, initial_geo
-from planners.refine.common import StepFailure
+from planners.blocked import StepFailure
 from planners.refine.printer import PRINT_REACH
 from planners.validate import geometric_state
 from tamp.actions.library import BY_NAME

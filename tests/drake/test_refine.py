@@ -107,7 +107,7 @@ def test_a_manipulation_ending_in_contact_fails_where_it_ends():
 
     from drake_scenes.reach import DrakeOracle
     from planners.refine import Refiner
-    from planners.refine.common import StepFailure
+    from planners.blocked import StepFailure
     from planners.refine.worlds import initial_geo
 
     scene = load_scene("home", 1)

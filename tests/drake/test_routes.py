@@ -21,7 +21,7 @@ from drake_scenes.reach import DrakeOracle
 from planners.motion import PlanStats, plan_base
 from planners.paths import EdgeChecker
 from planners.refine import Refiner, initial_geo
-from planners.refine.common import StepFailure
+from planners.blocked import StepFailure
 from planners.routes import RouteBook
 from tamp.scenes import load_scene
 

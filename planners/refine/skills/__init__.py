@@ -4,7 +4,9 @@ Each module declares its skills (planners.refine.skills.base.Skill: schemas with
 refining function, the oracle's answer and what its failure blocks); `REGISTRY` maps every
 schema of both domains to exactly one of them. Adding an action: its schema in
 tamp/actions/library.py, its skill in a module here (listed in `_MODULES`), and its
-geometric fact where facts are declared.
+geometric fact where facts are declared (tamp/actions/facts.py). From outside these modules
+the same three go through tamp.actions.library.register_schema, tamp.actions.facts.declare_fact
+and `register_skill` (tests/drake/test_new_action.py does so).
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ from planners.refine.skills import board, door, fuel, level, move, operate, pick
 from planners.blocked import Blocked
 from planners.refine.skills.base import Args, Roles, Skill, StepInput
 
-__all__ = ["Args", "REGISTRY", "Roles", "SKILLS", "Skill", "StepInput", "blocked_by", "family", "skill_for", "skill_of"]
+__all__ = ["Args", "REGISTRY", "Roles", "SKILLS", "Skill", "StepInput", "blocked_by", "family", "register_skill", "skill_for", "skill_of",
+           "unregister_skill"]
 
 _MODULES = (move, pick, place, press, operate, pull, door, level, ramp, push, board, fuel, printer)
 SKILLS: tuple[Skill, ...] = tuple(s for m in _MODULES for s in m.SKILLS)
@@ -30,6 +33,25 @@ def _registry(skills: tuple[Skill, ...]) -> dict[str, Skill]:
 
 
 REGISTRY: dict[str, Skill] = _registry(SKILLS)
+
+
+def register_skill(skill: Skill) -> Skill:
+    """Add a skill outside this package (an extension's, a test's) for schemas no skill refines
+    yet (register the schemas first: a Skill checks its roles against them)."""
+    taken = [n for n in skill.schemas if n in REGISTRY]
+    if taken:
+        raise ValueError(f"schemas {taken} have a skill already")
+    REGISTRY.update({n: skill for n in skill.schemas})
+    return skill
+
+
+def unregister_skill(skill: Skill) -> None:
+    """Undo register_skill; the built-in skills stay."""
+    if skill in SKILLS:
+        raise ValueError(f"skill {skill.name} is built in")
+    for n in skill.schemas:
+        if REGISTRY.get(n) is skill:
+            del REGISTRY[n]
 
 
 def skill_for(action: str) -> Skill | None:
