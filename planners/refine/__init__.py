@@ -1,9 +1,12 @@
 """Motion refinement: every step of a symbolic plan becomes OMPL motions checked against Drake.
 
-    plan.py      refine_plan and the Refiner (a step dispatched to its schema's skill)
+    plan.py      refine_plan and the Refiner (a step dispatched to its schema's skill; the
+                 helpers below composed over one StepContext)
     skills/      one skill per action family and the registry from schema name to skill
-    base.py      the shared motions (arm, drive, straight, hold) and the refiner's state
-    move.py, manip.py, pull.py, tools.py, level.py, printer.py   the motions of the families
+    context.py   the StepContext: worlds, Drake context, seed stream, deadline, stats, memos
+    motions.py   the shared motions (arm, drive, straight, hold, a free base pose)
+    tip.py, placing.py, pull.py, manip.py, move.py, tools.py, ramp.py, level.py, printer.py
+                 the helpers of the families (held things, places, pulls, manipulation, ...)
     common.py    constants, the refinement cache, statistics; worlds.py the collision worlds
 
 The names below are loaded on first use, so that the skill registry (which the search's

@@ -12,9 +12,8 @@ from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
 from drake_scenes.reach import ReachAnswer
-from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, RETRY_KINDS, StepFailure
-from planners.geo_state import GeoState, Grasp, to_matrix
+from planners.geo_state import GeoState, Grasp
 from planners.refine.common import APPROACH, LIFT, LIFT_CONTACT, OPERATE_SECONDS, posed
 from planners.refine.placing import MAX_DROP_SPOTS, drop_answers, rest_poses
 from planners.refine.skills import blocked_by, skill_of
@@ -93,13 +92,6 @@ class Manip:
         self.cx.account("ik_s", t0)
         return found
 
-
-
-
-
-
-
-
     # ---- the families -----------------------------------------------------------------
     def manip_solution(self, step: Step, sym: State, geo: GeoState,
                        answer: ReachAnswer | None = None, exclude: Sequence = ()) -> tuple[ReachAnswer, object]:
@@ -117,77 +109,12 @@ class Manip:
         sk = skill_of(step)
         fam, a = sk.family, sk.args(step)
         tip = sk.works_with_tip(geo.grasp is not None)
-        if tip:
-            # a held tool works with its far end (the mop's head on the spill, a stick picked up
-            # crosswise on the switch), as it is really held
-            if sk.pulls:
-                sol = self.held.tip_ik(sym, geo, a.target, "pull", self.pulls.pull_lands(step, sym, geo))
-            else:
-                sol = self.held.tip_ik(sym, geo, a.target, "press" if fam == "press" else "over")
-            if sol is None:
-                tool = geo.grasp.name
-                raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a.target} from level {sym.robot_on()}",
-                                  blocked_by(step, sym))
-            ans = ReachAnswer(True, sol)
-        elif answer is not None:
-            ans = answer
-        else:
-            try:
-                ans = self.solution(step, sym, geo)
-            except StepFailure:
-                # the oracle reaches no spot with its own grasp (the spots it tries are taken):
-                # free spots on / in the support, as the object is really held
-                ans = self.placing.held_place_answer(step, sym, geo, exclude)
-                if ans is None:
-                    raise
+        ans = self._first_answer(step, sym, geo, answer, exclude)
         sol = ans.solution
         if sk.wall and geo.grasp is not None:
-            # the oracle presses the fingertips to the wall: lay the object itself flat on it
-            X = self.cx.tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
-            sol = None
-            for point in self.placing.wall_points(a.support, X.translation()):
-                sol = self.placing.wall_place_ik(sym, geo, a.support, point, exclude)
-                if sol is not None or time.perf_counter() > self.cx.deadline:
-                    break
-            if sol is None:
-                raise StepFailure(f"IK cannot lay {a.target} flat on {a.support} as it is held",
-                                  Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON, support=a.support,
-                                          level=sym.robot_on()))
+            sol = self._flat_on_wall(sym, geo, a, sol, exclude)
         elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
-            # the oracle's IK may grasp differently: put the object down as it is actually held
-            st = posed(sym, geo)
-            drop = self.placing.bin_drop(a.target, a.support, ans.place_pose) if sk.bin_drop else 0.0
-            sol = None
-            on_support = sk.relation is not None
-            if not on_support or not self.placing.spot_taken(st, geo, a.target, ans.place_pose, a.support):
-                sol = self.placing.place_ik(sym, geo, ans.place_pose, exclude, drop)
-            if sol is None and on_support and not self.cx.scene.catalogue[a.support].has("wall"):
-                # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
-                # the object is really held: other free spots on / in the support, nearest first
-                for k, spot in enumerate(self.placing.free_place_spots(st, geo, a.target, sk.relation, a.support,
-                                                                ans.place_pose)):
-                    if k >= MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
-                        break
-                    sol = self.placing.place_ik(sym, geo, spot, exclude, drop)
-                    if sol is not None:
-                        ans = ReachAnswer(True, ans.solution, spot)
-                        break
-            if sol is None and sk.floor_spot:
-                # the floor has other spots: try a few more as the object is really held
-                st = posed(sym, geo)
-                for k, alt in enumerate(drop_answers(self.cx, st, a.target, a.support, sym.robot_on())):
-                    if k == 0:
-                        continue   # the spot just tried
-                    if k > MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
-                        break
-                    sol = self.placing.place_ik(sym, geo, alt.place_pose, exclude, drop)
-                    if sol is not None:
-                        ans = alt
-                        break
-            if sol is None:
-                raise StepFailure(f"IK cannot set {a.target} down at its spot as it is held",
-                                  Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=sk.relation or ON,
-                                          support=a.support, level=sym.robot_on()))
+            ans, sol = self._place_as_held(step, sym, geo, ans, exclude)
         clips = fam == "pick" and not tip and self.held.pick_clips_arm(geo, a.target, sym, sol)
         if fam in ("pick", "press") and not tip and (exclude or clips or not self.held.fits(geo, sol, ())):
             # the oracle's base is fine on the real geometry but not on the planner's inflated
@@ -200,6 +127,92 @@ class Manip:
         if key is not None:
             self.cx.memos.solutions[key] = out
         return out
+
+    def _first_answer(self, step: Step, sym: State, geo: GeoState, answer: ReachAnswer | None,
+                      exclude: Sequence) -> ReachAnswer:
+        """The answer a manipulation starts from: a held tool's tip IK, the `answer` given, else
+        the oracle's (else, for a place, a free spot as the object is really held)."""
+        sk = skill_of(step)
+        a = sk.args(step)
+        if sk.works_with_tip(geo.grasp is not None):
+            # a held tool works with its far end (the mop's head on the spill, a stick picked up
+            # crosswise on the switch), as it is really held
+            if sk.pulls:
+                sol = self.held.tip_ik(sym, geo, a.target, "pull", self.pulls.pull_lands(step, sym, geo))
+            else:
+                sol = self.held.tip_ik(sym, geo, a.target, "press" if sk.family == "press" else "over")
+            if sol is None:
+                tool = geo.grasp.name
+                raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a.target} from level {sym.robot_on()}",
+                                  blocked_by(step, sym))
+            return ReachAnswer(True, sol)
+        if answer is not None:
+            return answer
+        try:
+            return self.solution(step, sym, geo)
+        except StepFailure:
+            # the oracle reaches no spot with its own grasp (the spots it tries are taken):
+            # free spots on / in the support, as the object is really held
+            ans = self.placing.held_place_answer(step, sym, geo, exclude)
+            if ans is None:
+                raise
+            return ans
+
+    def _flat_on_wall(self, sym: State, geo: GeoState, a, sol, exclude: Sequence):
+        """The oracle presses the fingertips to the wall: the IK solution laying the held object
+        itself flat on it, at the oracle's press point or others along the wall."""
+        X = self.cx.tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
+        sol = None
+        for point in self.placing.wall_points(a.support, X.translation()):
+            sol = self.placing.wall_place_ik(sym, geo, a.support, point, exclude)
+            if sol is not None or time.perf_counter() > self.cx.deadline:
+                break
+        if sol is None:
+            raise StepFailure(f"IK cannot lay {a.target} flat on {a.support} as it is held",
+                              Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON, support=a.support,
+                                      level=sym.robot_on()))
+        return sol
+
+    def _place_as_held(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, exclude: Sequence):
+        """(answer, IK solution) putting the object down as it is actually held (the oracle's IK
+        may grasp differently): at the oracle's spot, else other free spots on / in the support,
+        else (a drop) other floor spots."""
+        sk = skill_of(step)
+        a = sk.args(step)
+        st = posed(sym, geo)
+        drop = self.placing.bin_drop(a.target, a.support, ans.place_pose) if sk.bin_drop else 0.0
+        sol = None
+        on_support = sk.relation is not None
+        if not on_support or not self.placing.spot_taken(st, geo, a.target, ans.place_pose, a.support):
+            sol = self.placing.place_ik(sym, geo, ans.place_pose, exclude, drop)
+        if sol is None and on_support and not self.cx.scene.catalogue[a.support].has("wall"):
+            # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
+            # the object is really held: other free spots on / in the support, nearest first
+            for k, spot in enumerate(self.placing.free_place_spots(st, geo, a.target, sk.relation, a.support,
+                                                                   ans.place_pose)):
+                if k >= MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
+                    break
+                sol = self.placing.place_ik(sym, geo, spot, exclude, drop)
+                if sol is not None:
+                    ans = ReachAnswer(True, ans.solution, spot)
+                    break
+        if sol is None and sk.floor_spot:
+            # the floor has other spots: try a few more as the object is really held
+            st = posed(sym, geo)
+            for k, alt in enumerate(drop_answers(self.cx, st, a.target, a.support, sym.robot_on())):
+                if k == 0:
+                    continue   # the spot just tried
+                if k > MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
+                    break
+                sol = self.placing.place_ik(sym, geo, alt.place_pose, exclude, drop)
+                if sol is not None:
+                    ans = alt
+                    break
+        if sol is None:
+            raise StepFailure(f"IK cannot set {a.target} down at its spot as it is held",
+                              Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=sk.relation or ON,
+                                      support=a.support, level=sym.robot_on()))
+        return ans, sol
 
     def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
                    answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
@@ -219,53 +232,21 @@ class Manip:
         raise AssertionError("unreachable")
 
     def _manipulate_at(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, sol) -> tuple[list, GeoState]:
+        """The motions of a manipulation from IK solution `sol`: drive there, the pre-pose and the
+        approach, then grasp and lift, release and retreat, drag (a pull) or back off."""
         sk = skill_of(step)
         fam, a = sk.family, sk.args(step)
         tip = sk.works_with_tip(geo.grasp is not None)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         Blocked(Kind.LEVEL_MISMATCH, level=sym.robot_on()))
-        q_sol = np.r_[sol.base, sol.arm_q]
-        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-        fits = tip or self.held.fits(geo, sol, ())
-        segs = []
-        if geo.grasp is not None:
-            # a held tool's tip pose may need the tool raised to drive in (as _solve_tip found it)
-            st_tip = posed(sym, geo) if tip else None
-            arm = self.held.carry_arm(geo, sol, st_tip)
-            if arm is not None:
-                segs, geo = self.held.to_carry(geo, arm, q_sol[:3])
-        if fits:
-            s, geo = self.motions.drive(geo, q_sol[:3], a.target)
-        else:
-            # the planner's inflated world rejects the base the real geometry admits: dock on the real one
-            docked = self.motions.dock_real(geo, q_sol[:3], a.target)
-            if docked is None:
-                raise StepFailure(f"the base pose IK found for {step.action}({', '.join(step.args)}) collides as the robot drives "
-                                  "there (arm in its travel posture)", blocked_by(step, sym))
-            s, geo = docked
-            q_sol[:3] = geo.base
-        segs += s
-        # a drive may end a turn away from the target's yaw (an unwrapped path); the approach and
-        # the back-off poses keep the base still, not spinning it a full turn with the arm out
-        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        segs, geo, q_sol = self._drive_to_solution(step, sym, geo, sol, tip)
         obj = a.target
         touch: tuple[str, ...] = (obj,)
         held = geo.grasp
         if held is not None and fam in ("press", "operate"):
             touch = touch + held.names
-        X = self.cx.tool_pose(q_sol, geo.level_z)
-        back = -APPROACH * X.rotation().matrix()[:, 2]
-        if tip and fam == "press":
-            # off the switch along the held tool's axis
-            from drake_scenes import grasps as gr
-            _, axis = gr.held_tip(self.cx.scene.catalogue[held.name].size, self.cx.held_in_tool(held))
-            back = -APPROACH * (X.rotation().matrix() @ axis)
-        up = np.array([0.0, 0.0, LIFT])
-        if sk.wall:
-            # onto the wall and off it again along its normal
-            back = APPROACH * self.placing.wall_normal(a.support)
-            up = LIFT * self.placing.wall_normal(a.support)
+        back, up = self._back_and_up(step, geo, q_sol, tip)
         st_ik = posed(sym, geo)
         held_names = held.names if held else ()
         # a shorter back-off when the full one finds no IK
@@ -289,6 +270,69 @@ class Manip:
         if np.max(np.abs(pre - q_sol)) > 1e-9:
             s, geo = self.motions.straight(geo, q_sol, "approach", geo.grasp, touch)
             segs += s
+        s, geo = self._at_target(step, sym, st_ik, geo, ans, q_sol, pre, back, up, touch, tip)
+        segs += s
+        s, geo = self.motions.travel_arm(geo, st_ik)
+        self.clear_at_end(step, geo)
+        return segs + s, geo
+
+    def _drive_to_solution(self, step: Step, sym: State, geo: GeoState, sol, tip: bool):
+        """(segments, state, q_sol): the carry posture changed if need be, and the drive to the
+        solution's base (docked on the real geometry where the inflated world rejects it)."""
+        a = skill_of(step).args(step)
+        q_sol = np.r_[sol.base, sol.arm_q]
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        fits = tip or self.held.fits(geo, sol, ())
+        segs = []
+        if geo.grasp is not None:
+            # a held tool's tip pose may need the tool raised to drive in (as Held.tip_ik found it)
+            st_tip = posed(sym, geo) if tip else None
+            arm = self.held.carry_arm(geo, sol, st_tip)
+            if arm is not None:
+                segs, geo = self.held.to_carry(geo, arm, q_sol[:3])
+        if fits:
+            s, geo = self.motions.drive(geo, q_sol[:3], a.target)
+        else:
+            # the planner's inflated world rejects the base the real geometry admits: dock on the real one
+            docked = self.motions.dock_real(geo, q_sol[:3], a.target)
+            if docked is None:
+                raise StepFailure(f"the base pose IK found for {step.action}({', '.join(step.args)}) collides as the robot drives "
+                                  "there (arm in its travel posture)", blocked_by(step, sym))
+            s, geo = docked
+            q_sol[:3] = geo.base
+        segs += s
+        # a drive may end a turn away from the target's yaw (an unwrapped path); the approach and
+        # the back-off poses keep the base still, not spinning it a full turn with the arm out
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        return segs, geo, q_sol
+
+    def _back_and_up(self, step: Step, geo: GeoState, q_sol: np.ndarray, tip: bool):
+        """(back, up): the tool's move off the target (along its axis; a held tool's along the
+        tool; off a wall along its normal) and the lift (up; off a wall along its normal)."""
+        sk = skill_of(step)
+        held = geo.grasp
+        X = self.cx.tool_pose(q_sol, geo.level_z)
+        back = -APPROACH * X.rotation().matrix()[:, 2]
+        if tip and sk.family == "press":
+            # off the switch along the held tool's axis
+            from drake_scenes import grasps as gr
+            _, axis = gr.held_tip(self.cx.scene.catalogue[held.name].size, self.cx.held_in_tool(held))
+            back = -APPROACH * (X.rotation().matrix() @ axis)
+        up = np.array([0.0, 0.0, LIFT])
+        if sk.wall:
+            # onto the wall and off it again along its normal
+            n = self.placing.wall_normal(sk.args(step).support)
+            back, up = APPROACH * n, LIFT * n
+        return back, up
+
+    def _at_target(self, step: Step, sym: State, st_ik: State, geo: GeoState, ans: ReachAnswer,
+                   q_sol: np.ndarray, pre: np.ndarray, back, up, touch, tip: bool) -> tuple[list, GeoState]:
+        """At the solution: grasp and lift (a pick), release and retreat (a place), drag (a
+        pull), or back off to the pre-pose (a press, an operate: held there a while)."""
+        sk = skill_of(step)
+        fam, a = sk.family, sk.args(step)
+        obj = a.target
+        segs: list = []
         if fam == "pick":
             grasp = self.held.grasp(geo, obj, sym)
             geo = geo.picked(grasp)
@@ -318,9 +362,7 @@ class Manip:
             segs += s
             if fam == "operate":
                 segs.append(hold(geo, OPERATE_SECONDS))
-        s, geo = self.motions.travel_arm(geo, st_ik)
-        self.clear_at_end(step, geo)
-        return segs + s, geo
+        return segs, geo
 
     def _retreat_pose(self, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray, offsets,
                       names: Sequence[str]) -> np.ndarray | None:

@@ -9,7 +9,6 @@ import time
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
 from drake_scenes.grasps import OFFSET_ANGLE, OFFSET_TOL, frame_target

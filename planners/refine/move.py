@@ -8,7 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from drake_scenes import robot_model as rm
-from planners.blocked import Blocked, Kind, StepFailure
+from planners.blocked import Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion import PlanStats
 from planners.paths import EdgeChecker

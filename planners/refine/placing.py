@@ -150,7 +150,7 @@ class Placing:
                 target = _tool_pose_target("wall_held", X_WT)
                 # x along the wall and the hand at the lower edge first: the hand backs off the
                 # wall below the stuck sheet (chosen when the sheet still rested as a horizontal
-                # slab; it now rests flat on the face, see _stuck_rest, and the order is kept)
+                # slab; it now rests flat on the face, see stuck_rest, and the order is kept)
                 low = pt[2] < c[2] - 0.1 and abs(float(np.dot(R[:, 0], t))) > 0.99
                 targets.append((0 if low else 1, len(targets), target))
         if not targets:
@@ -319,7 +319,7 @@ def drop_answers(cx: StepContext, st: State, obj: str, near: str, level: str, tr
 
 def rest_poses(g: Grasp, X_WO: RigidTransform, place_pose: Pose | None, consumed: bool) -> dict:
     """Where the released objects settle: upright at the oracle's spot (or under the gripper);
-    a stuck sheet settles by `_stuck_rest` instead."""
+    a stuck sheet settles by `Placing.stuck_rest` instead."""
     if consumed:
         return {n: Pose(PARK.x, PARK.y, PARK.z - 2.0 * k, 0.0) for k, n in enumerate(g.names)}
     p = pose_of(X_WO)

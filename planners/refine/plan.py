@@ -1,11 +1,13 @@
 """Motion refinement of a symbolic plan: every step becomes OMPL motions checked against Drake.
 
 Each step is refined by the skill of its schema (planners.refine.skills: one module per
-action family, one registry from schema name to skill). The skills run over the motions the
-Refiner shares: base (arm, drive, straight, hold), move (drives to the next manipulation),
-manip (pick, place, press, operate, push), pull, tools (boards, fasteners, fuel, the ramp,
-things set aside), level (doors, climbing, lifts, ramps), printer; common holds the
-constants, worlds the collision worlds.
+action family, one registry from schema name to skill). The skills run over the helpers the
+Refiner composes, each with one job and given the StepContext (context.py: worlds, seeds,
+deadline, memos) and the helpers it uses: motions (arm, drive, straight, hold), tip (held
+things), placing, pull, manip (pick, place, press, operate, push), move (drives to the next
+manipulation), tools (boards, fasteners, fuel), ramp (the ramp, things set aside), level
+(doors, climbing, lifts, ramps), printer; common holds the constants, worlds the collision
+worlds.
 
 - move: base SE(2) path (arm tucked when the hand is empty, else the carry posture
   it has) to the base pose of the next manipulation at that place (look-ahead to

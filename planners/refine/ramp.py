@@ -137,6 +137,17 @@ class Ramps:
         segs += s
         # the base pose that puts the ramp at a spot: the ramp-to-base offset stays as it is
         X_RB = np.linalg.inv(_se2(rp.x, rp.y, rp.yaw)) @ _se2(*geo.base)
+        return self._set_down_at(step, sym, st, geo, grasp, X_RB, spots, blocked, toward, drives, segs)
+
+    def _set_down_at(self, step: Step, sym: State, st: State, geo: GeoState, grasp, X_RB: np.ndarray,
+                     spots: Sequence[Pose], blocked: Blocked, toward: str, drives: int | None,
+                     segs: list) -> tuple[list, GeoState]:
+        """The lifted ramp carried (the base keeping its offset X_RB to the ramp) to the first spot
+        whose drive, set-down and retreat refine, and set down there (driving to at most `drives`
+        spots, none near one whose drive failed); `segs`: the motions so far."""
+        from drake_scenes import grasps as gr
+        from planners.refine.common import APPROACH, LIFT
+        ramp = step.args[0]
         why = "no spot"
         failed: list[Pose] = []
         for spot in spots:

@@ -30,7 +30,7 @@ def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
                for b in exclude)
 
 
-RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
+RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see Held.ring_solutions)
 
 
 def ring_near_first(geo: GeoState, bases, centre) -> list:
@@ -116,7 +116,7 @@ class Held:
                                    repair=mode == "pull", repairs=1)
                     # the robot drives to the base with the arm as it is or, where that arm hits
                     # what the target stands on, with the tool raised above its tip pose
-                    # (_carry_arm; a pull drives in with the arm as it is); then works there (a
+                    # (carry_arm; a pull drives in with the arm as it is); then works there (a
                     # tip on a wall switch is inside the planner's inflated wall, a pulling stick
                     # lies on its inflated support: IK's real geometry answers for the posture,
                     # its arm motion is planned on the real one)

@@ -32,8 +32,7 @@ from planners.refine.placing import rest_poses
 from planners.refine.tip import Held
 from planners.refine.skills import skill_of
 from tamp.plan import Step
-from tamp.footprint import Footprint
-from tamp.state import ON, Pose, State
+from tamp.state import Pose, State
 
 __all__ = ["Tools"]
 

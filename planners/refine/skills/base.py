@@ -3,10 +3,11 @@
 A skill names the schemas it refines with the part each parameter plays (`Roles`: the target
 the hand or base goes to, what it rests on or is put on, the held tool), the geometric facts
 those schemas rest on (read off the schemas' static conditions), the function that refines a
-step (`run`, over the Refiner's shared motions), the oracle's IK answer a manipulation starts
-from (`ask`) and the fact that answer's failure blocks (`blocks`). The manipulation motions
-read what differs between skills from the skill's fields (`tip`, `relation`, `wall`, ...),
-never from the schema's name. planners.refine.skills.REGISTRY maps every schema name to one skill.
+step (`run(refiner, step, args)`, calling the helper of its job: `refiner.manip`,
+`refiner.levels`, ...), the oracle's IK answer a manipulation starts from (`ask(cx, state, args,
+level)` over the StepContext) and the fact that answer's failure blocks (`blocks`). The
+manipulation motions read what differs between skills from the skill's fields (`tip`,
+`relation`, `wall`, ...), never from the schema's name. planners.refine.skills.REGISTRY maps every schema name to one skill.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from tamp.actions.library import BY_NAME
 from tamp.plan import Step
 from tamp.state import State
 
-if TYPE_CHECKING:      # the refiner imports the registry; skills only call its motions
+if TYPE_CHECKING:      # the refiner imports the registry; skills only call its helpers
     from drake_scenes.reach import ReachAnswer
     from planners.geo_state import GeoState
     from planners.refine import Refiner
