@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 from pydrake.math import RigidTransform
 
 from drake_scenes.reach import DrakeOracle
@@ -100,10 +101,6 @@ class StepContext:
             raise StepFailure("no time left within the refinement time limit", Blocked(Kind.TIMEOUT))
         return min(PER_MOTION_LIMIT, left)
 
-    def expired(self) -> bool:
-        """Whether the deadline has passed."""
-        return time.perf_counter() > self.deadline
-
     # ---- the worlds -----------------------------------------------------------------
     def valid(self, geo: GeoState, grasp: Grasp | None, ignored: Sequence[str] = ()) -> Callable:
         """A validity test of configurations q9 on the planner's inflated world as in `geo`
@@ -130,7 +127,6 @@ class StepContext:
 
     def held_in_tool(self, g: Grasp):
         """The held object's pose in the tool frame (4x4)."""
-        import numpy as np
         X_GT = self.world.robot.tool_frame.GetFixedPoseInBodyFrame()
         return (X_GT.inverse() @ RigidTransform(np.reshape(g.X_GO, (4, 4)))).GetAsMatrix4()
 
