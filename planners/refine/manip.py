@@ -12,12 +12,16 @@ from pydrake.math import RigidTransform
 
 from drake_scenes import robot_model as rm
 from drake_scenes.reach import ReachAnswer
-from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, RETRY_KINDS, StepFailure
-from planners.geo_state import GeoState, Grasp, to_matrix
+from planners.geo_state import GeoState, Grasp
 from planners.refine.common import APPROACH, LIFT, LIFT_CONTACT, OPERATE_SECONDS, posed
-from planners.refine.placing import MAX_DROP_SPOTS
-from planners.refine.skills import skill_of
+from planners.refine.placing import MAX_DROP_SPOTS, drop_answers, rest_poses
+from planners.refine.skills import blocked_by, skill_of
+from planners.refine.context import StepContext
+from planners.refine.motions import Motions, hold
+from planners.refine.placing import Placing
+from planners.refine.pull import Pull
+from planners.refine.tip import Held
 from tamp.plan import Step
 from tamp.state import ON, State
 
@@ -25,17 +29,15 @@ from tamp.state import ON, State
 MAX_BASE_RETRIES = 2  # other bases a pick / place tries when its approach or retreat fails
 
 
-def _excluded(base: Sequence[float], exclude: Sequence) -> bool:
-    """Whether `base` is (within 5 cm) one of the bases already tried."""
-    return any(math.hypot(base[0] - b[0], base[1] - b[1]) < 0.05 and abs(math.remainder(base[2] - b[2], 2 * math.pi)) < 0.1
-               for b in exclude)
 
 
-RING_SEEDS: int | None = 2   # arm seeds per ring base in the refiner's own IK (None: all; see _ring_solutions)
+class Manip:
+    """Pick / place / press / operate / push steps: the IK solution a manipulation starts from,
+    and its motions from there (drive, pre-pose, approach, grasp or release, retreat).
+    Depends on the StepContext, the Motions, Held, Placing and Pull."""
 
-
-class ManipMixin:
-    """Pick / place / press / operate / push steps (mixed into the Refiner)."""
+    def __init__(self, cx: StepContext, motions: Motions, held: Held, placing: Placing, pulls: Pull):
+        self.cx, self.motions, self.held, self.placing, self.pulls = cx, motions, held, placing, pulls
 
     # ---- oracle ---------------------------------------------------------------------
     def solution(self, step: Step, sym: State, geo: GeoState) -> ReachAnswer:
@@ -43,87 +45,20 @@ class ManipMixin:
         step's skill says which question it asks and what its failure blocks)."""
         t0 = time.perf_counter()
         try:
-            return skill_of(step).answer(self, posed(sym, geo), step, sym.robot_on())
+            return skill_of(step).answer(self.cx, posed(sym, geo), step, sym.robot_on())
         finally:
-            self._account("oracle_s", t0)
+            self.cx.account("oracle_s", t0)
 
-    @staticmethod
-    def _blocked(step: Step, sym: State) -> Blocked:
-        """The fact a manipulation's IK failure blocks (as `solution` names it)."""
-        return skill_of(step).blocked(step, sym.robot_on())
 
-    def _ring_solutions(self, geo: GeoState, ik, targets, lvl, ignore, centre, count: int, radii, exclude, rng,
-                        approach: float = 0.0, approach_ignore: Sequence = ()):
-        """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
-        robot's side first), skipping the bases in `exclude`, until the refinement's deadline;
-        `approach`: only grasps the tool can back off from by that much (ArmIK.approachable)."""
-        bases = [b for b in self._ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
-                                                                    allowed=self.oracle.base_region(lvl),
-                                                                    radii=radii), centre)
-                 if not _excluded(b, exclude)]
-        # without IK's collision repair (a second solve under a minimum-distance constraint:
-        # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
-        # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). So are they
-        # for the third and fourth arm seeds: in home/1 cubes they solved 2 of 47 (base, target)
-        # pairs for half of the ~440 solves (RING_SEEDS)
-        for base in bases:
-            if time.perf_counter() > self.deadline:
-                return
-            sol = ik.reach(targets, lvl.z, seed=self.seed, ignore=ignore, bases=[base], repair=False,
-                           seeds=RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
-            if sol is not None:
-                yield sol
 
-    def _held_solutions(self, geo: GeoState, st: State, ik, targets, lvl, ignore, centre, count: int, radii,
-                        exclude, rng, away=None):
-        """Ring IK solutions for setting the held object down that the robot can use: the object
-        clear of the robot's links (IK ignores it: a wide box by the chassis) and of everything at
-        its spot on the real geometry (a chair against the wall), with a posture to drive in."""
-        g = geo.grasp
-        for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, count, radii, exclude, rng):
-            q = np.r_[sol.base, sol.arm_q]
-            if self._held_hits_robot(geo, g, q, lvl.z):
-                continue
-            self.val.sync(geo, g)
-            if not self.val.free(q, lvl.z):
-                continue
-            if self._carry_arm(geo, sol, st, away=away) is None:
-                continue
-            yield sol
 
-    @staticmethod
-    def _ring_near_first(geo: GeoState, bases, centre) -> list:
-        """Ring bases ring by ring (the inner rings reach best), the robot's side first on each: a
-        short drive, and seldom one into a pocket between furniture the robot cannot drive into."""
-        def key(b):
-            ring = round(math.hypot(b[0] - centre[0], b[1] - centre[1]) / 0.1)
-            return ring, math.hypot(b[0] - geo.base[0], b[1] - geo.base[1])
-        return sorted(bases, key=key)
 
-    def _fits(self, geo: GeoState, sol, touch: Sequence[str]) -> bool:
-        """Whether the planner's inflated world admits driving to `sol`'s base (the reach itself ends
-        in a straight approach checked on the real geometry: fingers near a table top are fine);
-        `touch`: names the drive may ignore (callers pass none: drive() ignores nothing)."""
-        if geo.grasp is not None and not touch:
-            key = (tuple(sol.base), tuple(sol.arm_q), tuple(np.round(geo.arm, 6)), geo.env_key())
-            if key in self._carry:
-                return self._carry[key] is not None
-        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
-        return bool(self._valid(geo, geo.grasp, touch)(np.r_[sol.base, arm]))
-
-    def _pick_clips_arm(self, geo: GeoState, obj: str, sym: State, sol) -> bool:
-        """Whether the object, taken as `sol` grasps it, overlaps the arm beyond the fingers
-        (IK lets the robot touch the object it grasps: a forearm through a carton on a shelf)."""
-        if obj not in geo.poses:
-            return False
-        q = np.r_[sol.base, sol.arm_q]
-        return self._held_hits_robot(geo, self._grasp(geo, obj, sym, q), q, sol.level_z)
 
     def _refit(self, step: Step, sym: State, geo: GeoState, exclude: Sequence = ()):
         """Whole-body IK for a pick / press on more bases, keeping one the inflated world admits."""
         from drake_scenes import grasps as gr
         t0 = time.perf_counter()
-        cat, obj = self.scene.catalogue, step.args[0]
+        cat, obj = self.cx.scene.catalogue, step.args[0]
         sk = skill_of(step)
         picks = sk.family == "pick"
         st = posed(sym, geo)
@@ -135,8 +70,8 @@ class ManipMixin:
             sets = [gr.press_targets(cat[obj], pose, gr.room_centre(cat))]
         else:
             return None
-        world, ik = self.oracle.ik_world(st)
-        lvl = self.oracle.level(st, sym.robot_on())
+        world, ik = self.cx.oracle.ik_world(st)
+        lvl = self.cx.oracle.level(st, sym.robot_on())
         ignore = [gid for n in (obj,) + tuple(st.carried_with(obj)) + lvl.ignore if n in world.geometry_ids
                   for gid in world.geometry_ids[n]]
         found = None
@@ -144,25 +79,18 @@ class ManipMixin:
         approach = APPROACH if picks else 0.0
         keep = [gid for n in lvl.ignore if n in world.geometry_ids for gid in world.geometry_ids[n]]
         for targets in sets:
-            rng = np.random.default_rng(self.seed + 1)
+            rng = np.random.default_rng(self.cx.seed + 1)
             centre = np.mean([t.centre for t in targets], axis=0)
-            for sol in self._ring_solutions(geo, ik, targets, lvl, ignore, centre, 20,
+            for sol in self.held.ring_solutions(geo, ik, targets, lvl, ignore, centre, 20,
                                             (0.45, 0.55, 0.65, 0.75, 0.85), exclude, rng, approach, keep):
-                if self._fits(geo, sol, ()) and not (
-                        picks and self._pick_clips_arm(geo, obj, sym, sol)):
+                if self.held.fits(geo, sol, ()) and not (
+                        picks and self.held.pick_clips_arm(geo, obj, sym, sol)):
                     found = sol
                     break
             if found is not None:
                 break
-        self._account("ik_s", t0)
+        self.cx.account("ik_s", t0)
         return found
-
-
-
-
-
-
-
 
     # ---- the families -----------------------------------------------------------------
     def manip_solution(self, step: Step, sym: State, geo: GeoState,
@@ -171,99 +99,120 @@ class ManipMixin:
         (placed as actually held, refitted where the inflated world rejects the oracle's base);
         memoised so that the move before it drives to the very same base."""
         key = None
-        exclude = tuple(exclude) + tuple(self._unreachable.get(geo.env_key(), ()))
+        exclude = tuple(exclude) + tuple(self.cx.memos.unreachable.get(geo.env_key(), ()))
         if answer is None:
             arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
             key = (step.action, step.args, geo.env_key(), arm, sym.robot_on(), tuple(exclude))
-            hit = self._solutions.get(key)
+            hit = self.cx.memos.solutions.get(key)
             if hit is not None:
                 return hit
         sk = skill_of(step)
         fam, a = sk.family, sk.args(step)
         tip = sk.works_with_tip(geo.grasp is not None)
-        if tip:
-            # a held tool works with its far end (the mop's head on the spill, a stick picked up
-            # crosswise on the switch), as it is really held
-            if sk.pulls:
-                sol = self._tip_ik(sym, geo, a.target, "pull", self.pull_lands(step, sym, geo))
-            else:
-                sol = self._tip_ik(sym, geo, a.target, "press" if fam == "press" else "over")
-            if sol is None:
-                tool = geo.grasp.name
-                raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a.target} from level {sym.robot_on()}",
-                                  self._blocked(step, sym))
-            ans = ReachAnswer(True, sol)
-        elif answer is not None:
-            ans = answer
-        else:
-            try:
-                ans = self.solution(step, sym, geo)
-            except StepFailure:
-                # the oracle reaches no spot with its own grasp (the spots it tries are taken):
-                # free spots on / in the support, as the object is really held
-                ans = self._held_place_answer(step, sym, geo, exclude)
-                if ans is None:
-                    raise
+        ans = self._first_answer(step, sym, geo, answer, exclude)
         sol = ans.solution
         if sk.wall and geo.grasp is not None:
-            # the oracle presses the fingertips to the wall: lay the object itself flat on it
-            X = self._tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
-            sol = None
-            for point in self._wall_points(a.support, X.translation()):
-                sol = self._wall_place_ik(sym, geo, a.support, point, exclude)
-                if sol is not None or time.perf_counter() > self.deadline:
-                    break
-            if sol is None:
-                raise StepFailure(f"IK cannot lay {a.target} flat on {a.support} as it is held",
-                                  Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON, support=a.support,
-                                          level=sym.robot_on()))
+            sol = self._flat_on_wall(sym, geo, a, sol, exclude)
         elif fam == "place" and ans.place_pose is not None and geo.grasp is not None:
-            # the oracle's IK may grasp differently: put the object down as it is actually held
-            st = posed(sym, geo)
-            drop = self._bin_drop(a.target, a.support, ans.place_pose) if sk.bin_drop else 0.0
-            sol = None
-            on_support = sk.relation is not None
-            if not on_support or not self._spot_taken(st, geo, a.target, ans.place_pose, a.support):
-                sol = self._place_ik(sym, geo, ans.place_pose, exclude, drop)
-            if sol is None and on_support and not self.scene.catalogue[a.support].has("wall"):
-                # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
-                # the object is really held: other free spots on / in the support, nearest first
-                for k, spot in enumerate(self._free_place_spots(st, geo, a.target, sk.relation, a.support,
-                                                                ans.place_pose)):
-                    if k >= MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
-                        break
-                    sol = self._place_ik(sym, geo, spot, exclude, drop)
-                    if sol is not None:
-                        ans = ReachAnswer(True, ans.solution, spot)
-                        break
-            if sol is None and sk.floor_spot:
-                # the floor has other spots: try a few more as the object is really held
-                st = posed(sym, geo)
-                for k, alt in enumerate(self._drop_answers(st, a.target, a.support, sym.robot_on())):
-                    if k == 0:
-                        continue   # the spot just tried
-                    if k > MAX_DROP_SPOTS or time.perf_counter() > self.deadline:
-                        break
-                    sol = self._place_ik(sym, geo, alt.place_pose, exclude, drop)
-                    if sol is not None:
-                        ans = alt
-                        break
-            if sol is None:
-                raise StepFailure(f"IK cannot set {a.target} down at its spot as it is held",
-                                  Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=sk.relation or ON,
-                                          support=a.support, level=sym.robot_on()))
-        clips = fam == "pick" and not tip and self._pick_clips_arm(geo, a.target, sym, sol)
-        if fam in ("pick", "press") and not tip and (exclude or clips or not self._fits(geo, sol, ())):
+            ans, sol = self._place_as_held(step, sym, geo, ans, exclude)
+        clips = fam == "pick" and not tip and self.held.pick_clips_arm(geo, a.target, sym, sol)
+        if fam in ("pick", "press") and not tip and (exclude or clips or not self.held.fits(geo, sol, ())):
             # the oracle's base is fine on the real geometry but not on the planner's inflated
             # copy, or its approach / retreat failed (exclude): another base
             sol = self._refit(step, sym, geo, exclude) or (None if exclude or clips else sol)
             if sol is None:
                 raise StepFailure(f"IK found no other grasp base for {a.target} from level {sym.robot_on()}",
-                                  self._blocked(step, sym))
+                                  blocked_by(step, sym))
         out = (ans, sol)
         if key is not None:
-            self._solutions[key] = out
+            self.cx.memos.solutions[key] = out
         return out
+
+    def _first_answer(self, step: Step, sym: State, geo: GeoState, answer: ReachAnswer | None,
+                      exclude: Sequence) -> ReachAnswer:
+        """The answer a manipulation starts from: a held tool's tip IK, the `answer` given, else
+        the oracle's (else, for a place, a free spot as the object is really held)."""
+        sk = skill_of(step)
+        a = sk.args(step)
+        if sk.works_with_tip(geo.grasp is not None):
+            # a held tool works with its far end (the mop's head on the spill, a stick picked up
+            # crosswise on the switch), as it is really held
+            if sk.pulls:
+                sol = self.held.tip_ik(sym, geo, a.target, "pull", self.pulls.pull_lands(step, sym, geo))
+            else:
+                sol = self.held.tip_ik(sym, geo, a.target, "press" if sk.family == "press" else "over")
+            if sol is None:
+                tool = geo.grasp.name
+                raise StepFailure(f"IK cannot bring the tip of the held {tool} to {a.target} from level {sym.robot_on()}",
+                                  blocked_by(step, sym))
+            return ReachAnswer(True, sol)
+        if answer is not None:
+            return answer
+        try:
+            return self.solution(step, sym, geo)
+        except StepFailure:
+            # the oracle reaches no spot with its own grasp (the spots it tries are taken):
+            # free spots on / in the support, as the object is really held
+            ans = self.placing.held_place_answer(step, sym, geo, exclude)
+            if ans is None:
+                raise
+            return ans
+
+    def _flat_on_wall(self, sym: State, geo: GeoState, a, sol, exclude: Sequence):
+        """The oracle presses the fingertips to the wall: the IK solution laying the held object
+        itself flat on it, at the oracle's press point or others along the wall."""
+        X = self.cx.tool_pose(np.r_[sol.base, sol.arm_q], sol.level_z)
+        sol = None
+        for point in self.placing.wall_points(a.support, X.translation()):
+            sol = self.placing.wall_place_ik(sym, geo, a.support, point, exclude)
+            if sol is not None or time.perf_counter() > self.cx.deadline:
+                break
+        if sol is None:
+            raise StepFailure(f"IK cannot lay {a.target} flat on {a.support} as it is held",
+                              Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=ON, support=a.support,
+                                      level=sym.robot_on()))
+        return sol
+
+    def _place_as_held(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, exclude: Sequence):
+        """(answer, IK solution) putting the object down as it is actually held (the oracle's IK
+        may grasp differently): at the oracle's spot, else other free spots on / in the support,
+        else (a drop) other floor spots."""
+        sk = skill_of(step)
+        a = sk.args(step)
+        st = posed(sym, geo)
+        drop = self.placing.bin_drop(a.target, a.support, ans.place_pose) if sk.bin_drop else 0.0
+        sol = None
+        on_support = sk.relation is not None
+        if not on_support or not self.placing.spot_taken(st, geo, a.target, ans.place_pose, a.support):
+            sol = self.placing.place_ik(sym, geo, ans.place_pose, exclude, drop)
+        if sol is None and on_support and not self.cx.scene.catalogue[a.support].has("wall"):
+            # the oracle's spot is taken (by the fruit placed before) or cannot be reached as
+            # the object is really held: other free spots on / in the support, nearest first
+            for k, spot in enumerate(self.placing.free_place_spots(st, geo, a.target, sk.relation, a.support,
+                                                                   ans.place_pose)):
+                if k >= MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
+                    break
+                sol = self.placing.place_ik(sym, geo, spot, exclude, drop)
+                if sol is not None:
+                    ans = ReachAnswer(True, ans.solution, spot)
+                    break
+        if sol is None and sk.floor_spot:
+            # the floor has other spots: try a few more as the object is really held
+            st = posed(sym, geo)
+            for k, alt in enumerate(drop_answers(self.cx, st, a.target, a.support, sym.robot_on())):
+                if k == 0:
+                    continue   # the spot just tried
+                if k > MAX_DROP_SPOTS or time.perf_counter() > self.cx.deadline:
+                    break
+                sol = self.placing.place_ik(sym, geo, alt.place_pose, exclude, drop)
+                if sol is not None:
+                    ans = alt
+                    break
+        if sol is None:
+            raise StepFailure(f"IK cannot set {a.target} down at its spot as it is held",
+                              Blocked(Kind.CANNOT_PLACE, obj=a.target, relation=sk.relation or ON,
+                                      support=a.support, level=sym.robot_on()))
+        return ans, sol
 
     def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
                    answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
@@ -277,59 +226,27 @@ class ManipMixin:
             except StepFailure as f:
                 retry = f.kind in RETRY_KINDS
                 if (not retry or attempt == MAX_BASE_RETRIES or skill_of(step).family not in ("pick", "place")
-                        or answer is not None or time.perf_counter() > self.deadline):
+                        or answer is not None or time.perf_counter() > self.cx.deadline):
                     raise
                 exclude.append(tuple(sol.base))
         raise AssertionError("unreachable")
 
     def _manipulate_at(self, step: Step, sym: State, geo: GeoState, ans: ReachAnswer, sol) -> tuple[list, GeoState]:
+        """The motions of a manipulation from IK solution `sol`: drive there, the pre-pose and the
+        approach, then grasp and lift, release and retreat, drag (a pull) or back off."""
         sk = skill_of(step)
         fam, a = sk.family, sk.args(step)
         tip = sk.works_with_tip(geo.grasp is not None)
         if abs(sol.level_z - geo.level_z) > 1e-6:
             raise StepFailure(f"the IK solution stands at z={sol.level_z:.2f}, the robot at z={geo.level_z:.2f}",
                         Blocked(Kind.LEVEL_MISMATCH, level=sym.robot_on()))
-        q_sol = np.r_[sol.base, sol.arm_q]
-        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-        fits = tip or self._fits(geo, sol, ())
-        segs = []
-        if geo.grasp is not None:
-            # a held tool's tip pose may need the tool raised to drive in (as _solve_tip found it)
-            st_tip = posed(sym, geo) if tip else None
-            arm = self._carry_arm(geo, sol, st_tip)
-            if arm is not None:
-                segs, geo = self.to_carry(geo, arm, q_sol[:3])
-        if fits:
-            s, geo = self.drive(geo, q_sol[:3], a.target)
-        else:
-            # the planner's inflated world rejects the base the real geometry admits: dock on the real one
-            docked = self.dock_real(geo, q_sol[:3], a.target)
-            if docked is None:
-                raise StepFailure(f"the base pose IK found for {step.action}({', '.join(step.args)}) collides as the robot drives "
-                                  "there (arm in its travel posture)", self._blocked(step, sym))
-            s, geo = docked
-            q_sol[:3] = geo.base
-        segs += s
-        # a drive may end a turn away from the target's yaw (an unwrapped path); the approach and
-        # the back-off poses keep the base still, not spinning it a full turn with the arm out
-        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        segs, geo, q_sol = self._drive_to_solution(step, sym, geo, sol, tip)
         obj = a.target
         touch: tuple[str, ...] = (obj,)
         held = geo.grasp
         if held is not None and fam in ("press", "operate"):
             touch = touch + held.names
-        X = self._tool_pose(q_sol, geo.level_z)
-        back = -APPROACH * X.rotation().matrix()[:, 2]
-        if tip and fam == "press":
-            # off the switch along the held tool's axis
-            from drake_scenes import grasps as gr
-            _, axis = gr.held_tip(self.scene.catalogue[held.name].size, self._held_in_tool(held))
-            back = -APPROACH * (X.rotation().matrix() @ axis)
-        up = np.array([0.0, 0.0, LIFT])
-        if sk.wall:
-            # onto the wall and off it again along its normal
-            back = APPROACH * self.wall_normal(a.support)
-            up = LIFT * self.wall_normal(a.support)
+        back, up = self._back_and_up(step, geo, q_sol, tip)
         st_ik = posed(sym, geo)
         held_names = held.names if held else ()
         # a shorter back-off when the full one finds no IK
@@ -337,7 +254,7 @@ class ManipMixin:
         if tip and sk.pulls:
             # at the top of its reach (a high top) the arm cannot lower the stick's tip onto the
             # object: it slides the tip onto it along the stick
-            offs = offs[:1] + [self.pull_back(geo, q_sol, obj)]
+            offs = offs[:1] + [self.pulls.pull_back(geo, q_sol, obj)]
         pre, real_pre = self._back_off(geo, st_ik, q_sol, offs, touch + held_names)
         if pre is None and real_pre is None and fam == "pick":
             # a pick's fingers start outside the object, as the oracle's approach check has them:
@@ -348,13 +265,76 @@ class ManipMixin:
             # else no separate approach: the arm motion itself ends at the solution; arm_to plans
             # a motion to a pose only the real geometry admits on the real geometry
             pre = real_pre if real_pre is not None else q_sol
-        s, geo = self.arm_to(geo, pre[3:])
+        s, geo = self.motions.arm_to(geo, pre[3:])
         segs += s
         if np.max(np.abs(pre - q_sol)) > 1e-9:
-            s, geo = self.straight(geo, q_sol, "approach", geo.grasp, touch)
+            s, geo = self.motions.straight(geo, q_sol, "approach", geo.grasp, touch)
             segs += s
+        s, geo = self._at_target(step, sym, st_ik, geo, ans, q_sol, pre, back, up, touch, tip)
+        segs += s
+        s, geo = self.motions.travel_arm(geo, st_ik)
+        self.clear_at_end(step, geo)
+        return segs + s, geo
+
+    def _drive_to_solution(self, step: Step, sym: State, geo: GeoState, sol, tip: bool):
+        """(segments, state, q_sol): the carry posture changed if need be, and the drive to the
+        solution's base (docked on the real geometry where the inflated world rejects it)."""
+        a = skill_of(step).args(step)
+        q_sol = np.r_[sol.base, sol.arm_q]
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        fits = tip or self.held.fits(geo, sol, ())
+        segs = []
+        if geo.grasp is not None:
+            # a held tool's tip pose may need the tool raised to drive in (as Held.tip_ik found it)
+            st_tip = posed(sym, geo) if tip else None
+            arm = self.held.carry_arm(geo, sol, st_tip)
+            if arm is not None:
+                segs, geo = self.held.to_carry(geo, arm, q_sol[:3])
+        if fits:
+            s, geo = self.motions.drive(geo, q_sol[:3], a.target)
+        else:
+            # the planner's inflated world rejects the base the real geometry admits: dock on the real one
+            docked = self.motions.dock_real(geo, q_sol[:3], a.target)
+            if docked is None:
+                raise StepFailure(f"the base pose IK found for {step.action}({', '.join(step.args)}) collides as the robot drives "
+                                  "there (arm in its travel posture)", blocked_by(step, sym))
+            s, geo = docked
+            q_sol[:3] = geo.base
+        segs += s
+        # a drive may end a turn away from the target's yaw (an unwrapped path); the approach and
+        # the back-off poses keep the base still, not spinning it a full turn with the arm out
+        q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
+        return segs, geo, q_sol
+
+    def _back_and_up(self, step: Step, geo: GeoState, q_sol: np.ndarray, tip: bool):
+        """(back, up): the tool's move off the target (along its axis; a held tool's along the
+        tool; off a wall along its normal) and the lift (up; off a wall along its normal)."""
+        sk = skill_of(step)
+        held = geo.grasp
+        X = self.cx.tool_pose(q_sol, geo.level_z)
+        back = -APPROACH * X.rotation().matrix()[:, 2]
+        if tip and sk.family == "press":
+            # off the switch along the held tool's axis
+            from drake_scenes import grasps as gr
+            _, axis = gr.held_tip(self.cx.scene.catalogue[held.name].size, self.cx.held_in_tool(held))
+            back = -APPROACH * (X.rotation().matrix() @ axis)
+        up = np.array([0.0, 0.0, LIFT])
+        if sk.wall:
+            # onto the wall and off it again along its normal
+            n = self.placing.wall_normal(sk.args(step).support)
+            back, up = APPROACH * n, LIFT * n
+        return back, up
+
+    def _at_target(self, step: Step, sym: State, st_ik: State, geo: GeoState, ans: ReachAnswer,
+                   q_sol: np.ndarray, pre: np.ndarray, back, up, touch, tip: bool) -> tuple[list, GeoState]:
+        """At the solution: grasp and lift (a pick), release and retreat (a place), drag (a
+        pull), or back off to the pre-pose (a press, an operate: held there a while)."""
+        sk = skill_of(step)
+        fam, a = sk.family, sk.args(step)
+        obj = a.target
+        segs: list = []
         if fam == "pick":
-            grasp = self._grasp(geo, obj, sym)
+            grasp = self.held.grasp(geo, obj, sym)
             geo = geo.picked(grasp)
             s, geo = self._lift_off(geo, st_ik, q_sol, up, back, grasp, touch, obj)
             segs += s
@@ -362,29 +342,27 @@ class ManipMixin:
             g = geo.grasp
             if g is None:
                 raise StepFailure(f"{step} needs {obj} in the hand", Blocked(Kind.NOT_HOLDING, obj=obj))
-            X_WO = self._gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
+            X_WO = self.cx.gripper_pose(geo.q, geo.level_z) @ RigidTransform(np.reshape(g.X_GO, (4, 4)))
             if sk.wall:
                 # glued flat on the wall where the hand lets go: its geometry rests tilted there
-                geo = geo.released(*self._stuck_rest(g, X_WO, a.support))
+                geo = geo.released(*self.placing.stuck_rest(g, X_WO, a.support))
             else:
-                geo = geo.released(self._rest_poses(g, X_WO, ans.place_pose, consumed=False))
+                geo = geo.released(rest_poses(g, X_WO, ans.place_pose, consumed=False))
             back_q = self._retreat_pose(sym, st_ik, geo, q_sol, (back, up), g.names)
             if back_q is None:
                 raise StepFailure(f"IK found no retreat pose after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
-            s, geo = self.straight(geo, back_q, "retreat", None, g.names)
+            s, geo = self.motions.straight(geo, back_q, "retreat", None, g.names)
             segs += s
         elif sk.pulls and tip:
             # the stick's tip drags the object off its support: it now rests on the floor below
-            s, geo = self.pull(step, sym, st_ik, geo, q_sol, touch)
+            s, geo = self.pulls.pull(step, sym, st_ik, geo, q_sol, touch)
             segs += s
         else:
-            s, geo = self.straight(geo, pre, "retreat", geo.grasp, touch)
+            s, geo = self.motions.straight(geo, pre, "retreat", geo.grasp, touch)
             segs += s
             if fam == "operate":
-                segs.append(self._hold(geo, OPERATE_SECONDS))
-        s, geo = self.travel_arm(geo, st_ik)
-        self._clear_at_end(step, geo)
-        return segs + s, geo
+                segs.append(hold(geo, OPERATE_SECONDS))
+        return segs, geo
 
     def _retreat_pose(self, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray, offsets,
                       names: Sequence[str]) -> np.ndarray | None:
@@ -392,17 +370,17 @@ class ManipMixin:
         again counting it where it rests when that pose touches something on the real geometry."""
         first = None
         st_rest = posed(sym, geo)
-        self.val.sync(geo, None)      # (offset IK leaves the real-geometry checker as it is)
+        self.cx.val.sync(geo, None)      # (offset IK leaves the real-geometry checker as it is)
         for off in offsets:
-            q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
+            q = self.motions.offset_config(st_ik, q_sol, geo.level_z, off, names)
             if q is None:
                 continue
             if first is None:
                 first = q
-            if self.val.free(q, geo.level_z):
+            if self.cx.val.free(q, geo.level_z):
                 return q
-            q = self.offset_config(st_rest, q_sol, geo.level_z, off, ())
-            if q is not None and self.val.free(q, geo.level_z):
+            q = self.motions.offset_config(st_rest, q_sol, geo.level_z, off, ())
+            if q is not None and self.cx.val.free(q, geo.level_z):
                 return q
         return first
 
@@ -411,24 +389,24 @@ class ManipMixin:
         admits, and the first only the real geometry admits (a held box just above the floor)."""
         real = None
         for off in offsets:
-            cand = self.offset_config(st_ik, q_sol, geo.level_z, off, ignore)
+            cand = self.motions.offset_config(st_ik, q_sol, geo.level_z, off, ignore)
             if cand is None:
                 continue
-            if self._valid(geo, geo.grasp)(cand):
+            if self.cx.valid(geo, geo.grasp)(cand):
                 return cand, real
             if real is None:
-                self.val.sync(geo, geo.grasp)
-                if self.val.free(cand, geo.level_z):
+                self.cx.val.sync(geo, geo.grasp)
+                if self.cx.val.free(cand, geo.level_z):
                     real = cand
         return None, real
 
-    def _clear_at_end(self, step: Step, geo: GeoState) -> None:
+    def clear_at_end(self, step: Step, geo: GeoState) -> None:
         """The robot must end a manipulation touching nothing on the real geometry (what the
         validator checks after every step): a retreat that ends inside what was just put down
         fails here, and `manipulate` tries another base, instead of the whole plan failing
         validation after it was refined."""
-        self.val.sync(geo, geo.grasp)
-        if not self.val.free(geo.q, geo.level_z):
+        self.cx.val.sync(geo, geo.grasp)
+        if not self.cx.val.free(geo.q, geo.level_z):
             raise StepFailure(f"the robot still touches something at the end of {step} (real geometry)",
                               Blocked(Kind.NO_RETREAT, obj=step.args[0]))
 
@@ -440,7 +418,7 @@ class ManipMixin:
         failure = StepFailure(f"IK found no lift pose for {obj}", Blocked(Kind.NO_RETREAT, obj=obj))
         # out of a shelf compartment: horizontally towards the arm's mount (checked on the real
         # geometry; the planner's inflated copy seldom admits a carton between two boards)
-        p = self._tool_pose(q_sol, geo.level_z).translation()
+        p = self.cx.tool_pose(q_sol, geo.level_z).translation()
         mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2]), p[2]])
         out = mount - p
         out = out / max(float(np.linalg.norm(out)), 1e-6)
@@ -450,12 +428,12 @@ class ManipMixin:
         for moves in candidates:
             start, out, ok = geo, [], True
             for k, off in enumerate(moves):
-                q = self.offset_config(st_ik, q_sol, geo.level_z, off, names)
+                q = self.motions.offset_config(st_ik, q_sol, geo.level_z, off, names)
                 if q is None:
                     ok = False
                     break
                 try:
-                    s, start = self.straight(start, q, "retreat", grasp, grasp.names,
+                    s, start = self.motions.straight(start, q, "retreat", grasp, grasp.names,
                                              contact=LIFT_CONTACT if k == 0 else 0.0)
                 except StepFailure as f:
                     failure, ok = f, False
@@ -463,7 +441,7 @@ class ManipMixin:
                 out += s
             if ok:
                 # the drive that follows plans on the inflated copy: prefer an end it admits
-                if self._valid(start, grasp)(start.q):
+                if self.cx.valid(start, grasp)(start.q):
                     return out, start
                 if fallback is None:
                     fallback = (out, start)
@@ -478,14 +456,4 @@ class ManipMixin:
         segs, geo = self.manipulate(i, Step("pick_up", (o, f), 0.0), sym, sym_after, geo)
         s, geo = self.manipulate(i, Step("drop", (o, y, f), 0.0), sym, sym_after, geo)
         return segs + s, geo
-
-    def _grasp(self, geo: GeoState, obj: str, sym: State, q9=None) -> Grasp:
-        X_WG = self._gripper_pose(geo.q if q9 is None else q9, geo.level_z)
-        X_WO = pose_to_transform(geo.poses[obj])
-        riders = [r for r in sym.carried_with(obj) if r in geo.poses]
-        X_OW = X_WO.inverse()
-        return Grasp(obj, to_matrix((X_WG.inverse() @ X_WO).GetAsMatrix4()),
-                     tuple((r, to_matrix((X_OW @ pose_to_transform(geo.poses[r])).GetAsMatrix4())) for r in riders))
-
-
 

@@ -8,12 +8,16 @@ from typing import Sequence
 import numpy as np
 
 from drake_scenes import robot_model as rm
-from planners.blocked import Blocked, Kind, StepFailure
+from planners.blocked import Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion import PlanStats
 from planners.paths import EdgeChecker
 from planners.refine.common import posed
+from planners.refine.context import StepContext
+from planners.refine.manip import Manip
+from planners.refine.motions import Motions
 from planners.refine.skills import skill_of
+from planners.refine.tip import Held
 from tamp.plan import Step
 from tamp.state import State
 
@@ -22,49 +26,13 @@ from tamp.state import State
 SEAL_BACKOFFS = (0.2, 0.35, 0.5)
 
 
-class MoveMixin:
-    """move_* steps (mixed into the Refiner)."""
+class Moves:
+    """move_* steps: the base drives to the base of the manipulation the move leads to (as Manip
+    will solve it), else to a free pose by the place; a goal that open doors seal off is named.
+    Depends on the StepContext, the Motions, Held and Manip."""
 
-    def _free_base(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None) -> tuple[float, float, float]:
-        """A collision-free base pose facing `place`, on a ring around it (seeded order; those where
-        `prefer(x, y)` holds first)."""
-        cat = self.scene.catalogue
-        p = geo.poses.get(place) or self.scene.poses.get(place)
-        if p is None:
-            raise StepFailure(f"{place} has no pose to drive to", Blocked(Kind.NO_PATH, obj=place))
-        o = cat[place]
-        half = 0.5 * math.hypot(o.size[0], o.size[1]) if o.shape != "switch" else 0.0
-        rng = np.random.default_rng(self.seed)
-        valid = self._valid(geo, geo.grasp, ignored)
-        checks = [valid]
-        for g2 in also:
-            checks.append(self._valid(g2, g2.grasp, ignored))
-            self.fast.sync(geo, geo.grasp, ignored)
-        # the posture the base drives in: drive() tucks an empty hand first
-        arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
-        start = rng.uniform(0, 2 * math.pi)
-        ring = []
-        for r in (0.75, 0.95, 1.2, 1.5):
-            angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
-            # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
-            angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
-            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
-                     for a in angles]
-        if prefer is not None:
-            ring.sort(key=lambda b: not prefer(b[0], b[1]))
-        for x, y, yaw in ring:
-            q = np.r_[x, y, yaw, arm]
-            if not self.bounds.contains_base(q) or (geo.level == "floor" and not self.oracle.on_floor(x, y)):
-                continue
-            ok = True
-            for g2 in (geo,) + tuple(also):
-                self.fast.sync(g2, g2.grasp, ignored)
-                if not self.fast.fc.free(q, g2.level_z):
-                    ok = False
-                    break
-            if ok:
-                return (x, y, yaw)
-        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
+    def __init__(self, cx: StepContext, motions: Motions, held: Held, manip: Manip):
+        self.cx, self.motions, self.held, self.manip = cx, motions, held, manip
 
     def move(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """Drive to the base of the next manipulation here, else to a free pose near the place."""
@@ -76,7 +44,7 @@ class MoveMixin:
             if sealed is not None and sol is not None and self._same_pocket(sealed, target):
                 # the sealed goal drives straight there: the same doors seal it off (each such
                 # failed drive took 9-14 s of RRTConnect, routes and docked lines on home/4)
-                self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+                self.cx.memos.unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
                 continue
             try:
                 return self._move_to(geo, place, target, sol)
@@ -87,7 +55,7 @@ class MoveMixin:
                 if sol is None or f.kind is not Kind.NO_PATH or attempt == 2:
                     raise (sealed or f) from None
                 # a base in a pocket the robot cannot drive into: the next manipulation from another
-                self._unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
+                self.cx.memos.unreachable.setdefault(geo.env_key(), []).append(tuple(sol.base))
         if sealed is not None:
             raise sealed
         raise AssertionError("unreachable")
@@ -101,7 +69,7 @@ class MoveMixin:
 
     def _drive_checker(self, geo: GeoState) -> EdgeChecker:
         """Straight drives of the robot as it is in `geo` on the planner's world (2 cm steps)."""
-        return EdgeChecker(self._valid(geo, geo.grasp), 0.02, self.fast.fc.reach_radius(geo.q, geo.level_z))
+        return EdgeChecker(self.cx.valid(geo, geo.grasp), 0.02, self.cx.fast.fc.reach_radius(geo.q, geo.level_z))
 
     def _move_target(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState):
         """The base a move drives to (that of the manipulation it leads to, if any) and that IK solution."""
@@ -125,18 +93,18 @@ class MoveMixin:
         if target is None:
             also = tuple(geo.with_joint(d, "open", not geo.joints.get((d, "open"), False)) for d in doors
                          if (d, "open") in geo.joints)
-            target = np.array(self._free_base(geo, place, also=also))
+            target = np.array(self.motions.free_base(geo, place, also=also))
         return target, sol
 
     def _move_to(self, geo: GeoState, place: str, target: np.ndarray, sol) -> tuple[list, GeoState]:
         segs = []
         if sol is not None and geo.grasp is not None:
             # a wide held object may have to come in low, in its pre-place posture
-            arm = self._carry_arm(geo, sol)
+            arm = self.held.carry_arm(geo, sol)
             if arm is not None:
-                segs, geo = self.to_carry(geo, arm, target)
+                segs, geo = self.held.to_carry(geo, arm, target)
         try:
-            s, geo = self.drive(geo, target, place)
+            s, geo = self.motions.drive(geo, target, place)
         except StepFailure as f:
             f.drive = (geo, target)     # for _with_sealing_doors (which open doors seal the goal off)
             raise
@@ -184,16 +152,16 @@ class MoveMixin:
         backs = []
         for d in SEAL_BACKOFFS:
             b = goal - d * fwd
-            if self.bounds.contains_base(b) and ec.state(np.r_[b, arm]) and ec.edge(q_goal, np.r_[b, arm]):
+            if self.cx.bounds.contains_base(b) and ec.state(np.r_[b, arm]) and ec.edge(q_goal, np.r_[b, arm]):
                 backs.append(b)
         if not backs:
             return False
-        valid = self._valid(shut, shut.grasp)
+        valid = self.cx.valid(shut, shut.grasp)
         backs = [b for b in backs if valid(np.r_[b, arm])]
         if not backs or not valid(shut.q):
             return False
-        reach = self.fast.fc.reach_radius(shut.q, shut.level_z)
-        return self._short_base_run(shut, backs[0], valid, PlanStats("base"), reach) is not None
+        reach = self.cx.fast.fc.reach_radius(shut.q, shut.level_z)
+        return self.motions.short_base_run(shut, backs[0], valid, PlanStats("base"), reach) is not None
 
     def _lookahead_solution(self, step: Step, sym: State, geo: GeoState, doors: Sequence[str]):
         """The IK solution the next manipulation starts from (as `manipulate` will solve it, after
@@ -204,7 +172,7 @@ class MoveMixin:
             if (d, "open") in after.joints:
                 after = after.with_joint(d, "open", not after.joints[(d, "open")])
         try:
-            _, sol = self.manip_solution(step, sym, after)
+            _, sol = self.manip.manip_solution(step, sym, after)
         except StepFailure:
             return None
         if sol is None or abs(sol.level_z - geo.level_z) > 1e-6:
@@ -212,9 +180,9 @@ class MoveMixin:
         tip = skill_of(step).works_with_tip(geo.grasp is not None)
         # the robot must fit there with the doors as they are now and as they will be (a held
         # tool's tip solution is checked with its own posture by _solve_tip)
-        if not tip and not all(self._fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
+        if not tip and not all(self.held.fits(g, sol, ()) for g in ((geo,) if after is geo else (geo, after))):
             return None
-        if tip and self._carry_arm(geo, sol, posed(sym, geo)) is None:
+        if tip and self.held.carry_arm(geo, sol, posed(sym, geo)) is None:
             return None   # the held tool fits there neither as carried nor raised above its spot
         return sol
 

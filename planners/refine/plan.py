@@ -1,11 +1,13 @@
 """Motion refinement of a symbolic plan: every step becomes OMPL motions checked against Drake.
 
 Each step is refined by the skill of its schema (planners.refine.skills: one module per
-action family, one registry from schema name to skill). The skills run over the motions the
-Refiner shares: base (arm, drive, straight, hold), move (drives to the next manipulation),
-manip (pick, place, press, operate, push), pull, tools (boards, fasteners, fuel, the ramp,
-things set aside), level (doors, climbing, lifts, ramps), printer; common holds the
-constants, worlds the collision worlds.
+action family, one registry from schema name to skill). The skills run over the helpers the
+Refiner composes, each with one job and given the StepContext (context.py: worlds, seeds,
+deadline, memos) and the helpers it uses: motions (arm, drive, straight, hold), tip (held
+things), placing, pull, manip (pick, place, press, operate, push), move (drives to the next
+manipulation), tools (boards, fasteners, fuel), ramp (the ramp, things set aside), level
+(doors, climbing, lifts, ramps), printer; common holds the constants, worlds the collision
+worlds.
 
 - move: base SE(2) path (arm tucked when the hand is empty, else the carry posture
   it has) to the base pose of the next manipulation at that place (look-ahead to
@@ -43,16 +45,18 @@ from drake_scenes.reach import DrakeOracle
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
-from planners.refine.base import RefinerBase
-from planners.refine.common import RefinementCache
-from planners.refine.level import LevelMixin
-from planners.refine.manip import ManipMixin
-from planners.refine.move import MoveMixin
-from planners.refine.placing import PlacingMixin
-from planners.refine.printer import PrintMixin
-from planners.refine.pull import PullMixin
-from planners.refine.tip import HeldMixin
-from planners.refine.tools import ToolMixin
+from planners.refine.common import RefinementCache, RefineStats
+from planners.refine.context import StepContext
+from planners.refine.level import Levels
+from planners.refine.manip import Manip
+from planners.refine.motions import Motions
+from planners.refine.move import Moves
+from planners.refine.placing import Placing
+from planners.refine.printer import Printer
+from planners.refine.pull import Pull
+from planners.refine.tip import Held
+from planners.refine.ramp import Ramps
+from planners.refine.tools import Tools
 from planners.refine.worlds import initial_geo
 from planners.refine.skills import StepInput, family, skill_for, skill_of
 from planners.validate import symbolic_states, validate_plan
@@ -64,10 +68,46 @@ from tamp.state import State
 __all__ = ["Refiner", "refine_plan"]
 
 
-class Refiner(PrintMixin, ToolMixin, MoveMixin, PullMixin, ManipMixin, PlacingMixin, HeldMixin, LevelMixin,
-              RefinerBase):
+class Refiner:
     """Refines the steps of one plan in one scene: each step by its schema's skill
-    (planners.refine.skills), over the motions the mixins share."""
+    (planners.refine.skills), over helpers composed here, each with one job and its
+    collaborators passed in (no cycles; all state in one StepContext):
+
+        StepContext <- Motions <- Held <- Placing
+                           ^        ^        ^
+                           +------ Pull      |
+                           +----------- Manip (Motions, Held, Placing, Pull)
+                                     ^
+                    Moves, Tools, Ramps (Motions, Held, Manip)
+        Levels (Motions), Printer (StepContext)
+
+    A skill's `run` receives this Refiner and calls the helper it needs (`ref.manip`, ...)."""
+
+    def __init__(self, scene: Scene, oracle: DrakeOracle, seed: int, deadline: float, simplify: bool,
+                 cache: RefinementCache | None):
+        cx = self.cx = StepContext.create(scene, oracle, seed, deadline, simplify, cache)
+        self.motions = Motions(cx)
+        self.held = Held(cx, self.motions)
+        self.placing = Placing(cx, self.held)
+        self.pulls = Pull(cx, self.motions)
+        self.manip = Manip(cx, self.motions, self.held, self.placing, self.pulls)
+        self.moves = Moves(cx, self.motions, self.held, self.manip)
+        self.tools = Tools(cx, self.motions, self.held, self.manip)
+        self.ramps = Ramps(cx, self.motions, self.held, self.manip)
+        self.levels = Levels(cx, self.motions)
+        self.printer = Printer(cx)
+
+    @property
+    def scene(self) -> Scene:
+        return self.cx.scene
+
+    @property
+    def oracle(self) -> DrakeOracle:
+        return self.cx.oracle
+
+    @property
+    def stats(self) -> RefineStats:
+        return self.cx.stats
 
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """The motions of step i from geometric state `geo`, and the state after them."""

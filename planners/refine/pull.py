@@ -1,7 +1,7 @@
 """The stick's pull (pull_with): where the pulled object lands on the floor, and the drag itself.
 
 The held stick's far end is brought level over the object as the stick is really held
-(`ManipMixin._tip_ik`, mode "pull"), from a base where the object, dragged off its support
+(`Held.tip_ik`, mode "pull"), from a base where the object, dragged off its support
 towards the robot, has a free floor spot to land on; the tip then drags it towards that spot.
 """
 
@@ -19,6 +19,9 @@ from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
 from planners.refine.common import APPROACH, LIFT, OPERATE_SECONDS, posed
 from planners.refine.worlds import pose_of
+from planners.refine.context import StepContext
+from planners.refine.motions import Motions, hold
+from planners.refine.skills import blocked_by
 from tamp.footprint import Footprint
 from tamp.plan import Step
 from tamp.state import Pose, State
@@ -30,8 +33,12 @@ SIDE_SHIFTS = (0.0, 0.12, -0.12, 0.24, -0.24, 0.4, -0.4, 0.55, -0.55, 0.7, -0.7)
 CHASSIS_GAP = DEFAULT_INFLATE + 0.02
 
 
-class PullMixin:
-    """Landing spots and the drag of a stick's pull (mixed into the Refiner)."""
+class Pull:
+    """Where a stick's pull lands the pulled thing, and the drag itself.
+    Depends on the StepContext and the Motions."""
+
+    def __init__(self, cx: StepContext, motions: Motions):
+        self.cx, self.motions = cx, motions
 
     def pull_landing(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose] | None:
         """Where a stick pulling `obj` off support `s` towards the robot (at `q_sol`) leaves it and
@@ -40,12 +47,12 @@ class PullMixin:
         each spot must be free of the floor's other objects and furniture, CHASSIS_GAP off the
         robot's chassis and free of the rest of the robot (real geometry). None when no spot is."""
         obj, support, floor = step.args[0], step.args[1], step.args[4]
-        cat = self.scene.catalogue
+        cat = self.cx.scene.catalogue
         st = posed(sym, geo)
         p, o = st.poses[obj], cat[obj]
         fp = st.footprint(support)
         z = st.poses[floor].z + (cat[floor].size[2] if floor != "floor" else 0.0)
-        d = self.pull_direction(st, obj, q_sol)
+        d = pull_direction(st, obj, q_sol)
         # where the ray from the object along the pull leaves the support's rectangle
         lx, ly = fp.to_local(p.x, p.y)
         c, s_ = math.cos(fp.yaw), math.sin(fp.yaw)
@@ -68,7 +75,7 @@ class PullMixin:
             for shift in SIDE_SHIFTS:
                 xy = np.array([p.x, p.y]) + d * (t_exit + radius + out) + side * shift
                 spot = Pose(float(xy[0]), float(xy[1]), z, p.yaw)
-                if not self.bounds.contains_base((spot.x, spot.y)):
+                if not self.cx.bounds.contains_base((spot.x, spot.y)):
                     continue
                 if any(Footprint(spot.x, spot.y, o.size[0] + 0.03, o.size[1] + 0.03, spot.yaw).overlaps(f)
                        for f in others):
@@ -77,25 +84,18 @@ class PullMixin:
                 for r in riders:
                     moved[r] = pose_of(pose_to_transform(spot) @ X_old_inv @ pose_to_transform(geo.poses[r]))
                 after = geo.with_poses(moved)
-                self.val.sync(after, after.grasp)
-                if self.val.free(after.q, after.level_z):
+                self.cx.val.sync(after, after.grasp)
+                if self.cx.val.free(after.q, after.level_z):
                     return moved
         return None
 
-    @staticmethod
-    def pull_direction(st: State, obj: str, q_sol: np.ndarray) -> np.ndarray:
-        """The horizontal unit vector from `obj` towards the arm's mount at `q_sol` (the pull)."""
-        p = st.poses[obj]
-        mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2])])
-        d = mount - np.array([p.x, p.y])
-        return d / max(float(np.linalg.norm(d)), 1e-9)
 
     def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose]:
         """Where the pull leaves the object (`pull_landing`, the robot as in `geo`), else a failure."""
         moved = self.pull_landing(step, sym, geo, q_sol)
         if moved is None:
             obj, support = step.args[0], step.args[1]
-            raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", self._blocked(step, sym))
+            raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", blocked_by(step, sym))
         return moved
 
     def pull_lands(self, step: Step, sym: State, geo: GeoState):
@@ -114,10 +114,10 @@ class PullMixin:
         chair can do neither)."""
         st = posed(sym, geo)
         names = (obj,) + geo.grasp.names
-        self.val.sync(geo, geo.grasp)
+        self.cx.val.sync(geo, geo.grasp)
         for off in (np.array([0.0, 0.0, LIFT]), self.pull_back(geo, geo.q, obj)):
-            q = self.offset_config(st, geo.q, geo.level_z, off, names)
-            if q is not None and self.val.free(q, geo.level_z):
+            q = self.motions.offset_config(st, geo.q, geo.level_z, off, names)
+            if q is not None and self.cx.val.free(q, geo.level_z):
                 return True
         return False
 
@@ -125,9 +125,9 @@ class PullMixin:
         """The held stick's tip at `q9` moved back along the stick, towards the hand, APPROACH
         beyond the half length of `obj` (off a banana lying along the stick; world)."""
         from drake_scenes import grasps as gr
-        _, axis = gr.held_tip(self.scene.catalogue[geo.grasp.name].size, self._held_in_tool(geo.grasp))
-        away = APPROACH + 0.5 * max(self.scene.catalogue[obj].size[:2])
-        return -away * (self._tool_pose(q9, geo.level_z).rotation().matrix() @ axis)
+        _, axis = gr.held_tip(self.cx.scene.catalogue[geo.grasp.name].size, self.cx.held_in_tool(geo.grasp))
+        away = APPROACH + 0.5 * max(self.cx.scene.catalogue[obj].size[:2])
+        return -away * (self.cx.tool_pose(q9, geo.level_z).rotation().matrix() @ axis)
 
     def pull(self, step: Step, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray,
              touch) -> tuple[list, GeoState]:
@@ -141,23 +141,23 @@ class PullMixin:
         d = np.array([spot.x - p.x, spot.y - p.y])
         d = d / max(float(np.linalg.norm(d)), 1e-9)
         names = tuple(touch) + geo.grasp.names
-        drag = self.offset_config(st_ik, q_sol, geo.level_z, np.r_[APPROACH * d, 0.0], names)
+        drag = self.motions.offset_config(st_ik, q_sol, geo.level_z, np.r_[APPROACH * d, 0.0], names)
         segs, geo = self._try_straight(geo, drag, touch)
         # off the object (the tip worked no deeper than LIFT below its top): the hold and the arm's
         # motion back to its travel posture touch nothing, the object still where it lay
-        up = self.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
+        up = self.motions.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
         s, geo = self._try_straight(geo, up, touch)
         segs += s
-        self.val.sync(geo, geo.grasp)
-        if not self.val.free(geo.q, geo.level_z):
+        self.cx.val.sync(geo, geo.grasp)
+        if not self.cx.val.free(geo.q, geo.level_z):
             # (no lift at the top of the arm's reach, or not clear yet): back along the stick
-            back = self.offset_config(st_ik, geo.q, geo.level_z, self.pull_back(geo, geo.q, obj), names)
+            back = self.motions.offset_config(st_ik, geo.q, geo.level_z, self.pull_back(geo, geo.q, obj), names)
             s, geo = self._try_straight(geo, back, touch)
             segs += s
-        self.val.sync(geo, geo.grasp)
-        if not self.val.free(geo.q, geo.level_z):
+        self.cx.val.sync(geo, geo.grasp)
+        if not self.cx.val.free(geo.q, geo.level_z):
             raise StepFailure(f"the held {geo.grasp.name} cannot lift off {obj} after {step}", Blocked(Kind.NO_RETREAT, obj=obj))
-        segs.append(self._hold(geo, OPERATE_SECONDS))
+        segs.append(hold(geo, OPERATE_SECONDS))
         return segs, geo.with_poses(moved)
 
     def _try_straight(self, geo: GeoState, q: np.ndarray | None, touch: Sequence[str]) -> tuple[list, GeoState]:
@@ -165,6 +165,14 @@ class PullMixin:
         if q is None:
             return [], geo
         try:
-            return self.straight(geo, q, "retreat", geo.grasp, touch)
+            return self.motions.straight(geo, q, "retreat", geo.grasp, touch)
         except StepFailure:
             return [], geo
+
+
+def pull_direction(st: State, obj: str, q_sol: np.ndarray) -> np.ndarray:
+    """The horizontal unit vector from `obj` towards the arm's mount at `q_sol` (the pull)."""
+    p = st.poses[obj]
+    mount = np.array([q_sol[0] + rm.ARM_MOUNT_X * math.cos(q_sol[2]), q_sol[1] + rm.ARM_MOUNT_X * math.sin(q_sol[2])])
+    d = mount - np.array([p.x, p.y])
+    return d / max(float(np.linalg.norm(d)), 1e-9)

@@ -46,22 +46,22 @@ def test_robot_by_the_station_does_not_fit_raised_where_it_stands(factory6):
     scene, oracle, state = factory6
     ref = _refiner(scene, oracle)
     geo, _, _ = _climb(scene, state)
-    assert ref._valid(geo, None)(geo.q)                       # fits on the floor
+    assert ref.cx.valid(geo, None)(geo.q)                       # fits on the floor
     raised = geo.with_level("stool", 0.4, ("stool",))
-    assert not ref._valid(raised, None, ("stool",))(raised.q)  # not 0.4 m higher
+    assert not ref.cx.valid(raised, None, ("stool",))(raised.q)  # not 0.4 m higher
 
 
 def test_climb_moves_the_base_to_where_the_raised_robot_fits(factory6):
     scene, oracle, state = factory6
     ref = _refiner(scene, oracle)
     geo, step, sym_after = _climb(scene, state)
-    segs, after = ref.climb(step, state, sym_after, geo, down=False)
+    segs, after = ref.levels.climb(step, state, sym_after, geo, down=False)
     assert after.level == "stool" and after.level_z == pytest.approx(0.4)
     assert np.hypot(*(after.base[:2] - geo.base[:2])) > 1e-3     # it drove first
     assert np.hypot(*(after.base[:2] - geo.base[:2])) <= 0.45 + 1e-9
-    assert ref._valid(after, None, ("stool",))(after.q)
-    ref.val.sync(after, None, ("stool",))
-    assert ref.val.free(after.q, after.level_z)               # and on the real geometry
+    assert ref.cx.valid(after, None, ("stool",))(after.q)
+    ref.cx.val.sync(after, None, ("stool",))
+    assert ref.cx.val.free(after.q, after.level_z)               # and on the real geometry
     assert [s.kind for s in segs][-1] == "climb"
 
 
@@ -101,28 +101,28 @@ def test_ramp_centre_line_is_blocked_by_the_drill(factory7):
     ref = _refiner(scene, oracle)
     step, sym_after = _drive_up(state)
     with pytest.raises(StepFailure, match="climb motion collides"):
-        ref._ramp_lane(step, state, sym_after, initial_geo(scene), 0.0, True)
+        ref.levels.ramp_lane(step, state, sym_after, initial_geo(scene), 0.0, True)
 
 
 def test_drive_up_takes_another_lane_of_the_ramp(factory7):
     scene, oracle, state = factory7
     ref = _refiner(scene, oracle)
     step, sym_after = _drive_up(state)
-    segs, after = ref.ramp_drive(step, state, sym_after, initial_geo(scene), up=True)
+    segs, after = ref.levels.ramp_drive(step, state, sym_after, initial_geo(scene), up=True)
     assert after.level == "upper_floor" and after.level_z == pytest.approx(1.0)
     ramp = scene.poses["ramp"]
     assert abs(after.base[1] - ramp.y) > 0.3        # off the centre line
     climbs = [s for s in segs if s.kind == "climb"]
     assert climbs
     for s in climbs:    # every piece is free on the real geometry
-        ref.val.sync(after.with_level(s.ignored[0], s.level_z, s.ignored), None, s.ignored)
-        assert ref.val.first_collision(s.path, s.level_z) is None
+        ref.cx.val.sync(after.with_level(s.ignored[0], s.level_z, s.ignored), None, s.ignored)
+        assert ref.cx.val.first_collision(s.path, s.level_z) is None
 
 
 def test_ramp_lanes_keep_the_base_on_the_ramp(factory7):
     scene, oracle, _ = factory7
     ref = _refiner(scene, oracle)
-    lanes = ref.ramp_lanes("ramp")
+    lanes = ref.levels.ramp_lanes("ramp")
     width = scene.catalogue["ramp"].size[1]
     assert lanes[0] == 0.0 and len(lanes) > 1
     assert all(abs(d) + 0.5 * rm.BASE_FOOTPRINT[1] <= 0.5 * width for d in lanes)

@@ -3,10 +3,11 @@
 A skill names the schemas it refines with the part each parameter plays (`Roles`: the target
 the hand or base goes to, what it rests on or is put on, the held tool), the geometric facts
 those schemas rest on (read off the schemas' static conditions), the function that refines a
-step (`run`, over the Refiner's shared motions), the oracle's IK answer a manipulation starts
-from (`ask`) and the fact that answer's failure blocks (`blocks`). The manipulation motions
-read what differs between skills from the skill's fields (`tip`, `relation`, `wall`, ...),
-never from the schema's name. planners.refine.skills.REGISTRY maps every schema name to one skill.
+step (`run(refiner, step, args)`, calling the helper of its job: `refiner.manip`,
+`refiner.levels`, ...), the oracle's IK answer a manipulation starts from (`ask(cx, state, args,
+level)` over the StepContext) and the fact that answer's failure blocks (`blocks`). The
+manipulation motions read what differs between skills from the skill's fields (`tip`,
+`relation`, `wall`, ...), never from the schema's name. planners.refine.skills.REGISTRY maps every schema name to one skill.
 """
 
 from __future__ import annotations
@@ -20,10 +21,11 @@ from tamp.actions.library import BY_NAME
 from tamp.plan import Step
 from tamp.state import State
 
-if TYPE_CHECKING:      # the refiner imports the registry; skills only call its motions
+if TYPE_CHECKING:      # the refiner imports the registry; skills only call its helpers
     from drake_scenes.reach import ReachAnswer
     from planners.geo_state import GeoState
     from planners.refine import Refiner
+    from planners.refine.context import StepContext
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,7 @@ class StepInput:
 
 
 Run = Callable[["Refiner", StepInput, Args], "tuple[list, GeoState]"]
-Ask = Callable[["Refiner", State, Args, str], "ReachAnswer"]
+Ask = Callable[["StepContext", State, Args, str], "ReachAnswer"]
 Blocks = Callable[[Args, str], Blocked]
 
 
@@ -133,14 +135,14 @@ class Skill:
         """The geometric facts (g_* static conditions) its schemas rest on."""
         return frozenset(a[0] for n in self.schemas for a in BY_NAME[n].static if a[0].startswith("g_"))
 
-    def answer(self, ref: Refiner, st: State, step: Step, level: str) -> ReachAnswer:
+    def answer(self, cx: StepContext, st: State, step: Step, level: str) -> ReachAnswer:
         """The oracle's IK answer this manipulation starts from in state `st`; a StepFailure
         blocking `blocks` when there is none."""
         if self.ask is None:
             raise StepFailure(f"no manipulation refiner for {step.action}",
                               Blocked(Kind.UNREFINABLE, action=step.action))
         a = self.args(step)
-        ans = self.ask(ref, st, a, level)
+        ans = self.ask(cx, st, a, level)
         if not ans.ok or ans.solution is None:
             raise StepFailure(self.why(a, level) if self.why else f"IK found no solution for {step}",
                               self.blocked(step, level))

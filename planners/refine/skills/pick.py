@@ -16,11 +16,11 @@ _SCHEMAS = {
 
 
 def _manipulate(ref, s, a):
-    return ref.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
+    return ref.manip.manipulate(s.index, s.step, s.sym, s.sym_after, s.geo)
 
 
 PICK = Skill("pick", "pick", _SCHEMAS, run=_manipulate,
-             ask=lambda ref, st, a, level: ref.oracle.grasp(st, a.target, level, None),
+             ask=lambda cx, st, a, level: cx.oracle.grasp(st, a.target, level, None),
              blocks=lambda a, level: Blocked(Kind.CANNOT_GRASP, obj=a.target, level=level),
              why=lambda a, level: f"IK found no grasp for {a.target} from level {level}")
 
