@@ -272,7 +272,7 @@ def label_jobs(folder: str | Path, cases: list[GenCase]):
     folder = Path(folder)
     by_type = [[c for c in cases if c.type == t] for t in TYPES] + [[c for c in cases if c.type not in TYPES]]
     turns = [c for k in range(max(map(len, by_type))) for group in by_type if k < len(group) for c in [group[k]]]
-    return [Job(c.domain, c.number, c.goal, str((folder / c.file).resolve())) for c in turns]
+    return [Job(c.domain, c.number, c.goal, str(folder / c.file)) for c in turns]
 
 
 __all__ = ["TYPES", "GenCase", "generate", "read_cases", "label_jobs"]

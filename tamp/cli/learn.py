@@ -293,6 +293,8 @@ def _eval_gentest(con, domain: str | None, checkpoint: Path | None, cases: Path 
         raise TampError("--gentest needs --domain (the shipped checkpoint) or --checkpoint")
     path = checkpoint or ckm.default_path(domain)
     ck = ckm.load(path, domain)
+    # reports name the shipped checkpoint relative to the package, not by this machine's path
+    shown = checkpoint or Path("learning/checkpoints") / path.name
     folder = case_folder(cases or Path("data/gentest"), ck.domain)
     lc = read_labelled(folder, ck.domain)
     unscored = lc.not_labelled()
@@ -305,11 +307,11 @@ def _eval_gentest(con, domain: str | None, checkpoint: Path | None, cases: Path 
     s = score(Predictor(ck), load_cases(lc), unscored)
     held = ck.train.get("held_out")
     own = sum(r.base_scene == held for r in s.rows)
-    con.print(f"{path}: {ck.variant} on {ck.domain} (scene {held} held out in training): {s.count()} cases scored, "
+    con.print(f"{shown}: {ck.variant} on {ck.domain} (scene {held} held out in training): {s.count()} cases scored, "
               f"{own} of them made from its held-out scene")
     con.print(scores_table(s), markup=False, soft_wrap=True)
     out = json_out or Path("out/gentest") / f"{ck.domain}-{ck.variant}.json"
-    write_json(out, {"checkpoint": str(path), "domain": ck.domain, "variant": ck.variant, "held_out": held,
+    write_json(out, {"checkpoint": str(shown), "domain": ck.domain, "variant": ck.variant, "held_out": held,
                      "data_digest": ck.data_digest, "cases": str(folder), "scores": s.to_dict()})
     con.print(f"wrote {out}")
 
