@@ -115,6 +115,14 @@ class Embedder:
     def dim(self) -> int:
         return self.table.dim
 
+    def warm(self) -> None:
+        """Load this kind's word model now (GloVe's array, or the MiniLM encoder), so that embedding a
+        name or text the table lacks later costs an encode, not a model load."""
+        if self.kind == GLOVE:
+            _glove()
+        else:
+            _minilm()
+
     def source(self, key: str) -> str:
         """How a name ('name:big_tray') or text ('text:...') vector was made."""
         return self.table.sources.get(key, "?")

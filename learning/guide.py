@@ -48,6 +48,12 @@ class ToolNetScorer:
         where = f" {self.path}" if self.path is not None else ""
         return f"toolnet ({self.checkpoint.variant}{where})"
 
+    def warm(self) -> None:
+        """Load the word model that embeds names and texts the checkpoint has not stored (a scene file's
+        new objects, a new goal text), as the checkpoint itself is loaded: part of setting the guide up,
+        which the benchmark does before its clock starts."""
+        self.predictor.embedder.warm()
+
     def score(self, query: ToolQuery) -> dict[str, float]:
         if query.scene.domain != self.checkpoint.domain:
             raise TampError(f"the ToolNet checkpoint is a {self.checkpoint.domain} model; "

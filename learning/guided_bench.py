@@ -13,7 +13,8 @@ answers and groundings are shared, so by default (`warm_up`) each problem is pla
 `none` before the measured runs, unrecorded: every planner then meets the same warm caches (the
 geometric questions each asks are still counted). The planners' order rotates from problem to
 problem. Planning time runs from loading the scene to the validated plan, the scorer's prediction
-included; loading ToolNet's checkpoint (torch, the model) is setup, recorded apart as `setup_s`, as a
+included; loading ToolNet's checkpoint (torch, the model) and its word model (MiniLM, which embeds a new
+object's name) is setup, recorded apart as `setup_s`, as a
 planner that serves many problems holds its model loaded.
 
 Results go to `<out>/journal.jsonl`: a settings line, then one line per problem holding every
@@ -163,6 +164,8 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
 
             scorer = make_scorer(planner, settings.domain, seed=settings.seed, checkpoint=settings.checkpoint,
                                  data=settings.data)
+            if hasattr(scorer, "warm"):
+                scorer.warm()   # the word model for new names is part of the loaded guide, like its checkpoint
         if settings.clutter > 1:
             bench_scene(settings, scene)    # generated and shape-checked before the clock starts (then cached)
         rec["setup_s"] = round(time.perf_counter() - ts, 3)

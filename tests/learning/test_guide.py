@@ -111,3 +111,18 @@ def test_plan_guided_by_a_checkpoint_says_so_and_records_it_in_the_plan_file(tin
     assert {t for t, _ in s["guide_likelihoods"]} >= {"no_tool", "stool"}
     again = CliRunner().invoke(app, ["replay", str(out)])
     assert again.exit_code == 0, again.output
+
+
+def test_warm_loads_the_word_model_before_any_new_name(tiny_checkpoint, monkeypatch):
+    """The benchmark warms the guide before its clock: the word model a new object's name needs is then
+    loaded, so scoring on the clock only encodes."""
+    from learning import embeddings as em
+
+    _, ck = tiny_checkpoint
+    s = guide.ToolNetScorer(ck, "home")
+    s.warm()                                   # the tiny checkpoint embeds with GloVe
+    assert em._glove.cache_info().currsize == 1
+    loads = []
+    monkeypatch.setattr(em, "_minilm", lambda: loads.append(1))
+    em.Embedder("minilm").warm()
+    assert loads == [1]
