@@ -237,8 +237,9 @@ class GuidedResult:
 
     @property
     def succeeded(self) -> int:
-        """The attempt of the schedule that found the plan (1-based), 0 when none did."""
-        return next((i for i, a in enumerate(self.attempts, 1) if a.solved), 0)
+        """The attempt of the schedule whose plan is returned (1-based; anytime: the best of those that
+        found one), 0 when none did."""
+        return self.result.stats.guide_attempt if self.result.solved else 0
 
     @property
     def run(self) -> int:
@@ -279,17 +280,19 @@ _SUMMED = ("nodes_expanded", "nodes_generated", "searches", "replans", "refineme
 
 
 def _combined(parts: list[tuple[float, TampStats]], last: TampStats) -> TampStats:
-    """The stats of every attempt summed (counts and times); the flags and first-plan figures of
-    `last` (the attempt that ended the run), its first plan's time counted from the run's start.
+    """The stats of every attempt summed (counts and times); the flags of `last` (the attempt whose plan
+    is returned, else the one that ended the run); the first plan's figures from the first attempt that
+    found one, its time counted from the run's start; every attempt's validated plans, in time order.
     `parts`: (offset of the attempt's start from the run's start, its stats)."""
     out = TampStats.from_dict(last.to_dict())
     for k in _SUMMED:
         setattr(out, k, sum(getattr(s, k) for _, s in parts))
     out.operators = last.operators
     out.failures = [f for _, s in parts for f in s.failures][-20:]
-    off = next((o for o, s in parts if s is last), 0.0)
-    out.first_s = off + last.first_s if last.plans_accepted else 0.0
-    out.accepted = [[round(off + t, 4), d] for t, d in last.accepted]
+    first = next(((o, s) for o, s in parts if s.plans_accepted), None)
+    out.first_s = first[0] + first[1].first_s if first else 0.0
+    out.first_duration = first[1].first_duration if first else last.first_duration
+    out.accepted = [[round(o + t, 4), d] for o, s in parts for t, d in s.accepted]
     return out
 
 
@@ -305,7 +308,9 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
     reached by an action on the most likely tool is ranked `bonus` seconds earlier (ToolPreference).
     Other keywords (method, anytime, travel_costs, node_budget, max_replans, final_simplify...) go to
     every attempt's plan_tamp. With `anytime`, the attempt that finds a plan improves it in its own
-    share of the time only.
+    share, and the schedule then widens on: each later attempt (the full problem last) searches on
+    with the tools added, and the best validated plan of all is returned, so a first set that kept the
+    better tools out costs the time of that attempt, not the better plan.
     """
     from planners.refine import RefinementCache
     from planners.tamp_search import TimedOracle, OutOfTime, plan_tamp
@@ -354,6 +359,9 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
     parts: list[tuple[float, TampStats]] = []
     res: TampResult | None = None
     reduced = [a for a in attempts if not a.full]
+    anytime = bool(plan_kw.get("anytime"))
+    best: TampResult | None = None       # the validated plan with the lowest execution time so far
+    chosen = 0                            # its attempt (1-based, in `records`)
     for att in attempts:
         now = time.perf_counter()
         left = deadline - now
@@ -361,11 +369,11 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
             budget = left
         else:
             budget = split.budget(left, available, len(reduced) - reduced.index(att))
-            if budget < split.min_attempt_s:
-                records.append(AttemptRecord(list(att.allowed), False, budget, 0.0, False,
-                                             f"skipped: a share of {budget:.2f} s is under {split.min_attempt_s:g} s",
-                                             skipped=True))
-                continue
+        if budget < split.min_attempt_s and (not att.full or best is not None):
+            records.append(AttemptRecord(list(att.allowed), att.full, budget, 0.0, False,
+                                         f"skipped: a share of {budget:.2f} s is under {split.min_attempt_s:g} s",
+                                         skipped=True))
+            continue
         keep_out = exclude if att.full else exclude | (set(cands) - set(att.allowed))
         ta = time.perf_counter()
         r = plan_tamp(scene, goal, seed=seed, time_limit=max(budget, 0.01), oracle=oracle, cache=cache,
@@ -374,17 +382,21 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
         wall = time.perf_counter() - ta
         records.append(AttemptRecord(list(att.allowed), att.full, budget, wall, r.solved, r.reason))
         parts.append((ta - t0, r.stats))
-        res = r
-        if r.solved:
+        better = r.solved and (best is None or r.refined.duration < best.refined.duration - 1e-9)
+        if best is None or better:
+            res, chosen = r, len(records)     # the result returned: the best plan, else the last failure
+        if better:
+            best = r
+        if r.solved and not anytime:
             break
-    assert res is not None      # the full problem always runs (its budget is whatever is left)
+    assert res is not None      # the full problem always runs (its budget is whatever is left) unless a plan is in hand
     stats = _combined(parts, res.stats)
     stats.ik_s += timed.seconds
     stats.geometric_questions += timed.calls
     stats.total_s = time.perf_counter() - t0
     stats.guide = getattr(scorer, "name", type(scorer).__name__)
     stats.guide_attempts = sum(not a.skipped for a in records)
-    k = next((j for j, a in enumerate(records, 1) if a.solved), 0)
+    k = chosen if res.solved else 0
     stats.guide_attempt = k
     stats.guide_allowed = list(records[k - 1].allowed) if k else []
     stats.guide_full = bool(k and records[k - 1].full)

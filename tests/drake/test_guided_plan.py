@@ -60,3 +60,30 @@ def test_the_same_seed_gives_the_same_guided_plan():
     assert a.stats.guide == "relaxed" and a.stats.guide_attempt == 1 and a.stats.guide_allowed == []
     rep = validate_plan(sc, a.result.refined, g, symbolic_states(sc, a.result.plan)[1:])
     assert rep.ok, str(rep)
+
+
+class ChairFirst:
+    """Ranks the chair first and the stool second: for the milk on the fridge the stool's plan is the
+    faster one (the tool table's fastest), so a first set of the chair alone keeps it out."""
+
+    name = "chair_first"
+
+    def score(self, query):
+        return {t: {"chair": 1.0, "stool": 0.3}.get(t, 0.0) for t in query.candidates} | {NO_TOOL: 0.0}
+
+
+def test_anytime_widens_after_the_first_plan_and_returns_the_best_of_every_attempt():
+    sc, g = _problem("milk_in_fridge")
+    r = plan_guided(sc, g, ChairFirst(), time_limit=60.0, seed=0, anytime=True)
+    assert r.solved, r.result.reason
+    assert r.attempts[0].allowed == ["chair"] and r.attempts[0].solved
+    ran = [a for a in r.attempts if not a.skipped]
+    assert len(ran) >= 2, [a.reason for a in r.attempts]       # a plan in hand did not end the run
+    s = r.stats
+    times = [t for t, _ in s.accepted]
+    assert times == sorted(times) and len(s.accepted) >= 2
+    assert r.result.refined.duration == pytest.approx(min(d for _, d in s.accepted), abs=1e-3)
+    assert s.first_duration == pytest.approx(s.accepted[0][1], abs=1e-3) and s.first_s <= times[0] + 1e-3
+    assert r.attempts[s.guide_attempt - 1].solved and r.succeeded == s.guide_attempt
+    rep = validate_plan(sc, r.result.refined, g, symbolic_states(sc, r.result.plan)[1:])
+    assert rep.ok, str(rep)
