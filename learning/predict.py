@@ -2,7 +2,7 @@
 
 The checkpoint's stored vectors cover every catalogue name and every goal text it was trained on; a new
 goal text or object name is embedded on the spot (GloVe ~0.5 s; MiniLM imports sentence-transformers,
-~12 s) and reported as such.
+~12 s, unless the phrase cache on disk has it from an earlier run) and reported as such.
 """
 
 from __future__ import annotations

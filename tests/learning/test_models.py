@@ -142,3 +142,32 @@ def test_a_copys_name_shares_its_templates_minilm_vector_without_loading_minilm(
     assert (v[0] == v[1]).all() and emb.source("name:glue_2") == "minilm, as glue"
     with pytest.raises(AssertionError, match="MiniLM loaded for"):
         emb.names(["welding torch"])          # a name of words not embedded yet does need the model
+
+
+def test_minilm_vectors_are_kept_on_disk_and_a_torn_cache_is_only_lost_time(monkeypatch, tmp_path):
+    """A new name's MiniLM vector is encoded once per machine: a later process reads it from the phrase
+    cache without loading the model; a corrupt cache file is read as empty and rewritten."""
+    import numpy as np
+
+    from learning import embeddings as em
+    from learning import phrase_cache
+
+    monkeypatch.setenv("TOOLNET_CACHE", str(tmp_path))
+    calls = []
+
+    class Fake:
+        def encode(self, phrases, show_progress_bar=False):
+            calls.append(list(phrases))
+            return np.stack([np.full(em.DIMS["minilm"], len(p), np.float32) for p in phrases])
+
+    monkeypatch.setattr(em, "_minilm", lambda: Fake())
+    v1 = em.Embedder("minilm").names(["zebra_lamp", "glue"])
+    assert calls == [["zebra lamp", "glue"]]
+    v2 = em.Embedder("minilm").names(["glue", "zebra_lamp"])      # a new table, as in a new process
+    assert calls == [["zebra lamp", "glue"]] and (v2[0] == v1[1]).all() and (v2[1] == v1[0]).all()
+    path = phrase_cache.cache_file(em._minilm_id(), em.DIMS["minilm"])
+    assert path.is_relative_to(tmp_path) and set(phrase_cache.read(path, em.DIMS["minilm"])) == {"zebra lamp", "glue"}
+    path.write_text('{"format": "toolnet-phrase-vectors", "vectors": {"glue": [1, 2')     # torn
+    assert phrase_cache.read(path, em.DIMS["minilm"]) == {}
+    em.Embedder("minilm").names(["glue"])
+    assert calls[-1] == ["glue"] and set(phrase_cache.read(path, em.DIMS["minilm"])) == {"glue"}
