@@ -272,6 +272,19 @@ def _support_error(scene: Scene, seg, geo: GeoState) -> str | None:
     return None
 
 
+def _swing_errors(scene: Scene, before: GeoState, rs, level_z: float, q9) -> list[str]:
+    """Every door whose leaf swings in this step must swing through nothing: the objects where
+    the step leaves them, the robot where it stands at the step's end (planners.door_sweep)."""
+    from planners.door_sweep import swing_hits
+    out = []
+    for (n, k), v in rs.after.joints.items():
+        if k != "open" or before.joints.get((n, k), v) == v:
+            continue
+        for other, d in sorted(swing_hits(scene, n, before, rs.after, q9, level_z).items()):
+            out.append(f"the door of {n} swings {d * 100:.1f} cm into {other}")
+    return out
+
+
 CONSUME_REACH = 0.25     # m: a consumed object (fuel) is let go within this of the thing it goes into
 
 
@@ -424,6 +437,8 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                 rep.failures.append(f"{tag}: {seg.kind} segment {k + 1} collides on the real geometry near "
                                     f"q=({', '.join(f'{v:.2f}' for v in q[:3])}, ...) at waypoint {bad}")
             q_prev = w[-1]
+        if rs.segments:
+            rep.failures += [f"{tag}: {e}" for e in _swing_errors(scene, before, rs, rs.segments[-1].level_z, q_prev)]
         if let_go is not None and rs.after.grasp is None:
             # (the check of where released objects rest: the hand opened at let_go)
             released, q_rel, z = let_go

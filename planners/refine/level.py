@@ -27,6 +27,7 @@ RAMP_LANES = (0.0, 0.35, -0.35, 0.65, -0.65)   # m: lateral offsets tried for th
 RAMP_EDGE = 0.05      # m: the base's side stays this far inside the ramp's side
 RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
+STEP_ASIDE_TRIES = 4  # base poses clear of a door's swing that a step aside tries to drive to
 
 
 class Levels:
@@ -44,18 +45,60 @@ class Levels:
             raise StepFailure(f"{x} has no door to {step.action}", Blocked(Kind.UNREFINABLE, action=step.action, obj=x))
         new = geo.with_joint(x, "open", value)
         segs = []
-        if not self.cx.valid(new, new.grasp)(new.q):
+        things = self._swing_through(x, geo, new)
+        if things:
+            # something stands in the leaf's way: the search must clear the sweep first
+            raise StepFailure(f"the door of {x} swings through {', '.join(things)}",
+                              Blocked(Kind.DOOR_BLOCKED, obj=x, others=tuple(things)))
+        if not self._clear_of(x, geo, new):
             # the robot stands in the door's swing (it took something from inside): step aside
             # to a base clear of the door both ways first (opening, on the opening's side of it)
-            try:
-                base = self.motions.free_base(geo, x, also=(new,), prefer=self._before_leaf(geo, x) if value else None)
-                segs, geo = self.motions.drive(geo, base, x)
-            except StepFailure:
-                segs = []
+            # (nearest first, a few of them: a base beyond the open leaf is sealed off by it)
+            prefer = (self._before_leaf(geo, x) if value else None) or self._this_side(geo, x)
+            bases = self.motions.free_bases(geo, x, also=(new,), prefer=prefer, nearest=True,
+                                            accept=lambda q: self._swing_clears(x, geo, new.with_q(q)))
+            for _, base in zip(range(STEP_ASIDE_TRIES), bases):
+                try:
+                    segs, geo = self.motions.drive(geo, base, x)
+                    break
+                except StepFailure as f:
+                    if f.kind is Kind.TIMEOUT:
+                        raise
             new = geo.with_joint(x, "open", value)
-            if not self.cx.valid(new, new.grasp)(new.q):
+            if not self._clear_of(x, geo, new):
                 raise StepFailure(f"the door of {x} hits the robot when it swings", Blocked(Kind.DOOR_BLOCKED, obj=x))
         return segs + [hold(new, DOOR_SECONDS)], new
+
+    def _swing_through(self, x: str, geo: GeoState, new: GeoState) -> list[str]:
+        """What other than the robot the leaf of `x` goes through on its way from `geo` to `new`."""
+        from planners.door_sweep import swing_hits
+        carried = set(new.grasp.names) if new.grasp else set()
+        return sorted(n for n in swing_hits(self.cx.scene, x, geo, new, new.q, new.level_z)
+                      if n != "robot" and n not in carried)
+
+    def _clear_of(self, x: str, geo: GeoState, new: GeoState) -> bool:
+        """Whether the robot at new.q is clear of the door of `x` swung (the planner's inflated
+        world) and of its leaf all along the swing (the real geometry, as the validator sweeps it)."""
+        return self.cx.valid(new, new.grasp)(new.q) and self._swing_clears(x, geo, new)
+
+    def _swing_clears(self, x: str, geo: GeoState, new: GeoState) -> bool:
+        """Whether the leaf of `x` going from its state in `geo` to that in `new` misses the robot
+        at new.q and what it holds (these move with it: stepping aside clears them too)."""
+        from planners.door_sweep import swing_hits
+        robot = {"robot", *(new.grasp.names if new.grasp else ())}
+        return not robot & set(swing_hits(self.cx.scene, x, geo, new, new.q, new.level_z))
+
+    def _this_side(self, geo: GeoState, x: str):
+        """For a door in a wall: whether a base (x, y) lies on the robot's side of it (a base beyond
+        the shut door is seldom reachable), else None."""
+        o = self.cx.scene.catalogue[x]
+        p = geo.poses.get(x) or self.cx.scene.poses.get(x)
+        if o.shape != "door" or p is None:
+            return None
+        c, s = math.cos(p.yaw), math.sin(p.yaw)
+        side = lambda bx, by: -s * (bx - p.x) + c * (by - p.y) > 0.0
+        here = side(geo.base[0], geo.base[1])
+        return lambda bx, by: side(bx, by) == here
 
     def _before_leaf(self, geo: GeoState, x: str):
         """For a cabinet being opened: whether a base (x, y) lies on the opening's side of its open door

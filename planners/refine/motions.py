@@ -315,7 +315,16 @@ class Motions:
 
     def free_base(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None) -> tuple[float, float, float]:
         """A collision-free base pose facing `place`, on a ring around it (seeded order; those where
-        `prefer(x, y)` holds first)."""
+        `prefer(x, y)` holds first), free in `geo` and in every state of `also`."""
+        for b in self.free_bases(geo, place, ignored, also, prefer):
+            return b
+        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
+
+    def free_bases(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None, accept=None,
+                   nearest: bool = False):
+        """Every base pose `free_base` would consider that is free, in its order (`nearest`: those
+        where `prefer` holds, then nearest the robot's base first: a step aside), where
+        `accept(q9)` holds too (a door's leaf clears it all along its swing)."""
         cat = self.cx.scene.catalogue
         p = geo.poses.get(place) or self.cx.scene.poses.get(place)
         if p is None:
@@ -338,6 +347,8 @@ class Motions:
             angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
             ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
                      for a in angles]
+        if nearest:
+            ring.sort(key=lambda b: math.hypot(b[0] - geo.base[0], b[1] - geo.base[1]))
         if prefer is not None:
             ring.sort(key=lambda b: not prefer(b[0], b[1]))
         for x, y, yaw in ring:
@@ -350,9 +361,8 @@ class Motions:
                 if not self.cx.fast.fc.free(q, g2.level_z):
                     ok = False
                     break
-            if ok:
-                return (x, y, yaw)
-        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
+            if ok and (accept is None or accept(q)):
+                yield (x, y, yaw)
 
     def travel_arm(self, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
         """Back to the travel posture: tucked (holding something: tucked, else a carry tuck) if

@@ -15,6 +15,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from drake_scenes.grasps import ToolTarget, frame_target
 from drake_scenes.reach import ReachAnswer
 from drake_scenes.world import pose_to_transform
+from planners.door_sweep import swing_footprints
 from planners.geo_state import GeoState, Grasp, to_matrix
 from planners.refine.common import PARK, posed
 from planners.refine.context import StepContext
@@ -301,6 +302,10 @@ def drop_answers(cx: StepContext, st: State, obj: str, near: str, level: str, tr
     (x0, x1), (y0, y1) = cx.bounds.x, cx.bounds.y
     room = Footprint(0.5 * (x0 + x1), 0.5 * (y0 + y1), x1 - x0, y1 - y0)
     base = 0.5 * max(cat[near].size[0], cat[near].size[1]) + 0.5 * max(o.size[0], o.size[1])
+    # a thing set down where a door swings blocks the door (the fridge closed after climbing the
+    # chair set down before it): such spots are tried only after every other one
+    swings = swing_footprints(cx.scene) if base_z == 0.0 else []
+    in_the_way = []
     # seeded angles around the target, a little farther out after every 8 tries
     for k in range(tries):
         ext = base + (0.15, 0.25, 0.4)[min(k // 8, 2)]
@@ -311,9 +316,17 @@ def drop_answers(cx: StepContext, st: State, obj: str, near: str, level: str, tr
         fp = Footprint(spot.x, spot.y, o.size[0] + 0.04, o.size[1] + 0.04, spot.yaw)
         if not room.contains(fp, margin=0.12) or any(fp.overlaps(f) for f in others):
             continue   # the object itself would stand in a wall or on furniture
+        if any(fp.overlaps(f) for f in swings):
+            in_the_way.append((k, spot))
+            continue
         sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=cx.seed + k, ignore=ignore, max_bases=3,
                        allowed=allowed)
         if sol is not None:   # a reachable spot; the held pose is solved by Placing.place_ik
+            yield ReachAnswer(True, sol, spot)
+    for k, spot in in_the_way:
+        sol = ik.reach(gr.place_targets(o, spot), lvl.z, seed=cx.seed + k, ignore=ignore, max_bases=3,
+                       allowed=allowed)
+        if sol is not None:
             yield ReachAnswer(True, sol, spot)
 
 

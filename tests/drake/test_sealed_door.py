@@ -50,8 +50,15 @@ def test_opening_the_fridge_steps_aside_on_the_front_side_of_its_door():
     goal = goal_from_key("home", "milk_in_fridge", initial_state(scene))
     plan = Plan(tuple(Step(a, args, 1.0) for a, args in SET_DOWN_FIRST), scene.domain, scene.name, goal.text)
     r = refine_plan(scene, plan, goal, seed=1, time_limit=240, cache=RefinementCache(), simplify=False)
-    # stepped aside behind the leaf, the robot cannot drive back to the milk (step 11)
-    assert isinstance(r, RefinedPlan), r.reason
-    opened = r.steps[9].after
     leaf_y = scene.poses["fridge"].y - 0.5 * scene.catalogue["fridge"].size[1]   # the open leaf's line (yaw 0)
+    # seed 1 used to set the milk down at (0.97, 8.42), inside the leaf's swing, which opened through
+    # it unchecked (issue 20); set down clear of the swing, south of the door as the robot stood,
+    # the milk lies behind the open leaf: the refinement fails at the drive back to it, sealed off
+    # by the open fridge door, and the search (which blocks that drive) plans around it
+    steps = r.steps if isinstance(r, RefinedPlan) else r.partial
+    assert steps[8].after.base[1] < leaf_y                 # it set the milk down from south of the door
+    opened = steps[9].after
+    # stepped aside behind the leaf, the robot could not drive back to the milk either (step 11)
     assert opened.joints[("fridge", "open")] and opened.base[1] > leaf_y
+    if not isinstance(r, RefinedPlan):
+        assert r.step_index == 10 and r.blocked.doors == ("fridge",), r.reason
