@@ -14,7 +14,8 @@ measures, with Drake's penetration queries, how deep each kind goes:
 - robot vs the climbable it stands on, robot vs the ramp it drives on (wheels apart), and the
   largest gap between a wheel and the surface under it while on the ramp; robot vs the lift,
 - a door's leaf against everything in its swing (robot included, the door's own cabinet not),
-- a pulled object's path (slid level off its support, then straight down to where it lands).
+- a pulled object's path (slid level off its support, then straight down to where it lands), and
+  how far short of the support's edge the stick's drag ends (the object must be dragged off it).
 
 A measurement, not a check: it prints the table (and writes it to --out) whatever it finds.
 """
@@ -41,7 +42,8 @@ WHEEL_SURFACE = ("floor",)          # besides the ramp and the upper levels, wha
 
 KINDS = ("gripper vs held object", "arm/base vs held object", "gripper vs grasp target",
          "arm/base vs other ignored", "robot vs climbable", "wheels vs ramp", "chassis/arm vs ramp",
-         "wheel gap over ramp", "robot vs lift", "door sweep vs objects", "pulled object path")
+         "wheel gap over ramp", "robot vs lift", "door sweep vs objects", "pulled object path",
+         "pull drag short of the edge")
 
 
 class Worst:
@@ -173,6 +175,41 @@ def _pull(world, probe, rs, before, worst: Worst, tag: str) -> None:
     worst.add("pulled object path", 0.0, "")
     for other, d in depths.items():
         worst.add("pulled object path", d, f"{tag}: {obj} into {other}")
+    short = _drag_shortfall(world, rs, before, obj)
+    if short is not None:
+        worst.add("pull drag short of the edge", short, f"{tag}: {obj}")
+
+
+def _drag_shortfall(world, rs, before, obj):
+    """How far short of the support's edge (along the way to where the object lands) the tool's
+    drag ends: from where the last approach put the stick's tip on the object, the farthest the
+    tool gets along that way in the step's later arm and base motions; None without an approach."""
+    import numpy as np
+
+    from planners.refine.pull import edge_distance
+    from tamp.footprint import Footprint
+
+    support = rs.step.args[1]
+    cat = world.scene.catalogue
+    p0, p1 = before.poses[obj], rs.after.poses[obj]
+    sp = before.poses.get(support) or world.scene.poses[support]
+    d = np.array([p1.x - p0.x, p1.y - p0.y])
+    if np.linalg.norm(d) < 1e-9:
+        return None
+    d /= np.linalg.norm(d)
+    need = edge_distance(Footprint(sp.x, sp.y, cat[support].size[0], cat[support].size[1], sp.yaw), p0, d)
+    ks = [i for i, seg in enumerate(rs.segments) if seg.kind == "approach"]
+    if not ks:
+        return None
+    ctx = world.new_context()
+
+    def tool_xy(seg):
+        world.set_robot(seg.path.waypoints[-1], seg.level_z, ctx)
+        return world.tool_pose(ctx).translation()[:2]
+    on = tool_xy(rs.segments[ks[-1]])
+    got = max([float(np.dot(tool_xy(seg) - on, d)) for seg in rs.segments[ks[-1] + 1:]
+               if seg.kind in ("retreat", "base")] + [0.0])
+    return max(0.0, need - got)
 
 
 def audit_plan(scene, refined, worst: Worst, spec: str) -> None:
@@ -246,6 +283,9 @@ def main(argv: list[str] | None = None) -> int:
             from planners.validate import validate_plan
             rep = validate_plan(scene, refined, None)
             line += f"; validator: {rep}"
+            strict = validate_plan(scene, refined, None, pull_paths=True)
+            if strict.ok != rep.ok or strict.failures != rep.failures:
+                line += f"; with pull paths checked: {strict}"
         verdicts.append(line)
         print(line, flush=True)
     table = worst.table()
@@ -254,7 +294,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(args.out).with_suffix(".tmp")
-        tmp.write_text(f"pairs: {args.pairs}\nseed: {args.seed}\n{args.note}\n\n" + "\n".join(verdicts) + "\n\n" + table + "\n")
+        head = f"pairs: {args.pairs}\nseed: {args.seed}\n{args.note}\n\n"
+        tmp.write_text(head + "\n".join(verdicts) + "\n\n" + table + "\n")
         tmp.replace(args.out)
     return 0
 

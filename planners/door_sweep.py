@@ -42,6 +42,18 @@ def swing_hits(scene: Scene, door: str, before: GeoState, after: GeoState, q9, l
     return {n: d for n, d in depths.items() if d > tol}
 
 
+def swing_errors(scene: Scene, before: GeoState, after: GeoState, level_z: float, q9) -> list[str]:
+    """The validator's check: every door whose leaf swings between `before` and `after` swings
+    through nothing (the objects where `after` leaves them, the robot at (q9, level_z))."""
+    out = []
+    for (n, k), v in after.joints.items():
+        if k != "open" or before.joints.get((n, k), v) == v:
+            continue
+        for other, d in sorted(swing_hits(scene, n, before, after, q9, level_z).items()):
+            out.append(f"the door of {n} swings {d * 100:.1f} cm into {other}")
+    return out
+
+
 def swing_footprint(scene: Scene, name: str, pose) -> "Footprint | None":
     """The floor rectangle (world) that the leaf of `name` (resting at `pose`) passes over on its
     way between shut and open: where a thing set down would stand in the door's way; None for an

@@ -21,7 +21,9 @@ from pydrake.math import RigidTransform
 from drake_scenes.collision import Held, ValidationChecker, validation_checker
 from drake_scenes.relations import relations
 from drake_scenes.world import World, build_world, pose_to_transform
+from planners.door_sweep import swing_errors
 from planners.geo_state import GeoState, Grasp, as_matrix
+from planners.pull_path import pull_errors
 from planners.motion_plan import RefinedPlan
 from planners.paths import Path
 from tamp.actions.grounding import make_operator
@@ -272,17 +274,10 @@ def _support_error(scene: Scene, seg, geo: GeoState) -> str | None:
     return None
 
 
-def _swing_errors(scene: Scene, before: GeoState, rs, level_z: float, q9) -> list[str]:
-    """Every door whose leaf swings in this step must swing through nothing: the objects where
-    the step leaves them, the robot where it stands at the step's end (planners.door_sweep)."""
-    from planners.door_sweep import swing_hits
-    out = []
-    for (n, k), v in rs.after.joints.items():
-        if k != "open" or before.joints.get((n, k), v) == v:
-            continue
-        for other, d in sorted(swing_hits(scene, n, before, rs.after, q9, level_z).items()):
-            out.append(f"the door of {n} swings {d * 100:.1f} cm into {other}")
-    return out
+# Not yet on by default: home/9's paper lies behind a book and a tape on the big table whichever
+# way the stick can drag it, and the search cannot yet clear a pull's path first (as it clears
+# a door's sweep); bench/fidelity_audit.py measures what a pulled path goes through meanwhile
+PULL_PATHS_CHECKED = False
 
 
 CONSUME_REACH = 0.25     # m: a consumed object (fuel) is let go within this of the thing it goes into
@@ -377,8 +372,10 @@ def symbolic_states(scene: Scene, plan: Plan, start: State | None = None) -> lis
 
 def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                   symbolic_states: Sequence[State] | None = None, checker: ValidationChecker | None = None,
-                  deadline: float = float("inf")) -> ValidationReport:
+                  deadline: float = float("inf"), pull_paths: bool = PULL_PATHS_CHECKED) -> ValidationReport:
     """Replay `refined` on the real geometry; a report listing every failure (empty: valid).
+
+    `pull_paths`: also check the path of every object a stick pulls (planners.pull_path.pull_errors).
 
     Past `deadline` (a `time.perf_counter()` reading) it stops before the next step, and the
     report is a failure with `timed_out` set: a plan is valid only when every step was replayed.
@@ -438,7 +435,11 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                                     f"q=({', '.join(f'{v:.2f}' for v in q[:3])}, ...) at waypoint {bad}")
             q_prev = w[-1]
         if rs.segments:
-            rep.failures += [f"{tag}: {e}" for e in _swing_errors(scene, before, rs, rs.segments[-1].level_z, q_prev)]
+            # what moves besides the robot: a door's leaf, a pulled object (the robot where it ends)
+            z_end = rs.segments[-1].level_z
+            rep.failures += [f"{tag}: {e}" for e in swing_errors(scene, before, rs.after, z_end, q_prev)]
+            if pull_paths:
+                rep.failures += [f"{tag}: {e}" for e in pull_errors(scene, rs.step, before, rs.after, z_end, q_prev)]
         if let_go is not None and rs.after.grasp is None:
             # (the check of where released objects rest: the hand opened at let_go)
             released, q_rel, z = let_go

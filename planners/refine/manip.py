@@ -138,7 +138,11 @@ class Manip:
             # a held tool works with its far end (the mop's head on the spill, a stick picked up
             # crosswise on the switch), as it is really held
             if sk.pulls:
-                sol = self.held.tip_ik(sym, geo, a.target, "pull", self.pulls.pull_lands(step, sym, geo))
+                # a posture whose pulled object slides to its spot through nothing first, else (as
+                # before issue 20) any whose object lands free
+                clear, lands = self.pulls.pull_lands(step, sym, geo, True), self.pulls.pull_lands(step, sym, geo, False)
+                sol = (self.held.tip_ik(sym, geo, a.target, "pull", clear, "clear")
+                       or self.held.tip_ik(sym, geo, a.target, "pull", lands))
             else:
                 sol = self.held.tip_ik(sym, geo, a.target, "press" if sk.family == "press" else "over")
             if sol is None:

@@ -293,10 +293,13 @@ class Motions:
         seg = segment(kind, Path(np.array([geo.q, q_goal])), geo, grasp, ignored, "straight")
         return [dataclasses.replace(seg, contact=contact)], geo.with_q(q_goal)
 
-    def offset_config(self, sym: State, q9, z: float, offset: Sequence[float], ignore: Sequence[str]) -> np.ndarray | None:
-        """Arm IK (base fixed) for the tool frame at q9 moved by `offset` (world), same orientation."""
+    def offset_config(self, sym: State, q9, z: float, offset: Sequence[float], ignore: Sequence[str],
+                      origin: RigidTransform | None = None) -> np.ndarray | None:
+        """Arm IK (base fixed) for the tool frame at q9 moved by `offset` (world), same orientation;
+        or, given `origin` (a tool pose in the world), for `origin` moved by `offset` (a drag in
+        pieces, each solved from where the last left the arm, holds to one line and one turn)."""
         t0 = time.perf_counter()
-        X = self.cx.tool_pose(q9, z)
+        X = origin if origin is not None else self.cx.tool_pose(q9, z)
         target = frame_target("offset", X.translation() + np.asarray(offset, dtype=float), X.rotation().matrix(),
                               OFFSET_TOL, OFFSET_ANGLE)
         world, ik = self.cx.oracle.ik_world(sym)

@@ -2,7 +2,9 @@
 
 The held stick's far end is brought level over the object as the stick is really held
 (`Held.tip_ik`, mode "pull"), from a base where the object, dragged off its support
-towards the robot, has a free floor spot to land on; the tip then drags it towards that spot.
+towards the robot, has a free floor spot to land on, with a free path to it where one has
+(planners.pull_path: slid level past the support's edge, then down); the tip then drags it
+until its centre is past the edge, for as far as that is.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from drake_scenes.collision import DEFAULT_INFLATE
 from drake_scenes.world import pose_to_transform
 from planners.blocked import Blocked, Kind, StepFailure
 from planners.geo_state import GeoState
+from planners.pull_path import path_hits
 from planners.refine.common import APPROACH, LIFT, OPERATE_SECONDS, posed
 from planners.refine.worlds import pose_of
 from planners.refine.context import StepContext
@@ -27,10 +30,12 @@ from tamp.plan import Step
 from tamp.state import Pose, State
 
 # m: landing spots beside the pull's line along the edge (the far ones clear of the chassis)
-SIDE_SHIFTS = (0.0, 0.12, -0.12, 0.24, -0.24, 0.4, -0.4, 0.55, -0.55, 0.7, -0.7)
+SIDE_SHIFTS = (0.0, 0.12, -0.12, 0.24, -0.24, 0.4, -0.4, 0.55, -0.55, 0.7, -0.7, 0.85, -0.85, 1.0, -1.0)
 # m: a landed object keeps this far off the robot's chassis: the planner's copy of it is inflated
 # by DEFAULT_INFLATE, and the robot must drive off afterwards (a sheet by the wheel blocked it)
 CHASSIS_GAP = DEFAULT_INFLATE + 0.02
+DRAG_PAST = 0.02     # m: the drag takes the object's centre this far past the support's edge
+DRAG_PIECE = 0.05    # m: the drag's straight pieces are at most this long
 
 
 class Pull:
@@ -40,12 +45,15 @@ class Pull:
     def __init__(self, cx: StepContext, motions: Motions):
         self.cx, self.motions = cx, motions
 
-    def pull_landing(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose] | None:
+    def pull_landing(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray,
+                     clear_path: bool = False) -> dict[str, Pose] | None:
         """Where a stick pulling `obj` off support `s` towards the robot (at `q_sol`) leaves it and
         what rests on it, the robot as in `geo`: on floor level `f` beyond the support's edge where
         the pull crosses it, else beside that spot along the edge (the robot drags it aslant);
         each spot must be free of the floor's other objects and furniture, CHASSIS_GAP off the
-        robot's chassis and free of the rest of the robot (real geometry). None when no spot is."""
+        robot's chassis and free of the rest of the robot (real geometry), the first whose path
+        there (planners.pull_path) goes through nothing, else (unless `clear_path`) the first free
+        one. None when no spot is."""
         obj, support, floor = step.args[0], step.args[1], step.args[4]
         cat = self.cx.scene.catalogue
         st = posed(sym, geo)
@@ -53,13 +61,7 @@ class Pull:
         fp = st.footprint(support)
         z = st.poses[floor].z + (cat[floor].size[2] if floor != "floor" else 0.0)
         d = pull_direction(st, obj, q_sol)
-        # where the ray from the object along the pull leaves the support's rectangle
-        lx, ly = fp.to_local(p.x, p.y)
-        c, s_ = math.cos(fp.yaw), math.sin(fp.yaw)
-        dl = (c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1])
-        exits = [(math.copysign(0.5 * half, v) - u) / v for u, v, half in ((lx, dl[0], fp.l), (ly, dl[1], fp.w))
-                 if abs(v) > 1e-9]
-        t_exit = max(0.0, min(exits)) if exits else 0.0
+        t_exit = edge_distance(fp, p, d)
         radius = 0.5 * math.hypot(o.size[0], o.size[1])
         side = np.array([-d[1], d[0]])
         riders = [r for r in st.carried_with(obj) if r in geo.poses]
@@ -71,6 +73,7 @@ class Pull:
         b = geo.base
         others.append(Footprint(b[0], b[1], rm.BASE_FOOTPRINT[0] + 2.0 * CHASSIS_GAP,
                                 rm.BASE_FOOTPRINT[1] + 2.0 * CHASSIS_GAP, b[2]))
+        blocked = None       # the first free spot whose path goes through something
         for out in (0.04, 0.12):
             for shift in SIDE_SHIFTS:
                 xy = np.array([p.x, p.y]) + d * (t_exit + radius + out) + side * shift
@@ -85,27 +88,35 @@ class Pull:
                     moved[r] = pose_of(pose_to_transform(spot) @ X_old_inv @ pose_to_transform(geo.poses[r]))
                 after = geo.with_poses(moved)
                 self.cx.val.sync(after, after.grasp)
-                if self.cx.val.free(after.q, after.level_z):
-                    return moved
-        return None
+                if not self.cx.val.free(after.q, after.level_z):
+                    continue
+                # the object slides there (over the support, past its edge) and falls: through
+                # nothing, where a spot allows it (home/9's paper has a book and a tape before it
+                # whichever way the tip can drag it: the first free spot then, as before issue 20)
+                if path_hits(self.cx.scene, obj, p, spot, after, after.q, after.level_z, skip=riders):
+                    blocked = blocked or moved
+                    continue
+                return moved
+        return None if clear_path else blocked
 
 
     def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose]:
         """Where the pull leaves the object (`pull_landing`, the robot as in `geo`), else a failure."""
-        moved = self.pull_landing(step, sym, geo, q_sol)
+        moved = self.pull_landing(step, sym, geo, q_sol, True) or self.pull_landing(step, sym, geo, q_sol)
         if moved is None:
             obj, support = step.args[0], step.args[1]
             raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", blocked_by(step, sym))
         return moved
 
-    def pull_lands(self, step: Step, sym: State, geo: GeoState):
+    def pull_lands(self, step: Step, sym: State, geo: GeoState, clear_path: bool = False):
         """A predicate on a pull posture q9: the pulled object finds a floor spot with the robot
         standing there (from the tip IK's bases in front of the support the straight pull would
         drop it under the chassis), and the tip can come onto the object (`pull_starts`)."""
         def accept(q9) -> bool:
             q9 = np.asarray(q9, dtype=float)
             at = geo.with_q(q9)
-            return self.pull_landing(step, sym, at, q9) is not None and self.pull_starts(sym, at, step.args[0])
+            return (self.pull_landing(step, sym, at, q9, clear_path) is not None
+                    and self.pull_starts(sym, at, step.args[0]))
         return accept
 
     def pull_starts(self, sym: State, geo: GeoState, obj: str) -> bool:
@@ -131,18 +142,22 @@ class Pull:
 
     def pull(self, step: Step, sym: State, st_ik: State, geo: GeoState, q_sol: np.ndarray,
              touch) -> tuple[list, GeoState]:
-        """At `q_sol` (the held stick's tip on the object): drag the object APPROACH towards where
-        it will land, lift LIFT off it, else back along the stick (each straight on the real
-        geometry, left out when the arm cannot), until the robot touches nothing; hold, and leave
-        the object (and what rests on it) on the floor there."""
+        """At `q_sol` (the held stick's tip on the object): drag the object towards where it will
+        land until its centre is past the support's edge (`_drag`), lift LIFT off it, else back
+        along the stick (each straight on the real geometry, left out when the arm cannot), until
+        the robot touches nothing; hold, and leave the object (and what rests on it) on the floor
+        there."""
         obj = step.args[0]
         moved = self._pulled(step, sym, geo, q_sol)
         p, spot = st_ik.poses[obj], moved[obj]
         d = np.array([spot.x - p.x, spot.y - p.y])
         d = d / max(float(np.linalg.norm(d)), 1e-9)
         names = tuple(touch) + geo.grasp.names
-        drag = self.motions.offset_config(st_ik, q_sol, geo.level_z, np.r_[APPROACH * d, 0.0], names)
-        segs, geo = self._try_straight(geo, drag, touch)
+        # the tip drags the object until its centre is past the support's edge (there it tips
+        # over and falls onto the landing spot): as far as that needs, in short straight pieces
+        # so that the tip stays level (a joint-space line over the whole drag would dip it)
+        reach = edge_distance(posed(sym, geo).footprint(step.args[1]), p, d) + DRAG_PAST
+        segs, geo = self._drag(step, st_ik, geo, d, reach, names, touch)
         # off the object (the tip worked no deeper than LIFT below its top): the hold and the arm's
         # motion back to its travel posture touch nothing, the object still where it lay
         up = self.motions.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
@@ -160,6 +175,44 @@ class Pull:
         segs.append(hold(geo, OPERATE_SECONDS))
         return segs, geo.with_poses(moved)
 
+    def _drag(self, step: Step, st_ik: State, geo: GeoState, d: np.ndarray, reach: float, names,
+              touch) -> tuple[list, GeoState]:
+        """The held stick's tip moved `reach` m along horizontal `d` from geo.q, piece by piece, each
+        piece straight and free (the dragged object ignored): by the arm while its IK reaches, the
+        rest by the base backing away along `d` (the arm still: the tip moves with it). Where
+        neither can go on (the arm at the end of its reach on a stool), the drag ends short, as
+        the 8 cm drag before issue 20 did: bench/fidelity_audit.py reports the shortfall."""
+        pieces = max(1, int(math.ceil(reach / DRAG_PIECE)))
+        piece = reach / pieces
+        segs = []
+        X0 = self.cx.tool_pose(geo.q, geo.level_z)
+        for k in range(pieces):
+            q = self.motions.offset_config(st_ik, geo.q, geo.level_z, np.r_[(k + 1) * piece * d, 0.0], names,
+                                           origin=X0)
+            if q is not None:
+                try:
+                    s, geo = self.motions.straight(geo, q, "retreat", geo.grasp, touch)
+                    segs += s
+                    continue
+                except StepFailure as f:
+                    if f.kind is Kind.TIMEOUT:
+                        raise
+            lvl = self.cx.scene.catalogue[geo.level] if geo.level in self.cx.scene.catalogue.objects else None
+            if lvl is not None and (lvl.has("climbable") or lvl.has("liftable")):
+                return segs, geo      # standing on a stool or the lift, the base cannot back away
+            # the rest of the way from where the arm's pieces left the tool
+            X = self.cx.tool_pose(geo.q, geo.level_z)
+            rest = max(0.0, float(np.dot(X0.translation()[:2] + reach * d - X.translation()[:2], d)))
+            q = np.r_[geo.q[:2] + rest * d, geo.q[2:]]
+            try:
+                s, geo = self.motions.straight(geo, q, "base", geo.grasp, touch)
+            except StepFailure as f:
+                if f.kind is Kind.TIMEOUT:
+                    raise
+                return segs, geo
+            return segs + s, geo
+        return segs, geo
+
     def _try_straight(self, geo: GeoState, q: np.ndarray | None, touch: Sequence[str]) -> tuple[list, GeoState]:
         """A straight move of the held stick to `q` when there is one and it is free, else nothing."""
         if q is None:
@@ -168,6 +221,16 @@ class Pull:
             return self.motions.straight(geo, q, "retreat", geo.grasp, touch)
         except StepFailure:
             return [], geo
+
+
+def edge_distance(fp: Footprint, p: Pose, d: np.ndarray) -> float:
+    """How far the ray from `p` along horizontal unit `d` runs inside footprint `fp` (0 outside)."""
+    lx, ly = fp.to_local(p.x, p.y)
+    c, s_ = math.cos(fp.yaw), math.sin(fp.yaw)
+    dl = (c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1])
+    exits = [(math.copysign(0.5 * half, v) - u) / v for u, v, half in ((lx, dl[0], fp.l), (ly, dl[1], fp.w))
+             if abs(v) > 1e-9]
+    return max(0.0, min(exits)) if exits else 0.0
 
 
 def pull_direction(st: State, obj: str, q_sol: np.ndarray) -> np.ndarray:

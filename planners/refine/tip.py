@@ -51,12 +51,13 @@ class Held:
     def __init__(self, cx: StepContext, motions: Motions):
         self.cx, self.motions = cx, motions
 
-    def tip_ik(self, sym: State, geo: GeoState, obj: str, mode: str = "over", accept=None):
+    def tip_ik(self, sym: State, geo: GeoState, obj: str, mode: str = "over", accept=None, variant: str = ""):
         """Whole-body IK putting the far end of the held tool just above `obj` (mode "over"), on
         the switch `obj` ("press") or level over `obj` to drag it ("pull"), as the tool is really
         held (base ring, seeded); `accept`: a further test of a posture q9 (a pull's landing
-        spot, which the state and `obj` decide, so the memo's key leaves it out)."""
-        key = (geo.env_key(), obj, sym.robot_on(), mode)
+        spot, which the state and `obj` decide, so the memo's key leaves it out; `variant` names
+        a stricter test apart)."""
+        key = (geo.env_key(), obj, sym.robot_on(), mode, variant)
         if key not in self.cx.memos.tips:
             self.cx.memos.tips[key] = self._solve_tip(sym, geo, obj, mode, accept)
         return self.cx.memos.tips[key]
