@@ -11,7 +11,8 @@ measures, with Drake's penetration queries, how deep each kind goes:
 
 - gripper / arm+base vs the held object (sampled at a tenth of every path edge),
 - gripper / arm+base vs a grasp target or other ignored object,
-- robot vs the climbable it stands on, robot vs the ramp it drives on (wheels apart), and the
+- robot vs the climbable it stands on, and how far the raised base reaches beyond its top (the
+  robot is raised "at any spot beside" a climbable); robot vs the ramp (wheels apart), and the
   largest gap between a wheel and the surface under it while on the ramp; robot vs the lift,
 - a door's leaf against everything in its swing (robot included, the door's own cabinet not),
 - a pulled object's path (slid level off its support, then straight down to where it lands), and
@@ -33,6 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+import numpy as np  # noqa: E402
+
 from bench.grasp_contact import DEFAULT_PAIRS, GRIPPER_PARTS  # noqa: E402
 
 # one pair each that climbs, drives the ramp, opens the room's door and pulls with the stick
@@ -41,7 +44,7 @@ EXTRA_PAIRS = "home:1:bottles_in_dumpster,factory:1:generator_on,home:9:stick_pa
 WHEEL_SURFACE = ("floor",)          # besides the ramp and the upper levels, what a wheel may roll on
 
 KINDS = ("gripper vs held object", "arm/base vs held object", "gripper vs grasp target",
-         "arm/base vs other ignored", "robot vs climbable", "wheels vs ramp", "chassis/arm vs ramp",
+         "arm/base vs other ignored", "robot vs climbable", "base overhanging the climbable's top", "wheels vs ramp", "chassis/arm vs ramp",
          "wheel gap over ramp", "robot vs lift", "door sweep vs objects", "pulled object path",
          "pull drag short of the edge")
 
@@ -114,7 +117,7 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
             grip = any(k in part for k in GRIPPER_PARTS)
             if name in held:
                 kind = "gripper vs held object" if grip else "arm/base vs held object"
-            elif cat[name].has("climbable"):
+            elif cat[name].has("climbable") and (seg.level_z > 0.01 or seg.kind == "climb"):
                 kind = "robot vs climbable"
             elif cat[name].has("ramp"):
                 kind = "wheels vs ramp" if "wheel" in part else "chassis/arm vs ramp"
@@ -129,6 +132,27 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
                 worst.add("wheel gap over ramp", max(0.0, float(gap)), f"{tag}: {robot[g]}")
     for kind in ("gripper vs held object", "arm/base vs held object") if held else ():
         worst.add(kind, 0.0, "")
+    stand = [n for n in ignored if cat[n].has("climbable") and n in mid.poses]
+    if stand and seg.level_z > 0.01:
+        worst.add("base overhanging the climbable's top", _overhang(world, seg, mid, stand[0]),
+                  f"{tag} {seg.kind}: on {stand[0]}")
+
+
+def _overhang(world, seg, mid, name: str) -> float:
+    """How far (m) the raised base's footprint reaches beyond the top of the climbable it stands
+    on, over the segment's waypoints (0: the base rests wholly on the top)."""
+    from drake_scenes.robot_model import BASE_FOOTPRINT
+    from tamp.footprint import Footprint
+
+    p, size = mid.poses[name], world.scene.catalogue[name].size
+    top = Footprint(p.x, p.y, size[0], size[1], p.yaw)
+    worst = 0.0
+    for q in seg.path.waypoints:
+        base = Footprint(float(q[0]), float(q[1]), BASE_FOOTPRINT[0], BASE_FOOTPRINT[1], float(q[2]))
+        for cx, cy in base.corners():
+            lx, ly = top.to_local(cx, cy)
+            worst = max(worst, float(np.hypot(max(0.0, abs(lx) - 0.5 * size[0]), max(0.0, abs(ly) - 0.5 * size[1]))))
+    return worst
 
 
 def _door(world, probe, rs, before, worst: Worst, tag: str) -> None:
