@@ -344,12 +344,15 @@ class Motions:
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         start = rng.uniform(0, 2 * math.pi)
         ring = []
-        for r in (0.75, 0.95, 1.2, 1.5):
+        # a step aside need not face the place, and may go a little farther (a room door among
+        # furniture: home/6's has no free base facing it outside its swing)
+        turns = (math.pi, 0.5 * math.pi, -0.5 * math.pi) if nearest else (math.pi,)
+        for r in (0.75, 0.95, 1.2, 1.5) + ((1.85, 2.2) if nearest else ()):
             angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
             # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
             angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
-            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
-                     for a in angles]
+            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + t)
+                     for a in angles for t in turns]
         if nearest:
             ring.sort(key=lambda b: math.hypot(b[0] - geo.base[0], b[1] - geo.base[1]))
         if prefer is not None:
