@@ -293,10 +293,13 @@ class Motions:
         seg = segment(kind, Path(np.array([geo.q, q_goal])), geo, grasp, ignored, "straight")
         return [dataclasses.replace(seg, contact=contact)], geo.with_q(q_goal)
 
-    def offset_config(self, sym: State, q9, z: float, offset: Sequence[float], ignore: Sequence[str]) -> np.ndarray | None:
-        """Arm IK (base fixed) for the tool frame at q9 moved by `offset` (world), same orientation."""
+    def offset_config(self, sym: State, q9, z: float, offset: Sequence[float], ignore: Sequence[str],
+                      origin: RigidTransform | None = None) -> np.ndarray | None:
+        """Arm IK (base fixed) for the tool frame at q9 moved by `offset` (world), same orientation;
+        or, given `origin` (a tool pose in the world), for `origin` moved by `offset` (a drag in
+        pieces, each solved from where the last left the arm, holds to one line and one turn)."""
         t0 = time.perf_counter()
-        X = self.cx.tool_pose(q9, z)
+        X = origin if origin is not None else self.cx.tool_pose(q9, z)
         target = frame_target("offset", X.translation() + np.asarray(offset, dtype=float), X.rotation().matrix(),
                               OFFSET_TOL, OFFSET_ANGLE)
         world, ik = self.cx.oracle.ik_world(sym)
@@ -315,7 +318,16 @@ class Motions:
 
     def free_base(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None) -> tuple[float, float, float]:
         """A collision-free base pose facing `place`, on a ring around it (seeded order; those where
-        `prefer(x, y)` holds first)."""
+        `prefer(x, y)` holds first), free in `geo` and in every state of `also`."""
+        for b in self.free_bases(geo, place, ignored, also, prefer):
+            return b
+        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
+
+    def free_bases(self, geo: GeoState, place: str, ignored=(), also=(), prefer=None, accept=None,
+                   nearest: bool = False):
+        """Every base pose `free_base` would consider that is free, in its order (`nearest`: those
+        where `prefer` holds, then nearest the robot's base first: a step aside), where
+        `accept(q9)` holds too (a door's leaf clears it all along its swing)."""
         cat = self.cx.scene.catalogue
         p = geo.poses.get(place) or self.cx.scene.poses.get(place)
         if p is None:
@@ -332,12 +344,17 @@ class Motions:
         arm = geo.arm if geo.grasp is not None else np.asarray(rm.Q_TUCKED)
         start = rng.uniform(0, 2 * math.pi)
         ring = []
-        for r in (0.75, 0.95, 1.2, 1.5):
+        # a step aside need not face the place, and may go a little farther (a room door among
+        # furniture: home/6's has no free base facing it outside its swing)
+        turns = (math.pi, 0.5 * math.pi, -0.5 * math.pi) if nearest else (math.pi,)
+        for r in (0.75, 0.95, 1.2, 1.5) + ((1.85, 2.2) if nearest else ()):
             angles = [start + 2 * math.pi * ((k * 7) % 16) / 16 for k in range(16)]
             # the side facing the robot first: a pose beyond a closed door or a wall is seldom reachable
             angles.sort(key=lambda a: -math.cos(a - math.atan2(geo.base[1] - p.y, geo.base[0] - p.x)) // 0.5)
-            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + math.pi)
-                     for a in angles]
+            ring += [(p.x + (half * 0.7 + r) * math.cos(a), p.y + (half * 0.7 + r) * math.sin(a), a + t)
+                     for a in angles for t in turns]
+        if nearest:
+            ring.sort(key=lambda b: math.hypot(b[0] - geo.base[0], b[1] - geo.base[1]))
         if prefer is not None:
             ring.sort(key=lambda b: not prefer(b[0], b[1]))
         for x, y, yaw in ring:
@@ -350,9 +367,8 @@ class Motions:
                 if not self.cx.fast.fc.free(q, g2.level_z):
                     ok = False
                     break
-            if ok:
-                return (x, y, yaw)
-        raise StepFailure(f"no collision-free base pose near {place}", Blocked(Kind.NO_BASE_POSE, obj=place))
+            if ok and (accept is None or accept(q)):
+                yield (x, y, yaw)
 
     def travel_arm(self, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
         """Back to the travel posture: tucked (holding something: tucked, else a carry tuck) if
