@@ -180,16 +180,14 @@ def _pull(world, probe, rs, before, worst: Worst, tag: str) -> None:
     """The pulled object slid level off its support towards its landing spot, then straight down."""
     from pydrake.math import RigidTransform
 
-    from drake_scenes.sweeps import straight_poses
     from planners.geo_state import as_matrix
+    from planners.pull_path import pull_path
     from planners.validate import rest_transform
 
     obj = rs.step.args[0]
     if obj not in before.poses or obj not in rs.after.poses:
         return
-    X_a, X_b = rest_transform(before, obj), rest_transform(rs.after, obj)
-    above = RigidTransform(X_b.rotation(), [*X_b.translation()[:2], X_a.translation()[2]])
-    path = straight_poses(X_a, above) + straight_poses(above, X_b)[1:]
+    path = pull_path(rest_transform(before, obj), rest_transform(rs.after, obj))
     last = rs.segments[-1]
     held = [(g.name, RigidTransform(as_matrix(g.X_GO))) for g in ([rs.after.grasp] if rs.after.grasp else [])]
     probe.load(last.path.waypoints[-1], last.level_z, {n: rest_transform(rs.after, n) for n in rs.after.poses},

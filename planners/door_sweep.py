@@ -9,19 +9,13 @@ leaf meets) is the one declared contact.
 
 from __future__ import annotations
 
-from pydrake.math import RigidTransform
 
 from drake_scenes.sweeps import sweep_probe
-from planners.geo_state import GeoState, as_matrix
+from planners.geo_drake import held_in_gripper, rest_transform
+from planners.geo_state import GeoState
 from tamp.scenes import Scene
 
 SWEEP_TOL = 0.002        # m: deeper than this into anything is a collision (numerical contact below)
-
-
-def _rest(geo: GeoState, name: str) -> RigidTransform:
-    from drake_scenes.world import pose_to_transform
-    m = geo.tilt(name)
-    return RigidTransform(m) if m is not None else pose_to_transform(geo.poses[name])
 
 
 def swing_hits(scene: Scene, door: str, before: GeoState, after: GeoState, q9, level_z: float,
@@ -32,12 +26,8 @@ def swing_hits(scene: Scene, door: str, before: GeoState, after: GeoState, q9, l
     if key not in before.joints or key not in after.joints or before.joints[key] == after.joints[key]:
         return {}
     probe = sweep_probe(scene)
-    held = []
-    if after.grasp is not None:
-        X_GO = RigidTransform(as_matrix(after.grasp.X_GO))
-        held = [(after.grasp.name, X_GO)] + [(r, X_GO @ RigidTransform(as_matrix(m))) for r, m in after.grasp.riders]
-    poses = {n: _rest(after, n) for n in after.poses}
-    probe.load(q9, level_z, poses, dict(before.joints), held)
+    poses = {n: rest_transform(after, n) for n in after.poses}
+    probe.load(q9, level_z, poses, dict(before.joints), held_in_gripper(after.grasp))
     depths = probe.swing(door, before.joints[key], after.joints[key])
     return {n: d for n, d in depths.items() if d > tol}
 

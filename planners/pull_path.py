@@ -17,17 +17,13 @@ from pydrake.math import RigidTransform
 
 from drake_scenes.sweeps import straight_poses, sweep_probe
 from drake_scenes.world import pose_to_transform
-from planners.geo_state import GeoState, as_matrix
+from planners.geo_drake import held_in_gripper, rest_transform
+from planners.geo_state import GeoState
 from tamp.scenes import Scene
 from tamp.state import Pose
 
 PATH_TOL = 0.002         # m: deeper than this into anything is a collision (a resting contact is ~0)
 PATH_STEP = 0.01         # m between the sampled poses of the path
-
-
-def _rest(geo: GeoState, name: str) -> RigidTransform:
-    m = geo.tilt(name)
-    return RigidTransform(m) if m is not None else pose_to_transform(geo.poses[name])
 
 
 def pull_path(start: RigidTransform, end: RigidTransform, step: float = PATH_STEP) -> list[RigidTransform]:
@@ -45,11 +41,8 @@ def path_hits(scene: Scene, obj: str, start: Pose | RigidTransform, end: Pose | 
     X_a = start if isinstance(start, RigidTransform) else pose_to_transform(start)
     X_b = end if isinstance(end, RigidTransform) else pose_to_transform(end)
     probe = sweep_probe(scene)
-    held = []
-    if world.grasp is not None:
-        X_GO = RigidTransform(as_matrix(world.grasp.X_GO))
-        held = [(world.grasp.name, X_GO)] + [(r, X_GO @ RigidTransform(as_matrix(m))) for r, m in world.grasp.riders]
-    poses = {n: _rest(world, n) for n in world.poses if n != obj}
+    held = held_in_gripper(world.grasp)
+    poses = {n: rest_transform(world, n) for n in world.poses if n != obj}
     probe.load(q9, level_z, poses, dict(world.joints), held)
     depths = probe.along(obj, pull_path(X_a, X_b), skip=[n for n, _ in held] + list(skip))
     return {n: d for n, d in depths.items() if d > tol}
@@ -68,6 +61,6 @@ def pull_errors(scene: Scene, step, before: GeoState, after: GeoState, level_z: 
     if obj not in before.poses or obj not in after.poses:
         return [f"the pulled '{obj}' has no resting pose before or after the pull"]
     riders = [n for n in after.poses if n != obj and before.poses.get(n) != after.poses[n]]
-    hits = path_hits(scene, obj, _rest(before, obj), _rest(after, obj), after, q9, level_z, skip=riders)
+    hits = path_hits(scene, obj, rest_transform(before, obj), rest_transform(after, obj), after, q9, level_z, skip=riders)
     return [f"the pulled {obj} goes {d * 100:.1f} cm into {n} on its way to where it lands"
             for n, d in sorted(hits.items())]

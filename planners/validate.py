@@ -18,10 +18,11 @@ from typing import Sequence
 import numpy as np
 from pydrake.math import RigidTransform
 
-from drake_scenes.collision import Held, ValidationChecker, validation_checker
+from drake_scenes.collision import ValidationChecker, validation_checker
 from drake_scenes.relations import relations
-from drake_scenes.world import World, build_world, pose_to_transform
+from drake_scenes.world import World, build_world
 from planners.door_sweep import swing_errors
+from planners.geo_drake import held_of, rest_transform  # noqa: F401  (re-exported: worlds, bench)
 from planners.geo_state import GeoState, Grasp, as_matrix
 from planners.pull_path import pull_errors
 from planners.motion_plan import RefinedPlan
@@ -41,18 +42,6 @@ BIN_DROP_MAX = 1.0       # m: a thing let go above a bin may fall this far to it
 STUCK_PRESS_MAX = 0.045  # m: a sheet let go flat just off a wall is pressed this far onto it, along its normal
 CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
 _PARKED = ("parked",)    # a ValidationSync's record of an ignored object it parked
-
-
-def held_of(g: Grasp) -> Held:
-    """A geo_state Grasp as the collision module's Held."""
-    return Held(g.name, RigidTransform(as_matrix(g.X_GO)),
-                tuple((n, RigidTransform(as_matrix(m))) for n, m in g.riders))
-
-
-def rest_transform(geo: GeoState, name: str) -> RigidTransform:
-    """Where `name`'s geometry rests in `geo`: its full tilted transform, else its upright Pose."""
-    m = geo.tilt(name)
-    return RigidTransform(m) if m is not None else pose_to_transform(geo.poses[name])
 
 
 class ValidationSync:
