@@ -36,6 +36,7 @@ class Kind(str, Enum):
     NO_BASE = "no_base"                  # a straight base move collides
     NO_CLIMB = "no_climb"                # a straight climbing move collides
     DOOR_BLOCKED = "door_blocked"        # a door leaf or a lift platform hits the robot
+    PATH_BLOCKED = "path_blocked"        # a pulled object's path off its support goes through things
     LEVEL_MISMATCH = "level_mismatch"    # the IK solution stands at another height than the robot
     # the geometric state contradicts the step
     NOT_HOLDING = "not_holding"

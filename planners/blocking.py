@@ -175,6 +175,11 @@ class Blocker:
         if family(op.name) == "move" and kind in MOVE_KINDS:
             self.contexts.add((op.name, op.args, move_context(facts)))
             return "wherever the robot holds and stands on the same and the same doors are open"
+        if kind is Kind.PATH_BLOCKED:
+            # what a pulled object slides into rests on its support: the pull may hold once the
+            # search has taken those things away (the robot's stand, what it holds, the same)
+            self.grasps.add((op.name, op.args, grasp_context(facts, op.args[0])))
+            return "wherever the same objects rest on the pulled object's support"
         if family(op.name) == "pick" and kind is Kind.CANNOT_GRASP and _support(facts, op.args[0]) not in FLOOR_LEVELS:
             # a grasp's IK depends on the neighbours on the same support: never banned everywhere
             self.grasps.add((op.name, op.args, grasp_context(facts, op.args[0])))

@@ -263,10 +263,9 @@ def _support_error(scene: Scene, seg, geo: GeoState) -> str | None:
     return None
 
 
-# Not yet on by default: home/9's paper lies behind a book and a tape on the big table whichever
-# way the stick can drag it, and the search cannot yet clear a pull's path first (as it clears
-# a door's sweep); bench/fidelity_audit.py measures what a pulled path goes through meanwhile
-PULL_PATHS_CHECKED = False
+# a pulled object's path is checked on every plan (the refiner's pull fails as path_blocked
+# when all of them go through something, and the search clears it first)
+PULL_PATHS_CHECKED = True
 
 
 CONSUME_REACH = 0.25     # m: a consumed object (fuel) is let go within this of the thing it goes into

@@ -324,3 +324,25 @@ def test_a_move_an_open_door_seals_off_is_blocked_on_that_door_away_from_it():
     blocker.block(move, beside, Blocked(Kind.NO_PATH, obj="fridge", doors=("fridge",)))
     view = blocker.view(base)
     assert blocked(beside) and not blocked(beside | {("open", "cupboard")})
+
+
+def test_a_pull_whose_path_a_book_blocks_is_blocked_until_the_book_is_gone():
+    """home/9: the paper's pull off the big table fails as path_blocked (the book and the tape in
+    its way): blocked wherever the same things rest on the table, applicable once one is gone."""
+    from planners.blocking import Blocker
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 9))
+    base = ActionModel(st)
+    pull = next(o for o in base.operators if o.name == "pull_with"
+                and o.args == ("paper", "table_big", "floor", "stick", "floor"))
+    at = frozenset(f for f in st.facts if f[0] != "robot_at") | {("robot_at", "table_big"), ("holding", "stick")}
+    blocker = Blocker()
+    where = blocker.block(pull, at, Blocked(Kind.PATH_BLOCKED, obj="paper", support="table_big",
+                                            others=("book", "tape")))
+    assert "support" in where and not blocker.banned
+    view = blocker.view(base)
+    assert pull in base.applicable(at) and pull not in view.applicable(at)
+    assert pull not in view.applicable(at | {("open", "fridge")})       # a door elsewhere: the same
+    book_gone = at - {("on", "book", "table_big")} | {("on", "book", "floor")}
+    assert pull in view.applicable(book_gone)

@@ -138,8 +138,9 @@ class Manip:
             # a held tool works with its far end (the mop's head on the spill, a stick picked up
             # crosswise on the switch), as it is really held
             if sk.pulls:
-                # a posture whose pulled object slides to its spot through nothing first, else (as
-                # before issue 20) any whose object lands free
+                # a posture whose pulled object slides to its spot through nothing first, else any
+                # whose object lands free: its pull fails naming what stands in the path (the search
+                # clears it), where an IK failure would ban the pull everywhere
                 clear, lands = self.pulls.pull_lands(step, sym, geo, True), self.pulls.pull_lands(step, sym, geo, False)
                 sol = (self.held.tip_ik(sym, geo, a.target, "pull", clear, "clear")
                        or self.held.tip_ik(sym, geo, a.target, "pull", lands))

@@ -36,6 +36,7 @@ SIDE_SHIFTS = (0.0, 0.12, -0.12, 0.24, -0.24, 0.4, -0.4, 0.55, -0.55, 0.7, -0.7,
 CHASSIS_GAP = DEFAULT_INFLATE + 0.02
 DRAG_PAST = 0.02     # m: the drag takes the object's centre this far past the support's edge
 DRAG_PIECE = 0.05    # m: the drag's straight pieces are at most this long
+DRAG_TOL = 0.02      # m: a drag ending shorter than this before its reach fails (on the floor)
 
 
 class Pull:
@@ -91,8 +92,8 @@ class Pull:
                 if not self.cx.val.free(after.q, after.level_z):
                     continue
                 # the object slides there (over the support, past its edge) and falls: through
-                # nothing, where a spot allows it (home/9's paper has a book and a tape before it
-                # whichever way the tip can drag it: the first free spot then, as before issue 20)
+                # nothing (home/9's paper has a book and a tape before it whichever way the tip can
+                # drag it: the first free spot then names them in the failure, `_pulled`)
                 if path_hits(self.cx.scene, obj, p, spot, after, after.q, after.level_z, skip=riders):
                     blocked = blocked or moved
                     continue
@@ -101,23 +102,62 @@ class Pull:
 
 
     def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose]:
-        """Where the pull leaves the object (`pull_landing`, the robot as in `geo`), else a failure."""
-        moved = self.pull_landing(step, sym, geo, q_sol, True) or self.pull_landing(step, sym, geo, q_sol)
-        if moved is None:
-            obj, support = step.args[0], step.args[1]
+        """Where the pull leaves the object (`pull_landing` with a clear path, the robot as in
+        `geo`), else a failure: `path_blocked` naming what the path goes through when a spot is
+        free but no path to one is (the search clears those first), else no free spot."""
+        moved = self.pull_landing(step, sym, geo, q_sol, True)
+        if moved is not None:
+            return moved
+        obj, support = step.args[0], step.args[1]
+        free = self.pull_landing(step, sym, geo, q_sol)
+        if free is None:
             raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", blocked_by(step, sym))
-        return moved
+        riders = [r for r in free if r != obj]
+        after = geo.with_poses(free)
+        hits = path_hits(self.cx.scene, obj, posed(sym, geo).poses[obj], free[obj], after, after.q,
+                         after.level_z, skip=riders)
+        raise StepFailure(f"the pulled {obj} would go through {', '.join(sorted(hits))} on its way off {support}",
+                          Blocked(Kind.PATH_BLOCKED, obj=obj, support=support, others=tuple(sorted(hits))))
 
     def pull_lands(self, step: Step, sym: State, geo: GeoState, clear_path: bool = False):
         """A predicate on a pull posture q9: the pulled object finds a floor spot with the robot
         standing there (from the tip IK's bases in front of the support the straight pull would
-        drop it under the chassis), and the tip can come onto the object (`pull_starts`)."""
+        drop it under the chassis), the tip can come onto the object (`pull_starts`), and, on
+        the floor, the base can back away the whole drag (`drag_clear`)."""
         def accept(q9) -> bool:
             q9 = np.asarray(q9, dtype=float)
             at = geo.with_q(q9)
-            return (self.pull_landing(step, sym, at, q9, clear_path) is not None
-                    and self.pull_starts(sym, at, step.args[0]))
+            moved = self.pull_landing(step, sym, at, q9, clear_path)
+            return (moved is not None and self.pull_starts(sym, at, step.args[0])
+                    and self.drag_clear(step, sym, at, moved))
         return accept
+
+    def drag_reach(self, step: Step, sym: State, geo: GeoState, spot: Pose) -> tuple[np.ndarray, float]:
+        """(horizontal unit d, length): how the tip drags the pulled object towards `spot` until
+        its centre is DRAG_PAST beyond its support's edge."""
+        st = posed(sym, geo)
+        p = st.poses[step.args[0]]
+        d = np.array([spot.x - p.x, spot.y - p.y])
+        d = d / max(float(np.linalg.norm(d)), 1e-9)
+        return d, edge_distance(st.footprint(step.args[1]), p, d) + DRAG_PAST
+
+    def drag_clear(self, step: Step, sym: State, geo: GeoState, moved: dict[str, Pose]) -> bool:
+        """Whether the robot at geo.q, holding its stick, can back its base the whole drag towards
+        where `moved` lands the object (one straight base motion on the real geometry, as the
+        drag's own pieces are checked, the pulled object and what rides on it left out): the
+        drag's fallback when the arm's pieces stop. Standing on a climbable or the lift, where
+        the base cannot move, true."""
+        if self._base_fixed(geo):
+            return True
+        d, reach = self.drag_reach(step, sym, geo, moved[step.args[0]])
+        self.cx.val.sync(geo, geo.grasp, tuple(moved))
+        return self.cx.val.edge_free(geo.q, np.r_[geo.q[:2] + reach * d, geo.q[2:]], geo.level_z)
+
+    def _base_fixed(self, geo: GeoState) -> bool:
+        """Whether the robot stands on a climbable or the lift (its base cannot back away)."""
+        cat = self.cx.scene.catalogue
+        lvl = cat[geo.level] if geo.level in cat.objects else None
+        return lvl is not None and (lvl.has("climbable") or lvl.has("liftable"))
 
     def pull_starts(self, sym: State, geo: GeoState, obj: str) -> bool:
         """Whether the held stick at geo.q can start LIFT above its posture or back along the stick
@@ -149,15 +189,17 @@ class Pull:
         there."""
         obj = step.args[0]
         moved = self._pulled(step, sym, geo, q_sol)
-        p, spot = st_ik.poses[obj], moved[obj]
-        d = np.array([spot.x - p.x, spot.y - p.y])
-        d = d / max(float(np.linalg.norm(d)), 1e-9)
         names = tuple(touch) + geo.grasp.names
         # the tip drags the object until its centre is past the support's edge (there it tips
         # over and falls onto the landing spot): as far as that needs, in short straight pieces
         # so that the tip stays level (a joint-space line over the whole drag would dip it)
-        reach = edge_distance(posed(sym, geo).footprint(step.args[1]), p, d) + DRAG_PAST
+        d, reach = self.drag_reach(step, sym, geo, moved[obj])
+        X0 = self.cx.tool_pose(geo.q, geo.level_z).translation()
         segs, geo = self._drag(step, st_ik, geo, d, reach, names, touch)
+        short = reach - float(np.dot(self.cx.tool_pose(geo.q, geo.level_z).translation()[:2] - X0[:2], d))
+        if short > DRAG_TOL and not self._base_fixed(geo):
+            raise StepFailure(f"the stick's drag of {obj} ends {short * 100:.0f} cm short of the edge of {step.args[1]}",
+                              Blocked(Kind.NO_RETREAT, obj=obj))
         # off the object (the tip worked no deeper than LIFT below its top): the hold and the arm's
         # motion back to its travel posture touch nothing, the object still where it lay
         up = self.motions.offset_config(st_ik, geo.q, geo.level_z, np.array([0.0, 0.0, LIFT]), names)
@@ -179,12 +221,14 @@ class Pull:
               touch) -> tuple[list, GeoState]:
         """The held stick's tip moved `reach` m along horizontal `d` from geo.q, piece by piece, each
         piece straight and free (the dragged object ignored): by the arm while its IK reaches, the
-        rest by the base backing away along `d` (the arm still: the tip moves with it). Where
-        neither can go on (the arm at the end of its reach on a stool), the drag ends short, as
-        the 8 cm drag before issue 20 did: bench/fidelity_audit.py reports the shortfall."""
+        rest by the base backing away along `d` (the arm still: the tip moves with it), else the
+        whole drag by the base from where it started. Where none can go on, the drag ends short: `pull` fails it on the floor; on a stool or the
+        lift (the arm at the end of its reach, the base fixed) it is let through, as the 8 cm
+        drag before issue 20 was: bench/fidelity_audit.py reports the shortfall."""
         pieces = max(1, int(math.ceil(reach / DRAG_PIECE)))
         piece = reach / pieces
         segs = []
+        start = geo
         X0 = self.cx.tool_pose(geo.q, geo.level_z)
         for k in range(pieces):
             q = self.motions.offset_config(st_ik, geo.q, geo.level_z, np.r_[(k + 1) * piece * d, 0.0], names,
@@ -197,8 +241,7 @@ class Pull:
                 except StepFailure as f:
                     if f.kind is Kind.TIMEOUT:
                         raise
-            lvl = self.cx.scene.catalogue[geo.level] if geo.level in self.cx.scene.catalogue.objects else None
-            if lvl is not None and (lvl.has("climbable") or lvl.has("liftable")):
+            if self._base_fixed(geo):
                 return segs, geo      # standing on a stool or the lift, the base cannot back away
             # the rest of the way from where the arm's pieces left the tool
             X = self.cx.tool_pose(geo.q, geo.level_z)
@@ -209,6 +252,15 @@ class Pull:
             except StepFailure as f:
                 if f.kind is Kind.TIMEOUT:
                     raise
+                # from where the arm left it the base cannot back away (the stick swung over the
+                # table's far edge): the whole drag by the base, the arm as it started, where free
+                # (the line `drag_clear` accepted the posture for)
+                q = np.r_[start.q[:2] + reach * d, start.q[2:]]
+                try:
+                    return self.motions.straight(start, q, "base", start.grasp, touch)
+                except StepFailure as f:
+                    if f.kind is Kind.TIMEOUT:
+                        raise
                 return segs, geo
             return segs + s, geo
         return segs, geo

@@ -45,3 +45,24 @@ def refine_steps(scene, steps, time_limit: float = 150.0):
     plan = as_plan(scene, [Step(s[0], tuple(s[1:]), 0.0) for s in steps])
     return refine_plan(scene, plan, None, seed=0, time_limit=time_limit, oracle=DrakeOracle(scene), simplify=False,
                        validate=True)
+
+
+def drag_length(scene, pull, start, landed) -> float:
+    """How far the held stick's tip moved along the pull (from `start` towards `landed`, poses of
+    the pulled object) after it came onto the object, in the refined step `pull`."""
+    import numpy as np
+
+    from drake_scenes.world import build_world
+
+    d = np.array([landed.x - start.x, landed.y - start.y])
+    d /= np.linalg.norm(d)
+    world = build_world(scene)
+    ctx = world.new_context()
+
+    def tip_xy(q, z):
+        world.set_robot(q, z, ctx)
+        return world.tool_pose(ctx).translation()[:2]
+    k = max(i for i, seg in enumerate(pull.segments) if seg.kind == "approach")
+    on = tip_xy(pull.segments[k].path.waypoints[-1], pull.segments[k].level_z)
+    return max(float(np.dot(tip_xy(seg.path.waypoints[-1], seg.level_z) - on, d))
+               for seg in pull.segments[k + 1:] if seg.kind in ("retreat", "base"))

@@ -11,7 +11,6 @@ import pytest
 pytest.importorskip("pydrake")
 
 from planners.motion_plan import RefinedPlan
-from drake_scenes.world import build_world
 from planners.pull_path import path_hits, pull_path
 from planners.refine.pull import edge_distance
 from tamp.footprint import Footprint
@@ -21,7 +20,7 @@ from drake_scenes.world import pose_to_transform
 from tamp.scenes import load_scene
 from tamp.state import Pose
 
-from _plans import refine_steps  # tests/drake is on sys.path (rootdir-relative import mode)
+from _plans import drag_length, refine_steps  # tests/drake is on sys.path (rootdir-relative import mode)
 
 pytestmark = pytest.mark.drake
 
@@ -61,18 +60,7 @@ def test_a_nail_pulled_through_the_wall_is_rejected():
     assert not table.overlaps(Footprint(landed.x, landed.y, *scene.catalogue["nail"].size[:2]))
     # the stick's tip dragged it until its centre was past the table's edge (not a fixed 8 cm)
     d = np.array([landed.x - start.x, landed.y - start.y])
-    d /= np.linalg.norm(d)
-    world = build_world(scene)
-    ctx = world.new_context()
-
-    def tip_xy(q, z):
-        world.set_robot(q, z, ctx)
-        return world.tool_pose(ctx).translation()[:2]
-    k = max(i for i, seg in enumerate(pull.segments) if seg.kind == "approach")
-    on = tip_xy(pull.segments[k].path.waypoints[-1], pull.segments[k].level_z)
-    dragged = max(float(np.dot(tip_xy(seg.path.waypoints[-1], seg.level_z) - on, d))
-                  for seg in pull.segments[k + 1:] if seg.kind in ("retreat", "base"))
-    assert dragged >= edge_distance(table, start, d)
+    assert drag_length(scene, pull, start, landed) >= edge_distance(table, start, d / np.linalg.norm(d))
     # landed beyond the south wall instead, the nail would have slid through it
     bad_after = pull.after.with_poses({"nail": dataclasses.replace(landed, y=-0.3)})
     bad = dataclasses.replace(r, steps=r.steps[:-1] + (dataclasses.replace(pull, after=bad_after),))

@@ -4,6 +4,8 @@ home/9: the paper lies beyond the arm's reach on the big table. The oracle's fac
 held along the gripper; the refiner holds it crosswise (its far end ~0.8 m off the gripper's
 side), so the pull is solved again for the real grasp (refine.manip `_solve_tip`, mode "pull",
 grasps.held_pull_targets) from a base where the paper has a floor spot to land on (refine.pull).
+The book lies between the paper and every edge the stick can drag it over: it is fetched first
+(issue 20: a pulled object's path is checked), and the direct pull fails naming it.
 """
 
 from __future__ import annotations
@@ -19,13 +21,14 @@ from drake_scenes import grasps as gr
 from drake_scenes.world import build_world
 from planners.motion_plan import RefinedPlan
 from planners.refine import refine_plan, symbolic_states
+from planners.refine.pull import edge_distance
 from planners.validate import validate_plan
 from tamp.catalogue import load_catalogue
 from tamp.footprint import Footprint
 from tamp.plan import Step
 from tamp.scenes import load_scene
 from tamp.state import Pose
-from _plans import as_plan  # tests/drake is on sys.path (rootdir-relative import mode)
+from _plans import as_plan, drag_length  # tests/drake is on sys.path (rootdir-relative import mode)
 
 pytestmark = pytest.mark.drake
 
@@ -33,9 +36,11 @@ PULL = (
     ("move_to_object", ("stick", "floor")),
     ("pick_up", ("stick", "floor")),
     ("move_to", ("table_big", "floor")),
+    ("pull_with", ("book", "table_big", "floor", "stick", "floor")),
     ("pull_with", ("paper", "table_big", "floor", "stick", "floor")),
     ("drop", ("stick", "table_big", "floor")),
 )
+PAPER = 4          # the index of the paper's pull in PULL
 
 
 def test_held_pull_target_keeps_the_real_tip_level_just_above_the_support():
@@ -76,16 +81,22 @@ def test_stick_pulls_the_paper_off_the_big_table_home_9(pulled):
     assert isinstance(r, RefinedPlan), str(r)
     rep = validate_plan(scene, r, None, symbolic_states(scene, plan)[1:])
     assert rep.ok, str(rep)
-    p, s = r.steps[3].after.poses["paper"], scene.catalogue["paper"].size
+    p, s = r.steps[PAPER].after.poses["paper"], scene.catalogue["paper"].size
     t, o = scene.poses["table_big"], scene.catalogue["table_big"]
     assert p.z == pytest.approx(0.0, abs=1e-9)
-    assert not Footprint(t.x, t.y, o.size[0], o.size[1], t.yaw).overlaps(Footprint(p.x, p.y, s[0], s[1], p.yaw))
+    table = Footprint(t.x, t.y, o.size[0], o.size[1], t.yaw)
+    assert not table.overlaps(Footprint(p.x, p.y, s[0], s[1], p.yaw))
+    # the tip dragged it all the way past the table's edge (before the drag's check it could end
+    # 1.3 m short when neither the arm nor the base could go on)
+    start = scene.poses["paper"]
+    d = np.array([p.x - start.x, p.y - start.y])
+    assert drag_length(scene, r.steps[PAPER], start, p) >= edge_distance(table, start, d / np.linalg.norm(d))
 
 
 def test_the_real_stick_tip_is_on_the_paper_when_it_pulls(pulled):
     scene, plan, r = pulled
     assert isinstance(r, RefinedPlan), str(r)
-    pull = r.steps[3]
+    pull = r.steps[PAPER]
     (seg,) = [s for s in pull.segments if s.kind == "approach"]
     world = build_world(scene)
     ctx = world.new_context()
@@ -99,3 +110,15 @@ def test_the_real_stick_tip_is_on_the_paper_when_it_pulls(pulled):
     lx, ly = Footprint(paper.x, paper.y, size[0], size[1], paper.yaw).to_local(tip[0], tip[1])
     assert abs(lx) <= 0.5 * size[0] - 0.02 and abs(ly) <= 0.5 * size[1] - 0.02   # well on the sheet
     assert paper.z < tip[2] < paper.z + 0.1
+
+
+@pytest.mark.slow
+def test_the_paper_pulled_with_the_book_in_its_way_fails_naming_the_book():
+    from planners.blocked import Kind
+    scene = load_scene("home", 9)
+    direct = [st for st in PULL if st[1][0] != "book"]
+    plan = as_plan(scene, [Step(a, args, 1.0) for a, args in direct])
+    r = refine_plan(scene, plan, None, seed=0, time_limit=90, simplify=False)
+    assert not isinstance(r, RefinedPlan)
+    assert r.blocked.kind is Kind.PATH_BLOCKED and "book" in r.blocked.others, str(r)
+    assert r.step_index == direct.index(("pull_with", ("paper", "table_big", "floor", "stick", "floor")))
