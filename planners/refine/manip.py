@@ -141,9 +141,12 @@ class Manip:
                 # a posture whose pulled object slides to its spot through nothing first, else any
                 # whose object lands free: its pull fails naming what stands in the path (the search
                 # clears it), where an IK failure would ban the pull everywhere
-                clear, lands = self.pulls.pull_lands(step, sym, geo, True), self.pulls.pull_lands(step, sym, geo, False)
-                sol = (self.held.tip_ik(sym, geo, a.target, "pull", clear, "clear")
-                       or self.held.tip_ik(sym, geo, a.target, "pull", lands))
+                # (a retry after a drag that fell short stands elsewhere: `exclude` names its bases)
+                clear = self.pulls.pull_lands(step, sym, geo, True, exclude)
+                lands = self.pulls.pull_lands(step, sym, geo, False, exclude)
+                tried = repr(tuple(tuple(round(v, 4) for v in b) for b in exclude)) if exclude else ""
+                sol = (self.held.tip_ik(sym, geo, a.target, "pull", clear, "clear" + tried)
+                       or self.held.tip_ik(sym, geo, a.target, "pull", lands, tried))
             else:
                 sol = self.held.tip_ik(sym, geo, a.target, "press" if sk.family == "press" else "over")
             if sol is None:
@@ -221,8 +224,8 @@ class Manip:
 
     def manipulate(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState,
                    answer: ReachAnswer | None = None) -> tuple[list, GeoState]:
-        """A pick / place / press / operate from the base of its IK solution; a pick or place
-        whose approach, retreat or arm motion fails there is retried from other bases."""
+        """A pick / place / press / operate from the base of its IK solution; a pick, place or
+        pull whose approach, retreat, drag or arm motion fails there is retried from other bases."""
         exclude: list = []
         for attempt in range(MAX_BASE_RETRIES + 1):
             ans, sol = self.manip_solution(step, sym, geo, answer, tuple(exclude))
@@ -230,7 +233,8 @@ class Manip:
                 return self._manipulate_at(step, sym, geo, ans, sol)
             except StepFailure as f:
                 retry = f.kind in RETRY_KINDS
-                if (not retry or attempt == MAX_BASE_RETRIES or skill_of(step).family not in ("pick", "place")
+                sk = skill_of(step)
+                if (not retry or attempt == MAX_BASE_RETRIES or (sk.family not in ("pick", "place") and not sk.pulls)
                         or answer is not None or time.perf_counter() > self.cx.deadline):
                     raise
                 exclude.append(tuple(sol.base))

@@ -37,6 +37,7 @@ CHASSIS_GAP = DEFAULT_INFLATE + 0.02
 DRAG_PAST = 0.02     # m: the drag takes the object's centre this far past the support's edge
 DRAG_PIECE = 0.05    # m: the drag's straight pieces are at most this long
 DRAG_TOL = 0.02      # m: a drag ending shorter than this before its reach fails (on the floor)
+PULL_RETRY_GAP = 0.25  # m: a pull retried after a short drag stands at least this far from that base
 
 
 class Pull:
@@ -119,17 +120,18 @@ class Pull:
         raise StepFailure(f"the pulled {obj} would go through {', '.join(sorted(hits))} on its way off {support}",
                           Blocked(Kind.PATH_BLOCKED, obj=obj, support=support, others=tuple(sorted(hits))))
 
-    def pull_lands(self, step: Step, sym: State, geo: GeoState, clear_path: bool = False):
+    def pull_lands(self, step: Step, sym: State, geo: GeoState, clear_path: bool = False, exclude: Sequence = ()):
         """A predicate on a pull posture q9: the pulled object finds a floor spot with the robot
         standing there (from the tip IK's bases in front of the support the straight pull would
-        drop it under the chassis), the tip can come onto the object (`pull_starts`), and, on
-        the floor, the base can back away the whole drag (`drag_clear`)."""
+        drop it under the chassis), the tip can come onto the object (`pull_starts`), and its
+        base is PULL_RETRY_GAP away from each base in `exclude` (where a drag fell short)."""
         def accept(q9) -> bool:
             q9 = np.asarray(q9, dtype=float)
+            if any(math.hypot(q9[0] - b[0], q9[1] - b[1]) < PULL_RETRY_GAP for b in exclude):
+                return False
             at = geo.with_q(q9)
-            moved = self.pull_landing(step, sym, at, q9, clear_path)
-            return (moved is not None and self.pull_starts(sym, at, step.args[0])
-                    and self.drag_clear(step, sym, at, moved))
+            return (self.pull_landing(step, sym, at, q9, clear_path) is not None
+                    and self.pull_starts(sym, at, step.args[0]))
         return accept
 
     def drag_reach(self, step: Step, sym: State, geo: GeoState, spot: Pose) -> tuple[np.ndarray, float]:
@@ -140,18 +142,6 @@ class Pull:
         d = np.array([spot.x - p.x, spot.y - p.y])
         d = d / max(float(np.linalg.norm(d)), 1e-9)
         return d, edge_distance(st.footprint(step.args[1]), p, d) + DRAG_PAST
-
-    def drag_clear(self, step: Step, sym: State, geo: GeoState, moved: dict[str, Pose]) -> bool:
-        """Whether the robot at geo.q, holding its stick, can back its base the whole drag towards
-        where `moved` lands the object (one straight base motion on the real geometry, as the
-        drag's own pieces are checked, the pulled object and what rides on it left out): the
-        drag's fallback when the arm's pieces stop. Standing on a climbable or the lift, where
-        the base cannot move, true."""
-        if self._base_fixed(geo):
-            return True
-        d, reach = self.drag_reach(step, sym, geo, moved[step.args[0]])
-        self.cx.val.sync(geo, geo.grasp, tuple(moved))
-        return self.cx.val.edge_free(geo.q, np.r_[geo.q[:2] + reach * d, geo.q[2:]], geo.level_z)
 
     def _base_fixed(self, geo: GeoState) -> bool:
         """Whether the robot stands on a climbable or the lift (its base cannot back away)."""
@@ -254,7 +244,6 @@ class Pull:
                     raise
                 # from where the arm left it the base cannot back away (the stick swung over the
                 # table's far edge): the whole drag by the base, the arm as it started, where free
-                # (the line `drag_clear` accepted the posture for)
                 q = np.r_[start.q[:2] + reach * d, start.q[2:]]
                 try:
                     return self.motions.straight(start, q, "base", start.grasp, touch)
