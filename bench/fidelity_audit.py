@@ -258,12 +258,25 @@ def audit_plan(scene, refined, worst: Worst, spec: str) -> None:
         before = rs.after
 
 
+def _specs(args) -> list[str]:
+    """The pairs of --pairs; "all" with --plans: every plan in that folder (bench/plan_all.py
+    --save-plans names them <domain>_<scene>_<goal>.json.gz)."""
+    if args.pairs != "all":
+        return args.pairs.split(",")
+    if not args.plans:
+        raise SystemExit("error: --pairs all needs --plans DIR (the plans to replay)")
+    names = sorted(p.name[:-len(".json.gz")] for p in Path(args.plans).glob("*.json.gz"))
+    if not names:
+        raise SystemExit(f"error: no <domain>_<scene>_<goal>.json.gz plan in {args.plans}")
+    return [":".join(n.split("_", 2)) for n in names]
+
+
 def _plans(args):
     """(spec, scene, RefinedPlan) per pair: read from --plans, else planned here (saved to --save-plans)."""
     from planners.motion_plan import RefinedPlan
     from tamp.scenes import initial_state, load_scene
 
-    for spec in args.pairs.split(","):
+    for spec in _specs(args):
         domain, number, goal_id = spec.split(":")
         scene = load_scene(domain, int(number))
         fname = spec.replace(":", "_") + ".json.gz"
@@ -287,7 +300,8 @@ def _plans(args):
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--pairs", default=DEFAULT_PAIRS + "," + EXTRA_PAIRS, help="domain:scene:goal_id, comma separated")
+    ap.add_argument("--pairs", default=DEFAULT_PAIRS + "," + EXTRA_PAIRS,
+                    help="domain:scene:goal_id, comma separated; with --plans, 'all': every plan in that folder")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--plans", help="read the refined plans from this folder instead of planning")
@@ -305,9 +319,6 @@ def main(argv: list[str] | None = None) -> int:
             from planners.validate import validate_plan
             rep = validate_plan(scene, refined, None)
             line += f"; validator: {rep}"
-            strict = validate_plan(scene, refined, None, pull_paths=True)
-            if strict.ok != rep.ok or strict.failures != rep.failures:
-                line += f"; with pull paths checked: {strict}"
         verdicts.append(line)
         print(line, flush=True)
     table = worst.table()

@@ -14,6 +14,7 @@ beside the JSONL as .summary.json) covers every pair in the file that matches th
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import os
 import resource
@@ -57,9 +58,24 @@ def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # Linux: KiB
 
 
+def plan_file_name(domain: str, number: int, goal_id: str) -> str:
+    """The name of a pair's saved refined plan (`--save-plans`; bench/fidelity_audit.py --plans reads it)."""
+    return f"{domain}_{number}_{goal_id}.json.gz"
+
+
+def save_plan(folder: Path, name: str, refined) -> None:
+    """A refined plan written as gzipped JSON under `folder`, atomically (a temporary file renamed)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / (name + ".tmp")
+    with gzip.open(tmp, "wt") as f:
+        json.dump(refined.to_dict(), f)
+    tmp.replace(folder / name)
+
+
 def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: float, fast_facts: bool,
-              guided: bool = False) -> dict:
-    """Plan one pair in this process; a record of the outcome (never raises for a planning failure)."""
+              guided: bool = False, save_dir: str | None = None) -> dict:
+    """Plan one pair in this process; a record of the outcome (never raises for a planning failure).
+    `save_dir`: where to write the refined plan of a solved pair (`plan_file_name`)."""
     import logging
 
     import pydrake.common  # noqa: F401  (its logger hook carries the level to Drake's C++ log)
@@ -83,6 +99,8 @@ def plan_pair(domain: str, number: int, goal_id: str, seed: int, time_limit: flo
             r = res.refined
             rec.update(actions=len(r.steps), duration=round(r.duration, 3),
                        tools=tools_used(sc, r.plan, goal), steps=[str(s.step) for s in r.steps])
+            if save_dir:
+                save_plan(Path(save_dir), plan_file_name(domain, number, goal_id), r)
     except TampError as e:       # e.g. a goal whose object is absent from the scene: a correct "no plan"
         rec.update(solved=False, reason=f"input: {e}", stats={})
     except Exception as e:  # noqa: BLE001 - one pair's crash is a recorded failure, not the end of the run
@@ -241,6 +259,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", type=str, default="", help="comma-separated scene numbers")
     ap.add_argument("--goals", type=str, default="", help="comma-separated goal ids")
     ap.add_argument("--summary-only", action="store_true", help="print the summary of the file, plan nothing")
+    ap.add_argument("--save-plans", type=Path, help="write each solved pair's refined plan here "
+                    "(<domain>_<scene>_<goal>.json.gz; bench/fidelity_audit.py --plans DIR --pairs all replays them)")
     a = ap.parse_args(argv)
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -270,7 +290,8 @@ def main(argv: list[str] | None = None) -> int:
         cpu0 = _cpu_ticks()
         with Progress(*cols, console=console) as prog:
             task = prog.add_task("planning", total=len(todo))
-            args = lambda p: (p[0], p[1], p[2], a.seed, a.time_limit, a.fast_facts, a.guided)  # noqa: E731
+            save = str(a.save_plans) if a.save_plans else None
+            args = lambda p: (p[0], p[1], p[2], a.seed, a.time_limit, a.fast_facts, a.guided, save)  # noqa: E731
 
             def record(rec: dict) -> None:
                 append_result(a.out, rec)

@@ -37,3 +37,25 @@ def test_bench_script_runs_on_a_tiny_input(script):
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert expect in r.stdout, r.stdout[-2000:]
+
+
+@pytest.mark.drake
+def test_plan_all_saves_its_plans_and_the_audit_replays_every_one(tmp_path):
+    """bench/plan_all.py --save-plans on one pair, then bench/fidelity_audit.py --plans DIR --pairs all
+    (the audit over every plan of a run) replays what it saved."""
+    pytest.importorskip("pydrake")
+    plans = tmp_path / "plans"
+    r = subprocess.run([sys.executable, str(ROOT / "bench" / "plan_all.py"), "--domain", "home", "--scenes", "1",
+                        "--goals", "light_off", "--workers", "0", "--time-limit", "60", "--out",
+                        str(tmp_path / "r.jsonl"), "--save-plans", str(plans)],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "1 of 1 pairs planned and validated" in r.stdout, r.stdout[-2000:]
+    assert [p.name for p in plans.iterdir()] == ["home_1_light_off.json.gz"]
+    r = subprocess.run([sys.executable, str(ROOT / "bench" / "fidelity_audit.py"), "--plans", str(plans),
+                        "--pairs", "all"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "home:1:light_off: " in r.stdout and "steps replayed" in r.stdout, r.stdout[-2000:]
+    r = subprocess.run([sys.executable, str(ROOT / "bench" / "fidelity_audit.py"), "--pairs", "all"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode != 0 and "--pairs all needs --plans" in r.stderr
