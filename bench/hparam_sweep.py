@@ -76,7 +76,7 @@ def chosen(results: dict) -> str:
 
 def table(domain: str, results: dict) -> str:
     best = chosen(results)
-    lines = [f"{domain}: setting | mean validation | mean test (acceptable) | mean test (strict) | folds",
+    lines = [f"{domain}:", "", "| setting | mean validation | mean test (acceptable) | mean test (strict) | folds |",
              "|---|---|---|---|---|"]
     for e, r in results.items():
         mark = " (chosen)" if e == best else ""

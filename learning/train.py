@@ -21,7 +21,9 @@ from torch_geometric.data import Batch
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """Optimisation settings (defaults chosen on validation folds: see README's ToolNet section)."""
+    """Optimisation settings. bench/hparam_sweep.py checks the defaults against other settings on
+    validation folds (bench/reports/toolnet/hparam/: on factory no setting scored higher; with 4
+    validation goals a fold, most tie)."""
 
     epochs: int = 40
     batch_size: int = 16
