@@ -270,7 +270,7 @@ class FastChecker:
         # Robot self-collision stays in the one query (the model's own filters apply): a second
         # query on a robot-only world cost 42 us of a 79 us arm check (measured in-process, old against new).
         decl = CollisionFilterDeclaration()
-        # The base only translates and yaws above z = 0 (wheels 5 mm up), so it can never
+        # The base only translates and yaws above z = 0 (wheels 5 mm up, never pitched here), so it can never
         # reach into the floor: skipping that pair is exact and saves narrow-phase work.
         floor = [g for n in self.world.geometry_ids if self.scene.catalogue[n].shape == "floor"
                  for g in self.world.geometry_ids[n]]
@@ -286,6 +286,8 @@ class FastChecker:
 
     # --- queries --------------------------------------------------------------------
     def _set(self, q9: np.ndarray, level: float) -> None:
+        # the base's pitch stays 0: this checker plans on level ground (a ramp's surface is
+        # followed on the real geometry, ValidationChecker, which also checks the floor)
         self.world.set_robot(q9, level, plant_context=self._pc)
         if self.held is not None:
             self._last_set = (q9.copy(), level)
@@ -433,11 +435,11 @@ class ValidationChecker:
             sl = self._body_slice(n)
             self._q[sl] = [1, 0, 0, 0, 0, 0, _PARK_Z - 3.0 * k]
 
-    def full_q(self, q9: Sequence[float], level: float = 0.0) -> np.ndarray:
-        return self.world.robot.full_q(_q9(q9), level, self._q)
+    def full_q(self, q9: Sequence[float], level: float = 0.0, pitch: float = 0.0) -> np.ndarray:
+        return self.world.robot.full_q(_q9(q9), level, self._q, pitch)
 
-    def free(self, q9: Sequence[float], level: float = 0.0) -> bool:
-        return bool(self.checker.CheckConfigCollisionFree(self.full_q(q9, level)))
+    def free(self, q9: Sequence[float], level: float = 0.0, pitch: float = 0.0) -> bool:
+        return bool(self.checker.CheckConfigCollisionFree(self.full_q(q9, level, pitch)))
 
     def edge_free(self, qa: Sequence[float], qb: Sequence[float], level: float = 0.0) -> bool:
         """Dense straight-line check at the checker's edge step (yaw is not wrapped: unwrap first)."""

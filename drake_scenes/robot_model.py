@@ -22,10 +22,18 @@ from pydrake.multibody.tree import (
     RigidBody,
 )
 
+from tamp.stance import WHEELS
+
 ROBOT_URDF_NAME = "mobile_ur5"
 
 BASE_JOINTS = ("base_x", "base_y", "base_yaw")
 LEVEL_JOINT = "base_z"
+# The base's pitch about its own y axis (nose up positive), pivoting on the floor under the base's
+# centre (the middle of the axles' contact line): a stance value like the level height, set from a
+# ramp's surface (tamp.stance) and 0 everywhere else.
+PITCH_JOINT = "base_pitch"
+PITCH_LIMITS = (-0.5, 0.5)
+HEADING_LINK = "base_heading_link"
 ARM_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 
 BASE_LINK = "base_link"
@@ -201,8 +209,8 @@ def _filter_group(name: str, links: Sequence[str]) -> str:
 
 def _base_shapes() -> list[_Shape]:
     length, width = BASE_FOOTPRINT
-    wheel_r, wheel_w = 0.16, 0.10
-    # Chassis between the wheels, 10 cm ground clearance; wheels float 5 mm above
+    wheel_r, wheel_w, axle = WHEELS.radius, WHEELS.width, WHEELS.axle_x
+    # Chassis between the wheels, 10 cm ground clearance; wheels float WHEELS.lift (5 mm) above
     # z = 0 so that a floor at z = 0 never touches the robot.
     chassis_w = width - 2.0 * wheel_w
     chassis_lo = 0.10
@@ -213,7 +221,7 @@ def _base_shapes() -> list[_Shape]:
         for sy, tag_y in ((1.0, "left"), (-1.0, "right")):
             y = sy * (0.5 * width - 0.5 * wheel_w)
             shapes.append(
-                _cyl(f"wheel_{tag_x}_{tag_y}", wheel_r, "y", (sx * 0.256, 0.0, wheel_r + 0.005), y - 0.5 * wheel_w, y + 0.5 * wheel_w, "wheel")
+                _cyl(f"wheel_{tag_x}_{tag_y}", wheel_r, "y", (sx * axle, 0.0, WHEELS.centre_z), y - 0.5 * wheel_w, y + 0.5 * wheel_w, "wheel")
             )
     mast = 0.16
     shapes.append(
@@ -282,8 +290,12 @@ def robot_urdf() -> str:
                         limits=(-BASE_XY_LIMIT, BASE_XY_LIMIT), velocity=BASE_MAX_SPEED))
     lines.append(_joint(LEVEL_JOINT, "prismatic", "base_y_link", "base_z_link", axis=(0, 0, 1),
                         limits=LEVEL_Z_LIMITS, velocity=0.5))
-    lines.append(_joint("base_yaw", "revolute", "base_z_link", BASE_LINK, axis=(0, 0, 1),
+    lines.append(_dummy_link(HEADING_LINK))
+    lines.append(_joint("base_yaw", "revolute", "base_z_link", HEADING_LINK, axis=(0, 0, 1),
                         limits=(-BASE_YAW_LIMIT, BASE_YAW_LIMIT), velocity=BASE_MAX_YAW_RATE))
+    # about -y: a positive angle lifts the nose
+    lines.append(_joint(PITCH_JOINT, "revolute", HEADING_LINK, BASE_LINK, axis=(0, -1, 0),
+                        limits=PITCH_LIMITS, velocity=1.0))
 
     length, width = BASE_FOOTPRINT
     lines.append(_link(BASE_LINK, _box_inertial(50.0, (length, width, BASE_HEIGHT), (0, 0, 0.5 * BASE_HEIGHT)), _base_shapes()))
@@ -335,6 +347,7 @@ class RobotHandles:
     base_joints: tuple[Joint, Joint, Joint]
     level_joint: Joint
     arm_joints: tuple[Joint, ...]
+    pitch_joint: Joint
 
     def _require_finalized(self) -> None:
         if not self.plant.is_finalized():
@@ -353,6 +366,12 @@ class RobotHandles:
         return self.level_joint.position_start()
 
     @property
+    def pitch_q_index(self) -> int:
+        """Index of the base's pitch joint in the plant's q."""
+        self._require_finalized()
+        return self.pitch_joint.position_start()
+
+    @property
     def arm_q_indices(self) -> tuple[int, ...]:
         """Indices of the six arm joints in the plant's q."""
         self._require_finalized()
@@ -363,8 +382,10 @@ class RobotHandles:
         """Indices of the 9 planning coordinates (x, y, yaw, arm) in the plant's q."""
         return self.base_q_indices + self.arm_q_indices
 
-    def full_q(self, q_base_arm: Sequence[float], level_z: float, q_others: Sequence[float] | None = None) -> np.ndarray:
-        """Plant q from (x, y, yaw, 6 arm joints) and level_z; other entries from q_others or plant defaults."""
+    def full_q(self, q_base_arm: Sequence[float], level_z: float, q_others: Sequence[float] | None = None,
+               pitch: float = 0.0) -> np.ndarray:
+        """Plant q from (x, y, yaw, 6 arm joints), level_z and the base's pitch (0: level ground);
+        other entries from q_others or plant defaults."""
         q_base_arm = np.asarray(q_base_arm, dtype=float).reshape(-1)
         if q_base_arm.shape != (9,):
             raise ValueError(f"q_base_arm must have 9 entries (x, y, yaw, 6 arm joints), got {q_base_arm.shape[0]}")
@@ -378,15 +399,26 @@ class RobotHandles:
                 raise ValueError(f"q_others must have the plant's {n} positions, got {q.shape[0]}")
         q[list(self.base_arm_q_indices)] = q_base_arm
         q[self.level_q_index] = float(level_z)
+        q[self.pitch_q_index] = _pitch(pitch)
         return q
 
-    def split_q(self, q: Sequence[float]) -> tuple[np.ndarray, float]:
-        """Inverse of full_q: (x, y, yaw, 6 arm joints) and level_z from a plant q."""
+    def split_q(self, q: Sequence[float], with_pitch: bool = False) -> tuple:
+        """Inverse of full_q: (x, y, yaw, 6 arm joints) and level_z from a plant q (and the pitch,
+        `with_pitch`)."""
         q = np.asarray(q, dtype=float).reshape(-1)
         self._require_finalized()
         if q.shape != (self.plant.num_positions(),):
             raise ValueError(f"q must have the plant's {self.plant.num_positions()} positions, got {q.shape[0]}")
-        return q[list(self.base_arm_q_indices)].copy(), float(q[self.level_q_index])
+        out = q[list(self.base_arm_q_indices)].copy(), float(q[self.level_q_index])
+        return out + (float(q[self.pitch_q_index]),) if with_pitch else out
+
+
+def _pitch(pitch: float) -> float:
+    """A pitch the joint takes (a stance off a ramp's surface past the limits is a caller's bug)."""
+    p = float(pitch)
+    if not PITCH_LIMITS[0] - 1e-9 <= p <= PITCH_LIMITS[1] + 1e-9:
+        raise ValueError(f"base pitch {p:.3f} rad outside the joint's limits {PITCH_LIMITS}")
+    return p
 
 
 def add_mobile_ur5(plant: MultibodyPlant) -> RobotHandles:
@@ -406,4 +438,5 @@ def add_mobile_ur5(plant: MultibodyPlant) -> RobotHandles:
         base_joints=tuple(plant.GetJointByName(n, model) for n in BASE_JOINTS),  # type: ignore[arg-type]
         level_joint=plant.GetJointByName(LEVEL_JOINT, model),
         arm_joints=tuple(plant.GetJointByName(n, model) for n in ARM_JOINTS),
+        pitch_joint=plant.GetJointByName(PITCH_JOINT, model),
     )

@@ -103,13 +103,14 @@ class World:
     def __post_init__(self):
         if self.context is None:
             self.context = self.new_context()
-        # Map (x, y, yaw, 6 arm joints, level) onto the robot instance's own q order.
+        # Map (x, y, yaw, 6 arm joints, level, pitch) onto the robot instance's own q order.
         probe = np.arange(self.plant.num_positions(), dtype=float)
         inst = self.plant.GetPositionsFromArray(self.robot.model_instance, probe).astype(int)
-        ours = list(self.robot.base_arm_q_indices) + [self.robot.level_q_index]
+        ours = list(self.robot.base_arm_q_indices) + [self.robot.level_q_index, self.robot.pitch_q_index]
         self._robot_slots = np.array([list(inst).index(i) for i in ours])
         self._nq_robot = len(inst)
         self._slots9, self._slot_level = self._robot_slots[:9], int(self._robot_slots[9])
+        self._slot_pitch = int(self._robot_slots[10])
         self._robot_v = np.zeros(self._nq_robot)
 
     # --- contexts -----------------------------------------------------------------
@@ -129,15 +130,17 @@ class World:
 
     # --- robot --------------------------------------------------------------------
     def set_robot(self, q9: Sequence[float], level: float = 0.0, context: Context | None = None,
-                  plant_context: Context | None = None) -> None:
-        """Set the robot's (x, y, yaw, 6 arm joints) and level height in a context (or straight in
-        its plant context, which a caller checking many configurations keeps at hand)."""
+                  plant_context: Context | None = None, pitch: float = 0.0) -> None:
+        """Set the robot's (x, y, yaw, 6 arm joints), level height and base pitch (0: level ground;
+        on a ramp, tamp.stance) in a context (or straight in its plant context, which a caller
+        checking many configurations keeps at hand)."""
         q = np.asarray(q9, dtype=float).reshape(-1)
         if q.shape != (9,):
             raise ValueError(f"q9 must have 9 entries (x, y, yaw, 6 arm joints), got {q.shape[0]}")
         v = self._robot_v        # SetPositions copies it
         v[self._slots9] = q
         v[self._slot_level] = level
+        v[self._slot_pitch] = pitch
         self.plant.SetPositions(plant_context or self.plant_context(context), self.robot.model_instance, v)
 
     def robot_q(self, context: Context | None = None) -> tuple[np.ndarray, float]:

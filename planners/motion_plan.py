@@ -11,7 +11,10 @@ JSON schema (`RefinedPlan.to_dict`), read back by `RefinedPlan.from_dict`:
                               "waypoints": [[x, y, yaw, j1..j6], ...], "times": [s, ...] (from the step's start),
                               "level_z": m, "duration": s, "grasp": Grasp | null,
                               "ignored": [names], "method": "straight"|"RRTConnect"|...,
-                              "contact": fraction of a lift-off's start that touches the support}]}]}
+                              "contact": fraction of a lift-off's start that touches the support,
+                              "surface": the ramp whose surface the base follows, or null
+                                         (optional: then each waypoint's base height and pitch come
+                                         from that ramp's pose, planners.surface)}]}]}
 
 GeoState dicts: see planners.geo_state.GeoState.to_dict (q9, level, level_z, grasp,
 poses {name: [x, y, z, yaw]}, joints [[name, key, value]], ignored, tilted [[name, 16 numbers]]
@@ -38,7 +41,8 @@ SEGMENT_KINDS = ("base", "arm", "approach", "retreat", "whole_body", "climb", "l
 
 @dataclass(frozen=True)
 class Segment:
-    """One continuous robot motion: a piecewise-linear path at one base height, carrying `grasp`."""
+    """One continuous robot motion: a piecewise-linear path at one base height (or, `surface`
+    naming a ramp, its base resting on that ramp's surface all along), carrying `grasp`."""
 
     kind: str
     path: Path
@@ -49,6 +53,7 @@ class Segment:
     method: str = ""
     times: tuple[float, ...] = ()      # waypoint times from the segment's start
     contact: float = 0.0               # fraction at the start in contact (a lifted object leaving its support)
+    surface: str | None = None         # the ramp the base drives on: height and pitch from its pose, not level_z
 
     def __post_init__(self):
         if self.kind not in SEGMENT_KINDS:
@@ -63,14 +68,15 @@ class Segment:
                 "times": [round(t, 6) for t in self.times], "level_z": self.level_z,
                 "duration": round(self.duration, 6), "grasp": self.grasp.to_dict() if self.grasp else None,
                 "ignored": list(self.ignored), "method": self.method,
-                "contact": self.contact}
+                "contact": self.contact, "surface": self.surface}
 
     @staticmethod
     def from_dict(d: dict[str, Any]) -> "Segment":
         return Segment(str(d["kind"]), Path(np.array(d["waypoints"], dtype=float)), float(d["duration"]),
                        float(d.get("level_z", 0.0)), Grasp.from_dict(d["grasp"]) if d.get("grasp") else None,
                        tuple(d.get("ignored", ())), str(d.get("method", "")), tuple(d.get("times", ())),
-                       float(d.get("contact", 0.0)))
+                       float(d.get("contact", 0.0)),
+                       None if d.get("surface") is None else str(d["surface"]))
 
 
 @dataclass(frozen=True)

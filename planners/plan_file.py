@@ -333,6 +333,8 @@ def _check_refined(r: RefinedPlan, scene: Scene, fname: str, d: dict) -> None:
                                 f"({len(s.times)} times for {len(w)} waypoints)")
             if s.duration < 0 or (s.times and abs(s.times[-1] - s.duration) > _TOL):
                 raise TampError(f"{fname}: {where}: duration {s.duration} disagrees with its times")
+            if s.surface is not None and (s.surface not in known or not scene.catalogue[s.surface].has("ramp")):
+                raise TampError(f"{fname}: {where}: 'surface' {_show(s.surface)} is not a ramp of {scene.domain}")
         for n in rs.after.poses:
             if n not in known:
                 raise TampError(f"{fname}: step {k} rests '{n}', which is not an object of {scene.domain}")

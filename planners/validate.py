@@ -7,6 +7,12 @@ is released where the gripper leaves it), that every resting object stands where
 the symbolic state says (Drake relations from the geometry), and that the goal's
 constraints hold on the final geometric state. Shares no code with refinement
 beyond the checker and the plan's data.
+
+A segment whose base follows a ramp (`Segment.surface`) is replayed with each configuration's
+height and pitch recomputed from the ramp's pose (planners.surface, tamp.stance), the ramp
+checked like anything else, and every wheel within WHEEL_GAP_TOL of the support under it,
+measured by Drake's signed distances (not by the stance's own arithmetic). A ramp is never
+ignored while the base moves: only a hand at rest may touch it (taking it, letting it go).
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from planners.geo_state import GeoState, Grasp, as_matrix
 from planners.pull_path import pull_errors
 from planners.motion_plan import RefinedPlan
 from planners.paths import Path
+from planners.surface import samples, stance_at, surface_of
 from tamp.actions.grounding import make_operator
 from tamp.actions.library import BY_NAME
 from tamp.actions.model import ActionModel, op_applicable
@@ -41,6 +48,7 @@ RELEASE_YAW_TOL = 0.2    # rad; and tilted / turned by at most this
 BIN_DROP_MAX = 1.0       # m: a thing let go above a bin may fall this far to its rest in it
 STUCK_PRESS_MAX = 0.045  # m: a sheet let go flat just off a wall is pressed this far onto it, along its normal
 CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
+WHEEL_GAP_TOL = 0.01     # m: on a ramp's surface every wheel is within this of the support under it
 _PARKED = ("parked",)    # a ValidationSync's record of an ignored object it parked
 
 
@@ -128,9 +136,19 @@ class ValidationSync:
                         m[i, j] = m[j, i] = 1
         self.vc.set_filter(m if len(names) else None)
 
-    def free(self, q9, level_z: float) -> bool:
+    def free(self, q9, level_z: float, pitch: float = 0.0) -> bool:
         self._owned()
-        return self.vc.free(q9, level_z)
+        return self.vc.free(q9, level_z, pitch)
+
+    def first_collision_on(self, path: Path, surf) -> int | None:
+        """Index of the first segment of `path` with a configuration that is not free, the base
+        resting on `surf` (tamp.stance.RampSurface) at every one, sampled at 1 cm (N-1: the last
+        waypoint)."""
+        for i, q in samples(path.waypoints):
+            st = stance_at(surf, q)
+            if not self.free(q, st.z, st.pitch):
+                return i
+        return None
 
     def edge_free(self, qa, qb, level_z: float) -> bool:
         self._owned()
@@ -235,14 +253,55 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
 SUPPORT_TOL = 0.12       # m: a raised robot stands within this of the top of something under its base
 
 
-def _support_error(scene: Scene, seg, geo: GeoState) -> str | None:
+def _moves_base(seg) -> bool:
+    w = seg.path.waypoints
+    return bool(np.max(np.abs(w[:, :2] - w[0, :2])) > 1e-6)
+
+
+def _may_touch(scene: Scene, seg, geo: GeoState) -> tuple[str, ...]:
+    """What the robot may touch during `seg` in `geo`: what the state and the segment ignore, less
+    any ramp while the base moves (the base drives on a ramp's surface, never through it)."""
+    names = set(geo.ignored) | set(seg.ignored)
+    if _moves_base(seg):
+        cat = scene.catalogue
+        names = {n for n in names if not (n in cat.objects and cat[n].has("ramp"))}
+    return tuple(sorted(names))
+
+
+def _wheel_errors(world: World, ctx, scene: Scene, geo: GeoState, seg, surf) -> list[str]:
+    """Every wheel within WHEEL_GAP_TOL of the support under it (the ramp, the floor, the level
+    beyond) all along `seg` (1 cm steps), the base at the stance recomputed from the ramp's pose."""
+    qo = world.query_object(ctx)
+    insp = qo.inspector()
+    wheels = [g for g in world.robot_geometry_ids if "wheel" in insp.GetName(g)]
+    cat = scene.catalogue
+    support = [g for n in world.geometry_ids if n == surf.ramp or n == surf.upper or cat[n].shape == "floor"
+               for g in world.geometry_ids[n]]
+    world.set_object_pose(surf.ramp, rest_transform(geo, surf.ramp), ctx)
+    worst, at = 0.0, None
+    for _, q in samples(seg.path.waypoints):
+        st = stance_at(surf, q)
+        world.set_robot(q, st.z, ctx, pitch=st.pitch)
+        qo = world.query_object(ctx)
+        for g in wheels:
+            d = min(qo.ComputeSignedDistancePairClosestPoints(g, h).distance for h in support)
+            if abs(d) > abs(worst):
+                worst, at = d, (q, insp.GetName(g).split("::")[-1])
+    if abs(worst) > WHEEL_GAP_TOL:
+        q, wheel = at
+        return [f"{seg.kind} segment on {surf.ramp}: {wheel} {'above' if worst > 0 else 'inside'} its support "
+                f"by {abs(worst) * 100:.1f} cm (tolerance {WHEEL_GAP_TOL * 100:.0f} cm) near ({q[0]:.2f}, {q[1]:.2f})"]
+    return []
+
+
+def _support_error(scene: Scene, seg, geo: GeoState, ignored: Sequence[str] = ()) -> str | None:
     """A robot above the floor must stand on something: its base over a thing whose top is at its
-    height, or over a thing it stands on (ignored: the ramp it drives up, the lift). Robots raised
-    by a climbable (stool, ladder: any spot beside it) are not checked."""
+    height, or over a thing it stands on (`ignored`: the lift it stands on). Robots raised by a
+    climbable (stool, ladder: any spot beside it) are not checked."""
     from drake_scenes.robot_model import BASE_FOOTPRINT
     from tamp.footprint import Footprint
     cat = scene.catalogue
-    if seg.level_z <= SUPPORT_TOL or any(n in cat.objects and cat[n].has("climbable") for n in seg.ignored):
+    if seg.level_z <= SUPPORT_TOL or any(n in cat.objects and cat[n].has("climbable") for n in ignored):
         return None
     for q in (seg.path.waypoints[0], seg.path.waypoints[-1]):
         base = Footprint(float(q[0]), float(q[1]), BASE_FOOTPRINT[0], BASE_FOOTPRINT[1], float(q[2]))
@@ -254,7 +313,7 @@ def _support_error(scene: Scene, seg, geo: GeoState) -> str | None:
             if not Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw).overlaps(base):
                 continue
             top = p.z + o.size[2] + (float(o.get("lift_height", 1.0)) if geo.joints.get((n, "up")) else 0.0)
-            if n in seg.ignored or abs(top - seg.level_z) <= SUPPORT_TOL:
+            if n in ignored or abs(top - seg.level_z) <= SUPPORT_TOL:
                 ok = True
                 break
         if not ok:
@@ -411,11 +470,21 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             # ramp placed: taken, moved and released within one step)
             changed = changed or seg.grasp != before.grasp
             mid = rs.after if changed else before
-            sync.sync(mid, seg.grasp, seg.ignored)
-            bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
-            why = _support_error(scene, seg, mid)
-            if why:
-                rep.failures.append(f"{tag}: {why}")
+            touch = _may_touch(scene, seg, mid)
+            sync.sync(mid.with_level(mid.level, mid.level_z, ()), seg.grasp, touch)
+            if seg.surface:
+                try:
+                    surf = surface_of(scene, mid, seg.surface)
+                    bad = sync.first_collision_on(seg.path, surf)
+                    rep.failures += [f"{tag}: {e}" for e in _wheel_errors(world, ctx, scene, mid, seg, surf)]
+                except ValueError as e:     # no such ramp resting, or a base across / off it
+                    rep.failures.append(f"{tag}: {seg.kind} segment {k + 1} on {seg.surface}: {e}")
+                    bad = None
+            else:
+                bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
+                why = _support_error(scene, seg, mid, touch)
+                if why:
+                    rep.failures.append(f"{tag}: {why}")
             rep.checked_segments += 1
             rep.checked_edges += len(w) - 1
             if bad is not None:
@@ -425,7 +494,13 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             q_prev = w[-1]
         if rs.segments:
             # what moves besides the robot: a door's leaf, a pulled object (the robot where it ends)
-            z_end = rs.segments[-1].level_z
+            last = rs.segments[-1]
+            z_end = last.level_z
+            if last.surface:
+                try:
+                    z_end = stance_at(surface_of(scene, rs.after, last.surface), q_prev).z
+                except ValueError:
+                    pass    # reported with the segment
             rep.failures += [f"{tag}: {e}" for e in swing_errors(scene, before, rs.after, z_end, q_prev)]
             if pull_paths:
                 rep.failures += [f"{tag}: {e}" for e in pull_errors(scene, rs.step, before, rs.after, z_end, q_prev)]

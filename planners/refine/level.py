@@ -15,6 +15,7 @@ from planners.paths import Path
 from planners.refine.common import CLIMB_SPEED, DOOR_SECONDS, posed
 from planners.refine.context import StepContext
 from planners.refine.motions import Motions, hold
+from planners.surface import stance_at, surface_of
 from tamp.plan import Step
 from tamp.state import State
 
@@ -25,7 +26,7 @@ RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these
 CLIMB_SHIFTS = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8)
 RAMP_LANES = (0.0, 0.35, -0.35, 0.65, -0.65)   # m: lateral offsets tried for the drive along a ramp
 RAMP_EDGE = 0.05      # m: the base's side stays this far inside the ramp's side
-RAMP_PIECES = 12      # the drive along a ramp: pieces at constant height, each as high as its upper end
+STANCE_TOL = 0.01     # m: a ramp drive's ends lie on the levels it joins within this
 LIFT_STAGES = 5      # a lift's travel is checked at this many heights
 STEP_ASIDE_TRIES = 4  # base poses clear of a door's swing that a step aside tries to drive to
 
@@ -202,7 +203,7 @@ class Levels:
 
     def ramp_drive(self, step: Step, sym: State, sym_after: State, geo: GeoState, up: bool) -> tuple[list, GeoState]:
         """drive_up / drive_down (holding or not): the base drives along the placed ramp between its foot
-        and the upper level, its height following the slope (the ramp ignored: the robot stands on it)."""
+        and the upper level, resting on its surface (the first lane that fits)."""
         ramp = step.args[0]
         if ramp not in geo.poses:
             raise StepFailure(f"{ramp} has no resting pose", Blocked(Kind.NO_PATH, obj=ramp))
@@ -220,23 +221,14 @@ class Levels:
 
     def ramp_lane(self, step: Step, sym: State, sym_after: State, geo: GeoState, lane: float,
                    going_up: bool) -> tuple[list, GeoState]:
-        """drive_up / drive_down along one lane of the ramp (see `ramp_drive`)."""
+        """drive_up / drive_down along one lane of the ramp (see `ramp_drive`): one straight drive
+        from the foot to the top (or back) whose base rests on the ramp's surface all along, its
+        height and pitch following the slope, the foot and the crest (planners.surface)."""
         ramp = step.args[0]
-        foot, top, l = self.ramp_ends(ramp, geo, lane)
+        foot, top, _ = self.ramp_ends(ramp, geo, lane)
         down_yaw = foot[2] + math.pi
         upper = step.args[2]
         z_up = self.cx.oracle.level(sym_after if going_up else sym, upper).z
-        r = self.cx.scene.catalogue[ramp]
-        rp = geo.poses[ramp]
-        h = r.size[2]
-        u = np.array([math.cos(rp.yaw), math.sin(rp.yaw)])
-        half_base = 0.5 * rm.BASE_FOOTPRINT[0]
-
-        def height(xy) -> float:
-            # the highest support under the base: the slope under its front end, the level beyond
-            s = float(np.dot(np.asarray(xy) - (rp.x, rp.y), u)) + half_base
-            return float(min(z_up, max(0.0, h * (s + 0.5 * l) / l)) if s <= 0.5 * l else z_up)
-
         if going_up:
             start, end, yaw, new_level, new_z = foot, top, foot[2], upper, z_up
         else:
@@ -248,15 +240,17 @@ class Levels:
             segs += s
         s, geo = self.motions.drive(geo, (start[0], start[1], yaw), ramp)
         segs += s
-        arm = geo.arm
-        pts = [start[:2] + k / RAMP_PIECES * (end[:2] - start[:2]) for k in range(RAMP_PIECES + 1)]
-        for a, b in zip(pts[:-1], pts[1:]):
-            z = max(height(a), height(b))
-            g = geo.with_level(ramp, z, (ramp,))
-            s, g = self.motions.straight(g, np.r_[b, yaw, arm], "climb", g.grasp, (ramp,))
-            segs += s
-            geo = g
-        geo = geo.with_level(new_level, new_z, ())
+        s, g = self.motions.straight(geo, np.r_[end[:2], yaw, geo.arm], "climb", geo.grasp, (), surface=ramp)
+        surf = surface_of(self.cx.scene, geo, ramp)
+        for q, z in ((geo.q, geo.level_z), (g.q, new_z)):
+            # the drive starts and ends off the slope, level, at the heights of the levels it joins
+            st = stance_at(surf, q)
+            if abs(st.z - z) > STANCE_TOL or abs(st.pitch) > 1e-6:
+                raise StepFailure(f"the drive along {ramp} does not join the level at z={z:.2f} "
+                                  f"(its surface gives z={st.z:.2f}, pitch {st.pitch:.2f})",
+                                  Blocked(Kind.CANNOT_STAND, level=new_level))
+        segs += s
+        geo = g.with_level(new_level, new_z, ())
         if not self.cx.valid(geo, geo.grasp)(geo.q):
             raise StepFailure(f"the robot does not fit at the end of {ramp} on {new_level}", Blocked(Kind.CANNOT_STAND, level=new_level))
         return segs, geo

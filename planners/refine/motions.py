@@ -19,6 +19,7 @@ from planners.motion_plan import Segment
 from planners.paths import EdgeChecker, Path, shorten
 from planners.refine.common import ROADMAP_AFTER, SPEEDS
 from planners.refine.context import StepContext
+from planners.surface import stance_at, surface_of
 from tamp.state import State
 
 DOCK_LINES = (0.6, 1.0)   # m of straight approach / departure tried when a base query fails (_docked)
@@ -282,16 +283,40 @@ class Motions:
         return [], geo
 
     def straight(self, geo: GeoState, q_goal, kind: str, grasp: Grasp | None, ignored,
-                 contact: float = 0.0) -> tuple[list, GeoState]:
+                 contact: float = 0.0, surface: str | None = None) -> tuple[list, GeoState]:
         """A straight approach / retreat, checked on the real geometry (it passes close to things);
-        `contact`: the fraction at its start where a lifted object still touches its support."""
+        `contact`: the fraction at its start where a lifted object still touches its support;
+        `surface`: the ramp the base drives on, its height and pitch following the ramp's surface at
+        every configuration (planners.surface; the ramp is checked like anything else: only the
+        wheels rest on it, and they stay clear of it by the wheels' lift)."""
         q_goal = np.asarray(q_goal, dtype=float)
+        if surface is not None:
+            return self._on_surface(geo, q_goal, kind, grasp, ignored, surface)
         self.cx.val.sync(geo, grasp, ignored)
         qa = geo.q + contact * (q_goal - geo.q)
         if not self.cx.val.edge_free(qa, q_goal, geo.level_z):
             raise StepFailure(f"the {kind} motion collides", Blocked(Kind(f"no_{kind}")))
         seg = segment(kind, Path(np.array([geo.q, q_goal])), geo, grasp, ignored, "straight")
         return [dataclasses.replace(seg, contact=contact)], geo.with_q(q_goal)
+
+    def _on_surface(self, geo: GeoState, q_goal: np.ndarray, kind: str, grasp: Grasp | None, ignored,
+                    ramp: str) -> tuple[list, GeoState]:
+        """`straight` along the surface of `ramp` (see there)."""
+        cat = self.cx.scene.catalogue
+        keep = tuple(n for n in set(geo.ignored) | set(ignored) if not (n in cat.objects and cat[n].has("ramp")))
+        g = geo.with_level(geo.level, geo.level_z, keep)
+        path = Path(np.array([geo.q, q_goal]))
+        try:
+            surf = surface_of(self.cx.scene, geo, ramp)
+            z0 = stance_at(surf, geo.q).z
+            self.cx.val.sync(g, grasp)
+            hit = self.cx.val.first_collision_on(path, surf)
+        except ValueError as e:     # the base off the ramp's width, or across it
+            raise StepFailure(f"the {kind} motion leaves the surface of {ramp}: {e}", Blocked(Kind(f"no_{kind}"))) from None
+        if hit is not None:
+            raise StepFailure(f"the {kind} motion collides", Blocked(Kind(f"no_{kind}")))
+        seg = segment(kind, path, g, grasp, (), "straight")
+        return [dataclasses.replace(seg, level_z=z0, surface=ramp)], geo.with_q(q_goal)
 
     def offset_config(self, sym: State, q9, z: float, offset: Sequence[float], ignore: Sequence[str],
                       origin: RigidTransform | None = None) -> np.ndarray | None:

@@ -14,6 +14,7 @@ from drake_scenes import grasps as gr
 from drake_scenes import robot_model as rm
 from drake_scenes.reach import DrakeOracle
 from planners.refine import Refiner, StepFailure, initial_geo
+from planners.surface import surface_of
 from tamp.plan import Step
 from tamp.scenes import initial_state, load_scene
 from tamp.state import Pose
@@ -113,10 +114,11 @@ def test_drive_up_takes_another_lane_of_the_ramp(factory7):
     ramp = scene.poses["ramp"]
     assert abs(after.base[1] - ramp.y) > 0.3        # off the centre line
     climbs = [s for s in segs if s.kind == "climb"]
-    assert climbs
-    for s in climbs:    # every piece is free on the real geometry
-        ref.cx.val.sync(after.with_level(s.ignored[0], s.level_z, s.ignored), None, s.ignored)
-        assert ref.cx.val.first_collision(s.path, s.level_z) is None
+    assert len(climbs) == 1 and climbs[0].surface == "ramp" and "ramp" not in climbs[0].ignored
+    # the drive is free on the real geometry, the base on the ramp's surface and the ramp checked
+    surf = surface_of(scene, after, "ramp")
+    ref.cx.val.sync(after, None)
+    assert ref.cx.val.first_collision_on(climbs[0].path, surf) is None
 
 
 def test_ramp_lanes_keep_the_base_on_the_ramp(factory7):
