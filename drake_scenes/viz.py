@@ -20,12 +20,14 @@ from tamp.scenes import Scene
 
 @dataclass(frozen=True)
 class Frame:
-    """One view: robot configuration (x, y, yaw, 6 arm joints), level, moved objects' poses."""
+    """One view: robot configuration (x, y, yaw, 6 arm joints), level, moved objects' poses, the
+    base's pitch (on a ramp's surface)."""
 
     q9: Sequence[float]
     level: float = 0.0
     objects: dict[str, RigidTransform] = field(default_factory=dict)
     states: dict[tuple[str, str], bool] = field(default_factory=dict)   # (object, 'open'|'up') -> value
+    pitch: float = 0.0
 
 
 def _view_world(scene: Scene, meshcat: Meshcat):
@@ -38,7 +40,7 @@ def _view_world(scene: Scene, meshcat: Meshcat):
 
 
 def _apply(world: World, context, frame: Frame) -> None:
-    world.set_robot(frame.q9, frame.level, context)
+    world.set_robot(frame.q9, frame.level, context, pitch=frame.pitch)
     for name, X in frame.objects.items():
         world.set_object_pose(name, X, context)
     for (name, key), value in frame.states.items():

@@ -294,13 +294,14 @@ def _wheel_errors(world: World, ctx, scene: Scene, geo: GeoState, seg, surf) -> 
     return []
 
 
-def _support_error(scene: Scene, seg, geo: GeoState, ignored: Sequence[str] = ()) -> str | None:
+def _support_error(scene: Scene, seg, geo: GeoState, ignored: Sequence[str] | None = None) -> str | None:
     """A robot above the floor must stand on something: its base over a thing whose top is at its
-    height, or over a thing it stands on (`ignored`: the lift it stands on). Robots raised by a
-    climbable (stool, ladder: any spot beside it) are not checked."""
+    height, or over a thing it stands on (`ignored`, by default the segment's: the lift it stands
+    on). Robots raised by a climbable (stool, ladder: any spot beside it) are not checked."""
     from drake_scenes.robot_model import BASE_FOOTPRINT
     from tamp.footprint import Footprint
     cat = scene.catalogue
+    ignored = seg.ignored if ignored is None else ignored
     if seg.level_z <= SUPPORT_TOL or any(n in cat.objects and cat[n].has("climbable") for n in ignored):
         return None
     for q in (seg.path.waypoints[0], seg.path.waypoints[-1]):

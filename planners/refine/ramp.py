@@ -29,6 +29,8 @@ from tamp.state import ON, Pose, State
 
 __all__ = ["Ramps"]
 
+SET_DOWN_CLEAR = 0.004   # m: the set-down leaves the ramp's lowest corner this far above the floor
+SET_DOWN_TRIES = 3
 RAMP_HOLD = 0.3       # m: the gripper holds the ramp's slope this far up from its low end
 # a ramp placed against the upper level drives to at most this many of its free spots, none within
 # RAMP_RETRY_GAP of one whose drive failed (a side has ~30 spots; a path that fails to one fails to
@@ -164,8 +166,7 @@ class Ramps:
                 continue
             try:
                 s1, g1 = self.motions.drive(geo, base, toward)
-                down = self.motions.offset_config(st.replace(poses={ramp: spot}), g1.q, g1.level_z,
-                                          (0.0, 0.0, -(LIFT - gr.PLACE_LIFT)), (ramp,))
+                down = self._set_down_pose(st.replace(poses={ramp: spot}), g1, grasp, spot, LIFT - gr.PLACE_LIFT)
                 if down is None:
                     raise StepFailure(f"IK found no pose to set {ramp} down", blocked)
                 s2, g1 = self.motions.straight(g1, down, "approach", grasp, grasp.names)
@@ -184,6 +185,25 @@ class Ramps:
                 failed.append(spot)
         raise StepFailure(f"{step}: the ramp reaches no spot by {toward} ({why})", blocked)
 
+
+    def _set_down_pose(self, st: State, g: GeoState, grasp, spot: Pose, drop: float) -> np.ndarray | None:
+        """The arm lowered by about `drop` to set the carried ramp down at `spot`, its lowest bottom
+        corner at least SET_DOWN_CLEAR above the floor: the slope grasp holds the 2.3 m wedge a few
+        mrad off level (within the IK's tolerances), so its far end dips ~1 cm lower than its centre."""
+        ramp = grasp.name
+        l, w = self.cx.scene.catalogue[ramp].size[:2]
+        corners = [np.array([sx * 0.5 * l, sy * 0.5 * w, 0.0]) for sx in (-1, 1) for sy in (-1, 1)]
+        down = None
+        for _ in range(SET_DOWN_TRIES):
+            down = self.motions.offset_config(st, g.q, g.level_z, (0.0, 0.0, -drop), (ramp,))
+            if down is None:
+                return None
+            X_WO = self.cx.gripper_pose(down, g.level_z) @ RigidTransform(np.reshape(grasp.X_GO, (4, 4)))
+            low = min(float(X_WO.multiply(c)[2]) for c in corners) - spot.z
+            if low >= SET_DOWN_CLEAR:
+                return down
+            drop -= SET_DOWN_CLEAR - low + 0.002
+        return down
 
     def move_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """move_aside(o, r, f, u): `o`, standing on the spots of ramp `r` against `u`, is taken as a

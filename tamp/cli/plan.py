@@ -305,6 +305,7 @@ def replay_frames(scene, refined, fps: float = FPS) -> list:
     from drake_scenes.viz import Frame
     from drake_scenes.world import build_world, parked_poses
     from planners.geo_state import as_matrix
+    from planners.surface import seg_stance
     from planners.validate import rest_transform
 
     world = build_world(scene)
@@ -344,15 +345,18 @@ def replay_frames(scene, refined, fps: float = FPS) -> list:
                 t = min(seg.duration, k * dt) if n > 1 else seg.duration
                 q = np.array([np.interp(t, times, w[:, j]) for j in range(9)]) if len(w) > 1 else w[0]
                 frac = t / seg.duration if seg.duration > 0 else 1.0
-                z = z0 + frac * (seg.level_z - z0)
+                z, pitch = z0 + frac * (seg.level_z - z0), 0.0
+                if seg.surface:     # the base rests on the ramp's surface: its stance at q
+                    st_q = seg_stance(scene, geo, seg, q)
+                    z, pitch = st_q.z, st_q.pitch
                 objs = dict(rest)
                 if seg.grasp is not None:
-                    world.set_robot(q, z, ctx)
+                    world.set_robot(q, z, ctx, pitch=pitch)
                     X_WO = world.gripper_pose(ctx) @ RigidTransform(as_matrix(seg.grasp.X_GO))
                     objs[seg.grasp.name] = X_WO
                     for r, m in seg.grasp.riders:
                         objs[r] = X_WO @ RigidTransform(as_matrix(m))
-                frames.append(Frame(tuple(q), z, objs, st))
+                frames.append(Frame(tuple(q), z, objs, st, pitch))
         before = rs.after
     return frames
 

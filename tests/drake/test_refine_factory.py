@@ -19,6 +19,7 @@ from planners.motion_plan import RefinedPlan
 from planners.refine import Refiner, family, initial_geo, refine_plan, symbolic_states
 from tamp.ramps import RAMP_GAP
 from planners.refine.skills import skill_for
+from planners.surface import samples, stance_at, surface_of
 from planners.task_search import search
 from planners.validate import validate_plan
 from tamp.actions import ActionModel
@@ -92,11 +93,19 @@ def test_ramp_placed_then_driven_up_and_down_validates(factory1):
     assert placed.x > scene.poses["ramp"].x + 0.5          # pushed toward the upper level
     up = r.steps[2]
     assert up.after.level == "upper_floor" and up.after.level_z == pytest.approx(1.0)
-    zs = [s.level_z for s in up.segments if s.kind == "climb"]
-    assert zs == sorted(zs) and zs[0] < 0.2 and len(set(np.round(zs, 3))) > 4   # the height follows the slope
-    assert all("ramp" in s.ignored for s in up.segments if s.kind == "climb")
+    # one drive on the ramp's surface, the ramp checked (not ignored): the height and pitch follow
+    # the slope from the floor to the upper level (planners.surface)
+    (climb,) = [s for s in up.segments if s.kind == "climb"]
+    assert climb.surface == "ramp" and "ramp" not in climb.ignored
+    surf = surface_of(scene, up.after, "ramp")
+    st = [stance_at(surf, q) for _, q in samples(climb.path.waypoints)]
+    assert st[0].z == pytest.approx(0.0) and st[-1].z == pytest.approx(1.0)
+    assert max(s.pitch for s in st) == pytest.approx(math.atan2(1.0, 2.3))
     down = r.steps[5]
     assert down.after.level == "floor" and down.after.level_z == 0.0
+    (climb,) = [s for s in down.segments if s.kind == "climb"]
+    assert climb.surface == "ramp"
+    assert min(stance_at(surf, q).pitch for _, q in samples(climb.path.waypoints)) == pytest.approx(-math.atan2(1.0, 2.3))
 
 
 # ---------------------------------------------------------------------- the lift
