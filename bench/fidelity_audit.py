@@ -13,7 +13,8 @@ measures, with Drake's penetration queries, how deep each kind goes:
 - gripper / arm+base vs a grasp target or other ignored object,
 - robot vs the climbable it stands on, and how far the raised base reaches beyond its top (the
   robot is raised "at any spot beside" a climbable); robot vs the ramp (wheels apart), and the
-  largest gap between a wheel and the surface under it while on the ramp; robot vs the lift,
+  largest gap between a wheel and the surface under it while on the ramp (a drive on the ramp's
+  surface, Segment.surface, at the stance the validator recomputes); robot vs the lift,
 - a door's leaf against everything in its swing (robot included, the door's own cabinet not),
 - a pulled object's path (slid level off its support, then straight down to where it lands), and
   how far short of the support's edge the stick's drag ends (the object must be dragged off it).
@@ -84,7 +85,9 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
     from pydrake.math import RigidTransform
 
     from planners.geo_state import as_matrix
+    from planners.surface import samples, stance_at, surface_of
     from planners.validate import rest_transform
+    from tamp.stance import Stance
 
     cat = world.scene.catalogue
     held = set(seg.grasp.names) if seg.grasp else set()
@@ -94,15 +97,22 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
     for (n, k), v in mid.joints.items():
         world.set_state(n, k, v, ctx)
     ignored = {n for n in seg.ignored if n in world.geometry_ids and n not in held}
-    owner = {g: n for n in ignored | held for g in world.geometry_ids.get(n, ())}
-    ramps = [n for n in ignored if cat[n].has("ramp")]
+    # a drive on a ramp's surface (Segment.surface) checks the ramp like anything else: its
+    # penetrations are measured as if it were ignored, the base at the surface's stance
+    on = {seg.surface} if seg.surface and seg.surface in world.geometry_ids else set()
+    owner = {g: n for n in ignored | held | on for g in world.geometry_ids.get(n, ())}
+    ramps = [n for n in ignored | on if cat[n].has("ramp")]
+    surf = surface_of(world.scene, mid, seg.surface) if on else None
     surfaces = [g for n, ids in world.geometry_ids.items()
                 if n in ramps or n in WHEEL_SURFACE or cat[n].has("level") for g in ids]
     wheels = [g for g, part in robot.items() if "wheel" in part]
     w = seg.path.waypoints
     qs = [w[0]] + [w[i] + t * (w[i + 1] - w[i]) for i in range(len(w) - 1) for t in np.linspace(0.1, 1.0, 10)]
+    if surf is not None:    # one long straight drive over the foot and the crest: 2 cm steps
+        qs = [q for _, q in samples(w, 0.02)]
     for q in qs:
-        world.set_robot(q, seg.level_z, ctx)
+        st = stance_at(surf, q) if surf is not None else Stance(seg.level_z, 0.0)
+        world.set_robot(q, st.z, ctx, pitch=st.pitch)
         if seg.grasp:
             X = world.gripper_pose(ctx) @ RigidTransform(as_matrix(seg.grasp.X_GO))
             world.set_object_pose(seg.grasp.name, X, ctx)
@@ -132,10 +142,16 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
                 worst.add("wheel gap over ramp", max(0.0, float(gap)), f"{tag}: {robot[g]}")
     for kind in ("gripper vs held object", "arm/base vs held object") if held else ():
         worst.add(kind, 0.0, "")
+    for kind in ("wheels vs ramp", "chassis/arm vs ramp") if ramps and _moves(w) else ():
+        worst.add(kind, 0.0, "")     # measured: a drive on (or through) a ramp, deepest 0 if nothing hit
     stand = [n for n in ignored if cat[n].has("climbable") and n in mid.poses]
     if stand and seg.level_z > 0.01:
         worst.add("base overhanging the climbable's top", _overhang(world, seg, mid, stand[0]),
                   f"{tag} {seg.kind}: on {stand[0]}")
+
+
+def _moves(w) -> bool:
+    return bool(np.max(np.abs(w[:, :2] - w[0, :2])) > 1e-6)
 
 
 def _overhang(world, seg, mid, name: str) -> float:

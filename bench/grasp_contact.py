@@ -33,6 +33,7 @@ def _depths(world, ctx, robot: dict, seg, mid, out: dict, tag: str) -> None:
     from pydrake.math import RigidTransform
 
     from planners.geo_state import as_matrix
+    from planners.surface import seg_stance
     from planners.validate import rest_transform
 
     held = set(seg.grasp.names) if seg.grasp else set()
@@ -45,7 +46,8 @@ def _depths(world, ctx, robot: dict, seg, mid, out: dict, tag: str) -> None:
     w = seg.path.waypoints
     qs = [w[0]] + [w[i] + t * (w[i + 1] - w[i]) for i in range(len(w) - 1) for t in np.linspace(0.1, 1.0, 10)]
     for q in qs:
-        world.set_robot(q, seg.level_z, ctx)
+        st = seg_stance(world.scene, mid, seg, q)    # on a ramp's surface: its height and pitch there
+        world.set_robot(q, st.z, ctx, pitch=st.pitch)
         if seg.grasp:
             world.set_object_pose(seg.grasp.name, world.gripper_pose(ctx) @ RigidTransform(as_matrix(seg.grasp.X_GO)),
                                   ctx)

@@ -59,7 +59,7 @@ def simplify_refined(scene: Scene, refined: RefinedPlan, seed: int = 0, deadline
         for k, seg in enumerate(rs.segments):
             changed = changed or seg.grasp != before.grasp
             w = seg.path.waypoints
-            if seg.kind not in SIMPLIFIED_KINDS or len(w) < 3:
+            if seg.kind not in SIMPLIFIED_KINDS or len(w) < 3 or seg.surface:   # (a ramp drive: one straight edge)
                 segs.append(seg)
                 continue
             if time.perf_counter() > deadline:
