@@ -240,7 +240,9 @@ class Levels:
             segs += s
         s, geo = self.motions.drive(geo, (start[0], start[1], yaw), ramp)
         segs += s
-        s, g = self.motions.straight(geo, np.r_[end[:2], yaw, geo.arm], "climb", geo.grasp, (), surface=ramp)
+        # the heading as the drive left it (unwrapped by turns of 2 pi): the base never turns on the ramp
+        heading = geo.base[2] + math.remainder(yaw - geo.base[2], 2 * math.pi)
+        s, g = self.motions.straight(geo, np.r_[end[:2], heading, geo.arm], "climb", geo.grasp, (), surface=ramp)
         surf = surface_of(self.cx.scene, geo, ramp)
         for q, z in ((geo.q, geo.level_z), (g.q, new_z)):
             # the drive starts and ends off the slope, level, at the heights of the levels it joins

@@ -75,6 +75,8 @@ def test_the_planned_drive_follows_the_surface_and_passes_the_validator(drive):
     scene, refined, sym_after = drive
     seg = _surface_seg(refined)
     assert seg.surface == "ramp" and "ramp" not in seg.ignored
+    w = seg.path.waypoints
+    assert w[0][2] == w[-1][2]                  # straight up, never turning on the ramp
     geo = refined.steps[0].after
     surf = surface_of(scene, geo, "ramp")
     pitches = [stance_at(surf, q).pitch for _, q in samples(seg.path.waypoints)]
