@@ -270,8 +270,10 @@ def _gripper_shapes() -> list[_Shape]:
     ]
 
 
-def robot_urdf() -> str:
-    """Return the URDF text of the mobile manipulator.
+def robot_urdf(pitch: bool = True) -> str:
+    """Return the URDF text of the mobile manipulator (`pitch`: with the base's pitch joint;
+    without it the yaw joint carries the base link itself, as before the ramp's surface was
+    followed: the IK and the planner's level-ground checker, whose numerics stay as they were).
 
     Arm link i's frame is DH frame i times (Tx(a_i) Rx(alpha_i))^-1, i.e. its z axis is
     joint i's axis, so ``wrist_3_link`` is exactly DH frame 6 (the tool flange) and
@@ -290,12 +292,16 @@ def robot_urdf() -> str:
                         limits=(-BASE_XY_LIMIT, BASE_XY_LIMIT), velocity=BASE_MAX_SPEED))
     lines.append(_joint(LEVEL_JOINT, "prismatic", "base_y_link", "base_z_link", axis=(0, 0, 1),
                         limits=LEVEL_Z_LIMITS, velocity=0.5))
-    lines.append(_dummy_link(HEADING_LINK))
-    lines.append(_joint("base_yaw", "revolute", "base_z_link", HEADING_LINK, axis=(0, 0, 1),
-                        limits=(-BASE_YAW_LIMIT, BASE_YAW_LIMIT), velocity=BASE_MAX_YAW_RATE))
-    # about -y: a positive angle lifts the nose
-    lines.append(_joint(PITCH_JOINT, "revolute", HEADING_LINK, BASE_LINK, axis=(0, -1, 0),
-                        limits=PITCH_LIMITS, velocity=1.0))
+    if pitch:
+        lines.append(_dummy_link(HEADING_LINK))
+        lines.append(_joint("base_yaw", "revolute", "base_z_link", HEADING_LINK, axis=(0, 0, 1),
+                            limits=(-BASE_YAW_LIMIT, BASE_YAW_LIMIT), velocity=BASE_MAX_YAW_RATE))
+        # about -y: a positive angle lifts the nose
+        lines.append(_joint(PITCH_JOINT, "revolute", HEADING_LINK, BASE_LINK, axis=(0, -1, 0),
+                            limits=PITCH_LIMITS, velocity=1.0))
+    else:
+        lines.append(_joint("base_yaw", "revolute", "base_z_link", BASE_LINK, axis=(0, 0, 1),
+                            limits=(-BASE_YAW_LIMIT, BASE_YAW_LIMIT), velocity=BASE_MAX_YAW_RATE))
 
     length, width = BASE_FOOTPRINT
     lines.append(_link(BASE_LINK, _box_inertial(50.0, (length, width, BASE_HEIGHT), (0, 0, 0.5 * BASE_HEIGHT)), _base_shapes()))
@@ -347,7 +353,7 @@ class RobotHandles:
     base_joints: tuple[Joint, Joint, Joint]
     level_joint: Joint
     arm_joints: tuple[Joint, ...]
-    pitch_joint: Joint
+    pitch_joint: Joint | None          # None: a model without the pitch joint (robot_urdf(pitch=False))
 
     def _require_finalized(self) -> None:
         if not self.plant.is_finalized():
@@ -366,10 +372,10 @@ class RobotHandles:
         return self.level_joint.position_start()
 
     @property
-    def pitch_q_index(self) -> int:
-        """Index of the base's pitch joint in the plant's q."""
+    def pitch_q_index(self) -> int | None:
+        """Index of the base's pitch joint in the plant's q (None without one)."""
         self._require_finalized()
-        return self.pitch_joint.position_start()
+        return None if self.pitch_joint is None else self.pitch_joint.position_start()
 
     @property
     def arm_q_indices(self) -> tuple[int, ...]:
@@ -399,7 +405,10 @@ class RobotHandles:
                 raise ValueError(f"q_others must have the plant's {n} positions, got {q.shape[0]}")
         q[list(self.base_arm_q_indices)] = q_base_arm
         q[self.level_q_index] = float(level_z)
-        q[self.pitch_q_index] = _pitch(pitch)
+        if self.pitch_joint is not None:
+            q[self.pitch_q_index] = _pitch(pitch)
+        elif pitch != 0.0:
+            raise ValueError(f"base pitch {float(pitch):.3f} rad on a model without the pitch joint")
         return q
 
     def split_q(self, q: Sequence[float], with_pitch: bool = False) -> tuple:
@@ -410,7 +419,9 @@ class RobotHandles:
         if q.shape != (self.plant.num_positions(),):
             raise ValueError(f"q must have the plant's {self.plant.num_positions()} positions, got {q.shape[0]}")
         out = q[list(self.base_arm_q_indices)].copy(), float(q[self.level_q_index])
-        return out + (float(q[self.pitch_q_index]),) if with_pitch else out
+        if not with_pitch:
+            return out
+        return out + (0.0 if self.pitch_joint is None else float(q[self.pitch_q_index]),)
 
 
 def _pitch(pitch: float) -> float:
@@ -421,9 +432,10 @@ def _pitch(pitch: float) -> float:
     return p
 
 
-def add_mobile_ur5(plant: MultibodyPlant) -> RobotHandles:
-    """Parse the robot into an unfinalized plant and return its handles."""
-    (model,) = Parser(plant).AddModelsFromString(robot_urdf(), "urdf")
+def add_mobile_ur5(plant: MultibodyPlant, pitch: bool = True) -> RobotHandles:
+    """Parse the robot (`pitch`: with the base's pitch joint) into an unfinalized plant and return
+    its handles."""
+    (model,) = Parser(plant).AddModelsFromString(robot_urdf(pitch), "urdf")
     gripper_body = plant.GetBodyByName(GRIPPER_LINK, model)
     tool_frame = plant.AddFrame(
         FixedOffsetFrame(TOOL_FRAME_NAME, gripper_body.body_frame(), RigidTransform([0.0, 0.0, TOOL_OFFSET]), model)
@@ -438,5 +450,5 @@ def add_mobile_ur5(plant: MultibodyPlant) -> RobotHandles:
         base_joints=tuple(plant.GetJointByName(n, model) for n in BASE_JOINTS),  # type: ignore[arg-type]
         level_joint=plant.GetJointByName(LEVEL_JOINT, model),
         arm_joints=tuple(plant.GetJointByName(n, model) for n in ARM_JOINTS),
-        pitch_joint=plant.GetJointByName(PITCH_JOINT, model),
+        pitch_joint=plant.GetJointByName(PITCH_JOINT, model) if pitch else None,
     )

@@ -106,11 +106,13 @@ class World:
         # Map (x, y, yaw, 6 arm joints, level, pitch) onto the robot instance's own q order.
         probe = np.arange(self.plant.num_positions(), dtype=float)
         inst = self.plant.GetPositionsFromArray(self.robot.model_instance, probe).astype(int)
-        ours = list(self.robot.base_arm_q_indices) + [self.robot.level_q_index, self.robot.pitch_q_index]
+        pitch = self.robot.pitch_q_index
+        ours = list(self.robot.base_arm_q_indices) + [self.robot.level_q_index] + ([pitch] if pitch is not None else [])
         self._robot_slots = np.array([list(inst).index(i) for i in ours])
         self._nq_robot = len(inst)
         self._slots9, self._slot_level = self._robot_slots[:9], int(self._robot_slots[9])
-        self._slot_pitch = int(self._robot_slots[10])
+        # None: this world's robot has no pitch joint (the anchored IK / planning worlds)
+        self._slot_pitch = int(self._robot_slots[10]) if pitch is not None else None
         self._robot_v = np.zeros(self._nq_robot)
 
     # --- contexts -----------------------------------------------------------------
@@ -140,7 +142,11 @@ class World:
         v = self._robot_v        # SetPositions copies it
         v[self._slots9] = q
         v[self._slot_level] = level
-        v[self._slot_pitch] = pitch
+        if self._slot_pitch is not None:
+            v[self._slot_pitch] = pitch
+        elif pitch != 0.0:
+            raise ValueError(f"base pitch {float(pitch):.3f} rad in a world without the pitch joint "
+                             "(the anchored IK / planning worlds plan on level ground)")
         self.plant.SetPositions(plant_context or self.plant_context(context), self.robot.model_instance, v)
 
     def robot_q(self, context: Context | None = None) -> tuple[np.ndarray, float]:
@@ -290,7 +296,10 @@ def populate(builder: RobotDiagramBuilder, scene: Scene, inflate: float,
     t0 = time.perf_counter()
     plant = builder.plant()
     sg = builder.scene_graph()
-    robot = add_mobile_ur5(plant)
+    # the anchored worlds (IK, the planner's level-ground checker) never pitch the base: without
+    # the joint their programs and queries are those before the ramp's surface was followed (an
+    # extra fixed IK variable moved SNOPT onto other answers: factory/2's stick, home/4's fridge)
+    robot = add_mobile_ur5(plant, pitch=not anchor_movables)
     inst = plant.AddModelInstance(SCENE_INSTANCE)
     cat = scene.catalogue
     world_body = plant.world_body()

@@ -141,3 +141,21 @@ def test_a_surface_segment_round_trips_and_old_segments_load_without_one(drive):
     assert Segment.from_dict(d).surface is None
     again = RefinedPlan.from_json(refined.to_json())
     assert _surface_seg(again).surface == "ramp"
+
+
+def test_the_anchored_worlds_have_no_pitch_joint_and_the_real_one_has():
+    """IK and the planner's level-ground checker run on worlds without the pitch joint (their
+    programs as before the ramp's surface was followed); the validator's world pitches the base."""
+    from drake_scenes.collision import FastChecker
+    from drake_scenes.world import build_world
+    from tamp.scenes import load_scene
+
+    scene = load_scene("factory", 1)
+    real = build_world(scene)
+    assert real.robot.pitch_joint is not None
+    ctx = real.new_context()
+    real.set_robot(np.r_[0.0, 0.0, 0.0, np.zeros(6)], 0.3, ctx, pitch=0.2)
+    fast = FastChecker(scene)
+    assert fast.world.robot.pitch_joint is None
+    with pytest.raises(ValueError, match="without the pitch joint"):
+        fast.world.set_robot(np.zeros(9), 0.0, pitch=0.1)
