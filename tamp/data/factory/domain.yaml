@@ -18,6 +18,8 @@ objects:
   wall_east:        {shape: wall, size: [10.0, 0.1, 3.5], properties: [wall], fixed: true, words: [wall], color: [0.85, 0.85, 0.82]}
   wall_west:        {shape: wall, size: [10.0, 0.1, 3.5], properties: [wall], fixed: true, words: [wall], color: [0.85, 0.85, 0.82]}
   lift:             {shape: lift, size: [1.6, 0.9, 0.1], properties: [surface, liftable], fixed: true, tool: true, states: {up: false}, lift_height: 1.0, words: [lift, elevator], color: [0.9, 0.7, 0.1]}
+  # ramp: 1.0 m high, not DOMAIN_FACTS' 1.1 m (issue 20): the base follows the ramp's surface, and a
+  # high end 10 cm above the 1.0 m upper level put the chassis 1.4 cm into that lip at the crest
   ramp:             {shape: ramp, size: [2.3, 2.3, 1.0], properties: [movable, pushable, ramp], tool: true, color: [0.5, 0.45, 0.4]}
   table:            {shape: table, size: [1.5, 1.0, 0.7], properties: [surface], fixed: true, color: [0.55, 0.4, 0.25]}
   worktable:        {shape: table, size: [1.0, 1.5, 0.7], properties: [surface], fixed: true, words: [worktable, work table, workbench, bench], color: [0.45, 0.32, 0.2]}
