@@ -22,8 +22,8 @@ from torch_geometric.data import Batch
 @dataclass(frozen=True)
 class TrainConfig:
     """Optimisation settings. bench/hparam_sweep.py checks the defaults against other settings on
-    validation folds (bench/reports/toolnet/hparam/: on factory no setting scored higher; with 4
-    validation goals a fold, most tie)."""
+    validation folds (bench/reports/toolnet/hparam/: on factory and home no setting scored higher;
+    with 4 validation goals a fold, most tie)."""
 
     epochs: int = 40
     batch_size: int = 16
