@@ -85,7 +85,7 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
     from pydrake.math import RigidTransform
 
     from planners.geo_state import as_matrix
-    from planners.surface import samples, stance_at, surface_of
+    from planners.surface import moves_base, samples, stance_at, surface_of
     from planners.validate import rest_transform
     from tamp.stance import Stance
 
@@ -142,16 +142,12 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
                 worst.add("wheel gap over ramp", max(0.0, float(gap)), f"{tag}: {robot[g]}")
     for kind in ("gripper vs held object", "arm/base vs held object") if held else ():
         worst.add(kind, 0.0, "")
-    for kind in ("wheels vs ramp", "chassis/arm vs ramp") if ramps and _moves(w) else ():
+    for kind in ("wheels vs ramp", "chassis/arm vs ramp") if ramps and moves_base(w) else ():
         worst.add(kind, 0.0, "")     # measured: a drive on (or through) a ramp, deepest 0 if nothing hit
     stand = [n for n in ignored if cat[n].has("climbable") and n in mid.poses]
     if stand and seg.level_z > 0.01:
         worst.add("base overhanging the climbable's top", _overhang(world, seg, mid, stand[0]),
                   f"{tag} {seg.kind}: on {stand[0]}")
-
-
-def _moves(w) -> bool:
-    return bool(np.max(np.abs(w[:, :2] - w[0, :2])) > 1e-6)
 
 
 def _overhang(world, seg, mid, name: str) -> float:
@@ -192,24 +188,19 @@ def _door(world, probe, rs, before, worst: Worst, tag: str) -> None:
         worst.add("door sweep vs objects", d, f"{tag}: {x}'s door into {other}")
 
 
-def _pull(world, probe, rs, before, worst: Worst, tag: str) -> None:
+def _pull(world, rs, before, worst: Worst, tag: str) -> None:
     """The pulled object slid level off its support towards its landing spot, then straight down."""
-    from pydrake.math import RigidTransform
-
-    from planners.geo_state import as_matrix
-    from planners.pull_path import pull_path
-    from planners.validate import rest_transform
+    from planners.geo_drake import rest_transform
+    from planners.pull_path import path_hits
 
     obj = rs.step.args[0]
     if obj not in before.poses or obj not in rs.after.poses:
         return
-    path = pull_path(rest_transform(before, obj), rest_transform(rs.after, obj))
     last = rs.segments[-1]
-    held = [(g.name, RigidTransform(as_matrix(g.X_GO))) for g in ([rs.after.grasp] if rs.after.grasp else [])]
-    probe.load(last.path.waypoints[-1], last.level_z, {n: rest_transform(rs.after, n) for n in rs.after.poses},
-               dict(rs.after.joints), held)
     riders = [n for n in rs.after.poses if n != obj and n in before.poses and before.poses[n] != rs.after.poses[n]]
-    depths = probe.along(obj, path, skip=[n for n, _ in held] + riders)
+    # the validator's own check, every depth reported (tol 0): the robot where the pull leaves it
+    depths = path_hits(world.scene, obj, rest_transform(before, obj), rest_transform(rs.after, obj), rs.after,
+                       last.path.waypoints[-1], last.level_z, skip=riders, tol=0.0)
     worst.add("pulled object path", 0.0, "")
     for other, d in depths.items():
         worst.add("pulled object path", d, f"{tag}: {obj} into {other}")
@@ -270,7 +261,7 @@ def audit_plan(scene, refined, worst: Worst, spec: str) -> None:
         if rs.step.action in ("open", "close"):
             _door(world, probe, rs, before, worst, tag)
         if rs.step.action == "pull_with":
-            _pull(world, probe, rs, before, worst, tag)
+            _pull(world, rs, before, worst, tag)
         before = rs.after
 
 
@@ -289,13 +280,14 @@ def _specs(args) -> list[str]:
 
 def _plans(args):
     """(spec, scene, RefinedPlan) per pair: read from --plans, else planned here (saved to --save-plans)."""
+    from bench.plan_all import plan_file_name, save_plan
     from planners.motion_plan import RefinedPlan
     from tamp.scenes import initial_state, load_scene
 
     for spec in _specs(args):
         domain, number, goal_id = spec.split(":")
         scene = load_scene(domain, int(number))
-        fname = spec.replace(":", "_") + ".json.gz"
+        fname = plan_file_name(domain, int(number), goal_id)
         if args.plans:
             with gzip.open(Path(args.plans) / fname, "rt") as f:
                 yield spec, scene, RefinedPlan.from_dict(json.load(f))
@@ -308,9 +300,7 @@ def _plans(args):
             print(f"{spec}: no plan ({res.reason})", flush=True)
             continue
         if args.save_plans:
-            Path(args.save_plans).mkdir(parents=True, exist_ok=True)
-            with gzip.open(Path(args.save_plans) / fname, "wt") as f:
-                json.dump(res.refined.to_dict(), f)
+            save_plan(Path(args.save_plans), fname, res.refined)
         yield spec, scene, res.refined
 
 

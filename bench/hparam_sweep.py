@@ -85,13 +85,14 @@ def table(domain: str, results: dict) -> str:
     return "\n".join(lines)
 
 
-def _write(path: str | None, out: dict) -> None:
+def _write(path: str | None, text: str) -> None:
+    """`text` written to `path` atomically (a temporary file renamed); nothing without a path."""
     if not path:
         return
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(json.dumps(out, indent=1))
+    tmp.write_text(text)
     tmp.replace(p)
 
 
@@ -145,20 +146,15 @@ def main(argv: list[str] | None = None) -> dict:
                 continue
             print(f"  {e}:", flush=True)
             dom["entries"][e] = {**sweep_entry(prep, a.variant, tc, folds), "config": tc.to_dict()}
-            _write(a.json, out)
+            _write(a.json, json.dumps(out, indent=1))
         results = {e: dom["entries"][e] for e in configs}
         dom["chosen"] = chosen(results)
         texts.append(table(d, results))
         print(texts[-1])
         print(f"  chosen on validation: {dom['chosen']}"
               + (" (the default)" if dom["chosen"] == "default" else " (not the default)"), flush=True)
-    _write(a.json, out)
-    if a.out:
-        p = Path(a.out)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        tmp = p.with_name(p.name + ".tmp")
-        tmp.write_text(f"variant {a.variant}, folds {a.folds}, base {base.to_dict()}\n\n" + "\n\n".join(texts) + "\n")
-        tmp.replace(p)
+    _write(a.json, json.dumps(out, indent=1))
+    _write(a.out, f"variant {a.variant}, folds {a.folds}, base {base.to_dict()}\n\n" + "\n\n".join(texts) + "\n")
     return out
 
 

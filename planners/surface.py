@@ -42,6 +42,12 @@ def samples(waypoints: np.ndarray, step: float = SAMPLE_STEP) -> Iterator[tuple[
             yield i, w[i] + t * (w[i + 1] - w[i])
 
 
+def moves_base(waypoints: np.ndarray) -> bool:
+    """Whether a path's base moves (x or y), not only its arm or heading."""
+    w = np.asarray(waypoints, dtype=float)
+    return bool(np.max(np.abs(w[:, :2] - w[0, :2])) > 1e-6)
+
+
 def seg_stance(scene: Scene, geo: GeoState, seg, q9: Sequence[float]) -> Stance:
     """The stance of the robot at q9 during `seg` in world state `geo`: from the surface of the
     ramp it follows, else its level height, unpitched."""

@@ -33,7 +33,7 @@ from planners.geo_state import GeoState, Grasp, as_matrix
 from planners.pull_path import pull_errors
 from planners.motion_plan import RefinedPlan
 from planners.paths import Path
-from planners.surface import samples, stance_at, surface_of
+from planners.surface import moves_base, samples, seg_stance, stance_at, surface_of
 from tamp.actions.grounding import make_operator
 from tamp.actions.library import BY_NAME
 from tamp.actions.model import ActionModel, op_applicable
@@ -253,16 +253,11 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
 SUPPORT_TOL = 0.12       # m: a raised robot stands within this of the top of something under its base
 
 
-def _moves_base(seg) -> bool:
-    w = seg.path.waypoints
-    return bool(np.max(np.abs(w[:, :2] - w[0, :2])) > 1e-6)
-
-
 def _may_touch(scene: Scene, seg, geo: GeoState) -> tuple[str, ...]:
     """What the robot may touch during `seg` in `geo`: what the state and the segment ignore, less
     any ramp while the base moves (the base drives on a ramp's surface, never through it)."""
     names = set(geo.ignored) | set(seg.ignored)
-    if _moves_base(seg):
+    if moves_base(seg.path.waypoints):
         cat = scene.catalogue
         names = {n for n in names if not (n in cat.objects and cat[n].has("ramp"))}
     return tuple(sorted(names))
@@ -495,12 +490,10 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
         if rs.segments:
             # what moves besides the robot: a door's leaf, a pulled object (the robot where it ends)
             last = rs.segments[-1]
-            z_end = last.level_z
-            if last.surface:
-                try:
-                    z_end = stance_at(surface_of(scene, rs.after, last.surface), q_prev).z
-                except ValueError:
-                    pass    # reported with the segment
+            try:
+                z_end = seg_stance(scene, rs.after, last, q_prev).z
+            except ValueError:      # off its ramp's surface: reported with the segment
+                z_end = last.level_z
             rep.failures += [f"{tag}: {e}" for e in swing_errors(scene, before, rs.after, z_end, q_prev)]
             if pull_paths:
                 rep.failures += [f"{tag}: {e}" for e in pull_errors(scene, rs.step, before, rs.after, z_end, q_prev)]

@@ -49,13 +49,20 @@ class Pull:
 
     def pull_landing(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray,
                      clear_path: bool = False) -> dict[str, Pose] | None:
-        """Where a stick pulling `obj` off support `s` towards the robot (at `q_sol`) leaves it and
+        """`_landing`'s spot whose path goes through nothing, else (unless `clear_path`) its first
+        free one; None when there is neither."""
+        clear, blocked, _ = self._landing(step, sym, geo, q_sol)
+        return clear if clear is not None or clear_path else blocked
+
+    def _landing(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray
+                 ) -> tuple[dict[str, Pose] | None, dict[str, Pose] | None, dict[str, float]]:
+        """(clear, blocked, hits): where a stick pulling `obj` off support `s` towards the robot (at `q_sol`) leaves it and
         what rests on it, the robot as in `geo`: on floor level `f` beyond the support's edge where
         the pull crosses it, else beside that spot along the edge (the robot drags it aslant);
         each spot must be free of the floor's other objects and furniture, CHASSIS_GAP off the
-        robot's chassis and free of the rest of the robot (real geometry), the first whose path
-        there (planners.pull_path) goes through nothing, else (unless `clear_path`) the first free
-        one. None when no spot is."""
+        robot's chassis and free of the rest of the robot (real geometry). `clear`: the first whose
+        path there (planners.pull_path) goes through nothing; `blocked`: the first free one before
+        it whose path does not, with `hits`, what that path goes through (each None / {} if none)."""
         obj, support, floor = step.args[0], step.args[1], step.args[4]
         cat = self.cx.scene.catalogue
         st = posed(sym, geo)
@@ -75,7 +82,7 @@ class Pull:
         b = geo.base
         others.append(Footprint(b[0], b[1], rm.BASE_FOOTPRINT[0] + 2.0 * CHASSIS_GAP,
                                 rm.BASE_FOOTPRINT[1] + 2.0 * CHASSIS_GAP, b[2]))
-        blocked = None       # the first free spot whose path goes through something
+        blocked, hits = None, {}       # the first free spot whose path goes through something
         for out in (0.04, 0.12):
             for shift in SIDE_SHIFTS:
                 xy = np.array([p.x, p.y]) + d * (t_exit + radius + out) + side * shift
@@ -95,28 +102,25 @@ class Pull:
                 # the object slides there (over the support, past its edge) and falls: through
                 # nothing (home/9's paper has a book and a tape before it whichever way the tip can
                 # drag it: the first free spot then names them in the failure, `_pulled`)
-                if path_hits(self.cx.scene, obj, p, spot, after, after.q, after.level_z, skip=riders):
-                    blocked = blocked or moved
+                through = path_hits(self.cx.scene, obj, p, spot, after, after.q, after.level_z, skip=riders)
+                if through:
+                    if blocked is None:
+                        blocked, hits = moved, through
                     continue
-                return moved
-        return None if clear_path else blocked
+                return moved, blocked, hits
+        return None, blocked, hits
 
 
     def _pulled(self, step: Step, sym: State, geo: GeoState, q_sol: np.ndarray) -> dict[str, Pose]:
-        """Where the pull leaves the object (`pull_landing` with a clear path, the robot as in
+        """Where the pull leaves the object (`_landing`'s spot with a clear path, the robot as in
         `geo`), else a failure: `path_blocked` naming what the path goes through when a spot is
         free but no path to one is (the search clears those first), else no free spot."""
-        moved = self.pull_landing(step, sym, geo, q_sol, True)
+        moved, blocked, hits = self._landing(step, sym, geo, q_sol)
         if moved is not None:
             return moved
         obj, support = step.args[0], step.args[1]
-        free = self.pull_landing(step, sym, geo, q_sol)
-        if free is None:
+        if blocked is None:
             raise StepFailure(f"no free floor spot below {support} for the pulled {obj}", blocked_by(step, sym))
-        riders = [r for r in free if r != obj]
-        after = geo.with_poses(free)
-        hits = path_hits(self.cx.scene, obj, posed(sym, geo).poses[obj], free[obj], after, after.q,
-                         after.level_z, skip=riders)
         raise StepFailure(f"the pulled {obj} would go through {', '.join(sorted(hits))} on its way off {support}",
                           Blocked(Kind.PATH_BLOCKED, obj=obj, support=support, others=tuple(sorted(hits))))
 
@@ -212,9 +216,10 @@ class Pull:
         """The held stick's tip moved `reach` m along horizontal `d` from geo.q, piece by piece, each
         piece straight and free (the dragged object ignored): by the arm while its IK reaches, the
         rest by the base backing away along `d` (the arm still: the tip moves with it), else the
-        whole drag by the base from where it started. Where none can go on, the drag ends short: `pull` fails it on the floor; on a stool or the
-        lift (the arm at the end of its reach, the base fixed) it is let through, as the 8 cm
-        drag before issue 20 was: bench/fidelity_audit.py reports the shortfall."""
+        whole drag by the base from where it started. Where none can go on, the drag ends short:
+        `pull` fails it on the floor; on a stool or the lift (the arm at the end of its reach, the
+        base fixed) it is let through, as the 8 cm drag before issue 20 was:
+        bench/fidelity_audit.py reports the shortfall."""
         pieces = max(1, int(math.ceil(reach / DRAG_PIECE)))
         piece = reach / pieces
         segs = []
