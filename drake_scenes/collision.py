@@ -416,6 +416,13 @@ class ValidationChecker:
         j = w.joints[name]
         self._q[j.position_start()] = w.plant.GetPositions(w.plant_context(w.context))[j.position_start()]
 
+    def set_travel(self, name: str, travel: float) -> None:
+        """A sliding part (the lift's platform) between its states (World.set_travel)."""
+        w = self.world
+        w.set_travel(name, travel, w.context)
+        j = w.joints[name]
+        self._q[j.position_start()] = w.plant.GetPositions(w.plant_context(w.context))[j.position_start()]
+
     def set_held(self, held: Held | None) -> None:
         """Carry `held`: its shapes go onto the gripper body; its own bodies are parked out of the way."""
         w = self.world

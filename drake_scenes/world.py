@@ -192,6 +192,16 @@ class World:
         else:
             joint.set_translation(ctx, moving.value(value))
 
+    def set_travel(self, name: str, travel: float, context: Context | None = None) -> None:
+        """Put a sliding part (the lift's platform) `travel` m along its slide, between its two
+        states: where it stands while it carries the robot up or down."""
+        moving = self.geometry.get(name) and self.geometry[name].moving
+        if not moving or moving.kind != "prismatic":
+            raise ValueError(f"'{name}' has no sliding part")
+        if not -1e-6 <= travel <= moving.active + 1e-6:
+            raise ValueError(f"'{name}' slides 0..{moving.active} m, not {travel:.3f}")
+        self.joints[name].set_translation(self.plant_context(context), float(travel))
+
     def objects_in(self, context: Context | None = None) -> list[str]:
         """The objects present in a context: the scene's, plus printed ones (not parked)."""
         out = list(self.scene.objects)

@@ -11,8 +11,9 @@ beyond the checker and the plan's data.
 A segment whose base follows a ramp (`Segment.surface`) is replayed with each configuration's
 height and pitch recomputed from the ramp's pose (planners.surface, tamp.stance), the ramp
 checked like anything else, and every wheel within WHEEL_GAP_TOL of the support under it,
-measured by Drake's signed distances (not by the stance's own arithmetic). A ramp is never
-ignored while the base moves: only a hand at rest may touch it (taking it, letting it go).
+measured by Drake's signed distances (not by the stance's own arithmetic). A ramp or a lift is
+never ignored while the base moves: only a hand at rest may touch a ramp (taking it, letting it
+go), and a lift's platform only while it carries the robot up or down.
 """
 
 from __future__ import annotations
@@ -140,6 +141,13 @@ class ValidationSync:
         self._owned()
         return self.vc.free(q9, level_z, pitch)
 
+    def ride(self, name: str, travel: float) -> None:
+        """The lift `name`'s platform `travel` m up its slide (carrying the robot between its
+        states), until the next sync puts it back where the state has it."""
+        self._owned()
+        self.vc.set_travel(name, travel)
+        self._joints[(name, "up")] = None
+
     def first_collision_on(self, path: Path, surf) -> int | None:
         """Index of the first segment of `path` with a configuration that is not free, the base
         resting on `surf` (tamp.stance.RampSurface) at every one, sampled at 1 cm (N-1: the last
@@ -253,14 +261,35 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
 SUPPORT_TOL = 0.12       # m: a raised robot stands within this of the top of something under its base
 
 
+DRIVEN_ON = ("ramp", "liftable")   # what the base drives onto: never ignored while it moves
+
+
 def _may_touch(scene: Scene, seg, geo: GeoState) -> tuple[str, ...]:
     """What the robot may touch during `seg` in `geo`: what the state and the segment ignore, less
-    any ramp while the base moves (the base drives on a ramp's surface, never through it)."""
+    any ramp or lift while the base moves (it drives on a ramp's surface and onto a lift's
+    platform, never through them; standing still on a lift, its platform may move with it)."""
     names = set(geo.ignored) | set(seg.ignored)
     if moves_base(seg.path.waypoints):
         cat = scene.catalogue
-        names = {n for n in names if not (n in cat.objects and cat[n].has("ramp"))}
+        names = {n for n in names if not (n in cat.objects and any(cat[n].has(p) for p in DRIVEN_ON))}
     return tuple(sorted(names))
+
+
+def riding(scene: Scene, kind: str, level_z: float, geo: GeoState) -> tuple[str, float] | None:
+    """(lift, travel) when a segment of `kind` at `level_z` carries the robot, standing on a lift
+    in `geo`, on the lift's platform between its states ("lift" segments): the platform then
+    stands at the robot's height, `travel` m up its slide, and is checked against the robot
+    instead of ignored (the state's platform is down or up, never in between)."""
+    cat = scene.catalogue
+    lift = geo.level
+    if kind != "lift" or lift not in cat.objects or not cat[lift].has("liftable"):
+        return None
+    o, p = cat[lift], geo.poses.get(lift) or scene.poses[lift]
+    top = float(o.get("lift_height", 1.0))
+    travel = level_z - (p.z + o.size[2])
+    if not -1e-6 <= travel <= top + 1e-6:
+        return None
+    return lift, min(max(travel, 0.0), top)
 
 
 def _wheel_errors(world: World, ctx, scene: Scene, geo: GeoState, seg, surf) -> list[str]:
@@ -466,7 +495,12 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             changed = changed or seg.grasp != before.grasp
             mid = rs.after if changed else before
             touch = _may_touch(scene, seg, mid)
+            ride = riding(scene, seg.kind, seg.level_z, mid)
+            if ride:
+                touch = tuple(n for n in touch if n != ride[0])
             sync.sync(mid.with_level(mid.level, mid.level_z, ()), seg.grasp, touch)
+            if ride:
+                sync.ride(*ride)
             if seg.surface:
                 try:
                     surf = surface_of(scene, mid, seg.surface)
@@ -477,7 +511,8 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                     bad = None
             else:
                 bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
-                why = _support_error(scene, seg, mid, touch)
+                # (a ridden platform carries the robot at its height: it is what it stands on)
+                why = _support_error(scene, seg, mid, touch + ((ride[0],) if ride else ()))
                 if why:
                     rep.failures.append(f"{tag}: {why}")
             rep.checked_segments += 1

@@ -16,6 +16,7 @@ from planners.refine.common import CLIMB_SPEED, DOOR_SECONDS, posed
 from planners.refine.context import StepContext
 from planners.refine.motions import Motions, hold
 from planners.surface import stance_at, surface_of
+from planners.validate import riding
 from tamp.plan import Step
 from tamp.state import State
 
@@ -306,12 +307,22 @@ class Levels:
         stage = abs(z - z0) / LIFT_STAGES / CLIMB_SPEED
         for k in range(1, LIFT_STAGES + 1):
             g = geo.with_level(geo.level, z0 + (z - z0) * k / LIFT_STAGES, tuple(ignored))
-            if not self.cx.val_free(g):
+            if not self._stage_free(g, kind):
                 raise StepFailure(f"the robot collides at height {g.level_z:.2f} on {geo.level}", Blocked(Kind.CANNOT_STAND, level=geo.level))
             segs.append(Segment(kind, Path(np.array([g.q, g.q])), stage, g.level_z, g.grasp,
                                 tuple(sorted(set(g.ignored))), "", (0.0, stage)))
             geo = g
         return segs, geo
+
+    def _stage_free(self, g: GeoState, kind: str) -> bool:
+        """Whether the robot at g.q touches nothing on the real geometry, the platform of a lift
+        it rides (a "lift" stage) at its height and checked, as the validator checks it."""
+        ride = riding(self.cx.scene, kind, g.level_z, g)
+        if ride is None:
+            return self.cx.val_free(g)
+        self.cx.val.sync(g.with_level(g.level, g.level_z, tuple(n for n in g.ignored if n != ride[0])), g.grasp)
+        self.cx.val.ride(*ride)
+        return self.cx.val.free(g.q, g.level_z)
 
     def _lift_site(self, lift: str, upper: str | None, geo: GeoState):
         """(centre, axis toward the upper level, gate pose xy, yaw facing the lift from the gate)."""
@@ -345,54 +356,82 @@ class Levels:
         segs, g = self._rise(geo, z, "lift", ign)
         return segs, g.with_joint(lift, "up", up)
 
-    def board_lift(self, lift: str, geo: GeoState) -> tuple[list, GeoState]:
-        """board_lift: drive onto the lowered platform, aligned with it (the way nearer the heading)."""
+    def _floor_edge(self, lift: str, geo: GeoState) -> tuple[np.ndarray, np.ndarray]:
+        """(centre xy, floor-side edge xy): the base pose beside the lowered platform's end away from
+        the upper level, clear of it by RAMP_CLEAR, where the robot steps up onto its top."""
+        c, ax, half = self.lift_frame(lift, None, geo)
+        return c, c - (half + 0.5 * rm.BASE_FOOTPRINT[0] + RAMP_CLEAR) * ax
+
+    def board_lift(self, lift: str, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
+        """board_lift: onto the lowered platform along its axis: to its floor-side end, up to its top
+        there, then straight on at that height (the platform checked like anything else while the
+        base moves: the wheels roll on its top, nothing goes through it). Facing the lift first,
+        else backing on; a held object that meets the platform (or what lies behind) is raised
+        first when `sym` is given."""
         ign = (lift,)
         c, ax, _, _ = self._lift_site(lift, None, geo)
         yaws = [math.atan2(ax[1], ax[0]), math.atan2(-ax[1], -ax[0])]
         yaws.sort(key=lambda y: -math.cos(y - geo.base[2]))
-        valid = self.cx.valid(geo, geo.grasp, ign)
-        # what the robot carries must fit too (a crate held ahead faces away from the upper level)
-        yaw = next((y for y in yaws if valid(np.r_[c, y, geo.arm])), yaws[0])
-        segs, geo = self.motions.drive(geo, (c[0], c[1], yaw), lift, ignored=ign)
-        g = self._stand(geo, lift, geo.level_z, ign)
-        s, g = self._rise(g, self._lift_z(lift, False), "climb", ign)
-        return segs + s, g
+        c, edge = self._floor_edge(lift, geo)
+        segs = []
+        fits = lambda g, y: self.cx.valid(g, g.grasp)(np.r_[edge, y, g.arm]) and \
+            self.cx.valid(g, g.grasp, ign)(np.r_[c, y, g.arm])
+        yaw = next((y for y in yaws if fits(geo, y)), None)
+        if yaw is None and geo.grasp is not None and sym is not None:
+            for y in yaws:
+                s, g = self._raise_held(geo, sym, np.r_[edge, y])
+                if s and fits(g, y):
+                    segs, geo, yaw = s, g, y
+                    break
+        if yaw is None:
+            raise StepFailure(f"the robot{' and what it holds' if geo.grasp else ''} fits at no end of {lift}'s "
+                              "platform to drive onto it", Blocked(Kind.CANNOT_STAND, level=lift))
+        s, geo = self.motions.drive(geo, (edge[0], edge[1], yaw), lift)
+        segs += s
+        s, g = self._rise(self._stand(geo, geo.level, geo.level_z, ()), self._lift_z(lift, False), "climb", ())
+        segs += s
+        s, g = self.motions.straight(g, np.r_[c, g.base[2], g.arm], "climb", g.grasp, ())
+        return segs + s, self._stand(g, lift, g.level_z, ign)
 
     def board_raised_lift(self, lift: str, upper: str, geo: GeoState) -> tuple[list, GeoState]:
-        """board_raised_lift: from the gate on the upper level onto the raised platform."""
+        """board_raised_lift: from the gate on the upper level onto the raised platform (up to its
+        top at the gate, then straight on at that height, the platform checked)."""
         ign = (lift,)
         c, _, gate_xy, toward = self._lift_site(lift, upper, geo)
         z = self._lift_z(lift, True)
         segs, geo = self.motions.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
-        g = self._stand(geo, geo.level, geo.level_z, ign)
-        s, g = self._rise(g, z, "climb", ign)
+        g = self._stand(geo, geo.level, geo.level_z, ())
+        s, g = self._rise(g, z, "climb", ())
         segs += s
-        s, g = self.motions.straight(g, np.r_[c, toward, g.arm], "climb", g.grasp, ign)
+        s, g = self.motions.straight(g, np.r_[c, g.base[2], g.arm], "climb", g.grasp, ())
         return segs + s, self._stand(g, lift, z, ign)
 
     def leave_raised_lift(self, lift: str, upper: str, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
-        """leave_raised_lift: off the raised platform through its gate onto the upper level."""
-        ign = (lift,)
+        """leave_raised_lift: off the raised platform through its gate onto the upper level (straight
+        at the platform's height, the platform checked, then down to the level's height at the gate)."""
         c, ax, gate_xy, _ = self._lift_site(lift, upper, geo)
         z_up = self.cx.oracle.level(sym_after, upper).z
         yaw = math.atan2(ax[1], ax[0])
-        g = geo
+        g = self._stand(geo, lift, geo.level_z, ())
         segs = []
         if math.cos(yaw - g.base[2]) < 0.99 or np.linalg.norm(g.base[:2] - c) > 1e-6:
-            # turn on the platform to face the gate (checked: the lift is ignored under the robot)
-            s, g = self.motions.straight(self._stand(g, lift, g.level_z, ign), np.r_[c, yaw, g.arm], "climb", g.grasp, ign)
+            # turn on the platform to face the gate (on the real geometry: the wheels clear its top by their lift)
+            heading = g.base[2] + math.remainder(yaw - g.base[2], 2 * math.pi)
+            s, g = self.motions.straight(g, np.r_[c, heading, g.arm], "climb", g.grasp, ())
             segs += s
-        s, g = self.motions.straight(g, np.r_[gate_xy, yaw, g.arm], "climb", g.grasp, ign)
+        s, g = self.motions.straight(g, np.r_[gate_xy, g.base[2], g.arm], "climb", g.grasp, ())
         segs += s
-        s, g = self._rise(g, z_up, "climb", ign)
+        s, g = self._rise(g, z_up, "climb", ())
         return segs + s, self._stand(g, upper, z_up, ())
 
     def leave_lift(self, lift: str, geo: GeoState) -> tuple[list, GeoState]:
-        """leave_lift: off the lowered platform to a free floor pose beside it."""
-        ign = (lift,)
-        s0, g = self._rise(self._stand(geo, lift, geo.level_z, ign), 0.0, "climb", ign)
-        g = self._stand(g, "floor", 0.0, ign)
-        target = self.motions.free_base(g, lift, ign)
-        s, g = self.motions.drive(g, target, lift, ignored=ign)
-        return s0 + s, self._stand(g, "floor", 0.0, ())
+        """leave_lift: off the lowered platform along its axis to its floor-side end (straight, at the
+        top's height, heading as it stands), down to the floor there, then to a free floor pose."""
+        c, edge = self._floor_edge(lift, geo)
+        g = self._stand(geo, lift, geo.level_z, ())
+        s0, g = self.motions.straight(g, np.r_[edge, g.base[2], g.arm], "climb", g.grasp, ())
+        s1, g = self._rise(g, 0.0, "climb", ())
+        g = self._stand(g, "floor", 0.0, ())
+        target = self.motions.free_base(g, lift, ())
+        s, g = self.motions.drive(g, target, lift)
+        return s0 + s1 + s, self._stand(g, "floor", 0.0, ())

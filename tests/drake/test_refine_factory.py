@@ -126,6 +126,41 @@ def test_lift_round_trip_validates(factory1):
     assert r.final.level == "floor" and not r.final.joints[("lift", "up")]
 
 
+def _moves(seg) -> bool:
+    w = seg.path.waypoints
+    return bool(np.max(np.abs(w[:, :2] - w[0, :2])) > 1e-6)
+
+
+def test_boarding_the_lowered_lift_drives_onto_its_top_not_through_it(factory1):
+    """The robot steps up onto the platform's top at its floor-side end and drives on at that
+    height, the lift checked (not ignored) while the base moves; the old boarding, at floor height
+    through the platform with the lift ignored, is rejected by the validator."""
+    import dataclasses
+
+    from planners.validate import validate_plan
+    scene, oracle = factory1
+    r = _refine(scene, _steps(("move_to_lift", "lift", "floor"), ("board_lift", "lift", "floor"),
+                              ("leave_lift", "lift", "floor")), oracle)
+    assert isinstance(r, RefinedPlan), str(r)
+    board, leave = r.steps[1], r.steps[2]
+    top = scene.poses["lift"].z + scene.catalogue["lift"].size[2]
+    for rs in (board, leave):
+        assert all("lift" not in s.ignored for s in rs.segments if _moves(s))
+    (on,) = [s for s in board.segments if s.kind == "climb" and _moves(s)]
+    assert on.level_z == pytest.approx(top)                     # on at the top's height
+    (off,) = [s for s in leave.segments if s.kind == "climb" and _moves(s)]
+    assert off.level_z == pytest.approx(top)
+    assert board.after.level == "lift" and board.after.level_z == pytest.approx(top)
+    # the old model: the same drive on at floor height, the lift ignored
+    k = next(i for i, s in enumerate(board.segments) if s is on)
+    old_on = dataclasses.replace(on, level_z=0.0, ignored=("lift",))
+    segs = [s for s in board.segments[:k] if _moves(s) or s.kind != "climb"] + [old_on]
+    old = dataclasses.replace(r, steps=(r.steps[0], dataclasses.replace(board, segments=tuple(segs))))
+    rep = validate_plan(scene, old, None, symbolic_states(scene, old.plan)[1:])
+    assert any(f.startswith("step 2 board_lift") and "climb segment" in f and "collides on the real geometry" in f
+               for f in rep.failures), str(rep)
+
+
 def test_lift_called_from_beside_it_leaves_the_robot_on_the_floor(factory1):
     scene, oracle = factory1
     r = _refine(scene, _steps(("move_to_lift", "lift", "floor"), ("lift_up", "lift")), oracle)

@@ -13,7 +13,7 @@ CLIMB_DOWN = Skill("climb down", "level", {"climb_down": Roles("c", "f")},
 
 # the lift `x`; `u`: the upper level its raised platform meets
 BOARD_LIFT = Skill("board lift", "level", {"board_lift": Roles("x", "f")},
-                   run=lambda ref, s, a: ref.levels.board_lift(a.target, s.geo))
+                   run=lambda ref, s, a: ref.levels.board_lift(a.target, s.geo, s.sym))
 BOARD_RAISED_LIFT = Skill("board raised lift", "level", {"board_raised_lift": Roles("x", "u")},
                           run=lambda ref, s, a: ref.levels.board_raised_lift(a.target, a.support, s.geo))
 LEAVE_LIFT = Skill("leave lift", "level", {"leave_lift": Roles("x", "f")},
