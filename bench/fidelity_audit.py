@@ -96,11 +96,17 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
             world.set_object_pose(n, rest_transform(mid, n), ctx)
     for (n, k), v in mid.joints.items():
         world.set_state(n, k, v, ctx)
+    from planners.validate import riding
+    ride = riding(world.scene, seg.kind, seg.level_z, mid)
+    if ride:    # a ridden platform stands at the robot's height, as the validator checks it
+        world.set_travel(*ride, ctx)
     ignored = {n for n in seg.ignored if n in world.geometry_ids and n not in held}
     # a drive on a ramp's surface (Segment.surface) checks the ramp like anything else: its
     # penetrations are measured as if it were ignored, the base at the surface's stance
     on = {seg.surface} if seg.surface and seg.surface in world.geometry_ids else set()
-    owner = {g: n for n in ignored | held | on for g in world.geometry_ids.get(n, ())}
+    # a lift is measured in every segment (boarding drives onto its platform, riding moves it)
+    lifts = {n for n in world.geometry_ids if cat[n].has("liftable")} - held
+    owner = {g: n for n in ignored | held | on | lifts for g in world.geometry_ids.get(n, ())}
     ramps = [n for n in ignored | on if cat[n].has("ramp")]
     surf = surface_of(world.scene, mid, seg.surface) if on else None
     surfaces = [g for n, ids in world.geometry_ids.items()
@@ -142,6 +148,8 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
                 worst.add("wheel gap over ramp", max(0.0, float(gap)), f"{tag}: {robot[g]}")
     for kind in ("gripper vs held object", "arm/base vs held object") if held else ():
         worst.add(kind, 0.0, "")
+    if lifts:
+        worst.add("robot vs lift", 0.0, "")
     for kind in ("wheels vs ramp", "chassis/arm vs ramp") if ramps and moves_base(w) else ():
         worst.add(kind, 0.0, "")     # measured: a drive on (or through) a ramp, deepest 0 if nothing hit
     stand = [n for n in ignored if cat[n].has("climbable") and n in mid.poses]
