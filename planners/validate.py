@@ -49,6 +49,7 @@ RELEASE_YAW_TOL = 0.2    # rad; and tilted / turned by at most this
 BIN_DROP_MAX = 1.0       # m: a thing let go above a bin may fall this far to its rest in it
 STUCK_PRESS_MAX = 0.045  # m: a sheet let go flat just off a wall is pressed this far onto it, along its normal
 CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
+HEIGHT_TOL = 0.01        # m: ... and at the same base height, unless a climb or lift segment changes it
 WHEEL_GAP_TOL = 0.01     # m: on a ramp's surface every wheel is within this of the support under it
 _PARKED = ("parked",)    # a ValidationSync's record of an ignored object it parked
 
@@ -318,6 +319,20 @@ def _wheel_errors(world: World, ctx, scene: Scene, geo: GeoState, seg, surf) -> 
     return []
 
 
+def _height_error(scene: Scene, geo: GeoState, seg, z_prev: float) -> tuple[float, str | None]:
+    """(the base height where `seg` ends, why it does not start where the last segment ended): the
+    height changes only along a ramp's surface, or in place by a climb or lift segment."""
+    w = seg.path.waypoints
+    try:
+        z0, z1 = seg_stance(scene, geo, seg, w[0]).z, seg_stance(scene, geo, seg, w[-1]).z
+    except ValueError:     # off its ramp's surface: reported with the segment
+        return seg.level_z, None
+    if abs(z0 - z_prev) <= HEIGHT_TOL or (seg.kind in ("climb", "lift") and not moves_base(w)):
+        return z1, None
+    return z1, (f"starts at base height {z0:.3f} m where the robot stands at {z_prev:.3f} m (the height "
+                "changes in place, by a climb or lift segment, or along a ramp's surface)")
+
+
 def _support_error(scene: Scene, seg, geo: GeoState, ignored: Sequence[str] | None = None) -> str | None:
     """A robot above the floor must stand on something: its base over a thing whose top is at its
     height, or over a thing it stands on (`ignored`, by default the segment's: the lift it stands
@@ -469,6 +484,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
     ctx = world.new_context()
     before = refined.initial
     q_prev = np.array(before.q9)
+    z_prev = before.level_z
     for i, rs in enumerate(refined.steps):
         tag = f"step {i + 1} {rs.step}"
         if time.perf_counter() > deadline:
@@ -494,6 +510,9 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             # ramp placed: taken, moved and released within one step)
             changed = changed or seg.grasp != before.grasp
             mid = rs.after if changed else before
+            z_prev, why = _height_error(scene, mid, seg, z_prev)
+            if why:
+                rep.failures.append(f"{tag}: segment {k + 1} ({seg.kind}) {why}")
             touch = _may_touch(scene, seg, mid)
             ride = riding(scene, seg.kind, seg.level_z, mid)
             if ride:
@@ -549,6 +568,10 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
         if np.max(np.abs(np.array(rs.after.q9) - q_prev)) > CONTINUITY_TOL:
             rep.failures.append(f"{tag}: the robot ends {np.max(np.abs(np.array(rs.after.q9) - q_prev)):.3g} "
                                 "away from the state after the step")
+        if abs(rs.after.level_z - z_prev) > HEIGHT_TOL:
+            rep.failures.append(f"{tag}: the robot ends at base height {z_prev:.3f} m, the state after the step "
+                                f"has {rs.after.level_z:.3f} m")
+        z_prev = rs.after.level_z
         sync.sync(rs.after, rs.after.grasp)
         if not sync.free(rs.after.q9, rs.after.level_z):
             rep.failures.append(f"{tag}: the robot collides at the end of the step (real geometry)")

@@ -362,9 +362,20 @@ class Levels:
         c, ax, half = self.lift_frame(lift, None, geo)
         return c, c - (half + 0.5 * rm.BASE_FOOTPRINT[0] + RAMP_CLEAR) * ax
 
+    def _side_edges(self, lift: str, geo: GeoState) -> list[np.ndarray]:
+        """The base poses beside the lowered platform's long sides, clear of it by RAMP_CLEAR with
+        the base along its axis (the way it drives sideways onto the top)."""
+        cat = self.cx.scene.catalogue
+        c, ax, _ = self.lift_frame(lift, None, geo)
+        side = np.array([-ax[1], ax[0]])
+        o = cat[lift]
+        half_w = 0.5 * min(o.size[0], o.size[1])
+        d = half_w + 0.5 * rm.BASE_FOOTPRINT[1] + RAMP_CLEAR
+        return [c + d * side, c - d * side]
+
     def board_lift(self, lift: str, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
-        """board_lift: onto the lowered platform along its axis: to its floor-side end, up to its top
-        there, then straight on at that height (the platform checked like anything else while the
+        """board_lift: onto the lowered platform: to its floor-side end (else beside a long side,
+        the base along its axis), up to its top there, then straight on at that height (the platform checked like anything else while the
         base moves: the wheels roll on its top, nothing goes through it). Facing the lift first,
         else backing on; a held object that meets the platform (or what lies behind) is raised
         first when `sym` is given."""
@@ -372,15 +383,17 @@ class Levels:
         c, ax, _, _ = self._lift_site(lift, None, geo)
         yaws = [math.atan2(ax[1], ax[0]), math.atan2(-ax[1], -ax[0])]
         yaws.sort(key=lambda y: -math.cos(y - geo.base[2]))
-        c, edge = self._floor_edge(lift, geo)
         segs = []
-        fits = lambda g, y: self.cx.valid(g, g.grasp)(np.r_[edge, y, g.arm]) and \
+        fits = lambda g, y, edge: self.cx.valid(g, g.grasp)(np.r_[edge, y, g.arm]) and \
             self.cx.valid(g, g.grasp, ign)(np.r_[c, y, g.arm])
-        yaw = next((y for y in yaws if fits(geo, y)), None)
+        # from its floor-side end, else from beside its long sides, sideways (a held crate reaches
+        # ahead of the base: factory/4's peach crate fits neither way at the end)
+        edges = [self._floor_edge(lift, geo)[1]] + self._side_edges(lift, geo)
+        yaw, edge = next(((y, e) for e in edges for y in yaws if fits(geo, y, e)), (None, edges[0]))
         if yaw is None and geo.grasp is not None and sym is not None:
             for y in yaws:
                 s, g = self._raise_held(geo, sym, np.r_[edge, y])
-                if s and fits(g, y):
+                if s and fits(g, y, edge):
                     segs, geo, yaw = s, g, y
                     break
         if yaw is None:

@@ -126,6 +126,25 @@ def test_lift_round_trip_validates(factory1):
     assert r.final.level == "floor" and not r.final.joints[("lift", "up")]
 
 
+def test_a_base_height_that_jumps_between_segments_is_rejected(factory1):
+    """The base height changes only in place, by a climb or lift segment (or along a ramp): a drive
+    on the upper level replayed at the lift's raised height, with nothing carrying it there, fails."""
+    import dataclasses
+    scene, oracle = factory1
+    r = _refine(scene, _steps(("move_to_lift", "lift", "floor"), ("board_lift", "lift", "floor"), ("lift_up", "lift"),
+                              ("leave_raised_lift", "lift", "upper_floor"), ("move_to", "worktable", "upper_floor")), oracle)
+    assert isinstance(r, RefinedPlan), str(r)
+    states = symbolic_states(scene, r.plan)[1:]
+    assert validate_plan(scene, r, None, states).ok
+    drive = r.steps[4]
+    k = next(i for i, s in enumerate(drive.segments) if s.kind == "base")
+    lifted = dataclasses.replace(drive.segments[k], level_z=drive.segments[k].level_z + 0.3)
+    segs = drive.segments[:k] + (lifted,) + drive.segments[k + 1:]
+    bad = dataclasses.replace(r, steps=r.steps[:4] + (dataclasses.replace(drive, segments=segs),))
+    rep = validate_plan(scene, bad, None, states)
+    assert any("step 5 move_to" in f and f"segment {k + 1} (base) starts at base height" in f for f in rep.failures), str(rep)
+
+
 def _moves(seg) -> bool:
     w = seg.path.waypoints
     return bool(np.max(np.abs(w[:, :2] - w[0, :2])) > 1e-6)
