@@ -11,8 +11,9 @@ beyond the checker and the plan's data.
 A segment whose base follows a ramp (`Segment.surface`) is replayed with each configuration's
 height and pitch recomputed from the ramp's pose (planners.surface, tamp.stance), the ramp
 checked like anything else, and every wheel within WHEEL_GAP_TOL of the support under it,
-measured by Drake's signed distances (not by the stance's own arithmetic). A ramp is never
-ignored while the base moves: only a hand at rest may touch it (taking it, letting it go).
+measured by Drake's signed distances (not by the stance's own arithmetic). A ramp or a lift is
+never ignored while the base moves: only a hand at rest may touch a ramp (taking it, letting it
+go), and a lift's platform only while it carries the robot up or down.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ RELEASE_YAW_TOL = 0.2    # rad; and tilted / turned by at most this
 BIN_DROP_MAX = 1.0       # m: a thing let go above a bin may fall this far to its rest in it
 STUCK_PRESS_MAX = 0.045  # m: a sheet let go flat just off a wall is pressed this far onto it, along its normal
 CONTINUITY_TOL = 1e-6    # consecutive segments must join (max-norm in q)
+HEIGHT_TOL = 0.01        # m: ... and at the same base height, unless a climb or lift segment changes it
 WHEEL_GAP_TOL = 0.01     # m: on a ramp's surface every wheel is within this of the support under it
 _PARKED = ("parked",)    # a ValidationSync's record of an ignored object it parked
 
@@ -139,6 +141,13 @@ class ValidationSync:
     def free(self, q9, level_z: float, pitch: float = 0.0) -> bool:
         self._owned()
         return self.vc.free(q9, level_z, pitch)
+
+    def ride(self, name: str, travel: float) -> None:
+        """The lift `name`'s platform `travel` m up its slide (carrying the robot between its
+        states), until the next sync puts it back where the state has it."""
+        self._owned()
+        self.vc.set_travel(name, travel)
+        self._joints[(name, "up")] = None
 
     def first_collision_on(self, path: Path, surf) -> int | None:
         """Index of the first segment of `path` with a configuration that is not free, the base
@@ -253,14 +262,35 @@ def _release_error(world: World, ctx, q9, level_z: float, grasp: Grasp, after: G
 SUPPORT_TOL = 0.12       # m: a raised robot stands within this of the top of something under its base
 
 
+DRIVEN_ON = ("ramp", "liftable")   # what the base drives onto: never ignored while it moves
+
+
 def _may_touch(scene: Scene, seg, geo: GeoState) -> tuple[str, ...]:
     """What the robot may touch during `seg` in `geo`: what the state and the segment ignore, less
-    any ramp while the base moves (the base drives on a ramp's surface, never through it)."""
+    any ramp or lift while the base moves (it drives on a ramp's surface and onto a lift's
+    platform, never through them; standing still on a lift, its platform may move with it)."""
     names = set(geo.ignored) | set(seg.ignored)
     if moves_base(seg.path.waypoints):
         cat = scene.catalogue
-        names = {n for n in names if not (n in cat.objects and cat[n].has("ramp"))}
+        names = {n for n in names if not (n in cat.objects and any(cat[n].has(p) for p in DRIVEN_ON))}
     return tuple(sorted(names))
+
+
+def riding(scene: Scene, kind: str, level_z: float, geo: GeoState) -> tuple[str, float] | None:
+    """(lift, travel) when a segment of `kind` at `level_z` carries the robot, standing on a lift
+    in `geo`, on the lift's platform between its states ("lift" segments): the platform then
+    stands at the robot's height, `travel` m up its slide, and is checked against the robot
+    instead of ignored (the state's platform is down or up, never in between)."""
+    cat = scene.catalogue
+    lift = geo.level
+    if kind != "lift" or lift not in cat.objects or not cat[lift].has("liftable"):
+        return None
+    o, p = cat[lift], geo.poses.get(lift) or scene.poses[lift]
+    top = float(o.get("lift_height", 1.0))
+    travel = level_z - (p.z + o.size[2])
+    if not -1e-6 <= travel <= top + 1e-6:
+        return None
+    return lift, min(max(travel, 0.0), top)
 
 
 def _wheel_errors(world: World, ctx, scene: Scene, geo: GeoState, seg, surf) -> list[str]:
@@ -287,6 +317,20 @@ def _wheel_errors(world: World, ctx, scene: Scene, geo: GeoState, seg, surf) -> 
         return [f"{seg.kind} segment on {surf.ramp}: {wheel} {'above' if worst > 0 else 'inside'} its support "
                 f"by {abs(worst) * 100:.1f} cm (tolerance {WHEEL_GAP_TOL * 100:.0f} cm) near ({q[0]:.2f}, {q[1]:.2f})"]
     return []
+
+
+def _height_error(scene: Scene, geo: GeoState, seg, z_prev: float) -> tuple[float, str | None]:
+    """(the base height where `seg` ends, why it does not start where the last segment ended): the
+    height changes only along a ramp's surface, or in place by a climb or lift segment."""
+    w = seg.path.waypoints
+    try:
+        z0, z1 = seg_stance(scene, geo, seg, w[0]).z, seg_stance(scene, geo, seg, w[-1]).z
+    except ValueError:     # off its ramp's surface: reported with the segment
+        return seg.level_z, None
+    if abs(z0 - z_prev) <= HEIGHT_TOL or (seg.kind in ("climb", "lift") and not moves_base(w)):
+        return z1, None
+    return z1, (f"starts at base height {z0:.3f} m where the robot stands at {z_prev:.3f} m (the height "
+                "changes in place, by a climb or lift segment, or along a ramp's surface)")
 
 
 def _support_error(scene: Scene, seg, geo: GeoState, ignored: Sequence[str] | None = None) -> str | None:
@@ -440,6 +484,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
     ctx = world.new_context()
     before = refined.initial
     q_prev = np.array(before.q9)
+    z_prev = before.level_z
     for i, rs in enumerate(refined.steps):
         tag = f"step {i + 1} {rs.step}"
         if time.perf_counter() > deadline:
@@ -465,8 +510,16 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             # ramp placed: taken, moved and released within one step)
             changed = changed or seg.grasp != before.grasp
             mid = rs.after if changed else before
+            z_prev, why = _height_error(scene, mid, seg, z_prev)
+            if why:
+                rep.failures.append(f"{tag}: segment {k + 1} ({seg.kind}) {why}")
             touch = _may_touch(scene, seg, mid)
+            ride = riding(scene, seg.kind, seg.level_z, mid)
+            if ride:
+                touch = tuple(n for n in touch if n != ride[0])
             sync.sync(mid.with_level(mid.level, mid.level_z, ()), seg.grasp, touch)
+            if ride:
+                sync.ride(*ride)
             if seg.surface:
                 try:
                     surf = surface_of(scene, mid, seg.surface)
@@ -477,7 +530,8 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
                     bad = None
             else:
                 bad = sync.first_collision(seg.path, seg.level_z, seg.contact)
-                why = _support_error(scene, seg, mid, touch)
+                # (a ridden platform carries the robot at its height: it is what it stands on)
+                why = _support_error(scene, seg, mid, touch + ((ride[0],) if ride else ()))
                 if why:
                     rep.failures.append(f"{tag}: {why}")
             rep.checked_segments += 1
@@ -514,6 +568,10 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
         if np.max(np.abs(np.array(rs.after.q9) - q_prev)) > CONTINUITY_TOL:
             rep.failures.append(f"{tag}: the robot ends {np.max(np.abs(np.array(rs.after.q9) - q_prev)):.3g} "
                                 "away from the state after the step")
+        if abs(rs.after.level_z - z_prev) > HEIGHT_TOL:
+            rep.failures.append(f"{tag}: the robot ends at base height {z_prev:.3f} m, the state after the step "
+                                f"has {rs.after.level_z:.3f} m")
+        z_prev = rs.after.level_z
         sync.sync(rs.after, rs.after.grasp)
         if not sync.free(rs.after.q9, rs.after.level_z):
             rep.failures.append(f"{tag}: the robot collides at the end of the step (real geometry)")
