@@ -375,10 +375,10 @@ class Levels:
 
     def board_lift(self, lift: str, geo: GeoState, sym: State | None = None) -> tuple[list, GeoState]:
         """board_lift: onto the lowered platform: to its floor-side end (else beside a long side,
-        the base along its axis), up to its top there, then straight on at that height (the platform checked like anything else while the
-        base moves: the wheels roll on its top, nothing goes through it). Facing the lift first,
-        else backing on; a held object that meets the platform (or what lies behind) is raised
-        first when `sym` is given."""
+        the base along its axis), up to its top there, then straight on at that height (the
+        platform checked like anything else while the base moves: the wheels roll on its top,
+        nothing goes through it). Facing the lift first, else backing on; a held object that meets
+        the platform (or what lies behind) is raised first when `sym` is given."""
         ign = (lift,)
         c, ax, _, _ = self._lift_site(lift, None, geo)
         yaws = [math.atan2(ax[1], ax[0]), math.atan2(-ax[1], -ax[0])]
@@ -397,8 +397,8 @@ class Levels:
                     segs, geo, yaw = s, g, y
                     break
         if yaw is None:
-            raise StepFailure(f"the robot{' and what it holds' if geo.grasp else ''} fits at no end of {lift}'s "
-                              "platform to drive onto it", Blocked(Kind.CANNOT_STAND, level=lift))
+            raise StepFailure(f"the robot{' and what it holds' if geo.grasp else ''} fits at no end or side of "
+                              f"{lift}'s platform to drive onto it", Blocked(Kind.CANNOT_STAND, level=lift))
         s, geo = self.motions.drive(geo, (edge[0], edge[1], yaw), lift)
         segs += s
         s, g = self._rise(self._stand(geo, geo.level, geo.level_z, ()), self._lift_z(lift, False), "climb", ())
