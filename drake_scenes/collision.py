@@ -411,17 +411,19 @@ class ValidationChecker:
         self._q[self._body_slice(name)] = [1, 0, 0, 0, 4.0 * k, 0, _PARK_Z - 20.0]
 
     def set_state(self, name: str, key: str, value: bool) -> None:
-        w = self.world
-        w.set_state(name, key, value, w.context)
-        j = w.joints[name]
-        self._q[j.position_start()] = w.plant.GetPositions(w.plant_context(w.context))[j.position_start()]
+        self.world.set_state(name, key, value, self.world.context)
+        self._record_joint(name)
 
     def set_travel(self, name: str, travel: float) -> None:
         """A sliding part (the lift's platform) between its states (World.set_travel)."""
+        self.world.set_travel(name, travel, self.world.context)
+        self._record_joint(name)
+
+    def _record_joint(self, name: str) -> None:
+        """Copy the joint of `name` (a door, the lift) from the world's context into this checker's q."""
         w = self.world
-        w.set_travel(name, travel, w.context)
-        j = w.joints[name]
-        self._q[j.position_start()] = w.plant.GetPositions(w.plant_context(w.context))[j.position_start()]
+        i = w.joints[name].position_start()
+        self._q[i] = w.plant.GetPositions(w.plant_context(w.context))[i]
 
     def set_held(self, held: Held | None) -> None:
         """Carry `held`: its shapes go onto the gripper body; its own bodies are parked out of the way."""

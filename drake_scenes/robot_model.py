@@ -294,14 +294,12 @@ def robot_urdf(pitch: bool = True) -> str:
                         limits=LEVEL_Z_LIMITS, velocity=0.5))
     if pitch:
         lines.append(_dummy_link(HEADING_LINK))
-        lines.append(_joint("base_yaw", "revolute", "base_z_link", HEADING_LINK, axis=(0, 0, 1),
-                            limits=(-BASE_YAW_LIMIT, BASE_YAW_LIMIT), velocity=BASE_MAX_YAW_RATE))
+    lines.append(_joint("base_yaw", "revolute", "base_z_link", HEADING_LINK if pitch else BASE_LINK,
+                        axis=(0, 0, 1), limits=(-BASE_YAW_LIMIT, BASE_YAW_LIMIT), velocity=BASE_MAX_YAW_RATE))
+    if pitch:
         # about -y: a positive angle lifts the nose
         lines.append(_joint(PITCH_JOINT, "revolute", HEADING_LINK, BASE_LINK, axis=(0, -1, 0),
                             limits=PITCH_LIMITS, velocity=1.0))
-    else:
-        lines.append(_joint("base_yaw", "revolute", "base_z_link", BASE_LINK, axis=(0, 0, 1),
-                            limits=(-BASE_YAW_LIMIT, BASE_YAW_LIMIT), velocity=BASE_MAX_YAW_RATE))
 
     length, width = BASE_FOOTPRINT
     lines.append(_link(BASE_LINK, _box_inertial(50.0, (length, width, BASE_HEIGHT), (0, 0, 0.5 * BASE_HEIGHT)), _base_shapes()))

@@ -142,12 +142,19 @@ class ValidationSync:
         self._owned()
         return self.vc.free(q9, level_z, pitch)
 
-    def ride(self, name: str, travel: float) -> None:
-        """The lift `name`'s platform `travel` m up its slide (carrying the robot between its
-        states), until the next sync puts it back where the state has it."""
-        self._owned()
-        self.vc.set_travel(name, travel)
-        self._joints[(name, "up")] = None
+    def sync_riding(self, geo: GeoState, grasp: Grasp | None, touch: Sequence[str], kind: str,
+                    level_z: float) -> tuple[str, float] | None:
+        """`sync` for a segment of `kind` at `level_z` (ignoring `touch`, not geo's own), and when
+        it carries the robot on a lift's platform (`riding`) that platform at the robot's height,
+        checked instead of ignored, until the next sync puts it back; returns the ride, if any."""
+        ride = riding(self.scene, kind, level_z, geo)
+        if ride:
+            touch = tuple(n for n in touch if n != ride[0])
+        self.sync(geo.with_level(geo.level, geo.level_z, ()), grasp, touch)
+        if ride:
+            self.vc.set_travel(*ride)
+            self._joints[(ride[0], "up")] = None
+        return ride
 
     def first_collision_on(self, path: Path, surf) -> int | None:
         """Index of the first segment of `path` with a configuration that is not free, the base
@@ -514,12 +521,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             if why:
                 rep.failures.append(f"{tag}: segment {k + 1} ({seg.kind}) {why}")
             touch = _may_touch(scene, seg, mid)
-            ride = riding(scene, seg.kind, seg.level_z, mid)
-            if ride:
-                touch = tuple(n for n in touch if n != ride[0])
-            sync.sync(mid.with_level(mid.level, mid.level_z, ()), seg.grasp, touch)
-            if ride:
-                sync.ride(*ride)
+            ride = sync.sync_riding(mid, seg.grasp, touch, seg.kind, seg.level_z)
             if seg.surface:
                 try:
                     surf = surface_of(scene, mid, seg.surface)
@@ -543,11 +545,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             q_prev = w[-1]
         if rs.segments:
             # what moves besides the robot: a door's leaf, a pulled object (the robot where it ends)
-            last = rs.segments[-1]
-            try:
-                z_end = seg_stance(scene, rs.after, last, q_prev).z
-            except ValueError:      # off its ramp's surface: reported with the segment
-                z_end = last.level_z
+            z_end = z_prev      # where the last segment left the base (_height_error)
             rep.failures += [f"{tag}: {e}" for e in swing_errors(scene, before, rs.after, z_end, q_prev)]
             if pull_paths:
                 rep.failures += [f"{tag}: {e}" for e in pull_errors(scene, rs.step, before, rs.after, z_end, q_prev)]

@@ -16,7 +16,6 @@ from planners.refine.common import CLIMB_SPEED, DOOR_SECONDS, posed
 from planners.refine.context import StepContext
 from planners.refine.motions import Motions, hold
 from planners.surface import stance_at, surface_of
-from planners.validate import riding
 from tamp.plan import Step
 from tamp.state import State
 
@@ -317,11 +316,7 @@ class Levels:
     def _stage_free(self, g: GeoState, kind: str) -> bool:
         """Whether the robot at g.q touches nothing on the real geometry, the platform of a lift
         it rides (a "lift" stage) at its height and checked, as the validator checks it."""
-        ride = riding(self.cx.scene, kind, g.level_z, g)
-        if ride is None:
-            return self.cx.val_free(g)
-        self.cx.val.sync(g.with_level(g.level, g.level_z, tuple(n for n in g.ignored if n != ride[0])), g.grasp)
-        self.cx.val.ride(*ride)
+        self.cx.val.sync_riding(g, g.grasp, g.ignored, kind, g.level_z)
         return self.cx.val.free(g.q, g.level_z)
 
     def _lift_site(self, lift: str, upper: str | None, geo: GeoState):
