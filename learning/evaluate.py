@@ -128,28 +128,38 @@ def run_fold(prep: Prepared, variant_name: str, held_out: int, tc, progress: Cal
 def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | None = None,
                    progress: Callable | None = None, gentest: list[LoadedCase] | None = None,
                    not_labelled: dict[str, dict[str, int]] | None = None,
-                   on_fold: Callable | None = None) -> VariantResult:
+                   on_fold: Callable | None = None, journal=None) -> VariantResult:
     """The variant over held-out scenes `folds` (default every scene of the data set). With `gentest`
     (labelled GenTest cases), each case is scored by the fold that holds out its base scene, so no
     model sees a case's scene in training; cases whose base scene no fold holds out are counted as not
     scored, beside `not_labelled` (reason -> count per type). `on_fold(checkpoint)` receives each
-    trained fold as a learning.checkpoint.Checkpoint (to keep it: `tamp eval --fold-checkpoints`)."""
+    trained fold as a learning.checkpoint.Checkpoint (to keep it: `tamp eval --fold-checkpoints`).
+    With `journal` (a learning.fold_journal.FoldJournal), a fold finished by an earlier run under the
+    same settings is read back instead of trained, and each newly trained fold is appended to it."""
     scenes = sorted({int(p["scene"]) for p in prep.ds.plans})
     out = VariantResult(prep.ds.domain, variant_name)
     if gentest is not None:
         out.gentest = GenTestScores(not_scored={k: dict(v) for k, v in (not_labelled or {}).items()})
     held: set[int] = set()
     for s in folds or scenes:
-        fold, res, split = run_fold(prep, variant_name, s, tc, progress)
-        out.folds.append(fold)
-        if on_fold is not None:
-            from learning.train import fold_checkpoint
-
-            on_fold(fold_checkpoint(prep, variant_name, tc, fold, res, split))
         held.add(s)
         mine = [c for c in gentest or () if c.case.base_scene == s]
-        if mine:
-            out.gentest.add(score_fold(prep, variant_name, tc, fold, res, split, mine))
+        key = journal.key(prep.ds.domain, variant_name, s, tc, prep.ds.digest, mine) if journal else None
+        done = journal.get(key) if journal else None
+        if done is not None:
+            fold, scores = done
+        else:
+            fold, res, split = run_fold(prep, variant_name, s, tc, progress)
+            if on_fold is not None:
+                from learning.train import fold_checkpoint
+
+                on_fold(fold_checkpoint(prep, variant_name, tc, fold, res, split))
+            scores = score_fold(prep, variant_name, tc, fold, res, split, mine) if mine else None
+            if journal:
+                journal.put(key, fold, scores)
+        out.folds.append(fold)
+        if scores is not None:
+            out.gentest.add(scores)
     if gentest is not None:
         left = [c.case.type for c in gentest if c.case.base_scene not in held]
         if left:

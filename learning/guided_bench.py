@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import resource
 import statistics
 import time
@@ -294,38 +293,23 @@ def _run_isolated(settings: BenchSettings, scene: int, goal: str, planner: str) 
 def read_journal(out: Path) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
     """(settings line, problem lines) of `<out>/journal.jsonl`; a torn last line (an interrupted
     write) is dropped and the file rewritten without it."""
-    path = out / JOURNAL
-    if not path.exists():
-        return None, []
-    head, rows, good, torn = None, [], [], False
-    lines = path.read_text().splitlines()
-    for i, line in enumerate(lines):
-        if not line.strip():
-            continue
-        try:
-            r = json.loads(line)
-        except json.JSONDecodeError:
-            if i == len(lines) - 1:
-                torn = True
-                continue
-            raise TampError(f"{path}: line {i + 1} is not JSON; the journal is damaged (move it away to start over)") from None
-        good.append(line)
+    from tamp.files import read_records
+
+    try:
+        records = read_records(out / JOURNAL)
+    except ValueError as e:
+        raise TampError(str(e)) from None
+    head = None
+    for r in records:
         if r.get("kind") == "settings":
             head = r
-        elif r.get("kind") == "problem":
-            rows.append(r)
-    if torn:
-        from tamp.files import atomic_write
-
-        atomic_write(path, "".join(x + "\n" for x in good))
-    return head, rows
+    return head, [r for r in records if r.get("kind") == "problem"]
 
 
 def _append(out: Path, rec: dict[str, Any]) -> None:
-    with open(out / JOURNAL, "a") as f:
-        f.write(json.dumps(rec, sort_keys=True) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
+    from tamp.files import append_record
+
+    append_record(out / JOURNAL, rec)
 
 
 def open_journal(out: Path, settings: BenchSettings) -> list[dict[str, Any]]:

@@ -114,8 +114,9 @@ def evaluate(
     variant: str = typer.Option("toolnet", "--variant", "-v", help=VARIANT_HELP),
     data: Path = typer.Option(Path("data/plans"), "--data", help="the collected data set"),
     folds: str = typer.Option(None, "--folds", help="held-out scenes, e.g. 1,2,3 (default all 10)"),
-    out: Path = typer.Option(None, "--out", "-o", help="folder for ablation.md/json/png (default out/ablation with "
-                             "--ablation; a cross-validation of one variant writes them only when given)"),
+    out: Path = typer.Option(None, "--out", "-o", help="folder for ablation.md/json/png and the journal of finished "
+                             "folds, folds.jsonl, that a rerun resumes from (default out/ablation with --ablation; a "
+                             "cross-validation of one variant writes them only when given)"),
     seed: int = typer.Option(0, "--seed", help="seed"),
     epochs: int = typer.Option(None, "--epochs", help="most epochs per fold"),
     threads: int = typer.Option(None, "--threads", help="torch threads (default TOOLNET_THREADS or 1)"),
@@ -180,6 +181,12 @@ def evaluate(
     results: dict = {}
     import time
 
+    from learning.fold_journal import FoldJournal
+
+    folder = out or (Path("out/ablation") if ablation else None)
+    # each finished fold is journalled beside the table, so an interrupted run resumes there
+    journal = FoldJournal(folder, fold_checkpoints) if folder is not None else None
+
     t0 = time.perf_counter()
     digests: dict[str, str] = {}
     for d in domains:
@@ -191,9 +198,13 @@ def evaluate(
         results[d] = {}
         for v in variants:
             bar, step = _progress_bar(con, f"{d} {v}")
+            before = journal.reused if journal else 0
             with bar:
                 r = cross_validate(prep, v, tc, scene_list, step, gen, not_labelled,
-                                   _fold_saver(fold_checkpoints, d, v) if fold_checkpoints else None)
+                                   _fold_saver(fold_checkpoints, d, v) if fold_checkpoints else None, journal)
+            if journal and journal.reused > before:
+                con.print(f"{d} {v}: {journal.reused - before} of {len(r.folds)} fold(s) read back from {journal.path} "
+                          "(finished by an earlier run with the same settings)")
             results[d][v] = r
             con.print(f"{d} {v}: acceptable {100 * r.mean():.1f} ± {100 * r.std():.1f} %, strict "
                       f"{100 * r.mean('strict'):.1f} %, lenient {100 * r.mean('lenient'):.1f} % over "
@@ -207,8 +218,10 @@ def evaluate(
     if ablation or out is not None:
         meta = {"variants": variants, "folds": scene_list or "all", "seed": seed, "train": tc.to_dict(), "data": str(data),
                 "seconds": round(time.perf_counter() - t0, 1),
+                "train_seconds": round(sum(f.seconds for r in results.values() for x in r.values() for f in x.folds), 1),
+                "folds_read_back": journal.reused if journal else 0,
                 "digests": digests}
-        for p in write_ablation(results, out or Path("out/ablation"), meta):
+        for p in write_ablation(results, folder, meta):
             con.print(f"wrote {p}")
 
 

@@ -71,3 +71,34 @@ def test_eval_rotates_the_held_out_scene(tiny_data, tmp_path):
     assert "| +L |" in md and "not run" in md and "variants: ['l']" in md
     r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "--folds", "1,x"])
     assert r.exit_code == 2 and "--folds takes scene numbers" in r.stderr
+
+
+def test_an_interrupted_cross_validation_resumes_from_its_journal(tiny_data, tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from tamp.cli.main import app
+
+    def run(folds: str, epochs: str = "2"):
+        r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "-v", "l", "--folds", folds,
+                                     "--epochs", epochs, "-o", str(tmp_path / "cv")])
+        assert r.exit_code == 0, r.output
+        return r.stdout, json.loads((tmp_path / "cv" / "ablation.json").read_text())
+
+    out, first = run("1,3")
+    journal = tmp_path / "cv" / "folds.jsonl"
+    assert len(journal.read_text().splitlines()) == 2 and "read back" not in out
+    # a write cut short leaves a torn last line: it is dropped, its fold trained again
+    journal.write_text(journal.read_text() + '{"format": "toolnet-folds-1", "key": {"dom')
+    out, again = run("1,3")
+    assert "2 of 2 fold(s) read back" in out
+    assert again["results"]["home"]["l"]["folds"] == first["results"]["home"]["l"]["folds"]
+    assert again["meta"]["folds_read_back"] == 2
+    # more folds: the finished ones are read back, only the new one trains
+    out, wider = run("1,2,3")
+    assert "2 of 3 fold(s) read back" in out and len(journal.read_text().splitlines()) == 3
+    assert [f["held_out"] for f in wider["results"]["home"]["l"]["folds"]] == [1, 2, 3]
+    # other training settings never reuse a fold
+    out, _ = run("1,3", epochs="1")
+    assert "read back" not in out and len(journal.read_text().splitlines()) == 5
