@@ -184,7 +184,9 @@ def generate(domain: str, folder: str | Path, per_type: int = 100, seed: int = 0
              labels: dict | None = None, scenes: list[int] | None = None) -> tuple[list[GenCase], Counter]:
     """Write up to `per_type` cases of each type for `domain` under `folder` (scene files in
     `folder/scenes/`, the list in `folder/cases.jsonl`); returns the cases and why others were skipped.
-    `labels`: the base pairs' labels ((scene, goal) -> PairLabels) for type II's fastest-tool removals."""
+    `labels`: the base pairs' labels ((scene, goal) -> PairLabels) for type II's fastest-tool removals.
+    A folder that holds cases already keeps them, their numbers and files (and so their labels): only
+    new cases are added, numbered after them, until each type has `per_type`."""
     from tamp.errors import TampError
     from tamp.goal_parser import goal_from_key
     from tamp.goals import canonical_goals
@@ -211,15 +213,21 @@ def generate(domain: str, folder: str | Path, per_type: int = 100, seed: int = 0
                     continue
                 pool[typ].append((scene, change, raw, g))
     rng = random.Random(f"gentest/{domain}/{seed}")
-    cases: list[GenCase] = []
-    number = FIRST_NUMBER
+    cases: list[GenCase] = read_cases(folder) if (folder / "cases.jsonl").exists() else []
+    wrong = [c.id for c in cases if c.domain != domain]
+    if wrong:
+        raise TampError(f"{folder / 'cases.jsonl'} holds cases of another domain ({wrong[0]}): give another --out")
+    have = {(c.type, c.base_scene, c.change, c.goal) for c in cases}
+    number = max((c.number for c in cases), default=FIRST_NUMBER - 1) + 1
     for typ in TYPES:
         cand = pool[typ]
         rng.shuffle(cand)
-        kept = 0
+        kept = sum(c.type == typ for c in cases)
         for scene, change, raw, g in cand:
             if kept >= per_type:
                 break
+            if (typ, scene, change, g) in have:
+                continue     # a case the folder has already
             r = copy.deepcopy(raw)
             r["scene"] = number
             r["description"] = f"GenTest {typ} from {domain}/{scene}: {change}"
@@ -241,9 +249,9 @@ def generate(domain: str, folder: str | Path, per_type: int = 100, seed: int = 0
                                  str(path.relative_to(folder))))
             number += 1
             kept += 1
-    tmp = folder / "cases.jsonl.tmp"
-    tmp.write_text("".join(json.dumps(asdict(c), sort_keys=True) + "\n" for c in cases))
-    tmp.replace(folder / "cases.jsonl")
+    from tamp.files import atomic_write
+
+    atomic_write(folder / "cases.jsonl", "".join(json.dumps(asdict(c), sort_keys=True) + "\n" for c in cases))
     return cases, skipped
 
 

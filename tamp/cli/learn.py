@@ -377,7 +377,8 @@ def predict(
 def gentest(
     domain: str = typer.Option(..., "--domain", "-d", help="home or factory"),
     out: Path = typer.Option(None, "--out", "-o", help="case folder (default data/gentest/<domain>)"),
-    per_type: int = typer.Option(100, "--per-type", min=1, help="cases per type (fewer where the domain allows fewer)"),
+    per_type: int = typer.Option(100, "--per-type", min=1, help="cases per type (fewer where the domain allows fewer); "
+                                 "a folder with cases keeps them and gets new ones up to this many"),
     seed: int = typer.Option(0, "--seed", help="seed of the case sampling"),
     data: Path = typer.Option(None, "--data", help="the collected data set: type II also removes each pair's fastest tool, "
                               "and a change must bear on a tool the pair's plans used"),
@@ -414,9 +415,11 @@ def gentest(
         from learning.data import labels_by_pair, load_dataset
 
         labels = labels_by_pair(load_dataset(data, domain))
+    before = len(gt.read_cases(folder)) if (folder / "cases.jsonl").exists() else 0
     cases, skipped = gt.generate(domain, folder, per_type, seed, labels)
     n = Counter(c.type for c in cases)
-    con.print(f"{folder}: " + ", ".join(f"type {t} {n[t]}" for t in gt.TYPES) + f" cases ({len(cases)} scene files)")
+    con.print(f"{folder}: " + ", ".join(f"type {t} {n[t]}" for t in gt.TYPES) + f" cases ({len(cases)} scene files"
+              + (f"; the {before} already there kept, {len(cases) - before} added" if before else "") + ")")
     if skipped:
         con.print("skipped (the file or its goal did not load): " + ", ".join(f"{k} {v}" for k, v in sorted(skipped.items())))
     con.print(f"label them with `tamp gentest -d {domain} --out {folder} --label` (a tool table per case, in Drake)")

@@ -51,6 +51,24 @@ def test_the_same_seed_gives_the_same_cases(tmp_path):
     assert (tmp_path / "a" / a[0].file).read_text() == (tmp_path / "b" / b[0].file).read_text()
 
 
+def test_more_cases_extend_a_folder_and_keep_the_cases_there(tmp_path):
+    """Asking for more cases per type keeps every case the folder holds (its number, file and so
+    its labels) and adds new ones after them, none a repeat of one there."""
+    first, _ = generate("home", tmp_path, per_type=1, scenes=[2, 3])
+    files = {c.file: (tmp_path / c.file).read_text() for c in first}
+    more, _ = generate("home", tmp_path, per_type=3, scenes=[2, 3])
+    assert more[:len(first)] == first
+    assert all((tmp_path / f).read_text() == text for f, text in files.items())
+    added = more[len(first):]
+    assert added and min(c.number for c in added) > max(c.number for c in first)
+    keys = [(c.type, c.base_scene, c.change, c.goal) for c in more]
+    assert len(set(keys)) == len(keys)
+    assert all(sum(c.type == t for c in more) <= 3 for t in TYPES)
+    assert read_cases(tmp_path) == more
+    # asking for fewer drops nothing
+    assert generate("home", tmp_path, per_type=1, scenes=[2, 3])[0] == more
+
+
 def test_the_cli_generates_and_a_missing_folder_is_an_error(tmp_path):
     from tamp.cli.main import app
 

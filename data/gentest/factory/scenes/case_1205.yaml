@@ -1,0 +1,149 @@
+domain: factory
+scene: 1205
+description: 'GenTest III from factory/10: mop replaced by a washcloth'
+absent:
+- hammer
+- mop
+- trolley
+objects:
+  ramp:
+    'on': floor
+    at:
+    - 6.2
+    - 7.8
+  crate_green:
+    'on': lift
+  crate_red:
+    'on': floor
+    at:
+    - 2.0
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
+  ladder:
+    'on': floor
+    at:
+    - 7.5
+    - 4.3
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
+  stick:
+    'on': floor
+    at:
+    - 4.0
+    - 9.2
+  box:
+    'on': floor
+    at:
+    - 1.8
+    - 2.6
+  tray:
+    'on': assembly_station
+    at:
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
+  screw:
+    inside: toolbox
+  nail:
+    inside: toolbox
+  screwdriver:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
+  glue:
+    'on': table
+  tape:
+    'on': table
+  blow_dryer:
+    'on': worktable
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': worktable
+  brick:
+    'on': floor
+    at:
+    - 1.0
+    - 9.5
+  wood_cutter:
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
+  gasoline:
+    'on': floor
+    at:
+    - 4.8
+    - 2.2
+  coal:
+    inside: cupboard
+    level: 1
+  wood:
+    'on': floor
+    at:
+    - 7.8
+    - 0.5
+  board:
+    'on': floor
+    at:
+    - 6.0
+    - 9.9
+    yaw: 90
+  paper:
+    'on': long_shelf
+    level: 0
+  part_1:
+    'on': table
+    at:
+    - 0.5
+    - 0.3
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.2
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.0
+  water:
+    'on': floor
+    at:
+    - 2.8
+    - 3.4
+  oil:
+    'on': floor
+    at:
+    - 5.5
+    - 4.8
+  washcloth:
+    'on': floor
+    at:
+    - 0.3
+    - 2.5
+new_objects:
+  washcloth:
+    shape: stick
+    size:
+    - 0.06
+    - 0.06
+    - 1.7
+    properties:
+    - cleaner
+    - movable
+    words:
+    - washcloth
+    tool: true

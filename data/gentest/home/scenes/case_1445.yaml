@@ -1,0 +1,118 @@
+domain: home
+scene: 1445
+description: 'GenTest V from home/10: banana replaced by a mango'
+absent:
+- banana
+- mop
+- stick
+objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
+  milk:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.6
+  apple:
+    'on': tray_2
+  orange:
+    'on': floor
+    at:
+    - 5.0
+    - 7.0
+  cube_red:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  cube_green:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.55
+  cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': couch
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  chair:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
+  stool:
+    'on': floor
+    at:
+    - 4.5
+    - 6.5
+  glue:
+    'on': table_big
+  tape:
+    'on': shelf
+  sponge:
+    'on': shelf
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 0.6
+  paper:
+    'on': table_small
+  paper_2:
+    'on': table_big
+  dirt:
+    'on': floor
+    at:
+    - 4.0
+    - 4.5
+  mango:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.5
+new_objects:
+  mango:
+    shape: box
+    size:
+    - 0.18
+    - 0.05
+    - 0.05
+    properties:
+    - movable
+    words:
+    - mango
+    class: fruit
