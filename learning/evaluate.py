@@ -34,6 +34,7 @@ PAPER_GENTEST_TYPES = {"ggcn": (30.15, 20.07, 23.51, 35.79, 56.93), "metric": (6
 PAPER_GENTEST = {"ggcn": (55.93, 23.08), "metric": (60.08, 46.04), "attn": (63.05, 67.75), "l": (67.21, 72.54),
                  "nt": (82.19, 72.54), "c": (91.09, 88.66), "toolnet": (100.0, 90.02)}
 METRICS = ("acceptable", "strict", "lenient")
+SCENES = 10    # scenes of each domain: a full cross-validation has this many folds
 
 
 def accuracies(predictions: list[str], labels: list[Labels]) -> dict[str, float]:
@@ -128,14 +129,15 @@ def run_fold(prep: Prepared, variant_name: str, held_out: int, tc, progress: Cal
 def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | None = None,
                    progress: Callable | None = None, gentest: list[LoadedCase] | None = None,
                    not_labelled: dict[str, dict[str, int]] | None = None,
-                   on_fold: Callable | None = None, journal=None) -> VariantResult:
+                   on_fold: Callable | None = None, journal=None, trained_only: bool = False) -> VariantResult:
     """The variant over held-out scenes `folds` (default every scene of the data set). With `gentest`
     (labelled GenTest cases), each case is scored by the fold that holds out its base scene, so no
     model sees a case's scene in training; cases whose base scene no fold holds out are counted as not
     scored, beside `not_labelled` (reason -> count per type). `on_fold(checkpoint)` receives each
     trained fold as a learning.checkpoint.Checkpoint (to keep it: `tamp eval --fold-checkpoints`).
     With `journal` (a learning.fold_journal.FoldJournal), a fold finished by an earlier run under the
-    same settings is read back instead of trained, and each newly trained fold is appended to it."""
+    same settings is read back instead of trained, and each newly trained fold is appended to it;
+    `trained_only`: only the journal's folds, none trained (a table of a run stopped part-way)."""
     scenes = sorted({int(p["scene"]) for p in prep.ds.plans})
     out = VariantResult(prep.ds.domain, variant_name)
     if gentest is not None:
@@ -148,6 +150,9 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
         done = journal.get(key) if journal else None
         if done is not None:
             fold, scores = done
+        elif trained_only:
+            held.discard(s)
+            continue
         else:
             fold, res, split = run_fold(prep, variant_name, s, tc, progress)
             if on_fold is not None:
@@ -212,7 +217,9 @@ def ablation_table(results: dict[str, dict[str, VariantResult]]) -> str:
             if r is None or not r.folds:
                 cells += [paper, "not run", "-", "-"]
             else:
-                cells += [paper, f"{_pct(r.mean())} ± {_pct(r.std())}", _pct(r.mean("strict")), _pct(r.mean("lenient"))]
+                n = len(r.folds)
+                part = "" if n == SCENES else f" ({n} fold{'s' if n > 1 else ''})"   # a run of some folds only
+                cells += [paper, f"{_pct(r.mean())} ± {_pct(r.std())}{part}", _pct(r.mean("strict")), _pct(r.mean("lenient"))]
             cells.append(f"{PAPER_GENTEST[v][k]:.2f}")
             if gen[d]:
                 cells.append(_macro_micro(r.gentest) if r is not None else "not run")

@@ -128,6 +128,8 @@ def evaluate(
                                   "(default out/gentest/<domain>-<variant>.json)"),
     fold_checkpoints: Path = typer.Option(None, "--fold-checkpoints", help="a folder: the folds write their checkpoints "
                                           "there; with --gentest, each case is scored by the one holding out its base scene"),
+    journal_only: bool = typer.Option(False, "--journal-only", help="train nothing: the table of the folds the --out "
+                                      "folder's journal holds (a run stopped part-way)"),
 ) -> None:
     """Test accuracy by held-out scene (mean +- std over folds), a checkpoint's test, GenTest I-V, or the
     ablation (with GenTest columns where labelled cases exist)."""
@@ -186,6 +188,9 @@ def evaluate(
     folder = out or (Path("out/ablation") if ablation else None)
     # each finished fold is journalled beside the table, so an interrupted run resumes there
     journal = FoldJournal(folder, fold_checkpoints) if folder is not None else None
+    if journal_only and (journal is None or not journal.path.exists()):
+        raise TampError(f"--journal-only reads the journal of finished folds, and there is none at "
+                        f"{(folder or Path('out/ablation')) / 'folds.jsonl'} (give the --out of the run)")
 
     t0 = time.perf_counter()
     digests: dict[str, str] = {}
@@ -201,7 +206,11 @@ def evaluate(
             before = journal.reused if journal else 0
             with bar:
                 r = cross_validate(prep, v, tc, scene_list, step, gen, not_labelled,
-                                   _fold_saver(fold_checkpoints, d, v) if fold_checkpoints else None, journal)
+                                   _fold_saver(fold_checkpoints, d, v) if fold_checkpoints else None, journal,
+                                   trained_only=journal_only)
+            if journal_only and not r.folds:
+                con.print(f"{d} {v}: no finished fold in {journal.path}")
+                continue
             if journal and journal.reused > before:
                 con.print(f"{d} {v}: {journal.reused - before} of {len(r.folds)} fold(s) read back from {journal.path} "
                           "(finished by an earlier run with the same settings)")

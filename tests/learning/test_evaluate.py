@@ -47,7 +47,7 @@ def test_the_ablation_table_puts_the_paper_beside_ours(tmp_path):
     md = ablation_table(results)
     rows = md.strip().splitlines()
     assert len(rows) == 2 + 7
-    assert rows[2].startswith("| GGCN | 61.53 | 75.0 ± 25.0 | 75.0 | 100.0 | 55.93 | 86.36 | not run")
+    assert rows[2].startswith("| GGCN | 61.53 | 75.0 ± 25.0 (2 folds) | 75.0 | 100.0 | 55.93 | 86.36 | not run")
     assert rows[-1].startswith("| +W (ToolNet) | 88.88 | not run")
     paths = write_ablation(results, tmp_path / "abl", {"seed": 0})
     assert [p.name for p in paths] == ["ablation.md", "ablation.json", "ablation.png"]
@@ -102,3 +102,14 @@ def test_an_interrupted_cross_validation_resumes_from_its_journal(tiny_data, tmp
     # other training settings never reuse a fold
     out, _ = run("1,3", epochs="1")
     assert "read back" not in out and len(journal.read_text().splitlines()) == 5
+    # --journal-only: the table of what the journal holds, nothing trained (scene 4 never ran)
+    r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "-v", "l", "--folds", "1,2,3,4",
+                                 "--epochs", "2", "-o", str(tmp_path / "cv"), "--journal-only"])
+    assert r.exit_code == 0, r.output
+    assert len(journal.read_text().splitlines()) == 5
+    table = json.loads((tmp_path / "cv" / "ablation.json").read_text())
+    assert [f["held_out"] for f in table["results"]["home"]["l"]["folds"]] == [1, 2, 3]
+    assert "(3 folds)" in (tmp_path / "cv" / "ablation.md").read_text()
+    r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "-o", str(tmp_path / "none"),
+                                 "--journal-only"])
+    assert r.exit_code == 2 and "no journal" not in r.stderr and "there is none" in r.stderr
