@@ -168,7 +168,7 @@ def test_the_ablation_gets_gentest_columns_only_with_cases(tmp_path):
     results = {"home": {"ggcn": VariantResult("home", "ggcn", [fold], g)}}
     rows = ablation_table(results).splitlines()
     assert rows[0].endswith("| paper GenTest home | ours GenTest home (macro / micro) |")
-    assert rows[2] == "| GGCN | 61.53 | 100.0 ± 0.0 | 100.0 | 100.0 | 55.93 | 50.0 / 50.0 (n=2) |"
+    assert rows[2] == "| GGCN | 61.53 | 100.0 ± 0.0 (1 fold) | 100.0 | 100.0 | 55.93 | 50.0 / 50.0 (n=2) |"
     per = gentest_ablation_table(results).splitlines()
     assert per[0].startswith("| model | paper I | ours I home | paper II | ours II home |")
     assert per[2].startswith("| GGCN | 30.15 | 100.0 | 20.07 | 0.0 | 23.51 | - |")
