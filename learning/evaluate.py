@@ -146,8 +146,8 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
     for s in folds or scenes:
         held.add(s)
         mine = [c for c in gentest or () if c.case.base_scene == s]
-        key = journal.key(prep.ds.domain, variant_name, s, tc, prep.ds.digest, mine) if journal else None
-        done = journal.get(key) if journal else None
+        key = journal.key(prep.ds.domain, variant_name, s, tc, prep.ds.digest) if journal else None
+        done = journal.get(key, mine) if journal else None
         if done is not None:
             fold, scores = done
         elif trained_only:

@@ -1,33 +1,26 @@
 """The journal of a cross-validation or ablation run: each trained fold's result appended as soon as
 it is done, so that an interrupted `tamp eval --ablation` resumes where it stopped.
 
-A fold is reused only when everything that decides its result is the same: the domain, the variant,
-the held-out scene, the training settings, the data set's digest, the model code's version and the
-labels of the GenTest cases it scores. Anything else trains the fold again (the old line stays; the
-newest matching line wins).
+A fold is reused only when everything that decides its training is the same: the domain, the
+variant, the held-out scene, the training settings, the data set's digest and the model code's
+version. Anything else trains the fold again (the old line stays; the newest matching line wins).
+The fold's predictions for the GenTest cases it scored are kept, so a fold read back scores them
+against their labels as they are now; a case labelled after the fold was trained is counted as not
+scored (`after_fold`) rather than training the fold again.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
+from collections import Counter
 from dataclasses import asdict
 from pathlib import Path
 
 from learning.checkpoint import CODE_VERSION
-from learning.gentest_score import CaseScore, GenTestScores, LoadedCase
+from learning.gentest_score import GenTestScores, LoadedCase, case_score
 
 FILE = "folds.jsonl"
-FORMAT = "toolnet-folds-1"
-
-
-def cases_digest(cases: list[LoadedCase]) -> str:
-    """A digest of the GenTest cases a fold scores: their ids and labels (empty list: '-')."""
-    if not cases:
-        return "-"
-    rows = sorted([c.case.id, sorted(c.labels.acceptable), sorted(c.labels.fastest), sorted(c.labels.lenient)]
-                  for c in cases)
-    return hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:16]
+FORMAT = "toolnet-folds-2"    # 2: GenTest predictions kept per case, not a digest of the labels in the key
 
 
 class FoldJournal:
@@ -50,12 +43,13 @@ class FoldJournal:
         self.reused = 0
 
     @staticmethod
-    def key(domain: str, variant: str, held_out: int, tc, data_digest: str, cases: list[LoadedCase]) -> dict:
+    def key(domain: str, variant: str, held_out: int, tc, data_digest: str) -> dict:
         return {"domain": domain, "variant": variant, "held_out": int(held_out), "train": tc.to_dict(),
-                "data": data_digest, "code": CODE_VERSION, "gentest": cases_digest(cases)}
+                "data": data_digest, "code": CODE_VERSION}
 
-    def get(self, key: dict):
-        """(FoldResult, GenTestScores | None) of a finished fold with this key, or None."""
+    def get(self, key: dict, cases: list[LoadedCase]):
+        """(FoldResult, GenTestScores | None) of a finished fold with this key, or None; `cases`:
+        the labelled GenTest cases of its held-out scene, scored by its kept predictions."""
         from learning.evaluate import FoldResult
 
         rec = self._done.get(json.dumps(key, sort_keys=True))
@@ -67,19 +61,23 @@ class FoldJournal:
             if not fold_checkpoint_path(self.checkpoints, key["domain"], key["variant"], key["held_out"]).exists():
                 return None
         self.reused += 1
-        rows = rec.get("gentest_rows")
-        scores = None if rows is None else GenTestScores(rows=[
-            CaseScore(**{**r, **{k: tuple(r[k]) for k in ("acceptable", "fastest", "lenient")}}) for r in rows])
+        said = rec.get("predictions") or {}
+        scores = None
+        if cases:
+            late = Counter(c.case.type for c in cases if c.case.id not in said)
+            scores = GenTestScores(rows=[case_score(c.case, said[c.case.id], c.labels) for c in cases
+                                         if c.case.id in said],
+                                   not_scored={"after_fold": dict(late)} if late else {})
         return FoldResult(**rec["fold"]), scores
 
     def put(self, key: dict, fold, scores: GenTestScores | None) -> None:
-        """Append a finished fold (fsynced before this returns)."""
+        """Append a finished fold and its GenTest predictions (fsynced before this returns)."""
         from tamp.files import append_record
 
         rec = {"format": FORMAT, "key": key, "fold": asdict(fold),
-               "gentest_rows": None if scores is None else [asdict(r) for r in scores.rows]}
+               "predictions": {} if scores is None else {r.id: r.prediction for r in scores.rows}}
         append_record(self.path, rec)
         self._done[json.dumps(key, sort_keys=True)] = rec
 
 
-__all__ = ["FILE", "FORMAT", "FoldJournal", "cases_digest"]
+__all__ = ["FILE", "FORMAT", "FoldJournal"]

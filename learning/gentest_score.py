@@ -30,7 +30,8 @@ LABELS_FOLDER = "labels"
 REASONS = {"unlabelled": "not labelled yet (`tamp gentest --label`)",
            "no_plan": "labelled, but the planner found no plan for any cell (no label)",
            "stale": "the scene file changed after it was labelled (label it again)",
-           "base_scene_trained": "its base scene was not held out in any fold that ran"}
+           "base_scene_trained": "its base scene was not held out in any fold that ran",
+           "after_fold": "labelled after the fold holding out its base scene was trained (journal)"}
 
 
 def case_folder(folder: str | Path, domain: str) -> Path:

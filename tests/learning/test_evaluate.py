@@ -90,7 +90,7 @@ def test_an_interrupted_cross_validation_resumes_from_its_journal(tiny_data, tmp
     journal = tmp_path / "cv" / "folds.jsonl"
     assert len(journal.read_text().splitlines()) == 2 and "read back" not in out
     # a write cut short leaves a torn last line: it is dropped, its fold trained again
-    journal.write_text(journal.read_text() + '{"format": "toolnet-folds-1", "key": {"dom')
+    journal.write_text(journal.read_text() + '{"format": "toolnet-folds-2", "key": {"dom')
     out, again = run("1,3")
     assert "2 of 2 fold(s) read back" in out
     assert again["results"]["home"]["l"]["folds"] == first["results"]["home"]["l"]["folds"]
@@ -113,3 +113,27 @@ def test_an_interrupted_cross_validation_resumes_from_its_journal(tiny_data, tmp
     r = CliRunner().invoke(app, ["eval", "-d", "home", "--data", str(tiny_data), "-o", str(tmp_path / "none"),
                                  "--journal-only"])
     assert r.exit_code == 2 and "no journal" not in r.stderr and "there is none" in r.stderr
+
+
+def test_a_fold_read_back_scores_gentest_by_its_kept_predictions_against_todays_labels(tmp_path):
+    """The journal keeps a fold's GenTest predictions: read back, they are scored against the
+    labels as they are now, and a case labelled since is counted as not scored, not retrained."""
+    from learning.fold_journal import FoldJournal
+    from learning.gentest import GenCase
+    from learning.gentest_score import GenTestScores, LoadedCase, case_score
+    from learning.train import TrainConfig
+
+    def case(i, typ, acceptable):
+        c = GenCase(f"home/{typ}/{i}", typ, "home", 3, i, "g", "a change", f"scenes/case_{i}.yaml")
+        return LoadedCase(c, lab(acceptable, acceptable, acceptable), None, None, None)
+
+    before = [case(1001, "I", {"stool"}), case(1002, "II", {"chair"})]
+    fold = FoldResult(3, {"acceptable": 1.0, "strict": 1.0, "lenient": 1.0}, 1.0, 3, 10, 2, 2, 0.1)
+    key = FoldJournal.key("home", "l", 3, TrainConfig(), "abc")
+    FoldJournal(tmp_path).put(key, fold, GenTestScores([case_score(c.case, "stool", c.labels) for c in before]))
+    # since then: case 1002 relabelled (stool acceptable now), case 1003 labelled
+    now = [case(1001, "I", {"stool"}), case(1002, "II", {"stool"}), case(1003, "V", {"tray"})]
+    back, scores = FoldJournal(tmp_path).get(key, now)
+    assert back == fold and scores.micro() == 1.0 and scores.count() == 2
+    assert scores.not_scored == {"after_fold": {"V": 1}}
+    assert FoldJournal(tmp_path).get(FoldJournal.key("home", "l", 3, TrainConfig(epochs=1), "abc"), now) is None
