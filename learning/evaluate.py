@@ -144,15 +144,14 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
         out.gentest = GenTestScores(not_scored={k: dict(v) for k, v in (not_labelled or {}).items()})
     held: set[int] = set()
     for s in folds or scenes:
-        held.add(s)
         mine = [c for c in gentest or () if c.case.base_scene == s]
         key = journal.key(prep.ds.domain, variant_name, s, tc, prep.ds.digest) if journal else None
         done = journal.get(key, mine) if journal else None
+        if done is None and trained_only:
+            continue
+        held.add(s)
         if done is not None:
             fold, scores = done
-        elif trained_only:
-            held.discard(s)
-            continue
         else:
             fold, res, split = run_fold(prep, variant_name, s, tc, progress)
             if on_fold is not None:

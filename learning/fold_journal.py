@@ -23,6 +23,11 @@ FILE = "folds.jsonl"
 FORMAT = "toolnet-folds-2"    # 2: GenTest predictions kept per case, not a digest of the labels in the key
 
 
+def _id(key: dict) -> str:
+    """A key as the journal indexes it (the same whatever the order of its fields)."""
+    return json.dumps(key, sort_keys=True)
+
+
 class FoldJournal:
     """`<folder>/folds.jsonl`: finished folds, keyed by what decides them. With `checkpoints` (the
     `--fold-checkpoints` folder), a fold is reused only if its checkpoint is there too."""
@@ -32,14 +37,7 @@ class FoldJournal:
 
         self.path = Path(folder) / FILE
         self.checkpoints = Path(checkpoints) if checkpoints is not None else None
-        try:
-            records = read_records(self.path)
-        except ValueError as e:
-            from tamp.errors import TampError
-
-            raise TampError(str(e)) from None
-        self._done = {json.dumps(r["key"], sort_keys=True): r for r in records
-                      if r.get("format") == FORMAT and "key" in r}
+        self._done = {_id(r["key"]): r for r in read_records(self.path) if r.get("format") == FORMAT and "key" in r}
         self.reused = 0
 
     @staticmethod
@@ -52,7 +50,7 @@ class FoldJournal:
         the labelled GenTest cases of its held-out scene, scored by its kept predictions."""
         from learning.evaluate import FoldResult
 
-        rec = self._done.get(json.dumps(key, sort_keys=True))
+        rec = self._done.get(_id(key))
         if rec is None:
             return None
         if self.checkpoints is not None:
@@ -77,7 +75,7 @@ class FoldJournal:
         rec = {"format": FORMAT, "key": key, "fold": asdict(fold),
                "predictions": {} if scores is None else {r.id: r.prediction for r in scores.rows}}
         append_record(self.path, rec)
-        self._done[json.dumps(key, sort_keys=True)] = rec
+        self._done[_id(key)] = rec
 
 
 __all__ = ["FILE", "FORMAT", "FoldJournal"]

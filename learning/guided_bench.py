@@ -295,10 +295,7 @@ def read_journal(out: Path) -> tuple[dict[str, Any] | None, list[dict[str, Any]]
     write) is dropped and the file rewritten without it."""
     from tamp.files import read_records
 
-    try:
-        records = read_records(out / JOURNAL)
-    except ValueError as e:
-        raise TampError(str(e)) from None
+    records = read_records(out / JOURNAL)
     head = None
     for r in records:
         if r.get("kind") == "settings":

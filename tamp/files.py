@@ -36,7 +36,9 @@ def atomic_write(path: str | Path, data: bytes | str) -> Path:
 def read_records(path: str | Path) -> list[dict]:
     """The JSON records of the journal at `path` (none when it does not exist). A last line that is
     not JSON (a write cut short) is dropped and the file rewritten without it; any other bad line is
-    a ValueError naming the file and the line."""
+    a TampError naming the file and the line."""
+    from tamp.errors import TampError
+
     path = Path(path)
     if not path.exists():
         return []
@@ -53,7 +55,7 @@ def read_records(path: str | Path) -> list[dict]:
             if i == len(lines) - 1:
                 torn = True
                 continue
-            raise ValueError(f"{path}: line {i + 1} is not JSON; the journal is damaged (move it away to "
+            raise TampError(f"{path}: line {i + 1} is not JSON; the journal is damaged (move it away to "
                              "start over)") from None
         good.append(line)
     if torn:
