@@ -17,12 +17,21 @@ pytestmark = pytest.mark.drake
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-def _screenshot(html_path, png_path, tmp_path):
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-           "--disable-component-update", "--disable-sync", "--no-first-run",
-           f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1024,768",
-           "--virtual-time-budget=8000", f"--screenshot={png_path}", html_path.as_uri()]
-    subprocess.run(cmd, check=True, capture_output=True, timeout=120)
+def _screenshot(html_path, png_path, tmp_path, tries=3):
+    """Headless Chromium's screenshot of a page. Chromium now and then hangs on a page that animates
+    (seen once in CI: a 120 s timeout where it usually takes 4-40 s), so a hung run is retried with a
+    fresh profile; a run that fails outright is not."""
+    for attempt in range(tries):
+        cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+               "--disable-component-update", "--disable-sync", "--no-first-run",
+               f"--user-data-dir={tmp_path / f'profile{attempt}'}", "--window-size=1024,768",
+               "--virtual-time-budget=4000", f"--screenshot={png_path}", html_path.as_uri()]
+        try:
+            subprocess.run(cmd, check=True, capture_output=True, timeout=90)
+            break
+        except subprocess.TimeoutExpired:
+            if attempt == tries - 1:
+                raise
     return np.asarray(Image.open(png_path).convert("RGB")).astype(float)
 
 
