@@ -19,7 +19,7 @@ from pathlib import Path
 
 from learning.data import Labels, PlanData, make_split
 from learning.gentest import TYPES
-from learning.gentest_score import GenTestScores, LoadedCase, not_scored_lines
+from learning.gentest_score import GenTestScores, LoadedCase, not_scored_lines, scored
 from learning.examples import Case, Encoder, build_examples
 from learning.models import PAPER_NAMES, VARIANTS, variant
 
@@ -131,9 +131,10 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
                    not_labelled: dict[str, dict[str, int]] | None = None,
                    on_fold: Callable | None = None, journal=None, trained_only: bool = False) -> VariantResult:
     """The variant over held-out scenes `folds` (default every scene of the data set). With `gentest`
-    (labelled GenTest cases), each case is scored by the fold that holds out its base scene, so no
+    (GenTest cases), each labelled case is scored by the fold that holds out its base scene, so no
     model sees a case's scene in training; cases whose base scene no fold holds out are counted as not
-    scored, beside `not_labelled` (reason -> count per type). `on_fold(checkpoint)` receives each
+    scored, beside `not_labelled` (reason -> count per type). A fold predicts its scene's unlabelled
+    cases too, and the journal keeps those predictions: a case labelled later is scored on read-back. `on_fold(checkpoint)` receives each
     trained fold as a learning.checkpoint.Checkpoint (to keep it: `tamp eval --fold-checkpoints`).
     With `journal` (a learning.fold_journal.FoldJournal), a fold finished by an earlier run under the
     same settings is read back instead of trained, and each newly trained fold is appended to it;
@@ -158,28 +159,29 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
                 from learning.train import fold_checkpoint
 
                 on_fold(fold_checkpoint(prep, variant_name, tc, fold, res, split))
-            scores = score_fold(prep, variant_name, tc, fold, res, split, mine) if mine else None
+            said = predict_fold(prep, variant_name, tc, fold, res, split, mine) if mine else {}
+            scores = scored(said, mine) if any(c.labels is not None for c in mine) else None
             if journal:
-                journal.put(key, fold, scores)
+                journal.put(key, fold, said)
         out.folds.append(fold)
         if scores is not None:
             out.gentest.add(scores)
     if gentest is not None:
-        left = [c.case.type for c in gentest if c.case.base_scene not in held]
+        left = [c.case.type for c in gentest if c.labels is not None and c.case.base_scene not in held]
         if left:
             out.gentest.add(GenTestScores(not_scored={"base_scene_trained": dict(Counter(left))}))
     return out
 
 
-def score_fold(prep: Prepared, variant_name: str, tc, fold: FoldResult, res, split,
-               cases: list[LoadedCase]) -> GenTestScores:
-    """GenTest cases scored by one trained fold's model, read through a checkpoint of it as `tamp
-    predict` would (new objects' names embedded on the spot)."""
-    from learning.gentest_score import score
+def predict_fold(prep: Prepared, variant_name: str, tc, fold: FoldResult, res, split,
+                 cases: list[LoadedCase]) -> dict[str, str]:
+    """Case id -> the top prediction of one trained fold's model on each GenTest case, read through a
+    checkpoint of it as `tamp predict` would (new objects' names embedded on the spot)."""
+    from learning.gentest_score import predict
     from learning.predict import Predictor
     from learning.train import fold_checkpoint
 
-    return score(Predictor(fold_checkpoint(prep, variant_name, tc, fold, res, split)), cases)
+    return predict(Predictor(fold_checkpoint(prep, variant_name, tc, fold, res, split)), cases)
 
 
 def _pct(x: float) -> str:
@@ -336,4 +338,4 @@ def evaluate_checkpoint(ck, ds: PlanData) -> tuple[dict[str, float], int]:
 
 
 __all__ = ["PAPER_TEST", "PAPER_GENTEST", "PAPER_GENTEST_TYPES", "METRICS", "accuracies", "FoldResult", "VariantResult", "Prepared", "run_fold",
-           "cross_validate", "score_fold", "ablation_table", "gentest_ablation_table", "write_ablation", "evaluate_cases", "evaluate_checkpoint"]
+           "cross_validate", "predict_fold", "ablation_table", "gentest_ablation_table", "write_ablation", "evaluate_cases", "evaluate_checkpoint"]

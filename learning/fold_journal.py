@@ -12,12 +12,11 @@ scored (`after_fold`) rather than training the fold again.
 from __future__ import annotations
 
 import json
-from collections import Counter
 from dataclasses import asdict
 from pathlib import Path
 
 from learning.checkpoint import CODE_VERSION
-from learning.gentest_score import GenTestScores, LoadedCase, case_score
+from learning.gentest_score import LoadedCase, scored
 
 FILE = "folds.jsonl"
 FORMAT = "toolnet-folds-2"    # 2: GenTest predictions kept per case, not a digest of the labels in the key
@@ -47,7 +46,7 @@ class FoldJournal:
 
     def get(self, key: dict, cases: list[LoadedCase]):
         """(FoldResult, GenTestScores | None) of a finished fold with this key, or None; `cases`:
-        the labelled GenTest cases of its held-out scene, scored by its kept predictions."""
+        the GenTest cases of its held-out scene, the labelled ones scored by its kept predictions."""
         from learning.evaluate import FoldResult
 
         rec = self._done.get(_id(key))
@@ -60,20 +59,15 @@ class FoldJournal:
                 return None
         self.reused += 1
         said = rec.get("predictions") or {}
-        scores = None
-        if cases:
-            late = Counter(c.case.type for c in cases if c.case.id not in said)
-            scores = GenTestScores(rows=[case_score(c.case, said[c.case.id], c.labels) for c in cases
-                                         if c.case.id in said],
-                                   not_scored={"after_fold": dict(late)} if late else {})
+        scores = scored(said, cases) if any(c.labels is not None for c in cases) else None
         return FoldResult(**rec["fold"]), scores
 
-    def put(self, key: dict, fold, scores: GenTestScores | None) -> None:
-        """Append a finished fold and its GenTest predictions (fsynced before this returns)."""
+    def put(self, key: dict, fold, predictions: dict[str, str] | None) -> None:
+        """Append a finished fold and its GenTest predictions (case id -> tool: every case of its
+        held-out scene, labelled or not) fsynced before this returns."""
         from tamp.files import append_record
 
-        rec = {"format": FORMAT, "key": key, "fold": asdict(fold),
-               "predictions": {} if scores is None else {r.id: r.prediction for r in scores.rows}}
+        rec = {"format": FORMAT, "key": key, "fold": asdict(fold), "predictions": dict(predictions or {})}
         append_record(self.path, rec)
         self._done[_id(key)] = rec
 

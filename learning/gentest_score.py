@@ -184,38 +184,59 @@ class GenTestScores:
 
 @dataclass
 class LoadedCase:
-    """A labelled case with its scene, initial state and goal built from its scene file."""
+    """A case with its scene, initial state and goal built from its scene file, and its labels (None:
+    not labelled yet; cross-validation still predicts it, so a label planned later is scored)."""
 
     case: GenCase
-    labels: PairLabels
+    labels: PairLabels | None
     scene: object
     state: object
     goal: object
 
 
-def load_cases(lc: LabelledCases) -> list[LoadedCase]:
-    """Scene, state and goal of every labelled case (new objects included); a case file that no
-    longer loads is a TampError naming it."""
+def load_cases(lc: LabelledCases, unlabelled: bool = False) -> list[LoadedCase]:
+    """Scene, state and goal of every labelled case (new objects included), and with `unlabelled`
+    of every case not labelled yet too (labels None); a case file that no longer loads is a TampError
+    naming it."""
     from tamp.errors import TampError
     from tamp.goal_parser import goal_from_key
     from tamp.scenes import initial_state, load_scene_file
 
     out = []
-    for c in lc.labelled:
+    for c in lc.cases:
+        if lc.status[c.id] != "labelled" and not (unlabelled and lc.status[c.id] == "unlabelled"):
+            continue
         try:
             sc = load_scene_file(lc.folder / c.file)
             st = initial_state(sc)
             goal = goal_from_key(c.domain, c.goal, st)
         except TampError as e:
             raise TampError(f"GenTest case {c.id} ({lc.folder / c.file}) no longer loads: {e}") from None
-        out.append(LoadedCase(c, lc.labels[c.id], sc, st, goal))
+        out.append(LoadedCase(c, lc.labels.get(c.id), sc, st, goal))
     return out
 
 
+def predict(predictor, cases: list[LoadedCase]) -> dict[str, str]:
+    """Case id -> the top prediction of `predictor` (learning.predict.Predictor), labelled or not."""
+    return {lc.case.id: predictor.predict_state(lc.scene, lc.state, lc.goal).best for lc in cases}
+
+
+def scored(said: dict[str, str], cases: list[LoadedCase]) -> GenTestScores:
+    """The labelled `cases` scored by the predictions `said` (case id -> tool); a labelled case
+    without a prediction (labelled after the fold that made them) is counted as not scored."""
+    from collections import Counter
+
+    mine = [c for c in cases if c.labels is not None]
+    late = Counter(c.case.type for c in mine if c.case.id not in said)
+    return GenTestScores([case_score(c.case, said[c.case.id], c.labels) for c in mine if c.case.id in said],
+                         {"after_fold": dict(late)} if late else {})
+
+
 def score(predictor, cases: list[LoadedCase], not_scored: dict[str, dict[str, int]] | None = None) -> GenTestScores:
-    """The top prediction of `predictor` (learning.predict.Predictor) on each case, scored."""
-    rows = [case_score(lc.case, predictor.predict_state(lc.scene, lc.state, lc.goal).best, lc.labels) for lc in cases]
-    return GenTestScores(rows, {k: dict(v) for k, v in (not_scored or {}).items()})
+    """The top prediction of `predictor` (learning.predict.Predictor) on each labelled case, scored."""
+    out = scored(predict(predictor, [c for c in cases if c.labels is not None]), cases)
+    out.add(GenTestScores(not_scored={k: dict(v) for k, v in (not_scored or {}).items()}))
+    return out
 
 
 def fold_checkpoint_path(folder: str | Path, domain: str, variant: str, held_out: int) -> Path:

@@ -199,7 +199,7 @@ def evaluate(
         _describe(con, ds)
         digests[d] = ds.digest
         prep = Prepared(ds)
-        gen, not_labelled = _fold_gentest(con, cases, d)
+        gen, not_labelled = _fold_gentest(con, cases, d, unlabelled=not journal_only)
         results[d] = {}
         for v in variants:
             bar, step = _progress_bar(con, f"{d} {v}")
@@ -234,10 +234,11 @@ def evaluate(
             con.print(f"wrote {p}")
 
 
-def _fold_gentest(con, cases: Path | None, domain: str):
-    """The labelled GenTest cases that cross-validation scores (each by the fold holding out its base
-    scene) and the unscored counts, or (None, None) where there are none (said; an explicit --cases
-    folder that does not exist is an error)."""
+def _fold_gentest(con, cases: Path | None, domain: str, unlabelled: bool = True):
+    """The GenTest cases that cross-validation scores (each labelled one by the fold holding out its
+    base scene; with `unlabelled` the others too, which the folds predict for the journal, so a label
+    planned later is scored without training again) and the unscored counts, or (None, None) where
+    none is labelled (said; an explicit --cases folder that does not exist is an error)."""
     from learning.gentest_score import case_folder, load_cases, not_scored_lines, read_labelled
 
     folder = case_folder(cases or Path("data/gentest"), domain)
@@ -252,7 +253,7 @@ def _fold_gentest(con, cases: Path | None, domain: str):
     con.print(f"GenTest: {len(lc.labelled)} of {len(lc.cases)} cases at {folder} labelled")
     for line in not_scored_lines(lc.not_labelled()):
         con.print(f"  {line}")
-    return load_cases(lc), {k: dict(v) for k, v in lc.not_labelled().items()}
+    return load_cases(lc, unlabelled), {k: dict(v) for k, v in lc.not_labelled().items()}
 
 
 def _fold_saver(folder: Path, domain: str, variant: str):

@@ -116,24 +116,26 @@ def test_an_interrupted_cross_validation_resumes_from_its_journal(tiny_data, tmp
 
 
 def test_a_fold_read_back_scores_gentest_by_its_kept_predictions_against_todays_labels(tmp_path):
-    """The journal keeps a fold's GenTest predictions: read back, they are scored against the
-    labels as they are now, and a case labelled since is counted as not scored, not retrained."""
+    """The journal keeps a fold's GenTest predictions, of its scene's unlabelled cases too: read back,
+    they are scored against the labels as they are now (a case labelled since the fold is scored by
+    the prediction made then), and only a case the fold never predicted is counted as not scored."""
     from learning.fold_journal import FoldJournal
     from learning.gentest import GenCase
-    from learning.gentest_score import GenTestScores, LoadedCase, case_score
+    from learning.gentest_score import LoadedCase
     from learning.train import TrainConfig
 
     def case(i, typ, acceptable):
         c = GenCase(f"home/{typ}/{i}", typ, "home", 3, i, "g", "a change", f"scenes/case_{i}.yaml")
-        return LoadedCase(c, lab(acceptable, acceptable, acceptable), None, None, None)
+        return LoadedCase(c, None if acceptable is None else lab(acceptable, acceptable, acceptable), None, None, None)
 
-    before = [case(1001, "I", {"stool"}), case(1002, "II", {"chair"})]
     fold = FoldResult(3, {"acceptable": 1.0, "strict": 1.0, "lenient": 1.0}, 1.0, 3, 10, 2, 2, 0.1)
     key = FoldJournal.key("home", "l", 3, TrainConfig(), "abc")
-    FoldJournal(tmp_path).put(key, fold, GenTestScores([case_score(c.case, "stool", c.labels) for c in before]))
-    # since then: case 1002 relabelled (stool acceptable now), case 1003 labelled
-    now = [case(1001, "I", {"stool"}), case(1002, "II", {"stool"}), case(1003, "V", {"tray"})]
+    # at training time 1001 and 1002 were labelled, 1003 not yet: all three predicted
+    FoldJournal(tmp_path).put(key, fold, {"home/I/1001": "stool", "home/II/1002": "stool", "home/V/1003": "tray"})
+    # since then: 1002 relabelled (stool acceptable now), 1003 labelled, 1004 added and labelled
+    now = [case(1001, "I", {"stool"}), case(1002, "II", {"stool"}), case(1003, "V", {"tray"}),
+           case(1004, "IV", {"chair"}), case(1005, "IV", None)]
     back, scores = FoldJournal(tmp_path).get(key, now)
-    assert back == fold and scores.micro() == 1.0 and scores.count() == 2
-    assert scores.not_scored == {"after_fold": {"V": 1}}
+    assert back == fold and scores.micro() == 1.0 and scores.count() == 3
+    assert scores.not_scored == {"after_fold": {"IV": 1}}
     assert FoldJournal(tmp_path).get(FoldJournal.key("home", "l", 3, TrainConfig(epochs=1), "abc"), now) is None

@@ -209,3 +209,34 @@ def test_fold_checkpoints_are_kept_and_score_each_case_by_the_fold_holding_out_i
     r = runner.invoke(app, ["eval", "--gentest", "-d", "home", "-c", str(folds / "home-l-heldout1.pt"),
                             "--fold-checkpoints", str(folds)])
     assert r.exit_code == 2 and "not a --checkpoint" in r.stderr
+
+
+def test_a_case_labelled_after_a_fold_trained_is_scored_by_the_prediction_the_fold_kept(case_folder, tiny_data,
+                                                                                       tmp_path):
+    """A fold predicts its scene's unlabelled cases too and the journal keeps the predictions: once
+    the unlabelled case gets its label, the table scores it from the journal, nothing trained again."""
+    folder, cases = case_folder
+    out = tmp_path / "cv"
+    args = ["eval", "-d", "home", "--data", str(tiny_data), "-v", "l", "--folds", "1", "--epochs", "2",
+            "--cases", str(folder), "-o", str(out)]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 0, r.output
+    rec = json.loads((out / "folds.jsonl").read_text().splitlines()[0])
+    # the labelled and the unlabelled cases are predicted; the no-plan and stale ones are not
+    assert sorted(rec["predictions"]) == sorted([cases[0].id, cases[1].id, cases[4].id])
+    first = json.loads((out / "ablation.json").read_text())["results"]["home"]["l"]["gentest"]
+    assert first["cases"] == 2 and first["not_scored"]["unlabelled"] == {"V": 1}
+    # the fifth case is labelled since: the tool the fold said is its one acceptable tool
+    said, c = rec["predictions"][cases[4].id], cases[4]
+    digest = file_digest(folder / c.file)
+    cell = _cell(c, "none", [], 30.0, digest) if said == "no_tool" else _cell(c, said, [said], 30.0, digest)
+    cells = [cell, _pair(c)]
+    with open(folder / "labels" / "journal.jsonl", "a") as f:
+        f.write("".join(json.dumps(x) + "\n" for x in cells))
+    r = runner.invoke(app, args[:-2] + ["-o", str(out), "--journal-only"])
+    assert r.exit_code == 0, r.output
+    again = json.loads((out / "ablation.json").read_text())["results"]["home"]["l"]["gentest"]
+    assert again["cases"] == 3 and "unlabelled" not in again["not_scored"] and "after_fold" not in again["not_scored"]
+    row = next(x for x in again["rows"] if x["id"] == cases[4].id)
+    assert row["prediction"] == said and row["prediction"] in row["acceptable"]
+    assert len((out / "folds.jsonl").read_text().splitlines()) == 1
