@@ -134,11 +134,11 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
     (GenTest cases), each labelled case is scored by the fold that holds out its base scene, so no
     model sees a case's scene in training; cases whose base scene no fold holds out are counted as not
     scored, beside `not_labelled` (reason -> count per type). A fold predicts its scene's unlabelled
-    cases too, and the journal keeps those predictions: a case labelled later is scored on read-back. `on_fold(checkpoint)` receives each
-    trained fold as a learning.checkpoint.Checkpoint (to keep it: `tamp eval --fold-checkpoints`).
-    With `journal` (a learning.fold_journal.FoldJournal), a fold finished by an earlier run under the
-    same settings is read back instead of trained, and each newly trained fold is appended to it;
-    `trained_only`: only the journal's folds, none trained (a table of a run stopped part-way)."""
+    cases too, and the journal keeps those predictions: a case labelled later is scored on read-back.
+    `on_fold(checkpoint)` receives each trained fold as a learning.checkpoint.Checkpoint (to keep it:
+    `tamp eval --fold-checkpoints`). With `journal` (a learning.fold_journal.FoldJournal), a fold
+    finished by an earlier run under the same settings is read back instead of trained, and each newly
+    trained fold is appended to it; `trained_only`: only the journal's folds, none trained (a table of a run stopped part-way)."""
     scenes = sorted({int(p["scene"]) for p in prep.ds.plans})
     out = VariantResult(prep.ds.domain, variant_name)
     if gentest is not None:
@@ -160,7 +160,7 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
 
                 on_fold(fold_checkpoint(prep, variant_name, tc, fold, res, split))
             said = predict_fold(prep, variant_name, tc, fold, res, split, mine) if mine else {}
-            scores = scored(said, mine) if any(c.labels is not None for c in mine) else None
+            scores = scored(said, mine) if mine else None
             if journal:
                 journal.put(key, fold, said)
         out.folds.append(fold)

@@ -4,9 +4,10 @@ it is done, so that an interrupted `tamp eval --ablation` resumes where it stopp
 A fold is reused only when everything that decides its training is the same: the domain, the
 variant, the held-out scene, the training settings, the data set's digest and the model code's
 version. Anything else trains the fold again (the old line stays; the newest matching line wins).
-The fold's predictions for the GenTest cases it scored are kept, so a fold read back scores them
-against their labels as they are now; a case labelled after the fold was trained is counted as not
-scored (`after_fold`) rather than training the fold again.
+The fold's predictions for every GenTest case of its held-out scene, labelled or not, are kept, so
+a fold read back scores them against the labels as they are now; a labelled case the fold never
+predicted (journalled before folds predicted every case, or added to the folder since) is counted
+as not scored (`after_fold`) rather than training the fold again.
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ class FoldJournal:
                 return None
         self.reused += 1
         said = rec.get("predictions") or {}
-        scores = scored(said, cases) if any(c.labels is not None for c in cases) else None
+        scores = scored(said, cases) if cases else None
         return FoldResult(**rec["fold"]), scores
 
     def put(self, key: dict, fold, predictions: dict[str, str] | None) -> None:

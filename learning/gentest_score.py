@@ -31,7 +31,7 @@ REASONS = {"unlabelled": "not labelled yet (`tamp gentest --label`)",
            "no_plan": "labelled, but the planner found no plan for any cell (no label)",
            "stale": "the scene file changed after it was labelled (label it again)",
            "base_scene_trained": "its base scene was not held out in any fold that ran",
-           "after_fold": "labelled after the fold holding out its base scene was trained (journal)"}
+           "after_fold": "labelled, but the journalled fold holding out its base scene never predicted it"}
 
 
 def case_folder(folder: str | Path, domain: str) -> Path:
@@ -223,9 +223,7 @@ def predict(predictor, cases: list[LoadedCase]) -> dict[str, str]:
 
 def scored(said: dict[str, str], cases: list[LoadedCase]) -> GenTestScores:
     """The labelled `cases` scored by the predictions `said` (case id -> tool); a labelled case
-    without a prediction (labelled after the fold that made them) is counted as not scored."""
-    from collections import Counter
-
+    without a prediction (one the fold that made them never saw) is counted as not scored."""
     mine = [c for c in cases if c.labels is not None]
     late = Counter(c.case.type for c in mine if c.case.id not in said)
     return GenTestScores([case_score(c.case, said[c.case.id], c.labels) for c in mine if c.case.id in said],
