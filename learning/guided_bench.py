@@ -37,7 +37,7 @@ import resource
 import statistics
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -322,14 +322,61 @@ def open_journal(out: Path, settings: BenchSettings) -> list[dict[str, Any]]:
         return []
     if head.get("format") != FORMAT:
         raise TampError(f"{out / JOURNAL} is not a guided-planning benchmark journal")
-    # a journal from before a setting existed ran under that setting's default
-    defaults = BenchSettings(settings.domain).to_dict()
-    diff = [f"{k} {head.get(k, defaults[k])!r} there, {v!r} now" for k, v in want.items()
-            if head.get(k, defaults[k]) != v]
+    diff = _settings_diff(head, settings)
     if diff:
         raise TampError(f"{out / JOURNAL} was written with other settings ({'; '.join(diff)}): give another --out "
                         "or the same settings to resume")
     return rows
+
+
+def _settings_diff(head: dict[str, Any], settings: BenchSettings) -> list[str]:
+    """What a journal's settings line says that `settings` do not ('time_limit 30.0 there, 60.0 now')."""
+    # a journal from before a setting existed ran under that setting's default
+    defaults = BenchSettings(settings.domain).to_dict()
+    return [f"{k} {head.get(k, defaults[k])!r} there, {v!r} now" for k, v in settings.to_dict().items()
+            if head.get(k, defaults[k]) != v]
+
+
+def journal_settings(out: Path) -> BenchSettings:
+    """The settings a journal was written under (its settings line, a setting it predates at its
+    default); no journal there is a TampError."""
+    head, _ = read_journal(Path(out))
+    if head is None:
+        raise TampError(f"no benchmark journal at {Path(out) / JOURNAL}: run `tamp bench` with --out {out} first")
+    if head.get("format") != FORMAT:
+        raise TampError(f"{Path(out) / JOURNAL} is not a guided-planning benchmark journal")
+    names = {f.name for f in fields(BenchSettings)}
+    kept = {k: v for k, v in head.items() if k in names}
+    kept["planners"] = tuple(kept.get("planners", DEFAULT_PLANNERS))
+    return BenchSettings(**kept)
+
+
+def merge_journals(out: Path, others: Sequence[Path]) -> int:
+    """Append to `out`'s journal the problem lines of other journals written under the same settings
+    (parts of one benchmark run in parallel, each in its own folder); a problem `out` already holds
+    keeps its own line. Returns how many lines were added; other settings are a TampError naming them."""
+    out = Path(out)
+    settings = journal_settings(out)
+    _, rows = read_journal(out)
+    have = {r["id"] for r in rows}
+    added = 0
+    for other in others:
+        other = Path(other)
+        if other.resolve() == out.resolve():
+            raise TampError(f"--merge {other} is the --out folder itself")
+        head, theirs = read_journal(other)
+        if head is None:
+            raise TampError(f"no benchmark journal at {other / JOURNAL} to merge")
+        diff = _settings_diff(head, settings)
+        if diff:
+            raise TampError(f"{other / JOURNAL} was written with other settings than {out / JOURNAL} "
+                            f"({'; '.join(d.replace(' now', ' in --out') for d in diff)}): only parts of one run merge")
+        for r in theirs:
+            if r["id"] not in have:
+                _append(out, r)
+                have.add(r["id"])
+                added += 1
+    return added
 
 
 # ------------------------------------------------------------------------------- the run
@@ -723,4 +770,4 @@ def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSet
 
 __all__ = ["PLANNERS", "PEER_PLANNERS", "DEFAULT_PLANNERS", "GOOD_WITHIN", "symbolic_summary", "anytime_summary", "table_best",
            "bench_clutter", "bench_scene", "clutter_counts", "growth_report", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
-           "run_bench", "read_journal", "open_journal", "summarise", "markdown", "plots", "write_report"]
+           "run_bench", "read_journal", "open_journal", "journal_settings", "merge_journals", "summarise", "markdown", "plots", "write_report"]

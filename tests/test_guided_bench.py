@@ -233,3 +233,44 @@ def test_a_run_of_the_classical_peers_alone_writes_its_symbolic_table(tmp_path):
     summary, paths = gb.write_report(tmp_path, [row(1, {"pyperplan": rec})], gb.BenchSettings("home", ("pyperplan",)))
     assert summary["planners"] == {} and summary["symbolic"]["pyperplan"]["solved"] == 1
     assert sorted(p.name for p in paths) == ["summary.json", "summary.md"]
+
+
+def _journal(folder, settings, rows) -> None:
+    gb.open_journal(folder, settings)
+    with open(folder / gb.JOURNAL, "a") as f:
+        f.writelines(json.dumps(r) + "\n" for r in rows)
+
+
+def test_parts_of_one_run_merge_into_one_journal_and_other_settings_are_refused(tmp_path):
+    st = gb.BenchSettings("home", ("none", "toolnet"))
+    a, b, c = tmp_path / "a", tmp_path / "b", tmp_path / "c"
+    _journal(a, st, ROWS[:2])
+    _journal(b, st, ROWS[1:])                      # home/2 in both parts: a keeps its own line
+    assert gb.merge_journals(a, [b]) == 1
+    assert [r["id"] for r in gb.read_journal(a)[1]] == ["home/1/g", "home/2/g", "home/3/g"]
+    assert gb.merge_journals(a, [b]) == 0          # merging again adds nothing
+    assert gb.journal_settings(a) == st
+    _journal(c, gb.BenchSettings("home", ("none", "toolnet"), time_limit=30.0), ROWS[:1])
+    with pytest.raises(TampError, match=r"other settings .*time_limit 30.0 there, 60.0 in --out"):
+        gb.merge_journals(a, [c])
+    with pytest.raises(TampError, match="no benchmark journal at"):
+        gb.merge_journals(a, [tmp_path / "nowhere"])
+
+
+def test_journal_only_reports_a_merged_run_without_planning(tmp_path):
+    from tamp.cli.main import app
+
+    st = gb.BenchSettings("home", ("none", "toolnet"))
+    a, b = tmp_path / "a", tmp_path / "b"
+    _journal(a, st, ROWS[:1])
+    _journal(b, st, ROWS[1:])
+    runner = CliRunner()
+    # the journal's own settings decide the report, whatever -p says; nothing is planned
+    r = runner.invoke(app, ["bench", "-d", "home", "-p", "none", "-o", str(a), "--merge", str(b), "--journal-only"])
+    assert r.exit_code == 0, r.output
+    assert "merged 2 problem(s)" in r.stdout and "nothing planned" in r.stdout and "| toolnet | 3/3 |" in r.stdout
+    assert json.loads((a / "summary.json").read_text())["planners"]["toolnet"]["solved"] == 3
+    wrong = runner.invoke(app, ["bench", "-d", "factory", "-o", str(a), "--journal-only"])
+    assert wrong.exit_code == 2 and "is a home benchmark, not factory" in wrong.stderr
+    none = runner.invoke(app, ["bench", "-d", "home", "-o", str(tmp_path / "empty"), "--journal-only"])
+    assert none.exit_code == 2 and "no benchmark journal at" in none.stderr

@@ -38,6 +38,11 @@ def bench(
     gentest: Path = typer.Option(None, "--gentest", help="a GenTest folder (tamp gentest): its cases' scenes and goals "
                                  "are the problems, the oracle reads its labels, the report adds a table per type"),
     types: str = typer.Option(None, "--types", help="with --gentest: GenTest types, e.g. I,IV (default: all)"),
+    merge: list[Path] = typer.Option(None, "--merge", help="a folder of another part of this run (same settings, "
+                                     "e.g. other --scenes in parallel): its results join --out's journal first; "
+                                     "repeatable"),
+    journal_only: bool = typer.Option(False, "--journal-only", help="plan nothing: the report of the journal in --out "
+                                      "as it stands (a run stopped part-way, or merged), under its own settings"),
 ) -> None:
     """Every planner on the same (goal, scene) problems, same time limit: solved, times, speed-up vs none,
     execution time, attempts, b*; a rerun with the same settings resumes."""
@@ -68,12 +73,19 @@ def bench(
     from tamp.cli.console import console
 
     con = console()
+    if merge and len(factors) > 1:
+        raise TampError("--merge joins one folder's journal: give one --clutter factor (its own --out x<k> folder)")
     runs = []
     for k in factors:
         settings = gb.BenchSettings(domain, names, time_limit, seed, str(checkpoint) if checkpoint else None,
                                     str(data), warm_up, isolate, anytime, k, str(gentest) if gentest else None)
         where = out if len(factors) == 1 else out / f"x{k}"
-        runs.append((k, *_run(con, gb, settings, todo, where)))
+        if merge:
+            if not journal_only:            # a run resumes under these settings: the journal must hold them
+                gb.open_journal(where, settings)
+            added = gb.merge_journals(where, merge)
+            con.print(f"merged {added} problem(s) from {', '.join(map(str, merge))} into {where / gb.JOURNAL}")
+        runs.append((k, *(_report(con, gb, where, domain) if journal_only else _run(con, gb, settings, todo, where))))
     if len(factors) > 1:
         _, paths = gb.growth_report(out, runs, names, time_limit)
         from rich.markup import escape
@@ -100,6 +112,26 @@ def _factors(text: str) -> list[int]:
     return out
 
 
+def _report(con, gb, out: Path, domain: str) -> tuple[list, dict]:
+    """The report of `out`'s journal as it stands, under the settings it was written with."""
+    settings = gb.journal_settings(out)
+    if settings.domain != domain:
+        raise TampError(f"{out / gb.JOURNAL} is a {settings.domain} benchmark, not {domain}: give -d {settings.domain}")
+    _, rows = gb.read_journal(out)
+    con.print(f"{settings.domain}: {len(rows)} problem(s) in {out / gb.JOURNAL}; nothing planned (--journal-only)")
+    _print_report(con, gb, out, rows, settings)
+    return rows, gb.clutter_counts(settings, sorted({r["scene"] for r in rows}))
+
+
+def _print_report(con, gb, out: Path, rows: list, settings) -> None:
+    _, paths = gb.write_report(out, rows, settings)
+    from rich.markup import escape
+
+    con.print(escape((out / "summary.md").read_text()), soft_wrap=True)
+    for p in paths:
+        con.print(f"wrote {p}")
+
+
 def _run(con, gb, settings, todo, out: Path) -> tuple[list, dict]:
     """One benchmark run (one clutter factor) with its progress lines and report: its journal's rows
     and the movable objects per scene (shipped, in the run)."""
@@ -123,10 +155,5 @@ def _run(con, gb, settings, todo, out: Path) -> tuple[list, dict]:
         con.print(f"{done}/{total} {row['id']}: " + ", ".join(parts))
 
     rows = gb.run_bench(out, settings, todo, show)
-    _, paths = gb.write_report(out, rows, settings)
-    from rich.markup import escape
-
-    con.print(escape((out / "summary.md").read_text()), soft_wrap=True)
-    for p in paths:
-        con.print(f"wrote {p}")
+    _print_report(con, gb, out, rows, settings)
     return rows, counts
