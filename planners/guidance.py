@@ -190,8 +190,12 @@ class TimeSplit:
         """Seconds for the next reduced attempt: the time `left` less the full problem's reserve
         (`full_share` of `available`, the time after scoring), shared by the `reduced_left` reduced
         attempts still to run (this one included)."""
-        pool = left - self.full_share * available
-        return max(0.0, pool) / max(1, reduced_left)
+        return self.pool(left, available) / max(1, reduced_left)
+
+    def pool(self, left: float, available: float) -> float:
+        """Seconds the reduced attempts still to run may use between them: the time `left` less the
+        full problem's reserve."""
+        return max(0.0, left - self.full_share * available)
 
 
 # ------------------------------------------------------------------------------- guided planning
@@ -208,11 +212,12 @@ class AttemptRecord:
     solved: bool
     reason: str
     skipped: bool = False      # its share was under TimeSplit.min_attempt_s: not run
+    grace_s: float = 0.0       # past its share, a plan under refinement could take this long (plan_tamp's refine_grace)
 
     def to_dict(self) -> dict[str, Any]:
         return {"allowed": self.allowed, "full": self.full, "budget_s": round(self.budget_s, 3),
-                "wall_s": round(self.wall_s, 3), "solved": self.solved, "reason": self.reason,
-                "skipped": self.skipped}
+                "grace_s": round(self.grace_s, 3), "wall_s": round(self.wall_s, 3), "solved": self.solved,
+                "reason": self.reason, "skipped": self.skipped}
 
 
 @dataclass
@@ -365,10 +370,14 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
     for att in attempts:
         now = time.perf_counter()
         left = deadline - now
+        grace = 0.0
         if att.full:
             budget = left
         else:
             budget = split.budget(left, available, len(reduced) - reduced.index(att))
+            # a plan being refined when the share ends may take the later reduced attempts' time,
+            # never the full problem's reserve: the share bounds the search, not a refinement under way
+            grace = max(0.0, split.pool(left, available) - budget)
         if budget < split.min_attempt_s and (not att.full or best is not None):
             records.append(AttemptRecord(list(att.allowed), att.full, budget, 0.0, False,
                                          f"skipped: a share of {budget:.2f} s is under {split.min_attempt_s:g} s",
@@ -378,9 +387,9 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
         ta = time.perf_counter()
         r = plan_tamp(scene, goal, seed=seed, time_limit=max(budget, 0.01), oracle=oracle, cache=cache,
                       exclude=sorted(keep_out), require=require, priority=pref, fast_facts=fast_facts,
-                      started=ta, **plan_kw)
+                      started=ta, refine_grace=grace, **plan_kw)
         wall = time.perf_counter() - ta
-        records.append(AttemptRecord(list(att.allowed), att.full, budget, wall, r.solved, r.reason))
+        records.append(AttemptRecord(list(att.allowed), att.full, budget, wall, r.solved, r.reason, grace_s=grace))
         parts.append((ta - t0, r.stats))
         better = r.solved and (best is None or r.refined.duration < best.refined.duration - 1e-9)
         if best is None or better:

@@ -176,7 +176,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
               guided: bool = False, started: float | None = None,
               exclude: Iterable[str] = (), require: Iterable[str] = (), anytime: bool = False,
               travel_costs: bool = False,
-              weights: tuple[float, ...] = ANYTIME_WEIGHTS, priority=None) -> TampResult:
+              weights: tuple[float, ...] = ANYTIME_WEIGHTS, priority=None, refine_grace: float = 0.0) -> TampResult:
     """Plan `goal` in `scene`: a validated refined plan, or None with the reason, within `time_limit` s.
 
     The limit counts from `started` (a `time.perf_counter()` reading: a caller that loads the scene
@@ -200,14 +200,20 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
     validating each new plan, until the weight-1 search finds none under the bound or time is
     up; the plan with the lowest execution time is returned. `priority`: a search priority for every
     symbolic search (planners.task_search.Priority; one with `over`, such as ToolPreference, refines
-    the method's own order and keeps its agenda and preferred operators).
+    the method's own order and keeps its agenda and preferred operators). `refine_grace`: seconds
+    past the limit that a proposal already being refined at the limit may still take to be refined,
+    simplified and validated (no search starts after the limit); a guided attempt passes the time of
+    the attempts after it, so that a plan its share ran out on is not thrown away.
     """
     if method not in SEARCH_METHODS:
         raise TampError(f"unknown search method '{method}'; valid: {', '.join(SEARCH_METHODS)}")
     if not (time_limit > 0):
         raise TampError(f"the time limit must be a positive number of seconds, got {time_limit!r}")
+    if not (refine_grace >= 0) or not math.isfinite(refine_grace):
+        raise TampError(f"refine_grace must be a finite number of seconds >= 0, got {refine_grace!r}")
     t0 = time.perf_counter() if started is None else started
     deadline = t0 + time_limit - FINISH_MARGIN_S
+    hard = deadline + refine_grace      # a proposal being refined may run on to here (no new search)
     from drake_scenes.reach import DrakeOracle
     from planners.plan_prune import eliminate
     from planners.refine import RefinementCache, refine_plan
@@ -382,7 +388,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             return stop("the search proposed a plan that already failed")
         seen_plans.add(sig)
         stats.refinements_tried += 1
-        left = deadline - time.perf_counter()
+        left = hard - time.perf_counter()
         tr = time.perf_counter()
         # the refinement stops early enough for the accepted plan's validation to fit the limit
         reserve = validation_reserve(len(plan.steps))
@@ -394,7 +400,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
 
             def valid(r: RefinedPlan):
                 tv = time.perf_counter()
-                rep = validate_plan(scene, r, goal, syms, deadline=deadline)
+                rep = validate_plan(scene, r, goal, syms, deadline=hard)
                 stats.validation_s += time.perf_counter() - tv
                 return rep
 
@@ -404,7 +410,7 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
             if final_simplify:
                 ts = time.perf_counter()
                 # a failed validation of the simplified plan is followed by the plan as refined: both fit
-                final, srep = simplify_refined(scene, ref, seed, deadline - 2 * reserve)
+                final, srep = simplify_refined(scene, ref, seed, hard - 2 * reserve)
                 stats.simplify_s += time.perf_counter() - ts
                 rep = valid(final) if srep.shortened else None
                 if rep is not None and rep.ok:

@@ -89,6 +89,9 @@ def test_the_time_split_keeps_the_full_problems_share_and_passes_unused_time_on(
     # the reserve is never lent out
     assert ts.budget(30.0, 60.0, 1) == 0.0 and ts.budget(10.0, 60.0, 1) == 0.0
     assert TimeSplit(full_share=0.0).budget(60.0, 60.0, 1) == pytest.approx(60.0)
+    # what a refinement under way may run on into: the later reduced attempts' time, not the reserve
+    assert ts.pool(60.0, 60.0) - ts.budget(60.0, 60.0, 3) == pytest.approx(20.0)
+    assert ts.pool(40.0, 60.0) == pytest.approx(10.0) and ts.pool(20.0, 60.0) == 0.0
 
 
 class Fixed:

@@ -16,6 +16,7 @@ from planners.motion_plan import RefinedPlan
 from planners.tamp_search import BlockedModel, load_plan_file, plan_tamp
 from planners.validate import symbolic_states, validate_plan
 from tamp.actions import ActionModel
+from tamp.errors import TampError
 from tamp.goal_parser import goal_from_key
 from tamp.scenes import initial_state, load_scene, scene_path
 
@@ -281,3 +282,35 @@ def test_final_simplification_shortens_in_place_and_still_validates():
     # past its deadline it keeps every path as planned
     late, rep2 = simplify_refined(scene, ref, seed=0, deadline=0.0)
     assert not rep2.complete and late.to_dict()["steps"] == ref.to_dict()["steps"]
+
+
+def test_a_proposal_refining_when_the_limit_passes_is_finished_within_the_grace(monkeypatch):
+    """refine_grace: the limit stops the search, not a refinement under way (a guided attempt's share
+    runs out on a plan it was refining); without it the same run ends with no plan."""
+    import planners.refine as refine_mod
+
+    real = refine_mod.refine_plan
+    sc = load_scene("home", 1)
+    goal = goal_from_key("home", "light_off", initial_state(sc))
+    oracle = DrakeOracle(sc)
+    limit = 4.0
+    start = [0.0]
+
+    def slow(scene, plan, goal, *, time_limit, **kw):
+        # the limit passes while this proposal is being refined
+        wait = max(0.0, start[0] + limit + 0.3 - time.perf_counter())
+        time.sleep(wait)
+        return real(scene, plan, goal, time_limit=max(time_limit - wait, 0.01), **kw)
+
+    monkeypatch.setattr(refine_mod, "refine_plan", slow)
+    start[0] = time.perf_counter()
+    cut = plan_tamp(sc, goal, time_limit=limit, oracle=oracle, fast_facts=True, started=start[0])
+    assert not cut.solved and "time limit (4 s) reached while refining" in cut.reason, cut.reason
+    start[0] = time.perf_counter()
+    res = plan_tamp(sc, goal, time_limit=limit, oracle=oracle, fast_facts=True, started=start[0], refine_grace=60.0)
+    assert res.solved, res.reason
+    assert res.stats.total_s > limit and res.stats.refinements_tried == 1
+    rep = validate_plan(sc, res.refined, goal, symbolic_states(sc, res.plan)[1:])
+    assert rep.ok, str(rep)
+    with pytest.raises(TampError, match="refine_grace must be a finite number of seconds >= 0"):
+        plan_tamp(sc, goal, time_limit=limit, refine_grace=-1.0)
