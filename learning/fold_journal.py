@@ -2,8 +2,8 @@
 it is done, so that an interrupted `tamp eval --ablation` resumes where it stopped.
 
 A fold is reused only when everything that decides its training is the same: the domain, the
-variant, the held-out scene, the training settings, the data set's digest and the model code's
-version. Anything else trains the fold again (the old line stays; the newest matching line wins).
+variant, the held-out scene, the training settings, the data set's digest, the model code's
+version and torch's thread count. Anything else trains the fold again (the old line stays; the newest matching line wins).
 The fold's predictions for every GenTest case of its held-out scene, labelled or not, are kept, so
 a fold read back scores them against the labels as they are now; a labelled case the fold never
 predicted (journalled before folds predicted every case, or added to the folder since) is counted
@@ -42,8 +42,16 @@ class FoldJournal:
 
     @staticmethod
     def key(domain: str, variant: str, held_out: int, tc, data_digest: str) -> dict:
-        return {"domain": domain, "variant": variant, "held_out": int(held_out), "train": tc.to_dict(),
-                "data": data_digest, "code": CODE_VERSION}
+        """What decides a fold, torch's thread count included: a fold is reproduced exactly only at
+        the thread count it trained at (the order of the sums differs). A fold trained at one thread,
+        the default, keeps the key it had before threads were keyed, so older journals stay valid."""
+        import torch
+
+        key = {"domain": domain, "variant": variant, "held_out": int(held_out), "train": tc.to_dict(),
+               "data": data_digest, "code": CODE_VERSION}
+        if torch.get_num_threads() != 1:
+            key["threads"] = torch.get_num_threads()
+        return key
 
     def get(self, key: dict, cases: list[LoadedCase]):
         """(FoldResult, GenTestScores | None) of a finished fold with this key, or None; `cases`:

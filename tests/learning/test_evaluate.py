@@ -139,3 +139,22 @@ def test_a_fold_read_back_scores_gentest_by_its_kept_predictions_against_todays_
     assert back == fold and scores.micro() == 1.0 and scores.count() == 3
     assert scores.not_scored == {"after_fold": {"IV": 1}}
     assert FoldJournal(tmp_path).get(FoldJournal.key("home", "l", 3, TrainConfig(epochs=1), "abc"), now) is None
+
+
+def test_a_fold_is_keyed_by_the_thread_count_it_trained_at():
+    """One seed gives one fold only at one thread count: a fold trained at 2 threads is not read back
+    for a run at 1 (the default, whose key is the one journals had before threads were keyed)."""
+    import torch
+
+    from learning.fold_journal import FoldJournal
+    from learning.train import TrainConfig
+
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(1)
+        one = FoldJournal.key("home", "toolnet", 3, TrainConfig(), "abc")
+        torch.set_num_threads(2)
+        two = FoldJournal.key("home", "toolnet", 3, TrainConfig(), "abc")
+    finally:
+        torch.set_num_threads(before)
+    assert "threads" not in one and two == {**one, "threads": 2}
