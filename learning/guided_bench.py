@@ -73,6 +73,7 @@ class BenchSettings:
     anytime: bool = False               # every planner searches on after its first plan (time to a good plan)
     clutter: int = 1                    # each scene with about this many times its movable objects (tamp.clutter)
     gentest: str | None = None          # a GenTest folder: its cases' scene files are the problems (gentest_bench)
+    preload: bool = True                # the planner's modules imported before the clock (preload_planner)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -133,6 +134,34 @@ def check_planners(settings: BenchSettings) -> None:
 # ------------------------------------------------------------------------------- one run
 
 
+# what a journal written before a setting existed ran under, where that is not the setting's default
+LEGACY = {"preload": False}
+
+# The modules the combined planner imports lazily: Drake's multibody, geometry and planning bindings,
+# OMPL, the refiner and the validator (measured: 140 modules, 1.0-1.5 s, more in a process that
+# has loaded torch first, whose many shared libraries slow every later extension's loading).
+PLANNER_MODULES = ("drake_scenes.reach", "drake_scenes.world", "drake_scenes.ik", "drake_scenes.collision",
+                   "drake_scenes.grasps", "drake_scenes.sweeps", "planners.tamp_search", "planners.task_search",
+                   "planners.refine.plan", "planners.refine.context", "planners.refine.manip",
+                   "planners.refine.move", "planners.refine.placing", "planners.refine.pull",
+                   "planners.refine.ramp", "planners.refine.tip", "planners.refine.tools",
+                   "planners.refine.printer", "planners.refine.level", "planners.refine.worlds",
+                   "planners.motion", "planners.validate", "planners.simplify_plan", "planners.plan_prune",
+                   "planners.tool_use", "planners.door_sweep", "planners.pull_path", "planners.routes",
+                   "planners.surface", "planners.geo_drake", "planners.move_costs", "tamp.stance",
+                   "ompl.geometric", "numpy.random")
+
+
+def preload_planner() -> None:
+    """Import what the combined planner would import on its first problem, so that a run's clock
+    measures planning and not a process's start-up (as in a planner that serves many problems);
+    the same for every planner."""
+    import importlib
+
+    for m in PLANNER_MODULES:
+        importlib.import_module(m)
+
+
 def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # Linux: KiB
 
@@ -167,6 +196,8 @@ def run_one(settings: BenchSettings, scene: int, goal: str, planner: str) -> dic
                 scorer.warm()   # the word model for new names is part of the loaded guide, like its checkpoint
         if settings.clutter > 1:
             bench_scene(settings, scene)    # generated and shape-checked before the clock starts (then cached)
+        if settings.preload:
+            preload_planner()
         rec["setup_s"] = round(time.perf_counter() - ts, 3)
         t0, c0 = time.perf_counter(), time.process_time()
         sc = bench_scene(settings, scene)
@@ -331,8 +362,8 @@ def open_journal(out: Path, settings: BenchSettings) -> list[dict[str, Any]]:
 
 def _settings_diff(head: dict[str, Any], settings: BenchSettings) -> list[str]:
     """What a journal's settings line says that `settings` do not ('time_limit 30.0 there, 60.0 now')."""
-    # a journal from before a setting existed ran under that setting's default
-    defaults = BenchSettings(settings.domain).to_dict()
+    # a journal from before a setting existed ran under that setting's default (or its LEGACY value)
+    defaults = {**BenchSettings(settings.domain).to_dict(), **LEGACY}
     return [f"{k} {head.get(k, defaults[k])!r} there, {v!r} now" for k, v in settings.to_dict().items()
             if head.get(k, defaults[k]) != v]
 
@@ -346,7 +377,7 @@ def journal_settings(out: Path) -> BenchSettings:
     if head.get("format") != FORMAT:
         raise TampError(f"{Path(out) / JOURNAL} is not a guided-planning benchmark journal")
     names = {f.name for f in fields(BenchSettings)}
-    kept = {k: v for k, v in head.items() if k in names}
+    kept = {**LEGACY, **{k: v for k, v in head.items() if k in names}}
     kept["planners"] = tuple(kept.get("planners", DEFAULT_PLANNERS))
     return BenchSettings(**kept)
 

@@ -274,3 +274,22 @@ def test_journal_only_reports_a_merged_run_without_planning(tmp_path):
     assert wrong.exit_code == 2 and "is a home benchmark, not factory" in wrong.stderr
     none = runner.invoke(app, ["bench", "-d", "home", "-o", str(tmp_path / "empty"), "--journal-only"])
     assert none.exit_code == 2 and "no benchmark journal at" in none.stderr
+
+
+def test_a_journal_from_before_preloading_is_not_resumed_with_the_planner_preloaded(tmp_path):
+    """Before `preload` existed every run imported the planner on its clock: such a journal reads as
+    preload False, so a run that preloads (the default) does not mix its timings into it."""
+    st = gb.BenchSettings("home", ("none",))
+    head = {"kind": "settings", "format": gb.FORMAT, "version": gb.VERSION, **st.to_dict()}
+    del head["preload"]
+    (tmp_path / gb.JOURNAL).write_text(json.dumps(head) + "\n")
+    with pytest.raises(TampError, match=r"preload False there, True now"):
+        gb.open_journal(tmp_path, st)
+    assert gb.open_journal(tmp_path, gb.BenchSettings("home", ("none",), preload=False)) == []
+    assert gb.journal_settings(tmp_path).preload is False
+
+
+def test_the_planners_modules_all_exist():
+    import importlib.util
+
+    assert all(importlib.util.find_spec(m) is not None for m in gb.PLANNER_MODULES)

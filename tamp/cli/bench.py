@@ -30,6 +30,9 @@ def bench(
     warm_up: bool = typer.Option(True, "--warm-up/--no-warm-up",
                                  help="plan each problem once, unrecorded, before the measured runs (warm disk caches for all)"),
     isolate: bool = typer.Option(True, "--isolate/--in-process", help="each run in a fresh process (default) or in this one"),
+    preload: bool = typer.Option(True, "--preload/--no-preload", help="import the planner's modules (Drake, OMPL, the "
+                                 "refiner) before each run's clock starts (default), or on it as journals before "
+                                 "2026-12-24 22:30 did"),
     clutter: str = typer.Option("1", "--clutter", help="clutter factors, e.g. 1,2,4: each scene with about that many "
                                 "times its movable objects (tamp.clutter); several factors run in <out>/x<k> and "
                                 "add growth.md and cost_vs_size.png"),
@@ -78,7 +81,8 @@ def bench(
     runs = []
     for k in factors:
         settings = gb.BenchSettings(domain, names, time_limit, seed, str(checkpoint) if checkpoint else None,
-                                    str(data), warm_up, isolate, anytime, k, str(gentest) if gentest else None)
+                                    str(data), warm_up, isolate, anytime, k, str(gentest) if gentest else None,
+                                    preload)
         where = out if len(factors) == 1 else out / f"x{k}"
         if merge:
             if not journal_only:            # a run resumes under these settings: the journal must hold them
