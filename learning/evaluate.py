@@ -138,7 +138,8 @@ def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | Non
     `on_fold(checkpoint)` receives each trained fold as a learning.checkpoint.Checkpoint (to keep it:
     `tamp eval --fold-checkpoints`). With `journal` (a learning.fold_journal.FoldJournal), a fold
     finished by an earlier run under the same settings is read back instead of trained, and each newly
-    trained fold is appended to it; `trained_only`: only the journal's folds, none trained (a table of a run stopped part-way)."""
+    trained fold is appended to it; `trained_only`: only the journal's folds, none trained (a table
+    of a run stopped part-way)."""
     scenes = sorted({int(p["scene"]) for p in prep.ds.plans})
     out = VariantResult(prep.ds.domain, variant_name)
     if gentest is not None:

@@ -3,8 +3,8 @@ it is done, so that an interrupted `tamp eval --ablation` resumes where it stopp
 
 A fold is reused only when everything that decides its training is the same: the domain, the
 variant, the held-out scene, the training settings, the data set's digest, the model code's
-version and torch's thread count. Anything else trains the fold again (the old line stays; the newest matching line wins).
-The fold's predictions for every GenTest case of its held-out scene, labelled or not, are kept, so
+version and torch's thread count. Anything else trains the fold again (the old line stays; the
+newest matching line wins). The fold's predictions for every GenTest case of its held-out scene, labelled or not, are kept, so
 a fold read back scores them against the labels as they are now; a labelled case the fold never
 predicted (journalled before folds predicted every case, or added to the folder since) is counted
 as not scored (`after_fold`) rather than training the fold again.

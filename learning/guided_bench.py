@@ -360,26 +360,32 @@ def open_journal(out: Path, settings: BenchSettings) -> list[dict[str, Any]]:
     return rows
 
 
-def _settings_diff(head: dict[str, Any], settings: BenchSettings) -> list[str]:
-    """What a journal's settings line says that `settings` do not ('time_limit 30.0 there, 60.0 now')."""
+def _settings_diff(head: dict[str, Any], settings: BenchSettings, ours: str = "now") -> list[str]:
+    """What a journal's settings line says that `settings` do not ('time_limit 30.0 there, 60.0 now';
+    `ours` names where `settings` come from)."""
     # a journal from before a setting existed ran under that setting's default (or its LEGACY value)
     defaults = {**BenchSettings(settings.domain).to_dict(), **LEGACY}
-    return [f"{k} {head.get(k, defaults[k])!r} there, {v!r} now" for k, v in settings.to_dict().items()
+    return [f"{k} {head.get(k, defaults[k])!r} there, {v!r} {ours}" for k, v in settings.to_dict().items()
             if head.get(k, defaults[k]) != v]
 
 
-def journal_settings(out: Path) -> BenchSettings:
-    """The settings a journal was written under (its settings line, a setting it predates at its
-    default); no journal there is a TampError."""
-    head, _ = read_journal(Path(out))
+def read_run(out: Path) -> tuple[BenchSettings, list[dict[str, Any]]]:
+    """(the settings `out`'s journal was written under, its problem lines); a setting it predates
+    reads as its default or LEGACY value; no journal there is a TampError."""
+    head, rows = read_journal(out)
     if head is None:
-        raise TampError(f"no benchmark journal at {Path(out) / JOURNAL}: run `tamp bench` with --out {out} first")
+        raise TampError(f"no benchmark journal at {out / JOURNAL}: run `tamp bench` with --out {out} first")
     if head.get("format") != FORMAT:
-        raise TampError(f"{Path(out) / JOURNAL} is not a guided-planning benchmark journal")
+        raise TampError(f"{out / JOURNAL} is not a guided-planning benchmark journal")
     names = {f.name for f in fields(BenchSettings)}
     kept = {**LEGACY, **{k: v for k, v in head.items() if k in names}}
     kept["planners"] = tuple(kept.get("planners", DEFAULT_PLANNERS))
-    return BenchSettings(**kept)
+    return BenchSettings(**kept), rows
+
+
+def journal_settings(out: Path) -> BenchSettings:
+    """The settings a journal was written under; no journal there is a TampError."""
+    return read_run(Path(out))[0]
 
 
 def merge_journals(out: Path, others: Sequence[Path]) -> int:
@@ -387,8 +393,7 @@ def merge_journals(out: Path, others: Sequence[Path]) -> int:
     (parts of one benchmark run in parallel, each in its own folder); a problem `out` already holds
     keeps its own line. Returns how many lines were added; other settings are a TampError naming them."""
     out = Path(out)
-    settings = journal_settings(out)
-    _, rows = read_journal(out)
+    settings, rows = read_run(out)
     have = {r["id"] for r in rows}
     added = 0
     for other in others:
@@ -398,10 +403,10 @@ def merge_journals(out: Path, others: Sequence[Path]) -> int:
         head, theirs = read_journal(other)
         if head is None:
             raise TampError(f"no benchmark journal at {other / JOURNAL} to merge")
-        diff = _settings_diff(head, settings)
+        diff = _settings_diff(head, settings, ours="in --out")
         if diff:
             raise TampError(f"{other / JOURNAL} was written with other settings than {out / JOURNAL} "
-                            f"({'; '.join(d.replace(' now', ' in --out') for d in diff)}): only parts of one run merge")
+                            f"({'; '.join(diff)}): only parts of one run merge")
         for r in theirs:
             if r["id"] not in have:
                 _append(out, r)
@@ -801,4 +806,4 @@ def write_report(out: str | Path, rows: list[dict[str, Any]], settings: BenchSet
 
 __all__ = ["PLANNERS", "PEER_PLANNERS", "DEFAULT_PLANNERS", "GOOD_WITHIN", "symbolic_summary", "anytime_summary", "table_best",
            "bench_clutter", "bench_scene", "clutter_counts", "growth_report", "BenchSettings", "parse_planners", "problems", "check_planners", "run_one",
-           "run_bench", "read_journal", "open_journal", "journal_settings", "merge_journals", "summarise", "markdown", "plots", "write_report"]
+           "run_bench", "read_journal", "open_journal", "journal_settings", "read_run", "merge_journals", "summarise", "markdown", "plots", "write_report"]

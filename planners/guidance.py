@@ -377,7 +377,7 @@ def plan_guided(scene: Scene, goal: Goal, scorer: ToolScorer, *, time_limit: flo
             budget = split.budget(left, available, len(reduced) - reduced.index(att))
             # a plan being refined when the share ends may take the later reduced attempts' time,
             # never the full problem's reserve: the share bounds the search, not a refinement under way
-            grace = max(0.0, split.pool(left, available) - budget)
+            grace = split.pool(left, available) - budget
         if budget < split.min_attempt_s and (not att.full or best is not None):
             records.append(AttemptRecord(list(att.allowed), att.full, budget, 0.0, False,
                                          f"skipped: a share of {budget:.2f} s is under {split.min_attempt_s:g} s",

@@ -118,10 +118,9 @@ def _factors(text: str) -> list[int]:
 
 def _report(con, gb, out: Path, domain: str) -> tuple[list, dict]:
     """The report of `out`'s journal as it stands, under the settings it was written with."""
-    settings = gb.journal_settings(out)
+    settings, rows = gb.read_run(out)
     if settings.domain != domain:
         raise TampError(f"{out / gb.JOURNAL} is a {settings.domain} benchmark, not {domain}: give -d {settings.domain}")
-    _, rows = gb.read_journal(out)
     con.print(f"{settings.domain}: {len(rows)} problem(s) in {out / gb.JOURNAL}; nothing planned (--journal-only)")
     _print_report(con, gb, out, rows, settings)
     return rows, gb.clutter_counts(settings, sorted({r["scene"] for r in rows}))
