@@ -51,7 +51,9 @@ def accuracies(predictions: list[str], labels: list[Labels]) -> dict[str, float]
 
 @dataclass
 class FoldResult:
-    """One held-out scene: test accuracies, validation accuracy, epochs, sizes and time."""
+    """One held-out scene: test accuracies, validation accuracy, epochs, sizes and time, and each test
+    goal's top prediction beside its labels (`test_cases`: empty for folds journalled before they
+    were kept)."""
 
     held_out: int
     test: dict[str, float]
@@ -61,6 +63,17 @@ class FoldResult:
     n_val: int
     n_test: int
     seconds: float
+    test_cases: list[dict] = field(default_factory=list)
+
+    def misses(self) -> list[dict]:
+        """The test goals whose top prediction is not acceptable, each with its scene."""
+        return [dict(c, scene=self.held_out) for c in self.test_cases if c["prediction"] not in c["acceptable"]]
+
+
+def goal_record(goal: str, prediction: str, labels: Labels) -> dict:
+    """One test goal's record in a FoldResult: the top prediction and the labels it is scored by."""
+    return {"goal": goal, "prediction": prediction, "acceptable": sorted(labels.acceptable),
+            "fastest": sorted(labels.fastest)}
 
 
 @dataclass
@@ -71,6 +84,13 @@ class VariantResult:
     variant: str
     folds: list[FoldResult] = field(default_factory=list)
     gentest: GenTestScores | None = None     # GenTest cases scored by the fold holding out their base scene
+
+    def misses(self) -> list[dict] | None:
+        """Every fold's test goals whose top prediction is not acceptable; None when a fold has no
+        per-goal record (journalled before they were kept), since the list would be short of them."""
+        if any(f.n_test and not f.test_cases for f in self.folds):
+            return None
+        return [m for f in self.folds for m in f.misses()]
 
     def mean(self, metric: str = "acceptable") -> float:
         return statistics.fmean(f.test[metric] for f in self.folds) if self.folds else float("nan")
@@ -122,8 +142,11 @@ def run_fold(prep: Prepared, variant_name: str, held_out: int, tc, progress: Cal
     names, texts = enc.vectors()
     res = fit(train, val, model_config(variant_name, enc.embedder.dim, len(enc.tools), tc), tc, names, texts,
               progress)
-    acc = accuracies(predict_cases(res.model, test), [c.labels for c in test])
-    return FoldResult(held_out, acc, res.best_val, res.best_epoch, len(train), len(val), len(test), res.seconds), res, split
+    preds = predict_cases(res.model, test)
+    acc = accuracies(preds, [c.labels for c in test])
+    cases = [goal_record(c.goal, p, c.labels) for c, p in zip(test, preds)]
+    return FoldResult(held_out, acc, res.best_val, res.best_epoch, len(train), len(val), len(test), res.seconds,
+                      cases), res, split
 
 
 def cross_validate(prep: Prepared, variant_name: str, tc, folds: list[int] | None = None,
@@ -259,6 +282,23 @@ def gentest_ablation_table(results: dict[str, dict[str, VariantResult]]) -> str:
     return "\n".join(rows) + "\n\n" + "\n".join(counts) + "\n"
 
 
+def miss_text(m: dict) -> str:
+    """A test miss as `scene/goal: predicted (acceptable: ...)`."""
+    return f"{m['scene']}/{m['goal']}: {m['prediction']} (acceptable: {', '.join(m['acceptable'])})"
+
+
+def misses_markdown(results: dict[str, dict[str, VariantResult]]) -> str:
+    """Per domain and variant, the Test goals whose top prediction is not acceptable."""
+    lines = []
+    for d, rs in results.items():
+        for v, r in rs.items():
+            ms = r.misses()
+            said = ("no per-goal record (folds journalled before they were kept)" if ms is None
+                    else "; ".join(map(miss_text, ms)) or "none")
+            lines.append(f"- {d} {PAPER_NAMES[v]}: {said}")
+    return "\n".join(lines) + "\n"
+
+
 def write_ablation(results: dict[str, dict[str, VariantResult]], out: str | Path, meta: dict) -> list[Path]:
     """ablation.md, ablation.json and ablation.png (bar plot, ours vs the paper) under `out`, atomically."""
     out = Path(out)
@@ -266,7 +306,9 @@ def write_ablation(results: dict[str, dict[str, VariantResult]], out: str | Path
     gen = gentest_ablation_table(results)
     md = "# ToolNet ablation: Test accuracy (%), held-out scene\n\n" + ablation_table(results) + "\n" + \
          ("## GenTest I-V: acceptable accuracy (%), each case scored by the fold holding out its base scene\n\n"
-          + gen + "\n" if gen else "") + "".join(f"- {k}: {v}\n" for k, v in meta.items())
+          + gen + "\n" if gen else "") + \
+         "## Test misses: held-out scene/goal, top prediction (its acceptable tools)\n\n" + misses_markdown(results) + "\n" + \
+         "".join(f"- {k}: {v}\n" for k, v in meta.items())
     js = json.dumps({"meta": meta, "paper": {"test": PAPER_TEST, "gentest": PAPER_GENTEST,
                                              "gentest_types": PAPER_GENTEST_TYPES},
                      "results": {d: {v: r.to_dict() for v, r in rs.items()} for d, rs in results.items()}}, indent=1)

@@ -167,7 +167,7 @@ def evaluate(
                   f"acceptable {100 * acc['acceptable']:.1f} %, strict {100 * acc['strict']:.1f} %, "
                   f"lenient {100 * acc['lenient']:.1f} %")
         return
-    from learning.evaluate import Prepared, cross_validate, write_ablation
+    from learning.evaluate import Prepared, cross_validate, miss_text, write_ablation
     from learning.gentest import TYPES
     from learning.models import VARIANTS
 
@@ -218,6 +218,11 @@ def evaluate(
             con.print(f"{d} {v}: acceptable {100 * r.mean():.1f} ± {100 * r.std():.1f} %, strict "
                       f"{100 * r.mean('strict'):.1f} %, lenient {100 * r.mean('lenient'):.1f} % over "
                       f"{len(r.folds)} held-out scene(s)")
+            ms = r.misses()
+            if ms:
+                con.print(f"{d} {v} Test misses ({len(ms)}): " + "; ".join(map(miss_text, ms)))
+            elif ms is None:
+                con.print(f"{d} {v} Test misses: not kept by folds journalled before 2026-12-25")
             if r.gentest is not None:
                 g = r.gentest
                 con.print(f"{d} {v} GenTest: " + (f"macro {100 * g.macro():.1f} %, micro {100 * g.micro():.1f} %, "

@@ -9,7 +9,7 @@ import pytest
 from learning.data import NO_TOOL
 from learning.dataset.labels import PairLabels
 from learning.evaluate import (PAPER_TEST, FoldResult, VariantResult, ablation_table, accuracies,
-                               write_ablation)
+                               goal_record, misses_markdown, write_ablation)
 
 
 def lab(fastest, acceptable, lenient):
@@ -66,6 +66,14 @@ def test_eval_rotates_the_held_out_scene(tiny_data, tmp_path):
                                  "--epochs", "2", "-o", str(tmp_path / "cv")])
     assert r.exit_code == 0, r.output
     assert "home l: acceptable" in r.stdout and "over 2 held-out scene(s)" in r.stdout
+    # each fold keeps its test goals' top predictions beside their labels
+    js = json.loads((tmp_path / "cv" / "ablation.json").read_text())
+    for f in js["results"]["home"]["l"]["folds"]:
+        assert len(f["test_cases"]) == f["n_test"] > 0
+        assert all(c["acceptable"] and {"goal", "prediction", "fastest"} <= set(c) for c in f["test_cases"])
+    misses = sum(c["prediction"] not in c["acceptable"] for f in js["results"]["home"]["l"]["folds"]
+                 for c in f["test_cases"])
+    assert ("home l Test misses" in r.stdout) == (misses > 0)
     # with --out, one variant's folds are written as the table (the other variants "not run")
     md = (tmp_path / "cv" / "ablation.md").read_text()
     assert "| +L |" in md and "not run" in md and "variants: ['l']" in md
@@ -158,3 +166,28 @@ def test_a_fold_is_keyed_by_the_thread_count_it_trained_at():
     finally:
         torch.set_num_threads(before)
     assert "threads" not in one and two == {**one, "threads": 2}
+
+
+def test_a_folds_test_misses_name_the_goal_the_prediction_and_the_acceptable_tools(tmp_path):
+    """What a user reads to see what ToolNet gets wrong: each missed test goal with its held-out scene,
+    the top prediction and the acceptable tools; kept through the fold journal; a fold journalled
+    before the goals were kept says so instead of an empty (and false) list."""
+    from learning.fold_journal import FoldJournal
+    from learning.train import TrainConfig
+
+    cases = [goal_record("milk_in_fridge", "chair", lab({"stool"}, {"stool"}, {"stool", "chair"})),
+             goal_record("light_off", NO_TOOL, lab({NO_TOOL}, {NO_TOOL}, {NO_TOOL}))]
+    f = FoldResult(4, {"acceptable": 0.5, "strict": 0.5, "lenient": 1.0}, 1.0, 3, 10, 2, 2, 0.1, cases)
+    assert f.misses() == [{"goal": "milk_in_fridge", "prediction": "chair", "acceptable": ["stool"],
+                           "fastest": ["stool"], "scene": 4}]
+    r = VariantResult("home", "toolnet", [f])
+    assert "- home +W (ToolNet): 4/milk_in_fridge: chair (acceptable: stool)" in misses_markdown({"home": {"toolnet": r}})
+    key = FoldJournal.key("home", "toolnet", 4, TrainConfig(), "abc")
+    FoldJournal(tmp_path).put(key, f, {})
+    back, _ = FoldJournal(tmp_path).get(key, [])
+    assert back == f and back.misses() == f.misses()
+    old = fold(5, 1.0)           # journalled before: n_test 2, no per-goal record
+    assert VariantResult("home", "toolnet", [f, old]).misses() is None
+    assert "no per-goal record" in misses_markdown({"home": {"toolnet": VariantResult("home", "toolnet", [old])}})
+    md = write_ablation({"home": {"toolnet": r}}, tmp_path / "abl", {})[0].read_text()
+    assert "## Test misses" in md and "4/milk_in_fridge: chair" in md
