@@ -3,9 +3,10 @@ it is done, so that an interrupted `tamp eval --ablation` resumes where it stopp
 
 A fold is reused only when everything that decides its training is the same: the domain, the
 variant, the held-out scene, the training settings, the data set's digest, the model code's
-version and torch's thread count. Anything else trains the fold again (the old line stays; the
-newest matching line wins). The fold's predictions for every GenTest case of its held-out scene, labelled or not, are kept, so
-a fold read back scores them against the labels as they are now; a labelled case the fold never
+version, torch's thread count and, for the MiniLM variants, the phrase vectors' version. Anything
+else trains the fold again (the old line stays; the newest matching line wins). The fold's
+predictions for every GenTest case of its held-out scene, labelled or not, are kept, so a fold
+read back scores them against the labels as they are now; a labelled case the fold never
 predicted (journalled before folds predicted every case, or added to the folder since) is counted
 as not scored (`after_fold`) rather than training the fold again.
 """
@@ -44,13 +45,20 @@ class FoldJournal:
     def key(domain: str, variant: str, held_out: int, tc, data_digest: str) -> dict:
         """What decides a fold, torch's thread count included: a fold is reproduced exactly only at
         the thread count it trained at (the order of the sums differs). A fold trained at one thread,
-        the default, keeps the key it had before threads were keyed, so older journals stay valid."""
+        the default, keeps the key it had before threads were keyed, so older journals stay valid.
+        A MiniLM variant's key names the phrase vectors' version (learning.phrase_cache.VERSION): its
+        folds of before version 2 trained on vectors that depended on how they were batched."""
         import torch
+
+        from learning import phrase_cache
+        from learning.models import variant as variant_of
 
         key = {"domain": domain, "variant": variant, "held_out": int(held_out), "train": tc.to_dict(),
                "data": data_digest, "code": CODE_VERSION}
         if torch.get_num_threads() != 1:
             key["threads"] = torch.get_num_threads()
+        if variant_of(variant).embedding == "minilm":
+            key["vectors"] = phrase_cache.VERSION
         return key
 
     def get(self, key: dict, cases: list[LoadedCase]):

@@ -3,8 +3,8 @@ cost the sentence model's load (seconds) once per machine, not once per `tamp pr
 
 One JSON file per model version under the project's cache folder ($TOOLNET_CACHE, else
 ~/.cache/toolnet-tamp; the IK answers and groundings live there too): phrase -> vector. A vector is
-MiniLM's own output for that phrase, stored exactly (float32 through JSON's doubles), so a hit gives
-what encoding would. A missing, torn or foreign file is only lost time: it is read as empty and
+MiniLM's own output for that phrase encoded on its own (learning.embeddings._encode_each), stored
+exactly (float32 through JSON's doubles), so a hit gives what encoding would. A missing, torn or foreign file is only lost time: it is read as empty and
 replaced on the next write, which merges with what is on disk and replaces the file atomically.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 FORMAT = "toolnet-phrase-vectors"
-VERSION = 1
+VERSION = 2    # 2: each vector encoded on its own (version 1's depended on the phrases batched with it)
 
 
 def cache_file(model: str, dim: int) -> Path:

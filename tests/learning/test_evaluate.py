@@ -168,6 +168,22 @@ def test_a_fold_is_keyed_by_the_thread_count_it_trained_at():
     assert "threads" not in one and two == {**one, "threads": 2}
 
 
+def test_a_minilm_fold_of_the_batched_vectors_is_not_read_back(tmp_path):
+    """+C and +W folds journalled before MiniLM vectors were encoded one phrase at a time trained on
+    vectors that depended on their batch: their key lacks the vectors' version, so they train again;
+    a GloVe variant's folds keep their key."""
+    from learning import phrase_cache
+    from learning.fold_journal import FoldJournal
+    from learning.train import TrainConfig
+
+    new = FoldJournal.key("home", "toolnet", 3, TrainConfig(), "abc")
+    assert new["vectors"] == phrase_cache.VERSION >= 2
+    old = {k: v for k, v in new.items() if k != "vectors"}
+    FoldJournal(tmp_path).put(old, FoldResult(3, {"acceptable": 1.0, "strict": 1.0, "lenient": 1.0}, 1.0, 3, 10, 2, 2, 0.1), {})
+    assert FoldJournal(tmp_path).get(new, []) is None and FoldJournal(tmp_path).get(old, []) is not None
+    assert "vectors" not in FoldJournal.key("home", "nt", 3, TrainConfig(), "abc")
+
+
 def test_a_folds_test_misses_name_the_goal_the_prediction_and_the_acceptable_tools(tmp_path):
     """What a user reads to see what ToolNet gets wrong: each missed test goal with its held-out scene,
     the top prediction and the acceptable tools; kept through the fold journal; a fold journalled

@@ -162,12 +162,25 @@ def test_minilm_vectors_are_kept_on_disk_and_a_torn_cache_is_only_lost_time(monk
 
     monkeypatch.setattr(em, "_minilm", lambda: Fake())
     v1 = em.Embedder("minilm").names(["zebra_lamp", "glue"])
-    assert calls == [["zebra lamp", "glue"]]
+    assert calls == [["zebra lamp"], ["glue"]]                    # each phrase encoded on its own
     v2 = em.Embedder("minilm").names(["glue", "zebra_lamp"])      # a new table, as in a new process
-    assert calls == [["zebra lamp", "glue"]] and (v2[0] == v1[1]).all() and (v2[1] == v1[0]).all()
+    assert calls == [["zebra lamp"], ["glue"]] and (v2[0] == v1[1]).all() and (v2[1] == v1[0]).all()
     path = phrase_cache.cache_file(em._minilm_id(), em.DIMS["minilm"])
     assert path.is_relative_to(tmp_path) and set(phrase_cache.read(path, em.DIMS["minilm"])) == {"zebra lamp", "glue"}
     path.write_text('{"format": "toolnet-phrase-vectors", "vectors": {"glue": [1, 2')     # torn
     assert phrase_cache.read(path, em.DIMS["minilm"]) == {}
     em.Embedder("minilm").names(["glue"])
     assert calls[-1] == ["glue"] and set(phrase_cache.read(path, em.DIMS["minilm"])) == {"glue"}
+
+
+def test_a_minilm_vector_does_not_depend_on_the_phrases_encoded_with_it(monkeypatch, tmp_path):
+    """Training on MiniLM vectors is reproducible only if a phrase's vector is the same bits whatever
+    else was encoded in the same call: batched with a longer phrase (padded), MiniLM's output moves
+    by ~1e-7, and a model trained on it takes another path."""
+    from learning import embeddings as em
+
+    monkeypatch.setenv("TOOLNET_CACHE", str(tmp_path / "a"))
+    alone = em.Embedder("minilm").names(["tape"])[0]
+    monkeypatch.setenv("TOOLNET_CACHE", str(tmp_path / "b"))      # an empty cache: encoded again
+    batched = em.Embedder("minilm").names(["a long handled welding torch with a spare nozzle", "tape", "glue"])[1]
+    assert batched.tobytes() == alone.tobytes()
