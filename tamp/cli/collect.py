@@ -6,6 +6,7 @@ learning/dataset (imported inside the commands, so `tamp --help` stays fast).
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from pathlib import Path
 
 import typer
@@ -17,6 +18,33 @@ from tamp.errors import TampError
 
 data_app = typer.Typer(help="Inspect collected data sets.", no_args_is_help=True)
 app.add_typer(data_app, name="data")
+
+
+@contextmanager
+def pair_progress(label: str, total: int):
+    """A progress bar over tool-table pairs (done / total, plans found, plans an hour, elapsed, ETA)
+    and the `on_pair` callback of learning.dataset.collect.run that advances it and prints each
+    pair's cells; yields (the rich Progress, on_pair)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    found = {"plans": 0}
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TextColumn("{task.fields[plans]} plans"), TextColumn("{task.fields[rate]}"),
+                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                  console=console(), transient=False) as bar:
+        task = bar.add_task(label, total=total, plans=0, rate="")
+
+        def on_pair(job, recs, done, total):
+            found["plans"] += sum(r["kind"] == "plan" for r in recs)
+            el = bar.tasks[0].elapsed or 0.0
+            rate = f"{found['plans'] / el * 3600:.0f} plans/h" if el > 1 and found["plans"] else ""
+            bar.update(task, completed=done, plans=found["plans"], rate=rate)
+            if job is not None:
+                bar.console.print(f"{job.id}: " + ", ".join(
+                    f"{r['cell']} {r['execution_time']:.1f} s" if r["status"] == "planned" else f"{r['cell']} ({r['failure']})"
+                    for r in recs if r["kind"] == "cell"))
+
+        yield bar, on_pair
 
 
 @app.command()
@@ -39,8 +67,6 @@ def collect(
                                 help="table plans planned again with seed+1 and the plain search, kept where they differ"),
 ) -> None:
     """Plan the tool table of (goal, scene) pairs in Drake and store every validated plan."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
     from learning.dataset.collect import Job, check_resume, jobs_for, run
     from learning.dataset.table import CollectSettings
 
@@ -65,23 +91,7 @@ def collect(
     folder = out if out is not None else Path("data/plans") / domain
     settings = CollectSettings(time_limit=time_limit, seed=seed, anytime=anytime)
     check_resume(folder, jobs, resume)       # bad folders fail before any work or progress bar
-    found = {"plans": 0, "planned": 0}
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TextColumn("{task.fields[plans]} plans"), TextColumn("{task.fields[rate]}"),
-                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
-                  console=console(), transient=False) as bar:
-        task = bar.add_task(f"{domain} pairs", total=len(jobs), plans=0, rate="")
-
-        def on_pair(job, recs, done, total):
-            found["plans"] += sum(r["kind"] == "plan" for r in recs)
-            el = bar.tasks[0].elapsed or 0.0
-            rate = f"{found['plans'] / el * 3600:.0f} plans/h" if el > 1 and found["plans"] else ""
-            bar.update(task, completed=done, plans=found["plans"], rate=rate)
-            if job is not None:
-                bar.console.print(f"{job.id}: " + ", ".join(
-                    f"{r['cell']} {r['execution_time']:.1f} s" if r["status"] == "planned" else f"{r['cell']} ({r['failure']})"
-                    for r in recs if r["kind"] == "cell"))
-
+    with pair_progress(f"{domain} pairs", len(jobs)) as (bar, on_pair):
         aug: dict = {}
 
         def on_attempt(phase, key, recs, done, total):

@@ -415,14 +415,16 @@ def gentest(
     if label:
         from learning.dataset.collect import check_resume, run
         from learning.dataset.table import CollectSettings
+        from tamp.cli.collect import pair_progress
 
         cases = gt.read_cases(folder)
         jobs = gt.label_jobs(folder, cases)
         check_resume(folder / "labels", jobs, True)
         # no augmentation: removal copies would reload the case as a shipped scene, and GenTest plans
         # are labels, not training data
-        ds = run(folder / "labels", jobs, CollectSettings(time_limit=time_limit), resume=True, workers=workers,
-                 augmentation=False, on_pair=lambda job, recs, done, total: con.print(f"{done}/{total} {job.id if job else ''}"))
+        with pair_progress(f"{domain} GenTest cases", len(jobs)) as (_, on_pair):
+            ds = run(folder / "labels", jobs, CollectSettings(time_limit=time_limit), resume=True, workers=workers,
+                     augmentation=False, on_pair=on_pair)
         con.print(f"{folder / 'labels'}: {len(ds.pairs)} of {len(jobs)} cases labelled, {len(ds.plans)} plans")
         return
     labels = None

@@ -178,3 +178,22 @@ def test_data_summary_counts_and_plots(tmp_path):
     assert "1 pairs" in r.stdout and "stool 1" in r.stdout
     assert "1 of 1 table plans improved" in r.stdout and "median 16.7 %" in r.stdout
     assert (tmp_path / "t.png").stat().st_size > 1000
+
+
+def test_the_pair_progress_counts_pairs_and_prints_each_pairs_cells(capsys):
+    """`tamp collect` and `tamp gentest --label` run for hours: the bar counts the pairs (with an
+    ETA), and each finished pair prints its cells, planned with their execution time or failed with
+    the failure's kind."""
+    from learning.dataset.collect import Job
+    from tamp.cli.collect import pair_progress
+
+    cells = [{"kind": "cell", "cell": "stool", "status": "planned", "execution_time": 21.8},
+             {"kind": "plan"},
+             {"kind": "cell", "cell": "none", "status": "failed", "failure": "no_symbolic_plan"}]
+    with pair_progress("home GenTest cases", 2) as (bar, on_pair):
+        on_pair(Job("home", 1007, "milk_in_fridge", "scenes/case_1007.yaml"), cells, 1, 2)
+        task = bar.tasks[0]
+        assert task.completed == 1 and task.total == 2 and task.fields["plans"] == 1
+    out = capsys.readouterr().out
+    assert "home/1007/milk_in_fridge: stool 21.8 s, none (no_symbolic_plan)" in out
+    assert "home GenTest cases" in out and "1/2" in out and "ETA" in out
