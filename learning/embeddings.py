@@ -110,7 +110,7 @@ def _encode_each(phrases: list[str], dim: int) -> np.ndarray:
     Encoded in a batch, a phrase's vector moves by up to 1.6e-7 with the other phrases padded
     beside it (measured on this machine: 57 % of 80 cached vectors differed from their own
     encoding alone), enough for training to take another path (home +C, held-out scene 1: best
-    epoch 24 with the vectors of 2026-12-24's cache, 14 with today's), so a vector must not depend
+    epoch 24 with the vectors of 2026-12-24's cache, 14 with 2026-12-25's), so a vector must not depend
     on which phrases happened to share its call."""
     import torch
 
