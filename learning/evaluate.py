@@ -282,6 +282,9 @@ def gentest_ablation_table(results: dict[str, dict[str, VariantResult]]) -> str:
     return "\n".join(rows) + "\n\n" + "\n".join(counts) + "\n"
 
 
+MISSES_NOT_KEPT = "not kept (a fold journalled before 2026-12-25 has no per-goal record)"
+
+
 def miss_text(m: dict) -> str:
     """A test miss as `scene/goal: predicted (acceptable: ...)`."""
     return f"{m['scene']}/{m['goal']}: {m['prediction']} (acceptable: {', '.join(m['acceptable'])})"
@@ -293,8 +296,7 @@ def misses_markdown(results: dict[str, dict[str, VariantResult]]) -> str:
     for d, rs in results.items():
         for v, r in rs.items():
             ms = r.misses()
-            said = ("no per-goal record (folds journalled before they were kept)" if ms is None
-                    else "; ".join(map(miss_text, ms)) or "none")
+            said = MISSES_NOT_KEPT if ms is None else "; ".join(map(miss_text, ms)) or "none"
             lines.append(f"- {d} {PAPER_NAMES[v]}: {said}")
     return "\n".join(lines) + "\n"
 
@@ -304,11 +306,13 @@ def write_ablation(results: dict[str, dict[str, VariantResult]], out: str | Path
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     gen = gentest_ablation_table(results)
-    md = "# ToolNet ablation: Test accuracy (%), held-out scene\n\n" + ablation_table(results) + "\n" + \
-         ("## GenTest I-V: acceptable accuracy (%), each case scored by the fold holding out its base scene\n\n"
-          + gen + "\n" if gen else "") + \
-         "## Test misses: held-out scene/goal, top prediction (its acceptable tools)\n\n" + misses_markdown(results) + "\n" + \
-         "".join(f"- {k}: {v}\n" for k, v in meta.items())
+    sections = ["# ToolNet ablation: Test accuracy (%), held-out scene\n\n" + ablation_table(results)]
+    if gen:
+        sections.append("## GenTest I-V: acceptable accuracy (%), each case scored by the fold holding out its "
+                        "base scene\n\n" + gen)
+    sections.append("## Test misses: held-out scene/goal, top prediction (its acceptable tools)\n\n"
+                    + misses_markdown(results))
+    md = "\n".join(sections) + "\n" + "".join(f"- {k}: {v}\n" for k, v in meta.items())
     js = json.dumps({"meta": meta, "paper": {"test": PAPER_TEST, "gentest": PAPER_GENTEST,
                                              "gentest_types": PAPER_GENTEST_TYPES},
                      "results": {d: {v: r.to_dict() for v, r in rs.items()} for d, rs in results.items()}}, indent=1)

@@ -4,8 +4,9 @@ cost the sentence model's load (seconds) once per machine, not once per `tamp pr
 One JSON file per model version under the project's cache folder ($TOOLNET_CACHE, else
 ~/.cache/toolnet-tamp; the IK answers and groundings live there too): phrase -> vector. A vector is
 MiniLM's own output for that phrase encoded on its own (learning.embeddings._encode_each), stored
-exactly (float32 through JSON's doubles), so a hit gives what encoding would. A missing, torn or foreign file is only lost time: it is read as empty and
-replaced on the next write, which merges with what is on disk and replaces the file atomically.
+exactly (float32 through JSON's doubles), so a hit gives what encoding would. A missing, torn or
+foreign file is only lost time: it is read as empty and replaced on the next write, which merges
+with what is on disk and replaces the file atomically.
 """
 
 from __future__ import annotations

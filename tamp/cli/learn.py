@@ -167,7 +167,7 @@ def evaluate(
                   f"acceptable {100 * acc['acceptable']:.1f} %, strict {100 * acc['strict']:.1f} %, "
                   f"lenient {100 * acc['lenient']:.1f} %")
         return
-    from learning.evaluate import Prepared, cross_validate, miss_text, write_ablation
+    from learning.evaluate import MISSES_NOT_KEPT, Prepared, cross_validate, miss_text, write_ablation
     from learning.gentest import TYPES
     from learning.models import VARIANTS
 
@@ -222,7 +222,7 @@ def evaluate(
             if ms:
                 con.print(f"{d} {v} Test misses ({len(ms)}): " + "; ".join(map(miss_text, ms)))
             elif ms is None:
-                con.print(f"{d} {v} Test misses: not kept by folds journalled before 2026-12-25")
+                con.print(f"{d} {v} Test misses: {MISSES_NOT_KEPT}")
             if r.gentest is not None:
                 g = r.gentest
                 con.print(f"{d} {v} GenTest: " + (f"macro {100 * g.macro():.1f} %, micro {100 * g.micro():.1f} %, "
