@@ -11,8 +11,8 @@ measures, with Drake's penetration queries, how deep each kind goes:
 
 - gripper / arm+base vs the held object (sampled at a tenth of every path edge),
 - gripper / arm+base vs a grasp target or other ignored object,
-- robot vs the climbable it stands on, and how far the raised base reaches beyond its top (the
-  robot is raised "at any spot beside" a climbable); robot vs the ramp (wheels apart), and the
+- robot vs a climbable while it stands on it or climbs it, and how far the wheel farthest off its
+  top rests outside it (the wheels must rest on the top); robot vs the ramp (wheels apart), and the
   largest gap between a wheel and the surface under it while on the ramp (a drive on the ramp's
   surface, Segment.surface, at the stance the validator recomputes); robot vs the lift,
 - a door's leaf against everything in its swing (robot included, the door's own cabinet not),
@@ -45,7 +45,7 @@ EXTRA_PAIRS = "home:1:bottles_in_dumpster,factory:1:generator_on,home:9:stick_pa
 WHEEL_SURFACE = ("floor",)          # besides the ramp and the upper levels, what a wheel may roll on
 
 KINDS = ("gripper vs held object", "arm/base vs held object", "gripper vs grasp target",
-         "arm/base vs other ignored", "robot vs climbable", "base overhanging the climbable's top", "wheels vs ramp", "chassis/arm vs ramp",
+         "arm/base vs other ignored", "robot vs climbable", "wheel off the climbable's top", "wheels vs ramp", "chassis/arm vs ramp",
          "wheel gap over ramp", "robot vs lift", "door sweep vs objects", "pulled object path",
          "pull drag short of the edge")
 
@@ -106,7 +106,10 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
     on = {seg.surface} if seg.surface and seg.surface in world.geometry_ids else set()
     # a lift is measured in every segment (boarding drives onto its platform, riding moves it)
     lifts = {n for n in world.geometry_ids if cat[n].has("liftable")} - held
-    owner = {g: n for n in ignored | held | on | lifts for g in world.geometry_ids.get(n, ())}
+    # a climbable is measured while the robot is raised or climbs (it stands on it or beside it)
+    raised = seg.level_z > 0.01 or seg.kind == "climb"
+    climbs = {n for n in world.geometry_ids if cat[n].has("climbable") and n in mid.poses} - held if raised else set()
+    owner = {g: n for n in ignored | held | on | lifts | climbs for g in world.geometry_ids.get(n, ())}
     ramps = [n for n in ignored | on if cat[n].has("ramp")]
     surf = surface_of(world.scene, mid, seg.surface) if on else None
     surfaces = [g for n, ids in world.geometry_ids.items()
@@ -152,27 +155,21 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
         worst.add("robot vs lift", 0.0, "")
     for kind in ("wheels vs ramp", "chassis/arm vs ramp") if ramps and moves_base(w) else ():
         worst.add(kind, 0.0, "")     # measured: a drive on (or through) a ramp, deepest 0 if nothing hit
-    stand = [n for n in ignored if cat[n].has("climbable") and n in mid.poses]
-    if stand and seg.level_z > 0.01:
-        worst.add("base overhanging the climbable's top", _overhang(world, seg, mid, stand[0]),
+    if climbs:
+        worst.add("robot vs climbable", 0.0, "")
+    stand = [n for n in (ignored | {mid.level}) if n in cat.objects and cat[n].has("climbable") and n in mid.poses]
+    if stand and seg.level_z > 0.01 and seg.kind != "climb":
+        worst.add("wheel off the climbable's top", _off_top(world, seg, mid, stand[0]),
                   f"{tag} {seg.kind}: on {stand[0]}")
 
 
-def _overhang(world, seg, mid, name: str) -> float:
-    """How far (m) the raised base's footprint reaches beyond the top of the climbable it stands
-    on, over the segment's waypoints (0: the base rests wholly on the top)."""
-    from drake_scenes.robot_model import BASE_FOOTPRINT
-    from tamp.footprint import Footprint
+def _off_top(world, seg, mid, name: str) -> float:
+    """How far (m) the wheel contact farthest off the top of the climbable the raised robot stands
+    on lies outside it, over the segment's waypoints (0: every wheel rests on the top)."""
+    from tamp.stance import contacts_outside
 
     p, size = mid.poses[name], world.scene.catalogue[name].size
-    top = Footprint(p.x, p.y, size[0], size[1], p.yaw)
-    worst = 0.0
-    for q in seg.path.waypoints:
-        base = Footprint(float(q[0]), float(q[1]), BASE_FOOTPRINT[0], BASE_FOOTPRINT[1], float(q[2]))
-        for cx, cy in base.corners():
-            lx, ly = top.to_local(cx, cy)
-            worst = max(worst, float(np.hypot(max(0.0, abs(lx) - 0.5 * size[0]), max(0.0, abs(ly) - 0.5 * size[1]))))
-    return worst
+    return max(contacts_outside(p.x, p.y, p.yaw, size, q[:3]) for q in seg.path.waypoints)
 
 
 def _door(world, probe, rs, before, worst: Worst, tag: str) -> None:

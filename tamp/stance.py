@@ -194,3 +194,43 @@ def ramp_stance(surf: RampSurface, x: float, y: float, yaw: float, wheels: Wheel
     cp, sp = math.cos(pitch), math.sin(pitch)
     z = 0.5 * (h_front + h_rear) - zc * cp      # the mid-axle point sits zc above the pivot
     return Stance(z, pitch)
+
+
+# ---- standing on a climbable's top -----------------------------------------------------------
+
+def wheel_contacts(x: float, y: float, yaw: float, wheels: Wheels = WHEELS) -> list[tuple[float, float]]:
+    """The ends of the four wheels' contact lines on a flat support (world x, y) for a base at
+    (x, y, yaw): each wheel touches along its width, under its axle."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = []
+    for lx in (wheels.axle_x, -wheels.axle_x):
+        for ly in (wheels.half_track, wheels.half_track - wheels.width, -wheels.half_track + wheels.width,
+                   -wheels.half_track):
+            out.append((x + c * lx - s * ly, y + s * lx + c * ly))
+    return out
+
+
+def contacts_outside(top_x: float, top_y: float, top_yaw: float, size, base, wheels: Wheels = WHEELS) -> float:
+    """How far (m) the wheel contact point farthest off a top (centre, yaw, size[:2]) lies outside
+    it for `base` (x, y, yaw); 0 when every wheel rests on it."""
+    c, s = math.cos(top_yaw), math.sin(top_yaw)
+    hl, hw = 0.5 * float(size[0]), 0.5 * float(size[1])
+    worst = 0.0
+    for px, py in wheel_contacts(float(base[0]), float(base[1]), float(base[2]), wheels):
+        dx, dy = px - top_x, py - top_y
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        worst = max(worst, math.hypot(max(abs(lx) - hl, 0.0), max(abs(ly) - hw, 0.0)))
+    return worst
+
+
+def top_bases(size, p: Pose, wheels: Wheels = WHEELS) -> list[tuple[float, float, float]]:
+    """The base pose on a climbable's top (`size`, resting at `p`), if the top holds the wheels:
+    centred on it, heading along its x axis. The robot cannot turn up there, so a climbable
+    must be set down turned the way the robot will face on it (docs/climbing_on_top.md)."""
+    b = (float(p.x), float(p.y), float(p.yaw))
+    return [b] if contacts_outside(p.x, p.y, p.yaw, size, b, wheels) <= 1e-9 else []
+
+
+def holds_base(size, wheels: Wheels = WHEELS) -> bool:
+    """Whether a top of `size` (x along the heading, y across) holds the base centred on it."""
+    return contacts_outside(0.0, 0.0, 0.0, size, (0.0, 0.0, 0.0), wheels) <= 1e-9

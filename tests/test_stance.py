@@ -92,3 +92,35 @@ def test_ramp_surface_finds_the_upper_level_against_the_ramps_high_end():
     assert surf.x + surf.upper_s * math.cos(surf.yaw) == pytest.approx(up.x - 1.75)
     with pytest.raises(ValueError, match="not a ramp"):
         ramp_surface(scene.catalogue, st.poses, "upper_floor")
+
+
+# ---- standing on a climbable's top (tamp.stance.top_bases) ------------------------------------
+
+def test_the_chair_and_ladder_hold_the_base_and_the_stool_does_not():
+    from tamp.stance import holds_base
+    home = load_scene("home", 1).catalogue
+    factory = load_scene("factory", 1).catalogue
+    assert holds_base(home["chair"].size)          # 0.7 x 0.7 m: 1.5 cm to spare across
+    assert holds_base(factory["ladder"].size)      # 0.7 x 0.9 m
+    # DOMAIN_FACTS' 0.27 m stool: the wheels touch 0.67 m apart (docs/climbing_on_top.md)
+    assert not holds_base(home["stool"].size) and not holds_base(factory["stool"].size)
+    assert holds_base((0.72, 0.72, 0.4))
+
+
+def test_a_base_off_the_centre_of_a_top_has_a_wheel_off_it_by_the_distance_it_overhangs():
+    from tamp.stance import contacts_outside
+    size = (0.7, 0.7)
+    assert contacts_outside(0.0, 0.0, 0.0, size, (0.0, 0.0, 0.0)) == 0.0
+    # 5 cm to the left: the left wheels' outer faces (0.335 m out) reach 0.385 m, 3.5 cm past the edge
+    assert contacts_outside(0.0, 0.0, 0.0, size, (0.0, 0.05, 0.0)) == pytest.approx(0.035)
+    # turned a quarter on a 0.7 x 0.9 m top: the wheels then span its 0.7 m side along the heading
+    assert contacts_outside(0.0, 0.0, 0.0, (0.7, 0.9), (0.0, 0.0, math.pi / 2)) == 0.0
+    # the top's own yaw turns its outline: a 45-degree turn puts every wheel's outer corner off it
+    assert contacts_outside(0.0, 0.0, math.pi / 4, size, (0.0, 0.0, 0.0)) > 0.05
+
+
+def test_a_climbable_has_one_base_on_its_top_heading_along_its_x_axis():
+    from tamp.stance import top_bases
+    from tamp.state import Pose
+    assert top_bases((0.7, 0.7, 0.45), Pose(2.0, 3.0, 0.0, 0.4)) == [(2.0, 3.0, 0.4)]
+    assert top_bases((0.27, 0.27, 0.4), Pose(2.0, 3.0, 0.0, 0.4)) == []
