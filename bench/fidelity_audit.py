@@ -11,10 +11,11 @@ measures, with Drake's penetration queries, how deep each kind goes:
 
 - gripper / arm+base vs the held object (sampled at a tenth of every path edge),
 - gripper / arm+base vs a grasp target or other ignored object,
-- robot vs a climbable while it stands on it or climbs it, and how far the wheel farthest off its
-  top rests outside it (the wheels must rest on the top); robot vs the ramp (wheels apart), and the
-  largest gap between a wheel and the surface under it while on the ramp (a drive on the ramp's
-  surface, Segment.surface, at the stance the validator recomputes); robot vs the lift,
+- robot vs any climbable while the robot is raised or climbing, and how far the wheel farthest off
+  the top of the climbable it stands on rests outside it (the wheels must rest on the top); robot
+  vs the ramp (wheels apart), and the largest gap between a wheel and the surface under it while
+  on the ramp (a drive on the ramp's surface, Segment.surface, at the stance the validator
+  recomputes); robot vs the lift,
 - a door's leaf against everything in its swing (robot included, the door's own cabinet not),
 - a pulled object's path (slid level off its support, then straight down to where it lands), and
   how far short of the support's edge the stick's drag ends (the object must be dragged off it).
@@ -136,7 +137,7 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
             grip = any(k in part for k in GRIPPER_PARTS)
             if name in held:
                 kind = "gripper vs held object" if grip else "arm/base vs held object"
-            elif cat[name].has("climbable") and (seg.level_z > 0.01 or seg.kind == "climb"):
+            elif cat[name].has("climbable") and raised:
                 kind = "robot vs climbable"
             elif cat[name].has("ramp"):
                 kind = "wheels vs ramp" if "wheel" in part else "chassis/arm vs ramp"
