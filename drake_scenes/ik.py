@@ -331,7 +331,12 @@ class ArmIK:
                   allowed: Callable[[float, float], bool] | None = None) -> Iterator[tuple[float, float, float]]:
         """Collision-free base poses (arm tucked) whose arm mount lies on a ring around ``xy``,
         facing it; the first ring first, angles spread from a seeded random start. Lazy:
-        each pose is checked only when the caller asks for it."""
+        each pose is checked only when the caller asks for it. A region that names its only
+        poses (`allowed.bases`: a climbable's top) yields those that are free instead."""
+        fixed = getattr(allowed, "bases", None)
+        if fixed is not None:
+            yield from [b for b in fixed if self.base_free(b, level_z)][:count]
+            return
         found = 0
         start = rng.uniform(0.0, 2.0 * math.pi)
         n_ang = 16

@@ -32,6 +32,7 @@ from tamp.actions.ground_cache import cache_dir
 from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
 from tamp.scenes import Scene, support_surface
+from tamp.stance import top_bases
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
@@ -99,6 +100,18 @@ class Level:
     region: Footprint | None  # None: anywhere on the floor
     ignore: tuple[str, ...] = ()  # objects the robot stands on (not obstacles)
     off: tuple[Footprint, ...] = ()  # where the base centre may not be (a raised level beside a climbable's floor)
+    bases: tuple[tuple[float, float, float], ...] | None = None  # the only base poses (a climbable's top), if fixed
+
+
+class FixedBases:
+    """A level's base region that is a few poses, not an area: `ArmIK.base_ring` yields these
+    (when free) instead of its ring; as a region, (x, y) within 1 mm of one of them."""
+
+    def __init__(self, bases: Sequence[tuple[float, float, float]]):
+        self.bases = tuple(tuple(float(v) for v in b) for b in bases)
+
+    def __call__(self, x: float, y: float) -> bool:
+        return any(math.hypot(x - b[0], y - b[1]) <= 1e-3 for b in self.bases)
 
 
 def _anchored_scene(scene: Scene, poses: dict[str, Pose], states: dict[str, dict[str, bool]]) -> Scene:
@@ -384,8 +397,12 @@ class DrakeOracle:
         if level not in state.poses:
             raise ValueError(f"the robot cannot stand on '{level}': it is not in scene {self.scene.name}")
         p = state.poses[level]
+        if o.has("climbable") and state.robot_on() == level:
+            # standing on its top: the one base there (it cannot turn or drive up there)
+            z = p.z + float(o.get("climb_height", o.size[2]))
+            return Level(level, z, None, (level,), bases=tuple(top_bases(o.size, p)))
         if o.has("climbable"):
-            # The robot climbs the climbable placed beside the target: any spot of the floor it
+            # A fact about climbing: from the climbable set down under the base, so any spot of the floor it
             # stands on, raised. On the lower floor it stays off the raised levels (the upper
             # floor's top is below a ladder's step there, so IK alone would let the base hover
             # above it, as if the ladder stood up there at its lower-floor height).
@@ -437,6 +454,8 @@ class DrakeOracle:
                 ik.detach()
 
     def _allowed(self, lvl: Level) -> Callable[[float, float], bool]:
+        if lvl.bases is not None:
+            return FixedBases(lvl.bases)
         if lvl.region is not None:
             region = lvl.region
             return lambda x, y: region.contains(Footprint(x, y, 1e-3, 1e-3))
@@ -631,7 +650,8 @@ class DrakeOracle:
         return h.hexdigest()[:16]
 
     def _key(self, state: State, kind: str, obj: str, lvl: Level, tool: str | None, *rest: str) -> str:
-        return json.dumps([kind, obj, lvl.name, round(lvl.z, 4), tool, *rest, self.seed, self.max_bases,
+        name = lvl.name if lvl.bases is None else [lvl.name, [[round(v, 4) for v in b] for b in lvl.bases]]
+        return json.dumps([kind, obj, name, round(lvl.z, 4), tool, *rest, self.seed, self.max_bases,
                            self._digest(state)])
 
     def _cached(self, key: str, solve: Callable[[], ReachAnswer]) -> ReachAnswer:

@@ -175,6 +175,11 @@ class Blocker:
         if family(op.name) == "move" and kind in MOVE_KINDS:
             self.contexts.add((op.name, op.args, move_context(facts)))
             return "wherever the robot holds and stands on the same and the same doors are open"
+        if op.name == "climb_up" and kind is Kind.CANNOT_STAND:
+            # no side to climb onto the top from: what blocks it is what the robot carries up (the
+            # vacuum held out hits the cupboard) and which doors stand open, as for a drive
+            self.contexts.add((op.name, op.args, move_context(facts)))
+            return "wherever the robot holds and stands on the same and the same doors are open"
         if kind is Kind.PATH_BLOCKED:
             # what a pulled object slides into rests on its support: the pull may hold once the
             # search has taken those things away (the robot's stand, what it holds, the same)

@@ -13,7 +13,8 @@ height and pitch recomputed from the ramp's pose (planners.surface, tamp.stance)
 checked like anything else, and every wheel within WHEEL_GAP_TOL of the support under it,
 measured by Drake's signed distances (not by the stance's own arithmetic). A ramp or a lift is
 never ignored while the base moves: only a hand at rest may touch a ramp (taking it, letting it
-go), and a lift's platform only while it carries the robot up or down.
+go), and a lift's platform only while it carries the robot up or down. A climbable the robot
+stands on is never ignored: every wheel rests on its top, and the base does not move up there.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from tamp.actions.library import BY_NAME
 from tamp.actions.model import ActionModel, op_applicable
 from tamp.goals import Goal
 from tamp.plan import Plan
+from tamp.footprint import Footprint
 from tamp.scenes import Scene, initial_state
 from tamp.state import IN, NEAR, ON, State
 
@@ -276,11 +278,24 @@ def _may_touch(scene: Scene, seg, geo: GeoState) -> tuple[str, ...]:
     """What the robot may touch during `seg` in `geo`: what the state and the segment ignore, less
     any ramp or lift while the base moves (it drives on a ramp's surface and onto a lift's
     platform, never through them; standing still on a lift, its platform may move with it)."""
-    names = set(geo.ignored) | set(seg.ignored)
+    names = (set(geo.ignored) | set(seg.ignored)) - set(_stood_on(scene, geo))
     if moves_base(seg.path.waypoints):
         cat = scene.catalogue
         names = {n for n in names if not (n in cat.objects and any(cat[n].has(p) for p in DRIVEN_ON))}
     return tuple(sorted(names))
+
+
+def _stood_on(scene: Scene, geo: GeoState) -> tuple[str, ...]:
+    """The climbable the robot stands on in `geo`, if any: checked like anything else (the wheels
+    clear its top by their lift), never ignored."""
+    cat = scene.catalogue
+    return (geo.level,) if geo.level in cat.objects and cat[geo.level].has("climbable") else ()
+
+
+def _checked(scene: Scene, geo: GeoState) -> GeoState:
+    """`geo` with the climbable it stands on no longer ignored."""
+    stood = _stood_on(scene, geo)
+    return geo if not stood else geo.with_level(geo.level, geo.level_z, tuple(n for n in geo.ignored if n not in stood))
 
 
 def riding(scene: Scene, kind: str, level_z: float, geo: GeoState) -> tuple[str, float] | None:
@@ -340,22 +355,62 @@ def _height_error(scene: Scene, geo: GeoState, seg, z_prev: float) -> tuple[floa
                 "changes in place, by a climb or lift segment, or along a ramp's surface)")
 
 
+CLIMB_TOL = 0.01      # m: on a climbable, every wheel rests on its top (contact points within this of it)
+CLIMB_NEAR = 0.3      # m: a climb segment (rising beside a climbable, driving onto it) keeps within this of it
+
+
+def _climbable_tops(scene: Scene, geo: GeoState, z: float, rising: bool = False) -> list[tuple[str, Footprint, float]]:
+    """(name, footprint, top height) of the climbables resting in `geo` whose top is near height `z`
+    (`rising`: at or above it, the robot on its way up or down beside it)."""
+    cat = scene.catalogue
+    out = []
+    for n, o in cat.objects.items():
+        p = geo.poses.get(n)
+        if not o.has("climbable") or p is None:
+            continue
+        top = p.z + float(o.get("climb_height", o.size[2]))
+        if abs(top - z) <= SUPPORT_TOL or (rising and top >= z - SUPPORT_TOL):
+            out.append((n, Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw), top))
+    return out
+
+
 def _support_error(scene: Scene, seg, geo: GeoState, ignored: Sequence[str] | None = None) -> str | None:
     """A robot above the floor must stand on something: its base over a thing whose top is at its
     height, or over a thing it stands on (`ignored`, by default the segment's: the lift it stands
-    on). Robots raised by a climbable (stool, ladder: any spot beside it) are not checked."""
+    on). On a climbable every wheel rests on its top, the base at the top's height, and the base
+    does not move (it cannot drive or turn up there); a climb segment (rising beside a climbable,
+    driving onto or off it at its top's height) keeps within CLIMB_NEAR of it."""
     from drake_scenes.robot_model import BASE_FOOTPRINT
-    from tamp.footprint import Footprint
+    from tamp.stance import contacts_outside
     cat = scene.catalogue
     ignored = seg.ignored if ignored is None else ignored
-    if seg.level_z <= SUPPORT_TOL or any(n in cat.objects and cat[n].has("climbable") for n in ignored):
+    if seg.level_z <= SUPPORT_TOL:
         return None
-    for q in (seg.path.waypoints[0], seg.path.waypoints[-1]):
+    w = seg.path.waypoints
+    tops = _climbable_tops(scene, geo, seg.level_z)
+    beside = _climbable_tops(scene, geo, seg.level_z, rising=True) if seg.kind == "climb" else []
+    for q in (w[0], w[-1]):
         base = Footprint(float(q[0]), float(q[1]), BASE_FOOTPRINT[0], BASE_FOOTPRINT[1], float(q[2]))
+        if any(Footprint(fp.x, fp.y, fp.l + 2 * CLIMB_NEAR, fp.w + 2 * CLIMB_NEAR, fp.yaw).overlaps(base)
+               for _, fp, _ in beside):
+            continue
+        on = next(((n, fp, top) for n, fp, top in tops if fp.overlaps(base)), None)
+        if on is not None:
+            n, fp, top = on
+            off = contacts_outside(fp.x, fp.y, fp.yaw, (fp.l, fp.w), q[:3])
+            if off > CLIMB_TOL:
+                return (f"{seg.kind} segment: standing on {n}, a wheel rests {off * 100:.1f} cm off its top "
+                        f"(tolerance {CLIMB_TOL * 100:.0f} cm) near ({q[0]:.2f}, {q[1]:.2f})")
+            if abs(top - seg.level_z) > HEIGHT_TOL:
+                return (f"{seg.kind} segment: the base stands at z={seg.level_z:.3f} on {n}, whose top is at "
+                        f"z={top:.3f}")
+            if float(np.max(np.abs(w[:, :3] - w[0, :3]))) > 1e-6:
+                return f"{seg.kind} segment: the base drives on the top of {n} (it cannot drive or turn up there)"
+            continue
         ok = False
         for n, o in cat.objects.items():
             p = geo.poses.get(n) or (scene.poses.get(n) if o.fixed else None)
-            if p is None or o.shape in ("floor", "wall", "patch", "switch", "door"):
+            if p is None or o.shape in ("floor", "wall", "patch", "switch", "door") or o.has("climbable"):
                 continue
             if not Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw).overlaps(base):
                 continue
@@ -570,7 +625,7 @@ def validate_plan(scene: Scene, refined: RefinedPlan, goal: Goal | None,
             rep.failures.append(f"{tag}: the robot ends at base height {z_prev:.3f} m, the state after the step "
                                 f"has {rs.after.level_z:.3f} m")
         z_prev = rs.after.level_z
-        sync.sync(rs.after, rs.after.grasp)
+        sync.sync(_checked(scene, rs.after), rs.after.grasp)
         if not sync.free(rs.after.q9, rs.after.level_z):
             rep.failures.append(f"{tag}: the robot collides at the end of the step (real geometry)")
         if symbolic_states is not None:

@@ -225,8 +225,8 @@ def contacts_outside(top_x: float, top_y: float, top_yaw: float, size, base, whe
 
 def top_bases(size, p: Pose, wheels: Wheels = WHEELS) -> list[tuple[float, float, float]]:
     """The base pose on a climbable's top (`size`, resting at `p`), if the top holds the wheels:
-    centred on it, heading along its x axis. The robot cannot turn up there, so a climbable
-    must be set down turned the way the robot will face on it (docs/climbing_on_top.md)."""
+    centred on it, heading along its x axis. The robot cannot turn up there, so a climbable is
+    set down turned the way the robot must face on it (planners.refine.climb)."""
     b = (float(p.x), float(p.y), float(p.yaw))
     return [b] if contacts_outside(p.x, p.y, p.yaw, size, b, wheels) <= 1e-9 else []
 

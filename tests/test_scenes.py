@@ -403,9 +403,9 @@ def test_state_the_object_does_not_have(tmp_path):
 
 def test_does_not_fit_on_its_support(tmp_path):
     raw = _scene_01()
-    raw["objects"]["big_tray"] = {"on": "stool"}
+    raw["objects"]["big_tray"] = {"on": "tray"}
     err = _error(_write(tmp_path, raw))
-    assert err.entry == "big_tray" and "does not fit on stool" in err.reason
+    assert err.entry == "big_tray" and "does not fit on tray" in err.reason
 
 
 def test_support_absent(tmp_path):

@@ -96,15 +96,14 @@ def test_ramp_surface_finds_the_upper_level_against_the_ramps_high_end():
 
 # ---- standing on a climbable's top (tamp.stance.top_bases) ------------------------------------
 
-def test_the_chair_and_ladder_hold_the_base_and_the_stool_does_not():
+def test_the_chair_ladder_and_step_platform_hold_the_base_and_the_old_stool_does_not():
     from tamp.stance import holds_base
     home = load_scene("home", 1).catalogue
     factory = load_scene("factory", 1).catalogue
     assert holds_base(home["chair"].size)          # 0.7 x 0.7 m: 1.5 cm to spare across
     assert holds_base(factory["ladder"].size)      # 0.7 x 0.9 m
-    # DOMAIN_FACTS' 0.27 m stool: the wheels touch 0.67 m apart (docs/climbing_on_top.md)
-    assert not holds_base(home["stool"].size) and not holds_base(factory["stool"].size)
-    assert holds_base((0.72, 0.72, 0.4))
+    assert holds_base(home["stool"].size) and holds_base(factory["stool"].size)   # grown to 0.72 m
+    assert not holds_base((0.27, 0.27, 0.4))       # DOMAIN_FACTS' stool: the wheels touch 0.67 m apart
 
 
 def test_a_base_off_the_centre_of_a_top_has_a_wheel_off_it_by_the_distance_it_overhangs():

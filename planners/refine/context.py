@@ -73,6 +73,11 @@ class StepContext:
     routes: RouteBook
     stats: RefineStats = field(default_factory=RefineStats)
     memos: Memos = field(default_factory=Memos)
+    # the plan being refined and the step at hand (a climbable's drop looks ahead to its climbs)
+    steps: tuple = ()
+    syms: tuple = ()
+    index: int = 0
+    forced_spot: object = None      # the one spot a climbable's drop tries (refine_plan's climb spans)
     _draws: int = 0
     _spans: list[tuple[float, float]] = field(default_factory=list)   # timed spans already counted
 

@@ -1,4 +1,4 @@
-"""Door and level refiners: doors swing; climbing, lifts and ramps change the robot's level."""
+"""Door and level refiners: doors swing; lifts and ramps change the robot's level (climbing: planners.refine.climb)."""
 
 from __future__ import annotations
 
@@ -21,9 +21,6 @@ from tamp.state import State
 
 RAMP_CLEAR = 0.15     # m: the base stops this far beyond the ramp's ends (its foot, the upper level)
 RAISE_HELD = (0.25, 0.4, 0.55)   # m: a carried object is raised by one of these to clear the slope
-# m: how far a climb may first move the base to fit; a crate just lifted off a shelf board from the
-# stool clears that board at the floor's height only 0.6 m out (factory/4's green crate)
-CLIMB_SHIFTS = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8)
 RAMP_LANES = (0.0, 0.35, -0.35, 0.65, -0.65)   # m: lateral offsets tried for the drive along a ramp
 RAMP_EDGE = 0.05      # m: the base's side stays this far inside the ramp's side
 STANCE_TOL = 0.01     # m: a ramp drive's ends lie on the levels it joins within this
@@ -32,7 +29,8 @@ STEP_ASIDE_TRIES = 4  # base poses clear of a door's swing that a step aside tri
 
 
 class Levels:
-    """open / close and level changes (climbing, the lift, driving along the ramp).
+    """open / close and level changes (the lift, driving along the ramp; its checked rise also
+    serves climbing).
     Depends on the StepContext and the Motions."""
 
     def __init__(self, cx: StepContext, motions: Motions):
@@ -112,60 +110,6 @@ class Levels:
             return None
         c, s, hy = math.cos(p.yaw), math.sin(p.yaw), 0.5 * o.size[1]
         return lambda bx, by: -s * (bx - p.x) + c * (by - p.y) > -hy
-
-    def climb(self, step: Step, sym: State, sym_after: State, geo: GeoState, down: bool) -> tuple[list, GeoState]:
-        """climb_up(c, x, f) / climb_down(c, f): the base height changes to the new level's, the
-        climbable `c` ignored under the robot; climbing up first drives to a base beside `c` that
-        fits at both heights, climbing down drives clear of `c` when the robot overlaps it."""
-        new_level = sym_after.robot_on()
-        lvl = self.cx.oracle.level(posed(sym_after, geo), new_level)
-        cat = self.cx.scene.catalogue
-        carrier = [n for n in (new_level, sym.robot_on()) if n in cat and (cat[n].has("climbable") or cat[n].has("liftable"))]
-        ramp = [a for a in step.args if a in cat and cat[a].has("ramp")]
-        ignored = tuple(dict.fromkeys(carrier + ramp))
-        segs = []
-        stand = tuple(n for n in ignored if n == new_level or n in ramp)
-        new = geo.with_level(new_level, lvl.z, stand)
-        if not self.cx.valid(new, new.grasp, ignored)(new.q):
-            # a climbable raises the robot at any spot beside it: where it stands, the chassis or
-            # the carried tool would be inside the furniture's top at the new height, so it first
-            # drives to a base nearby that fits at both heights
-            base = self._climb_base(geo, new, ignored)
-            if base is not None:
-                s, geo = self.motions.drive(geo, base, step.args[0], ignored=ignored)
-                segs += s
-                new = geo.with_level(new_level, lvl.z, stand)
-        if not self.cx.valid(new, new.grasp, ignored)(new.q):
-            raise StepFailure(f"the robot does not fit at level {new_level} (z={lvl.z:.2f})", Blocked(Kind.CANNOT_STAND, level=new_level))
-        dz = abs(lvl.z - geo.level_z)
-        seg = Segment("climb", Path(np.array([new.q, new.q])), dz / CLIMB_SPEED,
-                      new.level_z, new.grasp, tuple(sorted(set(ignored))), "", (0.0, dz / CLIMB_SPEED))
-        segs.append(seg)
-        geo = new
-        if down and not self.cx.valid(geo, geo.grasp)(geo.q):
-            # off the climbable it stood on (the robot's base overlaps it): drive clear
-            clear = self.motions.free_base(geo, step.args[0], ())
-            s, geo = self.motions.drive(geo, clear, step.args[0], ignored=ignored)
-            segs += s
-            geo = geo.with_level(new_level, lvl.z, ())
-        return segs, geo
-
-    def _climb_base(self, geo: GeoState, new: GeoState, ignored) -> np.ndarray | None:
-        """A base near the robot's (within CLIMB_SHIFTS, nearest first) where it fits both at its
-        height now and at the climb's (`new`), arm as it is; None when none does."""
-        # (one checker behind every _valid: synced to each world before its query)
-        def fits(q) -> bool:
-            return self.cx.valid(new, new.grasp, ignored)(q) and self.cx.valid(geo, geo.grasp, ignored)(q)
-        x, y, yaw = geo.base
-        arm = geo.arm
-        for r in CLIMB_SHIFTS:
-            for k in range(8):
-                a = yaw + math.pi + k * math.pi / 4   # backing away first: what it hits is ahead
-                for dyaw in (0.0, 0.3, -0.3):
-                    q = np.r_[x + r * math.cos(a), y + r * math.sin(a), yaw + dyaw, arm]
-                    if self.cx.bounds.contains_base(q) and fits(q):
-                        return q[:3]
-        return None
 
     # ---- the ramp ------------------------------------------------------------------
     def ramp_ends(self, ramp: str, geo: GeoState, lane: float = 0.0) -> tuple[np.ndarray, np.ndarray, float]:
@@ -297,7 +241,7 @@ class Levels:
     def _stand(self, geo: GeoState, level: str, z: float, ignored) -> GeoState:
         return geo.with_level(level, z, tuple(ignored))
 
-    def _rise(self, geo: GeoState, z: float, kind: str, ignored) -> tuple[list, GeoState]:
+    def rise(self, geo: GeoState, z: float, kind: str, ignored) -> tuple[list, GeoState]:
         """The base height changing in place, checked at LIFT_STAGES heights."""
         segs = []
         z0 = geo.level_z
@@ -348,7 +292,7 @@ class Levels:
                     raise StepFailure(f"the {lift} platform hits the robot as it moves", Blocked(Kind.DOOR_BLOCKED, obj=lift))
             return segs + [hold(g, abs(self._lift_z(lift, True) - self._lift_z(lift, False)) / CLIMB_SPEED)], g
         z = self._lift_z(lift, up)
-        segs, g = self._rise(geo, z, "lift", ign)
+        segs, g = self.rise(geo, z, "lift", ign)
         return segs, g.with_joint(lift, "up", up)
 
     def _floor_edge(self, lift: str, geo: GeoState) -> tuple[np.ndarray, np.ndarray]:
@@ -396,7 +340,7 @@ class Levels:
                               f"{lift}'s platform to drive onto it", Blocked(Kind.CANNOT_STAND, level=lift))
         s, geo = self.motions.drive(geo, (edge[0], edge[1], yaw), lift)
         segs += s
-        s, g = self._rise(self._stand(geo, geo.level, geo.level_z, ()), self._lift_z(lift, False), "climb", ())
+        s, g = self.rise(self._stand(geo, geo.level, geo.level_z, ()), self._lift_z(lift, False), "climb", ())
         segs += s
         s, g = self.motions.straight(g, np.r_[c, g.base[2], g.arm], "climb", g.grasp, ())
         return segs + s, self._stand(g, lift, g.level_z, ign)
@@ -409,7 +353,7 @@ class Levels:
         z = self._lift_z(lift, True)
         segs, geo = self.motions.drive(geo, (gate_xy[0], gate_xy[1], toward), lift)
         g = self._stand(geo, geo.level, geo.level_z, ())
-        s, g = self._rise(g, z, "climb", ())
+        s, g = self.rise(g, z, "climb", ())
         segs += s
         s, g = self.motions.straight(g, np.r_[c, g.base[2], g.arm], "climb", g.grasp, ())
         return segs + s, self._stand(g, lift, z, ign)
@@ -429,7 +373,7 @@ class Levels:
             segs += s
         s, g = self.motions.straight(g, np.r_[gate_xy, g.base[2], g.arm], "climb", g.grasp, ())
         segs += s
-        s, g = self._rise(g, z_up, "climb", ())
+        s, g = self.rise(g, z_up, "climb", ())
         return segs + s, self._stand(g, upper, z_up, ())
 
     def leave_lift(self, lift: str, geo: GeoState) -> tuple[list, GeoState]:
@@ -438,7 +382,7 @@ class Levels:
         c, edge = self._floor_edge(lift, geo)
         g = self._stand(geo, lift, geo.level_z, ())
         s0, g = self.motions.straight(g, np.r_[edge, g.base[2], g.arm], "climb", g.grasp, ())
-        s1, g = self._rise(g, 0.0, "climb", ())
+        s1, g = self.rise(g, 0.0, "climb", ())
         g = self._stand(g, "floor", 0.0, ())
         target = self.motions.free_base(g, lift, ())
         s, g = self.motions.drive(g, target, lift)

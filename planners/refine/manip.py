@@ -102,7 +102,7 @@ class Manip:
         exclude = tuple(exclude) + tuple(self.cx.memos.unreachable.get(geo.env_key(), ()))
         if answer is None:
             arm = tuple(np.round(geo.arm, 4)) if geo.grasp is not None else ()
-            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on(), tuple(exclude))
+            key = (step.action, step.args, geo.env_key(), arm, sym.robot_on(), tuple(exclude), self._ahead(step))
             hit = self.cx.memos.solutions.get(key)
             if hit is not None:
                 return hit
@@ -127,6 +127,14 @@ class Manip:
         if key is not None:
             self.cx.memos.solutions[key] = out
         return out
+
+    def _ahead(self, step: Step) -> tuple:
+        """What a step's solution depends on beyond it: a climbable's drop, the steps from its top."""
+        if step.action != "drop":
+            return ()
+        from planners.refine.climb import drop_index, drop_lookahead
+        j = drop_index(self.cx, step.args[0], step.args[1])
+        return () if j is None else drop_lookahead(self.cx.steps, j) + (self.cx.forced_spot,)
 
     def _first_answer(self, step: Step, sym: State, geo: GeoState, answer: ReachAnswer | None,
                       exclude: Sequence) -> ReachAnswer:
@@ -291,8 +299,16 @@ class Manip:
         a = skill_of(step).args(step)
         q_sol = np.r_[sol.base, sol.arm_q]
         q_sol[2] = geo.base[2] + math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)
-        fits = tip or self.held.fits(geo, sol, ())
         segs = []
+        cat = self.cx.scene.catalogue
+        if geo.level in cat.objects and cat[geo.level].has("climbable"):
+            # on a climbable's top the base stays where it is (it cannot drive or turn up there)
+            if np.max(np.abs(np.r_[q_sol[:2] - geo.base[:2], math.remainder(q_sol[2] - geo.base[2], 2 * math.pi)])) > 1e-6:
+                raise StepFailure(f"the IK solution for {step.action}({', '.join(step.args)}) stands elsewhere than on "
+                                  f"the top of {geo.level}", blocked_by(step, sym))
+            q_sol[:3] = geo.base
+            return segs, geo, q_sol
+        fits = tip or self.held.fits(geo, sol, ())
         if geo.grasp is not None:
             # a held tool's tip pose may need the tool raised to drive in (as Held.tip_ik found it)
             st_tip = posed(sym, geo) if tip else None

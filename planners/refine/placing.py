@@ -279,8 +279,14 @@ def drop_answer(cx: StepContext, st: State, obj: str, near: str, level: str) -> 
 
 def drop_answers(cx: StepContext, st: State, obj: str, near: str, level: str, tries: int = 24):
     """Floor spots beside `near` that IK reaches (the oracle's floor placement, spot given),
-    seeded; each spot keeps the object inside the room and off the furniture's footprints."""
+    seeded; each spot keeps the object inside the room and off the furniture's footprints. A
+    climbable that the plan then climbs goes where the steps from its top reach (climb_spots)."""
     from drake_scenes import grasps as gr
+    from planners.refine.climb import climb_spots
+    spots = climb_spots(cx, st, obj, near)
+    if spots is not None:
+        yield from spots
+        return
     cat = cx.scene.catalogue
     lvl = cx.oracle.level(st, level)
     world, ik = cx.oracle.ik_world(st)

@@ -47,6 +47,7 @@ from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine.common import RefinementCache, RefineStats
 from planners.refine.context import StepContext
+from planners.refine.climb import Climbing, climb_span, climb_spot_list, drop_lookahead
 from planners.refine.level import Levels
 from planners.refine.manip import Manip
 from planners.refine.motions import Motions
@@ -79,7 +80,7 @@ class Refiner:
                            +----------- Manip (Motions, Held, Placing, Pull)
                                      ^
                     Moves, Tools, Ramps (Motions, Held, Manip)
-        Levels (Motions), Printer (StepContext)
+        Levels (Motions), Climbing (Motions, Levels' rise), Printer (StepContext)
 
     A skill's `run` receives this Refiner and calls the helper it needs (`ref.manip`, ...)."""
 
@@ -95,6 +96,7 @@ class Refiner:
         self.tools = Tools(cx, self.motions, self.held, self.manip)
         self.ramps = Ramps(cx, self.motions, self.held, self.manip)
         self.levels = Levels(cx, self.motions)
+        self.climbing = Climbing(cx, self.motions, self.levels.rise)
         self.printer = Printer(cx)
 
     @property
@@ -111,6 +113,7 @@ class Refiner:
 
     def refine_step(self, i: int, steps: Sequence[Step], syms: Sequence[State], geo: GeoState) -> tuple[list, GeoState]:
         """The motions of step i from geometric state `geo`, and the state after them."""
+        self.cx.steps, self.cx.syms, self.cx.index = tuple(steps), tuple(syms), i
         return skill_of(steps[i]).refine(self, StepInput(i, steps, syms, geo))
 
 
@@ -119,16 +122,50 @@ class Refiner:
 
 def _lookahead(steps: Sequence[Step], i: int) -> tuple:
     """The following steps a refinement of step i may depend on (a move: up to the next
-    manipulation, over the steps its look-ahead passes, doors and climbing up)."""
+    manipulation, over the steps its look-ahead passes, doors and climbing up; a climbable's
+    drop, or a move to it: the steps taken from its top)."""
+    if steps[i].action == "drop":
+        return drop_lookahead(steps, i)
     if family(steps[i].action) != "move":
         return ()
     out = []
-    for s in steps[i + 1:]:
+    for j in range(i + 1, len(steps)):
+        s = steps[j]
         out.append((s.action, s.args))
         sk = skill_for(s.action)
         if sk is None or not sk.transparent:
+            out += drop_lookahead(steps, j)
             break
     return tuple(out)
+
+
+def _climb_span(ref: Refiner, one, steps: Sequence[Step], syms: Sequence[State], i: int, end: int,
+                geo: GeoState) -> list[tuple[list, GeoState]]:
+    """Steps i..end (a climbable's drop to its climb down) refined for each spot the climbable may
+    go (climb_spot_list), the first whose climb and steps from its top all refine; else the
+    StepFailure of the spot whose refinement got furthest (`step_index`; `partial`, the (segments,
+    state) of the steps before it)."""
+    spots = climb_spot_list(ref.cx, steps, syms, i, geo)
+    best = None
+    for spot in spots or [None]:
+        ref.cx.forced_spot = spot
+        out, g, j = [], geo, i
+        try:
+            for j in range(i, end + 1):
+                segs, g = one(j, g)
+                out.append((segs, g))
+            return out
+        except StepFailure as f:
+            if f.kind is Kind.TIMEOUT:
+                best = (j, f, out)
+                break
+            if best is None or j > best[0]:
+                best = (j, f, out)
+        finally:
+            ref.cx.forced_spot = None
+    j, f, out = best
+    f.step_index, f.partial = j, out
+    raise f
 
 
 def refine_plan(scene: Scene, plan: Plan, goal: Goal | None = None, seed: int = 0, time_limit: float = 30.0,
@@ -151,26 +188,43 @@ def refine_plan(scene: Scene, plan: Plan, goal: Goal | None = None, seed: int = 
     initial = geo
     done: list[RefinedStep] = []
     clock = 0.0
-    for i, step in enumerate(plan.steps):
-        key = (step.action, step.args, geo.key(), _lookahead(plan.steps, i), seed, simplify)
+
+    def one(i: int, geo: GeoState) -> tuple[list, GeoState]:
+        """Step i refined from `geo` (or read from the cache); a StepFailure when it cannot be."""
+        step = plan.steps[i]
+        key = (step.action, step.args, geo.key(), _lookahead(plan.steps, i), seed, simplify, ref.cx.forced_spot)
         hit = cache.get(key) if cache is not None else None
         if hit is not None:
-            segs, after = hit
             ref.stats.cache_hits += 1
-        else:
-            try:
-                segs, after = ref.refine_step(i, plan.steps, syms, geo)
-            except StepFailure as f:
-                stats = ref.stats.as_dict()
-                stats["refine_s"] = round(time.perf_counter() - t0, 4)
-                return RefinementFailure(i, step, f.reason, f.blocked, tuple(done), stats)
-            if cache is not None:
-                cache.put(key, (tuple(segs), after))
-        rs = RefinedStep(step, tuple(segs), after, clock)
-        clock += rs.duration
-        done.append(rs)
-        geo = after
-        ref.stats.steps += 1
+            return hit
+        segs, after = ref.refine_step(i, plan.steps, syms, geo)
+        if cache is not None:
+            cache.put(key, (tuple(segs), after))
+        return segs, after
+
+    i = 0
+    while i < len(plan.steps):
+        end = climb_span(plan.steps, i)
+        try:
+            if end is None:
+                refined = [one(i, geo)]
+            else:
+                refined = _climb_span(ref, one, plan.steps, syms, i, end, geo)
+        except StepFailure as f:
+            at = getattr(f, "step_index", i)
+            for k, (segs, after) in enumerate(getattr(f, "partial", ())):
+                done.append(RefinedStep(plan.steps[i + k], tuple(segs), after, clock))
+                clock += done[-1].duration
+            stats = ref.stats.as_dict()
+            stats["refine_s"] = round(time.perf_counter() - t0, 4)
+            return RefinementFailure(at, plan.steps[at], f.reason, f.blocked, tuple(done), stats)
+        for segs, after in refined:
+            rs = RefinedStep(plan.steps[i], tuple(segs), after, clock)
+            clock += rs.duration
+            done.append(rs)
+            geo = after
+            ref.stats.steps += 1
+            i += 1
     stats = ref.stats.as_dict()
     stats["refine_s"] = round(time.perf_counter() - t0, 4)
     out = RefinedPlan(plan, tuple(done), initial, seed, stats)

@@ -234,6 +234,17 @@ class Ramps:
         return self._set_aside(i, step, sym, sym_after, geo, zone, Pose(x, y, 0.0, yaw), o,
                                f"the stand for grasping {o}", blocked)
 
+    def clear_swing(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
+        """clear_swing(c, x, f): the climbable `c`, stood on to reach `x`, taken as a push takes it and
+        set down on the floor nearby, off the swing of x's door (where it stands, it blocks it)."""
+        from planners.door_sweep import swing_footprint
+        c, x, f = step.args
+        blocked = Blocked(Kind.CANNOT_DROP, obj=c, support=x)
+        p = geo.poses.get(x) or self.cx.scene.poses.get(x)
+        zone = [fp for fp in (swing_footprint(self.cx.scene, x, p) if p is not None else None,) if fp is not None]
+        here = geo.poses[c]
+        return self._set_aside(i, step, sym, sym_after, geo, zone, here, x, f"the swing of {x}'s door", blocked)
+
     def _set_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState, zone: Sequence[Footprint],
                    away: Pose, near: str, what: str, blocked: Blocked) -> tuple[list, GeoState]:
         """Take `step`'s first argument (standing on floor `step.args[2]`) as a push takes it and set it

@@ -216,10 +216,13 @@ class Held:
         """IK solutions for `targets` from seeded ring bases around `centre` (inner rings and the
         robot's side first), skipping the bases in `exclude`, until the refinement's deadline;
         `approach`: only grasps the tool can back off from by that much (ArmIK.approachable)."""
+        region = self.cx.oracle.base_region(lvl)
         bases = [b for b in ring_near_first(geo, ik.base_ring(centre[:2], lvl.z, rng, count=count,
-                                                                    allowed=self.cx.oracle.base_region(lvl),
-                                                                    radii=radii), centre)
+                                                                    allowed=region, radii=radii), centre)
                  if not _excluded(b, exclude)]
+        # standing where the base cannot move (a climbable's top), its one base gets every arm
+        # seed and IK's collision repair: there is no other base to try
+        fixed = getattr(region, "bases", None) is not None
         # without IK's collision repair (a second solve under a minimum-distance constraint:
         # ~70 ms against ~5 ms, and 3 of 167 such solves succeeded over four plans): the ring's
         # other bases are the better second chance (home/1 cubes: IK 10.3 s -> 3.1 s). So are they
@@ -228,8 +231,8 @@ class Held:
         for base in bases:
             if time.perf_counter() > self.cx.deadline:
                 return
-            sol = ik.reach(targets, lvl.z, seed=self.cx.seed, ignore=ignore, bases=[base], repair=False,
-                           seeds=RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
+            sol = ik.reach(targets, lvl.z, seed=self.cx.seed, ignore=ignore, bases=[base], repair=fixed,
+                           seeds=None if fixed else RING_SEEDS, approach=approach, approach_ignore=approach_ignore)
             if sol is not None:
                 yield sol
 

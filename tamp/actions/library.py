@@ -23,6 +23,7 @@ INSERTED = "inserted"    # inserted(screw|nail, board)
 CONSUMED = "consumed"    # consumed(fuel): burnt in the generator
 MOVED = "moved"          # moved(o): o, standing on a ramp's only spots, was moved out of its way
 CLEARED = "cleared_for"  # cleared_for(b, o): b, standing where the robot must to grasp o, was moved away
+STANDS_BY = "stands_by"  # stands_by(c, x): climbable c stands in front of x (climbed to reach x), in its door's swing
 
 
 def _moves() -> list[Schema]:
@@ -53,6 +54,7 @@ def _moves() -> list[Schema]:
 def _picks() -> list[Schema]:
     out = []
     take = dict(neg=[EMPTY], add=[("holding", "?o")], duration=2, pose=("pick", "?o"))
+    STOOD_ON = (STANDS_BY, "?o", "*")   # a climbable blocking a door's swing is set aside first (clear_swing)
     # from fixed furniture (top, or inside an open cabinet / an open-top container)
     out.append(S("pick_from", "pick", "o s l", pre=[("robot_at", "?s"), ("robot_on", "?l"), ("on", "?o", "?s")],
                  static=[("furniture", "?s"), ("light", "?o"), ("holdable", "?o"), ("g_reach_on", "?o", "?s", "?l", HAND)],
@@ -72,17 +74,17 @@ def _picks() -> list[Schema]:
     # from a floor level: the robot is at the object
     out.append(S("pick_up", "pick", "o f", pre=[("robot_at", "?o"), ("robot_on", "?f"), ("on", "?o", "?f")],
                  static=[("floorlevel", "?f"), ("holdable", "?o"), ("light", "?o")],
-                 delete=[("on", "?o", "?f"), ("near", "?o", "*"), ("near", "*", "?o")], **take))
+                 delete=[("on", "?o", "?f"), ("near", "?o", "*"), ("near", "*", "?o")], **{**take, "neg": [EMPTY, STOOD_ON]}))
     out.append(S("pick_up_heavy", "pick", "o f", pre=[("robot_at", "?o"), ("robot_on", "?f"), ("on", "?o", "?f")],
                  static=[("floorlevel", "?f"), ("holdable", "?o"), ("heavy", "?o")],
                  delete=[("on", "?o", "?f"), ("near", "?o", "*"), ("near", "*", "?o")],
-                 **{**take, "neg": [EMPTY, ("on", "*", "?o")]}))
+                 **{**take, "neg": [EMPTY, ("on", "*", "?o"), STOOD_ON]}))
     # from a floor level once `b`, the only thing in the way of every grasp, was moved away (push_aside)
     out.append(S("pick_up_cleared", "pick", "o f b",
                  pre=[("robot_at", "?o"), ("robot_on", "?f"), ("on", "?o", "?f"), (CLEARED, "?b", "?o")],
                  static=[("floorlevel", "?f"), ("holdable", "?o"), ("light", "?o"), ("may_block", "?b", "?o"),
                          ("g_grasp_clear", "?o", "?f", "?b")],
-                 delete=[("on", "?o", "?f"), ("near", "?o", "*"), ("near", "*", "?o")], **take))
+                 delete=[("on", "?o", "?f"), ("near", "?o", "*"), ("near", "*", "?o")], **{**take, "neg": [EMPTY, STOOD_ON]}))
     # from a carrier on furniture, and from a carrier on a floor level
     for rel, cls in (("on", "surface_carrier"), ("in", "container_carrier")):
         sfx = "" if rel == "on" else "_inside"
@@ -217,8 +219,11 @@ def _body() -> list[Schema]:
     out.append(S("leave_raised_lift", "drive off", "x u", pre=[("robot_at", "?x"), ("robot_on", "?x"), ("up", "?x")],
                  static=[("liftable", "?x"), ("upper_of", "?x", "?u")],
                  delete=[("robot_on", "?x")], add=[("robot_on", "?u")], duration=3))
-    # climbing: a climbable standing next to where the robot is raises it
-    climb = dict(delete=[("robot_on", "?f")], add=[("robot_on", "?c")], duration=3)
+    # climbing: the robot stands on the top of a climbable set down by where it is. That spot is in
+    # front of x, where x's door would swing: standing by x (STANDS_BY), it blocks x's door and
+    # stays put until clear_swing sets it aside
+    climb = dict(delete=[("robot_on", "?f")], add=[("robot_on", "?c"), (STANDS_BY, "?c", "?x")],
+                 duration=3)
     # (with or without something in the hand: the milk comes down from the fridge top in it)
     out.append(S("climb_up", "climb up", "c x f",
                  pre=[("robot_at", "?x"), ("robot_on", "?f"), ("on", "?c", "?f"), ("near", "?c", "?x")],
@@ -226,6 +231,14 @@ def _body() -> list[Schema]:
     out.append(S("climb_down", "climb down", "c f", pre=[("robot_on", "?c"), ("on", "?c", "?f")],
                  static=[("climbable", "?c"), ("floorlevel", "?f")],
                  delete=[("robot_on", "?c")], add=[("robot_on", "?f")], duration=3))
+    # the climbable the robot stood on to reach x, set aside on the floor off the swing of x's door
+    # (the robot is back down, by x): until then x cannot open or close, nor can the climbable be
+    # picked up (its stand by x is what blocks the door)
+    out.append(S("clear_swing", "move aside", "c x f",
+                 pre=[("robot_at", "?x"), ("robot_on", "?f"), ("on", "?c", "?f"), (STANDS_BY, "?c", "?x")],
+                 static=[("climbable", "?c"), ("floorlevel", "?f")], neg=[EMPTY],
+                 delete=[(STANDS_BY, "?c", "?x"), ("near", "?c", "*"), ("near", "*", "?c")],
+                 duration=5, pose=("drop", "?c", "on", "?f")))
     # the stick fetches: it pulls a thing off far furniture onto the floor in front of it
     out.append(S("pull_with", "fetch with", "o s l t f",
                  pre=[("holding", "?t"), ("robot_at", "?s"), ("robot_on", "?l"), ("on", "?o", "?s")],
@@ -241,8 +254,8 @@ def _devices() -> list[Schema]:
     for verb, name, neg, add, delete in (("open", "open", [("open", "?x")], [("open", "?x")], []),
                                          ("close", "close", [], [], [("open", "?x")])):
         out.append(S(name, verb, "x f", pre=[("robot_at", "?x"), ("robot_on", "?f")] + ([("open", "?x")] if not neg else []),
-                     static=[("openable", "?x"), ("level_of", "?x", "?f")], neg=[EMPTY] + neg, add=add, delete=delete,
-                     duration=2))
+                     static=[("openable", "?x"), ("level_of", "?x", "?f")], neg=[EMPTY, (STANDS_BY, "*", "?x")] + neg,
+                     add=add, delete=delete, duration=2))
     for how, hpre, hneg, tool in (("", [], [EMPTY], HAND), ("_with", [("holding", "?t")], [], "?t")):
         tp = " t" if how else ""
         tstat = [("reach_extender", "?t")] if how else []

@@ -1,8 +1,11 @@
-"""Climbing a stool beside furniture: the raised robot must not end inside the furniture's top,
-and a held tool's broad side must clear the next part in a row (factory/6 assemble_parts)."""
+"""Climbing a stool: the robot drives onto its top from a foot pose beside it and off again, every
+wheel on the top (factory/6's stool by the assembly station); a held tool's broad side must clear
+the next part in a row (factory/6 assemble_parts); the ramp's lanes (factory/7)."""
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
 
 import numpy as np
@@ -16,7 +19,9 @@ from drake_scenes.reach import DrakeOracle
 from planners.refine import Refiner, StepFailure, initial_geo
 from planners.surface import surface_of
 from tamp.plan import Step
+from tamp.footprint import Footprint
 from tamp.scenes import initial_state, load_scene
+from tamp.stance import contacts_outside
 from tamp.state import Pose
 
 pytestmark = pytest.mark.drake
@@ -52,18 +57,48 @@ def test_robot_by_the_station_does_not_fit_raised_where_it_stands(factory6):
     assert not ref.cx.valid(raised, None, ("stool",))(raised.q)  # not 0.4 m higher
 
 
-def test_climb_moves_the_base_to_where_the_raised_robot_fits(factory6):
+def test_climbing_the_stool_ends_centred_on_its_top_every_wheel_on_it(factory6):
     scene, oracle, state = factory6
     ref = _refiner(scene, oracle)
     geo, step, sym_after = _climb(scene, state)
-    segs, after = ref.levels.climb(step, state, sym_after, geo, down=False)
+    segs, after = ref.climbing.up(step, state, sym_after, geo)
+    stool = geo.poses["stool"]
     assert after.level == "stool" and after.level_z == pytest.approx(0.4)
-    assert np.hypot(*(after.base[:2] - geo.base[:2])) > 1e-3     # it drove first
-    assert np.hypot(*(after.base[:2] - geo.base[:2])) <= 0.45 + 1e-9
-    assert ref.cx.valid(after, None, ("stool",))(after.q)
-    ref.cx.val.sync(after, None, ("stool",))
-    assert ref.cx.val.free(after.q, after.level_z)               # and on the real geometry
-    assert [s.kind for s in segs][-1] == "climb"
+    assert np.allclose(after.base[:2], (stool.x, stool.y)) and math.cos(after.base[2] - stool.yaw) > 0.9999
+    assert contacts_outside(stool.x, stool.y, stool.yaw, scene.catalogue["stool"].size, after.base) == 0.0
+    # on the real geometry with the stool checked, not ignored (the wheels clear its top by 5 mm)
+    ref.cx.val.sync(after.with_level("stool", 0.4, ()), None)
+    assert ref.cx.val.free(after.q, after.level_z)
+    # beside it on the floor, rising there in stages, then straight onto the top at its height
+    kinds = [s.kind for s in segs]
+    assert kinds[-6:] == ["climb"] * 6 and all(not s.ignored for s in segs[-6:])
+    assert [round(s.level_z, 3) for s in segs[-6:]] == [0.08, 0.16, 0.24, 0.32, 0.4, 0.4]
+    foot = segs[-2].path.waypoints[-1]
+    assert np.hypot(*(foot[:2] - after.base[:2])) >= 0.5 * (0.72 + rm.BASE_FOOTPRINT[0]) - 1e-6
+
+
+def test_climbing_down_leaves_the_stool_to_a_foot_beside_it_on_the_floor(factory6):
+    scene, oracle, state = factory6
+    ref = _refiner(scene, oracle)
+    geo, step, sym_after = _climb(scene, state)
+    _, on_top = ref.climbing.up(step, state, sym_after, geo)
+    segs, after = ref.climbing.down(Step("climb_down", ("stool", "floor"), 3.0), sym_after, state, on_top)
+    assert after.level == "floor" and after.level_z == 0.0 and not after.ignored
+    stool = geo.poses["stool"]
+    assert Footprint(stool.x, stool.y, 0.72, 0.72, stool.yaw).gap(
+        Footprint(after.base[0], after.base[1], *rm.BASE_FOOTPRINT, after.base[2])) > 0.0
+    assert segs[0].kind == "climb" and segs[0].level_z == pytest.approx(0.4)   # off the top at its height first
+
+
+def test_the_old_stool_cannot_be_climbed(factory6):
+    scene, oracle, state = factory6
+    small = dataclasses.replace(scene.catalogue["stool"], size=(0.27, 0.27, 0.4))
+    cat = dataclasses.replace(scene.catalogue, objects={**scene.catalogue.objects, "stool": small})
+    scene2 = dataclasses.replace(scene, catalogue=cat)
+    ref = _refiner(scene2, DrakeOracle(scene2, cache=False))
+    geo, step, sym_after = _climb(scene2, state)
+    with pytest.raises(StepFailure, match="cannot hold the robot's base"):
+        ref.climbing.up(step, state, sym_after, geo)
 
 
 def test_held_wide_axis_is_the_broader_cross_section_side():

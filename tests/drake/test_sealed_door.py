@@ -1,5 +1,5 @@
 """home/4's fridge front, which its open door seals off with the box and the couch beside it: the
-drive in names the door, and the robot opening it steps aside to the front's side of the leaf."""
+drive in names the door, and the milk set down before the door opens keeps clear of its swing."""
 
 from __future__ import annotations
 
@@ -45,20 +45,21 @@ SET_DOWN_FIRST = [("move_to_object", ("chair", "floor")), ("pick_up", ("chair", 
                   ("close", ("fridge", "floor"))]
 
 
-def test_opening_the_fridge_steps_aside_on_the_front_side_of_its_door():
+def test_the_milk_set_down_by_the_fridge_keeps_clear_of_its_door_and_the_drive_back_names_it():
+    from planners.door_sweep import swing_footprint
+    from tamp.footprint import Footprint
     scene = load_scene("home", 4)
     goal = goal_from_key("home", "milk_in_fridge", initial_state(scene))
     plan = Plan(tuple(Step(a, args, 1.0) for a, args in SET_DOWN_FIRST), scene.domain, scene.name, goal.text)
     r = refine_plan(scene, plan, goal, seed=1, time_limit=240, cache=RefinementCache(), simplify=False)
-    leaf_y = scene.poses["fridge"].y - 0.5 * scene.catalogue["fridge"].size[1]   # the open leaf's line (yaw 0)
     # seed 1 used to set the milk down at (0.97, 8.42), inside the leaf's swing, which opened through
-    # it unchecked (issue 20); set down clear of the swing, south of the door as the robot stood,
-    # the milk lies behind the open leaf: the refinement fails at the drive back to it, sealed off
-    # by the open fridge door, and the search (which blocks that drive) plans around it
+    # it unchecked (issue 20): it is set down clear of the swing now
     steps = r.steps if isinstance(r, RefinedPlan) else r.partial
-    assert steps[8].after.base[1] < leaf_y                 # it set the milk down from south of the door
-    opened = steps[9].after
-    # stepped aside behind the leaf, the robot could not drive back to the milk either (step 11)
-    assert opened.joints[("fridge", "open")] and opened.base[1] > leaf_y
+    milk, o = steps[8].after.poses["milk"], scene.catalogue["milk"]
+    swing = swing_footprint(scene, "fridge", scene.poses["fridge"])
+    assert not Footprint(milk.x, milk.y, o.size[0], o.size[1], milk.yaw).overlaps(swing)
+    assert steps[9].after.joints[("fridge", "open")]
     if not isinstance(r, RefinedPlan):
-        assert r.step_index == 10 and r.blocked.doors == ("fridge",), r.reason
+        # the milk lies behind the open leaf: a drive back to the fridge is sealed off by its door,
+        # and the search (which blocks that drive) plans around it
+        assert r.blocked.doors == ("fridge",), r.reason

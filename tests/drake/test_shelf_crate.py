@@ -3,7 +3,8 @@
 From the floor the arm reaches the crate's near rim only fully stretched, the gripper pointing
 down: no posture backs the fingers off the rim, so the grasp cannot be approached and is no fact
 (ArmIK.approachable). From the stool it can; holding the crate, the robot backs 0.6 m away before
-it climbs down, so that the crate clears the shelf board it is lowered past (CLIMB_SHIFTS).
+it climbs down, so that the crate clears the shelf board and the climbable it is lowered past
+(planners.refine.climb.DOWN_SHIFTS).
 """
 
 from __future__ import annotations

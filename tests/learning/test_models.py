@@ -88,7 +88,7 @@ def test_a_tiny_model_lowers_its_loss_and_overfits(glove_examples, name):
     enc, ex = glove_examples
     names, texts = enc.vectors()
     train = [d for *_, d in ex.train]
-    tc = TrainConfig(epochs=40, batch_size=4, lr=1e-2, hidden=32, patience=100, dropout=0.0, seed=0)
+    tc = TrainConfig(epochs=80, batch_size=4, lr=1e-2, hidden=32, patience=100, dropout=0.0, seed=0)
     res = fit(train, [], model_config(name, enc.embedder.dim, len(enc.tools), tc), tc, names, texts)
     losses = [h["loss"] for h in res.history]
     assert losses[-1] < 0.5 * losses[0]

@@ -1,5 +1,5 @@
-"""Level changes: climbing onto / off a climbable, and the lift (boarding, raising, lowering,
-leaving, its gate on the upper level): the base height changes with what is under the robot ignored."""
+"""Level changes: climbing onto / off a climbable's top, and the lift (boarding, raising, lowering,
+leaving, its gate on the upper level)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from planners.refine.skills.base import Roles, Skill
 
 # climbing up leads to the manipulation from the raised height: a move's look-ahead passes over it
 CLIMB_UP = Skill("climb up", "level", {"climb_up": Roles("c", "x")}, transparent=True,
-                 run=lambda ref, s, a: ref.levels.climb(s.step, s.sym, s.sym_after, s.geo, down=False))
+                 run=lambda ref, s, a: ref.climbing.up(s.step, s.sym, s.sym_after, s.geo))
 CLIMB_DOWN = Skill("climb down", "level", {"climb_down": Roles("c", "f")},
-                   run=lambda ref, s, a: ref.levels.climb(s.step, s.sym, s.sym_after, s.geo, down=True))
+                   run=lambda ref, s, a: ref.climbing.down(s.step, s.sym, s.sym_after, s.geo))
 
 # the lift `x`; `u`: the upper level its raised platform meets
 BOARD_LIFT = Skill("board lift", "level", {"board_lift": Roles("x", "f")},

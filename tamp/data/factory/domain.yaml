@@ -34,7 +34,9 @@ objects:
   crate_peach:      {shape: box, size: [0.45, 0.6, 0.4], properties: [movable, surface, heavy], class: crate, words: [peach crate], color: [1.0, 0.8, 0.65]}
   trolley:          {shape: box, size: [1.1, 0.9, 0.5], properties: [surface, movable, pushable, carrier], tool: true, words: [trolley, cart], color: [0.2, 0.2, 0.6]}
   ladder:           {shape: box, size: [0.7, 0.9, 1.5], properties: [movable, climbable], tool: true, climb_height: 1.5, color: [0.7, 0.7, 0.2]}
-  stool:            {shape: box, size: [0.27, 0.27, 0.4], properties: [surface, movable, climbable], tool: true, climb_height: 0.4, color: [0.4, 0.25, 0.15]}
+  # stool: DOMAIN_FACTS has 0.27 x 0.27 x 0.4 m; grown to a 0.72 x 0.72 m step platform so that its top
+  # holds the robot's base (the wheels touch 0.52 m apart along it and 0.67 m across: tamp.stance)
+  stool:            {shape: box, size: [0.72, 0.72, 0.4], properties: [surface, movable, climbable], tool: true, climb_height: 0.4, color: [0.4, 0.25, 0.15]}
   stick:            {shape: stick, size: [1.0, 0.03, 0.03], properties: [movable, reach_extender], tool: true, words: [stick, pole, rod], color: [0.5, 0.35, 0.2]}
   box:              {shape: open_box, size: [0.5, 0.5, 0.5], levels: [0.02], properties: [container, movable, pushable], tool: true, color: [0.7, 0.55, 0.35]}
   tray:             {shape: tray, size: [0.49, 0.38, 0.04], properties: [surface, movable], tool: true, color: [0.7, 0.7, 0.7]}

@@ -41,7 +41,9 @@ objects:
   book:         {shape: box, size: [0.22, 0.25, 0.04], properties: [surface, movable], tool: true, color: [0.6, 0.1, 0.1]}
   box:          {shape: open_box, size: [0.5, 0.5, 0.5], levels: [0.02], properties: [container, movable, pushable], tool: true, words: [box, carton box, crate], color: [0.7, 0.55, 0.35]}
   chair:        {shape: box, size: [0.7, 0.7, 0.45], properties: [surface, movable, climbable], tool: true, color: [0.45, 0.3, 0.2], display_height: 1.1}
-  stool:        {shape: box, size: [0.27, 0.27, 0.4], properties: [surface, movable, climbable], tool: true, words: [stool, step], color: [0.4, 0.25, 0.15]}
+  # stool: DOMAIN_FACTS has 0.27 x 0.27 x 0.4 m; grown to a 0.72 x 0.72 m step platform so that its top
+  # holds the robot's base (the wheels touch 0.52 m apart along it and 0.67 m across: tamp.stance)
+  stool:        {shape: box, size: [0.72, 0.72, 0.4], properties: [surface, movable, climbable], tool: true, words: [stool, step], color: [0.4, 0.25, 0.15]}
   stick:        {shape: stick, size: [1.0, 0.03, 0.03], properties: [movable, reach_extender], tool: true, words: [stick, pole, rod], color: [0.5, 0.35, 0.2]}
   glue:         {shape: cylinder, size: [0.05, 0.05, 0.15], properties: [movable, applicable], tool: true, words: [glue, glue stick], color: [0.9, 0.9, 0.3]}
   tape:         {shape: cylinder, size: [0.1, 0.1, 0.05], properties: [movable, applicable], tool: true, words: [tape, sticky tape], color: [0.8, 0.8, 0.75]}

@@ -9,7 +9,7 @@ objects:
   crate_peach: {on: upper_floor, at: [8.85, 4.5]}
   trolley: {on: floor, at: [6.5, 6.5]}
   ladder: {on: floor, at: [7.6, 8.8]}
-  stool: {on: floor, at: [1.6, 6.5]}
+  stool: {on: floor, at: [1.6, 6.75]}
   stick: {on: floor, at: [5.0, 2.2]}
   box: {on: floor, at: [1.6, 2.8]}
   tray: {on: table}

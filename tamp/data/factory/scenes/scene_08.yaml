@@ -9,7 +9,7 @@ objects:
   crate_green: {on: floor, at: [6.5, 6.5]}
   trolley: {on: floor, at: [2.2, 2.8]}
   ladder: {on: floor, at: [7.6, 9.2]}
-  stool: {on: floor, at: [1.6, 6.5]}
+  stool: {on: floor, at: [1.6, 6.75]}
   stick: {on: floor, at: [5.0, 2.2]}
   box: {on: floor, at: [7.5, 4.2]}
   tray: {on: table}

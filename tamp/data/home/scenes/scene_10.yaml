@@ -20,7 +20,7 @@ objects:
   book: {on: shelf}
   box: {on: floor, at: [5.0, 3.0]}
   chair: {on: floor, at: [2.0, 6.0]}
-  stool: {on: floor, at: [4.5, 6.5]}
+  stool: {on: floor, at: [4.25, 6.5]}
   glue: {on: table_big}
   tape: {on: shelf}
   sponge: {on: shelf}
