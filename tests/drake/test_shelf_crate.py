@@ -70,16 +70,19 @@ def test_grasp_from_the_stool_and_climb_down_holding_the_crate():
 
 
 def test_climb_down_the_ladder_holding_the_top_crate():
+    # refined as the planner refines it: the ladder's drop, the climb, the pick from its top and the
+    # climb down are one span, tried for each of the ladder's spots in turn (climb.MAX_CLIMB_SPOTS):
+    # from the first three spots no way down clears both the shelf board and the ladder with the crate
+    from planners.motion_plan import RefinedPlan
+    from planners.refine import refine_plan
+
     ref, plan, syms, geo = _fetch_from("ladder", "crate_peach")
-    for i in range(len(plan.steps)):
-        _, geo = ref.refine_step(i, plan.steps, syms, geo)
-        if i == 5:
-            # the crate just lifted off the top board: the inflated world rejects where the robot stands
-            assert not ref.cx.valid(geo, geo.grasp, geo.ignored)(geo.q)
-    # before: "no base path to ladder (start configuration is invalid)": the straight escape
-    # backed out at most 0.45 m, the held crate still over the shelf board
-    assert geo.grasp is not None and geo.grasp.name == "crate_peach"
-    assert abs(geo.level_z) < 1e-9
+    out = refine_plan(ref.cx.scene, plan, None, seed=0, time_limit=120, oracle=ref.cx.oracle, simplify=False,
+                      validate=True)
+    assert isinstance(out, RefinedPlan), out.reason
+    end = out.final
+    assert end.grasp is not None and end.grasp.name == "crate_peach"
+    assert abs(end.level_z) < 1e-9 and end.level == "floor"
 
 
 def test_the_ladder_is_let_go_on_its_spot():
