@@ -114,6 +114,16 @@ def outside_doors(facts: frozenset, doors: Iterable[str]) -> bool:
     return x not in doors and (HOLDING, x) not in facts and not any((NEAR, x, d) in facts for d in doors)
 
 
+def held_on_top(operators, c: str, held: str, confirmed=lambda o: True) -> tuple:
+    """The operators that need `held` in the hand while the robot stands on climbable `c`; none
+    when an operator whose geometry is `confirmed` takes `held` into the hand up there (then it
+    need not be carried up; a pick up there whose IK was never asked does not count)."""
+    on, hold = (ROBOT_ON, c), (HOLDING, held)
+    if any(on in o.pre and hold in o.add and confirmed(o) for o in operators):
+        return ()
+    return tuple(o for o in operators if on in o.pre and hold in o.pre)
+
+
 def move_context(facts: frozenset) -> frozenset:
     """What a drive's feasibility depends on symbolically: what the robot holds and stands on,
     and which doors are open (a base pose by the fridge with the stool in the hand fails in
@@ -148,10 +158,12 @@ class Blocker:
     strikes: dict = field(default_factory=dict)
     _view: BlockedModel | None = None
 
-    def block(self, op, facts: frozenset, why: Blocked, out_of_reach=None) -> str:
+    def block(self, op, facts: frozenset, why: Blocked, out_of_reach=None, operators=None, confirmed=None) -> str:
         """Block `op` for the failure `why` (RefinementFailure.blocked); says where it is blocked.
         `out_of_reach` (a callable, asked only for a failure that would be blocked state by state):
-        whether no state can make this grounding refine (`_never_from_floor`)."""
+        whether no state can make this grounding refine (`_never_from_floor`); `operators`: the
+        model's grounded operators (what a climb that fails with a held thing takes with it) and
+        `confirmed`, whether an operator's geometric facts are known to hold (`held_on_top`)."""
         kind = why.kind
         key = (op.name, op.args)
         if kind is Kind.UNREFINABLE and why.action == op.name and why.obj is None:
@@ -179,7 +191,21 @@ class Blocker:
             # no side to climb onto the top from: what blocks it is what the robot carries up (the
             # vacuum held out hits the cupboard) and which doors stand open, as for a drive
             self.contexts.add((op.name, op.args, move_context(facts)))
-            return "wherever the robot holds and stands on the same and the same doors are open"
+            where = "wherever the robot holds and stands on the same and the same doors are open"
+            held = next((f[1] for f in facts if f[0] == HOLDING), None)
+            if held is None or operators is None:
+                return where
+            key = (op.name, op.args, held)
+            self.strikes[key] = self.strikes.get(key, 0) + 1
+            uses = held_on_top(operators, op.args[0], held, confirmed or (lambda o: True)) \
+                if self.strikes[key] >= GLOBAL_BAN_AFTER else ()
+            if not uses:
+                return where
+            # carried up in no state so far: what needs it held up there is dropped everywhere, so
+            # that the relaxed plan (the heuristic) stops counting on it (the vacuum's clean from
+            # the stool; the sponge's is the plan)
+            self.banned.update((o.name, o.args) for o in uses)
+            return where + f"; the {len(uses)} action(s) needing {held} held on {op.args[0]} everywhere"
         if kind is Kind.PATH_BLOCKED:
             # what a pulled object slides into rests on its support: the pull may hold once the
             # search has taken those things away (the robot's stand, what it holds, the same)

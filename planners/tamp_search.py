@@ -451,7 +451,8 @@ def plan_tamp(scene: Scene, goal: Goal, *, seed: int = 0, time_limit: float = 60
         for op in ops[:i]:
             facts = base.successor(facts, op)
         where = blocker.block(ops[i], facts, ref.blocked,
-                              out_of_reach=functools.partial(_never_from_floor, base, state, ops, i, ref))
+                              out_of_reach=functools.partial(_never_from_floor, base, state, ops, i, ref),
+                              operators=base.operators, confirmed=getattr(base, "geo_known", None))
         stats.blocked_in_state = len(blocker.pairs)
         stats.blocked_everywhere = len(blocker.banned) + len(blocker.schemas)
         stats.failures.append(f"step {i + 1} {ops[i]}: {ref.reason} (blocked {where})")

@@ -36,6 +36,7 @@ SPOT_BASES = 16      # raised base poses a climbable's drop tries as spots (ring
 SPOT_MARGIN = 0.02   # m: a climbable's spot keeps this far off other things' footprints
 OFF_DIRECTIONS = 16  # directions a drive off a top is tried in (the top's axes among them)
 DOWN_SHIFTS = (0.0, 0.1, 0.2)   # m: how much farther off (within CLIMB_NEAR) a held thing is taken down
+BACK_OUT = (0.3, 0.45)   # m: a held thing comes off a top backed out this far first, then sideways
 MAX_CLIMB_SPOTS = 4
 DOOR_AFTER = 3       # steps after a climb down a door step may follow in and join its span  # spots a climb span refines in turn (refine_plan): its climb and steps from the top
 
@@ -184,11 +185,13 @@ class Climbing:
         return self.cx.val.edge_free(q_foot, q_top, z)
 
     def down(self, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
-        """climb_down(c, f): straight off c's top to a base pose beside it at the top's height, then
-        down to the floor there. The arm is tucked first when the hand is empty; a held thing is
-        first brought in on the top (as held, tucked, else drawn back towards the robot and up) to
-        a posture in which it comes off and down clear of everything (a crate held out over the
-        ladder would go down into it, or into the shelf board it came off)."""
+        """climb_down(c, f): off c's top to a base pose beside it at the top's height, then down to
+        the floor there. Off the top is one straight drive, or with a held thing also back out first
+        and then sideways (a crate taken off a shelf board comes out along the shelf's normal, and
+        goes down beside the ladder, not into it). The arm is tucked first when the hand is empty;
+        a held thing is first brought in on the top (as held, tucked, else drawn back towards the
+        robot and up) to a posture in which it comes off clear of everything, and goes down in it
+        or in another taken at the foot."""
         c = step.args[0]
         new_level = sym_after.robot_on()
         z = self.cx.oracle.level(posed(sym_after, geo), new_level).z
@@ -199,32 +202,58 @@ class Climbing:
             segs, g = self.motions.arm_to(geo, rm.Q_TUCKED)
             g = g.with_level(g.level, g.level_z, ())
         arms = [g.arm] if g.grasp is None else self._held_postures(sym, g)
-        shifts = DOWN_SHIFTS if g.grasp is not None else (0.0,)
-        feet = [f for d in shifts for f in self.off_poses(c, p, g.base, d) if self.cx.bounds.contains_base(f)]
+        routes = [r for r in self._routes(c, p, g.base, g.grasp is not None)
+                  if all(self.cx.bounds.contains_base(b) for b in r)]
         last = None
         for arm in arms:
-            moved = None      # the arm motion to this posture, planned once (it does not depend on the foot)
-            for foot in feet:
-                if not self._off_and_down(g, np.r_[g.base, arm], np.r_[foot, arm], z):
+            moved = None      # the arm motion to this posture, planned once (it does not depend on the route)
+            for route in routes:
+                qs = [np.r_[b, arm] for b in (g.base,) + route]
+                if not all(self._off(g, a, b) for a, b in zip(qs, qs[1:])):
                     continue
-                try:
-                    if moved is None:
-                        moved = self.motions.arm_to(g, arm) if np.max(np.abs(g.arm - arm)) > 1e-9 else ([], g)
-                    s0, g0 = moved
-                    s1, g1 = self.motions.straight(g0.with_level(g0.level, g0.level_z, ()), np.r_[foot, arm], "climb",
-                                                   g0.grasp, ())
-                    s2, g1 = self.rise(g1, z, "climb", ())
-                    if not self.cx.valid(g1.with_level(new_level, z, ()), g1.grasp)(g1.q):
-                        continue    # a foot only the real geometry admits: the next drive could not start
-                    return segs + s0 + s1 + s2, g1.with_level(new_level, z, ())
-                except StepFailure as f:
-                    if f.kind is Kind.TIMEOUT:
-                        raise
-                    last = f
-                    if moved is None:
-                        break      # no arm motion to this posture: the next one
+                foot = route[-1]
+                # down in the posture it came off in, else (the crate that cleared the shelf board
+                # held out would go down into the ladder) in another, taken at the foot first
+                downs = [arm] if self._lowers(g, qs[-1], z) else \
+                    [a for a in arms if a is not arm and self._hover_lowers(g, foot, a, z)]
+                for arm_dn in downs:
+                    try:
+                        if moved is None:
+                            moved = self.motions.arm_to(g, arm) if np.max(np.abs(g.arm - arm)) > 1e-9 else ([], g)
+                        s0, g1 = moved
+                        s1 = []
+                        for q in qs[1:]:
+                            s, g1 = self.motions.straight(g1.with_level(g1.level, g1.level_z, ()), q, "climb",
+                                                          g1.grasp, ())
+                            s1 += s
+                        s3, g1 = self.motions.arm_to(g1, arm_dn, kind="climb") if arm_dn is not arm else ([], g1)
+                        s2, g1 = self.rise(g1, z, "climb", ())
+                        if not self.cx.valid(g1.with_level(new_level, z, ()), g1.grasp)(g1.q):
+                            continue    # a foot only the real geometry admits: the next drive could not start
+                        return segs + s0 + s1 + s3 + s2, g1.with_level(new_level, z, ())
+                    except StepFailure as f:
+                        if f.kind is Kind.TIMEOUT:
+                            raise
+                        last = f
+                        if moved is None:
+                            break      # no arm motion to this posture: the next one
+                if moved is None and last is not None and downs:
+                    break
         why = f": {last.reason}" if last is not None else " (off every side, or down beside it, something is hit)"
         raise StepFailure(f"the robot finds no side of {c} to climb down to{why}", Blocked(Kind.CANNOT_STAND, level=c))
+
+    def _routes(self, c: str, p: Pose, top: Sequence[float], held: bool) -> list[tuple[np.ndarray, ...]]:
+        """Base poses off c's top, each route ending at the foot the robot goes down at: straight
+        off (`off_poses`; with a held thing, DOWN_SHIFTS farther too), then with a held thing back
+        out BACK_OUT m along the top's heading and from there sideways to either side of c."""
+        shifts = DOWN_SHIFTS if held else (0.0,)
+        out = [(f,) for d in shifts for f in self.off_poses(c, p, top, d)]
+        if held:
+            yaw = float(top[2])
+            back = -np.array([math.cos(yaw), math.sin(yaw), 0.0])
+            sides = self.foot_poses(c, p, top)[2:]
+            out += [(np.asarray(top, dtype=float) + d * back, f + d * back) for d in BACK_OUT for f in sides]
+        return out
 
     def _held_postures(self, sym: State, g: GeoState) -> list[np.ndarray]:
         """Arm postures to take a held thing down in: as held, the carry tucks, then the held thing
@@ -239,16 +268,42 @@ class Climbing:
         self.cx.val.sync(g, g.grasp)
         return [a for k, a in enumerate(out) if k == 0 or self.cx.val.free(np.r_[g.base, a], g.level_z)]
 
-    def _off_and_down(self, g: GeoState, q_top, q_foot, z: float) -> bool:
+    def _off(self, g: GeoState, q_top, q_foot) -> bool:
         """Whether, on the real geometry, the robot goes straight from q_top to q_foot at g's height
-        and then down to `z` there touching nothing."""
+        touching nothing."""
         self.cx.val.sync(g, g.grasp)
-        return self.cx.val.edge_free(q_top, q_foot, g.level_z) and self._lowers(g, q_foot, z)
+        return self.cx.val.edge_free(q_top, q_foot, g.level_z)
+
+    def _hover_lowers(self, g: GeoState, foot, arm, z: float) -> bool:
+        """Whether the robot at `foot`, still at g's height, is free with its arm at `arm` and goes
+        down from there to `z` touching nothing (real geometry)."""
+        q = np.r_[foot, arm]
+        self.cx.val.sync(g.with_level(g.level, g.level_z, ()), g.grasp)
+        return self.cx.val.free(q, g.level_z) and self._lowers(g, q, z)
 
     def _lowers(self, g: GeoState, q, z: float) -> bool:
         """Whether the robot at q goes down from g's height to `z` touching nothing (real geometry)."""
         self.cx.val.sync(g.with_level(g.level, g.level_z, ()), g.grasp)
         return all(self.cx.val.free(q, g.level_z + (z - g.level_z) * k / CLIMB_STAGES) for k in range(1, CLIMB_STAGES + 1))
+
+
+def climb_front(cat, c: str, at: Pose, x: str, x_pose: Pose) -> Footprint:
+    """The floor in front of the side of furniture `x` that climbable `c` (standing at `at`) stands
+    by, that a climb there needs: along the whole side and a climbable's width past either end
+    (where the next climbable may go), and out from x past c by a base length and DOWN_SHIFTS (what
+    the robot backs out over when it climbs down holding what it took from x)."""
+    fx = Footprint(x_pose.x, x_pose.y, *cat[x].size[:2], x_pose.yaw)
+    lx, ly = fx.to_local(at.x, at.y)
+    # the side c stands by: its outward normal (yaw), x's half-depth and side length along it
+    if abs(lx) / max(fx.l, 1e-9) >= abs(ly) / max(fx.w, 1e-9):
+        yaw, face, side, off = x_pose.yaw + (0.0 if lx >= 0 else math.pi), 0.5 * fx.l, fx.w, abs(lx)
+    else:
+        yaw, face, side, off = x_pose.yaw + (0.5 * math.pi if ly >= 0 else -0.5 * math.pi), 0.5 * fx.w, fx.l, abs(ly)
+    ext = max(cat[c].size[:2])
+    depth = off - face + 0.5 * ext + rm.BASE_FOOTPRINT[0] + CLIMB_CLEAR + max(DOWN_SHIFTS) + SPOT_MARGIN
+    width = side + 2 * ext + 2 * CLIMB_CLEAR
+    mid = face + 0.5 * depth
+    return Footprint(x_pose.x + mid * math.cos(yaw), x_pose.y + mid * math.sin(yaw), depth, width, yaw)
 
 
 def climb_span(steps: Sequence[Step], i: int) -> int | None:

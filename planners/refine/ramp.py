@@ -236,14 +236,29 @@ class Ramps:
 
     def clear_swing(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState) -> tuple[list, GeoState]:
         """clear_swing(c, x, f): the climbable `c`, stood on to reach `x`, taken as a push takes it and
-        set down on the floor nearby, off the swing of x's door (where it stands, it blocks it)."""
+        set down on the floor nearby, off the swing of x's door (where it stands, it blocks it); by
+        furniture without a door, off the floor in front of x that a climb from c's spot needs (where
+        the next climbable goes, and the robot backs out of it)."""
         from planners.door_sweep import swing_footprint
+        from planners.refine.climb import climb_front
         c, x, f = step.args
         blocked = Blocked(Kind.CANNOT_DROP, obj=c, support=x)
         p = geo.poses.get(x) or self.cx.scene.poses.get(x)
         zone = [fp for fp in (swing_footprint(self.cx.scene, x, p) if p is not None else None,) if fp is not None]
         here = geo.poses[c]
-        return self._set_aside(i, step, sym, sym_after, geo, zone, here, x, f"the swing of {x}'s door", blocked)
+        if zone or p is None:
+            return self._set_aside(i, step, sym, sym_after, geo, zone, here, x, f"the swing of {x}'s door", blocked)
+        # (and half a base's width off the things still to be fetched off the floor, the next
+        # climbable among them: picked up right beside it, one was not carried off)
+        from drake_scenes import robot_model as rm
+        st = posed(sym, geo)
+        cat = self.cx.scene.catalogue
+        w = 0.5 * rm.BASE_FOOTPRINT[1]
+        movers = [Footprint(q.x, q.y, cat[n].size[0] + 2 * w, cat[n].size[1] + 2 * w, q.yaw)
+                  for n, q in st.poses.items() if n != c and n in cat.objects and not cat[n].fixed
+                  and cat[n].shape not in ("floor", "patch", "switch") and st.support_of(n) == ("on", f)]
+        front = climb_front(cat, c, here, x, p)
+        return self._set_aside(i, step, sym, sym_after, geo, [front] + movers, p, x, f"the front of {x}", blocked)
 
     def _set_aside(self, i: int, step: Step, sym: State, sym_after: State, geo: GeoState, zone: Sequence[Footprint],
                    away: Pose, near: str, what: str, blocked: Blocked) -> tuple[list, GeoState]:

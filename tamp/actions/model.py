@@ -97,6 +97,10 @@ class ActionModel:
         self.dead.add(id(op))
         return False
 
+    def geo_known(self, op: Operator) -> bool:
+        """Whether every geometric fact of `op` has been asked and holds (asks nothing)."""
+        return id(op) not in self.dead and all(self.statics.known(a) is True for a in op.geo)
+
     def failed_geometry(self, op: Operator) -> list[Fact]:
         """The geometric facts of `op` known to fail."""
         return [a for a in sorted(op.geo) if self.statics.known(a) is False]
