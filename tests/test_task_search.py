@@ -346,3 +346,60 @@ def test_a_pull_whose_path_a_book_blocks_is_blocked_until_the_book_is_gone():
     assert pull not in view.applicable(at | {("open", "fridge")})       # a door elsewhere: the same
     book_gone = at - {("on", "book", "table_big")} | {("on", "book", "floor")}
     assert pull in view.applicable(book_gone)
+
+
+def test_a_climb_that_fails_holding_the_vacuum_twice_bans_what_needs_it_held_up_there():
+    """home/8: the stool cannot be climbed with the vacuum held (no side to climb from). Blocked in
+    its context at first; after a second context, every action that needs the vacuum held on the
+    stool's top is banned, so that the relaxed plan stops counting on the vacuum (the sponge is the
+    plan); the sponge's clean from the top stays."""
+    from planners.blocking import Blocker, held_on_top
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("home", 8))
+    base = ActionModel(st, lazy_geometry=True)     # as the combined search grounds it
+    climb = next(o for o in base.operators if o.name == "climb_up" and o.args == ("stool", "cupboard", "floor"))
+    held = frozenset(f for f in st.facts if f[0] != "robot_at" and f[:2] != ("on", "vacuum")) \
+        | {("robot_at", "cupboard"), ("holding", "vacuum"), ("near", "stool", "cupboard")}
+    uses = held_on_top(base.operators, "stool", "vacuum", base.geo_known)
+    assert uses and all(("holding", "vacuum") in o.pre and ("robot_on", "stool") in o.pre for o in uses)
+    assert any(o.name == "clean" and "vacuum" in o.args for o in uses)
+    blocker = Blocker()
+    why = Blocked(Kind.CANNOT_STAND, level="stool")
+    first = blocker.block(climb, held, why, operators=base.operators, confirmed=base.geo_known)
+    assert "everywhere" not in first and not blocker.banned
+    second = blocker.block(climb, held | {("open", "fridge")}, why, operators=base.operators,
+                           confirmed=base.geo_known)
+    assert "vacuum" in second and {(o.name, o.args) for o in uses} == blocker.banned
+    assert not any("sponge" in args for _, args in blocker.banned)
+    # a pick of the vacuum up there (set on the cupboard first) whose IK was never asked does not
+    # count; one known to hold would: then the vacuum need not be carried up, and nothing is banned
+    picks = [o for o in base.operators if ("robot_on", "stool") in o.pre and ("holding", "vacuum") in o.add]
+    assert picks and not any(base.geo_known(o) for o in picks)
+    assert held_on_top(base.operators, "stool", "vacuum", confirmed=lambda o: o in picks) == ()
+
+
+def test_no_climbable_is_dropped_by_furniture_another_stands_by_until_it_is_set_aside():
+    """factory/4: the stool climbed for the green crate stands in front of the long shelf; the
+    ladder fetched for the peach crate is dropped there only after clear_swing has moved the stool.
+    Other things are dropped there as before (home/5 sets the stick down by the cupboard)."""
+    from tamp.actions import ActionModel
+
+    st = initial_state(load_scene("factory", 4))
+    base = ActionModel(st)
+    drop = next(o for o in base.operators if o.name == "drop_climbable" and o.args == ("ladder", "long_shelf", "floor"))
+    clear = next(o for o in base.operators if o.name == "clear_swing" and o.args == ("stool", "long_shelf", "floor"))
+    facts = frozenset(f for f in st.facts if f[0] != "robot_at" and f[:2] not in (("on", "ladder"), ("on", "stool"))) \
+        | {("robot_at", "long_shelf"), ("on", "stool", "floor"), ("near", "stool", "long_shelf"),
+           ("near", "long_shelf", "stool")}
+    stood = facts | {("stands_by", "stool", "long_shelf")}
+    assert drop in base.applicable(facts | {("holding", "ladder")})
+    assert drop not in base.applicable(stood | {("holding", "ladder")})
+    assert clear in base.applicable(stood)
+    after = base.successor(stood, clear)
+    assert ("stands_by", "stool", "long_shelf") not in after
+    assert drop in base.applicable(after | {("holding", "ladder")})
+    # a climbable is dropped by drop_climbable only, anything else by drop
+    assert not any(o.name == "drop" and o.args[0] in ("ladder", "stool") for o in base.operators)
+    stick = next(o for o in base.operators if o.name == "drop" and o.args == ("stick", "long_shelf", "floor"))
+    assert stick in base.applicable(stood | {("holding", "stick")})

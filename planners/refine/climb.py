@@ -26,6 +26,7 @@ from planners.refine.common import LIFT, posed
 from planners.refine.context import StepContext
 from planners.refine.motions import CARRY_TUCKS, Motions
 from planners.refine.skills import skill_for, skill_of
+from tamp.actions.library import DROPS
 from tamp.footprint import Footprint
 from tamp.plan import Step
 from tamp.state import Pose, State
@@ -65,7 +66,7 @@ def climb_after(steps: Sequence[Step], j: int) -> tuple[tuple[int, ...], ...] | 
 
 def drop_lookahead(steps: Sequence[Step], j: int) -> tuple:
     """The steps a drop at steps[j] depends on (those taken from the climbable's top), as a key."""
-    if steps[j].action != "drop":
+    if steps[j].action not in DROPS:
         return ()
     climbs = climb_after(steps, j)
     return () if climbs is None else tuple((steps[k].action, steps[k].args) for ks in climbs for k in ks)
@@ -75,7 +76,7 @@ def drop_index(cx: StepContext, obj: str, near: str) -> int | None:
     """The index of the plan's next drop of `obj` by `near` (this step or one a move leads to)."""
     for j in range(cx.index, len(cx.steps)):
         s = cx.steps[j]
-        if s.action == "drop" and s.args[:2] == (obj, near):
+        if s.action in DROPS and s.args[:2] == (obj, near):
             return j
     return None
 
@@ -310,7 +311,7 @@ def climb_span(steps: Sequence[Step], i: int) -> int | None:
     """For a drop of a climbable at steps[i] that the plan then climbs: the index of the step that
     ends its first climb (its climb_down, else the plan's last step; a door step within
     DOOR_AFTER steps after it); None otherwise."""
-    if steps[i].action != "drop" or climb_after(steps, i) is None:
+    if steps[i].action not in DROPS or climb_after(steps, i) is None:
         return None
     c = steps[i].args[0]
     up = next(k for k in range(i + 1, len(steps)) if steps[k].action == "climb_up" and steps[k].args[0] == c)

@@ -130,9 +130,9 @@ class Manip:
 
     def _ahead(self, step: Step) -> tuple:
         """What a step's solution depends on beyond it: a climbable's drop, the steps from its top."""
-        if step.action != "drop":
+        from planners.refine.climb import DROPS, drop_index, drop_lookahead
+        if step.action not in DROPS:
             return ()
-        from planners.refine.climb import drop_index, drop_lookahead
         j = drop_index(self.cx, step.args[0], step.args[1])
         return () if j is None else drop_lookahead(self.cx.steps, j) + (self.cx.forced_spot,)
 

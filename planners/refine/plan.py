@@ -47,7 +47,7 @@ from planners.geo_state import GeoState
 from planners.motion_plan import RefinedPlan, RefinedStep, RefinementFailure
 from planners.refine.common import RefinementCache, RefineStats
 from planners.refine.context import StepContext
-from planners.refine.climb import Climbing, climb_span, climb_spot_list, drop_lookahead
+from planners.refine.climb import DROPS, Climbing, climb_span, climb_spot_list, drop_lookahead
 from planners.refine.level import Levels
 from planners.refine.manip import Manip
 from planners.refine.motions import Motions
@@ -124,7 +124,7 @@ def _lookahead(steps: Sequence[Step], i: int) -> tuple:
     """The following steps a refinement of step i may depend on (a move: up to the next
     manipulation, over the steps its look-ahead passes, doors and climbing up; a climbable's
     drop, or a move to it: the steps taken from its top)."""
-    if steps[i].action == "drop":
+    if steps[i].action in DROPS:
         return drop_lookahead(steps, i)
     if family(steps[i].action) != "move":
         return ()

@@ -24,7 +24,8 @@ CONSUMED = "consumed"    # consumed(fuel): burnt in the generator
 MOVED = "moved"          # moved(o): o, standing on a ramp's only spots, was moved out of its way
 CLEARED = "cleared_for"  # cleared_for(b, o): b, standing where the robot must to grasp o, was moved away
 STANDS_BY = "stands_by"  # stands_by(c, x): climbable c stands in front of x (climbed to reach x): in its door's
-                         # swing, and where things are dropped by x
+                         # swing, and where another climbable would be dropped by x
+DROPS = frozenset({"drop", "drop_climbable"})   # the schemas that set a held thing down on the floor by x
 
 
 def _moves() -> list[Schema]:
@@ -143,12 +144,17 @@ def _places() -> list[Schema]:
                  static=[("floorlevel", "?f"), ("surface_carrier", "?c"), ("heavy", "?o"),
                          ("g_place_c", "?o", "?c", "?f", "?f")],
                  neg=[("on", "*", "?c")], add=[("on", "?o", "?c")], pose=("place", "?o", "on", "?c"), **put))
-    # (not in front of x while a climbable stood on to reach x stands there: the ladder fetched for the
-    # upper board finds the front of the long shelf taken by the stool until clear_swing moves it)
-    out.append(S("drop", "drop", "o x f", pre=[("holding", "?o"), ("robot_at", "?x"), ("robot_on", "?f")],
-                 static=[("floorlevel", "?f"), ("drop_spot", "?x")], neg=[(STANDS_BY, "*", "?x")],
-                 add=[("on", "?o", "?f"), ("near", "?o", "?x"), ("near", "?x", "?o")], delete=[("holding", "?o")],
-                 duration=1.5, pose=("drop", "?o", "on", "?f", "?x")))
+    drop = dict(pre=[("holding", "?o"), ("robot_at", "?x"), ("robot_on", "?f")],
+                add=[("on", "?o", "?f"), ("near", "?o", "?x"), ("near", "?x", "?o")], delete=[("holding", "?o")],
+                duration=1.5, pose=("drop", "?o", "on", "?f", "?x"))
+    out.append(S("drop", "drop", "o x f", static=[("floorlevel", "?f"), ("drop_spot", "?x"), ("non_climbable", "?o")],
+                 **drop))
+    # a climbable, not in front of x while another climbable stood on to reach x stands there: the
+    # ladder fetched for the upper board finds the front of the long shelf taken by the stool until
+    # clear_swing moves it
+    out.append(S("drop_climbable", "drop", "o x f", static=[("floorlevel", "?f"), ("drop_spot", "?x"),
+                                                            ("climbable", "?o")],
+                 neg=[(STANDS_BY, "*", "?x")], **drop))
     return out
 
 
@@ -235,8 +241,8 @@ def _body() -> list[Schema]:
                  static=[("climbable", "?c"), ("floorlevel", "?f")],
                  delete=[("robot_on", "?c")], add=[("robot_on", "?f")], duration=3))
     # the climbable the robot stood on to reach x, set aside on the floor off the swing of x's door
-    # (the robot is back down, by x): until then x cannot open or close, nothing is dropped by x,
-    # nor can the climbable be picked up (its stand by x is what blocks the door)
+    # (the robot is back down, by x): until then x cannot open or close, no other climbable is dropped
+    # by x, nor can the climbable be picked up (its stand by x is what blocks the door)
     out.append(S("clear_swing", "move aside", "c x f",
                  pre=[("robot_at", "?x"), ("robot_on", "?f"), ("on", "?c", "?f"), (STANDS_BY, "?c", "?x")],
                  static=[("climbable", "?c"), ("floorlevel", "?f")], neg=[EMPTY],

@@ -109,6 +109,8 @@ class StaticFacts:
             else:
                 if "movable" in P:
                     self._add("movable", n)
+                    if "climbable" not in P:
+                        self._add("non_climbable", n)    # dropped by `drop`, a climbable by `drop_climbable`
                     self._add("heavy" if "heavy" in P else "light", n)
                     if self.oracle.can_hold(n):
                         self._add("holdable", n)

@@ -14,7 +14,7 @@ MOVE_SCHEMAS = frozenset({"move_to", "move_out", "move_to_object", "move_to_lift
                           "move_to_ramp_top"})
 # steps that only set things down or aside: drop(o, x, f) leaves o where the robot stands, at x;
 # the pushes and the ramp's placing move their objects into position for a later step that uses them
-RELOCATIONS = frozenset({"drop", "push_to", "push_to_object", "move_aside", "push_aside", "place_ramp",
+RELOCATIONS = frozenset({"drop", "drop_climbable", "push_to", "push_to_object", "move_aside", "push_aside", "place_ramp",
                          "place_ramp_clear"})
 # pick_* / place_*: the first argument is what moves; a carrier or support it comes from or goes onto is used
 TRANSFER_PREFIXES = ("pick_", "place_")

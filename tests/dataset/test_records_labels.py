@@ -117,7 +117,7 @@ def test_labels_fastest_acceptable_and_no_tool_as_a_candidate():
 
 def test_tool_use_picking_and_dropping_is_no_use():
     assert step_uses("pick_from", ("tray", "table_big", "floor")) == ("table_big", "floor")
-    assert step_uses("drop", ("stool", "fridge", "floor")) == ()
+    assert step_uses("drop_climbable", ("stool", "fridge", "floor")) == ()
     assert "tray" in step_uses("place_on_carrier", ("apple", "tray", "table_big", "floor"))
     assert "stool" in step_uses("climb_up", ("stool", "fridge", "floor"))
     assert "stick" in step_uses("pull_with", ("milk", "fridge", "top", "stick", "floor"))

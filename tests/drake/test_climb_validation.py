@@ -80,7 +80,7 @@ def test_fetching_the_chair_and_climbing_it_for_the_milk_validates():
     scene = load_scene("home", 1)
     S = lambda a, *args: Step(a, tuple(args), 3.0)  # noqa: E731
     plan = Plan((S("move_to_object", "chair", "floor"), S("pick_up", "chair", "floor"),
-                 S("move_to", "fridge", "floor"), S("drop", "chair", "fridge", "floor"),
+                 S("move_to", "fridge", "floor"), S("drop_climbable", "chair", "fridge", "floor"),
                  S("climb_up", "chair", "fridge", "floor"), S("pick_from", "milk", "fridge", "chair"),
                  S("climb_down", "chair", "floor")), "home", scene.name, "")
     out = refine_plan(scene, plan, None, time_limit=120.0, oracle=DrakeOracle(scene, cache=False))

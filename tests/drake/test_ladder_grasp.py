@@ -128,7 +128,7 @@ def test_oracle_grasps_the_ladder_by_a_rail_from_the_floor(factory9):
 def test_ladder_carried_to_the_long_shelf_dropped_and_climbed_validates(factory9):
     scene, oracle, _ = factory9
     steps = (("move_to_object", "ladder", "floor"), ("pick_up", "ladder", "floor"),
-             ("move_to", "long_shelf", "floor"), ("drop", "ladder", "long_shelf", "floor"),
+             ("move_to", "long_shelf", "floor"), ("drop_climbable", "ladder", "long_shelf", "floor"),
              ("climb_up", "ladder", "long_shelf", "floor"))
     plan = Plan(tuple(Step(s[0], tuple(s[1:]), 0.0) for s in steps), scene.domain, scene.name, "")
     r = refine_plan(scene, plan, None, seed=0, time_limit=150, oracle=oracle, simplify=False, validate=True)

@@ -36,7 +36,7 @@ def test_the_drive_back_names_the_open_fridge_door_that_seals_it_off():
 # the plan the search proposes once that drive is blocked: the milk set down by the fridge, the
 # fridge opened, the milk picked up again and put in (seed 1 sets it down from south of the door)
 SET_DOWN_FIRST = [("move_to_object", ("chair", "floor")), ("pick_up", ("chair", "floor")),
-                  ("move_to", ("cupboard", "floor")), ("drop", ("chair", "cupboard", "floor")),
+                  ("move_to", ("cupboard", "floor")), ("drop_climbable", ("chair", "cupboard", "floor")),
                   ("climb_up", ("chair", "cupboard", "floor")), ("pick_from", ("milk", "cupboard", "chair")),
                   ("climb_down", ("chair", "floor")), ("move_to", ("fridge", "floor")),
                   ("drop", ("milk", "fridge", "floor")), ("open", ("fridge", "floor")),

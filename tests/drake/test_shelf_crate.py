@@ -51,7 +51,7 @@ def _fetch_from(climbable: str, crate: str):
     S = lambda a, *args: Step(a, tuple(args), 0.0)  # noqa: E731
     scene, _, oracle = _crate_world()
     steps = [S("move_to_object", climbable, "floor"), S("pick_up", climbable, "floor"),
-             S("move_to", "long_shelf", "floor"), S("drop", climbable, "long_shelf", "floor"),
+             S("move_to", "long_shelf", "floor"), S("drop_climbable", climbable, "long_shelf", "floor"),
              S("climb_up", climbable, "long_shelf", "floor"), S("pick_heavy_from", crate, "long_shelf", climbable),
              S("climb_down", climbable, "floor")]
     plan = Plan(tuple(steps), "factory", scene.name, "")
@@ -95,7 +95,7 @@ def test_the_ladder_is_let_go_on_its_spot():
     scene, _, oracle = _crate_world()
     S = lambda a, *args: Step(a, tuple(args), 0.0)  # noqa: E731
     plan = Plan((S("move_to_object", "ladder", "floor"), S("pick_up", "ladder", "floor"),
-                 S("move_to", "long_shelf", "floor"), S("drop", "ladder", "long_shelf", "floor")),
+                 S("move_to", "long_shelf", "floor"), S("drop_climbable", "ladder", "long_shelf", "floor")),
                 "factory", scene.name, "")
     out = refine_plan(scene, plan, None, seed=4, time_limit=120, oracle=oracle, simplify=False, validate=True)
     assert isinstance(out, RefinedPlan), out.reason

@@ -40,7 +40,7 @@ PLACE_IN = _on_support("place inside", IN, {"place_inside": Roles("o", "s"), "pl
 # a bin is deeper than the arm reaches into: the object is let go above its rim and falls to its spot
 PLACE_IN_BIN = _on_support("place in bin", IN, {"place_in_bin": Roles("o", "s")}, bin_drop=True)
 
-DROP = Skill("drop", "place", {"drop": Roles("o", "x")}, run=_manipulate, floor_spot=True,
+DROP = Skill("drop", "place", {"drop": Roles("o", "x"), "drop_climbable": Roles("o", "x")}, run=_manipulate, floor_spot=True,
              ask=lambda cx, st, a, level: _drop_answer(cx, st, a.target, a.support, level),
              blocks=lambda a, level: Blocked(Kind.CANNOT_DROP, obj=a.target, support=a.support),
              why=lambda a, level: f"no free spot by {a.support} to put {a.target} down")
