@@ -163,3 +163,22 @@ def test_ramp_lanes_keep_the_base_on_the_ramp(factory7):
     width = scene.catalogue["ramp"].size[1]
     assert lanes[0] == 0.0 and len(lanes) > 1
     assert all(abs(d) + 0.5 * rm.BASE_FOOTPRINT[1] <= 0.5 * width for d in lanes)
+
+
+def test_the_front_a_climbable_is_cleared_off_covers_its_spot_the_way_out_and_the_side_it_stood_by():
+    """clear_swing by furniture without a door (factory/4's long shelf, 0.9 x 0.9 m at (0.5, 5.0)):
+    the stool stood by it at (1.49, 5.1) is set down off the front a climb there needs. Set down
+    just behind itself (3.29, 5.1), the ladder's climb down backed into it; just beside itself
+    (1.49, 4.2), it took the ladder's spot."""
+    from planners.refine.climb import climb_front
+
+    scene = load_scene("factory", 4)
+    cat = scene.catalogue
+    front = climb_front(cat, "stool", Pose(1.49, 5.1, 0.0, -2.98), "long_shelf", scene.poses["long_shelf"])
+    stool = lambda x, y: Footprint(x, y, 0.72, 0.72, 0.0)  # noqa: E731
+    shelf = scene.poses["long_shelf"]
+    assert front.overlaps(stool(1.49, 5.1))             # its own spot
+    assert front.overlaps(stool(3.29, 5.1))             # behind it: the way a climb down backs out
+    assert front.overlaps(stool(1.49, 4.2))             # beside it, along the shelf's side
+    assert not front.overlaps(Footprint(shelf.x, shelf.y, 0.8, 0.8, 0.0))   # not the shelf itself
+    assert not front.overlaps(stool(1.49, 6.9)) and not front.overlaps(stool(1.49, 3.2))   # past the side's ends
