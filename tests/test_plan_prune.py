@@ -23,7 +23,7 @@ def test_a_stool_picked_up_and_set_down_unused_is_dropped():
     goal = ground_goal(canonical_goals("home")["light_off"], state)
     # a detour first: to the stool, pick it up, set it down again by where it stood
     facts, detour = state.facts, []
-    for name in ("move_to_object", "pick_up", "drop"):
+    for name in ("move_to_object", "pick_up", "drop_climbable"):
         op = next(o for o in model.applicable(facts) if o.name == name and o.args[0] == "stool")
         detour.append(op)
         facts = model.successor(facts, op)

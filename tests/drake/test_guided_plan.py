@@ -62,21 +62,21 @@ def test_the_same_seed_gives_the_same_guided_plan():
     assert rep.ok, str(rep)
 
 
-class ChairFirst:
-    """Ranks the chair first and the stool second: for the milk on the fridge the stool's plan is the
-    faster one (the tool table's fastest), so a first set of the chair alone keeps it out."""
+class MopFirst:
+    """Ranks the mop first and the vacuum second: for the dirt on home/1's floor the vacuum's plan is
+    the faster one (the tool table's fastest), so a first set of the mop alone keeps it out."""
 
-    name = "chair_first"
+    name = "mop_first"
 
     def score(self, query):
-        return {t: {"chair": 1.0, "stool": 0.3}.get(t, 0.0) for t in query.candidates} | {NO_TOOL: 0.0}
+        return {t: {"mop": 1.0, "vacuum": 0.3}.get(t, 0.0) for t in query.candidates} | {NO_TOOL: 0.0}
 
 
 def test_anytime_widens_after_the_first_plan_and_returns_the_best_of_every_attempt():
-    sc, g = _problem("milk_in_fridge")
-    r = plan_guided(sc, g, ChairFirst(), time_limit=60.0, seed=0, anytime=True)
+    sc, g = _problem("clean_dirt")
+    r = plan_guided(sc, g, MopFirst(), time_limit=60.0, seed=0, anytime=True)
     assert r.solved, r.result.reason
-    assert r.attempts[0].allowed == ["chair"] and r.attempts[0].solved
+    assert r.attempts[0].allowed == ["mop"] and r.attempts[0].solved
     ran = [a for a in r.attempts if not a.skipped]
     assert len(ran) >= 2, [a.reason for a in r.attempts]       # a plan in hand did not end the run
     s = r.stats

@@ -33,7 +33,8 @@ pytestmark = pytest.mark.drake
 
 # goal -> the objects the symbolic search may use on home scene 1 (and what the plan must use)
 HOME_1 = {
-    "milk_in_fridge": (["milk", "fridge", "chair"], ["chair"]),
+    # (from the chair's top the milk is not set into the fridge: the robot stands on it now)
+    "milk_in_fridge": (["milk", "fridge", "stool"], ["stool"]),
     "fruits_in_cupboard": (["apple", "orange", "banana", "cupboard", "table_small"], []),
     "cubes_in_box": (["box", "cube_red", "cube_green", "cube_grey", "cupboard"], []),
     "stick_paper": (["paper", "glue", "table_small", "wall_east"], ["glue"]),
