@@ -32,7 +32,7 @@ from tamp.actions.ground_cache import cache_dir
 from tamp.catalogue import Catalogue, ObjectType
 from tamp.footprint import Footprint
 from tamp.scenes import Scene, support_surface
-from tamp.stance import top_bases
+from tamp.stance import climb_top_z, top_bases
 from tamp.geometry_oracle import MetricFactTable, placement_pose, printed_pose
 from tamp.state import ABSENT, OPEN, UP, Pose, State
 
@@ -399,14 +399,13 @@ class DrakeOracle:
         p = state.poses[level]
         if o.has("climbable") and state.robot_on() == level:
             # standing on its top: the one base there (it cannot turn or drive up there)
-            z = p.z + float(o.get("climb_height", o.size[2]))
-            return Level(level, z, None, (level,), bases=tuple(top_bases(o.size, p)))
+            return Level(level, climb_top_z(o, p), None, (level,), bases=tuple(top_bases(o.size, p)))
         if o.has("climbable"):
             # A fact about climbing: from the climbable set down under the base, so any spot of the floor it
             # stands on, raised. On the lower floor it stays off the raised levels (the upper
             # floor's top is below a ladder's step there, so IK alone would let the base hover
             # above it, as if the ladder stood up there at its lower-floor height).
-            z = p.z + float(o.get("climb_height", o.size[2]))
+            z = climb_top_z(o, p)
             under = state.support_of(level)
             sup = under[1] if under else "floor"
             if sup in state.poses and cat[sup].has("level"):

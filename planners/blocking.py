@@ -20,6 +20,7 @@ from tamp.state import HOLDING, IN, NEAR, ON, OPEN, ROBOT_AT, ROBOT_ON
 
 GLOBAL_BAN_AFTER = 2      # a grounded action whose IK failed in this many states is dropped everywhere
 MOTION_BAN_AFTER = 3      # ... a manipulation whose motions failed in this many states
+IN_MOVE_CONTEXT = "wherever the robot holds and stands on the same and the same doors are open"
 
 
 class BlockedModel:
@@ -114,12 +115,13 @@ def outside_doors(facts: frozenset, doors: Iterable[str]) -> bool:
     return x not in doors and (HOLDING, x) not in facts and not any((NEAR, x, d) in facts for d in doors)
 
 
-def held_on_top(operators, c: str, held: str, confirmed=lambda o: True) -> tuple:
+def held_on_top(operators, c: str, held: str, confirmed=None) -> tuple:
     """The operators that need `held` in the hand while the robot stands on climbable `c`; none
-    when an operator whose geometry is `confirmed` takes `held` into the hand up there (then it
-    need not be carried up; a pick up there whose IK was never asked does not count)."""
+    when an operator whose geometry is `confirmed` (every one, by default) takes `held` into the
+    hand up there (then it need not be carried up; a pick up there whose IK was never asked does
+    not count)."""
     on, hold = (ROBOT_ON, c), (HOLDING, held)
-    if any(on in o.pre and hold in o.add and confirmed(o) for o in operators):
+    if any(on in o.pre and hold in o.add and (confirmed is None or confirmed(o)) for o in operators):
         return ()
     return tuple(o for o in operators if on in o.pre and hold in o.pre)
 
@@ -186,19 +188,18 @@ class Blocker:
             return where
         if family(op.name) == "move" and kind in MOVE_KINDS:
             self.contexts.add((op.name, op.args, move_context(facts)))
-            return "wherever the robot holds and stands on the same and the same doors are open"
+            return IN_MOVE_CONTEXT
         if op.name == "climb_up" and kind is Kind.CANNOT_STAND:
             # no side to climb onto the top from: what blocks it is what the robot carries up (the
             # vacuum held out hits the cupboard) and which doors stand open, as for a drive
             self.contexts.add((op.name, op.args, move_context(facts)))
-            where = "wherever the robot holds and stands on the same and the same doors are open"
+            where = IN_MOVE_CONTEXT
             held = next((f[1] for f in facts if f[0] == HOLDING), None)
             if held is None or operators is None:
                 return where
             key = (op.name, op.args, held)
             self.strikes[key] = self.strikes.get(key, 0) + 1
-            uses = held_on_top(operators, op.args[0], held, confirmed or (lambda o: True)) \
-                if self.strikes[key] >= GLOBAL_BAN_AFTER else ()
+            uses = held_on_top(operators, op.args[0], held, confirmed) if self.strikes[key] >= GLOBAL_BAN_AFTER else ()
             if not uses:
                 return where
             # carried up in no state so far: what needs it held up there is dropped everywhere, so

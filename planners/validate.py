@@ -43,6 +43,7 @@ from tamp.goals import Goal
 from tamp.plan import Plan
 from tamp.footprint import Footprint
 from tamp.scenes import Scene, initial_state
+from tamp.stance import climb_top_z, contacts_outside
 from tamp.state import IN, NEAR, ON, State
 
 GRASP_REACH = 0.12       # a grasped object's centre lies within this of the gripper body origin (plus half its size)
@@ -368,7 +369,7 @@ def _climbable_tops(scene: Scene, geo: GeoState, z: float, rising: bool = False)
         p = geo.poses.get(n)
         if not o.has("climbable") or p is None:
             continue
-        top = p.z + float(o.get("climb_height", o.size[2]))
+        top = climb_top_z(o, p)
         if abs(top - z) <= SUPPORT_TOL or (rising and top >= z - SUPPORT_TOL):
             out.append((n, Footprint(p.x, p.y, o.size[0], o.size[1], p.yaw), top))
     return out
@@ -381,7 +382,6 @@ def _support_error(scene: Scene, seg, geo: GeoState, ignored: Sequence[str] | No
     does not move (it cannot drive or turn up there); a climb segment (rising beside a climbable,
     driving onto or off it at its top's height) keeps within CLIMB_NEAR of it."""
     from drake_scenes.robot_model import BASE_FOOTPRINT
-    from tamp.stance import contacts_outside
     cat = scene.catalogue
     ignored = seg.ignored if ignored is None else ignored
     if seg.level_z <= SUPPORT_TOL:

@@ -15,7 +15,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from tamp.catalogue import Catalogue
+from tamp.catalogue import Catalogue, ObjectType
+from tamp.footprint import Footprint
 from tamp.state import Pose
 
 ALIGN_TOL = 1e-3      # rad: a base on a ramp heads straight up or down it (no roll is modelled)
@@ -213,13 +214,11 @@ def wheel_contacts(x: float, y: float, yaw: float, wheels: Wheels = WHEELS) -> l
 def contacts_outside(top_x: float, top_y: float, top_yaw: float, size, base, wheels: Wheels = WHEELS) -> float:
     """How far (m) the wheel contact point farthest off a top (centre, yaw, size[:2]) lies outside
     it for `base` (x, y, yaw); 0 when every wheel rests on it."""
-    c, s = math.cos(top_yaw), math.sin(top_yaw)
-    hl, hw = 0.5 * float(size[0]), 0.5 * float(size[1])
+    top = Footprint(top_x, top_y, float(size[0]), float(size[1]), top_yaw)
     worst = 0.0
     for px, py in wheel_contacts(float(base[0]), float(base[1]), float(base[2]), wheels):
-        dx, dy = px - top_x, py - top_y
-        lx, ly = c * dx + s * dy, -s * dx + c * dy
-        worst = max(worst, math.hypot(max(abs(lx) - hl, 0.0), max(abs(ly) - hw, 0.0)))
+        lx, ly = top.to_local(px, py)
+        worst = max(worst, math.hypot(max(abs(lx) - 0.5 * top.l, 0.0), max(abs(ly) - 0.5 * top.w, 0.0)))
     return worst
 
 
@@ -227,10 +226,14 @@ def top_bases(size, p: Pose, wheels: Wheels = WHEELS) -> list[tuple[float, float
     """The base pose on a climbable's top (`size`, resting at `p`), if the top holds the wheels:
     centred on it, heading along its x axis. The robot cannot turn up there, so a climbable is
     set down turned the way the robot must face on it (planners.refine.climb)."""
-    b = (float(p.x), float(p.y), float(p.yaw))
-    return [b] if contacts_outside(p.x, p.y, p.yaw, size, b, wheels) <= 1e-9 else []
+    return [(float(p.x), float(p.y), float(p.yaw))] if holds_base(size, wheels) else []
 
 
 def holds_base(size, wheels: Wheels = WHEELS) -> bool:
     """Whether a top of `size` (x along the heading, y across) holds the base centred on it."""
     return contacts_outside(0.0, 0.0, 0.0, size, (0.0, 0.0, 0.0), wheels) <= 1e-9
+
+
+def climb_top_z(o: ObjectType, p: Pose) -> float:
+    """The height of climbable `o`'s top (its climb_height, else its height) resting at `p`."""
+    return p.z + float(o.get("climb_height", o.size[2]))

@@ -2,8 +2,9 @@
 down where the steps taken from that top reach.
 
 A climbable (chair, stool, ladder) holds the base on its top: centred on it, heading along the
-climbable's x axis (tamp.stance.top_bases); up there the robot cannot drive or turn. Climbing up drives to a foot pose beside the climbable on one of its axes (the base already
-heading as it will on top), rises there to the top's height (checked at several heights) and drives
+climbable's x axis (tamp.stance.top_bases); up there the robot cannot drive or turn. Climbing up
+drives to a foot pose beside the climbable on one of its axes (the base already heading as it will
+on top), rises there to the top's height (checked at several heights) and drives
 straight onto the top at that height, the climbable checked like anything else (the wheels clear
 its top by their lift); climbing down reverses that. So a drop of a climbable that the plan then
 climbs puts it under a raised base from which every step taken up there reaches (`climb_spots`).
@@ -38,8 +39,8 @@ SPOT_MARGIN = 0.02   # m: a climbable's spot keeps this far off other things' fo
 OFF_DIRECTIONS = 16  # directions a drive off a top is tried in (the top's axes among them)
 DOWN_SHIFTS = (0.0, 0.1, 0.2)   # m: how much farther off (within CLIMB_NEAR) a held thing is taken down
 BACK_OUT = (0.3, 0.45)   # m: a held thing comes off a top backed out this far first, then sideways
-MAX_CLIMB_SPOTS = 4
-DOOR_AFTER = 3       # steps after a climb down a door step may follow in and join its span  # spots a climb span refines in turn (refine_plan): its climb and steps from the top
+MAX_CLIMB_SPOTS = 4  # spots a climb span refines in turn (refine_plan): its climb and steps from the top
+DOOR_AFTER = 3       # steps after a climb down a door step may follow in and join its span
 
 
 def climb_after(steps: Sequence[Step], j: int) -> tuple[tuple[int, ...], ...] | None:
@@ -237,9 +238,9 @@ class Climbing:
                             raise
                         last = f
                         if moved is None:
-                            break      # no arm motion to this posture: the next one
-                if moved is None and last is not None and downs:
-                    break
+                            break
+                if downs and moved is None:
+                    break      # no arm motion to this posture (tried above): the next one
         why = f": {last.reason}" if last is not None else " (off every side, or down beside it, something is hit)"
         raise StepFailure(f"the robot finds no side of {c} to climb down to{why}", Blocked(Kind.CANNOT_STAND, level=c))
 
@@ -363,20 +364,25 @@ def climb_spots(cx: StepContext, st: State, obj: str, near: str, tries: int = SP
 
 def _forced(cx: StepContext, st: State, obj: str, spot: Pose):
     """The floor IK answer that sets `obj` at `spot` (the one spot a climb span tries now)."""
+    ans = _set_down(cx, st, obj, spot, cx.seed)
+    if ans is not None:
+        yield ans
+
+
+def _set_down(cx: StepContext, st: State, obj: str, spot: Pose, seed: int):
+    """The ReachAnswer of the floor IK that sets held `obj` down at `spot`, or None."""
     from drake_scenes import grasps as gr
     from drake_scenes.reach import ReachAnswer
     world, ik = cx.oracle.ik_world(st)
     floor = cx.oracle.level(st, st.robot_on())
     region = cx.oracle.base_region(floor)
     ignore = [g for n in (obj,) + tuple(st.carried_with(obj)) if n in world.geometry_ids for g in world.geometry_ids[n]]
-    sol = ik.reach(gr.place_targets(cx.scene.catalogue[obj], spot), floor.z, seed=cx.seed, ignore=ignore, max_bases=3,
+    sol = ik.reach(gr.place_targets(cx.scene.catalogue[obj], spot), floor.z, seed=seed, ignore=ignore, max_bases=3,
                    allowed=lambda x, y: region(x, y) and cx.bounds.contains_base((x, y)))
-    if sol is not None:
-        yield ReachAnswer(True, sol, spot)
+    return None if sol is None else ReachAnswer(True, sol, spot)
 
 
 def _spots(cx: StepContext, st: State, obj: str, near: str, climbs, tries: int):
-    from drake_scenes import grasps as gr
     cat = cx.scene.catalogue
     o = cat[obj]
     steps, syms = cx.steps, cx.syms
@@ -389,7 +395,7 @@ def _spots(cx: StepContext, st: State, obj: str, near: str, climbs, tries: int):
     centre = next((st.poses[n] for n in names if n and n in st.poses), None)
     if centre is None:
         return
-    world, ik = cx.oracle.ik_world(st)
+    _, ik = cx.oracle.ik_world(st)
     floor = cx.oracle.level(st, st.robot_on())
     raised = cx.oracle.level(st, obj)          # robot on the floor: the climb's height, any floor spot
     region = cx.oracle.base_region(raised)
@@ -404,9 +410,6 @@ def _spots(cx: StepContext, st: State, obj: str, near: str, climbs, tries: int):
 
     rng = np.random.default_rng(cx.seed)
     allowed = lambda x, y: region(x, y) and cx.bounds.contains_base((x, y))  # noqa: E731
-    floor_ok = cx.oracle.base_region(floor)
-    ignore = [g for n in (obj,) + tuple(st.carried_with(obj)) if n in world.geometry_ids for g in world.geometry_ids[n]]
-    from drake_scenes.reach import ReachAnswer
     # a thing set down where a door swings blocks the door (closed after the climb): such spots last
     swings = swing_footprints(cx.scene) if floor.z == 0.0 else []
     spots = [Pose(b[0], b[1], floor.z, b[2]) for b in
@@ -422,10 +425,9 @@ def _spots(cx: StepContext, st: State, obj: str, near: str, climbs, tries: int):
         for k, spot in order:
             if not _reaches_from_top(cx, {**st.poses, obj: spot}, climbs, ks):
                 continue
-            sol = ik.reach(gr.place_targets(o, spot), floor.z, seed=cx.seed + k, ignore=ignore, max_bases=3,
-                           allowed=lambda x, y: floor_ok(x, y) and cx.bounds.contains_base((x, y)))
-            if sol is not None:
-                yield ReachAnswer(True, sol, spot)
+            ans = _set_down(cx, st, obj, spot, cx.seed + k)
+            if ans is not None:
+                yield ans
 
 
 def _reaches_from_top(cx: StepContext, poses: dict, climbs, asked: Sequence[int]) -> bool:
