@@ -124,3 +124,46 @@ def summary(
     from learning.dataset.summary import summarise
 
     summarise(folder, console(), plot)
+
+
+@data_app.command("diff")
+def diff(
+    old: Path = typer.Argument(..., help="a data folder of one domain (e.g. data/plans/home)"),
+    new: Path = typer.Argument(..., help="another collection of the same domain (finished or not)"),
+    json_out: Path = typer.Option(None, "--json", help="write the counts and every changed pair as JSON"),
+) -> None:
+    """Which labels and tool-table cells two collections of one domain disagree on, pair by pair."""
+    import json
+
+    from rich.table import Table
+
+    from learning.dataset import records
+    from learning.dataset.diff import label_text, table_diff
+    from tamp.files import atomic_write
+
+    d = table_diff(records.load(old), records.load(new))
+    out = console()
+    t = Table(title=f"{d.domain}: {old} -> {new}")
+    for col in ("pair", "fastest (old -> new)", "acceptable (old -> new)", "best plan (s)", "cells that changed"):
+        t.add_column(col)
+    for p in d.pairs:
+        if not p.changed:
+            continue
+        def best(lab):
+            return "-" if lab is None else f"{lab.best_time:.1f}"
+        t.add_row(f"{d.domain}/{p.scene}/{p.goal}",
+                  f"{label_text(p.old.fastest if p.old else frozenset())} -> "
+                  f"{label_text(p.new.fastest if p.new else frozenset())}",
+                  f"{label_text(p.old.acceptable if p.old else frozenset())} -> "
+                  f"{label_text(p.new.acceptable if p.new else frozenset())}",
+                  f"{best(p.old)} -> {best(p.new)}",
+                  ", ".join(f"{c.cell} {c.old} -> {c.new}" for c in p.cells))
+    out.print(t)
+    c = d.counts()
+    ratio = "-" if c["best_time_ratio_median"] is None else f"{c['best_time_ratio_median']:.3f}"
+    out.print(f"{c['pairs_compared']} pairs in both ({c['only_old']} only in {old}, {c['only_new']} only in {new}): "
+              f"fastest tools changed in {c['fastest_changed']}, acceptable in {c['acceptable_changed']}; "
+              f"cells planned -> failed {c['cells_planned_to_failed']}, failed -> planned "
+              f"{c['cells_failed_to_planned']}; best plan's execution time new/old, median {ratio}")
+    if json_out is not None:
+        atomic_write(json_out, (json.dumps(d.to_json(), indent=1, sort_keys=True) + "\n").encode())
