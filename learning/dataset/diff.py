@@ -63,6 +63,9 @@ class TableDiff:
     pairs: list[PairDiff] = field(default_factory=list)
     only_old: int = 0
     only_new: int = 0
+    # per tool ("none" for the no-tool cell): (planned, failed) cells in the old and in the new
+    # collection, over the pairs compared (a cell of two tools counts for each)
+    tools: dict[str, tuple[int, int, int, int]] = field(default_factory=dict)
 
     def counts(self) -> dict[str, Any]:
         ratios = [p.time_ratio for p in self.pairs if p.time_ratio is not None]
@@ -79,7 +82,9 @@ class TableDiff:
         }
 
     def to_json(self) -> dict[str, Any]:
-        return {"counts": self.counts(), "pairs": [_pair_json(p) for p in self.pairs if p.changed]}
+        return {"counts": self.counts(), "pairs": [_pair_json(p) for p in self.pairs if p.changed],
+                "tools": {t: dict(zip(("old_planned", "old_failed", "new_planned", "new_failed"), n))
+                          for t, n in sorted(self.tools.items())}}
 
 
 def _tools(lab: PairLabels | None, which: str) -> frozenset[str]:
@@ -125,6 +130,13 @@ def table_diff(old: records.DataSet, new: records.DataSet) -> TableDiff:
         return got
 
     c_old, c_new = cells(old), cells(new)
+    per_tool: dict[str, list[int]] = {}
+    for k, got in ((0, c_old), (2, c_new)):
+        for key in both:
+            for name, status in got.get(key, {}).items():
+                for tool in name.split("+"):
+                    per_tool.setdefault(tool, [0, 0, 0, 0])[k + (status != "planned")] += 1
+    out.tools = {t: tuple(n) for t, n in sorted(per_tool.items())}
     for key in sorted(both):
         a, b = c_old.get(key, {}), c_new.get(key, {})
         moved = tuple(CellChange(name, a[name], b[name]) for name in sorted(set(a) & set(b))

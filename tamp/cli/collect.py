@@ -159,6 +159,12 @@ def diff(
                   f"{best(p.old)} -> {best(p.new)}",
                   ", ".join(f"{c.cell} {c.old} -> {c.new}" for c in p.cells))
     out.print(t)
+    per = Table(title="cells per tool: planned / failed")
+    for col in ("tool", "old", "new"):
+        per.add_column(col)
+    for tool, (op, of, np_, nf) in d.tools.items():
+        per.add_row(tool, f"{op} / {of}", f"{np_} / {nf}")
+    out.print(per)
     c = d.counts()
     ratio = "-" if c["best_time_ratio_median"] is None else f"{c['best_time_ratio_median']:.3f}"
     out.print(f"{c['pairs_compared']} pairs in both ({c['only_old']} only in {old}, {c['only_new']} only in {new}): "

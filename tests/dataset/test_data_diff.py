@@ -52,6 +52,8 @@ def test_diff_names_the_labels_and_cells_that_moved_over_the_pairs_both_hold(two
     assert milk.time_ratio == pytest.approx(28.0 / 20.0)
     assert c["fastest_changed"] == 1 and c["cells_planned_to_failed"] == 1 and c["cells_failed_to_planned"] == 0
     assert c["best_time_ratio_median"] == pytest.approx((1.4 + 1.0) / 2)
+    # cells per tool over the pairs both hold: (old planned, old failed, new planned, new failed)
+    assert d.tools == {"chair": (1, 0, 0, 1), "stool": (1, 0, 1, 0), "stick": (0, 0, 1, 0), "none": (1, 0, 1, 0)}
 
 
 def test_cli_diff_prints_the_changed_pairs_and_writes_json(two, tmp_path):
@@ -63,6 +65,7 @@ def test_cli_diff_prints_the_changed_pairs_and_writes_json(two, tmp_path):
     assert "home/1/light_off" not in r.output
     j = json.loads(out.read_text())
     assert j["counts"]["fastest_changed"] == 1
+    assert j["tools"]["chair"] == {"old_planned": 1, "old_failed": 0, "new_planned": 0, "new_failed": 1}
     assert [p["goal"] for p in j["pairs"]] == ["milk_in_fridge"]
 
 
