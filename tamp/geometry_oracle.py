@@ -25,6 +25,7 @@ from tamp.catalogue import Catalogue
 from tamp.footprint import Footprint
 from tamp.ramps import aside_spots, behind, ramp_spots, ramp_zone
 from tamp.scenes import support_surface
+from tamp.stance import climb_top_z
 from tamp.state import IN, ON, UP, Pose, State
 
 FLOOR_LEVELS = ("floor", "upper_floor")
@@ -269,7 +270,7 @@ class MetricFactTable:
         if o.has("liftable"):
             return pz + o.size[2] + (float(o.get("lift_height", 1.0)) if state.holds(UP, level) else 0.0)
         if o.has("climbable"):
-            return pz + float(o.get("climb_height") or o.size[2])
+            return climb_top_z(o, state.poses[level])
         return None
 
     def _extension(self, tool: str | None) -> tuple[float, float]:

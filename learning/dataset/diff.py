@@ -35,13 +35,19 @@ class PairDiff:
     new: PairLabels | None
     cells: tuple[CellChange, ...] = ()
 
+    def labels(self, which: str) -> tuple[frozenset[str], frozenset[str]]:
+        """The old and the new label set `which` ('fastest' or 'acceptable'; empty: no plan)."""
+        return tuple(frozenset() if lab is None else getattr(lab, which) for lab in (self.old, self.new))
+
     @property
     def fastest_changed(self) -> bool:
-        return _tools(self.old, "fastest") != _tools(self.new, "fastest")
+        old, new = self.labels("fastest")
+        return old != new
 
     @property
     def acceptable_changed(self) -> bool:
-        return _tools(self.old, "acceptable") != _tools(self.new, "acceptable")
+        old, new = self.labels("acceptable")
+        return old != new
 
     @property
     def time_ratio(self) -> float | None:
@@ -85,10 +91,6 @@ class TableDiff:
         return {"counts": self.counts(), "pairs": [_pair_json(p) for p in self.pairs if p.changed],
                 "tools": {t: dict(zip(("old_planned", "old_failed", "new_planned", "new_failed"), n))
                           for t, n in sorted(self.tools.items())}}
-
-
-def _tools(lab: PairLabels | None, which: str) -> frozenset[str]:
-    return frozenset() if lab is None else getattr(lab, which)
 
 
 def _status(cell: dict[str, Any]) -> str:

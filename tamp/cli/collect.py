@@ -147,17 +147,11 @@ def diff(
     for col in ("pair", "fastest (old -> new)", "acceptable (old -> new)", "best plan (s)", "cells that changed"):
         t.add_column(col)
     for p in d.pairs:
-        if not p.changed:
-            continue
-        def best(lab):
-            return "-" if lab is None else f"{lab.best_time:.1f}"
-        t.add_row(f"{d.domain}/{p.scene}/{p.goal}",
-                  f"{label_text(p.old.fastest if p.old else frozenset())} -> "
-                  f"{label_text(p.new.fastest if p.new else frozenset())}",
-                  f"{label_text(p.old.acceptable if p.old else frozenset())} -> "
-                  f"{label_text(p.new.acceptable if p.new else frozenset())}",
-                  f"{best(p.old)} -> {best(p.new)}",
-                  ", ".join(f"{c.cell} {c.old} -> {c.new}" for c in p.cells))
+        if p.changed:
+            t.add_row(f"{d.domain}/{p.scene}/{p.goal}",
+                      *(" -> ".join(map(label_text, p.labels(which))) for which in ("fastest", "acceptable")),
+                      " -> ".join("-" if lab is None else f"{lab.best_time:.1f}" for lab in (p.old, p.new)),
+                      ", ".join(f"{c.cell} {c.old} -> {c.new}" for c in p.cells))
     out.print(t)
     per = Table(title="cells per tool: planned / failed")
     for col in ("tool", "old", "new"):
