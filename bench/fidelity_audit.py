@@ -85,7 +85,7 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
     import numpy as np
     from pydrake.math import RigidTransform
 
-    from planners.geo_state import as_matrix
+    from planners.geo_state import as_matrix, opening_of
     from planners.surface import moves_base, samples, stance_at, surface_of
     from planners.validate import rest_transform
     from tamp.stance import Stance
@@ -122,7 +122,7 @@ def _segment(world, ctx, robot, seg, mid, worst: Worst, tag: str) -> None:
         qs = [q for _, q in samples(w, 0.02)]
     for q in qs:
         st = stance_at(surf, q) if surf is not None else Stance(seg.level_z, 0.0)
-        world.set_robot(q, st.z, ctx, pitch=st.pitch)
+        world.set_robot(q, st.z, ctx, pitch=st.pitch, opening=opening_of(seg.grasp))
         if seg.grasp:
             X = world.gripper_pose(ctx) @ RigidTransform(as_matrix(seg.grasp.X_GO))
             world.set_object_pose(seg.grasp.name, X, ctx)

@@ -32,7 +32,7 @@ def _depths(world, ctx, robot: dict, seg, mid, out: dict, tag: str) -> None:
     import numpy as np
     from pydrake.math import RigidTransform
 
-    from planners.geo_state import as_matrix
+    from planners.geo_state import as_matrix, opening_of
     from planners.surface import seg_stance
     from planners.validate import rest_transform
 
@@ -47,7 +47,7 @@ def _depths(world, ctx, robot: dict, seg, mid, out: dict, tag: str) -> None:
     qs = [w[0]] + [w[i] + t * (w[i + 1] - w[i]) for i in range(len(w) - 1) for t in np.linspace(0.1, 1.0, 10)]
     for q in qs:
         st = seg_stance(world.scene, mid, seg, q)    # on a ramp's surface: its height and pitch there
-        world.set_robot(q, st.z, ctx, pitch=st.pitch)
+        world.set_robot(q, st.z, ctx, pitch=st.pitch, opening=opening_of(seg.grasp))
         if seg.grasp:
             world.set_object_pose(seg.grasp.name, world.gripper_pose(ctx) @ RigidTransform(as_matrix(seg.grasp.X_GO)),
                                   ctx)

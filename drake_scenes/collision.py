@@ -31,7 +31,7 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.planning import RobotDiagramBuilder, SceneGraphCollisionChecker
 from pydrake.systems.framework import Context
 
-from drake_scenes.robot_model import FLANGE_LINK, GRIPPER_LINK
+from drake_scenes.robot_model import FINGER_LINKS, FLANGE_LINK, GRIPPER_LINK, GRIPPER_OPENING
 from drake_scenes.shapes import object_geometry
 from drake_scenes.world import STAGE_BODY, World, finish, populate, scene_key
 from tamp.caches import BoundedCache
@@ -44,11 +44,13 @@ _PARK_Z = -100.0          # where the validation checker keeps the bodies of car
 
 @dataclass(frozen=True)
 class Held:
-    """A carried object: its pose in the gripper body frame and its riders' poses in its frame."""
+    """A carried object: its pose in the gripper body frame, its riders' poses in its frame, and how
+    far apart the gripper's pads hold it (the fingers stand there while it is carried)."""
 
     name: str
     X_GO: RigidTransform
     riders: tuple[tuple[str, RigidTransform], ...] = ()
+    opening: float = GRIPPER_OPENING
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -164,8 +166,10 @@ class FastChecker:
         self._source = plant.get_source_id()
         self._gripper_frame = plant.GetBodyFrameIdOrThrow(w.robot.gripper_body.index())
         self._stage_frame = plant.GetBodyFrameIdOrThrow(plant.GetBodyByName(STAGE_BODY).index())
-        flange = plant.GetBodyByName(FLANGE_LINK, w.robot.model_instance)
-        self._hand_ids = list(plant.GetCollisionGeometriesForBody(flange))
+        # what a carried object may touch: the flange and the fingers (the palm shares its frame)
+        hand = [FLANGE_LINK, *FINGER_LINKS]
+        self._hand_ids = [g for n in hand for g in plant.GetCollisionGeometriesForBody(
+            plant.GetBodyByName(n, w.robot.model_instance))]
         self._base_ids = list(plant.GetCollisionGeometriesForBody(w.robot.base_body))
         self.held: Held | None = None
         self.ignored: tuple[str, ...] = ()
@@ -288,9 +292,12 @@ class FastChecker:
     def _set(self, q9: np.ndarray, level: float) -> None:
         # the base's pitch stays 0: this checker plans on level ground (a ramp's surface is
         # followed on the real geometry, ValidationChecker, which also checks the floor)
-        self.world.set_robot(q9, level, plant_context=self._pc)
+        self.world.set_robot(q9, level, plant_context=self._pc, opening=self._opening())
         if self.held is not None:
             self._last_set = (q9.copy(), level)
+
+    def _opening(self) -> float:
+        return GRIPPER_OPENING if self.held is None else self.held.opening
 
     def free(self, q9: Sequence[float], level: float = 0.0) -> bool:
         """True if the robot (and what it carries) touches nothing at this configuration."""
@@ -445,7 +452,9 @@ class ValidationChecker:
             self._q[sl] = [1, 0, 0, 0, 0, 0, _PARK_Z - 3.0 * k]
 
     def full_q(self, q9: Sequence[float], level: float = 0.0, pitch: float = 0.0) -> np.ndarray:
-        return self.world.robot.full_q(_q9(q9), level, self._q, pitch)
+        """Plant q at q9 in this checker's world, the fingers where what is held has them."""
+        opening = GRIPPER_OPENING if self.held is None else self.held.opening
+        return self.world.robot.full_q(_q9(q9), level, self._q, pitch, opening)
 
     def free(self, q9: Sequence[float], level: float = 0.0, pitch: float = 0.0) -> bool:
         return bool(self.checker.CheckConfigCollisionFree(self.full_q(q9, level, pitch)))

@@ -185,7 +185,7 @@ class ArmIK:
         if new_ids:
             fm = self.scene_graph.collision_filter_manager(self.sg_context)
             hand = GeometrySet(new_ids)
-            for name in (rm.GRIPPER_LINK, rm.FLANGE_LINK, "wrist_2_link"):
+            for name in (rm.GRIPPER_LINK, rm.FLANGE_LINK, "wrist_2_link", *rm.FINGER_LINKS):
                 body = self.plant.GetBodyByName(name, self.robot.model_instance)
                 hand.Add(list(self.plant.GetCollisionGeometriesForBody(body)))
             fm.Apply(CollisionFilterDeclaration().ExcludeWithin(hand))

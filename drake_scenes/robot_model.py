@@ -47,6 +47,10 @@ ARM_LINKS = (
     "wrist_3_link",
 )
 GRIPPER_LINK = "gripper_link"
+# Two prismatic fingers on the gripper, each joint's value the distance of its pad's face from the
+# tool axis (half the opening): 0 closed, GRIPPER_MAX_OPENING / 2 wide open.
+FINGER_JOINTS = ("finger_left", "finger_right")
+FINGER_LINKS = ("finger_left_link", "finger_right_link")
 FLANGE_LINK = "wrist_3_link"
 TOOL_FRAME_NAME = "tool_frame"
 
@@ -63,10 +67,15 @@ ARM_MOUNT_HEIGHT = 0.50
 # UR5 reach from the shoulder axis (|a2| + |a3| + wrist offsets), flange centre.
 ARM_MAX_REACH = 0.85
 
-# Gripper: palm on the flange, two fixed fingers, tool frame between the fingertips.
+# Gripper: palm on the flange, two prismatic fingers (Robotiq 2F-140-like: 0-14 cm between the
+# pads), tool frame between the fingertips. GRIPPER_OPENING is the open gripper's: how far apart the
+# pads stand while nothing is held (and, until grasps close them, while something is).
 GRIPPER_OPENING = 0.13
+GRIPPER_MAX_OPENING = 0.14
 PALM_THICKNESS = 0.03
 FINGER_LENGTH = 0.08
+FINGER_THICKNESS = 0.02
+FINGER_PAD = 0.005     # the inner 5 mm of each finger, its pad: the only part that may touch what it holds
 TOOL_OFFSET = 0.08  # tool frame origin along the flange z axis
 
 BASE_MAX_SPEED = 1.0
@@ -259,21 +268,24 @@ def _arm_shapes() -> dict[str, list[_Shape]]:
 
 
 def _gripper_shapes() -> list[_Shape]:
-    finger_t = 0.02
-    palm_w = GRIPPER_OPENING + 2.0 * finger_t
-    finger_y = 0.5 * GRIPPER_OPENING + 0.5 * finger_t
-    finger_z = PALM_THICKNESS + 0.5 * FINGER_LENGTH
-    return [
-        _box("palm", (0.05, palm_w, PALM_THICKNESS), (0.0, 0.0, 0.5 * PALM_THICKNESS), "gripper"),
-        _box("finger_left", (0.03, finger_t, FINGER_LENGTH), (0.0, finger_y, finger_z), "gripper"),
-        _box("finger_right", (0.03, finger_t, FINGER_LENGTH), (0.0, -finger_y, finger_z), "gripper"),
-    ]
+    palm_w = GRIPPER_OPENING + 2.0 * FINGER_THICKNESS
+    return [_box("palm", (0.05, palm_w, PALM_THICKNESS), (0.0, 0.0, 0.5 * PALM_THICKNESS), "gripper")]
 
 
-def robot_urdf(pitch: bool = True) -> str:
+def _finger_shapes(side: str) -> list[_Shape]:
+    """One finger in its link's frame, whose origin is on the pad's face (the link's y axis points
+    out, away from the other finger). One box: its inner FINGER_PAD of thickness is the pad
+    (`closing`, the audit: a contact there is the grip, anywhere else it is not)."""
+    z = PALM_THICKNESS + 0.5 * FINGER_LENGTH
+    return [_box(f"finger_{side}", (0.03, FINGER_THICKNESS, FINGER_LENGTH), (0.0, 0.5 * FINGER_THICKNESS, z), "gripper")]
+
+
+def robot_urdf(pitch: bool = True, fingers: bool = True) -> str:
     """Return the URDF text of the mobile manipulator (`pitch`: with the base's pitch joint;
     without it the yaw joint carries the base link itself, as before the ramp's surface was
-    followed: the IK and the planner's level-ground checker, whose numerics stay as they were).
+    followed: the IK and the planner's level-ground checker, whose numerics stay as they were;
+    `fingers`: the fingers on their prismatic joints, else welded at the open gripper, for the
+    same reason: two more decision variables, even fixed ones, move IK's solutions).
 
     Arm link i's frame is DH frame i times (Tx(a_i) Rx(alpha_i))^-1, i.e. its z axis is
     joint i's axis, so ``wrist_3_link`` is exactly DH frame 6 (the tool flange) and
@@ -325,6 +337,16 @@ def robot_urdf(pitch: bool = True) -> str:
     gripper = _gripper_shapes()
     lines.append(_link(GRIPPER_LINK, _inertial(0.6, 0.001, 0.001, 0.001, (0, 0, 0.04)), gripper))
     lines.append(_joint("gripper_mount", "fixed", FLANGE_LINK, GRIPPER_LINK))
+    for joint, link, side, sign in zip(FINGER_JOINTS, FINGER_LINKS, ("left", "right"), (1.0, -1.0)):
+        # the right finger's link is turned half a turn about z, so that both open along their +y
+        lines.append(_link(link, _box_inertial(0.05, (0.03, FINGER_THICKNESS, FINGER_LENGTH)), _finger_shapes(side)))
+        rpy = (0.0, 0.0, 0.0 if sign > 0 else math.pi)
+        if fingers:
+            lines.append(_joint(joint, "prismatic", GRIPPER_LINK, link, rpy=rpy, axis=(0, 1, 0),
+                                limits=(0.0, 0.5 * GRIPPER_MAX_OPENING), velocity=0.15, effort=100.0))
+        else:
+            lines.append(_joint(joint, "fixed", GRIPPER_LINK, link, xyz=(0.0, sign * finger_q(GRIPPER_OPENING), 0.0),
+                                rpy=rpy))
 
     # Pairs that touch (or sit a few mm apart) by construction; anything else
     # the arm can hit, including the base, stays checked.
@@ -333,7 +355,7 @@ def robot_urdf(pitch: bool = True) -> str:
     lines.append(_filter_group("elbow", ("upper_arm_link", "forearm_link")))
     # wrist_2 circles the forearm's end at >= 13 mm whatever q4 is, so filtering it costs nothing.
     lines.append(_filter_group("wrist", ("forearm_link", "wrist_1_link", "wrist_2_link")))
-    lines.append(_filter_group("hand", ("wrist_1_link", "wrist_2_link", "wrist_3_link", GRIPPER_LINK)))
+    lines.append(_filter_group("hand", ("wrist_1_link", "wrist_2_link", "wrist_3_link", GRIPPER_LINK) + FINGER_LINKS))
     lines.append("</robot>")
     return "\n".join(lines) + "\n"
 
@@ -352,6 +374,7 @@ class RobotHandles:
     level_joint: Joint
     arm_joints: tuple[Joint, ...]
     pitch_joint: Joint | None          # None: a model without the pitch joint (robot_urdf(pitch=False))
+    finger_joints: tuple[Joint, ...] = ()   # left, right (FINGER_JOINTS); () when welded open
 
     def _require_finalized(self) -> None:
         if not self.plant.is_finalized():
@@ -382,14 +405,21 @@ class RobotHandles:
         return tuple(j.position_start() for j in self.arm_joints)
 
     @property
+    def finger_q_indices(self) -> tuple[int, ...]:
+        """Indices of the two finger joints in the plant's q."""
+        self._require_finalized()
+        return tuple(j.position_start() for j in self.finger_joints)
+
+    @property
     def base_arm_q_indices(self) -> tuple[int, ...]:
         """Indices of the 9 planning coordinates (x, y, yaw, arm) in the plant's q."""
         return self.base_q_indices + self.arm_q_indices
 
     def full_q(self, q_base_arm: Sequence[float], level_z: float, q_others: Sequence[float] | None = None,
-               pitch: float = 0.0) -> np.ndarray:
-        """Plant q from (x, y, yaw, 6 arm joints), level_z and the base's pitch (0: level ground);
-        other entries from q_others or plant defaults."""
+               pitch: float = 0.0, opening: float = GRIPPER_OPENING) -> np.ndarray:
+        """Plant q from (x, y, yaw, 6 arm joints), level_z, the base's pitch (0: level ground) and
+        the gripper's opening (the distance between the pads); other entries from q_others or plant
+        defaults."""
         q_base_arm = np.asarray(q_base_arm, dtype=float).reshape(-1)
         if q_base_arm.shape != (9,):
             raise ValueError(f"q_base_arm must have 9 entries (x, y, yaw, 6 arm joints), got {q_base_arm.shape[0]}")
@@ -407,6 +437,10 @@ class RobotHandles:
             q[self.pitch_q_index] = _pitch(pitch)
         elif pitch != 0.0:
             raise ValueError(f"base pitch {float(pitch):.3f} rad on a model without the pitch joint")
+        if self.finger_joints:
+            q[list(self.finger_q_indices)] = finger_q(opening)
+        elif abs(opening - GRIPPER_OPENING) > 1e-9:
+            raise ValueError(f"gripper opening {float(opening):.3f} m on a model whose fingers are welded open")
         return q
 
     def split_q(self, q: Sequence[float], with_pitch: bool = False) -> tuple:
@@ -422,6 +456,14 @@ class RobotHandles:
         return out + (0.0 if self.pitch_joint is None else float(q[self.pitch_q_index]),)
 
 
+def finger_q(opening: float) -> float:
+    """Each finger joint's value for an opening (m between the pads)."""
+    o = float(opening)
+    if not -1e-9 <= o <= GRIPPER_MAX_OPENING + 1e-9:
+        raise ValueError(f"gripper opening {o:.3f} m outside 0..{GRIPPER_MAX_OPENING} m")
+    return 0.5 * min(max(o, 0.0), GRIPPER_MAX_OPENING)
+
+
 def _pitch(pitch: float) -> float:
     """A pitch the joint takes (a stance off a ramp's surface past the limits is a caller's bug)."""
     p = float(pitch)
@@ -430,14 +472,17 @@ def _pitch(pitch: float) -> float:
     return p
 
 
-def add_mobile_ur5(plant: MultibodyPlant, pitch: bool = True) -> RobotHandles:
-    """Parse the robot (`pitch`: with the base's pitch joint) into an unfinalized plant and return
-    its handles."""
-    (model,) = Parser(plant).AddModelsFromString(robot_urdf(pitch), "urdf")
+def add_mobile_ur5(plant: MultibodyPlant, pitch: bool = True, fingers: bool = True) -> RobotHandles:
+    """Parse the robot (`pitch`: with the base's pitch joint; `fingers`: with the fingers' joints,
+    robot_urdf) into an unfinalized plant and return its handles."""
+    (model,) = Parser(plant).AddModelsFromString(robot_urdf(pitch, fingers), "urdf")
     gripper_body = plant.GetBodyByName(GRIPPER_LINK, model)
     tool_frame = plant.AddFrame(
         FixedOffsetFrame(TOOL_FRAME_NAME, gripper_body.body_frame(), RigidTransform([0.0, 0.0, TOOL_OFFSET]), model)
     )
+    finger_joints = tuple(plant.GetJointByName(n, model) for n in FINGER_JOINTS) if fingers else ()
+    for j in finger_joints:
+        j.set_default_positions([finger_q(GRIPPER_OPENING)])
     return RobotHandles(
         plant=plant,
         model_instance=model,
@@ -449,4 +494,5 @@ def add_mobile_ur5(plant: MultibodyPlant, pitch: bool = True) -> RobotHandles:
         level_joint=plant.GetJointByName(LEVEL_JOINT, model),
         arm_joints=tuple(plant.GetJointByName(n, model) for n in ARM_JOINTS),
         pitch_joint=plant.GetJointByName(PITCH_JOINT, model) if pitch else None,
+        finger_joints=finger_joints,
     )

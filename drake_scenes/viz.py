@@ -15,19 +15,21 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
 from pydrake.planning import RobotDiagramBuilder
 
+from drake_scenes.robot_model import GRIPPER_OPENING
 from drake_scenes.world import World, finish, populate, start_q9
 from tamp.scenes import Scene
 
 @dataclass(frozen=True)
 class Frame:
     """One view: robot configuration (x, y, yaw, 6 arm joints), level, moved objects' poses, the
-    base's pitch (on a ramp's surface)."""
+    base's pitch (on a ramp's surface), the gripper's opening."""
 
     q9: Sequence[float]
     level: float = 0.0
     objects: dict[str, RigidTransform] = field(default_factory=dict)
     states: dict[tuple[str, str], bool] = field(default_factory=dict)   # (object, 'open'|'up') -> value
     pitch: float = 0.0
+    opening: float = GRIPPER_OPENING
 
 
 def _view_world(scene: Scene, meshcat: Meshcat):
@@ -40,7 +42,7 @@ def _view_world(scene: Scene, meshcat: Meshcat):
 
 
 def _apply(world: World, context, frame: Frame) -> None:
-    world.set_robot(frame.q9, frame.level, context, pitch=frame.pitch)
+    world.set_robot(frame.q9, frame.level, context, pitch=frame.pitch, opening=frame.opening)
     for name, X in frame.objects.items():
         world.set_object_pose(name, X, context)
     for (name, key), value in frame.states.items():

@@ -33,6 +33,7 @@ from pydrake.multibody.tree import (
 from pydrake.planning import RobotDiagram, RobotDiagramBuilder
 from pydrake.systems.framework import Context
 
+from drake_scenes import robot_model as rm
 from drake_scenes.robot_model import Q_TUCKED, RobotHandles, add_mobile_ur5
 from drake_scenes.shapes import ObjectGeometry, Part, object_geometry
 from tamp.caches import BoundedCache
@@ -113,6 +114,7 @@ class World:
         self._slots9, self._slot_level = self._robot_slots[:9], int(self._robot_slots[9])
         # None: this world's robot has no pitch joint (the anchored IK / planning worlds)
         self._slot_pitch = int(self._robot_slots[10]) if pitch is not None else None
+        self._slots_fingers = [list(inst).index(i) for i in self.robot.finger_q_indices]
         self._robot_v = np.zeros(self._nq_robot)
 
     # --- contexts -----------------------------------------------------------------
@@ -132,10 +134,11 @@ class World:
 
     # --- robot --------------------------------------------------------------------
     def set_robot(self, q9: Sequence[float], level: float = 0.0, context: Context | None = None,
-                  plant_context: Context | None = None, pitch: float = 0.0) -> None:
-        """Set the robot's (x, y, yaw, 6 arm joints), level height and base pitch (0: level ground;
-        on a ramp, tamp.stance) in a context (or straight in its plant context, which a caller
-        checking many configurations keeps at hand)."""
+                  plant_context: Context | None = None, pitch: float = 0.0,
+                  opening: float = rm.GRIPPER_OPENING) -> None:
+        """Set the robot's (x, y, yaw, 6 arm joints), level height, base pitch (0: level ground;
+        on a ramp, tamp.stance) and gripper opening in a context (or straight in its plant context,
+        which a caller checking many configurations keeps at hand)."""
         q = np.asarray(q9, dtype=float).reshape(-1)
         if q.shape != (9,):
             raise ValueError(f"q9 must have 9 entries (x, y, yaw, 6 arm joints), got {q.shape[0]}")
@@ -147,6 +150,11 @@ class World:
         elif pitch != 0.0:
             raise ValueError(f"base pitch {float(pitch):.3f} rad in a world without the pitch joint "
                              "(the anchored IK / planning worlds plan on level ground)")
+        if self._slots_fingers:
+            v[self._slots_fingers] = rm.finger_q(opening)
+        elif abs(opening - rm.GRIPPER_OPENING) > 1e-9:
+            raise ValueError(f"gripper opening {float(opening):.3f} m in a world whose fingers are welded open "
+                             "(the anchored IK / planning worlds)")
         self.plant.SetPositions(plant_context or self.plant_context(context), self.robot.model_instance, v)
 
     def robot_q(self, context: Context | None = None) -> tuple[np.ndarray, float]:
@@ -306,10 +314,11 @@ def populate(builder: RobotDiagramBuilder, scene: Scene, inflate: float,
     t0 = time.perf_counter()
     plant = builder.plant()
     sg = builder.scene_graph()
-    # the anchored worlds (IK, the planner's level-ground checker) never pitch the base: without
-    # the joint their programs and queries are those before the ramp's surface was followed (an
-    # extra fixed IK variable moved SNOPT onto other answers: factory/2's stick, home/4's fridge)
-    robot = add_mobile_ur5(plant, pitch=not anchor_movables)
+    # the anchored worlds (IK, the planner's level-ground checker) never pitch the base and hold
+    # the fingers open: without those joints their programs and queries are those before the ramp's
+    # surface was followed and the fingers moved (an extra fixed IK variable moved SNOPT onto other
+    # answers: factory/2's stick, home/4's fridge; the fingers' two moved home/3 milk_in_fridge's plan)
+    robot = add_mobile_ur5(plant, pitch=not anchor_movables, fingers=not anchor_movables)
     inst = plant.AddModelInstance(SCENE_INSTANCE)
     cat = scene.catalogue
     world_body = plant.world_body()

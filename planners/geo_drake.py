@@ -16,7 +16,7 @@ from planners.geo_state import GeoState, Grasp, as_matrix
 def held_of(g: Grasp) -> Held:
     """A geo_state Grasp as the collision module's Held."""
     return Held(g.name, RigidTransform(as_matrix(g.X_GO)),
-                tuple((n, RigidTransform(as_matrix(m))) for n, m in g.riders))
+                tuple((n, RigidTransform(as_matrix(m))) for n, m in g.riders), g.opening)
 
 
 def held_in_gripper(g: Grasp | None) -> list[tuple[str, RigidTransform]]:

@@ -18,6 +18,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from drake_scenes.grasps import GRIPPER_OPENING
 from tamp.state import Pose
 
 Matrix = tuple[float, ...]   # a 4x4 homogeneous transform, row-major, 16 numbers
@@ -45,18 +46,27 @@ class Grasp:
     name: str
     X_GO: Matrix
     riders: tuple[tuple[str, Matrix], ...] = ()
+    opening: float = GRIPPER_OPENING           # m between the gripper's pads while it is held
 
     @property
     def names(self) -> tuple[str, ...]:
         return (self.name,) + tuple(n for n, _ in self.riders)
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "X_GO": list(self.X_GO), "riders": [[n, list(m)] for n, m in self.riders]}
+        return {"name": self.name, "X_GO": list(self.X_GO), "riders": [[n, list(m)] for n, m in self.riders],
+                "opening": self.opening}
 
     @staticmethod
     def from_dict(d: dict) -> "Grasp":
+        # plan files from before the fingers moved hold everything with the open gripper
         return Grasp(str(d["name"]), tuple(float(v) for v in d["X_GO"]),
-                     tuple((str(n), tuple(float(v) for v in m)) for n, m in d.get("riders", [])))
+                     tuple((str(n), tuple(float(v) for v in m)) for n, m in d.get("riders", [])),
+                     float(d.get("opening", GRIPPER_OPENING)))
+
+
+def opening_of(grasp: Grasp | None) -> float:
+    """The gripper's opening while `grasp` is held (open when nothing is)."""
+    return GRIPPER_OPENING if grasp is None else grasp.opening
 
 
 @dataclass(frozen=True)
@@ -163,7 +173,8 @@ class GeoState:
         h.update(f"{self.level}:{round(self.level_z, 4)}:{self.ignored}".encode())
         if self.grasp:
             h.update(repr((self.grasp.name, tuple(round(v, 4) for v in self.grasp.X_GO),
-                           tuple((n, tuple(round(v, 4) for v in m)) for n, m in self.grasp.riders))).encode())
+                           tuple((n, tuple(round(v, 4) for v in m)) for n, m in self.grasp.riders),
+                           round(self.grasp.opening, 4))).encode())
         return h.hexdigest()[:20]
 
     def key(self) -> str:

@@ -18,6 +18,7 @@ RUNS = {
     "final_simplify": (["--pairs", "home:1:light_off", "--time-limit", "30"], "home:1:light_off"),
     "simplify_budget": (["--pairs", "home:1:light_off", "--budgets", "20:10", "--time-limit", "30"], "totals"),
     "grasp_contact": (["--pairs", "home:1:light_off", "--time-limit", "30"], "steps replayed"),
+    "grasp_closing": (["--objects", "home:milk,home:stool"], "objects no target of which grips (1): home:stool"),
     "fidelity_audit": (["--pairs", "home:1:light_off", "--time-limit", "30", "--validate"], "door sweep vs objects"),
     "rrt_range": (["--pairs", "home:1:light_off", "--arm", "0.5", "--base", "0.5", "--seeds", "1",
                    "--time-limit", "30"], "SE2"),

@@ -304,7 +304,7 @@ def replay_frames(scene, refined, fps: float = FPS) -> list:
 
     from drake_scenes.viz import Frame
     from drake_scenes.world import build_world, parked_poses
-    from planners.geo_state import as_matrix
+    from planners.geo_state import as_matrix, opening_of
     from planners.surface import seg_stance
     from planners.validate import rest_transform
 
@@ -356,7 +356,7 @@ def replay_frames(scene, refined, fps: float = FPS) -> list:
                     objs[seg.grasp.name] = X_WO
                     for r, m in seg.grasp.riders:
                         objs[r] = X_WO @ RigidTransform(as_matrix(m))
-                frames.append(Frame(tuple(q), z, objs, st, pitch))
+                frames.append(Frame(tuple(q), z, objs, st, pitch, opening_of(seg.grasp)))
         before = rs.after
     return frames
 

@@ -202,3 +202,42 @@ def test_reach_radius_covers_the_robot_and_what_it_carries(home):
     _, alone = _tray_with_fruits(world, ctx, q, 0.8)
     fc.set_held(alone)
     assert fc.reach_radius(q) > r_ready
+
+
+def test_fingers_stand_where_the_held_object_has_them(home):
+    """The validation checker's fingers are joints, put at the opening the held object records.
+
+    A book stands on edge between the open fingers, 4 cm thick across their 13 cm gap: the open
+    gripper clears it, fingers closed onto a 2 cm thing go through it. The planner's checker holds
+    its fingers welded open (its IK-side numerics unchanged) and says so for any other opening."""
+    from drake_scenes import grasps as gr
+    from drake_scenes import robot_model as rm
+    from drake_scenes.collision import Held
+    from pydrake.math import RotationMatrix
+
+    assert gr.GRIPPER_OPENING == rm.GRIPPER_OPENING
+    world = build_world(home)
+    ctx = world.new_context()
+    q = np.r_[start_q9(home)[:3], Q_READY]
+    world.set_robot(q, 0.0, ctx)
+    # the book's thickness (its z) across the fingers (tool y), its 25 cm along the tool axis from
+    # the fingertips' middle on
+    X_TB = RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2), [0.0, 0.02, -0.01 + 0.125])
+    X_WB = world.tool_pose(ctx) @ X_TB
+    beside = Held("banana", RigidTransform([0.0, 0.35, 0.05]))        # out of the way, 35 cm aside
+    checker = ValidationChecker(home)
+    checker.set_object_pose("book", X_WB)
+    checker.set_held(beside)
+    assert checker.free(q)
+    checker.set_held(Held("banana", beside.X_GO, opening=0.02))
+    assert not checker.free(q)
+    checker.set_held(None)
+    assert checker.free(q)
+
+    fast = FastChecker(home)
+    fast.set_object_pose("book", X_WB)
+    fast.set_held(beside)
+    assert fast.free(q)
+    fast.set_held(Held("banana", beside.X_GO, opening=0.02))
+    with pytest.raises(ValueError, match="welded open"):
+        fast.free(q)

@@ -215,3 +215,43 @@ def test_handles_need_a_finalized_plant() -> None:
     assert handles.tool_frame.name() == rm.TOOL_FRAME_NAME
     with pytest.raises(RuntimeError, match="Finalize"):
         _ = handles.arm_q_indices
+
+
+def _pad_faces(robot: Robot) -> list[float]:
+    """Each pad's inner face, as its offset along the tool frame's y axis."""
+    X_WT = robot.pose(robot.handles.tool_frame)
+    faces = []
+    for link in rm.FINGER_LINKS:
+        X_WF = robot.pose(robot.plant.GetBodyByName(link).body_frame())
+        faces.append(float((X_WT.inverse() @ X_WF).translation()[1]))
+    return faces
+
+
+def test_fingers_open_and_close_on_their_joints(robot: Robot) -> None:
+    assert [j.name() for j in robot.handles.finger_joints] == list(rm.FINGER_JOINTS)
+    # by default the pads stand GRIPPER_OPENING apart, symmetric about the tool axis
+    robot.set(rm.Q_READY)
+    left, right = _pad_faces(robot)
+    assert left == pytest.approx(0.5 * rm.GRIPPER_OPENING, abs=1e-9)
+    assert right == pytest.approx(-0.5 * rm.GRIPPER_OPENING, abs=1e-9)
+    for opening in (0.0, 0.052, rm.GRIPPER_MAX_OPENING):
+        robot.plant.SetPositions(robot.plant_context, robot.handles.full_q(np.r_[0.0, 0.0, 0.0, rm.Q_READY], 0.0,
+                                                                            opening=opening))
+        left, right = _pad_faces(robot)
+        assert left - right == pytest.approx(opening, abs=1e-9)
+        assert left == pytest.approx(-right, abs=1e-9)
+    with pytest.raises(ValueError, match="opening"):
+        robot.handles.full_q(np.r_[0.0, 0.0, 0.0, rm.Q_READY], 0.0, opening=0.2)
+
+
+def test_each_finger_is_one_box_outside_the_opening(robot: Robot) -> None:
+    # one 2 cm box a finger, its inner face on the joint's frame: closed, the two meet on the tool
+    # axis, and nothing of the hand reports a collision (the fingers share the hand's filter group)
+    inspector = robot.scene_graph.model_inspector()
+    for link, side in zip(rm.FINGER_LINKS, ("left", "right")):
+        (g,) = robot.plant.GetCollisionGeometriesForBody(robot.plant.GetBodyByName(link))
+        assert inspector.GetName(g).split("::")[-1] == f"finger_{side}"
+        assert inspector.GetShape(g).depth() == pytest.approx(rm.FINGER_THICKNESS)
+    robot.plant.SetPositions(robot.plant_context, robot.handles.full_q(np.r_[0.0, 0.0, 0.0, rm.Q_READY], 0.0,
+                                                                        opening=0.0))
+    assert colliding_pairs(robot) == set()
