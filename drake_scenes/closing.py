@@ -5,7 +5,8 @@ pads meet its faces. Given the object's collision parts and its pose in the grip
 finger closes from the open gripper along the gripper's y axis until its pad meets the first part
 in its path; a finger that already overlaps a part at the open gripper grasps through solid
 geometry. Exact for the catalogue's boxes and convex meshes (each part is its convex hull: a
-linear programme over its vertices), cylinders and spheres as 32-sided polytopes inside them.
+linear programme over its vertices); cylinders and spheres as polytopes just around them (the pads
+stop at most 0.5 % of the radius outside a cylinder, about 4 % outside a sphere, not inside).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from scipy.optimize import linprog
 from drake_scenes import robot_model as rm
 from drake_scenes.shapes import Part
 
-_ROUND = 32        # sides of the polytope a cylinder or sphere is taken as
+_ROUND = 32        # sides of the polytope a cylinder is taken as (a sphere: 16 around, 8 up)
 _HALF_X = 0.015    # the fingers' half-width along the gripper's x (robot_model._finger_shapes)
 _Z = (rm.PALM_THICKNESS, rm.PALM_THICKNESS + rm.FINGER_LENGTH)   # the fingers' span along gripper z
 _GRAZE = 0.002     # m of the pads' length that must lie along the material for it to be gripped
@@ -69,12 +70,15 @@ def shape_vertices(shape: Shape) -> np.ndarray:
         h = 0.5 * np.array([shape.width(), shape.depth(), shape.height()])
         return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float) * h
     if isinstance(shape, Cylinder):
+        # around the circle (its sides touch it), so that a pad never stops inside it
+        r = shape.radius() / math.cos(math.pi / _ROUND)
         a = np.linspace(0.0, 2.0 * math.pi, _ROUND, endpoint=False)
-        ring = np.c_[shape.radius() * np.cos(a), shape.radius() * np.sin(a)]
+        ring = np.c_[r * np.cos(a), r * np.sin(a)]
         half = 0.5 * shape.length()
         return np.r_[np.c_[ring, np.full(_ROUND, -half)], np.c_[ring, np.full(_ROUND, half)]]
     if isinstance(shape, Sphere):
-        r = shape.radius()
+        # grown by the two angular steps' chords, so that the polytope holds the sphere
+        r = shape.radius() / (math.cos(math.pi / (_ROUND // 2)) * math.cos(math.pi / 16))
         out = [[0.0, 0.0, r], [0.0, 0.0, -r]]
         for lat in np.linspace(-math.pi / 2, math.pi / 2, 9)[1:-1]:
             for lon in np.linspace(0.0, 2.0 * math.pi, _ROUND // 2, endpoint=False):

@@ -31,7 +31,7 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.planning import RobotDiagramBuilder, SceneGraphCollisionChecker
 from pydrake.systems.framework import Context
 
-from drake_scenes.robot_model import FINGER_LINKS, FLANGE_LINK, GRIPPER_LINK, GRIPPER_OPENING
+from drake_scenes.robot_model import FINGER_LINKS, FLANGE_LINK, GRIPPER_LINK, GRIPPER_OPENING, finger_boxes
 from drake_scenes.shapes import object_geometry
 from drake_scenes.world import STAGE_BODY, World, finish, populate, scene_key
 from tamp.caches import BoundedCache
@@ -167,9 +167,15 @@ class FastChecker:
         self._gripper_frame = plant.GetBodyFrameIdOrThrow(w.robot.gripper_body.index())
         self._stage_frame = plant.GetBodyFrameIdOrThrow(plant.GetBodyByName(STAGE_BODY).index())
         # what a carried object may touch: the flange and the fingers (the palm shares its frame)
-        hand = [FLANGE_LINK, *FINGER_LINKS]
-        self._hand_ids = [g for n in hand for g in plant.GetCollisionGeometriesForBody(
-            plant.GetBodyByName(n, w.robot.model_instance))]
+        def ids(links):
+            return [g for n in links for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(n, w.robot.model_instance))]
+
+        self._hand_ids = ids([FLANGE_LINK, *FINGER_LINKS])
+        # this world's fingers are welded open: a grasp that closes them puts two boxes where they
+        # stand instead (on the gripper's frame), the welded ones then touch nothing
+        self._finger_ids = ids(FINGER_LINKS)
+        self._wrist_ids = ids(["wrist_1_link", "wrist_2_link", FLANGE_LINK, GRIPPER_LINK, *FINGER_LINKS])
+        self._closed_ids: list = []
         self._base_ids = list(plant.GetCollisionGeometriesForBody(w.robot.base_body))
         self.held: Held | None = None
         self.ignored: tuple[str, ...] = ()
@@ -226,9 +232,9 @@ class FastChecker:
             self._movable(n)
         self._drop_filters()
         sg = self.world.scene_graph
-        for g in self._held_ids:
+        for g in self._held_ids + self._closed_ids:
             sg.RemoveGeometry(self._sgc_mut, self._source, g)
-        self._held_ids = []
+        self._held_ids, self._closed_ids = [], []
         if self.held is not None and self._last_set is not None:
             # released where the last checked configuration left it
             self.world.set_robot(self._last_set[0], self._last_set[1], self.context)
@@ -242,7 +248,18 @@ class FastChecker:
             for n, X_GN in [(held.name, held.X_GO)] + [(r, held.X_GO @ X) for r, X in held.riders]:
                 self._unrest(n)
                 self._held_ids += self._register(self._gripper_frame, n, X_GN)
+            if abs(held.opening - GRIPPER_OPENING) > 1e-9:
+                self._closed_ids = self._register_fingers(held.opening)
         self._apply_filters()
+
+    def _register_fingers(self, opening: float) -> list:
+        """Both fingers as boxes on the gripper's frame, their pads `opening` apart."""
+        ids = []
+        for side, (size, X) in zip(("left", "right"), finger_boxes(opening)):
+            gi = GeometryInstance(X, Box(*size), f"closed_finger_{side}")
+            gi.set_proximity_properties(ProximityProperties())
+            ids.append(self.world.scene_graph.RegisterGeometry(self._sgc_mut, self._source, self._gripper_frame, gi))
+        return ids
 
     def set_ignored(self, names: Iterable[str]) -> None:
         """Objects the robot may touch (e.g. the climbable it stands on)."""
@@ -282,22 +299,23 @@ class FastChecker:
             decl.ExcludeBetween(GeometrySet(self._base_ids), GeometrySet(floor))
         decl.ExcludeWithin(GeometrySet(env))  # moved objects rest on furniture too
         if self._held_ids:
-            decl.ExcludeBetween(GeometrySet(self._held_ids), GeometrySet(self._hand_ids))
+            decl.ExcludeBetween(GeometrySet(self._held_ids), GeometrySet(self._hand_ids + self._closed_ids))
+        if self._closed_ids:
+            # the closed fingers stand in for the welded open ones, and sit in the hand as they did
+            decl.ExcludeBetween(GeometrySet(self._finger_ids), GeometrySet(robot + env + self._held_ids + self._closed_ids))
+            decl.ExcludeBetween(GeometrySet(self._closed_ids), GeometrySet(self._wrist_ids))
         ign = [g for n in self.ignored for g in self._resting.get(n, []) + self._stage_ids.get(n, [])]
         if ign:
-            decl.ExcludeBetween(GeometrySet(robot + self._held_ids), GeometrySet(ign))
+            decl.ExcludeBetween(GeometrySet(robot + self._held_ids + self._closed_ids), GeometrySet(ign))
         self._filter = self._fm.ApplyTransient(decl)
 
     # --- queries --------------------------------------------------------------------
     def _set(self, q9: np.ndarray, level: float) -> None:
         # the base's pitch stays 0: this checker plans on level ground (a ramp's surface is
         # followed on the real geometry, ValidationChecker, which also checks the floor)
-        self.world.set_robot(q9, level, plant_context=self._pc, opening=self._opening())
+        self.world.set_robot(q9, level, plant_context=self._pc)
         if self.held is not None:
             self._last_set = (q9.copy(), level)
-
-    def _opening(self) -> float:
-        return GRIPPER_OPENING if self.held is None else self.held.opening
 
     def free(self, q9: Sequence[float], level: float = 0.0) -> bool:
         """True if the robot (and what it carries) touches nothing at this configuration."""
@@ -334,7 +352,7 @@ class FastChecker:
         qo = self._port.Eval(self._sgc)
         insp = qo.inspector()
         far = 0.0
-        for g in list(self.world.robot_geometry_ids) + list(self._held_ids):
+        for g in list(self.world.robot_geometry_ids) + list(self._held_ids) + list(self._closed_ids):
             r = _bounding_radius(insp.GetShape(g))
             if r is None:
                 return BIG_REACH

@@ -464,6 +464,15 @@ def finger_q(opening: float) -> float:
     return 0.5 * min(max(o, 0.0), GRIPPER_MAX_OPENING)
 
 
+def finger_boxes(opening: float) -> list[tuple[tuple[float, float, float], RigidTransform]]:
+    """Each finger (left, right) as a box: its size and its pose in the gripper body's frame, the
+    pads `opening` apart (what the finger joints put there)."""
+    half = finger_q(opening) + 0.5 * FINGER_THICKNESS
+    z = PALM_THICKNESS + 0.5 * FINGER_LENGTH
+    size = (0.03, FINGER_THICKNESS, FINGER_LENGTH)
+    return [(size, RigidTransform([0.0, sign * half, z])) for sign in (1.0, -1.0)]
+
+
 def _pitch(pitch: float) -> float:
     """A pitch the joint takes (a stance off a ramp's surface past the limits is a caller's bug)."""
     p = float(pitch)

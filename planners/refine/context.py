@@ -40,7 +40,9 @@ class Memos:
     `roadmaps`: those roadmaps; `tips`: a held tool's tip IK (planners.refine.tip); `solutions`:
     the IK solution a manipulation starts from, so that the move before it drives to the same
     base; `carry`: the carry posture per solution; `unreachable`: bases no base path reached
-    (pockets between furniture), left out of the next manipulation's solutions."""
+    (pockets between furniture), left out of the next manipulation's solutions; `openings`: where
+    the fingers close on an object per grasp pose (planners.refine.tip, not state-keyed: an
+    object's own geometry decides it)."""
 
     base_queries: dict[str, int] = field(default_factory=dict)
     roadmaps: dict[str, BaseRoadmap] = field(default_factory=dict)
@@ -48,6 +50,7 @@ class Memos:
     solutions: dict = field(default_factory=dict)
     carry: dict = field(default_factory=dict)
     unreachable: dict = field(default_factory=dict)
+    openings: dict = field(default_factory=dict)
 
 
 @dataclass

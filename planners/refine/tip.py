@@ -274,9 +274,26 @@ class Held:
         return self.held_hits_robot(geo, self.grasp(geo, obj, sym, q), q, sol.level_z)
 
     def grasp(self, geo: GeoState, obj: str, sym: State, q9=None) -> Grasp:
+        """The grasp of `obj` with the robot at q9 (default: where it is), the fingers closed on it."""
         X_WG = self.cx.gripper_pose(geo.q if q9 is None else q9, geo.level_z)
         X_WO = pose_to_transform(geo.poses[obj])
         riders = [r for r in sym.carried_with(obj) if r in geo.poses]
         X_OW = X_WO.inverse()
-        return Grasp(obj, to_matrix((X_WG.inverse() @ X_WO).GetAsMatrix4()),
-                     tuple((r, to_matrix((X_OW @ pose_to_transform(geo.poses[r])).GetAsMatrix4())) for r in riders))
+        X_GO = X_WG.inverse() @ X_WO
+        return Grasp(obj, to_matrix(X_GO.GetAsMatrix4()),
+                     tuple((r, to_matrix((X_OW @ pose_to_transform(geo.poses[r])).GetAsMatrix4())) for r in riders),
+                     self.closed_opening(obj, X_GO))
+
+    def closed_opening(self, obj: str, X_GO: RigidTransform) -> float:
+        """Where the fingers stop closing on `obj` held at X_GO: the first pad's contact, when both
+        fingers start outside it and it lies between them on both sides of the axis; else the open
+        gripper (a grasp through solid geometry or by one side of a rim: docs/gripper.md)."""
+        from drake_scenes.closing import close_on
+        from drake_scenes.shapes import object_geometry
+
+        key = (obj, tuple(np.round(X_GO.GetAsMatrix4()[:3].ravel(), 5)))
+        memo = self.cx.memos.openings
+        if key not in memo:
+            c = close_on(object_geometry(self.cx.scene.catalogue[obj], 0.0).all_parts(), X_GO)
+            memo[key] = c.opening if c.clear and min(c.stops) > 0.0 else rm.GRIPPER_OPENING
+        return memo[key]

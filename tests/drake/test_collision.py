@@ -205,11 +205,11 @@ def test_reach_radius_covers_the_robot_and_what_it_carries(home):
 
 
 def test_fingers_stand_where_the_held_object_has_them(home):
-    """The validation checker's fingers are joints, put at the opening the held object records.
+    """Both checkers put the fingers at the opening the held object records (the validation
+    checker's are joints; the planner's, welded open, are stood in for by boxes where they close).
 
     A book stands on edge between the open fingers, 4 cm thick across their 13 cm gap: the open
-    gripper clears it, fingers closed onto a 2 cm thing go through it. The planner's checker holds
-    its fingers welded open (its IK-side numerics unchanged) and says so for any other opening."""
+    gripper clears it, fingers closed onto a 2 cm thing go through it."""
     from drake_scenes import grasps as gr
     from drake_scenes import robot_model as rm
     from drake_scenes.collision import Held
@@ -225,19 +225,16 @@ def test_fingers_stand_where_the_held_object_has_them(home):
     X_TB = RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2), [0.0, 0.02, -0.01 + 0.125])
     X_WB = world.tool_pose(ctx) @ X_TB
     beside = Held("banana", RigidTransform([0.0, 0.35, 0.05]))        # out of the way, 35 cm aside
-    checker = ValidationChecker(home)
-    checker.set_object_pose("book", X_WB)
-    checker.set_held(beside)
-    assert checker.free(q)
-    checker.set_held(Held("banana", beside.X_GO, opening=0.02))
-    assert not checker.free(q)
-    checker.set_held(None)
-    assert checker.free(q)
-
-    fast = FastChecker(home)
-    fast.set_object_pose("book", X_WB)
-    fast.set_held(beside)
-    assert fast.free(q)
+    for checker in (ValidationChecker(home), FastChecker(home)):
+        checker.set_object_pose("book", X_WB)
+        checker.set_held(beside)
+        assert checker.free(q), type(checker).__name__
+        checker.set_held(Held("banana", beside.X_GO, opening=0.02))
+        assert not checker.free(q), type(checker).__name__
+        checker.set_held(None)
+        assert checker.free(q), type(checker).__name__
+    # ... and the fast checker's closed fingers hit nothing the open ones would not, away from the book
+    fast, open_ = FastChecker(home), FastChecker(home)
     fast.set_held(Held("banana", beside.X_GO, opening=0.02))
-    with pytest.raises(ValueError, match="welded open"):
-        fast.free(q)
+    open_.set_held(beside)
+    assert fast.free(q) and fast.reach_radius(q) <= open_.reach_radius(q) + 1e-9
