@@ -24,7 +24,7 @@ from drake_scenes import robot_model as rm
 from drake_scenes.shapes import Part
 
 _ROUND = 32        # sides of the polytope a cylinder is taken as (a sphere: 16 around, 8 up)
-_HALF_X = 0.015    # the fingers' half-width along the gripper's x (robot_model._finger_shapes)
+_HALF_X = 0.5 * rm.FINGER_WIDTH   # the fingers' half-width along the gripper's x
 _Z = (rm.PALM_THICKNESS, rm.PALM_THICKNESS + rm.FINGER_LENGTH)   # the fingers' span along gripper z
 _GRAZE = 0.002     # m of the pads' length that must lie along the material for it to be gripped
 

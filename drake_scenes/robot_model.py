@@ -75,6 +75,7 @@ GRIPPER_MAX_OPENING = 0.14
 PALM_THICKNESS = 0.03
 FINGER_LENGTH = 0.08
 FINGER_THICKNESS = 0.02
+FINGER_WIDTH = 0.03    # along the gripper's x
 FINGER_PAD = 0.005     # the inner 5 mm of each finger, its pad: the only part that may touch what it holds
 TOOL_OFFSET = 0.08  # tool frame origin along the flange z axis
 
@@ -277,7 +278,8 @@ def _finger_shapes(side: str) -> list[_Shape]:
     out, away from the other finger). One box: its inner FINGER_PAD of thickness is the pad
     (`closing`, the audit: a contact there is the grip, anywhere else it is not)."""
     z = PALM_THICKNESS + 0.5 * FINGER_LENGTH
-    return [_box(f"finger_{side}", (0.03, FINGER_THICKNESS, FINGER_LENGTH), (0.0, 0.5 * FINGER_THICKNESS, z), "gripper")]
+    return [_box(f"finger_{side}", (FINGER_WIDTH, FINGER_THICKNESS, FINGER_LENGTH), (0.0, 0.5 * FINGER_THICKNESS, z),
+                 "gripper")]
 
 
 def robot_urdf(pitch: bool = True, fingers: bool = True) -> str:
@@ -339,7 +341,7 @@ def robot_urdf(pitch: bool = True, fingers: bool = True) -> str:
     lines.append(_joint("gripper_mount", "fixed", FLANGE_LINK, GRIPPER_LINK))
     for joint, link, side, sign in zip(FINGER_JOINTS, FINGER_LINKS, ("left", "right"), (1.0, -1.0)):
         # the right finger's link is turned half a turn about z, so that both open along their +y
-        lines.append(_link(link, _box_inertial(0.05, (0.03, FINGER_THICKNESS, FINGER_LENGTH)), _finger_shapes(side)))
+        lines.append(_link(link, _box_inertial(0.05, (FINGER_WIDTH, FINGER_THICKNESS, FINGER_LENGTH)), _finger_shapes(side)))
         rpy = (0.0, 0.0, 0.0 if sign > 0 else math.pi)
         if fingers:
             lines.append(_joint(joint, "prismatic", GRIPPER_LINK, link, rpy=rpy, axis=(0, 1, 0),
@@ -469,7 +471,7 @@ def finger_boxes(opening: float) -> list[tuple[tuple[float, float, float], Rigid
     pads `opening` apart (what the finger joints put there)."""
     half = finger_q(opening) + 0.5 * FINGER_THICKNESS
     z = PALM_THICKNESS + 0.5 * FINGER_LENGTH
-    size = (0.03, FINGER_THICKNESS, FINGER_LENGTH)
+    size = (FINGER_WIDTH, FINGER_THICKNESS, FINGER_LENGTH)
     return [(size, RigidTransform([0.0, sign * half, z])) for sign in (1.0, -1.0)]
 
 
