@@ -1,6 +1,6 @@
 domain: factory
 scene: 1001
-description: 'GenTest I from factory/3: paper moved onto worktable'
+description: 'GenTest I from factory/3: tray and box swap places'
 absent:
 - screwdriver
 objects:
@@ -45,12 +45,12 @@ objects:
     - 4.5
     - 2.6
   box:
+    'on': table
+  tray:
     'on': floor
     at:
     - 0.5
     - 1.0
-  tray:
-    'on': table
   toolbox:
     'on': floor
     at:
@@ -117,7 +117,10 @@ objects:
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': assembly_station
+    at:
+    - 0.3
+    - 0.0
   part_1:
     'on': assembly_station
     at:

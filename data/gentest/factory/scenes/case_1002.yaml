@@ -1,66 +1,70 @@
 domain: factory
 scene: 1002
-description: 'GenTest I from factory/8: stool and ladder swap places'
+description: 'GenTest I from factory/6: glue and tape swap places'
 absent:
-- gasoline
-- tape
+- hammer
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+    - 6.2
+    - 7.8
   crate_green:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 7.5
+  crate_red:
+    'on': crate_green
+  crate_peach:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.5
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 9.2
+    - 4.2
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 2.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 0.5
+    - 1.0
   tray:
-    'on': table
+    'on': assembly_station
   toolbox:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 9.0
-  screw:
-    inside: toolbox
+    - 7.5
+    - 0.6
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
-  hammer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   glue:
+    'on': table
+  tape:
     'on': table
   mop:
     'on': floor
@@ -68,38 +72,40 @@ objects:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
-    'on': assembly_station
-  welder:
     'on': upper_floor
     at:
-    - 8.7
-    - 6.5
-  spray_paint:
+    - 9.0
+    - 4.5
+  drill:
     'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.2
+    - 9.6
   wood_cutter:
-    'on': long_shelf
-    level: 2
-  coal:
-    inside: cupboard
-    level: 2
-  wood:
+    'on': table
+  gasoline:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 4.8
+    - 2.2
+  coal:
+    inside: cupboard
+    level: 1
+  wood:
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 5.0
+    - 9.9
+    yaw: 90
   paper:
     'on': worktable
   part_1:
@@ -120,10 +126,10 @@ objects:
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
+    - 2.6
+    - 4.8

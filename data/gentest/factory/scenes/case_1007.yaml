@@ -1,6 +1,6 @@
 domain: factory
 scene: 1007
-description: 'GenTest I from factory/2: trolley and box swap places'
+description: 'GenTest I from factory/2: glue and tape swap places'
 absent:
 - hammer
 objects:
@@ -27,8 +27,8 @@ objects:
   trolley:
     'on': floor
     at:
-    - 4.8
-    - 2.0
+    - 6.0
+    - 8.5
   ladder:
     'on': floor
     at:
@@ -47,8 +47,8 @@ objects:
   box:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 4.8
+    - 2.0
   tray:
     'on': assembly_station
   toolbox:
@@ -60,10 +60,10 @@ objects:
   screwdriver:
     'on': assembly_station
   glue:
-    'on': worktable
-  tape:
     'on': long_shelf
     level: 1
+  tape:
+    'on': worktable
   mop:
     'on': floor
     at:

@@ -1,6 +1,6 @@
 domain: factory
 scene: 1008
-description: 'GenTest I from factory/3: part_1 moved onto worktable'
+description: 'GenTest I from factory/3: paper moved onto worktable'
 absent:
 - screwdriver
 objects:
@@ -117,12 +117,12 @@ objects:
     - 9.9
     yaw: 90
   paper:
+    'on': worktable
+  part_1:
     'on': assembly_station
     at:
-    - 0.3
-    - 0.0
-  part_1:
-    'on': worktable
+    - -0.45
+    - 0.2
   part_2:
     'on': assembly_station
     at:

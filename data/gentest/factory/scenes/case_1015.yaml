@@ -1,63 +1,64 @@
 domain: factory
 scene: 1015
-description: 'GenTest II from factory/6: ramp removed'
+description: 'GenTest I from factory/10: paper moved onto worktable'
 absent:
+- trolley
 - hammer
-- ramp
-- screw
 objects:
-  lift:
-    states:
-      up: true
-  crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
-  crate_peach:
+  ramp:
     'on': floor
     at:
-    - 2.5
-    - 7.5
-  trolley:
+    - 6.2
+    - 7.8
+  crate_green:
+    'on': lift
+  crate_red:
     'on': floor
     at:
     - 2.0
-    - 2.6
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
+    - 7.5
+    - 4.3
   stool:
     'on': floor
     at:
-    - 7.6
-    - 4.2
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.8
+    - 2.6
   tray:
     'on': assembly_station
-  toolbox:
-    'on': floor
     at:
-    - 7.5
-    - 0.6
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': long_shelf
-    level: 1
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
   glue:
     'on': table
   tape:
@@ -66,25 +67,25 @@ objects:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.5
   blow_dryer:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 4.5
+    'on': worktable
   drill:
     'on': table
   welder:
     'on': table
   spray_paint:
-    'on': assembly_station
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 1.0
+    - 9.5
   wood_cutter:
-    'on': table
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
   gasoline:
     'on': floor
     at:
@@ -94,38 +95,40 @@ objects:
     inside: cupboard
     level: 1
   wood:
-    'on': long_shelf
-    level: 0
+    'on': floor
+    at:
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 5.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
     'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
     'on': assembly_station
     at:
     - -0.4
-    - 0.0
+    - 0.2
   part_3:
     'on': assembly_station
     at:
     - -0.4
-    - -0.2
+    - 0.0
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.6
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
-    - 2.6
+    - 5.5
     - 4.8

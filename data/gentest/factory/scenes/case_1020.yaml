@@ -1,137 +1,134 @@
 domain: factory
 scene: 1020
-description: 'GenTest II from factory/5: hammer removed'
+description: 'GenTest I from factory/4: hammer and brick swap places'
 absent:
-- hammer
-- nail
+- screw
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.2
+    - 7.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 8.9
-    - 7.0
-  crate_red:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.8
+    'on': long_shelf
+    level: 1
   crate_peach:
-    'on': upper_floor
+    'on': long_shelf
+    level: 2
+  crate_red:
+    'on': floor
     at:
-    - 8.85
-    - 4.5
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 8.8
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.2
+    - 9.4
   box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
+  tray:
+    'on': worktable
+  toolbox:
     'on': floor
     at:
-    - 1.6
-    - 2.8
-  tray:
-    'on': table
-  toolbox:
-    'on': assembly_station
-    at:
-    - 0.25
-    - 0.0
-  screw:
+    - 7.5
+    - 4.2
+  nail:
     inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
+  hammer:
+    'on': floor
+    at:
+    - 0.8
+    - 9.6
   glue:
-    'on': table
+    'on': long_shelf
+    level: 0
   tape:
-    'on': worktable
+    'on': assembly_station
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
-    'on': table
+    'on': assembly_station
   drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
-    'on': long_shelf
-    level: 1
-  brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
-  wood_cutter:
-    'on': long_shelf
-    level: 2
-  gasoline:
+    - 4.8
+    - 2.4
+  welder:
     'on': upper_floor
     at:
-    - 10.4
-    - 2.0
-  coal:
-    'on': long_shelf
-    level: 0
-  wood:
+    - 9.5
+    - 0.6
+  spray_paint:
+    'on': assembly_station
+  brick:
+    inside: toolbox
+  wood_cutter:
+    'on': table
+  gasoline:
     'on': floor
     at:
-    - 5.5
-    - 9.5
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.5
+    - 2.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': assembly_station
-    at:
-    - -0.35
-    - 0.0
+    'on': worktable
   part_1:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
     - -0.5
+    - 0.2
   part_2:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
-    - -0.3
+    - -0.5
+    - 0.0
   part_3:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
-    - -0.1
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.5
-    - 4.0
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
+    - 2.6
     - 4.6

@@ -1,9 +1,9 @@
 domain: factory
 scene: 1021
-description: 'GenTest III from factory/3: mop replaced by a washcloth'
+description: 'GenTest I from factory/6: tray and box swap places'
 absent:
-- mop
-- screwdriver
+- hammer
+- screw
 objects:
   lift:
     states:
@@ -11,152 +11,125 @@ objects:
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.0
+    - 9.3
+    - 7.5
   crate_red:
     'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 3.5
-    - 8.5
+    - 2.5
+    - 7.5
   trolley:
     'on': floor
     at:
     - 2.0
-    - 2.8
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 4.8
+    - 4.5
     - 8.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 4.2
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
+    - 2.5
+    - 9.6
   box:
+    'on': assembly_station
+  tray:
     'on': floor
     at:
     - 0.5
     - 1.0
-  tray:
-    'on': table
   toolbox:
     'on': floor
     at:
     - 7.5
     - 0.6
-  screw:
-    inside: toolbox
   nail:
-    'on': table
-  hammer:
     inside: toolbox
-  glue:
-    'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
-  tape:
-    'on': table
-  blow_dryer:
-    'on': worktable
-  drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
+  screwdriver:
     'on': long_shelf
     level: 1
-  spray_paint:
+  glue:
     'on': table
-  brick:
+  tape:
+    'on': table
+  mop:
     'on': floor
     at:
-    - 7.6
-    - 9.5
-  wood_cutter:
-    'on': long_shelf
-    level: 0
-  gasoline:
+    - 0.3
+    - 3.0
+  blow_dryer:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 4.5
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': assembly_station
+  brick:
     'on': floor
     at:
     - 1.2
     - 9.6
+  wood_cutter:
+    'on': table
+  gasoline:
+    'on': floor
+    at:
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
+    inside: cupboard
     level: 1
-    at:
-    - 0.0
-    - 0.25
   wood:
-    'on': upper_floor
-    at:
-    - 9.2
-    - 9.5
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 3.0
+    - 5.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
+    'on': worktable
   part_1:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 8.8
-  washcloth:
-    'on': floor
-    at:
-    - 0.3
-    - 3.2
-new_objects:
-  washcloth:
-    shape: stick
-    size:
-    - 0.06
-    - 0.06
-    - 1.7
-    properties:
-    - cleaner
-    - movable
-    words:
-    - washcloth
-    tool: true
+    - 2.6
+    - 4.8

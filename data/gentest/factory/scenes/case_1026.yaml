@@ -1,153 +1,145 @@
 domain: factory
 scene: 1026
-description: 'GenTest III from factory/5: glue replaced by a adhesive'
+description: 'GenTest I from factory/3: part_1 moved onto worktable'
 absent:
-- glue
-- nail
+- screwdriver
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 7.2
+    - 5.8
   crate_green:
-    'on': upper_floor
+    'on': floor
     at:
-    - 8.9
+    - 2.0
     - 7.0
   crate_red:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.8
+    'on': crate_green
   crate_peach:
-    'on': upper_floor
+    'on': floor
     at:
-    - 8.85
-    - 4.5
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.6
+    - 4.8
     - 8.8
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.5
+    - 2.6
   box:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
-  tray:
-    'on': table
-  toolbox:
-    'on': assembly_station
-    at:
-    - 0.25
-    - 0.0
-  screw:
-    inside: toolbox
-  screwdriver:
-    'on': table
-  hammer:
-    'on': long_shelf
-    level: 1
-  tape:
-    'on': worktable
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 3.0
-  blow_dryer:
-    'on': table
-  drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
-    'on': long_shelf
-    level: 1
-  brick:
     'on': floor
     at:
     - 0.5
     - 1.0
-  wood_cutter:
-    'on': long_shelf
-    level: 2
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 2.0
-  coal:
-    'on': long_shelf
-    level: 0
-  wood:
+  tray:
+    'on': table
+  toolbox:
     'on': floor
     at:
-    - 5.5
+    - 7.5
+    - 0.6
+  screw:
+    inside: toolbox
+  nail:
+    'on': table
+  hammer:
+    inside: toolbox
+  glue:
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
+  tape:
+    'on': table
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 3.2
+  blow_dryer:
+    'on': worktable
+  drill:
+    'on': assembly_station
+    at:
+    - -0.15
+    - -0.25
+  welder:
+    'on': long_shelf
+    level: 1
+  spray_paint:
+    'on': table
+  brick:
+    'on': floor
+    at:
+    - 7.6
+    - 9.5
+  wood_cutter:
+    'on': long_shelf
+    level: 0
+  gasoline:
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
     - 9.5
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.5
+    - 3.0
+    - 9.9
+    yaw: 90
   paper:
     'on': assembly_station
     at:
-    - -0.35
+    - 0.3
     - 0.0
   part_1:
     'on': worktable
-    at:
-    - -0.25
-    - -0.5
   part_2:
-    'on': worktable
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.3
+    - -0.45
+    - 0.0
   part_3:
-    'on': worktable
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.1
+    - -0.45
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.5
-    - 4.0
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 4.6
-  adhesive:
-    'on': table
-new_objects:
-  adhesive:
-    shape: cylinder
-    size:
-    - 0.05
-    - 0.05
-    - 0.15
-    properties:
-    - applicable
-    - movable
-    words:
-    - adhesive
-    tool: true
+    - 8.8

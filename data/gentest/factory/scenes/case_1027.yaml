@@ -1,29 +1,30 @@
 domain: factory
 scene: 1027
-description: 'GenTest III from factory/9: box replaced by a basket'
+description: 'GenTest I from factory/4: glue and tape swap places'
 absent:
-- box
-- glue
-- ramp
+- screw
 objects:
-  lift:
-    states:
-      up: true
+  ramp:
+    'on': floor
+    at:
+    - 6.2
+    - 7.8
   crate_green:
+    'on': long_shelf
+    level: 1
+  crate_peach:
     'on': long_shelf
     level: 2
   crate_red:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 8.0
-  crate_peach:
-    'on': crate_red
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
@@ -33,78 +34,79 @@ objects:
     'on': floor
     at:
     - 7.6
-    - 0.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.2
+    - 9.4
+  box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
   tray:
     'on': worktable
   toolbox:
     'on': floor
     at:
-    - 4.8
-    - 2.3
-  screw:
-    inside: toolbox
+    - 7.5
+    - 4.2
   nail:
-    'on': table
+    inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
   hammer:
     inside: toolbox
+  glue:
+    'on': assembly_station
   tape:
-    'on': table
+    'on': long_shelf
+    level: 0
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
+    - 0.3
+    - 2.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': long_shelf
-    level: 1
-  welder:
     'on': assembly_station
+  drill:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
+  welder:
+    'on': upper_floor
+    at:
+    - 9.5
+    - 0.6
   spray_paint:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 0.8
+    - 9.6
   wood_cutter:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
+    'on': table
   gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
-  wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 3.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
+    'on': worktable
   part_1:
     'on': table
     at:
@@ -123,29 +125,10 @@ objects:
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
-  basket:
-    'on': floor
-    at:
-    - 2.0
-    - 2.8
-new_objects:
-  basket:
-    shape: open_box
-    size:
-    - 0.5
-    - 0.5
-    - 0.5
-    properties:
-    - container
-    - movable
-    - pushable
-    words:
-    - basket
-    tool: true
+    - 2.6
+    - 4.6

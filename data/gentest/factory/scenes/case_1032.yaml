@@ -1,95 +1,104 @@
 domain: factory
 scene: 1032
-description: 'GenTest IV from factory/10: brick replaced by laptop'
+description: 'GenTest I from factory/7: part_1 moved onto worktable'
 absent:
-- brick
-- hammer
-- trolley
+- screwdriver
+- nail
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
-    'on': lift
-  crate_red:
     'on': floor
     at:
     - 2.0
-    - 7.0
+    - 7.2
+  crate_red:
+    'on': crate_green
   crate_peach:
+    'on': crate_red
+  trolley:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 1.6
+    - 2.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.8
+    - 2.4
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 5.5
+    - 9.4
   tray:
-    'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
-  toolbox:
     'on': long_shelf
     level: 1
+  toolbox:
+    'on': table
+    at:
+    - -0.35
+    - 0.0
   screw:
     inside: toolbox
-  nail:
+  hammer:
     inside: toolbox
-  screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
   glue:
-    'on': table
+    'on': assembly_station
   tape:
-    'on': table
+    'on': long_shelf
+    level: 0
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.5
+    - 2.0
   blow_dryer:
-    'on': worktable
+    'on': assembly_station
   drill:
-    'on': table
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.5
   welder:
-    'on': table
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
   spray_paint:
+    'on': table
+    at:
+    - 0.5
+    - -0.3
+  brick:
     'on': worktable
   wood_cutter:
-    'on': assembly_station
+    'on': floor
     at:
-    - 0.4
-    - 0.25
+    - 6.0
+    - 4.3
   gasoline:
     'on': floor
     at:
-    - 4.8
-    - 2.2
+    - 1.2
+    - 9.6
   coal:
-    inside: cupboard
-    level: 1
+    'on': long_shelf
+    level: 2
   wood:
     'on': floor
     at:
@@ -98,51 +107,32 @@ objects:
   board:
     'on': floor
     at:
-    - 6.0
-    - 9.9
-    yaw: 90
+    - 8.45
+    - 7.5
   paper:
-    'on': long_shelf
-    level: 0
+    'on': table
+    at:
+    - 0.15
+    - 0.0
   part_1:
+    'on': worktable
+  part_2:
     'on': table
     at:
     - 0.5
-    - 0.3
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.2
+    - 0.1
   part_3:
     'on': assembly_station
     at:
     - -0.4
-    - 0.0
+    - 0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 3.0
+    - 3.2
   oil:
     'on': floor
     at:
     - 5.5
-    - 4.8
-  laptop:
-    'on': floor
-    at:
-    - 1.0
-    - 9.5
-new_objects:
-  laptop:
-    shape: box
-    size:
-    - 0.35
-    - 0.25
-    - 0.03
-    properties:
-    - movable
-    tool: true
-    words:
-    - laptop
+    - 7.0

@@ -1,154 +1,141 @@
 domain: factory
 scene: 1034
-description: 'GenTest IV from factory/1: ladder replaced by laptop'
+description: 'GenTest I from factory/7: trolley and box swap places'
+absent:
+- screwdriver
+- nail
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
     'on': floor
     at:
     - 2.0
-    - 7.0
+    - 7.2
   crate_red:
-    'on': floor
-    at:
-    - 3.2
-    - 7.0
+    'on': crate_green
   crate_peach:
-    'on': floor
-    at:
-    - 1.8
-    - 2.8
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 5.5
+    - 9.4
+  ladder:
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.8
+    - 2.4
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 3.5
+    - 8.6
   tray:
-    'on': table
+    'on': long_shelf
+    level: 1
   toolbox:
-    'on': floor
+    'on': table
     at:
-    - 7.5
-    - 4.0
+    - -0.35
+    - 0.0
   screw:
     inside: toolbox
-  nail:
-    inside: toolbox
-  screwdriver:
-    inside: toolbox
   hammer:
-    'on': table
+    inside: toolbox
   glue:
-    'on': long_shelf
-    level: 1
+    'on': assembly_station
   tape:
     'on': long_shelf
-    level: 1
+    level: 0
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': table
-  welder:
     'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
-  spray_paint:
-    'on': long_shelf
-    level: 0
-  brick:
-    'on': floor
-    at:
-    - 1.0
-    - 9.5
-  wood_cutter:
-    'on': worktable
-  gasoline:
+  drill:
     'on': upper_floor
     at:
-    - 10.5
-    - 1.0
+    - 8.7
+    - 5.5
+  welder:
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
+  spray_paint:
+    'on': table
+    at:
+    - 0.5
+    - -0.3
+  brick:
+    'on': worktable
+  wood_cutter:
+    'on': floor
+    at:
+    - 6.0
+    - 4.3
+  gasoline:
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
   coal:
     'on': long_shelf
     level: 2
   wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 6.0
-    - 9.9
-    yaw: 90
+    - 8.45
+    - 7.5
   paper:
     'on': table
+    at:
+    - 0.15
+    - 0.0
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.35
-    - 0.1
+    - 0.5
+    - 0.3
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.1
+    - 0.5
     - 0.1
   part_3:
     'on': assembly_station
     at:
-    - 0.15
-    - 0.1
+    - -0.4
+    - 0.2
   water:
     'on': floor
     at:
-    - 2.8
+    - 3.0
     - 3.2
   oil:
     'on': floor
     at:
-    - 6.0
     - 5.5
-  laptop:
-    'on': floor
-    at:
-    - 7.5
-    - 0.8
-absent:
-- ladder
-new_objects:
-  laptop:
-    shape: box
-    size:
-    - 0.35
-    - 0.25
-    - 0.03
-    properties:
-    - movable
-    tool: true
-    words:
-    - laptop
+    - 7.0

@@ -1,10 +1,9 @@
 domain: factory
 scene: 1036
-description: 'GenTest IV from factory/8: wood_cutter replaced by vase'
+description: 'GenTest I from factory/8: board moved onto worktable'
 absent:
 - gasoline
 - tape
-- wood_cutter
 objects:
   ramp:
     'on': floor
@@ -35,7 +34,7 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -85,6 +84,9 @@ objects:
     at:
     - 0.5
     - 1.0
+  wood_cutter:
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
     level: 2
@@ -94,10 +96,7 @@ objects:
     - 5.5
     - 9.6
   board:
-    'on': floor
-    at:
-    - 0.1
-    - 2.2
+    'on': worktable
   paper:
     'on': worktable
   part_1:
@@ -125,18 +124,3 @@ objects:
     at:
     - 6.0
     - 4.5
-  vase:
-    'on': long_shelf
-    level: 2
-new_objects:
-  vase:
-    shape: cylinder
-    size:
-    - 0.15
-    - 0.15
-    - 0.3
-    properties:
-    - movable
-    tool: true
-    words:
-    - vase

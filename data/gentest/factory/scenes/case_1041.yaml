@@ -1,163 +1,137 @@
 domain: factory
 scene: 1041
-description: 'GenTest V from factory/3: part_3 replaced by a gear'
+description: 'GenTest I from factory/2: stool and ladder swap places'
 absent:
-- part_3
-- screwdriver
+- hammer
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 3.5
+    - 8.6
   crate_green:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.0
+  crate_red:
     'on': floor
     at:
-    - 2.0
-    - 7.0
-  crate_red:
-    'on': crate_green
+    - 6.5
+    - 6.5
   crate_peach:
     'on': floor
     at:
-    - 3.5
-    - 8.5
+    - 2.0
+    - 3.0
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 6.0
+    - 8.5
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
+    - 7.6
+    - 0.6
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 5.2
+    - 6.2
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
+    - 5.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 4.8
+    - 2.0
   tray:
-    'on': table
+    'on': assembly_station
   toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 0.6
+    'on': table
   screw:
     inside: toolbox
   nail:
-    'on': table
-  hammer:
     inside: toolbox
-  glue:
+  screwdriver:
     'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
+  glue:
+    'on': worktable
   tape:
-    'on': table
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.2
+    - 7.8
+    - 9.5
   blow_dryer:
-    'on': worktable
-  drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
     'on': long_shelf
     level: 1
+  drill:
+    'on': long_shelf
+    level: 0
+  welder:
+    'on': floor
+    at:
+    - 3.0
+    - 2.5
   spray_paint:
-    'on': table
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 0.5
+    - 2.0
   wood_cutter:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 7.5
+    - 4.5
   coal:
-    'on': long_shelf
+    inside: cupboard
     level: 1
-    at:
-    - 0.0
-    - 0.25
   wood:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.2
+    - 1.2
     - 9.5
   board:
     'on': floor
     at:
+    - 0.1
     - 3.0
-    - 9.9
-    yaw: 90
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
+    'on': long_shelf
+    level: 2
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
-    - 0.0
+    - 0.5
+    - 0.1
+  part_3:
+    'on': table
+    at:
+    - 0.5
+    - -0.1
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 6.0
+    - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 8.8
-  gear:
-    'on': assembly_station
-    at:
-    - -0.45
-    - -0.2
-new_objects:
-  gear:
-    shape: box
-    size:
-    - 0.1
-    - 0.1
-    - 0.1
-    properties:
-    - movable
-    - paintable
-    - weldable
-    words:
-    - gear
-    class: part
+    - 2.5
+    - 5.0

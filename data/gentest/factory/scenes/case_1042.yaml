@@ -1,8 +1,7 @@
 domain: factory
 scene: 1042
-description: 'GenTest V from factory/3: part_2 replaced by a gear'
+description: 'GenTest I from factory/3: hammer and brick swap places'
 absent:
-- part_2
 - screwdriver
 objects:
   lift:
@@ -62,7 +61,10 @@ objects:
   nail:
     'on': table
   hammer:
-    inside: toolbox
+    'on': floor
+    at:
+    - 7.6
+    - 9.5
   glue:
     'on': assembly_station
     at:
@@ -88,10 +90,7 @@ objects:
   spray_paint:
     'on': table
   brick:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
+    inside: toolbox
   wood_cutter:
     'on': long_shelf
     level: 0
@@ -127,6 +126,11 @@ objects:
     at:
     - -0.45
     - 0.2
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.45
+    - 0.0
   part_3:
     'on': assembly_station
     at:
@@ -142,22 +146,3 @@ objects:
     at:
     - 6.0
     - 8.8
-  gear:
-    'on': assembly_station
-    at:
-    - -0.45
-    - 0.0
-new_objects:
-  gear:
-    shape: box
-    size:
-    - 0.1
-    - 0.1
-    - 0.1
-    properties:
-    - movable
-    - paintable
-    - weldable
-    words:
-    - gear
-    class: part

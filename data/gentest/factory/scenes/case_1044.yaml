@@ -1,71 +1,66 @@
 domain: factory
 scene: 1044
-description: 'GenTest V from factory/6: part_3 replaced by a gear'
+description: 'GenTest I from factory/8: stool and ladder swap places'
 absent:
-- hammer
-- part_3
-- screw
+- gasoline
+- tape
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
-  crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
+    - 3.5
+    - 8.6
   crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
+  crate_green:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.6
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
+    - 1.6
+    - 6.75
   stool:
     'on': floor
     at:
     - 7.6
-    - 4.2
+    - 9.2
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
-  tray:
-    'on': assembly_station
-  toolbox:
-    'on': floor
-    at:
     - 7.5
-    - 0.6
+    - 4.2
+  tray:
+    'on': table
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': long_shelf
-    level: 1
-  glue:
     'on': table
-  tape:
+  hammer:
+    'on': assembly_station
+  glue:
     'on': table
   mop:
     'on': floor
@@ -73,40 +68,38 @@ objects:
     - 0.3
     - 3.0
   blow_dryer:
+    'on': long_shelf
+    level: 0
+  drill:
+    'on': assembly_station
+  welder:
     'on': upper_floor
     at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
-  welder:
-    'on': table
+    - 8.7
+    - 6.5
   spray_paint:
-    'on': assembly_station
+    'on': table
   brick:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 0.5
+    - 1.0
   wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 4.8
-    - 2.2
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 1
+    level: 2
   wood:
-    'on': long_shelf
-    level: 0
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 5.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
     'on': worktable
   part_1:
@@ -119,32 +112,18 @@ objects:
     at:
     - -0.4
     - 0.0
-  water:
-    'on': floor
-    at:
-    - 6.2
-    - 4.6
-  oil:
-    'on': floor
-    at:
-    - 2.6
-    - 4.8
-  gear:
+  part_3:
     'on': assembly_station
     at:
     - -0.4
     - -0.2
-new_objects:
-  gear:
-    shape: box
-    size:
-    - 0.1
-    - 0.1
-    - 0.1
-    properties:
-    - movable
-    - paintable
-    - weldable
-    words:
-    - gear
-    class: part
+  water:
+    'on': floor
+    at:
+    - 2.6
+    - 4.8
+  oil:
+    'on': floor
+    at:
+    - 6.0
+    - 4.5

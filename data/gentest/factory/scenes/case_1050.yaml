@@ -1,8 +1,7 @@
 domain: factory
 scene: 1050
-description: 'GenTest V from factory/3: part_2 replaced by a bracket'
+description: 'GenTest I from factory/3: board moved onto worktable'
 absent:
-- part_2
 - screwdriver
 objects:
   lift:
@@ -112,11 +111,7 @@ objects:
     - 9.2
     - 9.5
   board:
-    'on': floor
-    at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    'on': worktable
   paper:
     'on': assembly_station
     at:
@@ -127,6 +122,11 @@ objects:
     at:
     - -0.45
     - 0.2
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.45
+    - 0.0
   part_3:
     'on': assembly_station
     at:
@@ -142,22 +142,3 @@ objects:
     at:
     - 6.0
     - 8.8
-  bracket:
-    'on': assembly_station
-    at:
-    - -0.45
-    - 0.0
-new_objects:
-  bracket:
-    shape: box
-    size:
-    - 0.1
-    - 0.1
-    - 0.1
-    properties:
-    - movable
-    - paintable
-    - weldable
-    words:
-    - bracket
-    class: part

@@ -1,139 +1,141 @@
 domain: factory
 scene: 1051
-description: 'GenTest I from factory/5: hammer and brick swap places'
+description: 'GenTest I from factory/7: stool and ladder swap places'
 absent:
+- screwdriver
 - nail
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 7.2
+    - 5.8
   crate_green:
-    'on': upper_floor
+    'on': floor
     at:
-    - 8.9
-    - 7.0
+    - 2.0
+    - 7.2
   crate_red:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.8
+    'on': crate_green
   crate_peach:
-    'on': upper_floor
-    at:
-    - 8.85
-    - 4.5
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
     - 7.6
-    - 8.8
+    - 9.5
   stool:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 2.8
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.8
+    - 2.4
   box:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 5.5
+    - 9.4
   tray:
-    'on': table
+    'on': long_shelf
+    level: 1
   toolbox:
-    'on': assembly_station
+    'on': table
     at:
-    - 0.25
+    - -0.35
     - 0.0
   screw:
     inside: toolbox
-  screwdriver:
-    'on': table
   hammer:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
+    inside: toolbox
   glue:
-    'on': table
+    'on': assembly_station
   tape:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
-    'on': table
+    'on': assembly_station
   drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
-    'on': long_shelf
-    level: 1
-  brick:
-    'on': long_shelf
-    level: 1
-  wood_cutter:
-    'on': long_shelf
-    level: 2
-  gasoline:
     'on': upper_floor
     at:
-    - 10.4
-    - 2.0
-  coal:
+    - 8.7
+    - 5.5
+  welder:
     'on': long_shelf
     level: 0
-  wood:
-    'on': floor
     at:
-    - 5.5
-    - 9.5
-  board:
-    'on': floor
-    at:
-    - 0.1
-    - 2.5
-  paper:
-    'on': assembly_station
-    at:
-    - -0.35
     - 0.0
-  part_1:
-    'on': worktable
+    - 0.25
+  spray_paint:
+    'on': table
     at:
-    - -0.25
-    - -0.5
-  part_2:
-    'on': worktable
-    at:
-    - -0.25
+    - 0.5
     - -0.3
-  part_3:
+  brick:
     'on': worktable
-    at:
-    - -0.25
-    - -0.1
-  water:
-    'on': floor
-    at:
-    - 2.5
-    - 4.0
-  oil:
+  wood_cutter:
     'on': floor
     at:
     - 6.0
-    - 4.6
+    - 4.3
+  gasoline:
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
+  coal:
+    'on': long_shelf
+    level: 2
+  wood:
+    'on': floor
+    at:
+    - 7.8
+    - 0.5
+  board:
+    'on': floor
+    at:
+    - 8.45
+    - 7.5
+  paper:
+    'on': table
+    at:
+    - 0.15
+    - 0.0
+  part_1:
+    'on': table
+    at:
+    - 0.5
+    - 0.3
+  part_2:
+    'on': table
+    at:
+    - 0.5
+    - 0.1
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.2
+  water:
+    'on': floor
+    at:
+    - 3.0
+    - 3.2
+  oil:
+    'on': floor
+    at:
+    - 5.5
+    - 7.0

@@ -1,73 +1,72 @@
 domain: factory
 scene: 1052
-description: 'GenTest I from factory/1: paper moved onto worktable'
+description: 'GenTest I from factory/5: paper moved onto worktable'
+absent:
+- nail
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
+    - 8.9
     - 7.0
   crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 3.2
-    - 7.0
+    - 9.3
+    - 8.8
   crate_peach:
-    'on': floor
+    'on': upper_floor
     at:
-    - 1.8
-    - 2.8
+    - 8.85
+    - 4.5
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
+    - 7.6
+    - 8.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.6
+    - 2.8
   tray:
     'on': table
   toolbox:
-    'on': floor
+    'on': assembly_station
     at:
-    - 7.5
-    - 4.0
+    - 0.25
+    - 0.0
   screw:
     inside: toolbox
-  nail:
-    inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
     'on': table
+  hammer:
+    'on': long_shelf
+    level: 1
   glue:
-    'on': long_shelf
-    level: 1
+    'on': table
   tape:
-    'on': long_shelf
-    level: 1
+    'on': worktable
   mop:
     'on': floor
     at:
@@ -78,63 +77,60 @@ objects:
   drill:
     'on': table
   welder:
-    'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
+    'on': table
   spray_paint:
     'on': long_shelf
-    level: 0
+    level: 1
   brick:
     'on': floor
     at:
+    - 0.5
     - 1.0
-    - 9.5
   wood_cutter:
-    'on': worktable
+    'on': long_shelf
+    level: 2
   gasoline:
     'on': upper_floor
     at:
-    - 10.5
-    - 1.0
+    - 10.4
+    - 2.0
   coal:
     'on': long_shelf
-    level: 2
+    level: 0
   wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 5.5
+    - 9.5
   board:
     'on': floor
     at:
-    - 6.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.5
   paper:
     'on': worktable
   part_1:
-    'on': assembly_station
+    'on': worktable
     at:
-    - -0.35
-    - 0.1
+    - -0.25
+    - -0.5
   part_2:
-    'on': assembly_station
+    'on': worktable
     at:
-    - -0.1
-    - 0.1
+    - -0.25
+    - -0.3
   part_3:
-    'on': assembly_station
+    'on': worktable
     at:
-    - 0.15
-    - 0.1
+    - -0.25
+    - -0.1
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 2.5
+    - 4.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 5.5
+    - 4.6

@@ -1,134 +1,131 @@
 domain: factory
 scene: 1053
-description: 'GenTest I from factory/2: board moved onto worktable'
+description: 'GenTest I from factory/6: board moved onto worktable'
 absent:
 - hammer
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.2
+    - 7.8
   crate_green:
     'on': upper_floor
     at:
     - 9.3
-    - 8.0
+    - 7.5
   crate_red:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
+    'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 2.0
-    - 3.0
+    - 2.5
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 0.6
+    - 4.2
   stick:
     'on': floor
     at:
-    - 5.5
+    - 2.5
     - 9.6
   box:
     'on': floor
     at:
-    - 4.8
-    - 2.0
+    - 0.5
+    - 1.0
   tray:
     'on': assembly_station
   toolbox:
-    'on': table
-  screw:
-    inside: toolbox
-  nail:
-    inside: toolbox
-  screwdriver:
-    'on': assembly_station
-  glue:
-    'on': worktable
-  tape:
-    'on': long_shelf
-    level: 1
-  mop:
-    'on': floor
-    at:
-    - 7.8
-    - 9.5
-  blow_dryer:
-    'on': long_shelf
-    level: 1
-  drill:
-    'on': long_shelf
-    level: 0
-  welder:
-    'on': floor
-    at:
-    - 3.0
-    - 2.5
-  spray_paint:
-    'on': worktable
-  brick:
-    'on': floor
-    at:
-    - 0.5
-    - 2.0
-  wood_cutter:
-    'on': assembly_station
-  gasoline:
     'on': floor
     at:
     - 7.5
+    - 0.6
+  nail:
+    inside: toolbox
+  screwdriver:
+    'on': long_shelf
+    level: 1
+  glue:
+    'on': table
+  tape:
+    'on': table
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
+  blow_dryer:
+    'on': upper_floor
+    at:
+    - 9.0
     - 4.5
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': assembly_station
+  brick:
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
+  wood_cutter:
+    'on': table
+  gasoline:
+    'on': floor
+    at:
+    - 4.8
+    - 2.2
   coal:
     inside: cupboard
     level: 1
   wood:
-    'on': floor
-    at:
-    - 1.2
-    - 9.5
+    'on': long_shelf
+    level: 0
   board:
     'on': worktable
   paper:
-    'on': long_shelf
-    level: 2
+    'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.4
+    - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.1
+    - -0.4
+    - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - -0.1
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.8
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 2.5
-    - 5.0
+    - 2.6
+    - 4.8

@@ -1,95 +1,101 @@
 domain: factory
 scene: 1055
-description: 'GenTest I from factory/8: tray and box swap places'
+description: 'GenTest I from factory/9: paper moved onto worktable'
 absent:
-- gasoline
-- tape
+- ramp
+- glue
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
-  trolley:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
-  ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.2
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 6.5
-  stick:
-    'on': floor
-    at:
-    - 5.0
-    - 2.2
-  box:
-    'on': table
-  tray:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
-  toolbox:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': upper_floor
     at:
     - 9.3
-    - 9.0
+    - 8.0
+  crate_peach:
+    'on': crate_red
+  trolley:
+    'on': floor
+    at:
+    - 6.5
+    - 6.5
+  ladder:
+    'on': floor
+    at:
+    - 1.6
+    - 6.6
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 0.6
+  stick:
+    'on': floor
+    at:
+    - 4.0
+    - 9.2
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 2.8
+  tray:
+    'on': worktable
+  toolbox:
+    'on': floor
+    at:
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
+    'on': table
   screwdriver:
     'on': table
   hammer:
-    'on': assembly_station
-  glue:
+    inside: toolbox
+  tape:
     'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.0
+    - 7.8
+    - 9.6
   blow_dryer:
+    'on': table
+  drill:
+    'on': long_shelf
+    level: 1
+  welder:
+    'on': assembly_station
+  spray_paint:
     'on': long_shelf
     level: 0
-  drill:
-    'on': assembly_station
-  welder:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 6.5
-  spray_paint:
-    'on': table
   brick:
     'on': floor
     at:
     - 0.5
     - 1.0
   wood_cutter:
-    'on': long_shelf
-    level: 2
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
   coal:
-    inside: cupboard
-    level: 2
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
     'on': floor
     at:
@@ -98,32 +104,33 @@ objects:
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 3.0
+    - 9.9
+    yaw: 90
   paper:
     'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 6.0
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
+    - 3.0
+    - 7.0

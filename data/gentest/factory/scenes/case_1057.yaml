@@ -1,148 +1,129 @@
 domain: factory
 scene: 1057
-description: 'GenTest I from factory/3: hammer and brick swap places'
+description: 'GenTest I from factory/8: tray and box swap places'
 absent:
-- screwdriver
+- gasoline
+- tape
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 3.5
+    - 8.6
+  crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
   crate_green:
     'on': floor
     at:
-    - 2.0
-    - 7.0
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': floor
-    at:
-    - 3.5
-    - 8.5
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 2.0
+    - 2.2
     - 2.8
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
+    - 5.0
+    - 2.2
   box:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
-  tray:
     'on': table
-  toolbox:
+  tray:
     'on': floor
     at:
     - 7.5
-    - 0.6
+    - 4.2
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
+    inside: toolbox
+  screwdriver:
     'on': table
   hammer:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
-  glue:
     'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
-  tape:
+  glue:
     'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.2
+    - 3.0
   blow_dryer:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   drill:
     'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
   welder:
-    'on': long_shelf
-    level: 1
+    'on': upper_floor
+    at:
+    - 8.7
+    - 6.5
   spray_paint:
     'on': table
   brick:
-    inside: toolbox
-  wood_cutter:
-    'on': long_shelf
-    level: 0
-  gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
-  coal:
+    - 0.5
+    - 1.0
+  wood_cutter:
     'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    level: 2
+  coal:
+    inside: cupboard
+    level: 2
   wood:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.2
-    - 9.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
+    'on': worktable
   part_1:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
     - 6.0
-    - 8.8
+    - 4.5

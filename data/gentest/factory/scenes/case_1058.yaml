@@ -1,6 +1,6 @@
 domain: factory
 scene: 1058
-description: 'GenTest I from factory/9: paper moved onto worktable'
+description: 'GenTest I from factory/9: tray and box swap places'
 absent:
 - ramp
 - glue
@@ -39,12 +39,12 @@ objects:
     - 4.0
     - 9.2
   box:
+    'on': worktable
+  tray:
     'on': floor
     at:
     - 2.0
     - 2.8
-  tray:
-    'on': worktable
   toolbox:
     'on': floor
     at:
@@ -108,7 +108,7 @@ objects:
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': assembly_station
   part_1:
     'on': table
     at:

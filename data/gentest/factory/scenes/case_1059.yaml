@@ -1,6 +1,6 @@
 domain: factory
 scene: 1059
-description: 'GenTest I from factory/4: part_1 moved onto worktable'
+description: 'GenTest I from factory/4: board moved onto worktable'
 absent:
 - screw
 objects:
@@ -100,15 +100,14 @@ objects:
   wood:
     'on': table
   board:
-    'on': floor
-    at:
-    - 2.0
-    - 9.9
-    yaw: 90
+    'on': worktable
   paper:
     'on': worktable
   part_1:
-    'on': worktable
+    'on': table
+    at:
+    - -0.5
+    - 0.2
   part_2:
     'on': table
     at:

@@ -1,131 +1,138 @@
 domain: factory
 scene: 1061
-description: 'GenTest I from factory/6: board moved onto worktable'
+description: 'GenTest I from factory/7: paper moved onto worktable'
 absent:
-- hammer
-- screw
+- screwdriver
+- nail
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': floor
-    at:
-    - 2.5
-    - 7.5
-  trolley:
     'on': floor
     at:
     - 2.0
-    - 2.6
+    - 7.2
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': crate_red
+  trolley:
+    'on': floor
+    at:
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
+    - 1.6
+    - 2.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 4.2
+    - 9.5
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 4.8
+    - 2.4
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 5.5
+    - 9.4
   tray:
-    'on': assembly_station
-  toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 0.6
-  nail:
-    inside: toolbox
-  screwdriver:
     'on': long_shelf
     level: 1
+  toolbox:
+    'on': table
+    at:
+    - -0.35
+    - 0.0
+  screw:
+    inside: toolbox
+  hammer:
+    inside: toolbox
   glue:
-    'on': table
+    'on': assembly_station
   tape:
-    'on': table
+    'on': long_shelf
+    level: 0
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
+    'on': assembly_station
+  drill:
     'on': upper_floor
     at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
+    - 8.7
+    - 5.5
   welder:
-    'on': table
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
   spray_paint:
-    'on': assembly_station
+    'on': table
+    at:
+    - 0.5
+    - -0.3
   brick:
+    'on': worktable
+  wood_cutter:
+    'on': floor
+    at:
+    - 6.0
+    - 4.3
+  gasoline:
     'on': floor
     at:
     - 1.2
     - 9.6
-  wood_cutter:
-    'on': table
-  gasoline:
+  coal:
+    'on': long_shelf
+    level: 2
+  wood:
     'on': floor
     at:
-    - 4.8
-    - 2.2
-  coal:
-    inside: cupboard
-    level: 1
-  wood:
-    'on': long_shelf
-    level: 0
+    - 7.8
+    - 0.5
   board:
-    'on': worktable
+    'on': floor
+    at:
+    - 8.45
+    - 7.5
   paper:
     'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.0
+    - 0.5
+    - 0.1
   part_3:
     'on': assembly_station
     at:
     - -0.4
-    - -0.2
+    - 0.2
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.6
+    - 3.0
+    - 3.2
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 5.5
+    - 7.0

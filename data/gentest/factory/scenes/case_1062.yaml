@@ -1,6 +1,9 @@
 domain: factory
 scene: 1062
-description: 'GenTest I from factory/1: stool and ladder swap places'
+description: 'GenTest I from factory/10: glue and tape swap places'
+absent:
+- trolley
+- hammer
 objects:
   ramp:
     'on': floor
@@ -8,35 +11,27 @@ objects:
     - 6.2
     - 7.8
   crate_green:
+    'on': lift
+  crate_red:
     'on': floor
     at:
     - 2.0
     - 7.0
-  crate_red:
+  crate_peach:
     'on': floor
     at:
     - 3.2
     - 7.0
-  crate_peach:
-    'on': floor
-    at:
-    - 1.8
-    - 2.8
-  trolley:
-    'on': floor
-    at:
-    - 5.0
-    - 3.3
   ladder:
+    'on': floor
+    at:
+    - 7.5
+    - 4.3
+  stool:
     'on': floor
     at:
     - 1.5
     - 4.0
-  stool:
-    'on': floor
-    at:
-    - 7.5
-    - 0.8
   stick:
     'on': floor
     at:
@@ -45,66 +40,65 @@ objects:
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.8
+    - 2.6
   tray:
-    'on': table
-  toolbox:
-    'on': floor
+    'on': assembly_station
     at:
-    - 7.5
-    - 4.0
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
-    'on': table
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
   glue:
-    'on': long_shelf
-    level: 1
+    'on': table
   tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.5
   blow_dryer:
-    'on': table
+    'on': worktable
   drill:
     'on': table
   welder:
-    'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
+    'on': table
   spray_paint:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   brick:
     'on': floor
     at:
     - 1.0
     - 9.5
   wood_cutter:
-    'on': worktable
-  gasoline:
-    'on': upper_floor
+    'on': assembly_station
     at:
-    - 10.5
-    - 1.0
+    - 0.4
+    - 0.25
+  gasoline:
+    'on': floor
+    at:
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
-    level: 2
+    inside: cupboard
+    level: 1
   wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
@@ -112,29 +106,30 @@ objects:
     - 9.9
     yaw: 90
   paper:
-    'on': table
+    'on': long_shelf
+    level: 0
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.35
-    - 0.1
+    - 0.5
+    - 0.3
   part_2:
     'on': assembly_station
     at:
-    - -0.1
-    - 0.1
+    - -0.4
+    - 0.2
   part_3:
     'on': assembly_station
     at:
-    - 0.15
-    - 0.1
+    - -0.4
+    - 0.0
   water:
     'on': floor
     at:
     - 2.8
-    - 3.2
+    - 3.4
   oil:
     'on': floor
     at:
-    - 6.0
     - 5.5
+    - 4.8

@@ -1,136 +1,129 @@
 domain: factory
 scene: 1063
-description: 'GenTest I from factory/2: paper moved onto worktable'
+description: 'GenTest I from factory/8: hammer and brick swap places'
 absent:
-- hammer
+- gasoline
+- tape
 objects:
   ramp:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.0
-  crate_red:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
   crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
+  crate_green:
     'on': floor
     at:
-    - 2.0
-    - 3.0
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 4.8
-    - 2.0
+    - 7.5
+    - 4.2
   tray:
-    'on': assembly_station
-  toolbox:
     'on': table
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': assembly_station
-  glue:
-    'on': worktable
-  tape:
-    'on': long_shelf
-    level: 1
-  mop:
-    'on': floor
-    at:
-    - 7.8
-    - 9.5
-  blow_dryer:
-    'on': long_shelf
-    level: 1
-  drill:
-    'on': long_shelf
-    level: 0
-  welder:
-    'on': floor
-    at:
-    - 3.0
-    - 2.5
-  spray_paint:
-    'on': worktable
-  brick:
+    'on': table
+  hammer:
     'on': floor
     at:
     - 0.5
-    - 2.0
-  wood_cutter:
-    'on': assembly_station
-  gasoline:
+    - 1.0
+  glue:
+    'on': table
+  mop:
     'on': floor
     at:
-    - 7.5
-    - 4.5
+    - 0.3
+    - 3.0
+  blow_dryer:
+    'on': long_shelf
+    level: 0
+  drill:
+    'on': assembly_station
+  welder:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 6.5
+  spray_paint:
+    'on': table
+  brick:
+    'on': assembly_station
+  wood_cutter:
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 1
+    level: 2
   wood:
     'on': floor
     at:
-    - 1.2
-    - 9.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
     - 0.1
-    - 3.0
+    - 2.2
   paper:
     'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.4
+    - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.1
+    - -0.4
+    - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - -0.1
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 6.0
+    - 2.6
     - 4.8
   oil:
     'on': floor
     at:
-    - 2.5
-    - 5.0
+    - 6.0
+    - 4.5

@@ -1,12 +1,11 @@
 domain: factory
 scene: 1067
-description: 'GenTest I from factory/3: glue and tape swap places'
+description: 'GenTest II from factory/7: spray_paint removed'
 absent:
+- nail
 - screwdriver
+- spray_paint
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
@@ -16,84 +15,78 @@ objects:
     'on': floor
     at:
     - 2.0
-    - 7.0
+    - 7.2
   crate_red:
     'on': crate_green
   crate_peach:
-    'on': floor
-    at:
-    - 3.5
-    - 8.5
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
+    - 1.6
+    - 2.8
   stool:
-    'on': floor
-    at:
-    - 1.5
-    - 4.0
-  stick:
-    'on': floor
-    at:
-    - 4.5
-    - 2.6
-  box:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
-  tray:
-    'on': table
-  toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 0.6
-  screw:
-    inside: toolbox
-  nail:
-    'on': table
-  hammer:
-    inside: toolbox
-  glue:
-    'on': table
-  tape:
-    'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 3.2
-  blow_dryer:
-    'on': worktable
-  drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
-    'on': long_shelf
-    level: 1
-  spray_paint:
-    'on': table
-  brick:
     'on': floor
     at:
     - 7.6
     - 9.5
-  wood_cutter:
+  stick:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
+  box:
+    'on': floor
+    at:
+    - 5.5
+    - 9.4
+  tray:
+    'on': long_shelf
+    level: 1
+  toolbox:
+    'on': table
+    at:
+    - -0.35
+    - 0.0
+  screw:
+    inside: toolbox
+  hammer:
+    inside: toolbox
+  glue:
+    'on': assembly_station
+  tape:
     'on': long_shelf
     level: 0
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 2.0
+  blow_dryer:
+    'on': assembly_station
+  drill:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.5
+  welder:
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
+  brick:
+    'on': worktable
+  wood_cutter:
+    'on': floor
+    at:
+    - 6.0
+    - 4.3
   gasoline:
     'on': floor
     at:
@@ -101,48 +94,44 @@ objects:
     - 9.6
   coal:
     'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    level: 2
   wood:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.2
-    - 9.5
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    - 8.45
+    - 7.5
   paper:
-    'on': assembly_station
+    'on': table
     at:
-    - 0.3
+    - 0.15
     - 0.0
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
-    - 0.0
+    - 0.5
+    - 0.1
   part_3:
     'on': assembly_station
     at:
-    - -0.45
-    - -0.2
+    - -0.4
+    - 0.2
   water:
     'on': floor
     at:
     - 3.0
-    - 3.0
+    - 3.2
   oil:
     'on': floor
     at:
-    - 6.0
-    - 8.8
+    - 5.5
+    - 7.0

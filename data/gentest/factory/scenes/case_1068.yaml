@@ -1,140 +1,133 @@
 domain: factory
 scene: 1068
-description: 'GenTest I from factory/1: hammer and brick swap places'
+description: 'GenTest II from factory/2: welder removed'
+absent:
+- hammer
+- welder
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.0
+    - 9.3
+    - 8.0
   crate_red:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 6.5
+    - 6.5
   crate_peach:
     'on': floor
     at:
-    - 1.8
-    - 2.8
+    - 2.0
+    - 3.0
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 6.0
+    - 8.5
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
+    - 5.2
+    - 6.2
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 0.6
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 5.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 4.8
+    - 2.0
   tray:
-    'on': table
+    'on': assembly_station
   toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 4.0
+    'on': table
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
-    'on': floor
-    at:
-    - 1.0
-    - 9.5
+    'on': assembly_station
   glue:
-    'on': long_shelf
-    level: 1
+    'on': worktable
   tape:
     'on': long_shelf
     level: 1
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.0
+    - 7.8
+    - 9.5
   blow_dryer:
-    'on': table
+    'on': long_shelf
+    level: 1
   drill:
-    'on': table
-  welder:
-    'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
-  spray_paint:
     'on': long_shelf
     level: 0
-  brick:
-    'on': table
-  wood_cutter:
+  spray_paint:
     'on': worktable
-  gasoline:
-    'on': upper_floor
+  brick:
+    'on': floor
     at:
-    - 10.5
-    - 1.0
+    - 0.5
+    - 2.0
+  wood_cutter:
+    'on': assembly_station
+  gasoline:
+    'on': floor
+    at:
+    - 7.5
+    - 4.5
   coal:
-    'on': long_shelf
-    level: 2
+    inside: cupboard
+    level: 1
   wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 1.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 6.0
-    - 9.9
-    yaw: 90
-  paper:
-    'on': table
-  part_1:
-    'on': assembly_station
-    at:
-    - -0.35
     - 0.1
-  part_2:
-    'on': assembly_station
+    - 3.0
+  paper:
+    'on': long_shelf
+    level: 2
+  part_1:
+    'on': table
     at:
-    - -0.1
+    - 0.5
+    - 0.3
+  part_2:
+    'on': table
+    at:
+    - 0.5
     - 0.1
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - 0.15
-    - 0.1
+    - 0.5
+    - -0.1
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 6.0
+    - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 5.5
+    - 2.5
+    - 5.0

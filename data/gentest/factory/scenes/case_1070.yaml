@@ -1,136 +1,131 @@
 domain: factory
 scene: 1070
-description: 'GenTest I from factory/5: paper moved onto worktable'
+description: 'GenTest II from factory/10: brick removed'
 absent:
-- nail
+- brick
+- hammer
+- trolley
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.2
+    - 7.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 8.9
-    - 7.0
+    'on': lift
   crate_red:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.8
-  crate_peach:
-    'on': upper_floor
-    at:
-    - 8.85
-    - 4.5
-  trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 8.8
+    - 7.5
+    - 4.3
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 1.8
+    - 2.6
   tray:
-    'on': table
-  toolbox:
     'on': assembly_station
     at:
     - 0.25
-    - 0.0
-  screw:
-    inside: toolbox
-  screwdriver:
-    'on': table
-  hammer:
+    - -0.15
+  toolbox:
     'on': long_shelf
     level: 1
+  screw:
+    inside: toolbox
+  nail:
+    inside: toolbox
+  screwdriver:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
   glue:
     'on': table
   tape:
-    'on': worktable
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.5
   blow_dryer:
-    'on': table
+    'on': worktable
   drill:
     'on': table
   welder:
     'on': table
   spray_paint:
-    'on': long_shelf
-    level: 1
-  brick:
+    'on': worktable
+  wood_cutter:
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
+  gasoline:
     'on': floor
     at:
-    - 0.5
-    - 1.0
-  wood_cutter:
-    'on': long_shelf
-    level: 2
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 2.0
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
-    level: 0
+    inside: cupboard
+    level: 1
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.5
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.5
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   part_1:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
-    - -0.5
+    - 0.5
+    - 0.3
   part_2:
-    'on': worktable
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.3
+    - -0.4
+    - 0.2
   part_3:
-    'on': worktable
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.1
+    - -0.4
+    - 0.0
   water:
     'on': floor
     at:
-    - 2.5
-    - 4.0
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 5.5
+    - 4.8

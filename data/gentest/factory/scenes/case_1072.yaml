@@ -1,129 +1,137 @@
 domain: factory
 scene: 1072
-description: 'GenTest I from factory/8: stool and ladder swap places'
+description: 'GenTest II from factory/7: ramp removed'
 absent:
-- gasoline
-- tape
+- nail
+- ramp
+- screwdriver
 objects:
-  ramp:
+  crate_green:
+    'on': floor
+    at:
+    - 2.0
+    - 7.2
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': crate_red
+  trolley:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
-  crate_green:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
-  trolley:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
   ladder:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 2.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 9.2
+    - 9.5
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.8
+    - 2.4
   box:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 5.5
+    - 9.4
   tray:
-    'on': table
+    'on': long_shelf
+    level: 1
   toolbox:
-    'on': upper_floor
+    'on': table
     at:
-    - 9.3
-    - 9.0
+    - -0.35
+    - 0.0
   screw:
     inside: toolbox
-  nail:
-    inside: toolbox
-  screwdriver:
-    'on': table
   hammer:
-    'on': assembly_station
+    inside: toolbox
   glue:
-    'on': table
+    'on': assembly_station
+  tape:
+    'on': long_shelf
+    level: 0
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
     'on': assembly_station
-  welder:
+  drill:
     'on': upper_floor
     at:
     - 8.7
-    - 6.5
+    - 5.5
+  welder:
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
   spray_paint:
     'on': table
-  brick:
-    'on': floor
     at:
     - 0.5
-    - 1.0
+    - -0.3
+  brick:
+    'on': worktable
   wood_cutter:
-    'on': long_shelf
-    level: 2
+    'on': floor
+    at:
+    - 6.0
+    - 4.3
+  gasoline:
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
   coal:
-    inside: cupboard
+    'on': long_shelf
     level: 2
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 8.45
+    - 7.5
   paper:
-    'on': worktable
-  part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.4
+    - 0.15
     - 0.0
+  part_1:
+    'on': table
+    at:
+    - 0.5
+    - 0.3
+  part_2:
+    'on': table
+    at:
+    - 0.5
+    - 0.1
   part_3:
     'on': assembly_station
     at:
     - -0.4
-    - -0.2
+    - 0.2
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 3.0
+    - 3.2
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
+    - 5.5
+    - 7.0

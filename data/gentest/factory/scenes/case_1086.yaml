@@ -1,66 +1,64 @@
 domain: factory
 scene: 1086
-description: 'GenTest I from factory/7: paper moved onto worktable'
+description: 'GenTest II from factory/4: stool removed'
 absent:
-- screwdriver
-- nail
+- screw
+- stool
 objects:
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
+    'on': long_shelf
+    level: 1
+  crate_peach:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': floor
     at:
-    - 2.0
-    - 7.2
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': crate_red
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
     - 1.6
-    - 2.8
-  stool:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
+    - 6.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 4.2
+    - 9.4
   box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
+  tray:
+    'on': worktable
+  toolbox:
     'on': floor
     at:
-    - 5.5
-    - 9.4
-  tray:
-    'on': long_shelf
-    level: 1
-  toolbox:
-    'on': table
-    at:
-    - -0.35
-    - 0.0
-  screw:
+    - 7.5
+    - 4.2
+  nail:
+    inside: toolbox
+  screwdriver:
     inside: toolbox
   hammer:
     inside: toolbox
   glue:
-    'on': assembly_station
-  tape:
     'on': long_shelf
     level: 0
+  tape:
+    'on': assembly_station
   mop:
     'on': floor
     at:
@@ -69,70 +67,64 @@ objects:
   blow_dryer:
     'on': assembly_station
   drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
-  welder:
-    'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
-  spray_paint:
-    'on': table
-    at:
-    - 0.5
-    - -0.3
-  brick:
-    'on': worktable
-  wood_cutter:
     'on': floor
     at:
-    - 6.0
-    - 4.3
+    - 4.8
+    - 2.4
+  welder:
+    'on': upper_floor
+    at:
+    - 9.5
+    - 0.6
+  spray_paint:
+    'on': assembly_station
+  brick:
+    'on': floor
+    at:
+    - 0.8
+    - 9.6
+  wood_cutter:
+    'on': table
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
-  coal:
-    'on': long_shelf
-    level: 2
-  wood:
-    'on': floor
-    at:
-    - 7.8
+    - 7.0
     - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 2.0
+    - 9.9
+    yaw: 90
   paper:
     'on': worktable
   part_1:
     'on': table
     at:
-    - 0.5
-    - 0.3
+    - -0.5
+    - 0.2
   part_2:
     'on': table
     at:
-    - 0.5
-    - 0.1
+    - -0.5
+    - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.2
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 5.5
-    - 7.0
+    - 2.6
+    - 4.6

@@ -1,38 +1,42 @@
 domain: factory
 scene: 1087
-description: 'GenTest I from factory/9: part_1 moved onto worktable'
-absent:
-- ramp
-- glue
+description: 'GenTest II from factory/1: blow_dryer removed'
 objects:
-  lift:
-    states:
-      up: true
-  crate_green:
-    'on': long_shelf
-    level: 2
-  crate_red:
-    'on': upper_floor
+  ramp:
+    'on': floor
     at:
-    - 9.3
-    - 8.0
+    - 6.2
+    - 7.8
+  crate_green:
+    'on': floor
+    at:
+    - 2.0
+    - 7.0
+  crate_red:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
   crate_peach:
-    'on': crate_red
+    'on': floor
+    at:
+    - 1.8
+    - 2.8
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 7.5
+    - 0.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
@@ -41,93 +45,96 @@ objects:
   box:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 0.5
+    - 1.0
   tray:
-    'on': worktable
+    'on': table
   toolbox:
     'on': floor
     at:
-    - 4.8
-    - 2.3
+    - 7.5
+    - 4.0
   screw:
     inside: toolbox
   nail:
-    'on': table
-  screwdriver:
-    'on': table
-  hammer:
     inside: toolbox
-  tape:
+  screwdriver:
+    inside: toolbox
+  hammer:
     'on': table
+  glue:
+    'on': long_shelf
+    level: 1
+  tape:
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
-  blow_dryer:
-    'on': table
+    - 0.3
+    - 3.0
   drill:
-    'on': long_shelf
-    level: 1
+    'on': table
   welder:
     'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
   spray_paint:
     'on': long_shelf
     level: 0
   brick:
     'on': floor
     at:
-    - 0.5
     - 1.0
+    - 9.5
   wood_cutter:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
+    'on': worktable
   gasoline:
     'on': upper_floor
     at:
-    - 10.4
+    - 10.5
     - 1.0
   coal:
     'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    level: 2
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 3.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
+    'on': table
   part_1:
-    'on': worktable
+    'on': assembly_station
+    at:
+    - -0.35
+    - 0.1
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - 0.0
+    - -0.1
+    - 0.1
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - -0.2
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 2.8
+    - 3.2
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
+    - 6.0
+    - 5.5
+absent:
+- blow_dryer

@@ -1,42 +1,39 @@
 domain: factory
 scene: 1088
-description: 'GenTest I from factory/1: glue and tape swap places'
+description: 'GenTest II from factory/9: blow_dryer removed'
+absent:
+- blow_dryer
+- glue
+- ramp
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': floor
-    at:
-    - 2.0
-    - 7.0
+    'on': long_shelf
+    level: 2
   crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 3.2
-    - 7.0
+    - 9.3
+    - 8.0
   crate_peach:
-    'on': floor
-    at:
-    - 1.8
-    - 2.8
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 0.6
   stick:
     'on': floor
     at:
@@ -45,96 +42,94 @@ objects:
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 2.0
+    - 2.8
   tray:
-    'on': table
+    'on': worktable
   toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.0
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
-    inside: toolbox
-  hammer:
     'on': table
-  glue:
-    'on': long_shelf
-    level: 1
+  screwdriver:
+    'on': table
+  hammer:
+    inside: toolbox
   tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.0
-  blow_dryer:
-    'on': table
+    - 7.8
+    - 9.6
   drill:
-    'on': table
+    'on': long_shelf
+    level: 1
   welder:
     'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
   spray_paint:
     'on': long_shelf
     level: 0
   brick:
     'on': floor
     at:
+    - 0.5
     - 1.0
-    - 9.5
   wood_cutter:
-    'on': worktable
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
   gasoline:
     'on': upper_floor
     at:
-    - 10.5
+    - 10.4
     - 1.0
   coal:
     'on': long_shelf
-    level: 2
+    level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 6.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': table
+    'on': assembly_station
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.35
-    - 0.1
+    - -0.5
+    - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.1
-    - 0.1
+    - -0.5
+    - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - 0.15
-    - 0.1
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 6.0
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 5.5
+    - 3.0
+    - 7.0

@@ -1,104 +1,95 @@
 domain: factory
 scene: 1092
-description: 'GenTest I from factory/7: glue and tape swap places'
+description: 'GenTest II from factory/10: ramp removed'
 absent:
-- screwdriver
-- nail
+- hammer
+- ramp
+- trolley
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 7.2
-    - 5.8
   crate_green:
+    'on': lift
+  crate_red:
     'on': floor
     at:
     - 2.0
-    - 7.2
-  crate_red:
-    'on': crate_green
+    - 7.0
   crate_peach:
-    'on': crate_red
-  trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 7.5
+    - 4.3
   stool:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
+    - 1.8
+    - 2.6
   tray:
+    'on': assembly_station
+    at:
+    - 0.25
+    - -0.15
+  toolbox:
     'on': long_shelf
     level: 1
-  toolbox:
-    'on': table
-    at:
-    - -0.35
-    - 0.0
   screw:
     inside: toolbox
-  hammer:
+  nail:
     inside: toolbox
+  screwdriver:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
   glue:
-    'on': long_shelf
-    level: 0
+    'on': table
   tape:
-    'on': assembly_station
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 2.5
   blow_dryer:
-    'on': assembly_station
-  drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
-  welder:
-    'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
-  spray_paint:
-    'on': table
-    at:
-    - 0.5
-    - -0.3
-  brick:
     'on': worktable
-  wood_cutter:
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': worktable
+  brick:
     'on': floor
     at:
-    - 6.0
-    - 4.3
+    - 1.0
+    - 9.5
+  wood_cutter:
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
-    level: 2
+    inside: cupboard
+    level: 1
   wood:
     'on': floor
     at:
@@ -107,35 +98,34 @@ objects:
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': table
-    at:
-    - 0.15
-    - 0.0
+    'on': long_shelf
+    level: 0
   part_1:
     'on': table
     at:
     - 0.5
     - 0.3
   part_2:
-    'on': table
-    at:
-    - 0.5
-    - 0.1
-  part_3:
     'on': assembly_station
     at:
     - -0.4
     - 0.2
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.0
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.2
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
     - 5.5
-    - 7.0
+    - 4.8

@@ -1,9 +1,10 @@
 domain: factory
 scene: 1093
-description: 'GenTest I from factory/6: glue and tape swap places'
+description: 'GenTest II from factory/6: stick removed'
 absent:
 - hammer
 - screw
+- stick
 objects:
   lift:
     states:
@@ -40,11 +41,6 @@ objects:
     at:
     - 7.6
     - 4.2
-  stick:
-    'on': floor
-    at:
-    - 2.5
-    - 9.6
   box:
     'on': floor
     at:

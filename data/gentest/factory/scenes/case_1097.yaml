@@ -1,9 +1,10 @@
 domain: factory
 scene: 1097
-description: 'GenTest I from factory/9: trolley and box swap places'
+description: 'GenTest II from factory/9: stick removed'
 absent:
-- ramp
 - glue
+- ramp
+- stick
 objects:
   lift:
     states:
@@ -21,8 +22,8 @@ objects:
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
@@ -33,16 +34,11 @@ objects:
     at:
     - 7.6
     - 0.6
-  stick:
-    'on': floor
-    at:
-    - 4.0
-    - 9.2
   box:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 2.8
   tray:
     'on': worktable
   toolbox:

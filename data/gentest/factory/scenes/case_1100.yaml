@@ -1,70 +1,62 @@
 domain: factory
 scene: 1100
-description: 'GenTest I from factory/6: part_1 moved onto worktable'
+description: 'GenTest II from factory/8: ramp removed'
 absent:
-- hammer
-- screw
+- gasoline
+- ramp
+- tape
 objects:
-  lift:
-    states:
-      up: true
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
-  crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
   crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
+  crate_green:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.6
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 7.6
-    - 4.2
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
-  tray:
-    'on': assembly_station
-  toolbox:
-    'on': floor
-    at:
     - 7.5
-    - 0.6
+    - 4.2
+  tray:
+    'on': table
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': long_shelf
-    level: 1
-  glue:
     'on': table
-  tape:
+  hammer:
+    'on': assembly_station
+  glue:
     'on': table
   mop:
     'on': floor
@@ -72,44 +64,45 @@ objects:
     - 0.3
     - 3.0
   blow_dryer:
+    'on': long_shelf
+    level: 0
+  drill:
+    'on': assembly_station
+  welder:
     'on': upper_floor
     at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
-  welder:
-    'on': table
+    - 8.7
+    - 6.5
   spray_paint:
-    'on': assembly_station
+    'on': table
   brick:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 0.5
+    - 1.0
   wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 4.8
-    - 2.2
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 1
+    level: 2
   wood:
-    'on': long_shelf
-    level: 0
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 5.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
     'on': worktable
   part_1:
-    'on': worktable
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.2
   part_2:
     'on': assembly_station
     at:
@@ -123,10 +116,10 @@ objects:
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.6
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 6.0
+    - 4.5

@@ -1,25 +1,26 @@
 domain: factory
 scene: 1104
-description: 'GenTest I from factory/8: board moved onto worktable'
+description: 'GenTest II from factory/4: spray_paint removed'
 absent:
-- gasoline
-- tape
+- screw
+- spray_paint
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
+    - 6.2
+    - 7.8
+  crate_green:
     'on': long_shelf
     level: 1
-  crate_green:
+  crate_peach:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
@@ -28,99 +29,105 @@ objects:
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 9.2
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.2
+    - 9.4
   box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
+  tray:
+    'on': worktable
+  toolbox:
     'on': floor
     at:
     - 7.5
     - 4.2
-  tray:
-    'on': table
-  toolbox:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 9.0
-  screw:
-    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
   hammer:
-    'on': assembly_station
+    inside: toolbox
   glue:
-    'on': table
+    'on': long_shelf
+    level: 0
+  tape:
+    'on': assembly_station
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
     'on': assembly_station
+  drill:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
   welder:
     'on': upper_floor
     at:
-    - 8.7
-    - 6.5
-  spray_paint:
-    'on': table
+    - 9.5
+    - 0.6
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 0.8
+    - 9.6
   wood_cutter:
-    'on': long_shelf
-    level: 2
-  coal:
-    inside: cupboard
-    level: 2
-  wood:
+    'on': table
+  gasoline:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
-    'on': worktable
+    'on': floor
+    at:
+    - 2.0
+    - 9.9
+    yaw: 90
   paper:
     'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
-    - 2.6
+    - 6.2
     - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
+    - 2.6
+    - 4.6

@@ -1,136 +1,131 @@
 domain: factory
 scene: 1105
-description: 'GenTest I from factory/1: board moved onto worktable'
+description: 'GenTest II from factory/6: ramp removed'
+absent:
+- hammer
+- ramp
+- screw
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.0
+    - 9.3
+    - 7.5
   crate_red:
-    'on': floor
-    at:
-    - 3.2
-    - 7.0
+    'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 1.8
-    - 2.8
+    - 2.5
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 4.2
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 2.5
+    - 9.6
   box:
     'on': floor
     at:
     - 0.5
     - 1.0
   tray:
-    'on': table
+    'on': assembly_station
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 4.0
-  screw:
-    inside: toolbox
+    - 0.6
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
-    'on': table
+    'on': long_shelf
+    level: 1
   glue:
-    'on': long_shelf
-    level: 1
+    'on': table
   tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': table
+    'on': upper_floor
+    at:
+    - 9.0
+    - 4.5
   drill:
     'on': table
   welder:
-    'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
+    'on': table
   spray_paint:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 1.0
-    - 9.5
+    - 1.2
+    - 9.6
   wood_cutter:
-    'on': worktable
+    'on': table
   gasoline:
-    'on': upper_floor
-    at:
-    - 10.5
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 2
-  wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 4.8
+    - 2.2
+  coal:
+    inside: cupboard
+    level: 1
+  wood:
+    'on': long_shelf
+    level: 0
   board:
-    'on': worktable
+    'on': floor
+    at:
+    - 5.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': table
+    'on': worktable
   part_1:
     'on': assembly_station
     at:
-    - -0.35
-    - 0.1
+    - -0.4
+    - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.1
-    - 0.1
+    - -0.4
+    - 0.0
   part_3:
     'on': assembly_station
     at:
-    - 0.15
-    - 0.1
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 5.5
+    - 2.6
+    - 4.8

@@ -1,125 +1,133 @@
 domain: factory
 scene: 1109
-description: 'GenTest II from factory/8: brick removed'
+description: 'GenTest II from factory/2: brick removed'
 absent:
 - brick
-- gasoline
-- tape
+- hammer
 objects:
   ramp:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
   crate_green:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
-  trolley:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
-  ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.2
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 6.5
-  stick:
-    'on': floor
-    at:
-    - 5.0
-    - 2.2
-  box:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
-  tray:
-    'on': table
-  toolbox:
     'on': upper_floor
     at:
     - 9.3
-    - 9.0
+    - 8.0
+  crate_red:
+    'on': floor
+    at:
+    - 6.5
+    - 6.5
+  crate_peach:
+    'on': floor
+    at:
+    - 2.0
+    - 3.0
+  trolley:
+    'on': floor
+    at:
+    - 6.0
+    - 8.5
+  ladder:
+    'on': floor
+    at:
+    - 5.2
+    - 6.2
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 0.6
+  stick:
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
+  box:
+    'on': floor
+    at:
+    - 4.8
+    - 2.0
+  tray:
+    'on': assembly_station
+  toolbox:
+    'on': table
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
-  hammer:
     'on': assembly_station
   glue:
-    'on': table
+    'on': worktable
+  tape:
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.0
+    - 7.8
+    - 9.5
   blow_dryer:
     'on': long_shelf
-    level: 0
+    level: 1
   drill:
-    'on': assembly_station
-  welder:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 6.5
-  spray_paint:
-    'on': table
-  wood_cutter:
     'on': long_shelf
-    level: 2
+    level: 0
+  welder:
+    'on': floor
+    at:
+    - 3.0
+    - 2.5
+  spray_paint:
+    'on': worktable
+  wood_cutter:
+    'on': assembly_station
+  gasoline:
+    'on': floor
+    at:
+    - 7.5
+    - 4.5
   coal:
     inside: cupboard
-    level: 2
+    level: 1
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 1.2
+    - 9.5
   board:
     'on': floor
     at:
     - 0.1
-    - 2.2
+    - 3.0
   paper:
-    'on': worktable
+    'on': long_shelf
+    level: 2
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.0
+    - 0.5
+    - 0.1
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - -0.2
+    - 0.5
+    - -0.1
   water:
     'on': floor
     at:
-    - 2.6
+    - 6.0
     - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
+    - 2.5
+    - 5.0

@@ -1,97 +1,91 @@
 domain: factory
 scene: 1117
-description: 'GenTest II from factory/9: stick removed'
+description: 'GenTest II from factory/8: mop removed'
 absent:
-- glue
-- ramp
-- stick
+- gasoline
+- mop
+- tape
 objects:
-  lift:
-    states:
-      up: true
-  crate_green:
-    'on': long_shelf
-    level: 2
-  crate_red:
-    'on': upper_floor
+  ramp:
+    'on': floor
     at:
-    - 9.3
-    - 8.0
+    - 3.5
+    - 8.6
   crate_peach:
-    'on': crate_red
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
+  crate_green:
+    'on': floor
+    at:
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.6
+    - 6.75
+  stick:
+    'on': floor
+    at:
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 7.5
+    - 4.2
   tray:
-    'on': worktable
+    'on': table
   toolbox:
-    'on': floor
+    'on': upper_floor
     at:
-    - 4.8
-    - 2.3
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
-    'on': table
+    inside: toolbox
   screwdriver:
     'on': table
   hammer:
-    inside: toolbox
-  tape:
-    'on': table
-  mop:
-    'on': floor
-    at:
-    - 7.8
-    - 9.6
-  blow_dryer:
-    'on': table
-  drill:
-    'on': long_shelf
-    level: 1
-  welder:
     'on': assembly_station
-  spray_paint:
+  glue:
+    'on': table
+  blow_dryer:
     'on': long_shelf
     level: 0
+  drill:
+    'on': assembly_station
+  welder:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 6.5
+  spray_paint:
+    'on': table
   brick:
     'on': floor
     at:
     - 0.5
     - 1.0
   wood_cutter:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
-  coal:
     'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    level: 2
+  coal:
+    inside: cupboard
+    level: 2
   wood:
     'on': floor
     at:
@@ -100,33 +94,32 @@ objects:
   board:
     'on': floor
     at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
-    'on': assembly_station
+    'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
+    - 6.0
+    - 4.5

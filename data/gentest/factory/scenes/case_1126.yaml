@@ -1,15 +1,10 @@
 domain: factory
 scene: 1126
-description: 'GenTest II from factory/5: mop removed'
+description: 'GenTest II from factory/5: ramp removed'
 absent:
-- mop
 - nail
+- ramp
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 3.5
-    - 8.6
   crate_green:
     'on': upper_floor
     at:
@@ -39,7 +34,7 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -68,6 +63,11 @@ objects:
     'on': table
   tape:
     'on': worktable
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
   blow_dryer:
     'on': table
   drill:

@@ -1,16 +1,11 @@
 domain: factory
 scene: 1128
-description: 'GenTest II from factory/7: welder removed'
+description: 'GenTest II from factory/7: ramp removed'
 absent:
 - nail
+- ramp
 - screwdriver
-- welder
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 7.2
-    - 5.8
   crate_green:
     'on': floor
     at:
@@ -74,6 +69,12 @@ objects:
     at:
     - 8.7
     - 5.5
+  welder:
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
   spray_paint:
     'on': table
     at:

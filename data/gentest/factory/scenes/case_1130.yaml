@@ -1,31 +1,35 @@
 domain: factory
 scene: 1130
-description: 'GenTest II from factory/4: ramp removed'
+description: 'GenTest II from factory/7: brick removed'
 absent:
-- ramp
-- screw
+- brick
+- nail
+- screwdriver
 objects:
-  crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
-  crate_red:
+  ramp:
     'on': floor
     at:
-    - 3.0
-    - 7.5
+    - 7.2
+    - 5.8
+  crate_green:
+    'on': floor
+    at:
+    - 2.0
+    - 7.2
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
     - 1.6
-    - 6.6
+    - 2.8
   stool:
     'on': floor
     at:
@@ -34,31 +38,30 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 4.8
+    - 2.4
   box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
-  tray:
-    'on': worktable
-  toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.2
-  nail:
-    inside: toolbox
-  screwdriver:
+    - 5.5
+    - 9.4
+  tray:
+    'on': long_shelf
+    level: 1
+  toolbox:
+    'on': table
+    at:
+    - -0.35
+    - 0.0
+  screw:
     inside: toolbox
   hammer:
     inside: toolbox
   glue:
+    'on': assembly_station
+  tape:
     'on': long_shelf
     level: 0
-  tape:
-    'on': assembly_station
   mop:
     'on': floor
     at:
@@ -67,64 +70,71 @@ objects:
   blow_dryer:
     'on': assembly_station
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
-  welder:
     'on': upper_floor
     at:
-    - 9.5
-    - 0.6
+    - 8.7
+    - 5.5
+  welder:
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
   spray_paint:
-    'on': assembly_station
-  brick:
+    'on': table
+    at:
+    - 0.5
+    - -0.3
+  wood_cutter:
     'on': floor
     at:
-    - 0.8
-    - 9.6
-  wood_cutter:
-    'on': table
+    - 6.0
+    - 4.3
   gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 1.2
+    - 9.6
   coal:
-    inside: cupboard
-    level: 0
+    'on': long_shelf
+    level: 2
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 2.0
-    - 9.9
-    yaw: 90
+    - 8.45
+    - 7.5
   paper:
-    'on': worktable
+    'on': table
+    at:
+    - 0.15
+    - 0.0
   part_1:
     'on': table
     at:
-    - -0.5
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
     'on': table
     at:
-    - -0.5
-    - 0.0
+    - 0.5
+    - 0.1
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - -0.2
+    - -0.4
+    - 0.2
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 3.0
+    - 3.2
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
+    - 5.5
+    - 7.0

@@ -1,40 +1,34 @@
 domain: factory
 scene: 1131
-description: 'GenTest II from factory/2: mop removed'
+description: 'GenTest II from factory/9: mop removed'
 absent:
-- hammer
+- glue
 - mop
+- ramp
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 3.5
-    - 8.6
+  lift:
+    states:
+      up: true
   crate_green:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': upper_floor
     at:
     - 9.3
     - 8.0
-  crate_red:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
   crate_peach:
-    'on': floor
-    at:
-    - 2.0
-    - 3.0
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
@@ -43,91 +37,96 @@ objects:
   stick:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 4.8
     - 2.0
+    - 2.8
   tray:
-    'on': assembly_station
+    'on': worktable
   toolbox:
-    'on': table
+    'on': floor
+    at:
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
+    'on': table
   screwdriver:
-    'on': assembly_station
-  glue:
-    'on': worktable
+    'on': table
+  hammer:
+    inside: toolbox
   tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   blow_dryer:
-    'on': long_shelf
-    level: 1
+    'on': table
   drill:
     'on': long_shelf
-    level: 0
+    level: 1
   welder:
-    'on': floor
-    at:
-    - 3.0
-    - 2.5
+    'on': assembly_station
   spray_paint:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
     - 0.5
-    - 2.0
+    - 1.0
   wood_cutter:
-    'on': assembly_station
-  gasoline:
-    'on': floor
-    at:
-    - 7.5
-    - 4.5
-  coal:
-    inside: cupboard
-    level: 1
-  wood:
     'on': floor
     at:
     - 1.2
-    - 9.5
+    - 9.6
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 0.1
     - 3.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': long_shelf
-    level: 2
+    'on': assembly_station
   part_1:
     'on': table
     at:
-    - 0.5
-    - 0.3
+    - -0.5
+    - 0.2
   part_2:
     'on': table
     at:
-    - 0.5
-    - 0.1
+    - -0.5
+    - 0.0
   part_3:
     'on': table
     at:
-    - 0.5
-    - -0.1
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
     - 6.0
-    - 4.8
+    - 4.6
   oil:
     'on': floor
     at:
-    - 2.5
-    - 5.0
+    - 3.0
+    - 7.0

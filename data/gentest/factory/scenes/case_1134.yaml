@@ -1,19 +1,14 @@
 domain: factory
 scene: 1134
-description: 'GenTest II from factory/6: brick removed'
+description: 'GenTest II from factory/6: ramp removed'
 absent:
-- brick
 - hammer
+- ramp
 - screw
 objects:
   lift:
     states:
       up: true
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
   crate_green:
     'on': upper_floor
     at:
@@ -83,6 +78,11 @@ objects:
     'on': table
   spray_paint:
     'on': assembly_station
+  brick:
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
   wood_cutter:
     'on': table
   gasoline:

@@ -1,137 +1,131 @@
 domain: factory
 scene: 1143
-description: 'GenTest II from factory/7: mop removed'
+description: 'GenTest II from factory/6: brick removed'
 absent:
-- mop
-- nail
-- screwdriver
+- brick
+- hammer
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.2
+    - 9.3
+    - 7.5
   crate_red:
     'on': crate_green
   crate_peach:
-    'on': crate_red
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 9.5
+    - 4.2
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 2.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
-  tray:
-    'on': long_shelf
-    level: 1
-  toolbox:
-    'on': table
-    at:
-    - -0.35
-    - 0.0
-  screw:
-    inside: toolbox
-  hammer:
-    inside: toolbox
-  glue:
-    'on': assembly_station
-  tape:
-    'on': long_shelf
-    level: 0
-  blow_dryer:
-    'on': assembly_station
-  drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
-  welder:
-    'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
-  spray_paint:
-    'on': table
-    at:
     - 0.5
-    - -0.3
-  brick:
-    'on': worktable
-  wood_cutter:
+    - 1.0
+  tray:
+    'on': assembly_station
+  toolbox:
     'on': floor
     at:
-    - 6.0
-    - 4.3
+    - 7.5
+    - 0.6
+  nail:
+    inside: toolbox
+  screwdriver:
+    'on': long_shelf
+    level: 1
+  glue:
+    'on': table
+  tape:
+    'on': table
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
+  blow_dryer:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 4.5
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': assembly_station
+  wood_cutter:
+    'on': table
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
-    level: 2
+    inside: cupboard
+    level: 1
   wood:
-    'on': floor
-    at:
-    - 7.8
-    - 0.5
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 5.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': table
-    at:
-    - 0.15
-    - 0.0
+    'on': worktable
   part_1:
-    'on': table
-    at:
-    - 0.5
-    - 0.3
-  part_2:
-    'on': table
-    at:
-    - 0.5
-    - 0.1
-  part_3:
     'on': assembly_station
     at:
     - -0.4
     - 0.2
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.0
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.2
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 5.5
-    - 7.0
+    - 2.6
+    - 4.8

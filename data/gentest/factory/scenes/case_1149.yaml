@@ -1,9 +1,9 @@
 domain: factory
 scene: 1149
-description: 'GenTest II from factory/8: coal removed'
+description: 'GenTest II from factory/8: glue removed'
 absent:
-- coal
 - gasoline
+- glue
 - tape
 objects:
   ramp:
@@ -35,7 +35,7 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -61,8 +61,6 @@ objects:
     'on': table
   hammer:
     'on': assembly_station
-  glue:
-    'on': table
   mop:
     'on': floor
     at:
@@ -87,6 +85,9 @@ objects:
     - 1.0
   wood_cutter:
     'on': long_shelf
+    level: 2
+  coal:
+    inside: cupboard
     level: 2
   wood:
     'on': floor

@@ -1,10 +1,10 @@
 domain: factory
 scene: 1150
-description: 'GenTest II from factory/6: welder removed'
+description: 'GenTest II from factory/6: spray_paint removed'
 absent:
 - hammer
 - screw
-- welder
+- spray_paint
 objects:
   lift:
     states:
@@ -79,8 +79,8 @@ objects:
     - 4.5
   drill:
     'on': table
-  spray_paint:
-    'on': assembly_station
+  welder:
+    'on': table
   brick:
     'on': floor
     at:

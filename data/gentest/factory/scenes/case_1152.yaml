@@ -1,137 +1,125 @@
 domain: factory
 scene: 1152
-description: 'GenTest II from factory/1: box removed'
+description: 'GenTest II from factory/8: stool removed'
+absent:
+- gasoline
+- stool
+- tape
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
+  crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
   crate_green:
     'on': floor
     at:
-    - 2.0
-    - 7.0
-  crate_red:
-    'on': floor
-    at:
-    - 3.2
-    - 7.0
-  crate_peach:
-    'on': floor
-    at:
-    - 1.8
-    - 2.8
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 9.2
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
-  tray:
-    'on': table
-  toolbox:
+    - 5.0
+    - 2.2
+  box:
     'on': floor
     at:
     - 7.5
-    - 4.0
+    - 4.2
+  tray:
+    'on': table
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
     'on': table
+  hammer:
+    'on': assembly_station
   glue:
-    'on': long_shelf
-    level: 1
-  tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': table
-  welder:
-    'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
-  spray_paint:
     'on': long_shelf
     level: 0
+  drill:
+    'on': assembly_station
+  welder:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 6.5
+  spray_paint:
+    'on': table
   brick:
     'on': floor
     at:
+    - 0.5
     - 1.0
-    - 9.5
   wood_cutter:
-    'on': worktable
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.5
-    - 1.0
-  coal:
     'on': long_shelf
+    level: 2
+  coal:
+    inside: cupboard
     level: 2
   wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 6.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
-    'on': table
+    'on': worktable
   part_1:
     'on': assembly_station
     at:
-    - -0.35
-    - 0.1
+    - -0.4
+    - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.1
-    - 0.1
+    - -0.4
+    - 0.0
   part_3:
     'on': assembly_station
     at:
-    - 0.15
-    - 0.1
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
     - 6.0
-    - 5.5
-absent:
-- box
+    - 4.5

@@ -1,33 +1,40 @@
 domain: factory
 scene: 1156
-description: 'GenTest II from factory/10: mop removed'
+description: 'GenTest II from factory/3: mop removed'
 absent:
-- hammer
 - mop
-- trolley
+- screwdriver
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
-    'on': lift
-  crate_red:
     'on': floor
     at:
     - 2.0
     - 7.0
+  crate_red:
+    'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 3.5
+    - 8.5
+  trolley:
+    'on': floor
+    at:
+    - 2.0
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
@@ -36,96 +43,102 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.5
+    - 2.6
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 0.5
+    - 1.0
   tray:
-    'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
+    'on': table
   toolbox:
-    'on': long_shelf
-    level: 1
+    'on': floor
+    at:
+    - 7.5
+    - 0.6
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
-  glue:
     'on': table
+  hammer:
+    inside: toolbox
+  glue:
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
     'on': table
   blow_dryer:
     'on': worktable
   drill:
-    'on': table
+    'on': assembly_station
+    at:
+    - -0.15
+    - -0.25
   welder:
-    'on': table
+    'on': long_shelf
+    level: 1
   spray_paint:
-    'on': worktable
+    'on': table
   brick:
     'on': floor
     at:
-    - 1.0
+    - 7.6
     - 9.5
   wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
+    'on': long_shelf
+    level: 0
   gasoline:
     'on': floor
     at:
-    - 4.8
-    - 2.2
+    - 1.2
+    - 9.6
   coal:
-    inside: cupboard
+    'on': long_shelf
     level: 1
-  wood:
-    'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 6.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': long_shelf
-    level: 0
-  part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
     - 0.3
+    - 0.0
+  part_1:
+    'on': assembly_station
+    at:
+    - -0.45
+    - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - -0.45
+    - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.0
+    - -0.45
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
-    - 5.5
-    - 4.8
+    - 6.0
+    - 8.8

@@ -1,9 +1,9 @@
 domain: factory
 scene: 1161
-description: 'GenTest II from factory/8: box removed'
+description: 'GenTest II from factory/8: stool removed'
 absent:
-- box
 - gasoline
+- stool
 - tape
 objects:
   ramp:
@@ -31,16 +31,16 @@ objects:
     at:
     - 7.6
     - 9.2
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 6.5
   stick:
     'on': floor
     at:
     - 5.0
     - 2.2
+  box:
+    'on': floor
+    at:
+    - 7.5
+    - 4.2
   tray:
     'on': table
   toolbox:

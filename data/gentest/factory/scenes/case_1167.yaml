@@ -1,10 +1,10 @@
 domain: factory
 scene: 1167
-description: 'GenTest II from factory/7: stool removed'
+description: 'GenTest III from factory/7: box replaced by a carton'
 absent:
+- box
 - nail
 - screwdriver
-- stool
 objects:
   ramp:
     'on': floor
@@ -30,16 +30,16 @@ objects:
     at:
     - 1.6
     - 2.8
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
     - 4.8
     - 2.4
-  box:
-    'on': floor
-    at:
-    - 5.5
-    - 9.4
   tray:
     'on': long_shelf
     level: 1
@@ -135,3 +135,22 @@ objects:
     at:
     - 5.5
     - 7.0
+  carton:
+    'on': floor
+    at:
+    - 5.5
+    - 9.4
+new_objects:
+  carton:
+    shape: open_box
+    size:
+    - 0.5
+    - 0.5
+    - 0.5
+    properties:
+    - container
+    - movable
+    - pushable
+    words:
+    - carton
+    tool: true

@@ -1,133 +1,153 @@
 domain: factory
 scene: 1169
-description: 'GenTest II from factory/4: tray removed'
+description: 'GenTest III from factory/5: ladder replaced by a stepladder'
 absent:
-- screw
-- tray
+- ladder
+- nail
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
-  crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 3.0
-    - 7.5
+    - 8.9
+    - 7.0
+  crate_red:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.8
+  crate_peach:
+    'on': upper_floor
+    at:
+    - 8.85
+    - 4.5
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
-  ladder:
-    'on': floor
-    at:
-    - 1.6
-    - 6.6
+    - 6.5
+    - 6.5
   stool:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 5.0
+    - 2.2
   box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
-  toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.2
-  nail:
+    - 1.6
+    - 2.8
+  tray:
+    'on': table
+  toolbox:
+    'on': assembly_station
+    at:
+    - 0.25
+    - 0.0
+  screw:
     inside: toolbox
   screwdriver:
-    inside: toolbox
+    'on': table
   hammer:
-    inside: toolbox
-  glue:
     'on': long_shelf
-    level: 0
+    level: 1
+  glue:
+    'on': table
   tape:
-    'on': assembly_station
+    'on': worktable
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.0
   blow_dryer:
-    'on': assembly_station
+    'on': table
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
+    'on': table
   welder:
-    'on': upper_floor
-    at:
-    - 9.5
-    - 0.6
+    'on': table
   spray_paint:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
-  wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 7.0
     - 0.5
+    - 1.0
+  wood_cutter:
+    'on': long_shelf
+    level: 2
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 2.0
   coal:
-    inside: cupboard
+    'on': long_shelf
     level: 0
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 5.5
+    - 9.5
   board:
     'on': floor
     at:
-    - 2.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.5
   paper:
-    'on': worktable
-  part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - 0.2
-  part_2:
-    'on': table
-    at:
-    - -0.5
+    - -0.35
     - 0.0
-  part_3:
-    'on': table
+  part_1:
+    'on': worktable
     at:
+    - -0.25
     - -0.5
-    - -0.2
+  part_2:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.3
+  part_3:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.1
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 2.5
+    - 4.0
   oil:
     'on': floor
     at:
-    - 2.6
+    - 6.0
     - 4.6
+  stepladder:
+    'on': floor
+    at:
+    - 7.6
+    - 8.8
+new_objects:
+  stepladder:
+    shape: box
+    size:
+    - 0.7
+    - 0.9
+    - 1.5
+    properties:
+    - climbable
+    - movable
+    words:
+    - stepladder
+    tool: true

@@ -1,103 +1,107 @@
 domain: factory
 scene: 1172
-description: 'GenTest II from factory/8: blow_dryer removed'
+description: 'GenTest III from factory/6: box replaced by a basket'
 absent:
-- blow_dryer
-- gasoline
-- tape
+- box
+- hammer
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+    - 6.2
+    - 7.8
   crate_green:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
-  trolley:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
-  ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.2
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 6.5
-  stick:
-    'on': floor
-    at:
-    - 5.0
-    - 2.2
-  box:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
-  tray:
-    'on': table
-  toolbox:
     'on': upper_floor
     at:
     - 9.3
-    - 9.0
-  screw:
-    inside: toolbox
+    - 7.5
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
+  trolley:
+    'on': floor
+    at:
+    - 2.0
+    - 2.6
+  ladder:
+    'on': floor
+    at:
+    - 4.5
+    - 8.8
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 4.2
+  stick:
+    'on': floor
+    at:
+    - 2.5
+    - 9.6
+  tray:
+    'on': assembly_station
+  toolbox:
+    'on': floor
+    at:
+    - 7.5
+    - 0.6
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
-  hammer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   glue:
+    'on': table
+  tape:
     'on': table
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
-  drill:
-    'on': assembly_station
-  welder:
+  blow_dryer:
     'on': upper_floor
     at:
-    - 8.7
-    - 6.5
-  spray_paint:
+    - 9.0
+    - 4.5
+  drill:
     'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.2
+    - 9.6
   wood_cutter:
-    'on': long_shelf
-    level: 2
-  coal:
-    inside: cupboard
-    level: 2
-  wood:
+    'on': table
+  gasoline:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 4.8
+    - 2.2
+  coal:
+    inside: cupboard
+    level: 1
+  wood:
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 5.0
+    - 9.9
+    yaw: 90
   paper:
     'on': worktable
   part_1:
@@ -118,10 +122,29 @@ objects:
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
+    - 2.6
+    - 4.8
+  basket:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
+new_objects:
+  basket:
+    shape: open_box
+    size:
+    - 0.5
+    - 0.5
+    - 0.5
+    properties:
+    - container
+    - movable
+    - pushable
+    words:
+    - basket
+    tool: true

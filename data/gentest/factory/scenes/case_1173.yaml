@@ -1,131 +1,143 @@
 domain: factory
 scene: 1173
-description: 'GenTest II from factory/10: ramp removed'
+description: 'GenTest III from factory/8: glue replaced by a adhesive'
 absent:
-- hammer
-- ramp
-- trolley
+- gasoline
+- glue
+- tape
 objects:
-  crate_green:
-    'on': lift
-  crate_red:
+  ramp:
     'on': floor
     at:
-    - 2.0
-    - 7.0
+    - 3.5
+    - 8.6
   crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
+  crate_green:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 6.5
+    - 6.5
+  trolley:
+    'on': floor
+    at:
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 7.5
+    - 4.2
   tray:
-    'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
+    'on': table
   toolbox:
-    'on': long_shelf
-    level: 1
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
-  glue:
     'on': table
-  tape:
-    'on': table
+  hammer:
+    'on': assembly_station
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.5
+    - 3.0
   blow_dryer:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   drill:
-    'on': table
+    'on': assembly_station
   welder:
-    'on': table
+    'on': upper_floor
+    at:
+    - 8.7
+    - 6.5
   spray_paint:
-    'on': worktable
+    'on': table
   brick:
     'on': floor
     at:
+    - 0.5
     - 1.0
-    - 9.5
   wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
-  gasoline:
-    'on': floor
-    at:
-    - 4.8
-    - 2.2
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 1
+    level: 2
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 6.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   part_1:
-    'on': table
-    at:
-    - 0.5
-    - 0.3
-  part_2:
     'on': assembly_station
     at:
     - -0.4
     - 0.2
-  part_3:
+  part_2:
     'on': assembly_station
     at:
     - -0.4
     - 0.0
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
-    - 5.5
-    - 4.8
+    - 6.0
+    - 4.5
+  adhesive:
+    'on': table
+new_objects:
+  adhesive:
+    shape: cylinder
+    size:
+    - 0.05
+    - 0.05
+    - 0.15
+    properties:
+    - applicable
+    - movable
+    words:
+    - adhesive
+    tool: true

@@ -1,6 +1,9 @@
 domain: factory
 scene: 1176
-description: 'GenTest II from factory/1: ladder removed'
+description: 'GenTest III from factory/4: mop replaced by a washcloth'
+absent:
+- mop
+- screw
 objects:
   ramp:
     'on': floor
@@ -8,130 +11,138 @@ objects:
     - 6.2
     - 7.8
   crate_green:
-    'on': floor
-    at:
-    - 2.0
-    - 7.0
+    'on': long_shelf
+    level: 1
+  crate_peach:
+    'on': long_shelf
+    level: 2
   crate_red:
     'on': floor
     at:
-    - 3.2
-    - 7.0
-  crate_peach:
-    'on': floor
-    at:
-    - 1.8
-    - 2.8
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 2.2
+    - 2.8
+  ladder:
+    'on': floor
+    at:
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.2
+    - 9.4
   box:
-    'on': floor
+    'on': upper_floor
     at:
-    - 0.5
-    - 1.0
+    - 9.0
+    - 9.3
   tray:
-    'on': table
+    'on': worktable
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 4.0
-  screw:
-    inside: toolbox
+    - 4.2
   nail:
     inside: toolbox
   screwdriver:
     inside: toolbox
   hammer:
-    'on': table
+    inside: toolbox
   glue:
     'on': long_shelf
-    level: 1
+    level: 0
   tape:
-    'on': long_shelf
-    level: 1
-  mop:
+    'on': assembly_station
+  blow_dryer:
+    'on': assembly_station
+  drill:
     'on': floor
     at:
-    - 0.3
-    - 3.0
-  blow_dryer:
-    'on': table
-  drill:
-    'on': table
+    - 4.8
+    - 2.4
   welder:
-    'on': assembly_station
+    'on': upper_floor
     at:
-    - 0.35
-    - -0.2
+    - 9.5
+    - 0.6
   spray_paint:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 1.0
-    - 9.5
+    - 0.8
+    - 9.6
   wood_cutter:
-    'on': worktable
+    'on': table
   gasoline:
-    'on': upper_floor
-    at:
-    - 10.5
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 2
-  wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 6.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
-    'on': table
+    'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.35
-    - 0.1
+    - -0.5
+    - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.1
-    - 0.1
+    - -0.5
+    - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - 0.15
-    - 0.1
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 5.5
-absent:
-- ladder
+    - 2.6
+    - 4.6
+  washcloth:
+    'on': floor
+    at:
+    - 0.3
+    - 2.0
+new_objects:
+  washcloth:
+    shape: stick
+    size:
+    - 0.06
+    - 0.06
+    - 1.7
+    properties:
+    - cleaner
+    - movable
+    words:
+    - washcloth
+    tool: true

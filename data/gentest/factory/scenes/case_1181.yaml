@@ -1,11 +1,16 @@
 domain: factory
 scene: 1181
-description: 'GenTest II from factory/8: ramp removed'
+description: 'GenTest III from factory/8: box replaced by a basket'
 absent:
+- box
 - gasoline
-- ramp
 - tape
 objects:
+  ramp:
+    'on': floor
+    at:
+    - 3.5
+    - 8.6
   crate_peach:
     'on': platform
   crate_red:
@@ -30,17 +35,12 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
     - 5.0
     - 2.2
-  box:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
   tray:
     'on': table
   toolbox:
@@ -123,3 +123,22 @@ objects:
     at:
     - 6.0
     - 4.5
+  basket:
+    'on': floor
+    at:
+    - 7.5
+    - 4.2
+new_objects:
+  basket:
+    shape: open_box
+    size:
+    - 0.5
+    - 0.5
+    - 0.5
+    properties:
+    - container
+    - movable
+    - pushable
+    words:
+    - basket
+    tool: true

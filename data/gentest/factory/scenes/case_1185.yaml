@@ -1,8 +1,8 @@
 domain: factory
 scene: 1185
-description: 'GenTest II from factory/5: brick removed'
+description: 'GenTest III from factory/5: mop replaced by a washcloth'
 absent:
-- brick
+- mop
 - nail
 objects:
   ramp:
@@ -39,7 +39,7 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -68,11 +68,6 @@ objects:
     'on': table
   tape:
     'on': worktable
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 3.0
   blow_dryer:
     'on': table
   drill:
@@ -82,6 +77,11 @@ objects:
   spray_paint:
     'on': long_shelf
     level: 1
+  brick:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
   wood_cutter:
     'on': long_shelf
     level: 2
@@ -133,3 +133,21 @@ objects:
     at:
     - 6.0
     - 4.6
+  washcloth:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
+new_objects:
+  washcloth:
+    shape: stick
+    size:
+    - 0.06
+    - 0.06
+    - 1.7
+    properties:
+    - cleaner
+    - movable
+    words:
+    - washcloth
+    tool: true

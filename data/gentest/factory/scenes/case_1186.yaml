@@ -1,130 +1,163 @@
 domain: factory
 scene: 1186
-description: 'GenTest II from factory/4: mop removed'
+description: 'GenTest III from factory/3: box replaced by a basket'
 absent:
-- mop
-- screw
+- box
+- screwdriver
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
-  crate_red:
     'on': floor
     at:
-    - 3.0
-    - 7.5
+    - 2.0
+    - 7.0
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': floor
+    at:
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
-    - 2.2
+    - 2.0
     - 2.8
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
-  box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
+    - 4.5
+    - 2.6
   tray:
-    'on': worktable
+    'on': table
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 4.2
+    - 0.6
+  screw:
+    inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
-    inside: toolbox
+    'on': table
   hammer:
     inside: toolbox
   glue:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
-    'on': assembly_station
-  blow_dryer:
-    'on': assembly_station
-  drill:
+    'on': table
+  mop:
     'on': floor
     at:
-    - 4.8
-    - 2.4
-  welder:
-    'on': upper_floor
-    at:
-    - 9.5
-    - 0.6
-  spray_paint:
+    - 0.3
+    - 3.2
+  blow_dryer:
+    'on': worktable
+  drill:
     'on': assembly_station
+    at:
+    - -0.15
+    - -0.25
+  welder:
+    'on': long_shelf
+    level: 1
+  spray_paint:
+    'on': table
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
+    - 7.6
+    - 9.5
   wood_cutter:
-    'on': table
+    'on': long_shelf
+    level: 0
   gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 1.2
+    - 9.6
   coal:
-    inside: cupboard
-    level: 0
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
-    'on': table
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 2.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
-  part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - 0.3
+    - 0.0
+  part_1:
+    'on': assembly_station
+    at:
+    - -0.45
     - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.45
     - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.45
     - -0.2
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
+    - 6.0
+    - 8.8
+  basket:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
+new_objects:
+  basket:
+    shape: open_box
+    size:
+    - 0.5
+    - 0.5
+    - 0.5
+    properties:
+    - container
+    - movable
+    - pushable
+    words:
+    - basket
+    tool: true

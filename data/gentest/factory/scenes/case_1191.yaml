@@ -1,131 +1,150 @@
 domain: factory
 scene: 1191
-description: 'GenTest II from factory/6: box removed'
+description: 'GenTest III from factory/9: mop replaced by a washcloth'
 absent:
-- box
-- hammer
-- screw
+- glue
+- mop
+- ramp
 objects:
   lift:
     states:
       up: true
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
   crate_green:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': upper_floor
     at:
     - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
+    - 8.0
   crate_peach:
-    'on': floor
-    at:
-    - 2.5
-    - 7.5
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.6
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
     - 7.6
-    - 4.2
+    - 0.6
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 4.0
+    - 9.2
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 2.8
   tray:
-    'on': assembly_station
+    'on': worktable
   toolbox:
     'on': floor
     at:
-    - 7.5
-    - 0.6
-  nail:
+    - 4.8
+    - 2.3
+  screw:
     inside: toolbox
-  screwdriver:
-    'on': long_shelf
-    level: 1
-  glue:
+  nail:
     'on': table
+  screwdriver:
+    'on': table
+  hammer:
+    inside: toolbox
   tape:
     'on': table
-  mop:
+  blow_dryer:
+    'on': table
+  drill:
+    'on': long_shelf
+    level: 1
+  welder:
+    'on': assembly_station
+  spray_paint:
+    'on': long_shelf
+    level: 0
+  brick:
     'on': floor
     at:
-    - 0.3
-    - 3.0
-  blow_dryer:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
-    'on': assembly_station
-  brick:
+    - 0.5
+    - 1.0
+  wood_cutter:
     'on': floor
     at:
     - 1.2
     - 9.6
-  wood_cutter:
-    'on': table
   gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
     'on': floor
     at:
-    - 4.8
-    - 2.2
-  coal:
-    inside: cupboard
-    level: 1
-  wood:
-    'on': long_shelf
-    level: 0
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 5.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
-  part_1:
     'on': assembly_station
+  part_1:
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
-    - 6.2
+    - 6.0
     - 4.6
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 3.0
+    - 7.0
+  washcloth:
+    'on': floor
+    at:
+    - 7.8
+    - 9.6
+new_objects:
+  washcloth:
+    shape: stick
+    size:
+    - 0.06
+    - 0.06
+    - 1.7
+    properties:
+    - cleaner
+    - movable
+    words:
+    - washcloth
+    tool: true

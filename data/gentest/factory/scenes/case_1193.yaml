@@ -1,9 +1,9 @@
 domain: factory
 scene: 1193
-description: 'GenTest II from factory/6: gasoline removed'
+description: 'GenTest III from factory/6: mop replaced by a washcloth'
 absent:
-- gasoline
 - hammer
+- mop
 - screw
 objects:
   lift:
@@ -67,11 +67,6 @@ objects:
     'on': table
   tape:
     'on': table
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 3.0
   blow_dryer:
     'on': upper_floor
     at:
@@ -90,6 +85,11 @@ objects:
     - 9.6
   wood_cutter:
     'on': table
+  gasoline:
+    'on': floor
+    at:
+    - 4.8
+    - 2.2
   coal:
     inside: cupboard
     level: 1
@@ -129,3 +129,21 @@ objects:
     at:
     - 2.6
     - 4.8
+  washcloth:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
+new_objects:
+  washcloth:
+    shape: stick
+    size:
+    - 0.06
+    - 0.06
+    - 1.7
+    properties:
+    - cleaner
+    - movable
+    words:
+    - washcloth
+    tool: true

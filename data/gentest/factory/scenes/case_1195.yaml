@@ -1,6 +1,6 @@
 domain: factory
 scene: 1195
-description: 'GenTest II from factory/3: mop removed'
+description: 'GenTest III from factory/3: mop replaced by a washcloth'
 absent:
 - mop
 - screwdriver
@@ -142,3 +142,21 @@ objects:
     at:
     - 6.0
     - 8.8
+  washcloth:
+    'on': floor
+    at:
+    - 0.3
+    - 3.2
+new_objects:
+  washcloth:
+    shape: stick
+    size:
+    - 0.06
+    - 0.06
+    - 1.7
+    properties:
+    - cleaner
+    - movable
+    words:
+    - washcloth
+    tool: true

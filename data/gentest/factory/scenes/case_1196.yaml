@@ -1,143 +1,149 @@
 domain: factory
 scene: 1196
-description: 'GenTest III from factory/8: mop replaced by a washcloth'
+description: 'GenTest III from factory/10: glue replaced by a adhesive'
 absent:
-- gasoline
-- mop
-- tape
+- glue
+- hammer
+- trolley
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+    - 6.2
+    - 7.8
   crate_green:
+    'on': lift
+  crate_red:
     'on': floor
     at:
-    - 6.5
-    - 6.5
-  trolley:
+    - 2.0
+    - 7.0
+  crate_peach:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 9.2
+    - 7.5
+    - 4.3
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 1.8
+    - 2.6
   tray:
-    'on': table
-  toolbox:
-    'on': upper_floor
+    'on': assembly_station
     at:
-    - 9.3
-    - 9.0
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
-  hammer:
-    'on': assembly_station
-  glue:
-    'on': table
-  blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
-    'on': assembly_station
-  welder:
     'on': upper_floor
     at:
     - 8.7
-    - 6.5
-  spray_paint:
+    - 5.0
+  tape:
     'on': table
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 2.5
+  blow_dryer:
+    'on': worktable
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 0.5
     - 1.0
+    - 9.5
   wood_cutter:
-    'on': long_shelf
-    level: 2
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
+  gasoline:
+    'on': floor
+    at:
+    - 4.8
+    - 2.2
   coal:
     inside: cupboard
-    level: 2
+    level: 1
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
     'on': assembly_station
     at:
     - -0.4
-    - 0.0
+    - 0.2
   part_3:
     'on': assembly_station
     at:
     - -0.4
-    - -0.2
+    - 0.0
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
-  washcloth:
-    'on': floor
-    at:
-    - 0.3
-    - 3.0
+    - 5.5
+    - 4.8
+  adhesive:
+    'on': table
 new_objects:
-  washcloth:
-    shape: stick
+  adhesive:
+    shape: cylinder
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.05
+    - 0.05
+    - 0.15
     properties:
-    - cleaner
+    - applicable
     - movable
     words:
-    - washcloth
+    - adhesive
     tool: true

@@ -1,10 +1,10 @@
 domain: factory
 scene: 1199
-description: 'GenTest III from factory/7: stool replaced by a seat'
+description: 'GenTest III from factory/7: ladder replaced by a stepladder'
 absent:
+- ladder
 - nail
 - screwdriver
-- stool
 objects:
   ramp:
     'on': floor
@@ -25,11 +25,11 @@ objects:
     at:
     - 3.5
     - 8.6
-  ladder:
+  stool:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
@@ -135,22 +135,21 @@ objects:
     at:
     - 5.5
     - 7.0
-  seat:
+  stepladder:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.6
+    - 2.8
 new_objects:
-  seat:
+  stepladder:
     shape: box
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.7
+    - 0.9
+    - 1.5
     properties:
     - climbable
     - movable
-    - surface
     words:
-    - seat
+    - stepladder
     tool: true

@@ -1,40 +1,37 @@
 domain: factory
 scene: 1200
-description: 'GenTest III from factory/3: mop replaced by a washcloth'
-absent:
-- mop
-- screwdriver
+description: 'GenTest III from factory/1: mop replaced by a washcloth'
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
     'on': floor
     at:
     - 2.0
     - 7.0
   crate_red:
-    'on': crate_green
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
   crate_peach:
     'on': floor
     at:
-    - 3.5
-    - 8.5
+    - 1.8
+    - 2.8
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
+    - 7.5
+    - 0.8
   stool:
     'on': floor
     at:
@@ -43,8 +40,8 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
@@ -56,97 +53,93 @@ objects:
     'on': floor
     at:
     - 7.5
-    - 0.6
+    - 4.0
   screw:
     inside: toolbox
   nail:
-    'on': table
-  hammer:
     inside: toolbox
-  glue:
-    'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
-  tape:
+  screwdriver:
+    inside: toolbox
+  hammer:
     'on': table
-  blow_dryer:
-    'on': worktable
-  drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
+  glue:
     'on': long_shelf
     level: 1
-  spray_paint:
+  tape:
+    'on': long_shelf
+    level: 1
+  blow_dryer:
     'on': table
+  drill:
+    'on': table
+  welder:
+    'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
+  spray_paint:
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
-    - 7.6
+    - 1.0
     - 9.5
   wood_cutter:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   gasoline:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
-  wood:
     'on': upper_floor
     at:
-    - 9.2
-    - 9.5
+    - 10.5
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 2
+  wood:
+    'on': floor
+    at:
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 3.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
+    'on': table
   part_1:
     'on': assembly_station
     at:
-    - -0.45
-    - 0.2
+    - -0.35
+    - 0.1
   part_2:
     'on': assembly_station
     at:
-    - -0.45
-    - 0.0
+    - -0.1
+    - 0.1
   part_3:
     'on': assembly_station
     at:
-    - -0.45
-    - -0.2
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 2.8
+    - 3.2
   oil:
     'on': floor
     at:
     - 6.0
-    - 8.8
+    - 5.5
   washcloth:
     'on': floor
     at:
     - 0.3
-    - 3.2
+    - 3.0
+absent:
+- mop
 new_objects:
   washcloth:
     shape: stick

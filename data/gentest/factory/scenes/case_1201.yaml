@@ -1,6 +1,6 @@
 domain: factory
 scene: 1201
-description: 'GenTest III from factory/1: hammer replaced by a mallet'
+description: 'GenTest III from factory/1: box replaced by a carton'
 objects:
   ramp:
     'on': floor
@@ -42,11 +42,6 @@ objects:
     at:
     - 4.0
     - 9.2
-  box:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
   tray:
     'on': table
   toolbox:
@@ -60,6 +55,8 @@ objects:
     inside: toolbox
   screwdriver:
     inside: toolbox
+  hammer:
+    'on': table
   glue:
     'on': long_shelf
     level: 1
@@ -136,21 +133,24 @@ objects:
     at:
     - 6.0
     - 5.5
-  mallet:
-    'on': table
+  carton:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
 absent:
-- hammer
+- box
 new_objects:
-  mallet:
-    shape: box
+  carton:
+    shape: open_box
     size:
-    - 0.3
-    - 0.1
-    - 0.04
+    - 0.5
+    - 0.5
+    - 0.5
     properties:
+    - container
     - movable
-    - nail_driver
-    - printable
+    - pushable
     words:
-    - mallet
+    - carton
     tool: true

@@ -1,143 +1,162 @@
 domain: factory
 scene: 1202
-description: 'GenTest III from factory/8: ladder replaced by a stepladder'
+description: 'GenTest III from factory/3: glue replaced by a adhesive'
 absent:
-- gasoline
-- ladder
-- tape
+- glue
+- screwdriver
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+    - 7.2
+    - 5.8
   crate_green:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 7.0
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': floor
+    at:
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
-    - 2.2
+    - 2.0
     - 2.8
+  ladder:
+    'on': floor
+    at:
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.5
+    - 2.6
   box:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 0.5
+    - 1.0
   tray:
     'on': table
   toolbox:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 9.0
+    - 7.5
+    - 0.6
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
     'on': table
   hammer:
-    'on': assembly_station
-  glue:
+    inside: toolbox
+  tape:
     'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 3.2
   blow_dryer:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   drill:
     'on': assembly_station
-  welder:
-    'on': upper_floor
     at:
-    - 8.7
-    - 6.5
+    - -0.15
+    - -0.25
+  welder:
+    'on': long_shelf
+    level: 1
   spray_paint:
     'on': table
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 7.6
+    - 9.5
   wood_cutter:
     'on': long_shelf
-    level: 2
-  coal:
-    inside: cupboard
-    level: 2
-  wood:
+    level: 0
+  gasoline:
     'on': floor
     at:
-    - 5.5
+    - 1.2
     - 9.6
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 3.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': worktable
+    'on': assembly_station
+    at:
+    - 0.3
+    - 0.0
   part_1:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - -0.2
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 4.5
-  stepladder:
-    'on': floor
+    - 8.8
+  adhesive:
+    'on': assembly_station
     at:
-    - 7.6
-    - 9.2
+    - -0.2
+    - 0.25
 new_objects:
-  stepladder:
-    shape: box
+  adhesive:
+    shape: cylinder
     size:
-    - 0.7
-    - 0.9
-    - 1.5
+    - 0.05
+    - 0.05
+    - 0.15
     properties:
-    - climbable
+    - applicable
     - movable
     words:
-    - stepladder
+    - adhesive
     tool: true

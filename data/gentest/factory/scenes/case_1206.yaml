@@ -1,149 +1,156 @@
 domain: factory
 scene: 1206
-description: 'GenTest III from factory/6: mop replaced by a washcloth'
-absent:
-- hammer
-- mop
-- screw
+description: 'GenTest III from factory/1: stool replaced by a seat'
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
     - 6.2
     - 7.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': floor
-    at:
-    - 2.5
-    - 7.5
-  trolley:
     'on': floor
     at:
     - 2.0
-    - 2.6
+    - 7.0
+  crate_red:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 1.8
+    - 2.8
+  trolley:
+    'on': floor
+    at:
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
-  stool:
-    'on': floor
-    at:
-    - 7.6
-    - 4.2
+    - 7.5
+    - 0.8
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
     - 0.5
     - 1.0
   tray:
-    'on': assembly_station
+    'on': table
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 0.6
+    - 4.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': long_shelf
-    level: 1
+    inside: toolbox
+  hammer:
+    'on': table
   glue:
-    'on': table
-  tape:
-    'on': table
-  blow_dryer:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
-    'on': assembly_station
-  brick:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 4.8
-    - 2.2
-  coal:
-    inside: cupboard
-    level: 1
-  wood:
     'on': long_shelf
-    level: 0
-  board:
-    'on': floor
-    at:
-    - 5.0
-    - 9.9
-    yaw: 90
-  paper:
-    'on': worktable
-  part_1:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.2
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.0
-  part_3:
-    'on': assembly_station
-    at:
-    - -0.4
-    - -0.2
-  water:
-    'on': floor
-    at:
-    - 6.2
-    - 4.6
-  oil:
-    'on': floor
-    at:
-    - 2.6
-    - 4.8
-  washcloth:
+    level: 1
+  tape:
+    'on': long_shelf
+    level: 1
+  mop:
     'on': floor
     at:
     - 0.3
     - 3.0
+  blow_dryer:
+    'on': table
+  drill:
+    'on': table
+  welder:
+    'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
+  spray_paint:
+    'on': long_shelf
+    level: 0
+  brick:
+    'on': floor
+    at:
+    - 1.0
+    - 9.5
+  wood_cutter:
+    'on': worktable
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.5
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 2
+  wood:
+    'on': floor
+    at:
+    - 1.5
+    - 9.0
+  board:
+    'on': floor
+    at:
+    - 6.0
+    - 9.9
+    yaw: 90
+  paper:
+    'on': table
+  part_1:
+    'on': assembly_station
+    at:
+    - -0.35
+    - 0.1
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.1
+    - 0.1
+  part_3:
+    'on': assembly_station
+    at:
+    - 0.15
+    - 0.1
+  water:
+    'on': floor
+    at:
+    - 2.8
+    - 3.2
+  oil:
+    'on': floor
+    at:
+    - 6.0
+    - 5.5
+  seat:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
+absent:
+- stool
 new_objects:
-  washcloth:
-    shape: stick
+  seat:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
-    - cleaner
+    - climbable
     - movable
+    - surface
     words:
-    - washcloth
+    - seat
     tool: true

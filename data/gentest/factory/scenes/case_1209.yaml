@@ -1,26 +1,26 @@
 domain: factory
 scene: 1209
-description: 'GenTest III from factory/4: glue replaced by a adhesive'
+description: 'GenTest III from factory/8: stool replaced by a step ladder'
 absent:
-- glue
-- screw
+- gasoline
+- stool
+- tape
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
-  crate_green:
+    - 3.5
+    - 8.6
+  crate_peach:
+    'on': platform
+  crate_red:
     'on': long_shelf
     level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
-  crate_red:
+  crate_green:
     'on': floor
     at:
-    - 3.0
-    - 7.5
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
@@ -29,120 +29,116 @@ objects:
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
-  stool:
-    'on': floor
-    at:
     - 7.6
-    - 9.5
+    - 9.2
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 5.0
+    - 2.2
   box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
-  tray:
-    'on': worktable
-  toolbox:
     'on': floor
     at:
     - 7.5
     - 4.2
+  tray:
+    'on': table
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
+    'on': table
   hammer:
-    inside: toolbox
-  tape:
     'on': assembly_station
+  glue:
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.0
   blow_dryer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 0
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
+    'on': assembly_station
   welder:
     'on': upper_floor
     at:
-    - 9.5
-    - 0.6
+    - 8.7
+    - 6.5
   spray_paint:
-    'on': assembly_station
+    'on': table
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
-  wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 7.0
     - 0.5
+    - 1.0
+  wood_cutter:
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 0
+    level: 2
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 2.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
     'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
-    - 6.2
+    - 2.6
     - 4.8
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
-  adhesive:
-    'on': long_shelf
-    level: 0
+    - 6.0
+    - 4.5
+  step_ladder:
+    'on': floor
+    at:
+    - 1.6
+    - 6.75
 new_objects:
-  adhesive:
-    shape: cylinder
+  step_ladder:
+    shape: box
     size:
-    - 0.05
-    - 0.05
-    - 0.15
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
-    - applicable
+    - climbable
     - movable
+    - surface
     words:
-    - adhesive
+    - step ladder
     tool: true

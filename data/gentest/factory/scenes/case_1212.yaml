@@ -1,103 +1,91 @@
 domain: factory
 scene: 1212
-description: 'GenTest III from factory/3: hammer replaced by a mallet'
+description: 'GenTest III from factory/9: ladder replaced by a stepladder'
 absent:
-- hammer
-- screwdriver
+- glue
+- ladder
+- ramp
 objects:
   lift:
     states:
       up: true
-  ramp:
-    'on': floor
-    at:
-    - 7.2
-    - 5.8
   crate_green:
-    'on': floor
-    at:
-    - 2.0
-    - 7.0
+    'on': long_shelf
+    level: 2
   crate_red:
-    'on': crate_green
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.0
   crate_peach:
+    'on': crate_red
+  trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.5
-  trolley:
+    - 6.5
+    - 6.5
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 0.6
+  stick:
+    'on': floor
+    at:
+    - 4.0
+    - 9.2
+  box:
     'on': floor
     at:
     - 2.0
     - 2.8
-  ladder:
-    'on': floor
-    at:
-    - 4.8
-    - 8.8
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 4.0
-  stick:
-    'on': floor
-    at:
-    - 4.5
-    - 2.6
-  box:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
   tray:
-    'on': table
+    'on': worktable
   toolbox:
     'on': floor
     at:
-    - 7.5
-    - 0.6
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
   nail:
     'on': table
-  glue:
-    'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
+  screwdriver:
+    'on': table
+  hammer:
+    inside: toolbox
   tape:
     'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.2
+    - 7.8
+    - 9.6
   blow_dryer:
-    'on': worktable
+    'on': table
   drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
     'on': long_shelf
     level: 1
+  welder:
+    'on': assembly_station
   spray_paint:
-    'on': table
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 0.5
+    - 1.0
   wood_cutter:
-    'on': long_shelf
-    level: 0
-  gasoline:
     'on': floor
     at:
     - 1.2
     - 9.6
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
   coal:
     'on': long_shelf
     level: 1
@@ -105,10 +93,10 @@ objects:
     - 0.0
     - 0.25
   wood:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.2
-    - 9.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
@@ -117,47 +105,46 @@ objects:
     yaw: 90
   paper:
     'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 6.0
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 8.8
-  mallet:
-    inside: toolbox
+    - 3.0
+    - 7.0
+  stepladder:
+    'on': floor
+    at:
+    - 1.6
+    - 6.6
 new_objects:
-  mallet:
+  stepladder:
     shape: box
     size:
-    - 0.3
-    - 0.1
-    - 0.04
+    - 0.7
+    - 0.9
+    - 1.5
     properties:
+    - climbable
     - movable
-    - nail_driver
-    - printable
     words:
-    - mallet
+    - stepladder
     tool: true

@@ -1,150 +1,148 @@
 domain: factory
 scene: 1214
-description: 'GenTest III from factory/6: box replaced by a basket'
+description: 'GenTest III from factory/4: ladder replaced by a stepladder'
 absent:
-- box
-- hammer
+- ladder
 - screw
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
     - 6.2
     - 7.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
+    'on': long_shelf
+    level: 1
   crate_peach:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': floor
     at:
-    - 2.5
+    - 3.0
     - 7.5
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.6
-  ladder:
-    'on': floor
-    at:
-    - 4.5
-    - 8.8
+    - 2.2
+    - 2.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 4.2
+    - 9.5
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 4.2
+    - 9.4
+  box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
   tray:
-    'on': assembly_station
+    'on': worktable
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 0.6
+    - 4.2
   nail:
     inside: toolbox
   screwdriver:
-    'on': long_shelf
-    level: 1
+    inside: toolbox
+  hammer:
+    inside: toolbox
   glue:
-    'on': table
+    'on': long_shelf
+    level: 0
   tape:
-    'on': table
+    'on': assembly_station
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
+    'on': assembly_station
+  drill:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
+  welder:
     'on': upper_floor
     at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
-  welder:
-    'on': table
+    - 9.5
+    - 0.6
   spray_paint:
     'on': assembly_station
   brick:
     'on': floor
     at:
-    - 1.2
+    - 0.8
     - 9.6
   wood_cutter:
     'on': table
   gasoline:
     'on': floor
     at:
-    - 4.8
-    - 2.2
+    - 7.0
+    - 0.5
   coal:
     inside: cupboard
-    level: 1
-  wood:
-    'on': long_shelf
     level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 5.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
     'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
     - 6.2
-    - 4.6
+    - 4.8
   oil:
     'on': floor
     at:
     - 2.6
-    - 4.8
-  basket:
+    - 4.6
+  stepladder:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.6
+    - 6.6
 new_objects:
-  basket:
-    shape: open_box
+  stepladder:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.7
+    - 0.9
+    - 1.5
     properties:
-    - container
+    - climbable
     - movable
-    - pushable
     words:
-    - basket
+    - stepladder
     tool: true

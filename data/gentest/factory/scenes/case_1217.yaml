@@ -1,11 +1,13 @@
 domain: factory
 scene: 1217
-description: 'GenTest III from factory/7: box replaced by a basket'
+description: 'GenTest III from factory/3: hammer replaced by a mallet'
 absent:
-- box
-- nail
+- hammer
 - screwdriver
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
@@ -15,78 +17,82 @@ objects:
     'on': floor
     at:
     - 2.0
-    - 7.2
+    - 7.0
   crate_red:
     'on': crate_green
   crate_peach:
-    'on': crate_red
-  trolley:
     'on': floor
     at:
     - 3.5
-    - 8.6
+    - 8.5
+  trolley:
+    'on': floor
+    at:
+    - 2.0
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
-  tray:
-    'on': long_shelf
-    level: 1
-  toolbox:
-    'on': table
+    - 4.5
+    - 2.6
+  box:
+    'on': floor
     at:
-    - -0.35
-    - 0.0
+    - 0.5
+    - 1.0
+  tray:
+    'on': table
+  toolbox:
+    'on': floor
+    at:
+    - 7.5
+    - 0.6
   screw:
     inside: toolbox
-  hammer:
-    inside: toolbox
+  nail:
+    'on': table
   glue:
     'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
-    'on': long_shelf
-    level: 0
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.2
   blow_dryer:
-    'on': assembly_station
+    'on': worktable
   drill:
-    'on': upper_floor
+    'on': assembly_station
     at:
-    - 8.7
-    - 5.5
+    - -0.15
+    - -0.25
   welder:
     'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
+    level: 1
   spray_paint:
     'on': table
-    at:
-    - 0.5
-    - -0.3
   brick:
-    'on': worktable
-  wood_cutter:
     'on': floor
     at:
-    - 6.0
-    - 4.3
+    - 7.6
+    - 9.5
+  wood_cutter:
+    'on': long_shelf
+    level: 0
   gasoline:
     'on': floor
     at:
@@ -94,63 +100,64 @@ objects:
     - 9.6
   coal:
     'on': long_shelf
-    level: 2
-  wood:
-    'on': floor
+    level: 1
     at:
-    - 7.8
-    - 0.5
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 3.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.15
+    - 0.3
     - 0.0
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.45
+    - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.1
+    - -0.45
+    - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - -0.45
+    - -0.2
   water:
     'on': floor
     at:
     - 3.0
-    - 3.2
+    - 3.0
   oil:
     'on': floor
     at:
-    - 5.5
-    - 7.0
-  basket:
-    'on': floor
-    at:
-    - 5.5
-    - 9.4
+    - 6.0
+    - 8.8
+  mallet:
+    inside: toolbox
 new_objects:
-  basket:
-    shape: open_box
+  mallet:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.3
+    - 0.1
+    - 0.04
     properties:
-    - container
     - movable
-    - pushable
+    - nail_driver
+    - printable
     words:
-    - basket
+    - mallet
     tool: true

@@ -1,24 +1,30 @@
 domain: factory
 scene: 1218
-description: 'GenTest III from factory/9: mop replaced by a washcloth'
+description: 'GenTest III from factory/5: hammer replaced by a mallet'
 absent:
-- glue
-- mop
-- ramp
+- hammer
+- nail
 objects:
-  lift:
-    states:
-      up: true
+  ramp:
+    'on': floor
+    at:
+    - 3.5
+    - 8.6
   crate_green:
-    'on': long_shelf
-    level: 2
+    'on': upper_floor
+    at:
+    - 8.9
+    - 7.0
   crate_red:
     'on': upper_floor
     at:
     - 9.3
-    - 8.0
+    - 8.8
   crate_peach:
-    'on': crate_red
+    'on': upper_floor
+    at:
+    - 8.85
+    - 4.5
   trolley:
     'on': floor
     at:
@@ -27,124 +33,122 @@ objects:
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 7.6
+    - 8.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 2.0
+    - 1.6
     - 2.8
   tray:
-    'on': worktable
+    'on': table
   toolbox:
-    'on': floor
+    'on': assembly_station
     at:
-    - 4.8
-    - 2.3
+    - 0.25
+    - 0.0
   screw:
     inside: toolbox
-  nail:
-    'on': table
   screwdriver:
     'on': table
-  hammer:
-    inside: toolbox
-  tape:
+  glue:
     'on': table
+  tape:
+    'on': worktable
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
   blow_dryer:
     'on': table
   drill:
-    'on': long_shelf
-    level: 1
+    'on': table
   welder:
-    'on': assembly_station
+    'on': table
   spray_paint:
     'on': long_shelf
-    level: 0
+    level: 1
   brick:
     'on': floor
     at:
     - 0.5
     - 1.0
   wood_cutter:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
+    'on': long_shelf
+    level: 2
   gasoline:
     'on': upper_floor
     at:
     - 10.4
-    - 1.0
+    - 2.0
   coal:
     'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    level: 0
   wood:
     'on': floor
     at:
     - 5.5
-    - 9.6
+    - 9.5
   board:
     'on': floor
     at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.5
   paper:
     'on': assembly_station
-  part_1:
-    'on': table
     at:
-    - -0.5
-    - 0.2
-  part_2:
-    'on': table
-    at:
-    - -0.5
+    - -0.35
     - 0.0
-  part_3:
-    'on': table
+  part_1:
+    'on': worktable
     at:
+    - -0.25
     - -0.5
-    - -0.2
+  part_2:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.3
+  part_3:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.1
   water:
+    'on': floor
+    at:
+    - 2.5
+    - 4.0
+  oil:
     'on': floor
     at:
     - 6.0
     - 4.6
-  oil:
-    'on': floor
-    at:
-    - 3.0
-    - 7.0
-  washcloth:
-    'on': floor
-    at:
-    - 7.8
-    - 9.6
+  mallet:
+    'on': long_shelf
+    level: 1
 new_objects:
-  washcloth:
-    shape: stick
+  mallet:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.3
+    - 0.1
+    - 0.04
     properties:
-    - cleaner
     - movable
+    - nail_driver
+    - printable
     words:
-    - washcloth
+    - mallet
     tool: true

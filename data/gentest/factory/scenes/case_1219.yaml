@@ -1,10 +1,6 @@
 domain: factory
 scene: 1219
-description: 'GenTest III from factory/10: glue replaced by a adhesive'
-absent:
-- glue
-- hammer
-- trolley
+description: 'GenTest III from factory/1: mop replaced by a washcloth'
 objects:
   ramp:
     'on': floor
@@ -12,22 +8,30 @@ objects:
     - 6.2
     - 7.8
   crate_green:
-    'on': lift
-  crate_red:
     'on': floor
     at:
     - 2.0
     - 7.0
-  crate_peach:
+  crate_red:
     'on': floor
     at:
     - 3.2
     - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 1.8
+    - 2.8
+  trolley:
+    'on': floor
+    at:
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
     - 7.5
-    - 4.3
+    - 0.8
   stool:
     'on': floor
     at:
@@ -41,63 +45,61 @@ objects:
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 0.5
+    - 1.0
   tray:
-    'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
+    'on': table
   toolbox:
-    'on': long_shelf
-    level: 1
+    'on': floor
+    at:
+    - 7.5
+    - 4.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
-  tape:
+    inside: toolbox
+  hammer:
     'on': table
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 2.5
+  glue:
+    'on': long_shelf
+    level: 1
+  tape:
+    'on': long_shelf
+    level: 1
   blow_dryer:
-    'on': worktable
+    'on': table
   drill:
     'on': table
   welder:
-    'on': table
+    'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
   spray_paint:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
     - 1.0
     - 9.5
   wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
+    'on': worktable
   gasoline:
-    'on': floor
+    'on': upper_floor
     at:
-    - 4.8
-    - 2.2
+    - 10.5
+    - 1.0
   coal:
-    inside: cupboard
-    level: 1
+    'on': long_shelf
+    level: 2
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
@@ -105,45 +107,49 @@ objects:
     - 9.9
     yaw: 90
   paper:
-    'on': long_shelf
-    level: 0
-  part_1:
     'on': table
+  part_1:
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.35
+    - 0.1
   part_2:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - -0.1
+    - 0.1
   part_3:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.0
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
     - 2.8
-    - 3.4
+    - 3.2
   oil:
     'on': floor
     at:
+    - 6.0
     - 5.5
-    - 4.8
-  adhesive:
-    'on': table
+  washcloth:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
+absent:
+- mop
 new_objects:
-  adhesive:
-    shape: cylinder
+  washcloth:
+    shape: stick
     size:
-    - 0.05
-    - 0.05
-    - 0.15
+    - 0.06
+    - 0.06
+    - 1.7
     properties:
-    - applicable
+    - cleaner
     - movable
     words:
-    - adhesive
+    - washcloth
     tool: true

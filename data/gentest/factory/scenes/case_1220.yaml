@@ -1,9 +1,10 @@
 domain: factory
 scene: 1220
-description: 'GenTest III from factory/4: stool replaced by a seat'
+description: 'GenTest III from factory/10: mop replaced by a washcloth'
 absent:
-- screw
-- stool
+- hammer
+- mop
+- trolley
 objects:
   ramp:
     'on': floor
@@ -11,139 +12,138 @@ objects:
     - 6.2
     - 7.8
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
+    'on': lift
   crate_red:
     'on': floor
     at:
-    - 3.0
-    - 7.5
-  trolley:
+    - 2.0
+    - 7.0
+  crate_peach:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 7.5
+    - 4.3
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 4.0
+    - 9.2
   box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
-  tray:
-    'on': worktable
-  toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 1.8
+    - 2.6
+  tray:
+    'on': assembly_station
+    at:
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
-    inside: toolbox
-  glue:
-    'on': long_shelf
-    level: 0
-  tape:
-    'on': assembly_station
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 2.0
-  blow_dryer:
-    'on': assembly_station
-  drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
-  welder:
     'on': upper_floor
     at:
-    - 9.5
-    - 0.6
+    - 8.7
+    - 5.0
+  glue:
+    'on': table
+  tape:
+    'on': table
+  blow_dryer:
+    'on': worktable
+  drill:
+    'on': table
+  welder:
+    'on': table
   spray_paint:
-    'on': assembly_station
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
+    - 1.0
+    - 9.5
   wood_cutter:
-    'on': table
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
   gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 4.8
+    - 2.2
   coal:
     inside: cupboard
-    level: 0
+    level: 1
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 2.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   part_1:
     'on': table
     at:
-    - -0.5
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - 0.0
+    - -0.4
+    - 0.2
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - -0.2
+    - -0.4
+    - 0.0
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
-  seat:
+    - 5.5
+    - 4.8
+  washcloth:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 0.3
+    - 2.5
 new_objects:
-  seat:
-    shape: box
+  washcloth:
+    shape: stick
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.06
+    - 0.06
+    - 1.7
     properties:
-    - climbable
+    - cleaner
     - movable
-    - surface
     words:
-    - seat
+    - washcloth
     tool: true

@@ -1,9 +1,9 @@
 domain: factory
 scene: 1221
-description: 'GenTest III from factory/8: stool replaced by a seat'
+description: 'GenTest III from factory/8: ladder replaced by a stepladder'
 absent:
 - gasoline
-- stool
+- ladder
 - tape
 objects:
   ramp:
@@ -26,11 +26,11 @@ objects:
     at:
     - 2.2
     - 2.8
-  ladder:
+  stool:
     'on': floor
     at:
-    - 7.6
-    - 9.2
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
@@ -123,22 +123,21 @@ objects:
     at:
     - 6.0
     - 4.5
-  seat:
+  stepladder:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 7.6
+    - 9.2
 new_objects:
-  seat:
+  stepladder:
     shape: box
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.7
+    - 0.9
+    - 1.5
     properties:
     - climbable
     - movable
-    - surface
     words:
-    - seat
+    - stepladder
     tool: true

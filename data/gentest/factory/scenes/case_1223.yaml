@@ -1,115 +1,114 @@
 domain: factory
 scene: 1223
-description: 'GenTest III from factory/7: stool replaced by a step ladder'
+description: 'GenTest III from factory/2: glue replaced by a adhesive'
 absent:
-- nail
-- screwdriver
-- stool
+- glue
+- hammer
 objects:
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 3.5
+    - 8.6
   crate_green:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.0
+  crate_red:
+    'on': floor
+    at:
+    - 6.5
+    - 6.5
+  crate_peach:
     'on': floor
     at:
     - 2.0
-    - 7.2
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': crate_red
+    - 3.0
   trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.0
+    - 8.5
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 5.2
+    - 6.2
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 0.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 5.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
+    - 4.8
+    - 2.0
   tray:
-    'on': long_shelf
-    level: 1
+    'on': assembly_station
   toolbox:
     'on': table
-    at:
-    - -0.35
-    - 0.0
   screw:
     inside: toolbox
-  hammer:
+  nail:
     inside: toolbox
-  glue:
+  screwdriver:
     'on': assembly_station
   tape:
     'on': long_shelf
-    level: 0
+    level: 1
   mop:
     'on': floor
     at:
-    - 0.3
-    - 2.0
+    - 7.8
+    - 9.5
   blow_dryer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
-  welder:
     'on': long_shelf
     level: 0
-    at:
-    - 0.0
-    - 0.25
-  spray_paint:
-    'on': table
-    at:
-    - 0.5
-    - -0.3
-  brick:
-    'on': worktable
-  wood_cutter:
+  welder:
     'on': floor
     at:
-    - 6.0
-    - 4.3
+    - 3.0
+    - 2.5
+  spray_paint:
+    'on': worktable
+  brick:
+    'on': floor
+    at:
+    - 0.5
+    - 2.0
+  wood_cutter:
+    'on': assembly_station
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 7.5
+    - 4.5
   coal:
-    'on': long_shelf
-    level: 2
+    inside: cupboard
+    level: 1
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 1.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 0.1
+    - 3.0
   paper:
-    'on': table
-    at:
-    - 0.15
-    - 0.0
+    'on': long_shelf
+    level: 2
   part_1:
     'on': table
     at:
@@ -121,36 +120,32 @@ objects:
     - 0.5
     - 0.1
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - 0.5
+    - -0.1
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.2
+    - 6.0
+    - 4.8
   oil:
     'on': floor
     at:
-    - 5.5
-    - 7.0
-  step_ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
+    - 2.5
+    - 5.0
+  adhesive:
+    'on': worktable
 new_objects:
-  step_ladder:
-    shape: box
+  adhesive:
+    shape: cylinder
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.05
+    - 0.05
+    - 0.15
     properties:
-    - climbable
+    - applicable
     - movable
-    - surface
     words:
-    - step ladder
+    - adhesive
     tool: true

@@ -1,151 +1,155 @@
 domain: factory
 scene: 1227
-description: 'GenTest III from factory/9: hammer replaced by a mallet'
+description: 'GenTest III from factory/7: glue replaced by a adhesive'
 absent:
 - glue
-- hammer
-- ramp
+- nail
+- screwdriver
 objects:
-  lift:
-    states:
-      up: true
-  crate_green:
-    'on': long_shelf
-    level: 2
-  crate_red:
-    'on': upper_floor
+  ramp:
+    'on': floor
     at:
-    - 9.3
-    - 8.0
+    - 7.2
+    - 5.8
+  crate_green:
+    'on': floor
+    at:
+    - 2.0
+    - 7.2
+  crate_red:
+    'on': crate_green
   crate_peach:
     'on': crate_red
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
     - 1.6
-    - 6.6
+    - 2.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 0.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.8
+    - 2.4
   box:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 5.5
+    - 9.4
   tray:
-    'on': worktable
+    'on': long_shelf
+    level: 1
   toolbox:
-    'on': floor
+    'on': table
     at:
-    - 4.8
-    - 2.3
+    - -0.35
+    - 0.0
   screw:
     inside: toolbox
-  nail:
-    'on': table
-  screwdriver:
-    'on': table
+  hammer:
+    inside: toolbox
   tape:
-    'on': table
+    'on': long_shelf
+    level: 0
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
+    - 0.3
+    - 2.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': long_shelf
-    level: 1
-  welder:
     'on': assembly_station
-  spray_paint:
+  drill:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.5
+  welder:
     'on': long_shelf
     level: 0
-  brick:
-    'on': floor
+    at:
+    - 0.0
+    - 0.25
+  spray_paint:
+    'on': table
     at:
     - 0.5
-    - 1.0
+    - -0.3
+  brick:
+    'on': worktable
   wood_cutter:
+    'on': floor
+    at:
+    - 6.0
+    - 4.3
+  gasoline:
     'on': floor
     at:
     - 1.2
     - 9.6
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
   coal:
     'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    level: 2
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    - 8.45
+    - 7.5
   paper:
-    'on': assembly_station
+    'on': table
+    at:
+    - 0.15
+    - 0.0
   part_1:
     'on': table
     at:
-    - -0.5
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
     'on': table
     at:
-    - -0.5
-    - 0.0
+    - 0.5
+    - 0.1
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - -0.2
+    - -0.4
+    - 0.2
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 3.0
+    - 3.2
   oil:
     'on': floor
     at:
-    - 3.0
+    - 5.5
     - 7.0
-  mallet:
-    inside: toolbox
+  adhesive:
+    'on': assembly_station
 new_objects:
-  mallet:
-    shape: box
+  adhesive:
+    shape: cylinder
     size:
-    - 0.3
-    - 0.1
-    - 0.04
+    - 0.05
+    - 0.05
+    - 0.15
     properties:
+    - applicable
     - movable
-    - nail_driver
-    - printable
     words:
-    - mallet
+    - adhesive
     tool: true

@@ -1,10 +1,9 @@
 domain: factory
 scene: 1228
-description: 'GenTest III from factory/10: box replaced by a basket'
+description: 'GenTest III from factory/4: hammer replaced by a mallet'
 absent:
-- box
 - hammer
-- trolley
+- screw
 objects:
   ramp:
     'on': floor
@@ -12,139 +11,139 @@ objects:
     - 6.2
     - 7.8
   crate_green:
-    'on': lift
+    'on': long_shelf
+    level: 1
+  crate_peach:
+    'on': long_shelf
+    level: 2
   crate_red:
     'on': floor
     at:
-    - 2.0
-    - 7.0
-  crate_peach:
+    - 3.0
+    - 7.5
+  trolley:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
-  tray:
-    'on': assembly_station
+    - 4.2
+    - 9.4
+  box:
+    'on': upper_floor
     at:
-    - 0.25
-    - -0.15
+    - 9.0
+    - 9.3
+  tray:
+    'on': worktable
   toolbox:
-    'on': long_shelf
-    level: 1
-  screw:
-    inside: toolbox
+    'on': floor
+    at:
+    - 7.5
+    - 4.2
   nail:
     inside: toolbox
   screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
+    inside: toolbox
   glue:
-    'on': table
+    'on': long_shelf
+    level: 0
   tape:
-    'on': table
+    'on': assembly_station
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.5
+    - 2.0
   blow_dryer:
-    'on': worktable
+    'on': assembly_station
   drill:
-    'on': table
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
   welder:
-    'on': table
+    'on': upper_floor
+    at:
+    - 9.5
+    - 0.6
   spray_paint:
-    'on': worktable
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 1.0
-    - 9.5
+    - 0.8
+    - 9.6
   wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
+    'on': table
   gasoline:
     'on': floor
     at:
-    - 4.8
-    - 2.2
+    - 7.0
+    - 0.5
   coal:
     inside: cupboard
-    level: 1
+    level: 0
   wood:
-    'on': floor
-    at:
-    - 7.8
-    - 0.5
+    'on': table
   board:
     'on': floor
     at:
-    - 6.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   part_1:
     'on': table
     at:
-    - 0.5
-    - 0.3
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.4
+    - -0.5
     - 0.2
-  part_3:
-    'on': assembly_station
+  part_2:
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.0
+  part_3:
+    'on': table
+    at:
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 5.5
-    - 4.8
-  basket:
-    'on': floor
-    at:
-    - 1.8
     - 2.6
+    - 4.6
+  mallet:
+    inside: toolbox
 new_objects:
-  basket:
-    shape: open_box
+  mallet:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.3
+    - 0.1
+    - 0.04
     properties:
-    - container
     - movable
-    - pushable
+    - nail_driver
+    - printable
     words:
-    - basket
+    - mallet
     tool: true

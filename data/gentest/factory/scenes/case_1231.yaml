@@ -1,150 +1,151 @@
 domain: factory
 scene: 1231
-description: 'GenTest III from factory/6: box replaced by a carton'
+description: 'GenTest III from factory/2: ladder replaced by a stepladder'
 absent:
-- box
 - hammer
-- screw
+- ladder
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
   crate_green:
     'on': upper_floor
     at:
     - 9.3
-    - 7.5
+    - 8.0
   crate_red:
-    'on': crate_green
+    'on': floor
+    at:
+    - 6.5
+    - 6.5
   crate_peach:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 2.0
+    - 3.0
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.6
-  ladder:
-    'on': floor
-    at:
-    - 4.5
-    - 8.8
+    - 6.0
+    - 8.5
   stool:
     'on': floor
     at:
     - 7.6
-    - 4.2
+    - 0.6
   stick:
     'on': floor
     at:
-    - 2.5
+    - 5.5
     - 9.6
-  tray:
-    'on': assembly_station
-  toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 0.6
-  nail:
-    inside: toolbox
-  screwdriver:
-    'on': long_shelf
-    level: 1
-  glue:
-    'on': table
-  tape:
-    'on': table
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 3.0
-  blow_dryer:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
-    'on': assembly_station
-  brick:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  wood_cutter:
-    'on': table
-  gasoline:
+  box:
     'on': floor
     at:
     - 4.8
-    - 2.2
+    - 2.0
+  tray:
+    'on': assembly_station
+  toolbox:
+    'on': table
+  screw:
+    inside: toolbox
+  nail:
+    inside: toolbox
+  screwdriver:
+    'on': assembly_station
+  glue:
+    'on': worktable
+  tape:
+    'on': long_shelf
+    level: 1
+  mop:
+    'on': floor
+    at:
+    - 7.8
+    - 9.5
+  blow_dryer:
+    'on': long_shelf
+    level: 1
+  drill:
+    'on': long_shelf
+    level: 0
+  welder:
+    'on': floor
+    at:
+    - 3.0
+    - 2.5
+  spray_paint:
+    'on': worktable
+  brick:
+    'on': floor
+    at:
+    - 0.5
+    - 2.0
+  wood_cutter:
+    'on': assembly_station
+  gasoline:
+    'on': floor
+    at:
+    - 7.5
+    - 4.5
   coal:
     inside: cupboard
     level: 1
   wood:
-    'on': long_shelf
-    level: 0
+    'on': floor
+    at:
+    - 1.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 5.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 3.0
   paper:
-    'on': worktable
+    'on': long_shelf
+    level: 2
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - 0.0
+    - 0.5
+    - 0.1
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
-    - -0.2
+    - 0.5
+    - -0.1
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.6
+    - 6.0
+    - 4.8
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.8
-  carton:
+    - 2.5
+    - 5.0
+  stepladder:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 5.2
+    - 6.2
 new_objects:
-  carton:
-    shape: open_box
+  stepladder:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.7
+    - 0.9
+    - 1.5
     properties:
-    - container
+    - climbable
     - movable
-    - pushable
     words:
-    - carton
+    - stepladder
     tool: true

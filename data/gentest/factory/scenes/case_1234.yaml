@@ -1,155 +1,142 @@
 domain: factory
 scene: 1234
-description: 'GenTest III from factory/1: mop replaced by a washcloth'
+description: 'GenTest IV from factory/8: stool replaced by laptop'
+absent:
+- gasoline
+- stool
+- tape
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
+  crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
   crate_green:
     'on': floor
     at:
-    - 2.0
-    - 7.0
-  crate_red:
-    'on': floor
-    at:
-    - 3.2
-    - 7.0
-  crate_peach:
-    'on': floor
-    at:
-    - 1.8
-    - 2.8
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 9.2
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 7.5
+    - 4.2
   tray:
     'on': table
   toolbox:
-    'on': floor
+    'on': upper_floor
     at:
-    - 7.5
-    - 4.0
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
+    'on': table
   hammer:
-    'on': table
+    'on': assembly_station
   glue:
-    'on': long_shelf
-    level: 1
-  tape:
-    'on': long_shelf
-    level: 1
-  blow_dryer:
     'on': table
-  drill:
-    'on': table
-  welder:
-    'on': assembly_station
-    at:
-    - 0.35
-    - -0.2
-  spray_paint:
-    'on': long_shelf
-    level: 0
-  brick:
-    'on': floor
-    at:
-    - 1.0
-    - 9.5
-  wood_cutter:
-    'on': worktable
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.5
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 2
-  wood:
-    'on': floor
-    at:
-    - 1.5
-    - 9.0
-  board:
-    'on': floor
-    at:
-    - 6.0
-    - 9.9
-    yaw: 90
-  paper:
-    'on': table
-  part_1:
-    'on': assembly_station
-    at:
-    - -0.35
-    - 0.1
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.1
-    - 0.1
-  part_3:
-    'on': assembly_station
-    at:
-    - 0.15
-    - 0.1
-  water:
-    'on': floor
-    at:
-    - 2.8
-    - 3.2
-  oil:
-    'on': floor
-    at:
-    - 6.0
-    - 5.5
-  washcloth:
+  mop:
     'on': floor
     at:
     - 0.3
     - 3.0
-absent:
-- mop
+  blow_dryer:
+    'on': long_shelf
+    level: 0
+  drill:
+    'on': assembly_station
+  welder:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 6.5
+  spray_paint:
+    'on': table
+  brick:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
+  wood_cutter:
+    'on': long_shelf
+    level: 2
+  coal:
+    inside: cupboard
+    level: 2
+  wood:
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
+  board:
+    'on': floor
+    at:
+    - 0.1
+    - 2.2
+  paper:
+    'on': worktable
+  part_1:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.2
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.0
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - -0.2
+  water:
+    'on': floor
+    at:
+    - 2.6
+    - 4.8
+  oil:
+    'on': floor
+    at:
+    - 6.0
+    - 4.5
+  laptop:
+    'on': floor
+    at:
+    - 1.6
+    - 6.75
 new_objects:
-  washcloth:
-    shape: stick
+  laptop:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
-    - cleaner
     - movable
-    words:
-    - washcloth
     tool: true
+    words:
+    - laptop

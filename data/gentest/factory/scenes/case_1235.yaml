@@ -1,148 +1,148 @@
 domain: factory
 scene: 1235
-description: 'GenTest III from factory/4: mop replaced by a washcloth'
+description: 'GenTest IV from factory/6: box replaced by laptop'
 absent:
-- mop
+- box
+- hammer
 - screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
     - 6.2
     - 7.8
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
+    'on': upper_floor
+    at:
+    - 9.3
+    - 7.5
   crate_red:
+    'on': crate_green
+  crate_peach:
     'on': floor
     at:
-    - 3.0
+    - 2.5
     - 7.5
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 9.5
+    - 4.2
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
-  box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
+    - 2.5
+    - 9.6
   tray:
-    'on': worktable
+    'on': assembly_station
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 4.2
+    - 0.6
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
-    inside: toolbox
-  glue:
     'on': long_shelf
-    level: 0
+    level: 1
+  glue:
+    'on': table
   tape:
-    'on': assembly_station
-  blow_dryer:
-    'on': assembly_station
-  drill:
+    'on': table
+  mop:
     'on': floor
     at:
-    - 4.8
-    - 2.4
-  welder:
+    - 0.3
+    - 3.0
+  blow_dryer:
     'on': upper_floor
     at:
-    - 9.5
-    - 0.6
+    - 9.0
+    - 4.5
+  drill:
+    'on': table
+  welder:
+    'on': table
   spray_paint:
     'on': assembly_station
   brick:
     'on': floor
     at:
-    - 0.8
+    - 1.2
     - 9.6
   wood_cutter:
     'on': table
   gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 4.8
+    - 2.2
   coal:
     inside: cupboard
-    level: 0
+    level: 1
   wood:
-    'on': table
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 2.0
+    - 5.0
     - 9.9
     yaw: 90
   paper:
     'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
     - 6.2
-    - 4.8
+    - 4.6
   oil:
     'on': floor
     at:
     - 2.6
-    - 4.6
-  washcloth:
+    - 4.8
+  laptop:
     'on': floor
     at:
-    - 0.3
-    - 2.0
+    - 0.5
+    - 1.0
 new_objects:
-  washcloth:
-    shape: stick
+  laptop:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
-    - cleaner
     - movable
-    words:
-    - washcloth
     tool: true
+    words:
+    - laptop

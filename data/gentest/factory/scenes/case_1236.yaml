@@ -1,156 +1,154 @@
 domain: factory
 scene: 1236
-description: 'GenTest III from factory/7: stool replaced by a step ladder'
-absent:
-- nail
-- screwdriver
-- stool
+description: 'GenTest IV from factory/1: wood_cutter replaced by laptop'
 objects:
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
     'on': floor
     at:
     - 2.0
-    - 7.2
+    - 7.0
   crate_red:
-    'on': crate_green
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
   crate_peach:
-    'on': crate_red
+    'on': floor
+    at:
+    - 1.8
+    - 2.8
   trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 7.5
+    - 0.8
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
+    - 0.5
+    - 1.0
   tray:
-    'on': long_shelf
-    level: 1
-  toolbox:
     'on': table
+  toolbox:
+    'on': floor
     at:
-    - -0.35
-    - 0.0
+    - 7.5
+    - 4.0
   screw:
     inside: toolbox
-  hammer:
+  nail:
     inside: toolbox
+  screwdriver:
+    inside: toolbox
+  hammer:
+    'on': table
   glue:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   tape:
     'on': long_shelf
-    level: 0
+    level: 1
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.0
   blow_dryer:
-    'on': assembly_station
+    'on': table
   drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
+    'on': table
   welder:
+    'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
+  spray_paint:
     'on': long_shelf
     level: 0
-    at:
-    - 0.0
-    - 0.25
-  spray_paint:
-    'on': table
-    at:
-    - 0.5
-    - -0.3
   brick:
-    'on': worktable
-  wood_cutter:
     'on': floor
     at:
-    - 6.0
-    - 4.3
+    - 1.0
+    - 9.5
   gasoline:
-    'on': floor
+    'on': upper_floor
     at:
-    - 1.2
-    - 9.6
+    - 10.5
+    - 1.0
   coal:
     'on': long_shelf
     level: 2
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
     'on': table
-    at:
-    - 0.15
-    - 0.0
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.35
+    - 0.1
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
+    - -0.1
     - 0.1
   part_3:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 3.0
+    - 2.8
     - 3.2
   oil:
     'on': floor
     at:
+    - 6.0
     - 5.5
-    - 7.0
-  step_ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
+  laptop:
+    'on': worktable
+absent:
+- wood_cutter
 new_objects:
-  step_ladder:
+  laptop:
     shape: box
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
-    - climbable
     - movable
-    - surface
-    words:
-    - step ladder
     tool: true
+    words:
+    - laptop

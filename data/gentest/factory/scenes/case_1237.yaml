@@ -1,144 +1,161 @@
 domain: factory
 scene: 1237
-description: 'GenTest III from factory/8: hammer replaced by a mallet'
+description: 'GenTest IV from factory/3: wood_cutter replaced by headphones'
 absent:
-- gasoline
-- hammer
-- tape
+- screwdriver
+- wood_cutter
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+    - 7.2
+    - 5.8
   crate_green:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 7.0
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': floor
+    at:
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
-    - 2.2
+    - 2.0
     - 2.8
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 9.2
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.5
+    - 2.6
   box:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 0.5
+    - 1.0
   tray:
     'on': table
   toolbox:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 9.0
+    - 7.5
+    - 0.6
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
     'on': table
+  hammer:
+    inside: toolbox
   glue:
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
+  tape:
     'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 3.2
   blow_dryer:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   drill:
     'on': assembly_station
-  welder:
-    'on': upper_floor
     at:
-    - 8.7
-    - 6.5
+    - -0.15
+    - -0.25
+  welder:
+    'on': long_shelf
+    level: 1
   spray_paint:
     'on': table
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
-  wood_cutter:
-    'on': long_shelf
-    level: 2
-  coal:
-    inside: cupboard
-    level: 2
-  wood:
+    - 7.6
+    - 9.5
+  gasoline:
     'on': floor
     at:
-    - 5.5
+    - 1.2
     - 9.6
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 3.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': worktable
+    'on': assembly_station
+    at:
+    - 0.3
+    - 0.0
   part_1:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - -0.2
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 4.5
-  mallet:
-    'on': assembly_station
+    - 8.8
+  headphones:
+    'on': long_shelf
+    level: 0
 new_objects:
-  mallet:
+  headphones:
     shape: box
     size:
-    - 0.3
-    - 0.1
-    - 0.04
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
     - movable
-    - nail_driver
-    - printable
-    words:
-    - mallet
     tool: true
+    words:
+    - headphones

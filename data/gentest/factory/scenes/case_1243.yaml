@@ -1,163 +1,142 @@
 domain: factory
 scene: 1243
-description: 'GenTest III from factory/3: box replaced by a basket'
+description: 'GenTest IV from factory/8: brick replaced by table lamp'
 absent:
-- box
-- screwdriver
+- brick
+- gasoline
+- tape
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 3.5
+    - 8.6
+  crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
   crate_green:
     'on': floor
     at:
-    - 2.0
-    - 7.0
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': floor
-    at:
-    - 3.5
-    - 8.5
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 2.0
+    - 2.2
     - 2.8
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
-  tray:
-    'on': table
-  toolbox:
+    - 5.0
+    - 2.2
+  box:
     'on': floor
     at:
     - 7.5
-    - 0.6
+    - 4.2
+  tray:
+    'on': table
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
+    inside: toolbox
+  screwdriver:
     'on': table
   hammer:
-    inside: toolbox
-  glue:
     'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
-  tape:
+  glue:
     'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.2
+    - 3.0
   blow_dryer:
-    'on': worktable
-  drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
-    'on': long_shelf
-    level: 1
-  spray_paint:
-    'on': table
-  brick:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
-  wood_cutter:
     'on': long_shelf
     level: 0
-  gasoline:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
-  wood:
+  drill:
+    'on': assembly_station
+  welder:
     'on': upper_floor
     at:
-    - 9.2
-    - 9.5
+    - 8.7
+    - 6.5
+  spray_paint:
+    'on': table
+  wood_cutter:
+    'on': long_shelf
+    level: 2
+  coal:
+    inside: cupboard
+    level: 2
+  wood:
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
+    'on': worktable
   part_1:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
     - 6.0
-    - 8.8
-  basket:
+    - 4.5
+  table_lamp:
     'on': floor
     at:
     - 0.5
     - 1.0
 new_objects:
-  basket:
-    shape: open_box
+  table_lamp:
+    shape: cylinder
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.2
+    - 0.2
+    - 0.35
     properties:
-    - container
     - movable
-    - pushable
-    words:
-    - basket
     tool: true
+    words:
+    - table lamp

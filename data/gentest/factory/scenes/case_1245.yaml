@@ -1,10 +1,10 @@
 domain: factory
 scene: 1245
-description: 'GenTest III from factory/8: box replaced by a basket'
+description: 'GenTest IV from factory/8: trolley replaced by headphones'
 absent:
-- box
 - gasoline
 - tape
+- trolley
 objects:
   ramp:
     'on': floor
@@ -21,11 +21,6 @@ objects:
     at:
     - 6.5
     - 6.5
-  trolley:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
   ladder:
     'on': floor
     at:
@@ -35,12 +30,17 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
     - 5.0
     - 2.2
+  box:
+    'on': floor
+    at:
+    - 7.5
+    - 4.2
   tray:
     'on': table
   toolbox:
@@ -123,22 +123,20 @@ objects:
     at:
     - 6.0
     - 4.5
-  basket:
+  headphones:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 2.2
+    - 2.8
 new_objects:
-  basket:
-    shape: open_box
+  headphones:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
-    - container
     - movable
-    - pushable
-    words:
-    - basket
     tool: true
+    words:
+    - headphones

@@ -1,151 +1,161 @@
 domain: factory
 scene: 1246
-description: 'GenTest III from factory/2: mop replaced by a washcloth'
+description: 'GenTest IV from factory/3: brick replaced by headphones'
 absent:
-- hammer
-- mop
+- brick
+- screwdriver
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 7.2
+    - 5.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.0
-  crate_red:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 7.0
+  crate_red:
+    'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 2.0
-    - 3.0
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 2.0
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 4.5
+    - 2.6
   box:
     'on': floor
     at:
-    - 4.8
-    - 2.0
-  tray:
-    'on': assembly_station
-  toolbox:
-    'on': table
-  screw:
-    inside: toolbox
-  nail:
-    inside: toolbox
-  screwdriver:
-    'on': assembly_station
-  glue:
-    'on': worktable
-  tape:
-    'on': long_shelf
-    level: 1
-  blow_dryer:
-    'on': long_shelf
-    level: 1
-  drill:
-    'on': long_shelf
-    level: 0
-  welder:
-    'on': floor
-    at:
-    - 3.0
-    - 2.5
-  spray_paint:
-    'on': worktable
-  brick:
-    'on': floor
-    at:
     - 0.5
-    - 2.0
-  wood_cutter:
-    'on': assembly_station
-  gasoline:
+    - 1.0
+  tray:
+    'on': table
+  toolbox:
     'on': floor
     at:
     - 7.5
-    - 4.5
-  coal:
-    inside: cupboard
+    - 0.6
+  screw:
+    inside: toolbox
+  nail:
+    'on': table
+  hammer:
+    inside: toolbox
+  glue:
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
+  tape:
+    'on': table
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 3.2
+  blow_dryer:
+    'on': worktable
+  drill:
+    'on': assembly_station
+    at:
+    - -0.15
+    - -0.25
+  welder:
+    'on': long_shelf
     level: 1
-  wood:
+  spray_paint:
+    'on': table
+  wood_cutter:
+    'on': long_shelf
+    level: 0
+  gasoline:
     'on': floor
     at:
     - 1.2
+    - 9.6
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
     - 9.5
   board:
     'on': floor
     at:
-    - 0.1
     - 3.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': long_shelf
-    level: 2
-  part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
     - 0.3
+    - 0.0
+  part_1:
+    'on': assembly_station
+    at:
+    - -0.45
+    - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.1
+    - -0.45
+    - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - -0.1
+    - -0.45
+    - -0.2
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.8
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
-    - 2.5
-    - 5.0
-  washcloth:
+    - 6.0
+    - 8.8
+  headphones:
     'on': floor
     at:
-    - 7.8
+    - 7.6
     - 9.5
 new_objects:
-  washcloth:
-    shape: stick
+  headphones:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
-    - cleaner
     - movable
-    words:
-    - washcloth
     tool: true
+    words:
+    - headphones

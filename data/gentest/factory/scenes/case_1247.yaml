@@ -1,11 +1,13 @@
 domain: factory
 scene: 1247
-description: 'GenTest III from factory/7: stool replaced by a seat'
+description: 'GenTest IV from factory/3: wood_cutter replaced by table lamp'
 absent:
-- nail
 - screwdriver
-- stool
+- wood_cutter
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
@@ -15,78 +17,81 @@ objects:
     'on': floor
     at:
     - 2.0
-    - 7.2
+    - 7.0
   crate_red:
     'on': crate_green
   crate_peach:
-    'on': crate_red
-  trolley:
     'on': floor
     at:
     - 3.5
-    - 8.6
+    - 8.5
+  trolley:
+    'on': floor
+    at:
+    - 2.0
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 4.8
+    - 8.8
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 4.5
+    - 2.6
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
+    - 0.5
+    - 1.0
   tray:
-    'on': long_shelf
-    level: 1
-  toolbox:
     'on': table
+  toolbox:
+    'on': floor
     at:
-    - -0.35
-    - 0.0
+    - 7.5
+    - 0.6
   screw:
     inside: toolbox
+  nail:
+    'on': table
   hammer:
     inside: toolbox
   glue:
     'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
-    'on': long_shelf
-    level: 0
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.2
   blow_dryer:
-    'on': assembly_station
+    'on': worktable
   drill:
-    'on': upper_floor
+    'on': assembly_station
     at:
-    - 8.7
-    - 5.5
+    - -0.15
+    - -0.25
   welder:
     'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
+    level: 1
   spray_paint:
     'on': table
-    at:
-    - 0.5
-    - -0.3
   brick:
-    'on': worktable
-  wood_cutter:
     'on': floor
     at:
-    - 6.0
-    - 4.3
+    - 7.6
+    - 9.5
   gasoline:
     'on': floor
     at:
@@ -94,63 +99,63 @@ objects:
     - 9.6
   coal:
     'on': long_shelf
-    level: 2
-  wood:
-    'on': floor
+    level: 1
     at:
-    - 7.8
-    - 0.5
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 3.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.15
+    - 0.3
     - 0.0
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.45
+    - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.1
+    - -0.45
+    - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - -0.45
+    - -0.2
   water:
     'on': floor
     at:
     - 3.0
-    - 3.2
+    - 3.0
   oil:
     'on': floor
     at:
-    - 5.5
-    - 7.0
-  seat:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
+    - 6.0
+    - 8.8
+  table_lamp:
+    'on': long_shelf
+    level: 0
 new_objects:
-  seat:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.2
+    - 0.2
+    - 0.35
     properties:
-    - climbable
     - movable
-    - surface
-    words:
-    - seat
     tool: true
+    words:
+    - table lamp

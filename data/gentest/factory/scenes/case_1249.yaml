@@ -1,9 +1,9 @@
 domain: factory
 scene: 1249
-description: 'GenTest III from factory/8: mop replaced by a washcloth'
+description: 'GenTest IV from factory/8: stool replaced by headphones'
 absent:
 - gasoline
-- mop
+- stool
 - tape
 objects:
   ramp:
@@ -31,11 +31,6 @@ objects:
     at:
     - 7.6
     - 9.2
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 6.5
   stick:
     'on': floor
     at:
@@ -63,6 +58,11 @@ objects:
     'on': assembly_station
   glue:
     'on': table
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 3.0
   blow_dryer:
     'on': long_shelf
     level: 0
@@ -123,21 +123,20 @@ objects:
     at:
     - 6.0
     - 4.5
-  washcloth:
+  headphones:
     'on': floor
     at:
-    - 0.3
-    - 3.0
+    - 1.6
+    - 6.75
 new_objects:
-  washcloth:
-    shape: stick
+  headphones:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
-    - cleaner
     - movable
-    words:
-    - washcloth
     tool: true
+    words:
+    - headphones

@@ -1,10 +1,10 @@
 domain: factory
 scene: 1250
-description: 'GenTest III from factory/7: mop replaced by a washcloth'
+description: 'GenTest IV from factory/7: trolley replaced by headphones'
 absent:
-- mop
 - nail
 - screwdriver
+- trolley
 objects:
   ramp:
     'on': floor
@@ -20,11 +20,6 @@ objects:
     'on': crate_green
   crate_peach:
     'on': crate_red
-  trolley:
-    'on': floor
-    at:
-    - 3.5
-    - 8.6
   ladder:
     'on': floor
     at:
@@ -62,6 +57,11 @@ objects:
   tape:
     'on': long_shelf
     level: 0
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 2.0
   blow_dryer:
     'on': assembly_station
   drill:
@@ -135,21 +135,20 @@ objects:
     at:
     - 5.5
     - 7.0
-  washcloth:
+  headphones:
     'on': floor
     at:
-    - 0.3
-    - 2.0
+    - 3.5
+    - 8.6
 new_objects:
-  washcloth:
-    shape: stick
+  headphones:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
-    - cleaner
     - movable
-    words:
-    - washcloth
     tool: true
+    words:
+    - headphones

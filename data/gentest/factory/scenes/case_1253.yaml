@@ -1,154 +1,149 @@
 domain: factory
 scene: 1253
-description: 'GenTest III from factory/5: stool replaced by a step ladder'
+description: 'GenTest IV from factory/9: trolley replaced by table lamp'
 absent:
-- nail
-- stool
+- glue
+- ramp
+- trolley
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 3.5
-    - 8.6
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': upper_floor
-    at:
-    - 8.9
-    - 7.0
+    'on': long_shelf
+    level: 2
   crate_red:
     'on': upper_floor
     at:
     - 9.3
-    - 8.8
+    - 8.0
   crate_peach:
-    'on': upper_floor
-    at:
-    - 8.85
-    - 4.5
-  trolley:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
+    'on': crate_red
   ladder:
     'on': floor
     at:
+    - 1.6
+    - 6.6
+  stool:
+    'on': floor
+    at:
     - 7.6
-    - 8.8
+    - 0.6
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 1.6
+    - 2.0
     - 2.8
   tray:
-    'on': table
+    'on': worktable
   toolbox:
-    'on': assembly_station
+    'on': floor
     at:
-    - 0.25
-    - 0.0
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
+  nail:
+    'on': table
   screwdriver:
     'on': table
   hammer:
-    'on': long_shelf
-    level: 1
-  glue:
-    'on': table
+    inside: toolbox
   tape:
-    'on': worktable
+    'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.0
+    - 7.8
+    - 9.6
   blow_dryer:
     'on': table
   drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
     'on': long_shelf
     level: 1
+  welder:
+    'on': assembly_station
+  spray_paint:
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
     - 0.5
     - 1.0
   wood_cutter:
-    'on': long_shelf
-    level: 2
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
   gasoline:
     'on': upper_floor
     at:
     - 10.4
-    - 2.0
+    - 1.0
   coal:
     'on': long_shelf
-    level: 0
+    level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
     'on': floor
     at:
     - 5.5
-    - 9.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.5
+    - 3.0
+    - 9.9
+    yaw: 90
   paper:
     'on': assembly_station
-    at:
-    - -0.35
-    - 0.0
   part_1:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
     - -0.5
+    - 0.2
   part_2:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
-    - -0.3
+    - -0.5
+    - 0.0
   part_3:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
-    - -0.1
+    - -0.5
+    - -0.2
   water:
-    'on': floor
-    at:
-    - 2.5
-    - 4.0
-  oil:
     'on': floor
     at:
     - 6.0
     - 4.6
-  step_ladder:
+  oil:
     'on': floor
     at:
-    - 1.6
+    - 3.0
+    - 7.0
+  table_lamp:
+    'on': floor
+    at:
+    - 6.5
     - 6.5
 new_objects:
-  step_ladder:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.2
+    - 0.2
+    - 0.35
     properties:
-    - climbable
     - movable
-    - surface
-    words:
-    - step ladder
     tool: true
+    words:
+    - table lamp

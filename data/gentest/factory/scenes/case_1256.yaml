@@ -1,9 +1,9 @@
 domain: factory
 scene: 1256
-description: 'GenTest IV from factory/8: box replaced by table lamp'
+description: 'GenTest IV from factory/8: ladder replaced by table lamp'
 absent:
-- box
 - gasoline
+- ladder
 - tape
 objects:
   ramp:
@@ -26,21 +26,21 @@ objects:
     at:
     - 2.2
     - 2.8
-  ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.2
   stool:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
     - 5.0
     - 2.2
+  box:
+    'on': floor
+    at:
+    - 7.5
+    - 4.2
   tray:
     'on': table
   toolbox:
@@ -126,8 +126,8 @@ objects:
   table_lamp:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 7.6
+    - 9.2
 new_objects:
   table_lamp:
     shape: cylinder

@@ -1,37 +1,40 @@
 domain: factory
 scene: 1257
-description: 'GenTest IV from factory/1: box replaced by vase'
+description: 'GenTest IV from factory/3: wood_cutter replaced by vase'
+absent:
+- screwdriver
+- wood_cutter
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
     'on': floor
     at:
     - 2.0
     - 7.0
   crate_red:
-    'on': floor
-    at:
-    - 3.2
-    - 7.0
+    'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 1.8
-    - 2.8
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 2.0
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
@@ -40,106 +43,110 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.5
+    - 2.6
+  box:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
   tray:
     'on': table
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 4.0
+    - 0.6
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
-    inside: toolbox
-  hammer:
     'on': table
+  hammer:
+    inside: toolbox
   glue:
-    'on': long_shelf
-    level: 1
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 3.2
   blow_dryer:
-    'on': table
+    'on': worktable
   drill:
-    'on': table
-  welder:
     'on': assembly_station
     at:
-    - 0.35
-    - -0.2
-  spray_paint:
+    - -0.15
+    - -0.25
+  welder:
     'on': long_shelf
-    level: 0
+    level: 1
+  spray_paint:
+    'on': table
   brick:
     'on': floor
     at:
-    - 1.0
+    - 7.6
     - 9.5
-  wood_cutter:
-    'on': worktable
   gasoline:
-    'on': upper_floor
-    at:
-    - 10.5
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 2
-  wood:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 1.2
+    - 9.6
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 6.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': table
+    'on': assembly_station
+    at:
+    - 0.3
+    - 0.0
   part_1:
     'on': assembly_station
     at:
-    - -0.35
-    - 0.1
+    - -0.45
+    - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.1
-    - 0.1
+    - -0.45
+    - 0.0
   part_3:
     'on': assembly_station
     at:
-    - 0.15
-    - 0.1
+    - -0.45
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 5.5
+    - 8.8
   vase:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
-absent:
-- box
+    'on': long_shelf
+    level: 0
 new_objects:
   vase:
     shape: cylinder

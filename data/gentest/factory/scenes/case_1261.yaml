@@ -1,8 +1,8 @@
 domain: factory
 scene: 1261
-description: 'GenTest IV from factory/10: box replaced by laptop'
+description: 'GenTest IV from factory/10: brick replaced by vase'
 absent:
-- box
+- brick
 - hammer
 - trolley
 objects:
@@ -38,6 +38,11 @@ objects:
     at:
     - 4.0
     - 9.2
+  box:
+    'on': floor
+    at:
+    - 1.8
+    - 2.6
   tray:
     'on': assembly_station
     at:
@@ -72,11 +77,6 @@ objects:
     'on': table
   spray_paint:
     'on': worktable
-  brick:
-    'on': floor
-    at:
-    - 1.0
-    - 9.5
   wood_cutter:
     'on': assembly_station
     at:
@@ -129,20 +129,20 @@ objects:
     at:
     - 5.5
     - 4.8
-  laptop:
+  vase:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 1.0
+    - 9.5
 new_objects:
-  laptop:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - vase

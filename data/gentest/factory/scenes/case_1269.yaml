@@ -1,154 +1,149 @@
 domain: factory
 scene: 1269
-description: 'GenTest IV from factory/7: ladder replaced by table lamp'
+description: 'GenTest IV from factory/9: wood_cutter replaced by headphones'
 absent:
-- ladder
-- nail
-- screwdriver
+- glue
+- ramp
+- wood_cutter
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 7.2
-    - 5.8
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': floor
-    at:
-    - 2.0
-    - 7.2
+    'on': long_shelf
+    level: 2
   crate_red:
-    'on': crate_green
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.0
   crate_peach:
     'on': crate_red
   trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.5
+    - 6.5
+  ladder:
+    'on': floor
+    at:
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
     - 7.6
-    - 9.5
+    - 0.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
+    - 2.0
+    - 2.8
   tray:
-    'on': long_shelf
-    level: 1
+    'on': worktable
   toolbox:
-    'on': table
+    'on': floor
     at:
-    - -0.35
-    - 0.0
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
+  nail:
+    'on': table
+  screwdriver:
+    'on': table
   hammer:
     inside: toolbox
-  glue:
-    'on': assembly_station
   tape:
-    'on': long_shelf
-    level: 0
+    'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 2.0
+    - 7.8
+    - 9.6
   blow_dryer:
-    'on': assembly_station
+    'on': table
   drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
+    'on': long_shelf
+    level: 1
   welder:
+    'on': assembly_station
+  spray_paint:
     'on': long_shelf
     level: 0
+  brick:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 1
     at:
     - 0.0
     - 0.25
-  spray_paint:
+  wood:
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
+  board:
+    'on': floor
+    at:
+    - 3.0
+    - 9.9
+    yaw: 90
+  paper:
+    'on': assembly_station
+  part_1:
     'on': table
     at:
-    - 0.5
-    - -0.3
-  brick:
-    'on': worktable
-  wood_cutter:
+    - -0.5
+    - 0.2
+  part_2:
+    'on': table
+    at:
+    - -0.5
+    - 0.0
+  part_3:
+    'on': table
+    at:
+    - -0.5
+    - -0.2
+  water:
     'on': floor
     at:
     - 6.0
-    - 4.3
-  gasoline:
+    - 4.6
+  oil:
+    'on': floor
+    at:
+    - 3.0
+    - 7.0
+  headphones:
     'on': floor
     at:
     - 1.2
     - 9.6
-  coal:
-    'on': long_shelf
-    level: 2
-  wood:
-    'on': floor
-    at:
-    - 7.8
-    - 0.5
-  board:
-    'on': floor
-    at:
-    - 8.45
-    - 7.5
-  paper:
-    'on': table
-    at:
-    - 0.15
-    - 0.0
-  part_1:
-    'on': table
-    at:
-    - 0.5
-    - 0.3
-  part_2:
-    'on': table
-    at:
-    - 0.5
-    - 0.1
-  part_3:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.2
-  water:
-    'on': floor
-    at:
-    - 3.0
-    - 3.2
-  oil:
-    'on': floor
-    at:
-    - 5.5
-    - 7.0
-  table_lamp:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
 new_objects:
-  table_lamp:
-    shape: cylinder
+  headphones:
+    shape: box
     size:
     - 0.2
-    - 0.2
-    - 0.35
+    - 0.18
+    - 0.08
     properties:
     - movable
     tool: true
     words:
-    - table lamp
+    - headphones

@@ -1,161 +1,152 @@
 domain: factory
 scene: 1270
-description: 'GenTest IV from factory/3: trolley replaced by laptop'
+description: 'GenTest IV from factory/5: ladder replaced by headphones'
 absent:
-- screwdriver
-- trolley
+- ladder
+- nail
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 3.5
+    - 8.6
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
+    - 8.9
     - 7.0
   crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': floor
+    'on': upper_floor
     at:
-    - 3.5
-    - 8.5
-  ladder:
-    'on': floor
-    at:
-    - 4.8
+    - 9.3
     - 8.8
+  crate_peach:
+    'on': upper_floor
+    at:
+    - 8.85
+    - 4.5
+  trolley:
+    'on': floor
+    at:
+    - 6.5
+    - 6.5
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.6
+    - 2.8
   tray:
     'on': table
   toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 0.6
-  screw:
-    inside: toolbox
-  nail:
-    'on': table
-  hammer:
-    inside: toolbox
-  glue:
     'on': assembly_station
     at:
-    - -0.2
     - 0.25
-  tape:
+    - 0.0
+  screw:
+    inside: toolbox
+  screwdriver:
     'on': table
+  hammer:
+    'on': long_shelf
+    level: 1
+  glue:
+    'on': table
+  tape:
+    'on': worktable
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.2
+    - 3.0
   blow_dryer:
-    'on': worktable
+    'on': table
   drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
+    'on': table
   welder:
+    'on': table
+  spray_paint:
     'on': long_shelf
     level: 1
-  spray_paint:
-    'on': table
   brick:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 0.5
+    - 1.0
   wood_cutter:
     'on': long_shelf
-    level: 0
+    level: 2
   gasoline:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
-  wood:
     'on': upper_floor
     at:
-    - 9.2
+    - 10.4
+    - 2.0
+  coal:
+    'on': long_shelf
+    level: 0
+  wood:
+    'on': floor
+    at:
+    - 5.5
     - 9.5
   board:
     'on': floor
     at:
-    - 3.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.5
   paper:
     'on': assembly_station
     at:
-    - 0.3
+    - -0.35
     - 0.0
   part_1:
-    'on': assembly_station
+    'on': worktable
     at:
-    - -0.45
-    - 0.2
+    - -0.25
+    - -0.5
   part_2:
-    'on': assembly_station
+    'on': worktable
     at:
-    - -0.45
-    - 0.0
+    - -0.25
+    - -0.3
   part_3:
-    'on': assembly_station
+    'on': worktable
     at:
-    - -0.45
-    - -0.2
+    - -0.25
+    - -0.1
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 2.5
+    - 4.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 8.8
-  laptop:
+    - 4.6
+  headphones:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 7.6
+    - 8.8
 new_objects:
-  laptop:
+  headphones:
     shape: box
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - headphones

@@ -1,100 +1,95 @@
 domain: factory
 scene: 1273
-description: 'GenTest IV from factory/7: stool replaced by vase'
+description: 'GenTest IV from factory/10: brick replaced by table lamp'
 absent:
-- nail
-- screwdriver
-- stool
+- brick
+- hammer
+- trolley
 objects:
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
+    'on': lift
+  crate_red:
     'on': floor
     at:
     - 2.0
-    - 7.2
-  crate_red:
-    'on': crate_green
+    - 7.0
   crate_peach:
-    'on': crate_red
-  trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 7.5
+    - 4.3
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
+    - 1.8
+    - 2.6
   tray:
+    'on': assembly_station
+    at:
+    - 0.25
+    - -0.15
+  toolbox:
     'on': long_shelf
     level: 1
-  toolbox:
-    'on': table
-    at:
-    - -0.35
-    - 0.0
   screw:
     inside: toolbox
-  hammer:
+  nail:
     inside: toolbox
+  screwdriver:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
   glue:
-    'on': assembly_station
+    'on': table
   tape:
-    'on': long_shelf
-    level: 0
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 2.5
   blow_dryer:
-    'on': assembly_station
+    'on': worktable
   drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
-  welder:
-    'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
-  spray_paint:
     'on': table
-    at:
-    - 0.5
-    - -0.3
-  brick:
+  welder:
+    'on': table
+  spray_paint:
     'on': worktable
   wood_cutter:
-    'on': floor
+    'on': assembly_station
     at:
-    - 6.0
-    - 4.3
+    - 0.4
+    - 0.25
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
-    level: 2
+    inside: cupboard
+    level: 1
   wood:
     'on': floor
     at:
@@ -103,52 +98,51 @@ objects:
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': table
-    at:
-    - 0.15
-    - 0.0
+    'on': long_shelf
+    level: 0
   part_1:
     'on': table
     at:
     - 0.5
     - 0.3
   part_2:
-    'on': table
-    at:
-    - 0.5
-    - 0.1
-  part_3:
     'on': assembly_station
     at:
     - -0.4
     - 0.2
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.0
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.2
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
     - 5.5
-    - 7.0
-  vase:
+    - 4.8
+  table_lamp:
     'on': floor
     at:
-    - 7.6
+    - 1.0
     - 9.5
 new_objects:
-  vase:
+  table_lamp:
     shape: cylinder
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.2
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - vase
+    - table lamp

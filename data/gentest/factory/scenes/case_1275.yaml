@@ -1,147 +1,133 @@
 domain: factory
 scene: 1275
-description: 'GenTest IV from factory/3: brick replaced by headphones'
+description: 'GenTest IV from factory/4: stool replaced by headphones'
 absent:
-- brick
-- screwdriver
+- screw
+- stool
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
-    'on': floor
-    at:
-    - 2.0
-    - 7.0
-  crate_red:
-    'on': crate_green
+    'on': long_shelf
+    level: 1
   crate_peach:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': floor
     at:
-    - 3.5
-    - 8.5
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 2.0
+    - 2.2
     - 2.8
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 4.0
+    - 1.6
+    - 6.6
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
+    - 4.2
+    - 9.4
   box:
-    'on': floor
+    'on': upper_floor
     at:
-    - 0.5
-    - 1.0
+    - 9.0
+    - 9.3
   tray:
-    'on': table
+    'on': worktable
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 0.6
-  screw:
-    inside: toolbox
+    - 4.2
   nail:
-    'on': table
+    inside: toolbox
+  screwdriver:
+    inside: toolbox
   hammer:
     inside: toolbox
   glue:
-    'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
+    'on': long_shelf
+    level: 0
   tape:
-    'on': table
+    'on': assembly_station
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.2
+    - 2.0
   blow_dryer:
-    'on': worktable
-  drill:
     'on': assembly_station
+  drill:
+    'on': floor
     at:
-    - -0.15
-    - -0.25
+    - 4.8
+    - 2.4
   welder:
-    'on': long_shelf
-    level: 1
+    'on': upper_floor
+    at:
+    - 9.5
+    - 0.6
   spray_paint:
-    'on': table
+    'on': assembly_station
+  brick:
+    'on': floor
+    at:
+    - 0.8
+    - 9.6
   wood_cutter:
-    'on': long_shelf
-    level: 0
+    'on': table
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 7.0
+    - 0.5
   coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    inside: cupboard
+    level: 0
   wood:
-    'on': upper_floor
-    at:
-    - 9.2
-    - 9.5
+    'on': table
   board:
     'on': floor
     at:
-    - 3.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
+    'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 8.8
+    - 2.6
+    - 4.6
   headphones:
     'on': floor
     at:

@@ -1,161 +1,147 @@
 domain: factory
 scene: 1281
-description: 'GenTest IV from factory/3: wood_cutter replaced by laptop'
+description: 'GenTest IV from factory/4: brick replaced by table lamp'
 absent:
-- screwdriver
-- wood_cutter
+- brick
+- screw
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
-    'on': floor
-    at:
-    - 2.0
-    - 7.0
-  crate_red:
-    'on': crate_green
+    'on': long_shelf
+    level: 1
   crate_peach:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': floor
     at:
-    - 3.5
-    - 8.5
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 2.0
+    - 2.2
     - 2.8
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
+    - 1.6
+    - 6.6
   stool:
-    'on': floor
-    at:
-    - 1.5
-    - 4.0
-  stick:
-    'on': floor
-    at:
-    - 4.5
-    - 2.6
-  box:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
-  tray:
-    'on': table
-  toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 0.6
-  screw:
-    inside: toolbox
-  nail:
-    'on': table
-  hammer:
-    inside: toolbox
-  glue:
-    'on': assembly_station
-    at:
-    - -0.2
-    - 0.25
-  tape:
-    'on': table
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 3.2
-  blow_dryer:
-    'on': worktable
-  drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
-    'on': long_shelf
-    level: 1
-  spray_paint:
-    'on': table
-  brick:
     'on': floor
     at:
     - 7.6
     - 9.5
+  stick:
+    'on': floor
+    at:
+    - 4.2
+    - 9.4
+  box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
+  tray:
+    'on': worktable
+  toolbox:
+    'on': floor
+    at:
+    - 7.5
+    - 4.2
+  nail:
+    inside: toolbox
+  screwdriver:
+    inside: toolbox
+  hammer:
+    inside: toolbox
+  glue:
+    'on': long_shelf
+    level: 0
+  tape:
+    'on': assembly_station
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 2.0
+  blow_dryer:
+    'on': assembly_station
+  drill:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
+  welder:
+    'on': upper_floor
+    at:
+    - 9.5
+    - 0.6
+  spray_paint:
+    'on': assembly_station
+  wood_cutter:
+    'on': table
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 7.0
+    - 0.5
   coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
+    inside: cupboard
+    level: 0
   wood:
-    'on': upper_floor
-    at:
-    - 9.2
-    - 9.5
+    'on': table
   board:
     'on': floor
     at:
-    - 3.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
+    'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - 0.2
   part_2:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - 0.0
   part_3:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 8.8
-  laptop:
-    'on': long_shelf
-    level: 0
+    - 2.6
+    - 4.6
+  table_lamp:
+    'on': floor
+    at:
+    - 0.8
+    - 9.6
 new_objects:
-  laptop:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
+    - 0.2
+    - 0.2
     - 0.35
-    - 0.25
-    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - table lamp

@@ -1,139 +1,143 @@
 domain: factory
 scene: 1283
-description: 'GenTest IV from factory/10: brick replaced by table lamp'
+description: 'GenTest IV from factory/5: ladder replaced by table lamp'
 absent:
-- brick
-- hammer
-- trolley
+- ladder
+- nail
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
   crate_green:
-    'on': lift
+    'on': upper_floor
+    at:
+    - 8.9
+    - 7.0
   crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.0
+    - 9.3
+    - 8.8
   crate_peach:
+    'on': upper_floor
+    at:
+    - 8.85
+    - 4.5
+  trolley:
     'on': floor
     at:
-    - 3.2
-    - 7.0
-  ladder:
-    'on': floor
-    at:
-    - 7.5
-    - 4.3
+    - 6.5
+    - 6.5
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 1.6
+    - 2.8
   tray:
+    'on': table
+  toolbox:
     'on': assembly_station
     at:
     - 0.25
-    - -0.15
-  toolbox:
-    'on': long_shelf
-    level: 1
+    - 0.0
   screw:
     inside: toolbox
-  nail:
-    inside: toolbox
   screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
+    'on': table
+  hammer:
+    'on': long_shelf
+    level: 1
   glue:
     'on': table
   tape:
-    'on': table
+    'on': worktable
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.5
+    - 3.0
   blow_dryer:
-    'on': worktable
+    'on': table
   drill:
     'on': table
   welder:
     'on': table
   spray_paint:
-    'on': worktable
-  wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
-  gasoline:
+    'on': long_shelf
+    level: 1
+  brick:
     'on': floor
     at:
-    - 4.8
-    - 2.2
+    - 0.5
+    - 1.0
+  wood_cutter:
+    'on': long_shelf
+    level: 2
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 2.0
   coal:
-    inside: cupboard
-    level: 1
+    'on': long_shelf
+    level: 0
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 5.5
+    - 9.5
   board:
     'on': floor
     at:
-    - 6.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.5
   paper:
-    'on': long_shelf
-    level: 0
-  part_1:
-    'on': table
-    at:
-    - 0.5
-    - 0.3
-  part_2:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
-  part_3:
-    'on': assembly_station
-    at:
-    - -0.4
+    - -0.35
     - 0.0
+  part_1:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.5
+  part_2:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.3
+  part_3:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.1
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 2.5
+    - 4.0
   oil:
     'on': floor
     at:
-    - 5.5
-    - 4.8
+    - 6.0
+    - 4.6
   table_lamp:
     'on': floor
     at:
-    - 1.0
-    - 9.5
+    - 7.6
+    - 8.8
 new_objects:
   table_lamp:
     shape: cylinder

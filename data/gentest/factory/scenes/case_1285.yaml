@@ -1,26 +1,26 @@
 domain: factory
 scene: 1285
-description: 'GenTest IV from factory/4: stool replaced by vase'
+description: 'GenTest IV from factory/8: box replaced by laptop'
 absent:
-- screw
-- stool
+- box
+- gasoline
+- tape
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
-  crate_green:
+    - 3.5
+    - 8.6
+  crate_peach:
+    'on': platform
+  crate_red:
     'on': long_shelf
     level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
-  crate_red:
+  crate_green:
     'on': floor
     at:
-    - 3.0
-    - 7.5
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
@@ -29,119 +29,114 @@ objects:
   ladder:
     'on': floor
     at:
+    - 7.6
+    - 9.2
+  stool:
+    'on': floor
+    at:
     - 1.6
-    - 6.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
-  box:
+    - 5.0
+    - 2.2
+  tray:
+    'on': table
+  toolbox:
     'on': upper_floor
     at:
-    - 9.0
     - 9.3
-  tray:
-    'on': worktable
-  toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
+    - 9.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
+    'on': table
   hammer:
-    inside: toolbox
-  glue:
-    'on': long_shelf
-    level: 0
-  tape:
     'on': assembly_station
+  glue:
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.0
   blow_dryer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 0
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
+    'on': assembly_station
   welder:
     'on': upper_floor
     at:
-    - 9.5
-    - 0.6
+    - 8.7
+    - 6.5
   spray_paint:
-    'on': assembly_station
+    'on': table
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
-  wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 7.0
     - 0.5
+    - 1.0
+  wood_cutter:
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 0
+    level: 2
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 2.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
     'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
-    - 6.2
+    - 2.6
     - 4.8
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
-  vase:
+    - 6.0
+    - 4.5
+  laptop:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 7.5
+    - 4.2
 new_objects:
-  vase:
-    shape: cylinder
+  laptop:
+    shape: box
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - vase
+    - laptop

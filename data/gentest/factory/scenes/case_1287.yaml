@@ -1,9 +1,9 @@
 domain: factory
 scene: 1287
-description: 'GenTest IV from factory/5: stool replaced by headphones'
+description: 'GenTest IV from factory/2: brick replaced by headphones'
 absent:
-- nail
-- stool
+- brick
+- hammer
 objects:
   ramp:
     'on': floor
@@ -13,131 +13,129 @@ objects:
   crate_green:
     'on': upper_floor
     at:
-    - 8.9
-    - 7.0
-  crate_red:
-    'on': upper_floor
-    at:
     - 9.3
-    - 8.8
-  crate_peach:
-    'on': upper_floor
+    - 8.0
+  crate_red:
+    'on': floor
     at:
-    - 8.85
-    - 4.5
+    - 6.5
+    - 6.5
+  crate_peach:
+    'on': floor
+    at:
+    - 2.0
+    - 3.0
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 6.0
+    - 8.5
   ladder:
     'on': floor
     at:
+    - 5.2
+    - 6.2
+  stool:
+    'on': floor
+    at:
     - 7.6
-    - 8.8
+    - 0.6
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 5.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 4.8
+    - 2.0
   tray:
-    'on': table
-  toolbox:
     'on': assembly_station
-    at:
-    - 0.25
-    - 0.0
+  toolbox:
+    'on': table
   screw:
     inside: toolbox
+  nail:
+    inside: toolbox
   screwdriver:
-    'on': table
-  hammer:
+    'on': assembly_station
+  glue:
+    'on': worktable
+  tape:
     'on': long_shelf
     level: 1
-  glue:
-    'on': table
-  tape:
-    'on': worktable
   mop:
     'on': floor
     at:
-    - 0.3
-    - 3.0
+    - 7.8
+    - 9.5
   blow_dryer:
-    'on': table
-  drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
     'on': long_shelf
     level: 1
-  brick:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
-  wood_cutter:
-    'on': long_shelf
-    level: 2
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 2.0
-  coal:
+  drill:
     'on': long_shelf
     level: 0
+  welder:
+    'on': floor
+    at:
+    - 3.0
+    - 2.5
+  spray_paint:
+    'on': worktable
+  wood_cutter:
+    'on': assembly_station
+  gasoline:
+    'on': floor
+    at:
+    - 7.5
+    - 4.5
+  coal:
+    inside: cupboard
+    level: 1
   wood:
     'on': floor
     at:
-    - 5.5
+    - 1.2
     - 9.5
   board:
     'on': floor
     at:
     - 0.1
-    - 2.5
+    - 3.0
   paper:
-    'on': assembly_station
-    at:
-    - -0.35
-    - 0.0
+    'on': long_shelf
+    level: 2
   part_1:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
-    - -0.5
+    - 0.5
+    - 0.3
   part_2:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
-    - -0.3
+    - 0.5
+    - 0.1
   part_3:
-    'on': worktable
+    'on': table
     at:
-    - -0.25
+    - 0.5
     - -0.1
   water:
     'on': floor
     at:
-    - 2.5
-    - 4.0
+    - 6.0
+    - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 2.5
+    - 5.0
   headphones:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 0.5
+    - 2.0
 new_objects:
   headphones:
     shape: box

@@ -1,142 +1,154 @@
 domain: factory
 scene: 1290
-description: 'GenTest IV from factory/8: stool replaced by table lamp'
-absent:
-- gasoline
-- stool
-- tape
+description: 'GenTest IV from factory/1: trolley replaced by vase'
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+    - 6.2
+    - 7.8
   crate_green:
     'on': floor
     at:
-    - 6.5
-    - 6.5
-  trolley:
+    - 2.0
+    - 7.0
+  crate_red:
     'on': floor
     at:
-    - 2.2
+    - 3.2
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 1.8
     - 2.8
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 9.2
+    - 7.5
+    - 0.8
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 0.5
+    - 1.0
   tray:
     'on': table
   toolbox:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 9.0
+    - 7.5
+    - 4.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
   hammer:
-    'on': assembly_station
-  glue:
     'on': table
+  glue:
+    'on': long_shelf
+    level: 1
+  tape:
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
   blow_dryer:
+    'on': table
+  drill:
+    'on': table
+  welder:
+    'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
+  spray_paint:
     'on': long_shelf
     level: 0
-  drill:
-    'on': assembly_station
-  welder:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 6.5
-  spray_paint:
-    'on': table
   brick:
     'on': floor
     at:
-    - 0.5
     - 1.0
+    - 9.5
   wood_cutter:
-    'on': long_shelf
-    level: 2
+    'on': worktable
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.5
+    - 1.0
   coal:
-    inside: cupboard
+    'on': long_shelf
     level: 2
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': worktable
+    'on': table
   part_1:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - -0.35
+    - 0.1
   part_2:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.0
+    - -0.1
+    - 0.1
   part_3:
     'on': assembly_station
     at:
-    - -0.4
-    - -0.2
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 2.8
+    - 3.2
   oil:
     'on': floor
     at:
     - 6.0
-    - 4.5
-  table_lamp:
+    - 5.5
+  vase:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 5.0
+    - 3.3
+absent:
+- trolley
 new_objects:
-  table_lamp:
+  vase:
     shape: cylinder
     size:
-    - 0.2
-    - 0.2
-    - 0.35
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - table lamp
+    - vase

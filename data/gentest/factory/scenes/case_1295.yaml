@@ -1,142 +1,147 @@
 domain: factory
 scene: 1295
-description: 'GenTest IV from factory/8: trolley replaced by headphones'
+description: 'GenTest IV from factory/4: stool replaced by table lamp'
 absent:
-- gasoline
-- tape
-- trolley
+- screw
+- stool
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
+    - 6.2
+    - 7.8
+  crate_green:
     'on': long_shelf
     level: 1
-  crate_green:
+  crate_peach:
+    'on': long_shelf
+    level: 2
+  crate_red:
     'on': floor
     at:
-    - 6.5
-    - 6.5
-  ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.2
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 6.5
-  stick:
-    'on': floor
-    at:
-    - 5.0
-    - 2.2
-  box:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
-  tray:
-    'on': table
-  toolbox:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 9.0
-  screw:
-    inside: toolbox
-  nail:
-    inside: toolbox
-  screwdriver:
-    'on': table
-  hammer:
-    'on': assembly_station
-  glue:
-    'on': table
-  mop:
-    'on': floor
-    at:
-    - 0.3
     - 3.0
-  blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
-    'on': assembly_station
-  welder:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 6.5
-  spray_paint:
-    'on': table
-  brick:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
-  wood_cutter:
-    'on': long_shelf
-    level: 2
-  coal:
-    inside: cupboard
-    level: 2
-  wood:
-    'on': floor
-    at:
-    - 5.5
-    - 9.6
-  board:
-    'on': floor
-    at:
-    - 0.1
-    - 2.2
-  paper:
-    'on': worktable
-  part_1:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.2
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.0
-  part_3:
-    'on': assembly_station
-    at:
-    - -0.4
-    - -0.2
-  water:
-    'on': floor
-    at:
-    - 2.6
-    - 4.8
-  oil:
-    'on': floor
-    at:
-    - 6.0
-    - 4.5
-  headphones:
+    - 7.5
+  trolley:
     'on': floor
     at:
     - 2.2
     - 2.8
+  ladder:
+    'on': floor
+    at:
+    - 1.6
+    - 6.6
+  stick:
+    'on': floor
+    at:
+    - 4.2
+    - 9.4
+  box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
+  tray:
+    'on': worktable
+  toolbox:
+    'on': floor
+    at:
+    - 7.5
+    - 4.2
+  nail:
+    inside: toolbox
+  screwdriver:
+    inside: toolbox
+  hammer:
+    inside: toolbox
+  glue:
+    'on': long_shelf
+    level: 0
+  tape:
+    'on': assembly_station
+  mop:
+    'on': floor
+    at:
+    - 0.3
+    - 2.0
+  blow_dryer:
+    'on': assembly_station
+  drill:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
+  welder:
+    'on': upper_floor
+    at:
+    - 9.5
+    - 0.6
+  spray_paint:
+    'on': assembly_station
+  brick:
+    'on': floor
+    at:
+    - 0.8
+    - 9.6
+  wood_cutter:
+    'on': table
+  gasoline:
+    'on': floor
+    at:
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
+  board:
+    'on': floor
+    at:
+    - 2.0
+    - 9.9
+    yaw: 90
+  paper:
+    'on': worktable
+  part_1:
+    'on': table
+    at:
+    - -0.5
+    - 0.2
+  part_2:
+    'on': table
+    at:
+    - -0.5
+    - 0.0
+  part_3:
+    'on': table
+    at:
+    - -0.5
+    - -0.2
+  water:
+    'on': floor
+    at:
+    - 6.2
+    - 4.8
+  oil:
+    'on': floor
+    at:
+    - 2.6
+    - 4.6
+  table_lamp:
+    'on': floor
+    at:
+    - 7.6
+    - 9.5
 new_objects:
-  headphones:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
     - 0.2
-    - 0.18
-    - 0.08
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - table lamp

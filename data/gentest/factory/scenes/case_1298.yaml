@@ -1,149 +1,148 @@
 domain: factory
 scene: 1298
-description: 'GenTest IV from factory/9: box replaced by headphones'
+description: 'GenTest IV from factory/6: wood_cutter replaced by laptop'
 absent:
-- box
-- glue
-- ramp
+- hammer
+- screw
+- wood_cutter
 objects:
   lift:
     states:
       up: true
+  ramp:
+    'on': floor
+    at:
+    - 6.2
+    - 7.8
   crate_green:
-    'on': long_shelf
-    level: 2
-  crate_red:
     'on': upper_floor
     at:
     - 9.3
-    - 8.0
+    - 7.5
+  crate_red:
+    'on': crate_green
   crate_peach:
-    'on': crate_red
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 0.6
+    - 4.2
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 2.5
+    - 9.6
+  box:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
   tray:
-    'on': worktable
+    'on': assembly_station
   toolbox:
     'on': floor
     at:
-    - 4.8
-    - 2.3
-  screw:
-    inside: toolbox
+    - 7.5
+    - 0.6
   nail:
-    'on': table
-  screwdriver:
-    'on': table
-  hammer:
     inside: toolbox
+  screwdriver:
+    'on': long_shelf
+    level: 1
+  glue:
+    'on': table
   tape:
     'on': table
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
+    - 0.3
+    - 3.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': long_shelf
-    level: 1
-  welder:
-    'on': assembly_station
-  spray_paint:
-    'on': long_shelf
-    level: 0
-  brick:
-    'on': floor
+    'on': upper_floor
     at:
-    - 0.5
-    - 1.0
-  wood_cutter:
+    - 9.0
+    - 4.5
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': assembly_station
+  brick:
     'on': floor
     at:
     - 1.2
     - 9.6
   gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
-  wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 4.8
+    - 2.2
+  coal:
+    inside: cupboard
+    level: 1
+  wood:
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 3.0
+    - 5.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
+    'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.2
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - 0.0
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.4
     - -0.2
   water:
     'on': floor
     at:
-    - 6.0
+    - 6.2
     - 4.6
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
-  headphones:
-    'on': floor
-    at:
-    - 2.0
-    - 2.8
+    - 2.6
+    - 4.8
+  laptop:
+    'on': table
 new_objects:
-  headphones:
+  laptop:
     shape: box
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - laptop

@@ -1,110 +1,108 @@
 domain: factory
 scene: 1301
-description: 'GenTest IV from factory/9: brick replaced by table lamp'
+description: 'GenTest IV from factory/4: ladder replaced by headphones'
 absent:
-- brick
-- glue
-- ramp
+- ladder
+- screw
 objects:
-  lift:
-    states:
-      up: true
+  ramp:
+    'on': floor
+    at:
+    - 6.2
+    - 7.8
   crate_green:
+    'on': long_shelf
+    level: 1
+  crate_peach:
     'on': long_shelf
     level: 2
   crate_red:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 8.0
-  crate_peach:
-    'on': crate_red
+    - 3.0
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
-  ladder:
-    'on': floor
-    at:
-    - 1.6
-    - 6.6
+    - 2.2
+    - 2.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 0.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.2
+    - 9.4
   box:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 2.8
+    - 9.0
+    - 9.3
   tray:
     'on': worktable
   toolbox:
     'on': floor
     at:
-    - 4.8
-    - 2.3
-  screw:
-    inside: toolbox
+    - 7.5
+    - 4.2
   nail:
-    'on': table
+    inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
   hammer:
     inside: toolbox
+  glue:
+    'on': long_shelf
+    level: 0
   tape:
-    'on': table
+    'on': assembly_station
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
+    - 0.3
+    - 2.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': long_shelf
-    level: 1
-  welder:
     'on': assembly_station
-  spray_paint:
-    'on': long_shelf
-    level: 0
-  wood_cutter:
+  drill:
     'on': floor
     at:
-    - 1.2
-    - 9.6
-  gasoline:
+    - 4.8
+    - 2.4
+  welder:
     'on': upper_floor
     at:
-    - 10.4
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
-  wood:
+    - 9.5
+    - 0.6
+  spray_paint:
+    'on': assembly_station
+  brick:
     'on': floor
     at:
-    - 5.5
+    - 0.8
     - 9.6
+  wood_cutter:
+    'on': table
+  gasoline:
+    'on': floor
+    at:
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 3.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
+    'on': worktable
   part_1:
     'on': table
     at:
@@ -123,27 +121,27 @@ objects:
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
-  table_lamp:
+    - 2.6
+    - 4.6
+  headphones:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.6
+    - 6.6
 new_objects:
-  table_lamp:
-    shape: cylinder
+  headphones:
+    shape: box
     size:
     - 0.2
-    - 0.2
-    - 0.35
+    - 0.18
+    - 0.08
     properties:
     - movable
     tool: true
     words:
-    - table lamp
+    - headphones

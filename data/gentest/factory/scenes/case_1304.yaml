@@ -1,62 +1,71 @@
 domain: factory
 scene: 1304
-description: 'GenTest IV from factory/8: stool replaced by vase'
+description: 'GenTest IV from factory/6: brick replaced by table lamp'
 absent:
-- gasoline
-- stool
-- tape
+- brick
+- hammer
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
+    - 6.2
+    - 7.8
   crate_green:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
-  trolley:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
-  ladder:
-    'on': floor
-    at:
-    - 7.6
-    - 9.2
-  stick:
-    'on': floor
-    at:
-    - 5.0
-    - 2.2
-  box:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
-  tray:
-    'on': table
-  toolbox:
     'on': upper_floor
     at:
     - 9.3
-    - 9.0
-  screw:
-    inside: toolbox
+    - 7.5
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
+  trolley:
+    'on': floor
+    at:
+    - 2.0
+    - 2.6
+  ladder:
+    'on': floor
+    at:
+    - 4.5
+    - 8.8
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 4.2
+  stick:
+    'on': floor
+    at:
+    - 2.5
+    - 9.6
+  box:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
+  tray:
+    'on': assembly_station
+  toolbox:
+    'on': floor
+    at:
+    - 7.5
+    - 0.6
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
-  hammer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   glue:
+    'on': table
+  tape:
     'on': table
   mop:
     'on': floor
@@ -64,38 +73,35 @@ objects:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
-    'on': assembly_station
-  welder:
     'on': upper_floor
     at:
-    - 8.7
-    - 6.5
-  spray_paint:
+    - 9.0
+    - 4.5
+  drill:
     'on': table
-  brick:
+  welder:
+    'on': table
+  spray_paint:
+    'on': assembly_station
+  wood_cutter:
+    'on': table
+  gasoline:
     'on': floor
     at:
-    - 0.5
-    - 1.0
-  wood_cutter:
-    'on': long_shelf
-    level: 2
+    - 4.8
+    - 2.2
   coal:
     inside: cupboard
-    level: 2
+    level: 1
   wood:
-    'on': floor
-    at:
-    - 5.5
-    - 9.6
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 5.0
+    - 9.9
+    yaw: 90
   paper:
     'on': worktable
   part_1:
@@ -116,27 +122,27 @@ objects:
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
-  vase:
+    - 2.6
+    - 4.8
+  table_lamp:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 1.2
+    - 9.6
 new_objects:
-  vase:
+  table_lamp:
     shape: cylinder
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.2
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - vase
+    - table lamp

@@ -1,8 +1,8 @@
 domain: factory
 scene: 1308
-description: 'GenTest IV from factory/7: brick replaced by vase'
+description: 'GenTest IV from factory/7: ladder replaced by vase'
 absent:
-- brick
+- ladder
 - nail
 - screwdriver
 objects:
@@ -25,11 +25,6 @@ objects:
     at:
     - 3.5
     - 8.6
-  ladder:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
   stool:
     'on': floor
     at:
@@ -85,6 +80,8 @@ objects:
     at:
     - 0.5
     - -0.3
+  brick:
+    'on': worktable
   wood_cutter:
     'on': floor
     at:
@@ -139,7 +136,10 @@ objects:
     - 5.5
     - 7.0
   vase:
-    'on': worktable
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
 new_objects:
   vase:
     shape: cylinder

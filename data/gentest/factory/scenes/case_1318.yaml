@@ -1,66 +1,62 @@
 domain: factory
 scene: 1318
-description: 'GenTest IV from factory/6: box replaced by headphones'
+description: 'GenTest IV from factory/8: box replaced by vase'
 absent:
 - box
-- hammer
-- screw
+- gasoline
+- tape
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
-  crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
+    - 3.5
+    - 8.6
   crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
+  crate_green:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 2.0
-    - 2.6
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 7.6
-    - 4.2
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 5.0
+    - 2.2
   tray:
-    'on': assembly_station
+    'on': table
   toolbox:
-    'on': floor
+    'on': upper_floor
     at:
-    - 7.5
-    - 0.6
+    - 9.3
+    - 9.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': long_shelf
-    level: 1
-  glue:
     'on': table
-  tape:
+  hammer:
+    'on': assembly_station
+  glue:
     'on': table
   mop:
     'on': floor
@@ -68,40 +64,38 @@ objects:
     - 0.3
     - 3.0
   blow_dryer:
+    'on': long_shelf
+    level: 0
+  drill:
+    'on': assembly_station
+  welder:
     'on': upper_floor
     at:
-    - 9.0
-    - 4.5
-  drill:
-    'on': table
-  welder:
-    'on': table
+    - 8.7
+    - 6.5
   spray_paint:
-    'on': assembly_station
+    'on': table
   brick:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 0.5
+    - 1.0
   wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 4.8
-    - 2.2
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 1
+    level: 2
   wood:
-    'on': long_shelf
-    level: 0
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 5.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 2.2
   paper:
     'on': worktable
   part_1:
@@ -122,27 +116,27 @@ objects:
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.6
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.8
-  headphones:
+    - 6.0
+    - 4.5
+  vase:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 7.5
+    - 4.2
 new_objects:
-  headphones:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - vase

@@ -1,6 +1,6 @@
 domain: factory
 scene: 1320
-description: 'GenTest IV from factory/7: box replaced by headphones'
+description: 'GenTest IV from factory/7: box replaced by vase'
 absent:
 - box
 - nail
@@ -135,20 +135,20 @@ objects:
     at:
     - 5.5
     - 7.0
-  headphones:
+  vase:
     'on': floor
     at:
     - 5.5
     - 9.4
 new_objects:
-  headphones:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - vase

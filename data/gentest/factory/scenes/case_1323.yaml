@@ -1,108 +1,110 @@
 domain: factory
 scene: 1323
-description: 'GenTest IV from factory/4: stool replaced by laptop'
+description: 'GenTest IV from factory/9: trolley replaced by laptop'
 absent:
-- screw
-- stool
+- glue
+- ramp
+- trolley
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
     'on': long_shelf
     level: 2
   crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 3.0
-    - 7.5
-  trolley:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
+    - 9.3
+    - 8.0
+  crate_peach:
+    'on': crate_red
   ladder:
     'on': floor
     at:
     - 1.6
     - 6.6
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 0.6
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 4.0
+    - 9.2
   box:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.0
-    - 9.3
+    - 2.0
+    - 2.8
   tray:
     'on': worktable
   toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 4.8
+    - 2.3
+  screw:
+    inside: toolbox
   nail:
-    inside: toolbox
+    'on': table
   screwdriver:
-    inside: toolbox
+    'on': table
   hammer:
     inside: toolbox
-  glue:
-    'on': long_shelf
-    level: 0
   tape:
-    'on': assembly_station
+    'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 2.0
+    - 7.8
+    - 9.6
   blow_dryer:
-    'on': assembly_station
+    'on': table
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
+    'on': long_shelf
+    level: 1
   welder:
-    'on': upper_floor
-    at:
-    - 9.5
-    - 0.6
-  spray_paint:
     'on': assembly_station
+  spray_paint:
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
+    - 0.5
+    - 1.0
   wood_cutter:
-    'on': table
-  gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 1.2
+    - 9.6
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
   coal:
-    inside: cupboard
-    level: 0
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 2.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': assembly_station
   part_1:
     'on': table
     at:
@@ -121,18 +123,18 @@ objects:
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 6.0
+    - 4.6
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
+    - 3.0
+    - 7.0
   laptop:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 6.5
+    - 6.5
 new_objects:
   laptop:
     shape: box

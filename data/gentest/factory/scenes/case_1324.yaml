@@ -1,38 +1,39 @@
 domain: factory
 scene: 1324
-description: 'GenTest IV from factory/10: wood_cutter replaced by laptop'
+description: 'GenTest IV from factory/9: brick replaced by table lamp'
 absent:
-- hammer
-- trolley
-- wood_cutter
+- brick
+- glue
+- ramp
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': lift
+    'on': long_shelf
+    level: 2
   crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.0
+    - 9.3
+    - 8.0
   crate_peach:
+    'on': crate_red
+  trolley:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 0.6
   stick:
     'on': floor
     at:
@@ -41,108 +42,108 @@ objects:
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 2.0
+    - 2.8
   tray:
-    'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
+    'on': worktable
   toolbox:
-    'on': long_shelf
-    level: 1
+    'on': floor
+    at:
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
-  glue:
     'on': table
+  screwdriver:
+    'on': table
+  hammer:
+    inside: toolbox
   tape:
     'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 2.5
+    - 7.8
+    - 9.6
   blow_dryer:
-    'on': worktable
+    'on': table
   drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
-    'on': worktable
-  brick:
-    'on': floor
-    at:
-    - 1.0
-    - 9.5
-  gasoline:
-    'on': floor
-    at:
-    - 4.8
-    - 2.2
-  coal:
-    inside: cupboard
+    'on': long_shelf
     level: 1
+  welder:
+    'on': assembly_station
+  spray_paint:
+    'on': long_shelf
+    level: 0
+  wood_cutter:
+    'on': floor
+    at:
+    - 1.2
+    - 9.6
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 6.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
   part_1:
     'on': table
     at:
-    - 0.5
-    - 0.3
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.4
+    - -0.5
     - 0.2
-  part_3:
-    'on': assembly_station
+  part_2:
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.0
+  part_3:
+    'on': table
+    at:
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 6.0
+    - 4.6
   oil:
     'on': floor
     at:
-    - 5.5
-    - 4.8
-  laptop:
-    'on': assembly_station
+    - 3.0
+    - 7.0
+  table_lamp:
+    'on': floor
     at:
-    - 0.4
-    - 0.25
+    - 0.5
+    - 1.0
 new_objects:
-  laptop:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
+    - 0.2
+    - 0.2
     - 0.35
-    - 0.25
-    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - table lamp

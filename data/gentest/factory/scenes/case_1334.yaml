@@ -1,18 +1,16 @@
 domain: factory
 scene: 1334
-description: 'GenTest IV from factory/8: trolley replaced by vase'
+description: 'GenTest V from factory/8: crate_peach replaced by a barrel'
 absent:
+- crate_peach
 - gasoline
 - tape
-- trolley
 objects:
   ramp:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_peach:
-    'on': platform
   crate_red:
     'on': long_shelf
     level: 1
@@ -21,6 +19,11 @@ objects:
     at:
     - 6.5
     - 6.5
+  trolley:
+    'on': floor
+    at:
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
@@ -30,7 +33,7 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -123,20 +126,19 @@ objects:
     at:
     - 6.0
     - 4.5
-  vase:
-    'on': floor
-    at:
-    - 2.2
-    - 2.8
+  barrel:
+    'on': platform
 new_objects:
-  vase:
-    shape: cylinder
+  barrel:
+    shape: box
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    tool: true
+    - surface
     words:
-    - vase
+    - barrel
+    class: crate

@@ -1,8 +1,8 @@
 domain: factory
 scene: 1337
-description: 'GenTest IV from factory/10: box replaced by vase'
+description: 'GenTest V from factory/10: crate_green replaced by a chest'
 absent:
-- box
+- crate_green
 - hammer
 - trolley
 objects:
@@ -11,8 +11,6 @@ objects:
     at:
     - 6.2
     - 7.8
-  crate_green:
-    'on': lift
   crate_red:
     'on': floor
     at:
@@ -38,6 +36,11 @@ objects:
     at:
     - 4.0
     - 9.2
+  box:
+    'on': floor
+    at:
+    - 1.8
+    - 2.6
   tray:
     'on': assembly_station
     at:
@@ -129,20 +132,19 @@ objects:
     at:
     - 5.5
     - 4.8
-  vase:
-    'on': floor
-    at:
-    - 1.8
-    - 2.6
+  chest:
+    'on': lift
 new_objects:
-  vase:
-    shape: cylinder
+  chest:
+    shape: box
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    tool: true
+    - surface
     words:
-    - vase
+    - chest
+    class: crate

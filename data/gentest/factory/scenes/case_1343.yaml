@@ -1,24 +1,28 @@
 domain: factory
 scene: 1343
-description: 'GenTest IV from factory/9: trolley replaced by headphones'
+description: 'GenTest V from factory/4: crate_peach replaced by a chest'
 absent:
-- glue
-- ramp
-- trolley
+- crate_peach
+- screw
 objects:
-  lift:
-    states:
-      up: true
+  ramp:
+    'on': floor
+    at:
+    - 6.2
+    - 7.8
   crate_green:
     'on': long_shelf
-    level: 2
+    level: 1
   crate_red:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 8.0
-  crate_peach:
-    'on': crate_red
+    - 3.0
+    - 7.5
+  trolley:
+    'on': floor
+    at:
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
@@ -28,83 +32,79 @@ objects:
     'on': floor
     at:
     - 7.6
-    - 0.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.2
+    - 9.4
   box:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 2.8
+    - 9.0
+    - 9.3
   tray:
     'on': worktable
   toolbox:
     'on': floor
     at:
-    - 4.8
-    - 2.3
-  screw:
-    inside: toolbox
+    - 7.5
+    - 4.2
   nail:
-    'on': table
+    inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
   hammer:
     inside: toolbox
+  glue:
+    'on': long_shelf
+    level: 0
   tape:
-    'on': table
+    'on': assembly_station
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
+    - 0.3
+    - 2.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': long_shelf
-    level: 1
-  welder:
     'on': assembly_station
+  drill:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
+  welder:
+    'on': upper_floor
+    at:
+    - 9.5
+    - 0.6
   spray_paint:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 0.8
+    - 9.6
   wood_cutter:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
+    'on': table
   gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
-  coal:
-    'on': long_shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.25
-  wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 3.0
+    - 2.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
+    'on': worktable
   part_1:
     'on': table
     at:
@@ -123,27 +123,27 @@ objects:
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 6.2
+    - 4.8
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
-  headphones:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
+    - 2.6
+    - 4.6
+  chest:
+    'on': long_shelf
+    level: 2
 new_objects:
-  headphones:
+  chest:
     shape: box
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    tool: true
+    - surface
     words:
-    - headphones
+    - chest
+    class: crate

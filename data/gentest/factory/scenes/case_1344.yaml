@@ -1,108 +1,115 @@
 domain: factory
 scene: 1344
-description: 'GenTest IV from factory/4: stool replaced by headphones'
+description: 'GenTest V from factory/9: part_3 replaced by a flange'
 absent:
-- screw
-- stool
+- glue
+- part_3
+- ramp
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
+  lift:
+    states:
+      up: true
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
     'on': long_shelf
     level: 2
   crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 3.0
-    - 7.5
+    - 9.3
+    - 8.0
+  crate_peach:
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
     - 1.6
     - 6.6
+  stool:
+    'on': floor
+    at:
+    - 7.6
+    - 0.6
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 4.0
+    - 9.2
   box:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.0
-    - 9.3
+    - 2.0
+    - 2.8
   tray:
     'on': worktable
   toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 4.8
+    - 2.3
+  screw:
+    inside: toolbox
   nail:
-    inside: toolbox
+    'on': table
   screwdriver:
-    inside: toolbox
+    'on': table
   hammer:
     inside: toolbox
-  glue:
-    'on': long_shelf
-    level: 0
   tape:
-    'on': assembly_station
+    'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 2.0
+    - 7.8
+    - 9.6
   blow_dryer:
-    'on': assembly_station
+    'on': table
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
+    'on': long_shelf
+    level: 1
   welder:
-    'on': upper_floor
-    at:
-    - 9.5
-    - 0.6
-  spray_paint:
     'on': assembly_station
+  spray_paint:
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
+    - 0.5
+    - 1.0
   wood_cutter:
-    'on': table
-  gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 1.2
+    - 9.6
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
   coal:
-    inside: cupboard
-    level: 0
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 2.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': assembly_station
   part_1:
     'on': table
     at:
@@ -113,35 +120,32 @@ objects:
     at:
     - -0.5
     - 0.0
-  part_3:
+  water:
+    'on': floor
+    at:
+    - 6.0
+    - 4.6
+  oil:
+    'on': floor
+    at:
+    - 3.0
+    - 7.0
+  flange:
     'on': table
     at:
     - -0.5
     - -0.2
-  water:
-    'on': floor
-    at:
-    - 6.2
-    - 4.8
-  oil:
-    'on': floor
-    at:
-    - 2.6
-    - 4.6
-  headphones:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
 new_objects:
-  headphones:
+  flange:
     shape: box
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
     - movable
-    tool: true
+    - paintable
+    - weldable
     words:
-    - headphones
+    - flange
+    class: part

@@ -1,145 +1,133 @@
 domain: factory
 scene: 1346
-description: 'GenTest V from factory/7: part_1 replaced by a gear'
+description: 'GenTest V from factory/8: part_1 replaced by a gear'
 absent:
-- nail
+- gasoline
 - part_1
-- screwdriver
+- tape
 objects:
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 3.5
+    - 8.6
+  crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
   crate_green:
     'on': floor
     at:
-    - 2.0
-    - 7.2
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': crate_red
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 4.8
-    - 2.4
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 5.5
-    - 9.4
+    - 7.5
+    - 4.2
   tray:
-    'on': long_shelf
-    level: 1
-  toolbox:
     'on': table
+  toolbox:
+    'on': upper_floor
     at:
-    - -0.35
-    - 0.0
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
-  hammer:
+  nail:
     inside: toolbox
-  glue:
+  screwdriver:
+    'on': table
+  hammer:
     'on': assembly_station
-  tape:
-    'on': long_shelf
-    level: 0
+  glue:
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.0
   blow_dryer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 0
   drill:
+    'on': assembly_station
+  welder:
     'on': upper_floor
     at:
     - 8.7
-    - 5.5
-  welder:
-    'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
+    - 6.5
   spray_paint:
     'on': table
+  brick:
+    'on': floor
     at:
     - 0.5
-    - -0.3
-  brick:
-    'on': worktable
+    - 1.0
   wood_cutter:
-    'on': floor
-    at:
-    - 6.0
-    - 4.3
-  gasoline:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  coal:
     'on': long_shelf
+    level: 2
+  coal:
+    inside: cupboard
     level: 2
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
-  paper:
-    'on': table
-    at:
-    - 0.15
-    - 0.0
-  part_2:
-    'on': table
-    at:
-    - 0.5
     - 0.1
+    - 2.2
+  paper:
+    'on': worktable
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.0
   part_3:
     'on': assembly_station
     at:
     - -0.4
-    - 0.2
+    - -0.2
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.2
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
-    - 5.5
-    - 7.0
+    - 6.0
+    - 4.5
   gear:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.4
+    - 0.2
 new_objects:
   gear:
     shape: box

@@ -1,9 +1,6 @@
 domain: factory
 scene: 1347
-description: 'GenTest V from factory/4: crate_red replaced by a barrel'
-absent:
-- crate_red
-- screw
+description: 'GenTest V from factory/1: part_2 replaced by a gear'
 objects:
   ramp:
     'on': floor
@@ -11,139 +8,149 @@ objects:
     - 6.2
     - 7.8
   crate_green:
-    'on': long_shelf
-    level: 1
+    'on': floor
+    at:
+    - 2.0
+    - 7.0
+  crate_red:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
   crate_peach:
-    'on': long_shelf
-    level: 2
+    'on': floor
+    at:
+    - 1.8
+    - 2.8
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 7.5
+    - 0.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 4.0
+    - 9.2
   box:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.0
-    - 9.3
+    - 0.5
+    - 1.0
   tray:
-    'on': worktable
+    'on': table
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 4.2
+    - 4.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
     inside: toolbox
   hammer:
-    inside: toolbox
+    'on': table
   glue:
     'on': long_shelf
-    level: 0
+    level: 1
   tape:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.0
   blow_dryer:
-    'on': assembly_station
+    'on': table
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
+    'on': table
   welder:
-    'on': upper_floor
-    at:
-    - 9.5
-    - 0.6
-  spray_paint:
     'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
+  spray_paint:
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
+    - 1.0
+    - 9.5
   wood_cutter:
-    'on': table
+    'on': worktable
   gasoline:
+    'on': upper_floor
+    at:
+    - 10.5
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 2
+  wood:
     'on': floor
     at:
-    - 7.0
-    - 0.5
-  coal:
-    inside: cupboard
-    level: 0
-  wood:
-    'on': table
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 2.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': table
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - 0.2
-  part_2:
-    'on': table
-    at:
-    - -0.5
-    - 0.0
+    - -0.35
+    - 0.1
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - -0.2
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 2.8
+    - 3.2
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
-  barrel:
-    'on': floor
+    - 6.0
+    - 5.5
+  gear:
+    'on': assembly_station
     at:
-    - 3.0
-    - 7.5
+    - -0.1
+    - 0.1
+absent:
+- part_2
 new_objects:
-  barrel:
+  gear:
     shape: box
     size:
-    - 0.45
-    - 0.6
-    - 0.4
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
-    - heavy
     - movable
-    - surface
+    - paintable
+    - weldable
     words:
-    - barrel
-    class: crate
+    - gear
+    class: part

@@ -1,141 +1,147 @@
 domain: factory
 scene: 1351
-description: 'GenTest V from factory/6: part_1 replaced by a bracket'
-absent:
-- hammer
-- part_1
-- screw
+description: 'GenTest V from factory/1: part_1 replaced by a gear'
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
     - 6.2
     - 7.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
-  crate_peach:
-    'on': floor
-    at:
-    - 2.5
-    - 7.5
-  trolley:
     'on': floor
     at:
     - 2.0
-    - 2.6
+    - 7.0
+  crate_red:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 1.8
+    - 2.8
+  trolley:
+    'on': floor
+    at:
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 4.5
-    - 8.8
+    - 7.5
+    - 0.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 4.2
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
     - 0.5
     - 1.0
   tray:
-    'on': assembly_station
+    'on': table
   toolbox:
     'on': floor
     at:
     - 7.5
-    - 0.6
+    - 4.0
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
+    inside: toolbox
+  hammer:
+    'on': table
+  glue:
     'on': long_shelf
     level: 1
-  glue:
-    'on': table
   tape:
-    'on': table
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 4.5
+    'on': table
   drill:
     'on': table
   welder:
-    'on': table
-  spray_paint:
     'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
+  spray_paint:
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 1.0
+    - 9.5
   wood_cutter:
-    'on': table
+    'on': worktable
   gasoline:
+    'on': upper_floor
+    at:
+    - 10.5
+    - 1.0
+  coal:
+    'on': long_shelf
+    level: 2
+  wood:
     'on': floor
     at:
-    - 4.8
-    - 2.2
-  coal:
-    inside: cupboard
-    level: 1
-  wood:
-    'on': long_shelf
-    level: 0
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 5.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': table
   part_2:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.0
+    - -0.1
+    - 0.1
   part_3:
     'on': assembly_station
     at:
-    - -0.4
-    - -0.2
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.6
+    - 2.8
+    - 3.2
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.8
-  bracket:
+    - 6.0
+    - 5.5
+  gear:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - -0.35
+    - 0.1
+absent:
+- part_1
 new_objects:
-  bracket:
+  gear:
     shape: box
     size:
     - 0.1
@@ -146,5 +152,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - bracket
+    - gear
     class: part

@@ -1,26 +1,21 @@
 domain: factory
 scene: 1352
-description: 'GenTest V from factory/8: part_2 replaced by a bracket'
+description: 'GenTest V from factory/4: crate_red replaced by a barrel'
 absent:
-- gasoline
-- part_2
-- tape
+- crate_red
+- screw
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
+    - 6.2
+    - 7.8
+  crate_green:
     'on': long_shelf
     level: 1
-  crate_green:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
+  crate_peach:
+    'on': long_shelf
+    level: 2
   trolley:
     'on': floor
     at:
@@ -29,116 +24,126 @@ objects:
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 9.2
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 7.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.2
+    - 9.4
   box:
+    'on': upper_floor
+    at:
+    - 9.0
+    - 9.3
+  tray:
+    'on': worktable
+  toolbox:
     'on': floor
     at:
     - 7.5
     - 4.2
-  tray:
-    'on': table
-  toolbox:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 9.0
-  screw:
-    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
   hammer:
-    'on': assembly_station
+    inside: toolbox
   glue:
-    'on': table
+    'on': long_shelf
+    level: 0
+  tape:
+    'on': assembly_station
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 2.0
   blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
     'on': assembly_station
+  drill:
+    'on': floor
+    at:
+    - 4.8
+    - 2.4
   welder:
     'on': upper_floor
     at:
-    - 8.7
-    - 6.5
+    - 9.5
+    - 0.6
   spray_paint:
-    'on': table
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 0.8
+    - 9.6
   wood_cutter:
-    'on': long_shelf
-    level: 2
-  coal:
-    inside: cupboard
-    level: 2
-  wood:
+    'on': table
+  gasoline:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.0
+    - 0.5
+  coal:
+    inside: cupboard
+    level: 0
+  wood:
+    'on': table
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.2
+    - 2.0
+    - 9.9
+    yaw: 90
   paper:
     'on': worktable
   part_1:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.2
-  part_3:
-    'on': assembly_station
+  part_2:
+    'on': table
     at:
-    - -0.4
+    - -0.5
+    - 0.0
+  part_3:
+    'on': table
+    at:
+    - -0.5
     - -0.2
   water:
     'on': floor
     at:
-    - 2.6
+    - 6.2
     - 4.8
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.5
-  bracket:
-    'on': assembly_station
+    - 2.6
+    - 4.6
+  barrel:
+    'on': floor
     at:
-    - -0.4
-    - 0.0
+    - 3.0
+    - 7.5
 new_objects:
-  bracket:
+  barrel:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - bracket
-    class: part
+    - barrel
+    class: crate

@@ -1,41 +1,45 @@
 domain: factory
 scene: 1355
-description: 'GenTest V from factory/8: part_3 replaced by a gear'
+description: 'GenTest V from factory/5: part_2 replaced by a bracket'
 absent:
-- gasoline
-- part_3
-- tape
+- nail
+- part_2
 objects:
   ramp:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_peach:
-    'on': platform
-  crate_red:
-    'on': long_shelf
-    level: 1
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 6.5
-    - 6.5
+    - 8.9
+    - 7.0
+  crate_red:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.8
+  crate_peach:
+    'on': upper_floor
+    at:
+    - 8.85
+    - 4.5
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
     - 7.6
-    - 9.2
+    - 8.8
   stool:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -44,42 +48,40 @@ objects:
   box:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 1.6
+    - 2.8
   tray:
     'on': table
   toolbox:
-    'on': upper_floor
+    'on': assembly_station
     at:
-    - 9.3
-    - 9.0
+    - 0.25
+    - 0.0
   screw:
-    inside: toolbox
-  nail:
     inside: toolbox
   screwdriver:
     'on': table
   hammer:
-    'on': assembly_station
+    'on': long_shelf
+    level: 1
   glue:
     'on': table
+  tape:
+    'on': worktable
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': long_shelf
-    level: 0
-  drill:
-    'on': assembly_station
-  welder:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 6.5
-  spray_paint:
     'on': table
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': long_shelf
+    level: 1
   brick:
     'on': floor
     at:
@@ -88,48 +90,56 @@ objects:
   wood_cutter:
     'on': long_shelf
     level: 2
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 2.0
   coal:
-    inside: cupboard
-    level: 2
+    'on': long_shelf
+    level: 0
   wood:
     'on': floor
     at:
     - 5.5
-    - 9.6
+    - 9.5
   board:
     'on': floor
     at:
     - 0.1
-    - 2.2
+    - 2.5
   paper:
-    'on': worktable
-  part_1:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
-  part_2:
-    'on': assembly_station
-    at:
-    - -0.4
+    - -0.35
     - 0.0
+  part_1:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.5
+  part_3:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.1
   water:
     'on': floor
     at:
-    - 2.6
-    - 4.8
+    - 2.5
+    - 4.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 4.5
-  gear:
-    'on': assembly_station
+    - 4.6
+  bracket:
+    'on': worktable
     at:
-    - -0.4
-    - -0.2
+    - -0.25
+    - -0.3
 new_objects:
-  gear:
+  bracket:
     shape: box
     size:
     - 0.1
@@ -140,5 +150,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - gear
+    - bracket
     class: part

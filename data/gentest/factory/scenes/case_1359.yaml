@@ -1,63 +1,68 @@
 domain: factory
 scene: 1359
-description: 'GenTest V from factory/10: crate_green replaced by a barrel'
+description: 'GenTest V from factory/6: part_1 replaced by a bracket'
 absent:
-- crate_green
 - hammer
-- trolley
+- part_1
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
     - 6.2
     - 7.8
-  crate_red:
-    'on': floor
+  crate_green:
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.0
+    - 9.3
+    - 7.5
+  crate_red:
+    'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 2.5
+    - 7.5
+  trolley:
+    'on': floor
+    at:
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 4.2
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 2.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 0.5
+    - 1.0
   tray:
     'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
   toolbox:
-    'on': long_shelf
-    level: 1
-  screw:
-    inside: toolbox
+    'on': floor
+    at:
+    - 7.5
+    - 0.6
   nail:
     inside: toolbox
   screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
+    'on': long_shelf
+    level: 1
   glue:
     'on': table
   tape:
@@ -66,25 +71,25 @@ objects:
     'on': floor
     at:
     - 0.3
-    - 2.5
+    - 3.0
   blow_dryer:
-    'on': worktable
+    'on': upper_floor
+    at:
+    - 9.0
+    - 4.5
   drill:
     'on': table
   welder:
     'on': table
   spray_paint:
-    'on': worktable
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 1.0
-    - 9.5
+    - 1.2
+    - 9.6
   wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
+    'on': table
   gasoline:
     'on': floor
     at:
@@ -94,57 +99,52 @@ objects:
     inside: cupboard
     level: 1
   wood:
-    'on': floor
-    at:
-    - 7.8
-    - 0.5
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 6.0
+    - 5.0
     - 9.9
     yaw: 90
   paper:
-    'on': long_shelf
-    level: 0
-  part_1:
-    'on': table
-    at:
-    - 0.5
-    - 0.3
+    'on': worktable
   part_2:
     'on': assembly_station
     at:
     - -0.4
-    - 0.2
+    - 0.0
   part_3:
     'on': assembly_station
     at:
     - -0.4
-    - 0.0
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 5.5
+    - 2.6
     - 4.8
-  barrel:
-    'on': lift
+  bracket:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.2
 new_objects:
-  barrel:
+  bracket:
     shape: box
     size:
-    - 0.45
-    - 0.6
-    - 0.4
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
-    - heavy
     - movable
-    - surface
+    - paintable
+    - weldable
     words:
-    - barrel
-    class: crate
+    - bracket
+    class: part

@@ -1,143 +1,135 @@
 domain: factory
 scene: 1361
-description: 'GenTest V from factory/2: part_2 replaced by a gear'
+description: 'GenTest V from factory/8: part_2 replaced by a bracket'
 absent:
-- hammer
+- gasoline
 - part_2
+- tape
 objects:
   ramp:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.0
-  crate_red:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
   crate_peach:
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
+  crate_green:
     'on': floor
     at:
-    - 2.0
-    - 3.0
+    - 6.5
+    - 6.5
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 7.6
+    - 9.2
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 4.8
-    - 2.0
+    - 7.5
+    - 4.2
   tray:
-    'on': assembly_station
-  toolbox:
     'on': table
+  toolbox:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 9.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
+    'on': table
+  hammer:
     'on': assembly_station
   glue:
-    'on': worktable
-  tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.5
+    - 0.3
+    - 3.0
   blow_dryer:
     'on': long_shelf
-    level: 1
-  drill:
-    'on': long_shelf
     level: 0
+  drill:
+    'on': assembly_station
   welder:
-    'on': floor
+    'on': upper_floor
     at:
-    - 3.0
-    - 2.5
+    - 8.7
+    - 6.5
   spray_paint:
-    'on': worktable
+    'on': table
   brick:
     'on': floor
     at:
     - 0.5
-    - 2.0
+    - 1.0
   wood_cutter:
-    'on': assembly_station
-  gasoline:
-    'on': floor
-    at:
-    - 7.5
-    - 4.5
+    'on': long_shelf
+    level: 2
   coal:
     inside: cupboard
-    level: 1
+    level: 2
   wood:
     'on': floor
     at:
-    - 1.2
-    - 9.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
     - 0.1
-    - 3.0
+    - 2.2
   paper:
-    'on': long_shelf
-    level: 2
+    'on': worktable
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.4
+    - 0.2
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - -0.1
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 6.0
+    - 2.6
     - 4.8
   oil:
     'on': floor
     at:
-    - 2.5
-    - 5.0
-  gear:
-    'on': table
+    - 6.0
+    - 4.5
+  bracket:
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.1
+    - -0.4
+    - 0.0
 new_objects:
-  gear:
+  bracket:
     shape: box
     size:
     - 0.1
@@ -148,5 +140,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - gear
+    - bracket
     class: part

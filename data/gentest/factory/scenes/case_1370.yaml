@@ -1,73 +1,68 @@
 domain: factory
 scene: 1370
-description: 'GenTest V from factory/5: part_3 replaced by a flange'
-absent:
-- nail
-- part_3
+description: 'GenTest V from factory/1: crate_green replaced by a barrel'
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
-  crate_green:
-    'on': upper_floor
-    at:
-    - 8.9
-    - 7.0
+    - 6.2
+    - 7.8
   crate_red:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 8.8
+    - 3.2
+    - 7.0
   crate_peach:
-    'on': upper_floor
+    'on': floor
     at:
-    - 8.85
-    - 4.5
+    - 1.8
+    - 2.8
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 7.6
-    - 8.8
+    - 7.5
+    - 0.8
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 0.5
+    - 1.0
   tray:
     'on': table
   toolbox:
-    'on': assembly_station
+    'on': floor
     at:
-    - 0.25
-    - 0.0
+    - 7.5
+    - 4.0
   screw:
     inside: toolbox
+  nail:
+    inside: toolbox
   screwdriver:
-    'on': table
+    inside: toolbox
   hammer:
+    'on': table
+  glue:
     'on': long_shelf
     level: 1
-  glue:
-    'on': table
   tape:
-    'on': worktable
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
@@ -78,77 +73,84 @@ objects:
   drill:
     'on': table
   welder:
-    'on': table
+    'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
   spray_paint:
     'on': long_shelf
-    level: 1
+    level: 0
   brick:
     'on': floor
     at:
-    - 0.5
     - 1.0
+    - 9.5
   wood_cutter:
-    'on': long_shelf
-    level: 2
+    'on': worktable
   gasoline:
     'on': upper_floor
     at:
-    - 10.4
-    - 2.0
+    - 10.5
+    - 1.0
   coal:
     'on': long_shelf
-    level: 0
+    level: 2
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.5
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.5
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
+    'on': table
+  part_1:
     'on': assembly_station
     at:
     - -0.35
-    - 0.0
-  part_1:
-    'on': worktable
-    at:
-    - -0.25
-    - -0.5
+    - 0.1
   part_2:
-    'on': worktable
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.3
+    - -0.1
+    - 0.1
+  part_3:
+    'on': assembly_station
+    at:
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 2.5
-    - 4.0
+    - 2.8
+    - 3.2
   oil:
     'on': floor
     at:
     - 6.0
-    - 4.6
-  flange:
-    'on': worktable
+    - 5.5
+  barrel:
+    'on': floor
     at:
-    - -0.25
-    - -0.1
+    - 2.0
+    - 7.0
+absent:
+- crate_green
 new_objects:
-  flange:
+  barrel:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - flange
-    class: part
+    - barrel
+    class: crate

@@ -1,156 +1,154 @@
 domain: factory
 scene: 1371
-description: 'GenTest V from factory/7: crate_peach replaced by a chest'
+description: 'GenTest V from factory/5: part_3 replaced by a bracket'
 absent:
-- crate_peach
 - nail
-- screwdriver
+- part_3
 objects:
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 3.5
+    - 8.6
   crate_green:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.2
+    - 8.9
+    - 7.0
   crate_red:
-    'on': crate_green
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.8
+  crate_peach:
+    'on': upper_floor
+    at:
+    - 8.85
+    - 4.5
   trolley:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.5
+    - 6.5
   ladder:
+    'on': floor
+    at:
+    - 7.6
+    - 8.8
+  stool:
+    'on': floor
+    at:
+    - 1.6
+    - 6.75
+  stick:
+    'on': floor
+    at:
+    - 5.0
+    - 2.2
+  box:
     'on': floor
     at:
     - 1.6
     - 2.8
-  stool:
-    'on': floor
-    at:
-    - 7.6
-    - 9.5
-  stick:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
-  box:
-    'on': floor
-    at:
-    - 5.5
-    - 9.4
   tray:
-    'on': long_shelf
-    level: 1
-  toolbox:
     'on': table
+  toolbox:
+    'on': assembly_station
     at:
-    - -0.35
+    - 0.25
     - 0.0
   screw:
     inside: toolbox
+  screwdriver:
+    'on': table
   hammer:
-    inside: toolbox
-  glue:
-    'on': assembly_station
-  tape:
     'on': long_shelf
-    level: 0
+    level: 1
+  glue:
+    'on': table
+  tape:
+    'on': worktable
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 3.0
   blow_dryer:
-    'on': assembly_station
-  drill:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.5
-  welder:
-    'on': long_shelf
-    level: 0
-    at:
-    - 0.0
-    - 0.25
-  spray_paint:
     'on': table
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': long_shelf
+    level: 1
+  brick:
+    'on': floor
     at:
     - 0.5
-    - -0.3
-  brick:
-    'on': worktable
+    - 1.0
   wood_cutter:
-    'on': floor
-    at:
-    - 6.0
-    - 4.3
-  gasoline:
-    'on': floor
-    at:
-    - 1.2
-    - 9.6
-  coal:
     'on': long_shelf
     level: 2
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 2.0
+  coal:
+    'on': long_shelf
+    level: 0
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 5.5
+    - 9.5
   board:
     'on': floor
     at:
-    - 8.45
-    - 7.5
-  paper:
-    'on': table
-    at:
-    - 0.15
-    - 0.0
-  part_1:
-    'on': table
-    at:
-    - 0.5
-    - 0.3
-  part_2:
-    'on': table
-    at:
-    - 0.5
     - 0.1
-  part_3:
+    - 2.5
+  paper:
     'on': assembly_station
     at:
-    - -0.4
-    - 0.2
+    - -0.35
+    - 0.0
+  part_1:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.5
+  part_2:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.3
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.2
+    - 2.5
+    - 4.0
   oil:
     'on': floor
     at:
-    - 5.5
-    - 7.0
-  chest:
-    'on': crate_red
+    - 6.0
+    - 4.6
+  bracket:
+    'on': worktable
+    at:
+    - -0.25
+    - -0.1
 new_objects:
-  chest:
+  bracket:
     shape: box
     size:
-    - 0.45
-    - 0.6
-    - 0.4
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
-    - heavy
     - movable
-    - surface
+    - paintable
+    - weldable
     words:
-    - chest
-    class: crate
+    - bracket
+    class: part

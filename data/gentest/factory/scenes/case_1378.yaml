@@ -1,36 +1,33 @@
 domain: factory
 scene: 1378
-description: 'GenTest V from factory/4: part_2 replaced by a gear'
+description: 'GenTest V from factory/7: crate_peach replaced by a chest'
 absent:
-- part_2
-- screw
+- crate_peach
+- nail
+- screwdriver
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
-  crate_red:
     'on': floor
     at:
-    - 3.0
-    - 7.5
+    - 2.0
+    - 7.2
+  crate_red:
+    'on': crate_green
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
     - 1.6
-    - 6.6
+    - 2.8
   stool:
     'on': floor
     at:
@@ -39,31 +36,30 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 4.8
+    - 2.4
   box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
-  tray:
-    'on': worktable
-  toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.2
-  nail:
-    inside: toolbox
-  screwdriver:
+    - 5.5
+    - 9.4
+  tray:
+    'on': long_shelf
+    level: 1
+  toolbox:
+    'on': table
+    at:
+    - -0.35
+    - 0.0
+  screw:
     inside: toolbox
   hammer:
     inside: toolbox
   glue:
+    'on': assembly_station
+  tape:
     'on': long_shelf
     level: 0
-  tape:
-    'on': assembly_station
   mop:
     'on': floor
     at:
@@ -72,78 +68,89 @@ objects:
   blow_dryer:
     'on': assembly_station
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
-  welder:
     'on': upper_floor
     at:
-    - 9.5
-    - 0.6
+    - 8.7
+    - 5.5
+  welder:
+    'on': long_shelf
+    level: 0
+    at:
+    - 0.0
+    - 0.25
   spray_paint:
-    'on': assembly_station
+    'on': table
+    at:
+    - 0.5
+    - -0.3
   brick:
+    'on': worktable
+  wood_cutter:
     'on': floor
     at:
-    - 0.8
-    - 9.6
-  wood_cutter:
-    'on': table
+    - 6.0
+    - 4.3
   gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 1.2
+    - 9.6
   coal:
-    inside: cupboard
-    level: 0
+    'on': long_shelf
+    level: 2
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 2.0
-    - 9.9
-    yaw: 90
+    - 8.45
+    - 7.5
   paper:
-    'on': worktable
+    'on': table
+    at:
+    - 0.15
+    - 0.0
   part_1:
     'on': table
     at:
-    - -0.5
-    - 0.2
-  part_3:
+    - 0.5
+    - 0.3
+  part_2:
     'on': table
     at:
-    - -0.5
-    - -0.2
+    - 0.5
+    - 0.1
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.2
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 3.0
+    - 3.2
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
-  gear:
-    'on': table
-    at:
-    - -0.5
-    - 0.0
+    - 5.5
+    - 7.0
+  chest:
+    'on': crate_red
 new_objects:
-  gear:
+  chest:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - gear
-    class: part
+    - chest
+    class: crate

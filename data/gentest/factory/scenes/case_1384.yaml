@@ -1,143 +1,147 @@
 domain: factory
 scene: 1384
-description: 'GenTest V from factory/2: crate_peach replaced by a barrel'
-absent:
-- crate_peach
-- hammer
+description: 'GenTest V from factory/1: crate_red replaced by a chest'
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.2
+    - 7.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.0
-  crate_red:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 1.8
+    - 2.8
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 5.0
+    - 3.3
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 7.5
+    - 0.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 4.8
-    - 2.0
+    - 0.5
+    - 1.0
   tray:
-    'on': assembly_station
-  toolbox:
     'on': table
+  toolbox:
+    'on': floor
+    at:
+    - 7.5
+    - 4.0
   screw:
     inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    'on': assembly_station
+    inside: toolbox
+  hammer:
+    'on': table
   glue:
-    'on': worktable
+    'on': long_shelf
+    level: 1
   tape:
     'on': long_shelf
     level: 1
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.5
+    - 0.3
+    - 3.0
   blow_dryer:
-    'on': long_shelf
-    level: 1
+    'on': table
   drill:
+    'on': table
+  welder:
+    'on': assembly_station
+    at:
+    - 0.35
+    - -0.2
+  spray_paint:
     'on': long_shelf
     level: 0
-  welder:
-    'on': floor
-    at:
-    - 3.0
-    - 2.5
-  spray_paint:
-    'on': worktable
   brick:
     'on': floor
     at:
-    - 0.5
-    - 2.0
+    - 1.0
+    - 9.5
   wood_cutter:
-    'on': assembly_station
+    'on': worktable
   gasoline:
-    'on': floor
+    'on': upper_floor
     at:
-    - 7.5
-    - 4.5
+    - 10.5
+    - 1.0
   coal:
-    inside: cupboard
-    level: 1
+    'on': long_shelf
+    level: 2
   wood:
     'on': floor
     at:
-    - 1.2
-    - 9.5
+    - 1.5
+    - 9.0
   board:
     'on': floor
     at:
-    - 0.1
-    - 3.0
+    - 6.0
+    - 9.9
+    yaw: 90
   paper:
-    'on': long_shelf
-    level: 2
+    'on': table
   part_1:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.3
+    - -0.35
+    - 0.1
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
+    - -0.1
     - 0.1
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - -0.1
+    - 0.15
+    - 0.1
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.8
+    - 2.8
+    - 3.2
   oil:
     'on': floor
     at:
-    - 2.5
-    - 5.0
-  barrel:
+    - 6.0
+    - 5.5
+  chest:
     'on': floor
     at:
-    - 2.0
-    - 3.0
+    - 3.2
+    - 7.0
+absent:
+- crate_red
 new_objects:
-  barrel:
+  chest:
     shape: box
     size:
     - 0.45
@@ -148,5 +152,5 @@ new_objects:
     - movable
     - surface
     words:
-    - barrel
+    - chest
     class: crate

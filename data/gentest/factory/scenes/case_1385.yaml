@@ -1,9 +1,9 @@
 domain: factory
 scene: 1385
-description: 'GenTest V from factory/8: part_3 replaced by a flange'
+description: 'GenTest V from factory/8: crate_peach replaced by a chest'
 absent:
+- crate_peach
 - gasoline
-- part_3
 - tape
 objects:
   ramp:
@@ -11,8 +11,6 @@ objects:
     at:
     - 3.5
     - 8.6
-  crate_peach:
-    'on': platform
   crate_red:
     'on': long_shelf
     level: 1
@@ -35,7 +33,7 @@ objects:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -113,6 +111,11 @@ objects:
     at:
     - -0.4
     - 0.0
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
@@ -123,22 +126,19 @@ objects:
     at:
     - 6.0
     - 4.5
-  flange:
-    'on': assembly_station
-    at:
-    - -0.4
-    - -0.2
+  chest:
+    'on': platform
 new_objects:
-  flange:
+  chest:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - flange
-    class: part
+    - chest
+    class: crate

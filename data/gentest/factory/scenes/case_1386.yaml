@@ -1,45 +1,36 @@
 domain: factory
 scene: 1386
-description: 'GenTest V from factory/5: part_3 replaced by a bracket'
+description: 'GenTest V from factory/8: crate_green replaced by a barrel'
 absent:
-- nail
-- part_3
+- crate_green
+- gasoline
+- tape
 objects:
   ramp:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_green:
-    'on': upper_floor
-    at:
-    - 8.9
-    - 7.0
-  crate_red:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.8
   crate_peach:
-    'on': upper_floor
-    at:
-    - 8.85
-    - 4.5
+    'on': platform
+  crate_red:
+    'on': long_shelf
+    level: 1
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.2
+    - 2.8
   ladder:
     'on': floor
     at:
     - 7.6
-    - 8.8
+    - 9.2
   stool:
     'on': floor
     at:
     - 1.6
-    - 6.5
+    - 6.75
   stick:
     'on': floor
     at:
@@ -48,40 +39,42 @@ objects:
   box:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 7.5
+    - 4.2
   tray:
     'on': table
   toolbox:
-    'on': assembly_station
+    'on': upper_floor
     at:
-    - 0.25
-    - 0.0
+    - 9.3
+    - 9.0
   screw:
+    inside: toolbox
+  nail:
     inside: toolbox
   screwdriver:
     'on': table
   hammer:
-    'on': long_shelf
-    level: 1
+    'on': assembly_station
   glue:
     'on': table
-  tape:
-    'on': worktable
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': table
-  drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
     'on': long_shelf
-    level: 1
+    level: 0
+  drill:
+    'on': assembly_station
+  welder:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 6.5
+  spray_paint:
+    'on': table
   brick:
     'on': floor
     at:
@@ -90,65 +83,62 @@ objects:
   wood_cutter:
     'on': long_shelf
     level: 2
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 2.0
   coal:
-    'on': long_shelf
-    level: 0
+    inside: cupboard
+    level: 2
   wood:
     'on': floor
     at:
     - 5.5
-    - 9.5
+    - 9.6
   board:
     'on': floor
     at:
     - 0.1
-    - 2.5
+    - 2.2
   paper:
+    'on': worktable
+  part_1:
     'on': assembly_station
     at:
-    - -0.35
-    - 0.0
-  part_1:
-    'on': worktable
-    at:
-    - -0.25
-    - -0.5
+    - -0.4
+    - 0.2
   part_2:
-    'on': worktable
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.3
+    - -0.4
+    - 0.0
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.5
-    - 4.0
+    - 2.6
+    - 4.8
   oil:
     'on': floor
     at:
     - 6.0
-    - 4.6
-  bracket:
-    'on': worktable
+    - 4.5
+  barrel:
+    'on': floor
     at:
-    - -0.25
-    - -0.1
+    - 6.5
+    - 6.5
 new_objects:
-  bracket:
+  barrel:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - bracket
-    class: part
+    - barrel
+    class: crate

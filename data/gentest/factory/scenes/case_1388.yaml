@@ -1,9 +1,9 @@
 domain: factory
 scene: 1388
-description: 'GenTest V from factory/9: part_3 replaced by a gear'
+description: 'GenTest V from factory/9: part_2 replaced by a bracket'
 absent:
 - glue
-- part_3
+- part_2
 - ramp
 objects:
   lift:
@@ -115,11 +115,11 @@ objects:
     at:
     - -0.5
     - 0.2
-  part_2:
+  part_3:
     'on': table
     at:
     - -0.5
-    - 0.0
+    - -0.2
   water:
     'on': floor
     at:
@@ -130,13 +130,13 @@ objects:
     at:
     - 3.0
     - 7.0
-  gear:
+  bracket:
     'on': table
     at:
     - -0.5
-    - -0.2
+    - 0.0
 new_objects:
-  gear:
+  bracket:
     shape: box
     size:
     - 0.1
@@ -147,5 +147,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - gear
+    - bracket
     class: part

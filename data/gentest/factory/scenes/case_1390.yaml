@@ -1,9 +1,9 @@
 domain: factory
 scene: 1390
-description: 'GenTest V from factory/7: part_2 replaced by a bracket'
+description: 'GenTest V from factory/7: part_3 replaced by a bracket'
 absent:
 - nail
-- part_2
+- part_3
 - screwdriver
 objects:
   ramp:
@@ -120,11 +120,11 @@ objects:
     at:
     - 0.5
     - 0.3
-  part_3:
-    'on': assembly_station
+  part_2:
+    'on': table
     at:
-    - -0.4
-    - 0.2
+    - 0.5
+    - 0.1
   water:
     'on': floor
     at:
@@ -136,10 +136,10 @@ objects:
     - 5.5
     - 7.0
   bracket:
-    'on': table
+    'on': assembly_station
     at:
-    - 0.5
-    - 0.1
+    - -0.4
+    - 0.2
 new_objects:
   bracket:
     shape: box

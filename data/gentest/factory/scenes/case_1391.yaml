@@ -1,9 +1,9 @@
 domain: factory
 scene: 1391
-description: 'GenTest V from factory/10: crate_peach replaced by a barrel'
+description: 'GenTest V from factory/10: part_3 replaced by a bracket'
 absent:
-- crate_peach
 - hammer
+- part_3
 - trolley
 objects:
   ramp:
@@ -17,6 +17,11 @@ objects:
     'on': floor
     at:
     - 2.0
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 3.2
     - 7.0
   ladder:
     'on': floor
@@ -114,11 +119,6 @@ objects:
     at:
     - -0.4
     - 0.2
-  part_3:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.0
   water:
     'on': floor
     at:
@@ -129,22 +129,22 @@ objects:
     at:
     - 5.5
     - 4.8
-  barrel:
-    'on': floor
+  bracket:
+    'on': assembly_station
     at:
-    - 3.2
-    - 7.0
+    - -0.4
+    - 0.0
 new_objects:
-  barrel:
+  bracket:
     shape: box
     size:
-    - 0.45
-    - 0.6
-    - 0.4
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
-    - heavy
     - movable
-    - surface
+    - paintable
+    - weldable
     words:
-    - barrel
-    class: crate
+    - bracket
+    class: part

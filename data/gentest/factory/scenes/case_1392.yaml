@@ -1,6 +1,6 @@
 domain: factory
 scene: 1392
-description: 'GenTest V from factory/1: part_2 replaced by a gear'
+description: 'GenTest V from factory/1: crate_peach replaced by a barrel'
 objects:
   ramp:
     'on': floor
@@ -17,11 +17,6 @@ objects:
     at:
     - 3.2
     - 7.0
-  crate_peach:
-    'on': floor
-    at:
-    - 1.8
-    - 2.8
   trolley:
     'on': floor
     at:
@@ -118,6 +113,11 @@ objects:
     at:
     - -0.35
     - 0.1
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.1
+    - 0.1
   part_3:
     'on': assembly_station
     at:
@@ -133,24 +133,24 @@ objects:
     at:
     - 6.0
     - 5.5
-  gear:
-    'on': assembly_station
+  barrel:
+    'on': floor
     at:
-    - -0.1
-    - 0.1
+    - 1.8
+    - 2.8
 absent:
-- part_2
+- crate_peach
 new_objects:
-  gear:
+  barrel:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - gear
-    class: part
+    - barrel
+    class: crate

@@ -1,9 +1,9 @@
 domain: factory
 scene: 1394
-description: 'GenTest V from factory/9: part_2 replaced by a bracket'
+description: 'GenTest V from factory/9: crate_peach replaced by a barrel'
 absent:
+- crate_peach
 - glue
-- part_2
 - ramp
 objects:
   lift:
@@ -17,8 +17,6 @@ objects:
     at:
     - 9.3
     - 8.0
-  crate_peach:
-    'on': crate_red
   trolley:
     'on': floor
     at:
@@ -115,6 +113,11 @@ objects:
     at:
     - -0.5
     - 0.2
+  part_2:
+    'on': table
+    at:
+    - -0.5
+    - 0.0
   part_3:
     'on': table
     at:
@@ -130,22 +133,19 @@ objects:
     at:
     - 3.0
     - 7.0
-  bracket:
-    'on': table
-    at:
-    - -0.5
-    - 0.0
+  barrel:
+    'on': crate_red
 new_objects:
-  bracket:
+  barrel:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - bracket
-    class: part
+    - barrel
+    class: crate

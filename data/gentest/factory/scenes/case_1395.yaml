@@ -1,149 +1,152 @@
 domain: factory
 scene: 1395
-description: 'GenTest V from factory/4: crate_peach replaced by a barrel'
+description: 'GenTest V from factory/2: part_3 replaced by a bracket'
 absent:
-- crate_peach
-- screw
+- hammer
+- part_3
 objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 3.5
+    - 8.6
   crate_green:
-    'on': long_shelf
-    level: 1
+    'on': upper_floor
+    at:
+    - 9.3
+    - 8.0
   crate_red:
     'on': floor
     at:
+    - 6.5
+    - 6.5
+  crate_peach:
+    'on': floor
+    at:
+    - 2.0
     - 3.0
-    - 7.5
   trolley:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 6.0
+    - 8.5
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 5.2
+    - 6.2
   stool:
     'on': floor
     at:
     - 7.6
-    - 9.5
+    - 0.6
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 5.5
+    - 9.6
   box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
-  tray:
-    'on': worktable
-  toolbox:
-    'on': floor
-    at:
-    - 7.5
-    - 4.2
-  nail:
-    inside: toolbox
-  screwdriver:
-    inside: toolbox
-  hammer:
-    inside: toolbox
-  glue:
-    'on': long_shelf
-    level: 0
-  tape:
-    'on': assembly_station
-  mop:
-    'on': floor
-    at:
-    - 0.3
-    - 2.0
-  blow_dryer:
-    'on': assembly_station
-  drill:
     'on': floor
     at:
     - 4.8
-    - 2.4
-  welder:
-    'on': upper_floor
-    at:
-    - 9.5
-    - 0.6
-  spray_paint:
+    - 2.0
+  tray:
     'on': assembly_station
+  toolbox:
+    'on': table
+  screw:
+    inside: toolbox
+  nail:
+    inside: toolbox
+  screwdriver:
+    'on': assembly_station
+  glue:
+    'on': worktable
+  tape:
+    'on': long_shelf
+    level: 1
+  mop:
+    'on': floor
+    at:
+    - 7.8
+    - 9.5
+  blow_dryer:
+    'on': long_shelf
+    level: 1
+  drill:
+    'on': long_shelf
+    level: 0
+  welder:
+    'on': floor
+    at:
+    - 3.0
+    - 2.5
+  spray_paint:
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
+    - 0.5
+    - 2.0
   wood_cutter:
-    'on': table
+    'on': assembly_station
   gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 7.5
+    - 4.5
   coal:
     inside: cupboard
-    level: 0
+    level: 1
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 1.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 2.0
-    - 9.9
-    yaw: 90
+    - 0.1
+    - 3.0
   paper:
-    'on': worktable
+    'on': long_shelf
+    level: 2
   part_1:
     'on': table
     at:
-    - -0.5
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
     'on': table
     at:
-    - -0.5
-    - 0.0
-  part_3:
-    'on': table
-    at:
-    - -0.5
-    - -0.2
+    - 0.5
+    - 0.1
   water:
     'on': floor
     at:
-    - 6.2
+    - 6.0
     - 4.8
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
-  barrel:
-    'on': long_shelf
-    level: 2
+    - 2.5
+    - 5.0
+  bracket:
+    'on': table
+    at:
+    - 0.5
+    - -0.1
 new_objects:
-  barrel:
+  bracket:
     shape: box
     size:
-    - 0.45
-    - 0.6
-    - 0.4
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
-    - heavy
     - movable
-    - surface
+    - paintable
+    - weldable
     words:
-    - barrel
-    class: crate
+    - bracket
+    class: part

@@ -1,143 +1,147 @@
 domain: factory
 scene: 1397
-description: 'GenTest V from factory/2: part_2 replaced by a bracket'
+description: 'GenTest V from factory/7: part_3 replaced by a flange'
 absent:
-- hammer
-- part_2
+- nail
+- part_3
+- screwdriver
 objects:
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 7.2
+    - 5.8
   crate_green:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.0
-  crate_red:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
-  crate_peach:
     'on': floor
     at:
     - 2.0
-    - 3.0
+    - 7.2
+  crate_red:
+    'on': crate_green
+  crate_peach:
+    'on': crate_red
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 3.5
+    - 8.6
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 1.6
+    - 2.8
   stool:
     'on': floor
     at:
     - 7.6
-    - 0.6
+    - 9.5
   stick:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 4.8
+    - 2.4
   box:
     'on': floor
     at:
-    - 4.8
-    - 2.0
+    - 5.5
+    - 9.4
   tray:
-    'on': assembly_station
-  toolbox:
-    'on': table
-  screw:
-    inside: toolbox
-  nail:
-    inside: toolbox
-  screwdriver:
-    'on': assembly_station
-  glue:
-    'on': worktable
-  tape:
     'on': long_shelf
     level: 1
+  toolbox:
+    'on': table
+    at:
+    - -0.35
+    - 0.0
+  screw:
+    inside: toolbox
+  hammer:
+    inside: toolbox
+  glue:
+    'on': assembly_station
+  tape:
+    'on': long_shelf
+    level: 0
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.5
+    - 0.3
+    - 2.0
   blow_dryer:
-    'on': long_shelf
-    level: 1
+    'on': assembly_station
   drill:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.5
+  welder:
     'on': long_shelf
     level: 0
-  welder:
-    'on': floor
     at:
-    - 3.0
-    - 2.5
+    - 0.0
+    - 0.25
   spray_paint:
-    'on': worktable
-  brick:
-    'on': floor
+    'on': table
     at:
     - 0.5
-    - 2.0
+    - -0.3
+  brick:
+    'on': worktable
   wood_cutter:
-    'on': assembly_station
+    'on': floor
+    at:
+    - 6.0
+    - 4.3
   gasoline:
     'on': floor
     at:
-    - 7.5
-    - 4.5
+    - 1.2
+    - 9.6
   coal:
-    inside: cupboard
-    level: 1
+    'on': long_shelf
+    level: 2
   wood:
     'on': floor
     at:
-    - 1.2
-    - 9.5
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 0.1
-    - 3.0
+    - 8.45
+    - 7.5
   paper:
-    'on': long_shelf
-    level: 2
+    'on': table
+    at:
+    - 0.15
+    - 0.0
   part_1:
     'on': table
     at:
     - 0.5
     - 0.3
-  part_3:
-    'on': table
-    at:
-    - 0.5
-    - -0.1
-  water:
-    'on': floor
-    at:
-    - 6.0
-    - 4.8
-  oil:
-    'on': floor
-    at:
-    - 2.5
-    - 5.0
-  bracket:
+  part_2:
     'on': table
     at:
     - 0.5
     - 0.1
+  water:
+    'on': floor
+    at:
+    - 3.0
+    - 3.2
+  oil:
+    'on': floor
+    at:
+    - 5.5
+    - 7.0
+  flange:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.2
 new_objects:
-  bracket:
+  flange:
     shape: box
     size:
     - 0.1
@@ -148,5 +152,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - bracket
+    - flange
     class: part

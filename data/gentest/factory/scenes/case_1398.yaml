@@ -1,96 +1,105 @@
 domain: factory
 scene: 1398
-description: 'GenTest V from factory/9: part_2 replaced by a flange'
+description: 'GenTest V from factory/3: part_2 replaced by a flange'
 absent:
-- glue
 - part_2
-- ramp
+- screwdriver
 objects:
   lift:
     states:
       up: true
+  ramp:
+    'on': floor
+    at:
+    - 7.2
+    - 5.8
   crate_green:
-    'on': long_shelf
-    level: 2
+    'on': floor
+    at:
+    - 2.0
+    - 7.0
   crate_red:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.0
+    'on': crate_green
   crate_peach:
-    'on': crate_red
+    'on': floor
+    at:
+    - 3.5
+    - 8.5
   trolley:
-    'on': floor
-    at:
-    - 6.5
-    - 6.5
-  ladder:
-    'on': floor
-    at:
-    - 1.6
-    - 6.6
-  stool:
-    'on': floor
-    at:
-    - 7.6
-    - 0.6
-  stick:
-    'on': floor
-    at:
-    - 4.0
-    - 9.2
-  box:
     'on': floor
     at:
     - 2.0
     - 2.8
-  tray:
-    'on': worktable
-  toolbox:
+  ladder:
     'on': floor
     at:
     - 4.8
-    - 2.3
+    - 8.8
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 4.0
+  stick:
+    'on': floor
+    at:
+    - 4.5
+    - 2.6
+  box:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
+  tray:
+    'on': table
+  toolbox:
+    'on': floor
+    at:
+    - 7.5
+    - 0.6
   screw:
     inside: toolbox
   nail:
     'on': table
-  screwdriver:
-    'on': table
   hammer:
     inside: toolbox
+  glue:
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
     'on': table
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
+    - 0.3
+    - 3.2
   blow_dryer:
-    'on': table
+    'on': worktable
   drill:
+    'on': assembly_station
+    at:
+    - -0.15
+    - -0.25
+  welder:
     'on': long_shelf
     level: 1
-  welder:
-    'on': assembly_station
   spray_paint:
-    'on': long_shelf
-    level: 0
+    'on': table
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 7.6
+    - 9.5
   wood_cutter:
+    'on': long_shelf
+    level: 0
+  gasoline:
     'on': floor
     at:
     - 1.2
     - 9.6
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
   coal:
     'on': long_shelf
     level: 1
@@ -98,10 +107,10 @@ objects:
     - 0.0
     - 0.25
   wood:
-    'on': floor
+    'on': upper_floor
     at:
-    - 5.5
-    - 9.6
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
@@ -110,30 +119,33 @@ objects:
     yaw: 90
   paper:
     'on': assembly_station
-  part_1:
-    'on': table
     at:
-    - -0.5
+    - 0.3
+    - 0.0
+  part_1:
+    'on': assembly_station
+    at:
+    - -0.45
     - 0.2
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.45
     - -0.2
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
+    - 6.0
+    - 8.8
   flange:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
+    - -0.45
     - 0.0
 new_objects:
   flange:

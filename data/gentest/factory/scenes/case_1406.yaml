@@ -1,141 +1,143 @@
 domain: factory
 scene: 1406
-description: 'GenTest V from factory/2: crate_red replaced by a barrel'
+description: 'GenTest V from factory/5: crate_green replaced by a barrel'
 absent:
-- crate_red
-- hammer
+- crate_green
+- nail
 objects:
   ramp:
     'on': floor
     at:
     - 3.5
     - 8.6
-  crate_green:
+  crate_red:
     'on': upper_floor
     at:
     - 9.3
-    - 8.0
+    - 8.8
   crate_peach:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 3.0
+    - 8.85
+    - 4.5
   trolley:
     'on': floor
     at:
-    - 6.0
-    - 8.5
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
-    - 5.2
-    - 6.2
+    - 7.6
+    - 8.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.6
+    - 6.75
   stick:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 5.0
+    - 2.2
   box:
     'on': floor
     at:
-    - 4.8
-    - 2.0
+    - 1.6
+    - 2.8
   tray:
-    'on': assembly_station
-  toolbox:
     'on': table
+  toolbox:
+    'on': assembly_station
+    at:
+    - 0.25
+    - 0.0
   screw:
     inside: toolbox
-  nail:
-    inside: toolbox
   screwdriver:
-    'on': assembly_station
-  glue:
-    'on': worktable
-  tape:
+    'on': table
+  hammer:
     'on': long_shelf
     level: 1
+  glue:
+    'on': table
+  tape:
+    'on': worktable
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.5
+    - 0.3
+    - 3.0
   blow_dryer:
+    'on': table
+  drill:
+    'on': table
+  welder:
+    'on': table
+  spray_paint:
     'on': long_shelf
     level: 1
-  drill:
-    'on': long_shelf
-    level: 0
-  welder:
-    'on': floor
-    at:
-    - 3.0
-    - 2.5
-  spray_paint:
-    'on': worktable
   brick:
     'on': floor
     at:
     - 0.5
-    - 2.0
+    - 1.0
   wood_cutter:
-    'on': assembly_station
+    'on': long_shelf
+    level: 2
   gasoline:
-    'on': floor
+    'on': upper_floor
     at:
-    - 7.5
-    - 4.5
+    - 10.4
+    - 2.0
   coal:
-    inside: cupboard
-    level: 1
+    'on': long_shelf
+    level: 0
   wood:
     'on': floor
     at:
-    - 1.2
+    - 5.5
     - 9.5
   board:
     'on': floor
     at:
     - 0.1
-    - 3.0
+    - 2.5
   paper:
-    'on': long_shelf
-    level: 2
+    'on': assembly_station
+    at:
+    - -0.35
+    - 0.0
   part_1:
-    'on': table
+    'on': worktable
     at:
-    - 0.5
-    - 0.3
+    - -0.25
+    - -0.5
   part_2:
-    'on': table
+    'on': worktable
     at:
-    - 0.5
-    - 0.1
+    - -0.25
+    - -0.3
   part_3:
-    'on': table
+    'on': worktable
     at:
-    - 0.5
+    - -0.25
     - -0.1
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.8
+    - 2.5
+    - 4.0
   oil:
     'on': floor
     at:
-    - 2.5
-    - 5.0
+    - 6.0
+    - 4.6
   barrel:
-    'on': floor
+    'on': upper_floor
     at:
-    - 6.5
-    - 6.5
+    - 8.9
+    - 7.0
 new_objects:
   barrel:
     shape: box

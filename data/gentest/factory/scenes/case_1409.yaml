@@ -1,40 +1,33 @@
 domain: factory
 scene: 1409
-description: 'GenTest V from factory/3: part_3 replaced by a flange'
+description: 'GenTest V from factory/10: part_1 replaced by a flange'
 absent:
-- part_3
-- screwdriver
+- hammer
+- part_1
+- trolley
 objects:
-  lift:
-    states:
-      up: true
   ramp:
     'on': floor
     at:
-    - 7.2
-    - 5.8
+    - 6.2
+    - 7.8
   crate_green:
+    'on': lift
+  crate_red:
     'on': floor
     at:
     - 2.0
     - 7.0
-  crate_red:
-    'on': crate_green
   crate_peach:
     'on': floor
     at:
-    - 3.5
-    - 8.5
-  trolley:
-    'on': floor
-    at:
-    - 2.0
-    - 2.8
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 4.8
-    - 8.8
+    - 7.5
+    - 4.3
   stool:
     'on': floor
     at:
@@ -43,110 +36,104 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.6
+    - 4.0
+    - 9.2
   box:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.8
+    - 2.6
   tray:
-    'on': table
-  toolbox:
-    'on': floor
+    'on': assembly_station
     at:
-    - 7.5
-    - 0.6
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
   screw:
     inside: toolbox
   nail:
-    'on': table
-  hammer:
     inside: toolbox
-  glue:
-    'on': assembly_station
+  screwdriver:
+    'on': upper_floor
     at:
-    - -0.2
-    - 0.25
+    - 8.7
+    - 5.0
+  glue:
+    'on': table
   tape:
     'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.2
+    - 2.5
   blow_dryer:
     'on': worktable
   drill:
-    'on': assembly_station
-    at:
-    - -0.15
-    - -0.25
-  welder:
-    'on': long_shelf
-    level: 1
-  spray_paint:
     'on': table
+  welder:
+    'on': table
+  spray_paint:
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 7.6
+    - 1.0
     - 9.5
   wood_cutter:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
   gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
+    inside: cupboard
     level: 1
-    at:
-    - 0.0
-    - 0.25
   wood:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.2
-    - 9.5
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 3.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
-    at:
-    - 0.3
-    - 0.0
-  part_1:
-    'on': assembly_station
-    at:
-    - -0.45
-    - 0.2
+    'on': long_shelf
+    level: 0
   part_2:
     'on': assembly_station
     at:
-    - -0.45
+    - -0.4
+    - 0.2
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
     - 0.0
   water:
     'on': floor
     at:
-    - 3.0
-    - 3.0
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
-    - 6.0
-    - 8.8
+    - 5.5
+    - 4.8
   flange:
-    'on': assembly_station
+    'on': table
     at:
-    - -0.45
-    - -0.2
+    - 0.5
+    - 0.3
 new_objects:
   flange:
     shape: box

@@ -1,31 +1,35 @@
 domain: factory
 scene: 1417
-description: 'GenTest V from factory/9: crate_green replaced by a chest'
+description: 'GenTest V from factory/2: crate_red replaced by a barrel'
 absent:
-- crate_green
-- glue
-- ramp
+- crate_red
+- hammer
 objects:
-  lift:
-    states:
-      up: true
-  crate_red:
+  ramp:
+    'on': floor
+    at:
+    - 3.5
+    - 8.6
+  crate_green:
     'on': upper_floor
     at:
     - 9.3
     - 8.0
   crate_peach:
-    'on': crate_red
+    'on': floor
+    at:
+    - 2.0
+    - 3.0
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 6.0
+    - 8.5
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 5.2
+    - 6.2
   stool:
     'on': floor
     at:
@@ -34,109 +38,106 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 5.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 2.0
-    - 2.8
-  tray:
-    'on': worktable
-  toolbox:
-    'on': floor
-    at:
     - 4.8
-    - 2.3
+    - 2.0
+  tray:
+    'on': assembly_station
+  toolbox:
+    'on': table
   screw:
     inside: toolbox
   nail:
-    'on': table
-  screwdriver:
-    'on': table
-  hammer:
     inside: toolbox
+  screwdriver:
+    'on': assembly_station
+  glue:
+    'on': worktable
   tape:
-    'on': table
+    'on': long_shelf
+    level: 1
   mop:
     'on': floor
     at:
     - 7.8
-    - 9.6
+    - 9.5
   blow_dryer:
-    'on': table
-  drill:
     'on': long_shelf
     level: 1
-  welder:
-    'on': assembly_station
-  spray_paint:
+  drill:
     'on': long_shelf
     level: 0
+  welder:
+    'on': floor
+    at:
+    - 3.0
+    - 2.5
+  spray_paint:
+    'on': worktable
   brick:
     'on': floor
     at:
     - 0.5
-    - 1.0
+    - 2.0
   wood_cutter:
+    'on': assembly_station
+  gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
+    - 7.5
+    - 4.5
   coal:
-    'on': long_shelf
+    inside: cupboard
     level: 1
-    at:
-    - 0.0
-    - 0.25
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 1.2
+    - 9.5
   board:
     'on': floor
     at:
+    - 0.1
     - 3.0
-    - 9.9
-    yaw: 90
   paper:
-    'on': assembly_station
+    'on': long_shelf
+    level: 2
   part_1:
     'on': table
     at:
-    - -0.5
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
     'on': table
     at:
-    - -0.5
-    - 0.0
+    - 0.5
+    - 0.1
   part_3:
     'on': table
     at:
-    - -0.5
-    - -0.2
+    - 0.5
+    - -0.1
   water:
     'on': floor
     at:
     - 6.0
-    - 4.6
+    - 4.8
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
-  chest:
-    'on': long_shelf
-    level: 2
+    - 2.5
+    - 5.0
+  barrel:
+    'on': floor
+    at:
+    - 6.5
+    - 6.5
 new_objects:
-  chest:
+  barrel:
     shape: box
     size:
     - 0.45
@@ -147,5 +148,5 @@ new_objects:
     - movable
     - surface
     words:
-    - chest
+    - barrel
     class: crate

@@ -1,38 +1,36 @@
 domain: factory
 scene: 1419
-description: 'GenTest V from factory/10: part_2 replaced by a flange'
+description: 'GenTest V from factory/9: crate_green replaced by a chest'
 absent:
-- hammer
-- part_2
-- trolley
+- crate_green
+- glue
+- ramp
 objects:
-  ramp:
-    'on': floor
-    at:
-    - 6.2
-    - 7.8
-  crate_green:
-    'on': lift
+  lift:
+    states:
+      up: true
   crate_red:
-    'on': floor
+    'on': upper_floor
     at:
-    - 2.0
-    - 7.0
+    - 9.3
+    - 8.0
   crate_peach:
+    'on': crate_red
+  trolley:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 6.5
+    - 6.5
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 1.6
+    - 6.6
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 0.6
   stick:
     'on': floor
     at:
@@ -41,110 +39,113 @@ objects:
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 2.0
+    - 2.8
   tray:
-    'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
+    'on': worktable
   toolbox:
-    'on': long_shelf
-    level: 1
+    'on': floor
+    at:
+    - 4.8
+    - 2.3
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
-  glue:
     'on': table
+  screwdriver:
+    'on': table
+  hammer:
+    inside: toolbox
   tape:
     'on': table
   mop:
     'on': floor
     at:
-    - 0.3
-    - 2.5
+    - 7.8
+    - 9.6
   blow_dryer:
-    'on': worktable
+    'on': table
   drill:
-    'on': table
+    'on': long_shelf
+    level: 1
   welder:
-    'on': table
+    'on': assembly_station
   spray_paint:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   brick:
     'on': floor
     at:
+    - 0.5
     - 1.0
-    - 9.5
   wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
-  gasoline:
     'on': floor
     at:
-    - 4.8
-    - 2.2
+    - 1.2
+    - 9.6
+  gasoline:
+    'on': upper_floor
+    at:
+    - 10.4
+    - 1.0
   coal:
-    inside: cupboard
+    'on': long_shelf
     level: 1
+    at:
+    - 0.0
+    - 0.25
   wood:
     'on': floor
     at:
-    - 7.8
-    - 0.5
+    - 5.5
+    - 9.6
   board:
     'on': floor
     at:
-    - 6.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': long_shelf
-    level: 0
+    'on': assembly_station
   part_1:
     'on': table
     at:
-    - 0.5
-    - 0.3
-  part_3:
-    'on': assembly_station
+    - -0.5
+    - 0.2
+  part_2:
+    'on': table
     at:
-    - -0.4
+    - -0.5
     - 0.0
+  part_3:
+    'on': table
+    at:
+    - -0.5
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 6.0
+    - 4.6
   oil:
     'on': floor
     at:
-    - 5.5
-    - 4.8
-  flange:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.2
+    - 3.0
+    - 7.0
+  chest:
+    'on': long_shelf
+    level: 2
 new_objects:
-  flange:
+  chest:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - flange
-    class: part
+    - chest
+    class: crate

@@ -1,32 +1,40 @@
 domain: factory
 scene: 1420
-description: 'GenTest V from factory/1: crate_peach replaced by a chest'
+description: 'GenTest V from factory/3: part_3 replaced by a flange'
+absent:
+- part_3
+- screwdriver
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
     'on': floor
     at:
     - 2.0
     - 7.0
   crate_red:
+    'on': crate_green
+  crate_peach:
     'on': floor
     at:
-    - 3.2
-    - 7.0
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
-    - 5.0
-    - 3.3
+    - 2.0
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 0.8
+    - 4.8
+    - 8.8
   stool:
     'on': floor
     at:
@@ -35,8 +43,8 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 4.5
+    - 2.6
   box:
     'on': floor
     at:
@@ -48,109 +56,108 @@ objects:
     'on': floor
     at:
     - 7.5
-    - 4.0
+    - 0.6
   screw:
     inside: toolbox
   nail:
-    inside: toolbox
-  screwdriver:
-    inside: toolbox
-  hammer:
     'on': table
+  hammer:
+    inside: toolbox
   glue:
-    'on': long_shelf
-    level: 1
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
-    'on': long_shelf
-    level: 1
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 3.2
   blow_dryer:
-    'on': table
+    'on': worktable
   drill:
-    'on': table
-  welder:
     'on': assembly_station
     at:
-    - 0.35
-    - -0.2
-  spray_paint:
+    - -0.15
+    - -0.25
+  welder:
     'on': long_shelf
-    level: 0
+    level: 1
+  spray_paint:
+    'on': table
   brick:
     'on': floor
     at:
-    - 1.0
+    - 7.6
     - 9.5
   wood_cutter:
-    'on': worktable
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.5
-    - 1.0
-  coal:
     'on': long_shelf
-    level: 2
-  wood:
+    level: 0
+  gasoline:
     'on': floor
     at:
-    - 1.5
-    - 9.0
+    - 1.2
+    - 9.6
+  coal:
+    'on': long_shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 6.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': table
+    'on': assembly_station
+    at:
+    - 0.3
+    - 0.0
   part_1:
     'on': assembly_station
     at:
-    - -0.35
-    - 0.1
+    - -0.45
+    - 0.2
   part_2:
     'on': assembly_station
     at:
-    - -0.1
-    - 0.1
-  part_3:
-    'on': assembly_station
-    at:
-    - 0.15
-    - 0.1
+    - -0.45
+    - 0.0
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.2
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
     - 6.0
-    - 5.5
-  chest:
-    'on': floor
+    - 8.8
+  flange:
+    'on': assembly_station
     at:
-    - 1.8
-    - 2.8
-absent:
-- crate_peach
+    - -0.45
+    - -0.2
 new_objects:
-  chest:
+  flange:
     shape: box
     size:
-    - 0.45
-    - 0.6
-    - 0.4
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
-    - heavy
     - movable
-    - surface
+    - paintable
+    - weldable
     words:
-    - chest
-    class: crate
+    - flange
+    class: part

@@ -1,37 +1,38 @@
 domain: factory
 scene: 1422
-description: 'GenTest V from factory/9: crate_peach replaced by a barrel'
+description: 'GenTest V from factory/10: part_3 replaced by a flange'
 absent:
-- crate_peach
-- glue
-- ramp
+- hammer
+- part_3
+- trolley
 objects:
-  lift:
-    states:
-      up: true
-  crate_green:
-    'on': long_shelf
-    level: 2
-  crate_red:
-    'on': upper_floor
-    at:
-    - 9.3
-    - 8.0
-  trolley:
+  ramp:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 6.2
+    - 7.8
+  crate_green:
+    'on': lift
+  crate_red:
+    'on': floor
+    at:
+    - 2.0
+    - 7.0
+  crate_peach:
+    'on': floor
+    at:
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 7.5
+    - 4.3
   stool:
     'on': floor
     at:
-    - 7.6
-    - 0.6
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
@@ -40,112 +41,110 @@ objects:
   box:
     'on': floor
     at:
-    - 2.0
-    - 2.8
+    - 1.8
+    - 2.6
   tray:
-    'on': worktable
-  toolbox:
-    'on': floor
+    'on': assembly_station
     at:
-    - 4.8
-    - 2.3
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
   screw:
     inside: toolbox
   nail:
-    'on': table
-  screwdriver:
-    'on': table
-  hammer:
     inside: toolbox
+  screwdriver:
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
+  glue:
+    'on': table
   tape:
     'on': table
   mop:
     'on': floor
     at:
-    - 7.8
-    - 9.6
+    - 0.3
+    - 2.5
   blow_dryer:
-    'on': table
+    'on': worktable
   drill:
-    'on': long_shelf
-    level: 1
+    'on': table
   welder:
-    'on': assembly_station
+    'on': table
   spray_paint:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 0.5
     - 1.0
+    - 9.5
   wood_cutter:
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
+  gasoline:
     'on': floor
     at:
-    - 1.2
-    - 9.6
-  gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 1.0
+    - 4.8
+    - 2.2
   coal:
-    'on': long_shelf
+    inside: cupboard
     level: 1
-    at:
-    - 0.0
-    - 0.25
   wood:
     'on': floor
     at:
-    - 5.5
-    - 9.6
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 3.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': assembly_station
+    'on': long_shelf
+    level: 0
   part_1:
     'on': table
     at:
-    - -0.5
-    - 0.2
+    - 0.5
+    - 0.3
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - 0.0
-  part_3:
-    'on': table
-    at:
-    - -0.5
-    - -0.2
+    - -0.4
+    - 0.2
   water:
     'on': floor
     at:
-    - 6.0
-    - 4.6
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
-    - 3.0
-    - 7.0
-  barrel:
-    'on': crate_red
+    - 5.5
+    - 4.8
+  flange:
+    'on': assembly_station
+    at:
+    - -0.4
+    - 0.0
 new_objects:
-  barrel:
+  flange:
     shape: box
     size:
-    - 0.45
-    - 0.6
-    - 0.4
+    - 0.1
+    - 0.1
+    - 0.1
     properties:
-    - heavy
     - movable
-    - surface
+    - paintable
+    - weldable
     words:
-    - barrel
-    class: crate
+    - flange
+    class: part

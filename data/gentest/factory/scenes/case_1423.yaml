@@ -1,9 +1,10 @@
 domain: factory
 scene: 1423
-description: 'GenTest V from factory/4: part_1 replaced by a gear'
+description: 'GenTest V from factory/10: part_1 replaced by a bracket'
 absent:
+- hammer
 - part_1
-- screw
+- trolley
 objects:
   ramp:
     'on': floor
@@ -11,130 +12,130 @@ objects:
     - 6.2
     - 7.8
   crate_green:
-    'on': long_shelf
-    level: 1
-  crate_peach:
-    'on': long_shelf
-    level: 2
+    'on': lift
   crate_red:
     'on': floor
     at:
-    - 3.0
-    - 7.5
-  trolley:
+    - 2.0
+    - 7.0
+  crate_peach:
     'on': floor
     at:
-    - 2.2
-    - 2.8
+    - 3.2
+    - 7.0
   ladder:
     'on': floor
     at:
-    - 1.6
-    - 6.6
+    - 7.5
+    - 4.3
   stool:
     'on': floor
     at:
-    - 7.6
-    - 9.5
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 4.2
-    - 9.4
+    - 4.0
+    - 9.2
   box:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 9.3
-  tray:
-    'on': worktable
-  toolbox:
     'on': floor
     at:
-    - 7.5
-    - 4.2
+    - 1.8
+    - 2.6
+  tray:
+    'on': assembly_station
+    at:
+    - 0.25
+    - -0.15
+  toolbox:
+    'on': long_shelf
+    level: 1
+  screw:
+    inside: toolbox
   nail:
     inside: toolbox
   screwdriver:
-    inside: toolbox
-  hammer:
-    inside: toolbox
+    'on': upper_floor
+    at:
+    - 8.7
+    - 5.0
   glue:
-    'on': long_shelf
-    level: 0
+    'on': table
   tape:
-    'on': assembly_station
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 2.0
+    - 2.5
   blow_dryer:
-    'on': assembly_station
+    'on': worktable
   drill:
-    'on': floor
-    at:
-    - 4.8
-    - 2.4
+    'on': table
   welder:
-    'on': upper_floor
-    at:
-    - 9.5
-    - 0.6
+    'on': table
   spray_paint:
-    'on': assembly_station
+    'on': worktable
   brick:
     'on': floor
     at:
-    - 0.8
-    - 9.6
+    - 1.0
+    - 9.5
   wood_cutter:
-    'on': table
+    'on': assembly_station
+    at:
+    - 0.4
+    - 0.25
   gasoline:
     'on': floor
     at:
-    - 7.0
-    - 0.5
+    - 4.8
+    - 2.2
   coal:
     inside: cupboard
-    level: 0
+    level: 1
   wood:
-    'on': table
+    'on': floor
+    at:
+    - 7.8
+    - 0.5
   board:
     'on': floor
     at:
-    - 2.0
+    - 6.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': long_shelf
+    level: 0
   part_2:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - 0.0
+    - -0.4
+    - 0.2
   part_3:
-    'on': table
+    'on': assembly_station
     at:
-    - -0.5
-    - -0.2
+    - -0.4
+    - 0.0
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.8
+    - 2.8
+    - 3.4
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.6
-  gear:
+    - 5.5
+    - 4.8
+  bracket:
     'on': table
     at:
-    - -0.5
-    - 0.2
+    - 0.5
+    - 0.3
 new_objects:
-  gear:
+  bracket:
     shape: box
     size:
     - 0.1
@@ -145,5 +146,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - gear
+    - bracket
     class: part

@@ -1,10 +1,9 @@
 domain: factory
 scene: 1424
-description: 'GenTest V from factory/6: part_2 replaced by a gear'
+description: 'GenTest V from factory/3: crate_red replaced by a barrel'
 absent:
-- hammer
-- part_2
-- screw
+- crate_red
+- screwdriver
 objects:
   lift:
     states:
@@ -12,139 +11,153 @@ objects:
   ramp:
     'on': floor
     at:
-    - 6.2
-    - 7.8
+    - 7.2
+    - 5.8
   crate_green:
-    'on': upper_floor
+    'on': floor
     at:
-    - 9.3
-    - 7.5
-  crate_red:
-    'on': crate_green
+    - 2.0
+    - 7.0
   crate_peach:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 3.5
+    - 8.5
   trolley:
     'on': floor
     at:
     - 2.0
-    - 2.6
+    - 2.8
   ladder:
     'on': floor
     at:
-    - 4.5
+    - 4.8
     - 8.8
   stool:
     'on': floor
     at:
-    - 7.6
-    - 4.2
+    - 1.5
+    - 4.0
   stick:
     'on': floor
     at:
-    - 2.5
-    - 9.6
+    - 4.5
+    - 2.6
   box:
     'on': floor
     at:
     - 0.5
     - 1.0
   tray:
-    'on': assembly_station
+    'on': table
   toolbox:
     'on': floor
     at:
     - 7.5
     - 0.6
-  nail:
+  screw:
     inside: toolbox
-  screwdriver:
-    'on': long_shelf
-    level: 1
-  glue:
+  nail:
     'on': table
+  hammer:
+    inside: toolbox
+  glue:
+    'on': assembly_station
+    at:
+    - -0.2
+    - 0.25
   tape:
     'on': table
   mop:
     'on': floor
     at:
     - 0.3
-    - 3.0
+    - 3.2
   blow_dryer:
-    'on': upper_floor
-    at:
-    - 9.0
-    - 4.5
+    'on': worktable
   drill:
-    'on': table
-  welder:
-    'on': table
-  spray_paint:
     'on': assembly_station
+    at:
+    - -0.15
+    - -0.25
+  welder:
+    'on': long_shelf
+    level: 1
+  spray_paint:
+    'on': table
   brick:
+    'on': floor
+    at:
+    - 7.6
+    - 9.5
+  wood_cutter:
+    'on': long_shelf
+    level: 0
+  gasoline:
     'on': floor
     at:
     - 1.2
     - 9.6
-  wood_cutter:
-    'on': table
-  gasoline:
-    'on': floor
-    at:
-    - 4.8
-    - 2.2
   coal:
-    inside: cupboard
-    level: 1
-  wood:
     'on': long_shelf
-    level: 0
+    level: 1
+    at:
+    - 0.0
+    - 0.25
+  wood:
+    'on': upper_floor
+    at:
+    - 9.2
+    - 9.5
   board:
     'on': floor
     at:
-    - 5.0
+    - 3.0
     - 9.9
     yaw: 90
   paper:
-    'on': worktable
+    'on': assembly_station
+    at:
+    - 0.3
+    - 0.0
   part_1:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - 0.2
+  part_2:
+    'on': assembly_station
+    at:
+    - -0.45
+    - 0.0
   part_3:
     'on': assembly_station
     at:
-    - -0.4
+    - -0.45
     - -0.2
   water:
     'on': floor
     at:
-    - 6.2
-    - 4.6
+    - 3.0
+    - 3.0
   oil:
     'on': floor
     at:
-    - 2.6
-    - 4.8
-  gear:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.0
+    - 6.0
+    - 8.8
+  barrel:
+    'on': crate_green
 new_objects:
-  gear:
+  barrel:
     shape: box
     size:
-    - 0.1
-    - 0.1
-    - 0.1
+    - 0.45
+    - 0.6
+    - 0.4
     properties:
+    - heavy
     - movable
-    - paintable
-    - weldable
+    - surface
     words:
-    - gear
-    class: part
+    - barrel
+    class: crate

@@ -1,9 +1,9 @@
 domain: factory
 scene: 1425
-description: 'GenTest V from factory/6: part_3 replaced by a flange'
+description: 'GenTest V from factory/6: part_1 replaced by a gear'
 absent:
 - hammer
-- part_3
+- part_1
 - screw
 objects:
   lift:
@@ -109,16 +109,16 @@ objects:
     yaw: 90
   paper:
     'on': worktable
-  part_1:
-    'on': assembly_station
-    at:
-    - -0.4
-    - 0.2
   part_2:
     'on': assembly_station
     at:
     - -0.4
     - 0.0
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
@@ -129,13 +129,13 @@ objects:
     at:
     - 2.6
     - 4.8
-  flange:
+  gear:
     'on': assembly_station
     at:
     - -0.4
-    - -0.2
+    - 0.2
 new_objects:
-  flange:
+  gear:
     shape: box
     size:
     - 0.1
@@ -146,5 +146,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - flange
+    - gear
     class: part

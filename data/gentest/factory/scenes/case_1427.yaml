@@ -1,145 +1,141 @@
 domain: factory
 scene: 1427
-description: 'GenTest V from factory/5: part_1 replaced by a gear'
+description: 'GenTest V from factory/6: part_1 replaced by a flange'
 absent:
-- nail
+- hammer
 - part_1
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
-    - 3.5
-    - 8.6
+    - 6.2
+    - 7.8
   crate_green:
     'on': upper_floor
     at:
-    - 8.9
-    - 7.0
-  crate_red:
-    'on': upper_floor
-    at:
     - 9.3
-    - 8.8
+    - 7.5
+  crate_red:
+    'on': crate_green
   crate_peach:
-    'on': upper_floor
+    'on': floor
     at:
-    - 8.85
-    - 4.5
+    - 2.5
+    - 7.5
   trolley:
     'on': floor
     at:
-    - 6.5
-    - 6.5
+    - 2.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 7.6
+    - 4.5
     - 8.8
   stool:
     'on': floor
     at:
-    - 1.6
-    - 6.5
+    - 7.6
+    - 4.2
   stick:
     'on': floor
     at:
-    - 5.0
-    - 2.2
+    - 2.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 0.5
+    - 1.0
   tray:
-    'on': table
-  toolbox:
     'on': assembly_station
+  toolbox:
+    'on': floor
     at:
-    - 0.25
-    - 0.0
-  screw:
+    - 7.5
+    - 0.6
+  nail:
     inside: toolbox
   screwdriver:
-    'on': table
-  hammer:
     'on': long_shelf
     level: 1
   glue:
     'on': table
   tape:
-    'on': worktable
+    'on': table
   mop:
     'on': floor
     at:
     - 0.3
     - 3.0
   blow_dryer:
-    'on': table
+    'on': upper_floor
+    at:
+    - 9.0
+    - 4.5
   drill:
     'on': table
   welder:
     'on': table
   spray_paint:
-    'on': long_shelf
-    level: 1
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.2
+    - 9.6
   wood_cutter:
-    'on': long_shelf
-    level: 2
+    'on': table
   gasoline:
-    'on': upper_floor
-    at:
-    - 10.4
-    - 2.0
-  coal:
-    'on': long_shelf
-    level: 0
-  wood:
     'on': floor
     at:
-    - 5.5
-    - 9.5
+    - 4.8
+    - 2.2
+  coal:
+    inside: cupboard
+    level: 1
+  wood:
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 0.1
-    - 2.5
+    - 5.0
+    - 9.9
+    yaw: 90
   paper:
+    'on': worktable
+  part_2:
     'on': assembly_station
     at:
-    - -0.35
+    - -0.4
     - 0.0
-  part_2:
-    'on': worktable
-    at:
-    - -0.25
-    - -0.3
   part_3:
-    'on': worktable
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.1
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.5
-    - 4.0
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 6.0
-    - 4.6
-  gear:
-    'on': worktable
+    - 2.6
+    - 4.8
+  flange:
+    'on': assembly_station
     at:
-    - -0.25
-    - -0.5
+    - -0.4
+    - 0.2
 new_objects:
-  gear:
+  flange:
     shape: box
     size:
     - 0.1
@@ -150,5 +146,5 @@ new_objects:
     - paintable
     - weldable
     words:
-    - gear
+    - flange
     class: part

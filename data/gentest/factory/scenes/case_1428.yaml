@@ -1,60 +1,66 @@
 domain: factory
 scene: 1428
-description: 'GenTest V from factory/10: crate_peach replaced by a chest'
+description: 'GenTest V from factory/6: crate_red replaced by a chest'
 absent:
-- crate_peach
+- crate_red
 - hammer
-- trolley
+- screw
 objects:
+  lift:
+    states:
+      up: true
   ramp:
     'on': floor
     at:
     - 6.2
     - 7.8
   crate_green:
-    'on': lift
-  crate_red:
+    'on': upper_floor
+    at:
+    - 9.3
+    - 7.5
+  crate_peach:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
+  trolley:
     'on': floor
     at:
     - 2.0
-    - 7.0
+    - 2.6
   ladder:
     'on': floor
     at:
-    - 7.5
-    - 4.3
+    - 4.5
+    - 8.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 4.0
+    - 7.6
+    - 4.2
   stick:
     'on': floor
     at:
-    - 4.0
-    - 9.2
+    - 2.5
+    - 9.6
   box:
     'on': floor
     at:
-    - 1.8
-    - 2.6
+    - 0.5
+    - 1.0
   tray:
     'on': assembly_station
-    at:
-    - 0.25
-    - -0.15
   toolbox:
-    'on': long_shelf
-    level: 1
-  screw:
-    inside: toolbox
+    'on': floor
+    at:
+    - 7.5
+    - 0.6
   nail:
     inside: toolbox
   screwdriver:
-    'on': upper_floor
-    at:
-    - 8.7
-    - 5.0
+    'on': long_shelf
+    level: 1
   glue:
     'on': table
   tape:
@@ -63,25 +69,25 @@ objects:
     'on': floor
     at:
     - 0.3
-    - 2.5
+    - 3.0
   blow_dryer:
-    'on': worktable
+    'on': upper_floor
+    at:
+    - 9.0
+    - 4.5
   drill:
     'on': table
   welder:
     'on': table
   spray_paint:
-    'on': worktable
+    'on': assembly_station
   brick:
     'on': floor
     at:
-    - 1.0
-    - 9.5
+    - 1.2
+    - 9.6
   wood_cutter:
-    'on': assembly_station
-    at:
-    - 0.4
-    - 0.25
+    'on': table
   gasoline:
     'on': floor
     at:
@@ -91,49 +97,43 @@ objects:
     inside: cupboard
     level: 1
   wood:
-    'on': floor
-    at:
-    - 7.8
-    - 0.5
+    'on': long_shelf
+    level: 0
   board:
     'on': floor
     at:
-    - 6.0
+    - 5.0
     - 9.9
     yaw: 90
   paper:
-    'on': long_shelf
-    level: 0
+    'on': worktable
   part_1:
-    'on': table
-    at:
-    - 0.5
-    - 0.3
-  part_2:
     'on': assembly_station
     at:
     - -0.4
     - 0.2
-  part_3:
+  part_2:
     'on': assembly_station
     at:
     - -0.4
     - 0.0
+  part_3:
+    'on': assembly_station
+    at:
+    - -0.4
+    - -0.2
   water:
     'on': floor
     at:
-    - 2.8
-    - 3.4
+    - 6.2
+    - 4.6
   oil:
     'on': floor
     at:
-    - 5.5
+    - 2.6
     - 4.8
   chest:
-    'on': floor
-    at:
-    - 3.2
-    - 7.0
+    'on': crate_green
 new_objects:
   chest:
     shape: box

@@ -1,116 +1,105 @@
 domain: home
 scene: 1001
-description: 'GenTest I from home/8: box and big_tray swap places'
+description: 'GenTest I from home/10: tray and big_tray swap places'
 absent:
-- chair
+- stick
+- mop
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
-  apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.4
-  tray_2:
     'on': table_big
-  big_tray:
-    'on': floor
-    at:
-    - 4.5
-    - 4.5
-  book:
-    'on': couch
-  box:
-    'on': table_big
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
-    'on': table_small
     at:
     - 0.3
-    - 0.0
-  mop:
-    'on': floor
-    at:
     - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
+  apple:
+    'on': tray_2
+  orange:
     'on': floor
     at:
     - 5.0
-    - 8.0
-  paper:
-    'on': table_big
-  paper_2:
+    - 7.0
+  banana:
     'on': table_small
     at:
     - 0.0
-    - 0.45
+    - -0.5
+  cube_red:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  cube_green:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.55
+  cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': couch
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  chair:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
+  stool:
+    'on': floor
+    at:
+    - 4.25
+    - 6.5
+  glue:
+    'on': table_big
+  tape:
+    'on': shelf
+  sponge:
+    'on': shelf
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 0.6
+  paper:
+    'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
+    'on': floor
+    at:
+    - 4.0
+    - 4.5

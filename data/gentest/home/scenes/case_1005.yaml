@@ -1,6 +1,6 @@
 domain: home
 scene: 1005
-description: 'GenTest I from home/9: milk moved onto table_small'
+description: 'GenTest I from home/9: tray and big_tray swap places'
 absent:
 - sponge
 - tray_2
@@ -11,7 +11,8 @@ objects:
     - 9.99
     height: 1.2
   milk:
-    'on': table_small
+    'on': shelf
+    level: 0
   apple:
     'on': shelf
     at:
@@ -50,12 +51,12 @@ objects:
   bottle_grey:
     'on': couch
   tray:
-    'on': table_small
-  big_tray:
     'on': floor
     at:
     - 5.5
     - 2.0
+  big_tray:
+    'on': table_small
   book:
     'on': table_big
   box:

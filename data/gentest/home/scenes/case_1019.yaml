@@ -1,90 +1,90 @@
 domain: home
 scene: 1019
-description: 'GenTest II from home/10: stool removed'
-absent:
-- mop
-- stick
-- stool
+description: 'GenTest I from home/1: box and big_tray swap places'
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': table_big
+    'on': fridge
     at:
-    - 0.3
-    - 0.6
+    - 0.2
+    - 0.0
   apple:
-    'on': tray_2
-  orange:
-    'on': floor
+    'on': table_small
     at:
-    - 5.0
-    - 7.0
+    - -0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - -0.1
+    - 0.2
   banana:
     'on': table_small
     at:
-    - 0.0
-    - -0.5
-  cube_red:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
-  cube_green:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.55
-  cube_grey:
-    'on': table_small
-    at:
     - 0.15
-    - 0.55
-  bottle_blue:
+    - 0.2
+  cube_red:
     'on': floor
     at:
-    - 1.5
     - 2.0
-  bottle_red:
+    - 6.0
+  cube_green:
     'on': floor
     at:
-    - 1.7
-    - 2.1
-  bottle_grey:
+    - 2.3
+    - 6.2
+  cube_grey:
     'on': floor
     at:
-    - 1.6
-    - 1.8
-  tray:
-    'on': couch
-  tray_2:
+    - 2.6
+    - 5.9
+  bottle_blue:
     'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': shelf
   big_tray:
     'on': floor
     at:
-    - 5.5
-    - 8.0
+    - 4.5
+    - 6.5
   book:
     'on': shelf
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 1.5
+    - 2.0
   chair:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 5.0
+    - 3.0
+  stool:
+    'on': floor
+    at:
+    - 1.6
+    - 7.6
+  stick:
+    'on': floor
+    at:
+    - 2.5
+    - 2.4
   glue:
-    'on': table_big
+    'on': table_small
   tape:
     'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
   sponge:
-    'on': shelf
+    'on': table_big
   vacuum:
     'on': floor
     at:
@@ -97,5 +97,5 @@ objects:
   dirt:
     'on': floor
     at:
-    - 4.0
-    - 4.5
+    - 3.5
+    - 5.2

@@ -1,9 +1,8 @@
 domain: home
 scene: 1022
-description: 'GenTest III from home/4: stool replaced by a step ladder'
+description: 'GenTest I from home/4: mop and vacuum swap places'
 absent:
 - book
-- stool
 - tray_2
 objects:
   milk:
@@ -63,6 +62,11 @@ objects:
     at:
     - 5.0
     - 2.0
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 5.5
   stick:
     'on': table_big
   glue:
@@ -75,15 +79,15 @@ objects:
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 4.0
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 0.5
+    - 2.5
   paper:
     'on': shelf
     at:
@@ -96,22 +100,3 @@ objects:
     at:
     - 4.5
     - 4.3
-  step_ladder:
-    'on': floor
-    at:
-    - 1.5
-    - 5.5
-new_objects:
-  step_ladder:
-    shape: box
-    size:
-    - 0.27
-    - 0.27
-    - 0.4
-    properties:
-    - climbable
-    - movable
-    - surface
-    words:
-    - step ladder
-    tool: true

@@ -1,131 +1,108 @@
 domain: home
 scene: 1027
-description: 'GenTest III from home/8: stool replaced by a step ladder'
+description: 'GenTest I from home/2: tray_2 and big_tray swap places'
 absent:
-- chair
-- stool
+- tray
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
-  apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-  cube_red:
     'on': shelf
     level: 1
+  apple:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.45
+  orange:
+    'on': shelf
     at:
     - 0.0
     - -0.3
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.1
+    yaw: 90
+  cube_red:
+    'on': floor
+    at:
+    - 5.0
+    - 7.8
   cube_green:
-    'on': shelf
-    level: 1
+    'on': floor
     at:
-    - 0.0
-    - -0.15
+    - 5.2
+    - 7.6
   cube_grey:
-    'on': shelf
-    level: 1
+    'on': floor
     at:
-    - 0.0
-    - 0.0
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
     'on': table_small
-    at:
-    - 0.0
-    - -0.4
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
   tray_2:
     'on': table_big
   big_tray:
     'on': table_big
   book:
-    'on': couch
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   box:
     'on': floor
     at:
-    - 4.5
-    - 4.5
+    - 2.0
+    - 5.5
+  chair:
+    'on': floor
+    at:
+    - 1.6
+    - 2.2
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 3.0
-    - 6.0
+    - 5.5
+    - 2.0
   glue:
     'on': table_big
   tape:
-    'on': table_small
+    'on': shelf
     at:
-    - 0.3
     - 0.0
+    - 0.5
   mop:
     'on': floor
     at:
-    - 0.6
-    - 2.0
+    - 6.7
+    - 6.8
   sponge:
     'on': table_small
-    at:
-    - -0.3
-    - 0.0
   vacuum:
     'on': floor
     at:
-    - 5.0
-    - 8.0
+    - 0.4
+    - 2.0
   paper:
-    'on': table_big
-  paper_2:
     'on': table_small
-    at:
-    - 0.0
-    - 0.45
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
-  step_ladder:
     'on': floor
     at:
-    - 2.0
-    - 7.5
-new_objects:
-  step_ladder:
-    shape: box
-    size:
-    - 0.27
-    - 0.27
-    - 0.4
-    properties:
-    - climbable
-    - movable
-    - surface
-    words:
-    - step ladder
-    tool: true
+    - 4.8
+    - 4.5

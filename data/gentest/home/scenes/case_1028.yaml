@@ -1,117 +1,102 @@
 domain: home
 scene: 1028
-description: 'GenTest III from home/1: stool replaced by a step ladder'
+description: 'GenTest I from home/4: milk moved onto table_small'
+absent:
+- book
+- tray_2
 objects:
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
-  apple:
     'on': table_small
+  apple:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - -0.2
+  orange:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  banana:
+    'on': table_big
     at:
     - -0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - -0.1
-    - 0.2
-  banana:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.2
+    - 0.6
   cube_red:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 5.5
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 2.3
-    - 6.2
+    - 5.8
+    - 8.0
   cube_grey:
     'on': floor
     at:
-    - 2.6
-    - 5.9
+    - 6.1
+    - 7.7
   bottle_blue:
-    'on': table_big
+    'on': couch
   bottle_red:
-    'on': table_big
+    'on': couch
   bottle_grey:
-    'on': table_big
+    'on': couch
   tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
+    'on': table_small
   big_tray:
     'on': floor
     at:
-    - 1.5
-    - 2.0
-  book:
-    'on': shelf
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
     - 5.0
-    - 3.0
-  stick:
+    - 2.0
+  stool:
     'on': floor
     at:
-    - 2.5
-    - 2.4
+    - 1.5
+    - 5.5
+  stick:
+    'on': table_big
   glue:
     'on': table_small
   tape:
     'on': shelf
+    at:
+    - 0.0
+    - -0.4
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 0.5
+    - 2.5
   sponge:
-    'on': table_big
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 4.0
+    - 7.0
   paper:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 3.5
-    - 5.2
-  step_ladder:
-    'on': floor
-    at:
-    - 1.6
-    - 7.6
-absent:
-- stool
-new_objects:
-  step_ladder:
-    shape: box
-    size:
-    - 0.27
-    - 0.27
-    - 0.4
-    properties:
-    - climbable
-    - movable
-    - surface
-    words:
-    - step ladder
-    tool: true
+    - 4.5
+    - 4.3

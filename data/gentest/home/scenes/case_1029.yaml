@@ -1,9 +1,8 @@
 domain: home
 scene: 1029
-description: 'GenTest III from home/4: box replaced by a crate'
+description: 'GenTest I from home/4: box and big_tray swap places'
 absent:
 - book
-- box
 - tray_2
 objects:
   milk:
@@ -51,6 +50,11 @@ objects:
   big_tray:
     'on': floor
     at:
+    - 2.5
+    - 8.0
+  box:
+    'on': floor
+    at:
     - 6.3
     - 3.0
   chair:
@@ -96,22 +100,3 @@ objects:
     at:
     - 4.5
     - 4.3
-  crate:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
-new_objects:
-  crate:
-    shape: open_box
-    size:
-    - 0.5
-    - 0.5
-    - 0.5
-    properties:
-    - container
-    - movable
-    - pushable
-    words:
-    - crate
-    tool: true

@@ -1,15 +1,11 @@
 domain: home
 scene: 1032
-description: 'GenTest IV from home/8: stick replaced by headphones'
+description: 'GenTest I from home/8: milk moved onto table_big'
 absent:
 - chair
-- stick
 objects:
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': table_big
   apple:
     'on': couch
     at:
@@ -79,6 +75,11 @@ objects:
     at:
     - 2.0
     - 7.5
+  stick:
+    'on': floor
+    at:
+    - 3.0
+    - 6.0
   glue:
     'on': table_big
   tape:
@@ -110,20 +111,3 @@ objects:
     - 0.45
   dirt:
     'on': cupboard
-  headphones:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-new_objects:
-  headphones:
-    shape: box
-    size:
-    - 0.2
-    - 0.18
-    - 0.08
-    properties:
-    - movable
-    tool: true
-    words:
-    - headphones

@@ -1,9 +1,8 @@
 domain: home
 scene: 1038
-description: 'GenTest IV from home/8: stool replaced by headphones'
+description: 'GenTest I from home/8: tray and tray_2 swap places'
 absent:
 - chair
-- stool
 objects:
   milk:
     'on': fridge
@@ -59,12 +58,12 @@ objects:
     - 6.1
     - 2.8
   tray:
+    'on': table_big
+  tray_2:
     'on': table_small
     at:
     - 0.0
     - -0.4
-  tray_2:
-    'on': table_big
   big_tray:
     'on': table_big
   book:
@@ -74,6 +73,11 @@ objects:
     at:
     - 4.5
     - 4.5
+  stool:
+    'on': floor
+    at:
+    - 2.0
+    - 7.5
   stick:
     'on': floor
     at:
@@ -110,20 +114,3 @@ objects:
     - 0.45
   dirt:
     'on': cupboard
-  headphones:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-new_objects:
-  headphones:
-    shape: box
-    size:
-    - 0.2
-    - 0.18
-    - 0.08
-    properties:
-    - movable
-    tool: true
-    words:
-    - headphones

@@ -1,129 +1,99 @@
 domain: home
 scene: 1039
-description: 'GenTest IV from home/8: box replaced by laptop'
+description: 'GenTest I from home/7: milk moved onto table_small'
 absent:
-- box
-- chair
+- tape
+- big_tray
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': table_small
   apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
     'on': table_small
     at:
-    - 0.0
-    - -0.4
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
-  book:
-    'on': couch
-  stool:
-    'on': floor
+    - 0.3
+    - 0.2
+  orange:
+    'on': table_small
     at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
+    - 0.3
+    - 0.4
+  banana:
     'on': table_small
     at:
     - 0.3
     - 0.0
-  mop:
+  cube_red:
     'on': floor
     at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
     at:
-    - -0.3
-    - 0.0
-  vacuum:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
+  book:
+    'on': table_big
+  box:
+    'on': floor
+    at:
+    - 6.0
+    - 8.0
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
+  stool:
     'on': floor
     at:
     - 5.0
-    - 8.0
+    - 3.0
+  stick:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
+  glue:
+    'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 7.0
+  sponge:
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 1.0
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
+    'on': shelf
     at:
     - 0.0
-    - 0.45
+    - 0.3
   dirt:
-    'on': cupboard
-  laptop:
-    'on': floor
-    at:
-    - 4.5
-    - 4.5
-new_objects:
-  laptop:
-    shape: box
-    size:
-    - 0.35
-    - 0.25
-    - 0.03
-    properties:
-    - movable
-    tool: true
-    words:
-    - laptop
+    'on': fridge

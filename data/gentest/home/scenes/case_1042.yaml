@@ -1,123 +1,105 @@
 domain: home
 scene: 1042
-description: 'GenTest V from home/3: banana replaced by a guava'
+description: 'GenTest I from home/10: apple moved onto table_big'
 absent:
-- banana
-- stool
+- stick
+- mop
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    inside: cupboard
-    level: 1
+    'on': table_big
+    at:
+    - 0.3
+    - 0.6
   apple:
-    'on': couch
-    at:
-    - 0.0
-    - -0.6
+    'on': table_big
   orange:
-    'on': couch
+    'on': floor
+    at:
+    - 5.0
+    - 7.0
+  banana:
+    'on': table_small
     at:
     - 0.0
-    - -0.4
+    - -0.5
   cube_red:
     'on': table_small
     at:
-    - -0.3
-    - -0.5
+    - 0.3
+    - 0.4
   cube_green:
     'on': table_small
     at:
-    - -0.3
-    - -0.35
+    - 0.3
+    - 0.55
   cube_grey:
     'on': table_small
     at:
-    - -0.3
-    - -0.2
+    - 0.15
+    - 0.55
   bottle_blue:
     'on': floor
     at:
     - 1.5
-    - 3.0
+    - 2.0
   bottle_red:
     'on': floor
     at:
     - 1.7
-    - 3.1
+    - 2.1
   bottle_grey:
     'on': floor
     at:
     - 1.6
-    - 2.8
+    - 1.8
   tray:
-    'on': table_small
-    at:
-    - 0.2
-    - 0.3
+    'on': couch
   tray_2:
     'on': table_big
   big_tray:
     'on': floor
     at:
     - 5.5
-    - 2.5
+    - 8.0
   book:
-    'on': table_big
+    'on': shelf
   box:
     'on': floor
     at:
-    - 4.5
-    - 5.5
+    - 5.0
+    - 3.0
   chair:
     'on': floor
     at:
-    - 5.0
-    - 7.5
-  stick:
+    - 2.0
+    - 6.0
+  stool:
     'on': floor
     at:
-    - 4.5
-    - 3.0
+    - 4.25
+    - 6.5
   glue:
-    'on': shelf
-  tape:
     'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 8.6
+  tape:
+    'on': shelf
   sponge:
     'on': shelf
   vacuum:
     'on': floor
     at:
-    - 1.5
+    - 6.5
     - 0.6
   paper:
-    'on': table_big
-  paper_2:
     'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
-    'on': fridge
-  guava:
-    'on': couch
+    'on': floor
     at:
-    - 0.0
-    - 0.5
-new_objects:
-  guava:
-    shape: box
-    size:
-    - 0.18
-    - 0.05
-    - 0.05
-    properties:
-    - movable
-    words:
-    - guava
-    class: fruit
+    - 4.0
+    - 4.5

@@ -1,9 +1,8 @@
 domain: home
 scene: 1043
-description: 'GenTest V from home/4: orange replaced by a pear'
+description: 'GenTest I from home/4: stool and chair swap places'
 absent:
 - book
-- orange
 - tray_2
 objects:
   milk:
@@ -14,6 +13,12 @@ objects:
     at:
     - 0.0
     - -0.2
+  orange:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - 0.0
   banana:
     'on': table_big
     at:
@@ -55,13 +60,13 @@ objects:
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 1.5
+    - 5.5
   stool:
     'on': floor
     at:
-    - 1.5
-    - 5.5
+    - 5.0
+    - 2.0
   stick:
     'on': table_big
   glue:
@@ -95,21 +100,3 @@ objects:
     at:
     - 4.5
     - 4.3
-  pear:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-new_objects:
-  pear:
-    shape: sphere
-    size:
-    - 0.09
-    - 0.09
-    - 0.09
-    properties:
-    - movable
-    words:
-    - pear
-    class: fruit

@@ -1,9 +1,9 @@
 domain: home
 scene: 1044
-description: 'GenTest V from home/5: apple replaced by a peach'
+description: 'GenTest I from home/10: milk moved onto shelf'
 absent:
-- apple
-- glue
+- stick
+- mop
 objects:
   light_switch:
     at:
@@ -11,119 +11,92 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - -0.3
-    - -0.6
+    'on': shelf
+  apple:
+    'on': tray_2
   orange:
-    'on': cupboard
+    'on': floor
     at:
-    - 0.0
-    - -0.1
+    - 5.0
+    - 7.0
   banana:
-    'on': cupboard
+    'on': table_small
     at:
     - 0.0
-    - 0.2
+    - -0.5
   cube_red:
-    'on': table_big
+    'on': table_small
     at:
     - 0.3
-    - 0.5
+    - 0.4
   cube_green:
-    'on': table_big
+    'on': table_small
     at:
     - 0.3
-    - 0.65
+    - 0.55
   cube_grey:
-    'on': table_big
+    'on': table_small
     at:
     - 0.15
-    - 0.65
+    - 0.55
   bottle_blue:
     'on': floor
     at:
-    - 5.0
-    - 4.0
+    - 1.5
+    - 2.0
   bottle_red:
     'on': floor
     at:
-    - 5.2
-    - 4.2
+    - 1.7
+    - 2.1
   bottle_grey:
     'on': floor
     at:
-    - 5.0
-    - 4.4
+    - 1.6
+    - 1.8
   tray:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.3
-    yaw: 90
-  tray_2:
-    'on': table_small
-  big_tray:
     'on': couch
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
   book:
-    'on': table_small
+    'on': shelf
   box:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 5.0
+    - 3.0
   chair:
     'on': floor
     at:
-    - 1.8
-    - 2.4
+    - 2.0
+    - 6.0
   stool:
     'on': floor
     at:
-    - 1.5
-    - 7.6
-  stick:
-    'on': floor
-    at:
-    - 4.5
-    - 2.0
-  tape:
+    - 4.25
+    - 6.5
+  glue:
     'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 6.6
-    - 8.6
+  tape:
+    'on': shelf
   sponge:
-    'on': table_small
+    'on': shelf
   vacuum:
     'on': floor
     at:
     - 6.5
     - 0.6
   paper:
-    'on': table_big
+    'on': table_small
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_big
   dirt:
-    'on': cupboard
-  peach:
-    'on': cupboard
+    'on': floor
     at:
-    - 0.0
-    - -0.3
-new_objects:
-  peach:
-    shape: sphere
-    size:
-    - 0.09
-    - 0.09
-    - 0.09
-    properties:
-    - movable
-    words:
-    - peach
-    class: fruit
+    - 4.0
+    - 4.5

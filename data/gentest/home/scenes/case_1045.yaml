@@ -1,115 +1,102 @@
 domain: home
 scene: 1045
-description: 'GenTest V from home/4: banana replaced by a plum'
+description: 'GenTest I from home/7: tray and tray_2 swap places'
 absent:
-- banana
-- book
-- tray_2
+- tape
+- big_tray
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
+    'on': floor
+    at:
+    - 1.5
+    - 5.0
   apple:
-    inside: cupboard
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - -0.2
+    - 0.3
+    - 0.2
   orange:
-    inside: cupboard
-    level: 1
+    'on': table_small
     at:
-    - 0.0
+    - 0.3
+    - 0.4
+  banana:
+    'on': table_small
+    at:
+    - 0.3
     - 0.0
   cube_red:
     'on': floor
     at:
-    - 5.5
-    - 7.8
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
     'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
+  tray_2:
+    'on': table_big
+  book:
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.5
+    - 6.0
     - 8.0
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 2.4
+    - 7.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 5.5
+    - 5.0
+    - 3.0
   stick:
-    'on': table_big
-  glue:
-    'on': table_small
-  tape:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 1.5
+    - 1.5
+  glue:
+    'on': shelf
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.7
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 1.0
   paper:
+    'on': table_big
+  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
-  paper_2:
-    'on': table_big
   dirt:
-    'on': floor
-    at:
-    - 4.5
-    - 4.3
-  plum:
-    'on': table_big
-    at:
-    - -0.3
-    - 0.6
-new_objects:
-  plum:
-    shape: box
-    size:
-    - 0.18
-    - 0.05
-    - 0.05
-    properties:
-    - movable
-    words:
-    - plum
-    class: fruit
+    'on': fridge

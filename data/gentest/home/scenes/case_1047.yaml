@@ -1,129 +1,101 @@
 domain: home
 scene: 1047
-description: 'GenTest V from home/8: banana replaced by a guava'
+description: 'GenTest I from home/6: milk moved onto shelf'
 absent:
-- banana
-- chair
+- vacuum
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': shelf
   apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
     'on': table_small
     at:
-    - 0.0
-    - -0.4
-  tray_2:
+    - -0.3
+    - 0.5
+  orange:
     'on': table_big
-  big_tray:
-    'on': table_big
-  book:
-    'on': couch
-  box:
-    'on': floor
     at:
-    - 4.5
-    - 4.5
-  stool:
+    - -0.4
+    - -0.7
+  banana:
     'on': floor
     at:
     - 2.0
+    - 5.0
+  cube_red:
+    'on': floor
+    at:
+    - 5.0
+    - 2.0
+  cube_green:
+    'on': floor
+    at:
+    - 5.3
+    - 2.2
+  cube_grey:
+    'on': floor
+    at:
+    - 5.1
+    - 2.4
+  bottle_blue:
+    'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray:
+    'on': table_big
+  tray_2:
+    'on': shelf
+  big_tray:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 2.5
     - 7.5
+  chair:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 3.5
   stick:
     'on': floor
     at:
-    - 3.0
-    - 6.0
+    - 4.8
+    - 4.0
   glue:
     'on': table_big
   tape:
     'on': table_small
-    at:
-    - 0.3
-    - 0.0
   mop:
     'on': floor
     at:
-    - 0.6
-    - 2.0
+    - 6.6
+    - 0.5
   sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
+    'on': table_big
+  paper:
+    'on': shelf
+    level: 1
+  paper_2:
+    'on': table_big
+  dirt:
     'on': floor
     at:
-    - 5.0
-    - 8.0
-  paper:
-    'on': table_big
-  paper_2:
-    'on': table_small
-    at:
-    - 0.0
-    - 0.45
-  dirt:
-    'on': cupboard
-  guava:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-new_objects:
-  guava:
-    shape: box
-    size:
-    - 0.18
-    - 0.05
-    - 0.05
-    properties:
-    - movable
-    words:
-    - guava
-    class: fruit
+    - 4.5
+    - 6.5

@@ -1,9 +1,8 @@
 domain: home
 scene: 1049
-description: 'GenTest V from home/6: apple replaced by a plum'
+description: 'GenTest I from home/3: milk moved onto table_small'
 absent:
-- apple
-- vacuum
+- stool
 objects:
   light_switch:
     at:
@@ -12,106 +11,99 @@ objects:
     height: 1.2
   milk:
     'on': table_small
+  apple:
+    'on': couch
     at:
-    - 0.3
-    - -0.5
+    - 0.0
+    - -0.6
   orange:
-    'on': table_big
+    'on': couch
     at:
+    - 0.0
     - -0.4
-    - -0.7
   banana:
-    'on': floor
+    'on': couch
     at:
-    - 2.0
-    - 5.0
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 2.0
-  cube_green:
-    'on': floor
-    at:
-    - 5.3
-    - 2.2
-  cube_grey:
-    'on': floor
-    at:
-    - 5.1
-    - 2.4
-  bottle_blue:
-    'on': table_small
-  bottle_red:
-    'on': table_small
-  bottle_grey:
-    'on': table_small
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
-  book:
-    'on': shelf
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 7.5
-  chair:
-    'on': floor
-    at:
-    - 5.5
-    - 8.0
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 3.5
-  stick:
-    'on': floor
-    at:
-    - 4.8
-    - 4.0
-  glue:
-    'on': table_big
-  tape:
-    'on': table_small
-  mop:
-    'on': floor
-    at:
-    - 6.6
+    - 0.0
     - 0.5
-  sponge:
-    'on': table_big
-  paper:
-    'on': shelf
-    level: 1
-  paper_2:
-    'on': table_big
-  dirt:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
-  plum:
+  cube_red:
     'on': table_small
     at:
     - -0.3
-    - 0.5
-new_objects:
-  plum:
-    shape: sphere
-    size:
-    - 0.09
-    - 0.09
-    - 0.09
-    properties:
-    - movable
-    words:
-    - plum
-    class: fruit
+    - -0.5
+  cube_green:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.35
+  cube_grey:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.2
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 3.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 3.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.2
+    - 0.3
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 2.5
+  book:
+    'on': table_big
+  box:
+    'on': floor
+    at:
+    - 4.5
+    - 5.5
+  chair:
+    'on': floor
+    at:
+    - 5.0
+    - 7.5
+  stick:
+    'on': floor
+    at:
+    - 4.5
+    - 3.0
+  glue:
+    'on': shelf
+  tape:
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 8.6
+  sponge:
+    'on': shelf
+  vacuum:
+    'on': floor
+    at:
+    - 1.5
+    - 0.6
+  paper:
+    'on': table_big
+  paper_2:
+    'on': table_small
+  dirt:
+    'on': fridge

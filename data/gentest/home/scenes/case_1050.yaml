@@ -1,118 +1,104 @@
 domain: home
 scene: 1050
-description: 'GenTest V from home/10: apple replaced by a guava'
+description: 'GenTest I from home/9: mop and vacuum swap places'
 absent:
-- apple
-- mop
-- stick
+- sponge
+- tray_2
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': table_big
+    'on': shelf
+    level: 0
+  apple:
+    'on': shelf
     at:
-    - 0.3
-    - 0.6
+    - 0.0
+    - 0.1
   orange:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.25
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.45
+    yaw: 90
+  cube_red:
     'on': floor
     at:
     - 5.0
     - 7.0
-  banana:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.5
-  cube_red:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
   cube_green:
-    'on': table_small
+    'on': floor
     at:
-    - 0.3
-    - 0.55
+    - 5.2
+    - 7.2
   cube_grey:
-    'on': table_small
+    'on': floor
     at:
-    - 0.15
-    - 0.55
+    - 4.9
+    - 7.3
   bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 2.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 1.8
-  tray:
     'on': couch
-  tray_2:
-    'on': table_big
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
+  tray:
+    'on': table_small
   big_tray:
     'on': floor
     at:
     - 5.5
-    - 8.0
+    - 2.0
   book:
-    'on': shelf
+    'on': table_big
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 2.0
+    - 1.8
   chair:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 1.5
+    - 7.6
+  stick:
+    'on': floor
+    at:
+    - 3.5
+    - 7.5
   glue:
-    'on': table_big
+    'on': table_small
   tape:
-    'on': shelf
-  sponge:
-    'on': shelf
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 6.7
+    - 7.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
     'on': floor
     at:
-    - 4.0
-    - 4.5
-  guava:
-    'on': tray_2
-new_objects:
-  guava:
-    shape: sphere
-    size:
-    - 0.09
-    - 0.09
-    - 0.09
-    properties:
-    - movable
-    words:
-    - guava
-    class: fruit
+    - 2.5
+    - 6.0

@@ -1,116 +1,102 @@
 domain: home
 scene: 1051
-description: 'GenTest I from home/8: box and big_tray swap places'
+description: 'GenTest I from home/4: tray and big_tray swap places'
 absent:
-- chair
+- book
+- tray_2
 objects:
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': cupboard
   apple:
-    'on': couch
+    inside: cupboard
+    level: 1
     at:
-    - 0.1
-    - 0.6
+    - 0.0
+    - -0.2
   orange:
-    'on': couch
+    inside: cupboard
+    level: 1
     at:
-    - 0.1
-    - 0.8
+    - 0.0
+    - 0.0
   banana:
-    'on': couch
+    'on': table_big
     at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
     - -0.3
+    - 0.6
+  cube_red:
+    'on': floor
+    at:
+    - 5.5
+    - 7.8
   cube_green:
-    'on': shelf
-    level: 1
+    'on': floor
     at:
-    - 0.0
-    - -0.15
+    - 5.8
+    - 8.0
   cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
     'on': floor
     at:
     - 6.1
-    - 2.8
-  tray:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.4
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': floor
-    at:
-    - 4.5
-    - 4.5
-  book:
+    - 7.7
+  bottle_blue:
     'on': couch
-  box:
-    'on': table_big
-  stool:
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
+  tray:
     'on': floor
     at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
+    - 6.3
     - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
+  big_tray:
     'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  mop:
+  box:
     'on': floor
     at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
+    - 2.5
+    - 8.0
+  chair:
     'on': floor
     at:
     - 5.0
-    - 8.0
-  paper:
+    - 2.0
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 5.5
+  stick:
     'on': table_big
-  paper_2:
+  glue:
     'on': table_small
+  tape:
+    'on': shelf
     at:
     - 0.0
-    - 0.45
+    - -0.4
+  mop:
+    'on': floor
+    at:
+    - 0.5
+    - 2.5
+  sponge:
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 4.0
+    - 7.0
+  paper:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
+    'on': floor
+    at:
+    - 4.5
+    - 4.3

@@ -1,9 +1,8 @@
 domain: home
 scene: 1052
-description: 'GenTest I from home/7: stool and chair swap places'
+description: 'GenTest I from home/5: milk moved onto table_small'
 absent:
-- tape
-- big_tray
+- glue
 objects:
   light_switch:
     at:
@@ -11,86 +10,98 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': floor
-    at:
-    - 1.5
-    - 5.0
+    'on': table_small
   apple:
-    'on': table_small
+    'on': cupboard
     at:
-    - 0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
-  banana:
-    'on': table_small
-    at:
-    - 0.3
     - 0.0
+    - -0.3
+  orange:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
+  banana:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
   cube_red:
-    'on': floor
+    'on': table_big
     at:
-    - 4.0
-    - 6.5
+    - 0.3
+    - 0.5
   cube_green:
-    'on': floor
+    'on': table_big
     at:
-    - 4.3
-    - 6.7
+    - 0.3
+    - 0.65
   cube_grey:
+    'on': table_big
+    at:
+    - 0.15
+    - 0.65
+  bottle_blue:
     'on': floor
     at:
-    - 4.1
-    - 6.9
-  bottle_blue:
-    'on': table_big
+    - 5.0
+    - 4.0
   bottle_red:
-    'on': table_big
+    'on': floor
+    at:
+    - 5.2
+    - 4.2
   bottle_grey:
-    'on': table_big
+    'on': floor
+    at:
+    - 5.0
+    - 4.4
   tray:
-    'on': table_big
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
   tray_2:
     'on': table_small
+  big_tray:
+    'on': couch
   book:
-    'on': table_big
+    'on': table_small
   box:
     'on': floor
     at:
+    - 3.5
     - 6.0
-    - 8.0
   chair:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
-    - 2.4
-    - 7.8
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
-  glue:
-    'on': shelf
+    - 4.5
+    - 2.0
+  tape:
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 6.6
+    - 8.6
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 1.0
+    - 0.6
   paper:
     'on': table_big
   paper_2:
@@ -99,4 +110,4 @@ objects:
     - 0.0
     - 0.3
   dirt:
-    'on': fridge
+    'on': cupboard

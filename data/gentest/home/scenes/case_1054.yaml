@@ -1,6 +1,6 @@
 domain: home
 scene: 1054
-description: 'GenTest I from home/3: tray and tray_2 swap places'
+description: 'GenTest I from home/3: tray_2 and big_tray swap places'
 absent:
 - stool
 objects:
@@ -58,17 +58,17 @@ objects:
     - 1.6
     - 2.8
   tray:
-    'on': table_big
-  tray_2:
     'on': table_small
     at:
     - 0.2
     - 0.3
-  big_tray:
+  tray_2:
     'on': floor
     at:
     - 5.5
     - 2.5
+  big_tray:
+    'on': table_big
   book:
     'on': table_big
   box:

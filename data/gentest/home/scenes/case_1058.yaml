@@ -1,99 +1,95 @@
 domain: home
 scene: 1058
-description: 'GenTest I from home/2: apple moved onto table_big'
-absent:
-- tray
+description: 'GenTest I from home/1: mop and vacuum swap places'
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': shelf
-    level: 1
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   apple:
-    'on': table_big
-  orange:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
     - -0.3
-  banana:
-    'on': shelf
+    - 0.2
+  orange:
+    'on': table_small
     at:
-    - 0.0
     - -0.1
-    yaw: 90
+    - 0.2
+  banana:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.2
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 7.8
+    - 2.0
+    - 6.0
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.6
+    - 2.3
+    - 6.2
   cube_grey:
     'on': floor
     at:
-    - 4.8
-    - 7.5
+    - 2.6
+    - 5.9
   bottle_blue:
-    'on': table_small
+    'on': table_big
   bottle_red:
-    'on': table_small
+    'on': table_big
   bottle_grey:
-    'on': table_small
+    'on': table_big
+  tray:
+    'on': table_big
   tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
-  book:
     'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  box:
-    'on': floor
-    at:
-    - 2.0
-    - 5.5
-  chair:
-    'on': floor
-    at:
-    - 1.6
-    - 2.2
-  stool:
+  big_tray:
     'on': floor
     at:
     - 1.5
+    - 2.0
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 4.5
+    - 6.5
+  chair:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  stool:
+    'on': floor
+    at:
+    - 1.6
     - 7.6
   stick:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 2.5
+    - 2.4
   glue:
-    'on': table_big
+    'on': table_small
   tape:
     'on': shelf
-    at:
-    - 0.0
-    - 0.5
   mop:
     'on': floor
     at:
-    - 6.7
-    - 6.8
+    - 6.5
+    - 0.6
   sponge:
-    'on': table_small
+    'on': table_big
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 6.6
+    - 8.6
   paper:
     'on': table_small
   paper_2:
@@ -101,5 +97,5 @@ objects:
   dirt:
     'on': floor
     at:
-    - 4.8
-    - 4.5
+    - 3.5
+    - 5.2

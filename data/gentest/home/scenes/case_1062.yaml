@@ -1,9 +1,9 @@
 domain: home
 scene: 1062
-description: 'GenTest I from home/10: apple moved onto table_big'
+description: 'GenTest I from home/7: tray and tray_2 swap places'
 absent:
-- stick
-- mop
+- tape
+- big_tray
 objects:
   light_switch:
     at:
@@ -11,95 +11,92 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.6
-  apple:
-    'on': table_big
-  orange:
     'on': floor
     at:
+    - 1.5
     - 5.0
-    - 7.0
-  banana:
+  apple:
     'on': table_small
     at:
-    - 0.0
-    - -0.5
-  cube_red:
+    - 0.3
+    - 0.2
+  orange:
     'on': table_small
     at:
     - 0.3
     - 0.4
-  cube_green:
+  banana:
     'on': table_small
     at:
     - 0.3
-    - 0.55
+    - 0.0
+  cube_red:
+    'on': floor
+    at:
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
   cube_grey:
-    'on': table_small
+    'on': floor
     at:
-    - 0.15
-    - 0.55
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
+    'on': table_big
   bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 2.1
+    'on': table_big
   bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 1.8
+    'on': table_big
   tray:
-    'on': couch
+    'on': table_small
   tray_2:
     'on': table_big
-  big_tray:
+  book:
+    'on': table_big
+  box:
     'on': floor
     at:
-    - 5.5
+    - 6.0
     - 8.0
-  book:
-    'on': shelf
-  box:
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
+  stool:
     'on': floor
     at:
     - 5.0
     - 3.0
-  chair:
+  stick:
     'on': floor
     at:
-    - 2.0
-    - 6.0
-  stool:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
+    - 1.5
+    - 1.5
   glue:
-    'on': table_big
-  tape:
     'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 7.0
   sponge:
-    'on': shelf
+    'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 0.6
+    - 1.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
+  paper_2:
+    'on': shelf
     at:
-    - 4.0
-    - 4.5
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge

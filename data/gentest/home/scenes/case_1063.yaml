@@ -1,8 +1,9 @@
 domain: home
 scene: 1063
-description: 'GenTest I from home/2: glue and tape swap places'
+description: 'GenTest I from home/7: milk moved onto table_big'
 absent:
-- tray
+- tape
+- big_tray
 objects:
   light_switch:
     at:
@@ -10,99 +11,89 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': shelf
-    level: 1
+    'on': table_big
   apple:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - -0.45
+    - 0.3
+    - 0.2
   orange:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - -0.3
+    - 0.3
+    - 0.4
   banana:
-    'on': shelf
+    'on': table_small
     at:
+    - 0.3
     - 0.0
-    - -0.1
-    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 7.8
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.6
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 4.8
-    - 7.5
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': table_small
+    'on': table_big
   bottle_red:
-    'on': table_small
+    'on': table_big
   bottle_grey:
-    'on': table_small
+    'on': table_big
+  tray:
+    'on': table_big
   tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
+    'on': table_small
   book:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.0
-    - 5.5
+    - 6.0
+    - 8.0
   chair:
     'on': floor
     at:
-    - 1.6
-    - 2.2
+    - 2.4
+    - 7.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 5.0
+    - 3.0
   stick:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 1.5
+    - 1.5
   glue:
     'on': shelf
-    at:
-    - 0.0
-    - 0.5
-  tape:
-    'on': table_big
   mop:
     'on': floor
     at:
     - 6.7
-    - 6.8
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 6.5
+    - 1.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
+  paper_2:
+    'on': shelf
     at:
-    - 4.8
-    - 4.5
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge

@@ -1,9 +1,9 @@
 domain: home
 scene: 1064
-description: 'GenTest I from home/7: milk moved onto table_big'
+description: 'GenTest I from home/10: box and big_tray swap places'
 absent:
-- tape
-- big_tray
+- stick
+- mop
 objects:
   light_switch:
     at:
@@ -12,88 +12,94 @@ objects:
     height: 0.5
   milk:
     'on': table_big
-  apple:
-    'on': table_small
     at:
     - 0.3
-    - 0.2
+    - 0.6
+  apple:
+    'on': tray_2
   orange:
+    'on': floor
+    at:
+    - 5.0
+    - 7.0
+  banana:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.5
+  cube_red:
     'on': table_small
     at:
     - 0.3
     - 0.4
-  banana:
+  cube_green:
     'on': table_small
     at:
     - 0.3
-    - 0.0
-  cube_red:
-    'on': floor
-    at:
-    - 4.0
-    - 6.5
-  cube_green:
-    'on': floor
-    at:
-    - 4.3
-    - 6.7
+    - 0.55
   cube_grey:
-    'on': floor
-    at:
-    - 4.1
-    - 6.9
-  bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
     'on': table_small
-  book:
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': couch
+  tray_2:
     'on': table_big
-  box:
-    'on': floor
-    at:
-    - 6.0
-    - 8.0
-  chair:
-    'on': floor
-    at:
-    - 2.4
-    - 7.8
-  stool:
+  big_tray:
     'on': floor
     at:
     - 5.0
     - 3.0
-  stick:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
-  glue:
+  book:
     'on': shelf
-  mop:
+  box:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 5.5
+    - 8.0
+  chair:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
+  stool:
+    'on': floor
+    at:
+    - 4.25
+    - 6.5
+  glue:
+    'on': table_big
+  tape:
+    'on': shelf
   sponge:
-    'on': table_small
+    'on': shelf
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 1.0
+    - 0.6
   paper:
-    'on': table_big
+    'on': table_small
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_big
   dirt:
-    'on': fridge
+    'on': floor
+    at:
+    - 4.0
+    - 4.5

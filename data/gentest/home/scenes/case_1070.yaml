@@ -1,116 +1,116 @@
 domain: home
 scene: 1070
-description: 'GenTest I from home/8: tray and tray_2 swap places'
+description: 'GenTest I from home/5: stool and chair swap places'
 absent:
-- chair
+- glue
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
+    'on': table_big
     at:
-    - 0.2
-    - 0.0
+    - -0.3
+    - -0.6
   apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
+    'on': cupboard
     at:
     - 0.0
     - -0.3
+  orange:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
+  banana:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
+  cube_red:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.5
   cube_green:
-    'on': shelf
-    level: 1
+    'on': table_big
     at:
-    - 0.0
-    - -0.15
+    - 0.3
+    - 0.65
   cube_grey:
-    'on': shelf
-    level: 1
+    'on': table_big
     at:
-    - 0.0
-    - 0.0
+    - 0.15
+    - 0.65
   bottle_blue:
     'on': floor
     at:
-    - 6.0
-    - 3.0
+    - 5.0
+    - 4.0
   bottle_red:
     'on': floor
     at:
-    - 6.2
-    - 3.1
+    - 5.2
+    - 4.2
   bottle_grey:
     'on': floor
     at:
-    - 6.1
-    - 2.8
+    - 5.0
+    - 4.4
   tray:
-    'on': table_big
-  tray_2:
-    'on': table_small
+    'on': shelf
     at:
     - 0.0
-    - -0.4
+    - -0.3
+    yaw: 90
+  tray_2:
+    'on': table_small
   big_tray:
-    'on': table_big
-  book:
     'on': couch
+  book:
+    'on': table_small
   box:
     'on': floor
     at:
-    - 4.5
-    - 4.5
+    - 3.5
+    - 6.0
+  chair:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
   stool:
     'on': floor
     at:
-    - 2.0
-    - 7.5
+    - 1.8
+    - 2.4
   stick:
     'on': floor
     at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
+    - 4.5
+    - 2.0
   tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 0.6
-    - 2.0
+    - 6.6
+    - 8.6
   sponge:
     'on': table_small
-    at:
-    - -0.3
-    - 0.0
   vacuum:
     'on': floor
     at:
-    - 5.0
-    - 8.0
+    - 6.5
+    - 0.6
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
+    'on': shelf
     at:
     - 0.0
-    - 0.45
+    - 0.3
   dirt:
     'on': cupboard

@@ -1,6 +1,6 @@
 domain: home
 scene: 1073
-description: 'GenTest I from home/6: stool and chair swap places'
+description: 'GenTest I from home/6: tray and big_tray swap places'
 absent:
 - vacuum
 objects:
@@ -51,14 +51,14 @@ objects:
   bottle_grey:
     'on': table_small
   tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
     'on': floor
     at:
     - 1.5
     - 1.5
+  tray_2:
+    'on': shelf
+  big_tray:
+    'on': table_big
   book:
     'on': shelf
   box:
@@ -69,13 +69,13 @@ objects:
   chair:
     'on': floor
     at:
-    - 1.5
-    - 3.5
+    - 5.5
+    - 8.0
   stool:
     'on': floor
     at:
-    - 5.5
-    - 8.0
+    - 1.5
+    - 3.5
   stick:
     'on': floor
     at:

@@ -1,6 +1,6 @@
 domain: home
 scene: 1075
-description: 'GenTest I from home/10: glue and tape swap places'
+description: 'GenTest I from home/10: milk moved onto table_small'
 absent:
 - stick
 - mop
@@ -11,10 +11,7 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.6
+    'on': table_small
   apple:
     'on': tray_2
   orange:
@@ -81,12 +78,12 @@ objects:
   stool:
     'on': floor
     at:
-    - 4.5
+    - 4.25
     - 6.5
   glue:
-    'on': shelf
-  tape:
     'on': table_big
+  tape:
+    'on': shelf
   sponge:
     'on': shelf
   vacuum:

@@ -1,102 +1,105 @@
 domain: home
 scene: 1076
-description: 'GenTest I from home/4: stool and chair swap places'
+description: 'GenTest I from home/10: stool and chair swap places'
 absent:
-- book
-- tray_2
+- stick
+- mop
 objects:
-  milk:
-    'on': cupboard
-  apple:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - -0.2
-  orange:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  banana:
-    'on': table_big
-    at:
-    - -0.3
-    - 0.6
-  cube_red:
-    'on': floor
-    at:
-    - 5.5
-    - 7.8
-  cube_green:
-    'on': floor
-    at:
-    - 5.8
-    - 8.0
-  cube_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 7.7
-  bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
-    'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
-  chair:
-    'on': floor
+  light_switch:
     at:
     - 1.5
-    - 5.5
-  stool:
+    - 9.99
+    height: 0.5
+  milk:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.6
+  apple:
+    'on': tray_2
+  orange:
     'on': floor
     at:
     - 5.0
-    - 2.0
-  stick:
-    'on': table_big
-  glue:
+    - 7.0
+  banana:
     'on': table_small
-  tape:
-    'on': shelf
     at:
     - 0.0
-    - -0.4
-  mop:
+    - -0.5
+  cube_red:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  cube_green:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.55
+  cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 1.5
+    - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': couch
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  chair:
+    'on': floor
+    at:
+    - 4.25
+    - 6.5
+  stool:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
+  glue:
+    'on': table_big
+  tape:
+    'on': shelf
   sponge:
-    'on': table_small
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 0.6
   paper:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
+    - 4.0
     - 4.5
-    - 4.3

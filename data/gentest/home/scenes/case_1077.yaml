@@ -1,71 +1,73 @@
 domain: home
 scene: 1077
-description: 'GenTest I from home/9: apple moved onto table_big'
+description: 'GenTest I from home/2: box and big_tray swap places'
 absent:
-- sponge
-- tray_2
+- tray
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
     'on': shelf
-    level: 0
+    level: 1
   apple:
-    'on': table_big
+    'on': shelf
+    at:
+    - 0.0
+    - -0.45
   orange:
     'on': shelf
     at:
     - 0.0
-    - 0.25
+    - -0.3
   banana:
     'on': shelf
     at:
     - 0.0
-    - 0.45
+    - -0.1
     yaw: 90
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.0
+    - 7.8
   cube_green:
     'on': floor
     at:
     - 5.2
-    - 7.2
+    - 7.6
   cube_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
     'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray_2:
+    'on': table_big
   big_tray:
     'on': floor
     at:
+    - 2.0
     - 5.5
-    - 2.0
   book:
-    'on': table_big
-  box:
-    'on': floor
+    'on': shelf
     at:
-    - 2.0
-    - 1.8
+    - 0.0
+    - 0.3
+  box:
+    'on': table_big
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
+    - 1.6
+    - 2.2
   stool:
     'on': floor
     at:
@@ -74,28 +76,33 @@ objects:
   stick:
     'on': floor
     at:
-    - 3.5
-    - 7.5
+    - 5.5
+    - 2.0
   glue:
-    'on': table_small
-  tape:
     'on': table_big
+  tape:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.5
   mop:
     'on': floor
     at:
     - 6.7
-    - 7.0
+    - 6.8
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 0.4
+    - 2.0
   paper:
-    'on': table_big
-  paper_2:
     'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
     'on': floor
     at:
-    - 2.5
-    - 6.0
+    - 4.8
+    - 4.5

@@ -1,113 +1,116 @@
 domain: home
 scene: 1079
-description: 'GenTest I from home/5: milk moved onto table_small'
+description: 'GenTest I from home/8: glue and tape swap places'
 absent:
-- glue
+- chair
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': table_small
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   apple:
-    'on': cupboard
+    'on': couch
+    at:
+    - 0.1
+    - 0.6
+  orange:
+    'on': couch
+    at:
+    - 0.1
+    - 0.8
+  banana:
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
+  cube_red:
+    'on': shelf
+    level: 1
     at:
     - 0.0
     - -0.3
-  orange:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.1
-  banana:
-    'on': cupboard
-    at:
-    - 0.0
-    - 0.2
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.5
   cube_green:
-    'on': table_big
+    'on': shelf
+    level: 1
     at:
-    - 0.3
-    - 0.65
+    - 0.0
+    - -0.15
   cube_grey:
-    'on': table_big
+    'on': shelf
+    level: 1
     at:
-    - 0.15
-    - 0.65
+    - 0.0
+    - 0.0
   bottle_blue:
     'on': floor
     at:
-    - 5.0
-    - 4.0
+    - 6.0
+    - 3.0
   bottle_red:
     'on': floor
     at:
-    - 5.2
-    - 4.2
+    - 6.2
+    - 3.1
   bottle_grey:
     'on': floor
     at:
-    - 5.0
-    - 4.4
+    - 6.1
+    - 2.8
   tray:
-    'on': shelf
+    'on': table_small
     at:
     - 0.0
-    - -0.3
-    yaw: 90
+    - -0.4
   tray_2:
-    'on': table_small
+    'on': table_big
   big_tray:
-    'on': couch
+    'on': table_big
   book:
-    'on': table_small
+    'on': couch
   box:
     'on': floor
     at:
-    - 3.5
-    - 6.0
-  chair:
-    'on': floor
-    at:
-    - 1.8
-    - 2.4
+    - 4.5
+    - 4.5
   stool:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 2.0
+    - 7.5
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.0
+    - 3.0
+    - 6.0
+  glue:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   tape:
     'on': table_big
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 0.6
+    - 2.0
   sponge:
     'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 5.0
+    - 8.0
   paper:
     'on': table_big
   paper_2:
-    'on': shelf
+    'on': table_small
     at:
     - 0.0
-    - 0.3
+    - 0.45
   dirt:
     'on': cupboard

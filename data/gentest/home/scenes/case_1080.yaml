@@ -1,48 +1,52 @@
 domain: home
 scene: 1080
-description: 'GenTest I from home/1: glue and tape swap places'
+description: 'GenTest I from home/6: apple moved onto table_big'
+absent:
+- vacuum
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': fridge
+    'on': table_small
     at:
-    - 0.2
-    - 0.0
+    - 0.3
+    - -0.5
   apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.2
+    'on': table_big
   orange:
-    'on': table_small
+    'on': table_big
     at:
-    - -0.1
-    - 0.2
+    - -0.4
+    - -0.7
   banana:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.2
-  cube_red:
     'on': floor
     at:
     - 2.0
-    - 6.0
+    - 5.0
+  cube_red:
+    'on': floor
+    at:
+    - 5.0
+    - 2.0
   cube_green:
     'on': floor
     at:
-    - 2.3
-    - 6.2
+    - 5.3
+    - 2.2
   cube_grey:
     'on': floor
     at:
-    - 2.6
-    - 5.9
+    - 5.1
+    - 2.4
   bottle_blue:
-    'on': table_big
+    'on': table_small
   bottle_red:
-    'on': table_big
+    'on': table_small
   bottle_grey:
-    'on': table_big
+    'on': table_small
   tray:
     'on': table_big
   tray_2:
@@ -51,51 +55,47 @@ objects:
     'on': floor
     at:
     - 1.5
-    - 2.0
+    - 1.5
   book:
     'on': shelf
   box:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 5.5
+    - 8.0
   stool:
     'on': floor
     at:
-    - 1.6
-    - 7.6
+    - 1.5
+    - 3.5
   stick:
     'on': floor
     at:
-    - 2.5
-    - 2.4
+    - 4.8
+    - 4.0
   glue:
-    'on': shelf
+    'on': table_big
   tape:
     'on': table_small
   mop:
     'on': floor
     at:
     - 6.6
-    - 8.6
+    - 0.5
   sponge:
     'on': table_big
-  vacuum:
-    'on': floor
-    at:
-    - 6.5
-    - 0.6
   paper:
-    'on': table_small
+    'on': shelf
+    level: 1
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 3.5
-    - 5.2
+    - 4.5
+    - 6.5

@@ -1,101 +1,104 @@
 domain: home
 scene: 1084
-description: 'GenTest I from home/1: stool and chair swap places'
+description: 'GenTest I from home/9: tray and big_tray swap places'
+absent:
+- sponge
+- tray_2
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': shelf
+    level: 0
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.3
-    - 0.2
+    - 0.0
+    - 0.1
   orange:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.1
-    - 0.2
+    - 0.0
+    - 0.25
   banana:
-    'on': table_small
+    'on': shelf
     at:
-    - 0.15
-    - 0.2
+    - 0.0
+    - 0.45
+    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 5.0
+    - 7.0
   cube_green:
     'on': floor
     at:
-    - 2.3
-    - 6.2
+    - 5.2
+    - 7.2
   cube_grey:
     'on': floor
     at:
-    - 2.6
-    - 5.9
+    - 4.9
+    - 7.3
   bottle_blue:
-    'on': table_big
+    'on': couch
   bottle_red:
-    'on': table_big
+    'on': couch
   bottle_grey:
-    'on': table_big
+    'on': couch
   tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
     'on': floor
     at:
-    - 1.5
+    - 5.5
     - 2.0
+  big_tray:
+    'on': table_small
   book:
-    'on': shelf
+    'on': table_big
   box:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 2.0
+    - 1.8
   chair:
     'on': floor
     at:
-    - 1.6
-    - 7.6
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 2.5
-    - 2.4
+    - 3.5
+    - 7.5
   glue:
     'on': table_small
   tape:
-    'on': shelf
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
-  sponge:
-    'on': table_big
+    - 6.7
+    - 7.0
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 0.5
+    - 1.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
     'on': floor
     at:
-    - 3.5
-    - 5.2
+    - 2.5
+    - 6.0

@@ -1,116 +1,104 @@
 domain: home
 scene: 1086
-description: 'GenTest I from home/8: glue and tape swap places'
+description: 'GenTest I from home/6: tray and tray_2 swap places'
 absent:
-- chair
+- vacuum
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
-  apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.4
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
-  book:
-    'on': couch
-  box:
-    'on': floor
-    at:
-    - 4.5
-    - 4.5
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
     'on': table_small
     at:
     - 0.3
-    - 0.0
-  tape:
-    'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
+    - -0.5
+  apple:
     'on': table_small
     at:
     - -0.3
-    - 0.0
-  vacuum:
+    - 0.5
+  orange:
+    'on': table_big
+    at:
+    - -0.4
+    - -0.7
+  banana:
+    'on': floor
+    at:
+    - 2.0
+    - 5.0
+  cube_red:
     'on': floor
     at:
     - 5.0
-    - 8.0
-  paper:
-    'on': table_big
-  paper_2:
-    'on': table_small
+    - 2.0
+  cube_green:
+    'on': floor
     at:
-    - 0.0
-    - 0.45
+    - 5.3
+    - 2.2
+  cube_grey:
+    'on': floor
+    at:
+    - 5.1
+    - 2.4
+  bottle_blue:
+    'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray:
+    'on': shelf
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
+  chair:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 3.5
+  stick:
+    'on': floor
+    at:
+    - 4.8
+    - 4.0
+  glue:
+    'on': table_big
+  tape:
+    'on': table_small
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 0.5
+  sponge:
+    'on': table_big
+  paper:
+    'on': shelf
+    level: 1
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
+    'on': floor
+    at:
+    - 4.5
+    - 6.5

@@ -1,104 +1,116 @@
 domain: home
 scene: 1094
-description: 'GenTest I from home/9: glue and tape swap places'
+description: 'GenTest I from home/5: stool and chair swap places'
 absent:
-- sponge
-- tray_2
+- glue
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': shelf
-    level: 0
+    'on': table_big
+    at:
+    - -0.3
+    - -0.6
   apple:
-    'on': shelf
+    'on': cupboard
     at:
     - 0.0
-    - 0.1
+    - -0.3
   orange:
-    'on': shelf
+    'on': cupboard
     at:
     - 0.0
-    - 0.25
+    - -0.1
   banana:
-    'on': shelf
+    'on': cupboard
     at:
     - 0.0
-    - 0.45
-    yaw: 90
+    - 0.2
   cube_red:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.5
+  cube_green:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.65
+  cube_grey:
+    'on': table_big
+    at:
+    - 0.15
+    - 0.65
+  bottle_blue:
     'on': floor
     at:
     - 5.0
-    - 7.0
-  cube_green:
+    - 4.0
+  bottle_red:
     'on': floor
     at:
     - 5.2
-    - 7.2
-  cube_grey:
+    - 4.2
+  bottle_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
-  bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
+    - 5.0
+    - 4.4
   tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
     'on': table_small
   big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.0
+    'on': couch
   book:
-    'on': table_big
+    'on': table_small
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 3.5
+    - 6.0
   chair:
-    'on': floor
-    at:
-    - 4.5
-    - 2.5
-  stool:
     'on': floor
     at:
     - 1.5
     - 7.6
+  stool:
+    'on': floor
+    at:
+    - 1.8
+    - 2.4
   stick:
     'on': floor
     at:
-    - 3.5
-    - 7.5
-  glue:
-    'on': table_big
+    - 4.5
+    - 2.0
   tape:
-    'on': table_small
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 6.6
+    - 8.6
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 6.5
+    - 0.6
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
-  dirt:
-    'on': floor
+    'on': shelf
     at:
-    - 2.5
-    - 6.0
+    - 0.0
+    - 0.3
+  dirt:
+    'on': cupboard

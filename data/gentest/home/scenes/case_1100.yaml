@@ -1,50 +1,42 @@
 domain: home
 scene: 1100
-description: 'GenTest I from home/7: stool and chair swap places'
-absent:
-- tape
-- big_tray
+description: 'GenTest II from home/1: stool removed'
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': floor
+    'on': fridge
     at:
-    - 1.5
-    - 5.0
+    - 0.2
+    - 0.0
   apple:
     'on': table_small
     at:
-    - 0.3
+    - -0.3
     - 0.2
   orange:
     'on': table_small
     at:
-    - 0.3
-    - 0.4
+    - -0.1
+    - 0.2
   banana:
     'on': table_small
     at:
-    - 0.3
-    - 0.0
+    - 0.15
+    - 0.2
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 2.0
+    - 6.0
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 2.3
+    - 6.2
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 2.6
+    - 5.9
   bottle_blue:
     'on': table_big
   bottle_red:
@@ -54,49 +46,53 @@ objects:
   tray:
     'on': table_big
   tray_2:
-    'on': table_small
+    'on': shelf
+  big_tray:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
   book:
-    'on': table_big
+    'on': shelf
   box:
     'on': floor
     at:
-    - 6.0
-    - 8.0
+    - 4.5
+    - 6.5
   chair:
     'on': floor
     at:
     - 5.0
     - 3.0
-  stool:
-    'on': floor
-    at:
-    - 2.4
-    - 7.8
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 2.5
+    - 2.4
   glue:
+    'on': table_small
+  tape:
     'on': shelf
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 6.6
+    - 8.6
   sponge:
-    'on': table_small
+    'on': table_big
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 1.0
+    - 0.6
   paper:
-    'on': table_big
+    'on': table_small
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_big
   dirt:
-    'on': fridge
+    'on': floor
+    at:
+    - 3.5
+    - 5.2
+absent:
+- stool

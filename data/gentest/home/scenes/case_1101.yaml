@@ -1,9 +1,10 @@
 domain: home
 scene: 1101
-description: 'GenTest I from home/10: box and big_tray swap places'
+description: 'GenTest II from home/10: big_tray removed'
 absent:
-- stick
+- big_tray
 - mop
+- stick
 objects:
   light_switch:
     at:
@@ -61,18 +62,13 @@ objects:
     'on': couch
   tray_2:
     'on': table_big
-  big_tray:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
   book:
     'on': shelf
   box:
     'on': floor
     at:
-    - 5.5
-    - 8.0
+    - 5.0
+    - 3.0
   chair:
     'on': floor
     at:
@@ -81,7 +77,7 @@ objects:
   stool:
     'on': floor
     at:
-    - 4.5
+    - 4.25
     - 6.5
   glue:
     'on': table_big

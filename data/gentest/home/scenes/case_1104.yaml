@@ -1,108 +1,98 @@
 domain: home
 scene: 1104
-description: 'GenTest I from home/2: stool and chair swap places'
+description: 'GenTest II from home/4: vacuum removed'
 absent:
-- tray
+- book
+- tray_2
+- vacuum
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': shelf
-    level: 1
+    'on': cupboard
   apple:
-    'on': shelf
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - -0.45
+    - -0.2
   orange:
-    'on': shelf
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - -0.3
+    - 0.0
   banana:
-    'on': shelf
+    'on': table_big
     at:
-    - 0.0
-    - -0.1
-    yaw: 90
+    - -0.3
+    - 0.6
   cube_red:
     'on': floor
     at:
-    - 5.0
+    - 5.5
     - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.6
+    - 5.8
+    - 8.0
   cube_grey:
     'on': floor
     at:
-    - 4.8
-    - 7.5
+    - 6.1
+    - 7.7
   bottle_blue:
-    'on': table_small
+    'on': couch
   bottle_red:
-    'on': table_small
+    'on': couch
   bottle_grey:
+    'on': couch
+  tray:
     'on': table_small
-  tray_2:
-    'on': table_big
   big_tray:
-    'on': table_big
-  book:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - 0.3
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 2.0
-    - 5.5
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 5.0
+    - 2.0
   stool:
     'on': floor
     at:
-    - 1.6
-    - 2.2
-  stick:
-    'on': floor
-    at:
+    - 1.5
     - 5.5
-    - 2.0
-  glue:
+  stick:
     'on': table_big
+  glue:
+    'on': table_small
   tape:
     'on': shelf
     at:
     - 0.0
-    - 0.5
+    - -0.4
   mop:
     'on': floor
     at:
-    - 6.7
-    - 6.8
+    - 0.5
+    - 2.5
   sponge:
     'on': table_small
-  vacuum:
-    'on': floor
-    at:
-    - 0.4
-    - 2.0
   paper:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 4.8
     - 4.5
+    - 4.3

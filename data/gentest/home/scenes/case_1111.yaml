@@ -1,7 +1,9 @@
 domain: home
 scene: 1111
-description: 'GenTest I from home/6: tray and big_tray swap places'
+description: 'GenTest II from home/9: vacuum removed'
 absent:
+- sponge
+- tray_2
 - vacuum
 objects:
   light_switch:
@@ -10,95 +12,89 @@ objects:
     - 9.99
     height: 1.2
   milk:
-    'on': table_small
-    at:
-    - 0.3
-    - -0.5
+    'on': shelf
+    level: 0
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.3
-    - 0.5
+    - 0.0
+    - 0.1
   orange:
-    'on': table_big
+    'on': shelf
     at:
-    - -0.4
-    - -0.7
+    - 0.0
+    - 0.25
   banana:
-    'on': floor
+    'on': shelf
     at:
-    - 2.0
-    - 5.0
+    - 0.0
+    - 0.45
+    yaw: 90
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 2.0
+    - 7.0
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 5.2
+    - 7.2
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 4.9
+    - 7.3
   bottle_blue:
-    'on': table_small
+    'on': couch
   bottle_red:
-    'on': table_small
+    'on': couch
   bottle_grey:
-    'on': table_small
+    'on': couch
   tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
-  tray_2:
-    'on': shelf
+    'on': table_small
   big_tray:
-    'on': table_big
-  book:
-    'on': shelf
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 7.5
-  chair:
     'on': floor
     at:
     - 5.5
-    - 8.0
+    - 2.0
+  book:
+    'on': table_big
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 1.8
+  chair:
+    'on': floor
+    at:
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
     - 1.5
-    - 3.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 3.5
+    - 7.5
   glue:
-    'on': table_big
-  tape:
     'on': table_small
+  tape:
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 6.6
-    - 0.5
-  sponge:
-    'on': table_big
+    - 6.7
+    - 7.0
   paper:
-    'on': shelf
-    level: 1
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 2.5
+    - 6.0

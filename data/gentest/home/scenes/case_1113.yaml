@@ -1,8 +1,9 @@
 domain: home
 scene: 1113
-description: 'GenTest I from home/4: stool and chair swap places'
+description: 'GenTest II from home/4: chair removed'
 absent:
 - book
+- chair
 - tray_2
 objects:
   milk:
@@ -57,16 +58,11 @@ objects:
     at:
     - 2.5
     - 8.0
-  chair:
+  stool:
     'on': floor
     at:
     - 1.5
     - 5.5
-  stool:
-    'on': floor
-    at:
-    - 5.0
-    - 2.0
   stick:
     'on': table_big
   glue:

@@ -1,9 +1,10 @@
 domain: home
 scene: 1114
-description: 'GenTest I from home/7: milk moved onto shelf'
+description: 'GenTest II from home/7: glue removed'
 absent:
-- tape
 - big_tray
+- glue
+- tape
 objects:
   light_switch:
     at:
@@ -11,7 +12,10 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': shelf
+    'on': floor
+    at:
+    - 1.5
+    - 5.0
   apple:
     'on': table_small
     at:
@@ -74,8 +78,6 @@ objects:
     at:
     - 1.5
     - 1.5
-  glue:
-    'on': shelf
   mop:
     'on': floor
     at:

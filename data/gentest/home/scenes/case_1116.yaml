@@ -1,6 +1,9 @@
 domain: home
 scene: 1116
-description: 'GenTest I from home/1: box and big_tray swap places'
+description: 'GenTest II from home/8: glue removed'
+absent:
+- chair
+- glue
 objects:
   milk:
     'on': fridge
@@ -8,94 +11,105 @@ objects:
     - 0.2
     - 0.0
   apple:
-    'on': table_small
+    'on': couch
     at:
-    - -0.3
-    - 0.2
+    - 0.1
+    - 0.6
   orange:
-    'on': table_small
+    'on': couch
+    at:
+    - 0.1
+    - 0.8
+  banana:
+    'on': couch
     at:
     - -0.1
-    - 0.2
-  banana:
+    - 0.7
+  cube_red:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - -0.3
+  cube_green:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - -0.15
+  cube_grey:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  bottle_blue:
+    'on': floor
+    at:
+    - 6.0
+    - 3.0
+  bottle_red:
+    'on': floor
+    at:
+    - 6.2
+    - 3.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 6.1
+    - 2.8
+  tray:
     'on': table_small
     at:
-    - 0.15
-    - 0.2
-  cube_red:
-    'on': floor
-    at:
-    - 2.0
-    - 6.0
-  cube_green:
-    'on': floor
-    at:
-    - 2.3
-    - 6.2
-  cube_grey:
-    'on': floor
-    at:
-    - 2.6
-    - 5.9
-  bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
+    - 0.0
+    - -0.4
   tray_2:
-    'on': shelf
+    'on': table_big
   big_tray:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
+    'on': table_big
   book:
-    'on': shelf
+    'on': couch
   box:
     'on': floor
     at:
-    - 1.5
-    - 2.0
-  chair:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
+    - 4.5
+    - 4.5
   stool:
     'on': floor
     at:
-    - 1.6
-    - 7.6
+    - 2.0
+    - 7.5
   stick:
     'on': floor
     at:
-    - 2.5
-    - 2.4
-  glue:
-    'on': table_small
+    - 3.0
+    - 6.0
   tape:
-    'on': shelf
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 0.6
+    - 2.0
   sponge:
-    'on': table_big
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 5.0
+    - 8.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
+  paper_2:
+    'on': table_small
     at:
-    - 3.5
-    - 5.2
+    - 0.0
+    - 0.45
+  dirt:
+    'on': cupboard

@@ -1,116 +1,106 @@
 domain: home
 scene: 1117
-description: 'GenTest I from home/8: tray_2 and big_tray swap places'
+description: 'GenTest II from home/3: stick removed'
 absent:
-- chair
+- stick
+- stool
 objects:
-  milk:
-    'on': fridge
+  light_switch:
     at:
-    - 0.2
-    - 0.0
+    - 3.8
+    - 9.99
+    height: 1.2
+  milk:
+    inside: cupboard
+    level: 1
   apple:
     'on': couch
     at:
-    - 0.1
-    - 0.6
+    - 0.0
+    - -0.6
   orange:
     'on': couch
     at:
-    - 0.1
-    - 0.8
+    - 0.0
+    - -0.4
   banana:
     'on': couch
     at:
-    - -0.1
-    - 0.7
+    - 0.0
+    - 0.5
   cube_red:
-    'on': shelf
-    level: 1
+    'on': table_small
     at:
-    - 0.0
     - -0.3
+    - -0.5
   cube_green:
-    'on': shelf
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - -0.15
+    - -0.3
+    - -0.35
   cube_grey:
-    'on': shelf
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - 0.0
+    - -0.3
+    - -0.2
   bottle_blue:
     'on': floor
     at:
-    - 6.0
+    - 1.5
     - 3.0
   bottle_red:
     'on': floor
     at:
-    - 6.2
+    - 1.7
     - 3.1
   bottle_grey:
     'on': floor
     at:
-    - 6.1
+    - 1.6
     - 2.8
   tray:
     'on': table_small
     at:
-    - 0.0
-    - -0.4
+    - 0.2
+    - 0.3
   tray_2:
     'on': table_big
   big_tray:
-    'on': table_big
+    'on': floor
+    at:
+    - 5.5
+    - 2.5
   book:
-    'on': couch
+    'on': table_big
   box:
     'on': floor
     at:
     - 4.5
-    - 4.5
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
+    - 5.5
+  chair:
     'on': floor
     at:
     - 5.0
-    - 8.0
+    - 7.5
+  glue:
+    'on': shelf
+  tape:
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 8.6
+  sponge:
+    'on': shelf
+  vacuum:
+    'on': floor
+    at:
+    - 1.5
+    - 0.6
   paper:
     'on': table_big
   paper_2:
     'on': table_small
-    at:
-    - 0.0
-    - 0.45
   dirt:
-    'on': cupboard
+    'on': fridge

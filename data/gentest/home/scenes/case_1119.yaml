@@ -1,8 +1,10 @@
 domain: home
 scene: 1119
-description: 'GenTest I from home/6: glue and tape swap places'
+description: 'GenTest II from home/9: mop removed'
 absent:
-- vacuum
+- mop
+- sponge
+- tray_2
 objects:
   light_switch:
     at:
@@ -10,95 +12,89 @@ objects:
     - 9.99
     height: 1.2
   milk:
-    'on': table_small
-    at:
-    - 0.3
-    - -0.5
+    'on': shelf
+    level: 0
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.3
-    - 0.5
+    - 0.0
+    - 0.1
   orange:
-    'on': table_big
+    'on': shelf
     at:
-    - -0.4
-    - -0.7
+    - 0.0
+    - 0.25
   banana:
-    'on': floor
+    'on': shelf
     at:
-    - 2.0
-    - 5.0
+    - 0.0
+    - 0.45
+    yaw: 90
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 2.0
+    - 7.0
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 5.2
+    - 7.2
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 4.9
+    - 7.3
   bottle_blue:
-    'on': table_small
+    'on': couch
   bottle_red:
-    'on': table_small
+    'on': couch
   bottle_grey:
-    'on': table_small
+    'on': couch
   tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
+    'on': table_small
   big_tray:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 5.5
+    - 2.0
   book:
-    'on': shelf
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 2.0
+    - 1.8
   chair:
     'on': floor
     at:
-    - 5.5
-    - 8.0
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
     - 1.5
-    - 3.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 3.5
+    - 7.5
   glue:
     'on': table_small
   tape:
     'on': table_big
-  mop:
+  vacuum:
     'on': floor
     at:
-    - 6.6
     - 0.5
-  sponge:
-    'on': table_big
+    - 1.0
   paper:
-    'on': shelf
-    level: 1
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 2.5
+    - 6.0

@@ -1,108 +1,109 @@
 domain: home
 scene: 1121
-description: 'GenTest I from home/2: tray_2 and big_tray swap places'
+description: 'GenTest II from home/3: glue removed'
 absent:
-- tray
+- glue
+- stool
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': shelf
+    inside: cupboard
     level: 1
   apple:
-    'on': shelf
+    'on': couch
     at:
     - 0.0
-    - -0.45
+    - -0.6
   orange:
-    'on': shelf
+    'on': couch
     at:
     - 0.0
-    - -0.3
+    - -0.4
   banana:
-    'on': shelf
+    'on': couch
     at:
     - 0.0
-    - -0.1
-    yaw: 90
+    - 0.5
   cube_red:
-    'on': floor
+    'on': table_small
     at:
-    - 5.0
-    - 7.8
+    - -0.3
+    - -0.5
   cube_green:
-    'on': floor
+    'on': table_small
     at:
-    - 5.2
-    - 7.6
+    - -0.3
+    - -0.35
   cube_grey:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.2
+  bottle_blue:
     'on': floor
     at:
-    - 4.8
-    - 7.5
-  bottle_blue:
-    'on': table_small
+    - 1.5
+    - 3.0
   bottle_red:
-    'on': table_small
+    'on': floor
+    at:
+    - 1.7
+    - 3.1
   bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
+  tray:
     'on': table_small
+    at:
+    - 0.2
+    - 0.3
   tray_2:
     'on': table_big
   big_tray:
-    'on': table_big
-  book:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - 0.3
+    - 5.5
+    - 2.5
+  book:
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.0
+    - 4.5
     - 5.5
   chair:
     'on': floor
     at:
-    - 1.6
-    - 2.2
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 7.6
+    - 5.0
+    - 7.5
   stick:
     'on': floor
     at:
-    - 5.5
-    - 2.0
-  glue:
-    'on': table_big
+    - 4.5
+    - 3.0
   tape:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.5
+    'on': table_big
   mop:
     'on': floor
     at:
     - 6.7
-    - 6.8
+    - 8.6
   sponge:
-    'on': table_small
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 1.5
+    - 0.6
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
-    'on': floor
-    at:
-    - 4.8
-    - 4.5
+    'on': fridge

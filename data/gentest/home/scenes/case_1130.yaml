@@ -1,73 +1,73 @@
 domain: home
 scene: 1130
-description: 'GenTest I from home/2: box and big_tray swap places'
+description: 'GenTest II from home/9: tray removed'
 absent:
+- sponge
 - tray
+- tray_2
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
     'on': shelf
-    level: 1
+    level: 0
   apple:
     'on': shelf
     at:
     - 0.0
-    - -0.45
+    - 0.1
   orange:
     'on': shelf
     at:
     - 0.0
-    - -0.3
+    - 0.25
   banana:
     'on': shelf
     at:
     - 0.0
-    - -0.1
+    - 0.45
     yaw: 90
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.8
+    - 7.0
   cube_green:
     'on': floor
     at:
     - 5.2
-    - 7.6
+    - 7.2
   cube_grey:
     'on': floor
     at:
-    - 4.8
-    - 7.5
+    - 4.9
+    - 7.3
   bottle_blue:
-    'on': table_small
+    'on': couch
   bottle_red:
-    'on': table_small
+    'on': couch
   bottle_grey:
-    'on': table_small
-  tray_2:
-    'on': table_big
+    'on': couch
   big_tray:
     'on': floor
     at:
-    - 2.0
     - 5.5
+    - 2.0
   book:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  box:
     'on': table_big
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 1.8
   chair:
     'on': floor
     at:
-    - 1.6
-    - 2.2
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
@@ -76,33 +76,28 @@ objects:
   stick:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 3.5
+    - 7.5
   glue:
-    'on': table_big
+    'on': table_small
   tape:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.5
+    'on': table_big
   mop:
     'on': floor
     at:
     - 6.7
-    - 6.8
-  sponge:
-    'on': table_small
+    - 7.0
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 0.5
+    - 1.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
     'on': floor
     at:
-    - 4.8
-    - 4.5
+    - 2.5
+    - 6.0

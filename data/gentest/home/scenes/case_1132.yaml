@@ -1,9 +1,10 @@
 domain: home
 scene: 1132
-description: 'GenTest I from home/7: apple moved onto table_big'
+description: 'GenTest II from home/7: stick removed'
 absent:
-- tape
 - big_tray
+- stick
+- tape
 objects:
   light_switch:
     at:
@@ -16,7 +17,10 @@ objects:
     - 1.5
     - 5.0
   apple:
-    'on': table_big
+    'on': table_small
+    at:
+    - 0.3
+    - 0.2
   orange:
     'on': table_small
     at:
@@ -69,11 +73,6 @@ objects:
     at:
     - 5.0
     - 3.0
-  stick:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
   glue:
     'on': shelf
   mop:

@@ -1,7 +1,8 @@
 domain: home
 scene: 1133
-description: 'GenTest I from home/6: box and big_tray swap places'
+description: 'GenTest II from home/6: stick removed'
 absent:
+- stick
 - vacuum
 objects:
   light_switch:
@@ -57,15 +58,15 @@ objects:
   big_tray:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 1.5
+    - 1.5
   book:
     'on': shelf
   box:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
@@ -76,11 +77,6 @@ objects:
     at:
     - 1.5
     - 3.5
-  stick:
-    'on': floor
-    at:
-    - 4.8
-    - 4.0
   glue:
     'on': table_big
   tape:

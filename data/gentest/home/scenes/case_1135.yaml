@@ -1,113 +1,106 @@
 domain: home
 scene: 1135
-description: 'GenTest I from home/5: apple moved onto table_big'
+description: 'GenTest II from home/3: stick removed'
 absent:
-- glue
+- stick
+- stool
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': table_big
+    inside: cupboard
+    level: 1
+  apple:
+    'on': couch
+    at:
+    - 0.0
+    - -0.6
+  orange:
+    'on': couch
+    at:
+    - 0.0
+    - -0.4
+  banana:
+    'on': couch
+    at:
+    - 0.0
+    - 0.5
+  cube_red:
+    'on': table_small
     at:
     - -0.3
-    - -0.6
-  apple:
-    'on': table_big
-  orange:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.1
-  banana:
-    'on': cupboard
-    at:
-    - 0.0
-    - 0.2
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.5
+    - -0.5
   cube_green:
-    'on': table_big
+    'on': table_small
     at:
-    - 0.3
-    - 0.65
+    - -0.3
+    - -0.35
   cube_grey:
-    'on': table_big
+    'on': table_small
     at:
-    - 0.15
-    - 0.65
+    - -0.3
+    - -0.2
   bottle_blue:
     'on': floor
     at:
-    - 5.0
-    - 4.0
+    - 1.5
+    - 3.0
   bottle_red:
     'on': floor
     at:
-    - 5.2
-    - 4.2
+    - 1.7
+    - 3.1
   bottle_grey:
     'on': floor
     at:
-    - 5.0
-    - 4.4
+    - 1.6
+    - 2.8
   tray:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - -0.3
-    yaw: 90
+    - 0.2
+    - 0.3
   tray_2:
-    'on': table_small
+    'on': table_big
   big_tray:
-    'on': couch
+    'on': floor
+    at:
+    - 5.5
+    - 2.5
   book:
-    'on': table_small
+    'on': table_big
   box:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 4.5
+    - 5.5
   chair:
     'on': floor
     at:
-    - 1.8
-    - 2.4
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 7.6
-  stick:
-    'on': floor
-    at:
-    - 4.5
-    - 2.0
+    - 5.0
+    - 7.5
+  glue:
+    'on': shelf
   tape:
     'on': table_big
   mop:
     'on': floor
     at:
-    - 6.6
+    - 6.7
     - 8.6
   sponge:
-    'on': table_small
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 6.5
+    - 1.5
     - 0.6
   paper:
     'on': table_big
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_small
   dirt:
-    'on': cupboard
+    'on': fridge

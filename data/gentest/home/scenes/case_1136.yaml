@@ -1,102 +1,100 @@
 domain: home
 scene: 1136
-description: 'GenTest I from home/7: tray and tray_2 swap places'
+description: 'GenTest II from home/9: box removed'
 absent:
-- tape
-- big_tray
+- box
+- sponge
+- tray_2
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': floor
-    at:
-    - 1.5
-    - 5.0
+    'on': shelf
+    level: 0
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - 0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
-  banana:
-    'on': table_small
-    at:
-    - 0.3
     - 0.0
+    - 0.1
+  orange:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.25
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.45
+    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 5.0
+    - 7.0
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 5.2
+    - 7.2
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 4.9
+    - 7.3
   bottle_blue:
-    'on': table_big
+    'on': couch
   bottle_red:
-    'on': table_big
+    'on': couch
   bottle_grey:
-    'on': table_big
+    'on': couch
   tray:
     'on': table_small
-  tray_2:
-    'on': table_big
-  book:
-    'on': table_big
-  box:
+  big_tray:
     'on': floor
     at:
-    - 6.0
-    - 8.0
+    - 5.5
+    - 2.0
+  book:
+    'on': table_big
   chair:
     'on': floor
     at:
-    - 2.4
-    - 7.8
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 3.5
+    - 7.5
   glue:
-    'on': shelf
+    'on': table_small
+  tape:
+    'on': table_big
   mop:
     'on': floor
     at:
     - 6.7
     - 7.0
-  sponge:
-    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
+    - 0.5
     - 1.0
   paper:
     'on': table_big
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_small
   dirt:
-    'on': fridge
+    'on': floor
+    at:
+    - 2.5
+    - 6.0

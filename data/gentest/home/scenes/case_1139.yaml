@@ -1,113 +1,98 @@
 domain: home
 scene: 1139
-description: 'GenTest I from home/8: milk moved onto table_small'
+description: 'GenTest II from home/4: chair removed'
 absent:
+- book
 - chair
+- tray_2
 objects:
   milk:
-    'on': table_small
+    'on': cupboard
   apple:
-    'on': couch
+    inside: cupboard
+    level: 1
     at:
-    - 0.1
-    - 0.6
+    - 0.0
+    - -0.2
   orange:
-    'on': couch
+    inside: cupboard
+    level: 1
     at:
-    - 0.1
-    - 0.8
+    - 0.0
+    - 0.0
   banana:
-    'on': couch
+    'on': table_big
     at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
     - -0.3
+    - 0.6
+  cube_red:
+    'on': floor
+    at:
+    - 5.5
+    - 7.8
   cube_green:
-    'on': shelf
-    level: 1
+    'on': floor
     at:
-    - 0.0
-    - -0.15
+    - 5.8
+    - 8.0
   cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
     'on': floor
     at:
     - 6.1
-    - 2.8
+    - 7.7
+  bottle_blue:
+    'on': couch
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
   tray:
     'on': table_small
-    at:
-    - 0.0
-    - -0.4
-  tray_2:
-    'on': table_big
   big_tray:
-    'on': table_big
-  book:
-    'on': couch
+    'on': floor
+    at:
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 4.5
-    - 4.5
+    - 2.5
+    - 8.0
   stool:
     'on': floor
     at:
-    - 2.0
-    - 7.5
+    - 1.5
+    - 5.5
   stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
     'on': table_big
-  tape:
+  glue:
     'on': table_small
+  tape:
+    'on': shelf
     at:
-    - 0.3
     - 0.0
+    - -0.4
   mop:
     'on': floor
     at:
-    - 0.6
-    - 2.0
+    - 0.5
+    - 2.5
   sponge:
     'on': table_small
-    at:
-    - -0.3
-    - 0.0
   vacuum:
     'on': floor
     at:
-    - 5.0
-    - 8.0
+    - 4.0
+    - 7.0
   paper:
-    'on': table_big
-  paper_2:
-    'on': table_small
+    'on': shelf
     at:
     - 0.0
-    - 0.45
+    - 0.3
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
+    'on': floor
+    at:
+    - 4.5
+    - 4.3

@@ -1,9 +1,9 @@
 domain: home
 scene: 1145
-description: 'GenTest II from home/2: sponge removed'
+description: 'GenTest II from home/5: stick removed'
 absent:
-- sponge
-- tray
+- glue
+- stick
 objects:
   light_switch:
     at:
@@ -11,97 +11,102 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': shelf
-    level: 1
+    'on': table_big
+    at:
+    - -0.3
+    - -0.6
   apple:
-    'on': shelf
+    'on': cupboard
     at:
     - 0.0
-    - -0.45
+    - -0.3
   orange:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
+  banana:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
+  cube_red:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.5
+  cube_green:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.65
+  cube_grey:
+    'on': table_big
+    at:
+    - 0.15
+    - 0.65
+  bottle_blue:
+    'on': floor
+    at:
+    - 5.0
+    - 4.0
+  bottle_red:
+    'on': floor
+    at:
+    - 5.2
+    - 4.2
+  bottle_grey:
+    'on': floor
+    at:
+    - 5.0
+    - 4.4
+  tray:
     'on': shelf
     at:
     - 0.0
     - -0.3
-  banana:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.1
     yaw: 90
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 7.8
-  cube_green:
-    'on': floor
-    at:
-    - 5.2
-    - 7.6
-  cube_grey:
-    'on': floor
-    at:
-    - 4.8
-    - 7.5
-  bottle_blue:
-    'on': table_small
-  bottle_red:
-    'on': table_small
-  bottle_grey:
-    'on': table_small
   tray_2:
-    'on': table_big
+    'on': table_small
   big_tray:
-    'on': table_big
+    'on': couch
   book:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_small
   box:
     'on': floor
     at:
-    - 2.0
-    - 5.5
+    - 3.5
+    - 6.0
   chair:
     'on': floor
     at:
-    - 1.6
-    - 2.2
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
     - 1.5
     - 7.6
-  stick:
-    'on': floor
-    at:
-    - 5.5
-    - 2.0
-  glue:
-    'on': table_big
   tape:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.5
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 6.7
-    - 6.8
+    - 6.6
+    - 8.6
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 6.5
+    - 0.6
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
+  paper_2:
+    'on': shelf
     at:
-    - 4.8
-    - 4.5
+    - 0.0
+    - 0.3
+  dirt:
+    'on': cupboard

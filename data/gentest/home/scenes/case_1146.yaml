@@ -1,104 +1,100 @@
 domain: home
 scene: 1146
-description: 'GenTest II from home/2: box removed'
+description: 'GenTest II from home/6: big_tray removed'
 absent:
-- box
-- tray
+- big_tray
+- vacuum
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': shelf
-    level: 1
+    'on': table_small
+    at:
+    - 0.3
+    - -0.5
   apple:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - -0.45
-  orange:
-    'on': shelf
-    at:
-    - 0.0
     - -0.3
-  banana:
-    'on': shelf
+    - 0.5
+  orange:
+    'on': table_big
     at:
-    - 0.0
-    - -0.1
-    yaw: 90
+    - -0.4
+    - -0.7
+  banana:
+    'on': floor
+    at:
+    - 2.0
+    - 5.0
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.8
+    - 2.0
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.6
+    - 5.3
+    - 2.2
   cube_grey:
     'on': floor
     at:
-    - 4.8
-    - 7.5
+    - 5.1
+    - 2.4
   bottle_blue:
     'on': table_small
   bottle_red:
     'on': table_small
   bottle_grey:
     'on': table_small
+  tray:
+    'on': table_big
   tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
+    'on': shelf
   book:
     'on': shelf
+  box:
+    'on': floor
     at:
-    - 0.0
-    - 0.3
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
-    - 1.6
-    - 2.2
+    - 5.5
+    - 8.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
+    - 3.5
   stick:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 4.8
+    - 4.0
   glue:
     'on': table_big
   tape:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.5
+    'on': table_small
   mop:
     'on': floor
     at:
-    - 6.7
-    - 6.8
+    - 6.6
+    - 0.5
   sponge:
-    'on': table_small
-  vacuum:
-    'on': floor
-    at:
-    - 0.4
-    - 2.0
+    'on': table_big
   paper:
-    'on': table_small
+    'on': shelf
+    level: 1
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 4.8
     - 4.5
+    - 6.5

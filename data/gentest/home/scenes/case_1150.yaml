@@ -1,101 +1,106 @@
 domain: home
 scene: 1150
-description: 'GenTest II from home/4: stick removed'
+description: 'GenTest II from home/3: chair removed'
 absent:
-- book
-- stick
-- tray_2
+- chair
+- stool
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': cupboard
+    inside: cupboard
+    level: 1
   apple:
-    inside: cupboard
-    level: 1
+    'on': couch
     at:
     - 0.0
-    - -0.2
+    - -0.6
   orange:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  banana:
-    'on': table_big
-    at:
-    - -0.3
-    - 0.6
-  cube_red:
-    'on': floor
-    at:
-    - 5.5
-    - 7.8
-  cube_green:
-    'on': floor
-    at:
-    - 5.8
-    - 8.0
-  cube_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 7.7
-  bottle_blue:
     'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
-    'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
-  chair:
-    'on': floor
-    at:
-    - 5.0
-    - 2.0
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 5.5
-  glue:
-    'on': table_small
-  tape:
-    'on': shelf
     at:
     - 0.0
     - -0.4
-  mop:
-    'on': floor
-    at:
-    - 0.5
-    - 2.5
-  sponge:
-    'on': table_small
-  vacuum:
-    'on': floor
-    at:
-    - 4.0
-    - 7.0
-  paper:
-    'on': shelf
+  banana:
+    'on': couch
     at:
     - 0.0
+    - 0.5
+  cube_red:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.5
+  cube_green:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.35
+  cube_grey:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.2
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 3.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 3.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.2
     - 0.3
-  paper_2:
+  tray_2:
     'on': table_big
-  dirt:
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 2.5
+  book:
+    'on': table_big
+  box:
     'on': floor
     at:
     - 4.5
-    - 4.3
+    - 5.5
+  stick:
+    'on': floor
+    at:
+    - 4.5
+    - 3.0
+  glue:
+    'on': shelf
+  tape:
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 8.6
+  sponge:
+    'on': shelf
+  vacuum:
+    'on': floor
+    at:
+    - 1.5
+    - 0.6
+  paper:
+    'on': table_big
+  paper_2:
+    'on': table_small
+  dirt:
+    'on': fridge

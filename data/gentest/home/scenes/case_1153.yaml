@@ -1,10 +1,10 @@
 domain: home
 scene: 1153
-description: 'GenTest II from home/10: sponge removed'
+description: 'GenTest II from home/10: tape removed'
 absent:
 - mop
-- sponge
 - stick
+- tape
 objects:
   light_switch:
     at:
@@ -82,11 +82,11 @@ objects:
   stool:
     'on': floor
     at:
-    - 4.5
+    - 4.25
     - 6.5
   glue:
     'on': table_big
-  tape:
+  sponge:
     'on': shelf
   vacuum:
     'on': floor

@@ -1,98 +1,100 @@
 domain: home
 scene: 1158
-description: 'GenTest II from home/4: chair removed'
+description: 'GenTest II from home/6: box removed'
 absent:
-- book
-- chair
-- tray_2
+- box
+- vacuum
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': cupboard
+    'on': table_small
+    at:
+    - 0.3
+    - -0.5
   apple:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - -0.2
-  orange:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  banana:
-    'on': table_big
+    'on': table_small
     at:
     - -0.3
-    - 0.6
+    - 0.5
+  orange:
+    'on': table_big
+    at:
+    - -0.4
+    - -0.7
+  banana:
+    'on': floor
+    at:
+    - 2.0
+    - 5.0
   cube_red:
     'on': floor
     at:
-    - 5.5
-    - 7.8
+    - 5.0
+    - 2.0
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 5.3
+    - 2.2
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 5.1
+    - 2.4
   bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
     'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray:
+    'on': table_big
+  tray_2:
+    'on': shelf
   big_tray:
     'on': floor
     at:
-    - 6.3
-    - 3.0
-  box:
+    - 1.5
+    - 1.5
+  book:
+    'on': shelf
+  chair:
     'on': floor
     at:
-    - 2.5
+    - 5.5
     - 8.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 5.5
+    - 3.5
   stick:
-    'on': table_big
-  glue:
-    'on': table_small
-  tape:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 4.8
+    - 4.0
+  glue:
+    'on': table_big
+  tape:
+    'on': table_small
   mop:
     'on': floor
     at:
+    - 6.6
     - 0.5
-    - 2.5
   sponge:
-    'on': table_small
-  vacuum:
-    'on': floor
-    at:
-    - 4.0
-    - 7.0
+    'on': table_big
   paper:
     'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    level: 1
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
     - 4.5
-    - 4.3
+    - 6.5

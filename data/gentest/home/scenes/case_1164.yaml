@@ -1,98 +1,98 @@
 domain: home
 scene: 1164
-description: 'GenTest II from home/4: vacuum removed'
-absent:
-- book
-- tray_2
-- vacuum
+description: 'GenTest II from home/1: big_tray removed'
 objects:
   milk:
-    'on': cupboard
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   apple:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - -0.2
-  orange:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  banana:
-    'on': table_big
+    'on': table_small
     at:
     - -0.3
-    - 0.6
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - -0.1
+    - 0.2
+  banana:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.2
   cube_red:
     'on': floor
     at:
-    - 5.5
-    - 7.8
+    - 2.0
+    - 6.0
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 2.3
+    - 6.2
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 2.6
+    - 5.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
-    'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
+    'on': table_big
+  tray_2:
+    'on': shelf
+  book:
+    'on': shelf
   box:
     'on': floor
     at:
-    - 2.5
-    - 8.0
+    - 4.5
+    - 6.5
   chair:
     'on': floor
     at:
     - 5.0
-    - 2.0
+    - 3.0
   stool:
     'on': floor
     at:
-    - 1.5
-    - 5.5
+    - 1.6
+    - 7.6
   stick:
-    'on': table_big
+    'on': floor
+    at:
+    - 2.5
+    - 2.4
   glue:
     'on': table_small
   tape:
     'on': shelf
-    at:
-    - 0.0
-    - -0.4
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.6
+    - 8.6
   sponge:
-    'on': table_small
-  paper:
-    'on': shelf
+    'on': table_big
+  vacuum:
+    'on': floor
     at:
-    - 0.0
-    - 0.3
+    - 6.5
+    - 0.6
+  paper:
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 4.5
-    - 4.3
+    - 3.5
+    - 5.2
+absent:
+- big_tray

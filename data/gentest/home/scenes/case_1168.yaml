@@ -1,100 +1,98 @@
 domain: home
 scene: 1168
-description: 'GenTest II from home/9: mop removed'
-absent:
-- mop
-- sponge
-- tray_2
+description: 'GenTest II from home/1: box removed'
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    'on': shelf
-    level: 0
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   apple:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - 0.1
+    - -0.3
+    - 0.2
   orange:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - 0.25
+    - -0.1
+    - 0.2
   banana:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - 0.45
-    yaw: 90
+    - 0.15
+    - 0.2
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 7.0
+    - 2.0
+    - 6.0
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.2
+    - 2.3
+    - 6.2
   cube_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
+    - 2.6
+    - 5.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
-    'on': table_small
+    'on': table_big
+  tray_2:
+    'on': shelf
   big_tray:
     'on': floor
     at:
-    - 5.5
+    - 1.5
     - 2.0
   book:
-    'on': table_big
-  box:
-    'on': floor
-    at:
-    - 2.0
-    - 1.8
+    'on': shelf
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
+    - 5.0
+    - 3.0
   stool:
     'on': floor
     at:
-    - 1.5
+    - 1.6
     - 7.6
   stick:
     'on': floor
     at:
-    - 3.5
-    - 7.5
+    - 2.5
+    - 2.4
   glue:
     'on': table_small
   tape:
+    'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
+  sponge:
     'on': table_big
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 6.5
+    - 0.6
   paper:
-    'on': table_big
-  paper_2:
     'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
     'on': floor
     at:
-    - 2.5
-    - 6.0
+    - 3.5
+    - 5.2
+absent:
+- box

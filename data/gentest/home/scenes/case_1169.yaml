@@ -1,9 +1,9 @@
 domain: home
 scene: 1169
-description: 'GenTest II from home/4: box removed'
+description: 'GenTest II from home/4: tape removed'
 absent:
 - book
-- box
+- tape
 - tray_2
 objects:
   milk:
@@ -53,6 +53,11 @@ objects:
     at:
     - 6.3
     - 3.0
+  box:
+    'on': floor
+    at:
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
@@ -67,11 +72,6 @@ objects:
     'on': table_big
   glue:
     'on': table_small
-  tape:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.4
   mop:
     'on': floor
     at:

@@ -1,106 +1,107 @@
 domain: home
 scene: 1176
-description: 'GenTest II from home/3: chair removed'
+description: 'GenTest II from home/2: sponge removed'
 absent:
-- chair
-- stool
+- sponge
+- tray
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    inside: cupboard
+    'on': shelf
     level: 1
   apple:
-    'on': couch
+    'on': shelf
     at:
     - 0.0
-    - -0.6
+    - -0.45
   orange:
-    'on': couch
+    'on': shelf
     at:
     - 0.0
-    - -0.4
+    - -0.3
   banana:
-    'on': couch
+    'on': shelf
     at:
     - 0.0
-    - 0.5
+    - -0.1
+    yaw: 90
   cube_red:
-    'on': table_small
+    'on': floor
     at:
-    - -0.3
-    - -0.5
+    - 5.0
+    - 7.8
   cube_green:
-    'on': table_small
+    'on': floor
     at:
-    - -0.3
-    - -0.35
+    - 5.2
+    - 7.6
   cube_grey:
-    'on': table_small
+    'on': floor
     at:
-    - -0.3
-    - -0.2
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
-  tray:
     'on': table_small
-    at:
-    - 0.2
-    - 0.3
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
   tray_2:
     'on': table_big
   big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.5
-  book:
     'on': table_big
+  book:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   box:
     'on': floor
     at:
-    - 4.5
+    - 2.0
     - 5.5
+  chair:
+    'on': floor
+    at:
+    - 1.6
+    - 2.2
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.5
-    - 3.0
+    - 5.5
+    - 2.0
   glue:
-    'on': shelf
-  tape:
     'on': table_big
+  tape:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.5
   mop:
     'on': floor
     at:
     - 6.7
-    - 8.6
-  sponge:
-    'on': shelf
+    - 6.8
   vacuum:
     'on': floor
     at:
-    - 1.5
-    - 0.6
+    - 0.4
+    - 2.0
   paper:
-    'on': table_big
-  paper_2:
     'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
-    'on': fridge
+    'on': floor
+    at:
+    - 4.8
+    - 4.5

@@ -1,9 +1,9 @@
 domain: home
 scene: 1177
-description: 'GenTest II from home/8: tray removed'
+description: 'GenTest II from home/8: stick removed'
 absent:
 - chair
-- tray
+- stick
 objects:
   milk:
     'on': fridge
@@ -58,6 +58,11 @@ objects:
     at:
     - 6.1
     - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.4
   tray_2:
     'on': table_big
   big_tray:
@@ -74,11 +79,6 @@ objects:
     at:
     - 2.0
     - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
   glue:
     'on': table_big
   tape:

@@ -1,8 +1,8 @@
 domain: home
 scene: 1179
-description: 'GenTest II from home/6: mop removed'
+description: 'GenTest II from home/6: big_tray removed'
 absent:
-- mop
+- big_tray
 - vacuum
 objects:
   light_switch:
@@ -55,11 +55,6 @@ objects:
     'on': table_big
   tray_2:
     'on': shelf
-  big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
   book:
     'on': shelf
   box:
@@ -86,6 +81,11 @@ objects:
     'on': table_big
   tape:
     'on': table_small
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 0.5
   sponge:
     'on': table_big
   paper:

@@ -1,8 +1,8 @@
 domain: home
 scene: 1186
-description: 'GenTest II from home/9: big_tray removed'
+description: 'GenTest II from home/9: box removed'
 absent:
-- big_tray
+- box
 - sponge
 - tray_2
 objects:
@@ -53,13 +53,13 @@ objects:
     'on': couch
   tray:
     'on': table_small
-  book:
-    'on': table_big
-  box:
+  big_tray:
     'on': floor
     at:
+    - 5.5
     - 2.0
-    - 1.8
+  book:
+    'on': table_big
   chair:
     'on': floor
     at:

@@ -1,98 +1,109 @@
 domain: home
 scene: 1190
-description: 'GenTest II from home/7: chair removed'
+description: 'GenTest II from home/3: sponge removed'
 absent:
-- big_tray
-- chair
-- tape
+- sponge
+- stool
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
+    inside: cupboard
+    level: 1
+  apple:
+    'on': couch
+    at:
+    - 0.0
+    - -0.6
+  orange:
+    'on': couch
+    at:
+    - 0.0
+    - -0.4
+  banana:
+    'on': couch
+    at:
+    - 0.0
+    - 0.5
+  cube_red:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.5
+  cube_green:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.35
+  cube_grey:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.2
+  bottle_blue:
     'on': floor
     at:
     - 1.5
-    - 5.0
-  apple:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
-  banana:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  cube_red:
-    'on': floor
-    at:
-    - 4.0
-    - 6.5
-  cube_green:
-    'on': floor
-    at:
-    - 4.3
-    - 6.7
-  cube_grey:
-    'on': floor
-    at:
-    - 4.1
-    - 6.9
-  bottle_blue:
-    'on': table_big
+    - 3.0
   bottle_red:
-    'on': table_big
+    'on': floor
+    at:
+    - 1.7
+    - 3.1
   bottle_grey:
-    'on': table_big
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
   tray:
-    'on': table_big
-  tray_2:
     'on': table_small
+    at:
+    - 0.2
+    - 0.3
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 2.5
   book:
     'on': table_big
   box:
     'on': floor
     at:
-    - 6.0
-    - 8.0
-  stool:
+    - 4.5
+    - 5.5
+  chair:
     'on': floor
     at:
     - 5.0
-    - 3.0
+    - 7.5
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 4.5
+    - 3.0
   glue:
     'on': shelf
+  tape:
+    'on': table_big
   mop:
     'on': floor
     at:
     - 6.7
-    - 7.0
-  sponge:
-    'on': table_small
+    - 8.6
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 1.0
+    - 1.5
+    - 0.6
   paper:
     'on': table_big
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_small
   dirt:
     'on': fridge

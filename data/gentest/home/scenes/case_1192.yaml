@@ -1,101 +1,112 @@
 domain: home
 scene: 1192
-description: 'GenTest II from home/10: big_tray removed'
+description: 'GenTest II from home/8: stool removed'
 absent:
-- big_tray
-- mop
-- stick
+- chair
+- stool
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': table_big
+    'on': fridge
     at:
-    - 0.3
-    - 0.6
+    - 0.2
+    - 0.0
   apple:
-    'on': tray_2
-  orange:
-    'on': floor
+    'on': couch
     at:
-    - 5.0
-    - 7.0
+    - 0.1
+    - 0.6
+  orange:
+    'on': couch
+    at:
+    - 0.1
+    - 0.8
   banana:
-    'on': table_small
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
+  cube_red:
+    'on': shelf
+    level: 1
     at:
     - 0.0
-    - -0.5
-  cube_red:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
+    - -0.3
   cube_green:
-    'on': table_small
+    'on': shelf
+    level: 1
     at:
-    - 0.3
-    - 0.55
+    - 0.0
+    - -0.15
   cube_grey:
-    'on': table_small
+    'on': shelf
+    level: 1
     at:
-    - 0.15
-    - 0.55
+    - 0.0
+    - 0.0
   bottle_blue:
     'on': floor
     at:
-    - 1.5
-    - 2.0
+    - 6.0
+    - 3.0
   bottle_red:
     'on': floor
     at:
-    - 1.7
-    - 2.1
+    - 6.2
+    - 3.1
   bottle_grey:
     'on': floor
     at:
-    - 1.6
-    - 1.8
+    - 6.1
+    - 2.8
   tray:
-    'on': couch
+    'on': table_small
+    at:
+    - 0.0
+    - -0.4
   tray_2:
     'on': table_big
+  big_tray:
+    'on': table_big
   book:
-    'on': shelf
+    'on': couch
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
-  chair:
-    'on': floor
-    at:
-    - 2.0
-    - 6.0
-  stool:
-    'on': floor
-    at:
     - 4.5
-    - 6.5
+    - 4.5
+  stick:
+    'on': floor
+    at:
+    - 3.0
+    - 6.0
   glue:
     'on': table_big
   tape:
-    'on': shelf
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
+  mop:
+    'on': floor
+    at:
+    - 0.6
+    - 2.0
   sponge:
-    'on': shelf
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 5.0
+    - 8.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
+  paper_2:
+    'on': table_small
     at:
-    - 4.0
-    - 4.5
+    - 0.0
+    - 0.45
+  dirt:
+    'on': cupboard

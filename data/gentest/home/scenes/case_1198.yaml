@@ -1,100 +1,117 @@
 domain: home
 scene: 1198
-description: 'GenTest II from home/9: stick removed'
+description: 'GenTest III from home/7: stool replaced by a step ladder'
 absent:
-- sponge
-- stick
-- tray_2
+- big_tray
+- stool
+- tape
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': shelf
-    level: 0
+    'on': floor
+    at:
+    - 1.5
+    - 5.0
   apple:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - 0.1
+    - 0.3
+    - 0.2
   orange:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - 0.25
+    - 0.3
+    - 0.4
   banana:
-    'on': shelf
+    'on': table_small
     at:
+    - 0.3
     - 0.0
-    - 0.45
-    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 7.0
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.2
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
+    'on': table_big
+  tray_2:
     'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.0
   book:
     'on': table_big
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 6.0
+    - 8.0
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
-  stool:
+    - 2.4
+    - 7.8
+  stick:
     'on': floor
     at:
     - 1.5
-    - 7.6
+    - 1.5
   glue:
-    'on': table_small
-  tape:
-    'on': table_big
+    'on': shelf
   mop:
     'on': floor
     at:
     - 6.7
     - 7.0
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.5
+    - 6.5
     - 1.0
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
+    'on': fridge
+  step_ladder:
     'on': floor
     at:
-    - 2.5
-    - 6.0
+    - 5.0
+    - 3.0
+new_objects:
+  step_ladder:
+    shape: box
+    size:
+    - 0.72
+    - 0.72
+    - 0.4
+    properties:
+    - climbable
+    - movable
+    - surface
+    words:
+    - step ladder
+    tool: true

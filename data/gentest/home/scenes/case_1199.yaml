@@ -1,8 +1,8 @@
 domain: home
 scene: 1199
-description: 'GenTest II from home/6: big_tray removed'
+description: 'GenTest III from home/6: box replaced by a basket'
 absent:
-- big_tray
+- box
 - vacuum
 objects:
   light_switch:
@@ -55,13 +55,13 @@ objects:
     'on': table_big
   tray_2:
     'on': shelf
-  book:
-    'on': shelf
-  box:
+  big_tray:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 1.5
+    - 1.5
+  book:
+    'on': shelf
   chair:
     'on': floor
     at:
@@ -98,3 +98,22 @@ objects:
     at:
     - 4.5
     - 6.5
+  basket:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
+new_objects:
+  basket:
+    shape: open_box
+    size:
+    - 0.5
+    - 0.5
+    - 0.5
+    properties:
+    - container
+    - movable
+    - pushable
+    words:
+    - basket
+    tool: true

@@ -1,100 +1,123 @@
 domain: home
 scene: 1204
-description: 'GenTest II from home/6: box removed'
+description: 'GenTest III from home/2: stool replaced by a step ladder'
 absent:
-- box
-- vacuum
+- stool
+- tray
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': table_small
-    at:
-    - 0.3
-    - -0.5
+    'on': shelf
+    level: 1
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.3
-    - 0.5
+    - 0.0
+    - -0.45
   orange:
-    'on': table_big
+    'on': shelf
     at:
-    - -0.4
-    - -0.7
+    - 0.0
+    - -0.3
   banana:
-    'on': floor
+    'on': shelf
     at:
-    - 2.0
-    - 5.0
+    - 0.0
+    - -0.1
+    yaw: 90
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 2.0
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 5.2
+    - 7.6
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 4.8
+    - 7.5
   bottle_blue:
     'on': table_small
   bottle_red:
     'on': table_small
   bottle_grey:
     'on': table_small
-  tray:
-    'on': table_big
   tray_2:
-    'on': shelf
+    'on': table_big
   big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
+    'on': table_big
   book:
     'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 5.5
   chair:
     'on': floor
     at:
-    - 5.5
-    - 8.0
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 3.5
+    - 1.6
+    - 2.2
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 5.5
+    - 2.0
   glue:
     'on': table_big
   tape:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.5
   mop:
     'on': floor
     at:
-    - 6.6
-    - 0.5
+    - 6.7
+    - 6.8
   sponge:
-    'on': table_big
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 0.4
+    - 2.0
   paper:
-    'on': shelf
-    level: 1
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
+    - 4.8
     - 4.5
-    - 6.5
+  step_ladder:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
+new_objects:
+  step_ladder:
+    shape: box
+    size:
+    - 0.72
+    - 0.72
+    - 0.4
+    properties:
+    - climbable
+    - movable
+    - surface
+    words:
+    - step ladder
+    tool: true

@@ -1,100 +1,116 @@
 domain: home
 scene: 1207
-description: 'GenTest II from home/6: stool removed'
+description: 'GenTest III from home/4: big_tray replaced by a serving board'
 absent:
-- stool
-- vacuum
+- big_tray
+- book
+- tray_2
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    'on': table_small
-    at:
-    - 0.3
-    - -0.5
+    'on': cupboard
   apple:
-    'on': table_small
+    inside: cupboard
+    level: 1
     at:
-    - -0.3
-    - 0.5
+    - 0.0
+    - -0.2
   orange:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  banana:
     'on': table_big
     at:
-    - -0.4
-    - -0.7
-  banana:
-    'on': floor
-    at:
-    - 2.0
-    - 5.0
+    - -0.3
+    - 0.6
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 5.5
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 5.8
+    - 8.0
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 6.1
+    - 7.7
   bottle_blue:
-    'on': table_small
+    'on': couch
   bottle_red:
-    'on': table_small
+    'on': couch
   bottle_grey:
-    'on': table_small
+    'on': couch
   tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
-  book:
-    'on': shelf
+    'on': table_small
   box:
     'on': floor
     at:
     - 2.5
-    - 7.5
+    - 8.0
   chair:
     'on': floor
     at:
-    - 5.5
-    - 8.0
-  stick:
+    - 5.0
+    - 2.0
+  stool:
     'on': floor
     at:
-    - 4.8
-    - 4.0
-  glue:
+    - 1.5
+    - 5.5
+  stick:
     'on': table_big
-  tape:
+  glue:
     'on': table_small
+  tape:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.4
   mop:
     'on': floor
     at:
-    - 6.6
     - 0.5
+    - 2.5
   sponge:
-    'on': table_big
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 4.0
+    - 7.0
   paper:
     'on': shelf
-    level: 1
+    at:
+    - 0.0
+    - 0.3
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
     - 4.5
-    - 6.5
+    - 4.3
+  serving_board:
+    'on': floor
+    at:
+    - 6.3
+    - 3.0
+new_objects:
+  serving_board:
+    shape: tray
+    size:
+    - 0.6
+    - 0.6
+    - 0.14
+    properties:
+    - movable
+    - surface
+    words:
+    - serving board
+    tool: true

@@ -1,56 +1,48 @@
 domain: home
 scene: 1212
-description: 'GenTest II from home/6: glue removed'
-absent:
-- glue
-- vacuum
+description: 'GenTest III from home/1: box replaced by a basket'
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    'on': table_small
+    'on': fridge
     at:
-    - 0.3
-    - -0.5
+    - 0.2
+    - 0.0
   apple:
     'on': table_small
     at:
     - -0.3
-    - 0.5
+    - 0.2
   orange:
-    'on': table_big
+    'on': table_small
     at:
-    - -0.4
-    - -0.7
+    - -0.1
+    - 0.2
   banana:
-    'on': floor
+    'on': table_small
     at:
-    - 2.0
-    - 5.0
+    - 0.15
+    - 0.2
   cube_red:
     'on': floor
     at:
-    - 5.0
     - 2.0
+    - 6.0
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 2.3
+    - 6.2
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 2.6
+    - 5.9
   bottle_blue:
-    'on': table_small
+    'on': table_big
   bottle_red:
-    'on': table_small
+    'on': table_big
   bottle_grey:
-    'on': table_small
+    'on': table_big
   tray:
     'on': table_big
   tray_2:
@@ -59,45 +51,67 @@ objects:
     'on': floor
     at:
     - 1.5
-    - 1.5
+    - 2.0
   book:
     'on': shelf
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 7.5
   chair:
     'on': floor
     at:
-    - 5.5
-    - 8.0
+    - 5.0
+    - 3.0
   stool:
     'on': floor
     at:
-    - 1.5
-    - 3.5
+    - 1.6
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
-  tape:
+    - 2.5
+    - 2.4
+  glue:
     'on': table_small
+  tape:
+    'on': shelf
   mop:
     'on': floor
     at:
     - 6.6
-    - 0.5
+    - 8.6
   sponge:
     'on': table_big
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 0.6
   paper:
-    'on': shelf
-    level: 1
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
+    - 3.5
+    - 5.2
+  basket:
+    'on': floor
+    at:
     - 4.5
     - 6.5
+absent:
+- box
+new_objects:
+  basket:
+    shape: open_box
+    size:
+    - 0.5
+    - 0.5
+    - 0.5
+    properties:
+    - container
+    - movable
+    - pushable
+    words:
+    - basket
+    tool: true

@@ -1,6 +1,6 @@
 domain: home
 scene: 1213
-description: 'GenTest II from home/1: stick removed'
+description: 'GenTest III from home/1: big_tray replaced by a serving board'
 objects:
   milk:
     'on': fridge
@@ -47,11 +47,6 @@ objects:
     'on': table_big
   tray_2:
     'on': shelf
-  big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
   book:
     'on': shelf
   box:
@@ -69,6 +64,11 @@ objects:
     at:
     - 1.6
     - 7.6
+  stick:
+    'on': floor
+    at:
+    - 2.5
+    - 2.4
   glue:
     'on': table_small
   tape:
@@ -94,5 +94,23 @@ objects:
     at:
     - 3.5
     - 5.2
+  serving_board:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
 absent:
-- stick
+- big_tray
+new_objects:
+  serving_board:
+    shape: tray
+    size:
+    - 0.6
+    - 0.6
+    - 0.14
+    properties:
+    - movable
+    - surface
+    words:
+    - serving board
+    tool: true

@@ -1,98 +1,118 @@
 domain: home
 scene: 1214
-description: 'GenTest II from home/7: stool removed'
+description: 'GenTest III from home/6: tray replaced by a platter'
 absent:
-- big_tray
-- stool
-- tape
+- tray
+- vacuum
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': floor
+    'on': table_small
     at:
-    - 1.5
-    - 5.0
+    - 0.3
+    - -0.5
   apple:
     'on': table_small
     at:
-    - 0.3
-    - 0.2
+    - -0.3
+    - 0.5
   orange:
-    'on': table_small
+    'on': table_big
     at:
-    - 0.3
-    - 0.4
+    - -0.4
+    - -0.7
   banana:
-    'on': table_small
+    'on': floor
     at:
-    - 0.3
-    - 0.0
+    - 2.0
+    - 5.0
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 5.0
+    - 2.0
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 5.3
+    - 2.2
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 5.1
+    - 2.4
   bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
     'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray_2:
+    'on': shelf
+  big_tray:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
   book:
-    'on': table_big
+    'on': shelf
   box:
     'on': floor
     at:
-    - 6.0
-    - 8.0
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
-    - 2.4
-    - 7.8
+    - 5.5
+    - 8.0
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 3.5
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 4.8
+    - 4.0
   glue:
-    'on': shelf
+    'on': table_big
+  tape:
+    'on': table_small
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 6.6
+    - 0.5
   sponge:
-    'on': table_small
-  vacuum:
+    'on': table_big
+  paper:
+    'on': shelf
+    level: 1
+  paper_2:
+    'on': table_big
+  dirt:
     'on': floor
     at:
+    - 4.5
     - 6.5
-    - 1.0
-  paper:
+  platter:
     'on': table_big
-  paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  dirt:
-    'on': fridge
+new_objects:
+  platter:
+    shape: tray
+    size:
+    - 0.49
+    - 0.38
+    - 0.04
+    properties:
+    - movable
+    - surface
+    words:
+    - platter
+    tool: true

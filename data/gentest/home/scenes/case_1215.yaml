@@ -1,9 +1,9 @@
 domain: home
 scene: 1215
-description: 'GenTest II from home/8: tape removed'
+description: 'GenTest III from home/8: stool replaced by a seat'
 absent:
 - chair
-- tape
+- stool
 objects:
   milk:
     'on': fridge
@@ -74,11 +74,6 @@ objects:
     at:
     - 4.5
     - 4.5
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
   stick:
     'on': floor
     at:
@@ -86,6 +81,11 @@ objects:
     - 6.0
   glue:
     'on': table_big
+  tape:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   mop:
     'on': floor
     at:
@@ -110,3 +110,22 @@ objects:
     - 0.45
   dirt:
     'on': cupboard
+  seat:
+    'on': floor
+    at:
+    - 2.0
+    - 7.5
+new_objects:
+  seat:
+    shape: box
+    size:
+    - 0.72
+    - 0.72
+    - 0.4
+    properties:
+    - climbable
+    - movable
+    - surface
+    words:
+    - seat
+    tool: true

@@ -1,9 +1,9 @@
 domain: home
 scene: 1223
-description: 'GenTest II from home/3: sponge removed'
+description: 'GenTest III from home/6: stool replaced by a seat'
 absent:
-- sponge
 - stool
+- vacuum
 objects:
   light_switch:
     at:
@@ -11,99 +11,109 @@ objects:
     - 9.99
     height: 1.2
   milk:
-    inside: cupboard
-    level: 1
-  apple:
-    'on': couch
-    at:
-    - 0.0
-    - -0.6
-  orange:
-    'on': couch
-    at:
-    - 0.0
-    - -0.4
-  banana:
-    'on': couch
-    at:
-    - 0.0
-    - 0.5
-  cube_red:
     'on': table_small
     at:
-    - -0.3
-    - -0.5
-  cube_green:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.35
-  cube_grey:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.2
-  bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
-  tray:
-    'on': table_small
-    at:
-    - 0.2
     - 0.3
-  tray_2:
+    - -0.5
+  apple:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.5
+  orange:
     'on': table_big
-  big_tray:
+    at:
+    - -0.4
+    - -0.7
+  banana:
     'on': floor
     at:
-    - 5.5
-    - 2.5
-  book:
-    'on': table_big
-  box:
-    'on': floor
-    at:
-    - 4.5
-    - 5.5
-  chair:
+    - 2.0
+    - 5.0
+  cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.5
-  stick:
+    - 2.0
+  cube_green:
     'on': floor
     at:
-    - 4.5
-    - 3.0
-  glue:
-    'on': shelf
-  tape:
+    - 5.3
+    - 2.2
+  cube_grey:
+    'on': floor
+    at:
+    - 5.1
+    - 2.4
+  bottle_blue:
+    'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray:
     'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 8.6
-  vacuum:
+  tray_2:
+    'on': shelf
+  big_tray:
     'on': floor
     at:
     - 1.5
-    - 0.6
-  paper:
+    - 1.5
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
+  chair:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
+  stick:
+    'on': floor
+    at:
+    - 4.8
+    - 4.0
+  glue:
     'on': table_big
-  paper_2:
+  tape:
     'on': table_small
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 0.5
+  sponge:
+    'on': table_big
+  paper:
+    'on': shelf
+    level: 1
+  paper_2:
+    'on': table_big
   dirt:
-    'on': fridge
+    'on': floor
+    at:
+    - 4.5
+    - 6.5
+  seat:
+    'on': floor
+    at:
+    - 1.5
+    - 3.5
+new_objects:
+  seat:
+    shape: box
+    size:
+    - 0.72
+    - 0.72
+    - 0.4
+    properties:
+    - climbable
+    - movable
+    - surface
+    words:
+    - seat
+    tool: true

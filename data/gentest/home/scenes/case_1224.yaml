@@ -1,103 +1,131 @@
 domain: home
 scene: 1224
-description: 'GenTest II from home/9: glue removed'
+description: 'GenTest III from home/8: box replaced by a crate'
 absent:
-- glue
-- sponge
-- tray_2
+- box
+- chair
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    'on': shelf
-    level: 0
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   apple:
-    'on': shelf
+    'on': couch
     at:
-    - 0.0
     - 0.1
+    - 0.6
   orange:
-    'on': shelf
+    'on': couch
     at:
-    - 0.0
-    - 0.25
+    - 0.1
+    - 0.8
   banana:
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
+  cube_red:
     'on': shelf
+    level: 1
     at:
     - 0.0
-    - 0.45
-    yaw: 90
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 7.0
+    - -0.3
   cube_green:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 5.2
-    - 7.2
+    - 0.0
+    - -0.15
   cube_grey:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  bottle_blue:
     'on': floor
     at:
-    - 4.9
-    - 7.3
-  bottle_blue:
-    'on': couch
+    - 6.0
+    - 3.0
   bottle_red:
-    'on': couch
+    'on': floor
+    at:
+    - 6.2
+    - 3.1
   bottle_grey:
-    'on': couch
+    'on': floor
+    at:
+    - 6.1
+    - 2.8
   tray:
     'on': table_small
-  big_tray:
-    'on': floor
     at:
-    - 5.5
-    - 2.0
-  book:
+    - 0.0
+    - -0.4
+  tray_2:
     'on': table_big
-  box:
-    'on': floor
-    at:
-    - 2.0
-    - 1.8
-  chair:
-    'on': floor
-    at:
-    - 4.5
-    - 2.5
+  big_tray:
+    'on': table_big
+  book:
+    'on': couch
   stool:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 2.0
+    - 7.5
   stick:
     'on': floor
     at:
-    - 3.5
-    - 7.5
-  tape:
+    - 3.0
+    - 6.0
+  glue:
     'on': table_big
+  tape:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 0.6
+    - 2.0
+  sponge:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 5.0
+    - 8.0
   paper:
     'on': table_big
   paper_2:
     'on': table_small
+    at:
+    - 0.0
+    - 0.45
   dirt:
+    'on': cupboard
+  crate:
     'on': floor
     at:
-    - 2.5
-    - 6.0
+    - 4.5
+    - 4.5
+new_objects:
+  crate:
+    shape: open_box
+    size:
+    - 0.5
+    - 0.5
+    - 0.5
+    properties:
+    - container
+    - movable
+    - pushable
+    words:
+    - crate
+    tool: true

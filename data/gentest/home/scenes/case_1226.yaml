@@ -1,98 +1,117 @@
 domain: home
 scene: 1226
-description: 'GenTest II from home/4: big_tray removed'
+description: 'GenTest III from home/7: stool replaced by a step ladder'
 absent:
 - big_tray
-- book
-- tray_2
+- stool
+- tape
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
+    'on': floor
+    at:
+    - 1.5
+    - 5.0
   apple:
-    inside: cupboard
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - -0.2
+    - 0.3
+    - 0.2
   orange:
-    inside: cupboard
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - 0.0
+    - 0.3
+    - 0.4
   banana:
-    'on': table_big
+    'on': table_small
     at:
-    - -0.3
-    - 0.6
+    - 0.3
+    - 0.0
   cube_red:
     'on': floor
     at:
-    - 5.5
-    - 7.8
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
+    'on': table_big
+  tray_2:
     'on': table_small
+  book:
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.5
+    - 6.0
     - 8.0
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
-  stool:
+    - 2.4
+    - 7.8
+  stick:
     'on': floor
     at:
     - 1.5
-    - 5.5
-  stick:
-    'on': table_big
+    - 1.5
   glue:
-    'on': table_small
-  tape:
     'on': shelf
-    at:
-    - 0.0
-    - -0.4
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.7
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 1.0
   paper:
+    'on': table_big
+  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
-  paper_2:
-    'on': table_big
   dirt:
+    'on': fridge
+  step_ladder:
     'on': floor
     at:
-    - 4.5
-    - 4.3
+    - 5.0
+    - 3.0
+new_objects:
+  step_ladder:
+    shape: box
+    size:
+    - 0.72
+    - 0.72
+    - 0.4
+    properties:
+    - climbable
+    - movable
+    - surface
+    words:
+    - step ladder
+    tool: true

@@ -1,6 +1,6 @@
 domain: home
 scene: 1230
-description: 'GenTest II from home/1: glue removed'
+description: 'GenTest III from home/1: mop replaced by a washcloth'
 objects:
   milk:
     'on': fridge
@@ -74,13 +74,10 @@ objects:
     at:
     - 2.5
     - 2.4
+  glue:
+    'on': table_small
   tape:
     'on': shelf
-  mop:
-    'on': floor
-    at:
-    - 6.6
-    - 8.6
   sponge:
     'on': table_big
   vacuum:
@@ -97,5 +94,24 @@ objects:
     at:
     - 3.5
     - 5.2
+  washcloth:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
 absent:
-- glue
+- mop
+new_objects:
+  washcloth:
+    shape: stick
+    size:
+    - 0.06
+    - 0.06
+    - 1.7
+    properties:
+    - cleaner
+    - movable
+    words:
+    - washcloth
+    - cloth
+    tool: true

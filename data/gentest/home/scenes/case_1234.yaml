@@ -1,10 +1,10 @@
 domain: home
 scene: 1234
-description: 'GenTest III from home/10: tray replaced by a platter'
+description: 'GenTest III from home/10: glue replaced by a adhesive'
 absent:
+- glue
 - mop
 - stick
-- tray
 objects:
   light_switch:
     at:
@@ -58,6 +58,8 @@ objects:
     at:
     - 1.6
     - 1.8
+  tray:
+    'on': couch
   tray_2:
     'on': table_big
   big_tray:
@@ -80,10 +82,8 @@ objects:
   stool:
     'on': floor
     at:
-    - 4.5
+    - 4.25
     - 6.5
-  glue:
-    'on': table_big
   tape:
     'on': shelf
   sponge:
@@ -102,18 +102,18 @@ objects:
     at:
     - 4.0
     - 4.5
-  platter:
-    'on': couch
+  adhesive:
+    'on': table_big
 new_objects:
-  platter:
-    shape: tray
+  adhesive:
+    shape: cylinder
     size:
-    - 0.49
-    - 0.38
-    - 0.04
+    - 0.05
+    - 0.05
+    - 0.15
     properties:
+    - applicable
     - movable
-    - surface
     words:
-    - platter
+    - adhesive
     tool: true

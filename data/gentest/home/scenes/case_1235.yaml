@@ -1,8 +1,8 @@
 domain: home
 scene: 1235
-description: 'GenTest III from home/9: big_tray replaced by a serving board'
+description: 'GenTest III from home/9: mop replaced by a washcloth'
 absent:
-- big_tray
+- mop
 - sponge
 - tray_2
 objects:
@@ -53,6 +53,11 @@ objects:
     'on': couch
   tray:
     'on': table_small
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 2.0
   book:
     'on': table_big
   box:
@@ -79,11 +84,6 @@ objects:
     'on': table_small
   tape:
     'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 7.0
   vacuum:
     'on': floor
     at:
@@ -98,21 +98,22 @@ objects:
     at:
     - 2.5
     - 6.0
-  serving_board:
+  washcloth:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 6.7
+    - 7.0
 new_objects:
-  serving_board:
-    shape: tray
+  washcloth:
+    shape: stick
     size:
-    - 0.6
-    - 0.6
-    - 0.14
+    - 0.06
+    - 0.06
+    - 1.7
     properties:
+    - cleaner
     - movable
-    - surface
     words:
-    - serving board
+    - washcloth
+    - cloth
     tool: true

@@ -1,90 +1,95 @@
 domain: home
 scene: 1239
-description: 'GenTest III from home/1: box replaced by a basket'
+description: 'GenTest III from home/10: vacuum replaced by a hoover'
+absent:
+- mop
+- stick
+- vacuum
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
+    'on': table_big
     at:
-    - 0.2
-    - 0.0
+    - 0.3
+    - 0.6
   apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.2
+    'on': tray_2
   orange:
-    'on': table_small
+    'on': floor
     at:
-    - -0.1
-    - 0.2
+    - 5.0
+    - 7.0
   banana:
     'on': table_small
     at:
-    - 0.15
-    - 0.2
+    - 0.0
+    - -0.5
   cube_red:
-    'on': floor
+    'on': table_small
     at:
-    - 2.0
-    - 6.0
+    - 0.3
+    - 0.4
   cube_green:
-    'on': floor
+    'on': table_small
     at:
-    - 2.3
-    - 6.2
+    - 0.3
+    - 0.55
   cube_grey:
-    'on': floor
+    'on': table_small
     at:
-    - 2.6
-    - 5.9
+    - 0.15
+    - 0.55
   bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
     'on': floor
     at:
     - 1.5
     - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': couch
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
   book:
     'on': shelf
-  chair:
+  box:
     'on': floor
     at:
     - 5.0
     - 3.0
+  chair:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
   stool:
     'on': floor
     at:
-    - 1.6
-    - 7.6
-  stick:
-    'on': floor
-    at:
-    - 2.5
-    - 2.4
+    - 4.25
+    - 6.5
   glue:
-    'on': table_small
+    'on': table_big
   tape:
     'on': shelf
-  mop:
-    'on': floor
-    at:
-    - 6.6
-    - 8.6
   sponge:
-    'on': table_big
-  vacuum:
-    'on': floor
-    at:
-    - 6.5
-    - 0.6
+    'on': shelf
   paper:
     'on': table_small
   paper_2:
@@ -92,26 +97,23 @@ objects:
   dirt:
     'on': floor
     at:
-    - 3.5
-    - 5.2
-  basket:
+    - 4.0
+    - 4.5
+  hoover:
     'on': floor
     at:
-    - 4.5
     - 6.5
-absent:
-- box
+    - 0.6
 new_objects:
-  basket:
-    shape: open_box
+  hoover:
+    shape: cylinder
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.3
+    - 0.3
+    - 0.35
     properties:
-    - container
+    - cleaner
     - movable
-    - pushable
     words:
-    - basket
+    - hoover
     tool: true

@@ -1,124 +1,116 @@
 domain: home
 scene: 1240
-description: 'GenTest III from home/3: big_tray replaced by a serving board'
+description: 'GenTest III from home/4: vacuum replaced by a hoover'
 absent:
-- big_tray
-- stool
+- book
+- tray_2
+- vacuum
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
+    'on': cupboard
+  apple:
     inside: cupboard
     level: 1
-  apple:
-    'on': couch
     at:
     - 0.0
-    - -0.6
-  orange:
-    'on': couch
-    at:
-    - 0.0
-    - -0.4
-  banana:
-    'on': couch
-    at:
-    - 0.0
-    - 0.5
-  cube_red:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.5
-  cube_green:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.35
-  cube_grey:
-    'on': table_small
-    at:
-    - -0.3
     - -0.2
+  orange:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  banana:
+    'on': table_big
+    at:
+    - -0.3
+    - 0.6
+  cube_red:
+    'on': floor
+    at:
+    - 5.5
+    - 7.8
+  cube_green:
+    'on': floor
+    at:
+    - 5.8
+    - 8.0
+  cube_grey:
+    'on': floor
+    at:
+    - 6.1
+    - 7.7
   bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 3.0
+    'on': couch
   bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 3.1
+    'on': couch
   bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
+    'on': couch
   tray:
     'on': table_small
+  big_tray:
+    'on': floor
     at:
-    - 0.2
-    - 0.3
-  tray_2:
-    'on': table_big
-  book:
-    'on': table_big
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 4.5
-    - 5.5
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
     - 5.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 4.5
-    - 3.0
-  glue:
-    'on': shelf
-  tape:
-    'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 8.6
-  sponge:
-    'on': shelf
-  vacuum:
+    - 2.0
+  stool:
     'on': floor
     at:
     - 1.5
-    - 0.6
-  paper:
+    - 5.5
+  stick:
     'on': table_big
-  paper_2:
+  glue:
     'on': table_small
-  dirt:
-    'on': fridge
-  serving_board:
+  tape:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.4
+  mop:
     'on': floor
     at:
-    - 5.5
+    - 0.5
     - 2.5
+  sponge:
+    'on': table_small
+  paper:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  paper_2:
+    'on': table_big
+  dirt:
+    'on': floor
+    at:
+    - 4.5
+    - 4.3
+  hoover:
+    'on': floor
+    at:
+    - 4.0
+    - 7.0
 new_objects:
-  serving_board:
-    shape: tray
+  hoover:
+    shape: cylinder
     size:
-    - 0.6
-    - 0.6
-    - 0.14
+    - 0.3
+    - 0.3
+    - 0.35
     properties:
+    - cleaner
     - movable
-    - surface
     words:
-    - serving board
+    - hoover
     tool: true

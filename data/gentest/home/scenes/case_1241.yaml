@@ -1,85 +1,90 @@
 domain: home
 scene: 1241
-description: 'GenTest III from home/1: big_tray replaced by a serving board'
+description: 'GenTest III from home/10: box replaced by a crate'
+absent:
+- box
+- mop
+- stick
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
+    'on': table_big
     at:
-    - 0.2
-    - 0.0
+    - 0.3
+    - 0.6
   apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.2
+    'on': tray_2
   orange:
-    'on': table_small
+    'on': floor
     at:
-    - -0.1
-    - 0.2
+    - 5.0
+    - 7.0
   banana:
     'on': table_small
     at:
-    - 0.15
-    - 0.2
+    - 0.0
+    - -0.5
   cube_red:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  cube_green:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.55
+  cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': couch
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
+  book:
+    'on': shelf
+  chair:
     'on': floor
     at:
     - 2.0
     - 6.0
-  cube_green:
-    'on': floor
-    at:
-    - 2.3
-    - 6.2
-  cube_grey:
-    'on': floor
-    at:
-    - 2.6
-    - 5.9
-  bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  book:
-    'on': shelf
-  box:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
-  chair:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
   stool:
     'on': floor
     at:
-    - 1.6
-    - 7.6
-  stick:
-    'on': floor
-    at:
-    - 2.5
-    - 2.4
+    - 4.25
+    - 6.5
   glue:
-    'on': table_small
+    'on': table_big
   tape:
     'on': shelf
-  mop:
-    'on': floor
-    at:
-    - 6.6
-    - 8.6
   sponge:
-    'on': table_big
+    'on': shelf
   vacuum:
     'on': floor
     at:
@@ -92,25 +97,24 @@ objects:
   dirt:
     'on': floor
     at:
-    - 3.5
-    - 5.2
-  serving_board:
+    - 4.0
+    - 4.5
+  crate:
     'on': floor
     at:
-    - 1.5
-    - 2.0
-absent:
-- big_tray
+    - 5.0
+    - 3.0
 new_objects:
-  serving_board:
-    shape: tray
+  crate:
+    shape: open_box
     size:
-    - 0.6
-    - 0.6
-    - 0.14
+    - 0.5
+    - 0.5
+    - 0.5
     properties:
+    - container
     - movable
-    - surface
+    - pushable
     words:
-    - serving board
+    - crate
     tool: true

@@ -1,10 +1,9 @@
 domain: home
 scene: 1248
-description: 'GenTest III from home/10: vacuum replaced by a hoover'
+description: 'GenTest III from home/5: box replaced by a crate'
 absent:
-- mop
-- stick
-- vacuum
+- box
+- glue
 objects:
   light_switch:
     at:
@@ -14,106 +13,119 @@ objects:
   milk:
     'on': table_big
     at:
-    - 0.3
-    - 0.6
+    - -0.3
+    - -0.6
   apple:
-    'on': tray_2
-  orange:
-    'on': floor
-    at:
-    - 5.0
-    - 7.0
-  banana:
-    'on': table_small
+    'on': cupboard
     at:
     - 0.0
-    - -0.5
+    - -0.3
+  orange:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
+  banana:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
   cube_red:
-    'on': table_small
+    'on': table_big
     at:
     - 0.3
-    - 0.4
+    - 0.5
   cube_green:
-    'on': table_small
+    'on': table_big
     at:
     - 0.3
-    - 0.55
+    - 0.65
   cube_grey:
-    'on': table_small
+    'on': table_big
     at:
     - 0.15
-    - 0.55
+    - 0.65
   bottle_blue:
     'on': floor
     at:
-    - 1.5
-    - 2.0
+    - 5.0
+    - 4.0
   bottle_red:
     'on': floor
     at:
-    - 1.7
-    - 2.1
+    - 5.2
+    - 4.2
   bottle_grey:
     'on': floor
     at:
-    - 1.6
-    - 1.8
-  tray:
-    'on': couch
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 8.0
-  book:
-    'on': shelf
-  box:
-    'on': floor
-    at:
     - 5.0
-    - 3.0
+    - 4.4
+  tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
+    'on': table_small
+  big_tray:
+    'on': couch
+  book:
+    'on': table_small
   chair:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
-    - 4.5
-    - 6.5
-  glue:
-    'on': table_big
-  tape:
-    'on': shelf
-  sponge:
-    'on': shelf
-  paper:
-    'on': table_small
-  paper_2:
-    'on': table_big
-  dirt:
+    - 1.5
+    - 7.6
+  stick:
     'on': floor
     at:
-    - 4.0
     - 4.5
-  hoover:
+    - 2.0
+  tape:
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
+  sponge:
+    'on': table_small
+  vacuum:
     'on': floor
     at:
     - 6.5
     - 0.6
+  paper:
+    'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  dirt:
+    'on': cupboard
+  crate:
+    'on': floor
+    at:
+    - 3.5
+    - 6.0
 new_objects:
-  hoover:
-    shape: cylinder
+  crate:
+    shape: open_box
     size:
-    - 0.3
-    - 0.3
-    - 0.35
+    - 0.5
+    - 0.5
+    - 0.5
     properties:
-    - cleaner
+    - container
     - movable
+    - pushable
     words:
-    - hoover
+    - crate
     tool: true

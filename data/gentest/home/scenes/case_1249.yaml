@@ -1,8 +1,8 @@
 domain: home
 scene: 1249
-description: 'GenTest III from home/6: box replaced by a crate'
+description: 'GenTest III from home/6: big_tray replaced by a serving board'
 absent:
-- box
+- big_tray
 - vacuum
 objects:
   light_switch:
@@ -55,13 +55,13 @@ objects:
     'on': table_big
   tray_2:
     'on': shelf
-  big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
   book:
     'on': shelf
+  box:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
@@ -98,22 +98,21 @@ objects:
     at:
     - 4.5
     - 6.5
-  crate:
+  serving_board:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 1.5
+    - 1.5
 new_objects:
-  crate:
-    shape: open_box
+  serving_board:
+    shape: tray
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.6
+    - 0.6
+    - 0.14
     properties:
-    - container
     - movable
-    - pushable
+    - surface
     words:
-    - crate
+    - serving board
     tool: true

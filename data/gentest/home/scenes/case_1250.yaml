@@ -1,10 +1,10 @@
 domain: home
 scene: 1250
-description: 'GenTest III from home/10: tray replaced by a platter'
+description: 'GenTest III from home/10: box replaced by a basket'
 absent:
+- box
 - mop
 - stick
-- tray
 objects:
   light_switch:
     at:
@@ -58,6 +58,8 @@ objects:
     at:
     - 1.6
     - 1.8
+  tray:
+    'on': couch
   tray_2:
     'on': table_big
   big_tray:
@@ -67,11 +69,6 @@ objects:
     - 8.0
   book:
     'on': shelf
-  box:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
   chair:
     'on': floor
     at:
@@ -80,7 +77,7 @@ objects:
   stool:
     'on': floor
     at:
-    - 4.5
+    - 4.25
     - 6.5
   glue:
     'on': table_big
@@ -102,18 +99,22 @@ objects:
     at:
     - 4.0
     - 4.5
-  platter:
-    'on': couch
+  basket:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
 new_objects:
-  platter:
-    shape: tray
+  basket:
+    shape: open_box
     size:
-    - 0.49
-    - 0.38
-    - 0.04
+    - 0.5
+    - 0.5
+    - 0.5
     properties:
+    - container
     - movable
-    - surface
+    - pushable
     words:
-    - platter
+    - basket
     tool: true

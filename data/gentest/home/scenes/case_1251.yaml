@@ -1,8 +1,8 @@
 domain: home
 scene: 1251
-description: 'GenTest III from home/6: mop replaced by a washcloth'
+description: 'GenTest III from home/6: stool replaced by a seat'
 absent:
-- mop
+- stool
 - vacuum
 objects:
   light_switch:
@@ -72,11 +72,6 @@ objects:
     at:
     - 5.5
     - 8.0
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 3.5
   stick:
     'on': floor
     at:
@@ -86,6 +81,11 @@ objects:
     'on': table_big
   tape:
     'on': table_small
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 0.5
   sponge:
     'on': table_big
   paper:
@@ -98,22 +98,22 @@ objects:
     at:
     - 4.5
     - 6.5
-  washcloth:
+  seat:
     'on': floor
     at:
-    - 6.6
-    - 0.5
+    - 1.5
+    - 3.5
 new_objects:
-  washcloth:
-    shape: stick
+  seat:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
-    - cleaner
+    - climbable
     - movable
+    - surface
     words:
-    - washcloth
-    - cloth
+    - seat
     tool: true

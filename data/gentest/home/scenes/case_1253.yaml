@@ -1,116 +1,119 @@
 domain: home
 scene: 1253
-description: 'GenTest III from home/7: glue replaced by a adhesive'
+description: 'GenTest III from home/6: stool replaced by a step ladder'
 absent:
-- big_tray
-- glue
-- tape
+- stool
+- vacuum
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': floor
+    'on': table_small
     at:
-    - 1.5
-    - 5.0
+    - 0.3
+    - -0.5
   apple:
     'on': table_small
     at:
-    - 0.3
-    - 0.2
+    - -0.3
+    - 0.5
   orange:
-    'on': table_small
+    'on': table_big
     at:
-    - 0.3
-    - 0.4
+    - -0.4
+    - -0.7
   banana:
-    'on': table_small
+    'on': floor
     at:
-    - 0.3
-    - 0.0
+    - 2.0
+    - 5.0
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 5.0
+    - 2.0
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 5.3
+    - 2.2
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 5.1
+    - 2.4
   bottle_blue:
-    'on': table_big
+    'on': table_small
   bottle_red:
-    'on': table_big
+    'on': table_small
   bottle_grey:
-    'on': table_big
+    'on': table_small
   tray:
     'on': table_big
   tray_2:
-    'on': table_small
+    'on': shelf
+  big_tray:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
   book:
-    'on': table_big
+    'on': shelf
   box:
     'on': floor
     at:
-    - 6.0
-    - 8.0
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
-    - 2.4
-    - 7.8
-  stool:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
+    - 5.5
+    - 8.0
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 4.8
+    - 4.0
+  glue:
+    'on': table_big
+  tape:
+    'on': table_small
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 6.6
+    - 0.5
   sponge:
-    'on': table_small
-  vacuum:
+    'on': table_big
+  paper:
+    'on': shelf
+    level: 1
+  paper_2:
+    'on': table_big
+  dirt:
     'on': floor
     at:
+    - 4.5
     - 6.5
-    - 1.0
-  paper:
-    'on': table_big
-  paper_2:
-    'on': shelf
+  step_ladder:
+    'on': floor
     at:
-    - 0.0
-    - 0.3
-  dirt:
-    'on': fridge
-  adhesive:
-    'on': shelf
+    - 1.5
+    - 3.5
 new_objects:
-  adhesive:
-    shape: cylinder
+  step_ladder:
+    shape: box
     size:
-    - 0.05
-    - 0.05
-    - 0.15
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
-    - applicable
+    - climbable
     - movable
+    - surface
     words:
-    - adhesive
+    - step ladder
     tool: true

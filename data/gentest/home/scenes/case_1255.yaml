@@ -1,9 +1,9 @@
 domain: home
 scene: 1255
-description: 'GenTest III from home/2: vacuum replaced by a hoover'
+description: 'GenTest III from home/2: stool replaced by a seat'
 absent:
+- stool
 - tray
-- vacuum
 objects:
   light_switch:
     at:
@@ -69,11 +69,6 @@ objects:
     at:
     - 1.6
     - 2.2
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 7.6
   stick:
     'on': floor
     at:
@@ -93,6 +88,11 @@ objects:
     - 6.8
   sponge:
     'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 0.4
+    - 2.0
   paper:
     'on': table_small
   paper_2:
@@ -102,21 +102,22 @@ objects:
     at:
     - 4.8
     - 4.5
-  hoover:
+  seat:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 1.5
+    - 7.6
 new_objects:
-  hoover:
-    shape: cylinder
+  seat:
+    shape: box
     size:
-    - 0.3
-    - 0.3
-    - 0.35
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
-    - cleaner
+    - climbable
     - movable
+    - surface
     words:
-    - hoover
+    - seat
     tool: true

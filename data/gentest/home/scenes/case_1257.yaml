@@ -1,8 +1,9 @@
 domain: home
 scene: 1257
-description: 'GenTest III from home/2: stool replaced by a seat'
+description: 'GenTest III from home/10: tray replaced by a platter'
 absent:
-- stool
+- mop
+- stick
 - tray
 objects:
   light_switch:
@@ -11,88 +12,87 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': shelf
-    level: 1
+    'on': table_big
+    at:
+    - 0.3
+    - 0.6
   apple:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.45
+    'on': tray_2
   orange:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.3
-  banana:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.1
-    yaw: 90
-  cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.8
-  cube_green:
-    'on': floor
-    at:
-    - 5.2
-    - 7.6
-  cube_grey:
-    'on': floor
-    at:
-    - 4.8
-    - 7.5
-  bottle_blue:
+    - 7.0
+  banana:
     'on': table_small
-  bottle_red:
-    'on': table_small
-  bottle_grey:
-    'on': table_small
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
-  book:
-    'on': shelf
     at:
     - 0.0
+    - -0.5
+  cube_red:
+    'on': table_small
+    at:
     - 0.3
-  box:
+    - 0.4
+  cube_green:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.55
+  cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
     'on': floor
     at:
+    - 1.5
     - 2.0
-    - 5.5
-  chair:
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
     'on': floor
     at:
     - 1.6
-    - 2.2
-  stick:
+    - 1.8
+  tray_2:
+    'on': table_big
+  big_tray:
     'on': floor
     at:
     - 5.5
+    - 8.0
+  book:
+    'on': shelf
+  box:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  chair:
+    'on': floor
+    at:
     - 2.0
+    - 6.0
+  stool:
+    'on': floor
+    at:
+    - 4.25
+    - 6.5
   glue:
     'on': table_big
   tape:
     'on': shelf
-    at:
-    - 0.0
-    - 0.5
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 6.8
   sponge:
-    'on': table_small
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 6.5
+    - 0.6
   paper:
     'on': table_small
   paper_2:
@@ -100,24 +100,20 @@ objects:
   dirt:
     'on': floor
     at:
-    - 4.8
+    - 4.0
     - 4.5
-  seat:
-    'on': floor
-    at:
-    - 1.5
-    - 7.6
+  platter:
+    'on': couch
 new_objects:
-  seat:
-    shape: box
+  platter:
+    shape: tray
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.49
+    - 0.38
+    - 0.04
     properties:
-    - climbable
     - movable
     - surface
     words:
-    - seat
+    - platter
     tool: true

@@ -1,9 +1,9 @@
 domain: home
 scene: 1258
-description: 'GenTest III from home/5: tray replaced by a platter'
+description: 'GenTest III from home/5: stool replaced by a seat'
 absent:
 - glue
-- tray
+- stool
 objects:
   light_switch:
     at:
@@ -60,6 +60,12 @@ objects:
     at:
     - 5.0
     - 4.4
+  tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
   tray_2:
     'on': table_small
   big_tray:
@@ -76,11 +82,6 @@ objects:
     at:
     - 1.8
     - 2.4
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 7.6
   stick:
     'on': floor
     at:
@@ -109,22 +110,22 @@ objects:
     - 0.3
   dirt:
     'on': cupboard
-  platter:
-    'on': shelf
+  seat:
+    'on': floor
     at:
-    - 0.0
-    - -0.3
-    yaw: 90
+    - 1.5
+    - 7.6
 new_objects:
-  platter:
-    shape: tray
+  seat:
+    shape: box
     size:
-    - 0.49
-    - 0.38
-    - 0.04
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
+    - climbable
     - movable
     - surface
     words:
-    - platter
+    - seat
     tool: true

@@ -1,119 +1,118 @@
 domain: home
 scene: 1262
-description: 'GenTest III from home/10: glue replaced by a adhesive'
+description: 'GenTest III from home/6: tray replaced by a platter'
 absent:
-- glue
-- mop
-- stick
+- tray
+- vacuum
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': table_big
+    'on': table_small
     at:
     - 0.3
-    - 0.6
+    - -0.5
   apple:
-    'on': tray_2
+    'on': table_small
+    at:
+    - -0.3
+    - 0.5
   orange:
+    'on': table_big
+    at:
+    - -0.4
+    - -0.7
+  banana:
+    'on': floor
+    at:
+    - 2.0
+    - 5.0
+  cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.0
-  banana:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.5
-  cube_red:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
-  cube_green:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.55
-  cube_grey:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.55
-  bottle_blue:
-    'on': floor
-    at:
-    - 1.5
     - 2.0
+  cube_green:
+    'on': floor
+    at:
+    - 5.3
+    - 2.2
+  cube_grey:
+    'on': floor
+    at:
+    - 5.1
+    - 2.4
+  bottle_blue:
+    'on': table_small
   bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 2.1
+    'on': table_small
   bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 1.8
-  tray:
-    'on': couch
+    'on': table_small
   tray_2:
-    'on': table_big
+    'on': shelf
   big_tray:
     'on': floor
     at:
-    - 5.5
-    - 8.0
+    - 1.5
+    - 1.5
   book:
     'on': shelf
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 5.5
+    - 8.0
   stool:
     'on': floor
     at:
-    - 4.5
-    - 6.5
-  tape:
-    'on': shelf
-  sponge:
-    'on': shelf
-  vacuum:
+    - 1.5
+    - 3.5
+  stick:
     'on': floor
     at:
-    - 6.5
-    - 0.6
-  paper:
+    - 4.8
+    - 4.0
+  glue:
+    'on': table_big
+  tape:
     'on': table_small
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 0.5
+  sponge:
+    'on': table_big
+  paper:
+    'on': shelf
+    level: 1
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 4.0
     - 4.5
-  adhesive:
+    - 6.5
+  platter:
     'on': table_big
 new_objects:
-  adhesive:
-    shape: cylinder
+  platter:
+    shape: tray
     size:
-    - 0.05
-    - 0.05
-    - 0.15
+    - 0.49
+    - 0.38
+    - 0.04
     properties:
-    - applicable
     - movable
+    - surface
     words:
-    - adhesive
+    - platter
     tool: true

@@ -1,118 +1,110 @@
 domain: home
 scene: 1264
-description: 'GenTest III from home/8: big_tray replaced by a serving board'
+description: 'GenTest III from home/2: big_tray replaced by a serving board'
 absent:
 - big_tray
-- chair
+- tray
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': shelf
+    level: 1
   apple:
-    'on': couch
+    'on': shelf
     at:
-    - 0.1
-    - 0.6
+    - 0.0
+    - -0.45
   orange:
-    'on': couch
+    'on': shelf
     at:
-    - 0.1
-    - 0.8
+    - 0.0
+    - -0.3
   banana:
-    'on': couch
+    'on': shelf
     at:
+    - 0.0
     - -0.1
-    - 0.7
+    yaw: 90
   cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.4
-  tray_2:
-    'on': table_big
-  book:
-    'on': couch
-  box:
-    'on': floor
-    at:
-    - 4.5
-    - 4.5
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
     'on': floor
     at:
     - 5.0
-    - 8.0
-  paper:
-    'on': table_big
-  paper_2:
+    - 7.8
+  cube_green:
+    'on': floor
+    at:
+    - 5.2
+    - 7.6
+  cube_grey:
+    'on': floor
+    at:
+    - 4.8
+    - 7.5
+  bottle_blue:
     'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray_2:
+    'on': table_big
+  book:
+    'on': shelf
     at:
     - 0.0
-    - 0.45
+    - 0.3
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 5.5
+  chair:
+    'on': floor
+    at:
+    - 1.6
+    - 2.2
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
+  stick:
+    'on': floor
+    at:
+    - 5.5
+    - 2.0
+  glue:
+    'on': table_big
+  tape:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.5
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 6.8
+  sponge:
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 0.4
+    - 2.0
+  paper:
+    'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
+    'on': floor
+    at:
+    - 4.8
+    - 4.5
   serving_board:
     'on': table_big
 new_objects:

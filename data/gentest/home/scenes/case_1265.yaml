@@ -1,9 +1,9 @@
 domain: home
 scene: 1265
-description: 'GenTest III from home/5: stool replaced by a seat'
+description: 'GenTest III from home/2: box replaced by a basket'
 absent:
-- glue
-- stool
+- box
+- tray
 objects:
   light_switch:
     at:
@@ -11,121 +11,113 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - -0.3
-    - -0.6
+    'on': shelf
+    level: 1
   apple:
-    'on': cupboard
+    'on': shelf
     at:
     - 0.0
-    - -0.3
+    - -0.45
   orange:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.1
-  banana:
-    'on': cupboard
-    at:
-    - 0.0
-    - 0.2
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.5
-  cube_green:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.65
-  cube_grey:
-    'on': table_big
-    at:
-    - 0.15
-    - 0.65
-  bottle_blue:
-    'on': floor
-    at:
-    - 5.0
-    - 4.0
-  bottle_red:
-    'on': floor
-    at:
-    - 5.2
-    - 4.2
-  bottle_grey:
-    'on': floor
-    at:
-    - 5.0
-    - 4.4
-  tray:
     'on': shelf
     at:
     - 0.0
     - -0.3
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.1
     yaw: 90
-  tray_2:
-    'on': table_small
-  big_tray:
-    'on': couch
-  book:
-    'on': table_small
-  box:
+  cube_red:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 5.0
+    - 7.8
+  cube_green:
+    'on': floor
+    at:
+    - 5.2
+    - 7.6
+  cube_grey:
+    'on': floor
+    at:
+    - 4.8
+    - 7.5
+  bottle_blue:
+    'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': table_big
+  book:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   chair:
     'on': floor
     at:
-    - 1.8
-    - 2.4
+    - 1.6
+    - 2.2
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.5
+    - 5.5
     - 2.0
-  tape:
+  glue:
     'on': table_big
+  tape:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.5
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 6.7
+    - 6.8
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 0.4
+    - 2.0
   paper:
-    'on': table_big
+    'on': table_small
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_big
   dirt:
-    'on': cupboard
-  seat:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 4.8
+    - 4.5
+  basket:
+    'on': floor
+    at:
+    - 2.0
+    - 5.5
 new_objects:
-  seat:
-    shape: box
+  basket:
+    shape: open_box
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.5
+    - 0.5
+    - 0.5
     properties:
-    - climbable
+    - container
     - movable
-    - surface
+    - pushable
     words:
-    - seat
+    - basket
     tool: true

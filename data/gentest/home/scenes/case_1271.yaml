@@ -1,9 +1,10 @@
 domain: home
 scene: 1271
-description: 'GenTest III from home/2: big_tray replaced by a serving board'
+description: 'GenTest III from home/7: box replaced by a basket'
 absent:
 - big_tray
-- tray
+- box
+- tape
 objects:
   light_switch:
     at:
@@ -11,112 +12,106 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': shelf
-    level: 1
-  apple:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.45
-  orange:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.3
-  banana:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.1
-    yaw: 90
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 7.8
-  cube_green:
-    'on': floor
-    at:
-    - 5.2
-    - 7.6
-  cube_grey:
-    'on': floor
-    at:
-    - 4.8
-    - 7.5
-  bottle_blue:
-    'on': table_small
-  bottle_red:
-    'on': table_small
-  bottle_grey:
-    'on': table_small
-  tray_2:
-    'on': table_big
-  book:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  box:
-    'on': floor
-    at:
-    - 2.0
-    - 5.5
-  chair:
-    'on': floor
-    at:
-    - 1.6
-    - 2.2
-  stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
+    - 5.0
+  apple:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  banana:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
+  cube_red:
+    'on': floor
+    at:
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
+  book:
+    'on': table_big
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
+  stool:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
   stick:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 1.5
+    - 1.5
   glue:
-    'on': table_big
-  tape:
     'on': shelf
-    at:
-    - 0.0
-    - 0.5
   mop:
     'on': floor
     at:
     - 6.7
-    - 6.8
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 6.5
+    - 1.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
+    'on': fridge
+  basket:
     'on': floor
     at:
-    - 4.8
-    - 4.5
-  serving_board:
-    'on': table_big
+    - 6.0
+    - 8.0
 new_objects:
-  serving_board:
-    shape: tray
+  basket:
+    shape: open_box
     size:
-    - 0.6
-    - 0.6
-    - 0.14
+    - 0.5
+    - 0.5
+    - 0.5
     properties:
+    - container
     - movable
-    - surface
+    - pushable
     words:
-    - serving board
+    - basket
     tool: true

@@ -1,117 +1,117 @@
 domain: home
 scene: 1280
-description: 'GenTest III from home/7: stool replaced by a seat'
+description: 'GenTest III from home/4: mop replaced by a washcloth'
 absent:
-- big_tray
-- stool
-- tape
+- book
+- mop
+- tray_2
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': floor
-    at:
-    - 1.5
-    - 5.0
+    'on': cupboard
   apple:
-    'on': table_small
+    inside: cupboard
+    level: 1
     at:
-    - 0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
-  banana:
-    'on': table_small
-    at:
-    - 0.3
     - 0.0
+    - -0.2
+  orange:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  banana:
+    'on': table_big
+    at:
+    - -0.3
+    - 0.6
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 5.5
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 5.8
+    - 8.0
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 6.1
+    - 7.7
   bottle_blue:
-    'on': table_big
+    'on': couch
   bottle_red:
-    'on': table_big
+    'on': couch
   bottle_grey:
-    'on': table_big
+    'on': couch
   tray:
-    'on': table_big
-  tray_2:
     'on': table_small
-  book:
-    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 6.0
+    - 2.5
     - 8.0
   chair:
     'on': floor
     at:
-    - 2.4
-    - 7.8
+    - 5.0
+    - 2.0
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 5.5
   stick:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
+    'on': table_big
   glue:
+    'on': table_small
+  tape:
     'on': shelf
-  mop:
-    'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 0.0
+    - -0.4
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 1.0
+    - 4.0
+    - 7.0
   paper:
-    'on': table_big
-  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
+  paper_2:
+    'on': table_big
   dirt:
-    'on': fridge
-  seat:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 4.5
+    - 4.3
+  washcloth:
+    'on': floor
+    at:
+    - 0.5
+    - 2.5
 new_objects:
-  seat:
-    shape: box
+  washcloth:
+    shape: stick
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.06
+    - 0.06
+    - 1.7
     properties:
-    - climbable
+    - cleaner
     - movable
-    - surface
     words:
-    - seat
+    - washcloth
+    - cloth
     tool: true

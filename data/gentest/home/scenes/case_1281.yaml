@@ -1,117 +1,131 @@
 domain: home
 scene: 1281
-description: 'GenTest III from home/1: mop replaced by a washcloth'
+description: 'GenTest III from home/5: stool replaced by a step ladder'
+absent:
+- glue
+- stool
 objects:
-  milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
-  apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - -0.1
-    - 0.2
-  banana:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.2
-  cube_red:
-    'on': floor
-    at:
-    - 2.0
-    - 6.0
-  cube_green:
-    'on': floor
-    at:
-    - 2.3
-    - 6.2
-  cube_grey:
-    'on': floor
-    at:
-    - 2.6
-    - 5.9
-  bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
-    'on': floor
+  light_switch:
     at:
     - 1.5
-    - 2.0
-  book:
-    'on': shelf
-  box:
-    'on': floor
+    - 9.99
+    height: 0.5
+  milk:
+    'on': table_big
     at:
-    - 4.5
-    - 6.5
-  chair:
+    - -0.3
+    - -0.6
+  apple:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.3
+  orange:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
+  banana:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
+  cube_red:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.5
+  cube_green:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.65
+  cube_grey:
+    'on': table_big
+    at:
+    - 0.15
+    - 0.65
+  bottle_blue:
     'on': floor
     at:
     - 5.0
-    - 3.0
-  stool:
+    - 4.0
+  bottle_red:
     'on': floor
     at:
-    - 1.6
-    - 7.6
+    - 5.2
+    - 4.2
+  bottle_grey:
+    'on': floor
+    at:
+    - 5.0
+    - 4.4
+  tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
+    'on': table_small
+  big_tray:
+    'on': couch
+  book:
+    'on': table_small
+  box:
+    'on': floor
+    at:
+    - 3.5
+    - 6.0
+  chair:
+    'on': floor
+    at:
+    - 1.8
+    - 2.4
   stick:
     'on': floor
     at:
-    - 2.5
-    - 2.4
-  glue:
-    'on': table_small
+    - 4.5
+    - 2.0
   tape:
-    'on': shelf
-  sponge:
     'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
     - 0.6
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
+    'on': cupboard
+  step_ladder:
     'on': floor
     at:
-    - 3.5
-    - 5.2
-  washcloth:
-    'on': floor
-    at:
-    - 6.6
-    - 8.6
-absent:
-- mop
+    - 1.5
+    - 7.6
 new_objects:
-  washcloth:
-    shape: stick
+  step_ladder:
+    shape: box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
-    - cleaner
+    - climbable
     - movable
+    - surface
     words:
-    - washcloth
-    - cloth
+    - step ladder
     tool: true

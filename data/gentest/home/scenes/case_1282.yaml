@@ -1,10 +1,9 @@
 domain: home
 scene: 1282
-description: 'GenTest III from home/10: stool replaced by a step ladder'
+description: 'GenTest III from home/2: big_tray replaced by a serving board'
 absent:
-- mop
-- stick
-- stool
+- big_tray
+- tray
 objects:
   light_switch:
     at:
@@ -12,84 +11,91 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.6
+    'on': shelf
+    level: 1
   apple:
-    'on': tray_2
+    'on': shelf
+    at:
+    - 0.0
+    - -0.45
   orange:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.1
+    yaw: 90
+  cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.0
-  banana:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.5
-  cube_red:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
+    - 7.8
   cube_green:
-    'on': table_small
+    'on': floor
     at:
-    - 0.3
-    - 0.55
+    - 5.2
+    - 7.6
   cube_grey:
-    'on': table_small
+    'on': floor
     at:
-    - 0.15
-    - 0.55
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
+    'on': table_small
   bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 2.1
+    'on': table_small
   bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 1.8
-  tray:
-    'on': couch
+    'on': table_small
   tray_2:
     'on': table_big
-  big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 8.0
   book:
     'on': shelf
+    at:
+    - 0.0
+    - 0.3
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 2.0
+    - 5.5
   chair:
     'on': floor
     at:
+    - 1.6
+    - 2.2
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
+  stick:
+    'on': floor
+    at:
+    - 5.5
     - 2.0
-    - 6.0
   glue:
     'on': table_big
   tape:
     'on': shelf
+    at:
+    - 0.0
+    - 0.5
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 6.8
   sponge:
-    'on': shelf
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 0.4
+    - 2.0
   paper:
     'on': table_small
   paper_2:
@@ -97,24 +103,20 @@ objects:
   dirt:
     'on': floor
     at:
-    - 4.0
+    - 4.8
     - 4.5
-  step_ladder:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
+  serving_board:
+    'on': table_big
 new_objects:
-  step_ladder:
-    shape: box
+  serving_board:
+    shape: tray
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.6
+    - 0.6
+    - 0.14
     properties:
-    - climbable
     - movable
     - surface
     words:
-    - step ladder
+    - serving board
     tool: true

@@ -1,10 +1,10 @@
 domain: home
 scene: 1284
-description: 'GenTest III from home/10: box replaced by a basket'
+description: 'GenTest III from home/7: box replaced by a crate'
 absent:
+- big_tray
 - box
-- mop
-- stick
+- tape
 objects:
   light_switch:
     at:
@@ -12,100 +12,97 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.6
-  apple:
-    'on': tray_2
-  orange:
     'on': floor
     at:
+    - 1.5
     - 5.0
-    - 7.0
-  banana:
+  apple:
     'on': table_small
     at:
-    - 0.0
-    - -0.5
-  cube_red:
+    - 0.3
+    - 0.2
+  orange:
     'on': table_small
     at:
     - 0.3
     - 0.4
-  cube_green:
+  banana:
     'on': table_small
     at:
     - 0.3
-    - 0.55
-  cube_grey:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.55
-  bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 2.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 1.8
-  tray:
-    'on': couch
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 8.0
-  book:
-    'on': shelf
-  chair:
-    'on': floor
-    at:
-    - 2.0
-    - 6.0
-  stool:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
-  glue:
-    'on': table_big
-  tape:
-    'on': shelf
-  sponge:
-    'on': shelf
-  vacuum:
-    'on': floor
-    at:
-    - 6.5
-    - 0.6
-  paper:
-    'on': table_small
-  paper_2:
-    'on': table_big
-  dirt:
+    - 0.0
+  cube_red:
     'on': floor
     at:
     - 4.0
-    - 4.5
-  basket:
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
+  book:
+    'on': table_big
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
+  stool:
     'on': floor
     at:
     - 5.0
     - 3.0
+  stick:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
+  glue:
+    'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 7.0
+  sponge:
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 1.0
+  paper:
+    'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge
+  crate:
+    'on': floor
+    at:
+    - 6.0
+    - 8.0
 new_objects:
-  basket:
+  crate:
     shape: open_box
     size:
     - 0.5
@@ -116,5 +113,5 @@ new_objects:
     - movable
     - pushable
     words:
-    - basket
+    - crate
     tool: true

@@ -1,90 +1,101 @@
 domain: home
 scene: 1285
-description: 'GenTest III from home/1: stool replaced by a seat'
+description: 'GenTest III from home/2: glue replaced by a adhesive'
+absent:
+- glue
+- tray
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': shelf
+    level: 1
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.3
-    - 0.2
+    - 0.0
+    - -0.45
   orange:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.1
-    - 0.2
+    - 0.0
+    - -0.3
   banana:
-    'on': table_small
+    'on': shelf
     at:
-    - 0.15
-    - 0.2
+    - 0.0
+    - -0.1
+    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 5.0
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 2.3
-    - 6.2
+    - 5.2
+    - 7.6
   cube_grey:
     'on': floor
     at:
-    - 2.6
-    - 5.9
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': table_big
+    'on': table_small
   bottle_red:
-    'on': table_big
+    'on': table_small
   bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
+    'on': table_small
   tray_2:
-    'on': shelf
+    'on': table_big
   big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
+    'on': table_big
   book:
     'on': shelf
+    at:
+    - 0.0
+    - 0.3
   box:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 2.0
+    - 5.5
   chair:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 1.6
+    - 2.2
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 2.5
-    - 2.4
-  glue:
-    'on': table_small
+    - 5.5
+    - 2.0
   tape:
     'on': shelf
+    at:
+    - 0.0
+    - 0.5
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 6.7
+    - 6.8
   sponge:
-    'on': table_big
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 0.4
+    - 2.0
   paper:
     'on': table_small
   paper_2:
@@ -92,26 +103,20 @@ objects:
   dirt:
     'on': floor
     at:
-    - 3.5
-    - 5.2
-  seat:
-    'on': floor
-    at:
-    - 1.6
-    - 7.6
-absent:
-- stool
+    - 4.8
+    - 4.5
+  adhesive:
+    'on': table_big
 new_objects:
-  seat:
-    shape: box
+  adhesive:
+    shape: cylinder
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.05
+    - 0.05
+    - 0.15
     properties:
-    - climbable
+    - applicable
     - movable
-    - surface
     words:
-    - seat
+    - adhesive
     tool: true

@@ -1,119 +1,119 @@
 domain: home
 scene: 1287
-description: 'GenTest III from home/6: stool replaced by a seat'
+description: 'GenTest III from home/10: tray replaced by a platter'
 absent:
-- stool
-- vacuum
+- mop
+- stick
+- tray
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.6
+  apple:
+    'on': tray_2
+  orange:
+    'on': floor
+    at:
+    - 5.0
+    - 7.0
+  banana:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.5
+  cube_red:
     'on': table_small
     at:
     - 0.3
-    - -0.5
-  apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.5
-  orange:
-    'on': table_big
-    at:
-    - -0.4
-    - -0.7
-  banana:
-    'on': floor
-    at:
-    - 2.0
-    - 5.0
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 2.0
+    - 0.4
   cube_green:
-    'on': floor
+    'on': table_small
     at:
-    - 5.3
-    - 2.2
+    - 0.3
+    - 0.55
   cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
     'on': floor
     at:
-    - 5.1
-    - 2.4
-  bottle_blue:
-    'on': table_small
+    - 1.5
+    - 2.0
   bottle_red:
-    'on': table_small
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
   bottle_grey:
-    'on': table_small
-  tray:
-    'on': table_big
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
   tray_2:
-    'on': shelf
+    'on': table_big
   big_tray:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 5.5
+    - 8.0
   book:
     'on': shelf
   box:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 5.0
+    - 3.0
   chair:
     'on': floor
     at:
-    - 5.5
-    - 8.0
-  stick:
+    - 2.0
+    - 6.0
+  stool:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 4.25
+    - 6.5
   glue:
     'on': table_big
   tape:
-    'on': table_small
-  mop:
+    'on': shelf
+  sponge:
+    'on': shelf
+  vacuum:
     'on': floor
     at:
-    - 6.6
-    - 0.5
-  sponge:
-    'on': table_big
+    - 6.5
+    - 0.6
   paper:
-    'on': shelf
-    level: 1
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
+    - 4.0
     - 4.5
-    - 6.5
-  seat:
-    'on': floor
-    at:
-    - 1.5
-    - 3.5
+  platter:
+    'on': couch
 new_objects:
-  seat:
-    shape: box
+  platter:
+    shape: tray
     size:
-    - 0.27
-    - 0.27
-    - 0.4
+    - 0.49
+    - 0.38
+    - 0.04
     properties:
-    - climbable
     - movable
     - surface
     words:
-    - seat
+    - platter
     tool: true

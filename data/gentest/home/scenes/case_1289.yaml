@@ -1,114 +1,126 @@
 domain: home
 scene: 1289
-description: 'GenTest III from home/6: stool replaced by a seat'
+description: 'GenTest III from home/8: stool replaced by a seat'
 absent:
+- chair
 - stool
-- vacuum
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    'on': table_small
+    'on': fridge
     at:
-    - 0.3
-    - -0.5
+    - 0.2
+    - 0.0
   apple:
-    'on': table_small
+    'on': couch
     at:
-    - -0.3
-    - 0.5
+    - 0.1
+    - 0.6
   orange:
-    'on': table_big
+    'on': couch
     at:
-    - -0.4
-    - -0.7
+    - 0.1
+    - 0.8
   banana:
-    'on': floor
+    'on': couch
     at:
-    - 2.0
-    - 5.0
+    - -0.1
+    - 0.7
   cube_red:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 5.0
-    - 2.0
+    - 0.0
+    - -0.3
   cube_green:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 5.3
-    - 2.2
+    - 0.0
+    - -0.15
   cube_grey:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 5.1
-    - 2.4
+    - 0.0
+    - 0.0
   bottle_blue:
-    'on': table_small
-  bottle_red:
-    'on': table_small
-  bottle_grey:
-    'on': table_small
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 6.0
+    - 3.0
+  bottle_red:
+    'on': floor
+    at:
+    - 6.2
+    - 3.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 6.1
+    - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.4
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': table_big
   book:
-    'on': shelf
+    'on': couch
   box:
     'on': floor
     at:
-    - 2.5
-    - 7.5
-  chair:
-    'on': floor
-    at:
-    - 5.5
-    - 8.0
+    - 4.5
+    - 4.5
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 3.0
+    - 6.0
   glue:
     'on': table_big
   tape:
     'on': table_small
+    at:
+    - 0.3
+    - 0.0
   mop:
     'on': floor
     at:
-    - 6.6
-    - 0.5
+    - 0.6
+    - 2.0
   sponge:
-    'on': table_big
-  paper:
-    'on': shelf
-    level: 1
-  paper_2:
-    'on': table_big
-  dirt:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
+  vacuum:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 5.0
+    - 8.0
+  paper:
+    'on': table_big
+  paper_2:
+    'on': table_small
+    at:
+    - 0.0
+    - 0.45
+  dirt:
+    'on': cupboard
   seat:
     'on': floor
     at:
-    - 1.5
-    - 3.5
+    - 2.0
+    - 7.5
 new_objects:
   seat:
     shape: box
     size:
-    - 0.27
-    - 0.27
+    - 0.72
+    - 0.72
     - 0.4
     properties:
     - climbable

@@ -1,119 +1,117 @@
 domain: home
 scene: 1293
-description: 'GenTest III from home/6: box replaced by a basket'
+description: 'GenTest III from home/7: stool replaced by a seat'
 absent:
-- box
-- vacuum
+- big_tray
+- stool
+- tape
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': table_small
+    'on': floor
     at:
-    - 0.3
-    - -0.5
+    - 1.5
+    - 5.0
   apple:
     'on': table_small
     at:
-    - -0.3
-    - 0.5
+    - 0.3
+    - 0.2
   orange:
-    'on': table_big
+    'on': table_small
     at:
-    - -0.4
-    - -0.7
+    - 0.3
+    - 0.4
   banana:
-    'on': floor
+    'on': table_small
     at:
-    - 2.0
-    - 5.0
+    - 0.3
+    - 0.0
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': table_small
+    'on': table_big
   bottle_red:
-    'on': table_small
+    'on': table_big
   bottle_grey:
-    'on': table_small
+    'on': table_big
   tray:
     'on': table_big
   tray_2:
-    'on': shelf
-  big_tray:
+    'on': table_small
+  book:
+    'on': table_big
+  box:
     'on': floor
     at:
-    - 1.5
-    - 1.5
-  book:
-    'on': shelf
+    - 6.0
+    - 8.0
   chair:
     'on': floor
     at:
-    - 5.5
-    - 8.0
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 3.5
+    - 2.4
+    - 7.8
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 1.5
+    - 1.5
   glue:
-    'on': table_big
-  tape:
-    'on': table_small
+    'on': shelf
   mop:
     'on': floor
     at:
-    - 6.6
-    - 0.5
+    - 6.7
+    - 7.0
   sponge:
-    'on': table_big
-  paper:
-    'on': shelf
-    level: 1
-  paper_2:
-    'on': table_big
-  dirt:
+    'on': table_small
+  vacuum:
     'on': floor
     at:
-    - 4.5
     - 6.5
-  basket:
+    - 1.0
+  paper:
+    'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge
+  seat:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 5.0
+    - 3.0
 new_objects:
-  basket:
-    shape: open_box
+  seat:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.72
+    - 0.72
+    - 0.4
     properties:
-    - container
+    - climbable
     - movable
-    - pushable
+    - surface
     words:
-    - basket
+    - seat
     tool: true

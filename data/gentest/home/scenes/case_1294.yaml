@@ -1,117 +1,123 @@
 domain: home
 scene: 1294
-description: 'GenTest III from home/4: mop replaced by a washcloth'
+description: 'GenTest III from home/2: box replaced by a crate'
 absent:
-- book
-- mop
-- tray_2
+- box
+- tray
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
+    'on': shelf
+    level: 1
   apple:
-    inside: cupboard
-    level: 1
+    'on': shelf
     at:
     - 0.0
-    - -0.2
+    - -0.45
   orange:
-    inside: cupboard
-    level: 1
+    'on': shelf
     at:
     - 0.0
-    - 0.0
-  banana:
-    'on': table_big
-    at:
     - -0.3
-    - 0.6
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.1
+    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 5.5
+    - 5.0
     - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 5.2
+    - 7.6
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
     'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray_2:
+    'on': table_big
   big_tray:
-    'on': floor
+    'on': table_big
+  book:
+    'on': shelf
     at:
-    - 6.3
-    - 3.0
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
+    - 0.0
+    - 0.3
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 1.6
+    - 2.2
   stool:
     'on': floor
     at:
     - 1.5
-    - 5.5
+    - 7.6
   stick:
-    'on': table_big
+    'on': floor
+    at:
+    - 5.5
+    - 2.0
   glue:
-    'on': table_small
+    'on': table_big
   tape:
     'on': shelf
     at:
     - 0.0
-    - -0.4
+    - 0.5
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 6.8
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 0.4
+    - 2.0
   paper:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
+    - 4.8
     - 4.5
-    - 4.3
-  washcloth:
+  crate:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 2.0
+    - 5.5
 new_objects:
-  washcloth:
-    shape: stick
+  crate:
+    shape: open_box
     size:
-    - 0.06
-    - 0.06
-    - 1.7
+    - 0.5
+    - 0.5
+    - 0.5
     properties:
-    - cleaner
+    - container
     - movable
+    - pushable
     words:
-    - washcloth
-    - cloth
+    - crate
     tool: true

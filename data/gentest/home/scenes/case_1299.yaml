@@ -1,9 +1,10 @@
 domain: home
 scene: 1299
-description: 'GenTest III from home/3: big_tray replaced by a serving board'
+description: 'GenTest IV from home/9: chair replaced by headphones'
 absent:
-- big_tray
-- stool
+- chair
+- sponge
+- tray_2
 objects:
   light_switch:
     at:
@@ -11,114 +12,106 @@ objects:
     - 9.99
     height: 1.2
   milk:
-    inside: cupboard
-    level: 1
+    'on': shelf
+    level: 0
   apple:
-    'on': couch
+    'on': shelf
     at:
     - 0.0
-    - -0.6
+    - 0.1
   orange:
-    'on': couch
+    'on': shelf
     at:
     - 0.0
-    - -0.4
+    - 0.25
   banana:
-    'on': couch
+    'on': shelf
     at:
     - 0.0
-    - 0.5
+    - 0.45
+    yaw: 90
   cube_red:
-    'on': table_small
+    'on': floor
     at:
-    - -0.3
-    - -0.5
+    - 5.0
+    - 7.0
   cube_green:
-    'on': table_small
+    'on': floor
     at:
-    - -0.3
-    - -0.35
+    - 5.2
+    - 7.2
   cube_grey:
-    'on': table_small
+    'on': floor
     at:
-    - -0.3
-    - -0.2
+    - 4.9
+    - 7.3
   bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 3.0
+    'on': couch
   bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 3.1
+    'on': couch
   bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
+    'on': couch
   tray:
     'on': table_small
+  big_tray:
+    'on': floor
     at:
-    - 0.2
-    - 0.3
-  tray_2:
-    'on': table_big
+    - 5.5
+    - 2.0
   book:
     'on': table_big
   box:
     'on': floor
     at:
-    - 4.5
-    - 5.5
-  chair:
+    - 2.0
+    - 1.8
+  stool:
     'on': floor
     at:
-    - 5.0
-    - 7.5
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.5
-    - 3.0
+    - 3.5
+    - 7.5
   glue:
-    'on': shelf
+    'on': table_small
   tape:
     'on': table_big
   mop:
     'on': floor
     at:
     - 6.7
-    - 8.6
-  sponge:
-    'on': shelf
+    - 7.0
   vacuum:
     'on': floor
     at:
-    - 1.5
-    - 0.6
+    - 0.5
+    - 1.0
   paper:
     'on': table_big
   paper_2:
     'on': table_small
   dirt:
-    'on': fridge
-  serving_board:
     'on': floor
     at:
-    - 5.5
+    - 2.5
+    - 6.0
+  headphones:
+    'on': floor
+    at:
+    - 4.5
     - 2.5
 new_objects:
-  serving_board:
-    shape: tray
+  headphones:
+    shape: box
     size:
-    - 0.6
-    - 0.6
-    - 0.14
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
     - movable
-    - surface
-    words:
-    - serving board
     tool: true
+    words:
+    - headphones

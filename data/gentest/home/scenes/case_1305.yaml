@@ -1,10 +1,10 @@
 domain: home
 scene: 1305
-description: 'GenTest III from home/10: box replaced by a crate'
+description: 'GenTest IV from home/10: tray replaced by laptop'
 absent:
-- box
 - mop
 - stick
+- tray
 objects:
   light_switch:
     at:
@@ -58,8 +58,6 @@ objects:
     at:
     - 1.6
     - 1.8
-  tray:
-    'on': couch
   tray_2:
     'on': table_big
   big_tray:
@@ -69,6 +67,11 @@ objects:
     - 8.0
   book:
     'on': shelf
+  box:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
   chair:
     'on': floor
     at:
@@ -77,7 +80,7 @@ objects:
   stool:
     'on': floor
     at:
-    - 4.5
+    - 4.25
     - 6.5
   glue:
     'on': table_big
@@ -99,22 +102,17 @@ objects:
     at:
     - 4.0
     - 4.5
-  crate:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
+  laptop:
+    'on': couch
 new_objects:
-  crate:
-    shape: open_box
+  laptop:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
-    - container
     - movable
-    - pushable
-    words:
-    - crate
     tool: true
+    words:
+    - laptop

@@ -1,119 +1,115 @@
 domain: home
 scene: 1308
-description: 'GenTest III from home/6: box replaced by a basket'
+description: 'GenTest IV from home/7: box replaced by laptop'
 absent:
+- big_tray
 - box
-- vacuum
+- tape
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': table_small
+    'on': floor
     at:
-    - 0.3
-    - -0.5
+    - 1.5
+    - 5.0
   apple:
     'on': table_small
     at:
-    - -0.3
-    - 0.5
+    - 0.3
+    - 0.2
   orange:
-    'on': table_big
+    'on': table_small
     at:
-    - -0.4
-    - -0.7
+    - 0.3
+    - 0.4
   banana:
-    'on': floor
+    'on': table_small
     at:
-    - 2.0
-    - 5.0
+    - 0.3
+    - 0.0
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': table_small
+    'on': table_big
   bottle_red:
-    'on': table_small
+    'on': table_big
   bottle_grey:
-    'on': table_small
+    'on': table_big
   tray:
     'on': table_big
   tray_2:
-    'on': shelf
-  big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
+    'on': table_small
   book:
-    'on': shelf
+    'on': table_big
   chair:
     'on': floor
     at:
-    - 5.5
-    - 8.0
+    - 2.4
+    - 7.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 3.5
+    - 5.0
+    - 3.0
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 1.5
+    - 1.5
   glue:
-    'on': table_big
-  tape:
-    'on': table_small
+    'on': shelf
   mop:
     'on': floor
     at:
-    - 6.6
-    - 0.5
+    - 6.7
+    - 7.0
   sponge:
-    'on': table_big
-  paper:
-    'on': shelf
-    level: 1
-  paper_2:
-    'on': table_big
-  dirt:
+    'on': table_small
+  vacuum:
     'on': floor
     at:
-    - 4.5
     - 6.5
-  basket:
+    - 1.0
+  paper:
+    'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge
+  laptop:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 6.0
+    - 8.0
 new_objects:
-  basket:
-    shape: open_box
+  laptop:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
-    - container
     - movable
-    - pushable
-    words:
-    - basket
     tool: true
+    words:
+    - laptop

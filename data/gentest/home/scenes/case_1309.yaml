@@ -1,131 +1,117 @@
 domain: home
 scene: 1309
-description: 'GenTest III from home/8: box replaced by a basket'
+description: 'GenTest IV from home/9: stool replaced by table lamp'
 absent:
-- box
-- chair
+- sponge
+- stool
+- tray_2
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
+    'on': shelf
+    level: 0
   apple:
-    'on': couch
+    'on': shelf
     at:
+    - 0.0
     - 0.1
-    - 0.6
   orange:
-    'on': couch
+    'on': shelf
     at:
-    - 0.1
-    - 0.8
+    - 0.0
+    - 0.25
   banana:
-    'on': couch
+    'on': shelf
     at:
-    - -0.1
-    - 0.7
+    - 0.0
+    - 0.45
+    yaw: 90
   cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.4
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
-  book:
-    'on': couch
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
     'on': floor
     at:
     - 5.0
-    - 8.0
+    - 7.0
+  cube_green:
+    'on': floor
+    at:
+    - 5.2
+    - 7.2
+  cube_grey:
+    'on': floor
+    at:
+    - 4.9
+    - 7.3
+  bottle_blue:
+    'on': couch
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
+  tray:
+    'on': table_small
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 2.0
+  book:
+    'on': table_big
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 1.8
+  chair:
+    'on': floor
+    at:
+    - 4.5
+    - 2.5
+  stick:
+    'on': floor
+    at:
+    - 3.5
+    - 7.5
+  glue:
+    'on': table_small
+  tape:
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 7.0
+  vacuum:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
   paper:
     'on': table_big
   paper_2:
     'on': table_small
-    at:
-    - 0.0
-    - 0.45
   dirt:
-    'on': cupboard
-  basket:
     'on': floor
     at:
-    - 4.5
-    - 4.5
+    - 2.5
+    - 6.0
+  table_lamp:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
 new_objects:
-  basket:
-    shape: open_box
+  table_lamp:
+    shape: cylinder
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.2
+    - 0.2
+    - 0.35
     properties:
-    - container
     - movable
-    - pushable
-    words:
-    - basket
     tool: true
+    words:
+    - table lamp

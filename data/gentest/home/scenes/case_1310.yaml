@@ -1,116 +1,115 @@
 domain: home
 scene: 1310
-description: 'GenTest III from home/4: big_tray replaced by a serving board'
+description: 'GenTest IV from home/7: chair replaced by laptop'
 absent:
 - big_tray
-- book
-- tray_2
+- chair
+- tape
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
-  apple:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - -0.2
-  orange:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  banana:
-    'on': table_big
-    at:
-    - -0.3
-    - 0.6
-  cube_red:
-    'on': floor
-    at:
-    - 5.5
-    - 7.8
-  cube_green:
-    'on': floor
-    at:
-    - 5.8
-    - 8.0
-  cube_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 7.7
-  bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
-    'on': table_small
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
-  chair:
-    'on': floor
-    at:
-    - 5.0
-    - 2.0
-  stool:
     'on': floor
     at:
     - 1.5
-    - 5.5
-  stick:
-    'on': table_big
-  glue:
+    - 5.0
+  apple:
     'on': table_small
-  tape:
-    'on': shelf
     at:
+    - 0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  banana:
+    'on': table_small
+    at:
+    - 0.3
     - 0.0
-    - -0.4
+  cube_red:
+    'on': floor
+    at:
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
+  book:
+    'on': table_big
+  box:
+    'on': floor
+    at:
+    - 6.0
+    - 8.0
+  stool:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  stick:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
+  glue:
+    'on': shelf
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.7
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 1.0
   paper:
+    'on': table_big
+  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
-  paper_2:
-    'on': table_big
   dirt:
+    'on': fridge
+  laptop:
     'on': floor
     at:
-    - 4.5
-    - 4.3
-  serving_board:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
+    - 2.4
+    - 7.8
 new_objects:
-  serving_board:
-    shape: tray
+  laptop:
+    shape: box
     size:
-    - 0.6
-    - 0.6
-    - 0.14
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
-    - surface
-    words:
-    - serving board
     tool: true
+    words:
+    - laptop

@@ -1,6 +1,9 @@
 domain: home
 scene: 1316
-description: 'GenTest III from home/1: box replaced by a crate'
+description: 'GenTest IV from home/8: stick replaced by vase'
+absent:
+- chair
+- stick
 objects:
   milk:
     'on': fridge
@@ -8,110 +11,119 @@ objects:
     - 0.2
     - 0.0
   apple:
-    'on': table_small
+    'on': couch
     at:
-    - -0.3
-    - 0.2
+    - 0.1
+    - 0.6
   orange:
-    'on': table_small
+    'on': couch
+    at:
+    - 0.1
+    - 0.8
+  banana:
+    'on': couch
     at:
     - -0.1
-    - 0.2
-  banana:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.2
+    - 0.7
   cube_red:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 2.0
-    - 6.0
+    - 0.0
+    - -0.3
   cube_green:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 2.3
-    - 6.2
+    - 0.0
+    - -0.15
   cube_grey:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 2.6
-    - 5.9
+    - 0.0
+    - 0.0
   bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
     'on': floor
     at:
-    - 1.5
-    - 2.0
-  book:
-    'on': shelf
-  chair:
-    'on': floor
-    at:
-    - 5.0
+    - 6.0
     - 3.0
-  stool:
+  bottle_red:
     'on': floor
     at:
-    - 1.6
-    - 7.6
-  stick:
+    - 6.2
+    - 3.1
+  bottle_grey:
     'on': floor
     at:
-    - 2.5
-    - 2.4
-  glue:
+    - 6.1
+    - 2.8
+  tray:
     'on': table_small
-  tape:
-    'on': shelf
-  mop:
-    'on': floor
     at:
-    - 6.6
-    - 8.6
-  sponge:
+    - 0.0
+    - -0.4
+  tray_2:
     'on': table_big
-  vacuum:
-    'on': floor
-    at:
-    - 6.5
-    - 0.6
-  paper:
-    'on': table_small
-  paper_2:
+  big_tray:
     'on': table_big
-  dirt:
-    'on': floor
-    at:
-    - 3.5
-    - 5.2
-  crate:
+  book:
+    'on': couch
+  box:
     'on': floor
     at:
     - 4.5
-    - 6.5
-absent:
-- box
+    - 4.5
+  stool:
+    'on': floor
+    at:
+    - 2.0
+    - 7.5
+  glue:
+    'on': table_big
+  tape:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
+  mop:
+    'on': floor
+    at:
+    - 0.6
+    - 2.0
+  sponge:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
+  vacuum:
+    'on': floor
+    at:
+    - 5.0
+    - 8.0
+  paper:
+    'on': table_big
+  paper_2:
+    'on': table_small
+    at:
+    - 0.0
+    - 0.45
+  dirt:
+    'on': cupboard
+  vase:
+    'on': floor
+    at:
+    - 3.0
+    - 6.0
 new_objects:
-  crate:
-    shape: open_box
+  vase:
+    shape: cylinder
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
-    - container
     - movable
-    - pushable
-    words:
-    - crate
     tool: true
+    words:
+    - vase

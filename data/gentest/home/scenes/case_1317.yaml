@@ -1,6 +1,6 @@
 domain: home
 scene: 1317
-description: 'GenTest III from home/8: tray replaced by a platter'
+description: 'GenTest IV from home/8: tray replaced by laptop'
 absent:
 - chair
 - tray
@@ -110,21 +110,20 @@ objects:
     - 0.45
   dirt:
     'on': cupboard
-  platter:
+  laptop:
     'on': table_small
     at:
     - 0.0
     - -0.4
 new_objects:
-  platter:
-    shape: tray
+  laptop:
+    shape: box
     size:
-    - 0.49
-    - 0.38
-    - 0.04
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
-    - surface
-    words:
-    - platter
     tool: true
+    words:
+    - laptop

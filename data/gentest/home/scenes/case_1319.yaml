@@ -1,8 +1,8 @@
 domain: home
 scene: 1319
-description: 'GenTest III from home/2: box replaced by a crate'
+description: 'GenTest IV from home/2: stool replaced by headphones'
 absent:
-- box
+- stool
 - tray
 objects:
   light_switch:
@@ -59,16 +59,16 @@ objects:
     at:
     - 0.0
     - 0.3
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 5.5
   chair:
     'on': floor
     at:
     - 1.6
     - 2.2
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 7.6
   stick:
     'on': floor
     at:
@@ -102,22 +102,20 @@ objects:
     at:
     - 4.8
     - 4.5
-  crate:
+  headphones:
     'on': floor
     at:
-    - 2.0
-    - 5.5
+    - 1.5
+    - 7.6
 new_objects:
-  crate:
-    shape: open_box
+  headphones:
+    shape: box
     size:
-    - 0.5
-    - 0.5
-    - 0.5
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
-    - container
     - movable
-    - pushable
-    words:
-    - crate
     tool: true
+    words:
+    - headphones

@@ -1,10 +1,10 @@
 domain: home
 scene: 1322
-description: 'GenTest IV from home/10: chair replaced by headphones'
+description: 'GenTest IV from home/10: tray replaced by headphones'
 absent:
-- chair
 - mop
 - stick
+- tray
 objects:
   light_switch:
     at:
@@ -58,8 +58,6 @@ objects:
     at:
     - 1.6
     - 1.8
-  tray:
-    'on': couch
   tray_2:
     'on': table_big
   big_tray:
@@ -74,10 +72,15 @@ objects:
     at:
     - 5.0
     - 3.0
+  chair:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
   stool:
     'on': floor
     at:
-    - 4.5
+    - 4.25
     - 6.5
   glue:
     'on': table_big
@@ -100,10 +103,7 @@ objects:
     - 4.0
     - 4.5
   headphones:
-    'on': floor
-    at:
-    - 2.0
-    - 6.0
+    'on': couch
 new_objects:
   headphones:
     shape: box

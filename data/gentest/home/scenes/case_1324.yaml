@@ -1,117 +1,118 @@
 domain: home
 scene: 1324
-description: 'GenTest IV from home/9: stick replaced by laptop'
+description: 'GenTest IV from home/10: glue replaced by vase'
 absent:
-- sponge
+- glue
+- mop
 - stick
-- tray_2
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': shelf
-    level: 0
+    'on': table_big
+    at:
+    - 0.3
+    - 0.6
   apple:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.1
+    'on': tray_2
   orange:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.25
-  banana:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.45
-    yaw: 90
-  cube_red:
     'on': floor
     at:
     - 5.0
     - 7.0
-  cube_green:
-    'on': floor
-    at:
-    - 5.2
-    - 7.2
-  cube_grey:
-    'on': floor
-    at:
-    - 4.9
-    - 7.3
-  bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
+  banana:
     'on': table_small
+    at:
+    - 0.0
+    - -0.5
+  cube_red:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  cube_green:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.55
+  cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': couch
+  tray_2:
+    'on': table_big
   big_tray:
     'on': floor
     at:
     - 5.5
-    - 2.0
+    - 8.0
   book:
-    'on': table_big
+    'on': shelf
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 5.0
+    - 3.0
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
+    - 2.0
+    - 6.0
   stool:
     'on': floor
     at:
-    - 1.5
-    - 7.6
-  glue:
-    'on': table_small
+    - 4.25
+    - 6.5
   tape:
-    'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 7.0
+    'on': shelf
+  sponge:
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 6.5
+    - 0.6
   paper:
-    'on': table_big
-  paper_2:
     'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
     'on': floor
     at:
-    - 2.5
-    - 6.0
-  laptop:
-    'on': floor
-    at:
-    - 3.5
-    - 7.5
+    - 4.0
+    - 4.5
+  vase:
+    'on': table_big
 new_objects:
-  laptop:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - vase

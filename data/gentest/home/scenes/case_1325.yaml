@@ -1,48 +1,56 @@
 domain: home
 scene: 1325
-description: 'GenTest IV from home/1: box replaced by laptop'
+description: 'GenTest IV from home/6: chair replaced by vase'
+absent:
+- chair
+- vacuum
 objects:
-  milk:
-    'on': fridge
+  light_switch:
     at:
-    - 0.2
-    - 0.0
+    - 3.8
+    - 9.99
+    height: 1.2
+  milk:
+    'on': table_small
+    at:
+    - 0.3
+    - -0.5
   apple:
     'on': table_small
     at:
     - -0.3
-    - 0.2
+    - 0.5
   orange:
-    'on': table_small
+    'on': table_big
     at:
-    - -0.1
-    - 0.2
+    - -0.4
+    - -0.7
   banana:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.2
-  cube_red:
     'on': floor
     at:
     - 2.0
-    - 6.0
+    - 5.0
+  cube_red:
+    'on': floor
+    at:
+    - 5.0
+    - 2.0
   cube_green:
     'on': floor
     at:
-    - 2.3
-    - 6.2
+    - 5.3
+    - 2.2
   cube_grey:
     'on': floor
     at:
-    - 2.6
-    - 5.9
+    - 5.1
+    - 2.4
   bottle_blue:
-    'on': table_big
+    'on': table_small
   bottle_red:
-    'on': table_big
+    'on': table_small
   bottle_grey:
-    'on': table_big
+    'on': table_small
   tray:
     'on': table_big
   tray_2:
@@ -51,65 +59,59 @@ objects:
     'on': floor
     at:
     - 1.5
-    - 2.0
+    - 1.5
   book:
     'on': shelf
-  chair:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 7.6
-  stick:
+  box:
     'on': floor
     at:
     - 2.5
-    - 2.4
+    - 7.5
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 3.5
+  stick:
+    'on': floor
+    at:
+    - 4.8
+    - 4.0
   glue:
-    'on': table_small
+    'on': table_big
   tape:
-    'on': shelf
+    'on': table_small
   mop:
     'on': floor
     at:
     - 6.6
-    - 8.6
+    - 0.5
   sponge:
     'on': table_big
-  vacuum:
-    'on': floor
-    at:
-    - 6.5
-    - 0.6
   paper:
-    'on': table_small
+    'on': shelf
+    level: 1
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 3.5
-    - 5.2
-  laptop:
-    'on': floor
-    at:
     - 4.5
     - 6.5
-absent:
-- box
+  vase:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
 new_objects:
-  laptop:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - vase

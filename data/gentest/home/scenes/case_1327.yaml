@@ -1,115 +1,129 @@
 domain: home
 scene: 1327
-description: 'GenTest IV from home/1: stick replaced by laptop'
+description: 'GenTest IV from home/5: stick replaced by headphones'
+absent:
+- glue
+- stick
 objects:
-  milk:
-    'on': fridge
-    at:
-    - 0.2
-    - 0.0
-  apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - -0.1
-    - 0.2
-  banana:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.2
-  cube_red:
-    'on': floor
-    at:
-    - 2.0
-    - 6.0
-  cube_green:
-    'on': floor
-    at:
-    - 2.3
-    - 6.2
-  cube_grey:
-    'on': floor
-    at:
-    - 2.6
-    - 5.9
-  bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
-    'on': floor
+  light_switch:
     at:
     - 1.5
-    - 2.0
-  book:
-    'on': shelf
-  box:
-    'on': floor
+    - 9.99
+    height: 0.5
+  milk:
+    'on': table_big
     at:
-    - 4.5
-    - 6.5
-  chair:
+    - -0.3
+    - -0.6
+  apple:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.3
+  orange:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
+  banana:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
+  cube_red:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.5
+  cube_green:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.65
+  cube_grey:
+    'on': table_big
+    at:
+    - 0.15
+    - 0.65
+  bottle_blue:
     'on': floor
     at:
     - 5.0
-    - 3.0
+    - 4.0
+  bottle_red:
+    'on': floor
+    at:
+    - 5.2
+    - 4.2
+  bottle_grey:
+    'on': floor
+    at:
+    - 5.0
+    - 4.4
+  tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
+    'on': table_small
+  big_tray:
+    'on': couch
+  book:
+    'on': table_small
+  box:
+    'on': floor
+    at:
+    - 3.5
+    - 6.0
+  chair:
+    'on': floor
+    at:
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
-    - 1.6
+    - 1.5
     - 7.6
-  glue:
-    'on': table_small
   tape:
-    'on': shelf
+    'on': table_big
   mop:
     'on': floor
     at:
     - 6.6
     - 8.6
   sponge:
-    'on': table_big
+    'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
     - 0.6
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
+    'on': cupboard
+  headphones:
     'on': floor
     at:
-    - 3.5
-    - 5.2
-  laptop:
-    'on': floor
-    at:
-    - 2.5
-    - 2.4
-absent:
-- stick
+    - 4.5
+    - 2.0
 new_objects:
-  laptop:
+  headphones:
     shape: box
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - headphones

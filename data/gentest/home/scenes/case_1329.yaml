@@ -1,115 +1,129 @@
 domain: home
 scene: 1329
-description: 'GenTest IV from home/4: tray replaced by table lamp'
+description: 'GenTest IV from home/8: glue replaced by laptop'
 absent:
-- book
-- tray
-- tray_2
+- chair
+- glue
 objects:
   milk:
-    'on': cupboard
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   apple:
-    inside: cupboard
-    level: 1
+    'on': couch
     at:
-    - 0.0
-    - -0.2
-  orange:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  banana:
-    'on': table_big
-    at:
-    - -0.3
+    - 0.1
     - 0.6
+  orange:
+    'on': couch
+    at:
+    - 0.1
+    - 0.8
+  banana:
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
   cube_red:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 5.5
-    - 7.8
+    - 0.0
+    - -0.3
   cube_green:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - -0.15
+  cube_grey:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  bottle_blue:
     'on': floor
     at:
-    - 5.8
-    - 8.0
-  cube_grey:
+    - 6.0
+    - 3.0
+  bottle_red:
+    'on': floor
+    at:
+    - 6.2
+    - 3.1
+  bottle_grey:
     'on': floor
     at:
     - 6.1
-    - 7.7
-  bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
-  chair:
-    'on': floor
-    at:
-    - 5.0
-    - 2.0
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 5.5
-  stick:
-    'on': table_big
-  glue:
+    - 2.8
+  tray:
     'on': table_small
-  tape:
-    'on': shelf
     at:
     - 0.0
     - -0.4
-  mop:
-    'on': floor
-    at:
-    - 0.5
-    - 2.5
-  sponge:
-    'on': table_small
-  vacuum:
-    'on': floor
-    at:
-    - 4.0
-    - 7.0
-  paper:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  paper_2:
+  tray_2:
     'on': table_big
-  dirt:
+  big_tray:
+    'on': table_big
+  book:
+    'on': couch
+  box:
     'on': floor
     at:
     - 4.5
-    - 4.3
-  table_lamp:
+    - 4.5
+  stool:
+    'on': floor
+    at:
+    - 2.0
+    - 7.5
+  stick:
+    'on': floor
+    at:
+    - 3.0
+    - 6.0
+  tape:
     'on': table_small
+    at:
+    - 0.3
+    - 0.0
+  mop:
+    'on': floor
+    at:
+    - 0.6
+    - 2.0
+  sponge:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
+  vacuum:
+    'on': floor
+    at:
+    - 5.0
+    - 8.0
+  paper:
+    'on': table_big
+  paper_2:
+    'on': table_small
+    at:
+    - 0.0
+    - 0.45
+  dirt:
+    'on': cupboard
+  laptop:
+    'on': table_big
 new_objects:
-  table_lamp:
-    shape: cylinder
+  laptop:
+    shape: box
     size:
-    - 0.2
-    - 0.2
     - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - table lamp
+    - laptop

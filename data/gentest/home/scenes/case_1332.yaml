@@ -1,8 +1,8 @@
 domain: home
 scene: 1332
-description: 'GenTest IV from home/3: glue replaced by headphones'
+description: 'GenTest IV from home/3: stick replaced by laptop'
 absent:
-- glue
+- stick
 - stool
 objects:
   light_switch:
@@ -82,11 +82,8 @@ objects:
     at:
     - 5.0
     - 7.5
-  stick:
-    'on': floor
-    at:
-    - 4.5
-    - 3.0
+  glue:
+    'on': shelf
   tape:
     'on': table_big
   mop:
@@ -107,17 +104,20 @@ objects:
     'on': table_small
   dirt:
     'on': fridge
-  headphones:
-    'on': shelf
+  laptop:
+    'on': floor
+    at:
+    - 4.5
+    - 3.0
 new_objects:
-  headphones:
+  laptop:
     shape: box
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - laptop

@@ -1,6 +1,6 @@
 domain: home
 scene: 1334
-description: 'GenTest IV from home/1: mop replaced by headphones'
+description: 'GenTest IV from home/1: tray replaced by table lamp'
 objects:
   milk:
     'on': fridge
@@ -43,8 +43,6 @@ objects:
     'on': table_big
   bottle_grey:
     'on': table_big
-  tray:
-    'on': table_big
   tray_2:
     'on': shelf
   big_tray:
@@ -78,6 +76,11 @@ objects:
     'on': table_small
   tape:
     'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
   sponge:
     'on': table_big
   vacuum:
@@ -94,22 +97,19 @@ objects:
     at:
     - 3.5
     - 5.2
-  headphones:
-    'on': floor
-    at:
-    - 6.6
-    - 8.6
+  table_lamp:
+    'on': table_big
 absent:
-- mop
+- tray
 new_objects:
-  headphones:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
     - 0.2
-    - 0.18
-    - 0.08
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - table lamp

@@ -1,117 +1,129 @@
 domain: home
 scene: 1336
-description: 'GenTest IV from home/6: chair replaced by headphones'
+description: 'GenTest IV from home/5: tray replaced by table lamp'
 absent:
-- chair
-- vacuum
+- glue
+- tray
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': table_small
-    at:
-    - 0.3
-    - -0.5
-  apple:
-    'on': table_small
+    'on': table_big
     at:
     - -0.3
-    - 0.5
+    - -0.6
+  apple:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.3
   orange:
-    'on': table_big
+    'on': cupboard
     at:
-    - -0.4
-    - -0.7
+    - 0.0
+    - -0.1
   banana:
-    'on': floor
+    'on': cupboard
     at:
-    - 2.0
-    - 5.0
+    - 0.0
+    - 0.2
   cube_red:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.5
+  cube_green:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.65
+  cube_grey:
+    'on': table_big
+    at:
+    - 0.15
+    - 0.65
+  bottle_blue:
     'on': floor
     at:
     - 5.0
-    - 2.0
-  cube_green:
-    'on': floor
-    at:
-    - 5.3
-    - 2.2
-  cube_grey:
-    'on': floor
-    at:
-    - 5.1
-    - 2.4
-  bottle_blue:
-    'on': table_small
+    - 4.0
   bottle_red:
-    'on': table_small
-  bottle_grey:
-    'on': table_small
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 5.2
+    - 4.2
+  bottle_grey:
+    'on': floor
+    at:
+    - 5.0
+    - 4.4
+  tray_2:
+    'on': table_small
+  big_tray:
+    'on': couch
   book:
-    'on': shelf
+    'on': table_small
   box:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 3.5
+    - 6.0
+  chair:
+    'on': floor
+    at:
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
     - 1.5
-    - 3.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
-  glue:
-    'on': table_big
+    - 4.5
+    - 2.0
   tape:
-    'on': table_small
+    'on': table_big
   mop:
     'on': floor
     at:
     - 6.6
-    - 0.5
+    - 8.6
   sponge:
-    'on': table_big
-  paper:
-    'on': shelf
-    level: 1
-  paper_2:
-    'on': table_big
-  dirt:
+    'on': table_small
+  vacuum:
     'on': floor
     at:
-    - 4.5
     - 6.5
-  headphones:
-    'on': floor
+    - 0.6
+  paper:
+    'on': table_big
+  paper_2:
+    'on': shelf
     at:
-    - 5.5
-    - 8.0
+    - 0.0
+    - 0.3
+  dirt:
+    'on': cupboard
+  table_lamp:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
 new_objects:
-  headphones:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
     - 0.2
-    - 0.18
-    - 0.08
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - table lamp

@@ -1,9 +1,9 @@
 domain: home
 scene: 1339
-description: 'GenTest IV from home/7: stool replaced by table lamp'
+description: 'GenTest IV from home/7: glue replaced by laptop'
 absent:
 - big_tray
-- stool
+- glue
 - tape
 objects:
   light_switch:
@@ -68,13 +68,16 @@ objects:
     at:
     - 2.4
     - 7.8
+  stool:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
   stick:
     'on': floor
     at:
     - 1.5
     - 1.5
-  glue:
-    'on': shelf
   mop:
     'on': floor
     at:
@@ -96,20 +99,17 @@ objects:
     - 0.3
   dirt:
     'on': fridge
-  table_lamp:
-    'on': floor
-    at:
-    - 5.0
-    - 3.0
+  laptop:
+    'on': shelf
 new_objects:
-  table_lamp:
-    shape: cylinder
+  laptop:
+    shape: box
     size:
-    - 0.2
-    - 0.2
     - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - table lamp
+    - laptop

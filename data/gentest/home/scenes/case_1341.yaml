@@ -1,8 +1,8 @@
 domain: home
 scene: 1341
-description: 'GenTest IV from home/5: chair replaced by laptop'
+description: 'GenTest IV from home/5: box replaced by vase'
 absent:
-- chair
+- box
 - glue
 objects:
   light_switch:
@@ -72,11 +72,11 @@ objects:
     'on': couch
   book:
     'on': table_small
-  box:
+  chair:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
@@ -110,20 +110,20 @@ objects:
     - 0.3
   dirt:
     'on': cupboard
-  laptop:
+  vase:
     'on': floor
     at:
-    - 1.8
-    - 2.4
+    - 3.5
+    - 6.0
 new_objects:
-  laptop:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - vase

@@ -1,107 +1,119 @@
 domain: home
 scene: 1344
-description: 'GenTest IV from home/9: stick replaced by headphones'
+description: 'GenTest IV from home/8: stool replaced by headphones'
 absent:
-- sponge
-- stick
-- tray_2
+- chair
+- stool
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    'on': shelf
-    level: 0
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   apple:
-    'on': shelf
+    'on': couch
     at:
-    - 0.0
     - 0.1
+    - 0.6
   orange:
-    'on': shelf
+    'on': couch
     at:
-    - 0.0
-    - 0.25
+    - 0.1
+    - 0.8
   banana:
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
+  cube_red:
     'on': shelf
+    level: 1
     at:
     - 0.0
-    - 0.45
-    yaw: 90
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 7.0
+    - -0.3
   cube_green:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 5.2
-    - 7.2
+    - 0.0
+    - -0.15
   cube_grey:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  bottle_blue:
     'on': floor
     at:
-    - 4.9
-    - 7.3
-  bottle_blue:
-    'on': couch
+    - 6.0
+    - 3.0
   bottle_red:
-    'on': couch
+    'on': floor
+    at:
+    - 6.2
+    - 3.1
   bottle_grey:
-    'on': couch
+    'on': floor
+    at:
+    - 6.1
+    - 2.8
   tray:
     'on': table_small
-  big_tray:
-    'on': floor
     at:
-    - 5.5
-    - 2.0
-  book:
+    - 0.0
+    - -0.4
+  tray_2:
     'on': table_big
+  big_tray:
+    'on': table_big
+  book:
+    'on': couch
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
-  chair:
-    'on': floor
-    at:
     - 4.5
-    - 2.5
-  stool:
+    - 4.5
+  stick:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 3.0
+    - 6.0
   glue:
-    'on': table_small
-  tape:
     'on': table_big
+  tape:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 0.6
+    - 2.0
+  sponge:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 5.0
+    - 8.0
   paper:
     'on': table_big
   paper_2:
     'on': table_small
-  dirt:
-    'on': floor
     at:
-    - 2.5
-    - 6.0
+    - 0.0
+    - 0.45
+  dirt:
+    'on': cupboard
   headphones:
     'on': floor
     at:
-    - 3.5
+    - 2.0
     - 7.5
 new_objects:
   headphones:

@@ -1,114 +1,120 @@
 domain: home
 scene: 1345
-description: 'GenTest IV from home/3: chair replaced by vase'
+description: 'GenTest IV from home/5: stool replaced by vase'
 absent:
-- chair
+- glue
 - stool
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    inside: cupboard
-    level: 1
-  apple:
-    'on': couch
+    'on': table_big
     at:
-    - 0.0
+    - -0.3
     - -0.6
+  apple:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.3
   orange:
-    'on': couch
+    'on': cupboard
     at:
     - 0.0
-    - -0.4
+    - -0.1
   banana:
-    'on': couch
+    'on': cupboard
     at:
     - 0.0
-    - 0.5
+    - 0.2
   cube_red:
-    'on': table_small
+    'on': table_big
     at:
-    - -0.3
-    - -0.5
+    - 0.3
+    - 0.5
   cube_green:
-    'on': table_small
+    'on': table_big
     at:
-    - -0.3
-    - -0.35
+    - 0.3
+    - 0.65
   cube_grey:
-    'on': table_small
+    'on': table_big
     at:
-    - -0.3
-    - -0.2
+    - 0.15
+    - 0.65
   bottle_blue:
     'on': floor
     at:
-    - 1.5
-    - 3.0
+    - 5.0
+    - 4.0
   bottle_red:
     'on': floor
     at:
-    - 1.7
-    - 3.1
+    - 5.2
+    - 4.2
   bottle_grey:
     'on': floor
     at:
-    - 1.6
-    - 2.8
+    - 5.0
+    - 4.4
   tray:
-    'on': table_small
+    'on': shelf
     at:
-    - 0.2
-    - 0.3
+    - 0.0
+    - -0.3
+    yaw: 90
   tray_2:
-    'on': table_big
+    'on': table_small
   big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.5
+    'on': couch
   book:
-    'on': table_big
+    'on': table_small
   box:
     'on': floor
     at:
-    - 4.5
-    - 5.5
+    - 3.5
+    - 6.0
+  chair:
+    'on': floor
+    at:
+    - 1.8
+    - 2.4
   stick:
     'on': floor
     at:
     - 4.5
-    - 3.0
-  glue:
-    'on': shelf
+    - 2.0
   tape:
     'on': table_big
   mop:
     'on': floor
     at:
-    - 6.7
+    - 6.6
     - 8.6
   sponge:
-    'on': shelf
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 1.5
+    - 6.5
     - 0.6
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
-    'on': fridge
+    'on': cupboard
   vase:
     'on': floor
     at:
-    - 5.0
-    - 7.5
+    - 1.5
+    - 7.6
 new_objects:
   vase:
     shape: cylinder

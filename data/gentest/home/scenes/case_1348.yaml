@@ -1,10 +1,10 @@
 domain: home
 scene: 1348
-description: 'GenTest IV from home/10: glue replaced by laptop'
+description: 'GenTest IV from home/7: chair replaced by table lamp'
 absent:
-- glue
-- mop
-- stick
+- big_tray
+- chair
+- tape
 objects:
   light_switch:
     at:
@@ -12,107 +12,104 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.6
-  apple:
-    'on': tray_2
-  orange:
     'on': floor
     at:
+    - 1.5
     - 5.0
-    - 7.0
-  banana:
+  apple:
     'on': table_small
     at:
-    - 0.0
-    - -0.5
-  cube_red:
+    - 0.3
+    - 0.2
+  orange:
     'on': table_small
     at:
     - 0.3
     - 0.4
-  cube_green:
+  banana:
     'on': table_small
     at:
     - 0.3
-    - 0.55
+    - 0.0
+  cube_red:
+    'on': floor
+    at:
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
   cube_grey:
-    'on': table_small
+    'on': floor
     at:
-    - 0.15
-    - 0.55
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 2.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 1.8
-  tray:
-    'on': couch
-  tray_2:
     'on': table_big
-  big_tray:
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
+  book:
+    'on': table_big
+  box:
     'on': floor
     at:
-    - 5.5
+    - 6.0
     - 8.0
-  book:
-    'on': shelf
-  box:
+  stool:
     'on': floor
     at:
     - 5.0
     - 3.0
-  chair:
+  stick:
     'on': floor
     at:
-    - 2.0
-    - 6.0
-  stool:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
-  tape:
+    - 1.5
+    - 1.5
+  glue:
     'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 7.0
   sponge:
-    'on': shelf
+    'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 0.6
+    - 1.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
+    'on': fridge
+  table_lamp:
     'on': floor
     at:
-    - 4.0
-    - 4.5
-  laptop:
-    'on': table_big
+    - 2.4
+    - 7.8
 new_objects:
-  laptop:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
+    - 0.2
+    - 0.2
     - 0.35
-    - 0.25
-    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - table lamp

@@ -1,9 +1,9 @@
 domain: home
 scene: 1349
-description: 'GenTest IV from home/3: tray replaced by headphones'
+description: 'GenTest IV from home/3: glue replaced by laptop'
 absent:
+- glue
 - stool
-- tray
 objects:
   light_switch:
     at:
@@ -58,6 +58,11 @@ objects:
     at:
     - 1.6
     - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.2
+    - 0.3
   tray_2:
     'on': table_big
   big_tray:
@@ -82,8 +87,6 @@ objects:
     at:
     - 4.5
     - 3.0
-  glue:
-    'on': shelf
   tape:
     'on': table_big
   mop:
@@ -104,20 +107,17 @@ objects:
     'on': table_small
   dirt:
     'on': fridge
-  headphones:
-    'on': table_small
-    at:
-    - 0.2
-    - 0.3
+  laptop:
+    'on': shelf
 new_objects:
-  headphones:
+  laptop:
     shape: box
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - laptop

@@ -1,108 +1,106 @@
 domain: home
 scene: 1350
-description: 'GenTest IV from home/9: stick replaced by table lamp'
+description: 'GenTest IV from home/7: box replaced by table lamp'
 absent:
-- sponge
-- stick
-- tray_2
+- big_tray
+- box
+- tape
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': shelf
-    level: 0
-  apple:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.1
-  orange:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.25
-  banana:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.45
-    yaw: 90
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 7.0
-  cube_green:
-    'on': floor
-    at:
-    - 5.2
-    - 7.2
-  cube_grey:
-    'on': floor
-    at:
-    - 4.9
-    - 7.3
-  bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
-    'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.0
-  book:
-    'on': table_big
-  box:
-    'on': floor
-    at:
-    - 2.0
-    - 1.8
-  chair:
-    'on': floor
-    at:
-    - 4.5
-    - 2.5
-  stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
-  glue:
+    - 5.0
+  apple:
     'on': table_small
-  tape:
+    at:
+    - 0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  banana:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
+  cube_red:
+    'on': floor
+    at:
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
     'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
+  book:
+    'on': table_big
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
+  stool:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  stick:
+    'on': floor
+    at:
+    - 1.5
+    - 1.5
+  glue:
+    'on': shelf
   mop:
     'on': floor
     at:
     - 6.7
     - 7.0
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.5
+    - 6.5
     - 1.0
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
-  dirt:
-    'on': floor
+    'on': shelf
     at:
-    - 2.5
-    - 6.0
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge
   table_lamp:
     'on': floor
     at:
-    - 3.5
-    - 7.5
+    - 6.0
+    - 8.0
 new_objects:
   table_lamp:
     shape: cylinder

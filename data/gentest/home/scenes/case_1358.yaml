@@ -1,115 +1,115 @@
 domain: home
 scene: 1358
-description: 'GenTest IV from home/4: mop replaced by vase'
+description: 'GenTest IV from home/7: stool replaced by headphones'
 absent:
-- book
-- mop
-- tray_2
+- big_tray
+- stool
+- tape
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
+    'on': floor
+    at:
+    - 1.5
+    - 5.0
   apple:
-    inside: cupboard
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - -0.2
+    - 0.3
+    - 0.2
   orange:
-    inside: cupboard
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - 0.0
+    - 0.3
+    - 0.4
   banana:
-    'on': table_big
+    'on': table_small
     at:
-    - -0.3
-    - 0.6
+    - 0.3
+    - 0.0
   cube_red:
     'on': floor
     at:
-    - 5.5
-    - 7.8
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
+    'on': table_big
+  tray_2:
     'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
+  book:
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.5
+    - 6.0
     - 8.0
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
-  stool:
+    - 2.4
+    - 7.8
+  stick:
     'on': floor
     at:
     - 1.5
-    - 5.5
-  stick:
-    'on': table_big
+    - 1.5
   glue:
-    'on': table_small
-  tape:
     'on': shelf
+  mop:
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 6.7
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 1.0
   paper:
+    'on': table_big
+  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
-  paper_2:
-    'on': table_big
   dirt:
+    'on': fridge
+  headphones:
     'on': floor
     at:
-    - 4.5
-    - 4.3
-  vase:
-    'on': floor
-    at:
-    - 0.5
-    - 2.5
+    - 5.0
+    - 3.0
 new_objects:
-  vase:
-    shape: cylinder
+  headphones:
+    shape: box
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.2
+    - 0.18
+    - 0.08
     properties:
     - movable
     tool: true
     words:
-    - vase
+    - headphones

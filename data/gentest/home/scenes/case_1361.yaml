@@ -1,9 +1,9 @@
 domain: home
 scene: 1361
-description: 'GenTest IV from home/8: tray replaced by table lamp'
+description: 'GenTest IV from home/8: stick replaced by vase'
 absent:
 - chair
-- tray
+- stick
 objects:
   milk:
     'on': fridge
@@ -58,6 +58,11 @@ objects:
     at:
     - 6.1
     - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.4
   tray_2:
     'on': table_big
   big_tray:
@@ -74,11 +79,6 @@ objects:
     at:
     - 2.0
     - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
   glue:
     'on': table_big
   tape:
@@ -110,20 +110,20 @@ objects:
     - 0.45
   dirt:
     'on': cupboard
-  table_lamp:
-    'on': table_small
+  vase:
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 3.0
+    - 6.0
 new_objects:
-  table_lamp:
+  vase:
     shape: cylinder
     size:
-    - 0.2
-    - 0.2
-    - 0.35
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - table lamp
+    - vase

@@ -1,123 +1,115 @@
 domain: home
 scene: 1363
-description: 'GenTest IV from home/3: box replaced by laptop'
-absent:
-- box
-- stool
+description: 'GenTest IV from home/1: box replaced by table lamp'
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    inside: cupboard
-    level: 1
-  apple:
-    'on': couch
-    at:
-    - 0.0
-    - -0.6
-  orange:
-    'on': couch
-    at:
-    - 0.0
-    - -0.4
-  banana:
-    'on': couch
-    at:
-    - 0.0
-    - 0.5
-  cube_red:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.5
-  cube_green:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.35
-  cube_grey:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.2
-  bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
-  tray:
-    'on': table_small
+    'on': fridge
     at:
     - 0.2
-    - 0.3
-  tray_2:
+    - 0.0
+  apple:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - -0.1
+    - 0.2
+  banana:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.2
+  cube_red:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
+  cube_green:
+    'on': floor
+    at:
+    - 2.3
+    - 6.2
+  cube_grey:
+    'on': floor
+    at:
+    - 2.6
+    - 5.9
+  bottle_blue:
     'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': shelf
   big_tray:
     'on': floor
     at:
-    - 5.5
-    - 2.5
+    - 1.5
+    - 2.0
   book:
-    'on': table_big
+    'on': shelf
   chair:
     'on': floor
     at:
     - 5.0
-    - 7.5
+    - 3.0
+  stool:
+    'on': floor
+    at:
+    - 1.6
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.5
-    - 3.0
+    - 2.5
+    - 2.4
   glue:
-    'on': shelf
+    'on': table_small
   tape:
-    'on': table_big
+    'on': shelf
   mop:
     'on': floor
     at:
-    - 6.7
+    - 6.6
     - 8.6
   sponge:
-    'on': shelf
+    'on': table_big
   vacuum:
     'on': floor
     at:
-    - 1.5
+    - 6.5
     - 0.6
   paper:
-    'on': table_big
-  paper_2:
     'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
-    'on': fridge
-  laptop:
+    'on': floor
+    at:
+    - 3.5
+    - 5.2
+  table_lamp:
     'on': floor
     at:
     - 4.5
-    - 5.5
+    - 6.5
+absent:
+- box
 new_objects:
-  laptop:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
+    - 0.2
+    - 0.2
     - 0.35
-    - 0.25
-    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - table lamp

@@ -1,8 +1,8 @@
 domain: home
 scene: 1364
-description: 'GenTest IV from home/6: box replaced by laptop'
+description: 'GenTest IV from home/6: stick replaced by laptop'
 absent:
-- box
+- stick
 - vacuum
 objects:
   light_switch:
@@ -62,6 +62,11 @@ objects:
     - 1.5
   book:
     'on': shelf
+  box:
+    'on': floor
+    at:
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
@@ -72,11 +77,6 @@ objects:
     at:
     - 1.5
     - 3.5
-  stick:
-    'on': floor
-    at:
-    - 4.8
-    - 4.0
   glue:
     'on': table_big
   tape:
@@ -101,8 +101,8 @@ objects:
   laptop:
     'on': floor
     at:
-    - 2.5
-    - 7.5
+    - 4.8
+    - 4.0
 new_objects:
   laptop:
     shape: box

@@ -1,118 +1,123 @@
 domain: home
 scene: 1366
-description: 'GenTest IV from home/10: stool replaced by table lamp'
+description: 'GenTest IV from home/3: chair replaced by vase'
 absent:
-- mop
-- stick
+- chair
 - stool
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.6
+    inside: cupboard
+    level: 1
   apple:
-    'on': tray_2
-  orange:
-    'on': floor
-    at:
-    - 5.0
-    - 7.0
-  banana:
-    'on': table_small
+    'on': couch
     at:
     - 0.0
-    - -0.5
+    - -0.6
+  orange:
+    'on': couch
+    at:
+    - 0.0
+    - -0.4
+  banana:
+    'on': couch
+    at:
+    - 0.0
+    - 0.5
   cube_red:
     'on': table_small
     at:
-    - 0.3
-    - 0.4
+    - -0.3
+    - -0.5
   cube_green:
     'on': table_small
     at:
-    - 0.3
-    - 0.55
+    - -0.3
+    - -0.35
   cube_grey:
     'on': table_small
     at:
-    - 0.15
-    - 0.55
+    - -0.3
+    - -0.2
   bottle_blue:
     'on': floor
     at:
     - 1.5
-    - 2.0
+    - 3.0
   bottle_red:
     'on': floor
     at:
     - 1.7
-    - 2.1
+    - 3.1
   bottle_grey:
     'on': floor
     at:
     - 1.6
-    - 1.8
+    - 2.8
   tray:
-    'on': couch
+    'on': table_small
+    at:
+    - 0.2
+    - 0.3
   tray_2:
     'on': table_big
   big_tray:
     'on': floor
     at:
     - 5.5
-    - 8.0
+    - 2.5
   book:
-    'on': shelf
+    'on': table_big
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
-  chair:
+    - 4.5
+    - 5.5
+  stick:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 4.5
+    - 3.0
   glue:
-    'on': table_big
-  tape:
     'on': shelf
+  tape:
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 8.6
   sponge:
     'on': shelf
   vacuum:
     'on': floor
     at:
-    - 6.5
+    - 1.5
     - 0.6
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
+    'on': fridge
+  vase:
     'on': floor
     at:
-    - 4.0
-    - 4.5
-  table_lamp:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
+    - 5.0
+    - 7.5
 new_objects:
-  table_lamp:
+  vase:
     shape: cylinder
     size:
-    - 0.2
-    - 0.2
-    - 0.35
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - table lamp
+    - vase

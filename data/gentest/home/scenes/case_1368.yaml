@@ -1,118 +1,115 @@
 domain: home
 scene: 1368
-description: 'GenTest IV from home/10: tray replaced by headphones'
+description: 'GenTest IV from home/4: stool replaced by laptop'
 absent:
-- mop
-- stick
-- tray
+- book
+- stool
+- tray_2
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.6
+    'on': cupboard
   apple:
-    'on': tray_2
-  orange:
-    'on': floor
-    at:
-    - 5.0
-    - 7.0
-  banana:
-    'on': table_small
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - -0.5
-  cube_red:
-    'on': table_small
+    - -0.2
+  orange:
+    inside: cupboard
+    level: 1
     at:
-    - 0.3
-    - 0.4
-  cube_green:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.55
-  cube_grey:
-    'on': table_small
-    at:
-    - 0.15
-    - 0.55
-  bottle_blue:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 2.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 1.8
-  tray_2:
+    - 0.0
+    - 0.0
+  banana:
     'on': table_big
-  big_tray:
+    at:
+    - -0.3
+    - 0.6
+  cube_red:
     'on': floor
     at:
     - 5.5
+    - 7.8
+  cube_green:
+    'on': floor
+    at:
+    - 5.8
     - 8.0
-  book:
-    'on': shelf
+  cube_grey:
+    'on': floor
+    at:
+    - 6.1
+    - 7.7
+  bottle_blue:
+    'on': couch
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
+  tray:
+    'on': table_small
+  big_tray:
+    'on': floor
+    at:
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
+    - 5.0
     - 2.0
-    - 6.0
-  stool:
-    'on': floor
-    at:
-    - 4.5
-    - 6.5
-  glue:
+  stick:
     'on': table_big
+  glue:
+    'on': table_small
   tape:
     'on': shelf
+    at:
+    - 0.0
+    - -0.4
+  mop:
+    'on': floor
+    at:
+    - 0.5
+    - 2.5
   sponge:
-    'on': shelf
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 4.0
+    - 7.0
   paper:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 4.0
     - 4.5
-  headphones:
-    'on': couch
+    - 4.3
+  laptop:
+    'on': floor
+    at:
+    - 1.5
+    - 5.5
 new_objects:
-  headphones:
+  laptop:
     shape: box
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - laptop

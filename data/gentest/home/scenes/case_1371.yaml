@@ -1,8 +1,8 @@
 domain: home
 scene: 1371
-description: 'GenTest IV from home/6: stool replaced by table lamp'
+description: 'GenTest IV from home/6: stick replaced by table lamp'
 absent:
-- stool
+- stick
 - vacuum
 objects:
   light_switch:
@@ -72,11 +72,11 @@ objects:
     at:
     - 5.5
     - 8.0
-  stick:
+  stool:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 1.5
+    - 3.5
   glue:
     'on': table_big
   tape:
@@ -101,8 +101,8 @@ objects:
   table_lamp:
     'on': floor
     at:
-    - 1.5
-    - 3.5
+    - 4.8
+    - 4.0
 new_objects:
   table_lamp:
     shape: cylinder

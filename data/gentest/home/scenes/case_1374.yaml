@@ -1,129 +1,123 @@
 domain: home
 scene: 1374
-description: 'GenTest IV from home/8: tray replaced by headphones'
+description: 'GenTest IV from home/3: chair replaced by table lamp'
 absent:
 - chair
-- tray
+- stool
 objects:
-  milk:
-    'on': fridge
+  light_switch:
     at:
-    - 0.2
-    - 0.0
+    - 3.8
+    - 9.99
+    height: 1.2
+  milk:
+    inside: cupboard
+    level: 1
   apple:
     'on': couch
     at:
-    - 0.1
-    - 0.6
+    - 0.0
+    - -0.6
   orange:
     'on': couch
     at:
-    - 0.1
-    - 0.8
+    - 0.0
+    - -0.4
   banana:
     'on': couch
     at:
-    - -0.1
-    - 0.7
+    - 0.0
+    - 0.5
   cube_red:
-    'on': shelf
-    level: 1
+    'on': table_small
     at:
-    - 0.0
     - -0.3
+    - -0.5
   cube_green:
-    'on': shelf
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - -0.15
+    - -0.3
+    - -0.35
   cube_grey:
-    'on': shelf
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - 0.0
+    - -0.3
+    - -0.2
   bottle_blue:
     'on': floor
     at:
-    - 6.0
+    - 1.5
     - 3.0
   bottle_red:
     'on': floor
     at:
-    - 6.2
+    - 1.7
     - 3.1
   bottle_grey:
     'on': floor
     at:
-    - 6.1
+    - 1.6
     - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.2
+    - 0.3
   tray_2:
     'on': table_big
   big_tray:
-    'on': table_big
+    'on': floor
+    at:
+    - 5.5
+    - 2.5
   book:
-    'on': couch
+    'on': table_big
   box:
     'on': floor
     at:
     - 4.5
-    - 4.5
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
+    - 5.5
   stick:
     'on': floor
     at:
+    - 4.5
     - 3.0
-    - 6.0
   glue:
-    'on': table_big
+    'on': shelf
   tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 0.6
-    - 2.0
+    - 6.7
+    - 8.6
   sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 5.0
-    - 8.0
+    - 1.5
+    - 0.6
   paper:
     'on': table_big
   paper_2:
     'on': table_small
-    at:
-    - 0.0
-    - 0.45
   dirt:
-    'on': cupboard
-  headphones:
-    'on': table_small
+    'on': fridge
+  table_lamp:
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 5.0
+    - 7.5
 new_objects:
-  headphones:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
     - 0.2
-    - 0.18
-    - 0.08
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - table lamp

@@ -1,9 +1,10 @@
 domain: home
 scene: 1377
-description: 'GenTest IV from home/5: box replaced by table lamp'
+description: 'GenTest IV from home/7: stick replaced by table lamp'
 absent:
-- box
-- glue
+- big_tray
+- stick
+- tape
 objects:
   light_switch:
     at:
@@ -11,96 +12,81 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': table_big
-    at:
-    - -0.3
-    - -0.6
-  apple:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.3
-  orange:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.1
-  banana:
-    'on': cupboard
-    at:
-    - 0.0
-    - 0.2
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.5
-  cube_green:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.65
-  cube_grey:
-    'on': table_big
-    at:
-    - 0.15
-    - 0.65
-  bottle_blue:
-    'on': floor
-    at:
-    - 5.0
-    - 4.0
-  bottle_red:
-    'on': floor
-    at:
-    - 5.2
-    - 4.2
-  bottle_grey:
-    'on': floor
-    at:
-    - 5.0
-    - 4.4
-  tray:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.3
-    yaw: 90
-  tray_2:
-    'on': table_small
-  big_tray:
-    'on': couch
-  book:
-    'on': table_small
-  chair:
-    'on': floor
-    at:
-    - 1.8
-    - 2.4
-  stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
-  stick:
+    - 5.0
+  apple:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  banana:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
+  cube_red:
     'on': floor
     at:
-    - 4.5
-    - 2.0
-  tape:
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
     'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
+  book:
+    'on': table_big
+  box:
+    'on': floor
+    at:
+    - 6.0
+    - 8.0
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
+  stool:
+    'on': floor
+    at:
+    - 5.0
+    - 3.0
+  glue:
+    'on': shelf
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 6.7
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 0.6
+    - 1.0
   paper:
     'on': table_big
   paper_2:
@@ -109,12 +95,12 @@ objects:
     - 0.0
     - 0.3
   dirt:
-    'on': cupboard
+    'on': fridge
   table_lamp:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 1.5
+    - 1.5
 new_objects:
   table_lamp:
     shape: cylinder

@@ -1,117 +1,121 @@
 domain: home
 scene: 1378
-description: 'GenTest IV from home/6: mop replaced by vase'
+description: 'GenTest IV from home/2: chair replaced by laptop'
 absent:
-- mop
-- vacuum
+- chair
+- tray
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': table_small
-    at:
-    - 0.3
-    - -0.5
+    'on': shelf
+    level: 1
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - -0.3
-    - 0.5
+    - 0.0
+    - -0.45
   orange:
-    'on': table_big
+    'on': shelf
     at:
-    - -0.4
-    - -0.7
+    - 0.0
+    - -0.3
   banana:
-    'on': floor
+    'on': shelf
     at:
-    - 2.0
-    - 5.0
+    - 0.0
+    - -0.1
+    yaw: 90
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 2.0
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.3
-    - 2.2
+    - 5.2
+    - 7.6
   cube_grey:
     'on': floor
     at:
-    - 5.1
-    - 2.4
+    - 4.8
+    - 7.5
   bottle_blue:
     'on': table_small
   bottle_red:
     'on': table_small
   bottle_grey:
     'on': table_small
-  tray:
-    'on': table_big
   tray_2:
-    'on': shelf
+    'on': table_big
   big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 1.5
+    'on': table_big
   book:
     'on': shelf
+    at:
+    - 0.0
+    - 0.3
   box:
     'on': floor
     at:
-    - 2.5
-    - 7.5
-  chair:
-    'on': floor
-    at:
+    - 2.0
     - 5.5
-    - 8.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 3.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 4.8
-    - 4.0
+    - 5.5
+    - 2.0
   glue:
     'on': table_big
   tape:
-    'on': table_small
-  sponge:
-    'on': table_big
-  paper:
     'on': shelf
-    level: 1
+    at:
+    - 0.0
+    - 0.5
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 6.8
+  sponge:
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 0.4
+    - 2.0
+  paper:
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
+    - 4.8
     - 4.5
-    - 6.5
-  vase:
+  laptop:
     'on': floor
     at:
-    - 6.6
-    - 0.5
+    - 1.6
+    - 2.2
 new_objects:
-  vase:
-    shape: cylinder
+  laptop:
+    shape: box
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.35
+    - 0.25
+    - 0.03
     properties:
     - movable
     tool: true
     words:
-    - vase
+    - laptop

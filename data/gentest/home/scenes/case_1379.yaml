@@ -1,10 +1,9 @@
 domain: home
 scene: 1379
-description: 'GenTest IV from home/9: stick replaced by vase'
+description: 'GenTest IV from home/3: stick replaced by table lamp'
 absent:
-- sponge
 - stick
-- tray_2
+- stool
 objects:
   light_switch:
     at:
@@ -12,106 +11,113 @@ objects:
     - 9.99
     height: 1.2
   milk:
-    'on': shelf
-    level: 0
+    inside: cupboard
+    level: 1
   apple:
-    'on': shelf
+    'on': couch
     at:
     - 0.0
-    - 0.1
+    - -0.6
   orange:
-    'on': shelf
+    'on': couch
     at:
     - 0.0
-    - 0.25
+    - -0.4
   banana:
-    'on': shelf
+    'on': couch
     at:
     - 0.0
-    - 0.45
-    yaw: 90
+    - 0.5
   cube_red:
-    'on': floor
+    'on': table_small
     at:
-    - 5.0
-    - 7.0
+    - -0.3
+    - -0.5
   cube_green:
-    'on': floor
+    'on': table_small
     at:
-    - 5.2
-    - 7.2
+    - -0.3
+    - -0.35
   cube_grey:
+    'on': table_small
+    at:
+    - -0.3
+    - -0.2
+  bottle_blue:
     'on': floor
     at:
-    - 4.9
-    - 7.3
-  bottle_blue:
-    'on': couch
+    - 1.5
+    - 3.0
   bottle_red:
-    'on': couch
+    'on': floor
+    at:
+    - 1.7
+    - 3.1
   bottle_grey:
-    'on': couch
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
   tray:
     'on': table_small
+    at:
+    - 0.2
+    - 0.3
+  tray_2:
+    'on': table_big
   big_tray:
     'on': floor
     at:
     - 5.5
-    - 2.0
+    - 2.5
   book:
     'on': table_big
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 4.5
+    - 5.5
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
-  stool:
-    'on': floor
-    at:
-    - 1.5
-    - 7.6
+    - 5.0
+    - 7.5
   glue:
-    'on': table_small
+    'on': shelf
   tape:
     'on': table_big
   mop:
     'on': floor
     at:
     - 6.7
-    - 7.0
+    - 8.6
+  sponge:
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 1.5
+    - 0.6
   paper:
     'on': table_big
   paper_2:
     'on': table_small
   dirt:
+    'on': fridge
+  table_lamp:
     'on': floor
     at:
-    - 2.5
-    - 6.0
-  vase:
-    'on': floor
-    at:
-    - 3.5
-    - 7.5
+    - 4.5
+    - 3.0
 new_objects:
-  vase:
+  table_lamp:
     shape: cylinder
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.2
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - vase
+    - table lamp

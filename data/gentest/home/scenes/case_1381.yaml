@@ -1,9 +1,8 @@
 domain: home
 scene: 1381
-description: 'GenTest IV from home/7: tray replaced by headphones'
+description: 'GenTest IV from home/2: box replaced by table lamp'
 absent:
-- big_tray
-- tape
+- box
 - tray
 objects:
   light_switch:
@@ -12,104 +11,111 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': floor
-    at:
-    - 1.5
-    - 5.0
+    'on': shelf
+    level: 1
   apple:
-    'on': table_small
+    'on': shelf
     at:
-    - 0.3
-    - 0.2
-  orange:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.4
-  banana:
-    'on': table_small
-    at:
-    - 0.3
     - 0.0
+    - -0.45
+  orange:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.1
+    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 5.0
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 5.2
+    - 7.6
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray_2:
     'on': table_small
-  book:
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray_2:
     'on': table_big
-  box:
-    'on': floor
+  big_tray:
+    'on': table_big
+  book:
+    'on': shelf
     at:
-    - 6.0
-    - 8.0
+    - 0.0
+    - 0.3
   chair:
     'on': floor
     at:
-    - 2.4
-    - 7.8
+    - 1.6
+    - 2.2
   stool:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 1.5
+    - 7.6
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 5.5
+    - 2.0
   glue:
+    'on': table_big
+  tape:
     'on': shelf
+    at:
+    - 0.0
+    - 0.5
   mop:
     'on': floor
     at:
     - 6.7
-    - 7.0
+    - 6.8
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 1.0
+    - 0.4
+    - 2.0
   paper:
-    'on': table_big
+    'on': table_small
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  dirt:
-    'on': fridge
-  headphones:
     'on': table_big
+  dirt:
+    'on': floor
+    at:
+    - 4.8
+    - 4.5
+  table_lamp:
+    'on': floor
+    at:
+    - 2.0
+    - 5.5
 new_objects:
-  headphones:
-    shape: box
+  table_lamp:
+    shape: cylinder
     size:
     - 0.2
-    - 0.18
-    - 0.08
+    - 0.2
+    - 0.35
     properties:
     - movable
     tool: true
     words:
-    - headphones
+    - table lamp

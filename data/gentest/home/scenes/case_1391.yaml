@@ -1,115 +1,115 @@
 domain: home
 scene: 1391
-description: 'GenTest IV from home/7: tray replaced by laptop'
-absent:
-- big_tray
-- tape
-- tray
+description: 'GenTest IV from home/1: glue replaced by vase'
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': floor
+    'on': fridge
     at:
-    - 1.5
-    - 5.0
+    - 0.2
+    - 0.0
   apple:
     'on': table_small
     at:
-    - 0.3
+    - -0.3
     - 0.2
   orange:
     'on': table_small
     at:
-    - 0.3
-    - 0.4
+    - -0.1
+    - 0.2
   banana:
     'on': table_small
     at:
-    - 0.3
-    - 0.0
+    - 0.15
+    - 0.2
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 2.0
+    - 6.0
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 2.3
+    - 6.2
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 2.6
+    - 5.9
   bottle_blue:
     'on': table_big
   bottle_red:
     'on': table_big
   bottle_grey:
     'on': table_big
-  tray_2:
-    'on': table_small
-  book:
+  tray:
     'on': table_big
+  tray_2:
+    'on': shelf
+  big_tray:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
+  book:
+    'on': shelf
   box:
     'on': floor
     at:
-    - 6.0
-    - 8.0
+    - 4.5
+    - 6.5
   chair:
-    'on': floor
-    at:
-    - 2.4
-    - 7.8
-  stool:
     'on': floor
     at:
     - 5.0
     - 3.0
+  stool:
+    'on': floor
+    at:
+    - 1.6
+    - 7.6
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
-  glue:
+    - 2.5
+    - 2.4
+  tape:
     'on': shelf
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 6.6
+    - 8.6
   sponge:
-    'on': table_small
+    'on': table_big
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 1.0
+    - 0.6
   paper:
-    'on': table_big
+    'on': table_small
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  dirt:
-    'on': fridge
-  laptop:
     'on': table_big
+  dirt:
+    'on': floor
+    at:
+    - 3.5
+    - 5.2
+  vase:
+    'on': table_small
+absent:
+- glue
 new_objects:
-  laptop:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - vase

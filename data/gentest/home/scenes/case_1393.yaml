@@ -1,10 +1,9 @@
 domain: home
 scene: 1393
-description: 'GenTest IV from home/9: stick replaced by vase'
+description: 'GenTest IV from home/6: stick replaced by vase'
 absent:
-- sponge
 - stick
-- tray_2
+- vacuum
 objects:
   light_switch:
     at:
@@ -12,97 +11,98 @@ objects:
     - 9.99
     height: 1.2
   milk:
-    'on': shelf
-    level: 0
+    'on': table_small
+    at:
+    - 0.3
+    - -0.5
   apple:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - 0.1
+    - -0.3
+    - 0.5
   orange:
-    'on': shelf
+    'on': table_big
     at:
-    - 0.0
-    - 0.25
+    - -0.4
+    - -0.7
   banana:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - 0.45
-    yaw: 90
+    - 2.0
+    - 5.0
   cube_red:
     'on': floor
     at:
     - 5.0
-    - 7.0
+    - 2.0
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.2
+    - 5.3
+    - 2.2
   cube_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
+    - 5.1
+    - 2.4
   bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
     'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray:
+    'on': table_big
+  tray_2:
+    'on': shelf
   big_tray:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 1.5
+    - 1.5
   book:
-    'on': table_big
+    'on': shelf
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
+    - 5.5
+    - 8.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
+    - 3.5
   glue:
-    'on': table_small
-  tape:
     'on': table_big
+  tape:
+    'on': table_small
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
-  vacuum:
-    'on': floor
-    at:
+    - 6.6
     - 0.5
-    - 1.0
-  paper:
+  sponge:
     'on': table_big
+  paper:
+    'on': shelf
+    level: 1
   paper_2:
-    'on': table_small
+    'on': table_big
   dirt:
     'on': floor
     at:
-    - 2.5
-    - 6.0
+    - 4.5
+    - 6.5
   vase:
     'on': floor
     at:
-    - 3.5
-    - 7.5
+    - 4.8
+    - 4.0
 new_objects:
   vase:
     shape: cylinder

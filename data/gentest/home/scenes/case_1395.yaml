@@ -1,9 +1,6 @@
 domain: home
 scene: 1395
-description: 'GenTest IV from home/8: glue replaced by laptop'
-absent:
-- chair
-- glue
+description: 'GenTest IV from home/1: tray replaced by laptop'
 objects:
   milk:
     'on': fridge
@@ -11,110 +8,99 @@ objects:
     - 0.2
     - 0.0
   apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
     'on': table_small
     at:
-    - 0.0
-    - -0.4
+    - -0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - -0.1
+    - 0.2
+  banana:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.2
+  cube_red:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
+  cube_green:
+    'on': floor
+    at:
+    - 2.3
+    - 6.2
+  cube_grey:
+    'on': floor
+    at:
+    - 2.6
+    - 5.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
   tray_2:
-    'on': table_big
+    'on': shelf
   big_tray:
-    'on': table_big
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
   book:
-    'on': couch
+    'on': shelf
   box:
     'on': floor
     at:
     - 4.5
-    - 4.5
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
+    - 6.5
+  chair:
     'on': floor
     at:
     - 5.0
-    - 8.0
-  paper:
-    'on': table_big
-  paper_2:
-    'on': table_small
+    - 3.0
+  stool:
+    'on': floor
     at:
-    - 0.0
-    - 0.45
+    - 1.6
+    - 7.6
+  stick:
+    'on': floor
+    at:
+    - 2.5
+    - 2.4
+  glue:
+    'on': table_small
+  tape:
+    'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
+  sponge:
+    'on': table_big
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 0.6
+  paper:
+    'on': table_small
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
+    'on': floor
+    at:
+    - 3.5
+    - 5.2
   laptop:
     'on': table_big
+absent:
+- tray
 new_objects:
   laptop:
     shape: box

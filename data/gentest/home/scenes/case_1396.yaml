@@ -1,129 +1,117 @@
 domain: home
 scene: 1396
-description: 'GenTest IV from home/5: tray replaced by laptop'
+description: 'GenTest IV from home/6: glue replaced by vase'
 absent:
 - glue
-- tray
+- vacuum
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': table_big
+    'on': table_small
     at:
-    - -0.3
-    - -0.6
+    - 0.3
+    - -0.5
   apple:
-    'on': cupboard
+    'on': table_small
     at:
-    - 0.0
     - -0.3
-  orange:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.1
-  banana:
-    'on': cupboard
-    at:
-    - 0.0
-    - 0.2
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
     - 0.5
+  orange:
+    'on': table_big
+    at:
+    - -0.4
+    - -0.7
+  banana:
+    'on': floor
+    at:
+    - 2.0
+    - 5.0
+  cube_red:
+    'on': floor
+    at:
+    - 5.0
+    - 2.0
   cube_green:
-    'on': table_big
+    'on': floor
     at:
-    - 0.3
-    - 0.65
+    - 5.3
+    - 2.2
   cube_grey:
-    'on': table_big
+    'on': floor
     at:
-    - 0.15
-    - 0.65
+    - 5.1
+    - 2.4
   bottle_blue:
-    'on': floor
-    at:
-    - 5.0
-    - 4.0
+    'on': table_small
   bottle_red:
-    'on': floor
-    at:
-    - 5.2
-    - 4.2
+    'on': table_small
   bottle_grey:
+    'on': table_small
+  tray:
+    'on': table_big
+  tray_2:
+    'on': shelf
+  big_tray:
     'on': floor
     at:
-    - 5.0
-    - 4.4
-  tray_2:
-    'on': table_small
-  big_tray:
-    'on': couch
+    - 1.5
+    - 1.5
   book:
-    'on': table_small
+    'on': shelf
   box:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 2.5
+    - 7.5
   chair:
     'on': floor
     at:
-    - 1.8
-    - 2.4
+    - 5.5
+    - 8.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
+    - 3.5
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.0
+    - 4.8
+    - 4.0
   tape:
-    'on': table_big
+    'on': table_small
   mop:
     'on': floor
     at:
     - 6.6
-    - 8.6
+    - 0.5
   sponge:
-    'on': table_small
-  vacuum:
+    'on': table_big
+  paper:
+    'on': shelf
+    level: 1
+  paper_2:
+    'on': table_big
+  dirt:
     'on': floor
     at:
+    - 4.5
     - 6.5
-    - 0.6
-  paper:
+  vase:
     'on': table_big
-  paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  dirt:
-    'on': cupboard
-  laptop:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.3
-    yaw: 90
 new_objects:
-  laptop:
-    shape: box
+  vase:
+    shape: cylinder
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.15
+    - 0.15
+    - 0.3
     properties:
     - movable
     tool: true
     words:
-    - laptop
+    - vase

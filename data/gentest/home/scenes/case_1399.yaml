@@ -1,115 +1,115 @@
 domain: home
 scene: 1399
-description: 'GenTest IV from home/7: stool replaced by headphones'
+description: 'GenTest V from home/4: apple replaced by a pear'
 absent:
-- big_tray
-- stool
-- tape
+- apple
+- book
+- tray_2
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': floor
-    at:
-    - 1.5
-    - 5.0
-  apple:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.2
+    'on': cupboard
   orange:
-    'on': table_small
+    inside: cupboard
+    level: 1
     at:
-    - 0.3
-    - 0.4
-  banana:
-    'on': table_small
-    at:
-    - 0.3
     - 0.0
+    - 0.0
+  banana:
+    'on': table_big
+    at:
+    - -0.3
+    - 0.6
   cube_red:
     'on': floor
     at:
-    - 4.0
-    - 6.5
+    - 5.5
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 4.3
-    - 6.7
+    - 5.8
+    - 8.0
   cube_grey:
     'on': floor
     at:
-    - 4.1
-    - 6.9
+    - 6.1
+    - 7.7
   bottle_blue:
-    'on': table_big
+    'on': couch
   bottle_red:
-    'on': table_big
+    'on': couch
   bottle_grey:
-    'on': table_big
+    'on': couch
   tray:
-    'on': table_big
-  tray_2:
     'on': table_small
-  book:
-    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 6.0
+    - 2.5
     - 8.0
   chair:
     'on': floor
     at:
-    - 2.4
-    - 7.8
-  stick:
+    - 5.0
+    - 2.0
+  stool:
     'on': floor
     at:
     - 1.5
-    - 1.5
+    - 5.5
+  stick:
+    'on': table_big
   glue:
+    'on': table_small
+  tape:
     'on': shelf
+    at:
+    - 0.0
+    - -0.4
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 0.5
+    - 2.5
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 1.0
+    - 4.0
+    - 7.0
   paper:
-    'on': table_big
-  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
+  paper_2:
+    'on': table_big
   dirt:
-    'on': fridge
-  headphones:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 4.5
+    - 4.3
+  pear:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - -0.2
 new_objects:
-  headphones:
-    shape: box
+  pear:
+    shape: sphere
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
-    tool: true
     words:
-    - headphones
+    - pear
+    class: fruit

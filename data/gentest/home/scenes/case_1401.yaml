@@ -1,8 +1,8 @@
 domain: home
 scene: 1401
-description: 'GenTest IV from home/6: chair replaced by headphones'
+description: 'GenTest V from home/6: apple replaced by a peach'
 absent:
-- chair
+- apple
 - vacuum
 objects:
   light_switch:
@@ -15,11 +15,6 @@ objects:
     at:
     - 0.3
     - -0.5
-  apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.5
   orange:
     'on': table_big
     at:
@@ -67,6 +62,11 @@ objects:
     at:
     - 2.5
     - 7.5
+  chair:
+    'on': floor
+    at:
+    - 5.5
+    - 8.0
   stool:
     'on': floor
     at:
@@ -98,20 +98,20 @@ objects:
     at:
     - 4.5
     - 6.5
-  headphones:
-    'on': floor
+  peach:
+    'on': table_small
     at:
-    - 5.5
-    - 8.0
+    - -0.3
+    - 0.5
 new_objects:
-  headphones:
-    shape: box
+  peach:
+    shape: sphere
     size:
-    - 0.2
-    - 0.18
-    - 0.08
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
-    tool: true
     words:
-    - headphones
+    - peach
+    class: fruit

@@ -1,129 +1,115 @@
 domain: home
 scene: 1402
-description: 'GenTest IV from home/8: box replaced by laptop'
-absent:
-- box
-- chair
+description: 'GenTest V from home/1: apple replaced by a pear'
 objects:
   milk:
     'on': fridge
     at:
     - 0.2
     - 0.0
-  apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
   orange:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
-  banana:
-    'on': couch
+    'on': table_small
     at:
     - -0.1
-    - 0.7
+    - 0.2
+  banana:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.2
   cube_red:
-    'on': shelf
-    level: 1
+    'on': floor
     at:
-    - 0.0
-    - -0.3
+    - 2.0
+    - 6.0
   cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
     'on': floor
     at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
+    - 2.3
     - 6.2
-    - 3.1
+  cube_grey:
+    'on': floor
+    at:
+    - 2.6
+    - 5.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
   bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
+    'on': table_big
   tray:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.4
+    'on': table_big
   tray_2:
-    'on': table_big
+    'on': shelf
   big_tray:
-    'on': table_big
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
   book:
-    'on': couch
-  stool:
+    'on': shelf
+  box:
     'on': floor
     at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
+    - 4.5
+    - 6.5
+  chair:
     'on': floor
     at:
     - 5.0
-    - 8.0
-  paper:
-    'on': table_big
-  paper_2:
-    'on': table_small
-    at:
-    - 0.0
-    - 0.45
-  dirt:
-    'on': cupboard
-  laptop:
+    - 3.0
+  stool:
     'on': floor
     at:
-    - 4.5
-    - 4.5
+    - 1.6
+    - 7.6
+  stick:
+    'on': floor
+    at:
+    - 2.5
+    - 2.4
+  glue:
+    'on': table_small
+  tape:
+    'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
+  sponge:
+    'on': table_big
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 0.6
+  paper:
+    'on': table_small
+  paper_2:
+    'on': table_big
+  dirt:
+    'on': floor
+    at:
+    - 3.5
+    - 5.2
+  pear:
+    'on': table_small
+    at:
+    - -0.3
+    - 0.2
+absent:
+- apple
 new_objects:
-  laptop:
-    shape: box
+  pear:
+    shape: sphere
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
-    tool: true
     words:
-    - laptop
+    - pear
+    class: fruit

@@ -1,117 +1,115 @@
 domain: home
 scene: 1403
-description: 'GenTest IV from home/9: chair replaced by laptop'
+description: 'GenTest V from home/7: orange replaced by a plum'
 absent:
-- chair
-- sponge
-- tray_2
+- big_tray
+- orange
+- tape
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': shelf
-    level: 0
+    'on': floor
+    at:
+    - 1.5
+    - 5.0
   apple:
-    'on': shelf
+    'on': table_small
     at:
-    - 0.0
-    - 0.1
-  orange:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.25
+    - 0.3
+    - 0.2
   banana:
-    'on': shelf
+    'on': table_small
     at:
+    - 0.3
     - 0.0
-    - 0.45
-    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 7.0
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.2
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
+    'on': table_big
+  tray_2:
     'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.0
   book:
     'on': table_big
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 6.0
+    - 8.0
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 5.0
+    - 3.0
   stick:
     'on': floor
     at:
-    - 3.5
-    - 7.5
+    - 1.5
+    - 1.5
   glue:
-    'on': table_small
-  tape:
-    'on': table_big
+    'on': shelf
   mop:
     'on': floor
     at:
     - 6.7
     - 7.0
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.5
+    - 6.5
     - 1.0
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
-    'on': floor
+    'on': fridge
+  plum:
+    'on': table_small
     at:
-    - 2.5
-    - 6.0
-  laptop:
-    'on': floor
-    at:
-    - 4.5
-    - 2.5
+    - 0.3
+    - 0.4
 new_objects:
-  laptop:
-    shape: box
+  plum:
+    shape: sphere
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
-    tool: true
     words:
-    - laptop
+    - plum
+    class: fruit

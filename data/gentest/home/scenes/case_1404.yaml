@@ -1,6 +1,6 @@
 domain: home
 scene: 1404
-description: 'GenTest IV from home/1: tray replaced by vase'
+description: 'GenTest V from home/1: banana replaced by a guava'
 objects:
   milk:
     'on': fridge
@@ -16,11 +16,6 @@ objects:
     'on': table_small
     at:
     - -0.1
-    - 0.2
-  banana:
-    'on': table_small
-    at:
-    - 0.15
     - 0.2
   cube_red:
     'on': floor
@@ -42,6 +37,8 @@ objects:
   bottle_red:
     'on': table_big
   bottle_grey:
+    'on': table_big
+  tray:
     'on': table_big
   tray_2:
     'on': shelf
@@ -97,19 +94,22 @@ objects:
     at:
     - 3.5
     - 5.2
-  vase:
-    'on': table_big
+  guava:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.2
 absent:
-- tray
+- banana
 new_objects:
-  vase:
-    shape: cylinder
+  guava:
+    shape: box
     size:
-    - 0.15
-    - 0.15
-    - 0.3
+    - 0.18
+    - 0.05
+    - 0.05
     properties:
     - movable
-    tool: true
     words:
-    - vase
+    - guava
+    class: fruit

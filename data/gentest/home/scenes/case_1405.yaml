@@ -1,9 +1,9 @@
 domain: home
 scene: 1405
-description: 'GenTest IV from home/8: glue replaced by headphones'
+description: 'GenTest V from home/8: banana replaced by a pear'
 absent:
+- banana
 - chair
-- glue
 objects:
   milk:
     'on': fridge
@@ -20,11 +20,6 @@ objects:
     at:
     - 0.1
     - 0.8
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
   cube_red:
     'on': shelf
     level: 1
@@ -84,6 +79,8 @@ objects:
     at:
     - 3.0
     - 6.0
+  glue:
+    'on': table_big
   tape:
     'on': table_small
     at:
@@ -113,17 +110,20 @@ objects:
     - 0.45
   dirt:
     'on': cupboard
-  headphones:
-    'on': table_big
+  pear:
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
 new_objects:
-  headphones:
+  pear:
     shape: box
     size:
-    - 0.2
     - 0.18
-    - 0.08
+    - 0.05
+    - 0.05
     properties:
     - movable
-    tool: true
     words:
-    - headphones
+    - pear
+    class: fruit

@@ -1,123 +1,115 @@
 domain: home
 scene: 1406
-description: 'GenTest IV from home/3: glue replaced by laptop'
+description: 'GenTest V from home/7: orange replaced by a peach'
 absent:
-- glue
-- stool
+- big_tray
+- orange
+- tape
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    inside: cupboard
-    level: 1
-  apple:
-    'on': couch
-    at:
-    - 0.0
-    - -0.6
-  orange:
-    'on': couch
-    at:
-    - 0.0
-    - -0.4
-  banana:
-    'on': couch
-    at:
-    - 0.0
-    - 0.5
-  cube_red:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.5
-  cube_green:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.35
-  cube_grey:
-    'on': table_small
-    at:
-    - -0.3
-    - -0.2
-  bottle_blue:
     'on': floor
     at:
     - 1.5
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 1.7
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 1.6
-    - 2.8
-  tray:
+    - 5.0
+  apple:
     'on': table_small
     at:
-    - 0.2
     - 0.3
-  tray_2:
-    'on': table_big
-  big_tray:
+    - 0.2
+  banana:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
+  cube_red:
     'on': floor
     at:
-    - 5.5
-    - 2.5
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': table_small
   book:
     'on': table_big
   box:
     'on': floor
     at:
-    - 4.5
-    - 5.5
+    - 6.0
+    - 8.0
   chair:
     'on': floor
     at:
+    - 2.4
+    - 7.8
+  stool:
+    'on': floor
+    at:
     - 5.0
-    - 7.5
+    - 3.0
   stick:
     'on': floor
     at:
-    - 4.5
-    - 3.0
-  tape:
-    'on': table_big
+    - 1.5
+    - 1.5
+  glue:
+    'on': shelf
   mop:
     'on': floor
     at:
     - 6.7
-    - 8.6
+    - 7.0
   sponge:
-    'on': shelf
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 1.5
-    - 0.6
+    - 6.5
+    - 1.0
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   dirt:
     'on': fridge
-  laptop:
-    'on': shelf
+  peach:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
 new_objects:
-  laptop:
-    shape: box
+  peach:
+    shape: sphere
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
-    tool: true
     words:
-    - laptop
+    - peach
+    class: fruit

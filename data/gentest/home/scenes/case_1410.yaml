@@ -1,121 +1,129 @@
 domain: home
 scene: 1410
-description: 'GenTest IV from home/2: box replaced by laptop'
+description: 'GenTest V from home/8: orange replaced by a mango'
 absent:
-- box
-- tray
+- chair
+- orange
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
+  apple:
+    'on': couch
+    at:
+    - 0.1
+    - 0.6
+  banana:
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
+  cube_red:
     'on': shelf
     level: 1
-  apple:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.45
-  orange:
-    'on': shelf
     at:
     - 0.0
     - -0.3
-  banana:
+  cube_green:
     'on': shelf
+    level: 1
     at:
     - 0.0
-    - -0.1
-    yaw: 90
-  cube_red:
-    'on': floor
-    at:
-    - 5.0
-    - 7.8
-  cube_green:
-    'on': floor
-    at:
-    - 5.2
-    - 7.6
+    - -0.15
   cube_grey:
+    'on': shelf
+    level: 1
+    at:
+    - 0.0
+    - 0.0
+  bottle_blue:
     'on': floor
     at:
-    - 4.8
-    - 7.5
-  bottle_blue:
-    'on': table_small
+    - 6.0
+    - 3.0
   bottle_red:
-    'on': table_small
+    'on': floor
+    at:
+    - 6.2
+    - 3.1
   bottle_grey:
+    'on': floor
+    at:
+    - 6.1
+    - 2.8
+  tray:
     'on': table_small
+    at:
+    - 0.0
+    - -0.4
   tray_2:
     'on': table_big
   big_tray:
     'on': table_big
   book:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  chair:
+    'on': couch
+  box:
     'on': floor
     at:
-    - 1.6
-    - 2.2
+    - 4.5
+    - 4.5
   stool:
     'on': floor
     at:
-    - 1.5
-    - 7.6
+    - 2.0
+    - 7.5
   stick:
     'on': floor
     at:
-    - 5.5
-    - 2.0
+    - 3.0
+    - 6.0
   glue:
     'on': table_big
   tape:
-    'on': shelf
+    'on': table_small
     at:
+    - 0.3
     - 0.0
-    - 0.5
   mop:
     'on': floor
     at:
-    - 6.7
-    - 6.8
+    - 0.6
+    - 2.0
   sponge:
     'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 5.0
+    - 8.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
+    at:
+    - 0.0
+    - 0.45
   dirt:
-    'on': floor
+    'on': cupboard
+  mango:
+    'on': couch
     at:
-    - 4.8
-    - 4.5
-  laptop:
-    'on': floor
-    at:
-    - 2.0
-    - 5.5
+    - 0.1
+    - 0.8
 new_objects:
-  laptop:
-    shape: box
+  mango:
+    shape: sphere
     size:
-    - 0.35
-    - 0.25
-    - 0.03
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
-    tool: true
     words:
-    - laptop
+    - mango
+    class: fruit

@@ -1,9 +1,9 @@
 domain: home
 scene: 1423
-description: 'GenTest V from home/7: apple replaced by a plum'
+description: 'GenTest V from home/7: orange replaced by a mango'
 absent:
-- apple
 - big_tray
+- orange
 - tape
 objects:
   light_switch:
@@ -16,11 +16,11 @@ objects:
     at:
     - 1.5
     - 5.0
-  orange:
+  apple:
     'on': table_small
     at:
     - 0.3
-    - 0.4
+    - 0.2
   banana:
     'on': table_small
     at:
@@ -96,13 +96,13 @@ objects:
     - 0.3
   dirt:
     'on': fridge
-  plum:
+  mango:
     'on': table_small
     at:
     - 0.3
-    - 0.2
+    - 0.4
 new_objects:
-  plum:
+  mango:
     shape: sphere
     size:
     - 0.09
@@ -111,5 +111,5 @@ new_objects:
     properties:
     - movable
     words:
-    - plum
+    - mango
     class: fruit

@@ -1,129 +1,115 @@
 domain: home
 scene: 1424
-description: 'GenTest V from home/5: banana replaced by a pear'
-absent:
-- banana
-- glue
+description: 'GenTest V from home/1: apple replaced by a guava'
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': table_big
+    'on': fridge
     at:
-    - -0.3
-    - -0.6
-  apple:
-    'on': cupboard
-    at:
+    - 0.2
     - 0.0
-    - -0.3
   orange:
-    'on': cupboard
+    'on': table_small
     at:
-    - 0.0
     - -0.1
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.5
-  cube_green:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.65
-  cube_grey:
-    'on': table_big
+    - 0.2
+  banana:
+    'on': table_small
     at:
     - 0.15
-    - 0.65
+    - 0.2
+  cube_red:
+    'on': floor
+    at:
+    - 2.0
+    - 6.0
+  cube_green:
+    'on': floor
+    at:
+    - 2.3
+    - 6.2
+  cube_grey:
+    'on': floor
+    at:
+    - 2.6
+    - 5.9
   bottle_blue:
-    'on': floor
-    at:
-    - 5.0
-    - 4.0
+    'on': table_big
   bottle_red:
-    'on': floor
-    at:
-    - 5.2
-    - 4.2
+    'on': table_big
   bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
+  tray_2:
+    'on': shelf
+  big_tray:
     'on': floor
     at:
-    - 5.0
-    - 4.4
-  tray:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.3
-    yaw: 90
-  tray_2:
-    'on': table_small
-  big_tray:
-    'on': couch
+    - 1.5
+    - 2.0
   book:
-    'on': table_small
+    'on': shelf
   box:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 4.5
+    - 6.5
   chair:
     'on': floor
     at:
-    - 1.8
-    - 2.4
+    - 5.0
+    - 3.0
   stool:
     'on': floor
     at:
-    - 1.5
+    - 1.6
     - 7.6
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.0
+    - 2.5
+    - 2.4
+  glue:
+    'on': table_small
   tape:
-    'on': table_big
+    'on': shelf
   mop:
     'on': floor
     at:
     - 6.6
     - 8.6
   sponge:
-    'on': table_small
+    'on': table_big
   vacuum:
     'on': floor
     at:
     - 6.5
     - 0.6
   paper:
-    'on': table_big
+    'on': table_small
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_big
   dirt:
-    'on': cupboard
-  pear:
-    'on': cupboard
+    'on': floor
     at:
-    - 0.0
+    - 3.5
+    - 5.2
+  guava:
+    'on': table_small
+    at:
+    - -0.3
     - 0.2
+absent:
+- apple
 new_objects:
-  pear:
-    shape: box
+  guava:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - pear
+    - guava
     class: fruit

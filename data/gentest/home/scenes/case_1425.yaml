@@ -1,129 +1,115 @@
 domain: home
 scene: 1425
-description: 'GenTest V from home/5: banana replaced by a plum'
+description: 'GenTest V from home/4: apple replaced by a peach'
 absent:
-- banana
-- glue
+- apple
+- book
+- tray_2
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': table_big
-    at:
-    - -0.3
-    - -0.6
-  apple:
     'on': cupboard
-    at:
-    - 0.0
-    - -0.3
   orange:
-    'on': cupboard
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - -0.1
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.5
-  cube_green:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.65
-  cube_grey:
-    'on': table_big
-    at:
-    - 0.15
-    - 0.65
-  bottle_blue:
-    'on': floor
-    at:
-    - 5.0
-    - 4.0
-  bottle_red:
-    'on': floor
-    at:
-    - 5.2
-    - 4.2
-  bottle_grey:
-    'on': floor
-    at:
-    - 5.0
-    - 4.4
-  tray:
-    'on': shelf
-    at:
     - 0.0
+  banana:
+    'on': table_big
+    at:
     - -0.3
-    yaw: 90
-  tray_2:
+    - 0.6
+  cube_red:
+    'on': floor
+    at:
+    - 5.5
+    - 7.8
+  cube_green:
+    'on': floor
+    at:
+    - 5.8
+    - 8.0
+  cube_grey:
+    'on': floor
+    at:
+    - 6.1
+    - 7.7
+  bottle_blue:
+    'on': couch
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
+  tray:
     'on': table_small
   big_tray:
-    'on': couch
-  book:
-    'on': table_small
+    'on': floor
+    at:
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
-    - 1.8
-    - 2.4
+    - 5.0
+    - 2.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
+    - 5.5
   stick:
-    'on': floor
-    at:
-    - 4.5
-    - 2.0
-  tape:
     'on': table_big
+  glue:
+    'on': table_small
+  tape:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.4
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 0.5
+    - 2.5
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 4.0
+    - 7.0
   paper:
-    'on': table_big
-  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
+  paper_2:
+    'on': table_big
   dirt:
-    'on': cupboard
-  plum:
-    'on': cupboard
+    'on': floor
+    at:
+    - 4.5
+    - 4.3
+  peach:
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - 0.2
+    - -0.2
 new_objects:
-  plum:
-    shape: box
+  peach:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - plum
+    - peach
     class: fruit

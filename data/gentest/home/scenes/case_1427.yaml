@@ -1,25 +1,24 @@
 domain: home
 scene: 1427
-description: 'GenTest V from home/4: banana replaced by a peach'
+description: 'GenTest V from home/4: apple replaced by a guava'
 absent:
-- banana
+- apple
 - book
 - tray_2
 objects:
   milk:
     'on': cupboard
-  apple:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - -0.2
   orange:
     inside: cupboard
     level: 1
     at:
     - 0.0
     - 0.0
+  banana:
+    'on': table_big
+    at:
+    - -0.3
+    - 0.6
   cube_red:
     'on': floor
     at:
@@ -96,20 +95,21 @@ objects:
     at:
     - 4.5
     - 4.3
-  peach:
-    'on': table_big
+  guava:
+    inside: cupboard
+    level: 1
     at:
-    - -0.3
-    - 0.6
+    - 0.0
+    - -0.2
 new_objects:
-  peach:
-    shape: box
+  guava:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - peach
+    - guava
     class: fruit

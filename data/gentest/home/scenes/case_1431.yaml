@@ -1,8 +1,8 @@
 domain: home
 scene: 1431
-description: 'GenTest V from home/3: apple replaced by a plum'
+description: 'GenTest V from home/3: banana replaced by a guava'
 absent:
-- apple
+- banana
 - stool
 objects:
   light_switch:
@@ -13,16 +13,16 @@ objects:
   milk:
     inside: cupboard
     level: 1
+  apple:
+    'on': couch
+    at:
+    - 0.0
+    - -0.6
   orange:
     'on': couch
     at:
     - 0.0
     - -0.4
-  banana:
-    'on': couch
-    at:
-    - 0.0
-    - 0.5
   cube_red:
     'on': table_small
     at:
@@ -104,20 +104,20 @@ objects:
     'on': table_small
   dirt:
     'on': fridge
-  plum:
+  guava:
     'on': couch
     at:
     - 0.0
-    - -0.6
+    - 0.5
 new_objects:
-  plum:
-    shape: sphere
+  guava:
+    shape: box
     size:
-    - 0.09
-    - 0.09
-    - 0.09
+    - 0.18
+    - 0.05
+    - 0.05
     properties:
     - movable
     words:
-    - plum
+    - guava
     class: fruit

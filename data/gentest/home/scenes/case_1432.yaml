@@ -1,8 +1,8 @@
 domain: home
 scene: 1432
-description: 'GenTest V from home/3: banana replaced by a pear'
+description: 'GenTest V from home/3: apple replaced by a plum'
 absent:
-- banana
+- apple
 - stool
 objects:
   light_switch:
@@ -13,16 +13,16 @@ objects:
   milk:
     inside: cupboard
     level: 1
-  apple:
-    'on': couch
-    at:
-    - 0.0
-    - -0.6
   orange:
     'on': couch
     at:
     - 0.0
     - -0.4
+  banana:
+    'on': couch
+    at:
+    - 0.0
+    - 0.5
   cube_red:
     'on': table_small
     at:
@@ -104,20 +104,20 @@ objects:
     'on': table_small
   dirt:
     'on': fridge
-  pear:
+  plum:
     'on': couch
     at:
     - 0.0
-    - 0.5
+    - -0.6
 new_objects:
-  pear:
-    shape: box
+  plum:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - pear
+    - plum
     class: fruit

@@ -1,108 +1,116 @@
 domain: home
 scene: 1433
-description: 'GenTest V from home/1: apple replaced by a peach'
+description: 'GenTest V from home/3: orange replaced by a mango'
+absent:
+- orange
+- stool
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': fridge
+    inside: cupboard
+    level: 1
+  apple:
+    'on': couch
     at:
-    - 0.2
     - 0.0
-  orange:
-    'on': table_small
-    at:
-    - -0.1
-    - 0.2
+    - -0.6
   banana:
+    'on': couch
+    at:
+    - 0.0
+    - 0.5
+  cube_red:
     'on': table_small
     at:
-    - 0.15
-    - 0.2
-  cube_red:
-    'on': floor
-    at:
-    - 2.0
-    - 6.0
+    - -0.3
+    - -0.5
   cube_green:
-    'on': floor
+    'on': table_small
     at:
-    - 2.3
-    - 6.2
+    - -0.3
+    - -0.35
   cube_grey:
-    'on': floor
+    'on': table_small
     at:
-    - 2.6
-    - 5.9
+    - -0.3
+    - -0.2
   bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
-    'on': shelf
-  big_tray:
     'on': floor
     at:
     - 1.5
-    - 2.0
+    - 3.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 3.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.2
+    - 0.3
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 2.5
   book:
-    'on': shelf
+    'on': table_big
   box:
     'on': floor
     at:
     - 4.5
-    - 6.5
+    - 5.5
   chair:
     'on': floor
     at:
     - 5.0
-    - 3.0
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 7.6
+    - 7.5
   stick:
     'on': floor
     at:
-    - 2.5
-    - 2.4
+    - 4.5
+    - 3.0
   glue:
-    'on': table_small
-  tape:
     'on': shelf
+  tape:
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 6.6
+    - 6.7
     - 8.6
   sponge:
-    'on': table_big
+    'on': shelf
   vacuum:
     'on': floor
     at:
-    - 6.5
+    - 1.5
     - 0.6
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
-    at:
-    - 3.5
-    - 5.2
-  peach:
+  paper_2:
     'on': table_small
+  dirt:
+    'on': fridge
+  mango:
+    'on': couch
     at:
-    - -0.3
-    - 0.2
-absent:
-- apple
+    - 0.0
+    - -0.4
 new_objects:
-  peach:
+  mango:
     shape: sphere
     size:
     - 0.09
@@ -111,5 +119,5 @@ new_objects:
     properties:
     - movable
     words:
-    - peach
+    - mango
     class: fruit

@@ -1,8 +1,8 @@
 domain: home
 scene: 1435
-description: 'GenTest V from home/7: apple replaced by a mango'
+description: 'GenTest V from home/7: banana replaced by a mango'
 absent:
-- apple
+- banana
 - big_tray
 - tape
 objects:
@@ -16,16 +16,16 @@ objects:
     at:
     - 1.5
     - 5.0
+  apple:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.2
   orange:
     'on': table_small
     at:
     - 0.3
     - 0.4
-  banana:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
   cube_red:
     'on': floor
     at:
@@ -100,14 +100,14 @@ objects:
     'on': table_small
     at:
     - 0.3
-    - 0.2
+    - 0.0
 new_objects:
   mango:
-    shape: sphere
+    shape: box
     size:
-    - 0.09
-    - 0.09
-    - 0.09
+    - 0.18
+    - 0.05
+    - 0.05
     properties:
     - movable
     words:

@@ -1,129 +1,115 @@
 domain: home
 scene: 1441
-description: 'GenTest V from home/8: orange replaced by a guava'
+description: 'GenTest V from home/7: banana replaced by a plum'
 absent:
-- chair
-- orange
+- banana
+- big_tray
+- tape
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
+    'on': floor
     at:
-    - 0.2
-    - 0.0
+    - 1.5
+    - 5.0
   apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
-  banana:
-    'on': couch
-    at:
-    - -0.1
-    - 0.7
-  cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
     'on': table_small
     at:
-    - 0.0
-    - -0.4
+    - 0.3
+    - 0.2
+  orange:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.4
+  cube_red:
+    'on': floor
+    at:
+    - 4.0
+    - 6.5
+  cube_green:
+    'on': floor
+    at:
+    - 4.3
+    - 6.7
+  cube_grey:
+    'on': floor
+    at:
+    - 4.1
+    - 6.9
+  bottle_blue:
+    'on': table_big
+  bottle_red:
+    'on': table_big
+  bottle_grey:
+    'on': table_big
+  tray:
+    'on': table_big
   tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
+    'on': table_small
   book:
-    'on': couch
+    'on': table_big
   box:
     'on': floor
     at:
-    - 4.5
-    - 4.5
+    - 6.0
+    - 8.0
+  chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
   stool:
     'on': floor
     at:
-    - 2.0
-    - 7.5
+    - 5.0
+    - 3.0
   stick:
     'on': floor
     at:
-    - 3.0
-    - 6.0
+    - 1.5
+    - 1.5
   glue:
+    'on': shelf
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 7.0
+  sponge:
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 6.5
+    - 1.0
+  paper:
     'on': table_big
-  tape:
+  paper_2:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge
+  plum:
     'on': table_small
     at:
     - 0.3
     - 0.0
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
-    'on': floor
-    at:
-    - 5.0
-    - 8.0
-  paper:
-    'on': table_big
-  paper_2:
-    'on': table_small
-    at:
-    - 0.0
-    - 0.45
-  dirt:
-    'on': cupboard
-  guava:
-    'on': couch
-    at:
-    - 0.1
-    - 0.8
 new_objects:
-  guava:
-    shape: sphere
+  plum:
+    shape: box
     size:
-    - 0.09
-    - 0.09
-    - 0.09
+    - 0.18
+    - 0.05
+    - 0.05
     properties:
     - movable
     words:
-    - guava
+    - plum
     class: fruit

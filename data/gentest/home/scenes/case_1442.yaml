@@ -1,6 +1,6 @@
 domain: home
 scene: 1442
-description: 'GenTest V from home/4: banana replaced by a pear'
+description: 'GenTest V from home/4: banana replaced by a mango'
 absent:
 - banana
 - book
@@ -96,13 +96,13 @@ objects:
     at:
     - 4.5
     - 4.3
-  pear:
+  mango:
     'on': table_big
     at:
     - -0.3
     - 0.6
 new_objects:
-  pear:
+  mango:
     shape: box
     size:
     - 0.18
@@ -111,5 +111,5 @@ new_objects:
     properties:
     - movable
     words:
-    - pear
+    - mango
     class: fruit

@@ -1,10 +1,10 @@
 domain: home
 scene: 1443
-description: 'GenTest V from home/7: banana replaced by a pear'
+description: 'GenTest V from home/10: apple replaced by a peach'
 absent:
-- banana
-- big_tray
-- tape
+- apple
+- mop
+- stick
 objects:
   light_switch:
     at:
@@ -12,104 +12,107 @@ objects:
     - 9.99
     height: 0.5
   milk:
-    'on': floor
-    at:
-    - 1.5
-    - 5.0
-  apple:
-    'on': table_small
+    'on': table_big
     at:
     - 0.3
-    - 0.2
+    - 0.6
   orange:
+    'on': floor
+    at:
+    - 5.0
+    - 7.0
+  banana:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.5
+  cube_red:
     'on': table_small
     at:
     - 0.3
     - 0.4
-  cube_red:
-    'on': floor
-    at:
-    - 4.0
-    - 6.5
   cube_green:
-    'on': floor
-    at:
-    - 4.3
-    - 6.7
-  cube_grey:
-    'on': floor
-    at:
-    - 4.1
-    - 6.9
-  bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
     'on': table_small
-  book:
+    at:
+    - 0.3
+    - 0.55
+  cube_grey:
+    'on': table_small
+    at:
+    - 0.15
+    - 0.55
+  bottle_blue:
+    'on': floor
+    at:
+    - 1.5
+    - 2.0
+  bottle_red:
+    'on': floor
+    at:
+    - 1.7
+    - 2.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 1.6
+    - 1.8
+  tray:
+    'on': couch
+  tray_2:
     'on': table_big
-  box:
+  big_tray:
     'on': floor
     at:
-    - 6.0
+    - 5.5
     - 8.0
-  chair:
-    'on': floor
-    at:
-    - 2.4
-    - 7.8
-  stool:
+  book:
+    'on': shelf
+  box:
     'on': floor
     at:
     - 5.0
     - 3.0
-  stick:
+  chair:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 2.0
+    - 6.0
+  stool:
+    'on': floor
+    at:
+    - 4.25
+    - 6.5
   glue:
+    'on': table_big
+  tape:
     'on': shelf
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 7.0
   sponge:
-    'on': table_small
+    'on': shelf
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 1.0
+    - 0.6
   paper:
-    'on': table_big
-  paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  dirt:
-    'on': fridge
-  pear:
     'on': table_small
+  paper_2:
+    'on': table_big
+  dirt:
+    'on': floor
     at:
-    - 0.3
-    - 0.0
+    - 4.0
+    - 4.5
+  peach:
+    'on': tray_2
 new_objects:
-  pear:
-    shape: box
+  peach:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - pear
+    - peach
     class: fruit

@@ -1,70 +1,82 @@
 domain: home
 scene: 1444
-description: 'GenTest V from home/9: orange replaced by a mango'
+description: 'GenTest V from home/5: banana replaced by a mango'
 absent:
-- orange
-- sponge
-- tray_2
+- banana
+- glue
 objects:
   light_switch:
     at:
-    - 3.8
+    - 1.5
     - 9.99
-    height: 1.2
+    height: 0.5
   milk:
-    'on': shelf
-    level: 0
+    'on': table_big
+    at:
+    - -0.3
+    - -0.6
   apple:
-    'on': shelf
+    'on': cupboard
     at:
     - 0.0
-    - 0.1
-  banana:
-    'on': shelf
+    - -0.3
+  orange:
+    'on': cupboard
     at:
     - 0.0
-    - 0.45
-    yaw: 90
+    - -0.1
   cube_red:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.5
+  cube_green:
+    'on': table_big
+    at:
+    - 0.3
+    - 0.65
+  cube_grey:
+    'on': table_big
+    at:
+    - 0.15
+    - 0.65
+  bottle_blue:
     'on': floor
     at:
     - 5.0
-    - 7.0
-  cube_green:
+    - 4.0
+  bottle_red:
     'on': floor
     at:
     - 5.2
-    - 7.2
-  cube_grey:
+    - 4.2
+  bottle_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
-  bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
+    - 5.0
+    - 4.4
   tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
     'on': table_small
   big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.0
+    'on': couch
   book:
-    'on': table_big
+    'on': table_small
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 3.5
+    - 6.0
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
@@ -73,43 +85,43 @@ objects:
   stick:
     'on': floor
     at:
-    - 3.5
-    - 7.5
-  glue:
-    'on': table_small
+    - 4.5
+    - 2.0
   tape:
     'on': table_big
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 6.6
+    - 8.6
+  sponge:
+    'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.5
-    - 1.0
+    - 6.5
+    - 0.6
   paper:
     'on': table_big
   paper_2:
-    'on': table_small
-  dirt:
-    'on': floor
-    at:
-    - 2.5
-    - 6.0
-  mango:
     'on': shelf
     at:
     - 0.0
-    - 0.25
+    - 0.3
+  dirt:
+    'on': cupboard
+  mango:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
 new_objects:
   mango:
-    shape: sphere
+    shape: box
     size:
-    - 0.09
-    - 0.09
-    - 0.09
+    - 0.18
+    - 0.05
+    - 0.05
     properties:
     - movable
     words:

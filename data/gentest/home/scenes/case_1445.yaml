@@ -1,10 +1,9 @@
 domain: home
 scene: 1445
-description: 'GenTest V from home/10: banana replaced by a mango'
+description: 'GenTest V from home/5: orange replaced by a guava'
 absent:
-- banana
-- mop
-- stick
+- glue
+- orange
 objects:
   light_switch:
     at:
@@ -14,105 +13,117 @@ objects:
   milk:
     'on': table_big
     at:
-    - 0.3
-    - 0.6
+    - -0.3
+    - -0.6
   apple:
-    'on': tray_2
-  orange:
-    'on': floor
+    'on': cupboard
     at:
-    - 5.0
-    - 7.0
+    - 0.0
+    - -0.3
+  banana:
+    'on': cupboard
+    at:
+    - 0.0
+    - 0.2
   cube_red:
-    'on': table_small
+    'on': table_big
     at:
     - 0.3
-    - 0.4
+    - 0.5
   cube_green:
-    'on': table_small
+    'on': table_big
     at:
     - 0.3
-    - 0.55
+    - 0.65
   cube_grey:
-    'on': table_small
+    'on': table_big
     at:
     - 0.15
-    - 0.55
+    - 0.65
   bottle_blue:
     'on': floor
     at:
-    - 1.5
-    - 2.0
+    - 5.0
+    - 4.0
   bottle_red:
     'on': floor
     at:
-    - 1.7
-    - 2.1
+    - 5.2
+    - 4.2
   bottle_grey:
     'on': floor
     at:
-    - 1.6
-    - 1.8
+    - 5.0
+    - 4.4
   tray:
-    'on': couch
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 8.0
-  book:
     'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
+    'on': table_small
+  big_tray:
+    'on': couch
+  book:
+    'on': table_small
   box:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 3.5
+    - 6.0
   chair:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
+    - 1.5
+    - 7.6
+  stick:
+    'on': floor
+    at:
     - 4.5
-    - 6.5
-  glue:
-    'on': table_big
+    - 2.0
   tape:
-    'on': shelf
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.6
+    - 8.6
   sponge:
-    'on': shelf
+    'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
     - 0.6
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
-    at:
-    - 4.0
-    - 4.5
-  mango:
-    'on': table_small
+  paper_2:
+    'on': shelf
     at:
     - 0.0
-    - -0.5
+    - 0.3
+  dirt:
+    'on': cupboard
+  guava:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
 new_objects:
-  mango:
-    shape: box
+  guava:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - mango
+    - guava
     class: fruit

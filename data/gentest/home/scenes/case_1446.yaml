@@ -1,108 +1,122 @@
 domain: home
 scene: 1446
-description: 'GenTest V from home/7: orange replaced by a peach'
+description: 'GenTest V from home/8: orange replaced by a pear'
 absent:
-- big_tray
+- chair
 - orange
-- tape
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': floor
+    'on': fridge
     at:
-    - 1.5
-    - 5.0
-  apple:
-    'on': table_small
-    at:
-    - 0.3
     - 0.2
-  banana:
-    'on': table_small
-    at:
-    - 0.3
     - 0.0
+  apple:
+    'on': couch
+    at:
+    - 0.1
+    - 0.6
+  banana:
+    'on': couch
+    at:
+    - -0.1
+    - 0.7
   cube_red:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 4.0
-    - 6.5
+    - 0.0
+    - -0.3
   cube_green:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 4.3
-    - 6.7
+    - 0.0
+    - -0.15
   cube_grey:
-    'on': floor
+    'on': shelf
+    level: 1
     at:
-    - 4.1
-    - 6.9
+    - 0.0
+    - 0.0
   bottle_blue:
-    'on': table_big
-  bottle_red:
-    'on': table_big
-  bottle_grey:
-    'on': table_big
-  tray:
-    'on': table_big
-  tray_2:
-    'on': table_small
-  book:
-    'on': table_big
-  box:
     'on': floor
     at:
     - 6.0
-    - 8.0
-  chair:
+    - 3.0
+  bottle_red:
     'on': floor
     at:
-    - 2.4
-    - 7.8
+    - 6.2
+    - 3.1
+  bottle_grey:
+    'on': floor
+    at:
+    - 6.1
+    - 2.8
+  tray:
+    'on': table_small
+    at:
+    - 0.0
+    - -0.4
+  tray_2:
+    'on': table_big
+  big_tray:
+    'on': table_big
+  book:
+    'on': couch
+  box:
+    'on': floor
+    at:
+    - 4.5
+    - 4.5
   stool:
     'on': floor
     at:
-    - 5.0
-    - 3.0
+    - 2.0
+    - 7.5
   stick:
     'on': floor
     at:
-    - 1.5
-    - 1.5
+    - 3.0
+    - 6.0
   glue:
-    'on': shelf
+    'on': table_big
+  tape:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   mop:
     'on': floor
     at:
-    - 6.7
-    - 7.0
+    - 0.6
+    - 2.0
   sponge:
     'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 1.0
+    - 5.0
+    - 8.0
   paper:
     'on': table_big
   paper_2:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  dirt:
-    'on': fridge
-  peach:
     'on': table_small
     at:
-    - 0.3
-    - 0.4
+    - 0.0
+    - 0.45
+  dirt:
+    'on': cupboard
+  pear:
+    'on': couch
+    at:
+    - 0.1
+    - 0.8
 new_objects:
-  peach:
+  pear:
     shape: sphere
     size:
     - 0.09
@@ -111,5 +125,5 @@ new_objects:
     properties:
     - movable
     words:
-    - peach
+    - pear
     class: fruit

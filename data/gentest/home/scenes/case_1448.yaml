@@ -1,37 +1,46 @@
 domain: home
 scene: 1448
-description: 'GenTest V from home/1: banana replaced by a peach'
+description: 'GenTest V from home/7: apple replaced by a mango'
+absent:
+- apple
+- big_tray
+- tape
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': fridge
+    'on': floor
     at:
-    - 0.2
-    - 0.0
-  apple:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.2
+    - 1.5
+    - 5.0
   orange:
     'on': table_small
     at:
-    - -0.1
-    - 0.2
+    - 0.3
+    - 0.4
+  banana:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   cube_red:
     'on': floor
     at:
-    - 2.0
-    - 6.0
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 2.3
-    - 6.2
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 2.6
-    - 5.9
+    - 4.1
+    - 6.9
   bottle_blue:
     'on': table_big
   bottle_red:
@@ -41,75 +50,66 @@ objects:
   tray:
     'on': table_big
   tray_2:
-    'on': shelf
-  big_tray:
-    'on': floor
-    at:
-    - 1.5
-    - 2.0
+    'on': table_small
   book:
-    'on': shelf
+    'on': table_big
   box:
     'on': floor
     at:
-    - 4.5
-    - 6.5
+    - 6.0
+    - 8.0
   chair:
+    'on': floor
+    at:
+    - 2.4
+    - 7.8
+  stool:
     'on': floor
     at:
     - 5.0
     - 3.0
-  stool:
-    'on': floor
-    at:
-    - 1.6
-    - 7.6
   stick:
     'on': floor
     at:
-    - 2.5
-    - 2.4
+    - 1.5
+    - 1.5
   glue:
-    'on': table_small
-  tape:
     'on': shelf
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
+    - 6.7
+    - 7.0
   sponge:
-    'on': table_big
+    'on': table_small
   vacuum:
     'on': floor
     at:
     - 6.5
-    - 0.6
+    - 1.0
   paper:
-    'on': table_small
-  paper_2:
     'on': table_big
-  dirt:
-    'on': floor
+  paper_2:
+    'on': shelf
     at:
-    - 3.5
-    - 5.2
-  peach:
+    - 0.0
+    - 0.3
+  dirt:
+    'on': fridge
+  mango:
     'on': table_small
     at:
-    - 0.15
+    - 0.3
     - 0.2
-absent:
-- banana
 new_objects:
-  peach:
-    shape: box
+  mango:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - peach
+    - mango
     class: fruit

@@ -1,108 +1,114 @@
 domain: home
 scene: 1457
-description: 'GenTest V from home/4: banana replaced by a mango'
+description: 'GenTest V from home/2: banana replaced by a pear'
 absent:
 - banana
-- book
-- tray_2
+- tray
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
+    'on': shelf
+    level: 1
   apple:
-    inside: cupboard
-    level: 1
+    'on': shelf
     at:
     - 0.0
-    - -0.2
+    - -0.45
   orange:
-    inside: cupboard
-    level: 1
+    'on': shelf
     at:
     - 0.0
-    - 0.0
+    - -0.3
   cube_red:
     'on': floor
     at:
-    - 5.5
+    - 5.0
     - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 5.2
+    - 7.6
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 4.8
+    - 7.5
   bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
     'on': table_small
+  bottle_red:
+    'on': table_small
+  bottle_grey:
+    'on': table_small
+  tray_2:
+    'on': table_big
   big_tray:
-    'on': floor
+    'on': table_big
+  book:
+    'on': shelf
     at:
-    - 6.3
-    - 3.0
+    - 0.0
+    - 0.3
   box:
     'on': floor
     at:
-    - 2.5
-    - 8.0
+    - 2.0
+    - 5.5
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 1.6
+    - 2.2
   stool:
     'on': floor
     at:
     - 1.5
-    - 5.5
+    - 7.6
   stick:
-    'on': table_big
+    'on': floor
+    at:
+    - 5.5
+    - 2.0
   glue:
-    'on': table_small
+    'on': table_big
   tape:
     'on': shelf
     at:
     - 0.0
-    - -0.4
+    - 0.5
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.7
+    - 6.8
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 0.4
+    - 2.0
   paper:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
+    'on': table_small
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
+    - 4.8
     - 4.5
-    - 4.3
-  mango:
-    'on': table_big
+  pear:
+    'on': shelf
     at:
-    - -0.3
-    - 0.6
+    - 0.0
+    - -0.1
+    yaw: 90
 new_objects:
-  mango:
+  pear:
     shape: box
     size:
     - 0.18
@@ -111,5 +117,5 @@ new_objects:
     properties:
     - movable
     words:
-    - mango
+    - pear
     class: fruit

@@ -1,108 +1,108 @@
 domain: home
 scene: 1468
-description: 'GenTest V from home/4: orange replaced by a peach'
+description: 'GenTest V from home/7: orange replaced by a guava'
 absent:
-- book
+- big_tray
 - orange
-- tray_2
+- tape
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
+    'on': floor
+    at:
+    - 1.5
+    - 5.0
   apple:
-    inside: cupboard
-    level: 1
+    'on': table_small
     at:
-    - 0.0
-    - -0.2
+    - 0.3
+    - 0.2
   banana:
-    'on': table_big
+    'on': table_small
     at:
-    - -0.3
-    - 0.6
+    - 0.3
+    - 0.0
   cube_red:
     'on': floor
     at:
-    - 5.5
-    - 7.8
+    - 4.0
+    - 6.5
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 4.3
+    - 6.7
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 4.1
+    - 6.9
   bottle_blue:
-    'on': couch
+    'on': table_big
   bottle_red:
-    'on': couch
+    'on': table_big
   bottle_grey:
-    'on': couch
+    'on': table_big
   tray:
+    'on': table_big
+  tray_2:
     'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
+  book:
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.5
+    - 6.0
     - 8.0
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 2.4
+    - 7.8
   stool:
     'on': floor
     at:
-    - 1.5
-    - 5.5
+    - 5.0
+    - 3.0
   stick:
-    'on': table_big
-  glue:
-    'on': table_small
-  tape:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 1.5
+    - 1.5
+  glue:
+    'on': shelf
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.7
+    - 7.0
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 1.0
   paper:
+    'on': table_big
+  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
-  paper_2:
-    'on': table_big
   dirt:
-    'on': floor
+    'on': fridge
+  guava:
+    'on': table_small
     at:
-    - 4.5
-    - 4.3
-  peach:
-    inside: cupboard
-    level: 1
-    at:
-    - 0.0
-    - 0.0
+    - 0.3
+    - 0.4
 new_objects:
-  peach:
+  guava:
     shape: sphere
     size:
     - 0.09
@@ -111,5 +111,5 @@ new_objects:
     properties:
     - movable
     words:
-    - peach
+    - guava
     class: fruit

@@ -1,116 +1,122 @@
 domain: home
 scene: 1470
-description: 'GenTest V from home/3: apple replaced by a mango'
+description: 'GenTest V from home/8: apple replaced by a pear'
 absent:
 - apple
-- stool
+- chair
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    inside: cupboard
-    level: 1
+    'on': fridge
+    at:
+    - 0.2
+    - 0.0
   orange:
     'on': couch
     at:
-    - 0.0
-    - -0.4
+    - 0.1
+    - 0.8
   banana:
     'on': couch
     at:
-    - 0.0
-    - 0.5
+    - -0.1
+    - 0.7
   cube_red:
-    'on': table_small
+    'on': shelf
+    level: 1
     at:
+    - 0.0
     - -0.3
-    - -0.5
   cube_green:
-    'on': table_small
+    'on': shelf
+    level: 1
     at:
-    - -0.3
-    - -0.35
+    - 0.0
+    - -0.15
   cube_grey:
-    'on': table_small
+    'on': shelf
+    level: 1
     at:
-    - -0.3
-    - -0.2
+    - 0.0
+    - 0.0
   bottle_blue:
     'on': floor
     at:
-    - 1.5
+    - 6.0
     - 3.0
   bottle_red:
     'on': floor
     at:
-    - 1.7
+    - 6.2
     - 3.1
   bottle_grey:
     'on': floor
     at:
-    - 1.6
+    - 6.1
     - 2.8
   tray:
     'on': table_small
     at:
-    - 0.2
-    - 0.3
+    - 0.0
+    - -0.4
   tray_2:
     'on': table_big
   big_tray:
-    'on': floor
-    at:
-    - 5.5
-    - 2.5
-  book:
     'on': table_big
+  book:
+    'on': couch
   box:
     'on': floor
     at:
     - 4.5
-    - 5.5
-  chair:
+    - 4.5
+  stool:
     'on': floor
     at:
-    - 5.0
+    - 2.0
     - 7.5
   stick:
     'on': floor
     at:
-    - 4.5
     - 3.0
+    - 6.0
   glue:
-    'on': shelf
-  tape:
     'on': table_big
+  tape:
+    'on': table_small
+    at:
+    - 0.3
+    - 0.0
   mop:
     'on': floor
     at:
-    - 6.7
-    - 8.6
+    - 0.6
+    - 2.0
   sponge:
-    'on': shelf
+    'on': table_small
+    at:
+    - -0.3
+    - 0.0
   vacuum:
     'on': floor
     at:
-    - 1.5
-    - 0.6
+    - 5.0
+    - 8.0
   paper:
     'on': table_big
   paper_2:
     'on': table_small
-  dirt:
-    'on': fridge
-  mango:
-    'on': couch
     at:
     - 0.0
-    - -0.6
+    - 0.45
+  dirt:
+    'on': cupboard
+  pear:
+    'on': couch
+    at:
+    - 0.1
+    - 0.6
 new_objects:
-  mango:
+  pear:
     shape: sphere
     size:
     - 0.09
@@ -119,5 +125,5 @@ new_objects:
     properties:
     - movable
     words:
-    - mango
+    - pear
     class: fruit

@@ -1,120 +1,108 @@
 domain: home
 scene: 1472
-description: 'GenTest V from home/8: orange replaced by a peach'
+description: 'GenTest V from home/9: apple replaced by a peach'
 absent:
-- chair
-- orange
+- apple
+- sponge
+- tray_2
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': fridge
+    'on': shelf
+    level: 0
+  orange:
+    'on': shelf
     at:
-    - 0.2
     - 0.0
-  apple:
-    'on': couch
-    at:
-    - 0.1
-    - 0.6
+    - 0.25
   banana:
-    'on': couch
+    'on': shelf
     at:
-    - -0.1
-    - 0.7
+    - 0.0
+    - 0.45
+    yaw: 90
   cube_red:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.3
-  cube_green:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - -0.15
-  cube_grey:
-    'on': shelf
-    level: 1
-    at:
-    - 0.0
-    - 0.0
-  bottle_blue:
-    'on': floor
-    at:
-    - 6.0
-    - 3.0
-  bottle_red:
-    'on': floor
-    at:
-    - 6.2
-    - 3.1
-  bottle_grey:
-    'on': floor
-    at:
-    - 6.1
-    - 2.8
-  tray:
-    'on': table_small
-    at:
-    - 0.0
-    - -0.4
-  tray_2:
-    'on': table_big
-  big_tray:
-    'on': table_big
-  book:
-    'on': couch
-  box:
-    'on': floor
-    at:
-    - 4.5
-    - 4.5
-  stool:
-    'on': floor
-    at:
-    - 2.0
-    - 7.5
-  stick:
-    'on': floor
-    at:
-    - 3.0
-    - 6.0
-  glue:
-    'on': table_big
-  tape:
-    'on': table_small
-    at:
-    - 0.3
-    - 0.0
-  mop:
-    'on': floor
-    at:
-    - 0.6
-    - 2.0
-  sponge:
-    'on': table_small
-    at:
-    - -0.3
-    - 0.0
-  vacuum:
     'on': floor
     at:
     - 5.0
-    - 8.0
+    - 7.0
+  cube_green:
+    'on': floor
+    at:
+    - 5.2
+    - 7.2
+  cube_grey:
+    'on': floor
+    at:
+    - 4.9
+    - 7.3
+  bottle_blue:
+    'on': couch
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
+  tray:
+    'on': table_small
+  big_tray:
+    'on': floor
+    at:
+    - 5.5
+    - 2.0
+  book:
+    'on': table_big
+  box:
+    'on': floor
+    at:
+    - 2.0
+    - 1.8
+  chair:
+    'on': floor
+    at:
+    - 4.5
+    - 2.5
+  stool:
+    'on': floor
+    at:
+    - 1.5
+    - 7.6
+  stick:
+    'on': floor
+    at:
+    - 3.5
+    - 7.5
+  glue:
+    'on': table_small
+  tape:
+    'on': table_big
+  mop:
+    'on': floor
+    at:
+    - 6.7
+    - 7.0
+  vacuum:
+    'on': floor
+    at:
+    - 0.5
+    - 1.0
   paper:
     'on': table_big
   paper_2:
     'on': table_small
+  dirt:
+    'on': floor
+    at:
+    - 2.5
+    - 6.0
+  peach:
+    'on': shelf
     at:
     - 0.0
-    - 0.45
-  dirt:
-    'on': cupboard
-  peach:
-    'on': couch
-    at:
     - 0.1
-    - 0.8
 new_objects:
   peach:
     shape: sphere

@@ -1,39 +1,45 @@
 domain: home
 scene: 1476
-description: 'GenTest V from home/4: orange replaced by a mango'
+description: 'GenTest V from home/9: orange replaced by a pear'
 absent:
-- book
 - orange
+- sponge
 - tray_2
 objects:
+  light_switch:
+    at:
+    - 3.8
+    - 9.99
+    height: 1.2
   milk:
-    'on': cupboard
+    'on': shelf
+    level: 0
   apple:
-    inside: cupboard
-    level: 1
+    'on': shelf
     at:
     - 0.0
-    - -0.2
+    - 0.1
   banana:
-    'on': table_big
+    'on': shelf
     at:
-    - -0.3
-    - 0.6
+    - 0.0
+    - 0.45
+    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 5.5
-    - 7.8
+    - 5.0
+    - 7.0
   cube_green:
     'on': floor
     at:
-    - 5.8
-    - 8.0
+    - 5.2
+    - 7.2
   cube_grey:
     'on': floor
     at:
-    - 6.1
-    - 7.7
+    - 4.9
+    - 7.3
   bottle_blue:
     'on': couch
   bottle_red:
@@ -45,64 +51,60 @@ objects:
   big_tray:
     'on': floor
     at:
-    - 6.3
-    - 3.0
+    - 5.5
+    - 2.0
+  book:
+    'on': table_big
   box:
     'on': floor
     at:
-    - 2.5
-    - 8.0
+    - 2.0
+    - 1.8
   chair:
     'on': floor
     at:
-    - 5.0
-    - 2.0
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
     - 1.5
-    - 5.5
+    - 7.6
   stick:
-    'on': table_big
+    'on': floor
+    at:
+    - 3.5
+    - 7.5
   glue:
     'on': table_small
   tape:
-    'on': shelf
-    at:
-    - 0.0
-    - -0.4
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
-  sponge:
-    'on': table_small
+    - 6.7
+    - 7.0
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 0.5
+    - 1.0
   paper:
-    'on': shelf
-    at:
-    - 0.0
-    - 0.3
-  paper_2:
     'on': table_big
+  paper_2:
+    'on': table_small
   dirt:
     'on': floor
     at:
-    - 4.5
-    - 4.3
-  mango:
-    inside: cupboard
-    level: 1
+    - 2.5
+    - 6.0
+  pear:
+    'on': shelf
     at:
     - 0.0
-    - 0.0
+    - 0.25
 new_objects:
-  mango:
+  pear:
     shape: sphere
     size:
     - 0.09
@@ -111,5 +113,5 @@ new_objects:
     properties:
     - movable
     words:
-    - mango
+    - pear
     class: fruit

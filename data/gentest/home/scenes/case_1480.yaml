@@ -1,114 +1,108 @@
 domain: home
 scene: 1480
-description: 'GenTest V from home/2: orange replaced by a pear'
+description: 'GenTest V from home/4: orange replaced by a peach'
 absent:
+- book
 - orange
-- tray
+- tray_2
 objects:
-  light_switch:
-    at:
-    - 1.5
-    - 9.99
-    height: 0.5
   milk:
-    'on': shelf
-    level: 1
+    'on': cupboard
   apple:
-    'on': shelf
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - -0.45
+    - -0.2
   banana:
-    'on': shelf
+    'on': table_big
     at:
-    - 0.0
-    - -0.1
-    yaw: 90
+    - -0.3
+    - 0.6
   cube_red:
     'on': floor
     at:
-    - 5.0
+    - 5.5
     - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.6
+    - 5.8
+    - 8.0
   cube_grey:
     'on': floor
     at:
-    - 4.8
-    - 7.5
+    - 6.1
+    - 7.7
   bottle_blue:
-    'on': table_small
+    'on': couch
   bottle_red:
-    'on': table_small
+    'on': couch
   bottle_grey:
+    'on': couch
+  tray:
     'on': table_small
-  tray_2:
-    'on': table_big
   big_tray:
-    'on': table_big
-  book:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - 0.3
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 2.0
-    - 5.5
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
-    - 1.6
-    - 2.2
+    - 5.0
+    - 2.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
-  stick:
-    'on': floor
-    at:
     - 5.5
-    - 2.0
-  glue:
+  stick:
     'on': table_big
+  glue:
+    'on': table_small
   tape:
     'on': shelf
     at:
     - 0.0
-    - 0.5
+    - -0.4
   mop:
     'on': floor
     at:
-    - 6.7
-    - 6.8
+    - 0.5
+    - 2.5
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 0.4
-    - 2.0
+    - 4.0
+    - 7.0
   paper:
-    'on': table_small
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
   paper_2:
     'on': table_big
   dirt:
     'on': floor
     at:
-    - 4.8
     - 4.5
-  pear:
-    'on': shelf
+    - 4.3
+  peach:
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - -0.3
+    - 0.0
 new_objects:
-  pear:
+  peach:
     shape: sphere
     size:
     - 0.09
@@ -117,5 +111,5 @@ new_objects:
     properties:
     - movable
     words:
-    - pear
+    - peach
     class: fruit

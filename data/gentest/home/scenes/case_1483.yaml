@@ -1,82 +1,70 @@
 domain: home
 scene: 1483
-description: 'GenTest V from home/5: apple replaced by a pear'
+description: 'GenTest V from home/9: orange replaced by a plum'
 absent:
-- apple
-- glue
+- orange
+- sponge
+- tray_2
 objects:
   light_switch:
     at:
-    - 1.5
+    - 3.8
     - 9.99
-    height: 0.5
+    height: 1.2
   milk:
-    'on': table_big
-    at:
-    - -0.3
-    - -0.6
-  orange:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.1
-  banana:
-    'on': cupboard
-    at:
-    - 0.0
-    - 0.2
-  cube_red:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.5
-  cube_green:
-    'on': table_big
-    at:
-    - 0.3
-    - 0.65
-  cube_grey:
-    'on': table_big
-    at:
-    - 0.15
-    - 0.65
-  bottle_blue:
-    'on': floor
-    at:
-    - 5.0
-    - 4.0
-  bottle_red:
-    'on': floor
-    at:
-    - 5.2
-    - 4.2
-  bottle_grey:
-    'on': floor
-    at:
-    - 5.0
-    - 4.4
-  tray:
+    'on': shelf
+    level: 0
+  apple:
     'on': shelf
     at:
     - 0.0
-    - -0.3
+    - 0.1
+  banana:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.45
     yaw: 90
-  tray_2:
+  cube_red:
+    'on': floor
+    at:
+    - 5.0
+    - 7.0
+  cube_green:
+    'on': floor
+    at:
+    - 5.2
+    - 7.2
+  cube_grey:
+    'on': floor
+    at:
+    - 4.9
+    - 7.3
+  bottle_blue:
+    'on': couch
+  bottle_red:
+    'on': couch
+  bottle_grey:
+    'on': couch
+  tray:
     'on': table_small
   big_tray:
-    'on': couch
+    'on': floor
+    at:
+    - 5.5
+    - 2.0
   book:
-    'on': table_small
+    'on': table_big
   box:
     'on': floor
     at:
-    - 3.5
-    - 6.0
+    - 2.0
+    - 1.8
   chair:
     'on': floor
     at:
-    - 1.8
-    - 2.4
+    - 4.5
+    - 2.5
   stool:
     'on': floor
     at:
@@ -85,38 +73,38 @@ objects:
   stick:
     'on': floor
     at:
-    - 4.5
-    - 2.0
+    - 3.5
+    - 7.5
+  glue:
+    'on': table_small
   tape:
     'on': table_big
   mop:
     'on': floor
     at:
-    - 6.6
-    - 8.6
-  sponge:
-    'on': table_small
+    - 6.7
+    - 7.0
   vacuum:
     'on': floor
     at:
-    - 6.5
-    - 0.6
+    - 0.5
+    - 1.0
   paper:
     'on': table_big
   paper_2:
+    'on': table_small
+  dirt:
+    'on': floor
+    at:
+    - 2.5
+    - 6.0
+  plum:
     'on': shelf
     at:
     - 0.0
-    - 0.3
-  dirt:
-    'on': cupboard
-  pear:
-    'on': cupboard
-    at:
-    - 0.0
-    - -0.3
+    - 0.25
 new_objects:
-  pear:
+  plum:
     shape: sphere
     size:
     - 0.09
@@ -125,5 +113,5 @@ new_objects:
     properties:
     - movable
     words:
-    - pear
+    - plum
     class: fruit

@@ -1,6 +1,6 @@
 domain: home
 scene: 1485
-description: 'GenTest V from home/3: banana replaced by a peach'
+description: 'GenTest V from home/3: banana replaced by a plum'
 absent:
 - banana
 - stool
@@ -104,13 +104,13 @@ objects:
     'on': table_small
   dirt:
     'on': fridge
-  peach:
+  plum:
     'on': couch
     at:
     - 0.0
     - 0.5
 new_objects:
-  peach:
+  plum:
     shape: box
     size:
     - 0.18
@@ -119,5 +119,5 @@ new_objects:
     properties:
     - movable
     words:
-    - peach
+    - plum
     class: fruit

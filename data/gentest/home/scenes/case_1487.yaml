@@ -1,115 +1,129 @@
 domain: home
 scene: 1487
-description: 'GenTest V from home/4: apple replaced by a mango'
+description: 'GenTest V from home/5: banana replaced by a peach'
 absent:
-- apple
-- book
-- tray_2
+- banana
+- glue
 objects:
-  milk:
-    'on': cupboard
-  orange:
-    inside: cupboard
-    level: 1
+  light_switch:
     at:
-    - 0.0
-    - 0.0
-  banana:
+    - 1.5
+    - 9.99
+    height: 0.5
+  milk:
     'on': table_big
     at:
     - -0.3
-    - 0.6
+    - -0.6
+  apple:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.3
+  orange:
+    'on': cupboard
+    at:
+    - 0.0
+    - -0.1
   cube_red:
-    'on': floor
+    'on': table_big
     at:
-    - 5.5
-    - 7.8
+    - 0.3
+    - 0.5
   cube_green:
-    'on': floor
+    'on': table_big
     at:
-    - 5.8
-    - 8.0
+    - 0.3
+    - 0.65
   cube_grey:
-    'on': floor
+    'on': table_big
     at:
-    - 6.1
-    - 7.7
+    - 0.15
+    - 0.65
   bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
-    'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
-  chair:
     'on': floor
     at:
     - 5.0
-    - 2.0
+    - 4.0
+  bottle_red:
+    'on': floor
+    at:
+    - 5.2
+    - 4.2
+  bottle_grey:
+    'on': floor
+    at:
+    - 5.0
+    - 4.4
+  tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
+    'on': table_small
+  big_tray:
+    'on': couch
+  book:
+    'on': table_small
+  box:
+    'on': floor
+    at:
+    - 3.5
+    - 6.0
+  chair:
+    'on': floor
+    at:
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
     - 1.5
-    - 5.5
+    - 7.6
   stick:
-    'on': table_big
-  glue:
-    'on': table_small
-  tape:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 4.5
+    - 2.0
+  tape:
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.6
+    - 8.6
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 0.6
   paper:
+    'on': table_big
+  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
-  paper_2:
-    'on': table_big
   dirt:
-    'on': floor
-    at:
-    - 4.5
-    - 4.3
-  mango:
-    inside: cupboard
-    level: 1
+    'on': cupboard
+  peach:
+    'on': cupboard
     at:
     - 0.0
-    - -0.2
+    - 0.2
 new_objects:
-  mango:
-    shape: sphere
+  peach:
+    shape: box
     size:
-    - 0.09
-    - 0.09
-    - 0.09
+    - 0.18
+    - 0.05
+    - 0.05
     properties:
     - movable
     words:
-    - mango
+    - peach
     class: fruit

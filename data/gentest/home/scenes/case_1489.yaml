@@ -1,45 +1,40 @@
 domain: home
 scene: 1489
-description: 'GenTest V from home/9: apple replaced by a plum'
+description: 'GenTest V from home/4: banana replaced by a pear'
 absent:
-- apple
-- sponge
+- banana
+- book
 - tray_2
 objects:
-  light_switch:
-    at:
-    - 3.8
-    - 9.99
-    height: 1.2
   milk:
-    'on': shelf
-    level: 0
+    'on': cupboard
+  apple:
+    inside: cupboard
+    level: 1
+    at:
+    - 0.0
+    - -0.2
   orange:
-    'on': shelf
+    inside: cupboard
+    level: 1
     at:
     - 0.0
-    - 0.25
-  banana:
-    'on': shelf
-    at:
     - 0.0
-    - 0.45
-    yaw: 90
   cube_red:
     'on': floor
     at:
-    - 5.0
-    - 7.0
+    - 5.5
+    - 7.8
   cube_green:
     'on': floor
     at:
-    - 5.2
-    - 7.2
+    - 5.8
+    - 8.0
   cube_grey:
     'on': floor
     at:
-    - 4.9
-    - 7.3
+    - 6.1
+    - 7.7
   bottle_blue:
     'on': couch
   bottle_red:
@@ -51,67 +46,70 @@ objects:
   big_tray:
     'on': floor
     at:
-    - 5.5
-    - 2.0
-  book:
-    'on': table_big
+    - 6.3
+    - 3.0
   box:
     'on': floor
     at:
-    - 2.0
-    - 1.8
+    - 2.5
+    - 8.0
   chair:
     'on': floor
     at:
-    - 4.5
-    - 2.5
+    - 5.0
+    - 2.0
   stool:
     'on': floor
     at:
     - 1.5
-    - 7.6
+    - 5.5
   stick:
-    'on': floor
-    at:
-    - 3.5
-    - 7.5
+    'on': table_big
   glue:
     'on': table_small
   tape:
-    'on': table_big
-  mop:
-    'on': floor
-    at:
-    - 6.7
-    - 7.0
-  vacuum:
-    'on': floor
-    at:
-    - 0.5
-    - 1.0
-  paper:
-    'on': table_big
-  paper_2:
-    'on': table_small
-  dirt:
-    'on': floor
-    at:
-    - 2.5
-    - 6.0
-  plum:
     'on': shelf
     at:
     - 0.0
-    - 0.1
+    - -0.4
+  mop:
+    'on': floor
+    at:
+    - 0.5
+    - 2.5
+  sponge:
+    'on': table_small
+  vacuum:
+    'on': floor
+    at:
+    - 4.0
+    - 7.0
+  paper:
+    'on': shelf
+    at:
+    - 0.0
+    - 0.3
+  paper_2:
+    'on': table_big
+  dirt:
+    'on': floor
+    at:
+    - 4.5
+    - 4.3
+  pear:
+    'on': table_big
+    at:
+    - -0.3
+    - 0.6
 new_objects:
-  plum:
-    shape: sphere
+  pear:
+    shape: box
     size:
-    - 0.09
-    - 0.09
-    - 0.09
+    - 0.18
+    - 0.05
+    - 0.05
     properties:
     - movable
     words:
-    - plum
+    - pear
     class: fruit

@@ -1,115 +1,129 @@
 domain: home
 scene: 1495
-description: 'GenTest V from home/4: banana replaced by a guava'
+description: 'GenTest V from home/5: apple replaced by a mango'
 absent:
-- banana
-- book
-- tray_2
+- apple
+- glue
 objects:
+  light_switch:
+    at:
+    - 1.5
+    - 9.99
+    height: 0.5
   milk:
-    'on': cupboard
-  apple:
-    inside: cupboard
-    level: 1
+    'on': table_big
     at:
-    - 0.0
-    - -0.2
+    - -0.3
+    - -0.6
   orange:
-    inside: cupboard
-    level: 1
+    'on': cupboard
     at:
     - 0.0
+    - -0.1
+  banana:
+    'on': cupboard
+    at:
     - 0.0
+    - 0.2
   cube_red:
-    'on': floor
+    'on': table_big
     at:
-    - 5.5
-    - 7.8
+    - 0.3
+    - 0.5
   cube_green:
-    'on': floor
+    'on': table_big
     at:
-    - 5.8
-    - 8.0
+    - 0.3
+    - 0.65
   cube_grey:
-    'on': floor
+    'on': table_big
     at:
-    - 6.1
-    - 7.7
+    - 0.15
+    - 0.65
   bottle_blue:
-    'on': couch
-  bottle_red:
-    'on': couch
-  bottle_grey:
-    'on': couch
-  tray:
-    'on': table_small
-  big_tray:
-    'on': floor
-    at:
-    - 6.3
-    - 3.0
-  box:
-    'on': floor
-    at:
-    - 2.5
-    - 8.0
-  chair:
     'on': floor
     at:
     - 5.0
-    - 2.0
+    - 4.0
+  bottle_red:
+    'on': floor
+    at:
+    - 5.2
+    - 4.2
+  bottle_grey:
+    'on': floor
+    at:
+    - 5.0
+    - 4.4
+  tray:
+    'on': shelf
+    at:
+    - 0.0
+    - -0.3
+    yaw: 90
+  tray_2:
+    'on': table_small
+  big_tray:
+    'on': couch
+  book:
+    'on': table_small
+  box:
+    'on': floor
+    at:
+    - 3.5
+    - 6.0
+  chair:
+    'on': floor
+    at:
+    - 1.8
+    - 2.4
   stool:
     'on': floor
     at:
     - 1.5
-    - 5.5
+    - 7.6
   stick:
-    'on': table_big
-  glue:
-    'on': table_small
-  tape:
-    'on': shelf
+    'on': floor
     at:
-    - 0.0
-    - -0.4
+    - 4.5
+    - 2.0
+  tape:
+    'on': table_big
   mop:
     'on': floor
     at:
-    - 0.5
-    - 2.5
+    - 6.6
+    - 8.6
   sponge:
     'on': table_small
   vacuum:
     'on': floor
     at:
-    - 4.0
-    - 7.0
+    - 6.5
+    - 0.6
   paper:
+    'on': table_big
+  paper_2:
     'on': shelf
     at:
     - 0.0
     - 0.3
-  paper_2:
-    'on': table_big
   dirt:
-    'on': floor
+    'on': cupboard
+  mango:
+    'on': cupboard
     at:
-    - 4.5
-    - 4.3
-  guava:
-    'on': table_big
-    at:
+    - 0.0
     - -0.3
-    - 0.6
 new_objects:
-  guava:
-    shape: box
+  mango:
+    shape: sphere
     size:
-    - 0.18
-    - 0.05
-    - 0.05
+    - 0.09
+    - 0.09
+    - 0.09
     properties:
     - movable
     words:
-    - guava
+    - mango
     class: fruit
