@@ -64,9 +64,10 @@ def test_dask_workers_give_the_serial_records(tmp_path):
 def test_tool_table_milk_on_the_fridge_needs_a_climbable():
     """home/1: the milk is on top of the fridge, out of the arm's reach from the floor. (Standing on
     the chair's top, the robot does not set it into the fridge within a cell's 45 s; the stick fetches
-    it down too.) The stool's cell plans in ~38 s of a quiet core, so the cells get 90 s here: beside
-    another CPU-bound process 45 s ran out while refining (the limit is wall time)."""
-    recs = collect_pair("home", 1, "milk_in_fridge", CollectSettings(time_limit=90.0))
+    it down too.) The stool's cell plans in ~38 s of a quiet core, so the cells get 180 s here: beside
+    another CPU-bound process 45 s ran out while refining, and 90 s beside three on a machine that
+    ran the planner 2.7x slower than that morning's (the limit is wall time)."""
+    recs = collect_pair("home", 1, "milk_in_fridge", CollectSettings(time_limit=180.0))
     cells = {r["cell"]: r for r in recs if r["kind"] == "cell"}
     assert cells["none"]["status"] == "failed" and cells["none"]["failure"] == "no_symbolic_plan"
     for climbable in ("stool",):

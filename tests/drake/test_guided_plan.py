@@ -33,7 +33,9 @@ def _problem(key: str):
 
 def test_a_wrong_prediction_still_gets_a_validated_plan_from_the_full_problem():
     sc, g = _problem("milk_in_fridge")
-    r = plan_guided(sc, g, Wrong(), time_limit=120.0, seed=0)
+    # a generous limit (wall time): 120 s ran out in the full problem's refinement beside three
+    # other CPU-bound processes on a slow machine (2026-12-25)
+    r = plan_guided(sc, g, Wrong(), time_limit=300.0, seed=0)
     assert r.solved, r.result.reason
     # the wrong sets first, widening in likelihood order, then the full problem found it
     assert [a.allowed for a in r.schedule[:2]] == [("mop", "sponge"), ("mop", "sponge", "vacuum")]
