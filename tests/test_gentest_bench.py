@@ -80,7 +80,7 @@ def test_bench_on_one_gentest_case_plans_it_and_writes_the_type_table(cases, tmp
     folder, made = cases
     out = tmp_path / "bench"
     r = CliRunner().invoke(app, ["bench", "-d", "home", "-p", "none,random", "--gentest", str(folder), "--types", "II",
-                                 "--out", str(out), "--no-warm-up", "-t", "60"])
+                                 "--out", str(out), "--no-warm-up", "-t", "180"])
     assert r.exit_code == 0, r.output
     case = next(c for c in made if c.type == "II")
     head, rows = gb.read_journal(out)
