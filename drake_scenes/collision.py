@@ -31,7 +31,7 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.planning import RobotDiagramBuilder, SceneGraphCollisionChecker
 from pydrake.systems.framework import Context
 
-from drake_scenes.robot_model import FINGER_LINKS, FLANGE_LINK, GRIPPER_LINK, GRIPPER_OPENING, finger_boxes
+from drake_scenes.robot_model import FINGER_LINKS, FLANGE_LINK, GRIPPER_LINK, GRIPPER_OPENING, finger_boxes, is_closed
 from drake_scenes.shapes import object_geometry
 from drake_scenes.world import STAGE_BODY, World, finish, populate, scene_key
 from tamp.caches import BoundedCache
@@ -248,7 +248,7 @@ class FastChecker:
             for n, X_GN in [(held.name, held.X_GO)] + [(r, held.X_GO @ X) for r, X in held.riders]:
                 self._unrest(n)
                 self._held_ids += self._register(self._gripper_frame, n, X_GN)
-            if abs(held.opening - GRIPPER_OPENING) > 1e-9:
+            if is_closed(held.opening):
                 self._closed_ids = self._register_fingers(held.opening)
         self._apply_filters()
 

@@ -76,6 +76,8 @@ PALM_THICKNESS = 0.03
 FINGER_LENGTH = 0.08
 FINGER_THICKNESS = 0.02
 FINGER_WIDTH = 0.03    # along the gripper's x
+_FINGER_SIZE = (FINGER_WIDTH, FINGER_THICKNESS, FINGER_LENGTH)
+_FINGER_Z = PALM_THICKNESS + 0.5 * FINGER_LENGTH   # a finger box's centre on the gripper's z
 FINGER_PAD = 0.005     # the inner 5 mm of each finger, its pad: the only part that may touch what it holds
 TOOL_OFFSET = 0.08  # tool frame origin along the flange z axis
 
@@ -277,9 +279,7 @@ def _finger_shapes(side: str) -> list[_Shape]:
     """One finger in its link's frame, whose origin is on the pad's face (the link's y axis points
     out, away from the other finger). One box: its inner FINGER_PAD of thickness is the pad
     (`closing`, the audit: a contact there is the grip, anywhere else it is not)."""
-    z = PALM_THICKNESS + 0.5 * FINGER_LENGTH
-    return [_box(f"finger_{side}", (FINGER_WIDTH, FINGER_THICKNESS, FINGER_LENGTH), (0.0, 0.5 * FINGER_THICKNESS, z),
-                 "gripper")]
+    return [_box(f"finger_{side}", _FINGER_SIZE, (0.0, 0.5 * FINGER_THICKNESS, _FINGER_Z), "gripper")]
 
 
 def robot_urdf(pitch: bool = True, fingers: bool = True) -> str:
@@ -341,7 +341,7 @@ def robot_urdf(pitch: bool = True, fingers: bool = True) -> str:
     lines.append(_joint("gripper_mount", "fixed", FLANGE_LINK, GRIPPER_LINK))
     for joint, link, side, sign in zip(FINGER_JOINTS, FINGER_LINKS, ("left", "right"), (1.0, -1.0)):
         # the right finger's link is turned half a turn about z, so that both open along their +y
-        lines.append(_link(link, _box_inertial(0.05, (FINGER_WIDTH, FINGER_THICKNESS, FINGER_LENGTH)), _finger_shapes(side)))
+        lines.append(_link(link, _box_inertial(0.05, _FINGER_SIZE), _finger_shapes(side)))
         rpy = (0.0, 0.0, 0.0 if sign > 0 else math.pi)
         if fingers:
             lines.append(_joint(joint, "prismatic", GRIPPER_LINK, link, rpy=rpy, axis=(0, 1, 0),
@@ -441,7 +441,7 @@ class RobotHandles:
             raise ValueError(f"base pitch {float(pitch):.3f} rad on a model without the pitch joint")
         if self.finger_joints:
             q[list(self.finger_q_indices)] = finger_q(opening)
-        elif abs(opening - GRIPPER_OPENING) > 1e-9:
+        elif is_closed(opening):
             raise ValueError(f"gripper opening {float(opening):.3f} m on a model whose fingers are welded open")
         return q
 
@@ -458,6 +458,11 @@ class RobotHandles:
         return out + (0.0 if self.pitch_joint is None else float(q[self.pitch_q_index]),)
 
 
+def is_closed(opening: float) -> bool:
+    """Whether the pads stand closer than the open gripper's GRIPPER_OPENING."""
+    return abs(float(opening) - GRIPPER_OPENING) > 1e-9
+
+
 def finger_q(opening: float) -> float:
     """Each finger joint's value for an opening (m between the pads)."""
     o = float(opening)
@@ -470,9 +475,7 @@ def finger_boxes(opening: float) -> list[tuple[tuple[float, float, float], Rigid
     """Each finger (left, right) as a box: its size and its pose in the gripper body's frame, the
     pads `opening` apart (what the finger joints put there)."""
     half = finger_q(opening) + 0.5 * FINGER_THICKNESS
-    z = PALM_THICKNESS + 0.5 * FINGER_LENGTH
-    size = (FINGER_WIDTH, FINGER_THICKNESS, FINGER_LENGTH)
-    return [(size, RigidTransform([0.0, sign * half, z])) for sign in (1.0, -1.0)]
+    return [(_FINGER_SIZE, RigidTransform([0.0, sign * half, _FINGER_Z])) for sign in (1.0, -1.0)]
 
 
 def _pitch(pitch: float) -> float:

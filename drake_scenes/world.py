@@ -152,7 +152,7 @@ class World:
                              "(the anchored IK / planning worlds plan on level ground)")
         if self._slots_fingers:
             v[self._slots_fingers] = rm.finger_q(opening)
-        elif abs(opening - rm.GRIPPER_OPENING) > 1e-9:
+        elif rm.is_closed(opening):
             raise ValueError(f"gripper opening {float(opening):.3f} m in a world whose fingers are welded open "
                              "(the anchored IK / planning worlds)")
         self.plant.SetPositions(plant_context or self.plant_context(context), self.robot.model_instance, v)
